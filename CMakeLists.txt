@@ -1,0 +1,72 @@
+cmake_minimum_required(VERSION 3.25)
+project(impactdem VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_C_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+option(IDM_WERROR "Treat warnings as errors" OFF)
+option(IDM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(IDM_NATIVE "Optimise for the build machine (-march=native)" ON)
+option(IDM_WITH_MPI "Build the MPI sweep when MPI is found" ON)
+
+add_compile_options(-Wall -Wextra -Wshadow -Wno-unknown-pragmas)
+add_compile_definitions(_DEFAULT_SOURCE)
+if(IDM_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(IDM_NATIVE AND NOT IDM_SANITIZE)
+  add_compile_options(-march=native)
+endif()
+if(IDM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
+pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(OpenMP REQUIRED COMPONENTS C)
+if(IDM_WITH_MPI)
+  find_package(MPI COMPONENTS C)
+endif()
+
+configure_file(include/impactdem/version.h.in ${CMAKE_BINARY_DIR}/generated/impactdem/version.h @ONLY)
+
+add_library(impactdem STATIC
+  src/core/status.c
+  src/core/params.c
+  src/core/neighbour.c
+  src/core/forces.c
+  src/core/world.c
+  src/core/collide.c
+)
+target_include_directories(impactdem PUBLIC include ${CMAKE_BINARY_DIR}/generated PRIVATE src)
+target_include_directories(impactdem SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
+target_link_libraries(impactdem PUBLIC PkgConfig::INIH PkgConfig::CJSON PkgConfig::CAIRO ${HDF5_C_LIBRARIES}
+                      OpenMP::OpenMP_C m)
+
+add_executable(impactdem_cli
+  src/cli/main.c
+  src/cli/cli_common.c
+  src/cli/cmd_collide.c
+  src/cli/cmd_config.c
+)
+set_target_properties(impactdem_cli PROPERTIES OUTPUT_NAME impactdem)
+target_include_directories(impactdem_cli PRIVATE src)
+target_link_libraries(impactdem_cli PRIVATE impactdem)
+if(MPI_C_FOUND)
+  target_compile_definitions(impactdem_cli PRIVATE IDM_HAVE_MPI=1)
+  target_link_libraries(impactdem_cli PRIVATE MPI::MPI_C)
+endif()
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

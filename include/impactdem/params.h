@@ -1,0 +1,118 @@
+/* impactdem: every physical and numerical parameter, in SI units.
+ *
+ * One struct, filled with the paper's defaults by idm_params_default(), then
+ * overridden by an INI file (idm_params_load_ini) and `section.key=value`
+ * strings (idm_params_set). Every key is described once in a table in
+ * params.c: its section, type, unit, admissible range and meaning, so that
+ * validation, `impactdem config` and the documentation cannot drift apart.
+ *
+ * Units: metre, kilogram, second throughout. Typical values are the paper's
+ * (Seguin et al., EPL 2009): 1 mm glass grains, E* = 69 GPa, gamma = 0.065
+ * kg/s, dt = 1e-7 s.
+ */
+#ifndef IMPACTDEM_PARAMS_H
+#define IMPACTDEM_PARAMS_H
+
+#include <stdbool.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "impactdem/status.h"
+
+typedef enum idm_mass_model {
+    IDM_MASS_SLAB = 0,  /* m = rho * (pi d^2 / 4) * t, t = slab_factor * d_g */
+    IDM_MASS_SPHERE = 1 /* m = rho * pi d^3 / 6                              */
+} idm_mass_model;
+
+typedef enum idm_stiffness_model {
+    IDM_STIFFNESS_HERTZ = 0,   /* k_ij = k_ref sqrt(R_eff / R_ref)  (default) */
+    IDM_STIFFNESS_CONSTANT = 1 /* k_ij = k_ref for every contact              */
+} idm_stiffness_model;
+
+typedef struct idm_params {
+    struct {
+        double grain_density;    /* rho_g, kg/m^3 (2520, glass)              */
+        double grain_diameter;   /* d_g, m: mean grain diameter (1e-3)       */
+        double effective_modulus;/* E* = E/(1-nu^2), Pa (69e9)               */
+    } material;
+    struct {
+        idm_stiffness_model stiffness;
+        double k;                /* k_ref, N/m^1.5; 0 = from E*: (2/3)E*sqrt(2 d_g) */
+        double gamma;            /* damping, kg/s (0.065)                    */
+        bool clamp_attraction;   /* clamp total normal force at >= 0         */
+    } contact;
+    struct {
+        idm_mass_model model;
+        double slab_factor;      /* slab thickness t = slab_factor * d_g (2/3) */
+    } mass;
+    struct {
+        double dt;               /* time step, s (1e-7)                      */
+        double gravity;          /* g, m/s^2, along -y (9.8)                 */
+        double skin;             /* Verlet skin as a fraction of d_g (0.15)  */
+        int threads;             /* OpenMP threads, 0 = OpenMP default       */
+        double max_overlap;      /* guard: overlap / d_g that stops a run (0.1) */
+    } integration;
+    struct {
+        double diameter_min;     /* smallest grain / d_g (0.8)               */
+        double diameter_max;     /* largest grain / d_g (1.2)                */
+        double width;            /* box width, m (0 = from the command line) */
+        double height;           /* bed height target, m                     */
+        int grains;              /* number of grains (0 = from height)       */
+        uint64_t seed;           /* random seed                              */
+        double fill_fraction;    /* packing fraction of the initial rain     */
+        double prep_dt;          /* time step of the sedimentation stage, s  */
+        double prep_stiffness_factor; /* k reduction during sedimentation    */
+        double prep_drag;        /* extra viscous drag rate during fall, 1/s */
+        double rest_kinetic;     /* rest: kinetic energy per grain below, J  */
+        double rest_speed;       /* rest: largest grain speed below, m/s     */
+        double max_time;         /* give up preparing after this sim time, s */
+    } bed;
+    struct {
+        double diameter;         /* d, m                                     */
+        double density_ratio;    /* rho / rho_g                              */
+        double impact_speed;     /* v_i, m/s (downward)                      */
+        double x0;               /* drop abscissa, fraction of box width (0.5) */
+        double gap;              /* start gap above the first grain / d_g    */
+        double series_interval;  /* time-series row interval, s (1e-5)       */
+        double stop_speed;       /* stop: |v| below, m/s                     */
+        double stop_hold;        /* stop: max depth unchanged for, s         */
+        double max_time;         /* hard time limit after first contact, s   */
+        double checkpoint_minutes; /* wall minutes between checkpoints       */
+        double snapshot_interval;/* simulated s between snapshots, 0 = none  */
+    } impact;
+} idm_params;
+
+/* The paper's defaults. */
+void idm_params_default(idm_params *p);
+
+/* Apply an INI file (sections as above). Unknown sections or keys, malformed
+ * or out-of-range values are refused with file, line and key named. */
+idm_status idm_params_load_ini(idm_params *p, const char *path);
+
+/* Apply one "section.key=value" override (as given to --set). */
+idm_status idm_params_set(idm_params *p, const char *assignment);
+
+/* Apply one value by section and key; `where` names the origin for messages. */
+idm_status idm_params_set_value(idm_params *p, const char *section,
+                                const char *key, const char *value,
+                                const char *where);
+
+/* Cross-checks between parameters (e.g. diameter_min <= diameter_max). */
+idm_status idm_params_validate(const idm_params *p);
+
+/* Print the full effective configuration as an INI file with units. */
+void idm_params_print_ini(const idm_params *p, FILE *out);
+
+/* Iterate over keys: returns false past the end. Fills section, key and the
+ * value formatted as it would be written to an INI file. */
+bool idm_params_entry(const idm_params *p, int index, const char **section,
+                      const char **key, char *value, int value_size);
+
+/* Derived quantities. */
+double idm_params_k_ref(const idm_params *p);          /* N/m^1.5 */
+double idm_params_body_mass(const idm_params *p, double diameter, double density);
+double idm_params_grain_mass(const idm_params *p, double diameter);
+const char *idm_mass_model_name(idm_mass_model m);
+const char *idm_stiffness_model_name(idm_stiffness_model s);
+
+#endif

@@ -1,0 +1,120 @@
+/* impactdem: the simulation world: grains, one projectile, walls, and the
+ * velocity-Verlet integrator with a cell-list + Verlet-list neighbour search.
+ *
+ * Geometry: 2D, x horizontal, y vertical (gravity along -y). Hard walls at
+ * x = 0, x = width and y = 0, open top. Grains are disks with a mass from the
+ * mass model; the projectile is one large disk handled on its own path (its
+ * own neighbour list built from the cells it covers), so that a body 100
+ * times larger than a grain neither inflates the cells nor costs O(N).
+ *
+ * Hot grain state is structure-of-arrays. Grains are re-sorted by cell at
+ * every neighbour rebuild, so array order changes: `id` keeps each grain's
+ * identity. The world is caller-owned; there is no global state.
+ */
+#ifndef IMPACTDEM_WORLD_H
+#define IMPACTDEM_WORLD_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "impactdem/params.h"
+#include "impactdem/status.h"
+
+typedef struct idm_projectile {
+    bool active;
+    double x, y, vx, vy;   /* centre position (m) and velocity (m/s)         */
+    double r;              /* radius (m)                                     */
+    double m, inv_m;       /* mass (kg) from the mass model                  */
+    double fx, fy;         /* contact force of grains and walls on it (N)    */
+    int contacts;          /* grains touching it after the last force pass   */
+} idm_projectile;
+
+typedef struct idm_timers {
+    double force, neighbour, integrate; /* wall seconds spent in each phase */
+} idm_timers;
+
+typedef struct idm__neighbour idm__neighbour;
+
+typedef struct idm_world {
+    idm_params params;     /* the parameters the world was created with      */
+    double width;          /* box width (m)                                  */
+    double box_height;     /* nominal height of the box (m), for reference   */
+    int n;                 /* number of grains                               */
+    int capacity;
+    /* hot per-grain state (SoA) */
+    double *restrict x, *restrict y, *restrict vx, *restrict vy;
+    double *restrict fx, *restrict fy; /* contact forces (N)                  */
+    double *restrict r, *restrict inv_m, *restrict k_wall;
+    uint32_t *restrict id; /* stable identity of each grain                  */
+
+    idm_projectile proj;
+    double time;           /* simulated time (s)                             */
+    uint64_t step;         /* steps taken                                    */
+    bool kick_pending;     /* the last step's closing half kick is deferred  */
+
+    /* modifiers used by bed preparation (1 and 0 in normal runs) */
+    double k_scale;        /* multiplies every stiffness                     */
+    double drag;           /* viscous drag rate on grains (1/s)              */
+
+    /* run statistics */
+    uint64_t rebuilds;
+    double max_overlap;    /* largest overlap seen in the last force pass (m) */
+    idm_timers timers;
+    int threads;
+
+    idm__neighbour *nb;    /* neighbour-search state (src/core/neighbour.c)  */
+} idm_world;
+
+/* Create an empty world of the given box width; `capacity` grains. */
+idm_status idm_world_create(idm_world **out, const idm_params *params, double width,
+                            double box_height, int capacity);
+void idm_world_destroy(idm_world *w);
+
+/* Append a grain (diameter from r; mass from the mass model). */
+idm_status idm_world_add_grain(idm_world *w, double x, double y, double vx, double vy,
+                               double r, uint32_t id);
+
+/* Place the projectile (diameter d, density rho). */
+void idm_world_set_projectile(idm_world *w, double x, double y, double vx, double vy,
+                              double d, double density);
+void idm_world_remove_projectile(idm_world *w);
+
+/* Advance `steps` time steps. Stops early with IDM_ERR_UNSTABLE (NaN or an
+ * overlap beyond params.integration.max_overlap * d_g) or IDM_ERR_ESCAPED
+ * (a grain outside the box); the message says which grain and what to
+ * change. Velocities are left half a kick behind (kick_pending) until
+ * idm_world_sync(); this never changes the trajectory, only when the last
+ * half kick is applied. */
+idm_status idm_world_advance(idm_world *w, uint64_t steps);
+
+/* Apply the deferred half kick so velocities are at the same time as positions. */
+void idm_world_sync(idm_world *w);
+
+/* Change the stiffness multiplier (forces a neighbour rebuild). */
+void idm_world_set_stiffness_scale(idm_world *w, double k_scale);
+
+/* Recompute forces at the current state (e.g. after loading). */
+idm_status idm_world_compute_forces(idm_world *w);
+
+/* Diagnostics at the synchronised state. */
+double idm_world_kinetic_energy(const idm_world *w); /* grains only, J */
+double idm_world_max_speed(const idm_world *w);
+/* Number of grain-grain contacts and largest / mean overlap (brute force over the lists). */
+void idm_world_contact_stats(idm_world *w, long *contacts, double *mean_overlap, double *max_overlap);
+
+/* Contacts per grain found by the neighbour list (for tests): fills pairs
+ * (i<j by id) into `pairs` (2 entries each), returns the count; at most cap. */
+long idm_world_list_contacts(idm_world *w, uint32_t *pairs, long cap);
+/* Grains in contact with the projectile (ids), returns count. */
+int idm_world_list_projectile_contacts(idm_world *w, uint32_t *ids, int cap);
+
+/* Number of neighbour pairs held in the Verlet list. */
+size_t idm_world_neighbour_pairs(const idm_world *w);
+/* Bytes allocated by the world (grain arrays + neighbour structures). */
+size_t idm_world_memory_bytes(const idm_world *w);
+
+/* Force a neighbour rebuild at the next step. */
+void idm_world_invalidate_neighbours(idm_world *w);
+
+#endif

@@ -1,0 +1,60 @@
+/* Internal to the command-line program: shared option handling. */
+#ifndef IMPACTDEM_CLI_H
+#define IMPACTDEM_CLI_H
+
+#include <stdbool.h>
+#include <stdio.h>
+
+#include "impactdem/params.h"
+
+#define IDM_MAX_SETS 64
+
+/* Options every command takes: --config F, --set s.k=v, --json, --quiet, --threads N. */
+typedef struct cli_common {
+    const char *config;
+    const char *sets[IDM_MAX_SETS];
+    int nsets;
+    bool json, quiet;
+    int threads;           /* -1: not given */
+} cli_common;
+
+enum { OPT_CONFIG = 1000, OPT_SET, OPT_JSON, OPT_QUIET, OPT_THREADS, OPT_HELP };
+
+#define CLI_COMMON_OPTIONS                                          \
+    {"config", required_argument, 0, OPT_CONFIG},                   \
+    {"set", required_argument, 0, OPT_SET},                         \
+    {"json", no_argument, 0, OPT_JSON},                             \
+    {"quiet", no_argument, 0, OPT_QUIET},                           \
+    {"threads", required_argument, 0, OPT_THREADS},                 \
+    {"help", no_argument, 0, OPT_HELP}
+
+#define CLI_COMMON_HELP                                                        \
+    "  --config FILE        INI file of parameters (see `impactdem config`)\n" \
+    "  --set SEC.KEY=VALUE  override one parameter (repeatable)\n"            \
+    "  --threads N          OpenMP threads (default: all cores)\n"            \
+    "  --json               machine-readable output on stdout\n"              \
+    "  --quiet              no progress output\n"                             \
+    "  --help               this text\n"
+
+/* Handle a common option; returns 1 if handled, 0 if not common, -1 on error
+ * (message printed), 2 if --help was asked. */
+int cli_common_option(cli_common *c, int opt, const char *arg);
+
+/* Defaults, then --config, then --set, then --threads; validated. Prints the
+ * error and returns the exit code (2) on failure, 0 on success. */
+int cli_load_params(const cli_common *c, idm_params *p);
+
+/* Parse a number argument of an option; prints an error naming the option. */
+bool cli_parse_double(const char *option, const char *arg, double *out);
+bool cli_parse_int(const char *option, const char *arg, long *out);
+
+/* Report a failure from the library: "impactdem <cmd>: error: ..." and the exit code. */
+int cli_report(const char *command, int status);
+
+/* Whether progress output goes to a terminal. */
+bool cli_is_tty(void);
+
+int cmd_collide(int argc, char **argv);
+int cmd_config(int argc, char **argv);
+
+#endif

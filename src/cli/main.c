@@ -1,0 +1,50 @@
+/* impactdem: the command-line program, a thin layer over libimpactdem. */
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+#include "impactdem/version.h"
+
+typedef struct command {
+    const char *name;
+    int (*run)(int argc, char **argv);
+    const char *summary;
+} command;
+
+static const command COMMANDS[] = {
+    {"collide", cmd_collide, "two-grain collision: restitution e_n and contact time t_c"},
+    {"config", cmd_config, "print the full effective configuration with units"},
+};
+enum { N_COMMANDS = sizeof COMMANDS / sizeof COMMANDS[0] };
+
+static void usage(FILE *out)
+{
+    fprintf(out, "impactdem %s: 2D DEM of a sphere impacting a frictionless granular bed\n"
+                 "(Seguin, Bertho, Gondret & Crassous, EPL 2009)\n\n"
+                 "usage: impactdem <command> [options]   (impactdem <command> --help for its options)\n\n"
+                 "commands:\n", IDM_VERSION_STRING);
+    for (int i = 0; i < N_COMMANDS; i++)
+        fprintf(out, "  %-10s %s\n", COMMANDS[i].name, COMMANDS[i].summary);
+    fprintf(out, "\n  --version  print the version\n  --help     this text\n");
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        usage(stderr);
+        return 2;
+    }
+    if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 || strcmp(argv[1], "help") == 0) {
+        usage(stdout);
+        return 0;
+    }
+    if (strcmp(argv[1], "--version") == 0) {
+        printf("impactdem %s\n", IDM_VERSION_STRING);
+        return 0;
+    }
+    for (int i = 0; i < N_COMMANDS; i++)
+        if (strcmp(argv[1], COMMANDS[i].name) == 0)
+            return COMMANDS[i].run(argc - 1, argv + 1);
+    fprintf(stderr, "impactdem: error: unknown command '%s' (impactdem --help lists them)\n", argv[1]);
+    return 2;
+}

@@ -1,0 +1,344 @@
+/* Neighbour search: cell grid by counting sort, grains re-sorted by cell,
+ * half Verlet list with a skin (CSR, 32-bit indices), and the projectile's
+ * own candidate list.
+ *
+ * Cells are sized for grains only (2 r_max + skin); the projectile never
+ * enters the grid. Its candidates are found by scanning the cells under its
+ * bounding box at each rebuild, so its cost is O(cells it covers), not O(N),
+ * and a projectile 100 times larger than a grain changes nothing else.
+ *
+ * Grains are sorted row by row (x fastest), so a grain's neighbours are a
+ * few hundred entries away in memory at most, and the half stencil (own cell,
+ * right, and the three cells of the row above) only ever yields j > i.
+ * Rows above the tallest expected grain are clamped into the top row: a
+ * grain thrown very high then costs a few extra candidate checks, never a
+ * wrong answer.
+ */
+#include "neighbour.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "impactdem/contact.h"
+
+static void *grow(void *p, size_t *cap, size_t need, size_t elem, bool *fail)
+{
+    if (need <= *cap)
+        return p;
+    size_t n = *cap ? *cap : 64;
+    while (n < need)
+        n *= 2;
+    void *q = realloc(p, n * elem);
+    if (!q) {
+        *fail = true;
+        return p;
+    }
+    *cap = n;
+    return q;
+}
+
+idm_status idm__neighbour_init(idm_world *w)
+{
+    idm__neighbour *nb = calloc(1, sizeof *nb);
+    if (!nb)
+        return idm_fail(IDM_ERR_MEMORY, "out of memory allocating the neighbour search");
+    w->nb = nb;
+    nb->skin = w->params.integration.skin * w->params.material.grain_diameter;
+    size_t cap = (size_t)w->capacity > 0 ? (size_t)w->capacity : 1;
+    nb->cell_of = malloc(cap * sizeof *nb->cell_of);
+    nb->order = malloc(cap * sizeof *nb->order);
+    nb->tmp = malloc(cap * sizeof *nb->tmp);
+    nb->tmp_u = malloc(cap * sizeof *nb->tmp_u);
+    nb->start = malloc((cap + 1) * sizeof *nb->start);
+    nb->x_ref = malloc(cap * sizeof *nb->x_ref);
+    nb->y_ref = malloc(cap * sizeof *nb->y_ref);
+    nb->nthreads = w->threads;
+    nb->tbegin = calloc((size_t)nb->nthreads + 1, sizeof *nb->tbegin);
+    nb->spill_fx = calloc((size_t)nb->nthreads, sizeof *nb->spill_fx);
+    nb->spill_fy = calloc((size_t)nb->nthreads, sizeof *nb->spill_fy);
+    nb->spill_len = calloc((size_t)nb->nthreads, sizeof *nb->spill_len);
+    nb->spill_cap = calloc((size_t)nb->nthreads, sizeof *nb->spill_cap);
+    nb->thread_max_overlap = calloc((size_t)nb->nthreads, sizeof *nb->thread_max_overlap);
+    if (!nb->cell_of || !nb->order || !nb->tmp || !nb->tmp_u || !nb->start || !nb->x_ref || !nb->y_ref ||
+        !nb->tbegin || !nb->spill_fx || !nb->spill_fy || !nb->spill_len || !nb->spill_cap ||
+        !nb->thread_max_overlap)
+        return idm_fail(IDM_ERR_MEMORY, "out of memory allocating the neighbour search for %d grains", w->capacity);
+    return IDM_OK;
+}
+
+void idm__neighbour_free(idm_world *w)
+{
+    idm__neighbour *nb = w->nb;
+    if (!nb)
+        return;
+    free(nb->cell_start);
+    free(nb->cell_fill);
+    free(nb->cell_of);
+    free(nb->order);
+    free(nb->tmp);
+    free(nb->tmp_u);
+    free(nb->start);
+    free(nb->nbr);
+    free(nb->pair_k);
+    free(nb->x_ref);
+    free(nb->y_ref);
+    free(nb->proj_j);
+    free(nb->proj_k);
+    for (int t = 0; t < nb->nthreads; t++) {
+        if (nb->spill_fx) free(nb->spill_fx[t]);
+        if (nb->spill_fy) free(nb->spill_fy[t]);
+    }
+    free(nb->spill_fx);
+    free(nb->spill_fy);
+    free(nb->spill_len);
+    free(nb->spill_cap);
+    free(nb->tbegin);
+    free(nb->thread_max_overlap);
+    free(nb);
+    w->nb = NULL;
+}
+
+size_t idm__neighbour_bytes(const idm_world *w)
+{
+    const idm__neighbour *nb = w->nb;
+    size_t cap = (size_t)w->capacity;
+    size_t b = cap * (sizeof(uint32_t) * 3 + sizeof(double) * 3) + (cap + 1) * sizeof(uint32_t);
+    b += nb->cell_cap * 2 * sizeof(uint32_t);
+    b += nb->pair_cap * (sizeof(uint32_t) + sizeof(double));
+    b += (size_t)nb->proj_cap * (sizeof(uint32_t) + sizeof(double));
+    for (int t = 0; t < nb->nthreads; t++)
+        b += nb->spill_cap[t] * 2 * sizeof(double);
+    return b;
+}
+
+static inline int cell_x(const idm__neighbour *nb, double x)
+{
+    int c = (int)(x / nb->cell_w);
+    return c < 0 ? 0 : (c >= nb->ncx ? nb->ncx - 1 : c);
+}
+
+static inline int cell_y(const idm__neighbour *nb, double y)
+{
+    if (!(y > 0)) /* also catches NaN: such a grain is reported by the guards */
+        return 0;
+    double c = y / nb->cell_h;
+    return c >= nb->ncy - 1 ? nb->ncy - 1 : (int)c;
+}
+
+static void permute_double(double *restrict a, const uint32_t *restrict order, double *restrict tmp, int n)
+{
+    for (int k = 0; k < n; k++)
+        tmp[k] = a[order[k]];
+    memcpy(a, tmp, (size_t)n * sizeof *a);
+}
+
+/* Count (fill == NULL) or write the half-list candidates of grain i. */
+static inline uint32_t scan_grain(const idm_world *w, const idm__neighbour *nb, int i, uint32_t *fill,
+                                  double *fill_k, double k_ref, double r_ref, idm_stiffness_model model)
+{
+    const double *x = w->x, *y = w->y, *r = w->r;
+    const double xi = x[i], yi = y[i], ri = r[i], skin = nb->skin;
+    const int cx = cell_x(nb, xi), cy = cell_y(nb, yi);
+    uint32_t count = 0;
+    /* half stencil: own cell (j > i), right, then the row above */
+    static const int DX[5] = {0, 1, -1, 0, 1};
+    static const int DY[5] = {0, 0, 1, 1, 1};
+    for (int s = 0; s < 5; s++) {
+        int ux = cx + DX[s], uy = cy + DY[s];
+        if (ux < 0 || ux >= nb->ncx || uy >= nb->ncy)
+            continue;
+        int c = uy * nb->ncx + ux;
+        uint32_t j0 = nb->cell_start[c], j1 = nb->cell_start[c + 1];
+        if (s == 0)
+            j0 = (uint32_t)i + 1;
+        for (uint32_t j = j0; j < j1; j++) {
+            double dx = xi - x[j], dy = yi - y[j], cut = ri + r[j] + skin;
+            if (dx * dx + dy * dy < cut * cut) {
+                if (fill) {
+                    fill[count] = j;
+                    fill_k[count] = idm_pair_stiffness(k_ref, r_ref, model, ri, r[j]);
+                }
+                count++;
+            }
+        }
+    }
+    return count;
+}
+
+static idm_status build_projectile_list(idm_world *w, double k_ref, double r_ref)
+{
+    idm__neighbour *nb = w->nb;
+    nb->proj_n = 0;
+    if (!w->proj.active)
+        return IDM_OK;
+    const idm_projectile *p = &w->proj;
+    double reach = p->r + 0.5 * (nb->cell_w < nb->cell_h ? nb->cell_w : nb->cell_h) + nb->skin;
+    int x0 = cell_x(nb, p->x - reach), x1 = cell_x(nb, p->x + reach);
+    int y0 = cell_y(nb, p->y - reach), y1 = cell_y(nb, p->y + reach);
+    for (int cy = y0; cy <= y1; cy++) {
+        for (int cx = x0; cx <= x1; cx++) {
+            int c = cy * nb->ncx + cx;
+            for (uint32_t j = nb->cell_start[c]; j < nb->cell_start[c + 1]; j++) {
+                double dx = p->x - w->x[j], dy = p->y - w->y[j], cut = p->r + w->r[j] + nb->skin;
+                if (dx * dx + dy * dy >= cut * cut)
+                    continue;
+                if (nb->proj_n == nb->proj_cap) {
+                    int cap = nb->proj_cap ? 2 * nb->proj_cap : 256;
+                    uint32_t *pj = realloc(nb->proj_j, (size_t)cap * sizeof *pj);
+                    if (!pj)
+                        return idm_fail(IDM_ERR_MEMORY, "out of memory in the projectile neighbour list");
+                    nb->proj_j = pj;
+                    double *pk = realloc(nb->proj_k, (size_t)cap * sizeof *pk);
+                    if (!pk)
+                        return idm_fail(IDM_ERR_MEMORY, "out of memory in the projectile neighbour list");
+                    nb->proj_k = pk;
+                    nb->proj_cap = cap;
+                }
+                nb->proj_j[nb->proj_n] = j;
+                nb->proj_k[nb->proj_n] = idm_pair_stiffness(k_ref, r_ref, w->params.contact.stiffness, p->r, w->r[j]);
+                nb->proj_n++;
+            }
+        }
+    }
+    nb->px_ref = p->x;
+    nb->py_ref = p->y;
+    return IDM_OK;
+}
+
+static idm_status partition_threads(idm_world *w)
+{
+    idm__neighbour *nb = w->nb;
+    const int n = w->n, T = nb->nthreads;
+    /* balance grains + pairs: a grain's own cost (walls, integration) is
+     * about that of one pair */
+    uint64_t total = (uint64_t)nb->start[n] + (uint64_t)n;
+    int i = 0;
+    nb->tbegin[0] = 0;
+    for (int t = 1; t < T; t++) {
+        uint64_t target = total * (uint64_t)t / (uint64_t)T;
+        while (i < n && (uint64_t)nb->start[i] + (uint64_t)i < target)
+            i++;
+        nb->tbegin[t] = (uint32_t)i;
+    }
+    nb->tbegin[T] = (uint32_t)n;
+    for (int t = 0; t < T; t++) {
+        uint32_t b = nb->tbegin[t], e = nb->tbegin[t + 1];
+        uint32_t hi = e;
+        for (uint32_t p = nb->start[b]; p < nb->start[e]; p++)
+            if (nb->nbr[p] + 1 > hi)
+                hi = nb->nbr[p] + 1;
+        uint32_t len = hi - e;
+        if (len > nb->spill_cap[t]) {
+            double *fx = realloc(nb->spill_fx[t], (size_t)len * sizeof(double));
+            if (!fx)
+                return idm_fail(IDM_ERR_MEMORY, "out of memory in the thread spill buffers");
+            nb->spill_fx[t] = fx;
+            double *fy = realloc(nb->spill_fy[t], (size_t)len * sizeof(double));
+            if (!fy)
+                return idm_fail(IDM_ERR_MEMORY, "out of memory in the thread spill buffers");
+            nb->spill_fy[t] = fy;
+            nb->spill_cap[t] = len;
+        }
+        nb->spill_len[t] = len;
+    }
+    return IDM_OK;
+}
+
+idm_status idm__neighbour_rebuild(idm_world *w)
+{
+    idm__neighbour *nb = w->nb;
+    const int n = w->n;
+    const double k_ref = idm_params_k_ref(&w->params) * w->k_scale;
+    const double r_ref = w->params.material.grain_diameter / 4.0;
+    const idm_stiffness_model model = w->params.contact.stiffness;
+
+    /* grid geometry from the current extent of the grains */
+    double rmax = 0.5 * w->params.material.grain_diameter, ymax = 0.0;
+    for (int i = 0; i < n; i++) {
+        if (w->r[i] > rmax) rmax = w->r[i];
+        if (w->y[i] > ymax) ymax = w->y[i];
+    }
+    double cell = 2.0 * rmax + nb->skin;
+    nb->ncx = (int)(w->width / cell);
+    if (nb->ncx < 1) nb->ncx = 1;
+    nb->cell_w = w->width / nb->ncx;
+    nb->cell_h = cell;
+    /* rows up to the highest grain, capped so the grid stays O(N) */
+    long max_rows = 4L * n / nb->ncx + (long)(w->box_height / cell) + 16;
+    long rows = (long)(ymax / cell) + 2;
+    nb->ncy = (int)(rows < max_rows ? rows : max_rows);
+    size_t ncells = (size_t)nb->ncx * (size_t)nb->ncy;
+    if (ncells + 1 > nb->cell_cap) {
+        uint32_t *cs = realloc(nb->cell_start, (ncells + 1) * sizeof *cs);
+        if (!cs)
+            return idm_fail(IDM_ERR_MEMORY, "out of memory for %zu cells", ncells);
+        nb->cell_start = cs;
+        uint32_t *cf = realloc(nb->cell_fill, (ncells + 1) * sizeof *cf);
+        if (!cf)
+            return idm_fail(IDM_ERR_MEMORY, "out of memory for %zu cells", ncells);
+        nb->cell_fill = cf;
+        nb->cell_cap = ncells + 1;
+    }
+
+    /* counting sort of grains by cell */
+    memset(nb->cell_start, 0, (ncells + 1) * sizeof *nb->cell_start);
+    for (int i = 0; i < n; i++) {
+        uint32_t c = (uint32_t)(cell_y(nb, w->y[i]) * nb->ncx + cell_x(nb, w->x[i]));
+        nb->cell_of[i] = c;
+        nb->cell_start[c + 1]++;
+    }
+    for (size_t c = 0; c < ncells; c++)
+        nb->cell_start[c + 1] += nb->cell_start[c];
+    /* stable placement keeps the order within a cell deterministic */
+    memcpy(nb->cell_fill, nb->cell_start, ncells * sizeof(uint32_t));
+    for (int i = 0; i < n; i++)
+        nb->order[nb->cell_fill[nb->cell_of[i]]++] = (uint32_t)i;
+    permute_double(w->x, nb->order, nb->tmp, n);
+    permute_double(w->y, nb->order, nb->tmp, n);
+    permute_double(w->vx, nb->order, nb->tmp, n);
+    permute_double(w->vy, nb->order, nb->tmp, n);
+    permute_double(w->fx, nb->order, nb->tmp, n);
+    permute_double(w->fy, nb->order, nb->tmp, n);
+    permute_double(w->r, nb->order, nb->tmp, n);
+    permute_double(w->inv_m, nb->order, nb->tmp, n);
+    permute_double(w->k_wall, nb->order, nb->tmp, n);
+    for (int k = 0; k < n; k++)
+        nb->tmp_u[k] = w->id[nb->order[k]];
+    memcpy(w->id, nb->tmp_u, (size_t)n * sizeof *w->id);
+
+    /* half list: count, prefix sum, fill (both passes parallel over grains) */
+    uint32_t *start = nb->start;
+    start[0] = 0;
+#pragma omp parallel for schedule(static) num_threads(w->threads)
+    for (int i = 0; i < n; i++)
+        start[i + 1] = scan_grain(w, nb, i, NULL, NULL, 0, 0, model);
+    for (int i = 0; i < n; i++)
+        start[i + 1] += start[i];
+    bool fail = false;
+    size_t cap = nb->pair_cap;
+    nb->nbr = grow(nb->nbr, &cap, start[n], sizeof *nb->nbr, &fail);
+    size_t cap_k = nb->pair_cap;
+    nb->pair_k = grow(nb->pair_k, &cap_k, start[n], sizeof *nb->pair_k, &fail);
+    if (fail)
+        return idm_fail(IDM_ERR_MEMORY, "out of memory for %u neighbour pairs", start[n]);
+    nb->pair_cap = cap < cap_k ? cap : cap_k;
+#pragma omp parallel for schedule(static) num_threads(w->threads)
+    for (int i = 0; i < n; i++)
+        scan_grain(w, nb, i, nb->nbr + start[i], nb->pair_k + start[i], k_ref, r_ref, model);
+
+    memcpy(nb->x_ref, w->x, (size_t)n * sizeof *w->x);
+    memcpy(nb->y_ref, w->y, (size_t)n * sizeof *w->y);
+    idm_status st = build_projectile_list(w, k_ref, r_ref);
+    if (st != IDM_OK)
+        return st;
+    st = partition_threads(w);
+    if (st != IDM_OK)
+        return st;
+    nb->valid = true;
+    w->rebuilds++;
+    return IDM_OK;
+}

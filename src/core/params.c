@@ -1,0 +1,361 @@
+/* Parameters: defaults, INI parsing (libinih), overrides and validation.
+ *
+ * Design: one table, `KEYS`, describes every key (section, type, unit,
+ * range, help). Parsing, printing and range checks all walk the same table,
+ * so a key cannot be documented in one place and validated differently in
+ * another. Values are refused, never clamped: a silently "corrected" value is
+ * a wrong result the user did not ask for.
+ */
+#include "impactdem/params.h"
+
+#include <errno.h>
+#include <ini.h>
+#include <math.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+typedef enum key_type { T_DOUBLE, T_INT, T_U64, T_BOOL, T_MASS, T_STIFF } key_type;
+
+typedef struct key_spec {
+    const char *section;
+    const char *key;
+    key_type type;
+    size_t offset;
+    double min, max;       /* admissible closed range for numbers */
+    bool min_exclusive;    /* true: value must be > min           */
+    const char *unit;
+    const char *help;
+} key_spec;
+
+#define OFF(field) offsetof(idm_params, field)
+static const key_spec KEYS[] = {
+    {"material", "grain_density", T_DOUBLE, OFF(material.grain_density), 0, 1e5, true, "kg/m^3", "grain density rho_g"},
+    {"material", "grain_diameter", T_DOUBLE, OFF(material.grain_diameter), 0, 1, true, "m", "mean grain diameter d_g"},
+    {"material", "effective_modulus", T_DOUBLE, OFF(material.effective_modulus), 0, 1e13, true, "Pa", "E* = E/(1-nu^2)"},
+    {"contact", "stiffness", T_STIFF, OFF(contact.stiffness), 0, 0, false, "", "hertz: k_ij = k sqrt(R_eff/R_ref), R_ref = d_g/4; constant: k_ij = k"},
+    {"contact", "k", T_DOUBLE, OFF(contact.k), 0, 1e15, false, "N/m^1.5", "reference stiffness; 0 = (2/3) E* sqrt(2 d_g)"},
+    {"contact", "gamma", T_DOUBLE, OFF(contact.gamma), 0, 1e3, false, "kg/s", "normal damping coefficient"},
+    {"contact", "clamp_attraction", T_BOOL, OFF(contact.clamp_attraction), 0, 0, false, "", "clamp the total normal force at zero (no pull at contact end)"},
+    {"mass", "model", T_MASS, OFF(mass.model), 0, 0, false, "", "slab: m = rho (pi d^2/4) t, t = slab_factor d_g; sphere: m = rho pi d^3/6"},
+    {"mass", "slab_factor", T_DOUBLE, OFF(mass.slab_factor), 0, 100, true, "", "slab thickness / d_g (2/3 gives a d_g grain the sphere mass)"},
+    {"integration", "dt", T_DOUBLE, OFF(integration.dt), 0, 1e-3, true, "s", "velocity-Verlet time step"},
+    {"integration", "gravity", T_DOUBLE, OFF(integration.gravity), 0, 1e3, false, "m/s^2", "gravity along -y"},
+    {"integration", "skin", T_DOUBLE, OFF(integration.skin), 0, 2, true, "d_g", "Verlet-list skin"},
+    {"integration", "threads", T_INT, OFF(integration.threads), 0, 1024, false, "", "OpenMP threads (0 = OMP_NUM_THREADS or all cores)"},
+    {"integration", "max_overlap", T_DOUBLE, OFF(integration.max_overlap), 0, 1, true, "d_g", "an overlap beyond this stops the run as unstable"},
+    {"bed", "diameter_min", T_DOUBLE, OFF(bed.diameter_min), 0, 10, true, "d_g", "smallest grain diameter"},
+    {"bed", "diameter_max", T_DOUBLE, OFF(bed.diameter_max), 0, 10, true, "d_g", "largest grain diameter"},
+    {"bed", "width", T_DOUBLE, OFF(bed.width), 0, 100, false, "m", "box width (0: given on the command line)"},
+    {"bed", "height", T_DOUBLE, OFF(bed.height), 0, 100, false, "m", "target bed height (0: from grains)"},
+    {"bed", "grains", T_INT, OFF(bed.grains), 0, 1e8, false, "", "number of grains (0: from height)"},
+    {"bed", "seed", T_U64, OFF(bed.seed), 0, 1.8e19, false, "", "random seed of the initial configuration"},
+    {"bed", "fill_fraction", T_DOUBLE, OFF(bed.fill_fraction), 0.05, 0.8, false, "", "packing fraction of the initial dilute rain"},
+    {"bed", "prep_dt", T_DOUBLE, OFF(bed.prep_dt), 0, 1e-4, true, "s", "time step of the accelerated sedimentation stage"},
+    {"bed", "prep_stiffness_factor", T_DOUBLE, OFF(bed.prep_stiffness_factor), 0, 1, true, "", "k multiplier during the accelerated stage"},
+    {"bed", "prep_drag", T_DOUBLE, OFF(bed.prep_drag), 0, 1e5, false, "1/s", "extra viscous drag rate during the accelerated stage"},
+    {"bed", "rest_kinetic", T_DOUBLE, OFF(bed.rest_kinetic), 0, 1, true, "J", "at rest: kinetic energy per grain below this"},
+    {"bed", "rest_speed", T_DOUBLE, OFF(bed.rest_speed), 0, 10, true, "m/s", "at rest: largest grain speed below this"},
+    {"bed", "max_time", T_DOUBLE, OFF(bed.max_time), 0, 100, true, "s", "simulated-time limit of the preparation"},
+    {"impact", "diameter", T_DOUBLE, OFF(impact.diameter), 0, 10, true, "m", "projectile diameter d"},
+    {"impact", "density_ratio", T_DOUBLE, OFF(impact.density_ratio), 0, 1e4, true, "", "rho / rho_g"},
+    {"impact", "impact_speed", T_DOUBLE, OFF(impact.impact_speed), 0, 1e3, false, "m/s", "speed at first contact v_i"},
+    {"impact", "x0", T_DOUBLE, OFF(impact.x0), 0, 1, false, "", "drop abscissa as a fraction of the box width"},
+    {"impact", "gap", T_DOUBLE, OFF(impact.gap), 0, 100, false, "d_g", "initial gap between projectile and surface"},
+    {"impact", "series_interval", T_DOUBLE, OFF(impact.series_interval), 0, 1, true, "s", "time between rows of the time series"},
+    {"impact", "stop_speed", T_DOUBLE, OFF(impact.stop_speed), 0, 100, true, "m/s", "stop rule: speed below this"},
+    {"impact", "stop_hold", T_DOUBLE, OFF(impact.stop_hold), 0, 100, true, "s", "stop rule: maximum depth unchanged for this long"},
+    {"impact", "max_time", T_DOUBLE, OFF(impact.max_time), 0, 1000, true, "s", "time limit after first contact"},
+    {"impact", "checkpoint_minutes", T_DOUBLE, OFF(impact.checkpoint_minutes), 0, 1e6, false, "min", "wall minutes between checkpoints (0 = never)"},
+    {"impact", "snapshot_interval", T_DOUBLE, OFF(impact.snapshot_interval), 0, 100, false, "s", "simulated time between snapshots (0 = none)"},
+};
+#undef OFF
+enum { N_KEYS = sizeof KEYS / sizeof KEYS[0] };
+
+void idm_params_default(idm_params *p)
+{
+    memset(p, 0, sizeof *p);
+    p->material.grain_density = 2520.0;
+    p->material.grain_diameter = 1e-3;
+    p->material.effective_modulus = 69e9;
+    p->contact.stiffness = IDM_STIFFNESS_HERTZ;
+    p->contact.k = 0.0;
+    p->contact.gamma = 0.065;
+    p->contact.clamp_attraction = false;
+    p->mass.model = IDM_MASS_SLAB;
+    p->mass.slab_factor = 2.0 / 3.0;
+    p->integration.dt = 1e-7;
+    p->integration.gravity = 9.8;
+    p->integration.skin = 0.15;
+    p->integration.threads = 0;
+    p->integration.max_overlap = 0.1;
+    p->bed.diameter_min = 0.8;
+    p->bed.diameter_max = 1.2;
+    p->bed.seed = 1;
+    p->bed.fill_fraction = 0.6;
+    p->bed.prep_dt = 4e-7;
+    p->bed.prep_stiffness_factor = 0.01;
+    p->bed.prep_drag = 20.0;
+    p->bed.rest_kinetic = 1e-13;
+    p->bed.rest_speed = 5e-3;
+    p->bed.max_time = 2.0;
+    p->impact.diameter = 30e-3;
+    p->impact.density_ratio = 1.0;
+    p->impact.impact_speed = 1.0;
+    p->impact.x0 = 0.5;
+    p->impact.gap = 0.5;
+    p->impact.series_interval = 1e-5;
+    p->impact.stop_speed = 5e-3;
+    p->impact.stop_hold = 0.02;
+    p->impact.max_time = 1.0;
+    p->impact.checkpoint_minutes = 5.0;
+    p->impact.snapshot_interval = 0.0;
+}
+
+const char *idm_mass_model_name(idm_mass_model m)
+{
+    return m == IDM_MASS_SPHERE ? "sphere" : "slab";
+}
+
+const char *idm_stiffness_model_name(idm_stiffness_model s)
+{
+    return s == IDM_STIFFNESS_CONSTANT ? "constant" : "hertz";
+}
+
+double idm_params_k_ref(const idm_params *p)
+{
+    if (p->contact.k > 0)
+        return p->contact.k;
+    return 2.0 / 3.0 * p->material.effective_modulus * sqrt(2.0 * p->material.grain_diameter);
+}
+
+double idm_params_body_mass(const idm_params *p, double diameter, double density)
+{
+    const double pi = 3.14159265358979323846;
+    if (p->mass.model == IDM_MASS_SPHERE)
+        return density * pi * diameter * diameter * diameter / 6.0;
+    return density * pi * diameter * diameter / 4.0 * p->mass.slab_factor * p->material.grain_diameter;
+}
+
+double idm_params_grain_mass(const idm_params *p, double diameter)
+{
+    return idm_params_body_mass(p, diameter, p->material.grain_density);
+}
+
+static const key_spec *find_key(const char *section, const char *key, bool *section_known)
+{
+    *section_known = false;
+    for (int i = 0; i < N_KEYS; i++) {
+        if (strcmp(KEYS[i].section, section) != 0)
+            continue;
+        *section_known = true;
+        if (strcmp(KEYS[i].key, key) == 0)
+            return &KEYS[i];
+    }
+    return NULL;
+}
+
+static bool parse_double(const char *s, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (end == s || errno == ERANGE)
+        return false;
+    while (*end == ' ' || *end == '\t')
+        end++;
+    if (*end != '\0')
+        return false;
+    *out = v;
+    return true;
+}
+
+static bool parse_bool(const char *s, bool *out)
+{
+    static const char *yes[] = {"true", "yes", "on", "1"};
+    static const char *no[] = {"false", "no", "off", "0"};
+    for (int i = 0; i < 4; i++) {
+        if (strcasecmp(s, yes[i]) == 0) { *out = true; return true; }
+        if (strcasecmp(s, no[i]) == 0) { *out = false; return true; }
+    }
+    return false;
+}
+
+idm_status idm_params_set_value(idm_params *p, const char *section, const char *key,
+                                const char *value, const char *where)
+{
+    bool section_known;
+    const key_spec *k = find_key(section, key, &section_known);
+    if (!section_known)
+        return idm_fail(IDM_ERR_CONFIG, "%s: unknown section [%s]", where, section);
+    if (!k)
+        return idm_fail(IDM_ERR_CONFIG, "%s: unknown key '%s' in section [%s]", where, key, section);
+    char *field = (char *)p + k->offset;
+    switch (k->type) {
+    case T_BOOL: {
+        bool b;
+        if (!parse_bool(value, &b))
+            return idm_fail(IDM_ERR_CONFIG, "%s: %s.%s = '%s' is not a boolean (true/false)", where, section, key, value);
+        *(bool *)field = b;
+        return IDM_OK;
+    }
+    case T_MASS:
+        if (strcmp(value, "slab") == 0) *(idm_mass_model *)field = IDM_MASS_SLAB;
+        else if (strcmp(value, "sphere") == 0) *(idm_mass_model *)field = IDM_MASS_SPHERE;
+        else return idm_fail(IDM_ERR_CONFIG, "%s: %s.%s = '%s' must be slab or sphere", where, section, key, value);
+        return IDM_OK;
+    case T_STIFF:
+        if (strcmp(value, "hertz") == 0) *(idm_stiffness_model *)field = IDM_STIFFNESS_HERTZ;
+        else if (strcmp(value, "constant") == 0) *(idm_stiffness_model *)field = IDM_STIFFNESS_CONSTANT;
+        else return idm_fail(IDM_ERR_CONFIG, "%s: %s.%s = '%s' must be hertz or constant", where, section, key, value);
+        return IDM_OK;
+    default:
+        break;
+    }
+    double v;
+    if (!parse_double(value, &v))
+        return idm_fail(IDM_ERR_CONFIG, "%s: %s.%s = '%s' is not a number", where, section, key, value);
+    if (!isfinite(v))
+        return idm_fail(IDM_ERR_CONFIG, "%s: %s.%s = '%s' is not finite", where, section, key, value);
+    if ((k->type == T_INT || k->type == T_U64) && v != floor(v))
+        return idm_fail(IDM_ERR_CONFIG, "%s: %s.%s = '%s' must be an integer", where, section, key, value);
+    bool below = k->min_exclusive ? !(v > k->min) : !(v >= k->min);
+    if (below || v > k->max)
+        return idm_fail(IDM_ERR_CONFIG, "%s: %s.%s = %s is out of range: must be %s %g and <= %g %s (%s)",
+                        where, section, key, value, k->min_exclusive ? ">" : ">=", k->min, k->max,
+                        k->unit, k->help);
+    switch (k->type) {
+    case T_DOUBLE: *(double *)field = v; break;
+    case T_INT: *(int *)field = (int)v; break;
+    case T_U64: *(uint64_t *)field = (uint64_t)v; break;
+    default: break;
+    }
+    return IDM_OK;
+}
+
+typedef struct ini_ctx {
+    idm_params *p;
+    const char *path;
+    FILE *file;
+    int line;       /* counted by read_line: the handler sees the current line */
+    idm_status status;
+} ini_ctx;
+
+/* fgets wrapper that counts lines (the Debian libinih handler has no line number) */
+static char *read_line(char *str, int num, void *stream)
+{
+    ini_ctx *ctx = stream;
+    char *r = fgets(str, num, ctx->file);
+    if (r)
+        ctx->line++;
+    return r;
+}
+
+static int handle_entry(void *user, const char *section, const char *name, const char *value)
+{
+    ini_ctx *ctx = user;
+    char where[512];
+    snprintf(where, sizeof where, "%s:%d", ctx->path, ctx->line);
+    if (name == NULL) /* a section header alone: check the section exists */
+        return 1;
+    idm_status st = idm_params_set_value(ctx->p, section, name, value, where);
+    if (st != IDM_OK) {
+        ctx->status = st;
+        return 0;
+    }
+    return 1;
+}
+
+idm_status idm_params_load_ini(idm_params *p, const char *path)
+{
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return idm_fail(IDM_ERR_CONFIG, "cannot open configuration file '%s': %s", path, strerror(errno));
+    idm_params work = *p; /* nothing applied unless the whole file is good */
+    ini_ctx ctx = {&work, path, f, 0, IDM_OK};
+    int rc = ini_parse_stream(read_line, &ctx, handle_entry, &ctx);
+    fclose(f);
+    if (ctx.status != IDM_OK)
+        return ctx.status;
+    if (rc > 0)
+        return idm_fail(IDM_ERR_CONFIG, "%s:%d: malformed line (expected [section] or key = value)", path, rc);
+    if (rc < 0)
+        return idm_fail(IDM_ERR_CONFIG, "cannot read configuration file '%s'", path);
+    *p = work;
+    return IDM_OK;
+}
+
+idm_status idm_params_set(idm_params *p, const char *assignment)
+{
+    char buf[512];
+    if (strlen(assignment) >= sizeof buf)
+        return idm_fail(IDM_ERR_CONFIG, "--set '%.40s...': too long", assignment);
+    strcpy(buf, assignment);
+    char *eq = strchr(buf, '=');
+    char *dot = strchr(buf, '.');
+    if (!eq || !dot || dot > eq || dot == buf || eq == dot + 1 || eq[1] == '\0')
+        return idm_fail(IDM_ERR_CONFIG, "--set '%s': expected section.key=value", assignment);
+    *eq = '\0';
+    *dot = '\0';
+    char where[600];
+    snprintf(where, sizeof where, "--set %s", assignment);
+    return idm_params_set_value(p, buf, dot + 1, eq + 1, where);
+}
+
+idm_status idm_params_validate(const idm_params *p)
+{
+    if (p->bed.diameter_min > p->bed.diameter_max)
+        return idm_fail(IDM_ERR_CONFIG, "bed.diameter_min = %g exceeds bed.diameter_max = %g",
+                        p->bed.diameter_min, p->bed.diameter_max);
+    if (p->integration.dt > 0.2 * 3.21 * pow(0.5 * idm_params_grain_mass(p, p->bed.diameter_min * p->material.grain_diameter) /
+                                                  idm_params_k_ref(p), 0.4) * pow(10.0, -0.2))
+        return idm_fail(IDM_ERR_CONFIG,
+                        "integration.dt = %g s is larger than a fifth of the contact time of the smallest grains at 10 m/s: "
+                        "the integration would be inaccurate or unstable", p->integration.dt);
+    return IDM_OK;
+}
+
+static void format_value(const idm_params *p, const key_spec *k, char *out, int size)
+{
+    const char *field = (const char *)p + k->offset;
+    switch (k->type) {
+    case T_DOUBLE: snprintf(out, (size_t)size, "%.17g", *(const double *)field); break;
+    case T_INT: snprintf(out, (size_t)size, "%d", *(const int *)field); break;
+    case T_U64: snprintf(out, (size_t)size, "%llu", (unsigned long long)*(const uint64_t *)field); break;
+    case T_BOOL: snprintf(out, (size_t)size, "%s", *(const bool *)field ? "true" : "false"); break;
+    case T_MASS: snprintf(out, (size_t)size, "%s", idm_mass_model_name(*(const idm_mass_model *)field)); break;
+    case T_STIFF: snprintf(out, (size_t)size, "%s", idm_stiffness_model_name(*(const idm_stiffness_model *)field)); break;
+    }
+}
+
+bool idm_params_entry(const idm_params *p, int index, const char **section, const char **key,
+                      char *value, int value_size)
+{
+    if (index < 0 || index >= N_KEYS)
+        return false;
+    *section = KEYS[index].section;
+    *key = KEYS[index].key;
+    format_value(p, &KEYS[index], value, value_size);
+    return true;
+}
+
+void idm_params_print_ini(const idm_params *p, FILE *out)
+{
+    const char *current = "";
+    char value[64];
+    fprintf(out, "# impactdem effective configuration (SI units; see docs/parameters.md)\n");
+    for (int i = 0; i < N_KEYS; i++) {
+        if (strcmp(current, KEYS[i].section) != 0) {
+            current = KEYS[i].section;
+            fprintf(out, "\n[%s]\n", current);
+        }
+        format_value(p, &KEYS[i], value, sizeof value);
+        fprintf(out, "; %s%s%s%s\n", KEYS[i].help, KEYS[i].unit[0] ? " [" : "", KEYS[i].unit,
+                KEYS[i].unit[0] ? "]" : "");
+        fprintf(out, "%s = %s\n", KEYS[i].key, value);
+    }
+    fprintf(out, "\n; derived: k_ref = %.6g N/m^1.5, grain mass (d_g) = %.6g kg, mass model %s\n",
+            idm_params_k_ref(p), idm_params_grain_mass(p, p->material.grain_diameter),
+            idm_mass_model_name(p->mass.model));
+}

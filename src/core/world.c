@@ -1,0 +1,415 @@
+/* The world: grain storage, the projectile, and the velocity-Verlet step.
+ *
+ * One step is: (deferred closing half kick of the previous step) + opening
+ * half kick + drift, fused in one sweep over the grains together with the
+ * displacement check of the Verlet list; a neighbour rebuild when any grain
+ * may have crossed half the skin; then the force pass. The closing half kick
+ * is deferred to the next step's sweep (or to idm_world_sync), applied as a
+ * separate addition so the arithmetic, and hence the trajectory, is bitwise
+ * the same whichever way the steps are grouped. Damping forces use the
+ * half-step velocities, as LAMMPS's velocity Verlet does.
+ */
+#include "impactdem/world.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "impactdem/contact.h"
+#include "neighbour.h"
+#include "util/clock.h"
+
+static int resolve_threads(int requested)
+{
+#ifdef _OPENMP
+    return requested > 0 ? requested : omp_get_max_threads();
+#else
+    (void)requested;
+    return 1;
+#endif
+}
+
+idm_status idm_world_create(idm_world **out, const idm_params *params, double width, double box_height,
+                            int capacity)
+{
+    *out = NULL;
+    if (!(width > 0) || !isfinite(width))
+        return idm_fail(IDM_ERR_CONFIG, "box width must be positive and finite (got %g m)", width);
+    if (capacity < 1)
+        capacity = 1;
+    idm_world *w = calloc(1, sizeof *w);
+    if (!w)
+        return idm_fail(IDM_ERR_MEMORY, "out of memory creating the world");
+    w->params = *params;
+    w->width = width;
+    w->box_height = box_height > 0 ? box_height : width;
+    w->capacity = capacity;
+    w->k_scale = 1.0;
+    w->threads = resolve_threads(params->integration.threads);
+    size_t c = (size_t)capacity;
+    w->x = malloc(c * sizeof(double));
+    w->y = malloc(c * sizeof(double));
+    w->vx = malloc(c * sizeof(double));
+    w->vy = malloc(c * sizeof(double));
+    w->fx = calloc(c, sizeof(double));
+    w->fy = calloc(c, sizeof(double));
+    w->r = malloc(c * sizeof(double));
+    w->inv_m = malloc(c * sizeof(double));
+    w->k_wall = malloc(c * sizeof(double));
+    w->id = malloc(c * sizeof(uint32_t));
+    if (!w->x || !w->y || !w->vx || !w->vy || !w->fx || !w->fy || !w->r || !w->inv_m || !w->k_wall || !w->id) {
+        idm_world_destroy(w);
+        return idm_fail(IDM_ERR_MEMORY, "out of memory for %d grains", capacity);
+    }
+    idm_status st = idm__neighbour_init(w);
+    if (st != IDM_OK) {
+        idm_world_destroy(w);
+        return st;
+    }
+    *out = w;
+    return IDM_OK;
+}
+
+void idm_world_destroy(idm_world *w)
+{
+    if (!w)
+        return;
+    idm__neighbour_free(w);
+    free(w->x);
+    free(w->y);
+    free(w->vx);
+    free(w->vy);
+    free(w->fx);
+    free(w->fy);
+    free(w->r);
+    free(w->inv_m);
+    free(w->k_wall);
+    free(w->id);
+    free(w);
+}
+
+static double wall_stiffness(const idm_world *w, double r)
+{
+    return idm_pair_stiffness(idm_params_k_ref(&w->params) * w->k_scale, w->params.material.grain_diameter / 4.0,
+                              w->params.contact.stiffness, r, INFINITY);
+}
+
+idm_status idm_world_add_grain(idm_world *w, double x, double y, double vx, double vy, double r, uint32_t id)
+{
+    if (w->n >= w->capacity)
+        return idm_fail(IDM_ERR_ARGUMENT, "world is full (%d grains)", w->capacity);
+    if (!(r > 0) || !isfinite(x) || !isfinite(y) || !isfinite(vx) || !isfinite(vy))
+        return idm_fail(IDM_ERR_FORMAT, "grain %u: radius must be positive and the state finite", id);
+    int i = w->n++;
+    w->x[i] = x;
+    w->y[i] = y;
+    w->vx[i] = vx;
+    w->vy[i] = vy;
+    w->fx[i] = 0.0;
+    w->fy[i] = 0.0;
+    w->r[i] = r;
+    w->inv_m[i] = 1.0 / idm_params_grain_mass(&w->params, 2.0 * r);
+    w->k_wall[i] = wall_stiffness(w, r);
+    w->id[i] = id;
+    w->nb->valid = false;
+    return IDM_OK;
+}
+
+void idm_world_set_projectile(idm_world *w, double x, double y, double vx, double vy, double d, double density)
+{
+    idm_projectile *p = &w->proj;
+    memset(p, 0, sizeof *p);
+    p->active = true;
+    p->x = x;
+    p->y = y;
+    p->vx = vx;
+    p->vy = vy;
+    p->r = 0.5 * d;
+    p->m = idm_params_body_mass(&w->params, d, density);
+    p->inv_m = 1.0 / p->m;
+    w->nb->valid = false;
+}
+
+void idm_world_remove_projectile(idm_world *w)
+{
+    w->proj.active = false;
+    w->nb->valid = false;
+}
+
+void idm_world_invalidate_neighbours(idm_world *w)
+{
+    w->nb->valid = false;
+}
+
+void idm_world_set_stiffness_scale(idm_world *w, double k_scale)
+{
+    w->k_scale = k_scale;
+    for (int i = 0; i < w->n; i++)
+        w->k_wall[i] = wall_stiffness(w, w->r[i]);
+    w->nb->valid = false;
+}
+
+/* Guards run after each force pass and at rebuilds: what went wrong, where,
+ * and what to change. */
+static idm_status check_overlap(const idm_world *w)
+{
+    const double limit = w->params.integration.max_overlap * w->params.material.grain_diameter;
+    if (w->max_overlap > limit || isnan(w->max_overlap))
+        return idm_fail(IDM_ERR_UNSTABLE,
+                        "step %llu (t = %.6g s): an overlap of %.3g d_g exceeds integration.max_overlap = %g d_g; "
+                        "the time step integration.dt = %g s is too large for these speeds and stiffness "
+                        "(reduce it), or the input state is corrupt",
+                        (unsigned long long)w->step, w->time, w->max_overlap / w->params.material.grain_diameter,
+                        w->params.integration.max_overlap, w->params.integration.dt);
+    return IDM_OK;
+}
+
+static idm_status check_state(const idm_world *w)
+{
+    for (int i = 0; i < w->n; i++) {
+        if (!isfinite(w->x[i]) || !isfinite(w->y[i]) || !isfinite(w->vx[i]) || !isfinite(w->vy[i]))
+            return idm_fail(IDM_ERR_UNSTABLE,
+                            "step %llu (t = %.6g s): grain %u has a non-finite position or velocity; "
+                            "reduce integration.dt = %g s", (unsigned long long)w->step, w->time, w->id[i],
+                            w->params.integration.dt);
+        if (w->x[i] < 0.0 || w->x[i] > w->width || w->y[i] < 0.0)
+            return idm_fail(IDM_ERR_ESCAPED,
+                            "step %llu (t = %.6g s): grain %u left the box at (%.6g, %.6g) m (box width %.6g m); "
+                            "the time step integration.dt = %g s is too large or the walls too soft",
+                            (unsigned long long)w->step, w->time, w->id[i], w->x[i], w->y[i], w->width,
+                            w->params.integration.dt);
+    }
+    const idm_projectile *p = &w->proj;
+    if (p->active && (!isfinite(p->x) || !isfinite(p->y) || !isfinite(p->vx) || !isfinite(p->vy)))
+        return idm_fail(IDM_ERR_UNSTABLE, "step %llu: the projectile state is not finite; reduce integration.dt",
+                        (unsigned long long)w->step);
+    return IDM_OK;
+}
+
+idm_status idm_world_compute_forces(idm_world *w)
+{
+    double t0 = idm_clock_seconds();
+    if (!w->nb->valid) {
+        idm_status st = check_state(w);
+        if (st != IDM_OK)
+            return st;
+        st = idm__neighbour_rebuild(w);
+        if (st != IDM_OK)
+            return st;
+    }
+    double t1 = idm_clock_seconds();
+    idm__forces_compute(w);
+    double t2 = idm_clock_seconds();
+    w->timers.neighbour += t1 - t0;
+    w->timers.force += t2 - t1;
+    return check_overlap(w);
+}
+
+/* The fused sweep; `pending` selects whether the deferred half kick is
+ * applied first. Returns the largest squared displacement since the last
+ * rebuild and counts non-finite positions. */
+static inline __attribute__((always_inline)) double
+kick_drift(idm_world *restrict w, const bool pending, long *nonfinite)
+{
+    const int n = w->n;
+    const double dt = w->params.integration.dt, hdt = 0.5 * dt, g = w->params.integration.gravity;
+    const double keep = w->drag > 0 ? 1.0 / (1.0 + w->drag * dt) : 1.0;
+    double *restrict x = w->x, *restrict y = w->y, *restrict vx = w->vx, *restrict vy = w->vy;
+    const double *restrict fx = w->fx, *restrict fy = w->fy, *restrict inv_m = w->inv_m;
+    const double *restrict xr = w->nb->x_ref, *restrict yr = w->nb->y_ref;
+    double maxd2 = 0.0;
+    long bad = 0;
+#pragma omp parallel for schedule(static) reduction(max : maxd2) reduction(+ : bad) num_threads(w->threads) if (w->threads > 1)
+    for (int i = 0; i < n; i++) {
+        const double ax = fx[i] * inv_m[i], ay = fy[i] * inv_m[i] - g;
+        double ux = vx[i], uy = vy[i];
+        if (pending) {
+            ux += hdt * ax;
+            uy += hdt * ay;
+        }
+        ux = (ux + hdt * ax) * keep;
+        uy = (uy + hdt * ay) * keep;
+        vx[i] = ux;
+        vy[i] = uy;
+        const double nx = x[i] + dt * ux, ny = y[i] + dt * uy;
+        x[i] = nx;
+        y[i] = ny;
+        const double ddx = nx - xr[i], ddy = ny - yr[i];
+        const double d2 = ddx * ddx + ddy * ddy;
+        maxd2 = d2 > maxd2 ? d2 : maxd2;
+        bad += !(d2 < INFINITY);
+    }
+    *nonfinite = bad;
+    return maxd2;
+}
+
+static void projectile_kick(idm_world *w, double h)
+{
+    idm_projectile *p = &w->proj;
+    p->vx += h * p->fx * p->inv_m;
+    p->vy += h * (p->fy * p->inv_m - w->params.integration.gravity);
+}
+
+idm_status idm_world_advance(idm_world *w, uint64_t steps)
+{
+    if (!w->nb->valid || w->step == 0) {
+        idm_status st = idm_world_compute_forces(w);
+        if (st != IDM_OK)
+            return st;
+    }
+    const double dt = w->params.integration.dt, hdt = 0.5 * dt;
+    const double skin = w->nb->skin;
+    idm_projectile *p = &w->proj;
+    for (uint64_t s = 0; s < steps; s++) {
+        double t0 = idm_clock_seconds();
+        long nonfinite = 0;
+        double maxd2 = w->kick_pending ? kick_drift(w, true, &nonfinite) : kick_drift(w, false, &nonfinite);
+        double pd = 0.0;
+        if (p->active) {
+            if (w->kick_pending)
+                projectile_kick(w, hdt);
+            projectile_kick(w, hdt);
+            p->x += dt * p->vx;
+            p->y += dt * p->vy;
+            pd = hypot(p->x - w->nb->px_ref, p->y - w->nb->py_ref);
+        }
+        w->kick_pending = true;
+        w->time += dt;
+        w->step++;
+        w->timers.integrate += idm_clock_seconds() - t0;
+        if (nonfinite) {
+            w->nb->valid = false; /* let check_state name the grain */
+            idm_status st = check_state(w);
+            return st != IDM_OK ? st : idm_fail(IDM_ERR_UNSTABLE, "non-finite state at step %llu", (unsigned long long)w->step);
+        }
+        /* the list stays valid while no pair can have closed by a skin */
+        double gd = sqrt(maxd2);
+        if (2.0 * gd > skin || gd + pd > skin)
+            w->nb->valid = false;
+        idm_status st = idm_world_compute_forces(w);
+        if (st != IDM_OK)
+            return st;
+    }
+    return IDM_OK;
+}
+
+void idm_world_sync(idm_world *w)
+{
+    if (!w->kick_pending)
+        return;
+    const double hdt = 0.5 * w->params.integration.dt, g = w->params.integration.gravity;
+    const double keep = 1.0; /* drag is applied with the opening kick only */
+    (void)keep;
+    for (int i = 0; i < w->n; i++) {
+        w->vx[i] += hdt * w->fx[i] * w->inv_m[i];
+        w->vy[i] += hdt * (w->fy[i] * w->inv_m[i] - g);
+    }
+    if (w->proj.active)
+        projectile_kick(w, hdt);
+    w->kick_pending = false;
+}
+
+double idm_world_kinetic_energy(const idm_world *w)
+{
+    double e = 0.0;
+    for (int i = 0; i < w->n; i++)
+        e += 0.5 * (w->vx[i] * w->vx[i] + w->vy[i] * w->vy[i]) / w->inv_m[i];
+    return e;
+}
+
+double idm_world_max_speed(const idm_world *w)
+{
+    double m = 0.0;
+    for (int i = 0; i < w->n; i++) {
+        double v2 = w->vx[i] * w->vx[i] + w->vy[i] * w->vy[i];
+        if (v2 > m)
+            m = v2;
+    }
+    return sqrt(m);
+}
+
+static idm_status ensure_lists(idm_world *w)
+{
+    if (w->nb->valid)
+        return IDM_OK;
+    return idm__neighbour_rebuild(w);
+}
+
+void idm_world_contact_stats(idm_world *w, long *contacts, double *mean_overlap, double *max_overlap)
+{
+    *contacts = 0;
+    *mean_overlap = 0.0;
+    *max_overlap = 0.0;
+    if (ensure_lists(w) != IDM_OK)
+        return;
+    const idm__neighbour *nb = w->nb;
+    double sum = 0.0;
+    for (int i = 0; i < w->n; i++) {
+        for (uint32_t p = nb->start[i]; p < nb->start[i + 1]; p++) {
+            uint32_t j = nb->nbr[p];
+            double ov = w->r[i] + w->r[j] - hypot(w->x[i] - w->x[j], w->y[i] - w->y[j]);
+            if (ov > 0) {
+                (*contacts)++;
+                sum += ov;
+                if (ov > *max_overlap)
+                    *max_overlap = ov;
+            }
+        }
+    }
+    if (*contacts)
+        *mean_overlap = sum / (double)*contacts;
+}
+
+long idm_world_list_contacts(idm_world *w, uint32_t *pairs, long cap)
+{
+    if (ensure_lists(w) != IDM_OK)
+        return -1;
+    const idm__neighbour *nb = w->nb;
+    long count = 0;
+    for (int i = 0; i < w->n; i++) {
+        for (uint32_t p = nb->start[i]; p < nb->start[i + 1]; p++) {
+            uint32_t j = nb->nbr[p];
+            double dx = w->x[i] - w->x[j], dy = w->y[i] - w->y[j], rs = w->r[i] + w->r[j];
+            if (dx * dx + dy * dy < rs * rs) {
+                if (count < cap) {
+                    uint32_t a = w->id[i], b = w->id[j];
+                    pairs[2 * count] = a < b ? a : b;
+                    pairs[2 * count + 1] = a < b ? b : a;
+                }
+                count++;
+            }
+        }
+    }
+    return count;
+}
+
+int idm_world_list_projectile_contacts(idm_world *w, uint32_t *ids, int cap)
+{
+    if (ensure_lists(w) != IDM_OK)
+        return -1;
+    const idm__neighbour *nb = w->nb;
+    int count = 0;
+    for (int q = 0; q < nb->proj_n; q++) {
+        uint32_t j = nb->proj_j[q];
+        double dx = w->proj.x - w->x[j], dy = w->proj.y - w->y[j], rs = w->proj.r + w->r[j];
+        if (dx * dx + dy * dy < rs * rs) {
+            if (count < cap)
+                ids[count] = w->id[j];
+            count++;
+        }
+    }
+    return count;
+}
+
+size_t idm_world_neighbour_pairs(const idm_world *w)
+{
+    return w->nb->start ? (size_t)w->nb->start[w->n] : 0;
+}
+
+size_t idm_world_memory_bytes(const idm_world *w)
+{
+    return (size_t)w->capacity * (9 * sizeof(double) + sizeof(uint32_t)) + idm__neighbour_bytes(w) + sizeof *w;
+}
