@@ -109,6 +109,11 @@ long idm_world_list_contacts(idm_world *w, uint32_t *pairs, long cap);
 /* Grains in contact with the projectile (ids), returns count. */
 int idm_world_list_projectile_contacts(idm_world *w, uint32_t *ids, int cap);
 
+/* Per grain (array order), the sum of the magnitudes of its elastic contact
+ * forces k xi^1.5 over its perimeter 2 pi r (N/m): a 2D pressure proxy for
+ * pictures and diagnostics. */
+idm_status idm_world_contact_pressure(idm_world *w, double *pressure);
+
 /* Number of neighbour pairs held in the Verlet list. */
 size_t idm_world_neighbour_pairs(const idm_world *w);
 /* Bytes allocated by the world (grain arrays + neighbour structures). */

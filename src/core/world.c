@@ -404,6 +404,30 @@ int idm_world_list_projectile_contacts(idm_world *w, uint32_t *ids, int cap)
     return count;
 }
 
+idm_status idm_world_contact_pressure(idm_world *w, double *pressure)
+{
+    idm_status st = ensure_lists(w);
+    if (st != IDM_OK)
+        return st;
+    const idm__neighbour *nb = w->nb;
+    for (int i = 0; i < w->n; i++)
+        pressure[i] = 0.0;
+    for (int i = 0; i < w->n; i++) {
+        for (uint32_t p = nb->start[i]; p < nb->start[i + 1]; p++) {
+            uint32_t j = nb->nbr[p];
+            double ov = w->r[i] + w->r[j] - hypot(w->x[i] - w->x[j], w->y[i] - w->y[j]);
+            if (ov > 0) {
+                double f = nb->pair_k[p] * ov * sqrt(ov);
+                pressure[i] += f;
+                pressure[j] += f;
+            }
+        }
+    }
+    for (int i = 0; i < w->n; i++)
+        pressure[i] /= 2.0 * 3.14159265358979323846 * w->r[i];
+    return IDM_OK;
+}
+
 size_t idm_world_neighbour_pairs(const idm_world *w)
 {
     return w->nb->start ? (size_t)w->nb->start[w->n] : 0;

@@ -1,0 +1,91 @@
+/* impactdem: granular beds: the grain state that one sedimentation produces
+ * and many impacts reuse, with its measured properties and provenance.
+ *
+ * A bed is plain data (caller-owned arrays), convertible to and from a
+ * world. Files are HDF5 (src/io/bed_file.c); see docs/bed-format.md.
+ */
+#ifndef IMPACTDEM_BED_H
+#define IMPACTDEM_BED_H
+
+#include <stdint.h>
+
+#include "impactdem/params.h"
+#include "impactdem/status.h"
+#include "impactdem/world.h"
+
+#define IDM_BED_FORMAT_VERSION 1
+
+/* Measured properties; definitions in idm_bed_measure() and docs/bed.md. */
+typedef struct idm_bed_properties {
+    double packing_fraction;   /* bulk phi, away from walls and surface       */
+    double surface_y;          /* mean surface height (m): z = 0 of impacts   */
+    double surface_roughness;  /* rms of the surface profile about its mean (m) */
+    double coordination;       /* mean contacts per grain (walls excluded)    */
+    double mean_overlap;       /* over grain-grain contacts (m)               */
+    double max_overlap;        /* m                                           */
+    double kinetic_energy;     /* total, J                                    */
+    double max_speed;          /* m/s                                         */
+    double bulk_y_min, bulk_y_max; /* window used for phi (m)                 */
+} idm_bed_properties;
+
+typedef struct idm_bed_provenance {
+    char program_version[32];
+    char created[32];          /* UTC, ISO 8601                               */
+    char protocol[1024];       /* what the preparation did, human-readable    */
+    uint64_t seed;
+    double sim_time;           /* simulated seconds of preparation            */
+    uint64_t steps;
+    double wall_seconds;
+} idm_bed_provenance;
+
+typedef struct idm_bed {
+    int n;
+    double width;              /* box width (m): walls at x = 0 and x = width */
+    double box_height;         /* nominal box height (m), open top            */
+    double *x, *y, *vx, *vy, *r, *m;
+    uint32_t *id;
+    idm_params params;         /* every parameter the bed was prepared with   */
+    idm_bed_properties props;
+    idm_bed_provenance prov;
+} idm_bed;
+
+/* Allocate arrays for n grains (zeroed). */
+idm_status idm_bed_alloc(idm_bed *bed, int n);
+void idm_bed_free(idm_bed *bed);
+
+/* Copy the grains of a synchronised world (in id order) into a bed. */
+idm_status idm_bed_from_world(idm_bed *bed, const idm_world *w);
+/* Create a world holding the bed's grains, with the given parameters (the
+ * contact and integration parameters of an impact may differ from the
+ * bed's). Extra capacity is not needed: the projectile is separate. */
+idm_status idm_bed_to_world(const idm_bed *bed, const idm_params *p, idm_world **out);
+
+/* Measure the properties (fills bed->props):
+ *  - surface profile: the box is cut into columns 2 d_g wide; in each, the
+ *    height of the highest grain top (y + r); surface_y is the mean of the
+ *    profile over the middle 80 % of the width, roughness its rms deviation;
+ *  - packing fraction: area of disks (clipped to the window) over window area,
+ *    window = 3 d_g from the walls, from 3 d_g above the floor to 3 d_g below
+ *    the surface;
+ *  - coordination: grain-grain contacts x 2 / grains (rattlers included);
+ *  - overlaps over grain-grain contacts; kinetic energy and largest speed. */
+idm_status idm_bed_measure(idm_bed *bed);
+
+/* Surface profile: the top (y + r) of the highest grain in each of `ncol`
+ * equal columns across the width; empty columns get NAN. */
+void idm_bed_surface_profile(const idm_bed *bed, int ncol, double *top);
+
+/* HDF5 files (src/io/bed_file.c). Saving writes a temporary file in the
+ * same folder and renames it when complete, so a crash or a full disk never
+ * leaves a half file under the final name. Loading checks the format
+ * version, the dataset sizes, checksums and ranges, and refuses a bad file
+ * whole with a message that names the file and what is wrong. */
+idm_status idm_bed_save(const idm_bed *bed, const char *path);
+idm_status idm_bed_load(idm_bed *bed, const char *path);
+
+/* Exports (src/io/export.c): a LAMMPS data file for atom_style sphere, and a
+ * VTK PolyData (.vtp) with radius, velocity and id as point data. */
+idm_status idm_bed_export_lammps(const idm_bed *bed, const char *path);
+idm_status idm_bed_export_vtk(const idm_bed *bed, const char *path);
+
+#endif
