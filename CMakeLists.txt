@@ -46,6 +46,7 @@ add_library(impactdem STATIC
   src/core/forces.c
   src/core/world.c
   src/core/collide.c
+  src/core/bed.c
 )
 target_include_directories(impactdem PUBLIC include ${CMAKE_BINARY_DIR}/generated PRIVATE src)
 target_include_directories(impactdem SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})

@@ -1,0 +1,187 @@
+/* Beds as plain data: allocation, conversion to and from a world, and the
+ * measured properties (definitions in include/impactdem/bed.h). */
+#include "impactdem/bed.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+idm_status idm_bed_alloc(idm_bed *bed, int n)
+{
+    memset(bed, 0, sizeof *bed);
+    if (n < 0)
+        return idm_fail(IDM_ERR_ARGUMENT, "negative grain count %d", n);
+    size_t c = n > 0 ? (size_t)n : 1;
+    bed->x = calloc(c, sizeof(double));
+    bed->y = calloc(c, sizeof(double));
+    bed->vx = calloc(c, sizeof(double));
+    bed->vy = calloc(c, sizeof(double));
+    bed->r = calloc(c, sizeof(double));
+    bed->m = calloc(c, sizeof(double));
+    bed->id = calloc(c, sizeof(uint32_t));
+    if (!bed->x || !bed->y || !bed->vx || !bed->vy || !bed->r || !bed->m || !bed->id) {
+        idm_bed_free(bed);
+        return idm_fail(IDM_ERR_MEMORY, "out of memory for a bed of %d grains", n);
+    }
+    bed->n = n;
+    idm_params_default(&bed->params);
+    return IDM_OK;
+}
+
+void idm_bed_free(idm_bed *bed)
+{
+    free(bed->x);
+    free(bed->y);
+    free(bed->vx);
+    free(bed->vy);
+    free(bed->r);
+    free(bed->m);
+    free(bed->id);
+    bed->x = bed->y = bed->vx = bed->vy = bed->r = bed->m = NULL;
+    bed->id = NULL;
+    bed->n = 0;
+}
+
+idm_status idm_bed_from_world(idm_bed *bed, const idm_world *w)
+{
+    idm_status st = idm_bed_alloc(bed, w->n);
+    if (st != IDM_OK)
+        return st;
+    bed->width = w->width;
+    bed->box_height = w->box_height;
+    bed->params = w->params;
+    for (int i = 0; i < w->n; i++) {
+        uint32_t k = w->id[i];
+        if (k >= (uint32_t)w->n) {
+            idm_bed_free(bed);
+            return idm_fail(IDM_ERR_ARGUMENT, "grain ids must be 0..n-1 (found %u for n = %d)", k, w->n);
+        }
+        bed->x[k] = w->x[i];
+        bed->y[k] = w->y[i];
+        bed->vx[k] = w->vx[i];
+        bed->vy[k] = w->vy[i];
+        bed->r[k] = w->r[i];
+        bed->m[k] = 1.0 / w->inv_m[i];
+        bed->id[k] = k;
+    }
+    return IDM_OK;
+}
+
+idm_status idm_bed_to_world(const idm_bed *bed, const idm_params *p, idm_world **out)
+{
+    idm_status st = idm_world_create(out, p, bed->width, bed->box_height, bed->n);
+    if (st != IDM_OK)
+        return st;
+    for (int i = 0; i < bed->n; i++) {
+        st = idm_world_add_grain(*out, bed->x[i], bed->y[i], bed->vx[i], bed->vy[i], bed->r[i], bed->id[i]);
+        if (st != IDM_OK) {
+            idm_world_destroy(*out);
+            *out = NULL;
+            return st;
+        }
+    }
+    return IDM_OK;
+}
+
+void idm_bed_surface_profile(const idm_bed *bed, int ncol, double *top)
+{
+    for (int c = 0; c < ncol; c++)
+        top[c] = NAN;
+    for (int i = 0; i < bed->n; i++) {
+        int c = (int)(bed->x[i] / bed->width * ncol);
+        c = c < 0 ? 0 : (c >= ncol ? ncol - 1 : c);
+        double t = bed->y[i] + bed->r[i];
+        if (isnan(top[c]) || t > top[c])
+            top[c] = t;
+    }
+}
+
+/* Area of the part of a disk (centre cx, cy, radius r) inside the horizontal
+ * band y0 <= y <= y1, by integrating the chord length in y (Simpson, fine
+ * enough for grains that straddle the window edge). */
+static double disk_area_in_band(double cy, double r, double y0, double y1)
+{
+    double a = fmax(cy - r, y0), b = fmin(cy + r, y1);
+    if (b <= a)
+        return 0.0;
+    if (a == cy - r && b == cy + r)
+        return M_PI * r * r;
+    const int n = 64;
+    double h = (b - a) / n, s = 0.0;
+    for (int k = 0; k <= n; k++) {
+        double y = a + k * h, u = r * r - (y - cy) * (y - cy);
+        double chord = u > 0 ? 2.0 * sqrt(u) : 0.0;
+        s += chord * (k == 0 || k == n ? 1 : (k % 2 ? 4 : 2));
+    }
+    return s * h / 3.0;
+}
+
+idm_status idm_bed_measure(idm_bed *bed)
+{
+    idm_bed_properties *pr = &bed->props;
+    const double dg = bed->params.material.grain_diameter;
+    /* surface profile over columns 2 d_g wide, middle 80 % of the width */
+    int ncol = (int)(bed->width / (2.0 * dg));
+    if (ncol < 1)
+        ncol = 1;
+    double *top = malloc((size_t)ncol * sizeof *top);
+    if (!top)
+        return idm_fail(IDM_ERR_MEMORY, "out of memory measuring the bed");
+    idm_bed_surface_profile(bed, ncol, top);
+    double sum = 0, sum2 = 0;
+    int used = 0;
+    for (int c = ncol / 10; c < ncol - ncol / 10; c++) {
+        if (isnan(top[c]))
+            continue;
+        sum += top[c];
+        sum2 += top[c] * top[c];
+        used++;
+    }
+    free(top);
+    pr->surface_y = used ? sum / used : 0.0;
+    pr->surface_roughness = used ? sqrt(fmax(0.0, sum2 / used - pr->surface_y * pr->surface_y)) : 0.0;
+
+    /* bulk packing fraction in the window */
+    double x0 = 3 * dg, x1 = bed->width - 3 * dg;
+    double y0 = 3 * dg, y1 = pr->surface_y - 3 * dg;
+    pr->bulk_y_min = y0;
+    pr->bulk_y_max = y1;
+    double area = 0.0;
+    if (x1 > x0 && y1 > y0) {
+        for (int i = 0; i < bed->n; i++) {
+            double cx = bed->x[i], r = bed->r[i];
+            if (cx - r < x0 || cx + r > x1) {
+                /* grains crossing the side edges of the window are counted by
+                 * the fraction of their centre inside: the window is far from
+                 * them relative to its size, so this is a negligible error */
+                if (cx < x0 || cx > x1)
+                    continue;
+            }
+            area += disk_area_in_band(bed->y[i], r, y0, y1);
+        }
+        pr->packing_fraction = area / ((x1 - x0) * (y1 - y0));
+    } else {
+        pr->packing_fraction = NAN;
+    }
+
+    /* contacts: through a world, whose neighbour list is the O(N) search */
+    idm_world *w;
+    idm_params p = bed->params;
+    p.integration.threads = 1;
+    idm_status st = idm_bed_to_world(bed, &p, &w);
+    if (st != IDM_OK)
+        return st;
+    long contacts;
+    idm_world_contact_stats(w, &contacts, &pr->mean_overlap, &pr->max_overlap);
+    idm_world_destroy(w);
+    pr->coordination = bed->n ? 2.0 * (double)contacts / bed->n : 0.0;
+    double ke = 0.0, vmax = 0.0;
+    for (int i = 0; i < bed->n; i++) {
+        double v2 = bed->vx[i] * bed->vx[i] + bed->vy[i] * bed->vy[i];
+        ke += 0.5 * bed->m[i] * v2;
+        vmax = fmax(vmax, v2);
+    }
+    pr->kinetic_energy = ke;
+    pr->max_speed = sqrt(vmax);
+    return IDM_OK;
+}
