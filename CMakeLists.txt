@@ -47,6 +47,8 @@ add_library(impactdem STATIC
   src/core/world.c
   src/core/collide.c
   src/core/bed.c
+  src/analysis/model.c
+  src/analysis/fit.c
 )
 target_include_directories(impactdem PUBLIC include ${CMAKE_BINARY_DIR}/generated PRIVATE src)
 target_include_directories(impactdem SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})

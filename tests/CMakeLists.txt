@@ -14,6 +14,8 @@ idm_test(test_statics)
 idm_test(test_neighbour)
 idm_test(test_determinism)
 idm_test(test_params)
+idm_test(test_model)
+idm_test(test_fit)
 
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(cli_errors PROPERTIES TIMEOUT 120)

@@ -1,0 +1,233 @@
+/* Ordinary least squares with standard errors (include/impactdem/fit.h).
+ *
+ * The normal equations are not formed: X is factorised as Q R by modified
+ * Gram-Schmidt (with y carried as an extra column, which gives Q^T y), then
+ * R b = Q^T y by back substitution and (X^T X)^-1 = R^-1 R^-T. */
+#include "impactdem/fit.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+idm_status idm_fit_ols(const double *X, const double *y, int n, int p, idm_fit *out)
+{
+    if (p < 1 || p > IDM_FIT_MAX_P)
+        return idm_fail(IDM_ERR_ARGUMENT, "fit: %d parameters asked, between 1 and %d supported", p, IDM_FIT_MAX_P);
+    if (n <= p)
+        return idm_fail(IDM_ERR_ARGUMENT, "fit: %d points for %d parameters, at least %d needed", n, p, p + 1);
+    for (int i = 0; i < n; i++) {
+        if (!isfinite(y[i]))
+            return idm_fail(IDM_ERR_ARGUMENT, "fit: y[%d] = %g is not finite", i, y[i]);
+        for (int j = 0; j < p; j++)
+            if (!isfinite(X[(size_t)i * p + j]))
+                return idm_fail(IDM_ERR_ARGUMENT, "fit: X[%d][%d] = %g is not finite", i, j, X[(size_t)i * p + j]);
+    }
+    const int q = p + 1; /* columns of [X y] */
+    double *A = malloc((size_t)n * q * sizeof *A);
+    if (!A)
+        return idm_fail(IDM_ERR_MEMORY, "fit: no memory for %d x %d design", n, p);
+    for (int i = 0; i < n; i++) {
+        memcpy(A + (size_t)i * q, X + (size_t)i * p, (size_t)p * sizeof *A);
+        A[(size_t)i * q + p] = y[i];
+    }
+    double R[IDM_FIT_MAX_P][IDM_FIT_MAX_P + 1] = {{0}};
+    for (int j = 0; j < p; j++) {
+        double orig = 0, norm = 0;
+        for (int i = 0; i < n; i++)
+            orig += X[(size_t)i * p + j] * X[(size_t)i * p + j];
+        for (int i = 0; i < n; i++)
+            norm += A[(size_t)i * q + j] * A[(size_t)i * q + j];
+        norm = sqrt(norm);
+        if (!(norm > 1e-10 * sqrt(orig)) || norm == 0) {
+            free(A);
+            return idm_fail(IDM_ERR_ARGUMENT,
+                            "fit: design column %d is (nearly) a combination of the others over %d points "
+                            "(e.g. all x values equal): the fit is undetermined", j, n);
+        }
+        R[j][j] = norm;
+        for (int i = 0; i < n; i++)
+            A[(size_t)i * q + j] /= norm;
+        for (int k = j + 1; k < q; k++) {
+            double dot = 0;
+            for (int i = 0; i < n; i++)
+                dot += A[(size_t)i * q + j] * A[(size_t)i * q + k];
+            R[j][k] = dot;
+            for (int i = 0; i < n; i++)
+                A[(size_t)i * q + k] -= dot * A[(size_t)i * q + j];
+        }
+    }
+    free(A);
+    idm_fit f = {0};
+    memset(&f, 0, sizeof f);
+    f.n = n;
+    f.p = p;
+    f.dof = n - p;
+    for (int j = p - 1; j >= 0; j--) {
+        double s = R[j][p];
+        for (int k = j + 1; k < p; k++)
+            s -= R[j][k] * f.coef[k];
+        f.coef[j] = s / R[j][j];
+    }
+    /* Rinv, upper triangular */
+    double Ri[IDM_FIT_MAX_P][IDM_FIT_MAX_P] = {{0}};
+    for (int j = 0; j < p; j++) {
+        Ri[j][j] = 1.0 / R[j][j];
+        for (int i = j - 1; i >= 0; i--) {
+            double s = 0;
+            for (int k = i + 1; k <= j; k++)
+                s += R[i][k] * Ri[k][j];
+            Ri[i][j] = -s / R[i][i];
+        }
+    }
+    double rss = 0, mean = 0, tss = 0;
+    for (int i = 0; i < n; i++)
+        mean += y[i];
+    mean /= n;
+    for (int i = 0; i < n; i++) {
+        double fit = 0;
+        for (int j = 0; j < p; j++)
+            fit += X[(size_t)i * p + j] * f.coef[j];
+        rss += (y[i] - fit) * (y[i] - fit);
+        tss += (y[i] - mean) * (y[i] - mean);
+    }
+    f.rss = rss;
+    f.sigma2 = rss / f.dof;
+    f.r2 = tss > 0 ? 1.0 - rss / tss : 1.0;
+    for (int a = 0; a < p; a++)
+        for (int b = 0; b < p; b++) {
+            double s = 0;
+            for (int k = (a > b ? a : b); k < p; k++)
+                s += Ri[a][k] * Ri[b][k];
+            f.cov[a][b] = f.sigma2 * s;
+        }
+    for (int j = 0; j < p; j++)
+        f.se[j] = sqrt(f.cov[j][j]);
+    *out = f;
+    return IDM_OK;
+}
+
+static idm_status idm__line(const double *x, const double *y, int n, int through_origin, idm_line_fit *out)
+{
+    if (n < 0 || (n > 0 && (!x || !y)))
+        return idm_fail(IDM_ERR_ARGUMENT, "line fit: no data arrays");
+    const int p = through_origin ? 1 : 2;
+    double *X = malloc((size_t)(n > 0 ? n : 1) * p * sizeof *X);
+    if (!X)
+        return idm_fail(IDM_ERR_MEMORY, "line fit: no memory for %d points", n);
+    for (int i = 0; i < n; i++) {
+        if (through_origin) {
+            X[i] = x[i];
+        } else {
+            X[2 * i] = 1.0;
+            X[2 * i + 1] = x[i];
+        }
+    }
+    idm_fit f = {0};
+    idm_status st = idm_fit_ols(X, y, n, p, &f);
+    free(X);
+    if (st != IDM_OK)
+        return st;
+    idm_line_fit r = {0};
+    if (through_origin) {
+        r.slope = f.coef[0];
+        r.slope_se = f.se[0];
+    } else {
+        r.intercept = f.coef[0];
+        r.intercept_se = f.se[0];
+        r.slope = f.coef[1];
+        r.slope_se = f.se[1];
+    }
+    r.sigma = sqrt(f.sigma2);
+    r.n = f.n;
+    r.dof = f.dof;
+    *out = r;
+    return IDM_OK;
+}
+
+idm_status idm_fit_line(const double *x, const double *y, int n, idm_line_fit *out)
+{
+    return idm__line(x, y, n, 0, out);
+}
+
+idm_status idm_fit_proportional(const double *x, const double *y, int n, idm_line_fit *out)
+{
+    return idm__line(x, y, n, 1, out);
+}
+
+idm_status idm_fit_power(const double *x, const double *y, int n, idm_power_fit *out)
+{
+    if (n < 0 || (n > 0 && (!x || !y)))
+        return idm_fail(IDM_ERR_ARGUMENT, "power-law fit: no data arrays");
+    double *lx = malloc((size_t)(n > 0 ? n : 1) * 2 * sizeof *lx);
+    if (!lx)
+        return idm_fail(IDM_ERR_MEMORY, "power-law fit: no memory for %d points", n);
+    double *ly = lx + (n > 0 ? n : 1);
+    for (int i = 0; i < n; i++) {
+        if (!(x[i] > 0 && y[i] > 0 && isfinite(x[i]) && isfinite(y[i]))) {
+            free(lx);
+            return idm_fail(IDM_ERR_ARGUMENT, "power-law fit: point %d (x = %g, y = %g) is not positive and finite",
+                            i, x[i], y[i]);
+        }
+        lx[i] = log(x[i]);
+        ly[i] = log(y[i]);
+    }
+    idm_line_fit l = {0};
+    idm_status st = idm_fit_line(lx, ly, n, &l);
+    free(lx);
+    if (st != IDM_OK)
+        return st;
+    idm_power_fit r;
+    r.exponent = l.slope;
+    r.exponent_se = l.slope_se;
+    r.log_prefactor = l.intercept;
+    r.log_prefactor_se = l.intercept_se;
+    r.prefactor = exp(l.intercept);
+    r.prefactor_se = r.prefactor * l.intercept_se;
+    r.n = l.n;
+    r.dof = l.dof;
+    *out = r;
+    return IDM_OK;
+}
+
+idm_status idm_fit_scaling(const double *delta_over_d, const double *rho_ratio, const double *H_over_d, int n,
+                           idm_scaling_fit *out)
+{
+    if (n < 0 || (n > 0 && (!delta_over_d || !rho_ratio || !H_over_d)))
+        return idm_fail(IDM_ERR_ARGUMENT, "scaling fit: no data arrays");
+    double *X = malloc((size_t)(n > 0 ? n : 1) * 4 * sizeof *X);
+    if (!X)
+        return idm_fail(IDM_ERR_MEMORY, "scaling fit: no memory for %d points", n);
+    double *y = X + (size_t)(n > 0 ? n : 1) * 3;
+    for (int i = 0; i < n; i++) {
+        double a = delta_over_d[i], b = rho_ratio[i], c = H_over_d[i];
+        if (!(a > 0 && b > 0 && c > 0 && isfinite(a) && isfinite(b) && isfinite(c))) {
+            free(X);
+            return idm_fail(IDM_ERR_ARGUMENT,
+                            "scaling fit: point %d (delta/d = %g, rho/rho_g = %g, H/d = %g) is not positive and finite",
+                            i, a, b, c);
+        }
+        X[3 * i] = 1.0;
+        X[3 * i + 1] = log(b);
+        X[3 * i + 2] = log(c);
+        y[i] = log(a);
+    }
+    idm_fit f = {0};
+    idm_status st = idm_fit_ols(X, y, n, 3, &f);
+    free(X);
+    if (st != IDM_OK)
+        return st;
+    idm_scaling_fit r;
+    r.log_A = f.coef[0];
+    r.log_A_se = f.se[0];
+    r.A = exp(f.coef[0]);
+    r.A_se = r.A * f.se[0];
+    r.beta = f.coef[1];
+    r.beta_se = f.se[1];
+    r.alpha = f.coef[2];
+    r.alpha_se = f.se[2];
+    r.cov_alpha_beta = f.cov[1][2];
+    r.n = f.n;
+    r.dof = f.dof;
+    *out = r;
+    return IDM_OK;
+}
