@@ -49,6 +49,7 @@ add_library(impactdem STATIC
   src/core/bed.c
   src/analysis/model.c
   src/analysis/fit.c
+  src/run/prepare.c
 )
 target_include_directories(impactdem PUBLIC include ${CMAKE_BINARY_DIR}/generated PRIVATE src)
 target_include_directories(impactdem SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})

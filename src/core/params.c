@@ -94,8 +94,8 @@ void idm_params_default(idm_params *p)
     p->bed.diameter_max = 1.2;
     p->bed.seed = 1;
     p->bed.fill_fraction = 0.6;
-    p->bed.prep_dt = 4e-7;
-    p->bed.prep_stiffness_factor = 0.01;
+    p->bed.prep_dt = 6e-7;
+    p->bed.prep_stiffness_factor = 1e-2;
     p->bed.prep_drag = 20.0;
     p->bed.rest_kinetic = 1e-13;
     p->bed.rest_speed = 5e-3;

@@ -1,0 +1,225 @@
+/* Bed preparation by sedimentation: the protocol of include/impactdem/prepare.h.
+ *
+ * Why the accelerated stage cannot change the result: frictionless disks
+ * settle into a random packing whose structure is set by geometry, not by
+ * the contact stiffness, as long as overlaps stay tiny (here < 1e-3 d_g with
+ * the softened law against ~1e-5 d_g with the true one); and the final
+ * stages run the true law and time step, so the bed that impacts see is in
+ * equilibrium under exactly the model of the impact runs.
+ */
+#include "impactdem/prepare.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+#include "impactdem/version.h"
+#include "util/clock.h"
+#include "util/rng.h"
+
+int idm_prepare_grains_for_height(const idm_params *p, double width, double height, double phi)
+{
+    const double a = p->bed.diameter_min, b = p->bed.diameter_max, dg = p->material.grain_diameter;
+    const double mean_d2 = (a * a + a * b + b * b) / 3.0 * dg * dg; /* <d^2>, d uniform in [a, b] */
+    return (int)floor(phi * width * height / (M_PI / 4.0 * mean_d2) + 0.5);
+}
+
+/* Stage A: rows 1.22 d_max apart (no overlap between rows), grains along a
+ * row separated by random gaps whose mean sets the fill fraction. */
+static idm_status place_rain(idm_world *w, const idm_params *p, int grains, idm_rng *rng, double *top)
+{
+    const double dg = p->material.grain_diameter;
+    const double dmin = p->bed.diameter_min * dg, dmax = p->bed.diameter_max * dg;
+    const double row_h = 1.02 * dmax;
+    const double mean_d = 0.5 * (dmin + dmax);
+    const double mean_area = M_PI / 4.0 * (dmin * dmin + dmin * dmax + dmax * dmax) / 3.0;
+    /* fill = mean_area / (row_h * (mean_d + mean_gap)) */
+    double mean_gap = mean_area / (p->bed.fill_fraction * row_h) - mean_d;
+    if (mean_gap < 0.02 * dg)
+        mean_gap = 0.02 * dg;
+    int placed = 0, row = 0;
+    double y = 0.5 * row_h + 0.01 * dg;
+    while (placed < grains) {
+        double x = idm_rng_range(rng, 0.0, 2.0 * mean_gap); /* random row offset */
+        double r_prev = 0.0;
+        for (;;) {
+            double r = 0.5 * idm_rng_range(rng, dmin, dmax);
+            double gap = idm_rng_range(rng, 0.0, 2.0 * mean_gap);
+            double cx = (r_prev == 0.0 ? x + r + 0.01 * dg : x + r_prev + gap + r);
+            if (cx + r > w->width - 0.01 * dg)
+                break;
+            double vx = idm_rng_range(rng, -0.01, 0.01), vy = idm_rng_range(rng, -0.01, 0.01);
+            idm_status st = idm_world_add_grain(w, cx, y, vx, vy, r, (uint32_t)placed);
+            if (st != IDM_OK)
+                return st;
+            placed++;
+            x = cx;
+            r_prev = r;
+            if (placed == grains)
+                break;
+        }
+        if (++row > 10 * grains + 10)
+            return idm_fail(IDM_ERR_CONFIG, "the box (width %g m) is too narrow for one grain", w->width);
+        y += row_h;
+    }
+    *top = y + 0.5 * row_h;
+    return IDM_OK;
+}
+
+typedef struct stage_state {
+    const idm_params *p;
+    idm_world *w;
+    idm_prepare_callback callback;
+    void *user;
+    double t_start_wall;
+    double sim_time;
+    uint64_t steps;
+} stage_state;
+
+static void report(stage_state *s, const char *stage, double ke, double vmax)
+{
+    if (!s->callback)
+        return;
+    idm_prepare_progress pr = {stage, s->sim_time, s->steps, ke, vmax, idm_clock_seconds() - s->t_start_wall};
+    s->callback(s->user, &pr);
+}
+
+/* Advance in chunks; stop when done() says so after min_time, or at max_time. */
+static idm_status run_stage(stage_state *s, const char *stage, uint64_t chunk, double min_time, double max_time,
+                            double ke_below, double vmax_below, bool *reached)
+{
+    idm_world *w = s->w;
+    const double t0 = w->time;
+    *reached = false;
+    while (w->time - t0 < max_time) {
+        uint64_t before = w->step;
+        idm_status st = idm_world_advance(w, chunk);
+        s->steps += w->step - before;
+        s->sim_time += (double)(w->step - before) * w->params.integration.dt;
+        if (st != IDM_OK)
+            return st;
+        idm_world_sync(w);
+        double ke = idm_world_kinetic_energy(w) / (w->n ? w->n : 1), vmax = idm_world_max_speed(w);
+        report(s, stage, ke, vmax);
+        if (w->time - t0 >= min_time && ke < ke_below && vmax < vmax_below) {
+            *reached = true;
+            return IDM_OK;
+        }
+    }
+    return IDM_OK;
+}
+
+idm_status idm_bed_prepare(const idm_params *p, double width, int grains, idm_bed *out,
+                           idm_prepare_callback callback, void *user)
+{
+    memset(out, 0, sizeof *out);
+    if (grains < 1)
+        return idm_fail(IDM_ERR_CONFIG, "a bed needs at least one grain (got %d)", grains);
+    if (!(width > 4 * p->bed.diameter_max * p->material.grain_diameter))
+        return idm_fail(IDM_ERR_CONFIG, "box width %g m is too narrow for grains of %g m", width,
+                        p->bed.diameter_max * p->material.grain_diameter);
+    const double t_wall0 = idm_clock_seconds();
+    idm_rng rng;
+    idm_rng_seed(&rng, p->bed.seed);
+    const double g = p->integration.gravity;
+    const double dg = p->material.grain_diameter;
+    double est_height = grains * (M_PI / 4 * dg * dg) / (0.83 * width);
+
+    /* stage B parameters: soft law, longer step, drag */
+    idm_params soft = *p;
+    soft.integration.dt = p->bed.prep_dt;
+    idm_world *w;
+    idm_status st = idm_world_create(&w, &soft, width, 1.5 * est_height + 10 * dg, grains);
+    if (st != IDM_OK)
+        return st;
+    double rain_top = 0.0;
+    st = place_rain(w, p, grains, &rng, &rain_top);
+    if (st != IDM_OK)
+        goto done;
+    idm_world_set_stiffness_scale(w, p->bed.prep_stiffness_factor);
+    w->drag = p->bed.prep_drag;
+    stage_state s = {p, w, callback, user, t_wall0, 0.0, 0};
+    /* the top row must fall the compaction distance: twice the free-fall time */
+    double fall = fmax(rain_top - est_height, dg);
+    double t_fall = 2.0 * sqrt(2.0 * fall / (g > 0 ? g : 1.0)) + 1.0 / (p->bed.prep_drag > 0 ? p->bed.prep_drag : 1.0);
+    bool reached;
+    const double m_g = idm_params_grain_mass(p, dg);
+    const double soft_ke = 1e-3 * m_g * g * dg; /* a thousandth of a grain's lift energy */
+    st = run_stage(&s, "sediment", 2000, t_fall, p->bed.max_time, soft_ke, 1e-2, &reached);
+    if (st != IDM_OK)
+        goto done;
+    double t_sediment = s.sim_time;
+    uint64_t steps_sediment = s.steps;
+
+    /* stage C: harden in decades, each with its own time step (dt ~ k^{-2/5})
+     * and a strong drag that removes the elastic energy the
+     * stiffer law releases; a single jump injects (k_true/k_soft) times the
+     * stored energy and the bed takes ~100x longer to calm down (measured) */
+    const double quench = 5.0 * p->bed.prep_drag;
+    double k_now = p->bed.prep_stiffness_factor;
+    while (k_now < 1.0) {
+        k_now = fmin(1.0, 10.0 * k_now);
+        /* grains are nearly at rest: contacts are long (v^-1/5) and the stiffest
+         * linearised contact has omega dt < 1 at 5 dt, so the quench may use it */
+        w->params.integration.dt = fmin(p->bed.prep_dt, 5.0 * p->integration.dt * pow(k_now, -0.4));
+        idm_world_set_stiffness_scale(w, k_now);
+        w->drag = quench;
+        double min_t = 2e-3; /* a few acoustic transit times of the bed */
+        st = run_stage(&s, "harden", 1000, min_t, k_now < 1.0 ? min_t : p->bed.max_time,
+                       k_now < 1.0 ? INFINITY : 0.1 * p->bed.rest_kinetic, k_now < 1.0 ? INFINITY : p->bed.rest_speed,
+                       &reached);
+        if (st != IDM_OK)
+            goto done;
+    }
+    w->params.integration.dt = p->integration.dt;
+    double t_harden = s.sim_time - t_sediment;
+
+    /* stage D: the true model, nothing added */
+    w->drag = 0.0;
+    st = run_stage(&s, "relax", 1000, 2000 * p->integration.dt, p->bed.max_time, p->bed.rest_kinetic,
+                   p->bed.rest_speed, &reached);
+    if (st != IDM_OK)
+        goto done;
+    if (!reached) {
+        st = idm_fail(IDM_ERR_UNSTABLE,
+                      "the bed did not come to rest within bed.max_time = %g s of relaxation "
+                      "(kinetic energy per grain %.3g J, rest_kinetic %.3g J); raise bed.max_time",
+                      p->bed.max_time, idm_world_kinetic_energy(w) / w->n, p->bed.rest_kinetic);
+        goto done;
+    }
+    double t_relax = s.sim_time - t_sediment - t_harden;
+
+    st = idm_bed_from_world(out, w);
+    if (st != IDM_OK)
+        goto done;
+    out->params = *p; /* the true parameters, not the softened ones */
+    out->box_height = w->box_height;
+    st = idm_bed_measure(out);
+    if (st != IDM_OK) {
+        idm_bed_free(out);
+        goto done;
+    }
+    idm_bed_provenance *pv = &out->prov;
+    snprintf(pv->program_version, sizeof pv->program_version, "%s", IDM_VERSION_STRING);
+    time_t now = time(NULL);
+    struct tm tmv;
+    gmtime_r(&now, &tmv);
+    strftime(pv->created, sizeof pv->created, "%Y-%m-%dT%H:%M:%SZ", &tmv);
+    pv->seed = p->bed.seed;
+    pv->sim_time = s.sim_time;
+    pv->steps = s.steps;
+    pv->wall_seconds = idm_clock_seconds() - t_wall0;
+    snprintf(pv->protocol, sizeof pv->protocol,
+             "rain of %d grains at fill fraction %.3g (diameters uniform %.3g-%.3g d_g, seed %llu); "
+             "sediment %.4g s: k x %.3g, dt %.3g s, drag %.3g 1/s (%llu steps); "
+             "harden %.4g s: k x10 per stage up to the true k, dt ~ k^-0.4 down to 5 x %.3g s, drag %.3g 1/s; "
+             "relax %.4g s: true model, no drag, until KE/grain < %.3g J and max speed < %.3g m/s",
+             grains, p->bed.fill_fraction, p->bed.diameter_min, p->bed.diameter_max,
+             (unsigned long long)p->bed.seed, t_sediment, p->bed.prep_stiffness_factor, p->bed.prep_dt,
+             p->bed.prep_drag, (unsigned long long)steps_sediment, t_harden, p->integration.dt, quench, t_relax,
+             p->bed.rest_kinetic, p->bed.rest_speed);
+done:
+    idm_world_destroy(w);
+    return st;
+}
