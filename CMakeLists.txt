@@ -49,7 +49,16 @@ add_library(impactdem STATIC
   src/core/bed.c
   src/analysis/model.c
   src/analysis/fit.c
+  src/analysis/runs.c
+  src/analysis/analyze.c
+  src/analysis/analyze_report.c
   src/run/prepare.c
+  src/run/impact.c
+  src/io/checkpoint.c
+  src/io/file_util.c
+  src/io/bed_file.c
+  src/io/export.c
+  src/io/render.c
 )
 target_include_directories(impactdem PUBLIC include ${CMAKE_BINARY_DIR}/generated PRIVATE src)
 target_include_directories(impactdem SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
@@ -61,6 +70,15 @@ add_executable(impactdem_cli
   src/cli/cli_common.c
   src/cli/cmd_collide.c
   src/cli/cmd_config.c
+  src/cli/cmd_model.c
+  src/cli/cmd_analyze.c
+  src/cli/cmd_prepare.c
+  src/cli/cmd_impact.c
+  src/cli/cmd_bench.c
+  src/cli/cli_bed.c
+  src/cli/cmd_inspect.c
+  src/cli/cmd_export.c
+  src/cli/cmd_render.c
 )
 set_target_properties(impactdem_cli PROPERTIES OUTPUT_NAME impactdem)
 target_include_directories(impactdem_cli PRIVATE src)

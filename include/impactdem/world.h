@@ -119,6 +119,18 @@ size_t idm_world_neighbour_pairs(const idm_world *w);
 /* Bytes allocated by the world (grain arrays + neighbour structures). */
 size_t idm_world_memory_bytes(const idm_world *w);
 
+/* Checkpoint support. The reference positions of the last neighbour build
+ * (grains in array order, and the projectile's) ... */
+const double *idm_world_reference_x(const idm_world *w);
+const double *idm_world_reference_y(const idm_world *w);
+void idm_world_projectile_reference(const idm_world *w, double *px, double *py);
+/* ... and the inverse: with the grains already in the saved array order and
+ * state, rebuild the neighbour lists exactly as they were built at the
+ * reference positions, then recompute forces. A run resumed this way
+ * continues bit for bit as if never stopped. */
+idm_status idm_world_restore_neighbours(idm_world *w, const double *x_ref, const double *y_ref, double px_ref,
+                                        double py_ref);
+
 /* Force a neighbour rebuild at the next step. */
 void idm_world_invalidate_neighbours(idm_world *w);
 

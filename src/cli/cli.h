@@ -56,5 +56,22 @@ bool cli_is_tty(void);
 
 int cmd_collide(int argc, char **argv);
 int cmd_config(int argc, char **argv);
+int cmd_model(int argc, char **argv);
+int cmd_analyze(int argc, char **argv);
+int cmd_prepare(int argc, char **argv);
+int cmd_impact(int argc, char **argv);
+int cmd_bench(int argc, char **argv);
+int cmd_inspect(int argc, char **argv);
+int cmd_export(int argc, char **argv);
+int cmd_render(int argc, char **argv);
+
+/* Bed-reading commands (src/cli/cli_bed.c). Load a bed file, printing the
+ * error; returns 0 or the exit code (2 also for a missing file). */
+struct idm_bed;
+int cli_load_bed(const char *command, const char *path, struct idm_bed *bed);
+/* Exactly one positional argument, the bed file, at argv[first]; refuses
+ * --config/--set. Returns 0 or the exit code (message printed). */
+int cli_bed_arguments(const char *command, const cli_common *c, int argc, char **argv, int first,
+                      const char **path, const char *help);
 
 #endif

@@ -14,6 +14,14 @@ typedef struct command {
 static const command COMMANDS[] = {
     {"collide", cmd_collide, "two-grain collision: restitution e_n and contact time t_c"},
     {"config", cmd_config, "print the full effective configuration with units"},
+    {"model", cmd_model, "eq. (4.2) of the paper: delta and t_s of the two-force model"},
+    {"analyze", cmd_analyze, "a sweep of runs: alpha, beta, A, a_z, a_v, d_1, t_s plateau; figs. 1-7"},
+    {"prepare", cmd_prepare, "prepare a granular bed by sedimentation (HDF5 bed file)"},
+    {"impact", cmd_impact, "throw the projectile onto a bed: z(t), v(t), force, delta, t_s"},
+    {"bench", cmd_bench, "cost per particle-step on a settled bed (PERF line)"},
+    {"inspect", cmd_inspect, "a bed file: grains, box, measured properties, provenance"},
+    {"export", cmd_export, "a bed file as LAMMPS data (atom_style sphere) and/or VTK (.vtp)"},
+    {"render", cmd_render, "a bed file as a PNG picture coloured by speed, pressure or id"},
 };
 enum { N_COMMANDS = sizeof COMMANDS / sizeof COMMANDS[0] };
 

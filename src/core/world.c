@@ -437,3 +437,53 @@ size_t idm_world_memory_bytes(const idm_world *w)
 {
     return (size_t)w->capacity * (9 * sizeof(double) + sizeof(uint32_t)) + idm__neighbour_bytes(w) + sizeof *w;
 }
+
+const double *idm_world_reference_x(const idm_world *w)
+{
+    return w->nb->x_ref;
+}
+
+const double *idm_world_reference_y(const idm_world *w)
+{
+    return w->nb->y_ref;
+}
+
+void idm_world_projectile_reference(const idm_world *w, double *px, double *py)
+{
+    *px = w->nb->px_ref;
+    *py = w->nb->py_ref;
+}
+
+idm_status idm_world_restore_neighbours(idm_world *w, const double *x_ref, const double *y_ref, double px_ref,
+                                        double py_ref)
+{
+    const int n = w->n;
+    double *x_now = malloc((size_t)(n ? n : 1) * sizeof *x_now), *y_now = malloc((size_t)(n ? n : 1) * sizeof *y_now);
+    if (!x_now || !y_now) {
+        free(x_now);
+        free(y_now);
+        return idm_fail(IDM_ERR_MEMORY, "out of memory restoring the neighbour lists");
+    }
+    memcpy(x_now, w->x, (size_t)n * sizeof *x_now);
+    memcpy(y_now, w->y, (size_t)n * sizeof *y_now);
+    memcpy(w->x, x_ref, (size_t)n * sizeof *x_now);
+    memcpy(w->y, y_ref, (size_t)n * sizeof *y_now);
+    double px = w->proj.x, py = w->proj.y;
+    w->proj.x = px_ref;
+    w->proj.y = py_ref;
+    uint64_t rebuilds = w->rebuilds;
+    /* grains saved in the order of a sort at the reference positions: the
+     * stable counting sort is the identity, and the lists come out the same */
+    idm_status st = idm__neighbour_rebuild(w);
+    w->rebuilds = rebuilds;
+    memcpy(w->x, x_now, (size_t)n * sizeof *x_now);
+    memcpy(w->y, y_now, (size_t)n * sizeof *y_now);
+    w->proj.x = px;
+    w->proj.y = py;
+    free(x_now);
+    free(y_now);
+    if (st != IDM_OK)
+        return st;
+    idm__forces_compute(w);
+    return check_overlap(w);
+}

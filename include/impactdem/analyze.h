@@ -1,0 +1,169 @@
+/* impactdem: analysis of a sweep of impact runs, reproducing figs. 1-7 and
+ * eqs. (2.1), (4.2) of Seguin et al. (EPL 2009). Every definition (windows,
+ * thresholds, fits, error estimates) is in docs/analysis.md.
+ *
+ * Input: a directory tree; each folder holding summary.json is one run
+ * (series.csv beside it), each folder holding failed.json and no summary.json
+ * is one failed run. Folders that hold neither are searched (depth <= 12,
+ * symbolic links followed); a run folder is not searched further.
+ *
+ * Every estimate is an idm_estimate: value, standard error, number of runs
+ * (or points) behind it, and ok = false with a reason when there were too few
+ * data; a quantity that could not be fitted is never given a number.
+ */
+#ifndef IMPACTDEM_ANALYZE_H
+#define IMPACTDEM_ANALYZE_H
+
+#include <stdbool.h>
+#include <stdio.h>
+
+#include "impactdem/status.h"
+
+#define IDM_ANALYSIS_MAX_DEPTHS 16
+
+/* One run: the numbers of its summary.json. */
+typedef struct idm_run {
+    char *dir;  /* folder, as found under the analysed directory */
+    char *name; /* folder relative to the analysed directory     */
+    double delta, t_s, v_i, h, H, rise;  /* m, s, m/s, m, m, m      */
+    double d, rho_ratio;                 /* m, rho / rho_g         */
+    double grain_density, grain_diameter, gravity, projectile_mass; /* kg/m^3, m, m/s^2, kg */
+    char mass_model[16];
+} idm_run;
+
+/* A folder that could not be used, and why. */
+typedef struct idm_run_problem {
+    char *dir;
+    char *reason;
+} idm_run_problem;
+
+typedef struct idm_run_set {
+    idm_run *runs;
+    int n;
+    char **failed; /* folders with failed.json */
+    int n_failed;
+    idm_run_problem *skipped; /* unreadable or invalid summary.json */
+    int n_skipped;
+} idm_run_set;
+
+/* The columns of series.csv the analysis uses (rows in file order). */
+typedef struct idm_series {
+    int n;
+    double *t, *z, *v, *a, *f_y;
+} idm_series;
+
+/* Find and read every run under `dir`. A broken summary.json is not an error:
+ * the folder is listed in `skipped` with the reason. Errors: `dir` unreadable,
+ * out of memory. */
+idm_status idm_runs_load(const char *dir, idm_run_set *out);
+void idm_runs_free(idm_run_set *s);
+
+/* Read one run folder's summary.json (IDM_ERR_IO / IDM_ERR_FORMAT naming file and key). */
+idm_status idm_run_load(const char *run_dir, idm_run *out);
+void idm_run_free(idm_run *r);
+
+/* Read <run->dir>/series.csv (columns by header name; t, z, v, f_y required). */
+idm_status idm_series_load(const idm_run *run, idm_series *out);
+void idm_series_free(idm_series *s);
+
+typedef struct idm_analysis_options {
+    double depths[IDM_ANALYSIS_MAX_DEPTHS]; /* force decomposition depths       */
+    int n_depths;
+    bool depths_in_metres;  /* false: depths are multiples of each group's d (default 1, 1.5, 2) */
+    double window;          /* half-width of the depth window, fraction of d (0.1) */
+    int min_runs_per_depth; /* a depth is used if reached by this many runs of the group (3) */
+    double plateau_onset;   /* t_s plateau: runs with v_i / V above this (2)    */
+    double ts_tolerance;    /* model check: |relative error of t_s| within (0.2) */
+    double delta_tolerance; /* model check: |relative error of delta| within (0.5) */
+} idm_analysis_options;
+
+void idm_analysis_options_default(idm_analysis_options *o);
+
+typedef struct idm_estimate {
+    bool ok;
+    double value, se; /* se: standard error                         */
+    int n;            /* runs (or points) used                      */
+    char reason[200]; /* why not ok                                 */
+} idm_estimate;
+
+/* One run at one depth: the window means of fig. 4. */
+typedef struct idm_force_point {
+    int run, group, depth_index;
+    double depth;         /* m                                       */
+    double v2;            /* mean v^2 in the window, m^2/s^2         */
+    double reduced_accel; /* mean f_y / m = g - dv/dt, m/s^2         */
+    double z_mean;        /* mean depth of the rows used, m          */
+    int rows;
+} idm_force_point;
+
+/* Fit of reduced_accel = F_z/m + v^2 / d_1 over the runs of one group at one depth. */
+typedef struct idm_force_fit {
+    int group, depth_index;
+    double depth; /* m */
+    int n;        /* runs */
+    bool ok;
+    char reason[160];
+    double fz_over_m, fz_over_m_se; /* intercept, m/s^2 */
+    double inv_d1, inv_d1_se;       /* slope, 1/m       */
+    double d1, d1_se;               /* 1/slope (NaN unless slope > 0), m */
+    double x_az;                    /* rho_g g z / (rho d), m/s^2 */
+    double x_av;                    /* rho_g / (rho d), 1/m       */
+} idm_force_fit;
+
+typedef struct idm_run_group {
+    double d, rho_ratio;
+    int n_runs;
+    idm_estimate d1_over_d; /* mean over the group's depths */
+} idm_run_group;
+
+/* Eq. (4.2) solved for every run and compared. */
+typedef struct idm_model_check {
+    bool ok;
+    char reason[160];
+    double a_z, a_v;
+    double *t_s, *delta;           /* model, per run (NaN where not solved)   */
+    double *t_s_err, *delta_err;   /* (model - run) / run, per run (NaN: unusable) */
+    int n;                         /* runs compared                           */
+    double t_s_median, t_s_median_abs, t_s_max_abs, t_s_within;
+    double delta_median, delta_median_abs, delta_max_abs, delta_within;
+} idm_model_check;
+
+typedef struct idm_analysis {
+    idm_analysis_options options;
+    int runs, failed, skipped;
+    idm_estimate alpha, beta, A, alpha_joint, beta_joint;
+    idm_estimate a_z, a_v, d1_over_d, ts_plateau;
+    /* per run (length runs); NaN where undefined */
+    double *delta_over_d, *H_over_d, *compensated; /* compensated: (delta/d)(H/d)^-alpha */
+    double *v_i_over_V, *t_s_over_tau_z;
+    int *group_of_run;
+    bool *series_ok;
+    char **series_problem; /* per run: NULL or why series.csv was not used */
+    idm_run_group *groups;
+    int n_groups;
+    idm_force_point *points;
+    int n_points;
+    idm_force_fit *fits;
+    int n_fits;
+    idm_model_check check_fitted, check_paper;
+    int fig1_run;   /* run closest to d = 30 d_g, rho = rho_g, v_i = 1 m/s; -1 if none */
+    int fig4_group; /* group closest to d = 20 d_g, rho = rho_g; -1 if none */
+} idm_analysis;
+
+/* Everything above from a loaded run set (series are read one run at a time). */
+idm_status idm_analysis_run(const idm_run_set *set, const idm_analysis_options *o, idm_analysis *out);
+void idm_analysis_free(idm_analysis *a);
+
+/* The analysis as a JSON document (malloc'd, free() it; NULL if out of memory). */
+char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a);
+
+/* A readable report. */
+void idm_analysis_print(const idm_run_set *set, const idm_analysis *a, FILE *out);
+
+/* Write fig1.csv ... fig7.csv, fig1.gp ... fig7.gp and analysis.json into
+ * `outdir` (created if missing); with `render`, run gnuplot on the scripts if
+ * it is on PATH (fig1.png ... fig7.png). Notes go to `log` (may be NULL). */
+idm_status idm_analysis_write_figures(const idm_run_set *set, const idm_analysis *a, const char *outdir, bool render,
+                                      FILE *log);
+
+#endif

@@ -1,0 +1,69 @@
+/* impactdem: one impact run: the projectile thrown onto a prepared bed.
+ *
+ * Conventions (the paper's): z is the depth of the sphere's bottom below the
+ * initial free surface (the bed's measured surface_y), positive downward;
+ * v = -dy/dt is the downward speed; t = 0 at the first contact with a grain.
+ * The projectile starts `impact.gap` d_g above the first grain it would hit
+ * falling vertically at x0, with the speed that gravity turns into v_i at
+ * contact; the realised v_i is measured at the first contact step.
+ *
+ * Stop rule: the run ends when the maximum depth has not changed for
+ * impact.stop_hold seconds and the speed is below impact.stop_speed, or at
+ * impact.max_time after first contact (then stop_reason says so).
+ *
+ * Output folder: series.csv (written while the run goes), series.h5,
+ * summary.json (only on success) or failed.json (with the reason),
+ * checkpoint.h5 (atomic, every impact.checkpoint_minutes of wall time),
+ * frames/ (PNG and LAMMPS dump snapshots every impact.snapshot_interval).
+ */
+#ifndef IMPACTDEM_IMPACT_H
+#define IMPACTDEM_IMPACT_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "impactdem/bed.h"
+#include "impactdem/params.h"
+#include "impactdem/status.h"
+
+typedef struct idm_impact_options {
+    const char *out_dir;
+    const char *bed_path;      /* recorded in the summary                    */
+    bool quiet;
+    bool resume;               /* continue from out_dir/checkpoint.h5        */
+    bool png;                  /* PNG snapshots (when snapshot_interval > 0) */
+    bool dump;                 /* LAMMPS dump snapshots                      */
+    uint64_t stop_at_step;     /* tests: checkpoint and stop (as if killed) at this step, 0 = never */
+} idm_impact_options;
+
+typedef struct idm_impact_result {
+    double delta;              /* max depth (m)                              */
+    double t_s;                /* time of the maximum (s)                    */
+    double v_i;                /* realised impact speed (m/s)                */
+    double h, H;               /* v_i^2/2g and h + delta (m)                 */
+    double rise;               /* delta - final depth (m)                    */
+    double z_final, t_end;
+    double projectile_mass;    /* kg                                         */
+    double x0;                 /* m                                          */
+    double wall_seconds, ns_per_particle_step;
+    uint64_t steps;            /* steps of this run (from the start)         */
+    uint64_t rebuilds;
+    int grains;
+    int rows;
+    bool touched_floor;        /* the projectile reached the bottom wall     */
+    char stop_reason[160];
+} idm_impact_result;
+
+/* Run (or resume) an impact. On failure, out_dir/failed.json gives the
+ * reason and series.csv keeps every row written so far. */
+idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_impact_options *o,
+                          idm_impact_result *r);
+
+/* The first-contact height: the projectile centre y at which a sphere of
+ * radius R falling vertically at x0 first touches a grain of the bed. */
+double idm_impact_touch_height(const idm_bed *bed, double x0, double R);
+
+/* Locate the maximum of a depth series (t_i, z_i): delta, t_s and the index. */
+int idm_series_maximum(const double *t, const double *z, int n, double *delta, double *t_s);
+
+#endif

@@ -1,0 +1,55 @@
+/* impactdem: pictures of a bed or a world: disks drawn with cairo into a PNG.
+ *
+ * The picture has y up, the side walls and the floor drawn, the projectile
+ * drawn distinctly (dark, outlined, on top), and a legend strip under the
+ * box with the colour bar of the quantity, its range and a label. The PNG is
+ * written to a temporary file and renamed when complete.
+ */
+#ifndef IMPACTDEM_RENDER_H
+#define IMPACTDEM_RENDER_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "impactdem/bed.h"
+#include "impactdem/status.h"
+#include "impactdem/world.h"
+
+typedef enum idm_color_mode {
+    IDM_COLOR_SPEED = 0,    /* |v|, from 0 to the largest speed             */
+    IDM_COLOR_PRESSURE = 1, /* contact pressure proxy (N/m), 0 to its 99th percentile */
+    IDM_COLOR_ID = 2        /* a distinct colour per grain id               */
+} idm_color_mode;
+
+/* One picture's worth of data; arrays of n entries, not owned. */
+typedef struct idm_frame {
+    int n;
+    const double *x, *y, *r, *vx, *vy;
+    const double *pressure;  /* may be NULL (then IDM_COLOR_PRESSURE is refused) */
+    const uint32_t *id;      /* may be NULL (then the array index is used)       */
+    double width;            /* box width (m)                                    */
+    double view_height;      /* height shown above the floor (m); <= 0: fit      */
+    int has_projectile;
+    double px, py, pr;       /* projectile centre and radius (m)                 */
+    const char *label;       /* legend text; may be NULL                         */
+} idm_frame;
+
+/* "speed", "pressure", "id" <-> mode; parse returns false on other names. */
+bool idm_color_mode_parse(const char *name, idm_color_mode *mode);
+const char *idm_color_mode_name(idm_color_mode mode);
+
+/* Draw the frame into a PNG `width_px` pixels wide (16 .. 16384); the
+ * height follows from the aspect ratio of width x view_height. */
+idm_status idm_render_png(const idm_frame *f, idm_color_mode mode, int width_px, const char *path);
+
+/* Picture of a world (grains, walls, projectile if active), the pressure
+ * from idm_world_contact_pressure (which may re-sort the grains). */
+idm_status idm_render_world(idm_world *w, idm_color_mode mode, int width_px, double view_height,
+                            const char *label, const char *path);
+
+/* Picture of a bed (no projectile); the pressure, when asked for, through
+ * a world built from the bed with its own parameters. */
+idm_status idm_render_bed(const idm_bed *bed, idm_color_mode mode, int width_px, double view_height,
+                          const char *label, const char *path);
+
+#endif

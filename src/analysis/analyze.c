@@ -1,0 +1,607 @@
+/* The analysis of a sweep (definitions: docs/analysis.md):
+ *  - eq. (2.1) scaling: alpha (fig. 2), beta (fig. 3), the joint fit A, alpha, beta;
+ *  - the force decomposition of figs. 4-6: window means of f_y/m and v^2 at
+ *    chosen depths, a line per (group, depth), then a_z and a_v;
+ *  - the stopping-time master curve (fig. 7) and its plateau;
+ *  - eq. (4.2) solved for every run with the fitted and the paper's a_z, a_v. */
+#include "impactdem/analyze.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "analysis/analysis_internal.h"
+#include "impactdem/fit.h"
+#include "impactdem/model.h"
+
+bool idm__same_value(double a, double b)
+{
+    return fabs(a - b) <= 1e-6 * fmax(fabs(a), fabs(b));
+}
+
+void idm_analysis_options_default(idm_analysis_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->depths[0] = 1.0;
+    o->depths[1] = 1.5;
+    o->depths[2] = 2.0;
+    o->n_depths = 3;
+    o->depths_in_metres = false;
+    o->window = 0.1;
+    o->min_runs_per_depth = 3;
+    o->plateau_onset = 2.0;
+    o->ts_tolerance = 0.2;
+    o->delta_tolerance = 0.5;
+}
+
+static void idm__est_set(idm_estimate *e, double value, double se, int n)
+{
+    e->ok = true;
+    e->value = value;
+    e->se = se;
+    e->n = n;
+    e->reason[0] = '\0';
+}
+
+static void idm__est_none(idm_estimate *e, int n, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static void idm__est_none(idm_estimate *e, int n, const char *fmt, ...)
+{
+    e->ok = false;
+    e->value = NAN;
+    e->se = NAN;
+    e->n = n;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(e->reason, sizeof e->reason, fmt, ap);
+    va_end(ap);
+}
+
+/* Mean and standard error of the mean (sd / sqrt(n), sd with n - 1). */
+static void idm__mean_sem(const double *x, int n, double *mean, double *sem)
+{
+    double s = 0;
+    for (int i = 0; i < n; i++)
+        s += x[i];
+    double m = n > 0 ? s / n : NAN, ss = 0;
+    for (int i = 0; i < n; i++)
+        ss += (x[i] - m) * (x[i] - m);
+    *mean = m;
+    *sem = n > 1 ? sqrt(ss / (n - 1) / n) : NAN;
+}
+
+static int idm__cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double idm__median_sorted(const double *x, int n)
+{
+    if (n <= 0)
+        return NAN;
+    return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+}
+
+void idm_analysis_free(idm_analysis *a)
+{
+    if (!a)
+        return;
+    free(a->delta_over_d);
+    free(a->H_over_d);
+    free(a->compensated);
+    free(a->v_i_over_V);
+    free(a->t_s_over_tau_z);
+    free(a->group_of_run);
+    free(a->series_ok);
+    if (a->series_problem)
+        for (int i = 0; i < a->runs; i++)
+            free(a->series_problem[i]);
+    free(a->series_problem);
+    free(a->groups);
+    free(a->points);
+    free(a->fits);
+    idm_model_check *c[2] = {&a->check_fitted, &a->check_paper};
+    for (int k = 0; k < 2; k++) {
+        free(c[k]->t_s);
+        free(c[k]->delta);
+        free(c[k]->t_s_err);
+        free(c[k]->delta_err);
+    }
+    memset(a, 0, sizeof *a);
+}
+
+static double idm__depth_of(const idm_analysis_options *o, int k, double d)
+{
+    return o->depths_in_metres ? o->depths[k] : o->depths[k] * d;
+}
+
+/* ---- eq. (2.1) ---- */
+
+static void idm__scaling(const idm_run_set *set, idm_analysis *a, double *xa, double *xb, double *xc)
+{
+    const int N = set->n;
+    for (int i = 0; i < N; i++) {
+        const idm_run *r = &set->runs[i];
+        a->delta_over_d[i] = r->delta > 0 ? r->delta / r->d : NAN;
+        a->H_over_d[i] = r->H > 0 ? r->H / r->d : NAN;
+        a->compensated[i] = NAN;
+        double tau = sqrt(r->rho_ratio * r->d / r->gravity), V = sqrt(r->rho_ratio * r->gravity * r->d);
+        a->v_i_over_V[i] = r->v_i / V;
+        a->t_s_over_tau_z[i] = r->t_s / tau;
+    }
+    /* alpha: rho = rho_g only, log(delta/d) on log(H/d) */
+    int m = 0, excluded = 0;
+    for (int i = 0; i < N; i++) {
+        if (!idm__same_value(set->runs[i].rho_ratio, 1.0))
+            continue;
+        if (isnan(a->delta_over_d[i]) || isnan(a->H_over_d[i])) {
+            excluded++;
+            continue;
+        }
+        xa[m] = a->H_over_d[i];
+        xb[m] = a->delta_over_d[i];
+        m++;
+    }
+    if (m < 3) {
+        idm__est_none(&a->alpha, m,
+                      "needs >= 3 runs with rho/rho_g = 1 and delta, H > 0; found %d (%d more with delta or H <= 0)",
+                      m, excluded);
+    } else {
+        idm_power_fit pf;
+        if (idm_fit_power(xa, xb, m, &pf) == IDM_OK)
+            idm__est_set(&a->alpha, pf.exponent, pf.exponent_se, m);
+        else
+            idm__est_none(&a->alpha, m, "%s", idm_last_error());
+    }
+    /* beta: all runs, log[(delta/d)(H/d)^-alpha] on log(rho/rho_g) */
+    m = 0;
+    for (int i = 0; i < N; i++) {
+        if (isnan(a->delta_over_d[i]) || isnan(a->H_over_d[i]))
+            continue;
+        if (a->alpha.ok)
+            a->compensated[i] = a->delta_over_d[i] * pow(a->H_over_d[i], -a->alpha.value);
+        xa[m] = set->runs[i].rho_ratio;
+        xb[m] = a->compensated[i];
+        m++;
+    }
+    if (!a->alpha.ok) {
+        idm__est_none(&a->beta, m, "needs alpha, which is undetermined");
+    } else if (m < 3) {
+        idm__est_none(&a->beta, m, "needs >= 3 runs with delta, H > 0; found %d", m);
+    } else {
+        idm_power_fit pf;
+        if (idm_fit_power(xa, xb, m, &pf) == IDM_OK)
+            idm__est_set(&a->beta, pf.exponent, pf.exponent_se, m);
+        else
+            idm__est_none(&a->beta, m, "%s (are all runs at one density ratio?)", idm_last_error());
+    }
+    /* joint fit of eq. (2.1) */
+    m = 0;
+    for (int i = 0; i < N; i++) {
+        if (isnan(a->delta_over_d[i]) || isnan(a->H_over_d[i]))
+            continue;
+        xa[m] = a->delta_over_d[i];
+        xb[m] = set->runs[i].rho_ratio;
+        xc[m] = a->H_over_d[i];
+        m++;
+    }
+    idm_scaling_fit sf;
+    if (m < 4) {
+        const char *why = "needs >= 4 runs with delta, H > 0";
+        idm__est_none(&a->A, m, "%s; found %d", why, m);
+        idm__est_none(&a->alpha_joint, m, "%s; found %d", why, m);
+        idm__est_none(&a->beta_joint, m, "%s; found %d", why, m);
+    } else if (idm_fit_scaling(xa, xb, xc, m, &sf) == IDM_OK) {
+        idm__est_set(&a->A, sf.A, sf.A_se, m);
+        idm__est_set(&a->alpha_joint, sf.alpha, sf.alpha_se, m);
+        idm__est_set(&a->beta_joint, sf.beta, sf.beta_se, m);
+    } else {
+        char why[200];
+        snprintf(why, sizeof why, "%s", idm_last_error());
+        idm__est_none(&a->A, m, "%s", why);
+        idm__est_none(&a->alpha_joint, m, "%s", why);
+        idm__est_none(&a->beta_joint, m, "%s", why);
+    }
+    /* stopping-time plateau */
+    m = 0;
+    for (int i = 0; i < N; i++)
+        if (a->v_i_over_V[i] > a->options.plateau_onset && set->runs[i].t_s > 0)
+            xa[m++] = a->t_s_over_tau_z[i];
+    if (m < 2) {
+        idm__est_none(&a->ts_plateau, m, "needs >= 2 runs with v_i/V > %g and t_s > 0; found %d",
+                      a->options.plateau_onset, m);
+    } else {
+        double mean, sem;
+        idm__mean_sem(xa, m, &mean, &sem);
+        idm__est_set(&a->ts_plateau, mean, sem, m);
+    }
+}
+
+/* ---- groups and the force decomposition ---- */
+
+static idm_status idm__groups(const idm_run_set *set, idm_analysis *a)
+{
+    const int N = set->n;
+    a->groups = calloc((size_t)(N ? N : 1), sizeof *a->groups);
+    if (!a->groups)
+        return idm_fail(IDM_ERR_MEMORY, "analyze: no memory for groups");
+    for (int i = 0; i < N; i++) {
+        const idm_run *r = &set->runs[i];
+        int g = -1;
+        for (int k = 0; k < a->n_groups && g < 0; k++)
+            if (idm__same_value(a->groups[k].d, r->d) && idm__same_value(a->groups[k].rho_ratio, r->rho_ratio))
+                g = k;
+        if (g < 0) {
+            g = a->n_groups++;
+            a->groups[g].d = r->d;
+            a->groups[g].rho_ratio = r->rho_ratio;
+        }
+        a->groups[g].n_runs++;
+        a->group_of_run[i] = g;
+    }
+    /* order by (rho_ratio, d): insertion sort with the run map updated */
+    for (int k = 1; k < a->n_groups; k++) {
+        for (int j = k; j > 0; j--) {
+            idm_run_group *p = &a->groups[j - 1], *q = &a->groups[j];
+            bool swap = q->rho_ratio < p->rho_ratio || (q->rho_ratio == p->rho_ratio && q->d < p->d);
+            if (!swap)
+                break;
+            idm_run_group t = *p;
+            *p = *q;
+            *q = t;
+            for (int i = 0; i < N; i++) {
+                if (a->group_of_run[i] == j)
+                    a->group_of_run[i] = j - 1;
+                else if (a->group_of_run[i] == j - 1)
+                    a->group_of_run[i] = j;
+            }
+        }
+    }
+    return IDM_OK;
+}
+
+static idm_status idm__force_points(const idm_run_set *set, idm_analysis *a)
+{
+    const idm_analysis_options *o = &a->options;
+    const int N = set->n;
+    int cap = 0;
+    for (int i = 0; i < N; i++) {
+        const idm_run *r = &set->runs[i];
+        idm_series s;
+        idm_status st = idm_series_load(r, &s);
+        if (st == IDM_ERR_MEMORY)
+            return st;
+        if (st != IDM_OK) {
+            a->series_problem[i] = idm__strdup(idm_last_error());
+            if (!a->series_problem[i])
+                return idm_fail(IDM_ERR_MEMORY, "analyze: no memory");
+            continue;
+        }
+        a->series_ok[i] = true;
+        for (int k = 0; k < o->n_depths; k++) {
+            const double z = idm__depth_of(o, k, r->d), w = o->window * r->d;
+            if (r->delta < z)
+                continue; /* depth not reached */
+            double sv2 = 0, sacc = 0, sz = 0;
+            int rows = 0;
+            const double t_end = r->t_s * (1 + 1e-9) + 1e-12;
+            for (int j = 0; j < s.n; j++) {
+                if (s.t[j] < 0 || s.t[j] > t_end || !(s.v[j] > 0) || !(fabs(s.z[j] - z) < w))
+                    continue;
+                sv2 += s.v[j] * s.v[j];
+                sacc += s.f_y[j] / r->projectile_mass;
+                sz += s.z[j];
+                rows++;
+            }
+            if (rows == 0)
+                continue;
+            if (a->n_points == cap) {
+                int nc = cap ? 2 * cap : 64;
+                idm_force_point *p = realloc(a->points, (size_t)nc * sizeof *p);
+                if (!p) {
+                    idm_series_free(&s);
+                    return idm_fail(IDM_ERR_MEMORY, "analyze: no memory for force points");
+                }
+                a->points = p;
+                cap = nc;
+            }
+            idm_force_point *p = &a->points[a->n_points++];
+            p->run = i;
+            p->group = a->group_of_run[i];
+            p->depth_index = k;
+            p->depth = z;
+            p->v2 = sv2 / rows;
+            p->reduced_accel = sacc / rows;
+            p->z_mean = sz / rows;
+            p->rows = rows;
+        }
+        idm_series_free(&s);
+    }
+    return IDM_OK;
+}
+
+static idm_status idm__force_fits(const idm_run_set *set, idm_analysis *a)
+{
+    const idm_analysis_options *o = &a->options;
+    const int G = a->n_groups, K = o->n_depths;
+    a->fits = calloc((size_t)(G * K > 0 ? G * K : 1), sizeof *a->fits);
+    double *x = malloc((size_t)(a->n_points + 1) * 2 * sizeof *x);
+    if (!a->fits || !x) {
+        free(x);
+        return idm_fail(IDM_ERR_MEMORY, "analyze: no memory for force fits");
+    }
+    double *y = x + a->n_points + 1;
+    for (int g = 0; g < G; g++) {
+        double gravity = NAN;
+        for (int i = 0; i < set->n && isnan(gravity); i++)
+            if (a->group_of_run[i] == g)
+                gravity = set->runs[i].gravity;
+        const idm_run_group *gr = &a->groups[g];
+        for (int k = 0; k < K; k++) {
+            idm_force_fit *f = &a->fits[a->n_fits++];
+            f->group = g;
+            f->depth_index = k;
+            f->depth = idm__depth_of(o, k, gr->d);
+            f->x_az = gravity * f->depth / (gr->rho_ratio * gr->d);
+            f->x_av = 1.0 / (gr->rho_ratio * gr->d);
+            f->fz_over_m = f->fz_over_m_se = f->inv_d1 = f->inv_d1_se = f->d1 = f->d1_se = NAN;
+            int n = 0;
+            for (int j = 0; j < a->n_points; j++)
+                if (a->points[j].group == g && a->points[j].depth_index == k) {
+                    x[n] = a->points[j].v2;
+                    y[n] = a->points[j].reduced_accel;
+                    n++;
+                }
+            f->n = n;
+            if (n < o->min_runs_per_depth) {
+                snprintf(f->reason, sizeof f->reason,
+                         "only %d run(s) of the group reach z = %g m while moving down (%d needed)", n, f->depth,
+                         o->min_runs_per_depth);
+                continue;
+            }
+            idm_line_fit lf;
+            if (idm_fit_line(x, y, n, &lf) != IDM_OK) {
+                snprintf(f->reason, sizeof f->reason, "%s", idm_last_error());
+                continue;
+            }
+            f->ok = true;
+            f->fz_over_m = lf.intercept;
+            f->fz_over_m_se = lf.intercept_se;
+            f->inv_d1 = lf.slope;
+            f->inv_d1_se = lf.slope_se;
+            if (lf.slope > 0) {
+                f->d1 = 1.0 / lf.slope;
+                f->d1_se = lf.slope_se / (lf.slope * lf.slope);
+            } else {
+                snprintf(f->reason, sizeof f->reason, "slope 1/d_1 = %g <= 0: d_1 undefined", lf.slope);
+            }
+        }
+    }
+    /* d_1/d per group: mean over its depths */
+    for (int g = 0; g < G; g++) {
+        int m = 0;
+        double single_se = NAN;
+        for (int j = 0; j < a->n_fits; j++) {
+            const idm_force_fit *f = &a->fits[j];
+            if (f->group == g && f->ok && isfinite(f->d1)) {
+                x[m++] = f->d1 / a->groups[g].d;
+                single_se = f->d1_se / a->groups[g].d;
+            }
+        }
+        if (m == 0) {
+            idm__est_none(&a->groups[g].d1_over_d, 0, "no depth with a fit and d_1 > 0");
+        } else {
+            double mean, sem;
+            idm__mean_sem(x, m, &mean, &sem);
+            idm__est_set(&a->groups[g].d1_over_d, mean, m > 1 ? sem : single_se, m);
+        }
+    }
+    /* d_1/d at rho = rho_g: mean over those groups */
+    {
+        int m = 0;
+        double single_se = NAN;
+        for (int g = 0; g < G; g++)
+            if (idm__same_value(a->groups[g].rho_ratio, 1.0) && a->groups[g].d1_over_d.ok) {
+                x[m++] = a->groups[g].d1_over_d.value;
+                single_se = a->groups[g].d1_over_d.se;
+            }
+        if (m == 0) {
+            idm__est_none(&a->d1_over_d, 0, "no group with rho/rho_g = 1 has a d_1 estimate");
+        } else {
+            double mean, sem;
+            idm__mean_sem(x, m, &mean, &sem);
+            idm__est_set(&a->d1_over_d, mean, m > 1 ? sem : single_se, m);
+        }
+    }
+    /* a_z: F_z/m = a_z (rho_g g z/(rho d)); a_v: 1/d_1 = a_v rho_g/(rho d); lines through the origin */
+    for (int which = 0; which < 2; which++) {
+        int m = 0;
+        for (int j = 0; j < a->n_fits; j++) {
+            const idm_force_fit *f = &a->fits[j];
+            if (!f->ok)
+                continue;
+            x[m] = which == 0 ? f->x_az : f->x_av;
+            y[m] = which == 0 ? f->fz_over_m : f->inv_d1;
+            m++;
+        }
+        idm_estimate *e = which == 0 ? &a->a_z : &a->a_v;
+        idm_line_fit lf;
+        if (m < 2)
+            idm__est_none(e, m, "needs >= 2 (group, depth) force fits; found %d", m);
+        else if (idm_fit_proportional(x, y, m, &lf) != IDM_OK)
+            idm__est_none(e, m, "%s", idm_last_error());
+        else
+            idm__est_set(e, lf.slope, lf.slope_se, m);
+    }
+    free(x);
+    return IDM_OK;
+}
+
+/* ---- eq. (4.2) against every run ---- */
+
+static void idm__summarise(const double *err, int N, double tol, double *median, double *median_abs, double *max_abs,
+                           double *within, int *n_out, double *scratch)
+{
+    int n = 0;
+    for (int i = 0; i < N; i++)
+        if (isfinite(err[i]))
+            scratch[n++] = err[i];
+    *n_out = n;
+    qsort(scratch, (size_t)n, sizeof *scratch, idm__cmp_double);
+    *median = idm__median_sorted(scratch, n);
+    int inside = 0;
+    double mx = n ? 0 : NAN;
+    for (int i = 0; i < n; i++) {
+        scratch[i] = fabs(scratch[i]);
+        if (scratch[i] > mx)
+            mx = scratch[i];
+        if (scratch[i] <= tol)
+            inside++;
+    }
+    qsort(scratch, (size_t)n, sizeof *scratch, idm__cmp_double);
+    *median_abs = idm__median_sorted(scratch, n);
+    *max_abs = mx;
+    *within = n ? (double)inside / n : NAN;
+}
+
+static idm_status idm__model_check(const idm_run_set *set, const idm_analysis_options *o, double a_z, double a_v,
+                                   idm_model_check *c)
+{
+    const int N = set->n;
+    size_t sz = (size_t)(N ? N : 1) * sizeof(double);
+    c->a_z = a_z;
+    c->a_v = a_v;
+    c->t_s = malloc(sz);
+    c->delta = malloc(sz);
+    c->t_s_err = malloc(sz);
+    c->delta_err = malloc(sz);
+    double *scratch = malloc(sz);
+    if (!c->t_s || !c->delta || !c->t_s_err || !c->delta_err || !scratch) {
+        free(scratch);
+        return idm_fail(IDM_ERR_MEMORY, "analyze: no memory for the model check");
+    }
+    for (int i = 0; i < N; i++) {
+        const idm_run *r = &set->runs[i];
+        idm_model m = {.d = r->d, .rho_ratio = r->rho_ratio, .gravity = r->gravity, .a_z = a_z, .a_v = a_v};
+        idm_model_result res;
+        c->t_s[i] = c->delta[i] = c->t_s_err[i] = c->delta_err[i] = NAN;
+        if (idm_model_solve(&m, r->v_i, &res) != IDM_OK)
+            continue;
+        c->t_s[i] = res.t_s;
+        c->delta[i] = res.delta;
+        if (r->t_s > 0)
+            c->t_s_err[i] = (res.t_s - r->t_s) / r->t_s;
+        if (r->delta > 0)
+            c->delta_err[i] = (res.delta - r->delta) / r->delta;
+    }
+    int n1, n2;
+    idm__summarise(c->t_s_err, N, o->ts_tolerance, &c->t_s_median, &c->t_s_median_abs, &c->t_s_max_abs,
+                   &c->t_s_within, &n1, scratch);
+    idm__summarise(c->delta_err, N, o->delta_tolerance, &c->delta_median, &c->delta_median_abs, &c->delta_max_abs,
+                   &c->delta_within, &n2, scratch);
+    free(scratch);
+    c->n = n1 > n2 ? n1 : n2;
+    c->ok = c->n > 0;
+    if (!c->ok)
+        snprintf(c->reason, sizeof c->reason, "no run with t_s > 0 or delta > 0 to compare");
+    return IDM_OK;
+}
+
+/* ---- the runs shown in figs. 1 and 4 ---- */
+
+static void idm__chosen(const idm_run_set *set, idm_analysis *a)
+{
+    double best = INFINITY;
+    a->fig1_run = -1;
+    for (int i = 0; i < set->n; i++) {
+        const idm_run *r = &set->runs[i];
+        double dist = fabs(log(r->d / (30 * r->grain_diameter))) + fabs(log(r->rho_ratio)) + fabs(r->v_i - 1.0);
+        if (a->series_ok[i] && dist < best) {
+            best = dist;
+            a->fig1_run = i;
+        }
+    }
+    best = INFINITY;
+    a->fig4_group = -1;
+    for (int g = 0; g < a->n_groups; g++) {
+        double dg = NAN;
+        bool has_fit = false;
+        for (int i = 0; i < set->n && isnan(dg); i++)
+            if (a->group_of_run[i] == g)
+                dg = set->runs[i].grain_diameter;
+        for (int j = 0; j < a->n_fits; j++)
+            if (a->fits[j].group == g && a->fits[j].ok)
+                has_fit = true;
+        double dist = fabs(log(a->groups[g].d / (20 * dg))) + fabs(log(a->groups[g].rho_ratio)) + (has_fit ? 0 : 100);
+        if (dist < best) {
+            best = dist;
+            a->fig4_group = g;
+        }
+    }
+}
+
+idm_status idm_analysis_run(const idm_run_set *set, const idm_analysis_options *o, idm_analysis *out)
+{
+    memset(out, 0, sizeof *out);
+    if (o->n_depths < 0 || o->n_depths > IDM_ANALYSIS_MAX_DEPTHS)
+        return idm_fail(IDM_ERR_ARGUMENT, "analyze: %d depths, at most %d", o->n_depths, IDM_ANALYSIS_MAX_DEPTHS);
+    for (int k = 0; k < o->n_depths; k++)
+        if (!(isfinite(o->depths[k]) && o->depths[k] > 0))
+            return idm_fail(IDM_ERR_ARGUMENT, "analyze: depth %d = %g must be > 0", k + 1, o->depths[k]);
+    if (!(o->window > 0) || o->min_runs_per_depth < 2 || !(o->plateau_onset >= 0) || !(o->ts_tolerance > 0) ||
+        !(o->delta_tolerance > 0))
+        return idm_fail(IDM_ERR_ARGUMENT,
+                        "analyze: window %g (> 0), runs per depth %d (>= 2), plateau onset %g (>= 0) and "
+                        "tolerances %g, %g (> 0) out of range",
+                        o->window, o->min_runs_per_depth, o->plateau_onset, o->ts_tolerance, o->delta_tolerance);
+    out->options = *o;
+    const int N = set->n;
+    out->runs = N;
+    out->failed = set->n_failed;
+    out->skipped = set->n_skipped;
+    size_t nd = (size_t)(N ? N : 1);
+    out->delta_over_d = malloc(nd * sizeof(double));
+    out->H_over_d = malloc(nd * sizeof(double));
+    out->compensated = malloc(nd * sizeof(double));
+    out->v_i_over_V = malloc(nd * sizeof(double));
+    out->t_s_over_tau_z = malloc(nd * sizeof(double));
+    out->group_of_run = calloc(nd, sizeof(int));
+    out->series_ok = calloc(nd, sizeof(bool));
+    out->series_problem = calloc(nd, sizeof(char *));
+    double *scratch = malloc(nd * 3 * sizeof(double));
+    idm_status st = IDM_OK;
+    if (!out->delta_over_d || !out->H_over_d || !out->compensated || !out->v_i_over_V || !out->t_s_over_tau_z ||
+        !out->group_of_run || !out->series_ok || !out->series_problem || !scratch) {
+        st = idm_fail(IDM_ERR_MEMORY, "analyze: no memory for %d runs", N);
+        goto fail;
+    }
+    idm__scaling(set, out, scratch, scratch + nd, scratch + 2 * nd);
+    if ((st = idm__groups(set, out)) != IDM_OK)
+        goto fail;
+    if ((st = idm__force_points(set, out)) != IDM_OK)
+        goto fail;
+    if ((st = idm__force_fits(set, out)) != IDM_OK)
+        goto fail;
+    if ((st = idm__model_check(set, o, IDM_MODEL_A_Z_PAPER, IDM_MODEL_A_V_PAPER, &out->check_paper)) != IDM_OK)
+        goto fail;
+    if (out->a_z.ok && out->a_v.ok && out->a_z.value > 0 && out->a_v.value >= 0) {
+        if ((st = idm__model_check(set, o, out->a_z.value, out->a_v.value, &out->check_fitted)) != IDM_OK)
+            goto fail;
+    } else {
+        out->check_fitted.ok = false;
+        out->check_fitted.a_z = out->a_z.value;
+        out->check_fitted.a_v = out->a_v.value;
+        snprintf(out->check_fitted.reason, sizeof out->check_fitted.reason, "%s",
+                 !out->a_z.ok ? "needs a fitted a_z (undetermined)"
+                 : !out->a_v.ok ? "needs a fitted a_v (undetermined)"
+                                : "needs fitted a_z > 0 and a_v >= 0");
+    }
+    idm__chosen(set, out);
+    free(scratch);
+    return IDM_OK;
+fail:
+    free(scratch);
+    idm_analysis_free(out);
+    return st;
+}

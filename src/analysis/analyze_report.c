@@ -1,0 +1,863 @@
+/* The analysis as JSON, as a readable report, and as figure data (CSV) with
+ * gnuplot scripts for figs. 1-7 (docs/analysis.md). */
+#include "impactdem/analyze.h"
+
+#include <cJSON.h>
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "analysis/analysis_internal.h"
+#include "impactdem/fit.h"
+#include "impactdem/model.h"
+
+/* ---- JSON ---- */
+
+static void idm__num(cJSON *o, const char *key, double x)
+{
+    if (isfinite(x))
+        cJSON_AddNumberToObject(o, key, x);
+    else
+        cJSON_AddNullToObject(o, key);
+}
+
+static void idm__est_json(cJSON *o, const char *key, const idm_estimate *e)
+{
+    cJSON *j = cJSON_AddObjectToObject(o, key);
+    idm__num(j, "value", e->ok ? e->value : NAN);
+    idm__num(j, "stderr", e->ok ? e->se : NAN);
+    cJSON_AddNumberToObject(j, "n", e->n);
+    if (!e->ok)
+        cJSON_AddStringToObject(j, "reason", e->reason);
+}
+
+static void idm__check_json(cJSON *o, const char *key, const idm_run_set *set, const idm_analysis *a,
+                            const idm_model_check *c)
+{
+    cJSON *j = cJSON_AddObjectToObject(o, key);
+    idm__num(j, "a_z", c->a_z);
+    idm__num(j, "a_v", c->a_v);
+    if (!c->ok) {
+        cJSON_AddNullToObject(j, "t_s");
+        cJSON_AddNullToObject(j, "delta");
+        cJSON_AddStringToObject(j, "reason", c->reason);
+        return;
+    }
+    cJSON_AddNumberToObject(j, "n", c->n);
+    cJSON *t = cJSON_AddObjectToObject(j, "t_s");
+    idm__num(t, "median_rel_error", c->t_s_median);
+    idm__num(t, "median_abs_rel_error", c->t_s_median_abs);
+    idm__num(t, "max_abs_rel_error", c->t_s_max_abs);
+    idm__num(t, "fraction_within", c->t_s_within);
+    idm__num(t, "tolerance", a->options.ts_tolerance);
+    cJSON *d = cJSON_AddObjectToObject(j, "delta");
+    idm__num(d, "median_rel_error", c->delta_median);
+    idm__num(d, "median_abs_rel_error", c->delta_median_abs);
+    idm__num(d, "max_abs_rel_error", c->delta_max_abs);
+    idm__num(d, "fraction_within", c->delta_within);
+    idm__num(d, "tolerance", a->options.delta_tolerance);
+    cJSON *runs = cJSON_AddArrayToObject(j, "runs");
+    for (int i = 0; i < set->n; i++) {
+        cJSON *r = cJSON_CreateObject();
+        cJSON_AddStringToObject(r, "run", set->runs[i].name);
+        idm__num(r, "t_s_model", c->t_s[i]);
+        idm__num(r, "delta_model", c->delta[i]);
+        idm__num(r, "t_s_rel_error", c->t_s_err[i]);
+        idm__num(r, "delta_rel_error", c->delta_err[i]);
+        cJSON_AddItemToArray(runs, r);
+    }
+}
+
+char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a)
+{
+    cJSON *o = cJSON_CreateObject();
+    if (!o)
+        return NULL;
+    cJSON_AddNumberToObject(o, "runs", a->runs);
+    cJSON_AddNumberToObject(o, "failed", a->failed);
+    cJSON_AddNumberToObject(o, "skipped", a->skipped);
+    cJSON *fl = cJSON_AddArrayToObject(o, "failed_runs");
+    for (int i = 0; i < set->n_failed; i++)
+        cJSON_AddItemToArray(fl, cJSON_CreateString(set->failed[i]));
+    cJSON *sk = cJSON_AddArrayToObject(o, "skipped_runs");
+    for (int i = 0; i < set->n_skipped; i++) {
+        cJSON *s = cJSON_CreateObject();
+        cJSON_AddStringToObject(s, "run", set->skipped[i].dir);
+        cJSON_AddStringToObject(s, "reason", set->skipped[i].reason);
+        cJSON_AddItemToArray(sk, s);
+    }
+    cJSON *sp = cJSON_AddArrayToObject(o, "series_problems");
+    for (int i = 0; i < set->n; i++)
+        if (a->series_problem[i]) {
+            cJSON *s = cJSON_CreateObject();
+            cJSON_AddStringToObject(s, "run", set->runs[i].name);
+            cJSON_AddStringToObject(s, "reason", a->series_problem[i]);
+            cJSON_AddItemToArray(sp, s);
+        }
+    const idm_analysis_options *op = &a->options;
+    cJSON *opt = cJSON_AddObjectToObject(o, "options");
+    cJSON *dep = cJSON_AddArrayToObject(opt, "depths");
+    for (int k = 0; k < op->n_depths; k++)
+        cJSON_AddItemToArray(dep, cJSON_CreateNumber(op->depths[k]));
+    cJSON_AddStringToObject(opt, "depths_unit", op->depths_in_metres ? "m" : "d");
+    cJSON_AddNumberToObject(opt, "window_half_width_over_d", op->window);
+    cJSON_AddNumberToObject(opt, "min_runs_per_depth", op->min_runs_per_depth);
+    cJSON_AddNumberToObject(opt, "plateau_onset_v_i_over_V", op->plateau_onset);
+    cJSON_AddNumberToObject(opt, "t_s_tolerance", op->ts_tolerance);
+    cJSON_AddNumberToObject(opt, "delta_tolerance", op->delta_tolerance);
+
+    idm__est_json(o, "alpha", &a->alpha);
+    idm__est_json(o, "beta", &a->beta);
+    idm__est_json(o, "A", &a->A);
+    idm__est_json(o, "alpha_joint", &a->alpha_joint);
+    idm__est_json(o, "beta_joint", &a->beta_joint);
+    idm__est_json(o, "a_z", &a->a_z);
+    idm__est_json(o, "a_v", &a->a_v);
+    idm__est_json(o, "d1_over_d", &a->d1_over_d);
+    idm__est_json(o, "ts_plateau", &a->ts_plateau);
+    cJSON_AddNumberToObject(o, "ts_plateau_onset", op->plateau_onset);
+
+    cJSON *f1 = cJSON_AddObjectToObject(o, "fig1");
+    if (a->fig1_run >= 0) {
+        const idm_run *r = &set->runs[a->fig1_run];
+        cJSON_AddStringToObject(f1, "run", r->name);
+        cJSON_AddNumberToObject(f1, "d", r->d);
+        cJSON_AddNumberToObject(f1, "rho_ratio", r->rho_ratio);
+        cJSON_AddNumberToObject(f1, "v_i", r->v_i);
+        cJSON_AddNumberToObject(f1, "delta", r->delta);
+        cJSON_AddNumberToObject(f1, "t_s", r->t_s);
+    } else {
+        cJSON_AddNullToObject(f1, "run");
+        cJSON_AddStringToObject(f1, "reason", "no run with a readable series.csv");
+    }
+    cJSON *f2 = cJSON_AddArrayToObject(o, "fig2");
+    cJSON *f3 = cJSON_AddArrayToObject(o, "fig3");
+    cJSON *f7 = cJSON_AddArrayToObject(o, "fig7");
+    for (int i = 0; i < set->n; i++) {
+        const idm_run *r = &set->runs[i];
+        if (idm__same_value(r->rho_ratio, 1.0) && isfinite(a->delta_over_d[i]) && isfinite(a->H_over_d[i])) {
+            cJSON *p = cJSON_CreateObject();
+            cJSON_AddStringToObject(p, "run", r->name);
+            cJSON_AddNumberToObject(p, "d", r->d);
+            cJSON_AddNumberToObject(p, "H_over_d", a->H_over_d[i]);
+            cJSON_AddNumberToObject(p, "delta_over_d", a->delta_over_d[i]);
+            cJSON_AddItemToArray(f2, p);
+        }
+        if (isfinite(a->compensated[i])) {
+            cJSON *p = cJSON_CreateObject();
+            cJSON_AddStringToObject(p, "run", r->name);
+            cJSON_AddNumberToObject(p, "rho_ratio", r->rho_ratio);
+            cJSON_AddNumberToObject(p, "d", r->d);
+            cJSON_AddNumberToObject(p, "compensated", a->compensated[i]);
+            cJSON_AddItemToArray(f3, p);
+        }
+        cJSON *p = cJSON_CreateObject();
+        cJSON_AddStringToObject(p, "run", r->name);
+        idm__num(p, "v_i_over_V", a->v_i_over_V[i]);
+        idm__num(p, "t_s_over_tau_z", a->t_s_over_tau_z[i]);
+        cJSON_AddNumberToObject(p, "d", r->d);
+        cJSON_AddNumberToObject(p, "rho_ratio", r->rho_ratio);
+        cJSON_AddItemToArray(f7, p);
+    }
+    cJSON *gr = cJSON_AddArrayToObject(o, "groups");
+    for (int g = 0; g < a->n_groups; g++) {
+        cJSON *p = cJSON_CreateObject();
+        cJSON_AddNumberToObject(p, "group", g);
+        cJSON_AddNumberToObject(p, "d", a->groups[g].d);
+        cJSON_AddNumberToObject(p, "rho_ratio", a->groups[g].rho_ratio);
+        cJSON_AddNumberToObject(p, "runs", a->groups[g].n_runs);
+        idm__est_json(p, "d1_over_d", &a->groups[g].d1_over_d);
+        cJSON_AddItemToArray(gr, p);
+    }
+    cJSON *f4 = cJSON_AddArrayToObject(o, "fig4");
+    for (int j = 0; j < a->n_points; j++) {
+        const idm_force_point *q = &a->points[j];
+        cJSON *p = cJSON_CreateObject();
+        cJSON_AddNumberToObject(p, "group", q->group);
+        cJSON_AddNumberToObject(p, "d", a->groups[q->group].d);
+        cJSON_AddNumberToObject(p, "rho_ratio", a->groups[q->group].rho_ratio);
+        cJSON_AddNumberToObject(p, "depth", q->depth);
+        cJSON_AddNumberToObject(p, "v2", q->v2);
+        cJSON_AddNumberToObject(p, "reduced_accel", q->reduced_accel);
+        cJSON_AddNumberToObject(p, "z_mean", q->z_mean);
+        cJSON_AddNumberToObject(p, "rows", q->rows);
+        cJSON_AddStringToObject(p, "run", set->runs[q->run].name);
+        cJSON_AddItemToArray(f4, p);
+    }
+    cJSON *ff = cJSON_AddArrayToObject(o, "force_fits");
+    for (int j = 0; j < a->n_fits; j++) {
+        const idm_force_fit *f = &a->fits[j];
+        cJSON *p = cJSON_CreateObject();
+        cJSON_AddNumberToObject(p, "group", f->group);
+        cJSON_AddNumberToObject(p, "d", a->groups[f->group].d);
+        cJSON_AddNumberToObject(p, "rho_ratio", a->groups[f->group].rho_ratio);
+        cJSON_AddNumberToObject(p, "depth", f->depth);
+        cJSON_AddNumberToObject(p, "n", f->n);
+        cJSON_AddBoolToObject(p, "ok", f->ok);
+        idm__num(p, "Fz_over_m", f->fz_over_m);
+        idm__num(p, "Fz_over_m_stderr", f->fz_over_m_se);
+        idm__num(p, "inv_d1", f->inv_d1);
+        idm__num(p, "inv_d1_stderr", f->inv_d1_se);
+        idm__num(p, "d1", f->d1);
+        idm__num(p, "d1_stderr", f->d1_se);
+        idm__num(p, "x_az", f->x_az);
+        idm__num(p, "x_av", f->x_av);
+        if (f->reason[0])
+            cJSON_AddStringToObject(p, "reason", f->reason);
+        cJSON_AddItemToArray(ff, p);
+    }
+    cJSON *mc = cJSON_AddObjectToObject(o, "model_check");
+    idm__check_json(mc, "fitted", set, a, &a->check_fitted);
+    idm__check_json(mc, "paper", set, a, &a->check_paper);
+    char *s = cJSON_Print(o);
+    cJSON_Delete(o);
+    return s;
+}
+
+/* ---- readable report ---- */
+
+static void idm__est_line(FILE *out, const char *name, const idm_estimate *e, const char *paper)
+{
+    if (e->ok)
+        fprintf(out, "  %-12s %10.4g +- %-10.3g n = %-4d  (paper: %s)\n", name, e->value, e->se, e->n, paper);
+    else
+        fprintf(out, "  %-12s %10s    %-10s n = %-4d  (%s)\n", name, "-", "", e->n, e->reason);
+}
+
+void idm_analysis_print(const idm_run_set *set, const idm_analysis *a, FILE *out)
+{
+    fprintf(out, "impactdem analyze: %d runs, %d failed, %d skipped\n", a->runs, a->failed, a->skipped);
+    for (int i = 0; i < set->n_skipped; i++)
+        fprintf(out, "  skipped %s: %s\n", set->skipped[i].dir, set->skipped[i].reason);
+    for (int i = 0; i < set->n; i++)
+        if (a->series_problem[i])
+            fprintf(out, "  series not used for %s: %s\n", set->runs[i].name, a->series_problem[i]);
+    fprintf(out, "\npenetration depth, eq. (2.1) delta/d = A (rho/rho_g)^beta (H/d)^alpha\n");
+    idm__est_line(out, "alpha", &a->alpha, "0.31 +- 0.02, fig. 2");
+    idm__est_line(out, "beta", &a->beta, "0.74 +- 0.02, fig. 3");
+    idm__est_line(out, "A", &a->A, "0.92 +- 0.02");
+    idm__est_line(out, "alpha_joint", &a->alpha_joint, "0.31");
+    idm__est_line(out, "beta_joint", &a->beta_joint, "0.74");
+    fprintf(out, "\nforces, eq. (4.2) dv/dt = g - a_z (rho_g g/(rho d)) z - a_v (rho_g/(rho d)) v^2\n");
+    idm__est_line(out, "a_z", &a->a_z, "1 +- 0.1");
+    idm__est_line(out, "a_v", &a->a_v, "0.8 +- 0.1");
+    idm__est_line(out, "d1/d", &a->d1_over_d, "1.3 at rho = rho_g, fig. 5b");
+    if (a->n_groups > 0) {
+        fprintf(out, "\n  %-5s %-9s %-7s %-5s %-10s %-8s %-22s %-22s\n", "group", "d (m)", "rho/rho_g", "runs",
+                "depth (m)", "n", "F_z/m (m/s^2)", "d_1 (m)");
+        for (int j = 0; j < a->n_fits; j++) {
+            const idm_force_fit *f = &a->fits[j];
+            const idm_run_group *g = &a->groups[f->group];
+            fprintf(out, "  %-5d %-9.4g %-9.4g %-5d %-10.4g %-8d ", f->group, g->d, g->rho_ratio, g->n_runs, f->depth,
+                    f->n);
+            if (f->ok)
+                fprintf(out, "%9.4g +- %-9.3g %9.4g +- %-9.3g%s%s\n", f->fz_over_m, f->fz_over_m_se, f->d1, f->d1_se,
+                        f->reason[0] ? "  " : "", f->reason);
+            else
+                fprintf(out, "(%s)\n", f->reason);
+        }
+        fprintf(out, "\n  d_1/d per group (mean over depths):\n");
+        for (int g = 0; g < a->n_groups; g++) {
+            const idm_estimate *e = &a->groups[g].d1_over_d;
+            fprintf(out, "    group %d (d = %g m, rho/rho_g = %g): ", g, a->groups[g].d, a->groups[g].rho_ratio);
+            if (e->ok)
+                fprintf(out, "%.4g +- %.3g over %d depths\n", e->value, e->se, e->n);
+            else
+                fprintf(out, "- (%s)\n", e->reason);
+        }
+    }
+    fprintf(out, "\nstopping time, fig. 7\n");
+    idm__est_line(out, "t_s/tau_z", &a->ts_plateau, "~1.7 for v_i/V > 2");
+    fprintf(out, "  plateau: mean over runs with v_i/V > %g\n", a->options.plateau_onset);
+    fprintf(out, "\neq. (4.2) solved for every run, relative error (model - run) / run\n");
+    const idm_model_check *c[2] = {&a->check_fitted, &a->check_paper};
+    const char *label[2] = {"fitted", "paper"};
+    for (int k = 0; k < 2; k++) {
+        if (!c[k]->ok) {
+            fprintf(out, "  %-6s: - (%s)\n", label[k], c[k]->reason);
+            continue;
+        }
+        fprintf(out, "  %-6s a_z = %.4g, a_v = %.4g, %d runs:\n", label[k], c[k]->a_z, c[k]->a_v, c[k]->n);
+        fprintf(out, "    t_s:   median %+.3f, median |err| %.3f, max |err| %.3f, within %.0f%%: %.0f%% of runs\n",
+                c[k]->t_s_median, c[k]->t_s_median_abs, c[k]->t_s_max_abs, 100 * a->options.ts_tolerance,
+                100 * c[k]->t_s_within);
+        fprintf(out, "    delta: median %+.3f, median |err| %.3f, max |err| %.3f, within %.0f%%: %.0f%% of runs\n",
+                c[k]->delta_median, c[k]->delta_median_abs, c[k]->delta_max_abs, 100 * a->options.delta_tolerance,
+                100 * c[k]->delta_within);
+    }
+    fprintf(out, "  (paper: t_s within 20 %%, delta within 50 %%)\n");
+}
+
+/* ---- figures ---- */
+
+static idm_status idm__mkdir_p(const char *dir)
+{
+    char *p = idm__strdup(dir);
+    if (!p)
+        return idm_fail(IDM_ERR_MEMORY, "no memory for paths");
+    for (char *c = p + 1;; c++) {
+        if (*c == '/' || *c == '\0') {
+            char keep = *c;
+            *c = '\0';
+            if (mkdir(p, 0777) != 0 && errno != EEXIST) {
+                idm_status st = idm_fail(IDM_ERR_IO, "cannot create directory '%s': %s", p, strerror(errno));
+                free(p);
+                return st;
+            }
+            *c = keep;
+            if (keep == '\0')
+                break;
+        }
+    }
+    free(p);
+    struct stat s;
+    if (stat(dir, &s) != 0 || !S_ISDIR(s.st_mode))
+        return idm_fail(IDM_ERR_IO, "'%s' is not a directory", dir);
+    return IDM_OK;
+}
+
+static FILE *idm__open(const char *dir, const char *name, idm_status *st)
+{
+    char *p = idm__path_join(dir, name);
+    if (!p) {
+        *st = idm_fail(IDM_ERR_MEMORY, "no memory for paths");
+        return NULL;
+    }
+    FILE *f = fopen(p, "w");
+    if (!f)
+        *st = idm_fail(IDM_ERR_IO, "cannot write '%s': %s", p, strerror(errno));
+    free(p);
+    return f;
+}
+
+static idm_status idm__close(FILE *f, const char *dir, const char *name)
+{
+    bool bad = ferror(f) != 0;
+    if (fclose(f) != 0 || bad)
+        return idm_fail(IDM_ERR_IO, "error writing '%s/%s'", dir, name);
+    return IDM_OK;
+}
+
+/* Run names in CSV: commas and quotes replaced so that fields stay simple. */
+static void idm__csv_name(FILE *f, const char *s)
+{
+    for (; *s; s++)
+        fputc(*s == ',' || *s == '"' || *s == '\n' ? '_' : *s, f);
+}
+
+static void idm__gp_header(FILE *g, const char *png, const char *title)
+{
+    fprintf(g, "# gnuplot script written by impactdem analyze; run: gnuplot %.*s.gp\n", (int)(strlen(png) - 4), png);
+    fprintf(g, "set terminal pngcairo size 900,650 enhanced font ',11'\n");
+    fprintf(g, "set output '%s'\n", png);
+    fprintf(g, "set datafile separator ','\n");
+    fprintf(g, "set datafile missing 'nan'\n");
+    fprintf(g, "set title \"%s\" noenhanced\n", title);
+    fprintf(g, "set key top left box opaque\n");
+    fprintf(g, "set grid\n");
+}
+
+static idm_status idm__fig1(const idm_run_set *set, const idm_analysis *a, const char *dir)
+{
+    idm_status st = IDM_OK;
+    FILE *f = idm__open(dir, "fig1.csv", &st);
+    if (!f)
+        return st;
+    fprintf(f, "t,z,v,z_model\n");
+    char title[512] = "Fig. 1: no run with a readable series";
+    if (a->fig1_run >= 0) {
+        const idm_run *r = &set->runs[a->fig1_run];
+        idm_series s;
+        if ((st = idm_series_load(r, &s)) != IDM_OK) {
+            fclose(f);
+            return st;
+        }
+        double *tm = malloc((size_t)(s.n ? s.n : 1) * 2 * sizeof *tm);
+        if (!tm) {
+            idm_series_free(&s);
+            fclose(f);
+            return idm_fail(IDM_ERR_MEMORY, "no memory for fig. 1");
+        }
+        double *zm = tm + (s.n ? s.n : 1);
+        int nm = 0;
+        for (int j = 0; j < s.n; j++)
+            if (s.t[j] >= 0)
+                tm[nm++] = s.t[j];
+        idm_model m = idm_model_paper(r->d, r->rho_ratio, r->gravity);
+        if (idm_model_trajectory(&m, r->v_i, tm, nm, zm, NULL, NULL) != IDM_OK)
+            for (int j = 0; j < nm; j++)
+                zm[j] = NAN;
+        for (int j = 0, k = 0; j < s.n; j++) {
+            fprintf(f, "%.9g,%.9g,%.9g,", s.t[j], s.z[j], s.v[j]);
+            if (s.t[j] >= 0)
+                fprintf(f, "%.9g\n", zm[k++]);
+            else
+                fprintf(f, "nan\n");
+        }
+        free(tm);
+        idm_series_free(&s);
+        snprintf(title, sizeof title, "Fig. 1: %s (d = %g mm = %g d_g, rho/rho_g = %g, v_i = %g m/s)", r->name,
+                 1e3 * r->d, r->d / r->grain_diameter, r->rho_ratio, r->v_i);
+    }
+    if ((st = idm__close(f, dir, "fig1.csv")) != IDM_OK)
+        return st;
+    FILE *g = idm__open(dir, "fig1.gp", &st);
+    if (!g)
+        return st;
+    idm__gp_header(g, "fig1.png", title);
+    fprintf(g, "set xlabel 't (ms)'\nset ylabel 'z (mm)'\nset key bottom right\n");
+    if (a->fig1_run >= 0)
+        fprintf(g, "plot 'fig1.csv' every ::1 using ($1*1e3):($2*1e3) with lines lw 2 title 'DEM', \\\n"
+                   "     '' every ::1 using ($1*1e3):($4*1e3) with lines dt 2 lw 2 title 'eq. (4.2), a_z = 1, a_v = 0.8'\n");
+    else
+        fprintf(g, "set label 'no data' at graph 0.5, 0.5 center\nplot [0:1][0:1] NaN notitle\n");
+    return idm__close(g, dir, "fig1.gp");
+}
+
+static idm_status idm__fig23(const idm_run_set *set, const idm_analysis *a, const char *dir)
+{
+    idm_status st = IDM_OK;
+    FILE *f = idm__open(dir, "fig2.csv", &st);
+    if (!f)
+        return st;
+    fprintf(f, "d,d_over_dg,H_over_d,delta_over_d,run\n");
+    int n2 = 0, n3 = 0;
+    for (int i = 0; i < set->n; i++) {
+        const idm_run *r = &set->runs[i];
+        if (!idm__same_value(r->rho_ratio, 1.0) || !isfinite(a->delta_over_d[i]) || !isfinite(a->H_over_d[i]))
+            continue;
+        fprintf(f, "%.9g,%.6g,%.9g,%.9g,", r->d, r->d / r->grain_diameter, a->H_over_d[i], a->delta_over_d[i]);
+        idm__csv_name(f, r->name);
+        fputc('\n', f);
+        n2++;
+    }
+    if ((st = idm__close(f, dir, "fig2.csv")) != IDM_OK)
+        return st;
+    FILE *g = idm__open(dir, "fig2.gp", &st);
+    if (!g)
+        return st;
+    idm__gp_header(g, "fig2.png", "Fig. 2: delta/d against H/d, rho = rho_g");
+    fprintf(g, "set logscale xy\nset xlabel 'H/d'\nset ylabel '{/Symbol d}/d'\n"
+               "set cblabel 'd/d_g'\nset palette rgb 33,13,10\n");
+    if (n2 == 0) {
+        fprintf(g, "set label 'no data' at graph 0.5, 0.5 center\nplot [1:10][0.1:10] NaN notitle\n");
+    } else if (a->alpha.ok) {
+        /* the line of the fit: prefactor from the same regression */
+        double sx = 0, sy = 0;
+        int m = 0;
+        for (int i = 0; i < set->n; i++)
+            if (idm__same_value(set->runs[i].rho_ratio, 1.0) && isfinite(a->delta_over_d[i]) &&
+                isfinite(a->H_over_d[i])) {
+                sx += log(a->H_over_d[i]);
+                sy += log(a->delta_over_d[i]);
+                m++;
+            }
+        double c = exp((sy - a->alpha.value * sx) / m);
+        fprintf(g, "f(x) = %.9g * x**%.9g\n", c, a->alpha.value);
+        fprintf(g, "plot 'fig2.csv' every ::1 using 3:4:2 with points pt 7 ps 1.3 lc palette title 'DEM', \\\n"
+                   "     f(x) with lines dt 2 lw 2 lc rgb 'black' title sprintf('fit: {/Symbol a} = %%.3f', %.9g)\n",
+                a->alpha.value);
+    } else {
+        fprintf(g, "plot 'fig2.csv' every ::1 using 3:4:2 with points pt 7 ps 1.3 lc palette title 'DEM'\n");
+    }
+    if ((st = idm__close(g, dir, "fig2.gp")) != IDM_OK)
+        return st;
+
+    f = idm__open(dir, "fig3.csv", &st);
+    if (!f)
+        return st;
+    fprintf(f, "rho_ratio,d,d_over_dg,compensated,run\n");
+    for (int i = 0; i < set->n; i++) {
+        const idm_run *r = &set->runs[i];
+        if (!isfinite(a->compensated[i]))
+            continue;
+        fprintf(f, "%.9g,%.9g,%.6g,%.9g,", r->rho_ratio, r->d, r->d / r->grain_diameter, a->compensated[i]);
+        idm__csv_name(f, r->name);
+        fputc('\n', f);
+        n3++;
+    }
+    if ((st = idm__close(f, dir, "fig3.csv")) != IDM_OK)
+        return st;
+    g = idm__open(dir, "fig3.gp", &st);
+    if (!g)
+        return st;
+    idm__gp_header(g, "fig3.png", "Fig. 3: (delta/d)(H/d)^-alpha against rho/rho_g");
+    fprintf(g, "set logscale xy\nset xlabel '{/Symbol r}/{/Symbol r}_g'\nset ylabel '({/Symbol d}/d)(H/d)^{-{/Symbol a}}'\n"
+               "set cblabel 'd/d_g'\nset palette rgb 33,13,10\n");
+    if (n3 == 0) {
+        fprintf(g, "set label 'no data' at graph 0.5, 0.5 center\nplot [0.1:10][0.1:10] NaN notitle\n");
+    } else if (a->beta.ok) {
+        double sx = 0, sy = 0;
+        int m = 0;
+        for (int i = 0; i < set->n; i++)
+            if (isfinite(a->compensated[i])) {
+                sx += log(set->runs[i].rho_ratio);
+                sy += log(a->compensated[i]);
+                m++;
+            }
+        double c = exp((sy - a->beta.value * sx) / m);
+        fprintf(g, "f(x) = %.9g * x**%.9g\n", c, a->beta.value);
+        fprintf(g, "plot 'fig3.csv' every ::1 using 1:4:3 with points pt 7 ps 1.3 lc palette title 'DEM', \\\n"
+                   "     f(x) with lines dt 2 lw 2 lc rgb 'black' title sprintf('fit: {/Symbol b} = %%.3f', %.9g)\n",
+                a->beta.value);
+    } else {
+        fprintf(g, "plot 'fig3.csv' every ::1 using 1:4:3 with points pt 7 ps 1.3 lc palette title 'DEM'\n");
+    }
+    return idm__close(g, dir, "fig3.gp");
+}
+
+static idm_status idm__fig456(const idm_run_set *set, const idm_analysis *a, const char *dir)
+{
+    idm_status st = IDM_OK;
+    const int G = a->fig4_group;
+    FILE *f = idm__open(dir, "fig4.csv", &st);
+    if (!f)
+        return st;
+    fprintf(f, "group,d,rho_ratio,depth_index,depth,v2,reduced_accel,z_mean,rows,run\n");
+    for (int j = 0; j < a->n_points; j++) {
+        const idm_force_point *q = &a->points[j];
+        fprintf(f, "%d,%.9g,%.9g,%d,%.9g,%.9g,%.9g,%.9g,%d,", q->group, a->groups[q->group].d,
+                a->groups[q->group].rho_ratio, q->depth_index, q->depth, q->v2, q->reduced_accel, q->z_mean, q->rows);
+        idm__csv_name(f, set->runs[q->run].name);
+        fputc('\n', f);
+    }
+    if ((st = idm__close(f, dir, "fig4.csv")) != IDM_OK)
+        return st;
+    f = idm__open(dir, "fig5.csv", &st);
+    if (!f)
+        return st;
+    fprintf(f, "group,d,rho_ratio,depth_index,depth,n,d1,d1_stderr,d1_over_d,inv_d1,inv_d1_stderr\n");
+    FILE *f6 = idm__open(dir, "fig6.csv", &st);
+    if (!f6) {
+        fclose(f);
+        return st;
+    }
+    fprintf(f6, "group,d,rho_ratio,depth_index,depth,n,Fz_over_m,Fz_over_m_stderr,x_az\n");
+    for (int j = 0; j < a->n_fits; j++) {
+        const idm_force_fit *q = &a->fits[j];
+        if (!q->ok)
+            continue;
+        const idm_run_group *gr = &a->groups[q->group];
+        if (isfinite(q->d1))
+            fprintf(f, "%d,%.9g,%.9g,%d,%.9g,%d,%.9g,%.9g,%.9g,%.9g,%.9g\n", q->group, gr->d, gr->rho_ratio,
+                    q->depth_index, q->depth, q->n, q->d1, q->d1_se, q->d1 / gr->d, q->inv_d1, q->inv_d1_se);
+        fprintf(f6, "%d,%.9g,%.9g,%d,%.9g,%d,%.9g,%.9g,%.9g\n", q->group, gr->d, gr->rho_ratio, q->depth_index,
+                q->depth, q->n, q->fz_over_m, q->fz_over_m_se, q->x_az);
+    }
+    if ((st = idm__close(f, dir, "fig5.csv")) != IDM_OK) {
+        fclose(f6);
+        return st;
+    }
+    if ((st = idm__close(f6, dir, "fig6.csv")) != IDM_OK)
+        return st;
+    f = idm__open(dir, "fig5_groups.csv", &st);
+    if (!f)
+        return st;
+    fprintf(f, "group,d,rho_ratio,d1_over_d,d1_over_d_stderr,n_depths,d1\n");
+    for (int g = 0; g < a->n_groups; g++) {
+        const idm_estimate *e = &a->groups[g].d1_over_d;
+        if (e->ok)
+            fprintf(f, "%d,%.9g,%.9g,%.9g,%.9g,%d,%.9g\n", g, a->groups[g].d, a->groups[g].rho_ratio, e->value,
+                    isfinite(e->se) ? e->se : 0.0, e->n, e->value * a->groups[g].d);
+    }
+    if ((st = idm__close(f, dir, "fig5_groups.csv")) != IDM_OK)
+        return st;
+
+    /* fig. 4: the group closest to d = 20 d_g, rho = rho_g */
+    FILE *g = idm__open(dir, "fig4.gp", &st);
+    if (!g)
+        return st;
+    char title[256] = "Fig. 4: no group with a force fit";
+    if (G >= 0)
+        snprintf(title, sizeof title, "Fig. 4: reduced acceleration -dv/dt + g = f_y/m, d = %g mm, rho/rho_g = %g",
+                 1e3 * a->groups[G].d, a->groups[G].rho_ratio);
+    idm__gp_header(g, "fig4.png", title);
+    fprintf(g, "set xlabel 'v^2 (m^2 s^{-2})'\nset ylabel '-dv/dt + g (m s^{-2})'\n");
+    bool any = false;
+    if (G >= 0) {
+        fprintf(g, "plot ");
+        for (int j = 0; j < a->n_fits; j++) {
+            const idm_force_fit *q = &a->fits[j];
+            if (q->group != G || q->n == 0)
+                continue;
+            fprintf(g, "%s'fig4.csv' every ::1 using (($1 == %d && $4 == %d) ? $6 : NaN):(($1 == %d && $4 == %d) ? $7 : NaN) with points pt %d ps 1.4 "
+                       "lc %d title 'z = %.4g mm'",
+                    any ? ", \\\n     " : "", G, q->depth_index, G, q->depth_index, 6 + 2 * (q->depth_index % 4), q->depth_index + 1,
+                    1e3 * q->depth);
+            any = true;
+            if (q->ok)
+                fprintf(g, ", \\\n     %.9g + x * %.9g with lines dt 2 lw 2 lc %d title 'F_z/m + v^2/d_1, d_1 = %.3g mm'",
+                        q->fz_over_m, q->inv_d1, q->depth_index + 1, 1e3 * q->d1);
+        }
+        if (any)
+            fprintf(g, "\n");
+    }
+    if (!any)
+        fprintf(g, "set label 'no data' at graph 0.5, 0.5 center\nplot [0:1][0:1] NaN notitle\n");
+    if ((st = idm__close(g, dir, "fig4.gp")) != IDM_OK)
+        return st;
+
+    /* fig. 5: (a) d_1 against z for that group; (b) d_1 against d at rho = rho_g;
+     * (c) d_1/d against rho/rho_g; lines through the origin */
+    double c_b = NAN, c_c = NAN;
+    {
+        double xs[256], ys[256], xc[256], yc[256];
+        int nb = 0, nc = 0;
+        for (int k = 0; k < a->n_groups && nb < 256 && nc < 256; k++) {
+            const idm_estimate *e = &a->groups[k].d1_over_d;
+            if (!e->ok)
+                continue;
+            if (idm__same_value(a->groups[k].rho_ratio, 1.0)) {
+                xs[nb] = a->groups[k].d;
+                ys[nb++] = e->value * a->groups[k].d;
+            }
+            xc[nc] = a->groups[k].rho_ratio;
+            yc[nc++] = e->value;
+        }
+        idm_line_fit lf;
+        if (nb >= 2 && idm_fit_proportional(xs, ys, nb, &lf) == IDM_OK)
+            c_b = lf.slope;
+        if (nc >= 2 && idm_fit_proportional(xc, yc, nc, &lf) == IDM_OK)
+            c_c = lf.slope;
+    }
+    g = idm__open(dir, "fig5.gp", &st);
+    if (!g)
+        return st;
+    idm__gp_header(g, "fig5.png", "");
+    fprintf(g, "set terminal pngcairo size 1500,500 enhanced font ',11'\nset output 'fig5.png'\nset multiplot layout 1,3\n");
+    if (G >= 0)
+        fprintf(g, "set title 'Fig. 5a: d_1 against z (d = %.4g mm, {/Symbol r}/{/Symbol r}_g = %.3g)' enhanced\n", 1e3 * a->groups[G].d,
+                a->groups[G].rho_ratio);
+    else
+        fprintf(g, "set title 'Fig. 5a: no group'\n");
+    fprintf(g, "set xlabel 'z (mm)'\nset ylabel 'd_1 (mm)'\n");
+    if (G >= 0 && a->groups[G].d1_over_d.ok)
+        fprintf(g, "plot 'fig5.csv' every ::1 using (($1 == %d) ? $5*1e3 : NaN):(($1 == %d) ? $7*1e3 : NaN):($8*1e3) with yerrorbars pt 7 "
+                   "title 'DEM', %.9g with lines dt 2 lw 2 title 'mean d_1 = %.3g mm'\n",
+                G, G, 1e3 * a->groups[G].d1_over_d.value * a->groups[G].d,
+                1e3 * a->groups[G].d1_over_d.value * a->groups[G].d);
+    else
+        fprintf(g, "set label 1 'no data' at graph 0.5, 0.5 center\nplot [0:1][0:1] NaN notitle\nunset label 1\n");
+    fprintf(g, "set title 'Fig. 5b: d_1 against d at {/Symbol r} = {/Symbol r}_g (group means)' enhanced\n"
+               "set xlabel 'd (mm)'\nset ylabel 'd_1 (mm)'\nset xrange [0:*]\nset yrange [0:*]\n");
+    fprintf(g, "plot 'fig5_groups.csv' every ::1 using ((abs($3 - 1) < 1e-6) ? $2*1e3 : NaN):((abs($3 - 1) < 1e-6) ? $7*1e3 : NaN):($5*$2*1e3) "
+               "with yerrorbars pt 7 title 'DEM'");
+    if (isfinite(c_b))
+        fprintf(g, ", %.9g * x with lines dt 2 lw 2 title 'd_1 = %.3g d'", c_b, c_b);
+    fprintf(g, "\nset title 'Fig. 5c: d_1/d against {/Symbol r}/{/Symbol r}_g (group means)' enhanced\n"
+               "set xlabel '{/Symbol r}/{/Symbol r}_g'\nset ylabel 'd_1/d'\n");
+    fprintf(g, "plot 'fig5_groups.csv' every ::1 using 3:4:5 with yerrorbars pt 7 title 'DEM'");
+    if (isfinite(c_c))
+        fprintf(g, ", %.9g * x with lines dt 2 lw 2 title 'd_1/d = %.3g {/Symbol r}/{/Symbol r}_g'", c_c, c_c);
+    fprintf(g, "\nunset multiplot\n");
+    if ((st = idm__close(g, dir, "fig5.gp")) != IDM_OK)
+        return st;
+
+    /* fig. 6: (a) F_z/m against z for that group; (b) F_z/m against rho_g g z/(rho d), all groups */
+    g = idm__open(dir, "fig6.gp", &st);
+    if (!g)
+        return st;
+    idm__gp_header(g, "fig6.png", "");
+    fprintf(g, "set terminal pngcairo size 1200,550 enhanced font ',11'\nset output 'fig6.png'\nset multiplot layout 1,2\n");
+    if (G >= 0) {
+        fprintf(g, "set title 'Fig. 6a: F_z/m against z (d = %.4g mm, {/Symbol r}/{/Symbol r}_g = %.3g)' enhanced\n",
+                1e3 * a->groups[G].d, a->groups[G].rho_ratio);
+        fprintf(g, "set xlabel 'z (mm)'\nset ylabel 'F_z/m (m s^{-2})'\nset xrange [0:*]\nset yrange [0:*]\n");
+        double slope = NAN, gravity = NAN;
+        for (int i = 0; i < set->n && isnan(gravity); i++)
+            if (a->group_of_run[i] == G)
+                gravity = set->runs[i].gravity;
+        if (a->a_z.ok)
+            slope = a->a_z.value * gravity / (a->groups[G].rho_ratio * a->groups[G].d) * 1e-3; /* per mm */
+        fprintf(g, "plot 'fig6.csv' every ::1 using (($1 == %d) ? $5*1e3 : NaN):(($1 == %d) ? $7 : NaN):8 with yerrorbars pt 7 title 'DEM'",
+                G, G);
+        if (isfinite(slope))
+            fprintf(g, ", %.9g * x with lines dt 2 lw 2 title 'a_z {/Symbol r}_g g z/({/Symbol r} d), a_z = %.3g'",
+                    slope, a->a_z.value);
+        fprintf(g, "\n");
+    } else {
+        fprintf(g, "set title 'Fig. 6a: no group'\nset label 1 'no data' at graph 0.5, 0.5 center\n"
+                   "plot [0:1][0:1] NaN notitle\nunset label 1\n");
+    }
+    fprintf(g, "set title 'Fig. 6b: F_z/m against {/Symbol r}_g g z/({/Symbol r} d), all groups' enhanced\n"
+               "set xlabel '{/Symbol r}_g g z/({/Symbol r} d) (m s^{-2})'\nset ylabel 'F_z/m (m s^{-2})'\n"
+               "set xrange [0:*]\nset yrange [0:*]\nset cblabel '{/Symbol r}/{/Symbol r}_g'\nset palette rgb 33,13,10\n");
+    fprintf(g, "plot 'fig6.csv' every ::1 using 9:7:8 with yerrorbars pt 7 lc rgb '#3060c0' title 'DEM'");
+    if (a->a_z.ok)
+        fprintf(g, ", %.9g * x with lines dt 2 lw 2 lc rgb 'black' title 'fit a_z = %.3g'", a->a_z.value,
+                a->a_z.value);
+    fprintf(g, ", x with lines dt 3 lw 2 lc rgb 'red' title 'paper a_z = 1'\nunset multiplot\n");
+    return idm__close(g, dir, "fig6.gp");
+}
+
+static idm_status idm__fig7(const idm_run_set *set, const idm_analysis *a, const char *dir)
+{
+    idm_status st = IDM_OK;
+    FILE *f = idm__open(dir, "fig7.csv", &st);
+    if (!f)
+        return st;
+    fprintf(f, "v_i_over_V,t_s_over_tau_z,d,rho_ratio,v_i,t_s,run\n");
+    double umax = 10;
+    for (int i = 0; i < set->n; i++) {
+        const idm_run *r = &set->runs[i];
+        fprintf(f, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,", a->v_i_over_V[i], a->t_s_over_tau_z[i], r->d, r->rho_ratio, r->v_i,
+                r->t_s);
+        idm__csv_name(f, r->name);
+        fputc('\n', f);
+        if (a->v_i_over_V[i] * 1.1 > umax)
+            umax = a->v_i_over_V[i] * 1.1;
+    }
+    if ((st = idm__close(f, dir, "fig7.csv")) != IDM_OK)
+        return st;
+    /* the master curve of eq. (4.2): in units of (rho d / rho_g, tau_z, V) it depends on v_i/V only */
+    f = idm__open(dir, "fig7_model.csv", &st);
+    if (!f)
+        return st;
+    fprintf(f, "v_i_over_V,t_s_over_tau_z_paper,t_s_over_tau_z_fitted\n");
+    const bool fitted = a->check_fitted.ok;
+    for (int k = 0; k <= 400; k++) {
+        double u = umax * k / 400.0;
+        idm_model mp = {1.0, 1.0, 1.0, IDM_MODEL_A_Z_PAPER, IDM_MODEL_A_V_PAPER};
+        idm_model mf = {1.0, 1.0, 1.0, a->check_fitted.a_z, a->check_fitted.a_v};
+        idm_model_result rp, rf;
+        double tp = idm_model_solve(&mp, u, &rp) == IDM_OK ? rp.t_s : NAN;
+        double tf = fitted && idm_model_solve(&mf, u, &rf) == IDM_OK ? rf.t_s : NAN;
+        fprintf(f, "%.9g,%.9g,", u, tp);
+        if (isfinite(tf))
+            fprintf(f, "%.9g\n", tf);
+        else
+            fprintf(f, "nan\n");
+    }
+    if ((st = idm__close(f, dir, "fig7_model.csv")) != IDM_OK)
+        return st;
+    FILE *g = idm__open(dir, "fig7.gp", &st);
+    if (!g)
+        return st;
+    idm__gp_header(g, "fig7.png", "Fig. 7: stopping time master curve");
+    fprintf(g, "set xlabel 'v_i/V'\nset ylabel 't_s/{/Symbol t}_z'\nset key bottom left\nset yrange [0:*]\n"
+               "set cblabel '{/Symbol r}/{/Symbol r}_g'\nset logscale cb\nset palette rgb 33,13,10\n"
+               "set multiplot\n");
+    fprintf(g, "set arrow 1 from %.9g, graph 0 to %.9g, graph 1 nohead dt 3 lc rgb 'gray40'\n", a->options.plateau_onset,
+            a->options.plateau_onset);
+    fprintf(g, "plot 'fig7.csv' every ::1 using 1:2:4 with points pt 7 ps 1.2 lc palette title 'DEM', \\\n"
+               "     'fig7_model.csv' every ::1 using 1:2 with lines lw 2 lc rgb 'black' title 'eq. (4.2), a_z = 1, a_v = 0.8'");
+    if (fitted)
+        fprintf(g, ", \\\n     'fig7_model.csv' every ::1 using 1:3 with lines dt 2 lw 2 lc rgb 'red' "
+                   "title sprintf('eq. (4.2), fitted a_z = %%.3g, a_v = %%.3g', %.9g, %.9g)",
+                a->check_fitted.a_z, a->check_fitted.a_v);
+    if (a->ts_plateau.ok)
+        fprintf(g, ", \\\n     (x > %.9g ? %.9g : NaN) with lines dt 4 lw 2 lc rgb 'gray30' "
+                   "title sprintf('plateau %%.3f', %.9g)",
+                a->options.plateau_onset, a->ts_plateau.value, a->ts_plateau.value);
+    fprintf(g, "\n");
+    /* inset: t_s against v_i */
+    fprintf(g, "unset arrow 1\nunset title\nset origin 0.45, 0.42\nset size 0.42, 0.36\nset xlabel 'v_i (m/s)'\n"
+               "set ylabel 't_s (ms)'\nunset colorbox\nset key off\nset yrange [0:*]\nset object 1 rectangle from "
+               "graph 0,0 to graph 1,1 behind fc rgb 'white' fs solid\n");
+    fprintf(g, "plot 'fig7.csv' every ::1 using 5:($6*1e3):4 with points pt 7 ps 0.8 lc palette notitle\n"
+               "unset multiplot\n");
+    return idm__close(g, dir, "fig7.gp");
+}
+
+static bool idm__have_gnuplot(void)
+{
+    const char *path = getenv("PATH");
+    if (!path)
+        return false;
+    char buf[4096];
+    const char *p = path;
+    while (*p) {
+        const char *e = strchr(p, ':');
+        size_t n = e ? (size_t)(e - p) : strlen(p);
+        if (n > 0 && n + 9 < sizeof buf) {
+            memcpy(buf, p, n);
+            memcpy(buf + n, "/gnuplot", 9);
+            if (access(buf, X_OK) == 0)
+                return true;
+        }
+        if (!e)
+            break;
+        p = e + 1;
+    }
+    return false;
+}
+
+/* Shell single-quoting of `s` into `out`; false if it does not fit. */
+static bool idm__shell_quote(const char *s, char *out, size_t size)
+{
+    size_t k = 0;
+    if (size < 3)
+        return false;
+    out[k++] = '\'';
+    for (; *s; s++) {
+        if (*s == '\'') {
+            if (k + 5 >= size)
+                return false;
+            memcpy(out + k, "'\\''", 4);
+            k += 4;
+        } else {
+            if (k + 2 >= size)
+                return false;
+            out[k++] = *s;
+        }
+    }
+    out[k++] = '\'';
+    out[k] = '\0';
+    return true;
+}
+
+idm_status idm_analysis_write_figures(const idm_run_set *set, const idm_analysis *a, const char *outdir, bool render,
+                                      FILE *log)
+{
+    idm_status st = idm__mkdir_p(outdir);
+    if (st != IDM_OK)
+        return st;
+    if ((st = idm__fig1(set, a, outdir)) != IDM_OK || (st = idm__fig23(set, a, outdir)) != IDM_OK ||
+        (st = idm__fig456(set, a, outdir)) != IDM_OK || (st = idm__fig7(set, a, outdir)) != IDM_OK)
+        return st;
+    char *json = idm_analysis_json(set, a);
+    if (!json)
+        return idm_fail(IDM_ERR_MEMORY, "no memory for the JSON report");
+    FILE *f = idm__open(outdir, "analysis.json", &st);
+    if (!f) {
+        free(json);
+        return st;
+    }
+    fputs(json, f);
+    fputc('\n', f);
+    free(json);
+    if ((st = idm__close(f, outdir, "analysis.json")) != IDM_OK)
+        return st;
+    if (log)
+        fprintf(log, "impactdem analyze: wrote fig1..fig7 .csv and .gp and analysis.json in %s\n", outdir);
+    if (!render)
+        return IDM_OK;
+    if (!idm__have_gnuplot()) {
+        if (log)
+            fprintf(log, "impactdem analyze: gnuplot is not on PATH: no PNG drawn; the .gp scripts and CSV files "
+                         "are in %s (run: cd %s && gnuplot fig1.gp ...)\n", outdir, outdir);
+        return IDM_OK;
+    }
+    char q[3000];
+    if (!idm__shell_quote(outdir, q, sizeof q))
+        return idm_fail(IDM_ERR_ARGUMENT, "output directory name too long for the gnuplot command: %s", outdir);
+    int drawn = 0;
+    for (int k = 1; k <= 7; k++) {
+        char cmd[3200];
+        snprintf(cmd, sizeof cmd, "cd %s && gnuplot fig%d.gp 2>> gnuplot.log", q, k);
+        int rc = system(cmd);
+        if (rc != 0) {
+            if (log)
+                fprintf(log, "impactdem analyze: warning: gnuplot failed on fig%d.gp (status %d; see %s/gnuplot.log)\n",
+                        k, rc, outdir);
+        } else {
+            drawn++;
+        }
+    }
+    if (log)
+        fprintf(log, "impactdem analyze: gnuplot drew %d of 7 figures (fig1.png ... fig7.png) in %s\n", drawn, outdir);
+    return IDM_OK;
+}

@@ -1,0 +1,36 @@
+/* Shared by the commands that read a bed file (inspect, export, render). */
+#include <stdio.h>
+
+#include "cli.h"
+#include "impactdem/bed.h"
+
+int cli_load_bed(const char *command, const char *path, idm_bed *bed)
+{
+    idm_status st = idm_bed_load(bed, path);
+    if (st == IDM_OK)
+        return 0;
+    fprintf(stderr, "impactdem %s: error: %s\n", command, idm_last_error());
+    /* A bed file that cannot be read is bad input, like a bad configuration
+     * file: exit 2 also when it is missing or unreadable (IDM_ERR_IO). */
+    return st == IDM_ERR_IO ? 2 : idm_status_exit_code(st);
+}
+
+int cli_bed_arguments(const char *command, const cli_common *c, int argc, char **argv, int first,
+                      const char **path, const char *help)
+{
+    if (c->config || c->nsets > 0) {
+        fprintf(stderr, "impactdem %s: error: --config and --set do not apply: a bed file carries its own parameters\n",
+                command);
+        return 2;
+    }
+    if (first >= argc) {
+        fprintf(stderr, "impactdem %s: error: a bed file (BED.h5) is required\n%s", command, help);
+        return 2;
+    }
+    if (first + 1 < argc) {
+        fprintf(stderr, "impactdem %s: error: unexpected argument '%s'\n", command, argv[first + 1]);
+        return 2;
+    }
+    *path = argv[first];
+    return 0;
+}

@@ -1,0 +1,152 @@
+/* `impactdem analyze DIR`: scaling laws, force decomposition and stopping time
+ * of a sweep of runs (figs. 1-7 of the paper; definitions in docs/analysis.md). */
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "impactdem/analyze.h"
+
+static const char *HELP =
+    "usage: impactdem analyze DIR [--json] [--figures] [--out OUTDIR] [--depths z1,z2,...] [--quiet]\n"
+    "Reads every run folder under DIR (a folder with summary.json and series.csv; folders\n"
+    "with failed.json are counted as failed) and fits:\n"
+    "  alpha, beta, A of delta/d = A (rho/rho_g)^beta (H/d)^alpha (figs. 2, 3, eq. 2.1),\n"
+    "  F_z/m and d_1 from -dv/dt + g = F_z/m + v^2/d_1 at fixed depths (figs. 4-6), a_z, a_v of eq. (4.2),\n"
+    "  the stopping-time plateau t_s/tau_z for v_i/V > 2 (fig. 7),\n"
+    "and compares eq. (4.2) solved with the fitted and the paper's a_z, a_v to every run.\n"
+    "  --json               the full analysis as JSON on stdout\n"
+    "  --figures            write fig1..fig7 .csv and .gp, analysis.json, and draw fig*.png with\n"
+    "                       gnuplot if it is on PATH, into OUTDIR\n"
+    "  --out OUTDIR         where --figures writes (default DIR/analysis)\n"
+    "  --depths z1,z2,...   depths of the force decomposition, m (default 1.0, 1.5, 2.0 times d)\n"
+    "  --quiet              no notes on stderr\n"
+    "  --help               this text\n";
+
+static bool parse_depths(const char *arg, idm_analysis_options *o)
+{
+    char buf[1024];
+    if (strlen(arg) >= sizeof buf) {
+        fprintf(stderr, "impactdem analyze: error: --depths list too long\n");
+        return false;
+    }
+    strcpy(buf, arg);
+    o->n_depths = 0;
+    char *save = NULL;
+    for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        double z;
+        if (!cli_parse_double("--depths", tok, &z))
+            return false;
+        if (!(z > 0)) {
+            fprintf(stderr, "impactdem analyze: error: --depths %s: each depth must be > 0 (m)\n", tok);
+            return false;
+        }
+        if (o->n_depths >= IDM_ANALYSIS_MAX_DEPTHS) {
+            fprintf(stderr, "impactdem analyze: error: --depths: at most %d depths\n", IDM_ANALYSIS_MAX_DEPTHS);
+            return false;
+        }
+        o->depths[o->n_depths++] = z;
+    }
+    if (o->n_depths == 0) {
+        fprintf(stderr, "impactdem analyze: error: --depths '%s': no depth given\n", arg);
+        return false;
+    }
+    o->depths_in_metres = true;
+    return true;
+}
+
+int cmd_analyze(int argc, char **argv)
+{
+    enum { O_JSON = 1, O_FIGURES, O_OUT, O_DEPTHS, O_QUIET, O_HELP };
+    static const struct option opts[] = {{"json", no_argument, 0, O_JSON},
+                                         {"figures", no_argument, 0, O_FIGURES},
+                                         {"out", required_argument, 0, O_OUT},
+                                         {"depths", required_argument, 0, O_DEPTHS},
+                                         {"quiet", no_argument, 0, O_QUIET},
+                                         {"help", no_argument, 0, O_HELP},
+                                         {0, 0, 0, 0}};
+    idm_analysis_options o;
+    idm_analysis_options_default(&o);
+    bool json = false, figures = false, quiet = false;
+    const char *outdir = NULL;
+    int opt;
+    while ((opt = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+        switch (opt) {
+        case O_JSON: json = true; break;
+        case O_FIGURES: figures = true; break;
+        case O_OUT: outdir = optarg; break;
+        case O_DEPTHS: if (!parse_depths(optarg, &o)) return 2; break;
+        case O_QUIET: quiet = true; break;
+        case O_HELP: fputs(HELP, stdout); return 0;
+        default: fputs(HELP, stderr); return 2;
+        }
+    }
+    if (optind >= argc) {
+        fprintf(stderr, "impactdem analyze: error: the run directory DIR is required\n%s", HELP);
+        return 2;
+    }
+    if (optind + 1 < argc) {
+        fprintf(stderr, "impactdem analyze: error: unexpected argument '%s'\n", argv[optind + 1]);
+        return 2;
+    }
+    if (outdir && !figures) {
+        fprintf(stderr, "impactdem analyze: error: --out is only used with --figures\n");
+        return 2;
+    }
+    const char *dir = argv[optind];
+    idm_run_set set;
+    idm_status st = idm_runs_load(dir, &set);
+    if (st != IDM_OK) {
+        fprintf(stderr, "impactdem analyze: error: %s\n", idm_last_error());
+        return st == IDM_ERR_IO ? 2 : idm_status_exit_code(st);
+    }
+    if (set.n == 0 && set.n_failed == 0 && set.n_skipped == 0) {
+        fprintf(stderr, "impactdem analyze: error: no run folder (summary.json or failed.json) under '%s'\n", dir);
+        idm_runs_free(&set);
+        return 2;
+    }
+    idm_analysis a;
+    st = idm_analysis_run(&set, &o, &a);
+    if (st != IDM_OK) {
+        idm_runs_free(&set);
+        return cli_report("analyze", st);
+    }
+    int rc = 0;
+    if (json) {
+        char *s = idm_analysis_json(&set, &a);
+        if (!s) {
+            fprintf(stderr, "impactdem analyze: error: no memory for the JSON report\n");
+            rc = 1;
+        } else {
+            puts(s);
+            free(s);
+        }
+    } else {
+        idm_analysis_print(&set, &a, stdout);
+    }
+    if (rc == 0 && figures) {
+        char *def = NULL;
+        if (!outdir) {
+            size_t n = strlen(dir) + 16;
+            def = malloc(n);
+            if (!def) {
+                fprintf(stderr, "impactdem analyze: error: no memory\n");
+                rc = 1;
+            } else {
+                snprintf(def, n, "%s/analysis", dir);
+                outdir = def;
+            }
+        }
+        if (rc == 0) {
+            st = idm_analysis_write_figures(&set, &a, outdir, true, quiet ? NULL : stderr);
+            if (st != IDM_OK)
+                rc = cli_report("analyze", st);
+        }
+        free(def);
+    }
+    idm_analysis_free(&a);
+    idm_runs_free(&set);
+    return rc;
+}

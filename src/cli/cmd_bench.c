@@ -1,0 +1,193 @@
+/* `impactdem bench`: cost per particle-step of the engine on a settled bed,
+ * at rest or with a projectile ploughing in, with the phase split. Beds are
+ * prepared once and cached (see --bed / --cache). Benchmarks measure speed;
+ * no test ever asserts a time. */
+#include <cJSON.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "cli.h"
+#include "impactdem/bed.h"
+#include "impactdem/impact.h"
+#include "impactdem/prepare.h"
+#include "util/clock.h"
+
+static const char *HELP =
+    "usage: impactdem bench [--grains N] [--steps S] [--threads T] [--impact] [--bed FILE] [--repeat K] [--json]\n"
+    "Runs S steps on a settled bed of N grains (prepared once and cached) and reports\n"
+    "ns per particle-step (wall / (grains x steps)), the phase split, rebuilds,\n"
+    "neighbours and contacts per grain and memory per grain. --impact adds a\n"
+    "projectile of 30 d_g (rho = rho_g) entering the bed at 2 m/s.\n"
+    "  --grains N     bed size (default 30000; bed width = 2 x height)\n"
+    "  --steps S      steps per repetition (default 2000)\n"
+    "  --repeat K     repetitions; the median is reported (default 3)\n"
+    "  --bed FILE     use this bed instead of a cached one\n"
+    "  --cache DIR    where prepared beds are kept (default $TMPDIR or /tmp)\n" CLI_COMMON_HELP;
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+int cmd_bench(int argc, char **argv)
+{
+    static const struct option opts[] = {{"grains", required_argument, 0, 'n'}, {"steps", required_argument, 0, 's'},
+                                         {"impact", no_argument, 0, 'i'},      {"bed", required_argument, 0, 'b'},
+                                         {"repeat", required_argument, 0, 'k'}, {"cache", required_argument, 0, 'c'},
+                                         CLI_COMMON_OPTIONS,                   {0, 0, 0, 0}};
+    cli_common c = {.threads = -1};
+    long grains = 30000, steps = 2000, repeat = 3;
+    bool impact = false;
+    const char *bed_path = NULL, *cache = getenv("TMPDIR");
+    int opt;
+    while ((opt = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+        int h = cli_common_option(&c, opt, optarg);
+        if (h == 2) { fputs(HELP, stdout); return 0; }
+        if (h < 0) return 2;
+        if (h == 1) continue;
+        switch (opt) {
+        case 'n': if (!cli_parse_int("--grains", optarg, &grains)) return 2; break;
+        case 's': if (!cli_parse_int("--steps", optarg, &steps)) return 2; break;
+        case 'k': if (!cli_parse_int("--repeat", optarg, &repeat)) return 2; break;
+        case 'i': impact = true; break;
+        case 'b': bed_path = optarg; break;
+        case 'c': cache = optarg; break;
+        default: fputs(HELP, stderr); return 2;
+        }
+    }
+    if (grains < 10 || steps < 1 || repeat < 1 || repeat > 100) {
+        fprintf(stderr, "impactdem bench: error: need --grains >= 10, --steps >= 1, 1 <= --repeat <= 100\n");
+        return 2;
+    }
+    idm_params p;
+    int rc = cli_load_params(&c, &p);
+    if (rc)
+        return rc;
+    idm_bed bed;
+    idm_status st;
+    char cached[4096];
+    if (!bed_path) {
+        snprintf(cached, sizeof cached, "%s/impactdem-bench-%ld-seed%llu.h5", cache ? cache : "/tmp", grains,
+                 (unsigned long long)p.bed.seed);
+        bed_path = cached;
+        struct stat sb;
+        if (stat(cached, &sb) != 0) {
+            /* width = 2 x height at phi 0.83: W^2/2 * 0.83 = N * area */
+            double area = M_PI / 4 * 1.0133 * p.material.grain_diameter * p.material.grain_diameter;
+            double width = sqrt(2.0 * grains * area / 0.83);
+            if (!c.quiet)
+                fprintf(stderr, "bench: preparing a %ld-grain bed (%.3g m wide) once, cached as %s\n", grains, width,
+                        cached);
+            st = idm_bed_prepare(&p, width, (int)grains, &bed, NULL, NULL);
+            if (st == IDM_OK)
+                st = idm_bed_save(&bed, cached);
+            if (st != IDM_OK)
+                return cli_report("bench", st);
+            idm_bed_free(&bed);
+        }
+    }
+    st = idm_bed_load(&bed, bed_path);
+    if (st != IDM_OK)
+        return cli_report("bench", st);
+    double *ns = malloc((size_t)repeat * sizeof *ns);
+    idm_world *w = NULL;
+    idm_timers tm = {0};
+    uint64_t rebuilds = 0;
+    double wall_total = 0;
+    for (long k = 0; k < repeat; k++) {
+        st = idm_bed_to_world(&bed, &p, &w);
+        if (st != IDM_OK)
+            break;
+        if (impact) {
+            double d = 30 * p.material.grain_diameter, x0 = 0.5 * bed.width;
+            double y = idm_impact_touch_height(&bed, x0, 0.5 * d);
+            idm_world_set_projectile(w, x0, y - 1e-6, 0, -2.0, d, p.material.grain_density);
+        }
+        st = idm_world_advance(w, 1); /* first build and forces, outside the timing */
+        if (st != IDM_OK)
+            break;
+        w->timers = (idm_timers){0};
+        uint64_t r0 = w->rebuilds;
+        double t0 = idm_clock_seconds();
+        st = idm_world_advance(w, (uint64_t)steps);
+        idm_world_sync(w);
+        double wall = idm_clock_seconds() - t0;
+        if (st != IDM_OK)
+            break;
+        ns[k] = 1e9 * wall / ((double)steps * w->n);
+        wall_total += wall;
+        tm.force += w->timers.force;
+        tm.neighbour += w->timers.neighbour;
+        tm.integrate += w->timers.integrate;
+        rebuilds += w->rebuilds - r0;
+        if (k + 1 < repeat) {
+            idm_world_destroy(w);
+            w = NULL;
+        }
+    }
+    if (st != IDM_OK) {
+        idm_world_destroy(w);
+        idm_bed_free(&bed);
+        free(ns);
+        return cli_report("bench", st);
+    }
+    qsort(ns, (size_t)repeat, sizeof *ns, cmp_double);
+    double median = ns[repeat / 2], lo = ns[0], hi = ns[repeat - 1];
+    long contacts;
+    double mean_ov, max_ov;
+    idm_world_contact_stats(w, &contacts, &mean_ov, &max_ov);
+    double neighbours = 2.0 * (double)idm_world_neighbour_pairs(w) / w->n;
+    double contacts_per = 2.0 * (double)contacts / w->n;
+    double bytes_per = (double)idm_world_memory_bytes(w) / w->n;
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    double other = wall_total - tm.force - tm.neighbour - tm.integrate;
+    const char *mode = impact ? "impact" : "rest";
+    int threads = w->threads;
+    if (c.json) {
+        cJSON *j = cJSON_CreateObject();
+        cJSON_AddNumberToObject(j, "ns_per_particle_step", median);
+        cJSON_AddNumberToObject(j, "ns_min", lo);
+        cJSON_AddNumberToObject(j, "ns_max", hi);
+        cJSON_AddNumberToObject(j, "grains", w->n);
+        cJSON_AddNumberToObject(j, "steps", (double)steps);
+        cJSON_AddNumberToObject(j, "repeat", (double)repeat);
+        cJSON_AddNumberToObject(j, "threads", threads);
+        cJSON_AddStringToObject(j, "mode", mode);
+        cJSON_AddNumberToObject(j, "force_fraction", tm.force / wall_total);
+        cJSON_AddNumberToObject(j, "neighbour_fraction", tm.neighbour / wall_total);
+        cJSON_AddNumberToObject(j, "integrate_fraction", tm.integrate / wall_total);
+        cJSON_AddNumberToObject(j, "other_fraction", other / wall_total);
+        cJSON_AddNumberToObject(j, "rebuilds_per_1000_steps", 1000.0 * (double)rebuilds / ((double)steps * repeat));
+        cJSON_AddNumberToObject(j, "neighbours_per_grain", neighbours);
+        cJSON_AddNumberToObject(j, "contacts_per_grain", contacts_per);
+        cJSON_AddNumberToObject(j, "bytes_per_grain", bytes_per);
+        cJSON_AddNumberToObject(j, "peak_rss_bytes_per_grain", (double)ru.ru_maxrss * 1024.0 / w->n);
+        char *t = cJSON_Print(j);
+        puts(t);
+        free(t);
+        cJSON_Delete(j);
+    } else {
+        printf("bench %s: %d grains, %ld steps x %ld, %d threads\n", mode, w->n, steps, repeat, threads);
+        printf("  ns per particle-step: median %.3f (min %.3f, max %.3f)\n", median, lo, hi);
+        printf("  split: force %.1f %%, neighbour %.1f %%, integrate %.1f %%, other %.1f %%\n",
+               100 * tm.force / wall_total, 100 * tm.neighbour / wall_total, 100 * tm.integrate / wall_total,
+               100 * other / wall_total);
+        printf("  rebuilds per 1000 steps %.2f, neighbours/grain %.2f, contacts/grain %.2f\n",
+               1000.0 * (double)rebuilds / ((double)steps * repeat), neighbours, contacts_per);
+        printf("  memory %.0f bytes/grain (world), peak RSS %.0f bytes/grain\n", bytes_per,
+               (double)ru.ru_maxrss * 1024.0 / w->n);
+    }
+    printf("PERF mode=%s grains=%d steps=%ld threads=%d ns_per_particle_step=%.3f min=%.3f max=%.3f\n", mode, w->n,
+           steps, threads, median, lo, hi);
+    idm_world_destroy(w);
+    idm_bed_free(&bed);
+    free(ns);
+    return 0;
+}

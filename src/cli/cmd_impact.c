@@ -1,0 +1,129 @@
+/* `impactdem impact`: one impact run on a prepared bed. */
+#include <cJSON.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdlib.h>
+
+#include "cli.h"
+#include "impactdem/impact.h"
+
+static const char *HELP =
+    "usage: impactdem impact --bed BED.h5 --d D --rho-ratio R --vi V --out DIR [options]\n"
+    "Throws a projectile of diameter D (m) and density R * rho_g onto the bed so that it\n"
+    "touches the first grain at V (m/s); records z(t), v(t), a(t) and the force until it stops.\n"
+    "  --bed FILE            prepared bed (impactdem prepare)\n"
+    "  --d D                 projectile diameter, m\n"
+    "  --rho-ratio R         projectile / grain density\n"
+    "  --vi V                impact speed, m/s\n"
+    "  --x0 X                drop abscissa as a fraction of the box width (default 0.5)\n"
+    "  --out DIR             output folder (series.csv/.h5, summary.json, frames/)\n"
+    "  --snapshot-every S    snapshots every S simulated seconds (PNG; see --dump)\n"
+    "  --dump                also write LAMMPS dump frames (frames/dump.lammpstrj)\n"
+    "  --no-png              no PNG frames\n"
+    "  --resume              continue a killed run from DIR/checkpoint.h5\n" CLI_COMMON_HELP;
+
+int cmd_impact(int argc, char **argv)
+{
+    static const struct option opts[] = {
+        {"bed", required_argument, 0, 'b'},       {"d", required_argument, 0, 'd'},
+        {"rho-ratio", required_argument, 0, 'r'}, {"vi", required_argument, 0, 'v'},
+        {"x0", required_argument, 0, 'x'},        {"out", required_argument, 0, 'o'},
+        {"snapshot-every", required_argument, 0, 's'}, {"dump", no_argument, 0, 'u'},
+        {"no-png", no_argument, 0, 'n'},          {"resume", no_argument, 0, 'R'},
+        CLI_COMMON_OPTIONS,                       {0, 0, 0, 0}};
+    cli_common c = {.threads = -1};
+    const char *bed_path = NULL, *out = NULL;
+    double d = NAN, rr = NAN, vi = NAN, x0 = NAN, snap = NAN;
+    bool dump = false, png = true, resume = false;
+    int opt;
+    while ((opt = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+        int h = cli_common_option(&c, opt, optarg);
+        if (h == 2) { fputs(HELP, stdout); return 0; }
+        if (h < 0) return 2;
+        if (h == 1) continue;
+        switch (opt) {
+        case 'b': bed_path = optarg; break;
+        case 'o': out = optarg; break;
+        case 'd': if (!cli_parse_double("--d", optarg, &d)) return 2; break;
+        case 'r': if (!cli_parse_double("--rho-ratio", optarg, &rr)) return 2; break;
+        case 'v': if (!cli_parse_double("--vi", optarg, &vi)) return 2; break;
+        case 'x': if (!cli_parse_double("--x0", optarg, &x0)) return 2; break;
+        case 's': if (!cli_parse_double("--snapshot-every", optarg, &snap)) return 2; break;
+        case 'u': dump = true; break;
+        case 'n': png = false; break;
+        case 'R': resume = true; break;
+        default: fputs(HELP, stderr); return 2;
+        }
+    }
+    if (optind < argc) {
+        fprintf(stderr, "impactdem impact: error: unexpected argument '%s'\n", argv[optind]);
+        return 2;
+    }
+    if (!bed_path || !out) {
+        fprintf(stderr, "impactdem impact: error: --bed and --out are required\n");
+        return 2;
+    }
+    idm_params p;
+    int rc = cli_load_params(&c, &p);
+    if (rc)
+        return rc;
+    /* command-line values go through the same validation as the INI keys */
+    char buf[64];
+    struct { double v; const char *key; } given[] = {{d, "diameter"}, {rr, "density_ratio"}, {vi, "impact_speed"},
+                                                     {x0, "x0"}, {snap, "snapshot_interval"}};
+    for (size_t k = 0; k < sizeof given / sizeof given[0]; k++) {
+        if (isnan(given[k].v))
+            continue;
+        snprintf(buf, sizeof buf, "%.17g", given[k].v);
+        if (idm_params_set_value(&p, "impact", given[k].key, buf, "command line") != IDM_OK) {
+            fprintf(stderr, "impactdem impact: error: %s\n", idm_last_error());
+            return 2;
+        }
+    }
+    idm_bed bed;
+    idm_status st = idm_bed_load(&bed, bed_path);
+    if (st != IDM_OK)
+        return cli_report("impact", st);
+    if (p.impact.diameter >= bed.width) {
+        fprintf(stderr, "impactdem impact: error: projectile diameter %g m is not smaller than the bed width %g m\n",
+                p.impact.diameter, bed.width);
+        idm_bed_free(&bed);
+        return 2;
+    }
+    if (bed.width < 8 * p.impact.diameter)
+        fprintf(stderr, "impactdem impact: warning: bed width %.3g m is under 8 d = %.3g m: side walls may matter\n",
+                bed.width, 8 * p.impact.diameter);
+    idm_impact_options o = {.out_dir = out, .bed_path = bed_path, .quiet = c.quiet || c.json, .resume = resume,
+                            .png = png, .dump = dump};
+    idm_impact_result r;
+    st = idm_impact_run(&p, &bed, &o, &r);
+    idm_bed_free(&bed);
+    if (st != IDM_OK)
+        return cli_report("impact", st);
+    if (c.json) {
+        cJSON *j = cJSON_CreateObject();
+        cJSON_AddStringToObject(j, "out", out);
+        cJSON_AddNumberToObject(j, "delta", r.delta);
+        cJSON_AddNumberToObject(j, "t_s", r.t_s);
+        cJSON_AddNumberToObject(j, "v_i", r.v_i);
+        cJSON_AddNumberToObject(j, "h", r.h);
+        cJSON_AddNumberToObject(j, "H", r.H);
+        cJSON_AddNumberToObject(j, "rise", r.rise);
+        cJSON_AddNumberToObject(j, "grains", r.grains);
+        cJSON_AddNumberToObject(j, "steps", (double)r.steps);
+        cJSON_AddNumberToObject(j, "wall_seconds", r.wall_seconds);
+        cJSON_AddNumberToObject(j, "ns_per_particle_step", r.ns_per_particle_step);
+        char *text = cJSON_Print(j);
+        puts(text);
+        free(text);
+        cJSON_Delete(j);
+    } else {
+        printf("impact run in %s\n  delta = %.5g m (%.4g d), t_s = %.5g s, rise = %.3g m\n  v_i = %.5g m/s, "
+               "H = %.5g m\n  %d grains, %llu steps, %.1f s wall, %.2f ns per particle-step\n  stop: %s\n",
+               out, r.delta, r.delta / p.impact.diameter, r.t_s, r.rise, r.v_i, r.H, r.grains,
+               (unsigned long long)r.steps, r.wall_seconds, r.ns_per_particle_step, r.stop_reason);
+        if (r.touched_floor)
+            printf("  warning: the projectile reached the floor: the bed is too shallow for this impact\n");
+    }
+    return 0;
+}

@@ -1,0 +1,358 @@
+/* Pictures of beds and worlds with cairo (include/impactdem/render.h).
+ *
+ * Layout, top to bottom: a margin, the box (view_height tall, y up: the
+ * floor at the bottom), a margin, and a legend strip with the colour bar,
+ * the range of the quantity and the label. Colour maps are sampled from
+ * matplotlib's viridis (speed) and inferno (pressure).
+ */
+#include "impactdem/render.h"
+
+#include <cairo.h>
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "io/io_internal.h"
+
+enum { MAX_PX = 16384, MIN_PX = 16 };
+
+typedef struct rgb {
+    double r, g, b;
+} rgb;
+
+/* 9 samples at t = 0, 1/8, ..., 1 (sRGB 0..255) */
+static const unsigned char VIRIDIS[9][3] = {{68, 1, 84},    {71, 45, 123},  {59, 82, 139},
+                                            {44, 114, 142}, {33, 145, 140}, {40, 174, 128},
+                                            {94, 201, 98},  {173, 220, 48}, {253, 231, 37}};
+static const unsigned char INFERNO[9][3] = {{0, 0, 4},      {31, 12, 72},   {85, 15, 109},
+                                            {136, 34, 106}, {186, 54, 85},  {227, 89, 51},
+                                            {249, 140, 10}, {249, 201, 50}, {252, 255, 164}};
+
+static rgb colormap(const unsigned char (*map)[3], double t)
+{
+    if (!(t > 0))
+        t = 0;
+    if (t > 1)
+        t = 1;
+    double u = t * 8.0;
+    int k = (int)u;
+    if (k > 7)
+        k = 7;
+    double a = u - k;
+    rgb c = {((1 - a) * map[k][0] + a * map[k + 1][0]) / 255.0, ((1 - a) * map[k][1] + a * map[k + 1][1]) / 255.0,
+             ((1 - a) * map[k][2] + a * map[k + 1][2]) / 255.0};
+    return c;
+}
+
+/* A well-spread colour per id: golden-ratio hues. */
+static rgb id_color(uint32_t id)
+{
+    double h = fmod(id * 0.6180339887498949, 1.0) * 6.0, s = 0.65, v = 0.92;
+    int i = (int)h;
+    double f = h - i, p = v * (1 - s), q = v * (1 - s * f), t = v * (1 - s * (1 - f));
+    switch (i % 6) {
+    case 0: return (rgb){v, t, p};
+    case 1: return (rgb){q, v, p};
+    case 2: return (rgb){p, v, t};
+    case 3: return (rgb){p, q, v};
+    case 4: return (rgb){t, p, v};
+    default: return (rgb){v, p, q};
+    }
+}
+
+bool idm_color_mode_parse(const char *name, idm_color_mode *mode)
+{
+    static const char *const names[] = {"speed", "pressure", "id"};
+    for (int i = 0; i < 3; i++)
+        if (strcmp(name, names[i]) == 0) {
+            *mode = (idm_color_mode)i;
+            return true;
+        }
+    return false;
+}
+
+const char *idm_color_mode_name(idm_color_mode mode)
+{
+    switch (mode) {
+    case IDM_COLOR_SPEED: return "speed";
+    case IDM_COLOR_PRESSURE: return "pressure";
+    case IDM_COLOR_ID: return "id";
+    }
+    return "unknown";
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Upper end of the colour scale: the largest speed, or the 99th percentile
+ * of the pressure (a few grains at the floor would otherwise wash out the
+ * picture); 1 when everything is zero. */
+static idm_status color_scale(const idm_frame *f, idm_color_mode mode, double *vmax)
+{
+    *vmax = 0.0;
+    if (mode == IDM_COLOR_SPEED) {
+        for (int i = 0; i < f->n; i++) {
+            double v = hypot(f->vx[i], f->vy[i]);
+            if (isfinite(v) && v > *vmax)
+                *vmax = v;
+        }
+    } else if (mode == IDM_COLOR_PRESSURE && f->n > 0) {
+        double *s = malloc((size_t)f->n * sizeof *s);
+        if (!s)
+            return idm_fail(IDM_ERR_MEMORY, "out of memory rendering %d grains", f->n);
+        int m = 0;
+        for (int i = 0; i < f->n; i++)
+            if (isfinite(f->pressure[i]))
+                s[m++] = f->pressure[i];
+        if (m > 0) {
+            qsort(s, (size_t)m, sizeof *s, cmp_double);
+            *vmax = s[(int)floor(0.99 * (m - 1))];
+            if (!(*vmax > 0))
+                *vmax = s[m - 1];
+        }
+        free(s);
+    }
+    if (!(*vmax > 0))
+        *vmax = 1.0;
+    return IDM_OK;
+}
+
+static rgb grain_color(const idm_frame *f, idm_color_mode mode, int i, double vmax)
+{
+    switch (mode) {
+    case IDM_COLOR_SPEED: return colormap(VIRIDIS, hypot(f->vx[i], f->vy[i]) / vmax);
+    case IDM_COLOR_PRESSURE: return colormap(INFERNO, f->pressure[i] / vmax);
+    default: return id_color(f->id ? f->id[i] : (uint32_t)i);
+    }
+}
+
+/* cairo refuses text that is not UTF-8 (and then stops drawing): keep only
+ * ASCII printable characters of a label that is not valid UTF-8. */
+static void safe_text(const char *in, char *out, size_t size)
+{
+    snprintf(out, size, "%s", in ? in : "");
+    const unsigned char *s = (const unsigned char *)out;
+    bool valid = true;
+    while (*s && valid) {
+        int extra = *s < 0x80 ? 0 : (*s >> 5) == 6 ? 1 : (*s >> 4) == 14 ? 2 : (*s >> 3) == 30 ? 3 : -1;
+        if (extra < 0)
+            valid = false;
+        s++;
+        for (int k = 0; k < extra && valid; k++, s++)
+            if ((*s & 0xc0) != 0x80)
+                valid = false;
+    }
+    if (!valid)
+        for (char *p = out; *p; p++)
+            if ((unsigned char)*p >= 0x80 || (unsigned char)*p < 0x20)
+                *p = '?';
+}
+
+typedef struct png_sink {
+    FILE *f;
+} png_sink;
+
+static cairo_status_t png_write(void *closure, const unsigned char *data, unsigned int length)
+{
+    png_sink *s = closure;
+    return fwrite(data, 1, length, s->f) == length ? CAIRO_STATUS_SUCCESS : CAIRO_STATUS_WRITE_ERROR;
+}
+
+static double fit_height(const idm_frame *f)
+{
+    double top = 0.0;
+    for (int i = 0; i < f->n; i++)
+        if (isfinite(f->y[i] + f->r[i]))
+            top = fmax(top, f->y[i] + f->r[i]);
+    if (f->has_projectile && isfinite(f->py + f->pr))
+        top = fmax(top, f->py + f->pr);
+    return top > 0 ? 1.05 * top : f->width;
+}
+
+idm_status idm_render_png(const idm_frame *f, idm_color_mode mode, int width_px, const char *path)
+{
+    if (!f || f->n < 0 || (f->n > 0 && (!f->x || !f->y || !f->r)))
+        return idm_fail(IDM_ERR_ARGUMENT, "cannot render '%s': no grain positions or radii", path);
+    if (mode != IDM_COLOR_SPEED && mode != IDM_COLOR_PRESSURE && mode != IDM_COLOR_ID)
+        return idm_fail(IDM_ERR_ARGUMENT, "cannot render '%s': unknown colour mode %d", path, (int)mode);
+    if (mode == IDM_COLOR_SPEED && f->n > 0 && (!f->vx || !f->vy))
+        return idm_fail(IDM_ERR_ARGUMENT, "cannot render '%s': colour by speed needs velocities", path);
+    if (mode == IDM_COLOR_PRESSURE && f->n > 0 && !f->pressure)
+        return idm_fail(IDM_ERR_ARGUMENT, "cannot render '%s': colour by pressure needs the pressure", path);
+    if (!(isfinite(f->width) && f->width > 0))
+        return idm_fail(IDM_ERR_ARGUMENT, "cannot render '%s': box width %g is not positive", path, f->width);
+    if (width_px < MIN_PX || width_px > MAX_PX)
+        return idm_fail(IDM_ERR_ARGUMENT, "cannot render '%s': width %d px must be between %d and %d", path,
+                        width_px, MIN_PX, MAX_PX);
+    double view_h = f->view_height > 0 ? f->view_height : fit_height(f);
+    if (!isfinite(view_h))
+        return idm_fail(IDM_ERR_ARGUMENT, "cannot render '%s': view height %g is not finite", path, view_h);
+
+    const double margin = fmax(4.0, floor(width_px / 100.0));
+    const double pw = width_px - 2 * margin, scale = pw / f->width;
+    const double fs = fmin(18.0, fmax(9.0, width_px / 60.0));
+    const double legend = ceil(2.2 * fs);
+    const double ph_d = ceil(view_h * scale);
+    if (!(ph_d >= 1 && ph_d + 2 * margin + legend <= MAX_PX))
+        return idm_fail(IDM_ERR_ARGUMENT,
+                        "cannot render '%s': a view %g m high over a box %g m wide would be %.0f px tall at %d px "
+                        "wide (at most %d)",
+                        path, view_h, f->width, ph_d + 2 * margin + legend, width_px, MAX_PX);
+    const int ph = (int)ph_d, height_px = (int)(ph + 2 * margin + legend);
+    double vmax;
+    idm_status st = color_scale(f, mode, &vmax);
+    if (st != IDM_OK)
+        return st;
+
+    cairo_surface_t *surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width_px, height_px);
+    cairo_t *cr = cairo_create(surf);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_paint(cr);
+
+    /* the box: clip, then world coordinates (y up) */
+    cairo_save(cr);
+    cairo_rectangle(cr, margin, margin, pw, ph);
+    cairo_clip(cr);
+    const double x0 = margin, y0 = margin + ph; /* pixel of the origin */
+    for (int i = 0; i < f->n; i++) {
+        double cx = x0 + f->x[i] * scale, cy = y0 - f->y[i] * scale, rr = f->r[i] * scale;
+        if (!isfinite(cx) || !isfinite(cy) || !(rr > 0) || !isfinite(rr))
+            continue;
+        if (cy + rr < margin || cy - rr > y0) /* outside the view */
+            continue;
+        rgb c = grain_color(f, mode, i, vmax);
+        cairo_set_source_rgb(cr, c.r, c.g, c.b);
+        cairo_arc(cr, cx, cy, rr, 0, 2 * M_PI);
+        if (rr >= 3.0) {
+            cairo_fill_preserve(cr);
+            cairo_set_source_rgba(cr, 0, 0, 0, 0.35);
+            cairo_set_line_width(cr, 0.6);
+            cairo_stroke(cr);
+        } else {
+            cairo_fill(cr);
+        }
+    }
+    if (f->has_projectile && isfinite(f->px) && isfinite(f->py) && f->pr > 0) {
+        double cx = x0 + f->px * scale, cy = y0 - f->py * scale, rr = f->pr * scale;
+        cairo_arc(cr, cx, cy, rr, 0, 2 * M_PI);
+        cairo_set_source_rgb(cr, 0.55, 0.55, 0.58);
+        cairo_fill_preserve(cr);
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        cairo_set_line_width(cr, fmax(1.5, rr * 0.05));
+        cairo_stroke(cr);
+    }
+    cairo_restore(cr);
+
+    /* walls and floor, just outside the box so they hide no grain */
+    const double lw = fmax(2.0, margin / 2);
+    cairo_set_source_rgb(cr, 0.25, 0.25, 0.25);
+    cairo_set_line_width(cr, lw);
+    cairo_move_to(cr, x0 - lw / 2, margin);
+    cairo_line_to(cr, x0 - lw / 2, y0 + lw / 2);
+    cairo_line_to(cr, x0 + pw + lw / 2, y0 + lw / 2);
+    cairo_line_to(cr, x0 + pw + lw / 2, margin);
+    cairo_stroke(cr);
+
+    /* legend: colour bar, range, label */
+    const double ly = y0 + margin + 0.3 * fs;
+    double tx = margin;
+    char text[512], label[256];
+    safe_text(f->label, label, sizeof label);
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_font_size(cr, fs);
+    if (mode != IDM_COLOR_ID) {
+        const unsigned char(*map)[3] = mode == IDM_COLOR_SPEED ? VIRIDIS : INFERNO;
+        double bw = fmin(pw / 3, 12 * fs);
+        cairo_pattern_t *grad = cairo_pattern_create_linear(tx, 0, tx + bw, 0);
+        for (int k = 0; k <= 8; k++) {
+            rgb c = colormap(map, k / 8.0);
+            cairo_pattern_add_color_stop_rgb(grad, k / 8.0, c.r, c.g, c.b);
+        }
+        cairo_rectangle(cr, tx, ly, bw, fs);
+        cairo_set_source(cr, grad);
+        cairo_fill(cr);
+        cairo_pattern_destroy(grad);
+        tx += bw + 0.6 * fs;
+        snprintf(text, sizeof text, "%s 0 to %.3g %s%s%s", mode == IDM_COLOR_SPEED ? "speed" : "pressure", vmax,
+                 mode == IDM_COLOR_SPEED ? "m/s" : "N/m (99th pct)", label[0] ? "   " : "", label);
+    } else {
+        snprintf(text, sizeof text, "colour: grain id%s%s", label[0] ? "   " : "", label);
+    }
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_move_to(cr, tx, ly + 0.85 * fs);
+    cairo_show_text(cr, text);
+
+    cairo_status_t cs = cairo_status(cr);
+    cairo_destroy(cr);
+    cairo_surface_flush(surf);
+    if (cs == CAIRO_STATUS_SUCCESS)
+        cs = cairo_surface_status(surf);
+    if (cs != CAIRO_STATUS_SUCCESS) {
+        cairo_surface_destroy(surf);
+        return idm_fail(cs == CAIRO_STATUS_NO_MEMORY ? IDM_ERR_MEMORY : IDM_ERR_IO, "cannot render '%s': cairo: %s",
+                        path, cairo_status_to_string(cs));
+    }
+    char tmp[PATH_MAX + 32];
+    FILE *out;
+    st = idm__temp_fopen(path, "PNG", tmp, sizeof tmp, &out);
+    if (st != IDM_OK) {
+        cairo_surface_destroy(surf);
+        return st;
+    }
+    png_sink sink = {out};
+    cs = cairo_surface_write_to_png_stream(surf, png_write, &sink);
+    cairo_surface_destroy(surf);
+    if (cs != CAIRO_STATUS_SUCCESS) {
+        idm__temp_abandon(out, tmp);
+        return idm_fail(IDM_ERR_IO, "cannot write PNG '%s': cairo: %s", path, cairo_status_to_string(cs));
+    }
+    return idm__temp_fclose_commit(out, tmp, path, "PNG");
+}
+
+idm_status idm_render_world(idm_world *w, idm_color_mode mode, int width_px, double view_height, const char *label,
+                            const char *path)
+{
+    double *pressure = NULL;
+    if (mode == IDM_COLOR_PRESSURE) {
+        pressure = malloc((w->n > 0 ? (size_t)w->n : 1) * sizeof *pressure);
+        if (!pressure)
+            return idm_fail(IDM_ERR_MEMORY, "out of memory rendering %d grains", w->n);
+        idm_status st = idm_world_contact_pressure(w, pressure);
+        if (st != IDM_OK) {
+            free(pressure);
+            return st;
+        }
+    }
+    /* after the pressure pass: it may have re-sorted the grains */
+    idm_frame f = {.n = w->n, .x = w->x, .y = w->y, .r = w->r, .vx = w->vx, .vy = w->vy, .pressure = pressure,
+                   .id = w->id, .width = w->width, .view_height = view_height,
+                   .has_projectile = w->proj.active, .px = w->proj.x, .py = w->proj.y, .pr = w->proj.r,
+                   .label = label};
+    idm_status st = idm_render_png(&f, mode, width_px, path);
+    free(pressure);
+    return st;
+}
+
+idm_status idm_render_bed(const idm_bed *bed, idm_color_mode mode, int width_px, double view_height,
+                          const char *label, const char *path)
+{
+    if (mode == IDM_COLOR_PRESSURE) {
+        idm_params p = bed->params;
+        p.integration.threads = 1;
+        idm_world *w;
+        idm_status st = idm_bed_to_world(bed, &p, &w);
+        if (st != IDM_OK)
+            return st;
+        st = idm_render_world(w, mode, width_px, view_height, label, path);
+        idm_world_destroy(w);
+        return st;
+    }
+    idm_frame f = {.n = bed->n, .x = bed->x, .y = bed->y, .r = bed->r, .vx = bed->vx, .vy = bed->vy,
+                   .id = bed->id, .width = bed->width, .view_height = view_height, .label = label};
+    return idm_render_png(&f, mode, width_px, path);
+}

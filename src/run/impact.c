@@ -1,0 +1,507 @@
+/* One impact run: throw, integrate, record, stop, write (impact.h).
+ *
+ * The hot loop advances the world in blocks of one series interval; all
+ * output (a CSV row, snapshots, checkpoints, progress) happens between
+ * blocks, so its cost is O(N) every ~100 steps at most and never inside the
+ * step. Synchronising velocities for a row (idm_world_sync) does not change
+ * the trajectory, which is what makes checkpoint/resume bitwise.
+ */
+#include "impactdem/impact.h"
+
+#include <cJSON.h>
+#include <errno.h>
+#include <hdf5.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "impactdem/render.h"
+#include "impactdem/version.h"
+#include "io/checkpoint.h"
+#include "io/io_internal.h"
+#include "util/clock.h"
+#include "util/progress.h"
+
+static volatile sig_atomic_t stop_signal = 0;
+
+static void on_signal(int sig)
+{
+    stop_signal = sig;
+}
+
+double idm_impact_touch_height(const idm_bed *bed, double x0, double R)
+{
+    double best = -INFINITY;
+    for (int i = 0; i < bed->n; i++) {
+        double dx = bed->x[i] - x0, reach = R + bed->r[i];
+        if (fabs(dx) >= reach)
+            continue;
+        double y = bed->y[i] + sqrt(reach * reach - dx * dx);
+        if (y > best)
+            best = y;
+    }
+    return best;
+}
+
+int idm_series_maximum(const double *t, const double *z, int n, double *delta, double *t_s)
+{
+    int k = -1;
+    for (int i = 0; i < n; i++)
+        if (k < 0 || z[i] > z[k])
+            k = i;
+    *delta = k >= 0 ? z[k] : NAN;
+    *t_s = k >= 0 ? t[k] : NAN;
+    return k;
+}
+
+typedef struct series {
+    double *data; /* rows x 8 */
+    int rows, cap;
+} series;
+
+enum { COLS = 8 };
+static const char *COLUMN_NAMES = "t,z,v,a,f_x,f_y,contacts,grain_kinetic_energy";
+
+static int series_push(series *s, const double *row)
+{
+    if (s->rows == s->cap) {
+        int cap = s->cap ? 2 * s->cap : 4096;
+        double *d = realloc(s->data, (size_t)cap * COLS * sizeof *d);
+        if (!d)
+            return -1;
+        s->data = d;
+        s->cap = cap;
+    }
+    memcpy(s->data + (size_t)s->rows * COLS, row, COLS * sizeof *row);
+    s->rows++;
+    return 0;
+}
+
+static void path_join(char *out, size_t size, const char *dir, const char *name)
+{
+    snprintf(out, size, "%s/%s", dir, name);
+}
+
+static idm_status make_dir(const char *dir)
+{
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST)
+        return idm_fail(IDM_ERR_IO, "cannot create output folder '%s': %s", dir, strerror(errno));
+    struct stat sb;
+    if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
+        return idm_fail(IDM_ERR_IO, "output path '%s' exists and is not a folder", dir);
+    return IDM_OK;
+}
+
+/* Write a cJSON object atomically. */
+static idm_status write_json(const char *path, cJSON *obj, const char *what)
+{
+    char tmp[4096];
+    FILE *f;
+    idm_status st = idm__temp_fopen(path, what, tmp, sizeof tmp, &f);
+    if (st != IDM_OK)
+        return st;
+    char *text = cJSON_Print(obj);
+    if (!text) {
+        idm__temp_abandon(f, tmp);
+        return idm_fail(IDM_ERR_MEMORY, "out of memory writing %s", path);
+    }
+    fputs(text, f);
+    fputc('\n', f);
+    free(text);
+    return idm__temp_fclose_commit(f, tmp, path, what);
+}
+
+static idm_status write_series_h5(const char *path, const series *s, const idm_params *p)
+{
+    char tmp[4096];
+    if (!idm__temp_path(path, tmp, sizeof tmp))
+        return idm_fail(IDM_ERR_IO, "path too long: %s", path);
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    hid_t f = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    if (f < 0)
+        return idm_fail(IDM_ERR_IO, "cannot create '%s'", tmp);
+    hsize_t dims[2] = {(hsize_t)s->rows, COLS};
+    hid_t sp = H5Screate_simple(2, dims, NULL);
+    hid_t d = H5Dcreate2(f, "series", H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t e = d < 0 ? -1 : H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, s->data);
+    if (d >= 0) {
+        hid_t ts = H5Tcopy(H5T_C_S1);
+        H5Tset_size(ts, strlen(COLUMN_NAMES) + 1);
+        hid_t as = H5Screate(H5S_SCALAR);
+        hid_t a = H5Acreate2(d, "columns", ts, as, H5P_DEFAULT, H5P_DEFAULT);
+        if (a < 0 || H5Awrite(a, ts, COLUMN_NAMES) < 0) e = -1;
+        if (a >= 0) H5Aclose(a);
+        hid_t a2 = H5Acreate2(d, "units", ts, as, H5P_DEFAULT, H5P_DEFAULT);
+        char units[64];
+        snprintf(units, sizeof units, "%-*s", (int)strlen(COLUMN_NAMES), "s,m,m/s,m/s^2,N,N,1,J");
+        if (a2 < 0 || H5Awrite(a2, ts, units) < 0) e = -1;
+        if (a2 >= 0) H5Aclose(a2);
+        H5Sclose(as);
+        H5Tclose(ts);
+        H5Dclose(d);
+    }
+    H5Sclose(sp);
+    (void)p;
+    if (H5Fclose(f) < 0 || e < 0 || d < 0) {
+        remove(tmp);
+        return idm_fail(IDM_ERR_IO, "writing '%s' failed (disk full?)", path);
+    }
+    return idm__temp_commit(tmp, path, "series file");
+}
+
+static void add_params(cJSON *o, const idm_params *p)
+{
+    cJSON *par = cJSON_AddObjectToObject(o, "parameters");
+    const char *sec, *key;
+    char value[64], name[128];
+    for (int i = 0; idm_params_entry(p, i, &sec, &key, value, sizeof value); i++) {
+        snprintf(name, sizeof name, "%s.%s", sec, key);
+        cJSON_AddStringToObject(par, name, value);
+    }
+}
+
+static cJSON *summary_json(const idm_params *p, const idm_bed *bed, const idm_impact_options *o,
+                           const idm_impact_result *r)
+{
+    cJSON *j = cJSON_CreateObject();
+    cJSON_AddNumberToObject(j, "delta", r->delta);
+    cJSON_AddNumberToObject(j, "t_s", r->t_s);
+    cJSON_AddNumberToObject(j, "v_i", r->v_i);
+    cJSON_AddNumberToObject(j, "v_i_requested", p->impact.impact_speed);
+    cJSON_AddNumberToObject(j, "h", r->h);
+    cJSON_AddNumberToObject(j, "H", r->H);
+    cJSON_AddNumberToObject(j, "rise", r->rise);
+    cJSON_AddNumberToObject(j, "z_final", r->z_final);
+    cJSON_AddNumberToObject(j, "t_end", r->t_end);
+    cJSON_AddNumberToObject(j, "d", p->impact.diameter);
+    cJSON_AddNumberToObject(j, "rho_ratio", p->impact.density_ratio);
+    cJSON_AddNumberToObject(j, "rho", p->impact.density_ratio * p->material.grain_density);
+    cJSON_AddNumberToObject(j, "grain_density", p->material.grain_density);
+    cJSON_AddNumberToObject(j, "grain_diameter", p->material.grain_diameter);
+    cJSON_AddNumberToObject(j, "gravity", p->integration.gravity);
+    cJSON_AddStringToObject(j, "mass_model", idm_mass_model_name(p->mass.model));
+    cJSON_AddStringToObject(j, "stiffness", idm_stiffness_model_name(p->contact.stiffness));
+    cJSON_AddNumberToObject(j, "projectile_mass", r->projectile_mass);
+    cJSON_AddNumberToObject(j, "x0", r->x0);
+    cJSON_AddNumberToObject(j, "tau_z", sqrt(p->impact.density_ratio * p->impact.diameter / p->integration.gravity));
+    cJSON_AddNumberToObject(j, "V", sqrt(p->impact.density_ratio * p->integration.gravity * p->impact.diameter));
+    cJSON_AddNumberToObject(j, "grains", r->grains);
+    cJSON_AddNumberToObject(j, "steps", (double)r->steps);
+    cJSON_AddNumberToObject(j, "rebuilds", (double)r->rebuilds);
+    cJSON_AddNumberToObject(j, "rows", r->rows);
+    cJSON_AddNumberToObject(j, "wall_seconds", r->wall_seconds);
+    cJSON_AddNumberToObject(j, "ns_per_particle_step", r->ns_per_particle_step);
+    cJSON_AddNumberToObject(j, "threads", p->integration.threads);
+    cJSON_AddBoolToObject(j, "touched_floor", r->touched_floor);
+    cJSON_AddStringToObject(j, "stop_reason", r->stop_reason);
+    cJSON_AddStringToObject(j, "program_version", IDM_VERSION_STRING);
+    cJSON *b = cJSON_AddObjectToObject(j, "bed");
+    cJSON_AddStringToObject(b, "file", o->bed_path ? o->bed_path : "");
+    cJSON_AddNumberToObject(b, "grains", bed->n);
+    cJSON_AddNumberToObject(b, "width", bed->width);
+    cJSON_AddNumberToObject(b, "surface_y", bed->props.surface_y);
+    cJSON_AddNumberToObject(b, "packing_fraction", bed->props.packing_fraction);
+    cJSON_AddNumberToObject(b, "seed", (double)bed->prov.seed);
+    cJSON_AddStringToObject(b, "created", bed->prov.created);
+    cJSON_AddStringToObject(b, "protocol", bed->prov.protocol);
+    cJSON_AddStringToObject(b, "program_version", bed->prov.program_version);
+    add_params(j, p);
+    return j;
+}
+
+static void write_failure(const char *dir, const idm_params *p, const idm_bed *bed, const idm_impact_options *o,
+                          const idm_impact_result *r, idm_status st, const char *message)
+{
+    char path[4096];
+    path_join(path, sizeof path, dir, "failed.json");
+    cJSON *j = summary_json(p, bed, o, r);
+    cJSON_AddStringToObject(j, "error", idm_status_name(st));
+    cJSON_AddStringToObject(j, "reason", message);
+    write_json(path, j, "failure record");
+    cJSON_Delete(j);
+}
+
+/* LAMMPS dump frame (custom: id type x y z radius vx vy), appended. */
+static void append_dump(FILE *f, const idm_world *w, uint64_t step)
+{
+    fprintf(f, "ITEM: TIMESTEP\n%llu\nITEM: NUMBER OF ATOMS\n%d\nITEM: BOX BOUNDS ff ff pp\n",
+            (unsigned long long)step, w->n + (w->proj.active ? 1 : 0));
+    double ymax = 0;
+    for (int i = 0; i < w->n; i++)
+        ymax = fmax(ymax, w->y[i] + w->r[i]);
+    if (w->proj.active)
+        ymax = fmax(ymax, w->proj.y + w->proj.r);
+    fprintf(f, "0 %.9g\n0 %.9g\n-0.0005 0.0005\nITEM: ATOMS id type x y z radius vx vy\n", w->width, ymax);
+    for (int i = 0; i < w->n; i++)
+        fprintf(f, "%u 1 %.9g %.9g 0 %.6g %.6g %.6g\n", w->id[i] + 1, w->x[i], w->y[i], w->r[i], w->vx[i], w->vy[i]);
+    if (w->proj.active)
+        fprintf(f, "%d 2 %.9g %.9g 0 %.6g %.6g %.6g\n", w->n + 1, w->proj.x, w->proj.y, w->proj.r, w->proj.vx,
+                w->proj.vy);
+}
+
+idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_impact_options *o, idm_impact_result *r)
+{
+    memset(r, 0, sizeof *r);
+    const double t_wall0 = idm_clock_seconds();
+    const double g = p->integration.gravity, dt = p->integration.dt, dg = p->material.grain_diameter;
+    const double d = p->impact.diameter, R = 0.5 * d;
+    const double rho = p->impact.density_ratio * p->material.grain_density;
+    char path_series[4096], path_ckpt[4096], path_summary[4096], path_failed[4096], path_frames[4096];
+    idm_status st = make_dir(o->out_dir);
+    if (st != IDM_OK)
+        return st;
+    path_join(path_series, sizeof path_series, o->out_dir, "series.csv");
+    path_join(path_ckpt, sizeof path_ckpt, o->out_dir, "checkpoint.h5");
+    path_join(path_summary, sizeof path_summary, o->out_dir, "summary.json");
+    path_join(path_failed, sizeof path_failed, o->out_dir, "failed.json");
+    path_join(path_frames, sizeof path_frames, o->out_dir, "frames");
+    if (!(d < bed->width))
+        return idm_fail(IDM_ERR_CONFIG, "projectile diameter %g m is not smaller than the box width %g m", d, bed->width);
+
+    idm_world *w = NULL;
+    idm__run_state rs;
+    memset(&rs, 0, sizeof rs);
+    series s = {0};
+    FILE *csv = NULL, *dump = NULL;
+    char text[256] = "";
+    const char *stop = NULL;
+    if (o->resume) {
+        st = idm__checkpoint_load(path_ckpt, p, &w, &rs);
+        if (st != IDM_OK)
+            return st;
+        /* drop rows written after the checkpoint, reload the rest */
+        if (truncate(path_series, (off_t)rs.series_bytes) != 0) {
+            idm_world_destroy(w);
+            return idm_fail(IDM_ERR_IO, "cannot truncate '%s' to its checkpointed length: %s", path_series, strerror(errno));
+        }
+        FILE *in = fopen(path_series, "r");
+        char line[1024];
+        if (in && fgets(line, sizeof line, in)) {
+            double row[COLS];
+            while (fgets(line, sizeof line, in)) {
+                if (sscanf(line, "%lg,%lg,%lg,%lg,%lg,%lg,%lg,%lg", &row[0], &row[1], &row[2], &row[3], &row[4],
+                           &row[5], &row[6], &row[7]) == COLS)
+                    series_push(&s, row);
+            }
+        }
+        if (in)
+            fclose(in);
+        if (s.rows != rs.rows) {
+            idm_world_destroy(w);
+            free(s.data);
+            return idm_fail(IDM_ERR_FORMAT, "'%s' has %d rows where the checkpoint expects %lld", path_series, s.rows,
+                            (long long)rs.rows);
+        }
+        csv = fopen(path_series, "a");
+    } else {
+        remove(path_summary);
+        remove(path_failed);
+        remove(path_ckpt);
+        idm_params wp = *p;
+        st = idm_bed_to_world(bed, &wp, &w);
+        if (st != IDM_OK)
+            return st;
+        const double x0 = p->impact.x0 * bed->width;
+        if (x0 - R < 0 || x0 + R > bed->width) {
+            idm_world_destroy(w);
+            return idm_fail(IDM_ERR_CONFIG, "impact.x0 = %g puts the projectile (d = %g m) across a wall", p->impact.x0, d);
+        }
+        double y_touch = idm_impact_touch_height(bed, x0, R);
+        if (!isfinite(y_touch))
+            y_touch = R; /* an empty column: it would touch the floor */
+        const double gap = p->impact.gap * dg, vi = p->impact.impact_speed;
+        double v2 = vi * vi - 2.0 * g * gap;
+        double v_start = v2 > 0 ? sqrt(v2) : 0.0;
+        double start_gap = v2 > 0 ? gap : vi * vi / (2.0 * g); /* slow throws start from their drop height */
+        idm_world_set_projectile(w, x0, y_touch + start_gap, 0.0, -v_start, d, rho);
+        rs.surface_y = bed->props.surface_y;
+        rs.x0 = x0;
+        rs.z_max = -INFINITY;
+        rs.next_snapshot = 0.0;
+        csv = fopen(path_series, "w");
+        if (csv)
+            fprintf(csv, "%s\n", COLUMN_NAMES);
+    }
+    if (!csv) {
+        idm_world_destroy(w);
+        free(s.data);
+        return idm_fail(IDM_ERR_IO, "cannot write '%s': %s", path_series, strerror(errno));
+    }
+    const bool snapshots = p->impact.snapshot_interval > 0 && (o->png || o->dump);
+    if (snapshots && make_dir(path_frames) != IDM_OK) {
+        st = IDM_ERR_IO;
+        goto finish;
+    }
+    if (snapshots && o->dump) {
+        char dp[4200];
+        path_join(dp, sizeof dp, path_frames, "dump.lammpstrj");
+        dump = fopen(dp, o->resume ? "a" : "w");
+    }
+    r->projectile_mass = w->proj.m;
+    r->x0 = rs.x0;
+    r->grains = w->n;
+
+    struct sigaction sa, old_int, old_term;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, &old_int);
+    sigaction(SIGTERM, &sa, &old_term);
+    stop_signal = 0;
+
+    idm_progress prog;
+    idm_progress_init(&prog, o->quiet);
+    const uint64_t row_steps = (uint64_t)fmax(1.0, floor(p->impact.series_interval / dt + 0.5));
+    const double tau_z = sqrt(p->impact.density_ratio * d / g);
+    double t_last_ckpt = idm_clock_seconds();
+    const uint64_t step_start = w->step;
+    for (;;) {
+        /* until the first contact, one step at a time so t = 0 is exact to a step */
+        uint64_t chunk = rs.contact_started ? row_steps - (w->step - rs.step_contact) % row_steps : 1;
+        if (o->stop_at_step && w->step + chunk > o->stop_at_step && w->step < o->stop_at_step)
+            chunk = o->stop_at_step - w->step;
+        st = idm_world_advance(w, chunk);
+        if (st != IDM_OK)
+            break;
+        idm_world_sync(w);
+        if (!rs.contact_started) {
+            if (w->proj.contacts == 0) {
+                if (w->time > 10.0) {
+                    st = idm_fail(IDM_ERR_UNSTABLE, "the projectile never touched the bed");
+                    break;
+                }
+                continue;
+            }
+            rs.contact_started = 1;
+            rs.t_contact = w->time;
+            rs.step_contact = w->step;
+            rs.v_i = -w->proj.vy;
+        }
+        const double t = w->time - rs.t_contact;
+        const bool on_row = (w->step - rs.step_contact) % row_steps == 0;
+        if (on_row) {
+            const idm_projectile *pj = &w->proj;
+            double z = rs.surface_y - (pj->y - pj->r);
+            double v = -pj->vy;
+            double a = g - pj->fy * pj->inv_m; /* downward acceleration */
+            double row[COLS] = {t, z, v, a, pj->fx, pj->fy, (double)pj->contacts, idm_world_kinetic_energy(w)};
+            if (series_push(&s, row) != 0) {
+                st = idm_fail(IDM_ERR_MEMORY, "out of memory for the time series");
+                break;
+            }
+            fprintf(csv, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%.17g\n", t, z, v, a, pj->fx, pj->fy, pj->contacts,
+                    row[7]);
+            if (z > rs.z_max) {
+                rs.z_max = z;
+                rs.t_s = t;
+            }
+            if (pj->y - pj->r < 0.5 * dg)
+                rs.touched_floor = 1;
+            if (snapshots && t >= rs.next_snapshot) {
+                char fp[4300];
+                if (o->png) {
+                    snprintf(fp, sizeof fp, "%s/frame_%05lld.png", path_frames, (long long)rs.snapshot_index);
+                    snprintf(text, sizeof text, "t = %.1f ms  z = %.1f mm  v = %.3f m/s", 1e3 * t, 1e3 * z, v);
+                    double view = fmin(bed->box_height, rs.surface_y + 2.0 * d);
+                    idm_render_world(w, IDM_COLOR_SPEED, 1000, view, text, fp);
+                }
+                if (dump)
+                    append_dump(dump, w, w->step);
+                rs.snapshot_index++;
+                rs.next_snapshot += p->impact.snapshot_interval;
+            }
+            snprintf(text, sizeof text, "t=%.1fms z=%.2fmm v=%.3fm/s %.1fMps/s", 1e3 * t, 1e3 * z, v,
+                     (double)(w->step - step_start) * w->n / 1e6 / fmax(1e-9, idm_clock_seconds() - t_wall0));
+            idm_progress_update(&prog, fmin(1.0, t / (2.5 * tau_z)), text, false);
+            if (t - rs.t_s >= p->impact.stop_hold && fabs(v) < p->impact.stop_speed) {
+                stop = "rest: maximum depth unchanged for impact.stop_hold and speed below impact.stop_speed";
+                break;
+            }
+            if (t >= p->impact.max_time) {
+                stop = "time limit impact.max_time reached before the stop rule";
+                break;
+            }
+        }
+        bool want_ckpt = p->impact.checkpoint_minutes > 0 &&
+                         idm_clock_seconds() - t_last_ckpt >= 60.0 * p->impact.checkpoint_minutes;
+        bool killed = o->stop_at_step && w->step >= o->stop_at_step;
+        if (want_ckpt || killed || stop_signal) {
+            fflush(csv);
+            fsync(fileno(csv));
+            rs.series_bytes = (int64_t)ftell(csv);
+            rs.rows = s.rows;
+            rs.wall_before += idm_clock_seconds() - t_wall0;
+            st = idm__checkpoint_save(path_ckpt, w, &rs);
+            rs.wall_before -= idm_clock_seconds() - t_wall0;
+            t_last_ckpt = idm_clock_seconds();
+            if (st != IDM_OK)
+                break;
+            if (killed || stop_signal) {
+                st = idm_fail(IDM_ERR_INTERRUPTED, "stopped at step %llu after a checkpoint; continue with --resume",
+                              (unsigned long long)w->step);
+                break;
+            }
+        }
+    }
+    idm_progress_update(&prog, 1.0, text, true);
+    idm_progress_done(&prog);
+    sigaction(SIGINT, &old_int, NULL);
+    sigaction(SIGTERM, &old_term, NULL);
+
+finish:
+    if (csv) {
+        fflush(csv);
+        fclose(csv);
+    }
+    if (dump)
+        fclose(dump);
+    r->steps = w->step;
+    r->rebuilds = w->rebuilds;
+    r->rows = s.rows;
+    r->wall_seconds = rs.wall_before + idm_clock_seconds() - t_wall0;
+    r->ns_per_particle_step = r->steps && w->n ? 1e9 * r->wall_seconds / ((double)r->steps * w->n) : 0.0;
+    r->v_i = rs.v_i;
+    r->touched_floor = rs.touched_floor != 0;
+    if (s.rows > 0) {
+        double *tt = malloc((size_t)s.rows * sizeof *tt), *zz = malloc((size_t)s.rows * sizeof *zz);
+        if (tt && zz) {
+            for (int i = 0; i < s.rows; i++) {
+                tt[i] = s.data[(size_t)i * COLS];
+                zz[i] = s.data[(size_t)i * COLS + 1];
+            }
+            idm_series_maximum(tt, zz, s.rows, &r->delta, &r->t_s);
+            r->z_final = zz[s.rows - 1];
+            r->t_end = tt[s.rows - 1];
+        }
+        free(tt);
+        free(zz);
+    }
+    r->h = r->v_i * r->v_i / (2.0 * g);
+    r->H = r->h + r->delta;
+    r->rise = r->delta - r->z_final;
+    snprintf(r->stop_reason, sizeof r->stop_reason, "%s", stop ? stop : idm_last_error());
+    if (st == IDM_OK) {
+        char h5[4096];
+        path_join(h5, sizeof h5, o->out_dir, "series.h5");
+        st = write_series_h5(h5, &s, p);
+        if (st == IDM_OK) {
+            cJSON *j = summary_json(p, bed, o, r);
+            st = write_json(path_summary, j, "run summary");
+            cJSON_Delete(j);
+        }
+        if (st == IDM_OK)
+            remove(path_ckpt); /* finished: the summary supersedes it */
+    }
+    if (st != IDM_OK && st != IDM_ERR_INTERRUPTED) {
+        char msg[1024];
+        snprintf(msg, sizeof msg, "%s", idm_last_error());
+        write_failure(o->out_dir, p, bed, o, r, st, msg);
+        idm_fail(st, "%s", msg);
+    }
+    free(s.data);
+    idm_world_destroy(w);
+    return st;
+}

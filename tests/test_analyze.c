@@ -1,0 +1,315 @@
+/* The sweep analysis on a synthetic directory whose runs are generated from
+ * eq. (4.2) itself with known a_z = 1.2, a_v = 0.6 (not the paper's 1, 0.8):
+ * 3 groups (d, rho/rho_g) = (20 mm, 1), (40 mm, 1), (20 mm, 3) x 4 impact
+ * speeds v_i/V = 0.5, 1.5, 3, 5, i.e. 12 runs, plus one failed run
+ * (failed.json) and one run with a broken summary.json, in nested folders.
+ * The analysis must recover a_z and a_v through the window means and line
+ * fits of figs. 4-6, alpha and the t_s plateau equal to the same fits done
+ * here by hand, and count the failed and skipped runs. */
+#define _XOPEN_SOURCE 700
+#include <cJSON.h>
+#include <ftw.h>
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <cmocka.h>
+
+#include "impactdem/analyze.h"
+#include "impactdem/model.h"
+
+static const double A_Z = 1.2, A_V = 0.6, G = 9.8, RHO_G = 2520, DG = 1e-3;
+static const double GROUP_D[3] = {0.02, 0.04, 0.02}, GROUP_R[3] = {1, 1, 3};
+static const double SPEEDS[4] = {0.5, 1.5, 3, 5}; /* v_i / V */
+
+static char root[256];
+
+static void write_run(const char *dir, double d, double R, double vi)
+{
+    assert_int_equal(mkdir(dir, 0777), 0);
+    idm_model m = {d, R, G, A_Z, A_V};
+    idm_model_result r;
+    assert_int_equal(idm_model_solve(&m, vi, &r), IDM_OK);
+    const double mass = RHO_G * R * M_PI * d * d / 4 * (2.0 / 3.0) * DG, h = vi * vi / (2 * G);
+    char path[512];
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fprintf(f, "{\"delta\": %.17g, \"t_s\": %.17g, \"v_i\": %.17g, \"h\": %.17g, \"H\": %.17g, \"rise\": 0,\n"
+               " \"d\": %.17g, \"rho_ratio\": %.17g, \"grain_density\": %g, \"grain_diameter\": %g, \"gravity\": %g,\n"
+               " \"mass_model\": \"slab\", \"projectile_mass\": %.17g, \"extra\": [1, 2]}\n",
+            r.delta, r.t_s, vi, h, h + r.delta, d, R, RHO_G, DG, G, mass);
+    fclose(f);
+    enum { ROWS = 2000, AFTER = 50 };
+    double t[ROWS + AFTER], z[ROWS + AFTER], v[ROWS + AFTER];
+    for (int k = 0; k < ROWS + AFTER; k++)
+        t[k] = r.t_s * k / (ROWS - 1.0);
+    assert_int_equal(idm_model_trajectory(&m, vi, t, ROWS + AFTER, z, v, NULL), IDM_OK);
+    snprintf(path, sizeof path, "%s/series.csv", dir);
+    f = fopen(path, "w");
+    assert_non_null(f);
+    fprintf(f, "t,z,v,a,f_x,f_y,contacts,grain_kinetic_energy\n");
+    for (int k = 0; k < ROWS + AFTER; k++) {
+        bool moving = t[k] < r.t_s;
+        double a = moving ? G - A_Z * G * z[k] / (R * d) - A_V * v[k] * v[k] / (R * d) : 0.0;
+        fprintf(f, "%.17g,%.17g,%.17g,%.17g,0,%.17g,%d,0\n", t[k], z[k], v[k], a, mass * (G - a), 10);
+    }
+    fclose(f);
+}
+
+static int rm_entry(const char *path, const struct stat *sb, int flag, struct FTW *ftw)
+{
+    (void)sb;
+    (void)flag;
+    (void)ftw;
+    return remove(path);
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(root, sizeof root, "/tmp/idm_test_analyze_XXXXXX");
+    if (!mkdtemp(root))
+        return -1;
+    char dir[512];
+    snprintf(dir, sizeof dir, "%s/runs", root);
+    mkdir(dir, 0777);
+    for (int g = 0; g < 3; g++)
+        for (int k = 0; k < 4; k++) {
+            double V = sqrt(GROUP_R[g] * G * GROUP_D[g]);
+            /* half the runs one level deeper, to exercise the recursive search */
+            snprintf(dir, sizeof dir, "%s/%sg%d_v%d", root, k % 2 ? "runs/" : "", g, k);
+            write_run(dir, GROUP_D[g], GROUP_R[g], SPEEDS[k] * V);
+        }
+    snprintf(dir, sizeof dir, "%s/runs/crashed", root);
+    mkdir(dir, 0777);
+    snprintf(dir, sizeof dir, "%s/runs/crashed/failed.json", root);
+    FILE *f = fopen(dir, "w");
+    fprintf(f, "{\"error\": \"numerical instability\"}\n");
+    fclose(f);
+    snprintf(dir, sizeof dir, "%s/broken", root);
+    mkdir(dir, 0777);
+    snprintf(dir, sizeof dir, "%s/broken/summary.json", root);
+    f = fopen(dir, "w");
+    fprintf(f, "{\"delta\": 0.01, \"t_s\": \n");
+    fclose(f);
+    return 0;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    return nftw(root, rm_entry, 16, FTW_DEPTH | FTW_PHYS);
+}
+
+/* least-squares slope by the closed form */
+static double slope_of(const double *x, const double *y, int n)
+{
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (int i = 0; i < n; i++) {
+        sx += x[i];
+        sy += y[i];
+        sxx += x[i] * x[i];
+        sxy += x[i] * y[i];
+    }
+    return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+static void recovers_model_coefficients(void **state)
+{
+    (void)state;
+    idm_run_set set;
+    assert_int_equal(idm_runs_load(root, &set), IDM_OK);
+    assert_int_equal(set.n, 12);
+    assert_int_equal(set.n_failed, 1);
+    assert_int_equal(set.n_skipped, 1);
+    assert_string_equal(set.failed[0], "runs/crashed");
+    assert_string_equal(set.skipped[0].dir, "broken");
+    assert_non_null(strstr(set.skipped[0].reason, "summary.json"));
+
+    idm_analysis_options o;
+    idm_analysis_options_default(&o);
+    o.depths[0] = 0.5;
+    o.depths[1] = 0.8;
+    o.depths[2] = 1.1;
+    idm_analysis a;
+    assert_int_equal(idm_analysis_run(&set, &o, &a), IDM_OK);
+    assert_int_equal(a.runs, 12);
+    assert_int_equal(a.failed, 1);
+    assert_int_equal(a.skipped, 1);
+    assert_int_equal(a.n_groups, 3);
+    for (int i = 0; i < set.n; i++)
+        assert_true(a.series_ok[i]);
+
+    print_message("a_z = %.4f +- %.4f (n %d), a_v = %.4f +- %.4f (n %d)\n", a.a_z.value, a.a_z.se, a.a_z.n,
+                  a.a_v.value, a.a_v.se, a.a_v.n);
+    assert_true(a.a_z.ok && a.a_v.ok);
+    assert_int_equal(a.a_z.n, 9); /* 3 groups x 3 depths, all reached by the 4 runs */
+    assert_true(fabs(a.a_z.value / A_Z - 1) < 0.01);
+    assert_true(fabs(a.a_v.value / A_V - 1) < 0.01);
+    for (int j = 0; j < a.n_fits; j++) {
+        const idm_force_fit *f = &a.fits[j];
+        assert_true(f->ok);
+        assert_int_equal(f->n, 4);
+        /* d_1 = rho d / (rho_g a_v) */
+        const idm_run_group *g = &a.groups[f->group];
+        assert_true(fabs(f->d1 / (g->rho_ratio * g->d / A_V) - 1) < 0.02);
+    }
+    /* d_1/d at rho = rho_g: 1/a_v */
+    assert_true(a.d1_over_d.ok);
+    assert_int_equal(a.d1_over_d.n, 2);
+    assert_true(fabs(a.d1_over_d.value * A_V - 1) < 0.05);
+
+    /* alpha: the same log-log slope by hand over the 8 runs at rho = rho_g */
+    double x[12], y[12], ts[12];
+    int n = 0, np = 0;
+    for (int i = 0; i < set.n; i++) {
+        const idm_run *r = &set.runs[i];
+        if (r->rho_ratio == 1) {
+            x[n] = log(r->H / r->d);
+            y[n] = log(r->delta / r->d);
+            n++;
+        }
+        if (r->v_i / sqrt(r->rho_ratio * r->gravity * r->d) > 2)
+            ts[np++] = r->t_s / sqrt(r->rho_ratio * r->d / r->gravity);
+    }
+    assert_int_equal(n, 8);
+    assert_true(a.alpha.ok);
+    assert_int_equal(a.alpha.n, 8);
+    assert_true(fabs(a.alpha.value - slope_of(x, y, n)) < 1e-9);
+    assert_true(a.alpha.se > 0);
+    print_message("alpha = %.4f +- %.4f, beta = %.4f +- %.4f, A = %.4f\n", a.alpha.value, a.alpha.se, a.beta.value,
+                  a.beta.se, a.A.value);
+    assert_true(a.beta.ok && a.A.ok && a.alpha_joint.ok && a.beta_joint.ok);
+
+    /* plateau: mean and standard error of t_s/tau_z over the 6 runs with v_i/V > 2 */
+    assert_int_equal(np, 6);
+    double mean = 0, ss = 0;
+    for (int i = 0; i < np; i++)
+        mean += ts[i] / np;
+    for (int i = 0; i < np; i++)
+        ss += (ts[i] - mean) * (ts[i] - mean);
+    assert_true(a.ts_plateau.ok);
+    assert_int_equal(a.ts_plateau.n, 6);
+    assert_true(fabs(a.ts_plateau.value - mean) < 1e-9);
+    assert_true(fabs(a.ts_plateau.se - sqrt(ss / (np - 1) / np)) < 1e-9);
+
+    /* eq. (4.2) with the fitted coefficients reproduces its own data */
+    assert_true(a.check_fitted.ok && a.check_paper.ok);
+    assert_int_equal(a.check_fitted.n, 12);
+    print_message("model check fitted: t_s max |err| %.4f, delta max |err| %.4f; paper: t_s %.3f, delta %.3f\n",
+                  a.check_fitted.t_s_max_abs, a.check_fitted.delta_max_abs, a.check_paper.t_s_max_abs,
+                  a.check_paper.delta_max_abs);
+    assert_true(a.check_fitted.t_s_max_abs < 0.01 && a.check_fitted.delta_max_abs < 0.01);
+    assert_float_equal(a.check_fitted.t_s_within, 1.0, 0);
+    assert_true(a.check_paper.t_s_max_abs > a.check_fitted.t_s_max_abs);
+
+    /* fig. 1: the 30 mm, rho = rho_g, 1 m/s run does not exist; closest is a 40 mm or 20 mm run at rho_g */
+    assert_true(a.fig1_run >= 0);
+    assert_float_equal(set.runs[a.fig1_run].rho_ratio, 1.0, 0);
+    assert_true(a.fig4_group >= 0);
+    assert_float_equal(a.groups[a.fig4_group].d, 0.02, 1e-12);
+    assert_float_equal(a.groups[a.fig4_group].rho_ratio, 1.0, 0);
+
+    /* JSON: the keys, a null with a reason nowhere here, and the counts */
+    char *js = idm_analysis_json(&set, &a);
+    assert_non_null(js);
+    cJSON *j = cJSON_Parse(js);
+    free(js);
+    assert_non_null(j);
+    const char *keys[] = {"alpha", "beta", "A", "alpha_joint", "beta_joint", "a_z", "a_v", "d1_over_d", "ts_plateau"};
+    for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++) {
+        const cJSON *e = cJSON_GetObjectItemCaseSensitive(j, keys[k]);
+        assert_true(cJSON_IsObject(e));
+        assert_true(cJSON_IsNumber(cJSON_GetObjectItemCaseSensitive(e, "value")));
+        assert_true(cJSON_IsNumber(cJSON_GetObjectItemCaseSensitive(e, "stderr")));
+        assert_true(cJSON_IsNumber(cJSON_GetObjectItemCaseSensitive(e, "n")));
+    }
+    assert_int_equal(cJSON_GetObjectItemCaseSensitive(j, "runs")->valueint, 12);
+    assert_int_equal(cJSON_GetObjectItemCaseSensitive(j, "failed")->valueint, 1);
+    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItemCaseSensitive(j, "fig7")), 12);
+    cJSON_Delete(j);
+
+    /* figure files, without drawing */
+    char out[512];
+    snprintf(out, sizeof out, "%s/analysis/sub", root);
+    assert_int_equal(idm_analysis_write_figures(&set, &a, out, false, NULL), IDM_OK);
+    const char *files[] = {"fig1.csv", "fig2.csv", "fig3.csv", "fig4.csv", "fig5.csv", "fig6.csv", "fig7.csv",
+                           "fig7_model.csv", "fig1.gp", "fig4.gp", "fig7.gp", "analysis.json"};
+    for (size_t k = 0; k < sizeof files / sizeof files[0]; k++) {
+        char p[600];
+        snprintf(p, sizeof p, "%s/%s", out, files[k]);
+        assert_int_equal(access(p, R_OK), 0);
+    }
+    /* a second load ignores the analysis folder (no summary.json there) */
+    idm_run_set again;
+    assert_int_equal(idm_runs_load(root, &again), IDM_OK);
+    assert_int_equal(again.n, 12);
+    idm_runs_free(&again);
+
+    idm_analysis_free(&a);
+    idm_runs_free(&set);
+}
+
+static void too_few_runs_give_null(void **state)
+{
+    (void)state;
+    idm_run_set set;
+    assert_int_equal(idm_runs_load(root, &set), IDM_OK);
+    /* keep only the 4 runs of the (20 mm, 3) group: no rho = rho_g run, one density */
+    int k = 0;
+    for (int i = 0; i < set.n; i++) {
+        if (set.runs[i].rho_ratio == 3) {
+            idm_run t = set.runs[k];
+            set.runs[k] = set.runs[i];
+            set.runs[i] = t;
+            k++;
+        }
+    }
+    int all = set.n;
+    set.n = 4;
+    assert_int_equal(k, 4);
+    idm_analysis_options o;
+    idm_analysis_options_default(&o);
+    idm_analysis a;
+    assert_int_equal(idm_analysis_run(&set, &o, &a), IDM_OK);
+    assert_false(a.alpha.ok);
+    assert_true(isnan(a.alpha.value));
+    assert_non_null(strstr(a.alpha.reason, "rho/rho_g = 1"));
+    assert_false(a.beta.ok);
+    assert_false(a.A.ok); /* one density ratio: beta undetermined */
+    assert_false(a.d1_over_d.ok);
+    char *js = idm_analysis_json(&set, &a);
+    cJSON *j = cJSON_Parse(js);
+    free(js);
+    const cJSON *alpha = cJSON_GetObjectItemCaseSensitive(j, "alpha");
+    assert_true(cJSON_IsNull(cJSON_GetObjectItemCaseSensitive(alpha, "value")));
+    assert_true(cJSON_IsString(cJSON_GetObjectItemCaseSensitive(alpha, "reason")));
+    cJSON_Delete(j);
+    idm_analysis_free(&a);
+    set.n = all;
+    idm_runs_free(&set);
+}
+
+static void missing_directory_is_an_error(void **state)
+{
+    (void)state;
+    idm_run_set set;
+    assert_int_equal(idm_runs_load("/nonexistent/idm/dir", &set), IDM_ERR_IO);
+    assert_non_null(strstr(idm_last_error(), "/nonexistent/idm/dir"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(recovers_model_coefficients),
+        cmocka_unit_test(too_few_runs_give_null),
+        cmocka_unit_test(missing_directory_is_an_error),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}

@@ -1,0 +1,565 @@
+/* Bed files: a saved bed loads back bit for bit; a file that is not a
+ * complete valid bed is refused whole, with the file and the problem named,
+ * and leaves the output bed empty; a failed save never damages the file it
+ * was replacing and leaves no temporary file behind. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <cmocka.h>
+
+#include <dirent.h>
+#include <fcntl.h>
+#include <hdf5.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "impactdem/bed.h"
+#include "io/io_internal.h"
+#include "util/rng.h"
+
+static char dir[64];
+
+static const char *tpath(const char *name)
+{
+    static char buf[8][128];
+    static int k;
+    k = (k + 1) % 8;
+    snprintf(buf[k], sizeof buf[k], "%s/%s", dir, name);
+    return buf[k];
+}
+
+/* A bed with every field set to something a default would not give. */
+static void make_bed(idm_bed *b, int n, uint64_t seed)
+{
+    assert_int_equal(idm_bed_alloc(b, n), IDM_OK);
+    idm_rng rng;
+    idm_rng_seed(&rng, seed);
+    b->width = 0.04;
+    b->box_height = 0.08;
+    b->params.contact.gamma = 0.0123456789012345;
+    b->params.contact.clamp_attraction = true;
+    b->params.mass.model = IDM_MASS_SPHERE;
+    b->params.integration.threads = 3;
+    b->params.bed.seed = 18446744073709551557ULL; /* > 2^53: must survive exactly */
+    b->params.impact.impact_speed = 1.0 / 3.0;
+    for (int i = 0; i < n; i++)
+        b->id[i] = (uint32_t)i;
+    for (int i = n - 1; i > 0; i--) { /* shuffled ids: order must be kept */
+        int j = (int)(idm_rng_next(&rng) % (uint64_t)(i + 1));
+        uint32_t t = b->id[i];
+        b->id[i] = b->id[j];
+        b->id[j] = t;
+    }
+    for (int i = 0; i < n; i++) {
+        double r = 0.5e-3 * idm_rng_range(&rng, 0.8, 1.2);
+        b->r[i] = r;
+        b->x[i] = idm_rng_range(&rng, r, b->width - r);
+        b->y[i] = idm_rng_range(&rng, r, 0.03);
+        b->vx[i] = idm_rng_range(&rng, -1e-3, 1e-3);
+        b->vy[i] = idm_rng_range(&rng, -1e-3, 1e-3);
+        b->m[i] = idm_params_grain_mass(&b->params, 2 * r);
+    }
+    b->props = (idm_bed_properties){.packing_fraction = NAN, .surface_y = 0.0291, .surface_roughness = 1.0 / 7.0,
+                                    .coordination = 3.987654321, .mean_overlap = 1.5e-7, .max_overlap = 2.5e-6,
+                                    .kinetic_energy = 1e-12, .max_speed = 4e-4, .bulk_y_min = 0.003,
+                                    .bulk_y_max = 0.026};
+    memset(&b->prov, 0, sizeof b->prov);
+    snprintf(b->prov.program_version, sizeof b->prov.program_version, "0.1.0-test");
+    snprintf(b->prov.created, sizeof b->prov.created, "2024-05-06T07:08:09Z");
+    snprintf(b->prov.protocol, sizeof b->prov.protocol, "rain of %d grains; sediment with \xce\x94t = 4e-7 s", n);
+    b->prov.seed = 0xfedcba9876543210ULL;
+    b->prov.sim_time = 1.25;
+    b->prov.steps = 12345678901ULL;
+    b->prov.wall_seconds = 42.5;
+}
+
+static void assert_beds_identical(const idm_bed *a, const idm_bed *b)
+{
+    assert_int_equal(a->n, b->n);
+    assert_memory_equal(&a->width, &b->width, sizeof a->width);
+    assert_memory_equal(&a->box_height, &b->box_height, sizeof a->box_height);
+    size_t bytes = (size_t)a->n * sizeof(double);
+    if (a->n > 0) {
+        assert_memory_equal(a->x, b->x, bytes);
+        assert_memory_equal(a->y, b->y, bytes);
+        assert_memory_equal(a->vx, b->vx, bytes);
+        assert_memory_equal(a->vy, b->vy, bytes);
+        assert_memory_equal(a->r, b->r, bytes);
+        assert_memory_equal(a->m, b->m, bytes);
+        assert_memory_equal(a->id, b->id, (size_t)a->n * sizeof(uint32_t));
+    }
+    assert_memory_equal(&a->params, &b->params, sizeof a->params);
+    assert_memory_equal(&a->props, &b->props, sizeof a->props);
+    assert_memory_equal(&a->prov, &b->prov, sizeof a->prov);
+}
+
+static void save_good(const char *path)
+{
+    idm_bed b;
+    make_bed(&b, 500, 7);
+    assert_int_equal(idm_bed_save(&b, path), IDM_OK);
+    idm_bed_free(&b);
+}
+
+static void expect_refused(const char *path, idm_status status, const char *needle)
+{
+    idm_bed b;
+    memset(&b, 0x5a, sizeof b); /* garbage: the loader must not trust or keep it */
+    assert_int_equal(idm_bed_load(&b, path), status);
+    print_message("refused: %s\n", idm_last_error());
+    assert_non_null(strstr(idm_last_error(), path));
+    assert_non_null(strstr(idm_last_error(), needle));
+    assert_int_equal(b.n, 0);
+    assert_null(b.x);
+    assert_null(b.y);
+    assert_null(b.vx);
+    assert_null(b.vy);
+    assert_null(b.r);
+    assert_null(b.m);
+    assert_null(b.id);
+}
+
+static long file_size(const char *path)
+{
+    struct stat sb;
+    return stat(path, &sb) == 0 ? (long)sb.st_size : -1;
+}
+
+static bool temp_files_left(void)
+{
+    DIR *d = opendir(dir);
+    assert_non_null(d);
+    struct dirent *e;
+    bool found = false;
+    while ((e = readdir(d)))
+        if (strstr(e->d_name, ".tmp."))
+            found = true;
+    closedir(d);
+    return found;
+}
+
+/* ------------------------------------------------ direct HDF5 edits of a file */
+
+static hid_t open_rw(const char *path)
+{
+    hid_t f = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
+    assert_true(f >= 0);
+    return f;
+}
+
+static void set_int_attr(const char *path, const char *name, long long v)
+{
+    hid_t f = open_rw(path);
+    hid_t a = H5Aopen(f, name, H5P_DEFAULT);
+    assert_true(a >= 0);
+    assert_true(H5Awrite(a, H5T_NATIVE_LLONG, &v) >= 0);
+    H5Aclose(a);
+    H5Fclose(f);
+}
+
+static void set_str_attr(const char *path, const char *obj, const char *name, const char *value)
+{
+    hid_t f = open_rw(path);
+    hid_t o = H5Oopen(f, obj, H5P_DEFAULT);
+    assert_true(o >= 0);
+    if (H5Aexists(o, name) > 0)
+        assert_true(H5Adelete(o, name) >= 0);
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, strlen(value) + 1);
+    hid_t s = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(o, name, t, s, H5P_DEFAULT, H5P_DEFAULT);
+    assert_true(a >= 0);
+    assert_true(H5Awrite(a, t, value) >= 0);
+    H5Aclose(a);
+    H5Sclose(s);
+    H5Tclose(t);
+    H5Oclose(o);
+    H5Fclose(f);
+}
+
+/* Change one value of /grains/NAME through HDF5; with `fix_checksum` the
+ * checksum is recomputed, so that the value checks themselves are tested. */
+static void set_grain_value(const char *path, const char *name, int i, double v, bool fix_checksum)
+{
+    hid_t f = open_rw(path);
+    char full[64];
+    snprintf(full, sizeof full, "/grains/%s", name);
+    hid_t d = H5Dopen2(f, full, H5P_DEFAULT);
+    assert_true(d >= 0);
+    hid_t s = H5Dget_space(d);
+    hsize_t n;
+    H5Sget_simple_extent_dims(s, &n, NULL);
+    H5Sclose(s);
+    bool is_id = strcmp(name, "id") == 0;
+    void *buf = malloc(n * 8);
+    assert_true(H5Dread(d, is_id ? H5T_NATIVE_UINT32 : H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) >= 0);
+    if (is_id)
+        ((uint32_t *)buf)[i] = (uint32_t)v;
+    else
+        ((double *)buf)[i] = v;
+    assert_true(H5Dwrite(d, is_id ? H5T_NATIVE_UINT32 : H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) >= 0);
+    if (fix_checksum) {
+        uint64_t sum = is_id ? idm__fnv1a64_u32(buf, n) : idm__fnv1a64_f64(buf, n);
+        hid_t a = H5Aopen(d, "fnv1a64", H5P_DEFAULT);
+        assert_true(a >= 0);
+        assert_true(H5Awrite(a, H5T_NATIVE_UINT64, &sum) >= 0);
+        H5Aclose(a);
+    }
+    free(buf);
+    H5Dclose(d);
+    H5Fclose(f);
+}
+
+static void copy_prefix(const char *from, const char *to, long bytes)
+{
+    FILE *in = fopen(from, "rb"), *out = fopen(to, "wb");
+    assert_non_null(in);
+    assert_non_null(out);
+    char *buf = malloc((size_t)bytes);
+    assert_int_equal(fread(buf, 1, (size_t)bytes, in), (size_t)bytes);
+    assert_int_equal(fwrite(buf, 1, (size_t)bytes, out), (size_t)bytes);
+    free(buf);
+    fclose(in);
+    fclose(out);
+}
+
+/* ------------------------------------------------ tests */
+
+static void round_trip_bit_for_bit(void **st)
+{
+    (void)st;
+    idm_bed a, b;
+    make_bed(&a, 500, 1);
+    const char *path = tpath("round.h5");
+    assert_int_equal(idm_bed_save(&a, path), IDM_OK);
+    assert_int_equal(idm_bed_load(&b, path), IDM_OK);
+    assert_beds_identical(&a, &b);
+    assert_int_equal(b.params.bed.seed, 18446744073709551557ULL);
+    assert_false(temp_files_left());
+    idm_bed_free(&a);
+    idm_bed_free(&b);
+    unlink(path);
+}
+
+static void save_load_save_identical(void **st)
+{
+    (void)st;
+    idm_bed a, b, c;
+    make_bed(&a, 500, 2);
+    const char *p1 = tpath("first.h5"), *p2 = tpath("second.h5");
+    assert_int_equal(idm_bed_save(&a, p1), IDM_OK);
+    assert_int_equal(idm_bed_load(&b, p1), IDM_OK);
+    assert_int_equal(idm_bed_save(&b, p2), IDM_OK);
+    assert_int_equal(idm_bed_load(&c, p2), IDM_OK);
+    assert_beds_identical(&b, &c);
+    /* no timestamps in the file: the same bed gives the same bytes */
+    long n1 = file_size(p1), n2 = file_size(p2);
+    assert_true(n1 > 500 * 52);
+    assert_int_equal(n1, n2);
+    char *f1 = malloc((size_t)n1), *f2 = malloc((size_t)n2);
+    FILE *g1 = fopen(p1, "rb"), *g2 = fopen(p2, "rb");
+    assert_int_equal(fread(f1, 1, (size_t)n1, g1), (size_t)n1);
+    assert_int_equal(fread(f2, 1, (size_t)n2, g2), (size_t)n2);
+    fclose(g1);
+    fclose(g2);
+    assert_memory_equal(f1, f2, (size_t)n1);
+    free(f1);
+    free(f2);
+    idm_bed_free(&a);
+    idm_bed_free(&b);
+    idm_bed_free(&c);
+    unlink(p1);
+    unlink(p2);
+}
+
+static void empty_bed_round_trips(void **st)
+{
+    (void)st;
+    idm_bed a, b;
+    make_bed(&a, 0, 3);
+    const char *path = tpath("empty.h5");
+    assert_int_equal(idm_bed_save(&a, path), IDM_OK);
+    assert_int_equal(idm_bed_load(&b, path), IDM_OK);
+    assert_beds_identical(&a, &b);
+    idm_bed_free(&a);
+    idm_bed_free(&b);
+    unlink(path);
+}
+
+static void missing_and_foreign_files_refused(void **st)
+{
+    (void)st;
+    expect_refused(tpath("nosuch.h5"), IDM_ERR_IO, "No such file");
+    expect_refused(dir, IDM_ERR_IO, "folder");
+    const char *text = tpath("text.h5");
+    FILE *f = fopen(text, "w");
+    fputs("x,y,r\n0.1,0.2,0.001\n", f);
+    fclose(f);
+    expect_refused(text, IDM_ERR_FORMAT, "not an HDF5 file");
+    fclose(fopen(text, "w"));
+    expect_refused(text, IDM_ERR_FORMAT, "empty");
+    unlink(text);
+}
+
+static void truncated_file_refused(void **st)
+{
+    (void)st;
+    const char *good = tpath("good.h5"), *half = tpath("half.h5");
+    save_good(good);
+    copy_prefix(good, half, file_size(good) / 2);
+    expect_refused(half, IDM_ERR_FORMAT, "truncated");
+    copy_prefix(good, half, 200); /* the superblock and little else */
+    expect_refused(half, IDM_ERR_FORMAT, half);
+    unlink(good);
+    unlink(half);
+}
+
+static void wrong_format_refused(void **st)
+{
+    (void)st;
+    const char *path = tpath("fmt.h5");
+    save_good(path);
+    set_int_attr(path, "format_version", 99);
+    expect_refused(path, IDM_ERR_FORMAT, "format_version 99");
+    save_good(path);
+    set_str_attr(path, "/", "format", "someone-else");
+    expect_refused(path, IDM_ERR_FORMAT, "not an impactdem bed file");
+    /* an HDF5 file of something else entirely */
+    hid_t f = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    H5Fclose(f);
+    expect_refused(path, IDM_ERR_FORMAT, "not an impactdem bed file");
+    unlink(path);
+}
+
+static void structure_errors_refused(void **st)
+{
+    (void)st;
+    const char *path = tpath("struct.h5");
+    save_good(path);
+    hid_t f = open_rw(path);
+    assert_true(H5Ldelete(f, "/grains/vy", H5P_DEFAULT) >= 0);
+    H5Fclose(f);
+    expect_refused(path, IDM_ERR_FORMAT, "missing dataset /grains/vy");
+
+    save_good(path);
+    set_int_attr(path, "n", 501);
+    expect_refused(path, IDM_ERR_FORMAT, "has 500 values but the file declares n = 501");
+
+    save_good(path);
+    f = open_rw(path);
+    assert_true(H5Adelete_by_name(f, "/properties", "max_speed", H5P_DEFAULT) >= 0);
+    H5Fclose(f);
+    expect_refused(path, IDM_ERR_FORMAT, "missing attribute /properties/max_speed");
+
+    save_good(path);
+    f = open_rw(path);
+    assert_true(H5Adelete_by_name(f, "/grains/r", "fnv1a64", H5P_DEFAULT) >= 0);
+    H5Fclose(f);
+    expect_refused(path, IDM_ERR_FORMAT, "/grains/r/fnv1a64");
+    unlink(path);
+}
+
+static void checksum_mismatch_refused(void **st)
+{
+    (void)st;
+    const char *path = tpath("flip.h5");
+    save_good(path);
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    hid_t d = H5Dopen2(f, "/grains/x", H5P_DEFAULT);
+    haddr_t off = H5Dget_offset(d);
+    H5Dclose(d);
+    H5Fclose(f);
+    assert_true(off != HADDR_UNDEF);
+    int fd = open(path, O_RDWR);
+    unsigned char byte;
+    assert_int_equal(pread(fd, &byte, 1, (off_t)off + 8 * 123 + 2), 1);
+    byte ^= 0x10; /* a tiny change of one position: still inside the box */
+    assert_int_equal(pwrite(fd, &byte, 1, (off_t)off + 8 * 123 + 2), 1);
+    close(fd);
+    expect_refused(path, IDM_ERR_FORMAT, "checksum mismatch in dataset /grains/x");
+    /* the same change made through HDF5 without the checksum: refused too */
+    save_good(path);
+    set_grain_value(path, "m", 5, 1e-6, false);
+    expect_refused(path, IDM_ERR_FORMAT, "checksum mismatch in dataset /grains/m");
+    unlink(path);
+}
+
+static void bad_values_refused(void **st)
+{
+    (void)st;
+    const char *path = tpath("values.h5");
+    save_good(path);
+    set_grain_value(path, "r", 17, 0.0, true);
+    expect_refused(path, IDM_ERR_FORMAT, "grain 17");
+    expect_refused(path, IDM_ERR_FORMAT, "radius r = 0 <= 0");
+    save_good(path);
+    set_grain_value(path, "r", 3, -1e-3, true);
+    expect_refused(path, IDM_ERR_FORMAT, "radius");
+    save_good(path);
+    set_grain_value(path, "x", 9, 0.05, true); /* width is 0.04 */
+    expect_refused(path, IDM_ERR_FORMAT, "outside the box");
+    save_good(path);
+    set_grain_value(path, "y", 9, -1e-4, true);
+    expect_refused(path, IDM_ERR_FORMAT, "outside the box");
+    save_good(path);
+    set_grain_value(path, "vy", 2, NAN, true);
+    expect_refused(path, IDM_ERR_FORMAT, "non-finite vy");
+    save_good(path);
+    set_grain_value(path, "m", 2, INFINITY, true);
+    expect_refused(path, IDM_ERR_FORMAT, "non-finite m");
+    save_good(path);
+    set_grain_value(path, "id", 1, 500, true);
+    expect_refused(path, IDM_ERR_FORMAT, "ids must be 0..499");
+    unlink(path);
+}
+
+static void bad_parameters_refused(void **st)
+{
+    (void)st;
+    const char *path = tpath("params.h5");
+    save_good(path);
+    set_str_attr(path, "/parameters", "contact.gamma", "-1");
+    expect_refused(path, IDM_ERR_FORMAT, "out of range");
+    save_good(path);
+    set_str_attr(path, "/parameters", "mass.model", "cube");
+    expect_refused(path, IDM_ERR_FORMAT, "slab or sphere");
+    save_good(path);
+    set_str_attr(path, "/parameters", "contact.bogus", "1");
+    expect_refused(path, IDM_ERR_FORMAT, "unknown parameter /parameters/contact.bogus");
+    save_good(path);
+    set_str_attr(path, "/parameters", "bed.diameter_min", "1.5"); /* > diameter_max: fails validation */
+    expect_refused(path, IDM_ERR_FORMAT, "diameter_max");
+    save_good(path);
+    hid_t f = open_rw(path);
+    assert_true(H5Adelete_by_name(f, "/parameters", "integration.dt", H5P_DEFAULT) >= 0);
+    H5Fclose(f);
+    expect_refused(path, IDM_ERR_FORMAT, "missing attribute /parameters/integration.dt");
+    unlink(path);
+}
+
+static void save_into_missing_folder(void **st)
+{
+    (void)st;
+    idm_bed b;
+    make_bed(&b, 10, 4);
+    char path[128];
+    snprintf(path, sizeof path, "%s/no/such/folder/bed.h5", dir);
+    assert_int_equal(idm_bed_save(&b, path), IDM_ERR_IO);
+    print_message("refused: %s\n", idm_last_error());
+    assert_non_null(strstr(idm_last_error(), path));
+    assert_int_equal(file_size(path), -1);
+    idm_bed_free(&b);
+}
+
+static void save_refuses_invalid_bed(void **st)
+{
+    (void)st;
+    idm_bed b;
+    make_bed(&b, 10, 5);
+    b.r[4] = 0.0;
+    const char *path = tpath("invalid.h5");
+    assert_int_equal(idm_bed_save(&b, path), IDM_ERR_ARGUMENT);
+    assert_non_null(strstr(idm_last_error(), "radius"));
+    assert_int_equal(file_size(path), -1);
+    b.r[4] = 1e-3;
+    b.params.contact.gamma = -1; /* a value a load would refuse */
+    assert_int_equal(idm_bed_save(&b, path), IDM_ERR_ARGUMENT);
+    assert_non_null(strstr(idm_last_error(), "contact.gamma"));
+    assert_int_equal(file_size(path), -1);
+    assert_false(temp_files_left());
+    idm_bed_free(&b);
+}
+
+/* A full disk, simulated with a file size limit: the save fails with
+ * IDM_ERR_IO and the good file it was to replace is untouched. */
+static void failed_save_keeps_old_file(void **st)
+{
+    (void)st;
+    idm_bed good, big, back;
+    make_bed(&good, 500, 7);
+    const char *path = tpath("keep.h5");
+    assert_int_equal(idm_bed_save(&good, path), IDM_OK);
+    make_bed(&big, 4000, 8);
+
+    struct rlimit old, lim;
+    assert_int_equal(getrlimit(RLIMIT_FSIZE, &old), 0);
+    void (*prev)(int) = signal(SIGXFSZ, SIG_IGN);
+    lim = old;
+    lim.rlim_cur = 32768;
+    assert_int_equal(setrlimit(RLIMIT_FSIZE, &lim), 0);
+    idm_status s = idm_bed_save(&big, path);
+    assert_int_equal(setrlimit(RLIMIT_FSIZE, &old), 0);
+    signal(SIGXFSZ, prev);
+    assert_int_equal(s, IDM_ERR_IO);
+    print_message("refused: %s\n", idm_last_error());
+    assert_non_null(strstr(idm_last_error(), path));
+    assert_false(temp_files_left());
+    assert_int_equal(idm_bed_load(&back, path), IDM_OK);
+    assert_beds_identical(&good, &back);
+    idm_bed_free(&back);
+
+    /* the rename fails (a folder has the name): no temporary file is left */
+    const char *folder = tpath("taken");
+    assert_int_equal(mkdir(folder, 0755), 0);
+    assert_int_equal(idm_bed_save(&good, folder), IDM_ERR_IO);
+    print_message("refused: %s\n", idm_last_error());
+    assert_non_null(strstr(idm_last_error(), folder));
+    assert_false(temp_files_left());
+    rmdir(folder);
+
+    idm_bed_free(&good);
+    idm_bed_free(&big);
+    unlink(path);
+}
+
+static int setup(void **st)
+{
+    (void)st;
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    snprintf(dir, sizeof dir, "/tmp/idm_test_bed_XXXXXX");
+    return mkdtemp(dir) ? 0 : -1;
+}
+
+static int teardown(void **st)
+{
+    (void)st;
+    DIR *d = opendir(dir);
+    struct dirent *e;
+    while (d && (e = readdir(d))) {
+        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
+            continue;
+        char p[512];
+        snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
+        unlink(p);
+    }
+    if (d)
+        closedir(d);
+    rmdir(dir);
+    return 0;
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(round_trip_bit_for_bit),
+        cmocka_unit_test(save_load_save_identical),
+        cmocka_unit_test(empty_bed_round_trips),
+        cmocka_unit_test(missing_and_foreign_files_refused),
+        cmocka_unit_test(truncated_file_refused),
+        cmocka_unit_test(wrong_format_refused),
+        cmocka_unit_test(structure_errors_refused),
+        cmocka_unit_test(checksum_mismatch_refused),
+        cmocka_unit_test(bad_values_refused),
+        cmocka_unit_test(bad_parameters_refused),
+        cmocka_unit_test(save_into_missing_folder),
+        cmocka_unit_test(save_refuses_invalid_bed),
+        cmocka_unit_test(failed_save_keeps_old_file),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
