@@ -1,8 +1,6 @@
 /* `impactdem analyze DIR`: scaling laws, force decomposition and stopping time
  * of a sweep of runs (figs. 1-7 of the paper; definitions in docs/analysis.md). */
-#include <errno.h>
 #include <getopt.h>
-#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
