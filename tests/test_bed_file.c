@@ -163,6 +163,18 @@ static void set_int_attr(const char *path, const char *name, long long v)
     H5Fclose(f);
 }
 
+static void set_f64_attr(const char *path, const char *obj, const char *name, double v)
+{
+    hid_t f = open_rw(path);
+    hid_t o = H5Oopen(f, obj, H5P_DEFAULT);
+    hid_t a = H5Aopen(o, name, H5P_DEFAULT);
+    assert_true(a >= 0);
+    assert_true(H5Awrite(a, H5T_NATIVE_DOUBLE, &v) >= 0);
+    H5Aclose(a);
+    H5Oclose(o);
+    H5Fclose(f);
+}
+
 static void set_str_attr(const char *path, const char *obj, const char *name, const char *value)
 {
     hid_t f = open_rw(path);
@@ -390,6 +402,30 @@ static void checksum_mismatch_refused(void **st)
     unlink(path);
 }
 
+/* Plausible edits of attributes (each passes every range check) are caught
+ * by the metadata checksum. */
+static void altered_attributes_refused(void **st)
+{
+    (void)st;
+    const char *path = tpath("meta.h5");
+    save_good(path);
+    set_f64_attr(path, "/properties", "surface_y", 0.0301);
+    expect_refused(path, IDM_ERR_FORMAT, "metadata checksum mismatch");
+    save_good(path);
+    set_f64_attr(path, "/", "width", 0.045);
+    expect_refused(path, IDM_ERR_FORMAT, "metadata checksum mismatch");
+    save_good(path);
+    set_str_attr(path, "/parameters", "contact.gamma", "0.07");
+    expect_refused(path, IDM_ERR_FORMAT, "metadata checksum mismatch");
+    save_good(path);
+    set_str_attr(path, "/provenance", "created", "2025-01-01T00:00:00Z");
+    expect_refused(path, IDM_ERR_FORMAT, "metadata checksum mismatch");
+    save_good(path); /* a value changed with its dataset checksum updated */
+    set_grain_value(path, "x", 10, 0.02, true);
+    expect_refused(path, IDM_ERR_FORMAT, "metadata checksum mismatch");
+    unlink(path);
+}
+
 static void bad_values_refused(void **st)
 {
     (void)st;
@@ -555,6 +591,7 @@ int main(void)
         cmocka_unit_test(wrong_format_refused),
         cmocka_unit_test(structure_errors_refused),
         cmocka_unit_test(checksum_mismatch_refused),
+        cmocka_unit_test(altered_attributes_refused),
         cmocka_unit_test(bad_values_refused),
         cmocka_unit_test(bad_parameters_refused),
         cmocka_unit_test(save_into_missing_folder),
