@@ -603,9 +603,16 @@ static idm_status idm__fig456(const idm_run_set *set, const idm_analysis *a, con
     /* fig. 5: (a) d_1 against z for that group; (b) d_1 against d at rho = rho_g;
      * (c) d_1/d against rho/rho_g; lines through the origin */
     double c_b = NAN, c_c = NAN;
+    int nb = 0, nc = 0, nfit_g = 0, nfit = 0;
+    for (int j = 0; j < a->n_fits; j++)
+        if (a->fits[j].ok) {
+            nfit++;
+            if (a->fits[j].group == G)
+                nfit_g++;
+        }
+    const char *no_data = "set label 1 'no data' at graph 0.5, 0.5 center\nplot [0:1][0:1] NaN notitle\nunset label 1\n";
     {
         double xs[256], ys[256], xc[256], yc[256];
-        int nb = 0, nc = 0;
         for (int k = 0; k < a->n_groups && nb < 256 && nc < 256; k++) {
             const idm_estimate *e = &a->groups[k].d1_over_d;
             if (!e->ok)
@@ -640,19 +647,29 @@ static idm_status idm__fig456(const idm_run_set *set, const idm_analysis *a, con
                 G, G, 1e3 * a->groups[G].d1_over_d.value * a->groups[G].d,
                 1e3 * a->groups[G].d1_over_d.value * a->groups[G].d);
     else
-        fprintf(g, "set label 1 'no data' at graph 0.5, 0.5 center\nplot [0:1][0:1] NaN notitle\nunset label 1\n");
+        fputs(no_data, g);
     fprintf(g, "set title 'Fig. 5b: d_1 against d at {/Symbol r} = {/Symbol r}_g (group means)' enhanced\n"
                "set xlabel 'd (mm)'\nset ylabel 'd_1 (mm)'\nset xrange [0:*]\nset yrange [0:*]\n");
-    fprintf(g, "plot 'fig5_groups.csv' every ::1 using ((abs($3 - 1) < 1e-6) ? $2*1e3 : NaN):((abs($3 - 1) < 1e-6) ? $7*1e3 : NaN):($5*$2*1e3) "
-               "with yerrorbars pt 7 title 'DEM'");
-    if (isfinite(c_b))
-        fprintf(g, ", %.9g * x with lines dt 2 lw 2 title 'd_1 = %.3g d'", c_b, c_b);
-    fprintf(g, "\nset title 'Fig. 5c: d_1/d against {/Symbol r}/{/Symbol r}_g (group means)' enhanced\n"
+    if (nb > 0) {
+        fprintf(g, "plot 'fig5_groups.csv' every ::1 using ((abs($3 - 1) < 1e-6) ? $2*1e3 : NaN):"
+                   "((abs($3 - 1) < 1e-6) ? $7*1e3 : NaN):($5*$2*1e3) with yerrorbars pt 7 title 'DEM'");
+        if (isfinite(c_b))
+            fprintf(g, ", %.9g * x with lines dt 2 lw 2 title 'd_1 = %.3g d'", c_b, c_b);
+        fprintf(g, "\n");
+    } else {
+        fputs(no_data, g);
+    }
+    fprintf(g, "set title 'Fig. 5c: d_1/d against {/Symbol r}/{/Symbol r}_g (group means)' enhanced\n"
                "set xlabel '{/Symbol r}/{/Symbol r}_g'\nset ylabel 'd_1/d'\n");
-    fprintf(g, "plot 'fig5_groups.csv' every ::1 using 3:4:5 with yerrorbars pt 7 title 'DEM'");
-    if (isfinite(c_c))
-        fprintf(g, ", %.9g * x with lines dt 2 lw 2 title 'd_1/d = %.3g {/Symbol r}/{/Symbol r}_g'", c_c, c_c);
-    fprintf(g, "\nunset multiplot\n");
+    if (nc > 0) {
+        fprintf(g, "plot 'fig5_groups.csv' every ::1 using 3:4:5 with yerrorbars pt 7 title 'DEM'");
+        if (isfinite(c_c))
+            fprintf(g, ", %.9g * x with lines dt 2 lw 2 title 'd_1/d = %.3g {/Symbol r}/{/Symbol r}_g'", c_c, c_c);
+        fprintf(g, "\n");
+    } else {
+        fputs(no_data, g);
+    }
+    fprintf(g, "unset multiplot\n");
     if ((st = idm__close(g, dir, "fig5.gp")) != IDM_OK)
         return st;
 
@@ -662,7 +679,7 @@ static idm_status idm__fig456(const idm_run_set *set, const idm_analysis *a, con
         return st;
     idm__gp_header(g, "fig6.png", "");
     fprintf(g, "set terminal pngcairo size 1200,550 enhanced font ',11'\nset output 'fig6.png'\nset multiplot layout 1,2\n");
-    if (G >= 0) {
+    if (G >= 0 && nfit_g > 0) {
         fprintf(g, "set title 'Fig. 6a: F_z/m against z (d = %.4g mm, {/Symbol r}/{/Symbol r}_g = %.3g)' enhanced\n",
                 1e3 * a->groups[G].d, a->groups[G].rho_ratio);
         fprintf(g, "set xlabel 'z (mm)'\nset ylabel 'F_z/m (m s^{-2})'\nset xrange [0:*]\nset yrange [0:*]\n");
@@ -679,17 +696,22 @@ static idm_status idm__fig456(const idm_run_set *set, const idm_analysis *a, con
                     slope, a->a_z.value);
         fprintf(g, "\n");
     } else {
-        fprintf(g, "set title 'Fig. 6a: no group'\nset label 1 'no data' at graph 0.5, 0.5 center\n"
-                   "plot [0:1][0:1] NaN notitle\nunset label 1\n");
+        fprintf(g, "set title 'Fig. 6a: no group with a force fit'\n");
+        fputs(no_data, g);
     }
     fprintf(g, "set title 'Fig. 6b: F_z/m against {/Symbol r}_g g z/({/Symbol r} d), all groups' enhanced\n"
                "set xlabel '{/Symbol r}_g g z/({/Symbol r} d) (m s^{-2})'\nset ylabel 'F_z/m (m s^{-2})'\n"
                "set xrange [0:*]\nset yrange [0:*]\nset cblabel '{/Symbol r}/{/Symbol r}_g'\nset palette rgb 33,13,10\n");
-    fprintf(g, "plot 'fig6.csv' every ::1 using 9:7:8 with yerrorbars pt 7 lc rgb '#3060c0' title 'DEM'");
-    if (a->a_z.ok)
-        fprintf(g, ", %.9g * x with lines dt 2 lw 2 lc rgb 'black' title 'fit a_z = %.3g'", a->a_z.value,
-                a->a_z.value);
-    fprintf(g, ", x with lines dt 3 lw 2 lc rgb 'red' title 'paper a_z = 1'\nunset multiplot\n");
+    if (nfit > 0) {
+        fprintf(g, "plot 'fig6.csv' every ::1 using 9:7:8 with yerrorbars pt 7 lc rgb '#3060c0' title 'DEM'");
+        if (a->a_z.ok)
+            fprintf(g, ", %.9g * x with lines dt 2 lw 2 lc rgb 'black' title 'fit a_z = %.3g'", a->a_z.value,
+                    a->a_z.value);
+        fprintf(g, ", x with lines dt 3 lw 2 lc rgb 'red' title 'paper a_z = 1'\n");
+    } else {
+        fputs(no_data, g);
+    }
+    fprintf(g, "unset multiplot\n");
     return idm__close(g, dir, "fig6.gp");
 }
 
@@ -742,8 +764,8 @@ static idm_status idm__fig7(const idm_run_set *set, const idm_analysis *a, const
                "set multiplot\n");
     fprintf(g, "set arrow 1 from %.9g, graph 0 to %.9g, graph 1 nohead dt 3 lc rgb 'gray40'\n", a->options.plateau_onset,
             a->options.plateau_onset);
-    fprintf(g, "plot 'fig7.csv' every ::1 using 1:2:4 with points pt 7 ps 1.2 lc palette title 'DEM', \\\n"
-               "     'fig7_model.csv' every ::1 using 1:2 with lines lw 2 lc rgb 'black' title 'eq. (4.2), a_z = 1, a_v = 0.8'");
+    fprintf(g, "plot %s'fig7_model.csv' every ::1 using 1:2 with lines lw 2 lc rgb 'black' title 'eq. (4.2), a_z = 1, a_v = 0.8'",
+            set->n > 0 ? "'fig7.csv' every ::1 using 1:2:4 with points pt 7 ps 1.2 lc palette title 'DEM', \\\n     " : "");
     if (fitted)
         fprintf(g, ", \\\n     'fig7_model.csv' every ::1 using 1:3 with lines dt 2 lw 2 lc rgb 'red' "
                    "title sprintf('eq. (4.2), fitted a_z = %%.3g, a_v = %%.3g', %.9g, %.9g)",
@@ -757,8 +779,9 @@ static idm_status idm__fig7(const idm_run_set *set, const idm_analysis *a, const
     fprintf(g, "unset arrow 1\nunset title\nset origin 0.45, 0.42\nset size 0.42, 0.36\nset xlabel 'v_i (m/s)'\n"
                "set ylabel 't_s (ms)'\nunset colorbox\nset key off\nset yrange [0:*]\nset object 1 rectangle from "
                "graph 0,0 to graph 1,1 behind fc rgb 'white' fs solid\n");
-    fprintf(g, "plot 'fig7.csv' every ::1 using 5:($6*1e3):4 with points pt 7 ps 0.8 lc palette notitle\n"
-               "unset multiplot\n");
+    if (set->n > 0)
+        fprintf(g, "plot 'fig7.csv' every ::1 using 5:($6*1e3):4 with points pt 7 ps 0.8 lc palette notitle\n");
+    fprintf(g, "unset multiplot\n");
     return idm__close(g, dir, "fig7.gp");
 }
 
