@@ -319,6 +319,7 @@ static int teardown(void **st)
     if (d)
         closedir(d);
     rmdir(dir);
+    idm_render_release_caches(); /* for LeakSanitizer */
     return 0;
 }
 

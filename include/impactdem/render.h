@@ -52,4 +52,9 @@ idm_status idm_render_world(idm_world *w, idm_color_mode mode, int width_px, dou
 idm_status idm_render_bed(const idm_bed *bed, idm_color_mode mode, int width_px, double view_height,
                           const char *label, const char *path);
 
+/* Release the global caches of cairo and fontconfig that drawing text
+ * fills (they otherwise live until exit, which leak checkers report). Call
+ * at most once, before exit, after the last picture. */
+void idm_render_release_caches(void);
+
 #endif

@@ -86,6 +86,7 @@ int cmd_render(int argc, char **argv)
     idm_status st = idm_render_bed(&bed, mode, (int)width_px, view_height, label, png);
     int n = bed.n;
     idm_bed_free(&bed);
+    idm_render_release_caches(); /* the last picture of this process */
     if (st != IDM_OK)
         return cli_report("render", st);
     if (c.json) {

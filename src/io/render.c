@@ -8,6 +8,7 @@
 #include "impactdem/render.h"
 
 #include <cairo.h>
+#include <dlfcn.h>
 #include <limits.h>
 #include <math.h>
 #include <stdio.h>
@@ -355,4 +356,16 @@ idm_status idm_render_bed(const idm_bed *bed, idm_color_mode mode, int width_px,
     idm_frame f = {.n = bed->n, .x = bed->x, .y = bed->y, .r = bed->r, .vx = bed->vx, .vy = bed->vy,
                    .id = bed->id, .width = bed->width, .view_height = view_height, .label = label};
     return idm_render_png(&f, mode, width_px, path);
+}
+
+void idm_render_release_caches(void)
+{
+    cairo_debug_reset_static_data();
+    /* fontconfig comes with cairo but is not linked here: found at run time */
+    void *sym = dlsym(RTLD_DEFAULT, "FcFini");
+    if (sym) {
+        void (*fc_fini)(void);
+        memcpy(&fc_fini, &sym, sizeof fc_fini);
+        fc_fini();
+    }
 }
