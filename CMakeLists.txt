@@ -75,6 +75,7 @@ add_executable(impactdem_cli
   src/cli/cmd_prepare.c
   src/cli/cmd_impact.c
   src/cli/cmd_bench.c
+  src/cli/cmd_demo.c
   src/cli/cli_bed.c
   src/cli/cmd_inspect.c
   src/cli/cmd_export.c

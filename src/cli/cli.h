@@ -61,6 +61,7 @@ int cmd_analyze(int argc, char **argv);
 int cmd_prepare(int argc, char **argv);
 int cmd_impact(int argc, char **argv);
 int cmd_bench(int argc, char **argv);
+int cmd_demo(int argc, char **argv);
 int cmd_inspect(int argc, char **argv);
 int cmd_export(int argc, char **argv);
 int cmd_render(int argc, char **argv);

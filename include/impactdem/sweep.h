@@ -1,0 +1,174 @@
+/* impactdem: sweeps: a plan of many impact runs, the beds they share, and
+ * their execution with restart, local worker processes or MPI ranks.
+ *
+ * A plan is an INI file (docs/sweeps.md):
+ *
+ *     [sweep]                      ; or [sweep.NAME]: several series, each a grid
+ *     d = 0.02:0.04:0.01           ; m: list "a, b, c" or range start:stop:step
+ *     rho_ratio = 1, 2
+ *     vi = 0.5, 1, 2               ; m/s (or vi_over_V = 0.3, 1, 3: v_i / V)
+ *     x0 = 0.5                     ; fraction of the bed width (default 0.5)
+ *     seeds = 1                    ; bed seeds (default 1)
+ *     [bed]
+ *     width_factor = 8             ; bed width = max(width_factor d, min_width)
+ *     margin_factor = 1.5          ; bed height = max(delta_est + margin d, min_height_factor d)
+ *     [contact] ... [integration] ... [impact] ... [mass] ... [material] ... [bed] ...
+ *
+ * Every series is the grid d x rho_ratio x vi x x0 x seeds; runs are listed
+ * in file order, series by series, the grid in the order the values are
+ * written (d outermost, seed innermost); a run named twice is kept once.
+ * Sections other than [sweep*] are the engine configuration (params.h),
+ * applied with idm_params_set_value, so unknown keys are refused with
+ * file:line. The keys the sweep sets itself (impact.diameter, density_ratio,
+ * impact_speed, x0; bed.width, height, grains, seed) are refused too.
+ *
+ * Beds: one bed per (width, seed): with width = width_factor d each d has
+ * its own bed; diameters whose width is raised to min_width share one. Its
+ * height is the largest, over the runs sharing it, of
+ *     max(delta_est + margin_factor d, min_height_factor d),
+ * rounded up to 0.5 mm, where delta_est is eq. (2.1) of the paper solved for
+ * delta (idm_sweep_depth_estimate), capped by the depth reachable within
+ * impact.max_time. Grains: the count that fills width x height at phi = 0.83.
+ *
+ * Layout of a sweep folder DIR:
+ *     DIR/beds/bed-<tag>.h5        prepared once, reused when present
+ *     DIR/beds/bed-<tag>.failed    why a preparation failed (runs on it fail)
+ *     DIR/runs/<name>/             one idm_impact_run folder per run
+ *     DIR/claims/                  work claims of local workers (transient)
+ *     DIR/sweep.json               every run with its status (written last)
+ *     DIR/sweep.lock               one sweep at a time per folder
+ * with <name> = d<mm>_rho<r>_v<m/s>_x<x0>_s<seed>.
+ *
+ * Restart: a run folder with summary.json is done and skipped; one with
+ * failed.json is failed and skipped (rerun with retry_failed); one with
+ * checkpoint.h5 is resumed. A failed run never stops the others.
+ */
+#ifndef IMPACTDEM_SWEEP_H
+#define IMPACTDEM_SWEEP_H
+
+#include <stdbool.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "impactdem/params.h"
+#include "impactdem/status.h"
+
+#define IDM_SWEEP_MAX_VALUES 1000   /* values of one key                  */
+#define IDM_SWEEP_MAX_RUNS 100000
+#define IDM_SWEEP_NAME_SIZE 128
+
+/* Paper's eq. (2.1) and the packing fraction of its beds. */
+#define IDM_SWEEP_EQ21_A 0.92
+#define IDM_SWEEP_EQ21_ALPHA 0.31
+#define IDM_SWEEP_EQ21_BETA 0.74
+#define IDM_SWEEP_PACKING 0.83
+/* Default cost of a particle-step on this project's 2-core machine (2 threads). */
+#define IDM_SWEEP_NS_PER_STEP 12.0
+
+typedef struct idm_sweep_rules {
+    double width_factor;      /* bed width / d (8)                           */
+    double min_width;         /* m (0)                                       */
+    double margin_factor;     /* extra depth below delta_est, units of d (1.5) */
+    double min_height_factor; /* smallest bed height, units of d (2)         */
+} idm_sweep_rules;
+
+typedef struct idm_sweep_bed {
+    char tag[64];             /* file DIR/beds/bed-<tag>.h5                  */
+    double width, height;     /* m                                           */
+    uint64_t seed;
+    int grains;
+    int n_runs;
+    double deepest;           /* largest delta_est of its runs, m            */
+    double cost;              /* estimated particle-steps of the preparation */
+} idm_sweep_bed;
+
+typedef struct idm_sweep_run {
+    char name[IDM_SWEEP_NAME_SIZE];
+    int series;               /* index of its [sweep*] section               */
+    double d, rho_ratio, vi, x0; /* m, 1, m/s, fraction of the width         */
+    uint64_t seed;
+    int bed;                  /* index into plan->beds                       */
+    double delta_estimate;    /* eq. (2.1), m                                */
+    double sim_time;          /* estimated simulated time of the run, s      */
+    double cost;              /* estimated particle-steps                    */
+} idm_sweep_run;
+
+typedef struct idm_sweep_plan {
+    char path[1024];
+    idm_params params;        /* engine configuration of every run           */
+    idm_sweep_rules rules;
+    char (*series_names)[64];
+    int n_series;
+    idm_sweep_run *runs;
+    int n_runs;
+    int n_duplicates;         /* runs listed more than once (kept once)      */
+    idm_sweep_bed *beds;
+    int n_beds;
+} idm_sweep_plan;
+
+void idm_sweep_rules_default(idm_sweep_rules *r);
+
+/* Parse a value list: comma-separated items, each a number or a range
+ * start:stop:step (stop included if reached within 1e-9 step; values
+ * start + i step rounded to 12 significant digits). Refuses empty items,
+ * non-numbers, step <= 0, stop < start, more than `max` values; messages
+ * start with `where` (e.g. "plan.ini:4: d"). */
+idm_status idm_sweep_parse_values(const char *text, const char *where, double *values, int max, int *n);
+
+/* Eq. (2.1) solved for delta: delta = d A R^beta ((h + delta)/d)^alpha with
+ * h = v_i^2 / 2g, by fixed-point iteration from delta = d (a contraction for
+ * alpha < 1), to a relative 1e-13. Returns NaN for bad arguments. */
+double idm_sweep_depth_estimate(double d, double rho_ratio, double vi, double gravity);
+
+/* The density ratio eq. (2.1) sees under a mass model: the ratio of 2D areal
+ * densities m / (pi d^2/4) of the projectile and of a d_g grain; equal to
+ * rho/rho_g for the slab model, (rho/rho_g) d/d_g for the sphere model. */
+double idm_sweep_effective_ratio(const idm_params *p, double d, double rho_ratio);
+
+/* Load a plan: parse, expand the runs, apply the bed rules, estimate costs. */
+idm_status idm_sweep_plan_load(const char *path, idm_sweep_plan *out);
+void idm_sweep_plan_free(idm_sweep_plan *plan);
+
+/* Total estimated particle-steps of the runs and of the bed preparations. */
+void idm_sweep_plan_cost(const idm_sweep_plan *plan, double *run_steps, double *bed_steps);
+
+/* The dry run: runs, beds, the state of each in out_dir (may be NULL),
+ * estimated particle-steps and hours at ns_per_step. */
+void idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, double ns_per_step, FILE *out);
+
+/* Parallel context: ranks of an MPI job (or one process). Supplied by the
+ * program, so the library itself has no MPI. */
+typedef struct idm_sweep_comm {
+    int rank, size;
+    void *user;
+    idm_status (*barrier)(void *user);
+    /* element-wise maximum of values[0..n-1] over the ranks, in place on every rank */
+    idm_status (*allreduce_max)(void *user, int *values, int n);
+} idm_sweep_comm;
+
+typedef struct idm_sweep_options {
+    const char *out_dir;
+    int workers;              /* local worker processes (>= 1; 1 = in this process) */
+    int threads;              /* OpenMP threads per run; 0 = integration.threads of the plan */
+    bool quiet;
+    bool retry_failed;
+    const idm_sweep_comm *comm; /* NULL: a single process                    */
+    double ns_per_step;       /* for the ETA before the first run ends (0: default) */
+} idm_sweep_options;
+
+typedef struct idm_sweep_report {
+    int runs, done, failed, pending;       /* state of the folder at the end   */
+    int ran, resumed, skipped_done, skipped_failed; /* what this invocation did */
+    int beds_prepared, beds_reused, beds_failed;
+    double wall_seconds;
+    bool interrupted;
+} idm_sweep_report;
+
+/* Execute a plan into o->out_dir (beds, then runs), write sweep.json. A run
+ * that fails is recorded and the sweep goes on: IDM_OK then means the sweep
+ * completed (report->failed may be > 0). IDM_ERR_INTERRUPTED after SIGINT or
+ * SIGTERM (runs in progress checkpointed; rerun to continue). Other errors:
+ * the folder cannot be used, or another sweep holds it. */
+idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options *o, idm_sweep_report *report);
+
+#endif

@@ -1,0 +1,109 @@
+/* `impactdem demo`: the README's main job: a small bed (prepared once,
+ * reused), one impact, its series, summary, z(t) plot and a snapshot. */
+#include <getopt.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "cli.h"
+#include "impactdem/impact.h"
+#include "impactdem/prepare.h"
+
+static const char *HELP =
+    "usage: impactdem demo [--out DIR] [options]\n"
+    "Prepares (or reuses DIR/bed.h5) a bed of 2000 grains 60 mm wide, throws a 10 mm disk of the\n"
+    "grains' density at 1 m/s onto it, and writes DIR/impact/{series.csv,series.h5,summary.json},\n"
+    "DIR/zt.png (z(t), drawn with gnuplot) and DIR/snapshot.png (the bed during penetration).\n"
+    "  --out DIR    output folder (default impactdem-demo)\n" CLI_COMMON_HELP;
+
+static int run_gnuplot(const char *dir, const char *series)
+{
+    char gp[4096], png[4096], cmd[8400];
+    snprintf(gp, sizeof gp, "%s/zt.gp", dir);
+    snprintf(png, sizeof png, "%s/zt.png", dir);
+    FILE *f = fopen(gp, "w");
+    if (!f)
+        return -1;
+    fprintf(f, "set terminal pngcairo size 800,560\nset output '%s'\nset datafile separator ','\n"
+               "set xlabel 't (ms)'\nset ylabel 'z (mm)'\nset key off\nset grid\n"
+               "set title 'impactdem demo: d = 10 mm, rho = rho_g, v_i = 1 m/s'\n"
+               "plot '%s' every ::1 using ($1*1e3):($2*1e3) with lines lw 2\n", png, series);
+    fclose(f);
+    snprintf(cmd, sizeof cmd, "gnuplot '%s' 2>&1", gp);
+    return system(cmd);
+}
+
+int cmd_demo(int argc, char **argv)
+{
+    static const struct option opts[] = {{"out", required_argument, 0, 'o'}, CLI_COMMON_OPTIONS, {0, 0, 0, 0}};
+    cli_common c = {.threads = -1};
+    const char *dir = "impactdem-demo";
+    int opt;
+    while ((opt = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+        int h = cli_common_option(&c, opt, optarg);
+        if (h == 2) { fputs(HELP, stdout); return 0; }
+        if (h < 0) return 2;
+        if (h == 1) continue;
+        if (opt == 'o') dir = optarg;
+        else { fputs(HELP, stderr); return 2; }
+    }
+    idm_params p;
+    int rc = cli_load_params(&c, &p);
+    if (rc)
+        return rc;
+    if (mkdir(dir, 0777) != 0 && access(dir, W_OK) != 0) {
+        fprintf(stderr, "impactdem demo: error: cannot create or write the folder '%s'\n", dir);
+        return 1;
+    }
+    char bed_path[4096], run_dir[4096];
+    snprintf(bed_path, sizeof bed_path, "%s/bed.h5", dir);
+    snprintf(run_dir, sizeof run_dir, "%s/impact", dir);
+    idm_bed bed;
+    idm_status st = idm_bed_load(&bed, bed_path);
+    if (st != IDM_OK) {
+        if (!c.quiet)
+            printf("demo: preparing a 2000-grain bed (60 mm wide) by sedimentation ...\n");
+        st = idm_bed_prepare(&p, 0.06, 2000, &bed, NULL, NULL);
+        if (st == IDM_OK)
+            st = idm_bed_save(&bed, bed_path);
+        if (st != IDM_OK)
+            return cli_report("demo", st);
+        if (!c.quiet)
+            printf("demo: bed ready: %d grains, packing fraction %.3f, surface at %.2f mm, %.1f s wall\n", bed.n,
+                   bed.props.packing_fraction, 1e3 * bed.props.surface_y, bed.prov.wall_seconds);
+    } else if (!c.quiet) {
+        printf("demo: reusing the bed in %s (%d grains)\n", bed_path, bed.n);
+    }
+    p.impact.diameter = 0.01;
+    p.impact.density_ratio = 1.0;
+    p.impact.impact_speed = 1.0;
+    p.impact.snapshot_interval = 0.005;
+    idm_impact_options o = {.out_dir = run_dir, .bed_path = bed_path, .quiet = c.quiet, .png = true};
+    idm_impact_result r;
+    if (!c.quiet)
+        printf("demo: throwing a 10 mm disk at 1 m/s ...\n");
+    st = idm_impact_run(&p, &bed, &o, &r);
+    idm_bed_free(&bed);
+    if (st != IDM_OK)
+        return cli_report("demo", st);
+    char series[4300], frame[4400], snap[4200], cmd[9000];
+    snprintf(series, sizeof series, "%s/series.csv", run_dir);
+    int gp = run_gnuplot(dir, series);
+    /* the frame half-way to the stop: the sphere still penetrating */
+    long k = lround(0.5 * r.t_s / p.impact.snapshot_interval);
+    snprintf(frame, sizeof frame, "%s/frames/frame_%05ld.png", run_dir, k);
+    snprintf(snap, sizeof snap, "%s/snapshot.png", dir);
+    snprintf(cmd, sizeof cmd, "cp '%s' '%s'", frame, snap);
+    int cp = system(cmd);
+    printf("impactdem demo: d = 10 mm, rho/rho_g = 1, v_i = %.4g m/s on %d grains\n", r.v_i, r.grains);
+    printf("  delta = %.3f mm (%.3f d), t_s = %.2f ms (%.2f tau_z), rise = %.3f mm\n", 1e3 * r.delta, r.delta / 0.01,
+           1e3 * r.t_s, r.t_s / sqrt(0.01 / p.integration.gravity), 1e3 * r.rise);
+    printf("  %llu steps in %.1f s: %.2f ns per particle-step\n", (unsigned long long)r.steps, r.wall_seconds,
+           r.ns_per_particle_step);
+    printf("  series:   %s (and series.h5)\n  summary:  %s/summary.json\n", series, run_dir);
+    printf("  z(t):     %s/zt.png%s\n", dir, gp == 0 ? "" : "  (gnuplot failed or missing: see zt.gp)");
+    printf("  snapshot: %s%s\n", snap, cp == 0 ? "" : "  (not written)");
+    return 0;
+}

@@ -1,0 +1,739 @@
+/* Sweep plans: parsing (libinih), expansion into runs, the bed rules and the
+ * cost estimate (sweep.h, docs/sweeps.md).
+ *
+ * Design: the plan is parsed completely and every value is checked before
+ * anything is run, with the engine's own range checks (each run's impact.*
+ * values go through idm_params_set_value), so a plan that loads is a plan
+ * whose every run can be configured. The expansion is a pure function of the
+ * file: every MPI rank and every worker derives the same run list, in the
+ * same order, which is what lets them share out the work without talking.
+ *
+ * Debian's libinih calls the handler without a line number; lines are counted
+ * by the reader wrapper (as in src/core/params.c). The wrapper also sees
+ * whether a line is a continuation (starts with white space: libinih passes
+ * it as another value of the previous key) and refuses lines longer than the
+ * parser's buffer instead of letting it split them silently.
+ */
+#include "impactdem/sweep.h"
+
+#include <errno.h>
+#include <ini.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "impactdem/model.h"
+#include "impactdem/prepare.h"
+
+void idm_sweep_rules_default(idm_sweep_rules *r)
+{
+    r->width_factor = 8.0;
+    r->min_width = 0.0;
+    r->margin_factor = 1.5;
+    r->min_height_factor = 2.0;
+}
+
+/* ---------------------------------------------------------------- values */
+
+static double round12(double v)
+{
+    char buf[64];
+    snprintf(buf, sizeof buf, "%.12g", v);
+    return strtod(buf, NULL);
+}
+
+static bool parse_number(const char *s, const char *end, double *out)
+{
+    char buf[128];
+    while (s < end && (*s == ' ' || *s == '\t'))
+        s++;
+    while (end > s && (end[-1] == ' ' || end[-1] == '\t'))
+        end--;
+    size_t len = (size_t)(end - s);
+    if (len == 0 || len >= sizeof buf)
+        return false;
+    memcpy(buf, s, len);
+    buf[len] = '\0';
+    char *e;
+    errno = 0;
+    double v = strtod(buf, &e);
+    if (e == buf || *e != '\0' || errno == ERANGE || !isfinite(v))
+        return false;
+    *out = v;
+    return true;
+}
+
+idm_status idm_sweep_parse_values(const char *text, const char *where, double *values, int max, int *n)
+{
+    *n = 0;
+    const char *p = text;
+    const char *stop_all = text + strlen(text);
+    /* a single trailing comma is allowed (lists continued on the next line) */
+    const char *last = stop_all;
+    while (last > text && (last[-1] == ' ' || last[-1] == '\t'))
+        last--;
+    if (last > text && last[-1] == ',')
+        stop_all = last - 1;
+    if (stop_all == text || strspn(text, " \t") == (size_t)(stop_all - text))
+        return idm_fail(IDM_ERR_CONFIG, "%s: no value given", where);
+    while (p <= stop_all) {
+        const char *comma = memchr(p, ',', (size_t)(stop_all - p));
+        const char *end = comma ? comma : stop_all;
+        const char *c1 = memchr(p, ':', (size_t)(end - p));
+        if (!c1) {
+            double v;
+            if (!parse_number(p, end, &v))
+                return idm_fail(IDM_ERR_CONFIG, "%s: '%.*s' is not a finite number", where, (int)(end - p), p);
+            if (*n >= max)
+                return idm_fail(IDM_ERR_CONFIG, "%s: more than %d values", where, max);
+            values[(*n)++] = v;
+        } else {
+            const char *c2 = memchr(c1 + 1, ':', (size_t)(end - c1 - 1));
+            double a, b, step;
+            if (!c2 || memchr(c2 + 1, ':', (size_t)(end - c2 - 1)) || !parse_number(p, c1, &a) ||
+                !parse_number(c1 + 1, c2, &b) || !parse_number(c2 + 1, end, &step))
+                return idm_fail(IDM_ERR_CONFIG, "%s: bad range '%.*s': expected start:stop:step (three numbers)", where,
+                                (int)(end - p), p);
+            if (!(step > 0))
+                return idm_fail(IDM_ERR_CONFIG, "%s: bad range '%.*s': the step must be > 0", where, (int)(end - p), p);
+            if (b < a)
+                return idm_fail(IDM_ERR_CONFIG, "%s: bad range '%.*s': stop is below start", where, (int)(end - p), p);
+            double count = floor((b - a) / step + 1e-9);
+            if (count + 1 > max - *n)
+                return idm_fail(IDM_ERR_CONFIG, "%s: range '%.*s' gives more than %d values", where, (int)(end - p), p,
+                                max);
+            for (long i = 0; i <= (long)count; i++)
+                values[(*n)++] = round12(a + (double)i * step);
+        }
+        if (!comma)
+            break;
+        p = comma + 1;
+    }
+    return IDM_OK;
+}
+
+/* ----------------------------------------------------------- estimates */
+
+double idm_sweep_depth_estimate(double d, double rho_ratio, double vi, double gravity)
+{
+    if (!(d > 0) || !(rho_ratio > 0) || !(vi >= 0) || !(gravity > 0) || !isfinite(d + rho_ratio + vi + gravity))
+        return NAN;
+    const double h = vi * vi / (2.0 * gravity);
+    const double c = d * IDM_SWEEP_EQ21_A * pow(rho_ratio, IDM_SWEEP_EQ21_BETA);
+    double delta = d;
+    for (int it = 0; it < 10000; it++) {
+        double next = c * pow((h + delta) / d, IDM_SWEEP_EQ21_ALPHA);
+        if (fabs(next - delta) <= 1e-13 * next) {
+            delta = next;
+            break;
+        }
+        delta = next;
+    }
+    return delta;
+}
+
+double idm_sweep_effective_ratio(const idm_params *p, double d, double rho_ratio)
+{
+    const double dg = p->material.grain_diameter, rho_g = p->material.grain_density;
+    double areal = idm_params_body_mass(p, d, rho_ratio * rho_g) / (d * d);
+    double areal_g = idm_params_grain_mass(p, dg) / (dg * dg);
+    return areal / areal_g;
+}
+
+/* Simulated time of one run: the model's stop plus the hold of the stop
+ * rule, at least 2.5 tau_z, at most impact.max_time. */
+static double run_sim_time(const idm_params *p, double d, double r_eff, double vi)
+{
+    const double g = p->integration.gravity;
+    if (!(g > 0))
+        return p->impact.max_time;
+    double t = 2.5 * sqrt(r_eff * d / g);
+    idm_model m = idm_model_paper(d, r_eff, g);
+    idm_model_result res;
+    if (idm_model_solve(&m, vi, &res) == IDM_OK && isfinite(res.t_s))
+        t = fmax(t, res.t_s + p->impact.stop_hold);
+    return fmin(t, p->impact.max_time);
+}
+
+/* Bed preparation: measured ~3.2e5 steps for a 14.5 mm bed; the fall and
+ * the settling times grow like the square root of the height. Rough. */
+static double bed_prep_steps(double height)
+{
+    return 3.2e5 * sqrt(fmax(height, 1e-3) / 0.0145);
+}
+
+void idm_sweep_plan_cost(const idm_sweep_plan *plan, double *run_steps, double *bed_steps)
+{
+    double r = 0, b = 0;
+    for (int i = 0; i < plan->n_runs; i++)
+        r += plan->runs[i].cost;
+    for (int i = 0; i < plan->n_beds; i++)
+        b += plan->beds[i].cost;
+    if (run_steps)
+        *run_steps = r;
+    if (bed_steps)
+        *bed_steps = b;
+}
+
+/* -------------------------------------------------------------- parser */
+
+enum { K_D, K_RHO, K_VI, K_VV, K_X0, K_SEEDS, N_SWEEP_KEYS };
+static const char *SWEEP_KEYS[N_SWEEP_KEYS] = {"d", "rho_ratio", "vi", "vi_over_V", "x0", "seeds"};
+/* the engine key each sweep key sets (for its range check); NULL: checked here */
+static const char *SWEEP_ENGINE_KEYS[N_SWEEP_KEYS] = {"diameter", "density_ratio", "impact_speed", NULL, "x0", NULL};
+
+typedef struct series_def {
+    char name[64];
+    int line;
+    double *v[N_SWEEP_KEYS];
+    int n[N_SWEEP_KEYS];
+    int line_of[N_SWEEP_KEYS];
+} series_def;
+
+typedef struct seen_key {
+    char section[64], key[64];
+    int line;
+} seen_key;
+
+typedef struct plan_ctx {
+    const char *path;
+    FILE *file;
+    int line, max_line;
+    int section_line;
+    bool continuation, too_long;
+    idm_status status;
+    idm_sweep_plan *plan;
+    series_def *series;
+    int n_series, cap_series;
+    seen_key *seen;
+    int n_seen, cap_seen;
+    char last_section[64], last_key[64];
+} plan_ctx;
+
+static char *read_line(char *str, int num, void *stream)
+{
+    plan_ctx *ctx = stream;
+    char *r = fgets(str, num, ctx->file);
+    if (!r)
+        return NULL;
+    ctx->line++;
+    size_t len = strlen(str);
+    if (len > 0 && str[len - 1] != '\n' && !feof(ctx->file)) {
+        /* longer than the parser's buffer: swallow the rest, hand on a comment */
+        int c;
+        while ((c = fgetc(ctx->file)) != EOF && c != '\n') {
+        }
+        if (!ctx->too_long) {
+            ctx->too_long = true;
+            ctx->max_line = ctx->line;
+        }
+        snprintf(str, (size_t)num, ";\n");
+        return str;
+    }
+    ctx->continuation = str[0] == ' ' || str[0] == '\t';
+    const char *s = str + strspn(str, " \t");
+    if (*s == '[')
+        ctx->section_line = ctx->line;
+    return r;
+}
+
+static bool is_series_section(const char *section)
+{
+    if (strcmp(section, "sweep") == 0)
+        return true;
+    if (strncmp(section, "sweep.", 6) != 0 || section[6] == '\0')
+        return false;
+    for (const char *c = section + 6; *c; c++)
+        if (!((*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z') || (*c >= '0' && *c <= '9') || *c == '_' ||
+              *c == '-' || *c == '.'))
+            return false;
+    return true;
+}
+
+static series_def *find_series(plan_ctx *ctx, const char *section)
+{
+    for (int i = 0; i < ctx->n_series; i++)
+        if (strcmp(ctx->series[i].name, section) == 0)
+            return &ctx->series[i];
+    if (ctx->n_series == ctx->cap_series) {
+        int cap = ctx->cap_series ? 2 * ctx->cap_series : 8;
+        series_def *s = realloc(ctx->series, (size_t)cap * sizeof *s);
+        if (!s)
+            return NULL;
+        ctx->series = s;
+        ctx->cap_series = cap;
+    }
+    series_def *s = &ctx->series[ctx->n_series++];
+    memset(s, 0, sizeof *s);
+    snprintf(s->name, sizeof s->name, "%s", section);
+    s->line = ctx->section_line;
+    return s;
+}
+
+static idm_status note_key(plan_ctx *ctx, const char *section, const char *key, const char *where)
+{
+    for (int i = 0; i < ctx->n_seen; i++)
+        if (strcmp(ctx->seen[i].section, section) == 0 && strcmp(ctx->seen[i].key, key) == 0)
+            return idm_fail(IDM_ERR_CONFIG, "%s: '%s' is given twice in [%s] (first at line %d)", where, key, section,
+                            ctx->seen[i].line);
+    if (ctx->n_seen == ctx->cap_seen) {
+        int cap = ctx->cap_seen ? 2 * ctx->cap_seen : 32;
+        seen_key *s = realloc(ctx->seen, (size_t)cap * sizeof *s);
+        if (!s)
+            return idm_fail(IDM_ERR_MEMORY, "out of memory reading %s", ctx->path);
+        ctx->seen = s;
+        ctx->cap_seen = cap;
+    }
+    seen_key *k = &ctx->seen[ctx->n_seen++];
+    snprintf(k->section, sizeof k->section, "%s", section);
+    snprintf(k->key, sizeof k->key, "%s", key);
+    k->line = ctx->line;
+    return IDM_OK;
+}
+
+static idm_status series_entry(plan_ctx *ctx, const char *section, const char *name, const char *value,
+                               const char *where, bool continued)
+{
+    int k = -1;
+    for (int i = 0; i < N_SWEEP_KEYS; i++)
+        if (strcmp(name, SWEEP_KEYS[i]) == 0)
+            k = i;
+    if (k < 0)
+        return idm_fail(IDM_ERR_CONFIG,
+                        "%s: unknown key '%s' in section [%s] (a series takes d, rho_ratio, vi or vi_over_V, x0, seeds)",
+                        where, name, section);
+    series_def *s = find_series(ctx, section);
+    if (!s)
+        return idm_fail(IDM_ERR_MEMORY, "out of memory reading %s", ctx->path);
+    if (!continued) {
+        idm_status st = note_key(ctx, section, name, where);
+        if (st != IDM_OK)
+            return st;
+        s->line_of[k] = ctx->line;
+    }
+    double *vals = malloc(IDM_SWEEP_MAX_VALUES * sizeof *vals);
+    if (!vals)
+        return idm_fail(IDM_ERR_MEMORY, "out of memory reading %s", ctx->path);
+    char w[600];
+    snprintf(w, sizeof w, "%s: %s", where, name);
+    int n;
+    idm_status st = idm_sweep_parse_values(value, w, vals, IDM_SWEEP_MAX_VALUES - s->n[k], &n);
+    if (st == IDM_OK) {
+        double *grown = realloc(s->v[k], (size_t)(s->n[k] + n) * sizeof *grown);
+        if (!grown) {
+            st = idm_fail(IDM_ERR_MEMORY, "out of memory reading %s", ctx->path);
+        } else {
+            memcpy(grown + s->n[k], vals, (size_t)n * sizeof *vals);
+            s->v[k] = grown;
+            s->n[k] += n;
+        }
+    }
+    /* check each value with the engine's own range (or the sweep's) */
+    for (int i = 0; st == IDM_OK && i < n; i++) {
+        double v = vals[i];
+        if (SWEEP_ENGINE_KEYS[k]) {
+            idm_params scratch = ctx->plan->params;
+            char buf[64];
+            snprintf(buf, sizeof buf, "%.17g", v);
+            st = idm_params_set_value(&scratch, "impact", SWEEP_ENGINE_KEYS[k], buf, where);
+        } else if (k == K_VV && !(v >= 0 && v <= 1e3)) {
+            st = idm_fail(IDM_ERR_CONFIG, "%s: vi_over_V = %g is out of range: must be >= 0 and <= 1000", where, v);
+        } else if (k == K_SEEDS && !(v >= 0 && v <= 9.2e18 && v == floor(v))) {
+            st = idm_fail(IDM_ERR_CONFIG, "%s: seeds = %g: a seed must be an integer >= 0", where, v);
+        }
+    }
+    free(vals);
+    return st;
+}
+
+static const char *REFUSED[][3] = {
+    {"impact", "diameter", "the sweep sets it from [sweep] d"},
+    {"impact", "density_ratio", "the sweep sets it from [sweep] rho_ratio"},
+    {"impact", "impact_speed", "the sweep sets it from [sweep] vi or vi_over_V"},
+    {"impact", "x0", "the sweep sets it from [sweep] x0"},
+    {"bed", "width", "the bed rules set it: use [bed] width_factor, min_width"},
+    {"bed", "height", "the bed rules set it: use [bed] margin_factor, min_height_factor"},
+    {"bed", "grains", "the bed rules set it from the bed's width and height"},
+    {"bed", "seed", "the sweep sets it from [sweep] seeds"},
+};
+
+static idm_status engine_entry(plan_ctx *ctx, const char *section, const char *name, const char *value,
+                               const char *where, bool continued)
+{
+    if (continued)
+        return idm_fail(IDM_ERR_CONFIG, "%s: continuation line for '%s': only [sweep] lists may span several lines",
+                        where, name);
+    for (size_t i = 0; i < sizeof REFUSED / sizeof REFUSED[0]; i++)
+        if (strcmp(section, REFUSED[i][0]) == 0 && strcmp(name, REFUSED[i][1]) == 0)
+            return idm_fail(IDM_ERR_CONFIG, "%s: %s.%s cannot be set in a plan: %s", where, section, name,
+                            REFUSED[i][2]);
+    if (strcmp(section, "bed") == 0) {
+        struct { const char *key; double *field; double min; bool exclusive; double max; } rules[] = {
+            {"width_factor", &ctx->plan->rules.width_factor, 1, false, 1000},
+            {"min_width", &ctx->plan->rules.min_width, 0, false, 100},
+            {"margin_factor", &ctx->plan->rules.margin_factor, 0, false, 1000},
+            {"min_height_factor", &ctx->plan->rules.min_height_factor, 0, true, 1000},
+        };
+        for (size_t i = 0; i < sizeof rules / sizeof rules[0]; i++) {
+            if (strcmp(name, rules[i].key) != 0)
+                continue;
+            idm_status st = note_key(ctx, section, name, where);
+            if (st != IDM_OK)
+                return st;
+            double v;
+            if (!parse_number(value, value + strlen(value), &v))
+                return idm_fail(IDM_ERR_CONFIG, "%s: bed.%s = '%s' is not a finite number", where, name, value);
+            if ((rules[i].exclusive ? !(v > rules[i].min) : !(v >= rules[i].min)) || v > rules[i].max)
+                return idm_fail(IDM_ERR_CONFIG, "%s: bed.%s = %s is out of range: must be %s %g and <= %g", where, name,
+                                value, rules[i].exclusive ? ">" : ">=", rules[i].min, rules[i].max);
+            *rules[i].field = v;
+            return IDM_OK;
+        }
+    }
+    idm_status st = idm_params_set_value(&ctx->plan->params, section, name, value, where);
+    if (st != IDM_OK)
+        return st;
+    return note_key(ctx, section, name, where);
+}
+
+static int handle_entry(void *user, const char *section, const char *name, const char *value)
+{
+    plan_ctx *ctx = user;
+    if (name == NULL)
+        return 1;
+    if (ctx->status != IDM_OK)
+        return 0;
+    char where[1100];
+    snprintf(where, sizeof where, "%s:%d", ctx->path, ctx->line);
+    /* libinih hands a continuation line to the handler as the previous key again */
+    bool continued = ctx->continuation && strcmp(section, ctx->last_section) == 0 && strcmp(name, ctx->last_key) == 0;
+    snprintf(ctx->last_section, sizeof ctx->last_section, "%s", section);
+    snprintf(ctx->last_key, sizeof ctx->last_key, "%s", name);
+    idm_status st = is_series_section(section) ? series_entry(ctx, section, name, value, where, continued)
+                                               : engine_entry(ctx, section, name, value, where, continued);
+    if (st != IDM_OK) {
+        ctx->status = st;
+        return 0;
+    }
+    return 1;
+}
+
+static void ctx_free(plan_ctx *ctx)
+{
+    for (int i = 0; i < ctx->n_series; i++)
+        for (int k = 0; k < N_SWEEP_KEYS; k++)
+            free(ctx->series[i].v[k]);
+    free(ctx->series);
+    free(ctx->seen);
+}
+
+void idm_sweep_plan_free(idm_sweep_plan *plan)
+{
+    free(plan->runs);
+    free(plan->beds);
+    free(plan->series_names);
+    plan->runs = NULL;
+    plan->beds = NULL;
+    plan->series_names = NULL;
+    plan->n_runs = plan->n_beds = plan->n_series = 0;
+}
+
+static int cmp_name(const idm_sweep_run *r, int i, int j)
+{
+    int c = strcmp(r[i].name, r[j].name);
+    return c ? c : (i > j) - (i < j);
+}
+
+/* qsort_r is not C11: a small merge sort of indices by (name, index). */
+static void sort_indices(int *idx, int *tmp, int n, const idm_sweep_run *runs)
+{
+    if (n < 2)
+        return;
+    int h = n / 2;
+    sort_indices(idx, tmp, h, runs);
+    sort_indices(idx + h, tmp, n - h, runs);
+    int i = 0, j = h, k = 0;
+    while (i < h && j < n)
+        tmp[k++] = cmp_name(runs, idx[i], idx[j]) <= 0 ? idx[i++] : idx[j++];
+    while (i < h)
+        tmp[k++] = idx[i++];
+    while (j < n)
+        tmp[k++] = idx[j++];
+    memcpy(idx, tmp, (size_t)n * sizeof *idx);
+}
+
+static idm_status expand(plan_ctx *ctx, idm_sweep_plan *plan)
+{
+    const idm_params *p = &plan->params;
+    const double g = p->integration.gravity;
+    long total = 0;
+    for (int s = 0; s < ctx->n_series; s++) {
+        series_def *sd = &ctx->series[s];
+        char where[1100];
+        snprintf(where, sizeof where, "%s:%d: [%s]", ctx->path, sd->line, sd->name);
+        if (sd->n[K_D] == 0)
+            return idm_fail(IDM_ERR_CONFIG, "%s: d (projectile diameters, m) is required", where);
+        if (sd->n[K_RHO] == 0)
+            return idm_fail(IDM_ERR_CONFIG, "%s: rho_ratio is required", where);
+        if ((sd->n[K_VI] > 0) == (sd->n[K_VV] > 0))
+            return idm_fail(IDM_ERR_CONFIG, "%s: give exactly one of vi (m/s) and vi_over_V", where);
+        if (sd->n[K_VV] > 0 && !(g > 0))
+            return idm_fail(IDM_ERR_CONFIG, "%s: vi_over_V needs integration.gravity > 0", where);
+        long nx = sd->n[K_X0] ? sd->n[K_X0] : 1, ns = sd->n[K_SEEDS] ? sd->n[K_SEEDS] : 1;
+        long nv = sd->n[K_VI] + sd->n[K_VV];
+        long count = (long)sd->n[K_D] * sd->n[K_RHO] * nv * nx * ns;
+        total += count;
+        if (total > IDM_SWEEP_MAX_RUNS)
+            return idm_fail(IDM_ERR_CONFIG, "%s: the plan has more than %d runs", ctx->path, IDM_SWEEP_MAX_RUNS);
+    }
+    if (total == 0)
+        return idm_fail(IDM_ERR_CONFIG, "%s: no [sweep] section: nothing to run", ctx->path);
+    plan->runs = calloc((size_t)total, sizeof *plan->runs);
+    plan->series_names = calloc((size_t)ctx->n_series, sizeof *plan->series_names);
+    if (!plan->runs || !plan->series_names)
+        return idm_fail(IDM_ERR_MEMORY, "out of memory expanding %s", ctx->path);
+    plan->n_series = ctx->n_series;
+    int n = 0;
+    static const double default_x0 = 0.5, default_seed = 1;
+    for (int s = 0; s < ctx->n_series; s++) {
+        series_def *sd = &ctx->series[s];
+        snprintf(plan->series_names[s], sizeof plan->series_names[s], "%s", sd->name);
+        const bool by_V = sd->n[K_VV] > 0;
+        const double *vs = by_V ? sd->v[K_VV] : sd->v[K_VI];
+        const int nv = by_V ? sd->n[K_VV] : sd->n[K_VI];
+        const double *xs = sd->n[K_X0] ? sd->v[K_X0] : &default_x0;
+        const int nx = sd->n[K_X0] ? sd->n[K_X0] : 1;
+        const double *ss = sd->n[K_SEEDS] ? sd->v[K_SEEDS] : &default_seed;
+        const int ns = sd->n[K_SEEDS] ? sd->n[K_SEEDS] : 1;
+        for (int a = 0; a < sd->n[K_D]; a++)
+            for (int b = 0; b < sd->n[K_RHO]; b++)
+                for (int c = 0; c < nv; c++)
+                    for (int e = 0; e < nx; e++)
+                        for (int f = 0; f < ns; f++) {
+                            idm_sweep_run *r = &plan->runs[n++];
+                            r->series = s;
+                            r->d = sd->v[K_D][a];
+                            r->rho_ratio = sd->v[K_RHO][b];
+                            if (by_V) {
+                                char buf[64]; /* 4 significant digits: the folder name is exact */
+                                snprintf(buf, sizeof buf, "%.4g", vs[c] * sqrt(r->rho_ratio * g * r->d));
+                                r->vi = strtod(buf, NULL);
+                            } else {
+                                r->vi = vs[c];
+                            }
+                            r->x0 = xs[e];
+                            r->seed = (uint64_t)ss[f];
+                            snprintf(r->name, sizeof r->name, "d%.6g_rho%.6g_v%.6g_x%.6g_s%llu", 1e3 * r->d,
+                                     r->rho_ratio, r->vi, r->x0, (unsigned long long)r->seed);
+                        }
+    }
+    /* a run named twice is kept once (first occurrence) */
+    int *idx = malloc((size_t)n * sizeof *idx), *tmp = malloc((size_t)n * sizeof *tmp);
+    bool *drop = calloc((size_t)n, sizeof *drop);
+    if (!idx || !tmp || !drop) {
+        free(idx);
+        free(tmp);
+        free(drop);
+        return idm_fail(IDM_ERR_MEMORY, "out of memory expanding %s", ctx->path);
+    }
+    for (int i = 0; i < n; i++)
+        idx[i] = i;
+    sort_indices(idx, tmp, n, plan->runs);
+    for (int i = 1; i < n; i++)
+        if (strcmp(plan->runs[idx[i]].name, plan->runs[idx[i - 1]].name) == 0)
+            drop[idx[i]] = true;
+    int m = 0;
+    for (int i = 0; i < n; i++)
+        if (!drop[i])
+            plan->runs[m++] = plan->runs[i];
+    plan->n_duplicates = n - m;
+    plan->n_runs = m;
+    free(idx);
+    free(tmp);
+    free(drop);
+    return IDM_OK;
+}
+
+/* Beds: one per (width, seed); the height serves the deepest of its runs. */
+static idm_status assign_beds(idm_sweep_plan *plan)
+{
+    const idm_params *p = &plan->params;
+    const idm_sweep_rules *ru = &plan->rules;
+    const double g = p->integration.gravity, T = p->impact.max_time;
+    plan->beds = calloc((size_t)plan->n_runs, sizeof *plan->beds);
+    if (!plan->beds)
+        return idm_fail(IDM_ERR_MEMORY, "out of memory for the beds of %s", plan->path);
+    double *height = calloc((size_t)plan->n_runs, sizeof *height);
+    if (!height)
+        return idm_fail(IDM_ERR_MEMORY, "out of memory for the beds of %s", plan->path);
+    for (int i = 0; i < plan->n_runs; i++) {
+        idm_sweep_run *r = &plan->runs[i];
+        const double r_eff = idm_sweep_effective_ratio(p, r->d, r->rho_ratio);
+        double delta = idm_sweep_depth_estimate(r->d, r_eff, r->vi, g);
+        double reach = r->vi * T + 0.5 * g * T * T; /* free fall from v_i for impact.max_time */
+        if (!isfinite(delta) || delta > reach)
+            delta = reach;
+        r->delta_estimate = delta;
+        r->sim_time = run_sim_time(p, r->d, r_eff, r->vi);
+        double width = floor(fmax(ru->width_factor * r->d, ru->min_width) * 1e4 + 0.5) / 1e4; /* 0.1 mm */
+        double need = fmax(delta + ru->margin_factor * r->d, ru->min_height_factor * r->d);
+        int b = -1;
+        for (int k = 0; k < plan->n_beds; k++)
+            if (plan->beds[k].width == width && plan->beds[k].seed == r->seed)
+                b = k;
+        if (b < 0) {
+            b = plan->n_beds++;
+            plan->beds[b].width = width;
+            plan->beds[b].seed = r->seed;
+        }
+        idm_sweep_bed *bed = &plan->beds[b];
+        r->bed = b;
+        bed->n_runs++;
+        height[b] = fmax(height[b], need);
+        bed->deepest = fmax(bed->deepest, delta);
+    }
+    for (int k = 0; k < plan->n_beds; k++) {
+        idm_sweep_bed *bed = &plan->beds[k];
+        bed->height = ceil(height[k] * 2000.0 - 1e-6) / 2000.0; /* up to 0.5 mm */
+        bed->grains = idm_prepare_grains_for_height(p, bed->width, bed->height, IDM_SWEEP_PACKING);
+        bed->cost = (double)bed->grains * bed_prep_steps(bed->height);
+        snprintf(bed->tag, sizeof bed->tag, "w%.6g_h%.6g_s%llu", 1e3 * bed->width, 1e3 * bed->height,
+                 (unsigned long long)bed->seed);
+        if (bed->grains < 1) {
+            free(height);
+            return idm_fail(IDM_ERR_CONFIG, "%s: bed %s would hold no grain", plan->path, bed->tag);
+        }
+        if (bed->grains > 100000000) {
+            free(height);
+            return idm_fail(IDM_ERR_CONFIG, "%s: bed %s would need %d grains (over 1e8)", plan->path, bed->tag,
+                            bed->grains);
+        }
+    }
+    free(height);
+    for (int i = 0; i < plan->n_runs; i++) {
+        idm_sweep_run *r = &plan->runs[i];
+        r->cost = (double)plan->beds[r->bed].grains * ceil(r->sim_time / p->integration.dt);
+    }
+    return IDM_OK;
+}
+
+idm_status idm_sweep_plan_load(const char *path, idm_sweep_plan *out)
+{
+    memset(out, 0, sizeof *out);
+    if (strlen(path) >= sizeof out->path)
+        return idm_fail(IDM_ERR_CONFIG, "plan path too long: %.60s...", path);
+    snprintf(out->path, sizeof out->path, "%s", path);
+    idm_params_default(&out->params);
+    idm_sweep_rules_default(&out->rules);
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return idm_fail(IDM_ERR_CONFIG, "cannot open plan '%s': %s", path, strerror(errno));
+    plan_ctx ctx;
+    memset(&ctx, 0, sizeof ctx);
+    ctx.path = path;
+    ctx.file = f;
+    ctx.plan = out;
+    ctx.status = IDM_OK;
+    int rc = ini_parse_stream(read_line, &ctx, handle_entry, &ctx);
+    fclose(f);
+    idm_status st = ctx.status;
+    if (st == IDM_OK && ctx.too_long)
+        st = idm_fail(IDM_ERR_CONFIG, "%s:%d: line too long for the INI parser: split the list over continuation "
+                      "lines (indented)", path, ctx.max_line);
+    if (st == IDM_OK && rc > 0)
+        st = idm_fail(IDM_ERR_CONFIG, "%s:%d: malformed line (expected [section] or key = value)", path, rc);
+    if (st == IDM_OK && rc < 0)
+        st = idm_fail(IDM_ERR_CONFIG, "cannot read plan '%s'", path);
+    if (st == IDM_OK) {
+        st = idm_params_validate(&out->params);
+        if (st != IDM_OK)
+            st = idm_fail(st, "%s: %s", path, idm_last_error());
+    }
+    if (st == IDM_OK)
+        st = expand(&ctx, out);
+    if (st == IDM_OK)
+        st = assign_beds(out);
+    ctx_free(&ctx);
+    if (st != IDM_OK)
+        idm_sweep_plan_free(out);
+    return st;
+}
+
+/* ------------------------------------------------------------ dry run */
+
+static bool file_exists(const char *dir, const char *sub, const char *name, const char *file)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/%s/%s%s", dir, sub, name, file);
+    struct stat sb;
+    return stat(path, &sb) == 0;
+}
+
+static void print_hours(FILE *out, const char *what, double steps, double ns)
+{
+    double s = steps * ns * 1e-9;
+    fprintf(out, "  %-22s %10.3g particle-steps  %8.3f h  (%.0f s)\n", what, steps, s / 3600.0, s);
+}
+
+void idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, double ns, FILE *out)
+{
+    if (!(ns > 0))
+        ns = IDM_SWEEP_NS_PER_STEP;
+    const idm_params *p = &plan->params;
+    fprintf(out, "plan %s: %d runs in %d series, %d beds", plan->path, plan->n_runs, plan->n_series, plan->n_beds);
+    if (plan->n_duplicates)
+        fprintf(out, " (%d duplicate runs listed once)", plan->n_duplicates);
+    fprintf(out, "\n  mass model %s, dt %g s, impact.max_time %g s, stop_hold %g s\n", idm_mass_model_name(p->mass.model),
+            p->integration.dt, p->impact.max_time, p->impact.stop_hold);
+    fprintf(out, "  bed rules: width = max(%g d, %g m), height = max(delta_est + %g d, %g d)\n",
+            plan->rules.width_factor, plan->rules.min_width, plan->rules.margin_factor, plan->rules.min_height_factor);
+    fprintf(out, "\nbeds (%s/beds/bed-<tag>.h5):\n  %-28s %9s %9s %8s %5s %10s %11s %s\n", out_dir ? out_dir : "DIR",
+            "tag", "width/mm", "height/mm", "grains", "runs", "deepest/mm", "prep steps", out_dir ? "state" : "");
+    for (int k = 0; k < plan->n_beds; k++) {
+        const idm_sweep_bed *b = &plan->beds[k];
+        char name[80];
+        snprintf(name, sizeof name, "bed-%s", b->tag);
+        const char *state = "";
+        if (out_dir)
+            state = file_exists(out_dir, "beds", name, ".h5") ? "exists" : "to prepare";
+        fprintf(out, "  %-28s %9.4g %9.4g %8d %5d %10.4g %11.3g %s\n", b->tag, 1e3 * b->width, 1e3 * b->height,
+                b->grains, b->n_runs, 1e3 * b->deepest, b->cost / fmax(1, b->grains), state);
+    }
+    fprintf(out, "\nruns (%s/runs/<name>/):\n  %-36s %-22s %10s %8s %9s %11s %s\n", out_dir ? out_dir : "DIR", "name",
+            "bed", "delta_est", "v_i/V", "sim time", "part.-steps", out_dir ? "state" : "");
+    double pending = 0;
+    int n_pending = 0;
+    for (int i = 0; i < plan->n_runs; i++) {
+        const idm_sweep_run *r = &plan->runs[i];
+        const char *state = "";
+        if (out_dir) {
+            if (file_exists(out_dir, "runs", r->name, "/summary.json"))
+                state = "done";
+            else if (file_exists(out_dir, "runs", r->name, "/failed.json"))
+                state = "failed";
+            else if (file_exists(out_dir, "runs", r->name, "/checkpoint.h5"))
+                state = "to resume";
+            else
+                state = "to run";
+        }
+        if (!out_dir || (strcmp(state, "done") != 0 && strcmp(state, "failed") != 0)) {
+            pending += r->cost;
+            n_pending++;
+        }
+        double V = sqrt(r->rho_ratio * p->integration.gravity * r->d);
+        fprintf(out, "  %-36s %-22s %7.4g mm %8.3g %7.4g s %11.3g %s\n", r->name, plan->beds[r->bed].tag,
+                1e3 * r->delta_estimate, V > 0 ? r->vi / V : NAN, r->sim_time, r->cost, state);
+    }
+    double rs, bs;
+    idm_sweep_plan_cost(plan, &rs, &bs);
+    fprintf(out, "\nestimated cost at %g ns per particle-step (the whole machine; 12 ns = 2 threads on the "
+                 "project's 2-core machine):\n", ns);
+    print_hours(out, "runs", rs, ns);
+    print_hours(out, "beds (rough)", bs, ns);
+    print_hours(out, "total", rs + bs, ns);
+    if (out_dir)
+        print_hours(out, n_pending == plan->n_runs ? "runs to do (all)" : "runs still to do", pending, ns);
+    fprintf(out, "  (a run's steps: max(2.5 tau_z, t_s of eq. (4.2) + impact.stop_hold), at most impact.max_time, "
+                 "over dt; grains: the bed's)\n");
+}
