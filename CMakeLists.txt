@@ -14,7 +14,7 @@ option(IDM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer"
 option(IDM_NATIVE "Optimise for the build machine (-march=native)" ON)
 option(IDM_WITH_MPI "Build the MPI sweep when MPI is found" ON)
 
-add_compile_options(-Wall -Wextra -Wshadow -Wno-unknown-pragmas)
+add_compile_options(-Wall -Wextra -Wshadow -Wno-unknown-pragmas -fno-math-errno)
 add_compile_definitions(_DEFAULT_SOURCE)
 if(IDM_WERROR)
   add_compile_options(-Werror)

@@ -225,6 +225,12 @@ static idm_status partition_threads(idm_world *w)
         nb->tbegin[t] = (uint32_t)i;
     }
     nb->tbegin[T] = (uint32_t)n;
+    /* the force pass compacts one grain's candidates at a time into a
+     * buffer of 512 pairs; disks of 0.8-1.2 d_g can have ~15 at most */
+    for (int k = 0; k < n; k++)
+        if (nb->start[k + 1] - nb->start[k] > 256)
+            return idm_fail(IDM_ERR_UNSTABLE, "grain %u has %u neighbours: grains are piled onto each other "
+                            "(corrupt state or a time step far too large)", w->id[k], nb->start[k + 1] - nb->start[k]);
     for (int t = 0; t < T; t++) {
         uint32_t b = nb->tbegin[t], e = nb->tbegin[t + 1];
         uint32_t hi = e;

@@ -1,0 +1,1098 @@
+/* Sweep execution: beds, then runs, restartable, on local worker processes
+ * or MPI ranks (sweep.h, docs/sweeps.md).
+ *
+ * State lives in the file system only: a run is done when its folder holds
+ * summary.json, failed when it holds failed.json, resumable when it holds
+ * checkpoint.h5. Nothing else is remembered between invocations, so a sweep
+ * killed at any moment is continued by running it again.
+ *
+ * Sharing out the work:
+ *  - one process (workers = 1): beds, then runs, in plan order;
+ *  - local workers: fork() N processes; each walks the same deterministic
+ *    list and takes an item by creating DIR/claims/<item> with
+ *    O_CREAT | O_EXCL (atomic on a local file system), so no item runs twice
+ *    and a fast worker takes more. The parent only waits, prints progress
+ *    and writes sweep.json. (Rejected: pre-assigning round-robin, which
+ *    leaves a worker idle when its share happens to be cheap.)
+ *  - MPI ranks: no claims (ranks may not share a file system with O_EXCL
+ *    semantics): bed i goes to rank i % N, then a barrier, then run k of
+ *    the plan to rank k % N; rank 0 collects every run's outcome with an
+ *    element-wise max reduction and writes sweep.json.
+ * The library has no MPI: the program passes barrier and reduction functions
+ * (idm_sweep_comm).
+ */
+#include "impactdem/sweep.h"
+
+#include <cJSON.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "impactdem/bed.h"
+#include "impactdem/impact.h"
+#include "impactdem/prepare.h"
+#include "impactdem/version.h"
+#include "io/io_internal.h"
+#include "util/clock.h"
+
+enum { ACT_NONE = 0, ACT_SKIP_DONE = 1, ACT_SKIP_FAILED = 2, ACT_RUN = 3, ACT_RESUME = 4, ACT_RETRY = 5 };
+enum { OUT_UNKNOWN = 0, OUT_DONE = 1, OUT_FAILED = 2, OUT_PENDING = 3 };
+static const char *ACTION_NAMES[] = {"none", "skipped (done)", "skipped (failed)", "ran", "resumed", "retried"};
+static const char *OUTCOME_NAMES[] = {"unknown", "done", "failed", "pending"};
+
+static volatile sig_atomic_t sweep_signal = 0;
+
+static void on_sweep_signal(int sig)
+{
+    sweep_signal = sig;
+}
+
+typedef struct exec_ctx {
+    const idm_sweep_plan *plan;
+    const idm_sweep_options *o;
+    int rank, size;
+    int threads;
+    char dir[2048];
+    int *action;  /* per run */
+    int *outcome; /* per run */
+    int *bed_state; /* per bed: 0 unknown, 1 reused, 2 prepared, 3 failed */
+    double t_start, t_runs;
+    double cost_done;   /* estimated particle-steps of the runs finished here */
+    int finished_here;
+    /* the bed a worker has in memory */
+    int loaded_bed;
+    idm_bed bed;
+} exec_ctx;
+
+/* ------------------------------------------------------------ helpers */
+
+static void path_of(char *out, size_t size, const exec_ctx *c, const char *sub, const char *name, const char *file)
+{
+    snprintf(out, size, "%s/%s/%s%s", c->dir, sub, name, file);
+}
+
+static bool exists(const char *path)
+{
+    struct stat sb;
+    return stat(path, &sb) == 0;
+}
+
+static bool run_has(const exec_ctx *c, int k, const char *file)
+{
+    char p[4096];
+    path_of(p, sizeof p, c, "runs", c->plan->runs[k].name, file);
+    return exists(p);
+}
+
+static idm_status make_dir(const char *dir)
+{
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST)
+        return idm_fail(IDM_ERR_IO, "cannot create folder '%s': %s", dir, strerror(errno));
+    struct stat sb;
+    if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
+        return idm_fail(IDM_ERR_IO, "'%s' exists and is not a folder", dir);
+    return IDM_OK;
+}
+
+static void logf_(const exec_ctx *c, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void logf_(const exec_ctx *c, const char *fmt, ...)
+{
+    if (c->o->quiet)
+        return;
+    char line[2048];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(line, sizeof line, fmt, ap);
+    va_end(ap);
+    /* one write per line: lines of several workers do not mix */
+    char out[2100];
+    int n = c->size > 1 ? snprintf(out, sizeof out, "[sweep rank %d] %s\n", c->rank, line)
+                        : snprintf(out, sizeof out, "[sweep] %s\n", line);
+    if (n > 0)
+        (void)!write(STDERR_FILENO, out, (size_t)(n < (int)sizeof out ? n : (int)sizeof out - 1));
+}
+
+static char *read_text(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    char *buf = NULL;
+    size_t len = 0, cap = 0;
+    char chunk[4096];
+    size_t got;
+    while ((got = fread(chunk, 1, sizeof chunk, f)) > 0) {
+        if (len + got + 1 > cap) {
+            size_t nc = cap ? 2 * cap : 8192;
+            while (nc < len + got + 1)
+                nc *= 2;
+            char *b = realloc(buf, nc);
+            if (!b) {
+                free(buf);
+                fclose(f);
+                return NULL;
+            }
+            buf = b;
+            cap = nc;
+        }
+        memcpy(buf + len, chunk, got);
+        len += got;
+    }
+    fclose(f);
+    if (!buf)
+        buf = calloc(1, 1);
+    else
+        buf[len] = '\0';
+    return buf;
+}
+
+static cJSON *read_json(const char *path)
+{
+    char *t = read_text(path);
+    if (!t)
+        return NULL;
+    cJSON *j = cJSON_Parse(t);
+    free(t);
+    return j;
+}
+
+static idm_status write_json(const char *path, cJSON *obj, const char *what)
+{
+    char tmp[4200];
+    FILE *f;
+    idm_status st = idm__temp_fopen(path, what, tmp, sizeof tmp, &f);
+    if (st != IDM_OK)
+        return st;
+    char *text = cJSON_Print(obj);
+    if (!text) {
+        idm__temp_abandon(f, tmp);
+        return idm_fail(IDM_ERR_MEMORY, "out of memory writing %s", path);
+    }
+    fputs(text, f);
+    fputc('\n', f);
+    free(text);
+    return idm__temp_fclose_commit(f, tmp, path, what);
+}
+
+static void iso_now(char *out, size_t size)
+{
+    time_t t = time(NULL);
+    struct tm tm;
+    gmtime_r(&t, &tm);
+    strftime(out, size, "%Y-%m-%dT%H:%M:%SZ", &tm);
+}
+
+/* Claim an item for this worker: true if it was free. */
+static bool claim(const exec_ctx *c, const char *item)
+{
+    char p[4096];
+    snprintf(p, sizeof p, "%s/claims/%s", c->dir, item);
+    int fd = open(p, O_CREAT | O_EXCL | O_WRONLY, 0666);
+    if (fd < 0)
+        return false;
+    char buf[32];
+    int n = snprintf(buf, sizeof buf, "%ld\n", (long)getpid());
+    (void)!write(fd, buf, (size_t)n);
+    close(fd);
+    return true;
+}
+
+static void clear_claims(const exec_ctx *c)
+{
+    /* claim names are the plan's bed tags and run names: remove those */
+    char p[4096];
+    for (int i = 0; i < c->plan->n_beds; i++) {
+        snprintf(p, sizeof p, "%s/claims/bed-%s", c->dir, c->plan->beds[i].tag);
+        remove(p);
+    }
+    for (int k = 0; k < c->plan->n_runs; k++) {
+        snprintf(p, sizeof p, "%s/claims/run-%s", c->dir, c->plan->runs[k].name);
+        remove(p);
+    }
+}
+
+static long claim_owner(const exec_ctx *c, const char *item)
+{
+    char p[4096];
+    snprintf(p, sizeof p, "%s/claims/%s", c->dir, item);
+    FILE *f = fopen(p, "r");
+    if (!f)
+        return -1;
+    long pid = -1;
+    if (fscanf(f, "%ld", &pid) != 1)
+        pid = -1;
+    fclose(f);
+    return pid;
+}
+
+/* ---------------------------------------------------------------- lock */
+
+static idm_status take_lock(const exec_ctx *c)
+{
+    char p[4096], host[256] = "";
+    snprintf(p, sizeof p, "%s/sweep.lock", c->dir);
+    gethostname(host, sizeof host - 1);
+    for (int attempt = 0; attempt < 2; attempt++) {
+        int fd = open(p, O_CREAT | O_EXCL | O_WRONLY, 0666);
+        if (fd >= 0) {
+            char buf[400];
+            int n = snprintf(buf, sizeof buf, "%ld %s\n", (long)getpid(), host);
+            (void)!write(fd, buf, (size_t)n);
+            close(fd);
+            return IDM_OK;
+        }
+        if (errno != EEXIST)
+            return idm_fail(IDM_ERR_IO, "cannot create '%s': %s", p, strerror(errno));
+        long pid = -1;
+        char other[256] = "";
+        FILE *f = fopen(p, "r");
+        if (f) {
+            if (fscanf(f, "%ld %255s", &pid, other) < 1)
+                pid = -1;
+            fclose(f);
+        }
+        bool stale = pid > 0 && strcmp(other, host) == 0 && kill((pid_t)pid, 0) != 0 && errno == ESRCH;
+        if (!stale)
+            return idm_fail(IDM_ERR_IO, "another sweep (pid %ld on %s) is using '%s'; if it is not running, remove '%s'",
+                            pid, other[0] ? other : "?", c->dir, p);
+        remove(p);
+    }
+    return idm_fail(IDM_ERR_IO, "cannot take the lock '%s'", p);
+}
+
+static void drop_lock(const exec_ctx *c)
+{
+    char p[4096];
+    snprintf(p, sizeof p, "%s/sweep.lock", c->dir);
+    remove(p);
+}
+
+/* ---------------------------------------------------------------- beds */
+
+static void bed_params(const exec_ctx *c, const idm_sweep_bed *b, idm_params *p)
+{
+    *p = c->plan->params;
+    p->bed.width = b->width;
+    p->bed.height = b->height;
+    p->bed.grains = b->grains;
+    p->bed.seed = b->seed;
+    if (c->threads > 0)
+        p->integration.threads = c->threads;
+}
+
+/* Does an existing bed file fit the plan? Empty `why` if so. */
+static void bed_check(const exec_ctx *c, const idm_sweep_bed *b, const idm_bed *bed, char *why, size_t size)
+{
+    why[0] = '\0';
+    idm_params want;
+    bed_params(c, b, &want);
+    if (bed->n != b->grains || fabs(bed->width - b->width) > 1e-12) {
+        snprintf(why, size, "it holds %d grains in a %g m box where the plan wants %d in %g m", bed->n, bed->width,
+                 b->grains, b->width);
+        return;
+    }
+    const char *s1, *k1, *s2, *k2;
+    char v1[64], v2[64];
+    for (int i = 0; idm_params_entry(&want, i, &s1, &k1, v1, sizeof v1); i++) {
+        if (strcmp(s1, "material") && strcmp(s1, "contact") && strcmp(s1, "mass") && strcmp(s1, "bed"))
+            continue;
+        if (!idm_params_entry(&bed->params, i, &s2, &k2, v2, sizeof v2))
+            break;
+        if (strcmp(v1, v2) != 0) {
+            snprintf(why, size, "it was prepared with %s.%s = %s where the plan has %s", s1, k1, v2, v1);
+            return;
+        }
+    }
+}
+
+static void write_text_atomic(const char *path, const char *text)
+{
+    char tmp[4200];
+    FILE *f;
+    if (idm__temp_fopen(path, "note", tmp, sizeof tmp, &f) != IDM_OK)
+        return;
+    fputs(text, f);
+    idm__temp_fclose_commit(f, tmp, path, "note");
+}
+
+/* Prepare (or check) bed i; the outcome goes to c->bed_state[i]. */
+static void do_bed(exec_ctx *c, int i)
+{
+    const idm_sweep_bed *b = &c->plan->beds[i];
+    char name[96], path[4096], failed[4096];
+    snprintf(name, sizeof name, "bed-%s", b->tag);
+    path_of(path, sizeof path, c, "beds", name, ".h5");
+    path_of(failed, sizeof failed, c, "beds", name, ".failed");
+    if (exists(path)) {
+        idm_bed bed;
+        char why[600] = "";
+        if (idm_bed_load(&bed, path) != IDM_OK) {
+            snprintf(why, sizeof why, "%s", idm_last_error());
+        } else {
+            bed_check(c, b, &bed, why, sizeof why);
+            idm_bed_free(&bed);
+        }
+        if (why[0]) {
+            char text[1200];
+            snprintf(text, sizeof text, "bed file %s exists but cannot be used: %s; remove it to prepare it again\n",
+                     path, why);
+            write_text_atomic(failed, text);
+            logf_(c, "bed %s: %s", b->tag, why);
+            c->bed_state[i] = 3;
+        } else {
+            remove(failed);
+            c->bed_state[i] = 1;
+        }
+        return;
+    }
+    remove(failed);
+    idm_params p;
+    bed_params(c, b, &p);
+    logf_(c, "bed %s: preparing %d grains in %.4g x %.4g mm", b->tag, b->grains, 1e3 * b->width, 1e3 * b->height);
+    double t0 = idm_clock_seconds();
+    idm_bed bed;
+    idm_status st = idm_bed_prepare(&p, b->width, b->grains, &bed, NULL, NULL);
+    if (st == IDM_OK) {
+        st = idm_bed_save(&bed, path);
+        idm_bed_free(&bed);
+    }
+    if (st != IDM_OK) {
+        char text[1200];
+        snprintf(text, sizeof text, "preparation of %s failed: %s: %s\n", path, idm_status_name(st), idm_last_error());
+        write_text_atomic(failed, text);
+        logf_(c, "bed %s: FAILED: %s", b->tag, idm_last_error());
+        c->bed_state[i] = 3;
+        return;
+    }
+    logf_(c, "bed %s: prepared in %.1f s", b->tag, idm_clock_seconds() - t0);
+    c->bed_state[i] = 2;
+}
+
+/* ---------------------------------------------------------------- runs */
+
+static void write_run_failure(const exec_ctx *c, int k, const char *bed_path, idm_status st, const char *reason)
+{
+    const idm_sweep_run *r = &c->plan->runs[k];
+    char p[4096];
+    path_of(p, sizeof p, c, "runs", r->name, "/failed.json");
+    cJSON *j = cJSON_CreateObject();
+    cJSON_AddStringToObject(j, "error", idm_status_name(st));
+    cJSON_AddStringToObject(j, "reason", reason);
+    cJSON_AddNumberToObject(j, "d", r->d);
+    cJSON_AddNumberToObject(j, "rho_ratio", r->rho_ratio);
+    cJSON_AddNumberToObject(j, "v_i_requested", r->vi);
+    cJSON_AddNumberToObject(j, "x0_fraction", r->x0);
+    cJSON_AddNumberToObject(j, "seed", (double)r->seed);
+    cJSON_AddStringToObject(j, "bed_file", bed_path);
+    cJSON_AddStringToObject(j, "recorded_by", "impactdem sweep");
+    cJSON_AddStringToObject(j, "program_version", IDM_VERSION_STRING);
+    write_json(p, j, "failure record");
+    cJSON_Delete(j);
+}
+
+static double remaining_cost(const exec_ctx *c)
+{
+    double s = 0;
+    for (int k = 0; k < c->plan->n_runs; k++)
+        if (c->action[k] >= ACT_RUN && c->outcome[k] == OUT_UNKNOWN)
+            s += c->plan->runs[k].cost;
+    return s;
+}
+
+static void eta_text(const exec_ctx *c, double remaining, char *out, size_t size)
+{
+    double elapsed = idm_clock_seconds() - c->t_runs;
+    double rate = c->cost_done > 0 && elapsed > 0 ? c->cost_done / elapsed
+                                                  : 1e9 / (c->o->ns_per_step > 0 ? c->o->ns_per_step
+                                                                                : IDM_SWEEP_NS_PER_STEP);
+    double eta = remaining / rate;
+    snprintf(out, size, "ETA %dh%02dm%02ds%s", (int)(eta / 3600), (int)fmod(eta / 60, 60), (int)fmod(eta, 60),
+             c->cost_done > 0 ? "" : " (estimated)");
+}
+
+/* One run, in this process. Returns its outcome; *stop is set if interrupted. */
+static int do_run(exec_ctx *c, int k, bool *stop)
+{
+    const idm_sweep_plan *plan = c->plan;
+    const idm_sweep_run *r = &plan->runs[k];
+    const idm_sweep_bed *b = &plan->beds[r->bed];
+    char dir[4096], bed_path[4096], name[96];
+    path_of(dir, sizeof dir, c, "runs", r->name, "");
+    snprintf(name, sizeof name, "bed-%s", b->tag);
+    path_of(bed_path, sizeof bed_path, c, "beds", name, ".h5");
+    if (make_dir(dir) != IDM_OK) {
+        logf_(c, "run %s: %s", r->name, idm_last_error());
+        return OUT_PENDING;
+    }
+    if (c->loaded_bed != r->bed) {
+        if (c->loaded_bed >= 0)
+            idm_bed_free(&c->bed);
+        c->loaded_bed = -1;
+        char failed[4096];
+        path_of(failed, sizeof failed, c, "beds", name, ".failed");
+        idm_status st = IDM_OK;
+        char reason[1400];
+        if (!exists(bed_path)) {
+            char *why = read_text(failed);
+            if (why && why[0] && why[strlen(why) - 1] == '\n')
+                why[strlen(why) - 1] = '\0';
+            snprintf(reason, sizeof reason, "no bed: %s", why ? why : "the bed file is missing");
+            free(why);
+            st = IDM_ERR_IO;
+        } else if ((st = idm_bed_load(&c->bed, bed_path)) != IDM_OK) {
+            snprintf(reason, sizeof reason, "%s", idm_last_error());
+        } else if (exists(failed)) {
+            char *why = read_text(failed);
+            snprintf(reason, sizeof reason, "%s", why ? why : "the bed was refused");
+            free(why);
+            idm_bed_free(&c->bed);
+            st = IDM_ERR_CONFIG;
+        }
+        if (st != IDM_OK) {
+            write_run_failure(c, k, bed_path, st, reason);
+            logf_(c, "run %s: FAILED: %s", r->name, reason);
+            return OUT_FAILED;
+        }
+        c->loaded_bed = r->bed;
+    }
+    idm_params p = plan->params;
+    p.impact.diameter = r->d;
+    p.impact.density_ratio = r->rho_ratio;
+    p.impact.impact_speed = r->vi;
+    p.impact.x0 = r->x0;
+    p.bed.seed = r->seed;
+    p.bed.width = b->width;
+    p.bed.height = b->height;
+    p.bed.grains = b->grains;
+    if (c->threads > 0)
+        p.integration.threads = c->threads;
+    idm_impact_options io = {.out_dir = dir, .bed_path = bed_path, .quiet = true,
+                             .resume = c->action[k] == ACT_RESUME, .png = false, .dump = false};
+    idm_impact_result res;
+    double t0 = idm_clock_seconds();
+    idm_status st = idm_impact_run(&p, &c->bed, &io, &res);
+    char failed_path[4096];
+    path_of(failed_path, sizeof failed_path, c, "runs", r->name, "/failed.json");
+    if (io.resume && st != IDM_OK && st != IDM_ERR_INTERRUPTED && !exists(failed_path)) {
+        /* the checkpoint could not be used: the run is deterministic, start it again */
+        logf_(c, "run %s: cannot resume (%s); starting it again", r->name, idm_last_error());
+        io.resume = false;
+        st = idm_impact_run(&p, &c->bed, &io, &res);
+    }
+    if (st == IDM_ERR_INTERRUPTED) {
+        logf_(c, "run %s: interrupted after a checkpoint", r->name);
+        *stop = true;
+        return OUT_PENDING;
+    }
+    c->cost_done += r->cost;
+    c->finished_here++;
+    if (st != IDM_OK) {
+        char msg[1024];
+        snprintf(msg, sizeof msg, "%s", idm_last_error());
+        if (!exists(failed_path))
+            write_run_failure(c, k, bed_path, st, msg);
+        logf_(c, "run %s: FAILED (%s): %s", r->name, idm_status_name(st), msg);
+        return OUT_FAILED;
+    }
+    logf_(c, "run %s: delta = %.4g mm (%.3g d), t_s = %.4g ms, %.1f s wall%s", r->name, 1e3 * res.delta,
+          res.delta / r->d, 1e3 * res.t_s, idm_clock_seconds() - t0,
+          res.touched_floor ? " (warning: reached the floor)" : "");
+    return OUT_DONE;
+}
+
+static void progress_line(exec_ctx *c, int done, int failed, int running, int remaining)
+{
+    char eta[96];
+    eta_text(c, remaining_cost(c), eta, sizeof eta);
+    logf_(c, "%d done, %d failed, %d running, %d remaining, %s", done, failed, running, remaining, eta);
+}
+
+/* Counts over the runs this invocation executes (action >= ACT_RUN). */
+static void count_progress(exec_ctx *c, bool from_disk, int *done, int *failed, int *running, int *remaining)
+{
+    *done = *failed = *running = *remaining = 0;
+    for (int k = 0; k < c->plan->n_runs; k++) {
+        if (c->action[k] < ACT_RUN)
+            continue;
+        int out = c->outcome[k];
+        if (from_disk && out == OUT_UNKNOWN) {
+            char item[IDM_SWEEP_NAME_SIZE + 8];
+            snprintf(item, sizeof item, "run-%s", c->plan->runs[k].name);
+            if (run_has(c, k, "/summary.json"))
+                out = OUT_DONE;
+            else if (c->action[k] != ACT_RETRY && run_has(c, k, "/failed.json"))
+                out = OUT_FAILED;
+            else if (claim_owner(c, item) > 0)
+                out = -1;
+        }
+        if (out == OUT_DONE)
+            (*done)++;
+        else if (out == OUT_FAILED)
+            (*failed)++;
+        else if (out == -1)
+            (*running)++;
+        else
+            (*remaining)++;
+    }
+}
+
+/* ---------------------------------------------------- local workers */
+
+typedef enum phase { PHASE_BEDS, PHASE_RUNS } phase;
+
+/* The work of one worker process (or of the only process): returns exit code
+ * 0, 3 if interrupted. */
+static int worker_loop(exec_ctx *c, phase ph, bool claims)
+{
+    bool stop = false;
+    if (ph == PHASE_BEDS) {
+        for (int i = 0; i < c->plan->n_beds; i++) {
+            char item[96];
+            snprintf(item, sizeof item, "bed-%s", c->plan->beds[i].tag);
+            if (c->size > 1 ? i % c->size != c->rank : claims && !claim(c, item))
+                continue;
+            do_bed(c, i);
+        }
+        return 0;
+    }
+    int done = 0, failed = 0;
+    for (int k = 0; k < c->plan->n_runs && !stop; k++) {
+        if (c->action[k] < ACT_RUN)
+            continue;
+        if (c->size > 1 && k % c->size != c->rank)
+            continue;
+        char item[IDM_SWEEP_NAME_SIZE + 8];
+        snprintf(item, sizeof item, "run-%s", c->plan->runs[k].name);
+        if (claims && !claim(c, item))
+            continue;
+        if (sweep_signal) {
+            stop = true;
+            break;
+        }
+        c->outcome[k] = do_run(c, k, &stop);
+        if (c->outcome[k] == OUT_DONE)
+            done++;
+        else if (c->outcome[k] == OUT_FAILED)
+            failed++;
+        if (!claims) { /* one process (or one rank): it knows the whole picture of its share */
+            int d, f, r, rem;
+            count_progress(c, false, &d, &f, &r, &rem);
+            if (c->size > 1) {
+                int mine = 0;
+                for (int j = k + 1; j < c->plan->n_runs; j++)
+                    if (c->action[j] >= ACT_RUN && j % c->size == c->rank)
+                        mine++;
+                char eta[96];
+                double rem_cost = 0;
+                for (int j = k + 1; j < c->plan->n_runs; j++)
+                    if (c->action[j] >= ACT_RUN && j % c->size == c->rank)
+                        rem_cost += c->plan->runs[j].cost;
+                eta_text(c, rem_cost, eta, sizeof eta);
+                logf_(c, "this rank: %d done, %d failed, 1 running, %d remaining, %s", done, failed, mine, eta);
+            } else {
+                progress_line(c, d, f, 0, rem);
+            }
+        }
+    }
+    if (c->loaded_bed >= 0) {
+        idm_bed_free(&c->bed);
+        c->loaded_bed = -1;
+    }
+    return stop || sweep_signal ? 3 : 0;
+}
+
+/* Fork n workers for a phase and wait for them, printing progress. */
+static idm_status run_workers(exec_ctx *c, phase ph, int n)
+{
+    pid_t *pids = calloc((size_t)n, sizeof *pids);
+    if (!pids)
+        return idm_fail(IDM_ERR_MEMORY, "out of memory for the workers");
+    fflush(NULL);
+    int started = 0;
+    for (int w = 0; w < n; w++) {
+        pid_t pid = fork();
+        if (pid < 0) {
+            logf_(c, "cannot fork worker %d: %s", w, strerror(errno));
+            break;
+        }
+        if (pid == 0) {
+            int code = worker_loop(c, ph, true);
+            fflush(NULL);
+            _exit(code);
+        }
+        pids[started++] = pid;
+    }
+    if (started == 0) {
+        free(pids);
+        return idm_fail(IDM_ERR_IO, "cannot start any worker process: %s", strerror(errno));
+    }
+    int alive = started;
+    double last_print = 0;
+    int last[4] = {-1, -1, -1, -1};
+    bool forwarded = false, interrupted = false;
+    while (alive > 0) {
+        int status;
+        pid_t pid = waitpid(-1, &status, WNOHANG);
+        if (pid > 0) {
+            for (int w = 0; w < started; w++)
+                if (pids[w] == pid) {
+                    pids[w] = 0;
+                    alive--;
+                }
+            if (WIFEXITED(status) && WEXITSTATUS(status) == 3)
+                interrupted = true;
+            if (WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) != 0 && WEXITSTATUS(status) != 3)) {
+                /* a crashed worker: the run it held is recorded as failed */
+                for (int k = 0; ph == PHASE_RUNS && k < c->plan->n_runs; k++) {
+                    char item[IDM_SWEEP_NAME_SIZE + 8];
+                    snprintf(item, sizeof item, "run-%s", c->plan->runs[k].name);
+                    if (c->action[k] >= ACT_RUN && claim_owner(c, item) == (long)pid &&
+                        !run_has(c, k, "/summary.json")) {
+                        char why[200];
+                        snprintf(why, sizeof why, "worker process %ld died (%s %d) during this run", (long)pid,
+                                 WIFSIGNALED(status) ? "signal" : "exit code",
+                                 WIFSIGNALED(status) ? WTERMSIG(status) : WEXITSTATUS(status));
+                        write_run_failure(c, k, "", IDM_ERR_UNSTABLE, why);
+                        logf_(c, "run %s: FAILED: %s", c->plan->runs[k].name, why);
+                    }
+                }
+                if (WIFSIGNALED(status) && (WTERMSIG(status) == SIGINT || WTERMSIG(status) == SIGTERM))
+                    interrupted = true;
+            }
+            continue;
+        }
+        if (pid < 0 && errno != EINTR)
+            break;
+        if (sweep_signal && !forwarded) {
+            for (int w = 0; w < started; w++)
+                if (pids[w] > 0)
+                    kill(pids[w], SIGTERM);
+            forwarded = true;
+            interrupted = true;
+        }
+        if (ph == PHASE_RUNS) {
+            int v[4];
+            count_progress(c, true, &v[0], &v[1], &v[2], &v[3]);
+            double now = idm_clock_seconds();
+            if ((memcmp(v, last, sizeof v) != 0 && now - last_print > 2.0) || now - last_print > 300.0) {
+                /* the cost finished so far, for the ETA */
+                c->cost_done = 0;
+                for (int k = 0; k < c->plan->n_runs; k++)
+                    if (c->action[k] >= ACT_RUN &&
+                        (run_has(c, k, "/summary.json") || (c->action[k] != ACT_RETRY && run_has(c, k, "/failed.json"))))
+                        c->cost_done += c->plan->runs[k].cost;
+                double rem = 0;
+                for (int k = 0; k < c->plan->n_runs; k++)
+                    if (c->action[k] >= ACT_RUN && !run_has(c, k, "/summary.json") &&
+                        !(c->action[k] != ACT_RETRY && run_has(c, k, "/failed.json")))
+                        rem += c->plan->runs[k].cost;
+                char eta[96];
+                eta_text(c, rem, eta, sizeof eta);
+                logf_(c, "%d done, %d failed, %d running, %d remaining, %s", v[0], v[1], v[2], v[3], eta);
+                memcpy(last, v, sizeof v);
+                last_print = now;
+            }
+        }
+        struct timespec ts = {0, 200 * 1000 * 1000};
+        nanosleep(&ts, NULL);
+    }
+    free(pids);
+    return interrupted ? IDM_ERR_INTERRUPTED : IDM_OK;
+}
+
+/* --------------------------------------------------------- sweep.json */
+
+static void add_run_entry(const exec_ctx *c, cJSON *arr, int k)
+{
+    const idm_sweep_run *r = &c->plan->runs[k];
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "name", r->name);
+    char rel[IDM_SWEEP_NAME_SIZE + 8];
+    snprintf(rel, sizeof rel, "runs/%s", r->name);
+    cJSON_AddStringToObject(o, "dir", rel);
+    cJSON_AddStringToObject(o, "series", c->plan->series_names[r->series]);
+    cJSON_AddNumberToObject(o, "d", r->d);
+    cJSON_AddNumberToObject(o, "rho_ratio", r->rho_ratio);
+    cJSON_AddNumberToObject(o, "vi", r->vi);
+    cJSON_AddNumberToObject(o, "x0", r->x0);
+    cJSON_AddNumberToObject(o, "seed", (double)r->seed);
+    char bed[96];
+    snprintf(bed, sizeof bed, "beds/bed-%s.h5", c->plan->beds[r->bed].tag);
+    cJSON_AddStringToObject(o, "bed", bed);
+    cJSON_AddNumberToObject(o, "delta_estimate", r->delta_estimate);
+    cJSON_AddNumberToObject(o, "cost_estimate", r->cost);
+    int out = c->outcome[k];
+    cJSON_AddStringToObject(o, "status", OUTCOME_NAMES[out]);
+    cJSON_AddStringToObject(o, "action", ACTION_NAMES[c->action[k]]);
+    cJSON_AddBoolToObject(o, "ran_now", c->action[k] >= ACT_RUN && out != OUT_PENDING);
+    char p[4096];
+    path_of(p, sizeof p, c, "runs", r->name, out == OUT_DONE ? "/summary.json" : "/failed.json");
+    cJSON *j = out == OUT_DONE || out == OUT_FAILED ? read_json(p) : NULL;
+    if (j && out == OUT_DONE) {
+        const char *keys[] = {"delta", "t_s", "v_i", "H", "rise", "wall_seconds", "steps", "grains"};
+        for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
+            cJSON *v = cJSON_GetObjectItemCaseSensitive(j, keys[i]);
+            if (cJSON_IsNumber(v))
+                cJSON_AddNumberToObject(o, keys[i], v->valuedouble);
+        }
+        cJSON *tf = cJSON_GetObjectItemCaseSensitive(j, "touched_floor");
+        cJSON_AddBoolToObject(o, "touched_floor", cJSON_IsTrue(tf));
+        cJSON *sr = cJSON_GetObjectItemCaseSensitive(j, "stop_reason");
+        if (cJSON_IsString(sr))
+            cJSON_AddStringToObject(o, "stop_reason", sr->valuestring);
+    } else if (out == OUT_FAILED) {
+        cJSON *e = j ? cJSON_GetObjectItemCaseSensitive(j, "error") : NULL;
+        cJSON *why = j ? cJSON_GetObjectItemCaseSensitive(j, "reason") : NULL;
+        cJSON_AddStringToObject(o, "error", cJSON_IsString(e) ? e->valuestring : "unknown");
+        cJSON_AddStringToObject(o, "reason", cJSON_IsString(why) ? why->valuestring : "failed.json unreadable");
+    }
+    cJSON_Delete(j);
+    cJSON_AddItemToArray(arr, o);
+}
+
+static idm_status write_sweep_json(const exec_ctx *c, const idm_sweep_report *rep, int workers)
+{
+    cJSON *j = cJSON_CreateObject();
+    char now[40];
+    iso_now(now, sizeof now);
+    cJSON_AddStringToObject(j, "plan", c->plan->path);
+    cJSON_AddStringToObject(j, "out", c->dir);
+    cJSON_AddStringToObject(j, "finished", now);
+    cJSON_AddStringToObject(j, "program_version", IDM_VERSION_STRING);
+    cJSON_AddStringToObject(j, "mode", c->size > 1 ? "mpi" : (workers > 1 ? "local workers" : "one process"));
+    cJSON_AddNumberToObject(j, "ranks", c->size);
+    cJSON_AddNumberToObject(j, "workers", workers);
+    cJSON_AddNumberToObject(j, "threads", c->threads);
+    cJSON_AddBoolToObject(j, "interrupted", rep->interrupted);
+    cJSON_AddNumberToObject(j, "wall_seconds", rep->wall_seconds);
+    cJSON *t = cJSON_AddObjectToObject(j, "totals");
+    cJSON_AddNumberToObject(t, "runs", rep->runs);
+    cJSON_AddNumberToObject(t, "done", rep->done);
+    cJSON_AddNumberToObject(t, "failed", rep->failed);
+    cJSON_AddNumberToObject(t, "pending", rep->pending);
+    cJSON_AddNumberToObject(t, "ran", rep->ran);
+    cJSON_AddNumberToObject(t, "resumed", rep->resumed);
+    cJSON_AddNumberToObject(t, "skipped_done", rep->skipped_done);
+    cJSON_AddNumberToObject(t, "skipped_failed", rep->skipped_failed);
+    cJSON_AddNumberToObject(t, "beds", c->plan->n_beds);
+    cJSON_AddNumberToObject(t, "beds_prepared", rep->beds_prepared);
+    cJSON_AddNumberToObject(t, "beds_reused", rep->beds_reused);
+    cJSON_AddNumberToObject(t, "beds_failed", rep->beds_failed);
+    double rs, bs;
+    idm_sweep_plan_cost(c->plan, &rs, &bs);
+    cJSON_AddNumberToObject(t, "estimated_run_particle_steps", rs);
+    cJSON_AddNumberToObject(t, "estimated_bed_particle_steps", bs);
+    cJSON *beds = cJSON_AddArrayToObject(j, "beds");
+    static const char *bed_states[] = {"unknown", "reused", "prepared", "failed"};
+    for (int i = 0; i < c->plan->n_beds; i++) {
+        const idm_sweep_bed *b = &c->plan->beds[i];
+        cJSON *o = cJSON_CreateObject();
+        char f[96];
+        snprintf(f, sizeof f, "beds/bed-%s.h5", b->tag);
+        cJSON_AddStringToObject(o, "file", f);
+        cJSON_AddNumberToObject(o, "width", b->width);
+        cJSON_AddNumberToObject(o, "height", b->height);
+        cJSON_AddNumberToObject(o, "grains", b->grains);
+        cJSON_AddNumberToObject(o, "seed", (double)b->seed);
+        cJSON_AddNumberToObject(o, "runs", b->n_runs);
+        cJSON_AddNumberToObject(o, "deepest_estimate", b->deepest);
+        cJSON_AddStringToObject(o, "status", bed_states[c->bed_state[i]]);
+        if (c->bed_state[i] == 3) {
+            char p[4096], name[96];
+            snprintf(name, sizeof name, "bed-%s", b->tag);
+            path_of(p, sizeof p, c, "beds", name, ".failed");
+            char *why = read_text(p);
+            if (why && why[0] && why[strlen(why) - 1] == '\n')
+                why[strlen(why) - 1] = '\0';
+            cJSON_AddStringToObject(o, "reason", why ? why : "");
+            free(why);
+        }
+        cJSON_AddItemToArray(beds, o);
+    }
+    cJSON *runs = cJSON_AddArrayToObject(j, "runs");
+    for (int k = 0; k < c->plan->n_runs; k++)
+        add_run_entry(c, runs, k);
+    char p[4096];
+    snprintf(p, sizeof p, "%s/sweep.json", c->dir);
+    idm_status st = write_json(p, j, "sweep record");
+    cJSON_Delete(j);
+    return st;
+}
+
+/* ------------------------------------------------------------ execute */
+
+static idm_status comm_barrier(const exec_ctx *c)
+{
+    if (c->size > 1 && c->o->comm && c->o->comm->barrier)
+        return c->o->comm->barrier(c->o->comm->user);
+    return IDM_OK;
+}
+
+static idm_status comm_max(const exec_ctx *c, int *v, int n)
+{
+    if (c->size > 1 && c->o->comm && c->o->comm->allreduce_max)
+        return c->o->comm->allreduce_max(c->o->comm->user, v, n);
+    return IDM_OK;
+}
+
+idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options *o, idm_sweep_report *rep)
+{
+    memset(rep, 0, sizeof *rep);
+    exec_ctx c;
+    memset(&c, 0, sizeof c);
+    c.plan = plan;
+    c.o = o;
+    c.rank = o->comm ? o->comm->rank : 0;
+    c.size = o->comm && o->comm->size > 1 ? o->comm->size : 1;
+    c.threads = o->threads > 0 ? o->threads : plan->params.integration.threads;
+    c.loaded_bed = -1;
+    c.t_start = idm_clock_seconds();
+    if (!o->out_dir || !o->out_dir[0])
+        return idm_fail(IDM_ERR_ARGUMENT, "sweep: no output folder");
+    if (strlen(o->out_dir) >= sizeof c.dir - 300)
+        return idm_fail(IDM_ERR_ARGUMENT, "sweep: output folder path too long");
+    snprintf(c.dir, sizeof c.dir, "%s", o->out_dir);
+    const int workers = c.size > 1 ? 1 : (o->workers > 1 ? o->workers : 1);
+    const int n_runs = plan->n_runs;
+    c.action = calloc((size_t)n_runs, sizeof *c.action);
+    c.outcome = calloc((size_t)n_runs, sizeof *c.outcome);
+    c.bed_state = calloc((size_t)plan->n_beds, sizeof *c.bed_state);
+    int *codes = calloc((size_t)(n_runs + plan->n_beds + 1), sizeof *codes);
+    if (!c.action || !c.outcome || !c.bed_state || !codes) {
+        free(c.action);
+        free(c.outcome);
+        free(c.bed_state);
+        free(codes);
+        return idm_fail(IDM_ERR_MEMORY, "out of memory for a sweep of %d runs", n_runs);
+    }
+
+    /* folders and the lock (rank 0); every rank learns whether that worked */
+    idm_status st = IDM_OK;
+    bool locked = false;
+    if (c.rank == 0) {
+        char sub[2200];
+        st = make_dir(c.dir);
+        const char *subs[] = {"beds", "runs", "claims"};
+        for (int i = 0; st == IDM_OK && i < 3; i++) {
+            snprintf(sub, sizeof sub, "%s/%s", c.dir, subs[i]);
+            st = make_dir(sub);
+        }
+        if (st == IDM_OK)
+            st = take_lock(&c);
+        locked = st == IDM_OK;
+        if (locked)
+            clear_claims(&c);
+    }
+    char first_error[1024] = "";
+    if (st != IDM_OK)
+        snprintf(first_error, sizeof first_error, "%s", idm_last_error());
+    int flag = st != IDM_OK ? (int)st : 0;
+    if (comm_max(&c, &flag, 1) != IDM_OK && flag == 0)
+        flag = IDM_ERR_IO;
+    if (flag != 0) {
+        if (locked)
+            drop_lock(&c);
+        free(c.action);
+        free(c.outcome);
+        free(c.bed_state);
+        free(codes);
+        if (first_error[0])
+            return idm_fail((idm_status)flag, "%s", first_error);
+        return idm_fail((idm_status)flag, "sweep: rank 0 could not set up '%s'", c.dir);
+    }
+
+    /* what each run needs, from the folder as it is now (before any run starts) */
+    for (int k = 0; k < n_runs; k++) {
+        if (run_has(&c, k, "/summary.json")) {
+            c.action[k] = ACT_SKIP_DONE;
+            c.outcome[k] = OUT_DONE;
+        } else if (run_has(&c, k, "/failed.json")) {
+            if (o->retry_failed) {
+                c.action[k] = ACT_RETRY;
+            } else {
+                c.action[k] = ACT_SKIP_FAILED;
+                c.outcome[k] = OUT_FAILED;
+            }
+        } else {
+            c.action[k] = run_has(&c, k, "/checkpoint.h5") ? ACT_RESUME : ACT_RUN;
+        }
+    }
+    int n_todo = 0, n_done = 0, n_failed = 0;
+    for (int k = 0; k < n_runs; k++) {
+        n_todo += c.action[k] >= ACT_RUN;
+        n_done += c.action[k] == ACT_SKIP_DONE;
+        n_failed += c.action[k] == ACT_SKIP_FAILED || c.action[k] == ACT_RETRY;
+    }
+    if (c.rank == 0)
+        logf_(&c, "%d runs in '%s': %d done, %d failed%s, %d to run; %d beds; %d %s, %d threads per run", n_runs,
+              c.dir, n_done, n_failed, o->retry_failed ? " (to retry)" : "", n_todo, plan->n_beds,
+              c.size > 1 ? c.size : workers, c.size > 1 ? "ranks" : "workers", c.threads);
+
+    /* beds: only those some run still needs are prepared */
+    struct sigaction sa, old_int, old_term;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_sweep_signal;
+    sweep_signal = 0;
+    bool interrupted = false;
+    {
+        bool *needed = calloc((size_t)plan->n_beds, sizeof *needed);
+        if (!needed) {
+            st = idm_fail(IDM_ERR_MEMORY, "out of memory");
+        } else {
+            for (int k = 0; k < n_runs; k++)
+                if (c.action[k] >= ACT_RUN)
+                    needed[plan->runs[k].bed] = true;
+            /* a bed no run needs is not touched */
+            int n_needed = 0;
+            for (int i = 0; i < plan->n_beds; i++)
+                n_needed += needed[i];
+            if (n_needed > 0) {
+                /* workers walk every bed; an unneeded bed is claimed away first */
+                for (int i = 0; i < plan->n_beds; i++)
+                    if (!needed[i]) {
+                        char item[96];
+                        snprintf(item, sizeof item, "bed-%s", plan->beds[i].tag);
+                        if (c.size == 1 && workers > 1)
+                            claim(&c, item);
+                    }
+                if (c.size == 1 && workers > 1) {
+                    st = run_workers(&c, PHASE_BEDS, workers < n_needed ? workers : n_needed);
+                    /* the workers' outcomes are in the file system */
+                    for (int i = 0; i < plan->n_beds; i++) {
+                        char p[4096], name[96];
+                        snprintf(name, sizeof name, "bed-%s", plan->beds[i].tag);
+                        path_of(p, sizeof p, &c, "beds", name, ".failed");
+                        if (needed[i])
+                            c.bed_state[i] = exists(p) ? 3 : 2;
+                    }
+                } else {
+                    for (int i = 0; i < plan->n_beds; i++) {
+                        if (!needed[i] || (c.size > 1 && i % c.size != c.rank))
+                            continue;
+                        do_bed(&c, i);
+                    }
+                }
+            }
+            free(needed);
+        }
+        if (st == IDM_ERR_INTERRUPTED) {
+            interrupted = true;
+            st = IDM_OK;
+        }
+    }
+    if (st == IDM_OK)
+        st = comm_barrier(&c);
+    if (c.size == 1 && workers > 1)
+        clear_claims(&c);
+
+    /* runs */
+    c.t_runs = idm_clock_seconds();
+    if (st == IDM_OK && !interrupted && n_todo > 0) {
+        sigaction(SIGINT, &sa, &old_int);
+        sigaction(SIGTERM, &sa, &old_term);
+        if (c.size == 1 && workers > 1) {
+            idm_status ws = run_workers(&c, PHASE_RUNS, workers < n_todo ? workers : n_todo);
+            if (ws == IDM_ERR_INTERRUPTED)
+                interrupted = true;
+            else if (ws != IDM_OK)
+                st = ws;
+            clear_claims(&c);
+        } else {
+            if (worker_loop(&c, PHASE_RUNS, false) == 3)
+                interrupted = true;
+        }
+        sigaction(SIGINT, &old_int, NULL);
+        sigaction(SIGTERM, &old_term, NULL);
+    }
+    if (sweep_signal)
+        interrupted = true;
+
+    /* outcomes: from this process's own runs, then the file system (workers) */
+    for (int k = 0; k < n_runs; k++) {
+        if (c.action[k] < ACT_RUN || c.outcome[k] != OUT_UNKNOWN)
+            continue;
+        if (c.size > 1 && k % c.size != c.rank)
+            continue;
+        if (run_has(&c, k, "/summary.json"))
+            c.outcome[k] = OUT_DONE;
+        else if (run_has(&c, k, "/failed.json"))
+            c.outcome[k] = OUT_FAILED;
+        else
+            c.outcome[k] = OUT_PENDING;
+    }
+    /* rank 0 gathers: outcome of every run, bed states, interruption */
+    for (int k = 0; k < n_runs; k++)
+        codes[k] = c.action[k] >= ACT_RUN && (c.size == 1 || k % c.size == c.rank) ? c.outcome[k] : 0;
+    for (int i = 0; i < plan->n_beds; i++)
+        codes[n_runs + i] = c.bed_state[i];
+    codes[n_runs + plan->n_beds] = interrupted ? 1 : 0;
+    if (st == IDM_OK)
+        st = comm_max(&c, codes, n_runs + plan->n_beds + 1);
+    if (st == IDM_OK) {
+        for (int k = 0; k < n_runs; k++)
+            if (c.action[k] >= ACT_RUN)
+                c.outcome[k] = codes[k] ? codes[k] : OUT_PENDING;
+        for (int i = 0; i < plan->n_beds; i++)
+            c.bed_state[i] = codes[n_runs + i];
+        interrupted = codes[n_runs + plan->n_beds] != 0;
+    }
+    /* a bed nobody needed this time existed already */
+    for (int i = 0; i < plan->n_beds; i++)
+        if (c.bed_state[i] == 0) {
+            char p[4096], name[96];
+            snprintf(name, sizeof name, "bed-%s", plan->beds[i].tag);
+            path_of(p, sizeof p, &c, "beds", name, ".h5");
+            c.bed_state[i] = exists(p) ? 1 : 0;
+        }
+
+    rep->runs = n_runs;
+    for (int k = 0; k < n_runs; k++) {
+        switch (c.outcome[k]) {
+        case OUT_DONE: rep->done++; break;
+        case OUT_FAILED: rep->failed++; break;
+        default: rep->pending++; break;
+        }
+        bool finished = c.outcome[k] == OUT_DONE || c.outcome[k] == OUT_FAILED;
+        switch (c.action[k]) {
+        case ACT_SKIP_DONE: rep->skipped_done++; break;
+        case ACT_SKIP_FAILED: rep->skipped_failed++; break;
+        case ACT_RESUME: rep->resumed += finished; break;
+        case ACT_RUN:
+        case ACT_RETRY: rep->ran += finished; break;
+        default: break;
+        }
+    }
+    for (int i = 0; i < plan->n_beds; i++) {
+        rep->beds_reused += c.bed_state[i] == 1;
+        rep->beds_prepared += c.bed_state[i] == 2;
+        rep->beds_failed += c.bed_state[i] == 3;
+    }
+    rep->interrupted = interrupted;
+    rep->wall_seconds = idm_clock_seconds() - c.t_start;
+    if (c.rank == 0 && st == IDM_OK) {
+        st = write_sweep_json(&c, rep, workers);
+        logf_(&c, "finished in %.1f s: %d done, %d failed, %d pending of %d runs (this time: %d ran, %d resumed, %d "
+                  "skipped done, %d skipped failed); beds: %d prepared, %d reused, %d failed; %s/sweep.json",
+              rep->wall_seconds, rep->done, rep->failed, rep->pending, rep->runs, rep->ran, rep->resumed,
+              rep->skipped_done, rep->skipped_failed, rep->beds_prepared, rep->beds_reused, rep->beds_failed, c.dir);
+    }
+    if (locked)
+        drop_lock(&c);
+    free(c.action);
+    free(c.outcome);
+    free(c.bed_state);
+    free(codes);
+    if (st == IDM_OK && interrupted)
+        st = idm_fail(IDM_ERR_INTERRUPTED, "sweep interrupted: runs in progress were checkpointed; run the same "
+                                           "command again to continue");
+    return st;
+}
