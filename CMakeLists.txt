@@ -54,6 +54,8 @@ add_library(impactdem STATIC
   src/analysis/analyze_report.c
   src/run/prepare.c
   src/run/impact.c
+  src/run/sweep_plan.c
+  src/run/sweep.c
   src/io/checkpoint.c
   src/io/file_util.c
   src/io/bed_file.c
@@ -80,6 +82,9 @@ add_executable(impactdem_cli
   src/cli/cmd_inspect.c
   src/cli/cmd_export.c
   src/cli/cmd_render.c
+  src/cli/cmd_sweep.c
+  src/cli/cmd_reproduce.c
+  src/cli/mpi_wrap.c
 )
 set_target_properties(impactdem_cli PROPERTIES OUTPUT_NAME impactdem)
 target_include_directories(impactdem_cli PRIVATE src)

@@ -65,6 +65,8 @@ int cmd_demo(int argc, char **argv);
 int cmd_inspect(int argc, char **argv);
 int cmd_export(int argc, char **argv);
 int cmd_render(int argc, char **argv);
+int cmd_sweep(int argc, char **argv);
+int cmd_reproduce(int argc, char **argv);
 
 /* Bed-reading commands (src/cli/cli_bed.c). Load a bed file, printing the
  * error; returns 0 or the exit code (2 also for a missing file). */

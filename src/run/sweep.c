@@ -342,7 +342,7 @@ static void do_bed(exec_ctx *c, int i)
             idm_bed_free(&bed);
         }
         if (why[0]) {
-            char text[1200];
+            char text[6000];
             snprintf(text, sizeof text, "bed file %s exists but cannot be used: %s; remove it to prepare it again\n",
                      path, why);
             write_text_atomic(failed, text);
@@ -366,7 +366,7 @@ static void do_bed(exec_ctx *c, int i)
         idm_bed_free(&bed);
     }
     if (st != IDM_OK) {
-        char text[1200];
+        char text[6000];
         snprintf(text, sizeof text, "preparation of %s failed: %s: %s\n", path, idm_status_name(st), idm_last_error());
         write_text_atomic(failed, text);
         logf_(c, "bed %s: FAILED: %s", b->tag, idm_last_error());

@@ -315,8 +315,8 @@ static idm_status series_entry(plan_ctx *ctx, const char *section, const char *n
     double *vals = malloc(IDM_SWEEP_MAX_VALUES * sizeof *vals);
     if (!vals)
         return idm_fail(IDM_ERR_MEMORY, "out of memory reading %s", ctx->path);
-    char w[600];
-    snprintf(w, sizeof w, "%s: %s", where, name);
+    char w[1200];
+    snprintf(w, sizeof w, "%s: %.64s", where, name);
     int n;
     idm_status st = idm_sweep_parse_values(value, w, vals, IDM_SWEEP_MAX_VALUES - s->n[k], &n);
     if (st == IDM_OK) {

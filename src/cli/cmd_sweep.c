@@ -1,0 +1,160 @@
+/* `impactdem sweep PLAN.ini --out DIR`: many impact runs from a plan, with
+ * shared beds, restart, local workers or MPI ranks (docs/sweeps.md). */
+#include <getopt.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "cli.h"
+#include "mpi_wrap.h"
+#include "sweep_cli.h"
+
+static const char *HELP =
+    "usage: impactdem sweep PLAN.ini --out DIR [--workers N] [--threads T] [--retry-failed] [--quiet]\n"
+    "       impactdem sweep PLAN.ini --dry-run [--out DIR] [--ns-per-step X]\n"
+    "       mpirun -np N impactdem sweep PLAN.ini --out DIR [--threads T]\n"
+    "Runs every impact of the plan (an INI file: [sweep] d, rho_ratio, vi or vi_over_V, x0, seeds;\n"
+    "[bed] width_factor, min_width, margin_factor, min_height_factor; engine sections as for --config;\n"
+    "see docs/sweeps.md). Beds go to DIR/beds, runs to DIR/runs/<name>/, the record to DIR/sweep.json.\n"
+    "Rerunning continues: done runs are skipped, failed ones kept (unless --retry-failed), checkpointed\n"
+    "ones resumed.\n"
+    "  --out DIR            sweep folder\n"
+    "  --workers N          local worker processes, one run each at a time (default 1)\n"
+    "  --threads T          OpenMP threads per run (default: the cores / (workers x local ranks))\n"
+    "  --retry-failed       run again the runs that have failed.json\n"
+    "  --dry-run            print the runs, beds, their state in DIR and the estimated cost; run nothing\n"
+    "  --ns-per-step X      cost of a particle-step for the estimate, ns (default 12: 2 threads here)\n"
+    "  --quiet              no progress lines\n"
+    "  --help               this text\n"
+    "exit: 0 every run done, 1 some runs failed or the sweep was interrupted, 2 bad plan or arguments\n";
+
+int cli_sweep_default_threads(const idm_sweep_plan *plan, int workers)
+{
+    if (plan->params.integration.threads > 0)
+        return plan->params.integration.threads;
+    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    if (cores < 1)
+        cores = 1;
+    long share = cores / ((long)(workers > 0 ? workers : 1) * cli_mpi_local_size());
+    return share >= 1 ? (int)share : 1;
+}
+
+int cli_sweep_plan_execute(const char *command, const char *plan_path, const idm_sweep_options *o,
+                           idm_sweep_report *report)
+{
+    idm_sweep_plan plan;
+    const bool rank0 = !o->comm || o->comm->rank == 0;
+    idm_status st = idm_sweep_plan_load(plan_path, &plan);
+    if (st != IDM_OK) {
+        if (rank0)
+            fprintf(stderr, "impactdem %s: error: %s\n", command, idm_last_error());
+        return idm_status_exit_code(st);
+    }
+    idm_sweep_options opt = *o;
+    if (opt.threads <= 0)
+        opt.threads = cli_sweep_default_threads(&plan, opt.workers);
+    st = idm_sweep_execute(&plan, &opt, report);
+    idm_sweep_plan_free(&plan);
+    if (st != IDM_OK) {
+        if (rank0 || st != IDM_ERR_INTERRUPTED)
+            fprintf(stderr, "impactdem %s: error: %s\n", command, idm_last_error());
+        return st == IDM_ERR_ARGUMENT ? 2 : 1;
+    }
+    if (report->failed > 0 || report->pending > 0) {
+        if (rank0)
+            fprintf(stderr, "impactdem %s: %d of %d runs failed%s (see %s/sweep.json)\n", command, report->failed,
+                    report->runs, report->pending ? ", some are pending" : "", o->out_dir);
+        return 1;
+    }
+    return 0;
+}
+
+int cmd_sweep(int argc, char **argv)
+{
+    enum { O_OUT = 1, O_WORKERS, O_THREADS, O_RETRY, O_DRY, O_NS, O_QUIET, O_HELP };
+    static const struct option opts[] = {{"out", required_argument, 0, O_OUT},
+                                         {"workers", required_argument, 0, O_WORKERS},
+                                         {"threads", required_argument, 0, O_THREADS},
+                                         {"retry-failed", no_argument, 0, O_RETRY},
+                                         {"dry-run", no_argument, 0, O_DRY},
+                                         {"ns-per-step", required_argument, 0, O_NS},
+                                         {"quiet", no_argument, 0, O_QUIET},
+                                         {"help", no_argument, 0, O_HELP},
+                                         {0, 0, 0, 0}};
+    const char *out = NULL;
+    long workers = 1, threads = 0;
+    double ns = IDM_SWEEP_NS_PER_STEP;
+    bool retry = false, dry = false, quiet = false;
+    int opt;
+    while ((opt = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+        switch (opt) {
+        case O_OUT: out = optarg; break;
+        case O_WORKERS:
+            if (!cli_parse_int("--workers", optarg, &workers)) return 2;
+            if (workers < 1 || workers > 1024) {
+                fprintf(stderr, "impactdem sweep: error: --workers %ld: must be between 1 and 1024\n", workers);
+                return 2;
+            }
+            break;
+        case O_THREADS:
+            if (!cli_parse_int("--threads", optarg, &threads)) return 2;
+            if (threads < 1 || threads > 1024) {
+                fprintf(stderr, "impactdem sweep: error: --threads %ld: must be between 1 and 1024\n", threads);
+                return 2;
+            }
+            break;
+        case O_RETRY: retry = true; break;
+        case O_DRY: dry = true; break;
+        case O_NS:
+            if (!cli_parse_double("--ns-per-step", optarg, &ns)) return 2;
+            if (!(ns > 0)) {
+                fprintf(stderr, "impactdem sweep: error: --ns-per-step must be > 0\n");
+                return 2;
+            }
+            break;
+        case O_QUIET: quiet = true; break;
+        case O_HELP: fputs(HELP, stdout); return 0;
+        default: fputs(HELP, stderr); return 2;
+        }
+    }
+    if (optind >= argc) {
+        fprintf(stderr, "impactdem sweep: error: the plan file PLAN.ini is required\n%s", HELP);
+        return 2;
+    }
+    if (optind + 1 < argc) {
+        fprintf(stderr, "impactdem sweep: error: unexpected argument '%s'\n", argv[optind + 1]);
+        return 2;
+    }
+    const char *plan_path = argv[optind];
+    if (dry) {
+        idm_sweep_plan plan;
+        idm_status st = idm_sweep_plan_load(plan_path, &plan);
+        if (st != IDM_OK) {
+            fprintf(stderr, "impactdem sweep: error: %s\n", idm_last_error());
+            return idm_status_exit_code(st);
+        }
+        idm_sweep_plan_print(&plan, out, ns, stdout);
+        idm_sweep_plan_free(&plan);
+        return 0;
+    }
+    if (!out) {
+        fprintf(stderr, "impactdem sweep: error: --out DIR is required\n");
+        return 2;
+    }
+    idm_sweep_comm comm;
+    int rc = cli_mpi_init(&argc, &argv, &comm);
+    if (rc)
+        return rc;
+    if (comm.size > 1 && workers > 1) {
+        if (comm.rank == 0)
+            fprintf(stderr, "impactdem sweep: error: --workers does not combine with mpirun: use -np for the ranks\n");
+        cli_mpi_finalize();
+        return 2;
+    }
+    idm_sweep_options o = {.out_dir = out, .workers = (int)workers, .threads = (int)threads, .quiet = quiet,
+                           .retry_failed = retry, .comm = comm.size > 1 ? &comm : NULL, .ns_per_step = ns};
+    idm_sweep_report rep;
+    rc = cli_sweep_plan_execute("sweep", plan_path, &o, &rep);
+    cli_mpi_finalize();
+    return rc;
+}
