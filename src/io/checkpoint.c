@@ -1,105 +1,125 @@
 /* Impact-run checkpoints: HDF5 datasets of the world's arrays in their
- * current order, with checksums, plus the run state as attributes. Written
- * to a temporary name and renamed, so a kill during the write leaves the
- * previous checkpoint intact. */
+ * current order, with checksums, plus the run state as attributes.
+ *
+ * Layout (format version 2): a 512-byte header, then the HDF5 file (HDF5
+ * looks for its signature at offsets 0, 512, 1024, ... and takes what comes
+ * before as a "user block", so h5dump and h5py still read the file):
+ *   bytes  0..23  magic "impactdem-checkpoint\n" (NUL padded)
+ *   bytes 24..31  format version (u64, little endian)
+ *   bytes 32..39  size of the whole file in bytes (u64 LE)
+ *   bytes 40..47  FNV-1a 64 of the whole file with these 8 bytes zeroed
+ *   the rest      zero
+ * Loading checks the header, the size and the checksum before HDF5 reads
+ * a byte, so a truncated, bit-flipped or foreign file is refused by us with
+ * a message, never handed to HDF5's parser (HDF5 1.10 is not robust against
+ * corrupt metadata: see docs/reliability.md). Then every value is checked
+ * (sizes before any allocation, finiteness, ranges, ids) before the world
+ * is built.
+ *
+ * Saving builds the whole file in memory (HDF5's core driver) and writes
+ * its bytes with idm__temp_write_bytes (temporary name, fsync, rename): a
+ * kill or a full disk leaves the previous checkpoint intact, and HDF5
+ * itself never meets a disk error (when HDF5 1.10 fails to flush a file on
+ * close it keeps it half-open and crashes at exit; see bed_file.c).
+ *
+ * Not thread-safe: the serial HDF5 library is not. */
 #include "checkpoint.h"
 
+#include <errno.h>
 #include <hdf5.h>
+#include <inttypes.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "impactdem/version.h"
 #include "io/io_internal.h"
 
+#define HEADER_SIZE 512
+#define MAGIC "impactdem-checkpoint\n"
+#define MAGIC_SIZE 24
+#define MAX_GRAINS 100000000ULL
+#define MAX_HEIGHT 1e3 /* m: a centre above this is no impact state */
+
+/* ---------------------------------------------------------------- header */
+
+static void put_le64(unsigned char *b, uint64_t v)
+{
+    for (int k = 0; k < 8; k++)
+        b[k] = (unsigned char)(v >> (8 * k));
+}
+
+static uint64_t get_le64(const unsigned char *b)
+{
+    uint64_t v = 0;
+    for (int k = 0; k < 8; k++)
+        v |= (uint64_t)b[k] << (8 * k);
+    return v;
+}
+
+/* FNV-1a 64 of the file with the checksum field (bytes 40..47) zeroed,
+ * fed in pieces: `offset` is where `data` starts in the file. */
+static uint64_t seal_update(uint64_t h, const unsigned char *data, size_t n, uint64_t offset)
+{
+    static const unsigned char zeros[8];
+    for (size_t i = 0; i < n;) {
+        uint64_t at = offset + i;
+        if (at >= 40 && at < 48) {
+            h = idm__fnv1a64_bytes(h, zeros, 1);
+            i++;
+            continue;
+        }
+        size_t run = n - i;
+        if (at < 40 && run > 40 - at)
+            run = (size_t)(40 - at);
+        h = idm__fnv1a64_bytes(h, data + i, run);
+        i += run;
+    }
+    return h;
+}
+
+/* ---------------------------------------------------------------- writing */
+
 static herr_t put_attr_f64(hid_t obj, const char *name, double v)
 {
     hid_t sp = H5Screate(H5S_SCALAR);
-    hid_t a = H5Acreate2(obj, name, H5T_NATIVE_DOUBLE, sp, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t a = sp < 0 ? -1 : H5Acreate2(obj, name, H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT);
     herr_t e = a < 0 ? -1 : H5Awrite(a, H5T_NATIVE_DOUBLE, &v);
-    if (a >= 0) H5Aclose(a);
-    H5Sclose(sp);
+    if (a >= 0 && H5Aclose(a) < 0) e = -1;
+    if (sp >= 0) H5Sclose(sp);
     return e;
 }
 
 static herr_t put_attr_u64(hid_t obj, const char *name, uint64_t v)
 {
     hid_t sp = H5Screate(H5S_SCALAR);
-    hid_t a = H5Acreate2(obj, name, H5T_NATIVE_UINT64, sp, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t a = sp < 0 ? -1 : H5Acreate2(obj, name, H5T_STD_U64LE, sp, H5P_DEFAULT, H5P_DEFAULT);
     herr_t e = a < 0 ? -1 : H5Awrite(a, H5T_NATIVE_UINT64, &v);
-    if (a >= 0) H5Aclose(a);
-    H5Sclose(sp);
+    if (a >= 0 && H5Aclose(a) < 0) e = -1;
+    if (sp >= 0) H5Sclose(sp);
     return e;
 }
 
-static int get_attr_f64(hid_t obj, const char *name, double *v)
-{
-    if (H5Aexists(obj, name) <= 0) return -1;
-    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
-    herr_t e = a < 0 ? -1 : H5Aread(a, H5T_NATIVE_DOUBLE, v);
-    if (a >= 0) H5Aclose(a);
-    return e < 0 ? -1 : 0;
-}
-
-static int get_attr_u64(hid_t obj, const char *name, uint64_t *v)
-{
-    if (H5Aexists(obj, name) <= 0) return -1;
-    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
-    herr_t e = a < 0 ? -1 : H5Aread(a, H5T_NATIVE_UINT64, v);
-    if (a >= 0) H5Aclose(a);
-    return e < 0 ? -1 : 0;
-}
-
-static herr_t put_f64(hid_t f, const char *name, const double *v, hsize_t n)
+static herr_t put_array(hid_t f, const char *name, const void *v, hsize_t n, bool is_u32)
 {
     hid_t sp = H5Screate_simple(1, &n, NULL);
-    hid_t d = H5Dcreate2(f, name, H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t e = d < 0 ? -1 : H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
-    if (e >= 0) e = put_attr_u64(d, "checksum", idm__fnv1a64_f64(v, (size_t)n));
-    if (d >= 0) H5Dclose(d);
-    H5Sclose(sp);
+    hid_t d = sp < 0 ? -1
+                     : H5Dcreate2(f, name, is_u32 ? H5T_STD_U32LE : H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT,
+                                  H5P_DEFAULT);
+    herr_t e = d < 0 ? -1 : 0;
+    if (e >= 0 && n > 0)
+        e = H5Dwrite(d, is_u32 ? H5T_NATIVE_UINT32 : H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
+    if (e >= 0)
+        e = put_attr_u64(d, "checksum", is_u32 ? idm__fnv1a64_u32(v, (size_t)n) : idm__fnv1a64_f64(v, (size_t)n));
+    if (d >= 0 && H5Dclose(d) < 0) e = -1;
+    if (sp >= 0) H5Sclose(sp);
     return e;
 }
 
-static herr_t put_u32(hid_t f, const char *name, const uint32_t *v, hsize_t n)
+static herr_t write_content(hid_t f, const idm_world *w, const idm__run_state *s)
 {
-    hid_t sp = H5Screate_simple(1, &n, NULL);
-    hid_t d = H5Dcreate2(f, name, H5T_STD_U32LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t e = d < 0 ? -1 : H5Dwrite(d, H5T_NATIVE_UINT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
-    if (e >= 0) e = put_attr_u64(d, "checksum", idm__fnv1a64_u32(v, (size_t)n));
-    if (d >= 0) H5Dclose(d);
-    H5Sclose(sp);
-    return e;
-}
-
-/* Read a 1D dataset of exactly n values and verify its checksum. */
-static int get_array(hid_t f, const char *name, hid_t type, void *v, hsize_t n, bool is_u32)
-{
-    if (H5Lexists(f, name, H5P_DEFAULT) <= 0) return -1;
-    hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
-    if (d < 0) return -1;
-    hid_t sp = H5Dget_space(d);
-    hsize_t dims = 0;
-    int ok = H5Sget_simple_extent_ndims(sp) == 1 && H5Sget_simple_extent_dims(sp, &dims, NULL) == 1 && dims == n;
-    H5Sclose(sp);
-    uint64_t sum = 0;
-    if (ok) ok = H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) >= 0;
-    if (ok) ok = get_attr_u64(d, "checksum", &sum) == 0;
-    H5Dclose(d);
-    if (!ok) return -1;
-    uint64_t got = is_u32 ? idm__fnv1a64_u32(v, (size_t)n) : idm__fnv1a64_f64(v, (size_t)n);
-    return got == sum ? 0 : -2;
-}
-
-idm_status idm__checkpoint_save(const char *path, const idm_world *w, const idm__run_state *s)
-{
-    char tmp[4096];
-    if (!idm__temp_path(path, tmp, sizeof tmp))
-        return idm_fail(IDM_ERR_IO, "checkpoint path too long: %s", path);
-    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    hid_t f = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-    if (f < 0)
-        return idm_fail(IDM_ERR_IO, "cannot create checkpoint '%s' (folder missing or not writable?)", tmp);
     const hsize_t n = (hsize_t)w->n;
     herr_t e = 0;
     e |= put_attr_u64(f, "format_version", IDM_CHECKPOINT_FORMAT_VERSION);
@@ -112,100 +132,358 @@ idm_status idm__checkpoint_save(const char *path, const idm_world *w, const idm_
     e |= put_attr_f64(f, "width", w->width);
     e |= put_attr_f64(f, "box_height", w->box_height);
     e |= put_attr_f64(f, "dt", w->params.integration.dt);
-    e |= put_f64(f, "x", w->x, n);
-    e |= put_f64(f, "y", w->y, n);
-    e |= put_f64(f, "vx", w->vx, n);
-    e |= put_f64(f, "vy", w->vy, n);
-    e |= put_f64(f, "r", w->r, n);
+    e |= put_array(f, "x", w->x, n, false);
+    e |= put_array(f, "y", w->y, n, false);
+    e |= put_array(f, "vx", w->vx, n, false);
+    e |= put_array(f, "vy", w->vy, n, false);
+    e |= put_array(f, "r", w->r, n, false);
     /* forces as the step computed them, from half-step velocities: they
      * cannot be recomputed from the synchronised velocities saved here */
-    e |= put_f64(f, "fx", w->fx, n);
-    e |= put_f64(f, "fy", w->fy, n);
-    e |= put_u32(f, "id", w->id, n);
-    e |= put_f64(f, "x_ref", idm_world_reference_x(w), n);
-    e |= put_f64(f, "y_ref", idm_world_reference_y(w), n);
+    e |= put_array(f, "fx", w->fx, n, false);
+    e |= put_array(f, "fy", w->fy, n, false);
+    e |= put_array(f, "id", w->id, n, true);
+    e |= put_array(f, "x_ref", idm_world_reference_x(w), n, false);
+    e |= put_array(f, "y_ref", idm_world_reference_y(w), n, false);
     double pref[2];
     idm_world_projectile_reference(w, &pref[0], &pref[1]);
     const idm_projectile *p = &w->proj;
     double proj[8] = {p->active, p->x, p->y, p->vx, p->vy, p->r, p->m, p->fx};
-    e |= put_f64(f, "projectile", proj, 8);
-    e |= put_f64(f, "projectile_ref", pref, 2);
+    e |= put_array(f, "projectile", proj, 8, false);
+    e |= put_array(f, "projectile_ref", pref, 2, false);
     double run[16] = {s->contact_started, s->t_contact, s->v_i, s->z_max, s->t_s, s->surface_y, s->x0,
                       (double)s->series_bytes, (double)s->rows, s->next_snapshot, (double)s->snapshot_index,
                       (double)s->step_contact, s->wall_before, s->touched_floor, p->fy, p->contacts};
-    e |= put_f64(f, "run_state", run, 16);
-    if (H5Fclose(f) < 0 || e < 0) {
-        remove(tmp);
-        return idm_fail(IDM_ERR_IO, "writing checkpoint '%s' failed (disk full?); the previous checkpoint is kept", path);
-    }
-    return idm__temp_commit(tmp, path, "checkpoint");
+    e |= put_array(f, "run_state", run, 16, false);
+    return e;
 }
 
-idm_status idm__checkpoint_load(const char *path, const idm_params *params, idm_world **out, idm__run_state *s)
+/* The whole checkpoint file, header included, in memory (malloc'd). */
+static idm_status build_image(const char *path, const idm_world *w, const idm__run_state *s, unsigned char **out,
+                              size_t *out_size)
 {
     *out = NULL;
-    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
-    if (f < 0)
-        return idm_fail(IDM_ERR_FORMAT, "cannot open checkpoint '%s': missing, truncated or not HDF5", path);
+    *out_size = 0;
+    char name[4096];
+    if (!idm__temp_path(path, name, sizeof name)) /* the in-memory file's name: unique while open */
+        return idm_fail(IDM_ERR_IO, "cannot write checkpoint '%s': path too long", path);
     idm_status st = IDM_OK;
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS), fcpl = H5Pcreate(H5P_FILE_CREATE), f = -1;
+    if (fapl < 0 || fcpl < 0 || H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG) < 0 ||
+        H5Pset_fapl_core(fapl, (size_t)1 << 20, 0) < 0 || (f = H5Fcreate(name, H5F_ACC_TRUNC, fcpl, fapl)) < 0) {
+        st = idm_fail(IDM_ERR_IO, "cannot write checkpoint '%s': creating the HDF5 file in memory failed", path);
+        goto out;
+    }
+    if (write_content(f, w, s) < 0 || H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) {
+        st = idm_fail(IDM_ERR_MEMORY, "cannot write checkpoint '%s': building the HDF5 file in memory failed "
+                                      "(out of memory?); the previous checkpoint is kept", path);
+        goto out;
+    }
+    /* the header goes in front of HDF5's image: HDF5 looks for its
+     * signature at 0, 512, 1024, ... and takes what precedes as a user block */
+    ssize_t h5size = H5Fget_file_image(f, NULL, 0);
+    size_t size = h5size > 0 ? HEADER_SIZE + (size_t)h5size : 0;
+    unsigned char *image = size ? malloc(size) : NULL;
+    if (!image || H5Fget_file_image(f, image + HEADER_SIZE, (size_t)h5size) != h5size) {
+        free(image);
+        st = idm_fail(IDM_ERR_MEMORY, "cannot write checkpoint '%s': no memory for its %zu bytes", path, size);
+        goto out;
+    }
+    memset(image, 0, HEADER_SIZE);
+    memcpy(image, MAGIC, strlen(MAGIC));
+    put_le64(image + 24, IDM_CHECKPOINT_FORMAT_VERSION);
+    put_le64(image + 32, (uint64_t)size);
+    put_le64(image + 40, seal_update(IDM__FNV_OFFSET, image, size, 0));
+    *out = image;
+    *out_size = size;
+out:
+    if (f >= 0 && H5Fclose(f) < 0 && st == IDM_OK) {
+        free(*out);
+        *out = NULL;
+        st = idm_fail(IDM_ERR_IO, "cannot write checkpoint '%s': closing the in-memory HDF5 file failed", path);
+    }
+    if (fcpl >= 0) H5Pclose(fcpl);
+    if (fapl >= 0) H5Pclose(fapl);
+    return st;
+}
+
+idm_status idm__checkpoint_save(const char *path, const idm_world *w, const idm__run_state *s)
+{
+    H5E_auto2_t func;
+    void *data;
+    H5Eget_auto2(H5E_DEFAULT, &func, &data);
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    unsigned char *image;
+    size_t size;
+    idm_status st = build_image(path, w, s, &image, &size);
+    H5Eset_auto2(H5E_DEFAULT, func, data);
+    if (st != IDM_OK)
+        return st;
+    st = idm__temp_write_bytes(path, "checkpoint", image, size);
+    free(image);
+    if (st != IDM_OK) {
+        char msg[1024];
+        snprintf(msg, sizeof msg, "%s", idm_last_error());
+        return idm_fail(st, "%s; the previous checkpoint is kept", msg);
+    }
+    return IDM_OK;
+}
+
+/* ---------------------------------------------------------------- reading */
+
+/* Header, size and whole-file checksum, streamed (no copy of the file). */
+static idm_status check_seal(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return idm_fail(IDM_ERR_IO, "cannot open checkpoint '%s': %s", path,
+                        strerror(errno));
+    struct stat sb;
+    unsigned char head[HEADER_SIZE];
+    idm_status st = IDM_OK;
+    if (fstat(fileno(f), &sb) != 0 || !S_ISREG(sb.st_mode)) {
+        st = idm_fail(IDM_ERR_IO, "cannot read checkpoint '%s': not a regular file", path);
+        goto out;
+    }
+    size_t got = fread(head, 1, sizeof head, f);
+    if (got < MAGIC_SIZE || memcmp(head, MAGIC, strlen(MAGIC)) != 0) {
+        st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' is not an impactdem checkpoint of format version %d "
+                                      "(no header; an older version's or another program's file?)",
+                      path, IDM_CHECKPOINT_FORMAT_VERSION);
+        goto out;
+    }
+    if (got < sizeof head) {
+        st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' is truncated (%zu bytes, shorter than its header)", path, got);
+        goto out;
+    }
+    uint64_t version = get_le64(head + 24), size = get_le64(head + 32), stored = get_le64(head + 40);
+    if (version != IDM_CHECKPOINT_FORMAT_VERSION) {
+        st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' has format version %" PRIu64 ", this program reads %d", path,
+                      version, IDM_CHECKPOINT_FORMAT_VERSION);
+        goto out;
+    }
+    if (size != (uint64_t)sb.st_size) {
+        st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' is %s: %lld bytes where its header says %" PRIu64, path,
+                      (uint64_t)sb.st_size < size ? "truncated" : "longer than written", (long long)sb.st_size, size);
+        goto out;
+    }
+    uint64_t h = seal_update(IDM__FNV_OFFSET, head, sizeof head, 0), offset = sizeof head;
+    unsigned char buf[1 << 16];
+    while ((got = fread(buf, 1, sizeof buf, f)) > 0) {
+        h = seal_update(h, buf, got, offset);
+        offset += got;
+    }
+    if (ferror(f) || offset != size) {
+        st = idm_fail(IDM_ERR_IO, "cannot read checkpoint '%s': read %" PRIu64 " of %" PRIu64 " bytes", path, offset,
+                      size);
+        goto out;
+    }
+    if (h != stored)
+        st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' fails its checksum (stored %016" PRIx64 ", content gives %016" PRIx64
+                                      "): the file is corrupt", path, stored, h);
+out:
+    fclose(f);
+    return st;
+}
+
+static int get_attr(hid_t obj, const char *name, hid_t mtype, void *v)
+{
+    if (H5Aexists(obj, name) <= 0) return -1;
+    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+    if (a < 0) return -1;
+    hid_t sp = H5Aget_space(a);
+    hssize_t np = sp >= 0 ? H5Sget_simple_extent_npoints(sp) : -1;
+    if (sp >= 0) H5Sclose(sp);
+    herr_t e = np == 1 ? H5Aread(a, mtype, v) : -1;
+    H5Aclose(a);
+    return e < 0 ? -1 : 0;
+}
+
+/* The length of 1D dataset `name`, or -1 if missing or not 1D. */
+static int64_t array_length(hid_t f, const char *name)
+{
+    if (H5Lexists(f, name, H5P_DEFAULT) <= 0) return -1;
+    hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
+    if (d < 0) return -1;
+    hid_t sp = H5Dget_space(d);
+    hsize_t dims = 0;
+    int ok = sp >= 0 && H5Sget_simple_extent_ndims(sp) == 1 && H5Sget_simple_extent_dims(sp, &dims, NULL) == 1;
+    if (sp >= 0) H5Sclose(sp);
+    H5Dclose(d);
+    return ok && dims <= (hsize_t)INT64_MAX ? (int64_t)dims : -1;
+}
+
+/* Read a 1D dataset of exactly n values and verify its checksum:
+ * 0, -1 missing or the wrong size or unreadable, -2 checksum mismatch. */
+static int get_array(hid_t f, const char *name, void *v, hsize_t n, bool is_u32)
+{
+    if (array_length(f, name) != (int64_t)n) return -1;
+    hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
+    if (d < 0) return -1;
+    uint64_t sum = 0;
+    int ok = H5Dread(d, is_u32 ? H5T_NATIVE_UINT32 : H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) >= 0;
+    if (ok) ok = get_attr(d, "checksum", H5T_NATIVE_UINT64, &sum) == 0;
+    H5Dclose(d);
+    if (!ok) return -1;
+    uint64_t got = is_u32 ? idm__fnv1a64_u32(v, (size_t)n) : idm__fnv1a64_f64(v, (size_t)n);
+    return got == sum ? 0 : -2;
+}
+
+static bool is_count(double v, double max)
+{
+    return isfinite(v) && v >= 0 && v <= max && v == floor(v);
+}
+
+static bool is_flag(double v)
+{
+    return v == 0 || v == 1;
+}
+
+/* The checks on the values; a message naming the first bad one. */
+static idm_status check_values(const char *path, uint64_t n, double width, const double *const *arrays,
+                               const uint32_t *id, const double *proj, const double *pref, const double *run)
+{
+    static const char *names[] = {"x", "y", "vx", "vy", "r", "x_ref", "y_ref", "fx", "fy"};
+    for (int k = 0; k < 9; k++)
+        for (uint64_t i = 0; i < n; i++)
+            if (!isfinite(arrays[k][i]))
+                return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': %s[%llu] = %g is not finite", path, names[k],
+                                (unsigned long long)i, arrays[k][i]);
+    const double *x = arrays[0], *y = arrays[1], *r = arrays[4], *xr = arrays[5], *yr = arrays[6];
+    for (uint64_t i = 0; i < n; i++) {
+        if (x[i] < 0 || x[i] > width || y[i] < 0 || y[i] > MAX_HEIGHT || xr[i] < -width || xr[i] > 2 * width ||
+            yr[i] < -width || yr[i] > MAX_HEIGHT)
+            return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': grain %llu at (%g, %g) m (reference (%g, %g) m) is "
+                                            "outside the box of width %g m",
+                            path, (unsigned long long)i, x[i], y[i], xr[i], yr[i], width);
+        if (!(r[i] > 0) || r[i] > 0.5 * width)
+            return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': grain %llu has radius %g m: must be > 0 and at most "
+                                            "half the box width %g m", path, (unsigned long long)i, r[i], width);
+    }
+    unsigned char *seen = calloc((size_t)n, 1);
+    if (!seen)
+        return idm_fail(IDM_ERR_MEMORY, "out of memory loading checkpoint '%s'", path);
+    for (uint64_t i = 0; i < n; i++) {
+        if (id[i] >= n || seen[id[i]]) {
+            free(seen);
+            return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': grain %llu has id %u: ids must be 0..%llu, each once",
+                            path, (unsigned long long)i, id[i], (unsigned long long)(n - 1));
+        }
+        seen[id[i]] = 1;
+    }
+    free(seen);
+    for (int k = 0; k < 8; k++)
+        if (!isfinite(proj[k]))
+            return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': projectile[%d] = %g is not finite", path, k, proj[k]);
+    if (!is_flag(proj[0]) || (proj[0] != 0 && (!(proj[5] > 0) || proj[5] > 0.5 * width || !(proj[6] > 0) ||
+                                               proj[1] < -width || proj[1] > 2 * width || proj[2] < -width ||
+                                               proj[2] > MAX_HEIGHT)))
+        return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': the projectile (active %g, at (%g, %g) m, radius %g m, "
+                                        "mass %g kg) is not a valid body in a box of width %g m",
+                        path, proj[0], proj[1], proj[2], proj[5], proj[6], width);
+    if (!isfinite(pref[0]) || !isfinite(pref[1]) || fabs(pref[0]) > 2 * width + MAX_HEIGHT ||
+        fabs(pref[1]) > 2 * MAX_HEIGHT)
+        return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': projectile reference (%g, %g) m is not a position", path,
+                        pref[0], pref[1]);
+    /* run state: z_max is -inf until the first contact */
+    for (int k = 0; k < 16; k++)
+        if (!isfinite(run[k]) && !(k == 3 && run[k] == -INFINITY))
+            return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': run_state[%d] = %g is not finite", path, k, run[k]);
+    const double two53 = 9007199254740992.0;
+    struct { int k; bool ok; const char *what; } rules[] = {
+        {0, is_flag(run[0]), "contact_started must be 0 or 1"},
+        {7, is_count(run[7], two53), "series_bytes must be a byte count"},
+        {8, is_count(run[8], 2147483647.0), "rows must be a row count"},
+        {9, run[9] >= 0, "next_snapshot must be >= 0"},
+        {10, is_count(run[10], two53), "snapshot_index must be a count"},
+        {11, is_count(run[11], 18446744073709549568.0), "step_contact must be a step number"},
+        {12, run[12] >= 0, "wall_before must be >= 0"},
+        {13, is_flag(run[13]), "touched_floor must be 0 or 1"},
+        {15, is_count(run[15], (double)n), "the projectile's contacts must be a count <= n"},
+    };
+    for (size_t k = 0; k < sizeof rules / sizeof rules[0]; k++)
+        if (!rules[k].ok)
+            return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': run_state[%d] = %g: %s", path, rules[k].k,
+                            run[rules[k].k], rules[k].what);
+    return IDM_OK;
+}
+
+static idm_status load_open(const char *path, const idm_params *params, hid_t f, idm_world **out, idm__run_state *s)
+{
     uint64_t version = 0, n = 0, step = 0, rebuilds = 0, kick = 0, threads = 0;
     double time = 0, width = 0, box_height = 0, dt = 0;
-    if (get_attr_u64(f, "format_version", &version) || get_attr_u64(f, "n", &n) || get_attr_u64(f, "step", &step) ||
-        get_attr_u64(f, "rebuilds", &rebuilds) || get_attr_u64(f, "kick_pending", &kick) ||
-        get_attr_u64(f, "threads", &threads) || get_attr_f64(f, "time", &time) || get_attr_f64(f, "width", &width) ||
-        get_attr_f64(f, "box_height", &box_height) || get_attr_f64(f, "dt", &dt)) {
-        H5Fclose(f);
-        return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' lacks its header attributes (not an impactdem checkpoint?)", path);
-    }
-    if (version != IDM_CHECKPOINT_FORMAT_VERSION) {
-        H5Fclose(f);
+    if (get_attr(f, "format_version", H5T_NATIVE_UINT64, &version) || get_attr(f, "n", H5T_NATIVE_UINT64, &n) ||
+        get_attr(f, "step", H5T_NATIVE_UINT64, &step) || get_attr(f, "rebuilds", H5T_NATIVE_UINT64, &rebuilds) ||
+        get_attr(f, "kick_pending", H5T_NATIVE_UINT64, &kick) ||
+        get_attr(f, "threads", H5T_NATIVE_UINT64, &threads) || get_attr(f, "time", H5T_NATIVE_DOUBLE, &time) ||
+        get_attr(f, "width", H5T_NATIVE_DOUBLE, &width) || get_attr(f, "box_height", H5T_NATIVE_DOUBLE, &box_height) ||
+        get_attr(f, "dt", H5T_NATIVE_DOUBLE, &dt))
+        return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' lacks one of its header attributes (format_version, n, step, "
+                                        "rebuilds, kick_pending, threads, time, width, box_height, dt)", path);
+    if (version != IDM_CHECKPOINT_FORMAT_VERSION)
         return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' has format version %llu, this program reads %d", path,
                         (unsigned long long)version, IDM_CHECKPOINT_FORMAT_VERSION);
-    }
-    if (n == 0 || n > 100000000ULL || !(width > 0) || dt != params->integration.dt) {
-        H5Fclose(f);
-        return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' is inconsistent with this run (n = %llu, width %g, dt %g vs %g)",
-                        path, (unsigned long long)n, width, dt, params->integration.dt);
-    }
+    if (n == 0 || n > MAX_GRAINS)
+        return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': grain count n = %llu is out of range (1..%llu)", path,
+                        (unsigned long long)n, MAX_GRAINS);
+    if (!(width > 0) || width > 100 || !(box_height >= 0) || box_height > MAX_HEIGHT || !isfinite(time) || time < 0 ||
+        threads > 1024 || kick > 1)
+        return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' has an invalid header (width %g m, box height %g m, time %g s, "
+                                        "threads %llu, kick_pending %llu)", path, width, box_height, time,
+                        (unsigned long long)threads, (unsigned long long)kick);
+    if (dt != params->integration.dt)
+        return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' was written with integration.dt = %g s, this run has %g s",
+                        path, dt, params->integration.dt);
+    /* every dataset present and of its length before memory is committed */
+    static const char *names[] = {"x", "y", "vx", "vy", "r", "x_ref", "y_ref", "fx", "fy", "id"};
+    for (int k = 0; k < 10; k++)
+        if (array_length(f, names[k]) != (int64_t)n)
+            return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': dataset '%s' is missing or does not have n = %llu values",
+                            path, names[k], (unsigned long long)n);
+    idm_status st = IDM_OK;
     size_t bytes = (size_t)n * sizeof(double);
-    double *x = malloc(bytes), *y = malloc(bytes), *vx = malloc(bytes), *vy = malloc(bytes), *r = malloc(bytes);
-    double *xr = malloc(bytes), *yr = malloc(bytes), *fx = malloc(bytes), *fy = malloc(bytes);
+    double *arrays[9] = {NULL};
     uint32_t *id = malloc((size_t)n * sizeof(uint32_t));
+    bool oom = !id;
+    for (int k = 0; k < 9; k++)
+        oom |= !(arrays[k] = malloc(bytes));
+    double *x = arrays[0], *y = arrays[1], *vx = arrays[2], *vy = arrays[3], *r = arrays[4];
+    double *xr = arrays[5], *yr = arrays[6], *fx = arrays[7], *fy = arrays[8];
     double proj[8], pref[2], run[16];
     idm_world *w = NULL;
-    if (!x || !y || !vx || !vy || !r || !xr || !yr || !fx || !fy || !id) {
-        st = idm_fail(IDM_ERR_MEMORY, "out of memory loading checkpoint '%s'", path);
+    if (oom) {
+        st = idm_fail(IDM_ERR_MEMORY, "out of memory loading checkpoint '%s' (%llu grains)", path,
+                      (unsigned long long)n);
         goto done;
     }
-    const char *names[] = {"x", "y", "vx", "vy", "r", "x_ref", "y_ref", "fx", "fy"};
-    double *arrays[] = {x, y, vx, vy, r, xr, yr, fx, fy};
-    for (int k = 0; k < 9; k++) {
-        int rc = get_array(f, names[k], H5T_NATIVE_DOUBLE, arrays[k], n, false);
+    for (int k = 0; k < 10; k++) {
+        int rc = get_array(f, names[k], k < 9 ? (void *)arrays[k] : (void *)id, n, k == 9);
         if (rc) {
             st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': dataset '%s' %s", path, names[k],
-                          rc == -2 ? "fails its checksum (corrupt)" : "is missing or has the wrong size");
+                          rc == -2 ? "fails its checksum (corrupt)" : "cannot be read");
             goto done;
         }
     }
-    if (get_array(f, "id", H5T_NATIVE_UINT32, id, n, true) || get_array(f, "projectile", H5T_NATIVE_DOUBLE, proj, 8, false) ||
-        get_array(f, "projectile_ref", H5T_NATIVE_DOUBLE, pref, 2, false) ||
-        get_array(f, "run_state", H5T_NATIVE_DOUBLE, run, 16, false)) {
-        st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': the id, projectile or run-state dataset is missing or corrupt", path);
-        goto done;
+    const char *small[] = {"projectile", "projectile_ref", "run_state"};
+    double *small_v[] = {proj, pref, run};
+    const hsize_t small_n[] = {8, 2, 16};
+    for (int k = 0; k < 3; k++) {
+        int rc = get_array(f, small[k], small_v[k], small_n[k], false);
+        if (rc) {
+            st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': dataset '%s' %s", path, small[k],
+                          rc == -2 ? "fails its checksum (corrupt)" : "is missing or does not have its size");
+            goto done;
+        }
     }
+    st = check_values(path, n, width, (const double *const *)arrays, id, proj, pref, run);
+    if (st != IDM_OK)
+        goto done;
     idm_params p = *params;
     p.integration.threads = (int)threads; /* bitwise resume needs the same thread count */
     st = idm_world_create(&w, &p, width, box_height, (int)n);
-    if (st != IDM_OK)
-        goto done;
-    for (uint64_t i = 0; i < n; i++) {
+    for (uint64_t i = 0; st == IDM_OK && i < n; i++)
         st = idm_world_add_grain(w, x[i], y[i], vx[i], vy[i], r[i], id[i]);
-        if (st != IDM_OK) {
-            st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': grain %llu is invalid", path, (unsigned long long)i);
-            goto done;
-        }
-    }
+    if (st != IDM_OK)
+        goto wrap;
     if (proj[0] != 0) {
         /* density from the saved mass so that the mass is bit-identical */
         idm_world_set_projectile(w, proj[1], proj[2], proj[3], proj[4], 2.0 * proj[5], 1.0);
@@ -218,7 +496,7 @@ idm_status idm__checkpoint_load(const char *path, const idm_params *params, idm_
     w->rebuilds = rebuilds;
     st = idm_world_restore_neighbours(w, xr, yr, pref[0], pref[1]);
     if (st != IDM_OK)
-        goto done;
+        goto wrap;
     memcpy(w->fx, fx, bytes);
     memcpy(w->fy, fy, bytes);
     w->proj.fx = proj[7];
@@ -238,13 +516,54 @@ idm_status idm__checkpoint_load(const char *path, const idm_params *params, idm_
     s->step_contact = (uint64_t)run[11];
     s->wall_before = run[12];
     s->touched_floor = run[13] != 0;
+    goto done;
+wrap: { /* a refusal from the world code: name the file */
+    char msg[1024];
+    snprintf(msg, sizeof msg, "%s", idm_last_error());
+    st = idm_fail(st == IDM_ERR_MEMORY ? st : IDM_ERR_FORMAT, "checkpoint '%s': %s", path, msg);
+}
 done:
-    H5Fclose(f);
-    free(x); free(y); free(vx); free(vy); free(r); free(xr); free(yr); free(fx); free(fy); free(id);
+    for (int k = 0; k < 9; k++)
+        free(arrays[k]);
+    free(id);
     if (st != IDM_OK) {
         idm_world_destroy(w);
         return st;
     }
     *out = w;
     return IDM_OK;
+}
+
+idm_status idm__checkpoint_load(const char *path, const idm_params *params, idm_world **out, idm__run_state *s)
+{
+    *out = NULL;
+    idm_status st = check_seal(path);
+    if (st != IDM_OK)
+        return st;
+    H5E_auto2_t func;
+    void *data;
+    H5Eget_auto2(H5E_DEFAULT, &func, &data);
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    if (fapl >= 0)
+        H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG);
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, fapl >= 0 ? fapl : H5P_DEFAULT);
+    if (fapl >= 0)
+        H5Pclose(fapl);
+    if (f < 0) {
+        st = idm_fail(IDM_ERR_FORMAT, "cannot open checkpoint '%s': HDF5 cannot read it", path);
+    } else {
+        idm__run_state rs;
+        memset(&rs, 0, sizeof rs);
+        st = load_open(path, params, f, out, &rs);
+        if (H5Fclose(f) < 0 && st == IDM_OK) {
+            idm_world_destroy(*out);
+            *out = NULL;
+            st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': closing the file failed", path);
+        }
+        if (st == IDM_OK)
+            *s = rs;
+    }
+    H5Eset_auto2(H5E_DEFAULT, func, data);
+    return st;
 }

@@ -11,7 +11,7 @@
 
 #include "impactdem/world.h"
 
-#define IDM_CHECKPOINT_FORMAT_VERSION 1
+#define IDM_CHECKPOINT_FORMAT_VERSION 2
 
 typedef struct idm__run_state {
     int contact_started;

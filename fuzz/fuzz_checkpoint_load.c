@@ -1,0 +1,81 @@
+/* Fuzz the checkpoint loader: the input as an impact-run checkpoint
+ * (idm__checkpoint_load, src/io/checkpoint.h), loaded with the default
+ * parameters (the seed corpus is written with them).
+ *
+ * Oracles beyond the sanitizers: a refused file gives no world and a
+ * message naming the file; an accepted one gives a world whose state is
+ * within the box and finite, and a run state the impact loop can use. */
+#define _GNU_SOURCE
+#include <hdf5.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fuzz_common.h"
+#include "impactdem/world.h"
+#include "io/checkpoint.h"
+
+static void fail(const char *what)
+{
+    fprintf(stderr, "fuzz_checkpoint_load: %s (%s)\n", what, idm_last_error());
+    abort();
+}
+
+/* Everything the loader opened is closed again, on every path. */
+static void check_nothing_open(void)
+{
+    ssize_t open_objects = H5Fget_obj_count((hid_t)H5F_OBJ_ALL, H5F_OBJ_ALL);
+    if (open_objects != 0) {
+        fprintf(stderr, "%zd HDF5 objects left open\n", open_objects);
+        fail("HDF5 objects left open");
+    }
+}
+
+static void check_accepted(const idm_world *w, const idm__run_state *s)
+{
+    if (w->n < 1 || !(w->width > 0) || !isfinite(w->width) || !isfinite(w->time))
+        fail("accepted a world with a bad size or clock");
+    for (int i = 0; i < w->n; i++)
+        if (!(w->r[i] > 0) || !isfinite(w->r[i]) || !isfinite(w->x[i]) || !isfinite(w->y[i]) ||
+            !isfinite(w->vx[i]) || !isfinite(w->vy[i]) || !isfinite(w->fx[i]) || !isfinite(w->fy[i]))
+            fail("accepted a world with a bad grain");
+    if (w->proj.active && (!(w->proj.r > 0) || !(w->proj.m > 0) || !isfinite(w->proj.x) || !isfinite(w->proj.y)))
+        fail("accepted a bad projectile");
+    if (s->series_bytes < 0 || s->rows < 0 || s->snapshot_index < 0 || !isfinite(s->surface_y) ||
+        !isfinite(s->wall_before))
+        fail("accepted a bad run state");
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    static int once;
+    static idm_params p;
+    if (!once) {
+        H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+        idm_params_default(&p);
+        p.integration.threads = 1;
+        once = 1;
+    }
+    const char *path = idm__fuzz_file("fuzz-checkpoint.h5", data, size);
+    idm_world *w = (idm_world *)1;
+    idm__run_state s;
+    memset(&s, 0, sizeof s);
+    idm_status st = idm__checkpoint_load(path, &p, &w, &s);
+    if (getenv("IDM_FUZZ_VERBOSE"))
+        fprintf(stderr, "status %d: %s\n", (int)st, st == IDM_OK ? "accepted" : idm_last_error());
+    check_nothing_open();
+    if (st == IDM_OK) {
+        if (!w)
+            fail("accepted without a world");
+        check_accepted(w, &s);
+        idm_world_destroy(w);
+        return 0;
+    }
+    if (w)
+        fail("a refused file left a world");
+    if (!strstr(idm_last_error(), path))
+        fail("the message does not name the file");
+    return 0;
+}
