@@ -1,12 +1,799 @@
-/* `impactdem reproduce`: placeholder, filled in below. */
-#include <stdio.h>
+/* `impactdem reproduce --scale quick|paper|tiny --out DIR`: the paper end to
+ * end. Writes the built-in plan of the scale to DIR/plan.ini (and the
+ * mass-model side study to DIR/sphere/plan.ini), prints their estimated
+ * cost, runs both sweeps, analyses DIR/runs (figures fig1..fig7 into DIR)
+ * and DIR/sphere/runs, and writes DIR/REPORT.md: every number the paper
+ * states beside the reproduced one, with its standard error, the number of
+ * runs and whether the two agree within the combined error.
+ *
+ * The plans are fixed text, so that a scale means the same runs every time
+ * and a second invocation continues the first (a DIR holding the plan of
+ * another scale is refused rather than mixed). Their rationale is in
+ * docs/sweeps.md.
+ */
+#include <cJSON.h>
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
 
 #include "cli.h"
+#include "impactdem/analyze.h"
+#include "impactdem/fit.h"
+#include "impactdem/model.h"
+#include "impactdem/version.h"
+#include "mpi_wrap.h"
+#include "sweep_cli.h"
+
+/* ------------------------------------------------------------ plans */
+
+static const char PAPER_MAIN[] =
+    "; impactdem reproduce --scale paper: the grid of Seguin et al. (EPL 2009), figs. 2, 3 and 7\n"
+    "; five impact speeds per series, v_i/V from 0.3 to 6 (V = sqrt(rho g d / rho_g))\n"
+    "[sweep.rho0.5]\n"
+    "d = 0.02, 0.03, 0.04, 0.06, 0.08, 0.1\n"
+    "rho_ratio = 0.5\n"
+    "vi_over_V = 0.3, 1, 2, 4, 6\n"
+    "[sweep.rho1]\n"
+    "d = 0.02, 0.03, 0.04, 0.07\n"
+    "rho_ratio = 1\n"
+    "vi_over_V = 0.3, 1, 2, 4, 6\n"
+    "[sweep.rho1.5]\n"
+    "d = 0.03\n"
+    "rho_ratio = 1.5\n"
+    "vi_over_V = 0.3, 1, 2, 4, 6\n"
+    "[sweep.rho2]\n"
+    "d = 0.02, 0.03\n"
+    "rho_ratio = 2\n"
+    "vi_over_V = 0.3, 1, 2, 4, 6\n"
+    "[sweep.rho3]\n"
+    "d = 0.02\n"
+    "rho_ratio = 3\n"
+    "vi_over_V = 0.3, 1, 2, 4, 6\n"
+    "[sweep.rho4]\n"
+    "d = 0.03\n"
+    "rho_ratio = 4\n"
+    "vi_over_V = 0.3, 1, 2, 4, 6\n"
+    "[sweep.rho6]\n"
+    "d = 0.02\n"
+    "rho_ratio = 6\n"
+    "vi_over_V = 0.3, 1, 2, 4, 6\n"
+    "[impact]\n"
+    "checkpoint_minutes = 10\n";
+
+static const char PAPER_SPHERE[] =
+    "; impactdem reproduce --scale paper: side study, projectile and grains with the mass of a sphere\n"
+    "[sweep]\n"
+    "d = 0.02, 0.03\n"
+    "rho_ratio = 1\n"
+    "vi_over_V = 0.3, 1, 2\n"
+    "[mass]\n"
+    "model = sphere\n"
+    "[impact]\n"
+    "checkpoint_minutes = 10\n";
+
+static const char QUICK_MAIN[] =
+    "; impactdem reproduce --scale quick: small diameters (6-16 d_g) so that the whole reproduction\n"
+    "; runs in under an hour on 2 cores; three impact speeds per series, v_i/V = 1, 3, 6\n"
+    "[sweep.rho1]\n"
+    "; fig. 2: several diameters at rho = rho_g\n"
+    "d = 0.006, 0.008, 0.010, 0.012, 0.016\n"
+    "rho_ratio = 1\n"
+    "vi_over_V = 1, 3, 6\n"
+    "[sweep.rho_d8]\n"
+    "; fig. 3: density ratios at d = 8 d_g\n"
+    "d = 0.008\n"
+    "rho_ratio = 0.5, 2, 4\n"
+    "vi_over_V = 1, 3, 6\n"
+    "[sweep.rho_d12]\n"
+    "d = 0.012\n"
+    "rho_ratio = 0.5, 2\n"
+    "vi_over_V = 1, 3, 6\n"
+    "[impact]\n"
+    "; a cap: no run of this grid should need more than 0.25 s (eq. 4.2 + stop_hold)\n"
+    "max_time = 0.4\n"
+    "checkpoint_minutes = 5\n";
+
+static const char QUICK_SPHERE[] =
+    "; impactdem reproduce --scale quick: side study, projectile and grains with the mass of a sphere\n"
+    "[sweep]\n"
+    "d = 0.006, 0.008\n"
+    "rho_ratio = 1\n"
+    "vi_over_V = 1, 3\n"
+    "[mass]\n"
+    "model = sphere\n"
+    "[impact]\n"
+    "max_time = 0.4\n"
+    "checkpoint_minutes = 5\n";
+
+static const char TINY_MAIN[] =
+    "; impactdem reproduce --scale tiny: a check of the pipeline for CI, not of the physics:\n"
+    "; four runs on one bed of a few hundred grains, each cut at impact.max_time = 20 ms\n"
+    "[sweep]\n"
+    "d = 0.004, 0.005\n"
+    "rho_ratio = 1\n"
+    "vi = 0.3, 0.8\n"
+    "[bed]\n"
+    "; both diameters on one 40 mm bed (8 d for d = 5 mm)\n"
+    "min_width = 0.04\n"
+    "[impact]\n"
+    "max_time = 0.02\n"
+    "stop_hold = 0.005\n"
+    "checkpoint_minutes = 0\n"
+    "[integration]\n"
+    "; beds of a few hundred grains: one thread is fastest, and CI runs tests side by side\n"
+    "threads = 1\n";
+
+static const char TINY_SPHERE[] =
+    "; impactdem reproduce --scale tiny: side study, projectile and grains with the mass of a sphere\n"
+    "[sweep]\n"
+    "d = 0.004, 0.005\n"
+    "rho_ratio = 1\n"
+    "vi = 0.3, 0.5\n"
+    "[bed]\n"
+    "min_width = 0.04\n"
+    "[mass]\n"
+    "model = sphere\n"
+    "[impact]\n"
+    "max_time = 0.02\n"
+    "stop_hold = 0.005\n"
+    "checkpoint_minutes = 0\n"
+    "[integration]\n"
+    "; beds of a few hundred grains: one thread is fastest, and CI runs tests side by side\n"
+    "threads = 1\n";
+
+static const char QUICK_COST[] =
+    "The quick scale keeps the paper's physics (grains, contact law, time step, bed preparation) but not its "
+    "grid. What that costs: (i) the projectiles are 6 to 16 grains wide instead of 20 to 100, so the sphere "
+    "meets far fewer grains, force fluctuations are relatively larger and the continuum scalings (d_1 "
+    "proportional to d, F_z proportional to z) are less settled: alpha, beta and the force prefactors may "
+    "differ from the paper's because of the scale itself, not only by chance; (ii) three impact speeds per "
+    "series instead of five, v_i/V = 1, 3, 6 without the paper's slow 0.3: the low-speed branch of fig. 7 is "
+    "reduced to one point per series, and each force line of fig. 4 rests on at most three runs, so a_z, a_v "
+    "and d_1 have few degrees of freedom and wide errors, and a depth reached by fewer than three runs of a "
+    "group is dropped; (iii) four density ratios, at two diameters only, instead of seven at up to six "
+    "diameters: beta rests on fewer independent points; (iv) one bed seed and one drop abscissa per run: the "
+    "run-to-run scatter at fixed parameters is not sampled, so the standard errors are those of the fits "
+    "alone. Agreement or disagreement below is therefore weaker evidence than at the paper scale.";
+
+static const char TINY_COST[] =
+    "The tiny scale is a test of the pipeline, not a reproduction: four runs on one bed of a few hundred "
+    "grains, at a single density ratio, each cut at impact.max_time = 20 ms, before most projectiles have "
+    "stopped, so delta and t_s below are the depth and time at the cut, not the paper's stopping depth and "
+    "time. beta, A, the force decomposition and the t_s plateau cannot be determined and are reported as "
+    "such; any number that does come out (alpha) says nothing about the paper.";
+
+typedef struct scale_def {
+    const char *name;
+    const char *main_plan, *sphere_plan;
+    const char *cost_text; /* NULL: the paper's grid */
+} scale_def;
+
+static const scale_def SCALES[] = {
+    {"paper", PAPER_MAIN, PAPER_SPHERE, NULL},
+    {"quick", QUICK_MAIN, QUICK_SPHERE, QUICK_COST},
+    {"tiny", TINY_MAIN, TINY_SPHERE, TINY_COST},
+};
+
+static const char *HELP =
+    "usage: impactdem reproduce --scale quick|paper|tiny --out DIR [--workers N] [--threads T] [--dry-run] [--quiet]\n"
+    "Writes the built-in plan of the scale to DIR/plan.ini (and the mass_model = sphere side study to\n"
+    "DIR/sphere/plan.ini), prints their estimated cost, runs both sweeps (continuing a previous\n"
+    "invocation), analyses the runs (fig1..fig7.png into DIR) and writes DIR/REPORT.md: every number the\n"
+    "paper states beside the reproduced value, its standard error, the runs behind it and whether they agree.\n"
+    "  --scale S     paper: the paper's grid (about two days here); quick: small diameters, under an hour\n"
+    "                on 2 cores; tiny: 4 + 4 runs of a few hundred grains (CI, under a minute)\n"
+    "  --out DIR     output folder\n"
+    "  --workers N   local worker processes (default 1; see impactdem sweep)\n"
+    "  --threads T   OpenMP threads per run (default: the cores / workers)\n"
+    "  --dry-run     write the plans and print the runs, beds and estimated cost; run nothing\n"
+    "  --quiet       no progress lines\n"
+    "  --help        this text\n";
+
+/* --------------------------------------------------------- utilities */
+
+static int make_dir(const char *dir)
+{
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "impactdem reproduce: error: cannot create '%s': %s\n", dir, strerror(errno));
+        return 1;
+    }
+    return 0;
+}
+
+static char *slurp(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    char *b = n >= 0 ? malloc((size_t)n + 1) : NULL;
+    if (b && fread(b, 1, (size_t)n, f) != (size_t)n) {
+        free(b);
+        b = NULL;
+    }
+    if (b)
+        b[n] = '\0';
+    fclose(f);
+    return b;
+}
+
+/* Write the plan, or check that the one there is the same. */
+static int put_plan(const char *path, const char *text, const char *scale)
+{
+    char *old = slurp(path);
+    if (old) {
+        int same = strcmp(old, text) == 0;
+        free(old);
+        if (same)
+            return 0;
+        fprintf(stderr, "impactdem reproduce: error: '%s' exists and is not the plan of --scale %s: this folder "
+                        "holds another reproduction; use another --out\n", path, scale);
+        return 2;
+    }
+    FILE *f = fopen(path, "w");
+    if (!f || fputs(text, f) < 0 || fclose(f) != 0) {
+        fprintf(stderr, "impactdem reproduce: error: cannot write '%s': %s\n", path, strerror(errno));
+        return 1;
+    }
+    return 0;
+}
+
+static void print_cost(const char *what, const idm_sweep_plan *plan)
+{
+    double rs, bs;
+    idm_sweep_plan_cost(plan, &rs, &bs);
+    double s = (rs + bs) * IDM_SWEEP_NS_PER_STEP * 1e-9;
+    printf("%s: %d runs, %d beds, estimated %.3g particle-steps = %.2f h at %g ns per particle-step (2 threads)\n",
+           what, plan->n_runs, plan->n_beds, rs + bs, s / 3600.0, IDM_SWEEP_NS_PER_STEP);
+}
+
+/* -------------------------------------------------------- the report */
+
+typedef struct row {
+    const char *quantity;
+    double paper, paper_se;
+    const char *paper_text;
+    idm_estimate est;
+} row;
+
+static void fmt_num(char *out, size_t n, double v)
+{
+    if (isfinite(v))
+        snprintf(out, n, "%.3g", v);
+    else
+        snprintf(out, n, "null");
+}
+
+static void put_row(FILE *f, const row *r)
+{
+    char v[32], s[32];
+    fmt_num(v, sizeof v, r->est.ok ? r->est.value : NAN);
+    fmt_num(s, sizeof s, r->est.ok ? r->est.se : NAN);
+    const char *agree = "not determined";
+    char bound[64] = "";
+    if (r->est.ok && isfinite(r->est.value) && isfinite(r->est.se)) {
+        double tol = 2.0 * sqrt(r->est.se * r->est.se + r->paper_se * r->paper_se);
+        agree = fabs(r->est.value - r->paper) <= tol ? "yes" : "no";
+        snprintf(bound, sizeof bound, " (|%.3g| vs %.3g)", r->est.value - r->paper, tol);
+    }
+    fprintf(f, "| %s | %s | %s | %s | %d | %s%s", r->quantity, r->paper_text, v, s, r->est.n, agree, bound);
+    if (!r->est.ok && r->est.reason[0])
+        fprintf(f, ": %s", r->est.reason);
+    fprintf(f, " |\n");
+}
+
+/* d_1/d = c rho/rho_g over the groups (fig. 5c). */
+static idm_estimate fit_d1_slope(const idm_analysis *a)
+{
+    idm_estimate e = {0};
+    e.value = e.se = NAN;
+    double *x = malloc((size_t)(a->n_groups + 1) * sizeof *x), *y = malloc((size_t)(a->n_groups + 1) * sizeof *y);
+    int n = 0;
+    for (int k = 0; x && y && k < a->n_groups; k++)
+        if (a->groups[k].d1_over_d.ok) {
+            x[n] = a->groups[k].rho_ratio;
+            y[n++] = a->groups[k].d1_over_d.value;
+        }
+    e.n = n;
+    idm_line_fit lf;
+    if (n >= 2 && idm_fit_proportional(x, y, n, &lf) == IDM_OK) {
+        e.ok = true;
+        e.value = lf.slope;
+        e.se = lf.slope_se;
+    } else {
+        snprintf(e.reason, sizeof e.reason, "needs d_1/d of at least 2 groups (d, rho/rho_g), have %d", n);
+    }
+    free(x);
+    free(y);
+    return e;
+}
+
+/* A model check as an estimate-like row: the largest |relative error|. */
+static void put_check_row(FILE *f, const char *quantity, const char *paper, const idm_model_check *c, bool t_s,
+                          double tol)
+{
+    if (!c->ok || c->n == 0) {
+        fprintf(f, "| %s | %s | null | – | %d | not determined: %s |\n", quantity, paper, c->n, c->reason);
+        return;
+    }
+    double mx = t_s ? c->t_s_max_abs : c->delta_max_abs, within = t_s ? c->t_s_within : c->delta_within;
+    double med = t_s ? c->t_s_median_abs : c->delta_median_abs;
+    fprintf(f, "| %s | %s | max %.0f %%, median %.0f %%, %.0f %% of runs within | – | %d | %s |\n", quantity, paper,
+            100 * mx, 100 * med, 100 * within, c->n, mx <= tol ? "yes" : "no");
+}
+
+typedef struct collapse {
+    int n;
+    bool ok;
+    double alpha, alpha_se, scatter; /* rms residual of ln(delta/d) about the common power law */
+    int n_d;
+    double d[8], offset[8];           /* mean residual per diameter (ln) */
+    int count[8];
+} collapse;
+
+/* Fig. 2 collapse over the runs at rho = rho_g whose d is one of `ds`. */
+static collapse measure_collapse(const idm_run_set *s, const double *ds, int nds)
+{
+    collapse c;
+    memset(&c, 0, sizeof c);
+    c.alpha = c.alpha_se = c.scatter = NAN;
+    int n = s->n;
+    double *x = malloc((size_t)(n + 1) * sizeof *x), *y = malloc((size_t)(n + 1) * sizeof *y);
+    int *which = malloc((size_t)(n + 1) * sizeof *which);
+    if (!x || !y || !which)
+        goto out;
+    c.n_d = nds < 8 ? nds : 8;
+    for (int j = 0; j < c.n_d; j++)
+        c.d[j] = ds[j];
+    for (int i = 0; i < n; i++) {
+        const idm_run *r = &s->runs[i];
+        if (fabs(r->rho_ratio - 1.0) > 1e-6 || !(r->delta > 0) || !(r->H > 0))
+            continue;
+        int j = -1;
+        for (int q = 0; q < c.n_d; q++)
+            if (fabs(r->d - ds[q]) <= 1e-6 * ds[q])
+                j = q;
+        if (j < 0)
+            continue;
+        x[c.n] = r->H / r->d;
+        y[c.n] = r->delta / r->d;
+        which[c.n++] = j;
+    }
+    idm_power_fit pf;
+    if (c.n >= 3 && idm_fit_power(x, y, c.n, &pf) == IDM_OK) {
+        c.ok = true;
+        c.alpha = pf.exponent;
+        c.alpha_se = pf.exponent_se;
+        double ss = 0;
+        double sum[8] = {0};
+        for (int i = 0; i < c.n; i++) {
+            double res = log(y[i]) - (pf.log_prefactor + pf.exponent * log(x[i]));
+            ss += res * res;
+            sum[which[i]] += res;
+            c.count[which[i]]++;
+        }
+        c.scatter = sqrt(ss / c.n);
+        for (int j = 0; j < c.n_d; j++)
+            c.offset[j] = c.count[j] ? sum[j] / c.count[j] : NAN;
+    } else {
+        for (int i = 0; i < c.n; i++)
+            c.count[which[i]]++;
+    }
+out:
+    free(x);
+    free(y);
+    free(which);
+    return c;
+}
+
+static void put_collapse(FILE *f, const char *model, const collapse *c)
+{
+    fprintf(f, "| %s | %d |", model, c->n);
+    if (c->ok)
+        fprintf(f, " %.3g ± %.2g | %.3g |", c->alpha, c->alpha_se, c->scatter);
+    else
+        fprintf(f, " null (fewer than 3 runs) | null |");
+    for (int j = 0; j < c->n_d; j++) {
+        if (c->count[j] && isfinite(c->offset[j]))
+            fprintf(f, " %.3g (%d runs)%s", exp(c->offset[j]), c->count[j], j + 1 < c->n_d ? ";" : "");
+        else
+            fprintf(f, " – (%d runs)%s", c->count[j], j + 1 < c->n_d ? ";" : "");
+    }
+    fprintf(f, " |\n");
+}
+
+/* Number of runs of a set whose summary says it hit the time limit or the floor. */
+static void count_stops(const idm_run_set *s, int *time_limit, int *floor_hits)
+{
+    *time_limit = *floor_hits = 0;
+    for (int i = 0; i < s->n; i++) {
+        char p[4200];
+        snprintf(p, sizeof p, "%s/summary.json", s->runs[i].dir);
+        char *t = slurp(p);
+        cJSON *j = t ? cJSON_Parse(t) : NULL;
+        free(t);
+        if (!j)
+            continue;
+        cJSON *sr = cJSON_GetObjectItemCaseSensitive(j, "stop_reason");
+        if (cJSON_IsString(sr) && strstr(sr->valuestring, "time limit"))
+            (*time_limit)++;
+        if (cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(j, "touched_floor")))
+            (*floor_hits)++;
+        cJSON_Delete(j);
+    }
+}
+
+static void put_config(FILE *f, const idm_sweep_plan *plan)
+{
+    const idm_params *p = &plan->params;
+    const double dg = p->material.grain_diameter;
+    fprintf(f, "- Mass model: **%s**. ", idm_mass_model_name(p->mass.model));
+    if (p->mass.model == IDM_MASS_SLAB)
+        fprintf(f, "Every body (grains and projectile) is a disk of thickness t = slab_factor d_g = %.3g mm: "
+                   "m = rho (pi d^2/4) t, so that a d_g grain has the mass of a d_g sphere (%.3g mg) and the "
+                   "density ratio rho/rho_g is also the ratio of masses per unit area, the quantity a 2D "
+                   "simulation feels.\n",
+                1e3 * p->mass.slab_factor * dg, 1e6 * idm_params_grain_mass(p, dg));
+    else
+        fprintf(f, "Every body has the mass of a sphere, m = rho pi d^3/6.\n");
+    fprintf(f, "- Contact: dissipative Hertz, normal only, no friction (F = k xi^{3/2} + gamma dxi/dt), k_ref = "
+               "%.3g N/m^1.5 (%s), gamma = %g kg/s%s.\n",
+            idm_params_k_ref(p), p->contact.k > 0 ? "given" : "k = (2/3) E* sqrt(2 d_g)", p->contact.gamma,
+            p->contact.clamp_attraction ? ", total normal force clamped at >= 0" : "");
+    fprintf(f, "- Integration: velocity Verlet, dt = %g s, g = %g m/s^2.\n", p->integration.dt, p->integration.gravity);
+    fprintf(f, "- Beds: grains uniform in [%g, %g] d_g, d_g = %g mm, rho_g = %g kg/m^3, sedimented (docs/bed.md); "
+               "width = max(%g d, %g m), height = max(delta_est + %g d, %g d) with delta_est from eq. (2.1) of the "
+               "paper (docs/sweeps.md).\n",
+            p->bed.diameter_min, p->bed.diameter_max, 1e3 * dg, p->material.grain_density, plan->rules.width_factor,
+            plan->rules.min_width, plan->rules.margin_factor, plan->rules.min_height_factor);
+    fprintf(f, "- Runs: the projectile starts %g d_g above the first grain below it at x0 with the speed gravity turns "
+               "into v_i at contact; stop when the maximum depth has not changed for %g s and |v| < %g m/s, or at "
+               "%g s after contact.\n\n",
+            p->impact.gap, p->impact.stop_hold, p->impact.stop_speed, p->impact.max_time);
+    fprintf(f, "Every parameter of the runs (the plan's engine configuration):\n\n| parameter | value |\n|---|---|\n");
+    const char *sec, *key;
+    char value[64];
+    for (int i = 0; idm_params_entry(p, i, &sec, &key, value, sizeof value); i++) {
+        if (strcmp(sec, "impact") == 0 && (strcmp(key, "diameter") == 0 || strcmp(key, "density_ratio") == 0 ||
+                                          strcmp(key, "impact_speed") == 0 || strcmp(key, "x0") == 0))
+            continue; /* set per run */
+        if (strcmp(sec, "bed") == 0 && (strcmp(key, "width") == 0 || strcmp(key, "height") == 0 ||
+                                       strcmp(key, "grains") == 0 || strcmp(key, "seed") == 0))
+            continue;
+        char *end;
+        double v = strtod(value, &end);
+        if (end != value && *end == '\0')
+            fprintf(f, "| %s.%s | %.6g |\n", sec, key, v);
+        else
+            fprintf(f, "| %s.%s | %s |\n", sec, key, value);
+    }
+    fputc('\n', f);
+}
+
+static int write_report(const char *dir, const scale_def *sc, const idm_sweep_plan *mp, const idm_sweep_plan *sp,
+                        const idm_sweep_report *mr, const idm_sweep_report *sr, const idm_run_set *ms,
+                        const idm_analysis *ma, const idm_run_set *ss, double wall)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/REPORT.md", dir);
+    FILE *f = fopen(path, "w");
+    if (!f) {
+        fprintf(stderr, "impactdem reproduce: error: cannot write '%s': %s\n", path, strerror(errno));
+        return 1;
+    }
+    char now[40];
+    time_t t = time(NULL);
+    struct tm tm;
+    gmtime_r(&t, &tm);
+    strftime(now, sizeof now, "%Y-%m-%d %H:%M UTC", &tm);
+    double rs, bs;
+    idm_sweep_plan_cost(mp, &rs, &bs);
+    fprintf(f, "# Reproduction of Seguin, Bertho, Gondret & Crassous, EPL 2009: scale `%s`\n\n", sc->name);
+    fprintf(f, "impactdem %s, %s. Plan: `plan.ini` (%d runs in %d series, %d beds); runs in `runs/`, figures "
+               "`fig1.png` ... `fig7.png` and `analysis.json` here; side study in `sphere/`. Estimated cost %.3g "
+               "particle-steps (%.2f h at %g ns per particle-step); this invocation took %.0f s of wall time.\n\n",
+            IDM_VERSION_STRING, now, mp->n_runs, mp->n_series, mp->n_beds, rs + bs,
+            (rs + bs) * IDM_SWEEP_NS_PER_STEP * 1e-9 / 3600, IDM_SWEEP_NS_PER_STEP, wall);
+    int tl, fl;
+    count_stops(ms, &tl, &fl);
+    fprintf(f, "Runs: %d done, %d failed, %d not finished (of %d); %d analysed, %d skipped by the analysis. "
+               "%d stopped at the time limit impact.max_time (their delta and t_s are the depth and time at the limit, "
+               "not at the stop); %d reached the floor of the bed.\n\n",
+            mr->done, mr->failed, mr->pending, mr->runs, ms->n, ms->n_skipped, tl, fl);
+    if (sc->cost_text)
+        fprintf(f, "## What this scale gives up\n\n%s\n\n", sc->cost_text);
+
+    fprintf(f, "## The paper's numbers\n\n");
+    fprintf(f, "Agreement: |x - x_paper| <= 2 sqrt(s^2 + s_paper^2), s the standard error of the fit (statistical "
+               "only: see docs/analysis.md), s_paper the paper's stated error; where the paper writes only "
+               "\"≈\" we take half a unit of its last digit (0.05). \"not determined\": too few runs for the fit "
+               "(the reason is given); no number is substituted.\n\n");
+    fprintf(f, "| quantity | paper | reproduced | stderr | n | agrees |\n|---|---|---|---|---|---|\n");
+    row rows[] = {
+        {"alpha: delta/d ∝ (H/d)^alpha at rho = rho_g (fig. 2)", 0.31, 0.02, "0.31 ± 0.02", ma->alpha},
+        {"beta: (delta/d)(H/d)^-alpha ∝ (rho/rho_g)^beta (fig. 3)", 0.74, 0.02, "0.74 ± 0.02", ma->beta},
+        {"A of eq. (2.1), joint fit", 0.92, 0.02, "0.92 ± 0.02", ma->A},
+        {"alpha of the joint fit of eq. (2.1)", 0.31, 0.02, "0.31 ± 0.02", ma->alpha_joint},
+        {"beta of the joint fit of eq. (2.1)", 0.74, 0.02, "0.74 ± 0.02", ma->beta_joint},
+        {"a_z of eq. (4.2) (fig. 6)", 1.0, 0.1, "1 ± 0.1", ma->a_z},
+        {"a_v of eq. (4.2) (fig. 5)", 0.8, 0.1, "0.8 ± 0.1", ma->a_v},
+        {"d_1/d at rho = rho_g (fig. 5b)", 1.3, 0.05, "≈ 1.3", ma->d1_over_d},
+        {"c of d_1/d = c rho/rho_g (fig. 5c)", 1.2, 0.05, "≈ 1.2", fit_d1_slope(ma)},
+        {"t_s/tau_z plateau, v_i/V > 2 (fig. 7)", 1.7, 0.05, "≈ 1.7", ma->ts_plateau},
+    };
+    for (size_t i = 0; i < sizeof rows / sizeof rows[0]; i++)
+        put_row(f, &rows[i]);
+    put_check_row(f, "eq. (4.2) with a_z = 1, a_v = 0.8: t_s against the runs", "within 20 %", &ma->check_paper, true,
+                  0.2);
+    put_check_row(f, "eq. (4.2) with a_z = 1, a_v = 0.8: delta against the runs", "within 50 %", &ma->check_paper,
+                  false, 0.5);
+    put_check_row(f, "eq. (4.2) with the fitted a_z, a_v: t_s", "within 20 %", &ma->check_fitted, true, 0.2);
+    put_check_row(f, "eq. (4.2) with the fitted a_z, a_v: delta", "within 50 %", &ma->check_fitted, false, 0.5);
+    fprintf(f, "\nThe model rows agree when every compared run is within the paper's bound (the largest relative "
+               "error is shown). The c of fig. 5c is fitted here over every (d, rho/rho_g) group with a d_1, the "
+               "paper's over d = 20 d_g; d_1 is the mean over the depths 1, 1.5 and 2 d (docs/analysis.md).\n\n");
+
+    fprintf(f, "## Side study: mass_model = sphere\n\n");
+    double ds[8];
+    int nds = 0;
+    for (int i = 0; i < sp->n_runs && nds < 8; i++) {
+        bool seen = false;
+        for (int j = 0; j < nds; j++)
+            seen |= fabs(ds[j] - sp->runs[i].d) <= 1e-9;
+        if (!seen)
+            ds[nds++] = sp->runs[i].d;
+    }
+    collapse cs = measure_collapse(ms, ds, nds), cp = measure_collapse(ss, ds, nds);
+    fprintf(f, "`sphere/plan.ini`: %d runs at rho = rho_g over d =", sp->n_runs);
+    for (int j = 0; j < nds; j++)
+        fprintf(f, " %g%s", 1e3 * ds[j], j + 1 < nds ? "," : " mm");
+    fprintf(f, " with [mass] model = sphere (%d done, %d failed, %d not finished), against the runs of the main sweep "
+               "at the same d and rho (slab model). In 2D what sets the dynamics is the mass per unit area: with "
+               "the sphere model the projectile carries (2/3) rho d per unit area against (2/3) rho_g d_g for a "
+               "grain, so its effective density ratio is (rho/rho_g)(d/d_g) and grows with d; the slab model keeps "
+               "it at rho/rho_g for every d. At equal H/d the sphere model should then put the larger projectile "
+               "deeper, by about (d_2/d_1)^0.74 from eq. (2.1)",
+            sr->done, sr->failed, sr->pending);
+    if (nds >= 2)
+        fprintf(f, " = %.3g for these diameters", pow(ds[nds - 1] / ds[0], IDM_SWEEP_EQ21_BETA));
+    fprintf(f, ", and the curves of fig. 2 separate instead of collapsing.\n\n");
+    fprintf(f, "| mass model | runs | alpha over these runs | rms scatter of ln(delta/d) about the common power law | "
+               "delta/d over the common law, per d (1 = on it) |\n|---|---|---|---|---|\n");
+    put_collapse(f, "slab (main sweep)", &cs);
+    put_collapse(f, "sphere", &cp);
+    if (cs.ok && cp.ok && nds >= 2 && cs.count[0] && cs.count[nds - 1] && cp.count[0] && cp.count[nds - 1])
+        fprintf(f, "\nSeparation between the smallest and the largest d at equal H/d: slab %.3g, sphere %.3g "
+                   "(ratio of their delta/d over the common law; 1 = collapse).\n",
+                exp(cs.offset[nds - 1] - cs.offset[0]), exp(cp.offset[nds - 1] - cp.offset[0]));
+    fprintf(f, "\n");
+
+    fprintf(f, "## Modelling choices\n\n");
+    put_config(f, mp);
+    fprintf(f, "The side study differs only by [mass] model = sphere (and its own beds, whose grains then also have "
+               "sphere masses).\n\n");
+
+    fprintf(f, "## Every run\n\n| run | d (mm) | rho/rho_g | v_i/V | H/d | delta/d | t_s/tau_z |\n"
+               "|---|---|---|---|---|---|---|\n");
+    for (int i = 0; i < ms->n; i++) {
+        const idm_run *r = &ms->runs[i];
+        fprintf(f, "| %s | %g | %g | %.3g | %.3g | %.3g | %.3g |\n", r->name, 1e3 * r->d, r->rho_ratio,
+                ma->v_i_over_V[i], ma->H_over_d[i], ma->delta_over_d[i], ma->t_s_over_tau_z[i]);
+    }
+    for (int i = 0; i < ms->n_failed; i++)
+        fprintf(f, "| %s | failed: see its failed.json | | | | | |\n", ms->failed[i]);
+    fprintf(f, "\nsweep.json lists every run of the plan with its state; analysis.json holds the full analysis.\n");
+    int bad = ferror(f);
+    if (fclose(f) != 0 || bad) {
+        fprintf(stderr, "impactdem reproduce: error: writing '%s' failed\n", path);
+        return 1;
+    }
+    return 0;
+}
+
+/* Analyse one sweep folder: load DIR/runs, fit, figures into `figdir` (NULL: none). */
+static int analyse(const char *runs_dir, const char *figdir, bool quiet, idm_run_set *set, idm_analysis *a)
+{
+    idm_status st = idm_runs_load(runs_dir, set);
+    if (st != IDM_OK) {
+        fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+        return 1;
+    }
+    idm_analysis_options ao;
+    idm_analysis_options_default(&ao);
+    st = idm_analysis_run(set, &ao, a);
+    if (st != IDM_OK) {
+        fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+        idm_runs_free(set);
+        return 1;
+    }
+    if (figdir) {
+        st = idm_analysis_write_figures(set, a, figdir, true, quiet ? NULL : stderr);
+        if (st != IDM_OK) {
+            fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+            idm_analysis_free(a);
+            idm_runs_free(set);
+            return 1;
+        }
+    }
+    return 0;
+}
 
 int cmd_reproduce(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "impactdem reproduce: error: not implemented yet\n");
-    return 2;
+    enum { O_SCALE = 1, O_OUT, O_WORKERS, O_THREADS, O_DRY, O_QUIET, O_HELP };
+    static const struct option opts[] = {{"scale", required_argument, 0, O_SCALE},
+                                         {"out", required_argument, 0, O_OUT},
+                                         {"workers", required_argument, 0, O_WORKERS},
+                                         {"threads", required_argument, 0, O_THREADS},
+                                         {"dry-run", no_argument, 0, O_DRY},
+                                         {"quiet", no_argument, 0, O_QUIET},
+                                         {"help", no_argument, 0, O_HELP},
+                                         {0, 0, 0, 0}};
+    const scale_def *sc = NULL;
+    const char *out = NULL;
+    long workers = 1, threads = 0;
+    bool dry = false, quiet = false;
+    int opt;
+    while ((opt = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+        switch (opt) {
+        case O_SCALE:
+            for (size_t i = 0; i < sizeof SCALES / sizeof SCALES[0]; i++)
+                if (strcmp(optarg, SCALES[i].name) == 0)
+                    sc = &SCALES[i];
+            if (!sc) {
+                fprintf(stderr, "impactdem reproduce: error: --scale '%s': expected quick, paper or tiny\n", optarg);
+                return 2;
+            }
+            break;
+        case O_OUT: out = optarg; break;
+        case O_WORKERS:
+            if (!cli_parse_int("--workers", optarg, &workers)) return 2;
+            if (workers < 1 || workers > 1024) {
+                fprintf(stderr, "impactdem reproduce: error: --workers %ld: must be between 1 and 1024\n", workers);
+                return 2;
+            }
+            break;
+        case O_THREADS:
+            if (!cli_parse_int("--threads", optarg, &threads)) return 2;
+            if (threads < 1 || threads > 1024) {
+                fprintf(stderr, "impactdem reproduce: error: --threads %ld: must be between 1 and 1024\n", threads);
+                return 2;
+            }
+            break;
+        case O_DRY: dry = true; break;
+        case O_QUIET: quiet = true; break;
+        case O_HELP: fputs(HELP, stdout); return 0;
+        default: fputs(HELP, stderr); return 2;
+        }
+    }
+    if (optind < argc) {
+        fprintf(stderr, "impactdem reproduce: error: unexpected argument '%s'\n", argv[optind]);
+        return 2;
+    }
+    if (!sc || !out) {
+        fprintf(stderr, "impactdem reproduce: error: --scale and --out are required\n%s", HELP);
+        return 2;
+    }
+    if (strlen(out) > 3000) {
+        fprintf(stderr, "impactdem reproduce: error: --out path too long\n");
+        return 2;
+    }
+    idm_sweep_comm comm = {.rank = 0, .size = 1};
+    int rc = dry ? 0 : cli_mpi_init(&argc, &argv, &comm);
+    if (rc)
+        return rc;
+    if (comm.size > 1 && workers > 1) {
+        if (comm.rank == 0)
+            fprintf(stderr, "impactdem reproduce: error: --workers does not combine with mpirun: use -np\n");
+        cli_mpi_finalize();
+        return 2;
+    }
+    const bool rank0 = comm.rank == 0;
+    const double t0 = (double)time(NULL);
+    char main_plan[3100], sphere_dir[3100], sphere_plan[3200];
+    snprintf(main_plan, sizeof main_plan, "%s/plan.ini", out);
+    snprintf(sphere_dir, sizeof sphere_dir, "%s/sphere", out);
+    snprintf(sphere_plan, sizeof sphere_plan, "%s/plan.ini", sphere_dir);
+    if (rank0) {
+        rc = make_dir(out);
+        if (!rc)
+            rc = make_dir(sphere_dir);
+        if (!rc)
+            rc = put_plan(main_plan, sc->main_plan, sc->name);
+        if (!rc)
+            rc = put_plan(sphere_plan, sc->sphere_plan, sc->name);
+    }
+    if (comm.size > 1) {
+        int flag = rc;
+        comm.allreduce_max(comm.user, &flag, 1);
+        rc = flag;
+    }
+    if (rc) {
+        cli_mpi_finalize();
+        return rc;
+    }
+    idm_sweep_plan mp, sp;
+    if (idm_sweep_plan_load(main_plan, &mp) != IDM_OK) {
+        if (rank0)
+            fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+        cli_mpi_finalize();
+        return 1;
+    }
+    if (idm_sweep_plan_load(sphere_plan, &sp) != IDM_OK) {
+        if (rank0)
+            fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+        idm_sweep_plan_free(&mp);
+        cli_mpi_finalize();
+        return 1;
+    }
+    if (rank0) {
+        printf("reproduce --scale %s into %s\n", sc->name, out);
+        print_cost("  main sweep (plan.ini)", &mp);
+        print_cost("  side study (sphere/plan.ini)", &sp);
+        fflush(stdout);
+    }
+    if (dry) {
+        idm_sweep_plan_print(&mp, out, IDM_SWEEP_NS_PER_STEP, stdout);
+        printf("\n");
+        idm_sweep_plan_print(&sp, sphere_dir, IDM_SWEEP_NS_PER_STEP, stdout);
+        idm_sweep_plan_free(&mp);
+        idm_sweep_plan_free(&sp);
+        return 0;
+    }
+    idm_sweep_options o = {.out_dir = out, .workers = (int)workers, .quiet = quiet,
+                           .comm = comm.size > 1 ? &comm : NULL, .ns_per_step = IDM_SWEEP_NS_PER_STEP};
+    o.threads = threads > 0 ? (int)threads : cli_sweep_default_threads(&mp, (int)workers);
+    idm_sweep_report mr, sr;
+    idm_status st = idm_sweep_execute(&mp, &o, &mr);
+    if (st == IDM_OK) {
+        o.out_dir = sphere_dir;
+        o.threads = threads > 0 ? (int)threads : cli_sweep_default_threads(&sp, (int)workers);
+        st = idm_sweep_execute(&sp, &o, &sr);
+    }
+    if (st != IDM_OK) {
+        if (rank0)
+            fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+        idm_sweep_plan_free(&mp);
+        idm_sweep_plan_free(&sp);
+        cli_mpi_finalize();
+        return st == IDM_ERR_INTERRUPTED ? 1 : idm_status_exit_code(st);
+    }
+    rc = 0;
+    if (rank0) {
+        char runs_dir[3100], sphere_runs[3200];
+        snprintf(runs_dir, sizeof runs_dir, "%s/runs", out);
+        snprintf(sphere_runs, sizeof sphere_runs, "%s/runs", sphere_dir);
+        idm_run_set ms, ss;
+        idm_analysis ma, sa;
+        rc = analyse(runs_dir, out, quiet, &ms, &ma);
+        if (!rc) {
+            rc = analyse(sphere_runs, sphere_dir, true, &ss, &sa);
+            if (!rc) {
+                rc = write_report(out, sc, &mp, &sp, &mr, &sr, &ms, &ma, &ss, (double)time(NULL) - t0);
+                if (!rc && !quiet) {
+                    idm_analysis_print(&ms, &ma, stdout);
+                    printf("\nreport: %s/REPORT.md, figures: %s/fig1.png ... fig7.png\n", out, out);
+                }
+                idm_analysis_free(&sa);
+                idm_runs_free(&ss);
+            }
+            idm_analysis_free(&ma);
+            idm_runs_free(&ms);
+        }
+        if (!rc && (mr.failed || sr.failed)) {
+            fprintf(stderr, "impactdem reproduce: %d + %d runs failed (see sweep.json); the report says so\n",
+                    mr.failed, sr.failed);
+            rc = 1;
+        }
+    }
+    idm_sweep_plan_free(&mp);
+    idm_sweep_plan_free(&sp);
+    cli_mpi_finalize();
+    return rc;
 }

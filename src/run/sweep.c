@@ -597,7 +597,7 @@ static int worker_loop(exec_ctx *c, phase ph, bool claims)
                     if (c->action[j] >= ACT_RUN && j % c->size == c->rank)
                         rem_cost += c->plan->runs[j].cost;
                 eta_text(c, rem_cost, eta, sizeof eta);
-                logf_(c, "this rank: %d done, %d failed, 1 running, %d remaining, %s", done, failed, mine, eta);
+                logf_(c, "this rank: %d done, %d failed, %d remaining, %s", done, failed, mine, eta);
             } else {
                 progress_line(c, d, f, 0, rem);
             }
@@ -704,6 +704,11 @@ static idm_status run_workers(exec_ctx *c, phase ph, int n)
         }
         struct timespec ts = {0, 200 * 1000 * 1000};
         nanosleep(&ts, NULL);
+    }
+    if (ph == PHASE_RUNS) {
+        int v[4];
+        count_progress(c, true, &v[0], &v[1], &v[2], &v[3]);
+        logf_(c, "%d done, %d failed, %d running, %d remaining", v[0], v[1], v[2], v[3]);
     }
     free(pids);
     return interrupted ? IDM_ERR_INTERRUPTED : IDM_OK;
@@ -965,15 +970,22 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
                             claim(&c, item);
                     }
                 if (c.size == 1 && workers > 1) {
+                    bool *had = calloc((size_t)plan->n_beds, sizeof *had);
+                    char p[4096], name[96];
+                    for (int i = 0; had && i < plan->n_beds; i++) {
+                        snprintf(name, sizeof name, "bed-%s", plan->beds[i].tag);
+                        path_of(p, sizeof p, &c, "beds", name, ".h5");
+                        had[i] = exists(p);
+                    }
                     st = run_workers(&c, PHASE_BEDS, workers < n_needed ? workers : n_needed);
                     /* the workers' outcomes are in the file system */
                     for (int i = 0; i < plan->n_beds; i++) {
-                        char p[4096], name[96];
                         snprintf(name, sizeof name, "bed-%s", plan->beds[i].tag);
                         path_of(p, sizeof p, &c, "beds", name, ".failed");
                         if (needed[i])
-                            c.bed_state[i] = exists(p) ? 3 : 2;
+                            c.bed_state[i] = exists(p) ? 3 : (had && had[i] ? 1 : 2);
                     }
+                    free(had);
                 } else {
                     for (int i = 0; i < plan->n_beds; i++) {
                         if (!needed[i] || (c.size > 1 && i % c.size != c.rank))
@@ -1085,8 +1097,12 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
               rep->wall_seconds, rep->done, rep->failed, rep->pending, rep->runs, rep->ran, rep->resumed,
               rep->skipped_done, rep->skipped_failed, rep->beds_prepared, rep->beds_reused, rep->beds_failed, c.dir);
     }
-    if (locked)
+    if (locked) {
+        char p[2200];
+        snprintf(p, sizeof p, "%s/claims", c.dir);
+        rmdir(p); /* if empty */
         drop_lock(&c);
+    }
     free(c.action);
     free(c.outcome);
     free(c.bed_state);
