@@ -83,7 +83,7 @@ int cmd_prepare(int argc, char **argv)
     if (height > 0)
         grains = idm_prepare_grains_for_height(&p, width, height, 0.83);
     idm_progress prog;
-    idm_progress_init(&prog, c.quiet || c.json);
+    idm_progress_init(&prog, c.quiet); /* progress goes to stderr, so --json output stays clean */
     idm_bed bed;
     idm_status st = idm_bed_prepare(&p, width, (int)grains, &bed, on_progress, &prog);
     idm_progress_done(&prog);
