@@ -20,6 +20,21 @@ idm_test(test_fit)
 idm_test(test_analyze)
 idm_test(test_bed_file)
 idm_test(test_export)
+idm_test(test_sweep_plan)
 
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(cli_errors PROPERTIES TIMEOUT 120)
+
+# Sweeps (tests/sweep/): restart semantics and failures, command-line errors,
+# reproduce --scale tiny end to end, and MPI against a local sweep.
+add_test(NAME sweep_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/cli.sh $<TARGET_FILE:impactdem_cli>)
+add_test(NAME sweep_restart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/restart.sh $<TARGET_FILE:impactdem_cli>)
+add_test(NAME reproduce_tiny COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/reproduce_tiny.sh $<TARGET_FILE:impactdem_cli>)
+set_tests_properties(sweep_cli PROPERTIES TIMEOUT 60)
+set_tests_properties(sweep_restart reproduce_tiny PROPERTIES TIMEOUT 900)
+if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
+  add_test(NAME sweep_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/mpi.sh $<TARGET_FILE:impactdem_cli>
+           ${MPIEXEC_EXECUTABLE})
+  # Open MPI's own allocations outlive MPI_Finalize: no leak report under the sanitizers
+  set_tests_properties(sweep_mpi PROPERTIES TIMEOUT 900 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+endif()

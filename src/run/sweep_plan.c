@@ -80,6 +80,8 @@ idm_status idm_sweep_parse_values(const char *text, const char *where, double *v
     while (p <= stop_all) {
         const char *comma = memchr(p, ',', (size_t)(stop_all - p));
         const char *end = comma ? comma : stop_all;
+        while (p < end && (*p == ' ' || *p == '\t')) /* items as written, for the messages */
+            p++;
         const char *c1 = memchr(p, ':', (size_t)(end - p));
         if (!c1) {
             double v;
@@ -647,8 +649,11 @@ idm_status idm_sweep_plan_load(const char *path, idm_sweep_plan *out)
         st = idm_fail(IDM_ERR_CONFIG, "cannot read plan '%s'", path);
     if (st == IDM_OK) {
         st = idm_params_validate(&out->params);
-        if (st != IDM_OK)
-            st = idm_fail(st, "%s: %s", path, idm_last_error());
+        if (st != IDM_OK) {
+            char msg[1024]; /* idm_last_error() is the buffer idm_fail writes */
+            snprintf(msg, sizeof msg, "%s", idm_last_error());
+            st = idm_fail(st, "%s: %s", path, msg);
+        }
     }
     if (st == IDM_OK)
         st = expand(&ctx, out);

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# sweep / reproduce command lines: bad input exits 2 with a message naming it.
+set -u
+bin="$1"; here="$(cd "$(dirname "$0")" && pwd)"
+. "$here/common.sh"
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+check() { # expected-message command...
+    local want="$1"; shift
+    local out rc
+    out=$("$@" 2>&1 >/dev/null); rc=$?
+    if [ "$rc" -eq 2 ] && grep -qF -- "$want" <<<"$out"; then ok; else bad "'$*' exited $rc: $out (wanted '$want')"; fi
+}
+printf '[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\n[contact]\ngama = 1\n' > "$tmp/typo.ini"
+printf '[sweep]\nd = 0.02:0.01:0.01\nrho_ratio = 1\nvi = 1\n' > "$tmp/range.ini"
+check "the plan file PLAN.ini is required" "$bin" sweep
+check "--out DIR is required" "$bin" sweep "$here/tiny.ini"
+check "cannot open plan" "$bin" sweep "$tmp/missing.ini" --out "$tmp/x"
+check "typo.ini:6: unknown key 'gama'" "$bin" sweep "$tmp/typo.ini" --out "$tmp/x"
+check "range.ini:2: d: bad range" "$bin" sweep "$tmp/range.ini" --dry-run
+check "--workers 0" "$bin" sweep "$here/tiny.ini" --out "$tmp/x" --workers 0
+check "not an integer" "$bin" sweep "$here/tiny.ini" --out "$tmp/x" --threads two
+check "unexpected argument" "$bin" sweep "$here/tiny.ini" extra --out "$tmp/x"
+check "--scale and --out are required" "$bin" reproduce
+check "expected quick, paper or tiny" "$bin" reproduce --scale huge --out "$tmp/x"
+expect "nothing written for refused plans" test ! -e "$tmp/x"
+out=$("$bin" sweep "$here/tiny.ini" --dry-run)
+expect "dry run lists the bed" grep -q "w32_h14.5_s1 .* 484 .* 3 " <<<"$out"
+expect "dry run gives the cost" grep -q "total .* particle-steps .* h" <<<"$out"
+expect "dry run lists 3 runs" test "$(grep -c '^  d4_rho1_' <<<"$out")" -eq 3
+"$bin" sweep --help >/dev/null; expect "help exits 0" test $? -eq 0
+finish

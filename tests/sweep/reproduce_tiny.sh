@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# `impactdem reproduce --scale tiny` end to end: plans, both sweeps, analysis,
+# figures and REPORT.md; a second invocation runs nothing; a folder holding
+# another scale is refused.
+set -u
+bin="$1"; here="$(cd "$(dirname "$0")" && pwd)"
+. "$here/common.sh"
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+R="$tmp/R"
+t0=$(date +%s.%N)
+"$bin" reproduce --scale tiny --out "$R" --quiet >"$tmp/out" 2>"$tmp/err"; rc=$?
+expect "reproduce exits 0 (got $rc: $(tail -3 "$tmp/err"))" test "$rc" -eq 0
+expect "cost printed before running" grep -q "estimated .* particle-steps" "$tmp/out"
+for f in plan.ini sphere/plan.ini sweep.json sphere/sweep.json REPORT.md analysis.json; do
+    expect "$f written" test -s "$R/$f"
+done
+expect "4 main runs done" test "$(json_num "$R/sweep.json" done)" = 4
+expect "4 sphere runs done" test "$(json_num "$R/sphere/sweep.json" done)" = 4
+for n in 1 2 3 4 5 6 7; do expect "fig$n.gp" test -s "$R/fig$n.gp"; done
+if command -v gnuplot >/dev/null; then
+    # the figures the tiny data can fill; the others may be placeholders
+    for n in 1 2 7; do expect "fig$n.png" test -s "$R/fig$n.png"; done
+    echo "figures drawn: $(cd "$R" && ls fig*.png | tr '\n' ' ')"
+fi
+rep="$R/REPORT.md"
+for s in "| alpha: delta/d" "| beta:" "| A of eq. (2.1)" "| a_z of eq. (4.2)" "| a_v of eq. (4.2)" \
+         "| d_1/d at rho = rho_g" "| c of d_1/d" "| t_s/tau_z plateau" "t_s against the runs | within 20 %" \
+         "delta against the runs | within 50 %" "## Side study: mass_model = sphere" "| slab (main sweep) |" \
+         "| sphere |" "## What this scale gives up" "Mass model: **slab**" "| contact.gamma | 0.065 |"; do
+    expect "REPORT.md has '$s'" grep -qF -- "$s" "$rep"
+done
+expect "undetermined quantities are null, not numbers" grep -q "| beta: .* | null | null | .* | not determined" "$rep"
+t1=$(date +%s.%N)
+"$bin" reproduce --scale tiny --out "$R" --quiet >/dev/null 2>&1; rc=$?
+expect "second reproduce exits 0" test "$rc" -eq 0
+expect "second reproduce runs nothing" test "$(json_num "$R/sweep.json" ran)" = 0
+echo "second invocation: $(awk -v a="$(date +%s.%N)" -v b="$t1" "BEGIN{printf \"%.1f\", a - b}") s"
+"$bin" reproduce --scale quick --out "$R" --dry-run >/dev/null 2>"$tmp/err"; rc=$?
+expect "another scale in the same folder refused" test "$rc" -eq 2
+expect "refusal names the folder" grep -q "holds another reproduction" "$tmp/err"
+"$bin" reproduce --scale quick --out "$tmp/Q" --dry-run >"$tmp/q" 2>&1; rc=$?
+expect "quick dry run" test "$rc" -eq 0
+hours=$(grep -m1 "main sweep" "$tmp/q" | sed -E 's/.*= ([0-9.]+) h.*/\1/')
+side=$(grep -m1 "side study" "$tmp/q" | sed -E 's/.*= ([0-9.]+) h.*/\1/')
+expect "quick estimated under an hour ($hours + $side h)" awk -v a="$hours" -v b="$side" "BEGIN{exit !(a + b < 1)}"
+echo "measured: $(awk -v a="$(date +%s.%N)" -v b="$t0" "BEGIN{printf \"%.1f\", a - b}") s"
+finish

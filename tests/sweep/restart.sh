@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# Sweep restart semantics on three tiny runs: a rerun skips done runs, reruns
+# exactly the ones whose results were deleted (with two local workers) and
+# reproduces them bit for bit; a failing run is recorded (failed.json,
+# sweep.json) while the others finish, is kept on a rerun and retried with
+# --retry-failed.
+set -u
+bin="$1"; here="$(cd "$(dirname "$0")" && pwd)"
+. "$here/common.sh"
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+A="$tmp/A"
+t0=$(date +%s.%N)
+"$bin" sweep "$here/tiny.ini" --out "$A" --quiet; rc=$?
+expect "first sweep exits 0 (got $rc)" test "$rc" -eq 0
+runs="d4_rho1_v0.3_x0.5_s1 d4_rho1_v0.6_x0.5_s1 d4_rho1_v1_x0.5_s1"
+for r in $runs; do expect "$r has summary.json" test -f "$A/runs/$r/summary.json"; done
+expect "one bed" test "$(ls "$A"/beds/*.h5 | wc -l)" -eq 1
+expect "sweep.json: 3 ran" test "$(json_num "$A/sweep.json" ran)" = 3
+expect "no claims or lock left" test ! -e "$A/sweep.lock" -a ! -e "$A/claims"
+cp -r "$A/runs" "$tmp/first"
+bed=$(ls "$A"/beds/*.h5)
+bed_mtime=$(stat -c %Y.%y "$bed")
+kept_mtime=$(stat -c %y "$A/runs/d4_rho1_v0.3_x0.5_s1/summary.json")
+rm "$A/runs/d4_rho1_v0.6_x0.5_s1/summary.json"
+rm -rf "$A/runs/d4_rho1_v1_x0.5_s1"
+"$bin" sweep "$here/tiny.ini" --out "$A" --workers 2 --quiet; rc=$?
+expect "second sweep exits 0 (got $rc)" test "$rc" -eq 0
+j="$A/sweep.json"
+expect "sweep.json: 2 ran" test "$(json_num "$j" ran)" = 2
+expect "sweep.json: 1 skipped" test "$(json_num "$j" skipped_done)" = 1
+expect "sweep.json: bed reused" test "$(json_num "$j" beds_reused)" = 1
+expect "kept run skipped" test "$(run_field "$j" d4_rho1_v0.3_x0.5_s1 action)" = "skipped (done)"
+expect "deleted summary: ran" test "$(run_field "$j" d4_rho1_v0.6_x0.5_s1 action)" = "ran"
+expect "deleted folder: ran" test "$(run_field "$j" d4_rho1_v1_x0.5_s1 action)" = "ran"
+expect "kept run untouched" test "$(stat -c %y "$A/runs/d4_rho1_v0.3_x0.5_s1/summary.json")" = "$kept_mtime"
+expect "bed not rewritten" test "$(stat -c %Y.%y "$bed")" = "$bed_mtime"
+for r in $runs; do
+    expect "$r: series.csv bit for bit" cmp -s "$tmp/first/$r/series.csv" "$A/runs/$r/series.csv"
+    [ -f "$tmp/first/$r/summary.json" ] &&
+        expect "$r: same delta" test "$(json_num "$tmp/first/$r/summary.json" delta)" = "$(json_num "$A/runs/$r/summary.json" delta)"
+done
+expect "dry run sees 3 done" test "$("$bin" sweep "$here/tiny.ini" --dry-run --out "$A" | grep -c ' done$')" -eq 3
+
+# a failing run, on a copy of the same bed
+F="$tmp/F"; mkdir -p "$F/beds"; cp "$bed" "$F/beds/"
+"$bin" sweep "$here/fail.ini" --out "$F" --quiet 2>"$tmp/err"; rc=$?
+expect "failing sweep exits 1 (got $rc)" test "$rc" -eq 1
+expect "exit message names the failures" grep -q "1 of 2 runs failed" "$tmp/err"
+bad_run=d4_rho1_v1_x0.01_s1 good_run=d4_rho1_v1_x0.5_s1
+expect "failed.json written" grep -q "across a wall" "$F/runs/$bad_run/failed.json"
+expect "no summary for the failed run" test ! -e "$F/runs/$bad_run/summary.json"
+expect "the other run finished" test -f "$F/runs/$good_run/summary.json"
+expect "sweep.json: failed" test "$(run_field "$F/sweep.json" $bad_run status)" = failed
+expect "sweep.json: reason" grep -q '"reason":.*across a wall' "$F/sweep.json"
+expect "sweep.json: other done" test "$(run_field "$F/sweep.json" $good_run status)" = done
+expect "the bed was reused" test "$(json_num "$F/sweep.json" beds_reused)" = 1
+expect "same bed, same run, same bytes" cmp -s "$F/runs/$good_run/series.csv" "$A/runs/d4_rho1_v1_x0.5_s1/series.csv"
+"$bin" sweep "$here/fail.ini" --out "$F" --quiet 2>/dev/null; rc=$?
+expect "rerun exits 1" test "$rc" -eq 1
+expect "rerun keeps the failure" test "$(json_num "$F/sweep.json" skipped_failed)" = 1
+expect "rerun runs nothing" test "$(json_num "$F/sweep.json" ran)" = 0
+"$bin" sweep "$here/fail.ini" --out "$F" --quiet --retry-failed 2>/dev/null; rc=$?
+expect "retry exits 1 (fails again)" test "$rc" -eq 1
+expect "retry reran it" test "$(run_field "$F/sweep.json" $bad_run action)" = retried
+expect "retry: still failed" test "$(run_field "$F/sweep.json" $bad_run status)" = failed
+# another sweep holding the folder is refused
+echo "1 $(hostname)" > "$F/sweep.lock"
+"$bin" sweep "$here/fail.ini" --out "$F" --quiet 2>"$tmp/err"; rc=$?
+expect "locked folder refused" grep -q "another sweep (pid 1" "$tmp/err"
+echo "measured: $(awk -v a="$(date +%s.%N)" -v b="$t0" "BEGIN{printf \"%.1f\", a - b}") s"
+finish

@@ -1,0 +1,247 @@
+/* Sweep plans: value lists and ranges, the refusals (with file:line), the
+ * expansion into runs and beds, and the eq. (2.1) depth estimate against a
+ * hand-computed value. No simulation is run. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <string.h>
+#include <unistd.h>
+#include <cmocka.h>
+
+#include "impactdem/sweep.h"
+
+static const char *write_plan(const char *text)
+{
+    static char path[64];
+    snprintf(path, sizeof path, "/tmp/idm_test_sweep_plan_%d.ini", (int)getpid());
+    FILE *f = fopen(path, "w");
+    fputs(text, f);
+    fclose(f);
+    return path;
+}
+
+static void expect_refused(const char *text, const char *needle)
+{
+    const char *path = write_plan(text);
+    idm_sweep_plan plan;
+    assert_int_equal(idm_sweep_plan_load(path, &plan), IDM_ERR_CONFIG);
+    print_message("refused: %s\n", idm_last_error());
+    if (!strstr(idm_last_error(), needle))
+        fail_msg("message '%s' lacks '%s'", idm_last_error(), needle);
+    assert_null(plan.runs);
+    unlink(path);
+}
+
+static void value_lists_and_ranges(void **st)
+{
+    (void)st;
+    double v[32];
+    int n;
+    assert_int_equal(idm_sweep_parse_values("0.02, 0.03,0.05", "t", v, 32, &n), IDM_OK);
+    assert_int_equal(n, 3);
+    assert_true(v[0] == 0.02 && v[1] == 0.03 && v[2] == 0.05);
+    /* a range includes its stop, values without accumulated rounding noise */
+    assert_int_equal(idm_sweep_parse_values("0.02:0.07:0.01", "t", v, 32, &n), IDM_OK);
+    assert_int_equal(n, 6);
+    for (int i = 0; i < 6; i++)
+        assert_true(v[i] == 0.02 + 0.01 * i || fabs(v[i] - (0.02 + 0.01 * i)) < 1e-15);
+    assert_true(v[5] == 0.07);
+    /* a range that does not land on stop, mixed with numbers, a trailing comma */
+    assert_int_equal(idm_sweep_parse_values("1, 2:3.5:1, 7,", "t", v, 32, &n), IDM_OK);
+    assert_int_equal(n, 4);
+    assert_true(v[0] == 1 && v[1] == 2 && v[2] == 3 && v[3] == 7);
+    assert_int_equal(idm_sweep_parse_values("5:5:1", "t", v, 32, &n), IDM_OK);
+    assert_int_equal(n, 1);
+    /* refusals */
+    assert_int_equal(idm_sweep_parse_values("0.02:0.01:0.01", "here", v, 32, &n), IDM_ERR_CONFIG);
+    assert_non_null(strstr(idm_last_error(), "stop is below start"));
+    assert_non_null(strstr(idm_last_error(), "here"));
+    assert_int_equal(idm_sweep_parse_values("0:1:0", "t", v, 32, &n), IDM_ERR_CONFIG);
+    assert_non_null(strstr(idm_last_error(), "step must be > 0"));
+    assert_int_equal(idm_sweep_parse_values("0:1:-1", "t", v, 32, &n), IDM_ERR_CONFIG);
+    assert_int_equal(idm_sweep_parse_values("0:1", "t", v, 32, &n), IDM_ERR_CONFIG);
+    assert_non_null(strstr(idm_last_error(), "bad range"));
+    assert_int_equal(idm_sweep_parse_values("0:1:2:3", "t", v, 32, &n), IDM_ERR_CONFIG);
+    assert_int_equal(idm_sweep_parse_values("a:1:0.1", "t", v, 32, &n), IDM_ERR_CONFIG);
+    assert_int_equal(idm_sweep_parse_values("1,,2", "t", v, 32, &n), IDM_ERR_CONFIG);
+    assert_int_equal(idm_sweep_parse_values("1, abc", "t", v, 32, &n), IDM_ERR_CONFIG);
+    assert_non_null(strstr(idm_last_error(), "'abc'"));
+    assert_int_equal(idm_sweep_parse_values("", "t", v, 32, &n), IDM_ERR_CONFIG);
+    assert_int_equal(idm_sweep_parse_values("inf", "t", v, 32, &n), IDM_ERR_CONFIG);
+    assert_int_equal(idm_sweep_parse_values("0:100:1", "t", v, 32, &n), IDM_ERR_CONFIG);
+    assert_non_null(strstr(idm_last_error(), "more than 32"));
+}
+
+/* Eq. (2.1) for d = 30 mm, rho = rho_g, v_i = 1 m/s, g = 9.8: h = 1/19.6 m;
+ * x = delta/d solves x = 0.92 (h/d + x)^0.31. Fixed-point by hand:
+ * x = 1.27 -> 1.2894 -> 1.29197 -> 1.29232 -> 1.29237: x = 1.2924, delta = 38.77 mm. */
+static void depth_estimate_by_hand(void **st)
+{
+    (void)st;
+    double delta = idm_sweep_depth_estimate(0.03, 1.0, 1.0, 9.8);
+    print_message("delta = %.8g m\n", delta);
+    assert_true(fabs(delta / 0.03 - 1.2924) < 2e-4);
+    /* it solves the equation */
+    double h = 1.0 / 19.6;
+    assert_true(fabs(delta - 0.03 * 0.92 * pow((h + delta) / 0.03, 0.31)) < 1e-12);
+    /* no fall height: delta/d = (A R^beta)^(1/(1-alpha)) */
+    double d0 = idm_sweep_depth_estimate(0.02, 4.0, 0.0, 9.8);
+    assert_true(fabs(d0 / 0.02 - pow(0.92 * pow(4.0, 0.74), 1.0 / 0.69)) < 1e-10);
+    /* deeper for faster and denser projectiles */
+    assert_true(idm_sweep_depth_estimate(0.03, 1.0, 2.0, 9.8) > delta);
+    assert_true(idm_sweep_depth_estimate(0.03, 2.0, 1.0, 9.8) > delta);
+    assert_true(isnan(idm_sweep_depth_estimate(-1, 1, 1, 9.8)));
+    assert_true(isnan(idm_sweep_depth_estimate(0.03, 1, 1, 0)));
+}
+
+static void effective_ratio_of_mass_models(void **st)
+{
+    (void)st;
+    idm_params p;
+    idm_params_default(&p);
+    assert_true(fabs(idm_sweep_effective_ratio(&p, 0.03, 2.0) - 2.0) < 1e-12);
+    p.mass.model = IDM_MASS_SPHERE;
+    assert_true(fabs(idm_sweep_effective_ratio(&p, 0.03, 2.0) - 2.0 * 30.0) < 1e-9); /* R d / d_g */
+}
+
+static void plan_expands_in_order(void **st)
+{
+    (void)st;
+    const char *path = write_plan("; a comment\n"
+                                  "[sweep]\n"
+                                  "d = 0.02:0.03:0.01\n"
+                                  "rho_ratio = 1, 2\n"
+                                  "vi = 0.5,\n"
+                                  "     1.5\n"
+                                  "seeds = 1, 2\n"
+                                  "[sweep.second]\n"
+                                  "d = 0.02\n"
+                                  "rho_ratio = 1\n"
+                                  "vi_over_V = 1\n"
+                                  "x0 = 0.4\n"
+                                  "[sweep.dup]\n"
+                                  "d = 0.02\n"
+                                  "rho_ratio = 1\n"
+                                  "vi = 0.5\n"
+                                  "[contact]\n"
+                                  "gamma = 0.05\n"
+                                  "[mass]\n"
+                                  "model = slab\n"
+                                  "[impact]\n"
+                                  "max_time = 0.5 ; inline comment\n"
+                                  "[bed]\n"
+                                  "width_factor = 10\n"
+                                  "margin_factor = 2\n"
+                                  "fill_fraction = 0.5\n");
+    idm_sweep_plan plan;
+    assert_int_equal(idm_sweep_plan_load(path, &plan), IDM_OK);
+    assert_int_equal(plan.n_series, 3);
+    assert_int_equal(plan.n_runs, 2 * 2 * 2 * 2 + 1); /* the [sweep.dup] run is a duplicate */
+    assert_int_equal(plan.n_duplicates, 1);
+    assert_true(plan.params.contact.gamma == 0.05);
+    assert_true(plan.params.impact.max_time == 0.5);
+    assert_true(plan.params.bed.fill_fraction == 0.5);
+    assert_true(plan.rules.width_factor == 10 && plan.rules.margin_factor == 2);
+    /* order: d outermost, then rho, vi, x0, seed */
+    assert_string_equal(plan.runs[0].name, "d20_rho1_v0.5_x0.5_s1");
+    assert_string_equal(plan.runs[1].name, "d20_rho1_v0.5_x0.5_s2");
+    assert_string_equal(plan.runs[2].name, "d20_rho1_v1.5_x0.5_s1");
+    assert_string_equal(plan.runs[4].name, "d20_rho2_v0.5_x0.5_s1");
+    assert_string_equal(plan.runs[8].name, "d30_rho1_v0.5_x0.5_s1");
+    /* vi_over_V: V = sqrt(9.8 * 0.02) = 0.4427 m/s, rounded to 4 digits */
+    assert_string_equal(plan.runs[16].name, "d20_rho1_v0.4427_x0.4_s1");
+    assert_true(plan.runs[16].vi == 0.4427);
+    assert_int_equal(plan.runs[16].series, 1);
+    /* beds: one per (d, seed); widths 10 d; the height serves the deepest run */
+    assert_int_equal(plan.n_beds, 4);
+    for (int i = 0; i < plan.n_runs; i++) {
+        const idm_sweep_run *r = &plan.runs[i];
+        const idm_sweep_bed *b = &plan.beds[r->bed];
+        assert_true(fabs(b->width - 10 * r->d) < 1e-12);
+        assert_true(b->seed == r->seed);
+        assert_true(b->height >= r->delta_estimate + 2 * r->d - 1e-12);
+        assert_true(b->height >= 2 * r->d);
+        assert_true(r->cost > 0 && r->sim_time > 0 && r->sim_time <= 0.5);
+    }
+    const idm_sweep_bed *b0 = &plan.beds[plan.runs[0].bed];
+    /* the deepest run on the d = 20 mm bed: rho = 2, v_i = 1.5 m/s */
+    double deepest = idm_sweep_depth_estimate(0.02, 2.0, 1.5, 9.8);
+    assert_true(fabs(b0->deepest - deepest) < 1e-12);
+    assert_true(fabs(b0->height - ceil((deepest + 0.04) * 2000 - 1e-6) / 2000) < 1e-12);
+    assert_string_equal(b0->tag, "w200_h100.5_s1"); /* deepest 60.5 mm + 2 d */
+    idm_sweep_plan_free(&plan);
+    unlink(path);
+}
+
+static void min_width_shares_a_bed(void **st)
+{
+    (void)st;
+    const char *path = write_plan("[sweep]\nd = 0.004, 0.005\nrho_ratio = 1\nvi = 0.3, 0.8\n"
+                                  "[bed]\nmin_width = 0.04\nmin_height_factor = 3\n"
+                                  "[impact]\nmax_time = 0.02\n");
+    idm_sweep_plan plan;
+    assert_int_equal(idm_sweep_plan_load(path, &plan), IDM_OK);
+    assert_int_equal(plan.n_runs, 4);
+    assert_int_equal(plan.n_beds, 1);
+    assert_true(fabs(plan.beds[0].width - 0.04) < 1e-12);
+    assert_int_equal(plan.beds[0].n_runs, 4);
+    /* the depth is capped by the free fall from v_i within impact.max_time */
+    for (int i = 0; i < plan.n_runs; i++) {
+        const idm_sweep_run *r = &plan.runs[i];
+        assert_true(r->delta_estimate <= r->vi * 0.02 + 0.5 * 9.8 * 0.02 * 0.02 + 1e-15);
+        assert_true(plan.beds[0].height >= 3 * r->d);
+    }
+    idm_sweep_plan_free(&plan);
+    unlink(path);
+}
+
+static void refusals_name_file_and_line(void **st)
+{
+    (void)st;
+    expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\n[contact]\ngama = 0.1\n", ":6: unknown key 'gama'");
+    expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\n[nope]\nx = 1\n", ":6: unknown section [nope]");
+    expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nspeed = 1\n", ":4: unknown key 'speed' in section [sweep]");
+    expect_refused("[sweep]\nd = 0.03:0.02:0.01\nrho_ratio = 1\nvi = 1\n", ":2: d: bad range");
+    expect_refused("[sweep]\nd = 0.02:0.03:0\nrho_ratio = 1\nvi = 1\n", ":2: d: bad range");
+    expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\nd = 0.03\n", ":5: 'd' is given twice in [sweep] (first at line 2)");
+    expect_refused("[sweep]\nd = -0.02\nrho_ratio = 1\nvi = 1\n", ":2: impact.diameter = -0.02 is out of range");
+    expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\nx0 = 1.5\n", ":5: impact.x0 = 1.5 is out of range");
+    expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\nseeds = 1.5\n", ":5: seeds = 1.5");
+    expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\n", ":1: [sweep]: give exactly one of vi (m/s) and vi_over_V");
+    expect_refused("\n[sweep.a]\nrho_ratio = 1\nvi = 1\n", ":2: [sweep.a]: d (projectile diameters, m) is required");
+    expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\nvi_over_V = 2\n", "give exactly one of vi");
+    expect_refused("[contact]\ngamma = 0.1\n", "no [sweep] section");
+    expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\n[impact]\ndiameter = 0.03\n",
+                   ":6: impact.diameter cannot be set in a plan");
+    expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\n[bed]\nseed = 3\n", ":6: bed.seed cannot be set in a plan");
+    expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\n[bed]\nwidth_factor = 0.5\n", ":6: bed.width_factor = 0.5 is out of range");
+    expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\n[contact]\ngamma = 0.1\n  0.2\n",
+                   ":7: continuation line for 'gamma'");
+    expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\ngarbage line\n", ":5: malformed line");
+    /* a value the engine's cross-checks refuse (time step too large for the grains) */
+    expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\n[integration]\ndt = 1e-5\n", "integration.dt");
+    /* a line too long for the INI parser is refused, not split */
+    char big[600] = "[sweep]\nrho_ratio = 1\nvi = 1\nd = 0.02";
+    for (int i = 0; i < 60; i++)
+        strcat(big, ", 0.02");
+    strcat(big, "\n");
+    expect_refused(big, ":4: line too long");
+    idm_sweep_plan plan;
+    assert_int_equal(idm_sweep_plan_load("/nonexistent/plan.ini", &plan), IDM_ERR_CONFIG);
+    assert_non_null(strstr(idm_last_error(), "cannot open plan '/nonexistent/plan.ini'"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(value_lists_and_ranges),
+        cmocka_unit_test(depth_estimate_by_hand),
+        cmocka_unit_test(effective_ratio_of_mass_models),
+        cmocka_unit_test(plan_expands_in_order),
+        cmocka_unit_test(min_width_shares_a_bed),
+        cmocka_unit_test(refusals_name_file_and_line),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
