@@ -6,6 +6,7 @@
 
 #include "cli.h"
 #include "impactdem/impact.h"
+#include "impactdem/render.h"
 
 static const char *HELP =
     "usage: impactdem impact --bed BED.h5 --d D --rho-ratio R --vi V --out DIR [options]\n"
@@ -98,6 +99,8 @@ int cmd_impact(int argc, char **argv)
     idm_impact_result r;
     st = idm_impact_run(&p, &bed, &o, &r);
     idm_bed_free(&bed);
+    if (png && p.impact.snapshot_interval > 0)
+        idm_render_release_caches(); /* after the last PNG frame: clean under valgrind */
     if (st != IDM_OK)
         return cli_report("impact", st);
     if (c.json) {
