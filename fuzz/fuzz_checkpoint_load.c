@@ -2,6 +2,13 @@
  * (idm__checkpoint_load, src/io/checkpoint.h), loaded with the default
  * parameters (the seed corpus is written with them).
  *
+ * Each input is loaded twice: as given, which tests the header and the
+ * whole-file checksum that keep a damaged file away from HDF5, and
+ * "resealed" (the header's size and checksum recomputed for the mutated
+ * bytes, as if the damage had happened before the file was sealed), which
+ * takes the mutations past that gate to HDF5's parser and to the checks of
+ * every value.
+ *
  * Oracles beyond the sanitizers: a refused file gives no world and a
  * message naming the file; an accepted one gives a world whose state is
  * within the box and finite, and a run state the impact loop can use. */
@@ -48,6 +55,54 @@ static void check_accepted(const idm_world *w, const idm__run_state *s)
         fail("accepted a bad run state");
 }
 
+/* The header's size and checksum made to match `data` (src/io/checkpoint.c). */
+static int reseal(const uint8_t *data, size_t size, uint8_t **out)
+{
+    static const char magic[] = "impactdem-checkpoint\n";
+    if (size < 512 || memcmp(data, magic, strlen(magic)) != 0)
+        return 0;
+    uint8_t *b = malloc(size);
+    if (!b)
+        return 0;
+    memcpy(b, data, size);
+    for (int k = 0; k < 8; k++) {
+        b[32 + k] = (uint8_t)((uint64_t)size >> (8 * k));
+        b[40 + k] = 0;
+    }
+    uint64_t h = 0xcbf29ce484222325ULL;
+    for (size_t i = 0; i < size; i++) {
+        h ^= b[i];
+        h *= 0x100000001b3ULL;
+    }
+    for (int k = 0; k < 8; k++)
+        b[40 + k] = (uint8_t)(h >> (8 * k));
+    *out = b;
+    return 1;
+}
+
+static void load_one(const uint8_t *data, size_t size, const idm_params *p)
+{
+    const char *path = idm__fuzz_file("fuzz-checkpoint.h5", data, size);
+    idm_world *w = (idm_world *)1;
+    idm__run_state s;
+    memset(&s, 0, sizeof s);
+    idm_status st = idm__checkpoint_load(path, p, &w, &s);
+    if (getenv("IDM_FUZZ_VERBOSE"))
+        fprintf(stderr, "status %d: %s\n", (int)st, st == IDM_OK ? "accepted" : idm_last_error());
+    check_nothing_open();
+    if (st == IDM_OK) {
+        if (!w)
+            fail("accepted without a world");
+        check_accepted(w, &s);
+        idm_world_destroy(w);
+        return;
+    }
+    if (w)
+        fail("a refused file left a world");
+    if (!strstr(idm_last_error(), path))
+        fail("the message does not name the file");
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     static int once;
@@ -58,24 +113,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         p.integration.threads = 1;
         once = 1;
     }
-    const char *path = idm__fuzz_file("fuzz-checkpoint.h5", data, size);
-    idm_world *w = (idm_world *)1;
-    idm__run_state s;
-    memset(&s, 0, sizeof s);
-    idm_status st = idm__checkpoint_load(path, &p, &w, &s);
-    if (getenv("IDM_FUZZ_VERBOSE"))
-        fprintf(stderr, "status %d: %s\n", (int)st, st == IDM_OK ? "accepted" : idm_last_error());
-    check_nothing_open();
-    if (st == IDM_OK) {
-        if (!w)
-            fail("accepted without a world");
-        check_accepted(w, &s);
-        idm_world_destroy(w);
-        return 0;
+    load_one(data, size, &p);
+    uint8_t *sealed;
+    if (reseal(data, size, &sealed)) {
+        load_one(sealed, size, &p);
+        free(sealed);
     }
-    if (w)
-        fail("a refused file left a world");
-    if (!strstr(idm_last_error(), path))
-        fail("the message does not name the file");
     return 0;
 }
