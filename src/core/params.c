@@ -239,16 +239,29 @@ typedef struct ini_ctx {
     const char *path;
     FILE *file;
     int line;       /* counted by read_line: the handler sees the current line */
+    int error_line; /* the line of the first refused entry */
     idm_status status;
 } ini_ctx;
 
-/* fgets wrapper that counts lines (the Debian libinih handler has no line number) */
+/* fgets wrapper that counts lines (the Debian libinih handler has no line
+ * number) and refuses a line longer than libinih's buffer: libinih would
+ * read its tail as the next line, and a tail that starts with a space as a
+ * continuation that silently replaces the value. */
 static char *read_line(char *str, int num, void *stream)
 {
     ini_ctx *ctx = stream;
     char *r = fgets(str, num, ctx->file);
-    if (r)
-        ctx->line++;
+    if (!r)
+        return NULL;
+    ctx->line++;
+    int next;
+    if (!strchr(str, '\n') && (next = getc(ctx->file)) != EOF && ungetc(next, ctx->file) != EOF &&
+        ctx->status == IDM_OK) {
+        ctx->status = idm_fail(IDM_ERR_CONFIG, "%s:%d: line longer than %d characters", ctx->path, ctx->line,
+                               num - 2);
+        ctx->error_line = ctx->line;
+        return NULL; /* stops the parse */
+    }
     return r;
 }
 
@@ -262,6 +275,7 @@ static int handle_entry(void *user, const char *section, const char *name, const
     idm_status st = idm_params_set_value(ctx->p, section, name, value, where);
     if (st != IDM_OK) {
         ctx->status = st;
+        ctx->error_line = ctx->line;
         return 0;
     }
     return 1;
@@ -273,13 +287,14 @@ idm_status idm_params_load_ini(idm_params *p, const char *path)
     if (!f)
         return idm_fail(IDM_ERR_CONFIG, "cannot open configuration file '%s': %s", path, strerror(errno));
     idm_params work = *p; /* nothing applied unless the whole file is good */
-    ini_ctx ctx = {&work, path, f, 0, IDM_OK};
+    ini_ctx ctx = {&work, path, f, 0, 0, IDM_OK};
     int rc = ini_parse_stream(read_line, &ctx, handle_entry, &ctx);
     fclose(f);
+    /* libinih goes on after a malformed line: report whichever came first */
+    if (rc > 0 && (ctx.status == IDM_OK || rc < ctx.error_line))
+        return idm_fail(IDM_ERR_CONFIG, "%s:%d: malformed line (expected [section] or key = value)", path, rc);
     if (ctx.status != IDM_OK)
         return ctx.status;
-    if (rc > 0)
-        return idm_fail(IDM_ERR_CONFIG, "%s:%d: malformed line (expected [section] or key = value)", path, rc);
     if (rc < 0)
         return idm_fail(IDM_ERR_CONFIG, "cannot read configuration file '%s'", path);
     *p = work;
