@@ -78,6 +78,7 @@ target_link_libraries(impactdem PUBLIC PkgConfig::INIH PkgConfig::CJSON PkgConfi
 add_executable(impactdem_cli
   src/cli/main.c
   src/cli/cli_common.c
+  src/cli/cli_output.c
   src/cli/cmd_collide.c
   src/cli/cmd_config.c
   src/cli/cmd_model.c

@@ -22,10 +22,14 @@ idm_test(test_fit)
 idm_test(test_analyze)
 idm_test(test_bed_file)
 idm_test(test_export)
+idm_test(test_refusals)
 idm_test(test_sweep_plan)
 
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(cli_errors PROPERTIES TIMEOUT 120)
+# Command-line refusals: bad arguments and unwritable outputs exit 2, named, nothing written.
+add_test(NAME cli_refusals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_refusals.sh $<TARGET_FILE:impactdem_cli>)
+set_tests_properties(cli_refusals PROPERTIES TIMEOUT 300)
 
 # Sweeps (tests/sweep/): restart semantics and failures, command-line errors,
 # reproduce --scale tiny end to end, and MPI against a local sweep.

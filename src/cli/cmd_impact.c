@@ -5,6 +5,7 @@
 #include <stdlib.h>
 
 #include "cli.h"
+#include "cli_output.h"
 #include "impactdem/impact.h"
 #include "impactdem/render.h"
 
@@ -64,6 +65,8 @@ int cmd_impact(int argc, char **argv)
         fprintf(stderr, "impactdem impact: error: --bed and --out are required\n");
         return 2;
     }
+    if (!cli_output_ok("impact", "--out", out, true))
+        return 2;
     idm_params p;
     int rc = cli_load_params(&c, &p);
     if (rc)
@@ -75,16 +78,19 @@ int cmd_impact(int argc, char **argv)
     for (size_t k = 0; k < sizeof given / sizeof given[0]; k++) {
         if (isnan(given[k].v))
             continue;
-        snprintf(buf, sizeof buf, "%.17g", given[k].v);
+        snprintf(buf, sizeof buf, "%.15g", given[k].v); /* as typed, unless that loses a bit */
+        if (strtod(buf, NULL) != given[k].v)
+            snprintf(buf, sizeof buf, "%.17g", given[k].v);
         if (idm_params_set_value(&p, "impact", given[k].key, buf, "command line") != IDM_OK) {
             fprintf(stderr, "impactdem impact: error: %s\n", idm_last_error());
             return 2;
         }
     }
     idm_bed bed;
-    idm_status st = idm_bed_load(&bed, bed_path);
-    if (st != IDM_OK)
-        return cli_report("impact", st);
+    rc = cli_load_bed("impact", bed_path, &bed); /* exit 2 also for a missing bed file */
+    if (rc)
+        return rc;
+    idm_status st;
     if (p.impact.diameter >= bed.width) {
         fprintf(stderr, "impactdem impact: error: projectile diameter %g m is not smaller than the bed width %g m\n",
                 p.impact.diameter, bed.width);

@@ -5,6 +5,7 @@
 #include <stdlib.h>
 
 #include "cli.h"
+#include "cli_output.h"
 #include "impactdem/prepare.h"
 #include "util/progress.h"
 
@@ -66,6 +67,8 @@ int cmd_prepare(int argc, char **argv)
         fprintf(stderr, "impactdem prepare: error: --out is required\n");
         return 2;
     }
+    if (!cli_output_ok("prepare", "--out", out, false))
+        return 2;
     if (!(width > 0)) {
         fprintf(stderr, "impactdem prepare: error: --width must be positive\n");
         return 2;

@@ -1,0 +1,777 @@
+/* Refusals: every bad input the library reads is refused with the right
+ * status and a message naming what is wrong and where (file, line, key,
+ * dataset), and changes nothing: parameters untouched, no bed or world
+ * handed back, no output file written or damaged. A full disk (a file-size
+ * limit) while saving a bed or a checkpoint fails cleanly, keeps the file
+ * it was to replace, leaves no temporary file, and the process still exits
+ * normally (HDF5 1.10 crashed at exit after a failed flush).
+ *
+ * Each bad input is one check; the suite prints "N passed, M failed". */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <cmocka.h>
+
+#include <dirent.h>
+#include <hdf5.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "impactdem/bed.h"
+#include "impactdem/params.h"
+#include "io/checkpoint.h"
+#include "io/io_internal.h"
+
+static char dir[64];
+static int n_pass, n_fail;
+
+static const char *tpath(const char *name)
+{
+    static char buf[8][160];
+    static int k;
+    k = (k + 1) % 8;
+    snprintf(buf[k], sizeof buf[k], "%s/%s", dir, name);
+    return buf[k];
+}
+
+/* One bad input: `got` must be `want` and the message must contain every
+ * non-NULL needle. Counted; a failure is printed and fails the test at its end. */
+static void check(const char *what, idm_status got, idm_status want, const char *n1, const char *n2)
+{
+    const char *msg = idm_last_error();
+    bool ok = got == want && (!n1 || strstr(msg, n1)) && (!n2 || strstr(msg, n2));
+    if (ok) {
+        n_pass++;
+    } else {
+        n_fail++;
+        print_error("FAIL %s: status %d (want %d), message '%s' (want '%s'%s%s)\n", what, (int)got, (int)want, msg,
+                    n1 ? n1 : "", n2 ? "' and '" : "", n2 ? n2 : "");
+    }
+}
+
+static void write_text(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    assert_int_equal(fclose(f), 0);
+}
+
+static long file_size(const char *path)
+{
+    struct stat sb;
+    return stat(path, &sb) == 0 ? (long)sb.st_size : -1;
+}
+
+static unsigned char *read_all(const char *path, long *size)
+{
+    FILE *f = fopen(path, "rb");
+    assert_non_null(f);
+    fseek(f, 0, SEEK_END);
+    *size = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    unsigned char *b = malloc((size_t)*size + 1);
+    assert_non_null(b);
+    assert_int_equal(fread(b, 1, (size_t)*size, f), (size_t)*size);
+    fclose(f);
+    return b;
+}
+
+static void write_all(const char *path, const void *b, long size)
+{
+    FILE *f = fopen(path, "wb");
+    assert_non_null(f);
+    assert_int_equal(fwrite(b, 1, (size_t)size, f), (size_t)size);
+    assert_int_equal(fclose(f), 0);
+}
+
+static void copy_prefix(const char *from, const char *to, long bytes)
+{
+    long size;
+    unsigned char *b = read_all(from, &size);
+    write_all(to, b, bytes < size ? bytes : size);
+    free(b);
+}
+
+static bool temp_files_left(void)
+{
+    DIR *d = opendir(dir);
+    assert_non_null(d);
+    bool found = false;
+    struct dirent *e;
+    while ((e = readdir(d)))
+        if (strstr(e->d_name, ".tmp."))
+            found = true;
+    closedir(d);
+    return found;
+}
+
+/* ---------------------------------------------------------------- parameters */
+
+static void ini_refused(const char *text, const char *line, const char *needle)
+{
+    idm_params p, before;
+    memset(&p, 0, sizeof p);
+    idm_params_default(&p);
+    p.contact.gamma = 0.123; /* a refused file must not touch it */
+    before = p;
+    const char *path = tpath("bad.ini");
+    write_text(path, text);
+    char where[200];
+    snprintf(where, sizeof where, "%s:%s", path, line);
+    idm_status st = idm_params_load_ini(&p, path);
+    check(text, st, IDM_ERR_CONFIG, line ? where : path, needle);
+    if (memcmp(&p, &before, sizeof p) != 0) {
+        n_fail++;
+        print_error("FAIL %s: a refused file changed the parameters\n", text);
+    }
+    unlink(path);
+}
+
+static void ini_files_refused(void **st)
+{
+    (void)st;
+    int before = n_fail;
+    ini_refused("[nosuch]\na = 1\n", "2", "unknown section [nosuch]");
+    ini_refused("[contact]\ngama = 1\n", "2", "unknown key 'gama'");
+    ini_refused("gamma = 1\n", "1", "unknown section []");
+    ini_refused("[contact]\ngamma = fast\n", "2", "contact.gamma = 'fast' is not a number");
+    ini_refused("[contact]\ngamma = 0.1 kg/s\n", "2", "is not a number");
+    ini_refused("[contact]\ngamma =\n", "2", "is not a number");
+    ini_refused("[contact]\nclamp_attraction = maybe\n", "2", "is not a boolean");
+    ini_refused("[mass]\nmodel = cube\n", "2", "must be slab or sphere");
+    ini_refused("[contact]\nstiffness = linear\n", "2", "must be hertz or constant");
+    ini_refused("[contact]\ngamma = nan\n", "2", "contact.gamma = 'nan' is not finite");
+    ini_refused("[contact]\nk = inf\n", "2", "contact.k = 'inf' is not finite");
+    ini_refused("[integration]\ngravity = -inf\n", "2", "not finite");
+    ini_refused("[integration]\ndt = 1e999\n", "2", "is not a number");
+    ini_refused("[contact]\ngamma = -1\n", "2", "contact.gamma = -1 is out of range");
+    ini_refused("[integration]\ndt = 0\n", "2", "integration.dt = 0 is out of range: must be > 0");
+    ini_refused("[material]\ngrain_diameter = 0\n", "2", "material.grain_diameter = 0 is out of range");
+    ini_refused("[material]\ngrain_density = -2520\n", "2", "out of range");
+    ini_refused("[impact]\nx0 = 1.5\n", "2", "impact.x0 = 1.5 is out of range");
+    ini_refused("[integration]\nthreads = 5000\n", "2", "integration.threads = 5000 is out of range");
+    ini_refused("[bed]\ngrains = 2.5\n", "2", "bed.grains = '2.5' must be an integer");
+    ini_refused("[bed]\nseed = -1\n", "2", "bed.seed = -1 is out of range");
+    ini_refused("[bed]\nfill_fraction = 0.01\n", "2", "bed.fill_fraction = 0.01 is out of range");
+    ini_refused("[contact]\ngamma 0.1\n", "2", "malformed line");
+    ini_refused("[contact\ngamma = 0.1\n", "1", "malformed line");
+    ini_refused("; fine\n[contact]\ngamma = 0.05\n\n[impact]\ndiameter = -3\n", "6", "impact.diameter = -3");
+    /* a line longer than libinih's buffer: its tail would be read as a
+     * continuation line that silently replaces the value (0.05 -> 0.07) */
+    char long_line[400];
+    snprintf(long_line, sizeof long_line, "[contact]\ngamma = 0.05%*s0.07\n", 250, "");
+    ini_refused(long_line, "2", "line longer than");
+    snprintf(long_line, sizeof long_line, "; %0300d\n[contact]\ngamma = 0.05\n", 0);
+    ini_refused(long_line, "1", "line longer than");
+
+    idm_params p;
+    idm_params_default(&p);
+    check("missing INI file", idm_params_load_ini(&p, tpath("missing.ini")), IDM_ERR_CONFIG,
+          "cannot open configuration file", "missing.ini");
+    /* cross-checks: accepted one by one, refused together */
+    idm_params_default(&p);
+    p.bed.diameter_min = 1.5;
+    check("diameter_min > diameter_max", idm_params_validate(&p), IDM_ERR_CONFIG, "bed.diameter_min = 1.5",
+          "bed.diameter_max");
+    idm_params_default(&p);
+    p.integration.dt = 1e-5;
+    check("dt too large for the contacts", idm_params_validate(&p), IDM_ERR_CONFIG, "integration.dt = 1e-05", NULL);
+    assert_int_equal(n_fail, before);
+}
+
+static void set_refused(const char *assignment, const char *needle)
+{
+    idm_params p, before;
+    memset(&p, 0, sizeof p);
+    idm_params_default(&p);
+    before = p;
+    check(assignment, idm_params_set(&p, assignment), IDM_ERR_CONFIG, "--set", needle);
+    if (memcmp(&p, &before, sizeof p) != 0) {
+        n_fail++;
+        print_error("FAIL --set %s: a refused assignment changed the parameters\n", assignment);
+    }
+}
+
+static void set_strings_refused(void **st)
+{
+    (void)st;
+    int before = n_fail;
+    set_refused("gamma", "expected section.key=value");
+    set_refused("contact.gamma", "expected section.key=value");
+    set_refused("contact.gamma=", "expected section.key=value");
+    set_refused(".gamma=1", "expected section.key=value");
+    set_refused("contact.=1", "expected section.key=value");
+    set_refused("=1", "expected section.key=value");
+    set_refused("gamma=0.1.2", "expected section.key=value");
+    set_refused("", "expected section.key=value");
+    set_refused("nope.x=1", "unknown section [nope]");
+    set_refused("contact.nope=1", "unknown key 'nope'");
+    set_refused("contact.gamma=abc", "is not a number");
+    set_refused("contact.gamma=1=2", "is not a number");
+    set_refused("contact.gamma=inf", "not finite");
+    set_refused("contact.gamma=nan", "not finite");
+    set_refused("contact.gamma=-0.5", "out of range");
+    set_refused("integration.dt=0", "out of range");
+    set_refused("impact.diameter=-0.004", "out of range");
+    set_refused("integration.threads=1.5", "must be an integer");
+    char long_set[700];
+    memset(long_set, 'a', sizeof long_set - 1);
+    long_set[sizeof long_set - 1] = '\0';
+    memcpy(long_set, "contact.gamma=", 14);
+    set_refused(long_set, "too long");
+    assert_int_equal(n_fail, before);
+}
+
+/* ---------------------------------------------------------------- bed files */
+
+static void make_bed(idm_bed *b, int n)
+{
+    assert_int_equal(idm_bed_alloc(b, n), IDM_OK);
+    idm_params_default(&b->params);
+    b->width = 0.02;
+    b->box_height = 0.04;
+    for (int i = 0; i < n; i++) {
+        b->id[i] = (uint32_t)i;
+        b->r[i] = 0.5e-3;
+        b->x[i] = 0.5e-3 + 1e-3 * (i % 20);
+        b->y[i] = 0.5e-3 + 1e-3 * (i / 20);
+        b->m[i] = idm_params_grain_mass(&b->params, 1e-3);
+    }
+    b->props.surface_y = 1e-3 * (n / 20 + 1);
+    snprintf(b->prov.program_version, sizeof b->prov.program_version, "test");
+    snprintf(b->prov.created, sizeof b->prov.created, "2024-01-01T00:00:00Z");
+    snprintf(b->prov.protocol, sizeof b->prov.protocol, "lattice");
+}
+
+/* Open PATH read-write, skipping an HDF5 error print. */
+static hid_t h5_open_rw(const char *path)
+{
+    hid_t f = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
+    assert_true(f >= 0);
+    return f;
+}
+
+static void h5_set_attr(const char *path, const char *obj, const char *name, hid_t mtype, const void *v)
+{
+    hid_t f = h5_open_rw(path);
+    hid_t o = H5Oopen(f, obj, H5P_DEFAULT);
+    assert_true(o >= 0);
+    hid_t a = H5Aopen(o, name, H5P_DEFAULT);
+    assert_true(a >= 0);
+    assert_true(H5Awrite(a, mtype, v) >= 0);
+    H5Aclose(a);
+    H5Oclose(o);
+    H5Fclose(f);
+}
+
+/* The file offset of dataset `name`'s contiguous data. */
+static long h5_data_offset(const char *path, const char *name)
+{
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    assert_true(f >= 0);
+    hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
+    assert_true(d >= 0);
+    haddr_t off = H5Dget_offset(d);
+    H5Dclose(d);
+    H5Fclose(f);
+    assert_true(off != HADDR_UNDEF);
+    return (long)off;
+}
+
+static void flip_byte(const char *path, long offset)
+{
+    long size;
+    unsigned char *b = read_all(path, &size);
+    assert_true(offset < size);
+    b[offset] ^= 0x5a;
+    write_all(path, b, size);
+    free(b);
+}
+
+static void bed_refused(const char *what, const char *path, idm_status want, const char *needle)
+{
+    idm_bed b;
+    memset(&b, 0x7f, sizeof b);
+    idm_status st = idm_bed_load(&b, path);
+    check(what, st, want, path, needle);
+    if (st != IDM_OK && (b.n != 0 || b.x || b.id)) {
+        n_fail++;
+        print_error("FAIL %s: a refused bed file left a half-loaded bed\n", what);
+    }
+    if (st == IDM_OK)
+        idm_bed_free(&b);
+}
+
+static void bed_files_refused(void **st)
+{
+    (void)st;
+    int before = n_fail;
+    idm_bed good;
+    make_bed(&good, 60);
+    const char *gp = tpath("good.h5"), *p = tpath("bad.h5");
+    assert_int_equal(idm_bed_save(&good, gp), IDM_OK);
+    long size = file_size(gp);
+
+    bed_refused("missing bed file", tpath("missing.h5"), IDM_ERR_IO, "No such file");
+    bed_refused("a folder as bed file", dir, IDM_ERR_IO, "it is a folder");
+    write_text(p, "");
+    bed_refused("empty bed file", p, IDM_ERR_FORMAT, "the file is empty");
+    write_text(p, "grain,x,y\n1,0.1,0.2\n");
+    bed_refused("CSV as bed file", p, IDM_ERR_FORMAT, "not an HDF5 file");
+    long cuts[] = {7, 100, 2000, size / 2, size - 1};
+    for (int k = 0; k < 5; k++) {
+        copy_prefix(gp, p, cuts[k]);
+        char what[64];
+        snprintf(what, sizeof what, "bed file cut at %ld of %ld bytes", cuts[k], size);
+        bed_refused(what, p, IDM_ERR_FORMAT, NULL);
+    }
+    copy_prefix(gp, p, size);
+    int32_t version = 2;
+    h5_set_attr(p, "/", "format_version", H5T_NATIVE_INT32, &version);
+    bed_refused("bed format_version 2", p, IDM_ERR_FORMAT, "format_version 2 is not supported");
+    copy_prefix(gp, p, size);
+    version = 0;
+    h5_set_attr(p, "/", "format_version", H5T_NATIVE_INT32, &version);
+    bed_refused("bed format_version 0", p, IDM_ERR_FORMAT, "format_version 0 is not supported");
+    copy_prefix(gp, p, size);
+    flip_byte(p, h5_data_offset(p, "/grains/x") + 13);
+    bed_refused("flipped byte in /grains/x", p, IDM_ERR_FORMAT, "checksum mismatch in dataset /grains/x");
+    copy_prefix(gp, p, size);
+    flip_byte(p, h5_data_offset(p, "/grains/id") + 4);
+    bed_refused("flipped byte in /grains/id", p, IDM_ERR_FORMAT, "checksum mismatch in dataset /grains/id");
+    copy_prefix(gp, p, size);
+    int64_t n = 61;
+    h5_set_attr(p, "/", "n", H5T_NATIVE_INT64, &n);
+    bed_refused("bed n = 61 for 60 grains", p, IDM_ERR_FORMAT, "has 60 values but the file declares n = 61");
+    copy_prefix(gp, p, size);
+    n = -1;
+    h5_set_attr(p, "/", "n", H5T_NATIVE_INT64, &n);
+    bed_refused("bed n = -1", p, IDM_ERR_FORMAT, "grain count n = -1 is out of range");
+    copy_prefix(gp, p, size);
+    double w = 0.03;
+    h5_set_attr(p, "/", "width", H5T_NATIVE_DOUBLE, &w);
+    bed_refused("bed width altered", p, IDM_ERR_FORMAT, "metadata checksum mismatch");
+    copy_prefix(gp, p, size);
+    w = -0.02;
+    h5_set_attr(p, "/", "width", H5T_NATIVE_DOUBLE, &w);
+    bed_refused("bed width negative", p, IDM_ERR_FORMAT, "box width -0.02");
+    copy_prefix(gp, p, size);
+    uint64_t sum = 12345;
+    h5_set_attr(p, "/", "metadata_fnv1a64", H5T_NATIVE_UINT64, &sum);
+    bed_refused("bed metadata checksum altered", p, IDM_ERR_FORMAT, "metadata checksum mismatch");
+    unlink(p);
+
+    /* nothing written over a good file by a bad save, nor in a missing folder */
+    good.r[3] = -1;
+    check("save a bed with a negative radius", idm_bed_save(&good, p), IDM_ERR_ARGUMENT, "radius", NULL);
+    good.r[3] = 0.5e-3;
+    assert_int_equal(file_size(p), -1);
+    check("save a bed into /proc/forbidden", idm_bed_save(&good, "/proc/forbidden/bed.h5"), IDM_ERR_IO,
+          "/proc/forbidden/bed.h5", NULL);
+    char under_file[200];
+    snprintf(under_file, sizeof under_file, "%s/bed.h5", gp); /* a file where a folder should be */
+    check("save a bed under a file", idm_bed_save(&good, under_file), IDM_ERR_IO, under_file, "Not a directory");
+    check("save a bed over a folder", idm_bed_save(&good, dir), IDM_ERR_IO, dir, NULL);
+    assert_false(temp_files_left());
+    assert_int_equal(file_size(gp), size);
+    idm_bed_free(&good);
+    unlink(gp);
+    assert_int_equal(n_fail, before);
+}
+
+/* ---------------------------------------------------------------- checkpoints */
+
+static idm_params ckpt_params(void)
+{
+    idm_params p;
+    idm_params_default(&p);
+    p.integration.threads = 1;
+    return p;
+}
+
+/* A world of nx * ny grains on a square lattice and a projectile above,
+ * a few steps into its run (so that the neighbour references exist). */
+static idm_world *make_world(int nx, int ny)
+{
+    idm_params p = ckpt_params();
+    idm_world *w;
+    assert_int_equal(idm_world_create(&w, &p, nx * 1e-3, 0.05, nx * ny), IDM_OK);
+    for (int j = 0; j < ny; j++)
+        for (int i = 0; i < nx; i++)
+            assert_int_equal(idm_world_add_grain(w, 0.5e-3 + 1e-3 * i, 0.5e-3 + 1e-3 * j, 0, 0, 0.5e-3,
+                                                 (uint32_t)(j * nx + i)),
+                             IDM_OK);
+    idm_world_set_projectile(w, 0.5 * nx * 1e-3, ny * 1e-3 + 3e-3, 0, -0.3, 3e-3, p.material.grain_density);
+    assert_int_equal(idm_world_advance(w, 20), IDM_OK);
+    return w;
+}
+
+static idm__run_state run_state(void)
+{
+    idm__run_state s;
+    memset(&s, 0, sizeof s);
+    s.z_max = -INFINITY;
+    s.surface_y = 3e-3;
+    s.x0 = 5e-3;
+    s.series_bytes = 60;
+    s.rows = 1;
+    return s;
+}
+
+/* Recompute the header's checksum after an edit (src/io/checkpoint.c). */
+static void reseal(const char *path)
+{
+    long size;
+    unsigned char *b = read_all(path, &size);
+    assert_true(size >= 512);
+    memset(b + 40, 0, 8);
+    uint64_t h = idm__fnv1a64_bytes(IDM__FNV_OFFSET, b, (size_t)size);
+    for (int k = 0; k < 8; k++)
+        b[40 + k] = (unsigned char)(h >> (8 * k));
+    write_all(path, b, size);
+    free(b);
+}
+
+/* Write `v` at `index` of dataset `name`, optionally fixing its checksum. */
+static void ckpt_set_value(const char *path, const char *name, int index, double v, bool fix_checksum)
+{
+    hid_t f = h5_open_rw(path);
+    hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
+    assert_true(d >= 0);
+    hid_t sp = H5Dget_space(d);
+    hsize_t n;
+    H5Sget_simple_extent_dims(sp, &n, NULL);
+    H5Sclose(sp);
+    bool is_id = strcmp(name, "id") == 0;
+    void *data = malloc((size_t)n * 8);
+    assert_true(H5Dread(d, is_id ? H5T_NATIVE_UINT32 : H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0);
+    if (is_id)
+        ((uint32_t *)data)[index] = (uint32_t)v;
+    else
+        ((double *)data)[index] = v;
+    assert_true(H5Dwrite(d, is_id ? H5T_NATIVE_UINT32 : H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0);
+    if (fix_checksum) {
+        uint64_t sum = is_id ? idm__fnv1a64_u32(data, (size_t)n) : idm__fnv1a64_f64(data, (size_t)n);
+        hid_t a = H5Aopen(d, "checksum", H5P_DEFAULT);
+        assert_true(a >= 0);
+        assert_true(H5Awrite(a, H5T_NATIVE_UINT64, &sum) >= 0);
+        H5Aclose(a);
+    }
+    free(data);
+    H5Dclose(d);
+    H5Fclose(f);
+}
+
+static void ckpt_refused(const char *what, const char *path, const idm_params *p, idm_status want, const char *needle)
+{
+    idm_world *w = (idm_world *)&w;
+    idm__run_state s = run_state(), before = s;
+    idm_status st = idm__checkpoint_load(path, p, &w, &s);
+    check(what, st, want, path, needle);
+    if (st != IDM_OK && (w != NULL || memcmp(&s, &before, sizeof s) != 0)) {
+        n_fail++;
+        print_error("FAIL %s: a refused checkpoint left a world or changed the run state\n", what);
+    }
+    if (st == IDM_OK)
+        idm_world_destroy(w);
+}
+
+/* A copy of the good checkpoint with one header attribute rewritten, resealed. */
+static void ckpt_with_attr(const char *good, const char *path, const char *name, hid_t mtype, const void *v)
+{
+    long size;
+    unsigned char *b = read_all(good, &size);
+    write_all(path, b, size);
+    free(b);
+    h5_set_attr(path, "/", name, mtype, v);
+    reseal(path);
+}
+
+static void checkpoint_files_refused(void **st)
+{
+    (void)st;
+    int before = n_fail;
+    idm_params p = ckpt_params();
+    idm_world *w = make_world(10, 3);
+    idm__run_state rs = run_state();
+    const char *gp = tpath("good_ckpt.h5"), *bp = tpath("bad_ckpt.h5");
+    assert_int_equal(idm__checkpoint_save(gp, w, &rs), IDM_OK);
+    long size = file_size(gp);
+    {
+        idm_world *back;
+        idm__run_state s2;
+        assert_int_equal(idm__checkpoint_load(gp, &p, &back, &s2), IDM_OK);
+        assert_int_equal(back->n, w->n);
+        assert_memory_equal(back->x, w->x, (size_t)w->n * sizeof *w->x);
+        idm_world_destroy(back);
+    }
+
+    ckpt_refused("missing checkpoint", tpath("missing_ckpt.h5"), &p, IDM_ERR_IO, "No such file");
+    write_text(bp, "");
+    ckpt_refused("empty checkpoint", bp, &p, IDM_ERR_FORMAT, "not an impactdem checkpoint");
+    write_text(bp, "t,z,v\n0,0,1\n");
+    ckpt_refused("CSV as checkpoint", bp, &p, IDM_ERR_FORMAT, "not an impactdem checkpoint");
+    idm_bed bed;
+    make_bed(&bed, 20);
+    assert_int_equal(idm_bed_save(&bed, bp), IDM_OK);
+    idm_bed_free(&bed);
+    ckpt_refused("bed file as checkpoint", bp, &p, IDM_ERR_FORMAT, "not an impactdem checkpoint");
+    long cuts[] = {100, 511, 600, size / 2, size - 1};
+    for (int k = 0; k < 5; k++) {
+        copy_prefix(gp, bp, cuts[k]);
+        char what[64];
+        snprintf(what, sizeof what, "checkpoint cut at %ld of %ld bytes", cuts[k], size);
+        ckpt_refused(what, bp, &p, IDM_ERR_FORMAT, "truncated");
+    }
+    copy_prefix(gp, bp, size);
+    FILE *f = fopen(bp, "ab");
+    fputs("tail", f);
+    fclose(f);
+    ckpt_refused("checkpoint with bytes appended", bp, &p, IDM_ERR_FORMAT, "longer than written");
+    /* header fields */
+    long sz;
+    unsigned char *b = read_all(gp, &sz);
+    b[24] = 1; /* format version 1 */
+    write_all(bp, b, sz);
+    reseal(bp);
+    ckpt_refused("checkpoint format version 1", bp, &p, IDM_ERR_FORMAT, "format version 1, this program reads 2");
+    b[24] = 2;
+    b[40] ^= 1; /* the checksum itself */
+    write_all(bp, b, sz);
+    ckpt_refused("checkpoint checksum field altered", bp, &p, IDM_ERR_FORMAT, "fails its checksum");
+    b[40] ^= 1;
+    b[sz / 2] ^= 0x10; /* one bit inside the HDF5 part */
+    write_all(bp, b, sz);
+    ckpt_refused("checkpoint with one bit flipped", bp, &p, IDM_ERR_FORMAT, "fails its checksum");
+    b[sz / 2] ^= 0x10;
+    write_all(bp, b + 512, sz - 512); /* the HDF5 part alone: a version-1-style file */
+    ckpt_refused("checkpoint without its header", bp, &p, IDM_ERR_FORMAT, "not an impactdem checkpoint");
+    free(b);
+
+    /* values, behind a valid seal: what the seal cannot catch */
+    idm_params other = p;
+    other.integration.dt = 5e-8;
+    ckpt_refused("checkpoint of another dt", gp, &other, IDM_ERR_FORMAT, "integration.dt = 1e-07 s");
+    uint64_t u = 31;
+    ckpt_with_attr(gp, bp, "n", H5T_NATIVE_UINT64, &u);
+    ckpt_refused("checkpoint n = 31 for 30 grains", bp, &p, IDM_ERR_FORMAT, "dataset 'x' is missing or does not have n = 31");
+    u = 1000000000000ULL;
+    ckpt_with_attr(gp, bp, "n", H5T_NATIVE_UINT64, &u);
+    ckpt_refused("checkpoint n = 1e12", bp, &p, IDM_ERR_FORMAT, "grain count n = 1000000000000 is out of range");
+    u = 0;
+    ckpt_with_attr(gp, bp, "n", H5T_NATIVE_UINT64, &u);
+    ckpt_refused("checkpoint n = 0", bp, &p, IDM_ERR_FORMAT, "grain count n = 0");
+    u = 2;
+    ckpt_with_attr(gp, bp, "format_version", H5T_NATIVE_UINT64, &u);
+    u = 7;
+    h5_set_attr(bp, "/", "format_version", H5T_NATIVE_UINT64, &u);
+    reseal(bp);
+    ckpt_refused("checkpoint attribute format_version 7", bp, &p, IDM_ERR_FORMAT, "format version 7");
+    u = 5000;
+    ckpt_with_attr(gp, bp, "threads", H5T_NATIVE_UINT64, &u);
+    ckpt_refused("checkpoint threads = 5000", bp, &p, IDM_ERR_FORMAT, "threads 5000");
+    u = 7;
+    ckpt_with_attr(gp, bp, "kick_pending", H5T_NATIVE_UINT64, &u);
+    ckpt_refused("checkpoint kick_pending = 7", bp, &p, IDM_ERR_FORMAT, "kick_pending 7");
+    double d = -0.01;
+    ckpt_with_attr(gp, bp, "width", H5T_NATIVE_DOUBLE, &d);
+    ckpt_refused("checkpoint width < 0", bp, &p, IDM_ERR_FORMAT, "width -0.01");
+    d = NAN;
+    ckpt_with_attr(gp, bp, "time", H5T_NATIVE_DOUBLE, &d);
+    ckpt_refused("checkpoint time NaN", bp, &p, IDM_ERR_FORMAT, "time nan");
+    struct { const char *name; int index; double v; bool fix; const char *needle; } edits[] = {
+        {"x", 4, 0.0011, false, "dataset 'x' fails its checksum"},
+        {"x", 4, NAN, true, "x[4] = nan is not finite"},
+        {"vy", 2, INFINITY, true, "vy[2] = inf is not finite"},
+        {"x", 4, -1.0, true, "grain 4 at (-1, "},
+        {"y", 7, 1e300, true, "is outside the box"},
+        {"x_ref", 1, 1e300, true, "reference"},
+        {"r", 3, 0.0, true, "grain 3 has radius 0 m"},
+        {"r", 3, -5e-4, true, "grain 3 has radius -0.0005 m"},
+        {"r", 3, 1.0, true, "grain 3 has radius 1 m"},
+        {"id", 5, 4, true, "has id 4: ids must be 0..29, each once"},
+        {"id", 5, 30, true, "has id 30"},
+        {"projectile", 0, 0.5, true, "the projectile (active 0.5"},
+        {"projectile", 6, 0.0, true, "mass 0 kg"},
+        {"projectile", 5, -1.0, true, "radius -1 m"},
+        {"projectile", 2, NAN, true, "projectile[2] = nan"},
+        {"run_state", 8, -1.0, true, "run_state[8] = -1: rows must be a row count"},
+        {"run_state", 7, 0.5, true, "series_bytes must be a byte count"},
+        {"run_state", 15, 1e12, true, "the projectile's contacts"},
+        {"run_state", 0, 2.0, true, "contact_started must be 0 or 1"},
+        {"run_state", 12, NAN, true, "run_state[12] = nan is not finite"},
+    };
+    for (size_t k = 0; k < sizeof edits / sizeof edits[0]; k++) {
+        copy_prefix(gp, bp, size);
+        ckpt_set_value(bp, edits[k].name, edits[k].index, edits[k].v, edits[k].fix);
+        reseal(bp);
+        char what[96];
+        snprintf(what, sizeof what, "checkpoint %s[%d] = %g%s", edits[k].name, edits[k].index, edits[k].v,
+                 edits[k].fix ? "" : " (stale checksum)");
+        ckpt_refused(what, bp, &p, IDM_ERR_FORMAT, edits[k].needle);
+    }
+    /* a dataset missing altogether */
+    copy_prefix(gp, bp, size);
+    {
+        hid_t h = h5_open_rw(bp);
+        assert_true(H5Ldelete(h, "fy", H5P_DEFAULT) >= 0);
+        H5Fclose(h);
+    }
+    reseal(bp);
+    ckpt_refused("checkpoint without dataset fy", bp, &p, IDM_ERR_FORMAT, "dataset 'fy' is missing");
+    unlink(bp);
+
+    /* unwritable places: refused, the good checkpoint untouched */
+    check("checkpoint into /proc/forbidden", idm__checkpoint_save("/proc/forbidden/checkpoint.h5", w, &rs), IDM_ERR_IO,
+          "/proc/forbidden/checkpoint.h5", NULL);
+    char under_file[200];
+    snprintf(under_file, sizeof under_file, "%s/checkpoint.h5", gp);
+    check("checkpoint under a file", idm__checkpoint_save(under_file, w, &rs), IDM_ERR_IO, under_file,
+          "Not a directory");
+    check("checkpoint over a folder", idm__checkpoint_save(dir, w, &rs), IDM_ERR_IO, dir, NULL);
+    assert_false(temp_files_left());
+    assert_int_equal(file_size(gp), size);
+    idm_world_destroy(w);
+    unlink(gp);
+    assert_int_equal(n_fail, before);
+}
+
+/* ---------------------------------------------------------------- full disk */
+
+/* In a child process (so that a crash at exit is seen): with the file size
+ * limited to `limit` bytes, `save` must fail with IDM_ERR_IO naming `path`;
+ * the child exits 0 if so, 3 if not. */
+static int full_disk_child(int (*save)(const char *path), const char *path, rlim_t limit)
+{
+    fflush(NULL);
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        signal(SIGXFSZ, SIG_IGN);
+        struct rlimit lim;
+        getrlimit(RLIMIT_FSIZE, &lim);
+        lim.rlim_cur = limit;
+        if (setrlimit(RLIMIT_FSIZE, &lim) != 0)
+            _exit(4);
+        int rc = save(path);
+        fprintf(stderr, "  full disk: %s\n", idm_last_error());
+        exit(rc); /* exit(), not _exit(): HDF5's atexit handlers run */
+    }
+    int status;
+    assert_int_equal(waitpid(pid, &status, 0), pid);
+    if (WIFSIGNALED(status))
+        return 128 + WTERMSIG(status);
+    return WEXITSTATUS(status);
+}
+
+static int save_big_bed(const char *path)
+{
+    idm_bed big;
+    make_bed(&big, 6000); /* ~500 kB */
+    big.box_height = 0.4;
+    idm_status st = idm_bed_save(&big, path);
+    idm_bed_free(&big);
+    return st == IDM_ERR_IO && strstr(idm_last_error(), path) ? 0 : 3;
+}
+
+static int save_big_checkpoint(const char *path)
+{
+    idm_world *w = make_world(100, 40); /* ~350 kB */
+    idm__run_state s = run_state();
+    idm_status st = idm__checkpoint_save(path, w, &s);
+    idm_world_destroy(w);
+    return st == IDM_ERR_IO && strstr(idm_last_error(), path) && strstr(idm_last_error(), "previous checkpoint is kept")
+               ? 0
+               : 3;
+}
+
+static void full_disk_keeps_old_files(void **st)
+{
+    (void)st;
+    int before = n_fail;
+    /* bed */
+    idm_bed good;
+    make_bed(&good, 60);
+    const char *bp = tpath("keep.h5");
+    assert_int_equal(idm_bed_save(&good, bp), IDM_OK);
+    long size;
+    unsigned char *orig = read_all(bp, &size);
+    int rc = full_disk_child(save_big_bed, bp, 65536);
+    check(rc == 0 ? "bed save on a full disk" : "bed save on a full disk (child failed or crashed)",
+          rc == 0 ? IDM_ERR_IO : IDM_OK, IDM_ERR_IO, NULL, NULL);
+    long size2;
+    unsigned char *now = read_all(bp, &size2);
+    assert_int_equal(size2, size);
+    assert_memory_equal(now, orig, (size_t)size);
+    free(now);
+    free(orig);
+    idm_bed back;
+    assert_int_equal(idm_bed_load(&back, bp), IDM_OK);
+    assert_int_equal(back.n, 60);
+    idm_bed_free(&back);
+    idm_bed_free(&good);
+    assert_false(temp_files_left());
+    unlink(bp);
+
+    /* checkpoint */
+    idm_params p = ckpt_params();
+    idm_world *w = make_world(10, 3);
+    idm__run_state rs = run_state();
+    const char *cp = tpath("keep_ckpt.h5");
+    assert_int_equal(idm__checkpoint_save(cp, w, &rs), IDM_OK);
+    orig = read_all(cp, &size);
+    rc = full_disk_child(save_big_checkpoint, cp, 65536);
+    if (rc != 0)
+        print_error("checkpoint save on a full disk: child exited %d (>128: killed by signal %d)\n", rc, rc - 128);
+    check(rc == 0 ? "checkpoint save on a full disk" : "checkpoint save on a full disk (child failed or crashed)",
+          rc == 0 ? IDM_ERR_IO : IDM_OK, IDM_ERR_IO, NULL, NULL);
+    now = read_all(cp, &size2);
+    assert_int_equal(size2, size);
+    assert_memory_equal(now, orig, (size_t)size);
+    free(now);
+    free(orig);
+    idm_world *back_w;
+    idm__run_state back_s;
+    assert_int_equal(idm__checkpoint_load(cp, &p, &back_w, &back_s), IDM_OK);
+    idm_world_destroy(back_w);
+    idm_world_destroy(w);
+    assert_false(temp_files_left());
+    unlink(cp);
+    assert_int_equal(n_fail, before);
+}
+
+static int setup(void **st)
+{
+    (void)st;
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    snprintf(dir, sizeof dir, "/tmp/idm_test_refusals_%d", (int)getpid());
+    return mkdir(dir, 0755);
+}
+
+static int teardown(void **st)
+{
+    (void)st;
+    return rmdir(dir);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(ini_files_refused),
+        cmocka_unit_test(set_strings_refused),
+        cmocka_unit_test(bed_files_refused),
+        cmocka_unit_test(checkpoint_files_refused),
+        cmocka_unit_test(full_disk_keeps_old_files),
+    };
+    int failed = cmocka_run_group_tests(tests, setup, teardown);
+    printf("test_refusals: %d distinct bad inputs: %d passed, %d failed\n", n_pass + n_fail, n_pass, n_fail);
+    return failed || n_fail ? 1 : 0;
+}
