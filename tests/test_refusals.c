@@ -286,6 +286,20 @@ static long h5_data_offset(const char *path, const char *name)
     return (long)off;
 }
 
+/* Replace dataset `name` by one of `n` doubles that stores nothing (a
+ * small file declaring a big array). */
+static void h5_hollow_dataset(const char *path, const char *name, hsize_t n)
+{
+    hid_t f = h5_open_rw(path);
+    assert_true(H5Ldelete(f, name, H5P_DEFAULT) >= 0);
+    hid_t sp = H5Screate_simple(1, &n, NULL);
+    hid_t d = H5Dcreate2(f, name, H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    assert_true(d >= 0);
+    H5Dclose(d);
+    H5Sclose(sp);
+    H5Fclose(f);
+}
+
 static void flip_byte(const char *path, long offset)
 {
     long size;
@@ -355,6 +369,9 @@ static void bed_files_refused(void **st)
     n = -1;
     h5_set_attr(p, "/", "n", H5T_NATIVE_INT64, &n);
     bed_refused("bed n = -1", p, IDM_ERR_FORMAT, "grain count n = -1 is out of range");
+    copy_prefix(gp, p, size);
+    h5_hollow_dataset(p, "/grains/vx", 60);
+    bed_refused("bed /grains/vx declared but not stored", p, IDM_ERR_FORMAT, "declares 60 values but does not store");
     copy_prefix(gp, p, size);
     double w = 0.03;
     h5_set_attr(p, "/", "width", H5T_NATIVE_DOUBLE, &w);
@@ -627,6 +644,10 @@ static void checkpoint_files_refused(void **st)
     }
     reseal(bp);
     ckpt_refused("checkpoint without dataset fy", bp, &p, IDM_ERR_FORMAT, "dataset 'fy' is missing");
+    copy_prefix(gp, bp, size);
+    h5_hollow_dataset(bp, "vx", 30);
+    reseal(bp);
+    ckpt_refused("checkpoint vx declared but not stored", bp, &p, IDM_ERR_FORMAT, "dataset 'vx' is missing or does not");
     unlink(bp);
 
     /* unwritable places: refused, the good checkpoint untouched */

@@ -700,6 +700,21 @@ static idm_status group_open(const rctx *c, hid_t file, const char *name, hid_t 
     return IDM_OK;
 }
 
+/* Whether dataset `d` stores its `bytes` of data (contiguous layout: all of
+ * them; chunked, possibly compressed: some). Checked before the arrays are
+ * allocated, so that a small damaged file cannot declare a huge bed. */
+static bool storage_holds(hid_t d, hsize_t bytes)
+{
+    hsize_t stored = H5Dget_storage_size(d);
+    hid_t plist = H5Dget_create_plist(d);
+    H5D_layout_t layout = plist >= 0 ? H5Pget_layout(plist) : H5D_LAYOUT_ERROR;
+    if (plist >= 0)
+        H5Pclose(plist);
+    if (layout == H5D_CONTIGUOUS || layout == H5D_COMPACT)
+        return stored == bytes;
+    return layout == H5D_CHUNKED && stored > 0;
+}
+
 /* Open /grains/NAME and check its type and length before anything is read. */
 static idm_status dset_open(const rctx *c, hid_t g, int k, int64_t n, hid_t *out)
 {
@@ -732,6 +747,9 @@ static idm_status dset_open(const rctx *c, hid_t g, int k, int64_t n, hid_t *out
     else if (dims[0] != (hsize_t)n)
         st = rfail(c, "dataset /grains/%s has %llu values but the file declares n = %lld grains", name,
                    (unsigned long long)dims[0], (long long)n);
+    else if (n > 0 && !storage_holds(d, (hsize_t)n * size))
+        st = rfail(c, "dataset /grains/%s declares %lld values but does not store them (truncated or corrupt file)",
+                   name, (long long)n);
     if (st != IDM_OK) {
         H5Dclose(d);
         return st;

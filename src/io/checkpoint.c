@@ -298,18 +298,27 @@ static int get_attr(hid_t obj, const char *name, hid_t mtype, void *v)
     return e < 0 ? -1 : 0;
 }
 
-/* The length of 1D dataset `name`, or -1 if missing or not 1D. */
+/* The length of 1D dataset `name`, or -1 if missing, not 1D, not of
+ * 8-byte floats (4-byte unsigned integers for "id") or not storing all its
+ * values (contiguous, as written: checked before anything is allocated). */
 static int64_t array_length(hid_t f, const char *name)
 {
     if (H5Lexists(f, name, H5P_DEFAULT) <= 0) return -1;
     hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
     if (d < 0) return -1;
-    hid_t sp = H5Dget_space(d);
+    hid_t sp = H5Dget_space(d), t = H5Dget_type(d), pl = H5Dget_create_plist(d);
     hsize_t dims = 0;
     int ok = sp >= 0 && H5Sget_simple_extent_ndims(sp) == 1 && H5Sget_simple_extent_dims(sp, &dims, NULL) == 1;
+    bool is_id = strcmp(name, "id") == 0;
+    size_t size = is_id ? 4 : 8;
+    ok = ok && t >= 0 && H5Tget_class(t) == (is_id ? H5T_INTEGER : H5T_FLOAT) && H5Tget_size(t) == size;
+    ok = ok && pl >= 0 && H5Pget_layout(pl) == H5D_CONTIGUOUS && dims <= (hsize_t)1 << 40 &&
+         H5Dget_storage_size(d) == dims * size;
+    if (pl >= 0) H5Pclose(pl);
+    if (t >= 0) H5Tclose(t);
     if (sp >= 0) H5Sclose(sp);
     H5Dclose(d);
-    return ok && dims <= (hsize_t)INT64_MAX ? (int64_t)dims : -1;
+    return ok ? (int64_t)dims : -1;
 }
 
 /* Read a 1D dataset of exactly n values and verify its checksum:
