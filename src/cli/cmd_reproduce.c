@@ -98,8 +98,9 @@ static const char QUICK_MAIN[] =
     "vi_over_V = 1, 3, 6\n"
     "seeds = 2\n"
     "[impact]\n"
-    "; a cap: no run of this grid should need more than 0.25 s (eq. 4.2 + stop_hold)\n"
-    "max_time = 0.4\n"
+    "; a cap on the cost: by eq. (4.2) the slowest run of this grid stops after 0.14 s; a run\n"
+    "; cut here is counted in REPORT.md\n"
+    "max_time = 0.3\n"
     "checkpoint_minutes = 5\n";
 
 static const char QUICK_SPHERE[] =

@@ -739,6 +739,11 @@ void idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, doubl
     print_hours(out, "total", rs + bs, ns);
     if (out_dir)
         print_hours(out, n_pending == plan->n_runs ? "runs to do (all)" : "runs still to do", pending, ns);
+    double worst = 0;
+    for (int i = 0; i < plan->n_runs; i++)
+        worst += (double)plan->beds[plan->runs[i].bed].grains * ceil(p->impact.max_time / p->integration.dt);
+    print_hours(out, "runs, worst case", worst, ns);
     fprintf(out, "  (a run's steps: max(2.5 tau_z, t_s of eq. (4.2) + impact.stop_hold), at most impact.max_time, "
-                 "over dt; grains: the bed's)\n");
+                 "over dt; grains: the bed's;\n   worst case: every run goes on to impact.max_time without meeting "
+                 "the stop rule)\n");
 }
