@@ -77,10 +77,10 @@ for h in "${harnesses[@]}"; do
     ours=0 theirs=0
     for a in "$work"/artefacts/*; do
         [ -e "$a" ] || continue
-        "$bin" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024 "$a" >"$a.report" 2>&1
+        ("$bin" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024 "$a" >"$a.report" 2>&1) 2>/dev/null
         if [ "$(triage "$a.report")" = hdf5 ]; then
             theirs=$((theirs + 1))
-            echo "  inside HDF5 (upstream, not ours): $(basename "$a"): $(grep -m1 -oE 'ERROR: [A-Za-z]+: [a-z-]+|deadly signal|timeout|out-of-memory' "$a.report")"
+            echo "  inside HDF5 (upstream, not ours): $(basename "$a"): $(grep -m1 -oE 'ERROR: [A-Za-z]+: [A-Za-z-]+|deadly signal|timeout|out-of-memory' "$a.report"), in $(grep -m1 -oE ' in H5[A-Za-z_]+' "$a.report" | sed 's/^ in //')"
         else
             ours=$((ours + 1))
             echo "FAIL: $h: $(basename "$a") (report $a.report):"
