@@ -38,10 +38,10 @@ add_test(NAME sweep_restart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/resta
 add_test(NAME reproduce_tiny COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/reproduce_tiny.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(sweep_cli PROPERTIES TIMEOUT 60)
 # generous: under the sanitizers (Debug, -O0) reproduce_tiny takes ~10 min on 2 shared cores
-set_tests_properties(sweep_restart reproduce_tiny PROPERTIES TIMEOUT 1800)
+set_tests_properties(sweep_restart reproduce_tiny PROPERTIES TIMEOUT 1800 LABELS slow)
 if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
   add_test(NAME sweep_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/mpi.sh $<TARGET_FILE:impactdem_cli>
            ${MPIEXEC_EXECUTABLE})
   # Open MPI's own allocations outlive MPI_Finalize: no leak report under the sanitizers
-  set_tests_properties(sweep_mpi PROPERTIES TIMEOUT 1800 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  set_tests_properties(sweep_mpi PROPERTIES TIMEOUT 1800 LABELS slow ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 endif()
