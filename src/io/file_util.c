@@ -1,6 +1,8 @@
 /* Atomic output files (temporary file + fsync + rename) and checksums. */
 #include "io/io_internal.h"
 
+#include <cJSON.h>
+
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
@@ -167,4 +169,22 @@ void idm__temp_abandon(FILE *f, const char *tmp)
     if (f)
         fclose(f);
     unlink(tmp);
+}
+
+idm_status idm__write_json(const char *path, const struct cJSON *obj, const char *what)
+{
+    char tmp[4200];
+    FILE *f;
+    idm_status st = idm__temp_fopen(path, what, tmp, sizeof tmp, &f);
+    if (st != IDM_OK)
+        return st;
+    char *text = cJSON_Print(obj);
+    if (!text) {
+        idm__temp_abandon(f, tmp);
+        return idm_fail(IDM_ERR_MEMORY, "out of memory writing %s", path);
+    }
+    fputs(text, f);
+    fputc('\n', f);
+    free(text);
+    return idm__temp_fclose_commit(f, tmp, path, what);
 }

@@ -40,4 +40,9 @@ idm_status idm__temp_fclose_commit(FILE *f, const char *tmp, const char *path, c
 /* Abandon a temporary file after an error of the caller's own. */
 void idm__temp_abandon(FILE *f, const char *tmp);
 
+/* Write a cJSON object (pretty-printed) through the temporary-name path
+ * above; `what` names the file in messages. */
+struct cJSON;
+idm_status idm__write_json(const char *path, const struct cJSON *obj, const char *what);
+
 #endif

@@ -96,24 +96,6 @@ static idm_status make_dir(const char *dir)
     return IDM_OK;
 }
 
-/* Write a cJSON object atomically. */
-static idm_status write_json(const char *path, cJSON *obj, const char *what)
-{
-    char tmp[4096];
-    FILE *f;
-    idm_status st = idm__temp_fopen(path, what, tmp, sizeof tmp, &f);
-    if (st != IDM_OK)
-        return st;
-    char *text = cJSON_Print(obj);
-    if (!text) {
-        idm__temp_abandon(f, tmp);
-        return idm_fail(IDM_ERR_MEMORY, "out of memory writing %s", path);
-    }
-    fputs(text, f);
-    fputc('\n', f);
-    free(text);
-    return idm__temp_fclose_commit(f, tmp, path, what);
-}
 
 static idm_status write_series_h5(const char *path, const series *s, const idm_params *p)
 {
@@ -221,7 +203,7 @@ static void write_failure(const char *dir, const idm_params *p, const idm_bed *b
     cJSON *j = summary_json(p, bed, o, r);
     cJSON_AddStringToObject(j, "error", idm_status_name(st));
     cJSON_AddStringToObject(j, "reason", message);
-    write_json(path, j, "failure record");
+    idm__write_json(path, j, "failure record");
     cJSON_Delete(j);
 }
 
@@ -489,7 +471,7 @@ finish:
         st = write_series_h5(h5, &s, p);
         if (st == IDM_OK) {
             cJSON *j = summary_json(p, bed, o, r);
-            st = write_json(path_summary, j, "run summary");
+            st = idm__write_json(path_summary, j, "run summary");
             cJSON_Delete(j);
         }
         if (st == IDM_OK)

@@ -165,23 +165,6 @@ static cJSON *read_json(const char *path)
     return j;
 }
 
-static idm_status write_json(const char *path, cJSON *obj, const char *what)
-{
-    char tmp[4200];
-    FILE *f;
-    idm_status st = idm__temp_fopen(path, what, tmp, sizeof tmp, &f);
-    if (st != IDM_OK)
-        return st;
-    char *text = cJSON_Print(obj);
-    if (!text) {
-        idm__temp_abandon(f, tmp);
-        return idm_fail(IDM_ERR_MEMORY, "out of memory writing %s", path);
-    }
-    fputs(text, f);
-    fputc('\n', f);
-    free(text);
-    return idm__temp_fclose_commit(f, tmp, path, what);
-}
 
 static void iso_now(char *out, size_t size)
 {
@@ -395,7 +378,7 @@ static void write_run_failure(const exec_ctx *c, int k, const char *bed_path, id
     cJSON_AddStringToObject(j, "bed_file", bed_path);
     cJSON_AddStringToObject(j, "recorded_by", "impactdem sweep");
     cJSON_AddStringToObject(j, "program_version", IDM_VERSION_STRING);
-    write_json(p, j, "failure record");
+    idm__write_json(p, j, "failure record");
     cJSON_Delete(j);
 }
 
@@ -828,7 +811,7 @@ static idm_status write_sweep_json(const exec_ctx *c, const idm_sweep_report *re
         add_run_entry(c, runs, k);
     char p[4096];
     snprintf(p, sizeof p, "%s/sweep.json", c->dir);
-    idm_status st = write_json(p, j, "sweep record");
+    idm_status st = idm__write_json(p, j, "sweep record");
     cJSON_Delete(j);
     return st;
 }
