@@ -40,6 +40,9 @@ add_test(NAME reproduce_tiny COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/repr
 set_tests_properties(sweep_cli PROPERTIES TIMEOUT 60)
 # generous: under the sanitizers (Debug, -O0) reproduce_tiny takes ~10 min on 2 shared cores
 set_tests_properties(sweep_restart reproduce_tiny PROPERTIES TIMEOUT 1800 LABELS slow)
+# SIGKILL a real sweep at random moments (fixed seed); results equal an uninterrupted sweep
+add_test(NAME sweep_kill COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/kill.sh $<TARGET_FILE:impactdem_cli>)
+set_tests_properties(sweep_kill PROPERTIES TIMEOUT 600 LABELS slow)
 if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
   add_test(NAME sweep_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/mpi.sh $<TARGET_FILE:impactdem_cli>
            ${MPIEXEC_EXECUTABLE})

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# SIGKILL a real sweep at random moments, restart it each time, and check
+# that the final results equal those of a sweep never interrupted: every
+# run's series.csv byte for byte and its delta and t_s. Checkpoints are
+# written every ~0.1 s, so kills land in bed preparation, in runs, between
+# and during checkpoint writes. The moments are drawn from a fixed seed.
+set -u
+bin="$1"; here="$(cd "$(dirname "$0")" && pwd)"
+. "$here/common.sh"
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+plan="$here/kill.ini"
+runs="d4_rho1_v0.3_x0.5_s1 d4_rho1_v0.6_x0.5_s1 d4_rho1_v1_x0.5_s1"
+
+t0=$(date +%s%N)
+"$bin" sweep "$plan" --out "$tmp/ref" --quiet; rc=$?
+t_ref_ms=$(( ($(date +%s%N) - t0) / 1000000 ))
+expect "uninterrupted sweep exits 0 (got $rc)" test "$rc" -eq 0
+
+RANDOM=20261213
+K="$tmp/killed" kills=0 alive_kills=0
+ckpt_kills=0
+for attempt in 1 2 3 4 5 6 7 8 9 10 11 12; do
+    [ "$(ls "$K"/runs/*/summary.json 2>/dev/null | wc -l)" -eq 3 ] && break
+    wait_ms=$(( 150 + RANDOM % (t_ref_ms / 2 + 1) ))
+    "$bin" sweep "$plan" --out "$K" --quiet 2>>"$tmp/killed.log" &
+    pid=$!
+    sleep "$(awk -v m="$wait_ms" 'BEGIN { printf "%.3f", m / 1000 }')"
+    if kill -0 "$pid" 2>/dev/null; then
+        kill -KILL "$pid"
+        alive_kills=$((alive_kills + 1))
+        wait "$pid" 2>/dev/null
+        [ -n "$(ls "$K"/runs/*/checkpoint.h5 2>/dev/null)" ] && ckpt_kills=$((ckpt_kills + 1))
+        echo "kill $attempt: SIGKILL after ${wait_ms} ms: bed $(ls "$K"/beds/*.h5 >/dev/null 2>&1 && echo saved || echo 'not yet'), $(ls "$K"/runs/*/summary.json 2>/dev/null | wc -l) runs done, $(ls "$K"/runs/*/checkpoint.h5 2>/dev/null | wc -l) checkpoint(s) on disk"
+    else
+        echo "kill $attempt: the sweep had finished before ${wait_ms} ms"
+    fi
+    wait "$pid" 2>/dev/null
+    kills=$((kills + 1))
+done
+"$bin" sweep "$plan" --out "$K" --quiet 2>>"$tmp/killed.log"; rc=$?
+expect "final restart exits 0 (got $rc)" test "$rc" -eq 0
+expect "at least 4 kills hit a running sweep ($alive_kills)" test "$alive_kills" -ge 4
+expect "at least 2 kills left a run to resume from its checkpoint ($ckpt_kills)" test "$ckpt_kills" -ge 2
+for r in $runs; do
+    expect "$r: summary.json after the kills" test -f "$K/runs/$r/summary.json"
+    expect "$r: series.csv equals the uninterrupted one" cmp -s "$tmp/ref/runs/$r/series.csv" "$K/runs/$r/series.csv"
+    expect "$r: same delta" test "$(json_num "$tmp/ref/runs/$r/summary.json" delta)" = "$(json_num "$K/runs/$r/summary.json" delta)"
+    expect "$r: same t_s" test "$(json_num "$tmp/ref/runs/$r/summary.json" t_s)" = "$(json_num "$K/runs/$r/summary.json" t_s)"
+done
+expect "no failed run" test -z "$(ls "$K"/runs/*/failed.json 2>/dev/null)"
+echo "kill test: $alive_kills SIGKILLs of a running sweep survived (reference sweep ${t_ref_ms} ms)"
+finish
