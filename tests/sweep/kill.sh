@@ -18,10 +18,16 @@ expect "uninterrupted sweep exits 0 (got $rc)" test "$rc" -eq 0
 
 RANDOM=20261213
 K="$tmp/killed" kills=0 alive_kills=0
+# the first attempt is killed during bed preparation; later ones get the
+# reference's bed (a sweep reuses a bed that fits), so kills land in runs
+"$bin" sweep "$plan" --out "$K" --quiet 2>>"$tmp/killed.log" &
+pid=$!; sleep 0.3; kill -KILL "$pid" 2>/dev/null && alive_kills=$((alive_kills + 1)); wait "$pid" 2>/dev/null
+expect "killed during bed preparation: no bed file" test -z "$(ls "$K"/beds/*.h5 2>/dev/null)"
+mkdir -p "$K/beds" && cp "$tmp"/ref/beds/*.h5 "$K/beds/"
 ckpt_kills=0
-for attempt in 1 2 3 4 5 6 7 8 9 10 11 12; do
+for attempt in $(seq 1 20); do
     [ "$(ls "$K"/runs/*/summary.json 2>/dev/null | wc -l)" -eq 3 ] && break
-    wait_ms=$(( 150 + RANDOM % (t_ref_ms / 2 + 1) ))
+    wait_ms=$(( 100 + RANDOM % (t_ref_ms / 8 + 1) ))
     "$bin" sweep "$plan" --out "$K" --quiet 2>>"$tmp/killed.log" &
     pid=$!
     sleep "$(awk -v m="$wait_ms" 'BEGIN { printf "%.3f", m / 1000 }')"
