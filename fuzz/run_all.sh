@@ -87,7 +87,10 @@ for h in "${harnesses[@]}"; do
             grep -v '^INFO' "$a.report" | head -40
         fi
     done
-    if [ "$rc" -ne 0 ] || [ -z "$execs" ]; then
+    # In fork mode the parent returns the exit code of a child that crashed
+    # while the time budget ran out ("wrapping up soon"); that crash left an
+    # artefact, triaged above. A non-zero exit is ours only without that.
+    if [ -z "$execs" ] || { [ "$rc" -ne 0 ] && ! grep -q 'wrapping up soon' "$work/log.txt"; }; then
         echo "FAIL: $h: libFuzzer exited $rc (log $work/log.txt):"
         tail -20 "$work/log.txt"
         ours=$((ours + 1))
