@@ -33,7 +33,7 @@ export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 # The first frame of a stack block (lines "#N ...") that is not the
 # sanitizer runtime, libFuzzer or libc.
 first_own_frame() {
-    grep -E '^ *#[0-9]+ ' | grep -vE '__interceptor_|__asan|__sanitizer|__lsan|__ubsan|libclang_rt|fuzzer::|libc\.so|libc_start|/libc\b|sysdeps/| in __(memcpy|memmove|memset|strlen|strcmp|memcmp)[a-z0-9_]*| in (malloc|calloc|realloc|free|memcpy|memmove|memset|strlen|strcmp|strncmp|memcmp|abort|raise)\b|^ *#[0-9]+ 0x[0-9a-f]+ +\(.*fuzz_[a-z_]+\+0x' | head -1
+    grep -E '^ *#[0-9]+ ' | grep -vE '__interceptor_|__asan|__sanitizer|__lsan|__ubsan|libclang_rt|fuzzer::|libc\.so|libc_start|/libc\b|sysdeps/| in __(memcpy|memmove|memset|strlen|strcmp|memcmp)[a-z0-9_]*| in (malloc|calloc|realloc|free|memcpy|memmove|memset|strlen|strcmp|strncmp|memcmp|strdup|strndup|abort|raise)\b|^ *#[0-9]+ 0x[0-9a-f]+ +\(.*fuzz_[a-z_]+\+0x' | head -1
 }
 
 # Prints "hdf5" if the report (file $1) is a fault inside HDF5, else "ours".
