@@ -301,8 +301,7 @@ void idm_world_sync(idm_world *w)
     if (!w->kick_pending)
         return;
     const double hdt = 0.5 * w->params.integration.dt, g = w->params.integration.gravity;
-    const double keep = 1.0; /* drag is applied with the opening kick only */
-    (void)keep;
+    /* drag, when on, is applied with the opening kick only */
     for (int i = 0; i < w->n; i++) {
         w->vx[i] += hdt * w->fx[i] * w->inv_m[i];
         w->vy[i] += hdt * (w->fy[i] * w->inv_m[i] - g);

@@ -97,7 +97,7 @@ static idm_status make_dir(const char *dir)
 }
 
 
-static idm_status write_series_h5(const char *path, const series *s, const idm_params *p)
+static idm_status write_series_h5(const char *path, const series *s)
 {
     char tmp[4096];
     if (!idm__temp_path(path, tmp, sizeof tmp))
@@ -127,7 +127,6 @@ static idm_status write_series_h5(const char *path, const series *s, const idm_p
         H5Dclose(d);
     }
     H5Sclose(sp);
-    (void)p;
     if (H5Fclose(f) < 0 || e < 0 || d < 0) {
         remove(tmp);
         return idm_fail(IDM_ERR_IO, "writing '%s' failed (disk full?)", path);
@@ -468,7 +467,7 @@ finish:
     if (st == IDM_OK) {
         char h5[4096];
         path_join(h5, sizeof h5, o->out_dir, "series.h5");
-        st = write_series_h5(h5, &s, p);
+        st = write_series_h5(h5, &s);
         if (st == IDM_OK) {
             cJSON *j = summary_json(p, bed, o, r);
             st = idm__write_json(path_summary, j, "run summary");
