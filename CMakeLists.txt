@@ -68,6 +68,7 @@ add_library(impactdem STATIC
   src/io/checkpoint.c
   src/io/file_util.c
   src/io/bed_file.c
+  src/io/sealed_file.c
   src/io/export.c
   src/io/render.c
 )

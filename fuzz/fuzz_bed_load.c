@@ -1,4 +1,7 @@
-/* Fuzz the bed-file loader: the input as a bed file (idm_bed_load).
+/* Fuzz the bed-file loader: the input as a bed file (idm_bed_load), as
+ * given (the seal must refuse every damaged file before HDF5 sees it) and,
+ * with IDM_FUZZ_RESEAL=1, resealed (fuzz_seal.h: past the seal, to HDF5 and
+ * to the loader's checks of every value).
  *
  * Oracles beyond the sanitizers: a refused file leaves the bed empty and
  * reports IDM_ERR_FORMAT (or IDM_ERR_IO for an unreadable file) with a
@@ -13,6 +16,7 @@
 #include <string.h>
 
 #include "fuzz_common.h"
+#include "fuzz_seal.h"
 #include "impactdem/bed.h"
 
 static void fail(const char *what)
@@ -54,13 +58,8 @@ static void check_accepted(const idm_bed *b)
         fail("accepted a bed with an unterminated string");
 }
 
-int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+static void load_one(const uint8_t *data, size_t size)
 {
-    static int once;
-    if (!once) {
-        H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-        once = 1;
-    }
     const char *path = idm__fuzz_file("fuzz-bed.h5", data, size);
     idm_bed bed;
     idm_status st = idm_bed_load(&bed, path);
@@ -70,7 +69,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (st == IDM_OK) {
         check_accepted(&bed);
         idm_bed_free(&bed);
-        return 0;
+        return;
     }
     if (st != IDM_ERR_FORMAT && st != IDM_ERR_IO && st != IDM_ERR_MEMORY)
         fail("unexpected status");
@@ -78,5 +77,20 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         fail("the message does not name the file");
     if (bed.n != 0 || bed.x || bed.id)
         fail("a refused file left a half-loaded bed");
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    static int once;
+    if (!once) {
+        H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+        once = 1;
+    }
+    load_one(data, size);
+    uint8_t *sealed;
+    if (idm__fuzz_reseal(data, size, IDM__BED_MAGIC, &sealed)) {
+        load_one(sealed, size);
+        free(sealed);
+    }
     return 0;
 }

@@ -2,12 +2,10 @@
  * (idm__checkpoint_load, src/io/checkpoint.h), loaded with the default
  * parameters (the seed corpus is written with them).
  *
- * Each input is loaded twice: as given, which tests the header and the
- * whole-file checksum that keep a damaged file away from HDF5, and
- * "resealed" (the header's size and checksum recomputed for the mutated
- * bytes, as if the damage had happened before the file was sealed), which
- * takes the mutations past that gate to HDF5's parser and to the checks of
- * every value.
+ * Each input is loaded as given, which tests the header and the whole-file
+ * checksum that keep a damaged file away from HDF5; with IDM_FUZZ_RESEAL=1
+ * also "resealed" (fuzz_seal.h), which takes the mutations past that gate
+ * to HDF5's parser and to the checks of every value.
  *
  * Oracles beyond the sanitizers: a refused file gives no world and a
  * message naming the file; an accepted one gives a world whose state is
@@ -21,6 +19,7 @@
 #include <string.h>
 
 #include "fuzz_common.h"
+#include "fuzz_seal.h"
 #include "impactdem/world.h"
 #include "io/checkpoint.h"
 
@@ -53,31 +52,6 @@ static void check_accepted(const idm_world *w, const idm__run_state *s)
     if (s->series_bytes < 0 || s->rows < 0 || s->snapshot_index < 0 || !isfinite(s->surface_y) ||
         !isfinite(s->wall_before))
         fail("accepted a bad run state");
-}
-
-/* The header's size and checksum made to match `data` (src/io/checkpoint.c). */
-static int reseal(const uint8_t *data, size_t size, uint8_t **out)
-{
-    static const char magic[] = "impactdem-checkpoint\n";
-    if (size < 512 || memcmp(data, magic, strlen(magic)) != 0)
-        return 0;
-    uint8_t *b = malloc(size);
-    if (!b)
-        return 0;
-    memcpy(b, data, size);
-    for (int k = 0; k < 8; k++) {
-        b[32 + k] = (uint8_t)((uint64_t)size >> (8 * k));
-        b[40 + k] = 0;
-    }
-    uint64_t h = 0xcbf29ce484222325ULL;
-    for (size_t i = 0; i < size; i++) {
-        h ^= b[i];
-        h *= 0x100000001b3ULL;
-    }
-    for (int k = 0; k < 8; k++)
-        b[40 + k] = (uint8_t)(h >> (8 * k));
-    *out = b;
-    return 1;
 }
 
 static void load_one(const uint8_t *data, size_t size, const idm_params *p)
@@ -115,7 +89,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     load_one(data, size, &p);
     uint8_t *sealed;
-    if (reseal(data, size, &sealed)) {
+    if (idm__fuzz_reseal(data, size, IDM__CHECKPOINT_MAGIC, &sealed)) {
         load_one(sealed, size, &p);
         free(sealed);
     }

@@ -1,7 +1,9 @@
 /* Writes the binary seed corpora of the fuzz harnesses (run by hand, see
  * docs/reliability.md; the output is committed under fuzz/corpus/):
- *   fuzz_bed_load/bed20.h5            a 20-grain bed made by the code
+ *   fuzz_bed_load/bed20.h5            a 20-grain bed made by the code (sealed)
  *   fuzz_bed_load/bed20_trunc_*.h5    the same cut short
+ *   fuzz_bed_load/bed20_unsealed.h5   its HDF5 part alone (no header, as beds
+ *                                     of format version 1 were)
  *   fuzz_bed_load/empty_bed.h5        a valid bed of 0 grains
  *   fuzz_checkpoint_load/ckpt20.h5    a checkpoint of an impact on it
  *   fuzz_checkpoint_load/ckpt20_trunc_*.h5
@@ -72,6 +74,15 @@ int main(int argc, char **argv)
     if (idm_bed_save(&bed, path) != IDM_OK)
         die("save");
     truncations(path, stem);
+    {
+        unsigned char *bytes;
+        long n = read_all(path, &bytes);
+        snprintf(path, sizeof path, "%s_unsealed.h5", stem);
+        FILE *f = fopen(path, "wb");
+        if (n < 512 || !f || fwrite(bytes + 512, 1, (size_t)(n - 512), f) != (size_t)(n - 512) || fclose(f) != 0)
+            die(path);
+        free(bytes);
+    }
 
     idm_bed empty;
     if (idm_bed_alloc(&empty, 0) != IDM_OK)

@@ -15,8 +15,13 @@
 #     cannot fix it, see docs/reliability.md): listed, not a failure;
 #   - anything else (our code, our buffers, UBSan reports, a failed oracle
 #     of the harness): a failure.
-# Prints the executions of each harness; exits 1 on any failure. The
-# reproducers and the logs are kept in BUILD_DIR/fuzz-runs/<harness>/.
+# Prints the executions of each harness; exits 1 on any failure, for every
+# harness: bed files and checkpoints are sealed (a whole-file checksum
+# checked before HDF5 reads a byte), so a fuzzed input reaches HDF5 only if
+# it carries a valid seal. IDM_FUZZ_RESEAL=1 (for hunting) makes the bed
+# and checkpoint harnesses also load each input resealed, which hands the
+# mutations to HDF5 on purpose (fuzz/fuzz_seal.h). The reproducers and the
+# logs are kept in BUILD_DIR/fuzz-runs/<harness>/.
 set -u
 build="${1:?usage: run_all.sh BUILD_DIR SECONDS}"
 seconds="${2:?usage: run_all.sh BUILD_DIR SECONDS}"
@@ -101,20 +106,13 @@ for h in "${harnesses[@]}"; do
         tail -20 "$work/log.txt"
         ours=$((ours + 1))
     fi
-    if [ "$ours" -gt 0 ] && [ "$h" != fuzz_params ] && [ "${FUZZ_STRICT:-0}" != 1 ]; then
-        # The HDF5-backed harnesses still hit faults inside HDF5 1.10 that the
-        # triage cannot always tell from ours (fork-mode state, exit codes),
-        # which made CI fail at random. Until bed files are sealed like
-        # checkpoints, their findings are listed loudly but not fatal;
-        # FUZZ_STRICT=1 makes them fatal (use it when hunting).
-        summary+=("$h: WARNING: $ours unexplained finding(s) after ${execs:-?} executions (not fatal; FUZZ_STRICT=1 to fail)")
-    elif [ "$ours" -gt 0 ]; then
+    if [ "$ours" -gt 0 ]; then
         failed=$((failed + 1))
         summary+=("$h: FAILED: $ours finding(s) in our code after ${execs:-?} executions")
     else
         summary+=("$h: ${execs} executions (${rate:-?}/s), ${cov:-cov: ?}, 0 findings in our code, $theirs inside HDF5")
     fi
 done
-echo "== fuzz summary (${seconds} s each)"
+echo "== fuzz summary (${seconds} s each$([ "${IDM_FUZZ_RESEAL:-0}" = 1 ] && echo ', resealed pass on'))"
 printf '  %s\n' "${summary[@]}"
 [ "$failed" -eq 0 ]

@@ -22,6 +22,9 @@ idm_test(test_model)
 idm_test(test_fit)
 idm_test(test_analyze)
 idm_test(test_bed_file)
+# tests/data/bed_v1.h5: a 20-grain bed of format version 1 (unsealed), as the
+# program wrote it before bed files were sealed
+target_compile_definitions(test_bed_file PRIVATE IDM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 idm_test(test_export)
 idm_test(test_refusals)
 idm_test(test_sweep_plan)

@@ -1,7 +1,13 @@
 /* Bed files: a saved bed loads back bit for bit; a file that is not a
  * complete valid bed is refused whole, with the file and the problem named,
  * and leaves the output bed empty; a failed save never damages the file it
- * was replacing and leaves no temporary file behind. */
+ * was replacing and leaves no temporary file behind.
+ *
+ * Files are sealed (header, size, whole-file checksum; docs/bed-format.md):
+ * the seal tests damage a saved file anywhere and require a refusal by the
+ * seal, before HDF5 parses anything. The tests of the checks behind the seal
+ * edit a file through HDF5 and then reseal it, as if the damage had been
+ * there when the file was written. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -20,6 +26,7 @@
 #include <unistd.h>
 
 #include "impactdem/bed.h"
+#include "file_edits.h"
 #include "io/io_internal.h"
 #include "util/rng.h"
 
@@ -144,7 +151,8 @@ static bool temp_files_left(void)
     return found;
 }
 
-/* ------------------------------------------------ direct HDF5 edits of a file */
+/* ------------------------------------------------ direct HDF5 edits of a file
+ * (each resealed: these test the checks behind the seal) */
 
 static hid_t open_rw(const char *path)
 {
@@ -161,6 +169,7 @@ static void set_int_attr(const char *path, const char *name, long long v)
     assert_true(H5Awrite(a, H5T_NATIVE_LLONG, &v) >= 0);
     H5Aclose(a);
     H5Fclose(f);
+    reseal(path);
 }
 
 static void set_f64_attr(const char *path, const char *obj, const char *name, double v)
@@ -173,6 +182,7 @@ static void set_f64_attr(const char *path, const char *obj, const char *name, do
     H5Aclose(a);
     H5Oclose(o);
     H5Fclose(f);
+    reseal(path);
 }
 
 static void set_str_attr(const char *path, const char *obj, const char *name, const char *value)
@@ -193,6 +203,7 @@ static void set_str_attr(const char *path, const char *obj, const char *name, co
     H5Tclose(t);
     H5Oclose(o);
     H5Fclose(f);
+    reseal(path);
 }
 
 /* Change one value of /grains/NAME through HDF5; with `fix_checksum` the
@@ -226,6 +237,7 @@ static void set_grain_value(const char *path, const char *name, int i, double v,
     free(buf);
     H5Dclose(d);
     H5Fclose(f);
+    reseal(path);
 }
 
 static void copy_prefix(const char *from, const char *to, long bytes)
@@ -357,6 +369,7 @@ static void structure_errors_refused(void **st)
     hid_t f = open_rw(path);
     assert_true(H5Ldelete(f, "/grains/vy", H5P_DEFAULT) >= 0);
     H5Fclose(f);
+    reseal(path);
     expect_refused(path, IDM_ERR_FORMAT, "missing dataset /grains/vy");
 
     save_good(path);
@@ -367,12 +380,14 @@ static void structure_errors_refused(void **st)
     f = open_rw(path);
     assert_true(H5Adelete_by_name(f, "/properties", "max_speed", H5P_DEFAULT) >= 0);
     H5Fclose(f);
+    reseal(path);
     expect_refused(path, IDM_ERR_FORMAT, "missing attribute /properties/max_speed");
 
     save_good(path);
     f = open_rw(path);
     assert_true(H5Adelete_by_name(f, "/grains/r", "fnv1a64", H5P_DEFAULT) >= 0);
     H5Fclose(f);
+    reseal(path);
     expect_refused(path, IDM_ERR_FORMAT, "/grains/r/fnv1a64");
     unlink(path);
 }
@@ -394,6 +409,8 @@ static void checksum_mismatch_refused(void **st)
     byte ^= 0x10; /* a tiny change of one position: still inside the box */
     assert_int_equal(pwrite(fd, &byte, 1, (off_t)off + 8 * 123 + 2), 1);
     close(fd);
+    expect_refused(path, IDM_ERR_FORMAT, "fails its checksum"); /* the seal, first */
+    reseal(path);
     expect_refused(path, IDM_ERR_FORMAT, "checksum mismatch in dataset /grains/x");
     /* the same change made through HDF5 without the checksum: refused too */
     save_good(path);
@@ -475,6 +492,7 @@ static void bad_parameters_refused(void **st)
     hid_t f = open_rw(path);
     assert_true(H5Adelete_by_name(f, "/parameters", "integration.dt", H5P_DEFAULT) >= 0);
     H5Fclose(f);
+    reseal(path);
     expect_refused(path, IDM_ERR_FORMAT, "missing attribute /parameters/integration.dt");
     unlink(path);
 }
@@ -554,6 +572,222 @@ static void failed_save_keeps_old_file(void **st)
     unlink(path);
 }
 
+/* ------------------------------------------------ the seal */
+
+/* A copy of the good file `from` with byte `offset` changed. */
+static void copy_flipped(const char *from, const char *to, long offset, unsigned char mask)
+{
+    long size;
+    unsigned char *b = read_all(from, &size);
+    assert_true(offset >= 0 && offset < size);
+    b[offset] ^= mask;
+    write_all(to, b, size);
+    free(b);
+}
+
+static uint64_t le64(const unsigned char *b)
+{
+    uint64_t v = 0;
+    for (int k = 0; k < 8; k++)
+        v |= (uint64_t)b[k] << (8 * k);
+    return v;
+}
+
+/* The header is what docs/bed-format.md says, computed here independently
+ * of the library's seal code, and HDF5 still opens the file (a user block). */
+static void seal_layout_as_documented(void **st)
+{
+    (void)st;
+    const char *path = tpath("layout.h5");
+    save_good(path);
+    long size;
+    unsigned char *b = read_all(path, &size);
+    assert_true(size > 512 + 500 * 52);
+    static const char magic[24] = "IMPACTDEM-BED\n"; /* NUL padded */
+    assert_memory_equal(b, magic, 24);
+    assert_int_equal(le64(b + 24), IDM_BED_FORMAT_VERSION);
+    assert_int_equal(IDM_BED_FORMAT_VERSION, 2);
+    assert_int_equal(le64(b + 32), (uint64_t)size);
+    uint64_t h = 0xcbf29ce484222325ULL; /* FNV-1a 64, bytes 40..47 as zeros */
+    for (long i = 0; i < size; i++) {
+        h ^= i >= 40 && i < 48 ? 0u : b[i];
+        h *= 0x100000001b3ULL;
+    }
+    assert_int_equal(le64(b + 40), h);
+    for (int i = 48; i < 512; i++)
+        assert_int_equal(b[i], 0);
+    static const unsigned char hdf5_signature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+    assert_memory_equal(b + 512, hdf5_signature, 8);
+    free(b);
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    assert_true(f >= 0);
+    hid_t fcpl = H5Fget_create_plist(f);
+    hsize_t userblock = 0;
+    assert_true(H5Pget_userblock(fcpl, &userblock) >= 0);
+    assert_int_equal(userblock, 512);
+    H5Pclose(fcpl);
+    H5Fclose(f);
+    unlink(path);
+}
+
+/* One changed byte anywhere is refused by the seal, before HDF5 parses the
+ * file: 20 places spread over the HDF5 part (superblock, object headers,
+ * attributes, data, free space) and every field of the header. */
+static void flipped_byte_anywhere_refused(void **st)
+{
+    (void)st;
+    const char *good = tpath("flip_good.h5"), *bad = tpath("flip_bad.h5");
+    save_good(good);
+    long size = file_size(good);
+    for (int k = 0; k < 20; k++) {
+        long off = 512 + (long)((double)k * (double)(size - 513) / 19.0);
+        copy_flipped(good, bad, off, 0x01);
+        expect_refused(bad, IDM_ERR_FORMAT, "fails its checksum");
+        copy_flipped(good, bad, off, 0xff);
+        expect_refused(bad, IDM_ERR_FORMAT, "the file is corrupt");
+    }
+    struct { long off; const char *needle; } header[] = {
+        {0, "not an impactdem bed file"},  /* magic */
+        {12, "not an impactdem bed file"}, /* magic */
+        {26, "format version 65538"},      /* version 2 + 2^16 */
+        {33, "longer than written"},       /* size + 256 */
+        {45, "fails its checksum"},        /* the checksum itself */
+        {300, "fails its checksum"},       /* the zero padding is covered too */
+    };
+    for (size_t k = 0; k < sizeof header / sizeof header[0]; k++) {
+        copy_flipped(good, bad, header[k].off, 0x01);
+        expect_refused(bad, IDM_ERR_FORMAT, header[k].needle);
+    }
+    idm_bed b; /* the good file itself was never touched */
+    assert_int_equal(idm_bed_load(&b, good), IDM_OK);
+    idm_bed_free(&b);
+    unlink(good);
+    unlink(bad);
+}
+
+static void truncated_anywhere_refused(void **st)
+{
+    (void)st;
+    const char *good = tpath("cut_good.h5"), *bad = tpath("cut_bad.h5");
+    save_good(good);
+    long size = file_size(good);
+    const long cuts[] = {1, 13, 24, 100, 511, 512, 520, size / 3, size / 2, size - 8, size - 1};
+    for (size_t k = 0; k < sizeof cuts / sizeof cuts[0]; k++) {
+        copy_prefix(good, bad, cuts[k]);
+        expect_refused(bad, IDM_ERR_FORMAT, "truncated");
+    }
+    unlink(good);
+    unlink(bad);
+}
+
+static void appended_bytes_refused(void **st)
+{
+    (void)st;
+    const char *path = tpath("longer.h5");
+    save_good(path);
+    FILE *f = fopen(path, "ab");
+    fputc(0, f);
+    fclose(f);
+    expect_refused(path, IDM_ERR_FORMAT, "longer than written");
+    save_good(path);
+    long size;
+    unsigned char *b = read_all(path, &size);
+    unsigned char *twice = malloc(2 * (size_t)size);
+    memcpy(twice, b, (size_t)size);
+    memcpy(twice + size, b, (size_t)size); /* two beds end to end */
+    write_all(path, twice, 2 * size);
+    expect_refused(path, IDM_ERR_FORMAT, "longer than written");
+    free(twice);
+    free(b);
+    unlink(path);
+}
+
+/* Files without the header: what they are is said from their first bytes;
+ * HDF5 is not called on them. */
+static void headerless_files_refused(void **st)
+{
+    (void)st;
+    const char *good = tpath("hl_good.h5"), *path = tpath("headerless.h5");
+    save_good(good);
+    long size;
+    unsigned char *b = read_all(good, &size);
+    write_all(path, b + 512, size - 512); /* the HDF5 part alone: an unsealed bed */
+    expect_refused(path, IDM_ERR_FORMAT, "a bed of an older format");
+    expect_refused(path, IDM_ERR_FORMAT, "re-run `impactdem prepare`");
+    /* a real bed of format version 1, written before beds were sealed */
+    const char *v1 = IDM_TEST_DATA_DIR "/bed_v1.h5";
+    expect_refused(v1, IDM_ERR_FORMAT, "a bed of an older format");
+    expect_refused(v1, IDM_ERR_FORMAT, "re-run `impactdem prepare`");
+    /* a plain HDF5 file of another program */
+    hid_t f = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    assert_true(f >= 0);
+    H5Fclose(f);
+    expect_refused(path, IDM_ERR_FORMAT, "an HDF5 file without the IMPACTDEM-BED header");
+    /* a checkpoint's header */
+    idm__seal_header(b, (size_t)size, IDM__CHECKPOINT_MAGIC, 2);
+    write_all(path, b, size);
+    expect_refused(path, IDM_ERR_FORMAT, "is an impactdem checkpoint, not a bed file");
+    /* neither header nor HDF5 */
+    memset(b, 'x', 600);
+    write_all(path, b, 600);
+    expect_refused(path, IDM_ERR_FORMAT, "not an HDF5 file, and no IMPACTDEM-BED header");
+    free(b);
+    unlink(good);
+    unlink(path);
+}
+
+/* A valid seal of another format version: older ones are to be prepared
+ * again, newer ones are not read. */
+static void other_version_header_refused(void **st)
+{
+    (void)st;
+    const char *good = tpath("ver_good.h5"), *path = tpath("ver.h5");
+    save_good(good);
+    long size;
+    unsigned char *b = read_all(good, &size);
+    const uint64_t versions[] = {1, 0, 3};
+    for (int k = 0; k < 3; k++) {
+        idm__seal_header(b, (size_t)size, IDM__BED_MAGIC, versions[k]);
+        write_all(path, b, size);
+        if (versions[k] < IDM_BED_FORMAT_VERSION) {
+            char needle[64];
+            snprintf(needle, sizeof needle, "older format (format version %d)", (int)versions[k]);
+            expect_refused(path, IDM_ERR_FORMAT, needle);
+            expect_refused(path, IDM_ERR_FORMAT, "re-run `impactdem prepare`");
+        } else {
+            expect_refused(path, IDM_ERR_FORMAT, "format version 3, this program reads 2");
+        }
+    }
+    /* and back at the current version the very same bytes load */
+    idm__seal_header(b, (size_t)size, IDM__BED_MAGIC, IDM_BED_FORMAT_VERSION);
+    write_all(path, b, size);
+    idm_bed back;
+    assert_int_equal(idm_bed_load(&back, path), IDM_OK);
+    idm_bed_free(&back);
+    free(b);
+    unlink(good);
+    unlink(path);
+}
+
+/* An edit through HDF5 (or h5py) that is not resealed is refused by the
+ * seal, whatever it changed. */
+static void edit_without_reseal_refused(void **st)
+{
+    (void)st;
+    const char *path = tpath("edited.h5");
+    save_good(path);
+    hid_t f = open_rw(path);
+    hid_t a = H5Aopen(f, "width", H5P_DEFAULT);
+    double w = 0.045;
+    assert_true(a >= 0 && H5Awrite(a, H5T_NATIVE_DOUBLE, &w) >= 0);
+    H5Aclose(a);
+    H5Fclose(f);
+    expect_refused(path, IDM_ERR_FORMAT, "fails its checksum");
+    reseal(path); /* the check behind the seal still catches this one */
+    expect_refused(path, IDM_ERR_FORMAT, "metadata checksum mismatch");
+    unlink(path);
+}
+
 static int setup(void **st)
 {
     (void)st;
@@ -597,6 +831,13 @@ int main(void)
         cmocka_unit_test(save_into_missing_folder),
         cmocka_unit_test(save_refuses_invalid_bed),
         cmocka_unit_test(failed_save_keeps_old_file),
+        cmocka_unit_test(seal_layout_as_documented),
+        cmocka_unit_test(flipped_byte_anywhere_refused),
+        cmocka_unit_test(truncated_anywhere_refused),
+        cmocka_unit_test(appended_bytes_refused),
+        cmocka_unit_test(headerless_files_refused),
+        cmocka_unit_test(other_version_header_refused),
+        cmocka_unit_test(edit_without_reseal_refused),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -27,6 +27,7 @@
 #include "impactdem/bed.h"
 #include "impactdem/params.h"
 #include "io/checkpoint.h"
+#include "file_edits.h"
 #include "io/io_internal.h"
 
 static char dir[64];
@@ -68,28 +69,6 @@ static long file_size(const char *path)
 {
     struct stat sb;
     return stat(path, &sb) == 0 ? (long)sb.st_size : -1;
-}
-
-static unsigned char *read_all(const char *path, long *size)
-{
-    FILE *f = fopen(path, "rb");
-    assert_non_null(f);
-    fseek(f, 0, SEEK_END);
-    *size = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    unsigned char *b = malloc((size_t)*size + 1);
-    assert_non_null(b);
-    assert_int_equal(fread(b, 1, (size_t)*size, f), (size_t)*size);
-    fclose(f);
-    return b;
-}
-
-static void write_all(const char *path, const void *b, long size)
-{
-    FILE *f = fopen(path, "wb");
-    assert_non_null(f);
-    assert_int_equal(fwrite(b, 1, (size_t)size, f), (size_t)size);
-    assert_int_equal(fclose(f), 0);
 }
 
 static void copy_prefix(const char *from, const char *to, long bytes)
@@ -347,42 +326,69 @@ static void bed_files_refused(void **st)
         snprintf(what, sizeof what, "bed file cut at %ld of %ld bytes", cuts[k], size);
         bed_refused(what, p, IDM_ERR_FORMAT, NULL);
     }
+    /* the seal */
     copy_prefix(gp, p, size);
-    int32_t version = 2;
+    flip_byte(p, size / 2);
+    bed_refused("bed file with one byte changed", p, IDM_ERR_FORMAT, "fails its checksum");
+    copy_prefix(gp, p, size);
+    FILE *f = fopen(p, "ab");
+    fputs("tail", f);
+    fclose(f);
+    bed_refused("bed file with bytes appended", p, IDM_ERR_FORMAT, "longer than written");
+    {
+        long sz;
+        unsigned char *b = read_all(gp, &sz);
+        write_all(p, b + 512, sz - 512); /* the HDF5 part alone: a format-1 (unsealed) bed */
+        free(b);
+    }
+    bed_refused("bed file without its header (format 1)", p, IDM_ERR_FORMAT, "re-run `impactdem prepare`");
+    /* behind a valid seal (each edit resealed): what the seal cannot catch */
+    copy_prefix(gp, p, size);
+    int32_t version = 3;
     h5_set_attr(p, "/", "format_version", H5T_NATIVE_INT32, &version);
-    bed_refused("bed format_version 2", p, IDM_ERR_FORMAT, "format_version 2 is not supported");
+    reseal(p);
+    bed_refused("bed format_version 3", p, IDM_ERR_FORMAT, "format_version 3 is not supported");
     copy_prefix(gp, p, size);
     version = 0;
     h5_set_attr(p, "/", "format_version", H5T_NATIVE_INT32, &version);
+    reseal(p);
     bed_refused("bed format_version 0", p, IDM_ERR_FORMAT, "format_version 0 is not supported");
     copy_prefix(gp, p, size);
     flip_byte(p, h5_data_offset(p, "/grains/x") + 13);
+    reseal(p);
     bed_refused("flipped byte in /grains/x", p, IDM_ERR_FORMAT, "checksum mismatch in dataset /grains/x");
     copy_prefix(gp, p, size);
     flip_byte(p, h5_data_offset(p, "/grains/id") + 4);
+    reseal(p);
     bed_refused("flipped byte in /grains/id", p, IDM_ERR_FORMAT, "checksum mismatch in dataset /grains/id");
     copy_prefix(gp, p, size);
     int64_t n = 61;
     h5_set_attr(p, "/", "n", H5T_NATIVE_INT64, &n);
+    reseal(p);
     bed_refused("bed n = 61 for 60 grains", p, IDM_ERR_FORMAT, "has 60 values but the file declares n = 61");
     copy_prefix(gp, p, size);
     n = -1;
     h5_set_attr(p, "/", "n", H5T_NATIVE_INT64, &n);
+    reseal(p);
     bed_refused("bed n = -1", p, IDM_ERR_FORMAT, "grain count n = -1 is out of range");
     copy_prefix(gp, p, size);
     h5_hollow_dataset(p, "/grains/vx", 60);
+    reseal(p);
     bed_refused("bed /grains/vx declared but not stored", p, IDM_ERR_FORMAT, "declares 60 values but does not store");
     copy_prefix(gp, p, size);
     double w = 0.03;
     h5_set_attr(p, "/", "width", H5T_NATIVE_DOUBLE, &w);
+    reseal(p);
     bed_refused("bed width altered", p, IDM_ERR_FORMAT, "metadata checksum mismatch");
     copy_prefix(gp, p, size);
     w = -0.02;
     h5_set_attr(p, "/", "width", H5T_NATIVE_DOUBLE, &w);
+    reseal(p);
     bed_refused("bed width negative", p, IDM_ERR_FORMAT, "box width -0.02");
     copy_prefix(gp, p, size);
     uint64_t sum = 12345;
     h5_set_attr(p, "/", "metadata_fnv1a64", H5T_NATIVE_UINT64, &sum);
+    reseal(p);
     bed_refused("bed metadata checksum altered", p, IDM_ERR_FORMAT, "metadata checksum mismatch");
     unlink(p);
 
@@ -441,20 +447,6 @@ static idm__run_state run_state(void)
     s.series_bytes = 60;
     s.rows = 1;
     return s;
-}
-
-/* Recompute the header's checksum after an edit (src/io/checkpoint.c). */
-static void reseal(const char *path)
-{
-    long size;
-    unsigned char *b = read_all(path, &size);
-    assert_true(size >= 512);
-    memset(b + 40, 0, 8);
-    uint64_t h = idm__fnv1a64_bytes(IDM__FNV_OFFSET, b, (size_t)size);
-    for (int k = 0; k < 8; k++)
-        b[40 + k] = (unsigned char)(h >> (8 * k));
-    write_all(path, b, size);
-    free(b);
 }
 
 /* Write `v` at `index` of dataset `name`, optionally fixing its checksum. */

@@ -13,7 +13,7 @@
 #include "impactdem/status.h"
 #include "impactdem/world.h"
 
-#define IDM_BED_FORMAT_VERSION 1
+#define IDM_BED_FORMAT_VERSION 2
 
 /* Measured properties; definitions in idm_bed_measure() and docs/bed.md. */
 typedef struct idm_bed_properties {
@@ -75,11 +75,13 @@ idm_status idm_bed_measure(idm_bed *bed);
  * equal columns across the width; empty columns get NAN. */
 void idm_bed_surface_profile(const idm_bed *bed, int ncol, double *top);
 
-/* HDF5 files (src/io/bed_file.c). Saving writes a temporary file in the
- * same folder and renames it when complete, so a crash or a full disk never
- * leaves a half file under the final name. Loading checks the format
- * version, the dataset sizes, checksums and ranges, and refuses a bad file
- * whole with a message that names the file and what is wrong. */
+/* HDF5 files behind a sealed header (src/io/bed_file.c, docs/bed-format.md).
+ * Saving writes a temporary file in the same folder and renames it when
+ * complete, so a crash or a full disk never leaves a half file under the
+ * final name. Loading checks the seal (size and whole-file checksum) before
+ * HDF5 reads the file, then the format version, the dataset sizes,
+ * checksums and ranges, and refuses a bad file whole with a message that
+ * names the file and what is wrong. */
 idm_status idm_bed_save(const idm_bed *bed, const char *path);
 idm_status idm_bed_load(idm_bed *bed, const char *path);
 

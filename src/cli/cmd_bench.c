@@ -73,8 +73,9 @@ int cmd_bench(int argc, char **argv)
     idm_status st;
     char cached[4096];
     if (!bed_path) {
-        snprintf(cached, sizeof cached, "%s/impactdem-bench-%ld-seed%llu.h5", cache ? cache : "/tmp", grains,
-                 (unsigned long long)p.bed.seed);
+        /* the bed format in the name: a cache of an older format is not picked up */
+        snprintf(cached, sizeof cached, "%s/impactdem-bench-%ld-seed%llu-bed%d.h5", cache ? cache : "/tmp", grains,
+                 (unsigned long long)p.bed.seed, IDM_BED_FORMAT_VERSION);
         bed_path = cached;
         struct stat sb;
         if (stat(cached, &sb) != 0) {

@@ -1,11 +1,19 @@
 /* Bed files: HDF5, layout and refusals described in docs/bed-format.md.
  *
- * Saving builds the whole file in memory (HDF5's core driver), then writes
- * its bytes to PATH.tmp.<pid> next to PATH, fsyncs it and renames it over
- * PATH: a crash or a full disk leaves either the old file or the new one
- * under PATH, never a half file, and HDF5 itself never meets a disk error.
- * Loading reads into a private bed and hands it over only when every check
- * has passed, so a refused file never leaves a half-loaded bed behind.
+ * A bed file is sealed like a checkpoint (src/io/sealed_file.c): a 512-byte
+ * header (magic "IMPACTDEM-BED\n", format version, file size, whole-file
+ * FNV-1a 64) in front of the HDF5 file. Loading checks the seal, streaming
+ * the file, before HDF5 reads a byte, so a truncated or damaged file is
+ * refused by us and never reaches HDF5 1.10's parser, which can crash on
+ * corrupt metadata (docs/reliability.md).
+ *
+ * Saving builds the whole file in memory (HDF5's core driver), seals it,
+ * then writes its bytes to PATH.tmp.<pid> next to PATH, fsyncs it and
+ * renames it over PATH: a crash or a full disk leaves either the old file
+ * or the new one under PATH, never a half file, and HDF5 itself never meets
+ * a disk error. Loading reads into a private bed and hands it over only
+ * when every check has passed, so a refused file never leaves a half-loaded
+ * bed behind.
  *
  * Files use the oldest HDF5 format that holds them (superblock 0: readable
  * by any HDF5 and h5py), which has no checksums of its own: the grain
@@ -431,10 +439,10 @@ static bool write_provenance(wctx *c, hid_t g, const idm_bed_provenance *pv)
 }
 
 /* Build the whole file in memory (HDF5's core driver, no backing store)
- * and hand back its bytes: HDF5 never writes to disk itself, so a full disk
- * is an ordinary write() error of ours. (When HDF5 1.10 fails to flush a
- * file on close it keeps it half-open and crashes at exit.) */
-static bool write_file(wctx *c, const idm_bed *b, const char *name, void **image, size_t *image_size)
+ * and hand back its bytes, sealed: HDF5 never writes to disk itself, so a
+ * full disk is an ordinary write() error of ours. (When HDF5 1.10 fails to
+ * flush a file on close it keeps it half-open and crashes at exit.) */
+static bool write_file(wctx *c, const idm_bed *b, const char *name, unsigned char **image, size_t *image_size)
 {
     hid_t fapl = -1, fcpl = -1, gcpl = -1, dcpl = -1, file = -1;
     hid_t groups[4] = {-1, -1, -1, -1};
@@ -486,21 +494,17 @@ static bool write_file(wctx *c, const idm_bed *b, const char *name, void **image
         wfail(c, "flushing the HDF5 file");
         goto out;
     }
-    ssize_t size = H5Fget_file_image(file, NULL, 0);
-    if (size <= 0) {
-        wfail(c, "sizing the HDF5 file image");
-        goto out;
-    }
-    if (!(*image = malloc((size_t)size))) {
-        snprintf(c->err, sizeof c->err, "out of memory for a file of %zd bytes", size);
+    /* sealed: the header in front of HDF5's image */
+    int rc = idm__seal_h5_image(file, IDM__BED_MAGIC, IDM_BED_FORMAT_VERSION, image, image_size);
+    if (rc == -2) {
+        snprintf(c->err, sizeof c->err, "out of memory for the file's image");
         c->failed = true;
         goto out;
     }
-    if (H5Fget_file_image(file, *image, (size_t)size) != size) {
+    if (rc != 0) {
         wfail(c, "copying the HDF5 file image");
         goto out;
     }
-    *image_size = (size_t)size;
     ok = true;
 out:
     for (int i = 0; i < 4; i++)
@@ -538,7 +542,7 @@ idm_status idm_bed_save(const idm_bed *bed, const char *path)
     h5_quiet q;
     quiet_begin(&q);
     wctx c = {.failed = false};
-    void *image;
+    unsigned char *image;
     size_t size;
     bool ok = write_file(&c, bed, name, &image, &size);
     quiet_end(&q);
@@ -950,6 +954,56 @@ static idm_status read_file(const rctx *c, hid_t file, idm_bed *b)
     return IDM_OK;
 }
 
+/* Whether `needle` occurs in the first `limit` bytes of `path`, or with
+ * `at` >= 0 exactly at offset `at` (plain reads: used to name an unsealed
+ * file, which HDF5 must not parse). */
+static bool file_has(const char *path, const void *needle, size_t len, long at, size_t limit)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return false;
+    unsigned char *buf = malloc(limit);
+    size_t got = buf ? fread(buf, 1, limit, f) : 0;
+    fclose(f);
+    bool found = false;
+    for (size_t i = at >= 0 ? (size_t)at : 0; !found && i + len <= got; i++) {
+        found = memcmp(buf + i, needle, len) == 0;
+        if (at >= 0)
+            break;
+    }
+    free(buf);
+    return found;
+}
+
+/* A file whose seal does not hold: what it is, said from its first bytes. */
+static idm_status refuse_unsealed(const char *path, const idm__seal_info *s)
+{
+    static const unsigned char hdf5_signature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+    const char *ckpt = IDM__CHECKPOINT_MAGIC;
+    if (s->problem == IDM__SEAL_NO_MAGIC && s->head_len >= strlen(ckpt) && memcmp(s->head, ckpt, strlen(ckpt)) == 0)
+        return idm_fail(IDM_ERR_FORMAT, "bed file '%s' is an impactdem checkpoint, not a bed file", path);
+    if (s->problem == IDM__SEAL_NO_MAGIC && s->head_len >= 8 && memcmp(s->head, hdf5_signature, 8) == 0) {
+        if (file_has(path, FORMAT_NAME, strlen(FORMAT_NAME), -1, 1 << 16))
+            return idm_fail(IDM_ERR_FORMAT, "bed file '%s' is a bed of an older format (no IMPACTDEM-BED header: "
+                                            "format version 1, or a bed written outside impactdem); this program reads "
+                                            "sealed beds of format version %d: re-run `impactdem prepare` to make it "
+                                            "again", path, IDM_BED_FORMAT_VERSION);
+        return idm_fail(IDM_ERR_FORMAT, "bed file '%s' is not an impactdem bed file: an HDF5 file without the "
+                                        "IMPACTDEM-BED header (another program's file?)", path);
+    }
+    if (s->problem == IDM__SEAL_NO_MAGIC && file_has(path, hdf5_signature, 8, IDM__SEAL_HEADER_SIZE, 1024))
+        return idm_fail(IDM_ERR_FORMAT, "bed file '%s' is not an impactdem bed file: HDF5 data behind a header that is "
+                                        "not IMPACTDEM-BED (damaged, or another program's)", path);
+    if (s->problem == IDM__SEAL_NO_MAGIC)
+        return idm_fail(IDM_ERR_FORMAT, "bed file '%s': not an HDF5 file, and no IMPACTDEM-BED header: not an impactdem "
+                                        "bed file", path);
+    if (s->problem == IDM__SEAL_VERSION && s->version < IDM_BED_FORMAT_VERSION)
+        return idm_fail(IDM_ERR_FORMAT, "bed file '%s' is a bed of an older format (format version %" PRIu64 "); "
+                                        "this program reads format version %d: re-run `impactdem prepare` to make it "
+                                        "again", path, s->version, IDM_BED_FORMAT_VERSION);
+    return idm__seal_refuse(path, "bed file", IDM_BED_FORMAT_VERSION, s);
+}
+
 idm_status idm_bed_load(idm_bed *bed, const char *path)
 {
     memset(bed, 0, sizeof *bed);
@@ -965,14 +1019,14 @@ idm_status idm_bed_load(idm_bed *bed, const char *path)
     if (sb.st_size == 0)
         return rfail(&c, "the file is empty");
 
+    /* the seal first: HDF5 reads only a file that is exactly as written */
+    idm__seal_info seal;
+    if (!idm__seal_check(path, IDM__BED_MAGIC, IDM_BED_FORMAT_VERSION, &seal))
+        return refuse_unsealed(path, &seal);
+
     h5_quiet q;
     quiet_begin(&q);
     idm_status st;
-    htri_t is_h5 = H5Fis_hdf5(path);
-    if (is_h5 <= 0) {
-        quiet_end(&q);
-        return rfail(&c, "not an HDF5 file");
-    }
     hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
     if (fapl >= 0)
         H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG);
@@ -984,7 +1038,7 @@ idm_status idm_bed_load(idm_bed *bed, const char *path)
         H5Pclose(fapl);
     if (file < 0) {
         quiet_end(&q);
-        return rfail(&c, "truncated or corrupt HDF5 file%s%s", detail[0] ? ": " : "", detail);
+        return rfail(&c, "its seal holds but HDF5 cannot open it%s%s", detail[0] ? ": " : "", detail);
     }
     idm_bed work;
     memset(&work, 0, sizeof work);

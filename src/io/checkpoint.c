@@ -1,20 +1,16 @@
 /* Impact-run checkpoints: HDF5 datasets of the world's arrays in their
  * current order, with checksums, plus the run state as attributes.
  *
- * Layout (format version 2): a 512-byte header, then the HDF5 file (HDF5
- * looks for its signature at offsets 0, 512, 1024, ... and takes what comes
- * before as a "user block", so h5dump and h5py still read the file):
- *   bytes  0..23  magic "impactdem-checkpoint\n" (NUL padded)
- *   bytes 24..31  format version (u64, little endian)
- *   bytes 32..39  size of the whole file in bytes (u64 LE)
- *   bytes 40..47  FNV-1a 64 of the whole file with these 8 bytes zeroed
- *   the rest      zero
- * Loading checks the header, the size and the checksum before HDF5 reads
- * a byte, so a truncated, bit-flipped or foreign file is refused by us with
- * a message, never handed to HDF5's parser (HDF5 1.10 is not robust against
- * corrupt metadata: see docs/reliability.md). Then every value is checked
- * (sizes before any allocation, finiteness, ranges, ids) before the world
- * is built.
+ * Layout (format version 2): a 512-byte header with magic
+ * "impactdem-checkpoint\n", the format version, the file size and a
+ * whole-file FNV-1a 64 checksum, then the HDF5 file (the seal shared with
+ * bed files: src/io/sealed_file.c, layout in io_internal.h; h5dump and h5py
+ * still read the file). Loading checks the header, the size and the
+ * checksum before HDF5 reads a byte, so a truncated, bit-flipped or foreign
+ * file is refused by us with a message, never handed to HDF5's parser
+ * (HDF5 1.10 is not robust against corrupt metadata: see
+ * docs/reliability.md). Then every value is checked (sizes before any
+ * allocation, finiteness, ranges, ids) before the world is built.
  *
  * Saving builds the whole file in memory (HDF5's core driver) and writes
  * its bytes with idm__temp_write_bytes (temporary name, fsync, rename): a
@@ -25,60 +21,17 @@
  * Not thread-safe: the serial HDF5 library is not. */
 #include "checkpoint.h"
 
-#include <errno.h>
 #include <hdf5.h>
-#include <inttypes.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
 #include "impactdem/version.h"
 #include "io/io_internal.h"
 
-#define HEADER_SIZE 512
-#define MAGIC "impactdem-checkpoint\n"
-#define MAGIC_SIZE 24
 #define MAX_GRAINS 100000000ULL
 #define MAX_HEIGHT 1e3 /* m: a centre above this is no impact state */
-
-/* ---------------------------------------------------------------- header */
-
-static void put_le64(unsigned char *b, uint64_t v)
-{
-    for (int k = 0; k < 8; k++)
-        b[k] = (unsigned char)(v >> (8 * k));
-}
-
-static uint64_t get_le64(const unsigned char *b)
-{
-    uint64_t v = 0;
-    for (int k = 0; k < 8; k++)
-        v |= (uint64_t)b[k] << (8 * k);
-    return v;
-}
-
-/* FNV-1a 64 of the file with the checksum field (bytes 40..47) zeroed,
- * fed in pieces: `offset` is where `data` starts in the file. */
-static uint64_t seal_update(uint64_t h, const unsigned char *data, size_t n, uint64_t offset)
-{
-    static const unsigned char zeros[8];
-    for (size_t i = 0; i < n;) {
-        uint64_t at = offset + i;
-        if (at >= 40 && at < 48) {
-            h = idm__fnv1a64_bytes(h, zeros, 1);
-            i++;
-            continue;
-        }
-        size_t run = n - i;
-        if (at < 40 && run > 40 - at)
-            run = (size_t)(40 - at);
-        h = idm__fnv1a64_bytes(h, data + i, run);
-        i += run;
-    }
-    return h;
-}
 
 /* ---------------------------------------------------------------- writing */
 
@@ -178,23 +131,11 @@ static idm_status build_image(const char *path, const idm_world *w, const idm__r
                                       "(out of memory?); the previous checkpoint is kept", path);
         goto out;
     }
-    /* the header goes in front of HDF5's image: HDF5 looks for its
-     * signature at 0, 512, 1024, ... and takes what precedes as a user block */
-    ssize_t h5size = H5Fget_file_image(f, NULL, 0);
-    size_t size = h5size > 0 ? HEADER_SIZE + (size_t)h5size : 0;
-    unsigned char *image = size ? malloc(size) : NULL;
-    if (!image || H5Fget_file_image(f, image + HEADER_SIZE, (size_t)h5size) != h5size) {
-        free(image);
-        st = idm_fail(IDM_ERR_MEMORY, "cannot write checkpoint '%s': no memory for its %zu bytes", path, size);
-        goto out;
-    }
-    memset(image, 0, HEADER_SIZE);
-    memcpy(image, MAGIC, strlen(MAGIC));
-    put_le64(image + 24, IDM_CHECKPOINT_FORMAT_VERSION);
-    put_le64(image + 32, (uint64_t)size);
-    put_le64(image + 40, seal_update(IDM__FNV_OFFSET, image, size, 0));
-    *out = image;
-    *out_size = size;
+    /* the header goes in front of HDF5's image */
+    int rc = idm__seal_h5_image(f, IDM__CHECKPOINT_MAGIC, IDM_CHECKPOINT_FORMAT_VERSION, out, out_size);
+    if (rc != 0)
+        st = idm_fail(IDM_ERR_MEMORY, "cannot write checkpoint '%s': %s", path,
+                      rc == -2 ? "no memory for its image" : "HDF5 did not give the image of the file in memory");
 out:
     if (f >= 0 && H5Fclose(f) < 0 && st == IDM_OK) {
         free(*out);
@@ -233,56 +174,14 @@ idm_status idm__checkpoint_save(const char *path, const idm_world *w, const idm_
 /* Header, size and whole-file checksum, streamed (no copy of the file). */
 static idm_status check_seal(const char *path)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return idm_fail(IDM_ERR_IO, "cannot open checkpoint '%s': %s", path,
-                        strerror(errno));
-    struct stat sb;
-    unsigned char head[HEADER_SIZE];
-    idm_status st = IDM_OK;
-    if (fstat(fileno(f), &sb) != 0 || !S_ISREG(sb.st_mode)) {
-        st = idm_fail(IDM_ERR_IO, "cannot read checkpoint '%s': not a regular file", path);
-        goto out;
-    }
-    size_t got = fread(head, 1, sizeof head, f);
-    if (got < MAGIC_SIZE || memcmp(head, MAGIC, strlen(MAGIC)) != 0) {
-        st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' is not an impactdem checkpoint of format version %d "
-                                      "(no header; an older version's or another program's file?)",
-                      path, IDM_CHECKPOINT_FORMAT_VERSION);
-        goto out;
-    }
-    if (got < sizeof head) {
-        st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' is truncated (%zu bytes, shorter than its header)", path, got);
-        goto out;
-    }
-    uint64_t version = get_le64(head + 24), size = get_le64(head + 32), stored = get_le64(head + 40);
-    if (version != IDM_CHECKPOINT_FORMAT_VERSION) {
-        st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' has format version %" PRIu64 ", this program reads %d", path,
-                      version, IDM_CHECKPOINT_FORMAT_VERSION);
-        goto out;
-    }
-    if (size != (uint64_t)sb.st_size) {
-        st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' is %s: %lld bytes where its header says %" PRIu64, path,
-                      (uint64_t)sb.st_size < size ? "truncated" : "longer than written", (long long)sb.st_size, size);
-        goto out;
-    }
-    uint64_t h = seal_update(IDM__FNV_OFFSET, head, sizeof head, 0), offset = sizeof head;
-    unsigned char buf[1 << 16];
-    while ((got = fread(buf, 1, sizeof buf, f)) > 0) {
-        h = seal_update(h, buf, got, offset);
-        offset += got;
-    }
-    if (ferror(f) || offset != size) {
-        st = idm_fail(IDM_ERR_IO, "cannot read checkpoint '%s': read %" PRIu64 " of %" PRIu64 " bytes", path, offset,
-                      size);
-        goto out;
-    }
-    if (h != stored)
-        st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' fails its checksum (stored %016" PRIx64 ", content gives %016" PRIx64
-                                      "): the file is corrupt", path, stored, h);
-out:
-    fclose(f);
-    return st;
+    idm__seal_info s;
+    if (idm__seal_check(path, IDM__CHECKPOINT_MAGIC, IDM_CHECKPOINT_FORMAT_VERSION, &s))
+        return IDM_OK;
+    if (s.problem == IDM__SEAL_NO_MAGIC)
+        return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' is not an impactdem checkpoint of format version %d "
+                                        "(no header; an older version's or another program's file?)",
+                        path, IDM_CHECKPOINT_FORMAT_VERSION);
+    return idm__seal_refuse(path, "checkpoint", IDM_CHECKPOINT_FORMAT_VERSION, &s);
 }
 
 static int get_attr(hid_t obj, const char *name, hid_t mtype, void *v)
