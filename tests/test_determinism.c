@@ -1,5 +1,5 @@
-/* Reproducibility: two runs with the same thread count are bitwise equal;
- * 1 and 2 threads agree to round-off (different summation order only). */
+/* Reproducibility: two runs are bitwise equal, and so are runs on 1 and 2
+ * threads (each grain sums its own contacts in a fixed order). */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -75,19 +75,18 @@ static void same_threads_bitwise(void **st)
     }
 }
 
+/* Each grain sums its own contacts in list order (owner computes), so the
+ * thread count changes nothing: 1 and 2 threads agree bit for bit. */
 static void one_and_two_threads_agree(void **st)
 {
     (void)st;
     state a = run(1), b = run(2);
-    double dmax = 0, vmax = 0;
-    for (int i = 0; i < a.n; i++) {
-        dmax = fmax(dmax, fmax(fabs(a.x[i] - b.x[i]), fabs(a.y[i] - b.y[i])));
-        vmax = fmax(vmax, fmax(fabs(a.vx[i] - b.vx[i]), fabs(a.vy[i] - b.vy[i])));
-    }
-    print_message("1 vs 2 threads after 4000 steps: |dx| <= %.3g m, |dv| <= %.3g m/s\n", dmax, vmax);
-    /* round-off (1e-16 relative of ~0.05 m) amplified by a few thousand collisions stays far below 1 nm */
-    assert_true(dmax < 1e-9);
-    assert_true(fabs(a.py - b.py) < 1e-9);
+    assert_int_equal(a.n, b.n);
+    assert_memory_equal(a.x, b.x, (size_t)a.n * 8);
+    assert_memory_equal(a.y, b.y, (size_t)a.n * 8);
+    assert_memory_equal(a.vx, b.vx, (size_t)a.n * 8);
+    assert_memory_equal(a.vy, b.vy, (size_t)a.n * 8);
+    assert_memory_equal(&a.py, &b.py, 8);
     release(&a);
     release(&b);
 }

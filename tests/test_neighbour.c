@@ -1,7 +1,8 @@
 /* The Verlet list finds exactly the contacts a brute-force O(N^2) scan
  * finds: on random polydisperse configurations (overlaps allowed), with a
  * body 100 times larger than a grain, and after many steps of motion with
- * rebuilds. */
+ * rebuilds. The force pass gives the forces of a brute-force sum of the
+ * contact law over every pair in long double, on any thread count. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -11,6 +12,7 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "impactdem/contact.h"
 #include "impactdem/world.h"
 #include "util/rng.h"
 
@@ -136,11 +138,178 @@ static void after_many_steps(void **state)
     idm_world_destroy(w);
 }
 
+/* The dissipative Hertz force on a from b (long double), as in contact.h. */
+static void brute_pair(long double xa, long double ya, long double vxa, long double vya, long double xb,
+                       long double yb, long double vxb, long double vyb, long double rs, long double k,
+                       long double gamma, bool clamp, long double *fx, long double *fy, long double *mag)
+{
+    long double dx = xa - xb, dy = ya - yb, dist = sqrtl(dx * dx + dy * dy);
+    if (dist >= rs)
+        return;
+    long double nx = dx / dist, ny = dy / dist, ov = rs - dist;
+    long double rate = (vxb - vxa) * nx + (vyb - vya) * ny;
+    long double f = k * ov * sqrtl(ov) + gamma * rate;
+    if (clamp && f < 0)
+        f = 0;
+    *fx += f * nx;
+    *fy += f * ny;
+    *mag += fabsl(f);
+}
+
+/* A jittered lattice of polydisperse grains, all overlapping their
+ * neighbours by up to ~0.09 d_g, pressed on the three walls, moving at
+ * random, with a projectile embedded in it; n is not a multiple of
+ * the kernel's 8 lanes. */
+static idm_world *pressed_lattice(const idm_params *p, idm_rng *rng, int cols, int rows)
+{
+    const double dg = 1e-3, width = cols * 0.96 * dg;
+    idm_world *w;
+    assert_int_equal(idm_world_create(&w, p, width, 2.0 * rows * dg, cols * rows), IDM_OK);
+    const double pr = 5 * dg, px = 0.5 * width, py = 0.55 * rows * 0.96 * dg;
+    int n = 0;
+    for (int row = 0; row < rows; row++)
+        for (int col = 0; col < cols; col++) {
+            if ((row * cols + col) % 37 == 5)
+                continue; /* holes, and an n that is not a multiple of 8 */
+            double r = dg * idm_rng_range(rng, 0.47, 0.51);
+            double x = (col + 0.5) * 0.96 * dg + dg * idm_rng_range(rng, -0.01, 0.01);
+            double y = (row + 0.5) * 0.96 * dg + dg * idm_rng_range(rng, -0.01, 0.01);
+            if (col == 0) x = r - 0.01 * dg;
+            if (col == cols - 1) x = width - r + 0.01 * dg;
+            if (row == 0) y = r - 0.01 * dg;
+            if (hypot(x - px, y - py) < pr + 1.5 * dg)
+                continue; /* room for the projectile and a ring of grains around it */
+            assert_int_equal(idm_world_add_grain(w, x, y, idm_rng_range(rng, -0.5, 0.5), idm_rng_range(rng, -0.5, 0.5),
+                                                 r, (uint32_t)n), IDM_OK);
+            n++;
+        }
+    /* the ring: every grain pressed 0.02 d_g into the projectile */
+    const int ring = (int)(2 * M_PI * (pr + 0.49 * dg) / dg);
+    for (int k = 0; k < ring; k++) {
+        double r = dg * idm_rng_range(rng, 0.47, 0.51), a = 2 * M_PI * k / ring, d = pr + r - 0.02 * dg;
+        assert_int_equal(idm_world_add_grain(w, px + d * cos(a), py + d * sin(a), idm_rng_range(rng, -0.5, 0.5),
+                                             idm_rng_range(rng, -0.5, 0.5), r, (uint32_t)n), IDM_OK);
+        n++;
+    }
+    assert_true(n % 8 != 0);
+    idm_world_set_projectile(w, px, py, 0.1, -1.0, 2 * pr, 2520);
+    return w;
+}
+
+static void check_forces(const idm_params *p, int threads)
+{
+    idm_params q = *p;
+    q.integration.threads = threads;
+    idm_rng rng;
+    idm_rng_seed(&rng, 11);
+    idm_world *w = pressed_lattice(&q, &rng, 61, 23);
+    assert_int_equal(idm_world_compute_forces(w), IDM_OK);
+    const double dg = q.material.grain_diameter;
+    const long double k_ref = (long double)idm_params_k_ref(&q) * w->k_scale;
+    const long double gamma = q.contact.gamma;
+    const bool clamp = q.contact.clamp_attraction;
+    const idm_stiffness_model model = q.contact.stiffness;
+    long double pfx = 0, pfy = 0, pmag = 0;
+    double worst = 0.0;
+    int touching = 0;
+    long double *err = calloc((size_t)w->n, sizeof *err), *sum = calloc((size_t)w->n, sizeof *sum);
+    long double total = 0;
+    for (int i = 0; i < w->n; i++) {
+        long double fx = 0, fy = 0, mag = 0;
+        for (int j = 0; j < w->n; j++) {
+            if (j == i)
+                continue;
+            double k = idm_pair_stiffness((double)k_ref, dg / 4, model, w->r[i], w->r[j]);
+            brute_pair(w->x[i], w->y[i], w->vx[i], w->vy[i], w->x[j], w->y[j], w->vx[j], w->vy[j],
+                       (long double)w->r[i] + w->r[j], k, gamma, clamp, &fx, &fy, &mag);
+        }
+        const double kw = idm_pair_stiffness((double)k_ref, dg / 4, model, w->r[i], INFINITY);
+        /* the walls: left x = 0, right x = width, bottom y = 0 */
+        long double ov = w->r[i] - w->x[i];
+        if (ov > 0) { long double f = kw * ov * sqrtl(ov) - gamma * w->vx[i]; if (clamp && f < 0) f = 0; fx += f; mag += fabsl(f); }
+        ov = w->x[i] + w->r[i] - w->width;
+        if (ov > 0) { long double f = kw * ov * sqrtl(ov) + gamma * w->vx[i]; if (clamp && f < 0) f = 0; fx -= f; mag += fabsl(f); }
+        ov = w->r[i] - w->y[i];
+        if (ov > 0) { long double f = kw * ov * sqrtl(ov) - gamma * w->vy[i]; if (clamp && f < 0) f = 0; fy += f; mag += fabsl(f); }
+        /* the projectile */
+        long double gx = 0, gy = 0, gm = 0;
+        double kp = idm_pair_stiffness((double)k_ref, dg / 4, model, w->proj.r, w->r[i]);
+        brute_pair(w->x[i], w->y[i], w->vx[i], w->vy[i], w->proj.x, w->proj.y, w->proj.vx, w->proj.vy,
+                   (long double)w->proj.r + w->r[i], kp, gamma, clamp, &gx, &gy, &gm);
+        fx += gx;
+        fy += gy;
+        mag += gm;
+        pfx -= gx;
+        pfy -= gy;
+        pmag += gm;
+        if (mag > 0)
+            touching++;
+        err[i] = fabsl(fx - w->fx[i]) + fabsl(fy - w->fy[i]);
+        sum[i] = mag;
+        total += mag;
+    }
+    /* relative to the grain's own sum of |f| plus the mean force: a contact
+     * barely touching carries the absolute round-off of its overlap */
+    const long double mean = total / touching;
+    for (int i = 0; i < w->n; i++)
+        worst = fmax(worst, (double)(err[i] / (sum[i] + mean)));
+    free(err);
+    free(sum);
+    double perr = (double)((fabsl(pfx - w->proj.fx) + fabsl(pfy - w->proj.fy)) / pmag);
+    print_message("%d threads, clamp %d: %d grains, %d touching, worst relative force error %.3g, projectile (%d contacts) %.3g\n",
+                  threads, clamp, w->n, touching, worst, w->proj.contacts, perr);
+    assert_true(touching > w->n * 9 / 10);
+    assert_true(w->proj.contacts > 25);
+    /* double precision: a few ulps of the largest term of each sum */
+    assert_true(worst < 1e-12);
+    assert_true(perr < 1e-12);
+    idm_world_destroy(w);
+}
+
+static void forces_match_brute_force(void **state)
+{
+    (void)state;
+    idm_params p;
+    idm_params_default(&p);
+    check_forces(&p, 1);
+    check_forces(&p, 2);
+    p.contact.clamp_attraction = true;
+    check_forces(&p, 1);
+    p.contact.clamp_attraction = false;
+    p.contact.stiffness = IDM_STIFFNESS_CONSTANT;
+    check_forces(&p, 1);
+}
+
+/* Each grain sums its own contacts in a fixed order: 1 and 2 threads give
+ * the same forces bit for bit. */
+static void forces_independent_of_threads(void **state)
+{
+    (void)state;
+    idm_params p;
+    idm_params_default(&p);
+    idm_world *w[2];
+    for (int t = 0; t < 2; t++) {
+        p.integration.threads = t + 1;
+        idm_rng rng;
+        idm_rng_seed(&rng, 5);
+        w[t] = pressed_lattice(&p, &rng, 90, 30);
+        assert_int_equal(idm_world_compute_forces(w[t]), IDM_OK);
+    }
+    assert_int_equal(w[0]->n, w[1]->n);
+    assert_memory_equal(w[0]->fx, w[1]->fx, (size_t)w[0]->n * sizeof(double));
+    assert_memory_equal(w[0]->fy, w[1]->fy, (size_t)w[0]->n * sizeof(double));
+    assert_memory_equal(&w[0]->proj.fy, &w[1]->proj.fy, sizeof(double));
+    idm_world_destroy(w[0]);
+    idm_world_destroy(w[1]);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(random_configuration),
         cmocka_unit_test(after_many_steps),
+        cmocka_unit_test(forces_match_brute_force),
+        cmocka_unit_test(forces_independent_of_threads),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,16 +1,19 @@
-/* The contact force pass: grain-grain pairs from the half Verlet list, the
- * three walls, and the projectile on its own list.
+/* The contact force pass: grain-grain pairs from the full list in sliced
+ * ELL layout (neighbour.h), the three walls, and the projectile on its own
+ * list.
  *
- * Threads own contiguous ranges of the (cell-sorted) grains. A thread writes
- * forces of its own grains directly and forces on grains of later threads
- * into its own spill buffer; spills are added serially in thread order after
- * a barrier. No atomics, and for a given thread count the summation order is
- * fixed, so runs are bitwise reproducible. The projectile pass is serial and
- * runs last, in list order, for the same reason.
+ * Each grain sums the forces of its own contacts (owner computes): every
+ * pair is evaluated twice, once from each side, with exactly opposite
+ * results (the arithmetic is symmetric), and nothing is scattered. Threads
+ * own contiguous slices, so there are no atomics and no reduction, and the
+ * forces do not depend on the thread count. The projectile pass is serial
+ * and runs last, in list order.
  *
- * The kernel is specialised on clamp_attraction at compile time (the flag is
- * a constant argument of an always-inlined function), so the option costs
- * nothing when it is off.
+ * A slice of IDM__LANES grains is one vector: with AVX-512 each neighbour
+ * row is a gather of the neighbours' x, y, vx, vy and one contact-law
+ * evaluation over 8 lanes; otherwise the same loop runs lane by lane. The
+ * kernel is specialised on clamp_attraction at compile time (a constant
+ * argument of an always-inlined function).
  */
 #include "neighbour.h"
 
@@ -19,81 +22,209 @@
 #ifdef _OPENMP
 #include <omp.h>
 #endif
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 #include "impactdem/contact.h"
 
+#if defined(__AVX512F__)
+/* 1/sqrt(a) for a > 0 (finite): a 14-bit estimate and two Newton steps */
+static inline __attribute__((always_inline)) __m512d rsqrt_newton(__m512d a)
+{
+    const __m512d half_a = _mm512_mul_pd(_mm512_set1_pd(0.5), a), three_halves = _mm512_set1_pd(1.5);
+    __m512d y = _mm512_rsqrt14_pd(a);
+    y = _mm512_mul_pd(y, _mm512_fnmadd_pd(half_a, _mm512_mul_pd(y, y), three_halves));
+    y = _mm512_mul_pd(y, _mm512_fnmadd_pd(half_a, _mm512_mul_pd(y, y), three_halves));
+    return y;
+}
+
+/* The {x, y, vx, vy} records of the 8 grains j[0..7], transposed into one
+ * vector per quantity: 8 loads of 32 bytes and 12 shuffles, where gathers
+ * would cost four times as much. */
 static inline __attribute__((always_inline)) void
-grain_range(idm_world *restrict w, int t, const bool clamp)
+load_records(const double *restrict rec, const uint32_t *restrict j, __m512d *x, __m512d *y, __m512d *vx, __m512d *vy)
+{
+    const __m512d z01 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(rec + 4 * (size_t)j[0])),
+                                           _mm256_load_pd(rec + 4 * (size_t)j[1]), 1);
+    const __m512d z23 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(rec + 4 * (size_t)j[2])),
+                                           _mm256_load_pd(rec + 4 * (size_t)j[3]), 1);
+    const __m512d z45 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(rec + 4 * (size_t)j[4])),
+                                           _mm256_load_pd(rec + 4 * (size_t)j[5]), 1);
+    const __m512d z67 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(rec + 4 * (size_t)j[6])),
+                                           _mm256_load_pd(rec + 4 * (size_t)j[7]), 1);
+    /* per 128-bit lane: lo = {x, vx}, hi = {y, vy} of records (0,2), (1,3) */
+    const __m512d a_lo = _mm512_unpacklo_pd(z01, z23), a_hi = _mm512_unpackhi_pd(z01, z23);
+    const __m512d b_lo = _mm512_unpacklo_pd(z45, z67), b_hi = _mm512_unpackhi_pd(z45, z67);
+    const __m512i first = _mm512_setr_epi64(0, 4, 1, 5, 8, 12, 9, 13);
+    const __m512i second = _mm512_setr_epi64(2, 6, 3, 7, 10, 14, 11, 15);
+    *x = _mm512_permutex2var_pd(a_lo, first, b_lo);
+    *vx = _mm512_permutex2var_pd(a_lo, second, b_lo);
+    *y = _mm512_permutex2var_pd(a_hi, first, b_hi);
+    *vy = _mm512_permutex2var_pd(a_hi, second, b_hi);
+}
+
+static inline __attribute__((always_inline)) double
+slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
 {
     const idm__neighbour *nb = w->nb;
-    const uint32_t b = nb->tbegin[t], e = nb->tbegin[t + 1];
+    const uint32_t n = (uint32_t)w->n;
     const double *restrict x = w->x, *restrict y = w->y;
     const double *restrict vx = w->vx, *restrict vy = w->vy, *restrict r = w->r;
-    double *restrict fx = w->fx, *restrict fy = w->fy;
-    double *restrict sfx = nb->spill_fx[t], *restrict sfy = nb->spill_fy[t];
-    const uint32_t *restrict start = nb->start, *restrict nbr = nb->nbr;
-    const double *restrict pk = nb->pair_k;
-    const double gamma = w->params.contact.gamma;
-    const double width = w->width;
     const double *restrict kw = w->k_wall;
-    double max_ov = 0.0;
+    const double *restrict pk = nb->packed;
+    double *restrict fx = w->fx, *restrict fy = w->fy;
+    const uint32_t *restrict row_of = nb->slice_row, *restrict ej = nb->ell_j;
+    const double *restrict ek = nb->ell_k, *restrict ers = nb->ell_rs;
+    const __m512d gamma = _mm512_set1_pd(w->params.contact.gamma);
+    const __m512d width = _mm512_set1_pd(w->width);
+    const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
+    __m512d max_ov = zero;
 
-    for (uint32_t i = b; i < e; i++) {
-        fx[i] = 0.0;
-        fy[i] = 0.0;
-    }
-    if (nb->spill_len[t]) {
-        memset(sfx, 0, nb->spill_len[t] * sizeof *sfx);
-        memset(sfy, 0, nb->spill_len[t] * sizeof *sfy);
-    }
-    for (uint32_t i = b; i < e; i++) {
-        const double xi = x[i], yi = y[i], ri = r[i], vxi = vx[i], vyi = vy[i];
-        double fxi = 0.0, fyi = 0.0;
-        for (uint32_t p = start[i]; p < start[i + 1]; p++) {
-            const uint32_t j = nbr[p];
-            const double dx = xi - x[j], dy = yi - y[j], rs = ri + r[j];
-            const double d2 = dx * dx + dy * dy;
-            if (d2 >= rs * rs)
+    for (uint32_t s = s0; s < s1; s++) {
+        const uint32_t i0 = s * IDM__LANES;
+        const __mmask8 live = n - i0 >= IDM__LANES ? 0xff : (__mmask8)((1u << (n - i0)) - 1u);
+        const __m512d xi = _mm512_maskz_loadu_pd(live, x + i0), yi = _mm512_maskz_loadu_pd(live, y + i0);
+        const __m512d vxi = _mm512_maskz_loadu_pd(live, vx + i0), vyi = _mm512_maskz_loadu_pd(live, vy + i0);
+        __m512d fxi = zero, fyi = zero;
+        for (uint32_t row = row_of[s]; row < row_of[s + 1]; row++) {
+            const __m256i j = _mm256_load_si256((const __m256i *)(ej + (size_t)row * IDM__LANES));
+            const __m512d rs = _mm512_load_pd(ers + (size_t)row * IDM__LANES);
+            __m512d xj, yj, vxj, vyj;
+            load_records(pk, ej + (size_t)row * IDM__LANES, &xj, &yj, &vxj, &vyj);
+            (void)j;
+            const __m512d dx = _mm512_sub_pd(xi, xj);
+            const __m512d dy = _mm512_sub_pd(yi, yj);
+            const __m512d d2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
+            const __mmask8 touch = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(rs, rs), _CMP_LT_OQ);
+            if (!touch)
                 continue;
-            const double dist = sqrt(d2);
-            const double inv = 1.0 / dist;
-            const double nx = dx * inv, ny = dy * inv;
-            const double ov = rs - dist;
-            /* approach rate: overlap grows when i moves towards j */
-            const double rate = (vx[j] - vxi) * nx + (vy[j] - vyi) * ny;
-            const double f = idm_contact_force(pk[p], gamma, ov, rate, clamp);
-            max_ov = ov > max_ov ? ov : max_ov;
-            const double gx = f * nx, gy = f * ny;
-            fxi += gx;
-            fyi += gy;
-            if (j < e) {
-                fx[j] -= gx;
-                fy[j] -= gy;
-            } else {
-                sfx[j - e] -= gx;
-                sfy[j - e] -= gy;
-            }
+            /* 1/dist and sqrt(ov) from rsqrt14 and two Newton steps each
+             * (relative error ~1e-16): the divide and square root units
+             * would otherwise bound the loop */
+#ifdef IDM_EXP_SQRT
+            const __m512d dist = _mm512_maskz_sqrt_pd(touch, d2);
+            const __m512d inv = _mm512_maskz_div_pd(touch, one, dist);
+#else
+            const __m512d inv = rsqrt_newton(_mm512_mask_mov_pd(one, touch, d2));
+            const __m512d dist = _mm512_mul_pd(d2, inv);
+#endif
+            const __m512d nx = _mm512_mul_pd(dx, inv), ny = _mm512_mul_pd(dy, inv);
+            const __m512d ov = _mm512_maskz_sub_pd(touch, rs, dist);
+            /* approach rate: the overlap grows when i moves towards j */
+            const __m512d dvx = _mm512_sub_pd(vxj, vxi);
+            const __m512d dvy = _mm512_sub_pd(vyj, vyi);
+            const __m512d rate = _mm512_fmadd_pd(dvx, nx, _mm512_mul_pd(dvy, ny));
+            const __m512d k = _mm512_load_pd(ek + (size_t)row * IDM__LANES);
+            const __m512d ovs = _mm512_mask_mov_pd(one, touch, ov);
+#ifdef IDM_EXP_SQRT
+            const __m512d elastic = _mm512_mul_pd(_mm512_mul_pd(k, ov), _mm512_sqrt_pd(ovs));
+#else
+            const __m512d elastic = _mm512_mul_pd(_mm512_mul_pd(k, ov), _mm512_mul_pd(ovs, rsqrt_newton(ovs)));
+#endif
+            __m512d f = _mm512_fmadd_pd(gamma, rate, elastic);
+            if (clamp)
+                f = _mm512_max_pd(f, zero);
+            f = _mm512_maskz_mov_pd(touch, f);
+            fxi = _mm512_fmadd_pd(f, nx, fxi);
+            fyi = _mm512_fmadd_pd(f, ny, fyi);
+            max_ov = _mm512_max_pd(max_ov, ov);
         }
         /* walls: left x = 0, right x = width, bottom y = 0 */
-        double ov = ri - xi;
-        if (ov > 0.0) {
-            fxi += idm_contact_force(kw[i], gamma, ov, -vxi, clamp);
-            max_ov = ov > max_ov ? ov : max_ov;
+        const __m512d ri = _mm512_maskz_loadu_pd(live, r + i0), kwi = _mm512_maskz_loadu_pd(live, kw + i0);
+        const __m512d ovl = _mm512_max_pd(_mm512_sub_pd(ri, xi), zero);
+        const __m512d ovr = _mm512_max_pd(_mm512_sub_pd(_mm512_add_pd(xi, ri), width), zero);
+        const __m512d ovb = _mm512_max_pd(_mm512_sub_pd(ri, yi), zero);
+        const __mmask8 hl = _mm512_cmp_pd_mask(ovl, zero, _CMP_GT_OQ) & live;
+        const __mmask8 hr = _mm512_cmp_pd_mask(ovr, zero, _CMP_GT_OQ) & live;
+        const __mmask8 hb = _mm512_cmp_pd_mask(ovb, zero, _CMP_GT_OQ) & live;
+        if (hl | hr | hb) {
+            __m512d fl = _mm512_fmsub_pd(_mm512_mul_pd(kwi, ovl), _mm512_sqrt_pd(ovl), _mm512_mul_pd(gamma, vxi));
+            __m512d fr = _mm512_fmadd_pd(_mm512_mul_pd(kwi, ovr), _mm512_sqrt_pd(ovr), _mm512_mul_pd(gamma, vxi));
+            __m512d fb = _mm512_fmsub_pd(_mm512_mul_pd(kwi, ovb), _mm512_sqrt_pd(ovb), _mm512_mul_pd(gamma, vyi));
+            if (clamp) {
+                fl = _mm512_max_pd(fl, zero);
+                fr = _mm512_max_pd(fr, zero);
+                fb = _mm512_max_pd(fb, zero);
+            }
+            fxi = _mm512_mask_add_pd(fxi, hl, fxi, fl);
+            fxi = _mm512_mask_sub_pd(fxi, hr, fxi, fr);
+            fyi = _mm512_mask_add_pd(fyi, hb, fyi, fb);
+            max_ov = _mm512_max_pd(max_ov, _mm512_max_pd(_mm512_maskz_mov_pd(live, ovl),
+                                   _mm512_max_pd(_mm512_maskz_mov_pd(live, ovr), _mm512_maskz_mov_pd(live, ovb))));
         }
-        ov = xi + ri - width;
-        if (ov > 0.0) {
-            fxi -= idm_contact_force(kw[i], gamma, ov, vxi, clamp);
-            max_ov = ov > max_ov ? ov : max_ov;
-        }
-        ov = ri - yi;
-        if (ov > 0.0) {
-            fyi += idm_contact_force(kw[i], gamma, ov, -vyi, clamp);
-            max_ov = ov > max_ov ? ov : max_ov;
-        }
-        fx[i] += fxi;
-        fy[i] += fyi;
+        _mm512_mask_storeu_pd(fx + i0, live, fxi);
+        _mm512_mask_storeu_pd(fy + i0, live, fyi);
     }
-    w->nb->thread_max_overlap[t] = max_ov;
+    return _mm512_reduce_max_pd(max_ov);
+}
+#else
+static inline __attribute__((always_inline)) double
+slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
+{
+    const idm__neighbour *nb = w->nb;
+    const uint32_t n = (uint32_t)w->n;
+    const double *restrict x = w->x, *restrict y = w->y;
+    const double *restrict vx = w->vx, *restrict vy = w->vy, *restrict r = w->r;
+    const double *restrict kw = w->k_wall;
+    double *restrict fx = w->fx, *restrict fy = w->fy;
+    const uint32_t *restrict row_of = nb->slice_row, *restrict ej = nb->ell_j;
+    const double *restrict ek = nb->ell_k, *restrict ers = nb->ell_rs;
+    const double gamma = w->params.contact.gamma, width = w->width;
+    double max_ov = 0.0;
+
+    for (uint32_t s = s0; s < s1; s++) {
+        for (uint32_t l = 0; l < IDM__LANES; l++) {
+            const uint32_t i = s * IDM__LANES + l;
+            if (i >= n)
+                break;
+            const double xi = x[i], yi = y[i], vxi = vx[i], vyi = vy[i], ri = r[i];
+            double fxi = 0.0, fyi = 0.0;
+            for (uint32_t row = row_of[s]; row < row_of[s + 1]; row++) {
+                const size_t q = (size_t)row * IDM__LANES + l;
+                const uint32_t j = ej[q];
+                const double rs = ers[q], dx = xi - x[j], dy = yi - y[j];
+                const double d2 = dx * dx + dy * dy;
+                if (!(d2 < rs * rs))
+                    continue;
+                const double dist = sqrt(d2), inv = 1.0 / dist;
+                const double nx = dx * inv, ny = dy * inv, ov = rs - dist;
+                /* approach rate: the overlap grows when i moves towards j */
+                const double rate = (vx[j] - vxi) * nx + (vy[j] - vyi) * ny;
+                const double f = idm_contact_force(ek[q], gamma, ov, rate, clamp);
+                max_ov = ov > max_ov ? ov : max_ov;
+                fxi += f * nx;
+                fyi += f * ny;
+            }
+            /* walls: left x = 0, right x = width, bottom y = 0 */
+            double ov = ri - xi;
+            if (ov > 0.0) {
+                fxi += idm_contact_force(kw[i], gamma, ov, -vxi, clamp);
+                max_ov = ov > max_ov ? ov : max_ov;
+            }
+            ov = xi + ri - width;
+            if (ov > 0.0) {
+                fxi -= idm_contact_force(kw[i], gamma, ov, vxi, clamp);
+                max_ov = ov > max_ov ? ov : max_ov;
+            }
+            ov = ri - yi;
+            if (ov > 0.0) {
+                fyi += idm_contact_force(kw[i], gamma, ov, -vyi, clamp);
+                max_ov = ov > max_ov ? ov : max_ov;
+            }
+            fx[i] = fxi;
+            fy[i] = fyi;
+        }
+    }
+    return max_ov;
+}
+#endif
+
+static void thread_slices(idm_world *w, int t, const bool clamp)
+{
+    const idm__neighbour *nb = w->nb;
+    w->nb->thread_max_overlap[t] = clamp ? slice_range(w, nb->tslice[t], nb->tslice[t + 1], true)
+                                         : slice_range(w, nb->tslice[t], nb->tslice[t + 1], false);
 }
 
 static void projectile_pass(idm_world *w, const bool clamp)
@@ -142,9 +273,14 @@ void idm__forces_compute(idm_world *w)
     idm__neighbour *nb = w->nb;
     const bool clamp = w->params.contact.clamp_attraction;
     const int T = nb->nthreads;
+    for (int i = 0; i < w->n; i++) {
+        nb->packed[4 * i] = w->x[i];
+        nb->packed[4 * i + 1] = w->y[i];
+        nb->packed[4 * i + 2] = w->vx[i];
+        nb->packed[4 * i + 3] = w->vy[i];
+    }
     if (T == 1) {
-        if (clamp) grain_range(w, 0, true);
-        else grain_range(w, 0, false);
+        thread_slices(w, 0, clamp);
     } else {
 #pragma omp parallel num_threads(T)
         {
@@ -155,19 +291,8 @@ void idm__forces_compute(idm_world *w)
 #endif
             /* ranges are fixed by the partition; a smaller team than asked
              * for only runs them in a different order */
-            for (int t = first; t < T; t += stride) {
-                if (clamp) grain_range(w, t, true);
-                else grain_range(w, t, false);
-            }
-        }
-        /* spills in thread order: a fixed summation order */
-        for (int t = 0; t < T; t++) {
-            const uint32_t e = nb->tbegin[t + 1];
-            const double *sfx = nb->spill_fx[t], *sfy = nb->spill_fy[t];
-            for (uint32_t k = 0; k < nb->spill_len[t]; k++) {
-                w->fx[e + k] += sfx[k];
-                w->fy[e + k] += sfy[k];
-            }
+            for (int t = first; t < T; t += stride)
+                thread_slices(w, t, clamp);
         }
     }
     w->max_overlap = 0.0;

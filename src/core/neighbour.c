@@ -19,6 +19,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <stdio.h>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -57,14 +58,13 @@ idm_status idm__neighbour_init(idm_world *w)
     nb->x_ref = malloc(cap * sizeof *nb->x_ref);
     nb->y_ref = malloc(cap * sizeof *nb->y_ref);
     nb->nthreads = w->threads;
-    nb->tbegin = calloc((size_t)nb->nthreads + 1, sizeof *nb->tbegin);
-    nb->spill_fx = calloc((size_t)nb->nthreads, sizeof *nb->spill_fx);
-    nb->spill_fy = calloc((size_t)nb->nthreads, sizeof *nb->spill_fy);
-    nb->spill_len = calloc((size_t)nb->nthreads, sizeof *nb->spill_len);
-    nb->spill_cap = calloc((size_t)nb->nthreads, sizeof *nb->spill_cap);
+    nb->degree = malloc(cap * sizeof *nb->degree);
+    nb->packed = aligned_alloc(64, ((cap * 4 * sizeof(double) + 63) / 64) * 64);
+    nb->slice_row = malloc((cap / IDM__LANES + 2) * sizeof *nb->slice_row);
+    nb->tslice = calloc((size_t)nb->nthreads + 1, sizeof *nb->tslice);
     nb->thread_max_overlap = calloc((size_t)nb->nthreads, sizeof *nb->thread_max_overlap);
     if (!nb->cell_of || !nb->order || !nb->tmp || !nb->tmp_u || !nb->start || !nb->x_ref || !nb->y_ref ||
-        !nb->tbegin || !nb->spill_fx || !nb->spill_fy || !nb->spill_len || !nb->spill_cap ||
+        !nb->degree || !nb->packed || !nb->slice_row || !nb->tslice ||
         !nb->thread_max_overlap)
         return idm_fail(IDM_ERR_MEMORY, "out of memory allocating the neighbour search for %d grains", w->capacity);
     return IDM_OK;
@@ -88,15 +88,13 @@ void idm__neighbour_free(idm_world *w)
     free(nb->y_ref);
     free(nb->proj_j);
     free(nb->proj_k);
-    for (int t = 0; t < nb->nthreads; t++) {
-        if (nb->spill_fx) free(nb->spill_fx[t]);
-        if (nb->spill_fy) free(nb->spill_fy[t]);
-    }
-    free(nb->spill_fx);
-    free(nb->spill_fy);
-    free(nb->spill_len);
-    free(nb->spill_cap);
-    free(nb->tbegin);
+    free(nb->degree);
+    free(nb->packed);
+    free(nb->slice_row);
+    free(nb->tslice);
+    free(nb->ell_j);
+    free(nb->ell_k);
+    free(nb->ell_rs);
     free(nb->thread_max_overlap);
     free(nb);
     w->nb = NULL;
@@ -110,8 +108,8 @@ size_t idm__neighbour_bytes(const idm_world *w)
     b += nb->cell_cap * 2 * sizeof(uint32_t);
     b += nb->pair_cap * (sizeof(uint32_t) + sizeof(double));
     b += (size_t)nb->proj_cap * (sizeof(uint32_t) + sizeof(double));
-    for (int t = 0; t < nb->nthreads; t++)
-        b += nb->spill_cap[t] * 2 * sizeof(double);
+    b += cap * sizeof(uint32_t) + (cap / IDM__LANES + 2) * sizeof(uint32_t);
+    b += nb->ell_cap * IDM__LANES * (sizeof(uint32_t) + 2 * sizeof(double));
     return b;
 }
 
@@ -209,48 +207,88 @@ static idm_status build_projectile_list(idm_world *w, double k_ref, double r_ref
     return IDM_OK;
 }
 
-static idm_status partition_threads(idm_world *w)
+/* The full list in sliced ELL layout, from the half list. A grain's
+ * neighbours are listed in a fixed order (earlier grains ascending, then its
+ * own half list), so the force sum on each grain is the same for any thread
+ * count. */
+static idm_status build_full_list(idm_world *w)
 {
     idm__neighbour *nb = w->nb;
-    const int n = w->n, T = nb->nthreads;
-    /* balance grains + pairs: a grain's own cost (walls, integration) is
-     * about that of one pair */
-    uint64_t total = (uint64_t)nb->start[n] + (uint64_t)n;
-    int i = 0;
-    nb->tbegin[0] = 0;
+    const uint32_t n = (uint32_t)w->n;
+    const uint32_t *start = nb->start, *nbr = nb->nbr;
+    uint32_t *deg = nb->degree;
+    for (uint32_t i = 0; i < n; i++)
+        deg[i] = start[i + 1] - start[i];
+    for (uint32_t p = 0; p < start[n]; p++)
+        deg[nbr[p]]++;
+    /* disks of 0.8-1.2 d_g have ~15 candidates at most */
+    for (uint32_t i = 0; i < n; i++)
+        if (deg[i] > 256)
+            return idm_fail(IDM_ERR_UNSTABLE, "grain %u has %u neighbours: grains are piled onto each other "
+                            "(corrupt state or a time step far too large)", w->id[i], deg[i]);
+    const uint32_t ns = (n + IDM__LANES - 1) / IDM__LANES;
+    nb->nslices = ns;
+    nb->slice_row[0] = 0;
+    for (uint32_t s = 0; s < ns; s++) {
+        uint32_t len = 0;
+        for (uint32_t i = s * IDM__LANES; i < n && i < (s + 1) * IDM__LANES; i++)
+            len = deg[i] > len ? deg[i] : len;
+        nb->slice_row[s + 1] = nb->slice_row[s] + len;
+    }
+    const size_t rows = nb->slice_row[ns];
+    if (rows > nb->ell_cap) {
+        size_t cap = rows + rows / 4 + 16;
+        free(nb->ell_j);
+        free(nb->ell_k);
+        free(nb->ell_rs);
+        /* rows are one vector each: 64-byte aligned */
+        nb->ell_j = aligned_alloc(64, cap * IDM__LANES * sizeof *nb->ell_j);
+        nb->ell_k = aligned_alloc(64, cap * IDM__LANES * sizeof *nb->ell_k);
+        nb->ell_rs = aligned_alloc(64, cap * IDM__LANES * sizeof *nb->ell_rs);
+        nb->ell_cap = cap;
+        if (!nb->ell_j || !nb->ell_k || !nb->ell_rs) {
+            nb->ell_cap = 0;
+            return idm_fail(IDM_ERR_MEMORY, "out of memory for the neighbour list (%zu rows)", rows);
+        }
+    }
+    /* padding first: each lane points at its own grain, contact distance 0 */
+    for (uint32_t s = 0; s < ns; s++)
+        for (uint32_t row = nb->slice_row[s]; row < nb->slice_row[s + 1]; row++)
+            for (uint32_t l = 0; l < IDM__LANES; l++) {
+                uint32_t i = s * IDM__LANES + l;
+                nb->ell_j[row * IDM__LANES + l] = i < n ? i : s * IDM__LANES;
+                nb->ell_k[row * IDM__LANES + l] = 0.0;
+                nb->ell_rs[row * IDM__LANES + l] = 0.0;
+            }
+    const double *r = w->r;
+    memset(deg, 0, n * sizeof *deg); /* now the fill cursor */
+    for (uint32_t i = 0; i < n; i++) {
+        for (uint32_t p = start[i]; p < start[i + 1]; p++) {
+            const uint32_t j = nbr[p];
+            const double rs = r[i] + r[j], k = nb->pair_k[p];
+            size_t ci = (size_t)(nb->slice_row[i / IDM__LANES] + deg[i]++) * IDM__LANES + i % IDM__LANES;
+            size_t cj = (size_t)(nb->slice_row[j / IDM__LANES] + deg[j]++) * IDM__LANES + j % IDM__LANES;
+            nb->ell_j[ci] = j;
+            nb->ell_k[ci] = k;
+            nb->ell_rs[ci] = rs;
+            nb->ell_j[cj] = i;
+            nb->ell_k[cj] = k;
+            nb->ell_rs[cj] = rs;
+        }
+    }
+    if (getenv("IDM_DEBUG_ELL")) fprintf(stderr, "ELL: %u grains %u half pairs, %zu rows, fill %.3f, rows/slice %.2f\n", n, start[n], rows, 2.0 * start[n] / (rows * IDM__LANES), (double)rows / ns);
+    /* threads own contiguous slices, balanced on rows + grains */
+    const int T = nb->nthreads;
+    const uint64_t total = (uint64_t)rows * IDM__LANES + n;
+    uint32_t s = 0;
+    nb->tslice[0] = 0;
     for (int t = 1; t < T; t++) {
         uint64_t target = total * (uint64_t)t / (uint64_t)T;
-        while (i < n && (uint64_t)nb->start[i] + (uint64_t)i < target)
-            i++;
-        nb->tbegin[t] = (uint32_t)i;
+        while (s < ns && (uint64_t)nb->slice_row[s] * IDM__LANES + (uint64_t)s * IDM__LANES < target)
+            s++;
+        nb->tslice[t] = s;
     }
-    nb->tbegin[T] = (uint32_t)n;
-    /* the force pass compacts one grain's candidates at a time into a
-     * buffer of 512 pairs; disks of 0.8-1.2 d_g can have ~15 at most */
-    for (int k = 0; k < n; k++)
-        if (nb->start[k + 1] - nb->start[k] > 256)
-            return idm_fail(IDM_ERR_UNSTABLE, "grain %u has %u neighbours: grains are piled onto each other "
-                            "(corrupt state or a time step far too large)", w->id[k], nb->start[k + 1] - nb->start[k]);
-    for (int t = 0; t < T; t++) {
-        uint32_t b = nb->tbegin[t], e = nb->tbegin[t + 1];
-        uint32_t hi = e;
-        for (uint32_t p = nb->start[b]; p < nb->start[e]; p++)
-            if (nb->nbr[p] + 1 > hi)
-                hi = nb->nbr[p] + 1;
-        uint32_t len = hi - e;
-        if (len > nb->spill_cap[t]) {
-            double *fx = realloc(nb->spill_fx[t], (size_t)len * sizeof(double));
-            if (!fx)
-                return idm_fail(IDM_ERR_MEMORY, "out of memory in the thread spill buffers");
-            nb->spill_fx[t] = fx;
-            double *fy = realloc(nb->spill_fy[t], (size_t)len * sizeof(double));
-            if (!fy)
-                return idm_fail(IDM_ERR_MEMORY, "out of memory in the thread spill buffers");
-            nb->spill_fy[t] = fy;
-            nb->spill_cap[t] = len;
-        }
-        nb->spill_len[t] = len;
-    }
+    nb->tslice[T] = ns;
     return IDM_OK;
 }
 
@@ -341,7 +379,7 @@ idm_status idm__neighbour_rebuild(idm_world *w)
     idm_status st = build_projectile_list(w, k_ref, r_ref);
     if (st != IDM_OK)
         return st;
-    st = partition_threads(w);
+    st = build_full_list(w);
     if (st != IDM_OK)
         return st;
     nb->valid = true;

@@ -8,6 +8,9 @@
 
 #include "impactdem/world.h"
 
+/* Lanes of the force kernel: 8 doubles, one AVX-512 register. */
+#define IDM__LANES 8
+
 struct idm__neighbour {
     double skin;           /* m                                               */
     double cell_w, cell_h; /* cell sides (m), >= 2 r_max + skin               */
@@ -29,19 +32,29 @@ struct idm__neighbour {
     double px_ref, py_ref;
     bool valid;
 
+    /* The same pairs as a full list (each pair under both grains) in sliced
+     * ELL layout for the force pass: slices of IDM__LANES consecutive grains,
+     * row r of a slice holds the r-th neighbour of each of its grains, so a
+     * row is one vector of lanes. Short lanes are padded with the grain
+     * itself and a contact distance of 0, which never touches. Each grain
+     * sums its own forces (owner computes): no scatter, no atomics, and the
+     * result does not depend on the thread count. */
+    uint32_t nslices;
+    uint32_t *slice_row;   /* nslices + 1: first row of each slice            */
+    uint32_t *ell_j;       /* rows * IDM__LANES neighbour indices             */
+    double *ell_k;         /* pair stiffness                                  */
+    double *ell_rs;        /* contact distance r_i + r_j (0 for padding)      */
+    size_t ell_cap;        /* rows allocated                                  */
+    uint32_t *degree;      /* scratch: full-list degree / fill cursor, n      */
+    double *packed;        /* {x, y, vx, vy} of each grain, 32-byte aligned  */
+    uint32_t *tslice;      /* nthreads + 1: slice range of each thread        */
+
     /* Projectile's own list: grains within R + r_j + skin of its centre. */
     uint32_t *proj_j;
     double *proj_k;
     int proj_n, proj_cap;
 
-    /* Static thread partition of the grains, balanced on pairs; pairs whose
-     * second grain belongs to a later thread go to that thread's spill
-     * buffer, reduced serially in thread order: no atomics, and results
-     * depend on the thread count only, never on scheduling. */
     int nthreads;
-    uint32_t *tbegin;      /* nthreads + 1                                    */
-    double **spill_fx, **spill_fy;
-    uint32_t *spill_len, *spill_cap;
     double *thread_max_overlap;
 };
 
