@@ -1,0 +1,222 @@
+#!/bin/sh
+# impactdem against LAMMPS on the same settled bed, with the same contact
+# model, time step and number of steps, in one run of this script:
+#   1. the cost of steps at rest (ns per particle-step, median of --repeat
+#      repetitions) for impactdem on 1 and 2 threads and LAMMPS on 1 and 2
+#      MPI ranks, and their ratios;
+#   2. a short impact (30 d_g, rho = rho_g, at --vi) in both, with the two
+#      z(t) side by side, so that the comparison is of the same physics.
+#
+# The model in LAMMPS: pair_style granular with `hertz` normal force
+# F = k_n a xi, a = sqrt(R_eff xi), i.e. k_n sqrt(R_eff) xi^{3/2}, which is
+# impactdem's k_ref sqrt(R_eff / R_ref) xi^{3/2} for k_n = k_ref / sqrt(R_ref);
+# `damping velocity` (F = eta v_n, eta = gamma); no tangential force
+# (linear_nohistory 0 0); fix wall/gran with the same law for the three walls
+# (a wall has R_eff = R_i in both codes); masses are impactdem's (the export
+# writes density = m / (pi d^3 / 6)), the projectile's by the slab model.
+#
+# usage: bench/lammps/compare.sh [--grains N] [--steps S] [--repeat K]
+#            [--impact-ms T] [--vi V] [--impactdem PATH] [--work DIR]
+set -eu
+
+GRAINS=20000
+STEPS=2000
+REPEAT=3
+IMPACT_MS=5
+VI=1.0
+HERE=$(cd "$(dirname "$0")" && pwd)
+IMPACTDEM=${IMPACTDEM:-$HERE/../../build/impactdem}
+WORK=${WORK:-${TMPDIR:-/tmp}/impactdem-lammps}
+
+while [ $# -gt 0 ]; do
+    case "$1" in
+        --grains) GRAINS=$2; shift 2 ;;
+        --steps) STEPS=$2; shift 2 ;;
+        --repeat) REPEAT=$2; shift 2 ;;
+        --impact-ms) IMPACT_MS=$2; shift 2 ;;
+        --vi) VI=$2; shift 2 ;;
+        --impactdem) IMPACTDEM=$2; shift 2 ;;
+        --work) WORK=$2; shift 2 ;;
+        -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
+        *) echo "compare.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
+    esac
+done
+
+die() { echo "compare.sh: $*" >&2; exit 1; }
+[ -x "$IMPACTDEM" ] || die "no impactdem at '$IMPACTDEM' (build it, or pass --impactdem PATH)"
+if ! command -v lmp >/dev/null 2>&1; then
+    if [ "$(id -u)" = 0 ]; then
+        echo "compare.sh: installing LAMMPS from Debian (apt-get install lammps)" >&2
+        DEBIAN_FRONTEND=noninteractive apt-get install -y lammps >&2 || die "apt-get install lammps failed"
+    else
+        die "LAMMPS is missing: sudo apt-get install lammps"
+    fi
+fi
+command -v mpirun >/dev/null 2>&1 || die "mpirun is missing: apt-get install openmpi-bin"
+mkdir -p "$WORK"
+cd "$WORK"
+
+median() { sort -g | awk '{ v[NR] = $1 } END { if (NR % 2) print v[(NR + 1) / 2]; else print (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
+
+# ---------------------------------------------------------------- the bed
+# impactdem bench prepares and caches a settled bed of N grains (2:1 box)
+"$IMPACTDEM" bench --grains "$GRAINS" --steps 1 --repeat 1 --threads 1 --cache "$WORK" --quiet >/dev/null \
+    || die "impactdem could not prepare the bed"
+BED=$(ls "$WORK"/impactdem-bench-"$GRAINS"-seed*.h5 | head -n 1)
+"$IMPACTDEM" export "$BED" --lammps bed.data --quiet || die "export failed"
+"$IMPACTDEM" config > params.ini
+param() { awk -F' = ' -v k="$1" '$1 == k { print $2; exit }' params.ini; }
+DG=$(param grain_diameter)
+RHO=$(param grain_density)
+EST=$(param effective_modulus)
+KSET=$(param k)
+GAMMA=$(param gamma)
+DT=$(param dt)
+G=$(param gravity)
+SKIN=$(awk -v s="$(param skin)" -v d="$DG" 'BEGIN { printf "%.17g", s * d }')
+SLAB=$(param slab_factor)
+MODEL=$(param model)
+[ "$MODEL" = slab ] || die "this comparison assumes mass.model = slab (the default)"
+# k_n = k_ref / sqrt(R_ref), R_ref = d_g / 4; k_ref = (2/3) E* sqrt(2 d_g) unless set
+KN=$(awk -v k="$KSET" -v e="$EST" -v d="$DG" 'BEGIN { if (k == 0) k = 2.0 / 3.0 * e * sqrt(2 * d); printf "%.17g", k / sqrt(d / 4) }')
+WIDTH=$(awk '/xlo xhi/ { print $2; exit }' bed.data)
+TOP=$(awk '/ylo yhi/ { print $2; exit }' bed.data)
+N=$(awk '/ atoms$/ { print $1; exit }' bed.data)
+
+cat > model.in <<EOF
+# the dissipative Hertz contact of impactdem (see compare.sh)
+pair_style granular
+pair_coeff * * hertz $KN $GAMMA tangential linear_nohistory 0 0 damping velocity
+fix walls_x all wall/gran granular hertz $KN $GAMMA tangential linear_nohistory 0 0 damping velocity xplane 0 $WIDTH
+fix walls_y all wall/gran granular hertz $KN $GAMMA tangential linear_nohistory 0 0 damping velocity yplane 0 NULL
+fix gravity all gravity $G vector 0 -1 0
+fix integrate all nve/sphere
+fix plane all enforce2d
+comm_modify vel yes
+timestep $DT
+EOF
+
+# ------------------------------------------------------- cost at rest
+cat > rest.in <<EOF
+units si
+dimension 2
+atom_style sphere
+boundary f f p
+atom_modify map array
+read_data bed.data
+neighbor $SKIN bin
+neigh_modify delay 0 every 1 check yes
+include model.in
+thermo 0
+run 10
+run $STEPS
+EOF
+
+lammps_rest() { # ranks
+    out=lammps_rest_np$1.log
+    if [ "$1" = 1 ]; then lmp -in rest.in -log "$out" -screen none
+    else mpirun --allow-run-as-root --oversubscribe -np "$1" lmp -in rest.in -log "$out" -screen none; fi \
+        >/dev/null 2>&1 || die "LAMMPS failed, see $WORK/$out"
+    # the last "Loop time" is the timed run
+    awk -v s="$STEPS" '/^Loop time of/ { t = $4; n = $(NF-1) } END { printf "%.6g\n", 1e9 * t / (s * n) }' "$out"
+}
+impactdem_rest() { # threads
+    OMP_WAIT_POLICY=passive "$IMPACTDEM" bench --bed "$BED" --steps "$STEPS" --repeat 1 --threads "$1" --quiet \
+        | awk '/^PERF/ { for (i = 1; i <= NF; i++) if ($i ~ /^ns_per_particle_step=/) { sub(/.*=/, "", $i); print $i } }'
+}
+
+echo "bed: $N grains, $WIDTH m wide ($BED); $STEPS steps at dt = $DT s, $REPEAT repetitions, interleaved"
+: > rest.txt
+k=1
+while [ "$k" -le "$REPEAT" ]; do
+    for cfg in "impactdem 1" "impactdem 2" "lammps 1" "lammps 2"; do
+        set -- $cfg
+        if [ "$1" = impactdem ]; then v=$(impactdem_rest "$2"); else v=$(lammps_rest "$2"); fi
+        echo "$1 $2 $v" >> rest.txt
+        echo "  repetition $k: $1 on $2 $( [ "$1" = impactdem ] && echo threads || echo ranks): $v ns per particle-step" >&2
+    done
+    k=$((k + 1))
+done
+stat_of() { awk -v c="$1" -v p="$2" '$1 == c && $2 == p { print $3 }' rest.txt | median; }
+range_of() { awk -v c="$1" -v p="$2" '$1 == c && $2 == p { print $3 }' rest.txt | sort -g | awk 'NR == 1 { lo = $1 } { hi = $1 } END { printf "%s-%s", lo, hi }'; }
+I1=$(stat_of impactdem 1); I2=$(stat_of impactdem 2); L1=$(stat_of lammps 1); L2=$(stat_of lammps 2)
+echo
+echo "cost at rest, ns per particle-step (median, min-max over $REPEAT):"
+printf "  %-28s %10s  (%s)\n" "impactdem, 1 thread" "$I1" "$(range_of impactdem 1)"
+printf "  %-28s %10s  (%s)\n" "impactdem, 2 threads" "$I2" "$(range_of impactdem 2)"
+printf "  %-28s %10s  (%s)\n" "LAMMPS, 1 rank" "$L1" "$(range_of lammps 1)"
+printf "  %-28s %10s  (%s)\n" "LAMMPS, 2 MPI ranks" "$L2" "$(range_of lammps 2)"
+awk -v i1="$I1" -v i2="$I2" -v l1="$L1" -v l2="$L2" 'BEGIN {
+    printf "  LAMMPS 1 rank / impactdem 1 thread:    %.1fx\n", l1 / i1
+    printf "  LAMMPS 2 ranks / impactdem 2 threads:  %.1fx\n", l2 / i2
+    printf "  impactdem 2-thread speed-up:           %.2fx\n", i1 / i2 }'
+echo "PERF_LAMMPS grains=$N steps=$STEPS impactdem_1t=$I1 impactdem_2t=$I2 lammps_1r=$L1 lammps_2r=$L2"
+
+# ------------------------------------------------------- a short impact
+D=$(awk -v d="$DG" 'BEGIN { printf "%.17g", 30 * d }')
+R=$(awk -v d="$D" 'BEGIN { printf "%.17g", d / 2 }')
+X0=$(awk -v w="$WIDTH" 'BEGIN { printf "%.17g", w / 2 }')
+GAP=$(awk -v d="$DG" 'BEGIN { printf "%.17g", 0.5 * d }')
+# impactdem's start, recomputed here: 0.5 d_g above the first grain the
+# sphere would touch falling vertically at x0, thrown at sqrt(vi^2 - 2 g gap)
+YTOUCH=$(awk -v x0="$X0" -v R="$R" '/^Atoms/ { on = 1; next } /^Velocities/ { on = 0 }
+    on && NF == 7 { r = $3 / 2; dx = $5 - x0; if (dx < 0) dx = -dx
+        if (dx < R + r) { y = $6 + sqrt((R + r) ^ 2 - dx ^ 2); if (y > best) best = y } }
+    END { printf "%.17g", best }' bed.data)
+SURFACE=$("$IMPACTDEM" inspect "$BED" --json | tr ',' '\n' | awk -F: '/"surface_y"/ { print $2; exit }')
+VSTART=$(awk -v v="$VI" -v g="$G" -v h="$GAP" 'BEGIN { printf "%.17g", sqrt(v * v - 2 * g * h) }')
+YSTART=$(awk -v y="$YTOUCH" -v h="$GAP" 'BEGIN { printf "%.17g", y + h }')
+# the slab mass of the projectile, given to LAMMPS as a sphere density
+PDENS=$(awk -v rho="$RHO" -v d="$D" -v s="$SLAB" -v dg="$DG" 'BEGIN { pi = atan2(0, -1)
+    m = rho * pi * d * d / 4 * s * dg; printf "%.17g", m / (pi * d ^ 3 / 6) }')
+T_CONTACT=$(awk -v v="$VI" -v vs="$VSTART" -v g="$G" 'BEGIN { printf "%.17g", (v - vs) / g }')
+IMPACT_STEPS=$(awk -v t="$IMPACT_MS" -v c="$T_CONTACT" -v dt="$DT" 'BEGIN { printf "%d", (t * 1e-3 + c) / dt + 0.5 }')
+EVERY=$(awk -v dt="$DT" 'BEGIN { printf "%d", 1e-5 / dt + 0.5 }')
+YMAX=$(awk -v t="$TOP" -v y="$YSTART" -v d="$D" 'BEGIN { m = y + d; printf "%.17g", (m > t ? m : t) }')
+
+cat > impact.in <<EOF
+units si
+dimension 2
+atom_style sphere
+boundary f f p
+atom_modify map array
+read_data bed.data extra/atom/types 1
+change_box all y final 0 $YMAX
+create_atoms 2 single $X0 $YSTART 0
+set type 2 diameter $D
+set type 2 density $PDENS
+velocity all set NULL NULL 0
+group projectile type 2
+velocity projectile set 0 -$VSTART 0
+neighbor $SKIN multi
+neigh_modify delay 0 every 1 check yes
+comm_modify mode multi vel yes
+include model.in
+variable t equal time
+variable py equal y[$((N + 1))]
+fix track all print $EVERY "\${t} \${py}" file lammps_impact.txt screen no
+thermo 0
+run $IMPACT_STEPS
+EOF
+t0=$(date +%s.%N)
+lmp -in impact.in -log lammps_impact.log -screen none >/dev/null 2>&1 || die "LAMMPS impact failed, see $WORK/lammps_impact.log"
+t1=$(date +%s.%N)
+MAXTIME=$(awk -v t="$IMPACT_MS" 'BEGIN { printf "%.6g", t * 1e-3 }')
+rm -rf impactdem_impact
+OMP_WAIT_POLICY=passive "$IMPACTDEM" impact --bed "$BED" --d "$D" --rho-ratio 1 --vi "$VI" --out impactdem_impact \
+    --threads 1 --quiet --set impact.max_time="$MAXTIME" >/dev/null || die "impactdem impact failed"
+t2=$(date +%s.%N)
+echo
+echo "impact: d = 30 d_g, rho = rho_g, v_i = $VI m/s, $IMPACT_MS ms after contact, 1 core each"
+awk -v a="$t0" -v b="$t1" -v c="$t2" -v n="$((N + 1))" -v s="$IMPACT_STEPS" 'BEGIN {
+    printf "  wall: LAMMPS %.1f s (%.3g ns per particle-step), impactdem %.1f s (output included)\n", b - a, 1e9 * (b - a) / (n * s), c - b }'
+# z = depth of the sphere bottom below the surface, t from the first contact
+awk -v sy="$SURFACE" -v R="$R" -v tc="$T_CONTACT" 'NR > 1 && $1 !~ /#/ { printf "%.6f %.6e\n", ($1 - tc) * 1e3, sy - ($2 - R) }' \
+    lammps_impact.txt > z_lammps.txt
+awk -F, 'NR > 1 { printf "%.6f %.6e\n", $1 * 1e3, $2 }' impactdem_impact/series.csv > z_impactdem.txt
+echo "  t (ms)   z impactdem (mm)   z LAMMPS (mm)"
+awk -v ms="$IMPACT_MS" 'NR == FNR { zl[sprintf("%.2f", $1)] = $2; next }
+    { k = sprintf("%.2f", $1); step = ms / 10; if ($1 >= 0 && (k in zl) && ($1 + 1e-9) % step < 0.005)
+        { printf "  %7.2f %14.4f %16.4f\n", $1, 1e3 * $2, 1e3 * zl[k]; if ((d = $2 - zl[k]) < 0) d = -d; if (d > dmax) dmax = d } }
+    END { printf "  largest difference over the rows shown: %.4f mm\n", 1e3 * dmax }' z_lammps.txt z_impactdem.txt
+echo "files in $WORK"
