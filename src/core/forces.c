@@ -10,8 +10,11 @@
  * and runs last, in list order.
  *
  * A slice of IDM__LANES grains is one vector: with AVX-512 each neighbour
- * row is a gather of the neighbours' x, y, vx, vy and one contact-law
- * evaluation over 8 lanes; otherwise the same loop runs lane by lane. The
+ * row loads the neighbours' {x, y, vx, vy} records, transposes them and
+ * evaluates the contact law over 8 lanes; with AVX2, as two halves of 4
+ * lanes; otherwise the same loop runs lane by lane. The vector paths take
+ * 1/dist and sqrt(overlap) from a reciprocal square root estimate refined
+ * by Newton steps to double precision. The
  * kernel is specialised on clamp_attraction at compile time (a constant
  * argument of an always-inlined function).
  */
@@ -22,7 +25,7 @@
 #ifdef _OPENMP
 #include <omp.h>
 #endif
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) || (defined(__AVX2__) && defined(__FMA__))
 #include <immintrin.h>
 #endif
 
@@ -158,6 +161,139 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
     }
     return _mm512_reduce_max_pd(max_ov);
 }
+#elif defined(__AVX2__) && defined(__FMA__)
+/* 1/sqrt(a) for a in float range: a 12-bit float estimate and three
+ * Newton steps in double */
+static inline __attribute__((always_inline)) __m256d rsqrt_newton(__m256d a)
+{
+    const __m256d half_a = _mm256_mul_pd(_mm256_set1_pd(0.5), a), three_halves = _mm256_set1_pd(1.5);
+    __m256d y = _mm256_cvtps_pd(_mm_rsqrt_ps(_mm256_cvtpd_ps(a)));
+    for (int k = 0; k < 3; k++)
+        y = _mm256_mul_pd(y, _mm256_fnmadd_pd(half_a, _mm256_mul_pd(y, y), three_halves));
+    return y;
+}
+
+/* The {x, y, vx, vy} records of grains j[0..3], transposed */
+static inline __attribute__((always_inline)) void
+load_records(const double *restrict rec, const uint32_t *restrict j, __m256d *x, __m256d *y, __m256d *vx, __m256d *vy)
+{
+    const __m256d r0 = _mm256_load_pd(rec + 4 * (size_t)j[0]), r1 = _mm256_load_pd(rec + 4 * (size_t)j[1]);
+    const __m256d r2 = _mm256_load_pd(rec + 4 * (size_t)j[2]), r3 = _mm256_load_pd(rec + 4 * (size_t)j[3]);
+    const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+    const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+    *x = _mm256_permute2f128_pd(t0, t2, 0x20);
+    *vx = _mm256_permute2f128_pd(t0, t2, 0x31);
+    *y = _mm256_permute2f128_pd(t1, t3, 0x20);
+    *vy = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+/* 4 lanes of a grain array from i0, zero beyond n */
+static inline __attribute__((always_inline)) __m256d load4(const double *restrict a, uint32_t i0, uint32_t live)
+{
+    if (live >= 4)
+        return _mm256_loadu_pd(a + i0);
+    double t[4] = {0, 0, 0, 0};
+    for (uint32_t l = 0; l < live; l++)
+        t[l] = a[i0 + l];
+    return _mm256_loadu_pd(t);
+}
+
+static inline __attribute__((always_inline)) void store4(double *restrict a, uint32_t i0, uint32_t live, __m256d v)
+{
+    if (live >= 4) {
+        _mm256_storeu_pd(a + i0, v);
+        return;
+    }
+    double t[4];
+    _mm256_storeu_pd(t, v);
+    for (uint32_t l = 0; l < live; l++)
+        a[i0 + l] = t[l];
+}
+
+/* AVX2: a slice of 8 lanes as two halves of 4 */
+static inline __attribute__((always_inline)) double
+slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
+{
+    const idm__neighbour *nb = w->nb;
+    const uint32_t n = (uint32_t)w->n;
+    const double *restrict x = w->x, *restrict y = w->y;
+    const double *restrict vx = w->vx, *restrict vy = w->vy, *restrict r = w->r;
+    const double *restrict kw = w->k_wall;
+    const double *restrict pk = nb->packed;
+    double *restrict fx = w->fx, *restrict fy = w->fy;
+    const uint32_t *restrict row_of = nb->slice_row, *restrict ej = nb->ell_j;
+    const double *restrict ek = nb->ell_k, *restrict ers = nb->ell_rs;
+    const __m256d gamma = _mm256_set1_pd(w->params.contact.gamma);
+    const __m256d width = _mm256_set1_pd(w->width);
+    const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+    __m256d max_ov = zero;
+
+    for (uint32_t s = s0; s < s1; s++) {
+        for (uint32_t h = 0; h < IDM__LANES; h += 4) {
+            const uint32_t i0 = s * IDM__LANES + h;
+            if (i0 >= n)
+                break;
+            const uint32_t live = n - i0;
+            const __m256d xi = load4(x, i0, live), yi = load4(y, i0, live);
+            const __m256d vxi = load4(vx, i0, live), vyi = load4(vy, i0, live);
+            __m256d fxi = zero, fyi = zero;
+            for (uint32_t row = row_of[s]; row < row_of[s + 1]; row++) {
+                const size_t q = (size_t)row * IDM__LANES + h;
+                const __m256d rs = _mm256_load_pd(ers + q);
+                __m256d xj, yj, vxj, vyj;
+                load_records(pk, ej + q, &xj, &yj, &vxj, &vyj);
+                const __m256d dx = _mm256_sub_pd(xi, xj), dy = _mm256_sub_pd(yi, yj);
+                const __m256d d2 = _mm256_fmadd_pd(dx, dx, _mm256_mul_pd(dy, dy));
+                const __m256d touch = _mm256_cmp_pd(d2, _mm256_mul_pd(rs, rs), _CMP_LT_OQ);
+                if (!_mm256_movemask_pd(touch))
+                    continue;
+                const __m256d inv = rsqrt_newton(_mm256_blendv_pd(one, d2, touch));
+                const __m256d dist = _mm256_mul_pd(d2, inv);
+                const __m256d nx = _mm256_mul_pd(dx, inv), ny = _mm256_mul_pd(dy, inv);
+                const __m256d ov = _mm256_and_pd(touch, _mm256_sub_pd(rs, dist));
+                /* approach rate: the overlap grows when i moves towards j */
+                const __m256d rate = _mm256_fmadd_pd(_mm256_sub_pd(vxj, vxi), nx, _mm256_mul_pd(_mm256_sub_pd(vyj, vyi), ny));
+                const __m256d ovs = _mm256_blendv_pd(one, ov, touch);
+                const __m256d k = _mm256_load_pd(ek + q);
+                const __m256d elastic = _mm256_mul_pd(_mm256_mul_pd(k, ov), _mm256_mul_pd(ovs, rsqrt_newton(ovs)));
+                __m256d f = _mm256_fmadd_pd(gamma, rate, elastic);
+                if (clamp)
+                    f = _mm256_max_pd(f, zero);
+                f = _mm256_and_pd(touch, f);
+                fxi = _mm256_fmadd_pd(f, nx, fxi);
+                fyi = _mm256_fmadd_pd(f, ny, fyi);
+                max_ov = _mm256_max_pd(max_ov, ov);
+            }
+            /* walls: left x = 0, right x = width, bottom y = 0 (dead lanes
+             * have r = 0 and so never touch) */
+            const __m256d ri = load4(r, i0, live), kwi = load4(kw, i0, live);
+            const __m256d ovl = _mm256_max_pd(_mm256_sub_pd(ri, xi), zero);
+            const __m256d ovr = _mm256_max_pd(_mm256_sub_pd(_mm256_add_pd(xi, ri), width), zero);
+            const __m256d ovb = _mm256_max_pd(_mm256_sub_pd(ri, yi), zero);
+            const __m256d hl = _mm256_cmp_pd(ovl, zero, _CMP_GT_OQ), hr = _mm256_cmp_pd(ovr, zero, _CMP_GT_OQ);
+            const __m256d hb = _mm256_cmp_pd(ovb, zero, _CMP_GT_OQ);
+            if (_mm256_movemask_pd(_mm256_or_pd(_mm256_or_pd(hl, hr), hb))) {
+                __m256d fl = _mm256_fmsub_pd(_mm256_mul_pd(kwi, ovl), _mm256_sqrt_pd(ovl), _mm256_mul_pd(gamma, vxi));
+                __m256d fr = _mm256_fmadd_pd(_mm256_mul_pd(kwi, ovr), _mm256_sqrt_pd(ovr), _mm256_mul_pd(gamma, vxi));
+                __m256d fb = _mm256_fmsub_pd(_mm256_mul_pd(kwi, ovb), _mm256_sqrt_pd(ovb), _mm256_mul_pd(gamma, vyi));
+                if (clamp) {
+                    fl = _mm256_max_pd(fl, zero);
+                    fr = _mm256_max_pd(fr, zero);
+                    fb = _mm256_max_pd(fb, zero);
+                }
+                fxi = _mm256_add_pd(fxi, _mm256_and_pd(hl, fl));
+                fxi = _mm256_sub_pd(fxi, _mm256_and_pd(hr, fr));
+                fyi = _mm256_add_pd(fyi, _mm256_and_pd(hb, fb));
+                max_ov = _mm256_max_pd(max_ov, _mm256_max_pd(ovl, _mm256_max_pd(ovr, ovb)));
+            }
+            store4(fx, i0, live, fxi);
+            store4(fy, i0, live, fyi);
+        }
+    }
+    double m[4];
+    _mm256_storeu_pd(m, max_ov);
+    return fmax(fmax(m[0], m[1]), fmax(m[2], m[3]));
+}
 #else
 static inline __attribute__((always_inline)) double
 slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
@@ -273,12 +409,16 @@ void idm__forces_compute(idm_world *w)
     idm__neighbour *nb = w->nb;
     const bool clamp = w->params.contact.clamp_attraction;
     const int T = nb->nthreads;
-    for (int i = 0; i < w->n; i++) {
-        nb->packed[4 * i] = w->x[i];
-        nb->packed[4 * i + 1] = w->y[i];
-        nb->packed[4 * i + 2] = w->vx[i];
-        nb->packed[4 * i + 3] = w->vy[i];
-    }
+    /* the records are written by the kick/drift sweep; after any other
+     * change of the state (or a rebuild's re-sort) they are made here */
+    if (!nb->packed_fresh)
+        for (int i = 0; i < w->n; i++) {
+            nb->packed[4 * i] = w->x[i];
+            nb->packed[4 * i + 1] = w->y[i];
+            nb->packed[4 * i + 2] = w->vx[i];
+            nb->packed[4 * i + 3] = w->vy[i];
+        }
+    nb->packed_fresh = false;
     if (T == 1) {
         thread_slices(w, 0, clamp);
     } else {

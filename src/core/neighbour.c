@@ -341,6 +341,7 @@ idm_status idm__neighbour_rebuild(idm_world *w)
     memcpy(nb->cell_fill, nb->cell_start, ncells * sizeof(uint32_t));
     for (int i = 0; i < n; i++)
         nb->order[nb->cell_fill[nb->cell_of[i]]++] = (uint32_t)i;
+    nb->packed_fresh = false;
     permute_double(w->x, nb->order, nb->tmp, n);
     permute_double(w->y, nb->order, nb->tmp, n);
     permute_double(w->vx, nb->order, nb->tmp, n);

@@ -47,6 +47,7 @@ struct idm__neighbour {
     size_t ell_cap;        /* rows allocated                                  */
     uint32_t *degree;      /* scratch: full-list degree / fill cursor, n      */
     double *packed;        /* {x, y, vx, vy} of each grain, 32-byte aligned  */
+    bool packed_fresh;     /* packed matches x, y, vx, vy (set by the sweep) */
     uint32_t *tslice;      /* nthreads + 1: slice range of each thread        */
 
     /* Projectile's own list: grains within R + r_j + skin of its centre. */

@@ -220,6 +220,7 @@ kick_drift(idm_world *restrict w, const bool pending, long *nonfinite)
     double *restrict x = w->x, *restrict y = w->y, *restrict vx = w->vx, *restrict vy = w->vy;
     const double *restrict fx = w->fx, *restrict fy = w->fy, *restrict inv_m = w->inv_m;
     const double *restrict xr = w->nb->x_ref, *restrict yr = w->nb->y_ref;
+    double *restrict rec = w->nb->packed; /* the force pass's {x, y, vx, vy} records */
     double maxd2 = 0.0;
     long bad = 0;
 #pragma omp parallel for schedule(static) reduction(max : maxd2) reduction(+ : bad) num_threads(w->threads) if (w->threads > 1)
@@ -237,12 +238,17 @@ kick_drift(idm_world *restrict w, const bool pending, long *nonfinite)
         const double nx = x[i] + dt * ux, ny = y[i] + dt * uy;
         x[i] = nx;
         y[i] = ny;
+        rec[4 * i] = nx;
+        rec[4 * i + 1] = ny;
+        rec[4 * i + 2] = ux;
+        rec[4 * i + 3] = uy;
         const double ddx = nx - xr[i], ddy = ny - yr[i];
         const double d2 = ddx * ddx + ddy * ddy;
         maxd2 = d2 > maxd2 ? d2 : maxd2;
         bad += !(d2 < INFINITY);
     }
     *nonfinite = bad;
+    w->nb->packed_fresh = true;
     return maxd2;
 }
 
