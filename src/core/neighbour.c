@@ -83,7 +83,6 @@ void idm__neighbour_free(idm_world *w)
     free(nb->tmp_u);
     free(nb->start);
     free(nb->nbr);
-    free(nb->pair_k);
     free(nb->x_ref);
     free(nb->y_ref);
     free(nb->proj_j);
@@ -106,7 +105,7 @@ size_t idm__neighbour_bytes(const idm_world *w)
     size_t cap = (size_t)w->capacity;
     size_t b = cap * (sizeof(uint32_t) * 3 + sizeof(double) * 3) + (cap + 1) * sizeof(uint32_t);
     b += nb->cell_cap * 2 * sizeof(uint32_t);
-    b += nb->pair_cap * (sizeof(uint32_t) + sizeof(double));
+    b += nb->pair_cap * sizeof(uint32_t);
     b += (size_t)nb->proj_cap * (sizeof(uint32_t) + sizeof(double));
     b += cap * sizeof(uint32_t) + (cap / IDM__LANES + 2) * sizeof(uint32_t);
     b += nb->ell_cap * IDM__LANES * (sizeof(uint32_t) + 2 * sizeof(double));
@@ -135,8 +134,7 @@ static void permute_double(double *restrict a, const uint32_t *restrict order, d
 }
 
 /* Count (fill == NULL) or write the half-list candidates of grain i. */
-static inline uint32_t scan_grain(const idm_world *w, const idm__neighbour *nb, int i, uint32_t *fill,
-                                  double *fill_k, double k_ref, double r_ref, idm_stiffness_model model)
+static inline uint32_t scan_grain(const idm_world *w, const idm__neighbour *nb, int i, uint32_t *fill)
 {
     const double *x = w->x, *y = w->y, *r = w->r;
     const double xi = x[i], yi = y[i], ri = r[i], skin = nb->skin;
@@ -156,10 +154,8 @@ static inline uint32_t scan_grain(const idm_world *w, const idm__neighbour *nb, 
         for (uint32_t j = j0; j < j1; j++) {
             double dx = xi - x[j], dy = yi - y[j], cut = ri + r[j] + skin;
             if (dx * dx + dy * dy < cut * cut) {
-                if (fill) {
+                if (fill)
                     fill[count] = j;
-                    fill_k[count] = idm_pair_stiffness(k_ref, r_ref, model, ri, r[j]);
-                }
                 count++;
             }
         }
@@ -211,7 +207,7 @@ static idm_status build_projectile_list(idm_world *w, double k_ref, double r_ref
  * neighbours are listed in a fixed order (earlier grains ascending, then its
  * own half list), so the force sum on each grain is the same for any thread
  * count. */
-static idm_status build_full_list(idm_world *w)
+static idm_status build_full_list(idm_world *w, double k_ref, double r_ref, idm_stiffness_model model)
 {
     idm__neighbour *nb = w->nb;
     const uint32_t n = (uint32_t)w->n;
@@ -237,7 +233,7 @@ static idm_status build_full_list(idm_world *w)
     }
     const size_t rows = nb->slice_row[ns];
     if (rows > nb->ell_cap) {
-        size_t cap = rows + rows / 4 + 16;
+        size_t cap = rows + rows / 16 + 16; /* the list grows by a few % in an impact */
         free(nb->ell_j);
         free(nb->ell_k);
         free(nb->ell_rs);
@@ -265,7 +261,7 @@ static idm_status build_full_list(idm_world *w)
     for (uint32_t i = 0; i < n; i++) {
         for (uint32_t p = start[i]; p < start[i + 1]; p++) {
             const uint32_t j = nbr[p];
-            const double rs = r[i] + r[j], k = nb->pair_k[p];
+            const double rs = r[i] + r[j], k = idm_pair_stiffness(k_ref, r_ref, model, r[i], r[j]);
             size_t ci = (size_t)(nb->slice_row[i / IDM__LANES] + deg[i]++) * IDM__LANES + i % IDM__LANES;
             size_t cj = (size_t)(nb->slice_row[j / IDM__LANES] + deg[j]++) * IDM__LANES + j % IDM__LANES;
             nb->ell_j[ci] = j;
@@ -360,27 +356,25 @@ idm_status idm__neighbour_rebuild(idm_world *w)
     start[0] = 0;
 #pragma omp parallel for schedule(static) num_threads(w->threads)
     for (int i = 0; i < n; i++)
-        start[i + 1] = scan_grain(w, nb, i, NULL, NULL, 0, 0, model);
+        start[i + 1] = scan_grain(w, nb, i, NULL);
     for (int i = 0; i < n; i++)
         start[i + 1] += start[i];
     bool fail = false;
     size_t cap = nb->pair_cap;
     nb->nbr = grow(nb->nbr, &cap, start[n], sizeof *nb->nbr, &fail);
-    size_t cap_k = nb->pair_cap;
-    nb->pair_k = grow(nb->pair_k, &cap_k, start[n], sizeof *nb->pair_k, &fail);
     if (fail)
         return idm_fail(IDM_ERR_MEMORY, "out of memory for %u neighbour pairs", start[n]);
-    nb->pair_cap = cap < cap_k ? cap : cap_k;
+    nb->pair_cap = cap;
 #pragma omp parallel for schedule(static) num_threads(w->threads)
     for (int i = 0; i < n; i++)
-        scan_grain(w, nb, i, nb->nbr + start[i], nb->pair_k + start[i], k_ref, r_ref, model);
+        scan_grain(w, nb, i, nb->nbr + start[i]);
 
     memcpy(nb->x_ref, w->x, (size_t)n * sizeof *w->x);
     memcpy(nb->y_ref, w->y, (size_t)n * sizeof *w->y);
     idm_status st = build_projectile_list(w, k_ref, r_ref);
     if (st != IDM_OK)
         return st;
-    st = build_full_list(w);
+    st = build_full_list(w, k_ref, r_ref, model);
     if (st != IDM_OK)
         return st;
     nb->valid = true;

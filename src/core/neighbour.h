@@ -26,7 +26,6 @@ struct idm__neighbour {
     /* Half Verlet list in CSR form: pairs (i, nbr[p]) with nbr[p] > i. */
     uint32_t *start;       /* n + 1                                           */
     uint32_t *nbr;
-    double *pair_k;        /* stiffness of each listed pair                   */
     size_t pair_cap;
     double *x_ref, *y_ref; /* positions at the last build                     */
     double px_ref, py_ref;

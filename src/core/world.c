@@ -415,6 +415,8 @@ idm_status idm_world_contact_pressure(idm_world *w, double *pressure)
     if (st != IDM_OK)
         return st;
     const idm__neighbour *nb = w->nb;
+    const double k_ref = idm_params_k_ref(&w->params) * w->k_scale;
+    const double r_ref = w->params.material.grain_diameter / 4.0;
     for (int i = 0; i < w->n; i++)
         pressure[i] = 0.0;
     for (int i = 0; i < w->n; i++) {
@@ -422,7 +424,8 @@ idm_status idm_world_contact_pressure(idm_world *w, double *pressure)
             uint32_t j = nb->nbr[p];
             double ov = w->r[i] + w->r[j] - hypot(w->x[i] - w->x[j], w->y[i] - w->y[j]);
             if (ov > 0) {
-                double f = nb->pair_k[p] * ov * sqrt(ov);
+                double k = idm_pair_stiffness(k_ref, r_ref, w->params.contact.stiffness, w->r[i], w->r[j]);
+                double f = k * ov * sqrt(ov);
                 pressure[i] += f;
                 pressure[j] += f;
             }
