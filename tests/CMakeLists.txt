@@ -32,6 +32,9 @@ idm_test(test_sweep_plan)
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(cli_errors PROPERTIES TIMEOUT 120)
 # Command-line refusals: bad arguments and unwritable outputs exit 2, named, nothing written.
+add_test(NAME bench_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_smoke.sh $<TARGET_FILE:impactdem_cli>)
+set_tests_properties(bench_smoke PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+
 add_test(NAME cli_refusals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_refusals.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(cli_refusals PROPERTIES TIMEOUT 300)
 

@@ -27,7 +27,39 @@ static const char *HELP =
     "  --steps S      steps per repetition (default 2000)\n"
     "  --repeat K     repetitions; the median is reported (default 3)\n"
     "  --bed FILE     use this bed instead of a cached one\n"
+    "  --tile K       run on K copies of the bed side by side (K x the grains, same depth):\n"
+    "                 large settled beds without preparing them (default 1)\n"
     "  --cache DIR    where prepared beds are kept (default $TMPDIR or /tmp)\n" CLI_COMMON_HELP;
+
+/* K copies of a settled bed side by side, the inner walls removed. A grain
+ * that touched a wall now meets the copy's grain that touched the other
+ * wall: the seams hold no overlap, and the copies stay at rest. */
+static idm_status tile_bed(idm_bed *bed, int k)
+{
+    idm_bed t;
+    idm_status st = idm_bed_alloc(&t, bed->n * k);
+    if (st != IDM_OK)
+        return st;
+    t.box_height = bed->box_height;
+    t.params = bed->params;
+    t.props = bed->props;
+    t.prov = bed->prov;
+    for (int c = 0; c < k; c++)
+        for (int i = 0; i < bed->n; i++) {
+            int q = c * bed->n + i;
+            t.x[q] = bed->x[i] + c * bed->width;
+            t.y[q] = bed->y[i];
+            t.vx[q] = bed->vx[i];
+            t.vy[q] = bed->vy[i];
+            t.r[q] = bed->r[i];
+            t.m[q] = bed->m[i];
+            t.id[q] = (uint32_t)q;
+        }
+    t.width = bed->width * k;
+    idm_bed_free(bed);
+    *bed = t;
+    return IDM_OK;
+}
 
 static int cmp_double(const void *a, const void *b)
 {
@@ -40,9 +72,10 @@ int cmd_bench(int argc, char **argv)
     static const struct option opts[] = {{"grains", required_argument, 0, 'n'}, {"steps", required_argument, 0, 's'},
                                          {"impact", no_argument, 0, 'i'},      {"bed", required_argument, 0, 'b'},
                                          {"repeat", required_argument, 0, 'k'}, {"cache", required_argument, 0, 'c'},
+                                         {"tile", required_argument, 0, 't'},
                                          CLI_COMMON_OPTIONS,                   {0, 0, 0, 0}};
     cli_common c = {.threads = -1};
-    long grains = 30000, steps = 2000, repeat = 3;
+    long grains = 30000, steps = 2000, repeat = 3, tile = 1;
     bool impact = false;
     const char *bed_path = NULL, *cache = getenv("TMPDIR");
     int opt;
@@ -55,14 +88,16 @@ int cmd_bench(int argc, char **argv)
         case 'n': if (!cli_parse_int("--grains", optarg, &grains)) return 2; break;
         case 's': if (!cli_parse_int("--steps", optarg, &steps)) return 2; break;
         case 'k': if (!cli_parse_int("--repeat", optarg, &repeat)) return 2; break;
+        case 't': if (!cli_parse_int("--tile", optarg, &tile)) return 2; break;
         case 'i': impact = true; break;
         case 'b': bed_path = optarg; break;
         case 'c': cache = optarg; break;
         default: fputs(HELP, stderr); return 2;
         }
     }
-    if (grains < 10 || steps < 1 || repeat < 1 || repeat > 100) {
-        fprintf(stderr, "impactdem bench: error: need --grains >= 10, --steps >= 1, 1 <= --repeat <= 100\n");
+    if (grains < 10 || steps < 1 || repeat < 1 || repeat > 100 || tile < 1 || tile > 1000) {
+        fprintf(stderr, "impactdem bench: error: need --grains >= 10, --steps >= 1, 1 <= --repeat <= 100, "
+                        "1 <= --tile <= 1000\n");
         return 2;
     }
     idm_params p;
@@ -96,6 +131,10 @@ int cmd_bench(int argc, char **argv)
     st = idm_bed_load(&bed, bed_path);
     if (st != IDM_OK)
         return cli_report("bench", st);
+    if (tile > 1 && (st = tile_bed(&bed, (int)tile)) != IDM_OK) {
+        idm_bed_free(&bed);
+        return cli_report("bench", st);
+    }
     double *ns = malloc((size_t)repeat * sizeof *ns);
     idm_world *w = NULL;
     idm_timers tm = {0};
