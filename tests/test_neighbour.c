@@ -303,6 +303,52 @@ static void forces_independent_of_threads(void **state)
     idm_world_destroy(w[1]);
 }
 
+/* Pairs at the edge of contact: d2 < (r_i + r_j)^2 may round to a distance
+ * >= r_i + r_j, and an overlap of -1e-19 m must not reach a square root
+ * (a NaN found preparing a 30,000-grain bed). Thousands of pairs placed
+ * within a few ulps of contact, in every lane of a slice: every force is
+ * finite and no larger than the law allows for an overlap of a few ulps. */
+static void barely_touching_pairs_are_finite(void **state)
+{
+    (void)state;
+    idm_params p;
+    idm_params_default(&p);
+    const double dg = 1e-3;
+    idm_rng rng;
+    idm_rng_seed(&rng, 3);
+    int nonfinite = 0;
+    double worst = 0.0;
+    for (int trial = 0; trial < 200; trial++) {
+        idm_world *w;
+        assert_int_equal(idm_world_create(&w, &p, 82 * dg, 10 * dg, 32), IDM_OK);
+        for (int k = 0; k < 16; k++) {
+            /* pairs 5 d_g apart, each within ~4 ulps of contact */
+            double ra = dg * idm_rng_range(&rng, 0.4, 0.6), rb = dg * idm_rng_range(&rng, 0.4, 0.6);
+            double a = idm_rng_range(&rng, 0, 2 * M_PI), rs = ra + rb;
+            double d = rs * (1.0 - idm_rng_range(&rng, -4, 4) * 1.1e-16);
+            double xa = (5.0 * k + 2.5) * dg, ya = 5 * dg;
+            assert_int_equal(idm_world_add_grain(w, xa, ya, 0, 0, ra, (uint32_t)(2 * k)), IDM_OK);
+            assert_int_equal(idm_world_add_grain(w, xa + d * cos(a), ya + d * sin(a), 0, 0, rb, (uint32_t)(2 * k + 1)),
+                             IDM_OK);
+        }
+        idm_status st = idm_world_compute_forces(w);
+        if (st != IDM_OK)
+            print_message("%s\n", idm_last_error());
+        assert_int_equal(st, IDM_OK);
+        for (int i = 0; i < w->n; i++) {
+            if (!isfinite(w->fx[i]) || !isfinite(w->fy[i]))
+                nonfinite++;
+            else
+                worst = fmax(worst, hypot(w->fx[i], w->fy[i]));
+        }
+        idm_world_destroy(w);
+    }
+    /* an overlap of 8 ulps of 1 mm (1.8e-18 m) carries k xi^1.5 < 1e-17 N */
+    print_message("3200 grains at the edge of contact: %d non-finite forces, largest |f| %.3g N\n", nonfinite, worst);
+    assert_int_equal(nonfinite, 0);
+    assert_true(worst < 1e-15);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -310,6 +356,7 @@ int main(void)
         cmocka_unit_test(after_many_steps),
         cmocka_unit_test(forces_match_brute_force),
         cmocka_unit_test(forces_independent_of_threads),
+        cmocka_unit_test(barely_touching_pairs_are_finite),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

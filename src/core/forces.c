@@ -113,13 +113,16 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
             const __m512d dist = _mm512_mul_pd(d2, inv);
 #endif
             const __m512d nx = _mm512_mul_pd(dx, inv), ny = _mm512_mul_pd(dy, inv);
-            const __m512d ov = _mm512_maskz_sub_pd(touch, rs, dist);
+            /* d2 < rs^2 can still round to dist >= rs: such a lane does not touch */
+            const __m512d ov_raw = _mm512_sub_pd(rs, dist);
+            const __mmask8 hit = _mm512_mask_cmp_pd_mask(touch, ov_raw, zero, _CMP_GT_OQ);
+            const __m512d ov = _mm512_maskz_mov_pd(hit, ov_raw);
             /* approach rate: the overlap grows when i moves towards j */
             const __m512d dvx = _mm512_sub_pd(vxj, vxi);
             const __m512d dvy = _mm512_sub_pd(vyj, vyi);
             const __m512d rate = _mm512_fmadd_pd(dvx, nx, _mm512_mul_pd(dvy, ny));
             const __m512d k = _mm512_load_pd(ek + (size_t)row * IDM__LANES);
-            const __m512d ovs = _mm512_mask_mov_pd(one, touch, ov);
+            const __m512d ovs = _mm512_mask_mov_pd(one, hit, ov);
 #ifdef IDM_EXP_SQRT
             const __m512d elastic = _mm512_mul_pd(_mm512_mul_pd(k, ov), _mm512_sqrt_pd(ovs));
 #else
@@ -128,7 +131,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
             __m512d f = _mm512_fmadd_pd(gamma, rate, elastic);
             if (clamp)
                 f = _mm512_max_pd(f, zero);
-            f = _mm512_maskz_mov_pd(touch, f);
+            f = _mm512_maskz_mov_pd(hit, f);
             fxi = _mm512_fmadd_pd(f, nx, fxi);
             fyi = _mm512_fmadd_pd(f, ny, fyi);
             max_ov = _mm512_max_pd(max_ov, ov);
@@ -250,16 +253,19 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
                 const __m256d inv = rsqrt_newton(_mm256_blendv_pd(one, d2, touch));
                 const __m256d dist = _mm256_mul_pd(d2, inv);
                 const __m256d nx = _mm256_mul_pd(dx, inv), ny = _mm256_mul_pd(dy, inv);
-                const __m256d ov = _mm256_and_pd(touch, _mm256_sub_pd(rs, dist));
+                /* d2 < rs^2 can still round to dist >= rs: such a lane does not touch */
+                const __m256d ov_raw = _mm256_sub_pd(rs, dist);
+                const __m256d hit = _mm256_and_pd(touch, _mm256_cmp_pd(ov_raw, zero, _CMP_GT_OQ));
+                const __m256d ov = _mm256_and_pd(hit, ov_raw);
                 /* approach rate: the overlap grows when i moves towards j */
                 const __m256d rate = _mm256_fmadd_pd(_mm256_sub_pd(vxj, vxi), nx, _mm256_mul_pd(_mm256_sub_pd(vyj, vyi), ny));
-                const __m256d ovs = _mm256_blendv_pd(one, ov, touch);
+                const __m256d ovs = _mm256_blendv_pd(one, ov, hit);
                 const __m256d k = _mm256_load_pd(ek + q);
                 const __m256d elastic = _mm256_mul_pd(_mm256_mul_pd(k, ov), _mm256_mul_pd(ovs, rsqrt_newton(ovs)));
                 __m256d f = _mm256_fmadd_pd(gamma, rate, elastic);
                 if (clamp)
                     f = _mm256_max_pd(f, zero);
-                f = _mm256_and_pd(touch, f);
+                f = _mm256_and_pd(hit, f);
                 fxi = _mm256_fmadd_pd(f, nx, fxi);
                 fyi = _mm256_fmadd_pd(f, ny, fyi);
                 max_ov = _mm256_max_pd(max_ov, ov);
@@ -325,6 +331,10 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
                     continue;
                 const double dist = sqrt(d2), inv = 1.0 / dist;
                 const double nx = dx * inv, ny = dy * inv, ov = rs - dist;
+        if (!(ov > 0.0))
+            continue; /* d2 < rs^2 rounded to dist >= rs */
+                if (!(ov > 0.0))
+                    continue; /* d2 < rs^2 rounded to dist >= rs */
                 /* approach rate: the overlap grows when i moves towards j */
                 const double rate = (vx[j] - vxi) * nx + (vy[j] - vyi) * ny;
                 const double f = idm_contact_force(ek[q], gamma, ov, rate, clamp);
@@ -378,6 +388,8 @@ static void projectile_pass(idm_world *w, const bool clamp)
             continue;
         const double dist = sqrt(d2), inv = 1.0 / dist;
         const double nx = dx * inv, ny = dy * inv, ov = rs - dist;
+        if (!(ov > 0.0))
+            continue; /* d2 < rs^2 rounded to dist >= rs */
         const double rate = (w->vx[j] - p->vx) * nx + (w->vy[j] - p->vy) * ny;
         const double f = idm_contact_force(nb->proj_k[q], gamma, ov, rate, clamp);
         max_ov = ov > max_ov ? ov : max_ov;
