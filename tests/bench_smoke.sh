@@ -20,4 +20,6 @@ perf=$("$bin" bench --grains 200 --steps 20 --repeat 1 --threads 1 --cache "$tmp
 expect "PERF line, 3 tiles = 600 grains, impact mode" "grep -q '^PERF mode=impact grains=600 steps=20 threads=1 ns_per_particle_step=[0-9.]*' <<<'$perf'"
 "$bin" bench --grains 200 --tile 0 --cache "$tmp" >/dev/null 2>&1
 expect "--tile 0 refused with exit 2" "[ $? -eq 2 ]"
+out=$("$bin" bench --grains 200 --cache /nonexistent-impactdem/cache 2>&1 >/dev/null); rc=$?
+expect "an unusable --cache refused before preparing (exit 2, names the folder)" "[ $rc -eq 2 ] && grep -q 'nonexistent-impactdem' <<<\"\$out\""
 exit $fail

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "cli_output.h"
 #include "impactdem/bed.h"
 #include "impactdem/impact.h"
 #include "impactdem/prepare.h"
@@ -114,6 +115,12 @@ int cmd_bench(int argc, char **argv)
         bed_path = cached;
         struct stat sb;
         if (stat(cached, &sb) != 0) {
+            /* the cache folder is made if missing, and checked before
+             * minutes of preparation could be lost to it */
+            if (cache && stat(cache, &sb) != 0)
+                mkdir(cache, 0777);
+            if (!cli_output_ok("bench", "--cache", cached, false))
+                return 2;
             /* width = 2 x height at phi 0.83: W^2/2 * 0.83 = N * area */
             double area = M_PI / 4 * 1.0133 * p.material.grain_diameter * p.material.grain_diameter;
             double width = sqrt(2.0 * grains * area / 0.83);
