@@ -12,9 +12,10 @@
  * A slice of IDM__LANES grains is one vector: with AVX-512 each neighbour
  * row loads the neighbours' {x, y, vx, vy} records, transposes them and
  * evaluates the contact law over 8 lanes; with AVX2, as two halves of 4
- * lanes; otherwise the same loop runs lane by lane. The vector paths take
- * 1/dist and sqrt(overlap) from a reciprocal square root estimate refined
- * by Newton steps to double precision. The
+ * lanes; otherwise the same loop runs lane by lane. Square roots and the
+ * divide are the hardware's, correctly rounded (a reciprocal square root
+ * estimate with Newton steps measured 1.25x slower with AVX-512 and 1.8x
+ * slower with AVX2 on the project's machine: bench/NOTES.md). The
  * kernel is specialised on clamp_attraction at compile time (a constant
  * argument of an always-inlined function).
  */
@@ -32,16 +33,6 @@
 #include "impactdem/contact.h"
 
 #if defined(__AVX512F__)
-/* 1/sqrt(a) for a > 0 (finite): a 14-bit estimate and two Newton steps */
-static inline __attribute__((always_inline)) __m512d rsqrt_newton(__m512d a)
-{
-    const __m512d half_a = _mm512_mul_pd(_mm512_set1_pd(0.5), a), three_halves = _mm512_set1_pd(1.5);
-    __m512d y = _mm512_rsqrt14_pd(a);
-    y = _mm512_mul_pd(y, _mm512_fnmadd_pd(half_a, _mm512_mul_pd(y, y), three_halves));
-    y = _mm512_mul_pd(y, _mm512_fnmadd_pd(half_a, _mm512_mul_pd(y, y), three_halves));
-    return y;
-}
-
 /* The {x, y, vx, vy} records of the 8 grains j[0..7], transposed into one
  * vector per quantity: 8 loads of 32 bytes and 12 shuffles, where gathers
  * would cost four times as much. */
@@ -102,16 +93,8 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
             const __mmask8 touch = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(rs, rs), _CMP_LT_OQ);
             if (!touch)
                 continue;
-            /* 1/dist and sqrt(ov) from rsqrt14 and two Newton steps each
-             * (relative error ~1e-16): the divide and square root units
-             * would otherwise bound the loop */
-#ifdef IDM_EXP_SQRT
             const __m512d dist = _mm512_maskz_sqrt_pd(touch, d2);
             const __m512d inv = _mm512_maskz_div_pd(touch, one, dist);
-#else
-            const __m512d inv = rsqrt_newton(_mm512_mask_mov_pd(one, touch, d2));
-            const __m512d dist = _mm512_mul_pd(d2, inv);
-#endif
             const __m512d nx = _mm512_mul_pd(dx, inv), ny = _mm512_mul_pd(dy, inv);
             /* d2 < rs^2 can still round to dist >= rs: such a lane does not touch */
             const __m512d ov_raw = _mm512_sub_pd(rs, dist);
@@ -123,11 +106,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
             const __m512d rate = _mm512_fmadd_pd(dvx, nx, _mm512_mul_pd(dvy, ny));
             const __m512d k = _mm512_load_pd(ek + (size_t)row * IDM__LANES);
             const __m512d ovs = _mm512_mask_mov_pd(one, hit, ov);
-#ifdef IDM_EXP_SQRT
             const __m512d elastic = _mm512_mul_pd(_mm512_mul_pd(k, ov), _mm512_sqrt_pd(ovs));
-#else
-            const __m512d elastic = _mm512_mul_pd(_mm512_mul_pd(k, ov), _mm512_mul_pd(ovs, rsqrt_newton(ovs)));
-#endif
             __m512d f = _mm512_fmadd_pd(gamma, rate, elastic);
             if (clamp)
                 f = _mm512_max_pd(f, zero);
@@ -165,17 +144,6 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
     return _mm512_reduce_max_pd(max_ov);
 }
 #elif defined(__AVX2__) && defined(__FMA__)
-/* 1/sqrt(a) for a in float range: a 12-bit float estimate and three
- * Newton steps in double */
-static inline __attribute__((always_inline)) __m256d rsqrt_newton(__m256d a)
-{
-    const __m256d half_a = _mm256_mul_pd(_mm256_set1_pd(0.5), a), three_halves = _mm256_set1_pd(1.5);
-    __m256d y = _mm256_cvtps_pd(_mm_rsqrt_ps(_mm256_cvtpd_ps(a)));
-    for (int k = 0; k < 3; k++)
-        y = _mm256_mul_pd(y, _mm256_fnmadd_pd(half_a, _mm256_mul_pd(y, y), three_halves));
-    return y;
-}
-
 /* The {x, y, vx, vy} records of grains j[0..3], transposed */
 static inline __attribute__((always_inline)) void
 load_records(const double *restrict rec, const uint32_t *restrict j, __m256d *x, __m256d *y, __m256d *vx, __m256d *vy)
@@ -250,8 +218,8 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
                 const __m256d touch = _mm256_cmp_pd(d2, _mm256_mul_pd(rs, rs), _CMP_LT_OQ);
                 if (!_mm256_movemask_pd(touch))
                     continue;
-                const __m256d inv = rsqrt_newton(_mm256_blendv_pd(one, d2, touch));
-                const __m256d dist = _mm256_mul_pd(d2, inv);
+                const __m256d dist = _mm256_sqrt_pd(_mm256_blendv_pd(one, d2, touch));
+                const __m256d inv = _mm256_div_pd(one, dist);
                 const __m256d nx = _mm256_mul_pd(dx, inv), ny = _mm256_mul_pd(dy, inv);
                 /* d2 < rs^2 can still round to dist >= rs: such a lane does not touch */
                 const __m256d ov_raw = _mm256_sub_pd(rs, dist);
@@ -261,7 +229,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
                 const __m256d rate = _mm256_fmadd_pd(_mm256_sub_pd(vxj, vxi), nx, _mm256_mul_pd(_mm256_sub_pd(vyj, vyi), ny));
                 const __m256d ovs = _mm256_blendv_pd(one, ov, hit);
                 const __m256d k = _mm256_load_pd(ek + q);
-                const __m256d elastic = _mm256_mul_pd(_mm256_mul_pd(k, ov), _mm256_mul_pd(ovs, rsqrt_newton(ovs)));
+                const __m256d elastic = _mm256_mul_pd(_mm256_mul_pd(k, ov), _mm256_sqrt_pd(ovs));
                 __m256d f = _mm256_fmadd_pd(gamma, rate, elastic);
                 if (clamp)
                     f = _mm256_max_pd(f, zero);
