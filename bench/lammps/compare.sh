@@ -16,7 +16,10 @@
 # writes density = m / (pi d^3 / 6)), the projectile's by the slab model.
 #
 # usage: bench/lammps/compare.sh [--grains N] [--steps S] [--repeat K]
-#            [--impact-ms T] [--vi V] [--impactdem PATH] [--work DIR]
+#            [--threads "1 2"] [--impact-ms T | --no-impact] [--vi V]
+#            [--impactdem PATH] [--work DIR]
+# --threads lists the thread counts of impactdem and the rank counts of
+# LAMMPS to run (default both 1 and 2).
 set -eu
 
 GRAINS=20000
@@ -24,6 +27,7 @@ STEPS=2000
 REPEAT=3
 IMPACT_MS=5
 VI=1.0
+THREADS="1 2"
 HERE=$(cd "$(dirname "$0")" && pwd)
 IMPACTDEM=${IMPACTDEM:-$HERE/../../build/impactdem}
 WORK=${WORK:-${TMPDIR:-/tmp}/impactdem-lammps}
@@ -35,9 +39,11 @@ while [ $# -gt 0 ]; do
         --repeat) REPEAT=$2; shift 2 ;;
         --impact-ms) IMPACT_MS=$2; shift 2 ;;
         --vi) VI=$2; shift 2 ;;
+        --threads) THREADS=$2; shift 2 ;;
+        --no-impact) IMPACT_MS=0; shift ;;
         --impactdem) IMPACTDEM=$2; shift 2 ;;
         --work) WORK=$2; shift 2 ;;
-        -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
+        -h|--help) sed -n '2,25p' "$0"; exit 0 ;;
         *) echo "compare.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
     esac
 done
@@ -129,28 +135,29 @@ echo "bed: $N grains, $WIDTH m wide ($BED); $STEPS steps at dt = $DT s, $REPEAT 
 : > rest.txt
 k=1
 while [ "$k" -le "$REPEAT" ]; do
-    for cfg in "impactdem 1" "impactdem 2" "lammps 1" "lammps 2"; do
-        set -- $cfg
-        if [ "$1" = impactdem ]; then v=$(impactdem_rest "$2"); else v=$(lammps_rest "$2"); fi
-        echo "$1 $2 $v" >> rest.txt
-        echo "  repetition $k: $1 on $2 $( [ "$1" = impactdem ] && echo threads || echo ranks): $v ns per particle-step" >&2
+    for code in impactdem lammps; do
+        for t in $THREADS; do
+            if [ "$code" = impactdem ]; then v=$(impactdem_rest "$t"); else v=$(lammps_rest "$t"); fi
+            echo "$code $t $v" >> rest.txt
+            echo "  repetition $k: $code on $t $( [ "$code" = impactdem ] && echo threads || echo ranks): $v ns per particle-step" >&2
+        done
     done
     k=$((k + 1))
 done
 stat_of() { awk -v c="$1" -v p="$2" '$1 == c && $2 == p { print $3 }' rest.txt | median; }
 range_of() { awk -v c="$1" -v p="$2" '$1 == c && $2 == p { print $3 }' rest.txt | sort -g | awk 'NR == 1 { lo = $1 } { hi = $1 } END { printf "%s-%s", lo, hi }'; }
-I1=$(stat_of impactdem 1); I2=$(stat_of impactdem 2); L1=$(stat_of lammps 1); L2=$(stat_of lammps 2)
 echo
 echo "cost at rest, ns per particle-step (median, min-max over $REPEAT):"
-printf "  %-28s %10s  (%s)\n" "impactdem, 1 thread" "$I1" "$(range_of impactdem 1)"
-printf "  %-28s %10s  (%s)\n" "impactdem, 2 threads" "$I2" "$(range_of impactdem 2)"
-printf "  %-28s %10s  (%s)\n" "LAMMPS, 1 rank" "$L1" "$(range_of lammps 1)"
-printf "  %-28s %10s  (%s)\n" "LAMMPS, 2 MPI ranks" "$L2" "$(range_of lammps 2)"
-awk -v i1="$I1" -v i2="$I2" -v l1="$L1" -v l2="$L2" 'BEGIN {
-    printf "  LAMMPS 1 rank / impactdem 1 thread:    %.1fx\n", l1 / i1
-    printf "  LAMMPS 2 ranks / impactdem 2 threads:  %.1fx\n", l2 / i2
-    printf "  impactdem 2-thread speed-up:           %.2fx\n", i1 / i2 }'
-echo "PERF_LAMMPS grains=$N steps=$STEPS impactdem_1t=$I1 impactdem_2t=$I2 lammps_1r=$L1 lammps_2r=$L2"
+perf="PERF_LAMMPS grains=$N steps=$STEPS"
+for t in $THREADS; do
+    I=$(stat_of impactdem "$t"); L=$(stat_of lammps "$t")
+    printf "  %-28s %10s  (%s)\n" "impactdem, $t threads" "$I" "$(range_of impactdem "$t")"
+    printf "  %-28s %10s  (%s)\n" "LAMMPS, $t MPI ranks" "$L" "$(range_of lammps "$t")"
+    awk -v i="$I" -v l="$L" -v t="$t" 'BEGIN { printf "  LAMMPS %s ranks / impactdem %s threads: %.1fx\n", t, t, l / i }'
+    perf="$perf impactdem_${t}t=$I lammps_${t}r=$L"
+done
+echo "$perf"
+[ "$IMPACT_MS" = 0 ] && exit 0
 
 # ------------------------------------------------------- a short impact
 D=$(awk -v d="$DG" 'BEGIN { printf "%.17g", 30 * d }')
