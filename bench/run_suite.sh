@@ -6,6 +6,7 @@
 # once and cached in --cache (the first run takes a while).
 #
 # usage: bench/run_suite.sh [--impactdem PATH] [--cache DIR] [--repeat K] [--steps S] [--machine NAME]
+#            [--threads "1 2"]   (the scaling rows run on the first thread count)
 set -eu
 HERE=$(cd "$(dirname "$0")" && pwd)
 IMPACTDEM=${IMPACTDEM:-$HERE/../build/impactdem}
@@ -13,6 +14,7 @@ CACHE=${TMPDIR:-/tmp}/impactdem-bench
 REPEAT=5
 STEPS=1000
 MACHINE=$(hostname)
+THREADS="1 2"
 while [ $# -gt 0 ]; do
     case "$1" in
         --impactdem) IMPACTDEM=$2; shift 2 ;;
@@ -20,7 +22,8 @@ while [ $# -gt 0 ]; do
         --repeat) REPEAT=$2; shift 2 ;;
         --steps) STEPS=$2; shift 2 ;;
         --machine) MACHINE=$2; shift 2 ;;
-        -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
+        --threads) THREADS=$2; shift 2 ;;
+        -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
         *) echo "run_suite.sh: unknown argument '$1'" >&2; exit 2 ;;
     esac
 done
@@ -41,11 +44,12 @@ run() { # grains tile mode threads note
             v["ns_per_particle_step"], v["min"], v["max"], l, note }' >> "$OUT"
 }
 
-run 30000 1 rest 1 "30k bed"
-run 30000 1 impact 1 "30k bed, 30 d_g at 2 m/s"
-run 30000 1 rest 2 "30k bed"
-run 30000 1 impact 2 "30k bed, 30 d_g at 2 m/s"
-run 10000 1 rest 1 "scaling"
-run 30000 3 rest 1 "scaling: 3 tiles of the 30k bed"
-run 30000 10 rest 1 "scaling: 10 tiles of the 30k bed"
+for t in $THREADS; do
+    run 30000 1 rest "$t" "30k bed"
+    run 30000 1 impact "$t" "30k bed, 30 d_g at 2 m/s"
+done
+t=${THREADS%% *}
+run 10000 1 rest "$t" "scaling"
+run 30000 3 rest "$t" "scaling: 3 tiles of the 30k bed"
+run 30000 10 rest "$t" "scaling: 10 tiles of the 30k bed"
 echo "appended to $OUT"
