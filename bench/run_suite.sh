@@ -40,7 +40,7 @@ run() { # grains tile mode threads note
     echo "$line"
     echo "$line" | awk -v d="$(date +%F)" -v c="$COMMIT" -v m="$MACHINE" -v r="$REPEAT" -v l="$load" -v note="$5" '{
         for (i = 2; i <= NF; i++) { split($i, kv, "="); v[kv[1]] = kv[2] }
-        printf "%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s\n", d, c, m, v["grains"], v["mode"], v["threads"], v["steps"], r,
+        printf "%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,\"%s\"\n", d, c, m, v["grains"], v["mode"], v["threads"], v["steps"], r,
             v["ns_per_particle_step"], v["min"], v["max"], l, note }' >> "$OUT"
 }
 
