@@ -35,7 +35,7 @@ run() { # grains tile mode threads note
     flag=""
     [ "$3" = impact ] && flag=--impact
     load=$(cut -d' ' -f1 /proc/loadavg)
-    line=$(OMP_WAIT_POLICY=passive "$IMPACTDEM" bench --grains "$1" --tile "$2" --threads "$4" --steps "$STEPS" \
+    line=$("$IMPACTDEM" bench --grains "$1" --tile "$2" --threads "$4" --steps "$STEPS" \
         --repeat "$REPEAT" --cache "$CACHE" $flag --quiet | grep '^PERF')
     echo "$line"
     echo "$line" | awk -v d="$(date +%F)" -v c="$COMMIT" -v m="$MACHINE" -v r="$REPEAT" -v l="$load" -v note="$5" '{

@@ -127,7 +127,7 @@ lammps_rest() { # ranks
     awk -v s="$STEPS" '/^Loop time of/ { t = $4; n = $(NF-1) } END { printf "%.6g\n", 1e9 * t / (s * n) }' "$out"
 }
 impactdem_rest() { # threads
-    OMP_WAIT_POLICY=passive "$IMPACTDEM" bench --bed "$BED" --steps "$STEPS" --repeat 1 --threads "$1" --quiet \
+    "$IMPACTDEM" bench --bed "$BED" --steps "$STEPS" --repeat 1 --threads "$1" --quiet \
         | awk '/^PERF/ { for (i = 1; i <= NF; i++) if ($i ~ /^ns_per_particle_step=/) { sub(/.*=/, "", $i); print $i } }'
 }
 
@@ -210,7 +210,7 @@ lmp -in impact.in -log lammps_impact.log -screen none >/dev/null 2>&1 || die "LA
 t1=$(date +%s.%N)
 MAXTIME=$(awk -v t="$IMPACT_MS" 'BEGIN { printf "%.6g", t * 1e-3 }')
 rm -rf impactdem_impact
-OMP_WAIT_POLICY=passive "$IMPACTDEM" impact --bed "$BED" --d "$D" --rho-ratio 1 --vi "$VI" --out impactdem_impact \
+"$IMPACTDEM" impact --bed "$BED" --d "$D" --rho-ratio 1 --vi "$VI" --out impactdem_impact \
     --threads 1 --quiet --set impact.max_time="$MAXTIME" >/dev/null || die "impactdem impact failed"
 t2=$(date +%s.%N)
 echo

@@ -98,7 +98,7 @@ int cmd_impact(int argc, char **argv)
         return 2;
     }
     if (bed.width < 8 * p.impact.diameter)
-        fprintf(stderr, "impactdem impact: warning: bed width %.6g m is under 8 d = %.6g m (%.3g d): side walls may matter\n",
+        fprintf(stderr, "impactdem impact: warning: bed width %.6g m is under 8 d = %.6g m (%.4g d): side walls may matter\n",
                 bed.width, 8 * p.impact.diameter, bed.width / p.impact.diameter);
     idm_impact_options o = {.out_dir = out, .bed_path = bed_path, .quiet = c.quiet, .resume = resume,
                             .png = png, .dump = dump};
