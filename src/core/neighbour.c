@@ -26,6 +26,12 @@
 
 #include "impactdem/contact.h"
 
+/* C11 aligned_alloc wants the size to be a multiple of the alignment */
+static void *alloc_64(size_t bytes)
+{
+    return aligned_alloc(64, (bytes + 63) / 64 * 64);
+}
+
 static void *grow(void *p, size_t *cap, size_t need, size_t elem, bool *fail)
 {
     if (need <= *cap)
@@ -59,7 +65,7 @@ idm_status idm__neighbour_init(idm_world *w)
     nb->y_ref = malloc(cap * sizeof *nb->y_ref);
     nb->nthreads = w->threads;
     nb->degree = malloc(cap * sizeof *nb->degree);
-    nb->packed = aligned_alloc(64, ((cap * 4 * sizeof(double) + 63) / 64) * 64);
+    nb->packed = alloc_64(cap * 4 * sizeof(double));
     nb->slice_row = malloc((cap / IDM__LANES + 2) * sizeof *nb->slice_row);
     nb->tslice = calloc((size_t)nb->nthreads + 1, sizeof *nb->tslice);
     nb->thread_max_overlap = calloc((size_t)nb->nthreads, sizeof *nb->thread_max_overlap);
@@ -238,9 +244,9 @@ static idm_status build_full_list(idm_world *w, double k_ref, double r_ref, idm_
         free(nb->ell_k);
         free(nb->ell_rs);
         /* rows are one vector each: 64-byte aligned */
-        nb->ell_j = aligned_alloc(64, cap * IDM__LANES * sizeof *nb->ell_j);
-        nb->ell_k = aligned_alloc(64, cap * IDM__LANES * sizeof *nb->ell_k);
-        nb->ell_rs = aligned_alloc(64, cap * IDM__LANES * sizeof *nb->ell_rs);
+        nb->ell_j = alloc_64(cap * IDM__LANES * sizeof *nb->ell_j);
+        nb->ell_k = alloc_64(cap * IDM__LANES * sizeof *nb->ell_k);
+        nb->ell_rs = alloc_64(cap * IDM__LANES * sizeof *nb->ell_rs);
         nb->ell_cap = cap;
         if (!nb->ell_j || !nb->ell_k || !nb->ell_rs) {
             nb->ell_cap = 0;
