@@ -12,7 +12,7 @@ set multiplot layout 1,3
 set title 'Fig. 5a: d_1 against z (d = 12 mm, {/Symbol r}/{/Symbol r}_g = 2)' enhanced
 set xlabel 'z (mm)'
 set ylabel 'd_1 (mm)'
-plot 'fig5.csv' every ::1 using (($1 == 8) ? $5*1e3 : NaN):(($1 == 8) ? $7*1e3 : NaN):($8*1e3) with yerrorbars pt 7 title 'DEM', 29.8771232 with lines dt 2 lw 2 title 'mean d_1 = 29.9 mm'
+plot 'fig5.csv' every ::1 using (($1 == 8) ? $5*1e3 : NaN):(($1 == 8) ? $7*1e3 : NaN):($8*1e3) with yerrorbars pt 7 title 'DEM', 20.4859456 with lines dt 2 lw 2 title 'mean d_1 = 20.5 mm'
 set title 'Fig. 5b: d_1 against d at {/Symbol r} = {/Symbol r}_g (group means)' enhanced
 set xlabel 'd (mm)'
 set ylabel 'd_1 (mm)'
@@ -24,5 +24,5 @@ unset label 1
 set title 'Fig. 5c: d_1/d against {/Symbol r}/{/Symbol r}_g (group means)' enhanced
 set xlabel '{/Symbol r}/{/Symbol r}_g'
 set ylabel 'd_1/d'
-plot 'fig5_groups.csv' every ::1 using 3:4:5 with yerrorbars pt 7 title 'DEM', 1.57658414 * x with lines dt 2 lw 2 title 'd_1/d = 1.58 {/Symbol r}/{/Symbol r}_g'
+plot 'fig5_groups.csv' every ::1 using 3:4:5 with yerrorbars pt 7 title 'DEM', 2.39576336 * x with lines dt 2 lw 2 title 'd_1/d = 2.4 {/Symbol r}/{/Symbol r}_g'
 unset multiplot
