@@ -105,8 +105,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
             const __m512d dvy = _mm512_sub_pd(vyj, vyi);
             const __m512d rate = _mm512_fmadd_pd(dvx, nx, _mm512_mul_pd(dvy, ny));
             const __m512d k = _mm512_load_pd(ek + (size_t)row * IDM__LANES);
-            const __m512d ovs = _mm512_mask_mov_pd(one, hit, ov);
-            const __m512d elastic = _mm512_mul_pd(_mm512_mul_pd(k, ov), _mm512_sqrt_pd(ovs));
+            const __m512d elastic = _mm512_mul_pd(_mm512_mul_pd(k, ov), _mm512_sqrt_pd(ov));
             __m512d f = _mm512_fmadd_pd(gamma, rate, elastic);
             if (clamp)
                 f = _mm512_max_pd(f, zero);
@@ -120,9 +119,10 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
         const __m512d ovl = _mm512_max_pd(_mm512_sub_pd(ri, xi), zero);
         const __m512d ovr = _mm512_max_pd(_mm512_sub_pd(_mm512_add_pd(xi, ri), width), zero);
         const __m512d ovb = _mm512_max_pd(_mm512_sub_pd(ri, yi), zero);
-        const __mmask8 hl = _mm512_cmp_pd_mask(ovl, zero, _CMP_GT_OQ) & live;
-        const __mmask8 hr = _mm512_cmp_pd_mask(ovr, zero, _CMP_GT_OQ) & live;
-        const __mmask8 hb = _mm512_cmp_pd_mask(ovb, zero, _CMP_GT_OQ) & live;
+        /* dead lanes were loaded as r = 0, x = y = 0: they never touch */
+        const __mmask8 hl = _mm512_cmp_pd_mask(ovl, zero, _CMP_GT_OQ);
+        const __mmask8 hr = _mm512_cmp_pd_mask(ovr, zero, _CMP_GT_OQ);
+        const __mmask8 hb = _mm512_cmp_pd_mask(ovb, zero, _CMP_GT_OQ);
         if (hl | hr | hb) {
             __m512d fl = _mm512_fmsub_pd(_mm512_mul_pd(kwi, ovl), _mm512_sqrt_pd(ovl), _mm512_mul_pd(gamma, vxi));
             __m512d fr = _mm512_fmadd_pd(_mm512_mul_pd(kwi, ovr), _mm512_sqrt_pd(ovr), _mm512_mul_pd(gamma, vxi));
@@ -135,8 +135,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
             fxi = _mm512_mask_add_pd(fxi, hl, fxi, fl);
             fxi = _mm512_mask_sub_pd(fxi, hr, fxi, fr);
             fyi = _mm512_mask_add_pd(fyi, hb, fyi, fb);
-            max_ov = _mm512_max_pd(max_ov, _mm512_max_pd(_mm512_maskz_mov_pd(live, ovl),
-                                   _mm512_max_pd(_mm512_maskz_mov_pd(live, ovr), _mm512_maskz_mov_pd(live, ovb))));
+            max_ov = _mm512_max_pd(max_ov, _mm512_max_pd(ovl, _mm512_max_pd(ovr, ovb)));
         }
         _mm512_mask_storeu_pd(fx + i0, live, fxi);
         _mm512_mask_storeu_pd(fy + i0, live, fyi);
@@ -227,9 +226,8 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
                 const __m256d ov = _mm256_and_pd(hit, ov_raw);
                 /* approach rate: the overlap grows when i moves towards j */
                 const __m256d rate = _mm256_fmadd_pd(_mm256_sub_pd(vxj, vxi), nx, _mm256_mul_pd(_mm256_sub_pd(vyj, vyi), ny));
-                const __m256d ovs = _mm256_blendv_pd(one, ov, hit);
                 const __m256d k = _mm256_load_pd(ek + q);
-                const __m256d elastic = _mm256_mul_pd(_mm256_mul_pd(k, ov), _mm256_sqrt_pd(ovs));
+                const __m256d elastic = _mm256_mul_pd(_mm256_mul_pd(k, ov), _mm256_sqrt_pd(ov));
                 __m256d f = _mm256_fmadd_pd(gamma, rate, elastic);
                 if (clamp)
                     f = _mm256_max_pd(f, zero);
@@ -391,7 +389,7 @@ void idm__forces_compute(idm_world *w)
     const int T = nb->nthreads;
     /* the records are written by the kick/drift sweep; after any other
      * change of the state (or a rebuild's re-sort) they are made here */
-    if (!nb->packed_fresh)
+    if (IDM__RECORDS && !nb->packed_fresh)
         for (int i = 0; i < w->n; i++) {
             nb->packed[4 * i] = w->x[i];
             nb->packed[4 * i + 1] = w->y[i];

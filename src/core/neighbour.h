@@ -11,6 +11,14 @@
 /* Lanes of the force kernel: 8 doubles, one AVX-512 register. */
 #define IDM__LANES 8
 
+/* The vector kernels read the neighbours' {x, y, vx, vy} records; the
+ * scalar fallback reads x, y, vx, vy directly and needs no copy. */
+#if defined(__AVX512F__) || (defined(__AVX2__) && defined(__FMA__))
+#define IDM__RECORDS 1
+#else
+#define IDM__RECORDS 0
+#endif
+
 struct idm__neighbour {
     double skin;           /* m                                               */
     double cell_w, cell_h; /* cell sides (m), >= 2 r_max + skin               */

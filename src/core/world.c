@@ -238,10 +238,12 @@ kick_drift(idm_world *restrict w, const bool pending, long *nonfinite)
         const double nx = x[i] + dt * ux, ny = y[i] + dt * uy;
         x[i] = nx;
         y[i] = ny;
-        rec[4 * i] = nx;
-        rec[4 * i + 1] = ny;
-        rec[4 * i + 2] = ux;
-        rec[4 * i + 3] = uy;
+        if (IDM__RECORDS) {
+            rec[4 * i] = nx;
+            rec[4 * i + 1] = ny;
+            rec[4 * i + 2] = ux;
+            rec[4 * i + 3] = uy;
+        }
         const double ddx = nx - xr[i], ddy = ny - yr[i];
         const double d2 = ddx * ddx + ddy * ddy;
         maxd2 = d2 > maxd2 ? d2 : maxd2;
