@@ -7,13 +7,19 @@
  * killed at any moment is continued by running it again.
  *
  * Sharing out the work:
- *  - one process (workers = 1): beds, then runs, in plan order;
+ *  - one process (workers = 1) or local workers: the runs are taken bed by
+ *    bed, the bed whose runs cost least per run first, and a bed is
+ *    prepared when its first run comes up, so a sweep that takes days gives
+ *    complete series from the first hours (all beds first would spend the
+ *    first hours on beds alone).
  *  - local workers: fork() N processes; each walks the same deterministic
  *    list and takes an item by creating DIR/claims/<item> with
  *    O_CREAT | O_EXCL (atomic on a local file system), so no item runs twice
- *    and a fast worker takes more. The parent only waits, prints progress
- *    and writes sweep.json. (Rejected: pre-assigning round-robin, which
- *    leaves a worker idle when its share happens to be cheap.)
+ *    and a fast worker takes more; a worker that meets a bed another one is
+ *    preparing goes on to the next bed's runs and comes back for it. The
+ *    parent only waits, prints progress and writes sweep.json. (Rejected:
+ *    pre-assigning round-robin, which leaves a worker idle when its share
+ *    happens to be cheap.)
  *  - MPI ranks: no claims (ranks may not share a file system with O_EXCL
  *    semantics): bed i goes to rank i % N, then a barrier, then run k of
  *    the plan to rank k % N; rank 0 collects every run's outcome with an
@@ -65,6 +71,8 @@ typedef struct exec_ctx {
     int *action;  /* per run */
     int *outcome; /* per run */
     int *bed_state; /* per bed: 0 unknown, 1 reused, 2 prepared, 3 failed */
+    bool *bed_known; /* per bed: checked or prepared (by this or another worker) */
+    int *order;     /* execution order of the runs (local sweeps: bed by bed) */
     double t_start, t_runs;
     double cost_done;   /* estimated particle-steps of the runs finished here */
     int finished_here;
@@ -195,6 +203,8 @@ static void clear_claims(const exec_ctx *c)
     char p[4096];
     for (int i = 0; i < c->plan->n_beds; i++) {
         snprintf(p, sizeof p, "%s/claims/bed-%s", c->dir, c->plan->beds[i].tag);
+        remove(p);
+        snprintf(p, sizeof p, "%s/claims/bed-%s.ready", c->dir, c->plan->beds[i].tag);
         remove(p);
     }
     for (int k = 0; k < c->plan->n_runs; k++) {
@@ -530,61 +540,141 @@ static void count_progress(exec_ctx *c, bool from_disk, int *done, int *failed, 
 
 /* ---------------------------------------------------- local workers */
 
-typedef enum phase { PHASE_BEDS, PHASE_RUNS } phase;
+/* The order runs are taken in. MPI: the plan's (run k on rank k % N).
+ * Local: grouped by bed, the bed with the smallest estimated cost per run
+ * (its preparation shared out over its runs) first, plan order within a
+ * bed; ties keep the plan's order of first use. */
+static int *run_order(const idm_sweep_plan *plan, bool by_bed)
+{
+    int *order = malloc((size_t)(plan->n_runs > 0 ? plan->n_runs : 1) * sizeof *order);
+    int *beds = malloc((size_t)(plan->n_beds > 0 ? plan->n_beds : 1) * sizeof *beds);
+    double *per_run = calloc((size_t)(plan->n_beds > 0 ? plan->n_beds : 1), sizeof *per_run);
+    if (!order || !beds || !per_run) {
+        free(order);
+        free(beds);
+        free(per_run);
+        return NULL;
+    }
+    for (int k = 0; k < plan->n_runs; k++)
+        order[k] = k;
+    if (by_bed) {
+        for (int i = 0; i < plan->n_beds; i++)
+            per_run[i] = plan->beds[i].cost;
+        for (int k = 0; k < plan->n_runs; k++)
+            per_run[plan->runs[k].bed] += plan->runs[k].cost;
+        int nb = 0;
+        for (int k = 0; k < plan->n_runs; k++) { /* beds in order of first use */
+            int b = plan->runs[k].bed, seen = 0;
+            for (int q = 0; q < nb; q++)
+                seen |= beds[q] == b;
+            if (!seen)
+                beds[nb++] = b;
+        }
+        for (int i = 0; i < nb; i++)
+            per_run[beds[i]] /= plan->beds[beds[i]].n_runs > 0 ? plan->beds[beds[i]].n_runs : 1;
+        for (int i = 1; i < nb; i++) /* stable insertion sort: a handful of beds */
+            for (int q = i; q > 0 && per_run[beds[q]] < per_run[beds[q - 1]]; q--) {
+                int t = beds[q];
+                beds[q] = beds[q - 1];
+                beds[q - 1] = t;
+            }
+        int m = 0;
+        for (int i = 0; i < nb; i++)
+            for (int k = 0; k < plan->n_runs; k++)
+                if (plan->runs[k].bed == beds[i])
+                    order[m++] = k;
+    }
+    free(beds);
+    free(per_run);
+    return order;
+}
+
+/* Local sweeps: is bed b ready for a run? The first worker to need it
+ * claims it and checks or prepares it (do_bed), then marks the claim
+ * ready; a worker that finds it claimed but not ready sets *waiting and
+ * moves on. A bed whose preparer died stays unready: its runs are left
+ * pending for the next invocation. */
+static bool bed_ready(exec_ctx *c, int b, bool claims, bool *waiting)
+{
+    if (c->bed_known[b])
+        return true;
+    char item[96], ready[4096];
+    snprintf(item, sizeof item, "bed-%s", c->plan->beds[b].tag);
+    snprintf(ready, sizeof ready, "%s/claims/%s.ready", c->dir, item);
+    if (!claims || claim(c, item)) {
+        do_bed(c, b);
+        c->bed_known[b] = true;
+        if (claims) {
+            FILE *f = fopen(ready, "w");
+            if (f)
+                fclose(f);
+        }
+        return true;
+    }
+    if (exists(ready)) {
+        c->bed_known[b] = true;
+        return true;
+    }
+    long owner = claim_owner(c, item);
+    if (owner > 0 && kill((pid_t)owner, 0) == 0)
+        *waiting = true;
+    return false;
+}
 
 /* The work of one worker process (or of the only process): returns exit code
  * 0, 3 if interrupted. */
-static int worker_loop(exec_ctx *c, phase ph, bool claims)
+static int worker_loop(exec_ctx *c, bool claims)
 {
     bool stop = false;
-    if (ph == PHASE_BEDS) {
-        for (int i = 0; i < c->plan->n_beds; i++) {
-            char item[96];
-            snprintf(item, sizeof item, "bed-%s", c->plan->beds[i].tag);
-            if (c->size > 1 ? i % c->size != c->rank : claims && !claim(c, item))
-                continue;
-            do_bed(c, i);
-        }
-        return 0;
-    }
     int done = 0, failed = 0;
-    for (int k = 0; k < c->plan->n_runs && !stop; k++) {
-        if (c->action[k] < ACT_RUN)
-            continue;
-        if (c->size > 1 && k % c->size != c->rank)
-            continue;
-        char item[IDM_SWEEP_NAME_SIZE + 8];
-        snprintf(item, sizeof item, "run-%s", c->plan->runs[k].name);
-        if (claims && !claim(c, item))
-            continue;
-        if (sweep_signal) {
-            stop = true;
-            break;
-        }
-        c->outcome[k] = do_run(c, k, &stop);
-        if (c->outcome[k] == OUT_DONE)
-            done++;
-        else if (c->outcome[k] == OUT_FAILED)
-            failed++;
-        if (!claims) { /* one process (or one rank): it knows the whole picture of its share */
-            int d, f, r, rem;
-            count_progress(c, false, &d, &f, &r, &rem);
-            if (c->size > 1) {
-                int mine = 0;
-                for (int j = k + 1; j < c->plan->n_runs; j++)
-                    if (c->action[j] >= ACT_RUN && j % c->size == c->rank)
-                        mine++;
-                char eta[96];
-                double rem_cost = 0;
-                for (int j = k + 1; j < c->plan->n_runs; j++)
-                    if (c->action[j] >= ACT_RUN && j % c->size == c->rank)
-                        rem_cost += c->plan->runs[j].cost;
-                eta_text(c, rem_cost, eta, sizeof eta);
-                logf_(c, "this rank: %d done, %d failed, %d remaining, %s", done, failed, mine, eta);
-            } else {
-                progress_line(c, d, f, 0, rem);
+    const bool lazy = c->size == 1; /* local sweeps prepare beds on demand */
+    for (;;) {
+        bool waiting = false;
+        for (int q = 0; q < c->plan->n_runs && !stop; q++) {
+            const int k = c->order[q];
+            if (c->action[k] < ACT_RUN || c->outcome[k] != OUT_UNKNOWN)
+                continue;
+            if (c->size > 1 && k % c->size != c->rank)
+                continue;
+            if (lazy && !bed_ready(c, c->plan->runs[k].bed, claims, &waiting))
+                continue;
+            char item[IDM_SWEEP_NAME_SIZE + 8];
+            snprintf(item, sizeof item, "run-%s", c->plan->runs[k].name);
+            if (claims && !claim(c, item))
+                continue;
+            if (sweep_signal) {
+                stop = true;
+                break;
+            }
+            c->outcome[k] = do_run(c, k, &stop);
+            if (c->outcome[k] == OUT_DONE)
+                done++;
+            else if (c->outcome[k] == OUT_FAILED)
+                failed++;
+            if (!claims) { /* one process (or one rank): it knows the whole picture of its share */
+                int d, f, r, rem;
+                count_progress(c, false, &d, &f, &r, &rem);
+                if (c->size > 1) {
+                    int mine = 0;
+                    double rem_cost = 0;
+                    for (int j = k + 1; j < c->plan->n_runs; j++)
+                        if (c->action[j] >= ACT_RUN && j % c->size == c->rank) {
+                            mine++;
+                            rem_cost += c->plan->runs[j].cost;
+                        }
+                    char eta[96];
+                    eta_text(c, rem_cost, eta, sizeof eta);
+                    logf_(c, "this rank: %d done, %d failed, %d remaining, %s", done, failed, mine, eta);
+                } else {
+                    progress_line(c, d, f, 0, rem);
+                }
             }
         }
+        /* another worker is preparing a bed that runs left here need */
+        if (!waiting || stop || sweep_signal)
+            break;
+        struct timespec ts = {1, 0};
+        nanosleep(&ts, NULL);
     }
     if (c->loaded_bed >= 0) {
         idm_bed_free(&c->bed);
@@ -593,8 +683,8 @@ static int worker_loop(exec_ctx *c, phase ph, bool claims)
     return stop || sweep_signal ? 3 : 0;
 }
 
-/* Fork n workers for a phase and wait for them, printing progress. */
-static idm_status run_workers(exec_ctx *c, phase ph, int n)
+/* Fork n workers for the runs and wait for them, printing progress. */
+static idm_status run_workers(exec_ctx *c, int n)
 {
     pid_t *pids = calloc((size_t)n, sizeof *pids);
     if (!pids)
@@ -608,7 +698,7 @@ static idm_status run_workers(exec_ctx *c, phase ph, int n)
             break;
         }
         if (pid == 0) {
-            int code = worker_loop(c, ph, true);
+            int code = worker_loop(c, true);
             fflush(NULL);
             _exit(code);
         }
@@ -635,7 +725,7 @@ static idm_status run_workers(exec_ctx *c, phase ph, int n)
                 interrupted = true;
             if (WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) != 0 && WEXITSTATUS(status) != 3)) {
                 /* a crashed worker: the run it held is recorded as failed */
-                for (int k = 0; ph == PHASE_RUNS && k < c->plan->n_runs; k++) {
+                for (int k = 0; k < c->plan->n_runs; k++) {
                     char item[IDM_SWEEP_NAME_SIZE + 8];
                     snprintf(item, sizeof item, "run-%s", c->plan->runs[k].name);
                     if (c->action[k] >= ACT_RUN && claim_owner(c, item) == (long)pid &&
@@ -662,7 +752,7 @@ static idm_status run_workers(exec_ctx *c, phase ph, int n)
             forwarded = true;
             interrupted = true;
         }
-        if (ph == PHASE_RUNS) {
+        {
             int v[4];
             count_progress(c, true, &v[0], &v[1], &v[2], &v[3]);
             double now = idm_clock_seconds();
@@ -688,7 +778,7 @@ static idm_status run_workers(exec_ctx *c, phase ph, int n)
         struct timespec ts = {0, 200 * 1000 * 1000};
         nanosleep(&ts, NULL);
     }
-    if (ph == PHASE_RUNS) {
+    {
         int v[4];
         count_progress(c, true, &v[0], &v[1], &v[2], &v[3]);
         logf_(c, "%d done, %d failed, %d running, %d remaining", v[0], v[1], v[2], v[3]);
@@ -925,13 +1015,26 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
               c.dir, n_done, n_failed, o->retry_failed ? " (to retry)" : "", n_todo, plan->n_beds,
               c.size > 1 ? c.size : workers, c.size > 1 ? "ranks" : "workers", c.threads);
 
-    /* beds: only those some run still needs are prepared */
+    /* beds: only those some run still needs are prepared; under MPI all of
+     * them first (bed i on rank i % N), locally each when its first run
+     * comes up (worker_loop) */
     struct sigaction sa, old_int, old_term;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_sweep_signal;
     sweep_signal = 0;
     bool interrupted = false;
-    {
+    bool *had = calloc((size_t)plan->n_beds, sizeof *had);
+    c.bed_known = calloc((size_t)plan->n_beds, sizeof *c.bed_known);
+    c.order = run_order(plan, c.size == 1);
+    if (!had || !c.bed_known || !c.order)
+        st = idm_fail(IDM_ERR_MEMORY, "out of memory");
+    for (int i = 0; st == IDM_OK && i < plan->n_beds; i++) {
+        char p[4096], name[96];
+        snprintf(name, sizeof name, "bed-%s", plan->beds[i].tag);
+        path_of(p, sizeof p, &c, "beds", name, ".h5");
+        had[i] = exists(p);
+    }
+    if (st == IDM_OK && c.size > 1) {
         bool *needed = calloc((size_t)plan->n_beds, sizeof *needed);
         if (!needed) {
             st = idm_fail(IDM_ERR_MEMORY, "out of memory");
@@ -939,55 +1042,14 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
             for (int k = 0; k < n_runs; k++)
                 if (c.action[k] >= ACT_RUN)
                     needed[plan->runs[k].bed] = true;
-            /* a bed no run needs is not touched */
-            int n_needed = 0;
             for (int i = 0; i < plan->n_beds; i++)
-                n_needed += needed[i];
-            if (n_needed > 0) {
-                /* workers walk every bed; an unneeded bed is claimed away first */
-                for (int i = 0; i < plan->n_beds; i++)
-                    if (!needed[i]) {
-                        char item[96];
-                        snprintf(item, sizeof item, "bed-%s", plan->beds[i].tag);
-                        if (c.size == 1 && workers > 1)
-                            claim(&c, item);
-                    }
-                if (c.size == 1 && workers > 1) {
-                    bool *had = calloc((size_t)plan->n_beds, sizeof *had);
-                    char p[4096], name[96];
-                    for (int i = 0; had && i < plan->n_beds; i++) {
-                        snprintf(name, sizeof name, "bed-%s", plan->beds[i].tag);
-                        path_of(p, sizeof p, &c, "beds", name, ".h5");
-                        had[i] = exists(p);
-                    }
-                    st = run_workers(&c, PHASE_BEDS, workers < n_needed ? workers : n_needed);
-                    /* the workers' outcomes are in the file system */
-                    for (int i = 0; i < plan->n_beds; i++) {
-                        snprintf(name, sizeof name, "bed-%s", plan->beds[i].tag);
-                        path_of(p, sizeof p, &c, "beds", name, ".failed");
-                        if (needed[i])
-                            c.bed_state[i] = exists(p) ? 3 : (had && had[i] ? 1 : 2);
-                    }
-                    free(had);
-                } else {
-                    for (int i = 0; i < plan->n_beds; i++) {
-                        if (!needed[i] || (c.size > 1 && i % c.size != c.rank))
-                            continue;
-                        do_bed(&c, i);
-                    }
-                }
-            }
+                if (needed[i] && i % c.size == c.rank)
+                    do_bed(&c, i);
             free(needed);
-        }
-        if (st == IDM_ERR_INTERRUPTED) {
-            interrupted = true;
-            st = IDM_OK;
         }
     }
     if (st == IDM_OK)
         st = comm_barrier(&c);
-    if (c.size == 1 && workers > 1)
-        clear_claims(&c);
 
     /* runs */
     c.t_runs = idm_clock_seconds();
@@ -995,14 +1057,25 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
         sigaction(SIGINT, &sa, &old_int);
         sigaction(SIGTERM, &sa, &old_term);
         if (c.size == 1 && workers > 1) {
-            idm_status ws = run_workers(&c, PHASE_RUNS, workers < n_todo ? workers : n_todo);
+            idm_status ws = run_workers(&c, workers < n_todo ? workers : n_todo);
             if (ws == IDM_ERR_INTERRUPTED)
                 interrupted = true;
             else if (ws != IDM_OK)
                 st = ws;
             clear_claims(&c);
+            /* the workers' beds: their outcomes are in the file system */
+            for (int i = 0; i < plan->n_beds; i++) {
+                char p[4096], f[4096], name[96];
+                snprintf(name, sizeof name, "bed-%s", plan->beds[i].tag);
+                path_of(p, sizeof p, &c, "beds", name, ".h5");
+                path_of(f, sizeof f, &c, "beds", name, ".failed");
+                if (exists(f))
+                    c.bed_state[i] = 3;
+                else if (exists(p))
+                    c.bed_state[i] = had[i] ? 1 : 2;
+            }
         } else {
-            if (worker_loop(&c, PHASE_RUNS, false) == 3)
+            if (worker_loop(&c, false) == 3)
                 interrupted = true;
         }
         sigaction(SIGINT, &old_int, NULL);
@@ -1089,6 +1162,9 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
     free(c.action);
     free(c.outcome);
     free(c.bed_state);
+    free(c.bed_known);
+    free(c.order);
+    free(had);
     free(codes);
     if (st == IDM_OK && interrupted)
         st = idm_fail(IDM_ERR_INTERRUPTED, "sweep interrupted: runs in progress were checkpointed; run the same "
