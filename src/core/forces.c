@@ -32,6 +32,25 @@
 
 #include "impactdem/contact.h"
 
+/* What a slice range reports: the largest overlap, and for the fused step
+ * the largest squared displacement since the rebuild and the count of
+ * non-finite new positions. */
+typedef struct step_acc {
+    double max_ov, max_d2;
+    long bad;
+} step_acc;
+
+typedef struct step_consts {
+    double dt, hdt, g, keep;
+} step_consts;
+
+static inline step_consts step_constants(const idm_world *w)
+{
+    const double dt = w->params.integration.dt;
+    return (step_consts){dt, 0.5 * dt, w->params.integration.gravity,
+                         w->drag > 0 ? 1.0 / (1.0 + w->drag * dt) : 1.0};
+}
+
 #if defined(__AVX512F__)
 /* The {x, y, vx, vy} records of the 8 grains j[0..7], transposed into one
  * vector per quantity: 8 loads of 32 bytes and 12 shuffles, where gathers
@@ -58,13 +77,41 @@ load_records(const double *restrict rec, const uint32_t *restrict j, __m512d *x,
     *vy = _mm512_permutex2var_pd(a_hi, second, b_hi);
 }
 
-static inline __attribute__((always_inline)) double
-slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
+/* The inverse: lanes of x, y, vx, vy back into the records of grains
+ * i0 .. i0 + live - 1 */
+static inline __attribute__((always_inline)) void
+store_records(double *restrict rec, uint32_t i0, uint32_t live, __m512d x, __m512d y, __m512d vx, __m512d vy)
+{
+    const __m512d a = _mm512_unpacklo_pd(x, y), b = _mm512_unpackhi_pd(x, y);   /* {x0 y0 x2 y2 ..}, {x1 y1 ..} */
+    const __m512d c = _mm512_unpacklo_pd(vx, vy), d = _mm512_unpackhi_pd(vx, vy);
+    const __m512i lo = _mm512_setr_epi64(0, 1, 8, 9, 2, 3, 10, 11), hi = _mm512_setr_epi64(4, 5, 12, 13, 6, 7, 14, 15);
+    const __m512d r02 = _mm512_permutex2var_pd(a, lo, c), r46 = _mm512_permutex2var_pd(a, hi, c);
+    const __m512d r13 = _mm512_permutex2var_pd(b, lo, d), r57 = _mm512_permutex2var_pd(b, hi, d);
+    double *q = rec + 4 * (size_t)i0;
+    if (live >= IDM__LANES) {
+        _mm256_store_pd(q, _mm512_castpd512_pd256(r02));
+        _mm256_store_pd(q + 4, _mm512_castpd512_pd256(r13));
+        _mm256_store_pd(q + 8, _mm512_extractf64x4_pd(r02, 1));
+        _mm256_store_pd(q + 12, _mm512_extractf64x4_pd(r13, 1));
+        _mm256_store_pd(q + 16, _mm512_castpd512_pd256(r46));
+        _mm256_store_pd(q + 20, _mm512_castpd512_pd256(r57));
+        _mm256_store_pd(q + 24, _mm512_extractf64x4_pd(r46, 1));
+        _mm256_store_pd(q + 28, _mm512_extractf64x4_pd(r57, 1));
+        return;
+    }
+    double t[32] __attribute__((aligned(64)));
+    store_records(t, 0, IDM__LANES, x, y, vx, vy);
+    memcpy(q, t, 4 * live * sizeof(double));
+}
+
+static inline __attribute__((always_inline)) void
+slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, const bool fused, step_acc *acc)
 {
     const idm__neighbour *nb = w->nb;
     const uint32_t n = (uint32_t)w->n;
-    const double *restrict x = w->x, *restrict y = w->y;
-    const double *restrict vx = w->vx, *restrict vy = w->vy, *restrict r = w->r;
+    double *restrict x = w->x, *restrict y = w->y;
+    double *restrict vx = w->vx, *restrict vy = w->vy;
+    const double *restrict r = w->r;
     const double *restrict kw = w->k_wall;
     const double *restrict pk = nb->packed;
     double *restrict fx = w->fx, *restrict fy = w->fy;
@@ -73,7 +120,11 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
     const __m512d gamma = _mm512_set1_pd(w->params.contact.gamma);
     const __m512d width = _mm512_set1_pd(w->width);
     const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
-    __m512d max_ov = zero;
+    const step_consts k_ = step_constants(w);
+    const __m512d dt = _mm512_set1_pd(k_.dt), hdt = _mm512_set1_pd(k_.hdt), g = _mm512_set1_pd(k_.g);
+    const __m512d keep = _mm512_set1_pd(k_.keep), inf = _mm512_set1_pd(INFINITY);
+    __m512d max_ov = zero, max_d2 = zero;
+    long bad = 0;
 
     for (uint32_t s = s0; s < s1; s++) {
         const uint32_t i0 = s * IDM__LANES;
@@ -137,10 +188,36 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
             fyi = _mm512_mask_add_pd(fyi, hb, fyi, fb);
             max_ov = _mm512_max_pd(max_ov, _mm512_max_pd(ovl, _mm512_max_pd(ovr, ovb)));
         }
-        _mm512_mask_storeu_pd(fx + i0, live, fxi);
-        _mm512_mask_storeu_pd(fy + i0, live, fyi);
+        if (!fused) {
+            _mm512_mask_storeu_pd(fx + i0, live, fxi);
+            _mm512_mask_storeu_pd(fy + i0, live, fyi);
+            continue;
+        }
+        /* the step, as kick_drift in world.c: mul and add kept apart (no FMA) */
+        if (nb->proj_slice[s]) {
+            fxi = _mm512_add_pd(fxi, _mm512_maskz_loadu_pd(live, fx + i0));
+            fyi = _mm512_add_pd(fyi, _mm512_maskz_loadu_pd(live, fy + i0));
+        }
+        const __m512d im = _mm512_maskz_loadu_pd(live, w->inv_m + i0);
+        const __m512d ax = _mm512_mul_pd(fxi, im), ay = _mm512_sub_pd(_mm512_mul_pd(fyi, im), g);
+        const __m512d hax = _mm512_mul_pd(hdt, ax), hay = _mm512_mul_pd(hdt, ay);
+        const __m512d ux = _mm512_mul_pd(_mm512_add_pd(_mm512_add_pd(vxi, hax), hax), keep);
+        const __m512d uy = _mm512_mul_pd(_mm512_add_pd(_mm512_add_pd(vyi, hay), hay), keep);
+        const __m512d nx = _mm512_add_pd(xi, _mm512_mul_pd(dt, ux)), ny = _mm512_add_pd(yi, _mm512_mul_pd(dt, uy));
+        _mm512_mask_storeu_pd(x + i0, live, nx);
+        _mm512_mask_storeu_pd(y + i0, live, ny);
+        _mm512_mask_storeu_pd(vx + i0, live, ux);
+        _mm512_mask_storeu_pd(vy + i0, live, uy);
+        store_records(nb->packed_next, i0, n - i0 >= IDM__LANES ? IDM__LANES : n - i0, nx, ny, ux, uy);
+        const __m512d ddx = _mm512_sub_pd(nx, _mm512_maskz_loadu_pd(live, nb->x_ref + i0));
+        const __m512d ddy = _mm512_sub_pd(ny, _mm512_maskz_loadu_pd(live, nb->y_ref + i0));
+        const __m512d d2 = _mm512_maskz_mov_pd(live, _mm512_add_pd(_mm512_mul_pd(ddx, ddx), _mm512_mul_pd(ddy, ddy)));
+        max_d2 = _mm512_max_pd(d2, max_d2); /* a NaN keeps the old: it is counted below */
+        bad += __builtin_popcount((unsigned)_mm512_mask_cmp_pd_mask(live, d2, inf, _CMP_NLT_UQ));
     }
-    return _mm512_reduce_max_pd(max_ov);
+    acc->max_ov = _mm512_reduce_max_pd(max_ov);
+    acc->max_d2 = _mm512_reduce_max_pd(max_d2);
+    acc->bad = bad;
 }
 #elif defined(__AVX2__) && defined(__FMA__)
 /* The {x, y, vx, vy} records of grains j[0..3], transposed */
@@ -180,14 +257,28 @@ static inline __attribute__((always_inline)) void store4(double *restrict a, uin
         a[i0 + l] = t[l];
 }
 
+/* The inverse of load_records: lanes back into the records of grains
+ * i0 .. i0 + live - 1 */
+static inline __attribute__((always_inline)) void
+store_records(double *restrict rec, uint32_t i0, uint32_t live, __m256d x, __m256d y, __m256d vx, __m256d vy)
+{
+    const __m256d a = _mm256_unpacklo_pd(x, y), b = _mm256_unpackhi_pd(x, y); /* {x0 y0 x2 y2}, {x1 y1 x3 y3} */
+    const __m256d c = _mm256_unpacklo_pd(vx, vy), d = _mm256_unpackhi_pd(vx, vy);
+    const __m256d r[4] = {_mm256_permute2f128_pd(a, c, 0x20), _mm256_permute2f128_pd(b, d, 0x20),
+                          _mm256_permute2f128_pd(a, c, 0x31), _mm256_permute2f128_pd(b, d, 0x31)};
+    for (uint32_t l = 0; l < 4 && l < live; l++)
+        _mm256_store_pd(rec + 4 * ((size_t)i0 + l), r[l]);
+}
+
 /* AVX2: a slice of 8 lanes as two halves of 4 */
-static inline __attribute__((always_inline)) double
-slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
+static inline __attribute__((always_inline)) void
+slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, const bool fused, step_acc *acc)
 {
     const idm__neighbour *nb = w->nb;
     const uint32_t n = (uint32_t)w->n;
-    const double *restrict x = w->x, *restrict y = w->y;
-    const double *restrict vx = w->vx, *restrict vy = w->vy, *restrict r = w->r;
+    double *restrict x = w->x, *restrict y = w->y;
+    double *restrict vx = w->vx, *restrict vy = w->vy;
+    const double *restrict r = w->r;
     const double *restrict kw = w->k_wall;
     const double *restrict pk = nb->packed;
     double *restrict fx = w->fx, *restrict fy = w->fy;
@@ -196,7 +287,12 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
     const __m256d gamma = _mm256_set1_pd(w->params.contact.gamma);
     const __m256d width = _mm256_set1_pd(w->width);
     const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+    const step_consts k_ = step_constants(w);
+    const __m256d dt = _mm256_set1_pd(k_.dt), hdt = _mm256_set1_pd(k_.hdt), g = _mm256_set1_pd(k_.g);
+    const __m256d keep = _mm256_set1_pd(k_.keep);
     __m256d max_ov = zero;
+    double max_d2 = 0.0;
+    long bad = 0;
 
     for (uint32_t s = s0; s < s1; s++) {
         for (uint32_t h = 0; h < IDM__LANES; h += 4) {
@@ -258,28 +354,62 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
                 fyi = _mm256_add_pd(fyi, _mm256_and_pd(hb, fb));
                 max_ov = _mm256_max_pd(max_ov, _mm256_max_pd(ovl, _mm256_max_pd(ovr, ovb)));
             }
-            store4(fx, i0, live, fxi);
-            store4(fy, i0, live, fyi);
+            if (!fused) {
+                store4(fx, i0, live, fxi);
+                store4(fy, i0, live, fyi);
+                continue;
+            }
+            /* the step, as kick_drift in world.c: mul and add kept apart (no FMA) */
+            if (nb->proj_slice[s]) {
+                fxi = _mm256_add_pd(fxi, load4(fx, i0, live));
+                fyi = _mm256_add_pd(fyi, load4(fy, i0, live));
+            }
+            const __m256d im = load4(w->inv_m, i0, live);
+            const __m256d ax = _mm256_mul_pd(fxi, im), ay = _mm256_sub_pd(_mm256_mul_pd(fyi, im), g);
+            const __m256d hax = _mm256_mul_pd(hdt, ax), hay = _mm256_mul_pd(hdt, ay);
+            const __m256d ux = _mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(vxi, hax), hax), keep);
+            const __m256d uy = _mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(vyi, hay), hay), keep);
+            const __m256d nx = _mm256_add_pd(xi, _mm256_mul_pd(dt, ux));
+            const __m256d ny = _mm256_add_pd(yi, _mm256_mul_pd(dt, uy));
+            store4(x, i0, live, nx);
+            store4(y, i0, live, ny);
+            store4(vx, i0, live, ux);
+            store4(vy, i0, live, uy);
+            store_records(nb->packed_next, i0, live, nx, ny, ux, uy);
+            const __m256d ddx = _mm256_sub_pd(nx, load4(nb->x_ref, i0, live));
+            const __m256d ddy = _mm256_sub_pd(ny, load4(nb->y_ref, i0, live));
+            double d2[4];
+            _mm256_storeu_pd(d2, _mm256_add_pd(_mm256_mul_pd(ddx, ddx), _mm256_mul_pd(ddy, ddy)));
+            for (uint32_t l = 0; l < 4 && l < live; l++) {
+                max_d2 = d2[l] > max_d2 ? d2[l] : max_d2;
+                bad += !(d2[l] < INFINITY);
+            }
         }
     }
     double m[4];
     _mm256_storeu_pd(m, max_ov);
-    return fmax(fmax(m[0], m[1]), fmax(m[2], m[3]));
+    acc->max_ov = fmax(fmax(m[0], m[1]), fmax(m[2], m[3]));
+    acc->max_d2 = max_d2;
+    acc->bad = bad;
 }
 #else
-static inline __attribute__((always_inline)) double
-slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
+/* Portable fallback: the same loop lane by lane, the neighbours read from
+ * the records (which the fused step leaves untouched while it moves x, y) */
+static inline __attribute__((always_inline)) void
+slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, const bool fused, step_acc *acc)
 {
     const idm__neighbour *nb = w->nb;
     const uint32_t n = (uint32_t)w->n;
-    const double *restrict x = w->x, *restrict y = w->y;
-    const double *restrict vx = w->vx, *restrict vy = w->vy, *restrict r = w->r;
-    const double *restrict kw = w->k_wall;
+    double *restrict x = w->x, *restrict y = w->y;
+    double *restrict vx = w->vx, *restrict vy = w->vy;
+    const double *restrict r = w->r, *restrict kw = w->k_wall, *restrict pk = nb->packed;
     double *restrict fx = w->fx, *restrict fy = w->fy;
     const uint32_t *restrict row_of = nb->slice_row, *restrict ej = nb->ell_j;
     const double *restrict ek = nb->ell_k, *restrict ers = nb->ell_rs;
     const double gamma = w->params.contact.gamma, width = w->width;
-    double max_ov = 0.0;
+    const step_consts k_ = step_constants(w);
+    double max_ov = 0.0, max_d2 = 0.0;
+    long bad = 0;
 
     for (uint32_t s = s0; s < s1; s++) {
         for (uint32_t l = 0; l < IDM__LANES; l++) {
@@ -290,19 +420,17 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
             double fxi = 0.0, fyi = 0.0;
             for (uint32_t row = row_of[s]; row < row_of[s + 1]; row++) {
                 const size_t q = (size_t)row * IDM__LANES + l;
-                const uint32_t j = ej[q];
-                const double rs = ers[q], dx = xi - x[j], dy = yi - y[j];
+                const double *rj = pk + 4 * (size_t)ej[q];
+                const double rs = ers[q], dx = xi - rj[0], dy = yi - rj[1];
                 const double d2 = dx * dx + dy * dy;
                 if (!(d2 < rs * rs))
                     continue;
                 const double dist = sqrt(d2), inv = 1.0 / dist;
                 const double nx = dx * inv, ny = dy * inv, ov = rs - dist;
-        if (!(ov > 0.0))
-            continue; /* d2 < rs^2 rounded to dist >= rs */
                 if (!(ov > 0.0))
                     continue; /* d2 < rs^2 rounded to dist >= rs */
                 /* approach rate: the overlap grows when i moves towards j */
-                const double rate = (vx[j] - vxi) * nx + (vy[j] - vyi) * ny;
+                const double rate = (rj[2] - vxi) * nx + (rj[3] - vyi) * ny;
                 const double f = idm_contact_force(ek[q], gamma, ov, rate, clamp);
                 max_ov = ov > max_ov ? ov : max_ov;
                 fxi += f * nx;
@@ -324,28 +452,102 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp)
                 fyi += idm_contact_force(kw[i], gamma, ov, -vyi, clamp);
                 max_ov = ov > max_ov ? ov : max_ov;
             }
-            fx[i] = fxi;
-            fy[i] = fyi;
+            if (!fused) {
+                fx[i] = fxi;
+                fy[i] = fyi;
+                continue;
+            }
+            /* the step, exactly as kick_drift in world.c */
+            if (nb->proj_slice[s]) {
+                fxi += fx[i];
+                fyi += fy[i];
+            }
+            const double ax = fxi * w->inv_m[i], ay = fyi * w->inv_m[i] - k_.g;
+            const double ux = ((vxi + k_.hdt * ax) + k_.hdt * ax) * k_.keep;
+            const double uy = ((vyi + k_.hdt * ay) + k_.hdt * ay) * k_.keep;
+            const double nx = xi + k_.dt * ux, ny = yi + k_.dt * uy;
+            x[i] = nx;
+            y[i] = ny;
+            vx[i] = ux;
+            vy[i] = uy;
+            double *rec = nb->packed_next + 4 * (size_t)i;
+            rec[0] = nx;
+            rec[1] = ny;
+            rec[2] = ux;
+            rec[3] = uy;
+            const double ddx = nx - nb->x_ref[i], ddy = ny - nb->y_ref[i];
+            const double d2 = ddx * ddx + ddy * ddy;
+            max_d2 = d2 > max_d2 ? d2 : max_d2;
+            bad += !(d2 < INFINITY);
         }
     }
-    return max_ov;
+    acc->max_ov = max_ov;
+    acc->max_d2 = max_d2;
+    acc->bad = bad;
 }
 #endif
 
-static void thread_slices(idm_world *w, int t, const bool clamp)
+static void thread_slices(idm_world *w, int t, const bool clamp, const bool fused)
 {
-    const idm__neighbour *nb = w->nb;
-    w->nb->thread_max_overlap[t] = clamp ? slice_range(w, nb->tslice[t], nb->tslice[t + 1], true)
-                                         : slice_range(w, nb->tslice[t], nb->tslice[t + 1], false);
+    idm__neighbour *nb = w->nb;
+    step_acc acc = {0, 0, 0};
+    const uint32_t s0 = nb->tslice[t], s1 = nb->tslice[t + 1];
+    if (fused)
+        clamp ? slice_range(w, s0, s1, true, true, &acc) : slice_range(w, s0, s1, false, true, &acc);
+    else
+        clamp ? slice_range(w, s0, s1, true, false, &acc) : slice_range(w, s0, s1, false, false, &acc);
+    nb->thread_max_overlap[t] = acc.max_ov;
+    nb->thread_max_disp2[t] = acc.max_d2;
+    nb->thread_nonfinite[t] = acc.bad;
 }
 
-static void projectile_pass(idm_world *w, const bool clamp)
+/* The grain pass over every thread's slices; the largest overlap goes to
+ * w->max_overlap. */
+static void grain_pass(idm_world *w, const bool fused)
+{
+    idm__neighbour *nb = w->nb;
+    const bool clamp = w->params.contact.clamp_attraction;
+    const int T = nb->nthreads;
+    if (T == 1) {
+        thread_slices(w, 0, clamp, fused);
+    } else {
+#pragma omp parallel num_threads(T)
+        {
+#ifdef _OPENMP
+            int first = omp_get_thread_num(), stride = omp_get_num_threads();
+#else
+            int first = 0, stride = 1;
+#endif
+            /* ranges are fixed by the partition; a smaller team than asked
+             * for only runs them in a different order */
+            for (int t = first; t < T; t += stride)
+                thread_slices(w, t, clamp, fused);
+        }
+    }
+    w->max_overlap = 0.0;
+    for (int t = 0; t < T; t++)
+        if (nb->thread_max_overlap[t] > w->max_overlap)
+            w->max_overlap = nb->thread_max_overlap[t];
+}
+
+static void projectile_pass(idm_world *w, const bool clamp, const bool fused)
 {
     idm__neighbour *nb = w->nb;
     idm_projectile *p = &w->proj;
     const double gamma = w->params.contact.gamma;
     double pfx = 0.0, pfy = 0.0, max_ov = 0.0;
     int contacts = 0;
+    if (fused) {
+        w->max_overlap = 0.0;
+        for (int q = 0; q < nb->proj_n; q++) {
+            const uint32_t s = nb->proj_j[q] / IDM__LANES;
+            if (nb->proj_slice[s])
+                continue;
+            nb->proj_slice[s] = 1;
+            for (uint32_t i = s * IDM__LANES; i < (s + 1) * IDM__LANES && i < (uint32_t)w->n; i++)
+                w->fx[i] = w->fy[i] = 0.0;
+        }
+    }
     for (int q = 0; q < nb->proj_n; q++) {
         const uint32_t j = nb->proj_j[q];
         const double dx = p->x - w->x[j], dy = p->y - w->y[j], rs = p->r + w->r[j];
@@ -382,41 +584,59 @@ static void projectile_pass(idm_world *w, const bool clamp)
         w->max_overlap = max_ov;
 }
 
-void idm__forces_compute(idm_world *w)
+void idm__records_refresh(idm_world *w)
 {
     idm__neighbour *nb = w->nb;
-    const bool clamp = w->params.contact.clamp_attraction;
-    const int T = nb->nthreads;
-    /* the records are written by the kick/drift sweep; after any other
-     * change of the state (or a rebuild's re-sort) they are made here */
-    if (IDM__RECORDS && !nb->packed_fresh)
-        for (int i = 0; i < w->n; i++) {
-            nb->packed[4 * i] = w->x[i];
-            nb->packed[4 * i + 1] = w->y[i];
-            nb->packed[4 * i + 2] = w->vx[i];
-            nb->packed[4 * i + 3] = w->vy[i];
-        }
-    nb->packed_fresh = false;
-    if (T == 1) {
-        thread_slices(w, 0, clamp);
-    } else {
-#pragma omp parallel num_threads(T)
-        {
-#ifdef _OPENMP
-            int first = omp_get_thread_num(), stride = omp_get_num_threads();
-#else
-            int first = 0, stride = 1;
-#endif
-            /* ranges are fixed by the partition; a smaller team than asked
-             * for only runs them in a different order */
-            for (int t = first; t < T; t += stride)
-                thread_slices(w, t, clamp);
-        }
+    if (nb->packed_fresh)
+        return;
+    for (int i = 0; i < w->n; i++) {
+        nb->packed[4 * i] = w->x[i];
+        nb->packed[4 * i + 1] = w->y[i];
+        nb->packed[4 * i + 2] = w->vx[i];
+        nb->packed[4 * i + 3] = w->vy[i];
     }
-    w->max_overlap = 0.0;
-    for (int t = 0; t < T; t++)
-        if (nb->thread_max_overlap[t] > w->max_overlap)
-            w->max_overlap = nb->thread_max_overlap[t];
+    nb->packed_fresh = true;
+}
+
+void idm__forces_compute(idm_world *w)
+{
+    /* the records are written by the kick/drift sweep and the fused step;
+     * after any other change of the state (or a rebuild's re-sort) they are
+     * made here */
+    idm__records_refresh(w);
+    w->nb->packed_fresh = false;
+    grain_pass(w, false);
     if (w->proj.active)
-        projectile_pass(w, clamp);
+        projectile_pass(w, w->params.contact.clamp_attraction, false);
+}
+
+double idm__forces_step(idm_world *w, long *nonfinite)
+{
+    idm__neighbour *nb = w->nb;
+    idm__records_refresh(w);
+    /* the projectile first, at the grains' current positions: its force on
+     * a grain goes to fx, fy (zeroed over that grain's slice, which the
+     * grain pass then adds) */
+    const bool proj = w->proj.active;
+    if (proj)
+        projectile_pass(w, w->params.contact.clamp_attraction, true);
+    const double proj_overlap = proj ? w->max_overlap : 0.0;
+    grain_pass(w, true);
+    if (proj_overlap > w->max_overlap)
+        w->max_overlap = proj_overlap;
+    if (proj)
+        for (int q = 0; q < nb->proj_n; q++)
+            nb->proj_slice[nb->proj_j[q] / IDM__LANES] = 0;
+    double *t = nb->packed;
+    nb->packed = nb->packed_next;
+    nb->packed_next = t;
+    nb->packed_fresh = true;
+    double max_d2 = 0.0;
+    long bad = 0;
+    for (int k = 0; k < nb->nthreads; k++) {
+        max_d2 = nb->thread_max_disp2[k] > max_d2 ? nb->thread_max_disp2[k] : max_d2;
+        bad += nb->thread_nonfinite[k];
+    }
+    *nonfinite = bad;
+    return max_d2;
 }

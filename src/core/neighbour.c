@@ -66,12 +66,16 @@ idm_status idm__neighbour_init(idm_world *w)
     nb->nthreads = w->threads;
     nb->degree = malloc(cap * sizeof *nb->degree);
     nb->packed = alloc_64(cap * 4 * sizeof(double));
+    nb->packed_next = alloc_64(cap * 4 * sizeof(double));
+    nb->proj_slice = calloc(cap / IDM__LANES + 2, 1);
+    nb->thread_max_disp2 = calloc((size_t)nb->nthreads, sizeof *nb->thread_max_disp2);
+    nb->thread_nonfinite = calloc((size_t)nb->nthreads, sizeof *nb->thread_nonfinite);
     nb->slice_row = malloc((cap / IDM__LANES + 2) * sizeof *nb->slice_row);
     nb->tslice = calloc((size_t)nb->nthreads + 1, sizeof *nb->tslice);
     nb->thread_max_overlap = calloc((size_t)nb->nthreads, sizeof *nb->thread_max_overlap);
     if (!nb->cell_of || !nb->order || !nb->tmp || !nb->tmp_u || !nb->start || !nb->x_ref || !nb->y_ref ||
-        !nb->degree || !nb->packed || !nb->slice_row || !nb->tslice ||
-        !nb->thread_max_overlap)
+        !nb->degree || !nb->packed || !nb->packed_next || !nb->proj_slice || !nb->slice_row || !nb->tslice ||
+        !nb->thread_max_overlap || !nb->thread_max_disp2 || !nb->thread_nonfinite)
         return idm_fail(IDM_ERR_MEMORY, "out of memory allocating the neighbour search for %d grains", w->capacity);
     return IDM_OK;
 }
@@ -95,6 +99,10 @@ void idm__neighbour_free(idm_world *w)
     free(nb->proj_k);
     free(nb->degree);
     free(nb->packed);
+    free(nb->packed_next);
+    free(nb->proj_slice);
+    free(nb->thread_max_disp2);
+    free(nb->thread_nonfinite);
     free(nb->slice_row);
     free(nb->tslice);
     free(nb->ell_j);
@@ -115,6 +123,7 @@ size_t idm__neighbour_bytes(const idm_world *w)
     b += (size_t)nb->proj_cap * (sizeof(uint32_t) + sizeof(double));
     b += cap * sizeof(uint32_t) + (cap / IDM__LANES + 2) * sizeof(uint32_t);
     b += nb->ell_cap * IDM__LANES * (sizeof(uint32_t) + 2 * sizeof(double));
+    b += cap * 2 * 4 * sizeof(double) + cap / IDM__LANES + 2; /* records, old and new; projectile slices */
     return b;
 }
 

@@ -11,14 +11,6 @@
 /* Lanes of the force kernel: 8 doubles, one AVX-512 register. */
 #define IDM__LANES 8
 
-/* The vector kernels read the neighbours' {x, y, vx, vy} records; the
- * scalar fallback reads x, y, vx, vy directly and needs no copy. */
-#if defined(__AVX512F__) || (defined(__AVX2__) && defined(__FMA__))
-#define IDM__RECORDS 1
-#else
-#define IDM__RECORDS 0
-#endif
-
 struct idm__neighbour {
     double skin;           /* m                                               */
     double cell_w, cell_h; /* cell sides (m), >= 2 r_max + skin               */
@@ -53,8 +45,13 @@ struct idm__neighbour {
     double *ell_rs;        /* contact distance r_i + r_j (0 for padding)      */
     size_t ell_cap;        /* rows allocated                                  */
     uint32_t *degree;      /* scratch: full-list degree / fill cursor, n      */
-    double *packed;        /* {x, y, vx, vy} of each grain, 32-byte aligned  */
-    bool packed_fresh;     /* packed matches x, y, vx, vy (set by the sweep) */
+    double *packed;        /* {x, y, vx, vy} of each grain, 32-byte aligned:
+                            * what the force pass reads of the neighbours   */
+    double *packed_next;   /* the fused step writes the new records here (the
+                            * neighbours still read the old), then swaps    */
+    bool packed_fresh;     /* packed matches x, y, vx, vy                    */
+    uint8_t *proj_slice;   /* fused step: slices holding a projectile contact,
+                            * whose fx, fy then carry that force             */
     uint32_t *tslice;      /* nthreads + 1: slice range of each thread        */
 
     /* Projectile's own list: grains within R + r_j + skin of its centre. */
@@ -64,6 +61,8 @@ struct idm__neighbour {
 
     int nthreads;
     double *thread_max_overlap;
+    double *thread_max_disp2; /* fused step: largest squared displacement   */
+    long *thread_nonfinite;   /* fused step: non-finite new positions       */
 };
 
 idm_status idm__neighbour_init(idm_world *w);
@@ -74,5 +73,18 @@ size_t idm__neighbour_bytes(const idm_world *w);
 
 /* forces.c: the contact force pass (grain-grain, walls, projectile). */
 void idm__forces_compute(idm_world *w);
+
+/* forces.c: one whole velocity-Verlet step fused into the force pass, for
+ * a world whose kick is pending: the forces at the current positions are
+ * summed per grain and used at once to close the pending half kick, open
+ * the next, and drift (the same arithmetic, in the same order, as the
+ * separate sweep in world.c, so trajectories are bit for bit those of
+ * force pass + sweep). fx, fy are left stale; the projectile's force is
+ * set but it is not moved. Returns the largest squared displacement since
+ * the last rebuild; counts non-finite new positions. */
+double idm__forces_step(idm_world *w, long *nonfinite);
+
+/* Make the records match x, y, vx, vy if they do not. */
+void idm__records_refresh(idm_world *w);
 
 #endif

@@ -238,12 +238,10 @@ kick_drift(idm_world *restrict w, const bool pending, long *nonfinite)
         const double nx = x[i] + dt * ux, ny = y[i] + dt * uy;
         x[i] = nx;
         y[i] = ny;
-        if (IDM__RECORDS) {
-            rec[4 * i] = nx;
-            rec[4 * i + 1] = ny;
-            rec[4 * i + 2] = ux;
-            rec[4 * i + 3] = uy;
-        }
+        rec[4 * i] = nx;
+        rec[4 * i + 1] = ny;
+        rec[4 * i + 2] = ux;
+        rec[4 * i + 3] = uy;
         const double ddx = nx - xr[i], ddy = ny - yr[i];
         const double d2 = ddx * ddx + ddy * ddy;
         maxd2 = d2 > maxd2 ? d2 : maxd2;
@@ -261,6 +259,22 @@ static void projectile_kick(idm_world *w, double h)
     p->vy += h * (p->fy * p->inv_m - w->params.integration.gravity);
 }
 
+/* Rebuild the lists if a grain may have closed a skin since the last build. */
+static idm_status ensure_fresh_lists(idm_world *w)
+{
+    if (w->nb->valid)
+        return IDM_OK;
+    idm_status st = check_state(w);
+    return st != IDM_OK ? st : idm__neighbour_rebuild(w);
+}
+
+/* A step is kick (closing the deferred half kick), kick, drift with the
+ * forces at the current positions. The first step of a call uses the
+ * forces already computed (the separate sweep, kick_drift); every later one
+ * computes them and integrates in the same pass (idm__forces_step), one
+ * sweep over memory instead of two; the call ends with a force pass at the
+ * final positions, so that the world is left as the separate scheme leaves
+ * it, bit for bit (tests/test_fused.c). */
 idm_status idm_world_advance(idm_world *w, uint64_t steps)
 {
     if (!w->nb->valid || w->step == 0) {
@@ -272,9 +286,26 @@ idm_status idm_world_advance(idm_world *w, uint64_t steps)
     const double skin = w->nb->skin;
     idm_projectile *p = &w->proj;
     for (uint64_t s = 0; s < steps; s++) {
-        double t0 = idm_clock_seconds();
         long nonfinite = 0;
-        double maxd2 = w->kick_pending ? kick_drift(w, true, &nonfinite) : kick_drift(w, false, &nonfinite);
+        double maxd2;
+        if (s == 0) {
+            double t0 = idm_clock_seconds();
+            maxd2 = w->kick_pending ? kick_drift(w, true, &nonfinite) : kick_drift(w, false, &nonfinite);
+            w->timers.integrate += idm_clock_seconds() - t0;
+        } else {
+            /* the kick is pending from the previous step */
+            double t0 = idm_clock_seconds();
+            idm_status st = ensure_fresh_lists(w);
+            if (st != IDM_OK)
+                return st;
+            double t1 = idm_clock_seconds();
+            maxd2 = idm__forces_step(w, &nonfinite);
+            w->timers.neighbour += t1 - t0;
+            w->timers.force += idm_clock_seconds() - t1;
+            st = check_overlap(w); /* of the positions the step started from */
+            if (st != IDM_OK)
+                return st;
+        }
         double pd = 0.0;
         if (p->active) {
             if (w->kick_pending)
@@ -287,7 +318,6 @@ idm_status idm_world_advance(idm_world *w, uint64_t steps)
         w->kick_pending = true;
         w->time += dt;
         w->step++;
-        w->timers.integrate += idm_clock_seconds() - t0;
         if (nonfinite) {
             w->nb->valid = false; /* let check_state name the grain */
             idm_status st = check_state(w);
@@ -297,11 +327,8 @@ idm_status idm_world_advance(idm_world *w, uint64_t steps)
         double gd = sqrt(maxd2);
         if (2.0 * gd > skin || gd + pd > skin)
             w->nb->valid = false;
-        idm_status st = idm_world_compute_forces(w);
-        if (st != IDM_OK)
-            return st;
     }
-    return IDM_OK;
+    return steps > 0 ? idm_world_compute_forces(w) : IDM_OK;
 }
 
 void idm_world_sync(idm_world *w)
