@@ -45,7 +45,7 @@ typedef struct idm_world {
     /* hot per-grain state (SoA) */
     double *restrict x, *restrict y, *restrict vx, *restrict vy;
     double *restrict fx, *restrict fy; /* contact forces (N)                  */
-    double *restrict r, *restrict inv_m, *restrict k_wall;
+    double *restrict r, *restrict inv_m;
     uint32_t *restrict id; /* stable identity of each grain                  */
 
     idm_projectile proj;

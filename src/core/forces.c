@@ -44,6 +44,16 @@ typedef struct step_consts {
     double dt, hdt, g, keep;
 } step_consts;
 
+/* A grain's stiffness against a wall (a flat of infinite radius), made
+ * where a grain touches one (a few per cent of the grains) instead of
+ * stored: 8 bytes per grain less to hold and to stream. The same call as
+ * the world used to store (world.c). */
+static double wall_stiffness(const idm_world *w, double r)
+{
+    return idm_pair_stiffness(idm_params_k_ref(&w->params) * w->k_scale, w->params.material.grain_diameter / 4.0,
+                              w->params.contact.stiffness, r, INFINITY);
+}
+
 static inline step_consts step_constants(const idm_world *w)
 {
     const double dt = w->params.integration.dt;
@@ -112,7 +122,6 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
     double *restrict x = w->x, *restrict y = w->y;
     double *restrict vx = w->vx, *restrict vy = w->vy;
     const double *restrict r = w->r;
-    const double *restrict kw = w->k_wall;
     const double *restrict pk = nb->packed;
     double *restrict fx = w->fx, *restrict fy = w->fy;
     const uint32_t *restrict row_of = nb->slice_row, *restrict ej = nb->ell_j;
@@ -166,7 +175,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
             max_ov = _mm512_max_pd(max_ov, ov);
         }
         /* walls: left x = 0, right x = width, bottom y = 0 */
-        const __m512d ri = _mm512_maskz_loadu_pd(live, r + i0), kwi = _mm512_maskz_loadu_pd(live, kw + i0);
+        const __m512d ri = _mm512_maskz_loadu_pd(live, r + i0);
         const __m512d ovl = _mm512_max_pd(_mm512_sub_pd(ri, xi), zero);
         const __m512d ovr = _mm512_max_pd(_mm512_sub_pd(_mm512_add_pd(xi, ri), width), zero);
         const __m512d ovb = _mm512_max_pd(_mm512_sub_pd(ri, yi), zero);
@@ -175,6 +184,11 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
         const __mmask8 hr = _mm512_cmp_pd_mask(ovr, zero, _CMP_GT_OQ);
         const __mmask8 hb = _mm512_cmp_pd_mask(ovb, zero, _CMP_GT_OQ);
         if (hl | hr | hb) {
+            double kl[IDM__LANES] = {0};
+            for (uint32_t l = 0; l < IDM__LANES; l++)
+                if ((hl | hr | hb) >> l & 1)
+                    kl[l] = wall_stiffness(w, r[i0 + l]);
+            const __m512d kwi = _mm512_loadu_pd(kl);
             __m512d fl = _mm512_fmsub_pd(_mm512_mul_pd(kwi, ovl), _mm512_sqrt_pd(ovl), _mm512_mul_pd(gamma, vxi));
             __m512d fr = _mm512_fmadd_pd(_mm512_mul_pd(kwi, ovr), _mm512_sqrt_pd(ovr), _mm512_mul_pd(gamma, vxi));
             __m512d fb = _mm512_fmsub_pd(_mm512_mul_pd(kwi, ovb), _mm512_sqrt_pd(ovb), _mm512_mul_pd(gamma, vyi));
@@ -279,7 +293,6 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
     double *restrict x = w->x, *restrict y = w->y;
     double *restrict vx = w->vx, *restrict vy = w->vy;
     const double *restrict r = w->r;
-    const double *restrict kw = w->k_wall;
     const double *restrict pk = nb->packed;
     double *restrict fx = w->fx, *restrict fy = w->fy;
     const uint32_t *restrict row_of = nb->slice_row, *restrict ej = nb->ell_j;
@@ -334,13 +347,19 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
             }
             /* walls: left x = 0, right x = width, bottom y = 0 (dead lanes
              * have r = 0 and so never touch) */
-            const __m256d ri = load4(r, i0, live), kwi = load4(kw, i0, live);
+            const __m256d ri = load4(r, i0, live);
             const __m256d ovl = _mm256_max_pd(_mm256_sub_pd(ri, xi), zero);
             const __m256d ovr = _mm256_max_pd(_mm256_sub_pd(_mm256_add_pd(xi, ri), width), zero);
             const __m256d ovb = _mm256_max_pd(_mm256_sub_pd(ri, yi), zero);
             const __m256d hl = _mm256_cmp_pd(ovl, zero, _CMP_GT_OQ), hr = _mm256_cmp_pd(ovr, zero, _CMP_GT_OQ);
             const __m256d hb = _mm256_cmp_pd(ovb, zero, _CMP_GT_OQ);
-            if (_mm256_movemask_pd(_mm256_or_pd(_mm256_or_pd(hl, hr), hb))) {
+            const int walls = _mm256_movemask_pd(_mm256_or_pd(_mm256_or_pd(hl, hr), hb));
+            if (walls) {
+                double kl[4] = {0, 0, 0, 0};
+                for (uint32_t l = 0; l < 4; l++)
+                    if (walls >> l & 1)
+                        kl[l] = wall_stiffness(w, r[i0 + l]);
+                const __m256d kwi = _mm256_loadu_pd(kl);
                 __m256d fl = _mm256_fmsub_pd(_mm256_mul_pd(kwi, ovl), _mm256_sqrt_pd(ovl), _mm256_mul_pd(gamma, vxi));
                 __m256d fr = _mm256_fmadd_pd(_mm256_mul_pd(kwi, ovr), _mm256_sqrt_pd(ovr), _mm256_mul_pd(gamma, vxi));
                 __m256d fb = _mm256_fmsub_pd(_mm256_mul_pd(kwi, ovb), _mm256_sqrt_pd(ovb), _mm256_mul_pd(gamma, vyi));
@@ -402,7 +421,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
     const uint32_t n = (uint32_t)w->n;
     double *restrict x = w->x, *restrict y = w->y;
     double *restrict vx = w->vx, *restrict vy = w->vy;
-    const double *restrict r = w->r, *restrict kw = w->k_wall, *restrict pk = nb->packed;
+    const double *restrict r = w->r, *restrict pk = nb->packed;
     double *restrict fx = w->fx, *restrict fy = w->fy;
     const uint32_t *restrict row_of = nb->slice_row, *restrict ej = nb->ell_j;
     const double *restrict ek = nb->ell_k, *restrict ers = nb->ell_rs;
@@ -437,19 +456,20 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
                 fyi += f * ny;
             }
             /* walls: left x = 0, right x = width, bottom y = 0 */
+            const double kw = ri > xi || xi + ri > width || ri > yi ? wall_stiffness(w, ri) : 0.0;
             double ov = ri - xi;
             if (ov > 0.0) {
-                fxi += idm_contact_force(kw[i], gamma, ov, -vxi, clamp);
+                fxi += idm_contact_force(kw, gamma, ov, -vxi, clamp);
                 max_ov = ov > max_ov ? ov : max_ov;
             }
             ov = xi + ri - width;
             if (ov > 0.0) {
-                fxi -= idm_contact_force(kw[i], gamma, ov, vxi, clamp);
+                fxi -= idm_contact_force(kw, gamma, ov, vxi, clamp);
                 max_ov = ov > max_ov ? ov : max_ov;
             }
             ov = ri - yi;
             if (ov > 0.0) {
-                fyi += idm_contact_force(kw[i], gamma, ov, -vyi, clamp);
+                fyi += idm_contact_force(kw, gamma, ov, -vyi, clamp);
                 max_ov = ov > max_ov ? ov : max_ov;
             }
             if (!fused) {

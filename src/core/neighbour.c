@@ -56,15 +56,9 @@ idm_status idm__neighbour_init(idm_world *w)
     w->nb = nb;
     nb->skin = w->params.integration.skin * w->params.material.grain_diameter;
     size_t cap = (size_t)w->capacity > 0 ? (size_t)w->capacity : 1;
-    nb->cell_of = malloc(cap * sizeof *nb->cell_of);
-    nb->order = malloc(cap * sizeof *nb->order);
-    nb->tmp = malloc(cap * sizeof *nb->tmp);
-    nb->tmp_u = malloc(cap * sizeof *nb->tmp_u);
-    nb->start = malloc((cap + 1) * sizeof *nb->start);
     nb->x_ref = malloc(cap * sizeof *nb->x_ref);
     nb->y_ref = malloc(cap * sizeof *nb->y_ref);
     nb->nthreads = w->threads;
-    nb->degree = malloc(cap * sizeof *nb->degree);
     nb->packed = alloc_64(cap * 4 * sizeof(double));
     nb->packed_next = alloc_64(cap * 4 * sizeof(double));
     nb->proj_slice = calloc(cap / IDM__LANES + 2, 1);
@@ -73,8 +67,8 @@ idm_status idm__neighbour_init(idm_world *w)
     nb->slice_row = malloc((cap / IDM__LANES + 2) * sizeof *nb->slice_row);
     nb->tslice = calloc((size_t)nb->nthreads + 1, sizeof *nb->tslice);
     nb->thread_max_overlap = calloc((size_t)nb->nthreads, sizeof *nb->thread_max_overlap);
-    if (!nb->cell_of || !nb->order || !nb->tmp || !nb->tmp_u || !nb->start || !nb->x_ref || !nb->y_ref ||
-        !nb->degree || !nb->packed || !nb->packed_next || !nb->proj_slice || !nb->slice_row || !nb->tslice ||
+    if (!nb->x_ref || !nb->y_ref ||
+        !nb->packed || !nb->packed_next || !nb->proj_slice || !nb->slice_row || !nb->tslice ||
         !nb->thread_max_overlap || !nb->thread_max_disp2 || !nb->thread_nonfinite)
         return idm_fail(IDM_ERR_MEMORY, "out of memory allocating the neighbour search for %d grains", w->capacity);
     return IDM_OK;
@@ -87,17 +81,11 @@ void idm__neighbour_free(idm_world *w)
         return;
     free(nb->cell_start);
     free(nb->cell_fill);
-    free(nb->cell_of);
-    free(nb->order);
-    free(nb->tmp);
-    free(nb->tmp_u);
-    free(nb->start);
-    free(nb->nbr);
+    free(nb->nbr_heap);
     free(nb->x_ref);
     free(nb->y_ref);
     free(nb->proj_j);
     free(nb->proj_k);
-    free(nb->degree);
     free(nb->packed);
     free(nb->packed_next);
     free(nb->proj_slice);
@@ -117,11 +105,11 @@ size_t idm__neighbour_bytes(const idm_world *w)
 {
     const idm__neighbour *nb = w->nb;
     size_t cap = (size_t)w->capacity;
-    size_t b = cap * (sizeof(uint32_t) * 3 + sizeof(double) * 3) + (cap + 1) * sizeof(uint32_t);
+    size_t b = cap * (sizeof(double) * 2); /* x_ref, y_ref */
     b += nb->cell_cap * 2 * sizeof(uint32_t);
     b += nb->pair_cap * sizeof(uint32_t);
     b += (size_t)nb->proj_cap * (sizeof(uint32_t) + sizeof(double));
-    b += cap * sizeof(uint32_t) + (cap / IDM__LANES + 2) * sizeof(uint32_t);
+    b += (cap / IDM__LANES + 2) * sizeof(uint32_t);
     b += nb->ell_cap * IDM__LANES * (sizeof(uint32_t) + 2 * sizeof(double));
     b += cap * 2 * 4 * sizeof(double) + cap / IDM__LANES + 2; /* records, old and new; projectile slices */
     return b;
@@ -303,10 +291,28 @@ static idm_status build_full_list(idm_world *w, double k_ref, double r_ref, idm_
     return IDM_OK;
 }
 
+/* The rebuild's scratch lives in the two record buffers, which hold
+ * nothing the rebuild needs (the records are remade after it from x, y,
+ * vx, vy), so it costs no memory of its own: in packed_next the
+ * permutation scratch and the half list's offsets (28 of its 32 bytes per
+ * grain), in packed the half list itself (8 pairs per grain fit; the
+ * heap if ever more). Set at each rebuild: the buffers swap. */
+static void point_scratch(idm__neighbour *nb, size_t cap)
+{
+    nb->tmp = nb->packed_next;
+    uint32_t *u = (uint32_t *)(nb->packed_next + cap);
+    nb->order = u;
+    nb->cell_of = u + cap;
+    nb->tmp_u = u + 2 * cap;
+    nb->degree = u + 3 * cap;
+    nb->start = u + 4 * cap; /* cap + 1 of the 2 cap left */
+}
+
 idm_status idm__neighbour_rebuild(idm_world *w)
 {
     idm__neighbour *nb = w->nb;
     const int n = w->n;
+    point_scratch(nb, (size_t)(w->capacity > 0 ? w->capacity : 1));
     const double k_ref = idm_params_k_ref(&w->params) * w->k_scale;
     const double r_ref = w->params.material.grain_diameter / 4.0;
     const idm_stiffness_model model = w->params.contact.stiffness;
@@ -361,7 +367,6 @@ idm_status idm__neighbour_rebuild(idm_world *w)
     permute_double(w->fy, nb->order, nb->tmp, n);
     permute_double(w->r, nb->order, nb->tmp, n);
     permute_double(w->inv_m, nb->order, nb->tmp, n);
-    permute_double(w->k_wall, nb->order, nb->tmp, n);
     for (int k = 0; k < n; k++)
         nb->tmp_u[k] = w->id[nb->order[k]];
     memcpy(w->id, nb->tmp_u, (size_t)n * sizeof *w->id);
@@ -374,12 +379,19 @@ idm_status idm__neighbour_rebuild(idm_world *w)
         start[i + 1] = scan_grain(w, nb, i, NULL);
     for (int i = 0; i < n; i++)
         start[i + 1] += start[i];
-    bool fail = false;
-    size_t cap = nb->pair_cap;
-    nb->nbr = grow(nb->nbr, &cap, start[n], sizeof *nb->nbr, &fail);
-    if (fail)
-        return idm_fail(IDM_ERR_MEMORY, "out of memory for %u neighbour pairs", start[n]);
-    nb->pair_cap = cap;
+    const size_t gcap = (size_t)(w->capacity > 0 ? w->capacity : 1);
+    if (start[n] <= 8 * gcap) {
+        nb->nbr = (uint32_t *)nb->packed;
+    } else {
+        bool fail = false;
+        size_t cap = nb->pair_cap;
+        nb->nbr_heap = grow(nb->nbr_heap, &cap, start[n], sizeof *nb->nbr_heap, &fail);
+        if (fail)
+            return idm_fail(IDM_ERR_MEMORY, "out of memory for %u neighbour pairs", start[n]);
+        nb->pair_cap = cap;
+        nb->nbr = nb->nbr_heap;
+    }
+    nb->half_pairs = start[n];
 #pragma omp parallel for schedule(static) num_threads(w->threads)
     for (int i = 0; i < n; i++)
         scan_grain(w, nb, i, nb->nbr + start[i]);

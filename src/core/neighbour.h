@@ -18,15 +18,20 @@ struct idm__neighbour {
     size_t cell_cap;
     uint32_t *cell_start;  /* CSR over cells, ncx*ncy + 1                     */
     uint32_t *cell_fill;   /* scratch: insertion cursor per cell              */
+    /* per-grain scratch of a rebuild, inside packed_next (point_scratch) */
     uint32_t *cell_of;     /* scratch: cell of each grain                     */
     uint32_t *order;       /* scratch: new index -> old index                 */
     double *tmp;           /* scratch for permutations                        */
     uint32_t *tmp_u;
 
-    /* Half Verlet list in CSR form: pairs (i, nbr[p]) with nbr[p] > i. */
+    /* Half Verlet list in CSR form, pairs (i, nbr[p]) with nbr[p] > i: only
+     * during a rebuild (in the scratch, point_scratch), as the input of the
+     * full list; afterwards the pairs are those of the ELL rows. */
     uint32_t *start;       /* n + 1                                           */
     uint32_t *nbr;
+    uint32_t *nbr_heap;    /* when the pairs outgrow the scratch              */
     size_t pair_cap;
+    size_t half_pairs;     /* pairs in the lists                              */
     double *x_ref, *y_ref; /* positions at the last build                     */
     double px_ref, py_ref;
     bool valid;

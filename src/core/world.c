@@ -58,9 +58,8 @@ idm_status idm_world_create(idm_world **out, const idm_params *params, double wi
     w->fy = calloc(c, sizeof(double));
     w->r = malloc(c * sizeof(double));
     w->inv_m = malloc(c * sizeof(double));
-    w->k_wall = malloc(c * sizeof(double));
     w->id = malloc(c * sizeof(uint32_t));
-    if (!w->x || !w->y || !w->vx || !w->vy || !w->fx || !w->fy || !w->r || !w->inv_m || !w->k_wall || !w->id) {
+    if (!w->x || !w->y || !w->vx || !w->vy || !w->fx || !w->fy || !w->r || !w->inv_m || !w->id) {
         idm_world_destroy(w);
         return idm_fail(IDM_ERR_MEMORY, "out of memory for %d grains", capacity);
     }
@@ -86,15 +85,8 @@ void idm_world_destroy(idm_world *w)
     free(w->fy);
     free(w->r);
     free(w->inv_m);
-    free(w->k_wall);
     free(w->id);
     free(w);
-}
-
-static double wall_stiffness(const idm_world *w, double r)
-{
-    return idm_pair_stiffness(idm_params_k_ref(&w->params) * w->k_scale, w->params.material.grain_diameter / 4.0,
-                              w->params.contact.stiffness, r, INFINITY);
 }
 
 idm_status idm_world_add_grain(idm_world *w, double x, double y, double vx, double vy, double r, uint32_t id)
@@ -112,7 +104,6 @@ idm_status idm_world_add_grain(idm_world *w, double x, double y, double vx, doub
     w->fy[i] = 0.0;
     w->r[i] = r;
     w->inv_m[i] = 1.0 / idm_params_grain_mass(&w->params, 2.0 * r);
-    w->k_wall[i] = wall_stiffness(w, r);
     w->id[i] = id;
     w->nb->valid = false;
     return IDM_OK;
@@ -146,9 +137,7 @@ void idm_world_invalidate_neighbours(idm_world *w)
 
 void idm_world_set_stiffness_scale(idm_world *w, double k_scale)
 {
-    w->k_scale = k_scale;
-    for (int i = 0; i < w->n; i++)
-        w->k_wall[i] = wall_stiffness(w, w->r[i]);
+    w->k_scale = k_scale; /* the pair stiffnesses are made at the rebuild, the walls' in the force pass */
     w->nb->valid = false;
 }
 
@@ -372,6 +361,20 @@ static idm_status ensure_lists(idm_world *w)
     return idm__neighbour_rebuild(w);
 }
 
+/* The neighbours j > i of grain i, from its ELL rows (padding skipped):
+ * every pair of the lists once. At most 256 (build_full_list). */
+static int later_neighbours(const idm__neighbour *nb, uint32_t i, uint32_t js[256])
+{
+    const uint32_t s = i / IDM__LANES, l = i % IDM__LANES;
+    int m = 0;
+    for (uint32_t row = nb->slice_row[s]; row < nb->slice_row[s + 1]; row++) {
+        const size_t q = (size_t)row * IDM__LANES + l;
+        if (nb->ell_rs[q] > 0 && nb->ell_j[q] > i)
+            js[m++] = nb->ell_j[q];
+    }
+    return m;
+}
+
 void idm_world_contact_stats(idm_world *w, long *contacts, double *mean_overlap, double *max_overlap)
 {
     *contacts = 0;
@@ -380,10 +383,12 @@ void idm_world_contact_stats(idm_world *w, long *contacts, double *mean_overlap,
     if (ensure_lists(w) != IDM_OK)
         return;
     const idm__neighbour *nb = w->nb;
+    uint32_t js[256];
     double sum = 0.0;
     for (int i = 0; i < w->n; i++) {
-        for (uint32_t p = nb->start[i]; p < nb->start[i + 1]; p++) {
-            uint32_t j = nb->nbr[p];
+        const int m = later_neighbours(nb, (uint32_t)i, js);
+        for (int p = 0; p < m; p++) {
+            const uint32_t j = js[p];
             double ov = w->r[i] + w->r[j] - hypot(w->x[i] - w->x[j], w->y[i] - w->y[j]);
             if (ov > 0) {
                 (*contacts)++;
@@ -402,10 +407,12 @@ long idm_world_list_contacts(idm_world *w, uint32_t *pairs, long cap)
     if (ensure_lists(w) != IDM_OK)
         return -1;
     const idm__neighbour *nb = w->nb;
+    uint32_t js[256];
     long count = 0;
     for (int i = 0; i < w->n; i++) {
-        for (uint32_t p = nb->start[i]; p < nb->start[i + 1]; p++) {
-            uint32_t j = nb->nbr[p];
+        const int m = later_neighbours(nb, (uint32_t)i, js);
+        for (int p = 0; p < m; p++) {
+            const uint32_t j = js[p];
             double dx = w->x[i] - w->x[j], dy = w->y[i] - w->y[j], rs = w->r[i] + w->r[j];
             if (dx * dx + dy * dy < rs * rs) {
                 if (count < cap) {
@@ -446,11 +453,13 @@ idm_status idm_world_contact_pressure(idm_world *w, double *pressure)
     const idm__neighbour *nb = w->nb;
     const double k_ref = idm_params_k_ref(&w->params) * w->k_scale;
     const double r_ref = w->params.material.grain_diameter / 4.0;
+    uint32_t js[256];
     for (int i = 0; i < w->n; i++)
         pressure[i] = 0.0;
     for (int i = 0; i < w->n; i++) {
-        for (uint32_t p = nb->start[i]; p < nb->start[i + 1]; p++) {
-            uint32_t j = nb->nbr[p];
+        const int m = later_neighbours(nb, (uint32_t)i, js);
+        for (int p = 0; p < m; p++) {
+            const uint32_t j = js[p];
             double ov = w->r[i] + w->r[j] - hypot(w->x[i] - w->x[j], w->y[i] - w->y[j]);
             if (ov > 0) {
                 double k = idm_pair_stiffness(k_ref, r_ref, w->params.contact.stiffness, w->r[i], w->r[j]);
@@ -467,12 +476,12 @@ idm_status idm_world_contact_pressure(idm_world *w, double *pressure)
 
 size_t idm_world_neighbour_pairs(const idm_world *w)
 {
-    return w->nb->start ? (size_t)w->nb->start[w->n] : 0;
+    return w->nb->half_pairs;
 }
 
 size_t idm_world_memory_bytes(const idm_world *w)
 {
-    return (size_t)w->capacity * (9 * sizeof(double) + sizeof(uint32_t)) + idm__neighbour_bytes(w) + sizeof *w;
+    return (size_t)w->capacity * (8 * sizeof(double) + sizeof(uint32_t)) + idm__neighbour_bytes(w) + sizeof *w;
 }
 
 const double *idm_world_reference_x(const idm_world *w)
