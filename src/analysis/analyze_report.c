@@ -578,14 +578,14 @@ static idm_status idm__fig456(const idm_run_set *set, const idm_analysis *a, con
     fprintf(g, "set xlabel 'v^2 (m^2 s^{-2})'\nset ylabel '-dv/dt + g (m s^{-2})'\n");
     bool any = false;
     if (G >= 0) {
-        fprintf(g, "plot ");
+        /* "plot" only once there is a series: a group with no samples at any depth draws 'no data' */
         for (int j = 0; j < a->n_fits; j++) {
             const idm_force_fit *q = &a->fits[j];
             if (q->group != G || q->n == 0)
                 continue;
             fprintf(g, "%s'fig4.csv' every ::1 using (($1 == %d && $4 == %d) ? $6 : NaN):(($1 == %d && $4 == %d) ? $7 : NaN) with points pt %d ps 1.4 "
                        "lc %d title 'z = %.4g mm'",
-                    any ? ", \\\n     " : "", G, q->depth_index, G, q->depth_index, 6 + 2 * (q->depth_index % 4), q->depth_index + 1,
+                    any ? ", \\\n     " : "plot ", G, q->depth_index, G, q->depth_index, 6 + 2 * (q->depth_index % 4), q->depth_index + 1,
                     1e3 * q->depth);
             any = true;
             if (q->ok)

@@ -185,7 +185,7 @@ static const scale_def SCALES[] = {
 };
 
 static const char *HELP =
-    "usage: impactdem reproduce --scale quick|paper|tiny --out DIR [--workers N] [--threads T] [--dry-run] [--quiet]\n"
+    "usage: impactdem reproduce --scale quick|paper|tiny --out DIR [--workers N] [--threads T] [--dry-run | --report-only] [--quiet]\n"
     "Writes the built-in plan of the scale to DIR/plan.ini (and the mass_model = sphere side study to\n"
     "DIR/sphere/plan.ini), prints their estimated cost, runs both sweeps (continuing a previous\n"
     "invocation), analyses the runs (fig1..fig7.png into DIR) and writes DIR/REPORT.md: every number the\n"
@@ -196,10 +196,34 @@ static const char *HELP =
     "  --workers N   local worker processes (default 1; see impactdem sweep)\n"
     "  --threads T   OpenMP threads per run (default: the cores / workers)\n"
     "  --dry-run     write the plans and print the runs, beds and estimated cost; run nothing\n"
+    "  --report-only analyse the runs DIR holds now and write the report (marked partial where runs are\n"
+    "                missing), figures and analysis.json; run nothing (a sweep may be running into DIR)\n"
     "  --quiet       no progress lines\n"
     "  --help        this text\n";
 
 /* --------------------------------------------------------- utilities */
+
+/* --report-only: the state of each run of a plan from its folder, as the
+ * sweep records it (summary.json done, failed.json failed, else pending). */
+static void folder_state(const idm_sweep_plan *plan, const char *dir, idm_sweep_report *r)
+{
+    memset(r, 0, sizeof *r);
+    r->runs = plan->n_runs;
+    for (int k = 0; k < plan->n_runs; k++) {
+        char p[4200];
+        struct stat sb;
+        snprintf(p, sizeof p, "%s/runs/%s/summary.json", dir, plan->runs[k].name);
+        if (stat(p, &sb) == 0) {
+            r->done++;
+            continue;
+        }
+        snprintf(p, sizeof p, "%s/runs/%s/failed.json", dir, plan->runs[k].name);
+        if (stat(p, &sb) == 0)
+            r->failed++;
+        else
+            r->pending++;
+    }
+}
 
 static int make_dir(const char *dir)
 {
@@ -512,6 +536,12 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
                "%d stopped at the time limit impact.max_time (their delta and t_s are the depth and time at the limit, "
                "not at the stop); %d reached the floor of the bed.\n\n",
             mr->done, mr->failed, mr->pending, mr->runs, ms->n, ms->n_skipped, tl, fl);
+    if (mr->pending > 0 || sr->pending > 0)
+        fprintf(f, "**Partial**: %d of the %d main runs and %d of the %d side-study runs are not finished yet; every "
+                   "number below comes from the finished runs only, and a fit the finished runs cannot make is "
+                   "reported as not determined. The campaign continues where it stopped when the same command is "
+                   "run again.\n\n",
+                mr->pending, mr->runs, sr->pending, sr->runs);
     if (sc->cost_text)
         fprintf(f, "## What this scale gives up\n\n%s\n\n", sc->cost_text);
 
@@ -546,7 +576,7 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
                "paper's over d = 20 d_g; d_1 is the mean over the depths 1, 1.5 and 2 d (docs/analysis.md).\n\n");
 
     fprintf(f, "## Side study: mass_model = sphere\n\n");
-    double ds[8];
+    double ds[8] = {0};
     int nds = 0;
     for (int i = 0; i < sp->n_runs && nds < 8; i++) {
         bool seen = false;
@@ -632,19 +662,20 @@ static int analyse(const char *runs_dir, const char *figdir, bool quiet, idm_run
 
 int cmd_reproduce(int argc, char **argv)
 {
-    enum { O_SCALE = 1, O_OUT, O_WORKERS, O_THREADS, O_DRY, O_QUIET, O_HELP };
+    enum { O_SCALE = 1, O_OUT, O_WORKERS, O_THREADS, O_DRY, O_REPORT, O_QUIET, O_HELP };
     static const struct option opts[] = {{"scale", required_argument, 0, O_SCALE},
                                          {"out", required_argument, 0, O_OUT},
                                          {"workers", required_argument, 0, O_WORKERS},
                                          {"threads", required_argument, 0, O_THREADS},
                                          {"dry-run", no_argument, 0, O_DRY},
+                                         {"report-only", no_argument, 0, O_REPORT},
                                          {"quiet", no_argument, 0, O_QUIET},
                                          {"help", no_argument, 0, O_HELP},
                                          {0, 0, 0, 0}};
     const scale_def *sc = NULL;
     const char *out = NULL;
     long workers = 1, threads = 0;
-    bool dry = false, quiet = false;
+    bool dry = false, report_only = false, quiet = false;
     int opt;
     while ((opt = getopt_long(argc, argv, "", opts, NULL)) != -1) {
         switch (opt) {
@@ -673,6 +704,7 @@ int cmd_reproduce(int argc, char **argv)
             }
             break;
         case O_DRY: dry = true; break;
+        case O_REPORT: report_only = true; break;
         case O_QUIET: quiet = true; break;
         case O_HELP: fputs(HELP, stdout); return 0;
         default: fputs(HELP, stderr); return 2;
@@ -756,8 +788,23 @@ int cmd_reproduce(int argc, char **argv)
                            .comm = comm.size > 1 ? &comm : NULL, .ns_per_step = IDM_SWEEP_NS_PER_STEP};
     o.threads = threads > 0 ? (int)threads : cli_sweep_default_threads(&mp, (int)workers);
     idm_sweep_report mr, sr;
-    idm_status st = idm_sweep_execute(&mp, &o, &mr);
-    if (st == IDM_OK) {
+    idm_status st = IDM_OK;
+    if (report_only) {
+        folder_state(&mp, out, &mr);
+        folder_state(&sp, sphere_dir, &sr);
+        /* a sweep not started yet has no runs folder: analyse it as empty */
+        char runs[3300];
+        snprintf(runs, sizeof runs, "%s/runs", out);
+        rc = rank0 ? make_dir(runs) : 0;
+        snprintf(runs, sizeof runs, "%s/runs", sphere_dir);
+        if (!rc && rank0)
+            rc = make_dir(runs);
+        if (rc)
+            st = IDM_ERR_IO;
+    } else {
+        st = idm_sweep_execute(&mp, &o, &mr);
+    }
+    if (st == IDM_OK && !report_only) {
         o.out_dir = sphere_dir;
         o.threads = threads > 0 ? (int)threads : cli_sweep_default_threads(&sp, (int)workers);
         st = idm_sweep_execute(&sp, &o, &sr);

@@ -35,6 +35,16 @@ t1=$(date +%s.%N)
 expect "second reproduce exits 0" test "$rc" -eq 0
 expect "second reproduce runs nothing" test "$(json_num "$R/sweep.json" ran)" = 0
 echo "second invocation: $(awk -v a="$(date +%s.%N)" -v b="$t1" "BEGIN{printf \"%.1f\", a - b}") s"
+expect "a complete reproduction is not marked partial" bash -c "! grep -q '^\*\*Partial\*\*' '$rep'"
+# --report-only on a folder with a run missing: a partial report, nothing run
+P="$tmp/P"; cp -r "$R" "$P"
+first=$(ls "$P/runs" | head -1)
+rm -rf "$P/runs/$first"
+"$bin" reproduce --scale tiny --out "$P" --report-only --quiet >/dev/null 2>&1; rc=$?
+expect "report-only exits 0 (got $rc)" test "$rc" -eq 0
+expect "report-only ran nothing" test ! -e "$P/runs/$first"
+expect "report-only marks the report partial" grep -q '^\*\*Partial\*\*: 1 of the 4 main runs' "$P/REPORT.md"
+expect "report-only analysed the 3 others" grep -q "3 analysed" "$P/REPORT.md"
 "$bin" reproduce --scale quick --out "$R" --dry-run >/dev/null 2>"$tmp/err"; rc=$?
 expect "another scale in the same folder refused" test "$rc" -eq 2
 expect "refusal names the folder" grep -q "holds another reproduction" "$tmp/err"

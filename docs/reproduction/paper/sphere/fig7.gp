@@ -1,0 +1,29 @@
+# gnuplot script written by impactdem analyze; run: gnuplot fig7.gp
+set terminal pngcairo size 900,650 enhanced font ',11'
+set output 'fig7.png'
+set datafile separator ','
+set datafile missing 'nan'
+set title "Fig. 7: stopping time master curve" noenhanced
+set key top left box opaque
+set grid
+set xlabel 'v_i/V'
+set ylabel 't_s/{/Symbol t}_z'
+set key bottom left
+set yrange [0:*]
+set cblabel '{/Symbol r}/{/Symbol r}_g'
+set logscale cb
+set palette rgb 33,13,10
+set multiplot
+set arrow 1 from 2, graph 0 to 2, graph 1 nohead dt 3 lc rgb 'gray40'
+plot 'fig7_model.csv' every ::1 using 1:2 with lines lw 2 lc rgb 'black' title 'eq. (4.2), a_z = 1, a_v = 0.8'
+unset arrow 1
+unset title
+set origin 0.45, 0.42
+set size 0.42, 0.36
+set xlabel 'v_i (m/s)'
+set ylabel 't_s (ms)'
+unset colorbox
+set key off
+set yrange [0:*]
+set object 1 rectangle from graph 0,0 to graph 1,1 behind fc rgb 'white' fs solid
+unset multiplot
