@@ -119,8 +119,8 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
 {
     const idm__neighbour *nb = w->nb;
     const uint32_t n = (uint32_t)w->n;
-    double *restrict x = w->x, *restrict y = w->y;
-    double *restrict vx = w->vx, *restrict vy = w->vy;
+    const double *restrict x = w->x, *restrict y = w->y;
+    const double *restrict vx = w->vx, *restrict vy = w->vy;
     const double *restrict r = w->r;
     const double *restrict pk = nb->packed;
     double *restrict fx = w->fx, *restrict fy = w->fy;
@@ -138,8 +138,22 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
     for (uint32_t s = s0; s < s1; s++) {
         const uint32_t i0 = s * IDM__LANES;
         const __mmask8 live = n - i0 >= IDM__LANES ? 0xff : (__mmask8)((1u << (n - i0)) - 1u);
-        const __m512d xi = _mm512_maskz_loadu_pd(live, x + i0), yi = _mm512_maskz_loadu_pd(live, y + i0);
-        const __m512d vxi = _mm512_maskz_loadu_pd(live, vx + i0), vyi = _mm512_maskz_loadu_pd(live, vy + i0);
+        __m512d xi, yi, vxi, vyi;
+        if (fused) { /* inside a call the state is in the records (x, y, vx, vy are stale) */
+            uint32_t own[IDM__LANES];
+            for (uint32_t l = 0; l < IDM__LANES; l++)
+                own[l] = i0 + l < n ? i0 + l : i0;
+            load_records(pk, own, &xi, &yi, &vxi, &vyi);
+            xi = _mm512_maskz_mov_pd(live, xi);
+            yi = _mm512_maskz_mov_pd(live, yi);
+            vxi = _mm512_maskz_mov_pd(live, vxi);
+            vyi = _mm512_maskz_mov_pd(live, vyi);
+        } else {
+            xi = _mm512_maskz_loadu_pd(live, x + i0);
+            yi = _mm512_maskz_loadu_pd(live, y + i0);
+            vxi = _mm512_maskz_loadu_pd(live, vx + i0);
+            vyi = _mm512_maskz_loadu_pd(live, vy + i0);
+        }
         __m512d fxi = zero, fyi = zero;
         for (uint32_t row = row_of[s]; row < row_of[s + 1]; row++) {
             const __m256i j = _mm256_load_si256((const __m256i *)(ej + (size_t)row * IDM__LANES));
@@ -218,10 +232,6 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
         const __m512d ux = _mm512_mul_pd(_mm512_add_pd(_mm512_add_pd(vxi, hax), hax), keep);
         const __m512d uy = _mm512_mul_pd(_mm512_add_pd(_mm512_add_pd(vyi, hay), hay), keep);
         const __m512d nx = _mm512_add_pd(xi, _mm512_mul_pd(dt, ux)), ny = _mm512_add_pd(yi, _mm512_mul_pd(dt, uy));
-        _mm512_mask_storeu_pd(x + i0, live, nx);
-        _mm512_mask_storeu_pd(y + i0, live, ny);
-        _mm512_mask_storeu_pd(vx + i0, live, ux);
-        _mm512_mask_storeu_pd(vy + i0, live, uy);
         store_records(nb->packed_next, i0, n - i0 >= IDM__LANES ? IDM__LANES : n - i0, nx, ny, ux, uy);
         const __m512d ddx = _mm512_sub_pd(nx, _mm512_maskz_loadu_pd(live, nb->x_ref + i0));
         const __m512d ddy = _mm512_sub_pd(ny, _mm512_maskz_loadu_pd(live, nb->y_ref + i0));
@@ -290,8 +300,8 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
 {
     const idm__neighbour *nb = w->nb;
     const uint32_t n = (uint32_t)w->n;
-    double *restrict x = w->x, *restrict y = w->y;
-    double *restrict vx = w->vx, *restrict vy = w->vy;
+    const double *restrict x = w->x, *restrict y = w->y;
+    const double *restrict vx = w->vx, *restrict vy = w->vy;
     const double *restrict r = w->r;
     const double *restrict pk = nb->packed;
     double *restrict fx = w->fx, *restrict fy = w->fy;
@@ -313,8 +323,25 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
             if (i0 >= n)
                 break;
             const uint32_t live = n - i0;
-            const __m256d xi = load4(x, i0, live), yi = load4(y, i0, live);
-            const __m256d vxi = load4(vx, i0, live), vyi = load4(vy, i0, live);
+            __m256d xi, yi, vxi, vyi;
+            if (fused && live >= 4) { /* inside a call the state is in the records */
+                const uint32_t own[4] = {i0, i0 + 1, i0 + 2, i0 + 3};
+                load_records(pk, own, &xi, &yi, &vxi, &vyi);
+            } else if (fused) {
+                double t[4][4] = {{0}};
+                for (uint32_t l = 0; l < live; l++)
+                    for (int c = 0; c < 4; c++)
+                        t[c][l] = pk[4 * ((size_t)i0 + l) + c];
+                xi = _mm256_loadu_pd(t[0]);
+                yi = _mm256_loadu_pd(t[1]);
+                vxi = _mm256_loadu_pd(t[2]);
+                vyi = _mm256_loadu_pd(t[3]);
+            } else {
+                xi = load4(x, i0, live);
+                yi = load4(y, i0, live);
+                vxi = load4(vx, i0, live);
+                vyi = load4(vy, i0, live);
+            }
             __m256d fxi = zero, fyi = zero;
             for (uint32_t row = row_of[s]; row < row_of[s + 1]; row++) {
                 const size_t q = (size_t)row * IDM__LANES + h;
@@ -390,10 +417,6 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
             const __m256d uy = _mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(vyi, hay), hay), keep);
             const __m256d nx = _mm256_add_pd(xi, _mm256_mul_pd(dt, ux));
             const __m256d ny = _mm256_add_pd(yi, _mm256_mul_pd(dt, uy));
-            store4(x, i0, live, nx);
-            store4(y, i0, live, ny);
-            store4(vx, i0, live, ux);
-            store4(vy, i0, live, uy);
             store_records(nb->packed_next, i0, live, nx, ny, ux, uy);
             const __m256d ddx = _mm256_sub_pd(nx, load4(nb->x_ref, i0, live));
             const __m256d ddy = _mm256_sub_pd(ny, load4(nb->y_ref, i0, live));
@@ -419,8 +442,8 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
 {
     const idm__neighbour *nb = w->nb;
     const uint32_t n = (uint32_t)w->n;
-    double *restrict x = w->x, *restrict y = w->y;
-    double *restrict vx = w->vx, *restrict vy = w->vy;
+    const double *restrict x = w->x, *restrict y = w->y;
+    const double *restrict vx = w->vx, *restrict vy = w->vy;
     const double *restrict r = w->r, *restrict pk = nb->packed;
     double *restrict fx = w->fx, *restrict fy = w->fy;
     const uint32_t *restrict row_of = nb->slice_row, *restrict ej = nb->ell_j;
@@ -435,7 +458,10 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
             const uint32_t i = s * IDM__LANES + l;
             if (i >= n)
                 break;
-            const double xi = x[i], yi = y[i], vxi = vx[i], vyi = vy[i], ri = r[i];
+            /* inside a call the state is in the records (x, y, vx, vy are stale) */
+            const double *own = pk + 4 * (size_t)i;
+            const double xi = fused ? own[0] : x[i], yi = fused ? own[1] : y[i];
+            const double vxi = fused ? own[2] : vx[i], vyi = fused ? own[3] : vy[i], ri = r[i];
             double fxi = 0.0, fyi = 0.0;
             for (uint32_t row = row_of[s]; row < row_of[s + 1]; row++) {
                 const size_t q = (size_t)row * IDM__LANES + l;
@@ -486,10 +512,6 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
             const double ux = ((vxi + k_.hdt * ax) + k_.hdt * ax) * k_.keep;
             const double uy = ((vyi + k_.hdt * ay) + k_.hdt * ay) * k_.keep;
             const double nx = xi + k_.dt * ux, ny = yi + k_.dt * uy;
-            x[i] = nx;
-            y[i] = ny;
-            vx[i] = ux;
-            vy[i] = uy;
             double *rec = nb->packed_next + 4 * (size_t)i;
             rec[0] = nx;
             rec[1] = ny;
@@ -570,7 +592,8 @@ static void projectile_pass(idm_world *w, const bool clamp, const bool fused)
     }
     for (int q = 0; q < nb->proj_n; q++) {
         const uint32_t j = nb->proj_j[q];
-        const double dx = p->x - w->x[j], dy = p->y - w->y[j], rs = p->r + w->r[j];
+        const double *g = nb->packed + 4 * (size_t)j; /* the records: current in both passes */
+        const double dx = p->x - g[0], dy = p->y - g[1], rs = p->r + w->r[j];
         const double d2 = dx * dx + dy * dy;
         if (d2 >= rs * rs)
             continue;
@@ -578,7 +601,7 @@ static void projectile_pass(idm_world *w, const bool clamp, const bool fused)
         const double nx = dx * inv, ny = dy * inv, ov = rs - dist;
         if (!(ov > 0.0))
             continue; /* d2 < rs^2 rounded to dist >= rs */
-        const double rate = (w->vx[j] - p->vx) * nx + (w->vy[j] - p->vy) * ny;
+        const double rate = (g[2] - p->vx) * nx + (g[3] - p->vy) * ny;
         const double f = idm_contact_force(nb->proj_k[q], gamma, ov, rate, clamp);
         max_ov = ov > max_ov ? ov : max_ov;
         pfx += f * nx;
@@ -618,6 +641,21 @@ void idm__records_refresh(idm_world *w)
     nb->packed_fresh = true;
 }
 
+void idm__records_unpack(idm_world *w)
+{
+    idm__neighbour *nb = w->nb;
+    if (!nb->state_in_records)
+        return;
+    const double *restrict rec = nb->packed;
+    for (int i = 0; i < w->n; i++) {
+        w->x[i] = rec[4 * i];
+        w->y[i] = rec[4 * i + 1];
+        w->vx[i] = rec[4 * i + 2];
+        w->vy[i] = rec[4 * i + 3];
+    }
+    nb->state_in_records = false;
+}
+
 void idm__forces_compute(idm_world *w)
 {
     /* the records are written by the kick/drift sweep and the fused step;
@@ -651,6 +689,7 @@ double idm__forces_step(idm_world *w, long *nonfinite)
     nb->packed = nb->packed_next;
     nb->packed_next = t;
     nb->packed_fresh = true;
+    nb->state_in_records = true; /* x, y, vx, vy are stale until idm__records_unpack */
     double max_d2 = 0.0;
     long bad = 0;
     for (int k = 0; k < nb->nthreads; k++) {

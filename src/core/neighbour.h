@@ -55,6 +55,8 @@ struct idm__neighbour {
     double *packed_next;   /* the fused step writes the new records here (the
                             * neighbours still read the old), then swaps    */
     bool packed_fresh;     /* packed matches x, y, vx, vy                    */
+    bool state_in_records; /* after fused steps: the records are the state and
+                            * x, y, vx, vy stale (idm__records_unpack)      */
     uint8_t *proj_slice;   /* fused step: slices holding a projectile contact,
                             * whose fx, fy then carry that force             */
     uint32_t *tslice;      /* nthreads + 1: slice range of each thread        */
@@ -86,10 +88,14 @@ void idm__forces_compute(idm_world *w);
  * separate sweep in world.c, so trajectories are bit for bit those of
  * force pass + sweep). fx, fy are left stale; the projectile's force is
  * set but it is not moved. Returns the largest squared displacement since
- * the last rebuild; counts non-finite new positions. */
+ * the last rebuild; counts non-finite new positions. The new state is in
+ * the records only (state_in_records): x, y, vx, vy are neither read nor
+ * written, 64 bytes per grain and step less to move. */
 double idm__forces_step(idm_world *w, long *nonfinite);
 
 /* Make the records match x, y, vx, vy if they do not. */
 void idm__records_refresh(idm_world *w);
+/* After fused steps: copy the records back into x, y, vx, vy. */
+void idm__records_unpack(idm_world *w);
 
 #endif

@@ -261,9 +261,10 @@ static idm_status ensure_fresh_lists(idm_world *w)
  * forces at the current positions. The first step of a call uses the
  * forces already computed (the separate sweep, kick_drift); every later one
  * computes them and integrates in the same pass (idm__forces_step), one
- * sweep over memory instead of two; the call ends with a force pass at the
- * final positions, so that the world is left as the separate scheme leaves
- * it, bit for bit (tests/test_fused.c). */
+ * sweep over memory instead of two, on the records alone (x, y, vx, vy
+ * are brought up to date at rebuilds and at the end); the call ends with a
+ * force pass at the final positions, so that the world is left as the
+ * separate scheme leaves it, bit for bit (tests/test_fused.c). */
 idm_status idm_world_advance(idm_world *w, uint64_t steps)
 {
     if (!w->nb->valid || w->step == 0) {
@@ -284,6 +285,8 @@ idm_status idm_world_advance(idm_world *w, uint64_t steps)
         } else {
             /* the kick is pending from the previous step */
             double t0 = idm_clock_seconds();
+            if (!w->nb->valid)
+                idm__records_unpack(w); /* the rebuild sorts x, y, vx, vy */
             idm_status st = ensure_fresh_lists(w);
             if (st != IDM_OK)
                 return st;
@@ -292,8 +295,10 @@ idm_status idm_world_advance(idm_world *w, uint64_t steps)
             w->timers.neighbour += t1 - t0;
             w->timers.force += idm_clock_seconds() - t1;
             st = check_overlap(w); /* of the positions the step started from */
-            if (st != IDM_OK)
+            if (st != IDM_OK) {
+                idm__records_unpack(w);
                 return st;
+            }
         }
         double pd = 0.0;
         if (p->active) {
@@ -308,6 +313,7 @@ idm_status idm_world_advance(idm_world *w, uint64_t steps)
         w->time += dt;
         w->step++;
         if (nonfinite) {
+            idm__records_unpack(w);
             w->nb->valid = false; /* let check_state name the grain */
             idm_status st = check_state(w);
             return st != IDM_OK ? st : idm_fail(IDM_ERR_UNSTABLE, "non-finite state at step %llu", (unsigned long long)w->step);
@@ -317,6 +323,7 @@ idm_status idm_world_advance(idm_world *w, uint64_t steps)
         if (2.0 * gd > skin || gd + pd > skin)
             w->nb->valid = false;
     }
+    idm__records_unpack(w);
     return steps > 0 ? idm_world_compute_forces(w) : IDM_OK;
 }
 
