@@ -651,6 +651,10 @@ static int worker_loop(exec_ctx *c, bool claims)
                 done++;
             else if (c->outcome[k] == OUT_FAILED)
                 failed++;
+            /* back to the top: the earliest run still free comes next, so a
+             * worker that has just prepared a later bed still finishes the
+             * cheaper series first (claims make a rescan cheap) */
+            const int next_q = claims ? -1 : q;
             if (!claims) { /* one process (or one rank): it knows the whole picture of its share */
                 int d, f, r, rem;
                 count_progress(c, false, &d, &f, &r, &rem);
@@ -669,6 +673,7 @@ static int worker_loop(exec_ctx *c, bool claims)
                     progress_line(c, d, f, 0, rem);
                 }
             }
+            q = next_q;
         }
         /* another worker is preparing a bed that runs left here need */
         if (!waiting || stop || sweep_signal)
