@@ -178,17 +178,24 @@ static idm_status check_state(const idm_world *w)
     return IDM_OK;
 }
 
+/* Rebuild the lists if a grain may have closed a skin since the last
+ * build; the rebuild checks and sorts x, y, vx, vy, so they are first
+ * brought up to date from the records (a no-op outside fused steps). */
+static idm_status ensure_fresh_lists(idm_world *w)
+{
+    if (w->nb->valid)
+        return IDM_OK;
+    idm__records_unpack(w);
+    idm_status st = check_state(w);
+    return st != IDM_OK ? st : idm__neighbour_rebuild(w);
+}
+
 idm_status idm_world_compute_forces(idm_world *w)
 {
     double t0 = idm_clock_seconds();
-    if (!w->nb->valid) {
-        idm_status st = check_state(w);
-        if (st != IDM_OK)
-            return st;
-        st = idm__neighbour_rebuild(w);
-        if (st != IDM_OK)
-            return st;
-    }
+    idm_status st = ensure_fresh_lists(w);
+    if (st != IDM_OK)
+        return st;
     double t1 = idm_clock_seconds();
     idm__forces_compute(w);
     double t2 = idm_clock_seconds();
@@ -248,15 +255,6 @@ static void projectile_kick(idm_world *w, double h)
     p->vy += h * (p->fy * p->inv_m - w->params.integration.gravity);
 }
 
-/* Rebuild the lists if a grain may have closed a skin since the last build. */
-static idm_status ensure_fresh_lists(idm_world *w)
-{
-    if (w->nb->valid)
-        return IDM_OK;
-    idm_status st = check_state(w);
-    return st != IDM_OK ? st : idm__neighbour_rebuild(w);
-}
-
 /* A step is kick (closing the deferred half kick), kick, drift with the
  * forces at the current positions. The first step of a call uses the
  * forces already computed (the separate sweep, kick_drift); every later one
@@ -285,8 +283,6 @@ idm_status idm_world_advance(idm_world *w, uint64_t steps)
         } else {
             /* the kick is pending from the previous step */
             double t0 = idm_clock_seconds();
-            if (!w->nb->valid)
-                idm__records_unpack(w); /* the rebuild sorts x, y, vx, vy */
             idm_status st = ensure_fresh_lists(w);
             if (st != IDM_OK)
                 return st;
