@@ -146,6 +146,39 @@ static void resume_equals_uninterrupted(void **state)
     free(tb);
 }
 
+/* A checkpoint is a whole world: resuming it for a run given another bed
+ * (a plan whose bed rules changed) must be refused, not reported as run on
+ * the new bed. */
+static void resume_on_another_bed_is_refused(void **state)
+{
+    (void)state;
+    char dir[300];
+    snprintf(dir, sizeof dir, "%s/other_bed", root);
+    idm_impact_options o = {.out_dir = dir, .quiet = true, .stop_at_step = 20000};
+    idm_impact_result r;
+    assert_int_equal(idm_impact_run(&params, &bed, &o, &r), IDM_ERR_INTERRUPTED);
+    idm_bed smaller;
+    assert_int_equal(idm_bed_alloc(&smaller, bed.n - 1), IDM_OK);
+    smaller.width = bed.width;
+    smaller.box_height = bed.box_height;
+    smaller.params = bed.params;
+    for (int i = 0; i < bed.n - 1; i++) {
+        smaller.x[i] = bed.x[i];
+        smaller.y[i] = bed.y[i];
+        smaller.r[i] = bed.r[i];
+        smaller.m[i] = bed.m[i];
+        smaller.id[i] = (uint32_t)i;
+    }
+    o.stop_at_step = 0;
+    o.resume = true;
+    assert_int_equal(idm_impact_run(&params, &smaller, &o, &r), IDM_ERR_CONFIG);
+    if (!strstr(idm_last_error(), "belongs to another bed"))
+        fail_msg("message: %s", idm_last_error());
+    /* the checkpoint is still there for the right bed */
+    assert_int_equal(idm_impact_run(&params, &bed, &o, &r), IDM_OK);
+    idm_bed_free(&smaller);
+}
+
 static void guard_time_step_too_large(void **state)
 {
     (void)state;
@@ -198,7 +231,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(maximum_of_synthetic_series), cmocka_unit_test(realised_speed_and_summary),
-        cmocka_unit_test(resume_equals_uninterrupted), cmocka_unit_test(guard_time_step_too_large),
+        cmocka_unit_test(resume_equals_uninterrupted),
+        cmocka_unit_test(resume_on_another_bed_is_refused), cmocka_unit_test(guard_time_step_too_large),
         cmocka_unit_test(guard_grain_outside_box),     cmocka_unit_test(guard_non_finite),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

@@ -197,6 +197,80 @@ static void min_width_shares_a_bed(void **st)
     unlink(path);
 }
 
+/* The bed height a run needs, restated from docs/sweeps.md */
+static double height_needed(const idm_sweep_run *r, double margin, double min_factor)
+{
+    return fmax(r->delta_estimate + margin * r->d, min_factor * r->d);
+}
+
+static double up_to_half_mm(double h)
+{
+    return ceil(h * 2000.0 - 1e-6) / 2000.0;
+}
+
+static void height_tiers_split_a_deep_bed(void **st)
+{
+    (void)st;
+    const char *grid = "[sweep.light]\nd = 0.02\nrho_ratio = 0.5\nvi_over_V = 1\n"
+                       "[sweep.mid]\nd = 0.02\nrho_ratio = 2\nvi_over_V = 2\n"
+                       "[sweep.heavy]\nd = 0.02\nrho_ratio = 6\nvi_over_V = 6\n";
+    char text[512];
+    idm_sweep_plan one, three;
+    snprintf(text, sizeof text, "%s", grid);
+    const char *path = write_plan(text);
+    assert_int_equal(idm_sweep_plan_load(path, &one), IDM_OK);
+    assert_int_equal(one.n_beds, 1);
+    snprintf(text, sizeof text, "%s[bed]\nheight_tiers = 3\n", grid);
+    path = write_plan(text);
+    assert_int_equal(idm_sweep_plan_load(path, &three), IDM_OK);
+    assert_int_equal(three.n_runs, 3);
+    /* the needs (delta_est + 1.5 d, at least 2 d) are about 40.1, 85.6 and
+     * 338.3 mm: with H the deepest, 40.1 <= H/4, H/4 < 85.6 <= H/2, so one
+     * run per tier, each bed as deep as its run needs */
+    assert_int_equal(three.n_beds, 3);
+    const double H = height_needed(&three.runs[2], 1.5, 2.0);
+    assert_true(fabs(one.beds[0].height - up_to_half_mm(H)) < 1e-12);
+    for (int i = 0; i < 3; i++) {
+        const idm_sweep_run *r = &three.runs[i];
+        const idm_sweep_bed *b = &three.beds[r->bed];
+        const double need = height_needed(r, 1.5, 2.0);
+        assert_true(fabs(b->height - up_to_half_mm(need)) < 1e-12);
+        assert_int_equal(b->n_runs, 1);
+        assert_true(fabs(b->width - 0.16) < 1e-12);
+        assert_true(r->cost < one.runs[i].cost || i == 2);
+    }
+    assert_true(height_needed(&three.runs[0], 1.5, 2.0) <= H / 4);
+    assert_true(height_needed(&three.runs[1], 1.5, 2.0) > H / 4);
+    assert_true(height_needed(&three.runs[1], 1.5, 2.0) <= H / 2);
+    assert_string_equal(three.beds[three.runs[2].bed].tag, "w160_h338.5_s1");
+    idm_sweep_plan_free(&one);
+    idm_sweep_plan_free(&three);
+    unlink(path);
+}
+
+static void height_tiers_that_round_together_are_one_bed(void **st)
+{
+    (void)st;
+    /* needs = 20 d (margin 0, slow throws): 81.1, 81.4 and 324.8 mm, H/4 =
+     * 81.2 mm: the first is in tier 2, the second in tier 1, and both round
+     * up to 81.5 mm, so they must share one bed */
+    const char *path = write_plan("[sweep]\nd = 0.004055, 0.00407, 0.01624\nrho_ratio = 1\nvi = 0.2\n"
+                                  "[bed]\nmin_width = 0.14\nmargin_factor = 0\nmin_height_factor = 20\n"
+                                  "height_tiers = 3\n");
+    idm_sweep_plan plan;
+    assert_int_equal(idm_sweep_plan_load(path, &plan), IDM_OK);
+    assert_int_equal(plan.n_runs, 3);
+    for (int i = 0; i < 3; i++)
+        assert_true(plan.runs[i].delta_estimate < 20 * plan.runs[i].d);
+    assert_int_equal(plan.n_beds, 2);
+    assert_int_equal(plan.runs[0].bed, plan.runs[1].bed);
+    assert_int_equal(plan.beds[plan.runs[0].bed].n_runs, 2);
+    assert_string_equal(plan.beds[plan.runs[0].bed].tag, "w140_h81.5_s1");
+    assert_string_equal(plan.beds[plan.runs[2].bed].tag, "w140_h325_s1");
+    idm_sweep_plan_free(&plan);
+    unlink(path);
+}
+
 static void refusals_name_file_and_line(void **st)
 {
     (void)st;
@@ -213,6 +287,9 @@ static void refusals_name_file_and_line(void **st)
     expect_refused("\n[sweep.a]\nrho_ratio = 1\nvi = 1\n", ":2: [sweep.a]: d (projectile diameters, m) is required");
     expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\nvi_over_V = 2\n", "give exactly one of vi");
     expect_refused("[contact]\ngamma = 0.1\n", "no [sweep] section");
+    expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\n[bed]\nheight_tiers = 0\n",
+                   ":6: bed.height_tiers = '0' must be a whole number from 1 to 16");
+    expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\n[bed]\nheight_tiers = 2.5\n", "height_tiers = '2.5'");
     expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\n[impact]\ndiameter = 0.03\n",
                    ":6: impact.diameter cannot be set in a plan");
     expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\n[bed]\nseed = 3\n", ":6: bed.seed cannot be set in a plan");
@@ -241,6 +318,8 @@ int main(void)
         cmocka_unit_test(effective_ratio_of_mass_models),
         cmocka_unit_test(plan_expands_in_order),
         cmocka_unit_test(min_width_shares_a_bed),
+        cmocka_unit_test(height_tiers_split_a_deep_bed),
+        cmocka_unit_test(height_tiers_that_round_together_are_one_bed),
         cmocka_unit_test(refusals_name_file_and_line),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

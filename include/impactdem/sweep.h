@@ -12,6 +12,7 @@
  *     [bed]
  *     width_factor = 8             ; bed width = max(width_factor d, min_width)
  *     margin_factor = 1.5          ; bed height = max(delta_est + margin d, min_height_factor d)
+ *     height_tiers = 1             ; up to this many bed heights per (width, seed)
  *     [contact] ... [integration] ... [impact] ... [mass] ... [material] ... [bed] ...
  *
  * Every series is the grid d x rho_ratio x vi x x0 x seeds; runs are listed
@@ -22,11 +23,16 @@
  * file:line. The keys the sweep sets itself (impact.diameter, density_ratio,
  * impact_speed, x0; bed.width, height, grains, seed) are refused too.
  *
- * Beds: one bed per (width, seed): with width = width_factor d each d has
- * its own bed; diameters whose width is raised to min_width share one. Its
- * height is the largest, over the runs sharing it, of
- *     max(delta_est + margin_factor d, min_height_factor d),
- * rounded up to 0.5 mm, where delta_est is eq. (2.1) of the paper solved for
+ * Beds: one bed per (width, seed) and height tier: with width =
+ * width_factor d each d has its own beds; diameters whose width is raised
+ * to min_width share them. A run needs the height
+ *     max(delta_est + margin_factor d, min_height_factor d);
+ * with height_tiers = T, tier k < T takes the runs whose need is at most
+ * H / 2^k (H the deepest need of the width and seed) and above H / 2^(k+1),
+ * the last tier all below, and each bed's height is the largest need of its
+ * runs, rounded up to 0.5 mm. A run so costs in proportion to its own depth
+ * rather than the deepest run's, for one more bed per tier. delta_est is
+ * eq. (2.1) of the paper solved for
  * delta (idm_sweep_depth_estimate), capped by the depth reachable within
  * impact.max_time. Grains: the count that fills width x height at phi = 0.83.
  *
@@ -70,12 +76,15 @@ typedef struct idm_sweep_rules {
     double min_width;         /* m (0)                                       */
     double margin_factor;     /* extra depth below delta_est, units of d (1.5) */
     double min_height_factor; /* smallest bed height, units of d (2)         */
+    int height_tiers;         /* beds per (width, seed), each at most half as
+                               * deep as the one above (1: a single bed)     */
 } idm_sweep_rules;
 
 typedef struct idm_sweep_bed {
     char tag[64];             /* file DIR/beds/bed-<tag>.h5                  */
     double width, height;     /* m                                           */
     uint64_t seed;
+    int tier;                 /* height tier, 0 the deepest (height_tiers)   */
     int grains;
     int n_runs;
     double deepest;           /* largest delta_est of its runs, m            */

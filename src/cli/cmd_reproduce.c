@@ -61,6 +61,10 @@ static const char PAPER_MAIN[] =
     "d = 0.02\n"
     "rho_ratio = 6\n"
     "vi_over_V = 0.3, 1, 2, 4, 6\n"
+    "[bed]\n"
+    "; d = 20 and 30 mm carry density ratios up to 6 and 4, whose beds are over 30 cm deep: the\n"
+    "; light runs go on beds of a half and a quarter of that depth (20 % of the campaign's cost)\n"
+    "height_tiers = 3\n"
     "[impact]\n"
     "checkpoint_minutes = 10\n";
 
@@ -479,9 +483,11 @@ static void put_config(FILE *f, const idm_sweep_plan *plan)
     fprintf(f, "- Integration: velocity Verlet, dt = %g s, g = %g m/s^2.\n", p->integration.dt, p->integration.gravity);
     fprintf(f, "- Beds: grains uniform in [%g, %g] d_g, d_g = %g mm, rho_g = %g kg/m^3, sedimented (docs/bed.md); "
                "width = max(%g d, %g m), height = max(delta_est + %g d, %g d) with delta_est from eq. (2.1) of the "
-               "paper (docs/sweeps.md).\n",
+               "paper, in up to %d height tier%s per width (docs/sweeps.md); each run's `summary.json` names its "
+               "bed.\n",
             p->bed.diameter_min, p->bed.diameter_max, 1e3 * dg, p->material.grain_density, plan->rules.width_factor,
-            plan->rules.min_width, plan->rules.margin_factor, plan->rules.min_height_factor);
+            plan->rules.min_width, plan->rules.margin_factor, plan->rules.min_height_factor, plan->rules.height_tiers,
+            plan->rules.height_tiers == 1 ? "" : "s");
     fprintf(f, "- Runs: the projectile starts %g d_g above the first grain below it at x0 with the speed gravity turns "
                "into v_i at contact; stop when the maximum depth has not changed for %g s and |v| < %g m/s, or at "
                "%g s after contact.\n\n",

@@ -254,6 +254,15 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
         st = idm__checkpoint_load(path_ckpt, p, &w, &rs);
         if (st != IDM_OK)
             return st;
+        if (w->n != bed->n || w->width != bed->width) {
+            /* the checkpoint is a whole world: resumed on it, the run would
+             * be reported as run on a bed it never saw */
+            idm_status e = idm_fail(IDM_ERR_CONFIG, "checkpoint '%s' holds %d grains in a %g m box, the bed of this "
+                                    "run %d grains in %g m: it belongs to another bed", path_ckpt, w->n, w->width,
+                                    bed->n, bed->width);
+            idm_world_destroy(w);
+            return e;
+        }
         /* drop rows written after the checkpoint, reload the rest */
         if (truncate(path_series, (off_t)rs.series_bytes) != 0) {
             idm_world_destroy(w);

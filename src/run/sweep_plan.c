@@ -32,6 +32,7 @@ void idm_sweep_rules_default(idm_sweep_rules *r)
     r->min_width = 0.0;
     r->margin_factor = 1.5;
     r->min_height_factor = 2.0;
+    r->height_tiers = 1;
 }
 
 /* ---------------------------------------------------------------- values */
@@ -370,6 +371,21 @@ static idm_status engine_entry(plan_ctx *ctx, const char *section, const char *n
         if (strcmp(section, REFUSED[i][0]) == 0 && strcmp(name, REFUSED[i][1]) == 0)
             return idm_fail(IDM_ERR_CONFIG, "%s: %s.%s cannot be set in a plan: %s", where, section, name,
                             REFUSED[i][2]);
+    if (strcmp(section, "bed") == 0 && strcmp(name, "height_tiers") == 0) {
+        idm_status st = note_key(ctx, section, name, where);
+        if (st != IDM_OK)
+            return st;
+        char *end;
+        errno = 0;
+        long v = strtol(value, &end, 10);
+        while (*end == ' ' || *end == '\t')
+            end++;
+        if (end == value || *end || errno || v < 1 || v > 16)
+            return idm_fail(IDM_ERR_CONFIG, "%s: bed.height_tiers = '%s' must be a whole number from 1 to 16", where,
+                            value);
+        ctx->plan->rules.height_tiers = (int)v;
+        return IDM_OK;
+    }
     if (strcmp(section, "bed") == 0) {
         struct { const char *key; double *field; double min; bool exclusive; double max; } rules[] = {
             {"width_factor", &ctx->plan->rules.width_factor, 1, false, 1000},
@@ -557,19 +573,26 @@ static idm_status expand(plan_ctx *ctx, idm_sweep_plan *plan)
     return IDM_OK;
 }
 
-/* Beds: one per (width, seed); the height serves the deepest of its runs. */
+/* Beds: one per (width, seed) and height tier (idm_sweep_rules); a bed's
+ * height serves the deepest of its runs. */
 static idm_status assign_beds(idm_sweep_plan *plan)
 {
     const idm_params *p = &plan->params;
     const idm_sweep_rules *ru = &plan->rules;
     const double g = p->integration.gravity, T = p->impact.max_time;
-    plan->beds = calloc((size_t)plan->n_runs, sizeof *plan->beds);
-    if (!plan->beds)
+    const int n = plan->n_runs;
+    plan->beds = calloc((size_t)n, sizeof *plan->beds);
+    double *height = calloc((size_t)n, sizeof *height);
+    double *need = calloc((size_t)n, sizeof *need), *width = calloc((size_t)n, sizeof *width);
+    double *deepest_need = calloc((size_t)n, sizeof *deepest_need);
+    if (!plan->beds || !height || !need || !width || !deepest_need) {
+        free(height);
+        free(need);
+        free(width);
+        free(deepest_need);
         return idm_fail(IDM_ERR_MEMORY, "out of memory for the beds of %s", plan->path);
-    double *height = calloc((size_t)plan->n_runs, sizeof *height);
-    if (!height)
-        return idm_fail(IDM_ERR_MEMORY, "out of memory for the beds of %s", plan->path);
-    for (int i = 0; i < plan->n_runs; i++) {
+    }
+    for (int i = 0; i < n; i++) {
         idm_sweep_run *r = &plan->runs[i];
         const double r_eff = idm_sweep_effective_ratio(p, r->d, r->rho_ratio);
         double delta = idm_sweep_depth_estimate(r->d, r_eff, r->vi, g);
@@ -578,26 +601,65 @@ static idm_status assign_beds(idm_sweep_plan *plan)
             delta = reach;
         r->delta_estimate = delta;
         r->sim_time = run_sim_time(p, r->d, r_eff, r->vi);
-        double width = floor(fmax(ru->width_factor * r->d, ru->min_width) * 1e4 + 0.5) / 1e4; /* 0.1 mm */
-        double need = fmax(delta + ru->margin_factor * r->d, ru->min_height_factor * r->d);
+        width[i] = floor(fmax(ru->width_factor * r->d, ru->min_width) * 1e4 + 0.5) / 1e4; /* 0.1 mm */
+        need[i] = fmax(delta + ru->margin_factor * r->d, ru->min_height_factor * r->d);
+    }
+    /* the deepest need of each (width, seed) sets the tiers' bounds */
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++)
+            if (width[j] == width[i] && plan->runs[j].seed == plan->runs[i].seed)
+                deepest_need[i] = fmax(deepest_need[i], need[j]);
+    for (int i = 0; i < n; i++) {
+        idm_sweep_run *r = &plan->runs[i];
+        int tier = 0;
+        while (tier + 1 < ru->height_tiers && need[i] <= deepest_need[i] / ldexp(1.0, tier + 1))
+            tier++;
         int b = -1;
         for (int k = 0; k < plan->n_beds; k++)
-            if (plan->beds[k].width == width && plan->beds[k].seed == r->seed)
+            if (plan->beds[k].width == width[i] && plan->beds[k].seed == r->seed && plan->beds[k].tier == tier)
                 b = k;
         if (b < 0) {
             b = plan->n_beds++;
-            plan->beds[b].width = width;
+            plan->beds[b].width = width[i];
             plan->beds[b].seed = r->seed;
+            plan->beds[b].tier = tier;
         }
         idm_sweep_bed *bed = &plan->beds[b];
         r->bed = b;
         bed->n_runs++;
-        height[b] = fmax(height[b], need);
-        bed->deepest = fmax(bed->deepest, delta);
+        height[b] = fmax(height[b], need[i]);
+        bed->deepest = fmax(bed->deepest, r->delta_estimate);
+    }
+    free(need);
+    free(width);
+    free(deepest_need);
+    for (int k = 0; k < plan->n_beds; k++)
+        height[k] = ceil(height[k] * 2000.0 - 1e-6) / 2000.0; /* up to 0.5 mm */
+    /* two tiers whose heights round to the same 0.5 mm are one bed */
+    for (int k = 1; k < plan->n_beds; k++) {
+        idm_sweep_bed *bk = &plan->beds[k];
+        for (int q = 0; q < k; q++) {
+            idm_sweep_bed *bq = &plan->beds[q];
+            if (bq->width != bk->width || bq->seed != bk->seed || height[q] != height[k])
+                continue;
+            bq->n_runs += bk->n_runs;
+            bq->deepest = fmax(bq->deepest, bk->deepest);
+            bq->tier = bq->tier < bk->tier ? bq->tier : bk->tier;
+            for (int i = 0; i < plan->n_runs; i++)
+                if (plan->runs[i].bed == k)
+                    plan->runs[i].bed = q;
+                else if (plan->runs[i].bed > k)
+                    plan->runs[i].bed--;
+            memmove(bk, bk + 1, (size_t)(plan->n_beds - k - 1) * sizeof *bk);
+            memmove(height + k, height + k + 1, (size_t)(plan->n_beds - k - 1) * sizeof *height);
+            plan->n_beds--;
+            k--;
+            break;
+        }
     }
     for (int k = 0; k < plan->n_beds; k++) {
         idm_sweep_bed *bed = &plan->beds[k];
-        bed->height = ceil(height[k] * 2000.0 - 1e-6) / 2000.0; /* up to 0.5 mm */
+        bed->height = height[k];
         bed->grains = idm_prepare_grains_for_height(p, bed->width, bed->height, IDM_SWEEP_PACKING);
         bed->cost = (double)bed->grains * bed_prep_steps(bed->height);
         snprintf(bed->tag, sizeof bed->tag, "w%.6g_h%.6g_s%llu", 1e3 * bed->width, 1e3 * bed->height,
@@ -691,8 +753,9 @@ void idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, doubl
         fprintf(out, " (%d duplicate runs listed once)", plan->n_duplicates);
     fprintf(out, "\n  mass model %s, dt %g s, impact.max_time %g s, stop_hold %g s\n", idm_mass_model_name(p->mass.model),
             p->integration.dt, p->impact.max_time, p->impact.stop_hold);
-    fprintf(out, "  bed rules: width = max(%g d, %g m), height = max(delta_est + %g d, %g d)\n",
-            plan->rules.width_factor, plan->rules.min_width, plan->rules.margin_factor, plan->rules.min_height_factor);
+    fprintf(out, "  bed rules: width = max(%g d, %g m), height = max(delta_est + %g d, %g d), %d height tier%s\n",
+            plan->rules.width_factor, plan->rules.min_width, plan->rules.margin_factor, plan->rules.min_height_factor,
+            plan->rules.height_tiers, plan->rules.height_tiers == 1 ? "" : "s");
     fprintf(out, "\nbeds (%s/beds/bed-<tag>.h5):\n  %-28s %9s %9s %8s %5s %10s %11s %s\n", out_dir ? out_dir : "DIR",
             "tag", "width/mm", "height/mm", "grains", "runs", "deepest/mm", "prep steps", out_dir ? "state" : "");
     for (int k = 0; k < plan->n_beds; k++) {
