@@ -73,6 +73,7 @@ typedef struct exec_ctx {
     int *bed_state; /* per bed: 0 unknown, 1 reused, 2 prepared, 3 failed */
     bool *bed_known; /* per bed: checked or prepared (by this or another worker) */
     int *order;     /* execution order of the runs (local sweeps: bed by bed) */
+    const bool *bed_at_start; /* per bed: its file existed when the sweep began */
     double t_start, t_runs;
     double cost_done;   /* estimated particle-steps of the runs finished here */
     int finished_here;
@@ -401,10 +402,47 @@ static double remaining_cost(const exec_ctx *c)
     return s;
 }
 
+static bool bed_file_exists(const exec_ctx *c, int b)
+{
+    char p[4096], name[96];
+    snprintf(name, sizeof name, "bed-%s", c->plan->beds[b].tag);
+    path_of(p, sizeof p, c, "beds", name, ".h5");
+    return exists(p);
+}
+
+/* Local sweeps prepare beds while runs go on, so the time so far holds bed
+ * preparations and what is left holds the beds still to prepare: both
+ * enter the ETA at their estimated cost (under MPI the beds are made
+ * before the runs' clock starts). */
+static void bed_costs(const exec_ctx *c, double *done, double *todo)
+{
+    *done = *todo = 0;
+    if (c->size > 1 || !c->bed_at_start)
+        return;
+    for (int b = 0; b < c->plan->n_beds; b++) {
+        if (c->bed_at_start[b])
+            continue;
+        if (bed_file_exists(c, b)) {
+            *done += c->plan->beds[b].cost;
+            continue;
+        }
+        for (int k = 0; k < c->plan->n_runs; k++)
+            if (c->plan->runs[k].bed == b && c->action[k] >= ACT_RUN && !run_has(c, k, "/summary.json") &&
+                !run_has(c, k, "/failed.json")) {
+                *todo += c->plan->beds[b].cost;
+                break;
+            }
+    }
+}
+
 static void eta_text(const exec_ctx *c, double remaining, char *out, size_t size)
 {
+    double beds_done, beds_todo;
+    bed_costs(c, &beds_done, &beds_todo);
+    remaining += beds_todo;
+    const double cost_done = c->cost_done + beds_done;
     double elapsed = idm_clock_seconds() - c->t_runs;
-    double rate = c->cost_done > 0 && elapsed > 0 ? c->cost_done / elapsed
+    double rate = c->cost_done > 0 && elapsed > 0 ? cost_done / elapsed
                                                   : 1e9 / (c->o->ns_per_step > 0 ? c->o->ns_per_step
                                                                                 : IDM_SWEEP_NS_PER_STEP);
     double eta = remaining / rate;
@@ -1039,6 +1077,7 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
         path_of(p, sizeof p, &c, "beds", name, ".h5");
         had[i] = exists(p);
     }
+    c.bed_at_start = had;
     if (st == IDM_OK && c.size > 1) {
         bool *needed = calloc((size_t)plan->n_beds, sizeof *needed);
         if (!needed) {
