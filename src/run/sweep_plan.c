@@ -737,6 +737,25 @@ static bool file_exists(const char *dir, const char *sub, const char *name, cons
     return stat(path, &sb) == 0;
 }
 
+/* The bed tag a finished run's summary.json names ("" if unreadable): a run
+ * done under other bed rules keeps the bed it ran on. */
+static void done_on_bed(const char *dir, const char *name, char *tag, size_t size)
+{
+    char path[4096], text[8192];
+    tag[0] = '\0';
+    snprintf(path, sizeof path, "%s/runs/%s/summary.json", dir, name);
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return;
+    size_t len = fread(text, 1, sizeof text - 1, f);
+    fclose(f);
+    text[len] = '\0';
+    const char *b = strstr(text, "/bed-");
+    const char *e = b ? strstr(b, ".h5\"") : NULL;
+    if (b && e && (size_t)(e - b - 5) < size)
+        snprintf(tag, size, "%.*s", (int)(e - b - 5), b + 5);
+}
+
 static void print_hours(FILE *out, const char *what, double steps, double ns)
 {
     double s = steps * ns * 1e-9;
@@ -789,9 +808,15 @@ void idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, doubl
             pending += r->cost;
             n_pending++;
         }
+        char ran_on[64] = "", note[96] = "";
+        if (strcmp(state, "done") == 0) {
+            done_on_bed(out_dir, r->name, ran_on, sizeof ran_on);
+            if (ran_on[0] && strcmp(ran_on, plan->beds[r->bed].tag) != 0)
+                snprintf(note, sizeof note, " (ran on %s)", ran_on);
+        }
         double V = sqrt(r->rho_ratio * p->integration.gravity * r->d);
-        fprintf(out, "  %-36s %-22s %7.4g mm %8.3g %7.4g s %11.3g %s\n", r->name, plan->beds[r->bed].tag,
-                1e3 * r->delta_estimate, V > 0 ? r->vi / V : NAN, r->sim_time, r->cost, state);
+        fprintf(out, "  %-36s %-22s %7.4g mm %8.3g %7.4g s %11.3g %s%s\n", r->name, plan->beds[r->bed].tag,
+                1e3 * r->delta_estimate, V > 0 ? r->vi / V : NAN, r->sim_time, r->cost, state, note);
     }
     double rs, bs;
     idm_sweep_plan_cost(plan, &rs, &bs);

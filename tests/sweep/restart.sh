@@ -40,6 +40,11 @@ for r in $runs; do
         expect "$r: same delta" test "$(json_num "$tmp/first/$r/summary.json" delta)" = "$(json_num "$A/runs/$r/summary.json" delta)"
 done
 expect "dry run sees 3 done" test "$("$bin" sweep "$here/tiny.ini" --dry-run --out "$A" | grep -c ' done$')" -eq 3
+# a run finished under other bed rules is listed with the bed it ran on
+s="$A/runs/d4_rho1_v1_x0.5_s1/summary.json"; cp "$s" "$tmp/summary.keep"
+sed -i 's#/bed-[^"]*\.h5"#/bed-w99_h9_s1.h5"#' "$s"
+expect "dry run names the bed a run ran on" test "$("$bin" sweep "$here/tiny.ini" --dry-run --out "$A" | grep -c 'd4_rho1_v1_x0.5_s1 .* done (ran on w99_h9_s1)$')" -eq 1
+cp "$tmp/summary.keep" "$s"
 
 # a failing run, on a copy of the same bed
 F="$tmp/F"; mkdir -p "$F/beds"; cp "$bed" "$F/beds/"
