@@ -296,6 +296,83 @@ static void too_few_runs_give_null(void **state)
     idm_runs_free(&set);
 }
 
+/* A summary.json of one repetition of an impact, scaled by the factors
+ * given, on bed seed `seed` at x0. */
+static void write_repeat(const char *dir, double d, double R, double vi, double sd, double st, int seed, double x0)
+{
+    assert_int_equal(mkdir(dir, 0777), 0);
+    const double delta = 0.8 * d * sd, ts = 0.1 * st, h = vi * vi / (2 * G);
+    char path[512];
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fprintf(f, "{\"delta\": %.17g, \"t_s\": %.17g, \"v_i\": %.17g, \"v_i_requested\": %.17g, \"h\": %.17g,\n"
+               " \"H\": %.17g, \"rise\": 0, \"d\": %.17g, \"rho_ratio\": %.17g, \"grain_density\": %g,\n"
+               " \"grain_diameter\": %g, \"gravity\": %g, \"mass_model\": \"slab\", \"projectile_mass\": 0.01,\n"
+               " \"x0\": %g, \"bed\": {\"seed\": %d}}\n",
+            delta, ts, vi * (1 + 1e-4 * seed), vi, h, h + delta, d, R, RHO_G, DG, G, x0, seed);
+    fclose(f);
+}
+
+/* Repeated impacts: three of one (delta scaled 1 - e, 1, 1 + e; t_s 1 + f,
+ * 1, 1 - f) and two of another (delta 1 -+ u, t_s unchanged), beside one
+ * impact met once. By hand: sd/mean of delta = sqrt((2 e^2 + 2 u^2) / 3)
+ * over 2 + 1 degrees of freedom, of t_s sqrt(2 f^2 / 3). */
+static void bed_to_bed_scatter_by_hand(void **state)
+{
+    (void)state;
+    char dir[400], run[480];
+    snprintf(dir, sizeof dir, "%s_repeats", root);
+    assert_int_equal(mkdir(dir, 0777), 0);
+    const double e = 0.06, f = 0.04, u = 0.1;
+    const double sd[3] = {1 - e, 1, 1 + e}, st[3] = {1 + f, 1, 1 - f};
+    for (int k = 0; k < 3; k++) {
+        snprintf(run, sizeof run, "%s/a_s%d", dir, k + 1);
+        write_repeat(run, 0.02, 1, 0.9, sd[k], st[k], k + 1, 0.5);
+    }
+    snprintf(run, sizeof run, "%s/b_x1", dir);
+    write_repeat(run, 0.02, 1, 1.8, 1 - u, 1, 1, 0.4);
+    snprintf(run, sizeof run, "%s/b_x2", dir);
+    write_repeat(run, 0.02, 1, 1.8, 1 + u, 1, 1, 0.6);
+    snprintf(run, sizeof run, "%s/alone", dir);
+    write_repeat(run, 0.03, 1, 0.9, 1.3, 1.2, 1, 0.5); /* another d: in no set */
+    idm_run_set set;
+    assert_int_equal(idm_runs_load(dir, &set), IDM_OK);
+    assert_int_equal(set.n, 6);
+    idm_analysis_options o;
+    idm_analysis_options_default(&o);
+    idm_analysis a;
+    assert_int_equal(idm_analysis_run(&set, &o, &a), IDM_OK);
+    assert_int_equal(a.realisation_sets, 2);
+    assert_true(a.delta_scatter.ok && a.ts_scatter.ok);
+    assert_int_equal(a.delta_scatter.n, 5);
+    assert_float_equal(a.delta_scatter.value, sqrt((2 * e * e + 2 * u * u) / 3), 1e-12);
+    assert_float_equal(a.ts_scatter.value, sqrt(2 * f * f / 3), 1e-12);
+    assert_float_equal(a.delta_scatter.se, a.delta_scatter.value / sqrt(6.0), 1e-12);
+    char *js = idm_analysis_json(&set, &a);
+    cJSON *j = cJSON_Parse(js);
+    free(js);
+    const cJSON *ds = cJSON_GetObjectItemCaseSensitive(j, "delta_scatter");
+    assert_float_equal(cJSON_GetObjectItemCaseSensitive(ds, "value")->valuedouble, a.delta_scatter.value, 1e-15);
+    assert_int_equal(cJSON_GetObjectItemCaseSensitive(ds, "n")->valueint, 5);
+    cJSON_Delete(j);
+    idm_analysis_free(&a);
+    idm_runs_free(&set);
+    /* no repeated impact: not determined, with the reason */
+    char cmd[1400];
+    snprintf(cmd, sizeof cmd, "rm -rf %s/a_s2 %s/a_s3 %s/b_x2", dir, dir, dir);
+    assert_int_equal(system(cmd), 0);
+    assert_int_equal(idm_runs_load(dir, &set), IDM_OK);
+    assert_int_equal(idm_analysis_run(&set, &o, &a), IDM_OK);
+    assert_false(a.delta_scatter.ok);
+    assert_int_equal(a.realisation_sets, 0);
+    assert_non_null(strstr(a.delta_scatter.reason, "repeated"));
+    idm_analysis_free(&a);
+    idm_runs_free(&set);
+    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+    assert_int_equal(system(cmd), 0);
+}
+
 static void missing_directory_is_an_error(void **state)
 {
     (void)state;
@@ -309,6 +386,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(recovers_model_coefficients),
         cmocka_unit_test(too_few_runs_give_null),
+        cmocka_unit_test(bed_to_bed_scatter_by_hand),
         cmocka_unit_test(missing_directory_is_an_error),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

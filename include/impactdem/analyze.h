@@ -29,6 +29,10 @@ typedef struct idm_run {
     double d, rho_ratio;                 /* m, rho / rho_g         */
     double grain_density, grain_diameter, gravity, projectile_mass; /* kg/m^3, m, m/s^2, kg */
     char mass_model[16];
+    /* what tells realisations of one impact apart (optional keys): */
+    double v_i_requested;  /* m/s (v_i when absent)                   */
+    double x0;             /* fraction of the width (NaN when absent) */
+    double bed_seed;       /* bed.seed (NaN when absent)              */
 } idm_run;
 
 /* A folder that could not be used, and why. */
@@ -133,6 +137,12 @@ typedef struct idm_analysis {
     int runs, failed, skipped;
     idm_estimate alpha, beta, A, alpha_joint, beta_joint;
     idm_estimate a_z, a_v, d1_over_d, ts_plateau;
+    /* Bed-to-bed scatter: runs that repeat one impact (same d, rho/rho_g,
+     * requested v_i and mass model) on other beds or at other x0 are
+     * realisations of it; the pooled relative standard deviation of delta
+     * and of t_s over such sets (n: runs in them, 0 when the plan has none) */
+    idm_estimate delta_scatter, ts_scatter;
+    int realisation_sets;
     /* per run (length runs); NaN where undefined */
     double *delta_over_d, *H_over_d, *compensated; /* compensated: (delta/d)(H/d)^-alpha */
     double *v_i_over_V, *t_s_over_tau_z;

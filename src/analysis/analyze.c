@@ -218,6 +218,64 @@ static void idm__scaling(const idm_run_set *set, idm_analysis *a, double *xa, do
     }
 }
 
+/* ---- bed-to-bed scatter ---- */
+
+/* Runs that repeat one impact: same d, rho/rho_g and requested v_i (to 1e-9
+ * relative) and mass model. */
+static bool same_impact(const idm_run *a, const idm_run *b)
+{
+    return fabs(a->d - b->d) <= 1e-9 * a->d && fabs(a->rho_ratio - b->rho_ratio) <= 1e-9 * a->rho_ratio &&
+           fabs(a->v_i_requested - b->v_i_requested) <= 1e-9 * fabs(a->v_i_requested) &&
+           strcmp(a->mass_model, b->mass_model) == 0;
+}
+
+/* Pooled relative standard deviation over the sets of repeated impacts:
+ * s^2 = sum over sets of sum ((x - mean) / mean)^2 / sum (n_set - 1), with
+ * the standard error s / sqrt(2 dof) of a normal sample. */
+static void idm__scatter(const idm_run_set *set, idm_analysis *a)
+{
+    const int N = set->n;
+    double ss_delta = 0, ss_ts = 0;
+    int dof = 0, in_sets = 0, sets = 0;
+    for (int i = 0; i < N; i++) {
+        bool first = true;
+        for (int j = 0; j < i && first; j++)
+            first = !same_impact(&set->runs[j], &set->runs[i]);
+        if (!first)
+            continue;
+        int n = 0;
+        double md = 0, mt = 0;
+        for (int j = i; j < N; j++)
+            if (same_impact(&set->runs[i], &set->runs[j]) && set->runs[j].delta > 0 && set->runs[j].t_s > 0) {
+                md += set->runs[j].delta;
+                mt += set->runs[j].t_s;
+                n++;
+            }
+        if (n < 2)
+            continue;
+        md /= n;
+        mt /= n;
+        for (int j = i; j < N; j++)
+            if (same_impact(&set->runs[i], &set->runs[j]) && set->runs[j].delta > 0 && set->runs[j].t_s > 0) {
+                const double ed = (set->runs[j].delta - md) / md, et = (set->runs[j].t_s - mt) / mt;
+                ss_delta += ed * ed;
+                ss_ts += et * et;
+            }
+        dof += n - 1;
+        in_sets += n;
+        sets++;
+    }
+    a->realisation_sets = sets;
+    if (dof < 1) {
+        idm__est_none(&a->delta_scatter, 0, "no impact is repeated on another bed or at another x0");
+        idm__est_none(&a->ts_scatter, 0, "no impact is repeated on another bed or at another x0");
+        return;
+    }
+    const double sd = sqrt(ss_delta / dof), st = sqrt(ss_ts / dof);
+    idm__est_set(&a->delta_scatter, sd, sd / sqrt(2.0 * dof), in_sets);
+    idm__est_set(&a->ts_scatter, st, st / sqrt(2.0 * dof), in_sets);
+}
+
 /* ---- groups and the force decomposition ---- */
 
 static idm_status idm__groups(const idm_run_set *set, idm_analysis *a)
@@ -577,6 +635,7 @@ idm_status idm_analysis_run(const idm_run_set *set, const idm_analysis_options *
         goto fail;
     }
     idm__scaling(set, out, scratch, scratch + nd, scratch + 2 * nd);
+    idm__scatter(set, out);
     if ((st = idm__groups(set, out)) != IDM_OK)
         goto fail;
     if ((st = idm__force_points(set, out)) != IDM_OK)

@@ -119,6 +119,9 @@ char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a)
     idm__est_json(o, "d1_over_d", &a->d1_over_d);
     idm__est_json(o, "ts_plateau", &a->ts_plateau);
     cJSON_AddNumberToObject(o, "ts_plateau_onset", op->plateau_onset);
+    idm__est_json(o, "delta_scatter", &a->delta_scatter);
+    idm__est_json(o, "ts_scatter", &a->ts_scatter);
+    cJSON_AddNumberToObject(o, "realisation_sets", a->realisation_sets);
 
     cJSON *f1 = cJSON_AddObjectToObject(o, "fig1");
     if (a->fig1_run >= 0) {
@@ -272,6 +275,10 @@ void idm_analysis_print(const idm_run_set *set, const idm_analysis *a, FILE *out
     fprintf(out, "\nstopping time, fig. 7\n");
     idm__est_line(out, "t_s/tau_z", &a->ts_plateau, "~1.7 for v_i/V > 2");
     fprintf(out, "  plateau: mean over runs with v_i/V > %g\n", a->options.plateau_onset);
+    fprintf(out, "\nbed-to-bed scatter (the same impact on other beds or at other x0; %d sets)\n",
+            a->realisation_sets);
+    idm__est_line(out, "delta sd/mean", &a->delta_scatter, "not stated");
+    idm__est_line(out, "t_s sd/mean", &a->ts_scatter, "not stated");
     fprintf(out, "\neq. (4.2) solved for every run, relative error (model - run) / run\n");
     const idm_model_check *c[2] = {&a->check_fitted, &a->check_paper};
     const char *label[2] = {"fitted", "paper"};

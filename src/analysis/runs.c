@@ -230,6 +230,13 @@ idm_status idm_run_load(const char *run_dir, idm_run *out)
     }
     const cJSON *mm = cJSON_GetObjectItemCaseSensitive(root, "mass_model");
     snprintf(out->mass_model, sizeof out->mass_model, "%s", cJSON_IsString(mm) ? mm->valuestring : "unknown");
+    const cJSON *vr = cJSON_GetObjectItemCaseSensitive(root, "v_i_requested");
+    const cJSON *x0 = cJSON_GetObjectItemCaseSensitive(root, "x0");
+    const cJSON *bed = cJSON_GetObjectItemCaseSensitive(root, "bed");
+    const cJSON *seed = cJSON_IsObject(bed) ? cJSON_GetObjectItemCaseSensitive(bed, "seed") : NULL;
+    out->v_i_requested = cJSON_IsNumber(vr) && isfinite(vr->valuedouble) ? vr->valuedouble : out->v_i;
+    out->x0 = cJSON_IsNumber(x0) && isfinite(x0->valuedouble) ? x0->valuedouble : NAN;
+    out->bed_seed = cJSON_IsNumber(seed) && isfinite(seed->valuedouble) ? seed->valuedouble : NAN;
     cJSON_Delete(root);
     if (out->v_i < 0 || out->t_s < 0) {
         st = idm_fail(IDM_ERR_FORMAT, "%s: v_i = %g m/s and t_s = %g s must be >= 0", path, out->v_i, out->t_s);

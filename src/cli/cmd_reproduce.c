@@ -61,6 +61,12 @@ static const char PAPER_MAIN[] =
     "d = 0.02\n"
     "rho_ratio = 6\n"
     "vi_over_V = 0.3, 1, 2, 4, 6\n"
+    "[sweep.repeats]\n"
+    "; the bed-to-bed scatter: one impact of the rho1 series again on three other beds\n"
+    "d = 0.02\n"
+    "rho_ratio = 1\n"
+    "vi_over_V = 2\n"
+    "seeds = 2, 3, 4\n"
     "[bed]\n"
     "; d = 20 and 30 mm carry density ratios up to 6 and 4, whose beds are over 30 cm deep: the\n"
     "; light runs go on beds of a half and a quarter of that depth (20 % of the campaign's cost)\n"
@@ -580,6 +586,22 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
     fprintf(f, "\nThe model rows agree when every compared run is within the paper's bound (the largest relative "
                "error is shown). The c of fig. 5c is fitted here over every (d, rho/rho_g) group with a d_1, the "
                "paper's over d = 20 d_g; d_1 is the mean over the depths 1, 1.5 and 2 d (docs/analysis.md).\n\n");
+
+    fprintf(f, "## Bed-to-bed scatter\n\n");
+    if (ma->delta_scatter.ok)
+        fprintf(f, "Runs that repeat one impact (same d, rho/rho_g, v_i) on other beds (seeds) or at another x0 show "
+                   "how much of a single run's result is the packing under its impact point: over %d such sets "
+                   "(%d runs) the relative standard deviation of delta is %.3g ± %.2g and of t_s %.3g ± %.2g "
+                   "(pooled; docs/analysis.md). Every series of the grid is thrown on one bed at one x0, so its runs "
+                   "share that realisation and the standard errors of the fits above, made from the scatter about "
+                   "the fitted laws, do not contain it: a single run's delta carries about this relative "
+                   "uncertainty on top.\n\n",
+                ma->realisation_sets, ma->delta_scatter.n, ma->delta_scatter.value, ma->delta_scatter.se,
+                ma->ts_scatter.value, ma->ts_scatter.se);
+    else
+        fprintf(f, "Not measured: %s. Every series of the grid is thrown on one bed at one x0, so the standard errors "
+                   "of the fits above do not contain the bed-to-bed scatter of a single run.\n\n",
+                ma->delta_scatter.reason);
 
     fprintf(f, "## Side study: mass_model = sphere\n\n");
     double ds[8] = {0};
