@@ -590,13 +590,13 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
     fprintf(f, "## Bed-to-bed scatter\n\n");
     if (ma->delta_scatter.ok)
         fprintf(f, "Runs that repeat one impact (same d, rho/rho_g, v_i) on other beds (seeds) or at another x0 show "
-                   "how much of a single run's result is the packing under its impact point: over %d such sets "
+                   "how much of a single run's result is the packing under its impact point: over %d such set%s "
                    "(%d runs) the relative standard deviation of delta is %.3g ± %.2g and of t_s %.3g ± %.2g "
                    "(pooled; docs/analysis.md). Every series of the grid is thrown on one bed at one x0, so its runs "
                    "share that realisation and the standard errors of the fits above, made from the scatter about "
                    "the fitted laws, do not contain it: a single run's delta carries about this relative "
                    "uncertainty on top.\n\n",
-                ma->realisation_sets, ma->delta_scatter.n, ma->delta_scatter.value, ma->delta_scatter.se,
+                ma->realisation_sets, ma->realisation_sets == 1 ? "" : "s", ma->delta_scatter.n, ma->delta_scatter.value, ma->delta_scatter.se,
                 ma->ts_scatter.value, ma->ts_scatter.se);
     else
         fprintf(f, "Not measured: %s. Every series of the grid is thrown on one bed at one x0, so the standard errors "
