@@ -1071,12 +1071,8 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
     c.order = run_order(plan, c.size == 1);
     if (!had || !c.bed_known || !c.order)
         st = idm_fail(IDM_ERR_MEMORY, "out of memory");
-    for (int i = 0; st == IDM_OK && i < plan->n_beds; i++) {
-        char p[4096], name[96];
-        snprintf(name, sizeof name, "bed-%s", plan->beds[i].tag);
-        path_of(p, sizeof p, &c, "beds", name, ".h5");
-        had[i] = exists(p);
-    }
+    for (int i = 0; st == IDM_OK && i < plan->n_beds; i++)
+        had[i] = bed_file_exists(&c, i);
     c.bed_at_start = had;
     if (st == IDM_OK && c.size > 1) {
         bool *needed = calloc((size_t)plan->n_beds, sizeof *needed);
