@@ -171,22 +171,22 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
             const __m512d inv = _mm512_maskz_div_pd(touch, one, dist);
             const __m512d nx = _mm512_mul_pd(dx, inv), ny = _mm512_mul_pd(dy, inv);
             /* d2 < rs^2 can still round to dist >= rs: such a lane does not touch */
-            const __m512d ov_raw = _mm512_sub_pd(rs, dist);
-            const __mmask8 hit = _mm512_mask_cmp_pd_mask(touch, ov_raw, zero, _CMP_GT_OQ);
-            const __m512d ov = _mm512_maskz_mov_pd(hit, ov_raw);
+            const __m512d ov = _mm512_sub_pd(rs, dist);
+            const __mmask8 hit = _mm512_mask_cmp_pd_mask(touch, ov, zero, _CMP_GT_OQ);
             /* approach rate: the overlap grows when i moves towards j */
             const __m512d dvx = _mm512_sub_pd(vxj, vxi);
             const __m512d dvy = _mm512_sub_pd(vyj, vyi);
             const __m512d rate = _mm512_fmadd_pd(dvx, nx, _mm512_mul_pd(dvy, ny));
             const __m512d k = _mm512_load_pd(ek + (size_t)row * IDM__LANES);
-            const __m512d elastic = _mm512_mul_pd(_mm512_mul_pd(k, ov), _mm512_sqrt_pd(ov));
-            __m512d f = _mm512_fmadd_pd(gamma, rate, elastic);
-            if (clamp)
-                f = _mm512_max_pd(f, zero);
-            f = _mm512_maskz_mov_pd(hit, f);
+            /* lanes that miss carry garbage up to here: the masks of the
+             * last operations zero them (an op each saved: the pass is
+             * bound by the count of vector operations) */
+            const __m512d elastic = _mm512_mul_pd(_mm512_mul_pd(k, ov), _mm512_maskz_sqrt_pd(hit, ov));
+            const __m512d f = clamp ? _mm512_maskz_max_pd(hit, _mm512_fmadd_pd(gamma, rate, elastic), zero)
+                                    : _mm512_maskz_fmadd_pd(hit, gamma, rate, elastic);
             fxi = _mm512_fmadd_pd(f, nx, fxi);
             fyi = _mm512_fmadd_pd(f, ny, fyi);
-            max_ov = _mm512_max_pd(max_ov, ov);
+            max_ov = _mm512_mask_max_pd(max_ov, hit, max_ov, ov);
         }
         /* walls: left x = 0, right x = width, bottom y = 0 */
         const __m512d ri = _mm512_maskz_loadu_pd(live, r + i0);
