@@ -164,15 +164,16 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
             const __m512d dx = _mm512_sub_pd(xi, xj);
             const __m512d dy = _mm512_sub_pd(yi, yj);
             const __m512d d2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
-            const __mmask8 touch = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(rs, rs), _CMP_LT_OQ);
-            if (!touch)
+            /* the root of every row (86 % of rows have a touching lane) and
+             * one test dist < rs: two operations fewer than d2 < rs^2 then
+             * rs - dist > 0, which a rounded root needs (bench/NOTES.md) */
+            const __m512d dist = _mm512_sqrt_pd(d2);
+            const __mmask8 hit = _mm512_cmp_pd_mask(dist, rs, _CMP_LT_OQ);
+            if (!hit)
                 continue;
-            const __m512d dist = _mm512_maskz_sqrt_pd(touch, d2);
-            const __m512d inv = _mm512_maskz_div_pd(touch, one, dist);
+            const __m512d inv = _mm512_maskz_div_pd(hit, one, dist);
             const __m512d nx = _mm512_mul_pd(dx, inv), ny = _mm512_mul_pd(dy, inv);
-            /* d2 < rs^2 can still round to dist >= rs: such a lane does not touch */
             const __m512d ov = _mm512_sub_pd(rs, dist);
-            const __mmask8 hit = _mm512_mask_cmp_pd_mask(touch, ov, zero, _CMP_GT_OQ);
             /* approach rate: the overlap grows when i moves towards j */
             const __m512d dvx = _mm512_sub_pd(vxj, vxi);
             const __m512d dvy = _mm512_sub_pd(vyj, vyi);
