@@ -62,6 +62,22 @@ static inline step_consts step_constants(const idm_world *w)
 }
 
 #if defined(__AVX512F__)
+/* Four registers of two {x, y, vx, vy} records each (grains 0-1, 2-3, 4-5,
+ * 6-7) into one register per quantity: 8 shuffles. */
+static inline __attribute__((always_inline)) void
+transpose_records(__m512d z01, __m512d z23, __m512d z45, __m512d z67, __m512d *x, __m512d *y, __m512d *vx, __m512d *vy)
+{
+    /* per 128-bit lane: lo = {x, vx}, hi = {y, vy} of records (0,2), (1,3) */
+    const __m512d a_lo = _mm512_unpacklo_pd(z01, z23), a_hi = _mm512_unpackhi_pd(z01, z23);
+    const __m512d b_lo = _mm512_unpacklo_pd(z45, z67), b_hi = _mm512_unpackhi_pd(z45, z67);
+    const __m512i first = _mm512_setr_epi64(0, 4, 1, 5, 8, 12, 9, 13);
+    const __m512i second = _mm512_setr_epi64(2, 6, 3, 7, 10, 14, 11, 15);
+    *x = _mm512_permutex2var_pd(a_lo, first, b_lo);
+    *vx = _mm512_permutex2var_pd(a_lo, second, b_lo);
+    *y = _mm512_permutex2var_pd(a_hi, first, b_hi);
+    *vy = _mm512_permutex2var_pd(a_hi, second, b_hi);
+}
+
 /* The {x, y, vx, vy} records of the 8 grains j[0..7], transposed into one
  * vector per quantity: 8 loads of 32 bytes and 12 shuffles, where gathers
  * would cost four times as much. */
@@ -76,37 +92,37 @@ load_records(const double *restrict rec, const uint32_t *restrict j, __m512d *x,
                                            _mm256_load_pd(rec + 4 * (size_t)j[5]), 1);
     const __m512d z67 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(rec + 4 * (size_t)j[6])),
                                            _mm256_load_pd(rec + 4 * (size_t)j[7]), 1);
-    /* per 128-bit lane: lo = {x, vx}, hi = {y, vy} of records (0,2), (1,3) */
-    const __m512d a_lo = _mm512_unpacklo_pd(z01, z23), a_hi = _mm512_unpackhi_pd(z01, z23);
-    const __m512d b_lo = _mm512_unpacklo_pd(z45, z67), b_hi = _mm512_unpackhi_pd(z45, z67);
-    const __m512i first = _mm512_setr_epi64(0, 4, 1, 5, 8, 12, 9, 13);
-    const __m512i second = _mm512_setr_epi64(2, 6, 3, 7, 10, 14, 11, 15);
-    *x = _mm512_permutex2var_pd(a_lo, first, b_lo);
-    *vx = _mm512_permutex2var_pd(a_lo, second, b_lo);
-    *y = _mm512_permutex2var_pd(a_hi, first, b_hi);
-    *vy = _mm512_permutex2var_pd(a_hi, second, b_hi);
+    transpose_records(z01, z23, z45, z67, x, y, vx, vy);
+}
+
+/* The records of the 8 consecutive grains i0 .. i0 + 7: four aligned loads
+ * of two records each, no inserts. */
+static inline __attribute__((always_inline)) void
+load_own_records(const double *restrict rec, uint32_t i0, __m512d *x, __m512d *y, __m512d *vx, __m512d *vy)
+{
+    const double *p = rec + 4 * (size_t)i0;
+    transpose_records(_mm512_load_pd(p), _mm512_load_pd(p + 8), _mm512_load_pd(p + 16), _mm512_load_pd(p + 24),
+                      x, y, vx, vy);
 }
 
 /* The inverse: lanes of x, y, vx, vy back into the records of grains
- * i0 .. i0 + live - 1 */
+ * i0 .. i0 + live - 1; a whole slice as four aligned stores of two records
+ * after 8 two-source permutes. */
 static inline __attribute__((always_inline)) void
 store_records(double *restrict rec, uint32_t i0, uint32_t live, __m512d x, __m512d y, __m512d vx, __m512d vy)
 {
-    const __m512d a = _mm512_unpacklo_pd(x, y), b = _mm512_unpackhi_pd(x, y);   /* {x0 y0 x2 y2 ..}, {x1 y1 ..} */
-    const __m512d c = _mm512_unpacklo_pd(vx, vy), d = _mm512_unpackhi_pd(vx, vy);
-    const __m512i lo = _mm512_setr_epi64(0, 1, 8, 9, 2, 3, 10, 11), hi = _mm512_setr_epi64(4, 5, 12, 13, 6, 7, 14, 15);
-    const __m512d r02 = _mm512_permutex2var_pd(a, lo, c), r46 = _mm512_permutex2var_pd(a, hi, c);
-    const __m512d r13 = _mm512_permutex2var_pd(b, lo, d), r57 = _mm512_permutex2var_pd(b, hi, d);
+    const __m512i lo = _mm512_setr_epi64(0, 8, 1, 9, 2, 10, 3, 11), hi = _mm512_setr_epi64(4, 12, 5, 13, 6, 14, 7, 15);
+    const __m512d xy03 = _mm512_permutex2var_pd(x, lo, y), xy47 = _mm512_permutex2var_pd(x, hi, y); /* {x0 y0 x1 y1 ..} */
+    const __m512d v03 = _mm512_permutex2var_pd(vx, lo, vy), v47 = _mm512_permutex2var_pd(vx, hi, vy);
+    const __m512i first = _mm512_setr_epi64(0, 1, 8, 9, 2, 3, 10, 11), second = _mm512_setr_epi64(4, 5, 12, 13, 6, 7, 14, 15);
+    const __m512d r01 = _mm512_permutex2var_pd(xy03, first, v03), r23 = _mm512_permutex2var_pd(xy03, second, v03);
+    const __m512d r45 = _mm512_permutex2var_pd(xy47, first, v47), r67 = _mm512_permutex2var_pd(xy47, second, v47);
     double *q = rec + 4 * (size_t)i0;
     if (live >= IDM__LANES) {
-        _mm256_store_pd(q, _mm512_castpd512_pd256(r02));
-        _mm256_store_pd(q + 4, _mm512_castpd512_pd256(r13));
-        _mm256_store_pd(q + 8, _mm512_extractf64x4_pd(r02, 1));
-        _mm256_store_pd(q + 12, _mm512_extractf64x4_pd(r13, 1));
-        _mm256_store_pd(q + 16, _mm512_castpd512_pd256(r46));
-        _mm256_store_pd(q + 20, _mm512_castpd512_pd256(r57));
-        _mm256_store_pd(q + 24, _mm512_extractf64x4_pd(r46, 1));
-        _mm256_store_pd(q + 28, _mm512_extractf64x4_pd(r57, 1));
+        _mm512_store_pd(q, r01);
+        _mm512_store_pd(q + 8, r23);
+        _mm512_store_pd(q + 16, r45);
+        _mm512_store_pd(q + 24, r67);
         return;
     }
     double t[32] __attribute__((aligned(64)));
@@ -139,7 +155,9 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
         const uint32_t i0 = s * IDM__LANES;
         const __mmask8 live = n - i0 >= IDM__LANES ? 0xff : (__mmask8)((1u << (n - i0)) - 1u);
         __m512d xi, yi, vxi, vyi;
-        if (fused) { /* inside a call the state is in the records (x, y, vx, vy are stale) */
+        if (fused && live == 0xff) { /* inside a call the state is in the records (x, y, vx, vy are stale) */
+            load_own_records(pk, i0, &xi, &yi, &vxi, &vyi);
+        } else if (fused) { /* the last slice, short */
             uint32_t own[IDM__LANES];
             for (uint32_t l = 0; l < IDM__LANES; l++)
                 own[l] = i0 + l < n ? i0 + l : i0;
@@ -189,33 +207,36 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
             fyi = _mm512_fmadd_pd(f, ny, fyi);
             max_ov = _mm512_mask_max_pd(max_ov, hit, max_ov, ov);
         }
-        /* walls: left x = 0, right x = width, bottom y = 0 */
-        const __m512d ri = _mm512_maskz_loadu_pd(live, r + i0);
-        const __m512d ovl = _mm512_max_pd(_mm512_sub_pd(ri, xi), zero);
-        const __m512d ovr = _mm512_max_pd(_mm512_sub_pd(_mm512_add_pd(xi, ri), width), zero);
-        const __m512d ovb = _mm512_max_pd(_mm512_sub_pd(ri, yi), zero);
-        /* dead lanes were loaded as r = 0, x = y = 0: they never touch */
-        const __mmask8 hl = _mm512_cmp_pd_mask(ovl, zero, _CMP_GT_OQ);
-        const __mmask8 hr = _mm512_cmp_pd_mask(ovr, zero, _CMP_GT_OQ);
-        const __mmask8 hb = _mm512_cmp_pd_mask(ovb, zero, _CMP_GT_OQ);
-        if (hl | hr | hb) {
-            double kl[IDM__LANES] = {0};
-            for (uint32_t l = 0; l < IDM__LANES; l++)
-                if ((hl | hr | hb) >> l & 1)
-                    kl[l] = wall_stiffness(w, r[i0 + l]);
-            const __m512d kwi = _mm512_loadu_pd(kl);
-            __m512d fl = _mm512_fmsub_pd(_mm512_mul_pd(kwi, ovl), _mm512_sqrt_pd(ovl), _mm512_mul_pd(gamma, vxi));
-            __m512d fr = _mm512_fmadd_pd(_mm512_mul_pd(kwi, ovr), _mm512_sqrt_pd(ovr), _mm512_mul_pd(gamma, vxi));
-            __m512d fb = _mm512_fmsub_pd(_mm512_mul_pd(kwi, ovb), _mm512_sqrt_pd(ovb), _mm512_mul_pd(gamma, vyi));
-            if (clamp) {
-                fl = _mm512_max_pd(fl, zero);
-                fr = _mm512_max_pd(fr, zero);
-                fb = _mm512_max_pd(fb, zero);
+        /* walls: left x = 0, right x = width, bottom y = 0, tested only in
+         * the slices near one (neighbour.c) */
+        if (nb->wall_slice[s]) {
+            const __m512d ri = _mm512_maskz_loadu_pd(live, r + i0);
+            const __m512d ovl = _mm512_max_pd(_mm512_sub_pd(ri, xi), zero);
+            const __m512d ovr = _mm512_max_pd(_mm512_sub_pd(_mm512_add_pd(xi, ri), width), zero);
+            const __m512d ovb = _mm512_max_pd(_mm512_sub_pd(ri, yi), zero);
+            /* dead lanes were loaded as r = 0, x = y = 0: they never touch */
+            const __mmask8 hl = _mm512_cmp_pd_mask(ovl, zero, _CMP_GT_OQ);
+            const __mmask8 hr = _mm512_cmp_pd_mask(ovr, zero, _CMP_GT_OQ);
+            const __mmask8 hb = _mm512_cmp_pd_mask(ovb, zero, _CMP_GT_OQ);
+            if (hl | hr | hb) {
+                double kl[IDM__LANES] = {0};
+                for (uint32_t l = 0; l < IDM__LANES; l++)
+                    if ((hl | hr | hb) >> l & 1)
+                        kl[l] = wall_stiffness(w, r[i0 + l]);
+                const __m512d kwi = _mm512_loadu_pd(kl);
+                __m512d fl = _mm512_fmsub_pd(_mm512_mul_pd(kwi, ovl), _mm512_sqrt_pd(ovl), _mm512_mul_pd(gamma, vxi));
+                __m512d fr = _mm512_fmadd_pd(_mm512_mul_pd(kwi, ovr), _mm512_sqrt_pd(ovr), _mm512_mul_pd(gamma, vxi));
+                __m512d fb = _mm512_fmsub_pd(_mm512_mul_pd(kwi, ovb), _mm512_sqrt_pd(ovb), _mm512_mul_pd(gamma, vyi));
+                if (clamp) {
+                    fl = _mm512_max_pd(fl, zero);
+                    fr = _mm512_max_pd(fr, zero);
+                    fb = _mm512_max_pd(fb, zero);
+                }
+                fxi = _mm512_mask_add_pd(fxi, hl, fxi, fl);
+                fxi = _mm512_mask_sub_pd(fxi, hr, fxi, fr);
+                fyi = _mm512_mask_add_pd(fyi, hb, fyi, fb);
+                max_ov = _mm512_max_pd(max_ov, _mm512_max_pd(ovl, _mm512_max_pd(ovr, ovb)));
             }
-            fxi = _mm512_mask_add_pd(fxi, hl, fxi, fl);
-            fxi = _mm512_mask_sub_pd(fxi, hr, fxi, fr);
-            fyi = _mm512_mask_add_pd(fyi, hb, fyi, fb);
-            max_ov = _mm512_max_pd(max_ov, _mm512_max_pd(ovl, _mm512_max_pd(ovr, ovb)));
         }
         if (!fused) {
             _mm512_mask_storeu_pd(fx + i0, live, fxi);
@@ -381,7 +402,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
             const __m256d ovb = _mm256_max_pd(_mm256_sub_pd(ri, yi), zero);
             const __m256d hl = _mm256_cmp_pd(ovl, zero, _CMP_GT_OQ), hr = _mm256_cmp_pd(ovr, zero, _CMP_GT_OQ);
             const __m256d hb = _mm256_cmp_pd(ovb, zero, _CMP_GT_OQ);
-            const int walls = _mm256_movemask_pd(_mm256_or_pd(_mm256_or_pd(hl, hr), hb));
+            const int walls = nb->wall_slice[s] ? _mm256_movemask_pd(_mm256_or_pd(_mm256_or_pd(hl, hr), hb)) : 0;
             if (walls) {
                 double kl[4] = {0, 0, 0, 0};
                 for (uint32_t l = 0; l < 4; l++)

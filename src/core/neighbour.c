@@ -62,13 +62,14 @@ idm_status idm__neighbour_init(idm_world *w)
     nb->packed = alloc_64(cap * 4 * sizeof(double));
     nb->packed_next = alloc_64(cap * 4 * sizeof(double));
     nb->proj_slice = calloc(cap / IDM__LANES + 2, 1);
+    nb->wall_slice = calloc(cap / IDM__LANES + 2, 1);
     nb->thread_max_disp2 = calloc((size_t)nb->nthreads, sizeof *nb->thread_max_disp2);
     nb->thread_nonfinite = calloc((size_t)nb->nthreads, sizeof *nb->thread_nonfinite);
     nb->slice_row = malloc((cap / IDM__LANES + 2) * sizeof *nb->slice_row);
     nb->tslice = calloc((size_t)nb->nthreads + 1, sizeof *nb->tslice);
     nb->thread_max_overlap = calloc((size_t)nb->nthreads, sizeof *nb->thread_max_overlap);
     if (!nb->x_ref || !nb->y_ref ||
-        !nb->packed || !nb->packed_next || !nb->proj_slice || !nb->slice_row || !nb->tslice ||
+        !nb->packed || !nb->packed_next || !nb->proj_slice || !nb->wall_slice || !nb->slice_row || !nb->tslice ||
         !nb->thread_max_overlap || !nb->thread_max_disp2 || !nb->thread_nonfinite)
         return idm_fail(IDM_ERR_MEMORY, "out of memory allocating the neighbour search for %d grains", w->capacity);
     return IDM_OK;
@@ -89,6 +90,7 @@ void idm__neighbour_free(idm_world *w)
     free(nb->packed);
     free(nb->packed_next);
     free(nb->proj_slice);
+    free(nb->wall_slice);
     free(nb->thread_max_disp2);
     free(nb->thread_nonfinite);
     free(nb->slice_row);
@@ -111,7 +113,7 @@ size_t idm__neighbour_bytes(const idm_world *w)
     b += (size_t)nb->proj_cap * (sizeof(uint32_t) + sizeof(double));
     b += (cap / IDM__LANES + 2) * sizeof(uint32_t);
     b += nb->ell_cap * IDM__LANES * (sizeof(uint32_t) + 2 * sizeof(double));
-    b += cap * 2 * 4 * sizeof(double) + cap / IDM__LANES + 2; /* records, old and new; projectile slices */
+    b += cap * 2 * 4 * sizeof(double) + 2 * (cap / IDM__LANES + 2); /* records, old and new; projectile and wall slices */
     return b;
 }
 
@@ -275,7 +277,14 @@ static idm_status build_full_list(idm_world *w, double k_ref, double r_ref, idm_
             nb->ell_rs[cj] = rs;
         }
     }
-    if (getenv("IDM_DEBUG_ELL")) fprintf(stderr, "ELL: %u grains %u half pairs, %zu rows, fill %.3f, rows/slice %.2f\n", n, start[n], rows, 2.0 * start[n] / (rows * IDM__LANES), (double)rows / ns);
+    /* the slices that may meet a wall before the next build */
+    const double margin = nb->skin, right = w->width - nb->skin;
+    for (uint32_t s = 0; s < ns; s++) {
+        uint8_t near = 0;
+        for (uint32_t i = s * IDM__LANES; i < n && i < (s + 1) * IDM__LANES; i++)
+            near |= w->x[i] - r[i] < margin || w->x[i] + r[i] > right || w->y[i] - r[i] < margin;
+        nb->wall_slice[s] = near;
+    }
     /* threads own contiguous slices, balanced on rows + grains */
     const int T = nb->nthreads;
     const uint64_t total = (uint64_t)rows * IDM__LANES + n;

@@ -59,6 +59,10 @@ struct idm__neighbour {
                             * x, y, vx, vy stale (idm__records_unpack)      */
     uint8_t *proj_slice;   /* fused step: slices holding a projectile contact,
                             * whose fx, fy then carry that force             */
+    uint8_t *wall_slice;   /* slices with a grain within a skin of a wall at
+                            * the last build: the only ones that can touch
+                            * one before the next (a grain moves less than
+                            * half a skin), so the only ones tested         */
     uint32_t *tslice;      /* nthreads + 1: slice range of each thread        */
 
     /* Projectile's own list: grains within R + r_j + skin of its centre. */
