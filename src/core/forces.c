@@ -174,11 +174,9 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
         }
         __m512d fxi = zero, fyi = zero;
         for (uint32_t row = row_of[s]; row < row_of[s + 1]; row++) {
-            const __m256i j = _mm256_load_si256((const __m256i *)(ej + (size_t)row * IDM__LANES));
             const __m512d rs = _mm512_load_pd(ers + (size_t)row * IDM__LANES);
             __m512d xj, yj, vxj, vyj;
             load_records(pk, ej + (size_t)row * IDM__LANES, &xj, &yj, &vxj, &vyj);
-            (void)j;
             const __m512d dx = _mm512_sub_pd(xi, xj);
             const __m512d dy = _mm512_sub_pd(yi, yj);
             const __m512d d2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
