@@ -349,6 +349,81 @@ static void barely_touching_pairs_are_finite(void **state)
     assert_true(worst < 1e-15);
 }
 
+/* One grain thrown at a wall from 3 skins away, integrated in 1D by the
+ * world's scheme (velocity Verlet with the pending half kick, the damping
+ * on the half-step velocity, the centre's coordinate stepped as the world
+ * steps it, so that the contact starts at the same step): the reference
+ * for the world's grains, whose walls are only tested in slices marked
+ * near a wall at the last rebuild. A margin too small loses the contact
+ * (the grain leaves the box) or its first steps. wall: 0 left, 1 right,
+ * 2 floor; u0 > 0 is the speed towards the wall. */
+static void wall_reference(const idm_params *p, int wall, double width, double k, double inv_m, double r, double c0,
+                           double u0, long steps, double *c_end, double *u_end)
+{
+    const double dt = p->integration.dt, hdt = 0.5 * dt, gamma = p->contact.gamma;
+    double c = c0, u = wall == 1 ? u0 : -u0; /* the centre's coordinate and velocity along the wall's normal axis */
+    double a = 0.0;
+    for (long s = 0; s < steps; s++) {
+        u = (u + hdt * a) + hdt * a; /* close the pending half kick, open the next */
+        c = c + dt * u;
+        const double ov = wall == 1 ? (c + r) - width : r - c;
+        double f = 0.0;
+        if (ov > 0.0) {
+            f = k * ov * sqrt(ov) + gamma * (wall == 1 ? u : -u); /* repulsion along the wall's inward normal */
+            if (p->contact.clamp_attraction && f < 0.0)
+                f = 0.0;
+        }
+        a = (wall == 1 ? -f : f) * inv_m;
+    }
+    *c_end = c;
+    *u_end = u;
+}
+
+static void walls_met_between_rebuilds(void **state)
+{
+    (void)state;
+    idm_params p;
+    idm_params_default(&p);
+    p.integration.gravity = 0.0;
+    const double dg = 1e-3, width = 30 * dg, skin = p.integration.skin * dg, gap = 3.0 * skin, v0 = 1.0;
+    const long steps = 6000; /* 4500 to reach the wall, a few to bounce */
+    idm_world *w;
+    assert_int_equal(idm_world_create(&w, &p, width, 30 * dg, 24), IDM_OK);
+    idm_rng rng;
+    idm_rng_seed(&rng, 5);
+    double radius[24], start[24];
+    for (int k = 0; k < 8; k++) { /* 8 at each wall, 3 d_g apart */
+        for (int wall = 0; wall < 3; wall++) {
+            const int id = 3 * k + wall;
+            const double r = radius[id] = 0.5 * dg * idm_rng_range(&rng, 0.8, 1.2), along = (4.0 + 3.0 * k) * dg;
+            const double x = wall == 0 ? r + gap : wall == 1 ? width - r - gap : along;
+            const double y = wall == 2 ? r + gap : along;
+            start[id] = wall == 2 ? y : x;
+            const double vx = wall == 0 ? -v0 : wall == 1 ? v0 : 0.0, vy = wall == 2 ? -v0 : 0.0;
+            assert_int_equal(idm_world_add_grain(w, x, y, vx, vy, r, (uint32_t)id), IDM_OK);
+        }
+    }
+    idm_status st = idm_world_advance(w, (uint64_t)steps);
+    if (st != IDM_OK)
+        print_message("%s\n", idm_last_error());
+    assert_int_equal(st, IDM_OK);
+    assert_true(w->rebuilds >= 6); /* a rebuild per half skin travelled */
+    const double k_ref = idm_params_k_ref(&p) * w->k_scale;
+    for (int i = 0; i < w->n; i++) {
+        const int id = (int)w->id[i], wall = id % 3;
+        const double r = radius[id];
+        const double k = idm_pair_stiffness(k_ref, dg / 4.0, p.contact.stiffness, r, INFINITY);
+        double c, u;
+        wall_reference(&p, wall, width, k, w->inv_m[i], r, start[id], v0, steps, &c, &u);
+        /* it came back, at the reference's speed */
+        const double got_c = wall == 2 ? w->y[i] : w->x[i], got_u = wall == 2 ? w->vy[i] : w->vx[i];
+        assert_true(wall == 1 ? u < -0.5 * v0 : u > 0.5 * v0);
+        assert_float_equal(got_u, u, 1e-12 * v0);
+        assert_float_equal(got_c, c, 1e-15);
+    }
+    idm_world_destroy(w);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -357,6 +432,7 @@ int main(void)
         cmocka_unit_test(forces_match_brute_force),
         cmocka_unit_test(forces_independent_of_threads),
         cmocka_unit_test(barely_touching_pairs_are_finite),
+        cmocka_unit_test(walls_met_between_rebuilds),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
