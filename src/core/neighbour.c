@@ -144,7 +144,7 @@ static inline uint32_t scan_grain(const idm_world *w, const idm__neighbour *nb, 
     const double *x = w->x, *y = w->y, *r = w->r;
     const double xi = x[i], yi = y[i], ri = r[i], skin = nb->skin;
     const int cx = cell_x(nb, xi), cy = cell_y(nb, yi);
-    uint32_t count = 0;
+    uint32_t count = 0, found[256];
     /* half stencil: own cell (j > i), right, then the row above */
     static const int DX[5] = {0, 1, -1, 0, 1};
     static const int DY[5] = {0, 0, 1, 1, 1};
@@ -156,15 +156,16 @@ static inline uint32_t scan_grain(const idm_world *w, const idm__neighbour *nb, 
         uint32_t j0 = nb->cell_start[c], j1 = nb->cell_start[c + 1];
         if (s == 0)
             j0 = (uint32_t)i + 1;
+        /* branch-free: about a third of the candidates are kept, at random */
         for (uint32_t j = j0; j < j1; j++) {
             double dx = xi - x[j], dy = yi - y[j], cut = ri + r[j] + skin;
-            if (dx * dx + dy * dy < cut * cut) {
-                if (fill)
-                    fill[count] = j;
-                count++;
-            }
+            found[count < 255 ? count : 255] = j;
+            count += dx * dx + dy * dy < cut * cut;
         }
     }
+    /* more than 256 is refused by build_full_list before the list is used */
+    if (fill)
+        memcpy(fill, found, (count < 256 ? count : 256) * sizeof *fill);
     return count;
 }
 
