@@ -107,6 +107,12 @@ static const char QUICK_MAIN[] =
     "rho_ratio = 0.5, 2\n"
     "vi_over_V = 1, 3, 6\n"
     "seeds = 2\n"
+    "[sweep.repeats]\n"
+    "; the bed-to-bed scatter: one impact of the rho1 series again on three other beds\n"
+    "d = 0.010\n"
+    "rho_ratio = 1\n"
+    "vi_over_V = 3\n"
+    "seeds = 3, 4, 5\n"
     "[impact]\n"
     "; a cap on the cost: by eq. (4.2) the slowest run of this grid stops after 0.14 s; a run\n"
     "; cut here is counted in REPORT.md\n"
@@ -171,9 +177,10 @@ static const char QUICK_COST[] =
     "reduced to one point per series, and each force line of fig. 4 rests on at most three runs, so a_z, a_v "
     "and d_1 have few degrees of freedom and wide errors, and a depth reached by fewer than three runs of a "
     "group is dropped; (iii) four density ratios, at two diameters only, instead of seven at up to six "
-    "diameters: beta rests on fewer independent points; (iv) one bed seed and one drop abscissa per run: the "
-    "run-to-run scatter at fixed parameters is not sampled, so the standard errors are those of the fits "
-    "alone. Agreement or disagreement below is therefore weaker evidence than at the paper scale.";
+    "diameters: beta rests on fewer independent points; (iv) each series is thrown on one bed at one drop "
+    "abscissa, and the run-to-run scatter at fixed parameters is sampled at one impact only (d = 10 d_g, "
+    "rho = rho_g, v_i/V = 3, on three more beds: the bed-to-bed scatter below), so the standard errors of "
+    "the fits do not contain the part a series' runs share. Agreement or disagreement below is therefore weaker evidence than at the paper scale.";
 
 static const char TINY_COST[] =
     "The tiny scale is a test of the pipeline, not a reproduction: four runs on one bed of a few hundred "
