@@ -3,13 +3,11 @@ set terminal pngcairo size 900,650 enhanced font ',11'
 set output 'fig4.png'
 set datafile separator ','
 set datafile missing 'nan'
-set title "Fig. 4: reduced acceleration -dv/dt + g = f_y/m, d = 12 mm, rho/rho_g = 2" noenhanced
+set title "Fig. 4: reduced acceleration -dv/dt + g = f_y/m, d = 10 mm, rho/rho_g = 1" noenhanced
 set key top left box opaque
 set grid
 set xlabel 'v^2 (m^2 s^{-2})'
 set ylabel '-dv/dt + g (m s^{-2})'
-plot 'fig4.csv' every ::1 using (($1 == 8 && $4 == 0) ? $6 : NaN):(($1 == 8 && $4 == 0) ? $7 : NaN) with points pt 6 ps 1.4 lc 1 title 'z = 12 mm', \
-     7.5157594 + x * 33.2579564 with lines dt 2 lw 2 lc 1 title 'F_z/m + v^2/d_1, d_1 = 30.1 mm', \
-     'fig4.csv' every ::1 using (($1 == 8 && $4 == 1) ? $6 : NaN):(($1 == 8 && $4 == 1) ? $7 : NaN) with points pt 8 ps 1.4 lc 2 title 'z = 18 mm', \
-     3.11247827 + x * 91.7103199 with lines dt 2 lw 2 lc 2 title 'F_z/m + v^2/d_1, d_1 = 10.9 mm', \
-     'fig4.csv' every ::1 using (($1 == 8 && $4 == 2) ? $6 : NaN):(($1 == 8 && $4 == 2) ? $7 : NaN) with points pt 10 ps 1.4 lc 3 title 'z = 24 mm'
+plot 'fig4.csv' every ::1 using (($1 == 4 && $4 == 0) ? $6 : NaN):(($1 == 4 && $4 == 0) ? $7 : NaN) with points pt 6 ps 1.4 lc 1 title 'z = 10 mm', \
+     17.7995 + x * 84.9399365 with lines dt 2 lw 2 lc 1 title 'F_z/m + v^2/d_1, d_1 = 11.8 mm', \
+     'fig4.csv' every ::1 using (($1 == 4 && $4 == 1) ? $6 : NaN):(($1 == 4 && $4 == 1) ? $7 : NaN) with points pt 8 ps 1.4 lc 2 title 'z = 15 mm'

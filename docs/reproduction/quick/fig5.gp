@@ -9,20 +9,18 @@ set grid
 set terminal pngcairo size 1500,500 enhanced font ',11'
 set output 'fig5.png'
 set multiplot layout 1,3
-set title 'Fig. 5a: d_1 against z (d = 12 mm, {/Symbol r}/{/Symbol r}_g = 2)' enhanced
+set title 'Fig. 5a: d_1 against z (d = 10 mm, {/Symbol r}/{/Symbol r}_g = 1)' enhanced
 set xlabel 'z (mm)'
 set ylabel 'd_1 (mm)'
-plot 'fig5.csv' every ::1 using (($1 == 8) ? $5*1e3 : NaN):(($1 == 8) ? $7*1e3 : NaN):($8*1e3) with yerrorbars pt 7 title 'DEM', 20.4859456 with lines dt 2 lw 2 title 'mean d_1 = 20.5 mm'
+plot 'fig5.csv' every ::1 using (($1 == 4) ? $5*1e3 : NaN):(($1 == 4) ? $7*1e3 : NaN):($8*1e3) with yerrorbars pt 7 title 'DEM', 11.7730251 with lines dt 2 lw 2 title 'mean d_1 = 11.8 mm'
 set title 'Fig. 5b: d_1 against d at {/Symbol r} = {/Symbol r}_g (group means)' enhanced
 set xlabel 'd (mm)'
 set ylabel 'd_1 (mm)'
 set xrange [0:*]
 set yrange [0:*]
-set label 1 'no data' at graph 0.5, 0.5 center
-plot [0:1][0:1] NaN notitle
-unset label 1
+plot 'fig5_groups.csv' every ::1 using ((abs($3 - 1) < 1e-6) ? $2*1e3 : NaN):((abs($3 - 1) < 1e-6) ? $7*1e3 : NaN):($5*$2*1e3) with yerrorbars pt 7 title 'DEM'
 set title 'Fig. 5c: d_1/d against {/Symbol r}/{/Symbol r}_g (group means)' enhanced
 set xlabel '{/Symbol r}/{/Symbol r}_g'
 set ylabel 'd_1/d'
-plot 'fig5_groups.csv' every ::1 using 3:4:5 with yerrorbars pt 7 title 'DEM', 2.39576336 * x with lines dt 2 lw 2 title 'd_1/d = 2.4 {/Symbol r}/{/Symbol r}_g'
+plot 'fig5_groups.csv' every ::1 using 3:4:5 with yerrorbars pt 7 title 'DEM', 2.34702492 * x with lines dt 2 lw 2 title 'd_1/d = 2.35 {/Symbol r}/{/Symbol r}_g'
 unset multiplot
