@@ -15,9 +15,12 @@
  * lanes; otherwise the same loop runs lane by lane. Square roots and the
  * divide are the hardware's, correctly rounded (a reciprocal square root
  * estimate with Newton steps measured 1.25x slower with AVX-512 and 1.8x
- * slower with AVX2 on the project's machine: bench/NOTES.md). The
- * kernel is specialised on clamp_attraction at compile time (a constant
- * argument of an always-inlined function).
+ * slower with AVX2 on the project's machine: bench/NOTES.md). The pass
+ * is bound by its count of vector operations (roots and cross-lane
+ * shuffles the dearest, NOTES round 5), so work that can be skipped is:
+ * the walls are tested only in the slices marked near one at the last
+ * rebuild. The kernel is specialised on clamp_attraction at compile time
+ * (a constant argument of an always-inlined function).
  */
 #include "neighbour.h"
 
@@ -392,8 +395,8 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
                 fyi = _mm256_fmadd_pd(f, ny, fyi);
                 max_ov = _mm256_max_pd(max_ov, ov);
             }
-            /* walls: left x = 0, right x = width, bottom y = 0 (dead lanes
-             * have r = 0 and so never touch) */
+            /* walls: left x = 0, right x = width, bottom y = 0, in the
+             * slices near one (dead lanes have r = 0 and never touch) */
             const __m256d ri = load4(r, i0, live);
             const __m256d ovl = _mm256_max_pd(_mm256_sub_pd(ri, xi), zero);
             const __m256d ovr = _mm256_max_pd(_mm256_sub_pd(_mm256_add_pd(xi, ri), width), zero);
