@@ -18,9 +18,9 @@ set xlabel 'd (mm)'
 set ylabel 'd_1 (mm)'
 set xrange [0:*]
 set yrange [0:*]
-plot 'fig5_groups.csv' every ::1 using ((abs($3 - 1) < 1e-6) ? $2*1e3 : NaN):((abs($3 - 1) < 1e-6) ? $7*1e3 : NaN):($5*$2*1e3) with yerrorbars pt 7 title 'DEM', 1.50713505 * x with lines dt 2 lw 2 title 'd_1 = 1.51 d'
+plot 'fig5_groups.csv' every ::1 using ((abs($3 - 1) < 1e-6) ? $2*1e3 : NaN):((abs($3 - 1) < 1e-6) ? $7*1e3 : NaN):($5*$2*1e3) with yerrorbars pt 7 title 'DEM', 1.77402601 * x with lines dt 2 lw 2 title 'd_1 = 1.77 d'
 set title 'Fig. 5c: d_1/d against {/Symbol r}/{/Symbol r}_g (group means)' enhanced
 set xlabel '{/Symbol r}/{/Symbol r}_g'
 set ylabel 'd_1/d'
-plot 'fig5_groups.csv' every ::1 using 3:4:5 with yerrorbars pt 7 title 'DEM', 1.23281607 * x with lines dt 2 lw 2 title 'd_1/d = 1.23 {/Symbol r}/{/Symbol r}_g'
+plot 'fig5_groups.csv' every ::1 using 3:4:5 with yerrorbars pt 7 title 'DEM', 1.28019475 * x with lines dt 2 lw 2 title 'd_1/d = 1.28 {/Symbol r}/{/Symbol r}_g'
 unset multiplot
