@@ -144,7 +144,7 @@ static inline uint32_t scan_grain(const idm_world *w, const idm__neighbour *nb, 
     const double *x = w->x, *y = w->y, *r = w->r;
     const double xi = x[i], yi = y[i], ri = r[i], skin = nb->skin;
     const int cx = cell_x(nb, xi), cy = cell_y(nb, yi);
-    uint32_t count = 0, found[256];
+    uint32_t count = 0, found[257]; /* found[256]: where candidates past the limit go */
     /* half stencil: own cell (j > i), right, then the row above */
     static const int DX[5] = {0, 1, -1, 0, 1};
     static const int DY[5] = {0, 0, 1, 1, 1};
@@ -159,7 +159,7 @@ static inline uint32_t scan_grain(const idm_world *w, const idm__neighbour *nb, 
         /* branch-free: about a third of the candidates are kept, at random */
         for (uint32_t j = j0; j < j1; j++) {
             double dx = xi - x[j], dy = yi - y[j], cut = ri + r[j] + skin;
-            found[count < 255 ? count : 255] = j;
+            found[count < 256 ? count : 256] = j;
             count += dx * dx + dy * dy < cut * cut;
         }
     }
