@@ -4,7 +4,7 @@
  * the separate scheme, step by step, so it is the reference here for one
  * long call and for calls of a few steps, with the projectile, drag, the
  * attraction clamp, rebuilds, a grain count that leaves a slice part-empty,
- * and 1 and 2 threads. */
+ * and 1 and 2 threads; and the two root kernels of the pass must agree. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -118,12 +118,68 @@ static void fused_equals_separate_with_drag_and_clamp(void **st)
     check_variant(&(variant){1, 40.0, true});
 }
 
+/* The FMA roots (roots_avx512.h) give the hardware's bits, so a run does
+ * not depend on the kernel IDM_ROOTS picks, nor on what auto's timing picks. */
+static idm_world *world_with_roots(const char *roots, const variant *v)
+{
+    assert_int_equal(setenv("IDM_ROOTS", roots, 1), 0);
+    idm_world *w = make_world(v);
+    unsetenv("IDM_ROOTS");
+    return w;
+}
+
+static void root_kernels_give_the_same_bits(void **st)
+{
+    (void)st;
+    const variant v = {2, 0.0, true};
+    idm_world *hw = world_with_roots("hardware", &v), *fma = world_with_roots("fma", &v);
+    idm_world *autosel = world_with_roots("auto", &v);
+    assert_string_equal(idm_world_root_kernel(hw), "hardware");
+    if (strcmp(idm_world_root_kernel(fma), "fma") != 0) {
+        idm_world_destroy(hw);
+        idm_world_destroy(fma);
+        idm_world_destroy(autosel);
+        skip(); /* built without AVX-512 F and DQ: one kernel only */
+    }
+    assert_string_equal(idm_world_root_kernel(autosel), "auto");
+    int most_contacts = 0;
+    for (int done = 0; done < STEPS; done += 10) { /* calls of 10 steps: fused, rebuilds mid-call */
+        assert_int_equal(idm_world_advance(hw, 10), IDM_OK);
+        assert_int_equal(idm_world_advance(fma, 10), IDM_OK);
+        assert_int_equal(idm_world_advance(autosel, 10), IDM_OK);
+        most_contacts = hw->proj.contacts > most_contacts ? hw->proj.contacts : most_contacts;
+    }
+    assert_true(most_contacts >= 2 && hw->rebuilds >= 3);
+    assert_same_world(hw, fma);
+    assert_same_world(hw, autosel);
+    assert_string_not_equal(idm_world_root_kernel(autosel), "auto"); /* chosen after its trials */
+    idm_world_destroy(hw);
+    idm_world_destroy(fma);
+    idm_world_destroy(autosel);
+}
+
+static void bad_root_choice_is_refused(void **st)
+{
+    (void)st;
+    idm_params p;
+    idm_params_default(&p);
+    idm_world *w = NULL;
+    assert_int_equal(setenv("IDM_ROOTS", "fast", 1), 0);
+    const idm_status e = idm_world_create(&w, &p, 0.05, 0.05, 10);
+    unsetenv("IDM_ROOTS");
+    assert_int_equal(e, IDM_ERR_CONFIG);
+    assert_non_null(strstr(idm_last_error(), "IDM_ROOTS='fast'"));
+    idm_world_destroy(w);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(fused_equals_separate),
         cmocka_unit_test(fused_equals_separate_two_threads),
         cmocka_unit_test(fused_equals_separate_with_drag_and_clamp),
+        cmocka_unit_test(root_kernels_give_the_same_bits),
+        cmocka_unit_test(bad_root_choice_is_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -118,6 +118,10 @@ idm_status idm_world_contact_pressure(idm_world *w, double *pressure);
 size_t idm_world_neighbour_pairs(const idm_world *w);
 /* Bytes allocated by the world (grain arrays + neighbour structures). */
 size_t idm_world_memory_bytes(const idm_world *w);
+/* The roots the force pass takes: "hardware" (vsqrtpd, vdivpd), "fma" (the
+ * same bits by estimates and FMAs, AVX-512 builds), or "auto" while the first
+ * steps time both (environment variable IDM_ROOTS = auto|hardware|fma). */
+const char *idm_world_root_kernel(const idm_world *w);
 
 /* Checkpoint support. The reference positions of the last neighbour build
  * (grains in array order, and the projectile's) ... */

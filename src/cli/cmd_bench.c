@@ -207,6 +207,7 @@ int cmd_bench(int argc, char **argv)
         cJSON_AddNumberToObject(j, "repeat", (double)repeat);
         cJSON_AddNumberToObject(j, "threads", threads);
         cJSON_AddStringToObject(j, "mode", mode);
+        cJSON_AddStringToObject(j, "roots", idm_world_root_kernel(w));
         cJSON_AddNumberToObject(j, "force_fraction", tm.force / wall_total);
         cJSON_AddNumberToObject(j, "neighbour_fraction", tm.neighbour / wall_total);
         cJSON_AddNumberToObject(j, "integrate_fraction", tm.integrate / wall_total);
@@ -230,9 +231,10 @@ int cmd_bench(int argc, char **argv)
                1000.0 * (double)rebuilds / ((double)steps * repeat), neighbours, contacts_per);
         printf("  memory %.0f bytes/grain (world), peak RSS %.0f bytes/grain\n", bytes_per,
                (double)ru.ru_maxrss * 1024.0 / w->n);
+        printf("  roots: %s (IDM_ROOTS)\n", idm_world_root_kernel(w));
     }
-    printf("PERF mode=%s grains=%d steps=%ld threads=%d ns_per_particle_step=%.3f min=%.3f max=%.3f\n", mode, w->n,
-           steps, threads, median, lo, hi);
+    printf("PERF mode=%s grains=%d steps=%ld threads=%d ns_per_particle_step=%.3f min=%.3f max=%.3f roots=%s\n", mode,
+           w->n, steps, threads, median, lo, hi, idm_world_root_kernel(w));
     idm_world_destroy(w);
     idm_bed_free(&bed);
     free(ns);

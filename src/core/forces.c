@@ -13,9 +13,11 @@
  * row loads the neighbours' {x, y, vx, vy} records, transposes them and
  * evaluates the contact law over 8 lanes; with AVX2, as two halves of 4
  * lanes; otherwise the same loop runs lane by lane. Square roots and the
- * divide are the hardware's, correctly rounded (a reciprocal square root
- * estimate with Newton steps measured 1.25x slower with AVX-512 and 1.8x
- * slower with AVX2 on the project's machine: bench/NOTES.md). The pass
+ * divide are correctly rounded: the hardware's, or with AVX-512 the contact
+ * root and the divide by estimates and FMAs to the same bits
+ * (roots_avx512.h), which is 1.2x faster on an Intel core where vsqrtpd and
+ * vdivpd are slow; the first fused passes time both and keep the faster
+ * (IDM_ROOTS overrides; bench/NOTES.md round 6). The pass
  * is bound by its count of vector operations (roots and cross-lane
  * shuffles the dearest, NOTES round 5), so work that can be skipped is:
  * the walls are tested only in the slices marked near one at the last
@@ -34,6 +36,8 @@
 #endif
 
 #include "impactdem/contact.h"
+#include "roots_avx512.h"
+#include "util/clock.h"
 
 /* What a slice range reports: the largest overlap, and for the fused step
  * the largest squared displacement since the rebuild and the count of
@@ -134,7 +138,8 @@ store_records(double *restrict rec, uint32_t i0, uint32_t live, __m512d x, __m51
 }
 
 static inline __attribute__((always_inline)) void
-slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, const bool fused, step_acc *acc)
+slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, const bool fused, const bool soft,
+            step_acc *acc)
 {
     const idm__neighbour *nb = w->nb;
     const uint32_t n = (uint32_t)w->n;
@@ -186,11 +191,28 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
             /* the root of every row (86 % of rows have a touching lane) and
              * one test dist < rs: two operations fewer than d2 < rs^2 then
              * rs - dist > 0, which a rounded root needs (bench/NOTES.md) */
-            const __m512d dist = _mm512_sqrt_pd(d2);
-            const __mmask8 hit = _mm512_cmp_pd_mask(dist, rs, _CMP_LT_OQ);
-            if (!hit)
-                continue;
-            const __m512d inv = _mm512_maskz_div_pd(hit, one, dist);
+            __m512d dist, inv;
+            __mmask8 hit;
+#ifdef IDM__SOFT_ROOTS
+            if (soft) { /* the same bits by FMAs (roots_avx512.h) */
+                __m512d half_inv;
+                dist = idm__root_rn(d2, &half_inv);
+                hit = _mm512_cmp_pd_mask(dist, rs, _CMP_LT_OQ);
+                if (!hit)
+                    continue;
+                __mmask8 suspect;
+                inv = idm__recip_rn(dist, _mm512_add_pd(half_inv, half_inv), &suspect);
+                if (__builtin_expect((suspect & hit) != 0, 0))
+                    inv = _mm512_maskz_div_pd(hit, one, dist);
+            } else
+#endif
+            {
+                dist = _mm512_sqrt_pd(d2);
+                hit = _mm512_cmp_pd_mask(dist, rs, _CMP_LT_OQ);
+                if (!hit)
+                    continue;
+                inv = _mm512_maskz_div_pd(hit, one, dist);
+            }
             const __m512d nx = _mm512_mul_pd(dx, inv), ny = _mm512_mul_pd(dy, inv);
             const __m512d ov = _mm512_sub_pd(rs, dist);
             /* approach rate: the overlap grows when i moves towards j */
@@ -319,8 +341,10 @@ store_records(double *restrict rec, uint32_t i0, uint32_t live, __m256d x, __m25
 
 /* AVX2: a slice of 8 lanes as two halves of 4 */
 static inline __attribute__((always_inline)) void
-slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, const bool fused, step_acc *acc)
+slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, const bool fused, const bool soft,
+            step_acc *acc)
 {
+    (void)soft; /* the hardware's roots: no estimate instructions here */
     const idm__neighbour *nb = w->nb;
     const uint32_t n = (uint32_t)w->n;
     const double *restrict x = w->x, *restrict y = w->y;
@@ -461,8 +485,10 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
 /* Portable fallback: the same loop lane by lane, the neighbours read from
  * the records (which the fused step leaves untouched while it moves x, y) */
 static inline __attribute__((always_inline)) void
-slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, const bool fused, step_acc *acc)
+slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, const bool fused, const bool soft,
+            step_acc *acc)
 {
+    (void)soft;
     const idm__neighbour *nb = w->nb;
     const uint32_t n = (uint32_t)w->n;
     const double *restrict x = w->x, *restrict y = w->y;
@@ -552,15 +578,19 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
 }
 #endif
 
-static void thread_slices(idm_world *w, int t, const bool clamp, const bool fused)
+static void thread_slices(idm_world *w, int t, const bool clamp, const bool fused, const bool soft)
 {
     idm__neighbour *nb = w->nb;
     step_acc acc = {0, 0, 0};
     const uint32_t s0 = nb->tslice[t], s1 = nb->tslice[t + 1];
+    /* each combination a kernel of its own (constant arguments) */
+#define IDM__SLICES(c, f)                                                                                              \
+    (soft ? slice_range(w, s0, s1, c, f, true, &acc) : slice_range(w, s0, s1, c, f, false, &acc))
     if (fused)
-        clamp ? slice_range(w, s0, s1, true, true, &acc) : slice_range(w, s0, s1, false, true, &acc);
+        clamp ? IDM__SLICES(true, true) : IDM__SLICES(false, true);
     else
-        clamp ? slice_range(w, s0, s1, true, false, &acc) : slice_range(w, s0, s1, false, false, &acc);
+        clamp ? IDM__SLICES(true, false) : IDM__SLICES(false, false);
+#undef IDM__SLICES
     nb->thread_max_overlap[t] = acc.max_ov;
     nb->thread_max_disp2[t] = acc.max_d2;
     nb->thread_nonfinite[t] = acc.bad;
@@ -573,8 +603,13 @@ static void grain_pass(idm_world *w, const bool fused)
     idm__neighbour *nb = w->nb;
     const bool clamp = w->params.contact.clamp_attraction;
     const int T = nb->nthreads;
+    /* IDM_ROOTS=auto: the first fused passes alternate the two root kernels
+     * and the faster by its best time is kept; both give the same bits */
+    const bool trial = fused && nb->roots == IDM__ROOTS_AUTO;
+    const bool soft = trial ? (nb->root_trials & 1) != 0 : nb->roots == IDM__ROOTS_SOFT;
+    const double t0 = trial ? idm_clock_seconds() : 0.0;
     if (T == 1) {
-        thread_slices(w, 0, clamp, fused);
+        thread_slices(w, 0, clamp, fused, soft);
     } else {
 #pragma omp parallel num_threads(T)
         {
@@ -586,8 +621,15 @@ static void grain_pass(idm_world *w, const bool fused)
             /* ranges are fixed by the partition; a smaller team than asked
              * for only runs them in a different order */
             for (int t = first; t < T; t += stride)
-                thread_slices(w, t, clamp, fused);
+                thread_slices(w, t, clamp, fused, soft);
         }
+    }
+    if (trial) {
+        const double spent = idm_clock_seconds() - t0;
+        double *best = &nb->root_best[soft];
+        *best = nb->root_trials < 2 || spent < *best ? spent : *best;
+        if (++nb->root_trials == 2 * IDM__ROOT_TRIALS)
+            nb->roots = nb->root_best[1] < nb->root_best[0] ? IDM__ROOTS_SOFT : IDM__ROOTS_HARDWARE;
     }
     w->max_overlap = 0.0;
     for (int t = 0; t < T; t++)

@@ -25,6 +25,7 @@
 #endif
 
 #include "impactdem/contact.h"
+#include "roots_avx512.h"
 
 /* C11 aligned_alloc wants the size to be a multiple of the alignment */
 static void *alloc_64(size_t bytes)
@@ -48,12 +49,29 @@ static void *grow(void *p, size_t *cap, size_t need, size_t elem, bool *fail)
     return q;
 }
 
+const char *idm__roots_name(const idm__neighbour *nb)
+{
+    return nb->roots == IDM__ROOTS_SOFT ? "fma" : nb->roots == IDM__ROOTS_HARDWARE ? "hardware" : "auto";
+}
+
 idm_status idm__neighbour_init(idm_world *w)
 {
     idm__neighbour *nb = calloc(1, sizeof *nb);
     if (!nb)
         return idm_fail(IDM_ERR_MEMORY, "out of memory allocating the neighbour search");
     w->nb = nb;
+    const char *roots = getenv("IDM_ROOTS");
+    if (!roots || !*roots || !strcmp(roots, "auto"))
+        nb->roots = IDM__ROOTS_AUTO;
+    else if (!strcmp(roots, "hardware"))
+        nb->roots = IDM__ROOTS_HARDWARE;
+    else if (!strcmp(roots, "fma"))
+        nb->roots = IDM__ROOTS_SOFT;
+    else
+        return idm_fail(IDM_ERR_CONFIG, "environment variable IDM_ROOTS='%s': expected auto, hardware or fma", roots);
+#ifndef IDM__SOFT_ROOTS
+    nb->roots = IDM__ROOTS_HARDWARE; /* the FMA roots need AVX-512 (F, DQ) */
+#endif
     nb->skin = w->params.integration.skin * w->params.material.grain_diameter;
     size_t cap = (size_t)w->capacity > 0 ? (size_t)w->capacity : 1;
     nb->x_ref = malloc(cap * sizeof *nb->x_ref);

@@ -70,11 +70,23 @@ struct idm__neighbour {
     double *proj_k;
     int proj_n, proj_cap;
 
+    /* Which roots the AVX-512 pass takes (same bits either way):
+     * IDM_ROOTS=hardware|fma|auto; auto times both over the first
+     * 2 IDM__ROOT_TRIALS fused passes and keeps the faster. */
+    int roots;
+    int root_trials;
+    double root_best[2]; /* best pass time: [0] hardware, [1] fma */
+
     int nthreads;
     double *thread_max_overlap;
     double *thread_max_disp2; /* fused step: largest squared displacement   */
     long *thread_nonfinite;   /* fused step: non-finite new positions       */
 };
+
+enum { IDM__ROOTS_AUTO = 0, IDM__ROOTS_HARDWARE = 1, IDM__ROOTS_SOFT = 2, IDM__ROOT_TRIALS = 4 };
+
+/* The kernel in use once chosen: "hardware", "fma", or "auto" while timing. */
+const char *idm__roots_name(const idm__neighbour *nb);
 
 idm_status idm__neighbour_init(idm_world *w);
 void idm__neighbour_free(idm_world *w);

@@ -482,6 +482,11 @@ size_t idm_world_neighbour_pairs(const idm_world *w)
     return w->nb->half_pairs;
 }
 
+const char *idm_world_root_kernel(const idm_world *w)
+{
+    return idm__roots_name(w->nb);
+}
+
 size_t idm_world_memory_bytes(const idm_world *w)
 {
     return (size_t)w->capacity * (8 * sizeof(double) + sizeof(uint32_t)) + idm__neighbour_bytes(w) + sizeof *w;
