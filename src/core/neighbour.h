@@ -83,7 +83,7 @@ struct idm__neighbour {
     long *thread_nonfinite;   /* fused step: non-finite new positions       */
 };
 
-enum { IDM__ROOTS_AUTO = 0, IDM__ROOTS_HARDWARE = 1, IDM__ROOTS_SOFT = 2, IDM__ROOT_TRIALS = 4 };
+enum { IDM__ROOTS_AUTO = 0, IDM__ROOTS_HARDWARE = 1, IDM__ROOTS_SOFT = 2, IDM__ROOT_TRIALS = 16 };
 
 /* The kernel in use once chosen: "hardware", "fma", or "auto" while timing. */
 const char *idm__roots_name(const idm__neighbour *nb);
