@@ -62,11 +62,36 @@ static void same_seed_same_bed(void **state)
     idm_bed_free(&b);
 }
 
+/* A callback that returns false stops the preparation: IDM_ERR_INTERRUPTED,
+ * no bed, and the stage and steps in the message. */
+static bool stop_at_third_report(void *user, const idm_prepare_progress *pr)
+{
+    int *calls = user;
+    assert_true(pr->steps > 0);
+    return ++*calls < 3;
+}
+
+static void callback_stops_the_preparation(void **state)
+{
+    (void)state;
+    idm_params p;
+    idm_params_default(&p);
+    idm_bed bed;
+    int calls = 0;
+    assert_int_equal(idm_bed_prepare(&p, 0.02, 250, &bed, stop_at_third_report, &calls), IDM_ERR_INTERRUPTED);
+    assert_int_equal(calls, 3);
+    assert_int_equal(bed.n, 0);
+    assert_null(bed.x);
+    assert_non_null(strstr(idm_last_error(), "sediment stage"));
+    idm_bed_free(&bed);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(two_thousand_grains),
         cmocka_unit_test(same_seed_same_bed),
+        cmocka_unit_test(callback_stops_the_preparation),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

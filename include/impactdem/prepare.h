@@ -31,7 +31,9 @@ typedef struct idm_prepare_progress {
     double wall_seconds;
 } idm_prepare_progress;
 
-typedef void (*idm_prepare_callback)(void *user, const idm_prepare_progress *progress);
+/* Returns true to go on; false stops the preparation (a signal, say):
+ * idm_bed_prepare then returns IDM_ERR_INTERRUPTED and gives no bed. */
+typedef bool (*idm_prepare_callback)(void *user, const idm_prepare_progress *progress);
 
 /* Number of grains that fill width x height at packing fraction phi. */
 int idm_prepare_grains_for_height(const idm_params *p, double width, double height, double phi);

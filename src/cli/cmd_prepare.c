@@ -18,7 +18,7 @@ static const char *HELP =
     "  --grains N     number of grains\n"
     "  --seed S       random seed (default bed.seed)\n" CLI_COMMON_HELP;
 
-static void on_progress(void *user, const idm_prepare_progress *pr)
+static bool on_progress(void *user, const idm_prepare_progress *pr)
 {
     idm_progress *prog = user;
     char text[200];
@@ -26,6 +26,7 @@ static void on_progress(void *user, const idm_prepare_progress *pr)
              pr->kinetic_per_grain, pr->max_speed);
     /* fraction: rough, from the kinetic energy's approach to the threshold */
     idm_progress_update(prog, pr->stage[0] == 's' ? 0.3 : (pr->stage[0] == 'h' ? 0.6 : 0.95), text, false);
+    return true; /* an interrupt ends the process: the bed file is written only at the end */
 }
 
 int cmd_prepare(int argc, char **argv)

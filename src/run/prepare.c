@@ -77,12 +77,13 @@ typedef struct stage_state {
     uint64_t steps;
 } stage_state;
 
-static void report(stage_state *s, const char *stage, double ke, double vmax)
+/* false: the callback asks to stop */
+static bool report(stage_state *s, const char *stage, double ke, double vmax)
 {
     if (!s->callback)
-        return;
+        return true;
     idm_prepare_progress pr = {stage, s->sim_time, s->steps, ke, vmax, idm_clock_seconds() - s->t_start_wall};
-    s->callback(s->user, &pr);
+    return s->callback(s->user, &pr);
 }
 
 /* Advance in chunks; stop when done() says so after min_time, or at max_time. */
@@ -101,7 +102,9 @@ static idm_status run_stage(stage_state *s, const char *stage, uint64_t chunk, d
             return st;
         idm_world_sync(w);
         double ke = idm_world_kinetic_energy(w) / (w->n ? w->n : 1), vmax = idm_world_max_speed(w);
-        report(s, stage, ke, vmax);
+        if (!report(s, stage, ke, vmax))
+            return idm_fail(IDM_ERR_INTERRUPTED, "bed preparation stopped in its %s stage at t = %.4g s (%llu steps)",
+                            stage, s->sim_time, (unsigned long long)s->steps);
         if (w->time - t0 >= min_time && ke < ke_below && vmax < vmax_below) {
             *reached = true;
             return IDM_OK;

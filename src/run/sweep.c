@@ -318,8 +318,18 @@ static void write_text_atomic(const char *path, const char *text)
     idm__temp_fclose_commit(f, tmp, path, "note");
 }
 
-/* Prepare (or check) bed i; the outcome goes to c->bed_state[i]. */
-static void do_bed(exec_ctx *c, int i)
+/* A signal stops a bed's preparation as it stops a run (nothing is
+ * written; the next invocation prepares the bed again). */
+static bool prepare_go_on(void *user, const idm_prepare_progress *progress)
+{
+    (void)user;
+    (void)progress;
+    return !sweep_signal;
+}
+
+/* Prepare (or check) bed i; the outcome goes to c->bed_state[i]. Returns
+ * false when a signal stopped the preparation (bed_state stays unknown). */
+static bool do_bed(exec_ctx *c, int i)
 {
     const idm_sweep_bed *b = &c->plan->beds[i];
     char name[96], path[4096], failed[4096];
@@ -346,7 +356,7 @@ static void do_bed(exec_ctx *c, int i)
             remove(failed);
             c->bed_state[i] = 1;
         }
-        return;
+        return true;
     }
     remove(failed);
     idm_params p;
@@ -354,7 +364,12 @@ static void do_bed(exec_ctx *c, int i)
     logf_(c, "bed %s: preparing %d grains in %.4g x %.4g mm", b->tag, b->grains, 1e3 * b->width, 1e3 * b->height);
     double t0 = idm_clock_seconds();
     idm_bed bed;
-    idm_status st = idm_bed_prepare(&p, b->width, b->grains, &bed, NULL, NULL);
+    idm_status st = idm_bed_prepare(&p, b->width, b->grains, &bed, prepare_go_on, NULL);
+    if (st == IDM_ERR_INTERRUPTED) {
+        logf_(c, "bed %s: preparation stopped by a signal after %.1f s; the next invocation starts it again", b->tag,
+              idm_clock_seconds() - t0);
+        return false;
+    }
     if (st == IDM_OK) {
         st = idm_bed_save(&bed, path);
         idm_bed_free(&bed);
@@ -365,10 +380,11 @@ static void do_bed(exec_ctx *c, int i)
         write_text_atomic(failed, text);
         logf_(c, "bed %s: FAILED: %s", b->tag, idm_last_error());
         c->bed_state[i] = 3;
-        return;
+        return true;
     }
     logf_(c, "bed %s: prepared in %.1f s", b->tag, idm_clock_seconds() - t0);
     c->bed_state[i] = 2;
+    return true;
 }
 
 /* ---------------------------------------------------------------- runs */
@@ -640,7 +656,8 @@ static bool bed_ready(exec_ctx *c, int b, bool claims, bool *waiting)
     snprintf(item, sizeof item, "bed-%s", c->plan->beds[b].tag);
     snprintf(ready, sizeof ready, "%s/claims/%s.ready", c->dir, item);
     if (!claims || claim(c, item)) {
-        do_bed(c, b);
+        if (!do_bed(c, b))
+            return false; /* stopped by a signal: not ready, and the worker stops */
         c->bed_known[b] = true;
         if (claims) {
             FILE *f = fopen(ready, "w");
@@ -670,6 +687,10 @@ static int worker_loop(exec_ctx *c, bool claims)
         bool waiting = false;
         for (int q = 0; q < c->plan->n_runs && !stop; q++) {
             const int k = c->order[q];
+            if (sweep_signal) {
+                stop = true;
+                break;
+            }
             if (c->action[k] < ACT_RUN || c->outcome[k] != OUT_UNKNOWN)
                 continue;
             if (c->size > 1 && k % c->size != c->rank)
@@ -1084,7 +1105,7 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
                     needed[plan->runs[k].bed] = true;
             for (int i = 0; i < plan->n_beds; i++)
                 if (needed[i] && i % c.size == c.rank)
-                    do_bed(&c, i);
+                    (void)do_bed(&c, i); /* no handler yet under MPI: a signal ends the rank */
             free(needed);
         }
     }

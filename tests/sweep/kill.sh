@@ -23,6 +23,16 @@ K="$tmp/killed" kills=0 alive_kills=0
 "$bin" sweep "$plan" --out "$K" --quiet 2>>"$tmp/killed.log" &
 pid=$!; sleep 0.3; kill -KILL "$pid" 2>/dev/null && alive_kills=$((alive_kills + 1)); wait "$pid" 2>/dev/null
 expect "killed during bed preparation: no bed file" test -z "$(ls "$K"/beds/*.h5 2>/dev/null)"
+# SIGTERM during bed preparation, with workers: the preparation stops (it
+# used to run to its end first, minutes for a paper-scale bed), nothing is
+# written, and the sweep exits 1 to be continued
+T="$tmp/termed"
+"$bin" sweep "$plan" --out "$T" --workers 2 >"$tmp/term.log" 2>&1 &
+pid=$!; sleep 0.3; kill -TERM "$pid"; wait "$pid"; rc=$?
+expect "SIGTERM during bed preparation: exit code 1 (got $rc)" test "$rc" -eq 1
+expect "SIGTERM during bed preparation: no bed file" test -z "$(ls "$T"/beds/*.h5 2>/dev/null)"
+expect "SIGTERM during bed preparation: the log says it stopped" grep -q "preparation stopped by a signal" "$tmp/term.log"
+expect "SIGTERM during bed preparation: no run failed" test -z "$(ls "$T"/runs/*/failed.json 2>/dev/null)"
 mkdir -p "$K/beds" && cp "$tmp"/ref/beds/*.h5 "$K/beds/"
 ckpt_kills=0
 for attempt in $(seq 1 20); do
