@@ -373,6 +373,62 @@ static void bed_to_bed_scatter_by_hand(void **state)
     assert_int_equal(system(cmd), 0);
 }
 
+/* Every series.csv renamed away (a campaign commits force_points.json, not
+ * the series): the analysis must be the one made from the series, bit for
+ * bit, and a window the cache was not made with must not be served. */
+static void rename_series(const char *from, const char *to)
+{
+    for (int g = 0; g < 3; g++)
+        for (int k = 0; k < 4; k++) {
+            char a[600], b[600];
+            snprintf(a, sizeof a, "%s/%sg%d_v%d/%s", root, k % 2 ? "runs/" : "", g, k, from);
+            snprintf(b, sizeof b, "%s/%sg%d_v%d/%s", root, k % 2 ? "runs/" : "", g, k, to);
+            assert_int_equal(rename(a, b), 0);
+        }
+}
+
+static void cached_points_replace_a_missing_series(void **state)
+{
+    (void)state;
+    idm_run_set set;
+    assert_int_equal(idm_runs_load(root, &set), IDM_OK);
+    idm_analysis_options o;
+    idm_analysis_options_default(&o);
+    o.depths[0] = 0.5;
+    o.depths[1] = 0.8;
+    o.depths[2] = 1.1;
+    idm_analysis from_series, from_cache, other_window;
+    assert_int_equal(idm_analysis_run(&set, &o, &from_series), IDM_OK); /* writes force_points.json */
+    assert_true(from_series.n_points >= 24 && from_series.a_z.ok && from_series.fig1_run >= 0);
+    rename_series("series.csv", "series.csv.away");
+    assert_int_equal(idm_analysis_run(&set, &o, &from_cache), IDM_OK);
+    for (int i = 0; i < set.n; i++)
+        assert_null(from_cache.series_problem[i]);
+    assert_int_equal(from_cache.n_points, from_series.n_points);
+    for (int k = 0; k < from_series.n_points; k++) {
+        const idm_force_point *p = &from_cache.points[k], *q = &from_series.points[k];
+        assert_int_equal(p->run, q->run);
+        assert_int_equal(p->depth_index, q->depth_index);
+        assert_int_equal(p->rows, q->rows);
+        const double pv[4] = {p->depth, p->v2, p->reduced_accel, p->z_mean};
+        const double qv[4] = {q->depth, q->v2, q->reduced_accel, q->z_mean};
+        assert_memory_equal(pv, qv, sizeof pv);
+    }
+    assert_memory_equal(&from_cache.a_z.value, &from_series.a_z.value, sizeof(double));
+    assert_memory_equal(&from_cache.a_v.se, &from_series.a_v.se, sizeof(double));
+    assert_int_equal(from_cache.fig1_run, from_series.fig1_run); /* its z(t), thinned, is in the cache */
+    o.window = 0.2;
+    assert_int_equal(idm_analysis_run(&set, &o, &other_window), IDM_OK);
+    assert_int_equal(other_window.n_points, 0);
+    assert_false(other_window.a_z.ok);
+    assert_non_null(other_window.series_problem[0]);
+    rename_series("series.csv.away", "series.csv");
+    idm_analysis_free(&from_series);
+    idm_analysis_free(&from_cache);
+    idm_analysis_free(&other_window);
+    idm_runs_free(&set);
+}
+
 static void missing_directory_is_an_error(void **state)
 {
     (void)state;
@@ -387,6 +443,7 @@ int main(void)
         cmocka_unit_test(recovers_model_coefficients),
         cmocka_unit_test(too_few_runs_give_null),
         cmocka_unit_test(bed_to_bed_scatter_by_hand),
+        cmocka_unit_test(cached_points_replace_a_missing_series),
         cmocka_unit_test(missing_directory_is_an_error),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

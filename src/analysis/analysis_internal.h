@@ -4,11 +4,32 @@
 
 #include <stdbool.h>
 
+#include "impactdem/analyze.h"
+
 /* malloc'd copy of s (NULL when out of memory). */
 char *idm__strdup(const char *s);
 /* malloc'd "a/b" (NULL when out of memory). */
 char *idm__path_join(const char *a, const char *b);
 /* Equal to a relative 1e-6 (the tolerance for grouping runs by d and rho/rho_g). */
 bool idm__same_value(double a, double b);
+
+/* force_points.json beside a run (runs.c): the window means of its series
+ * at the depths analysed (absolute, m) and its z(t), v(t) thinned to ~400
+ * rows. A campaign commits these and not the series (MBs a run), so the
+ * force decomposition and fig. 1 of runs finished in an earlier checkout
+ * stay what they were. */
+typedef struct idm__cached_points {
+    double depths[4 * IDM_ANALYSIS_MAX_DEPTHS]; /* every depth tried, m */
+    int n_depths;
+    idm_force_point *points; /* the depths with rows in the window */
+    int n_points;
+    idm_series trajectory; /* t, z, v only; n = 0 when absent */
+} idm__cached_points;
+
+idm_status idm__points_save(const idm_run *run, double window, const double *depths, int n_depths,
+                            const idm_force_point *points, int n_points, const idm_series *s);
+/* Errors: no file (IDM_ERR_IO), another format or window (IDM_ERR_FORMAT). */
+idm_status idm__points_load(const idm_run *run, double window, idm__cached_points *out);
+void idm__cached_points_free(idm__cached_points *c);
 
 #endif

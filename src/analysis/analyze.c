@@ -319,6 +319,57 @@ static idm_status idm__groups(const idm_run_set *set, idm_analysis *a)
     return IDM_OK;
 }
 
+static idm_status idm__add_point(idm_analysis *a, int *cap, const idm_force_point *p)
+{
+    if (a->n_points == *cap) {
+        int nc = *cap ? 2 * *cap : 64;
+        idm_force_point *q = realloc(a->points, (size_t)nc * sizeof *q);
+        if (!q)
+            return idm_fail(IDM_ERR_MEMORY, "analyze: no memory for force points");
+        a->points = q;
+        *cap = nc;
+    }
+    a->points[a->n_points++] = *p;
+    return IDM_OK;
+}
+
+/* Run i's points from its force_points.json (the series is gone): every
+ * depth asked for must have been tried there, with the same window. */
+static idm_status idm__cached_force_points(const idm_run_set *set, idm_analysis *a, int i, int *cap, bool *used,
+                                          bool *drawable)
+{
+    const idm_analysis_options *o = &a->options;
+    const idm_run *r = &set->runs[i];
+    idm__cached_points c;
+    *used = *drawable = false;
+    idm_status st = idm__points_load(r, o->window, &c);
+    if (st != IDM_OK)
+        return st == IDM_ERR_MEMORY ? st : IDM_OK;
+    bool all = true;
+    for (int k = 0; k < o->n_depths && all; k++) {
+        bool tried = false;
+        for (int q = 0; q < c.n_depths; q++)
+            tried |= idm__same_value(c.depths[q], idm__depth_of(o, k, r->d));
+        all = tried;
+    }
+    for (int k = 0; all && k < o->n_depths && st == IDM_OK; k++) {
+        const double z = idm__depth_of(o, k, r->d);
+        for (int q = 0; q < c.n_points && st == IDM_OK; q++)
+            if (idm__same_value(c.points[q].depth, z) && r->delta >= z) {
+                idm_force_point p = c.points[q];
+                p.run = i;
+                p.group = a->group_of_run[i];
+                p.depth_index = k;
+                p.depth = z;
+                st = idm__add_point(a, cap, &p);
+            }
+    }
+    *drawable = all && c.trajectory.n > 0;
+    idm__cached_points_free(&c);
+    *used = all && st == IDM_OK;
+    return st;
+}
+
 static idm_status idm__force_points(const idm_run_set *set, idm_analysis *a)
 {
     const idm_analysis_options *o = &a->options;
@@ -331,14 +382,27 @@ static idm_status idm__force_points(const idm_run_set *set, idm_analysis *a)
         if (st == IDM_ERR_MEMORY)
             return st;
         if (st != IDM_OK) {
-            a->series_problem[i] = idm__strdup(idm_last_error());
-            if (!a->series_problem[i])
-                return idm_fail(IDM_ERR_MEMORY, "analyze: no memory");
+            char *why = idm__strdup(idm_last_error());
+            bool cached = false, drawable = false;
+            st = idm__cached_force_points(set, a, i, &cap, &cached, &drawable);
+            if (st != IDM_OK || !why) {
+                free(why);
+                return st != IDM_OK ? st : idm_fail(IDM_ERR_MEMORY, "analyze: no memory");
+            }
+            if (cached) {
+                a->series_ok[i] = drawable; /* fig. 1 needs a z(t) */
+                free(why);
+            } else {
+                a->series_problem[i] = why;
+            }
             continue;
         }
         a->series_ok[i] = true;
+        const int first = a->n_points;
+        double tried[IDM_ANALYSIS_MAX_DEPTHS];
         for (int k = 0; k < o->n_depths; k++) {
             const double z = idm__depth_of(o, k, r->d), w = o->window * r->d;
+            tried[k] = z;
             if (r->delta < z)
                 continue; /* depth not reached */
             double sv2 = 0, sacc = 0, sz = 0;
@@ -354,27 +418,18 @@ static idm_status idm__force_points(const idm_run_set *set, idm_analysis *a)
             }
             if (rows == 0)
                 continue;
-            if (a->n_points == cap) {
-                int nc = cap ? 2 * cap : 64;
-                idm_force_point *p = realloc(a->points, (size_t)nc * sizeof *p);
-                if (!p) {
-                    idm_series_free(&s);
-                    return idm_fail(IDM_ERR_MEMORY, "analyze: no memory for force points");
-                }
-                a->points = p;
-                cap = nc;
+            const idm_force_point p = {i, a->group_of_run[i], k, z, sv2 / rows, sacc / rows, sz / rows, rows};
+            if ((st = idm__add_point(a, &cap, &p)) != IDM_OK) {
+                idm_series_free(&s);
+                return st;
             }
-            idm_force_point *p = &a->points[a->n_points++];
-            p->run = i;
-            p->group = a->group_of_run[i];
-            p->depth_index = k;
-            p->depth = z;
-            p->v2 = sv2 / rows;
-            p->reduced_accel = sacc / rows;
-            p->z_mean = sz / rows;
-            p->rows = rows;
         }
+        /* kept beside the run: the series is not committed with a campaign
+         * (a folder that cannot be written only loses the cache) */
+        st = idm__points_save(r, o->window, tried, o->n_depths, a->points + first, a->n_points - first, &s);
         idm_series_free(&s);
+        if (st == IDM_ERR_MEMORY)
+            return st;
     }
     return IDM_OK;
 }

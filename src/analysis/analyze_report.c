@@ -378,9 +378,21 @@ static idm_status idm__fig1(const idm_run_set *set, const idm_analysis *a, const
     if (a->fig1_run >= 0) {
         const idm_run *r = &set->runs[a->fig1_run];
         idm_series s;
+        const char *thinned = "";
         if ((st = idm_series_load(r, &s)) != IDM_OK) {
-            fclose(f);
-            return st;
+            /* the series is gone (another checkout): its thinned z(t), v(t) */
+            idm__cached_points c;
+            if (st == IDM_ERR_MEMORY || idm__points_load(r, a->options.window, &c) != IDM_OK || c.trajectory.n == 0) {
+                if (st != IDM_ERR_MEMORY)
+                    idm__cached_points_free(&c);
+                fclose(f);
+                return st;
+            }
+            s = c.trajectory;
+            c.trajectory = (idm_series){0};
+            idm__cached_points_free(&c);
+            thinned = ", thinned series";
+            st = IDM_OK;
         }
         double *tm = malloc((size_t)(s.n ? s.n : 1) * 2 * sizeof *tm);
         if (!tm) {
@@ -406,8 +418,8 @@ static idm_status idm__fig1(const idm_run_set *set, const idm_analysis *a, const
         }
         free(tm);
         idm_series_free(&s);
-        snprintf(title, sizeof title, "Fig. 1: %s (d = %g mm = %g d_g, rho/rho_g = %g, v_i = %g m/s)", r->name,
-                 1e3 * r->d, r->d / r->grain_diameter, r->rho_ratio, r->v_i);
+        snprintf(title, sizeof title, "Fig. 1: %s (d = %g mm = %g d_g, rho/rho_g = %g, v_i = %g m/s%s)", r->name,
+                 1e3 * r->d, r->d / r->grain_diameter, r->rho_ratio, r->v_i, thinned);
     }
     if ((st = idm__close(f, dir, "fig1.csv")) != IDM_OK)
         return st;
