@@ -178,20 +178,34 @@ void idm_run_free(idm_run *r)
     r->dir = r->name = NULL;
 }
 
+/* dir/name parsed as JSON: *path (malloc'd, for messages) and *json (NULL
+ * if the text is not JSON; the caller checks its shape). */
+static idm_status idm__read_json(const char *dir, const char *name, char **path, cJSON **json)
+{
+    *json = NULL;
+    *path = idm__path_join(dir, name);
+    if (!*path)
+        return idm_fail(IDM_ERR_MEMORY, "no memory for paths");
+    char *text = NULL;
+    idm_status st = idm__read_text(*path, &text);
+    if (st != IDM_OK) {
+        free(*path);
+        *path = NULL;
+        return st;
+    }
+    *json = cJSON_Parse(text);
+    free(text);
+    return IDM_OK;
+}
+
 idm_status idm_run_load(const char *run_dir, idm_run *out)
 {
     memset(out, 0, sizeof *out);
-    char *path = idm__path_join(run_dir, "summary.json");
-    if (!path)
-        return idm_fail(IDM_ERR_MEMORY, "no memory for paths");
-    char *text = NULL;
-    idm_status st = idm__read_text(path, &text);
-    if (st != IDM_OK) {
-        free(path);
+    char *path;
+    cJSON *root;
+    idm_status st = idm__read_json(run_dir, "summary.json", &path, &root);
+    if (st != IDM_OK)
         return st;
-    }
-    cJSON *root = cJSON_Parse(text);
-    free(text);
     if (!cJSON_IsObject(root)) {
         cJSON_Delete(root);
         st = idm_fail(IDM_ERR_FORMAT, "%s: not a JSON object", path);
@@ -571,17 +585,11 @@ static int idm__json_doubles(const cJSON *a, double *out, int max)
 idm_status idm__points_load(const idm_run *run, double window, idm__cached_points *out)
 {
     memset(out, 0, sizeof *out);
-    char *path = idm__path_join(run->dir, IDM__POINTS_FILE);
-    if (!path)
-        return idm_fail(IDM_ERR_MEMORY, "no memory for paths");
-    char *text = NULL;
-    idm_status st = idm__read_text(path, &text);
-    if (st != IDM_OK) {
-        free(path);
+    char *path;
+    cJSON *o;
+    idm_status st = idm__read_json(run->dir, IDM__POINTS_FILE, &path, &o);
+    if (st != IDM_OK)
         return st;
-    }
-    cJSON *o = cJSON_Parse(text);
-    free(text);
     const cJSON *fmt = cJSON_GetObjectItemCaseSensitive(o, "format");
     const cJSON *win = cJSON_GetObjectItemCaseSensitive(o, "window_half_width_over_d");
     const cJSON *dep = cJSON_GetObjectItemCaseSensitive(o, "depths");
