@@ -381,10 +381,9 @@ static idm_status idm__fig1(const idm_run_set *set, const idm_analysis *a, const
         const char *thinned = "";
         if ((st = idm_series_load(r, &s)) != IDM_OK) {
             /* the series is gone (another checkout): its thinned z(t), v(t) */
-            idm__cached_points c;
+            idm__cached_points c = {0};
             if (st == IDM_ERR_MEMORY || idm__points_load(r, a->options.window, &c) != IDM_OK || c.trajectory.n == 0) {
-                if (st != IDM_ERR_MEMORY)
-                    idm__cached_points_free(&c);
+                idm__cached_points_free(&c);
                 fclose(f);
                 return st;
             }

@@ -606,6 +606,10 @@ idm_status idm__points_load(const idm_run *run, double window, idm__cached_point
         goto done;
     }
     out->n_depths = idm__json_doubles(dep, out->depths, IDM_ANALYSIS_MAX_DEPTHS * 4);
+    if (out->n_depths < 0) {
+        st = idm_fail(IDM_ERR_FORMAT, "%s: bad 'depths'", path);
+        goto done;
+    }
     const int np = cJSON_GetArraySize(pts);
     out->points = calloc((size_t)(np > 0 ? np : 1), sizeof *out->points);
     if (!out->points) {
@@ -631,10 +635,6 @@ idm_status idm__points_load(const idm_run *run, double window, idm__cached_point
         q->reduced_accel = v[2];
         q->z_mean = v[3];
         q->rows = (int)v[4];
-    }
-    if (out->n_depths < 0) {
-        st = idm_fail(IDM_ERR_FORMAT, "%s: bad 'depths'", path);
-        goto done;
     }
     if (cJSON_IsObject(tr)) { /* optional: fig. 1 only */
         const cJSON *t = cJSON_GetObjectItemCaseSensitive(tr, "t"), *z = cJSON_GetObjectItemCaseSensitive(tr, "z");

@@ -137,6 +137,40 @@ store_records(double *restrict rec, uint32_t i0, uint32_t live, __m512d x, __m51
     memcpy(q, t, 4 * live * sizeof(double));
 }
 
+/* A row's distances, correctly rounded: the hardware's root, or with soft
+ * the same bits by FMAs, which also give ~1/(2 dist) for the reciprocal. */
+static inline __attribute__((always_inline)) __m512d contact_root(__m512d d2, const bool soft, __m512d *half_inv)
+{
+#ifdef IDM__SOFT_ROOTS
+    if (soft)
+        return idm__root_rn(d2, half_inv);
+#else
+    (void)soft;
+#endif
+    *half_inv = _mm512_setzero_pd();
+    return _mm512_sqrt_pd(d2);
+}
+
+/* 1/dist in the touching lanes, correctly rounded: the hardware's divide, or
+ * with soft the FMA correction of 2 half_inv (the divide only where that
+ * one is not exact: roots_avx512.h). */
+static inline __attribute__((always_inline)) __m512d contact_inverse(__m512d dist, __m512d half_inv, __mmask8 hit,
+                                                                      const bool soft)
+{
+#ifdef IDM__SOFT_ROOTS
+    if (soft) {
+        __mmask8 suspect;
+        const __m512d inv = idm__recip_rn(dist, _mm512_add_pd(half_inv, half_inv), &suspect);
+        if (__builtin_expect((suspect & hit) == 0, 1))
+            return inv;
+    }
+#else
+    (void)soft;
+    (void)half_inv;
+#endif
+    return _mm512_maskz_div_pd(hit, _mm512_set1_pd(1.0), dist);
+}
+
 static inline __attribute__((always_inline)) void
 slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, const bool fused, const bool soft,
             step_acc *acc)
@@ -152,7 +186,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
     const double *restrict ek = nb->ell_k, *restrict ers = nb->ell_rs;
     const __m512d gamma = _mm512_set1_pd(w->params.contact.gamma);
     const __m512d width = _mm512_set1_pd(w->width);
-    const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
+    const __m512d zero = _mm512_setzero_pd();
     const step_consts k_ = step_constants(w);
     const __m512d dt = _mm512_set1_pd(k_.dt), hdt = _mm512_set1_pd(k_.hdt), g = _mm512_set1_pd(k_.g);
     const __m512d keep = _mm512_set1_pd(k_.keep), inf = _mm512_set1_pd(INFINITY);
@@ -191,28 +225,12 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
             /* the root of every row (86 % of rows have a touching lane) and
              * one test dist < rs: two operations fewer than d2 < rs^2 then
              * rs - dist > 0, which a rounded root needs (bench/NOTES.md) */
-            __m512d dist, inv;
-            __mmask8 hit;
-#ifdef IDM__SOFT_ROOTS
-            if (soft) { /* the same bits by FMAs (roots_avx512.h) */
-                __m512d half_inv;
-                dist = idm__root_rn(d2, &half_inv);
-                hit = _mm512_cmp_pd_mask(dist, rs, _CMP_LT_OQ);
-                if (!hit)
-                    continue;
-                __mmask8 suspect;
-                inv = idm__recip_rn(dist, _mm512_add_pd(half_inv, half_inv), &suspect);
-                if (__builtin_expect((suspect & hit) != 0, 0))
-                    inv = _mm512_maskz_div_pd(hit, one, dist);
-            } else
-#endif
-            {
-                dist = _mm512_sqrt_pd(d2);
-                hit = _mm512_cmp_pd_mask(dist, rs, _CMP_LT_OQ);
-                if (!hit)
-                    continue;
-                inv = _mm512_maskz_div_pd(hit, one, dist);
-            }
+            __m512d half_inv;
+            const __m512d dist = contact_root(d2, soft, &half_inv);
+            const __mmask8 hit = _mm512_cmp_pd_mask(dist, rs, _CMP_LT_OQ);
+            if (!hit)
+                continue;
+            const __m512d inv = contact_inverse(dist, half_inv, hit, soft);
             const __m512d nx = _mm512_mul_pd(dx, inv), ny = _mm512_mul_pd(dy, inv);
             const __m512d ov = _mm512_sub_pd(rs, dist);
             /* approach rate: the overlap grows when i moves towards j */
