@@ -429,6 +429,75 @@ static void cached_points_replace_a_missing_series(void **state)
     idm_runs_free(&set);
 }
 
+static char *slurp(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    assert_non_null(f);
+    fseek(f, 0, SEEK_END);
+    const long n = ftell(f);
+    rewind(f);
+    char *b = calloc((size_t)n + 1, 1);
+    assert_non_null(b);
+    assert_int_equal(fread(b, 1, (size_t)n, f), (size_t)n);
+    fclose(f);
+    return b;
+}
+
+static void same_force_points(const idm_analysis *a, const idm_analysis *b)
+{
+    assert_int_equal(a->n_points, b->n_points);
+    for (int k = 0; k < a->n_points; k++) {
+        const double av[3] = {a->points[k].depth, a->points[k].v2, a->points[k].reduced_accel};
+        const double bv[3] = {b->points[k].depth, b->points[k].v2, b->points[k].reduced_accel};
+        assert_memory_equal(av, bv, sizeof av);
+    }
+    assert_memory_equal(&a->a_z.value, &b->a_z.value, sizeof(double));
+    assert_memory_equal(&a->a_v.value, &b->a_v.value, sizeof(double));
+}
+
+/* An analysis at other depths adds them to each run's force_points.json
+ * (the earlier depths stay servable), and one with another window leaves
+ * the file byte for byte as it was. */
+static void cache_grows_with_depths_and_ignores_other_windows(void **state)
+{
+    (void)state;
+    idm_run_set set;
+    assert_int_equal(idm_runs_load(root, &set), IDM_OK);
+    idm_analysis_options def, other_depths, other_window;
+    idm_analysis_options_default(&def);
+    other_depths = def;
+    other_depths.depths[0] = 0.6;
+    other_depths.depths[1] = 0.9;
+    other_depths.depths[2] = 1.2;
+    other_window = def;
+    other_window.window = 0.2;
+    idm_analysis a_def, a_depths, a_window, c_def, c_depths;
+    assert_int_equal(idm_analysis_run(&set, &def, &a_def), IDM_OK);
+    assert_int_equal(idm_analysis_run(&set, &other_depths, &a_depths), IDM_OK);
+    assert_true(a_def.a_z.ok && a_depths.a_z.ok && a_def.n_points >= 24);
+    char path[600];
+    snprintf(path, sizeof path, "%s/g0_v0/force_points.json", root);
+    char *before = slurp(path);
+    assert_int_equal(idm_analysis_run(&set, &other_window, &a_window), IDM_OK);
+    assert_true(a_window.n_points >= 24 && a_window.a_z.ok); /* made from the series */
+    char *after = slurp(path);
+    assert_string_equal(before, after);
+    free(before);
+    free(after);
+    rename_series("series.csv", "series.csv.away");
+    assert_int_equal(idm_analysis_run(&set, &def, &c_def), IDM_OK);
+    assert_int_equal(idm_analysis_run(&set, &other_depths, &c_depths), IDM_OK);
+    rename_series("series.csv.away", "series.csv");
+    same_force_points(&c_def, &a_def);
+    same_force_points(&c_depths, &a_depths);
+    idm_analysis_free(&a_def);
+    idm_analysis_free(&a_depths);
+    idm_analysis_free(&a_window);
+    idm_analysis_free(&c_def);
+    idm_analysis_free(&c_depths);
+    idm_runs_free(&set);
+}
+
 static void missing_directory_is_an_error(void **state)
 {
     (void)state;
@@ -444,6 +513,7 @@ int main(void)
         cmocka_unit_test(too_few_runs_give_null),
         cmocka_unit_test(bed_to_bed_scatter_by_hand),
         cmocka_unit_test(cached_points_replace_a_missing_series),
+        cmocka_unit_test(cache_grows_with_depths_and_ignores_other_windows),
         cmocka_unit_test(missing_directory_is_an_error),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

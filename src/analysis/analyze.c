@@ -20,6 +20,9 @@ bool idm__same_value(double a, double b)
     return fabs(a - b) <= 1e-6 * fmax(fabs(a), fabs(b));
 }
 
+/* The depth window's half-width, fraction of d, that campaigns record. */
+#define IDM__DEFAULT_WINDOW 0.1
+
 void idm_analysis_options_default(idm_analysis_options *o)
 {
     memset(o, 0, sizeof *o);
@@ -28,7 +31,7 @@ void idm_analysis_options_default(idm_analysis_options *o)
     o->depths[2] = 2.0;
     o->n_depths = 3;
     o->depths_in_metres = false;
-    o->window = 0.1;
+    o->window = IDM__DEFAULT_WINDOW;
     o->min_runs_per_depth = 3;
     o->plateau_onset = 2.0;
     o->ts_tolerance = 0.2;
@@ -425,8 +428,12 @@ static idm_status idm__force_points(const idm_run_set *set, idm_analysis *a)
             }
         }
         /* kept beside the run: the series is not committed with a campaign
-         * (a folder that cannot be written only loses the cache) */
-        st = idm__points_save(r, o->window, tried, o->n_depths, a->points + first, a->n_points - first, &s);
+         * (a folder that cannot be written only loses the cache). Only with
+         * the default window: another is a study of the series, which must
+         * not replace the record a campaign commits. */
+        st = o->window == IDM__DEFAULT_WINDOW
+                 ? idm__points_save(r, o->window, tried, o->n_depths, a->points + first, a->n_points - first, &s)
+                 : IDM_OK;
         idm_series_free(&s);
         if (st == IDM_ERR_MEMORY)
             return st;

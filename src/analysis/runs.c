@@ -534,12 +534,56 @@ static cJSON *idm__number_array(const double *v, int stride, int total)
     return a;
 }
 
-idm_status idm__points_save(const idm_run *run, double window, const double *depths, int n_depths,
-                            const idm_force_point *points, int n_points, const idm_series *s)
+static bool idm__depth_in(double z, const double *depths, int n)
 {
+    for (int k = 0; k < n; k++)
+        if (idm__same_value(z, depths[k]))
+            return true;
+    return false;
+}
+
+idm_status idm__points_save(const idm_run *run, double window, const double *depths_now, int n_now,
+                            const idm_force_point *points_now, int n_points_now, const idm_series *s)
+{
+    /* The depths an earlier analysis with this window tried and this one did
+     * not are kept with their points: an analysis at other depths adds to
+     * the record instead of replacing it. */
+    double depths[4 * IDM_ANALYSIS_MAX_DEPTHS];
+    int n_depths = n_now < 4 * IDM_ANALYSIS_MAX_DEPTHS ? n_now : 4 * IDM_ANALYSIS_MAX_DEPTHS;
+    memcpy(depths, depths_now, (size_t)n_depths * sizeof *depths);
+    const idm_force_point *points = points_now;
+    int n_points = n_points_now;
+    idm_force_point *merged = NULL;
+    idm__cached_points old;
+    idm_status st = idm__points_load(run, window, &old);
+    if (st == IDM_ERR_MEMORY)
+        return st;
+    if (st == IDM_OK) {
+        int extra = 0;
+        for (int q = 0; q < old.n_depths; q++)
+            extra += !idm__depth_in(old.depths[q], depths_now, n_now);
+        if (extra > 0 && n_depths + extra <= 4 * IDM_ANALYSIS_MAX_DEPTHS) {
+            merged = malloc((size_t)(n_points_now + old.n_points + 1) * sizeof *merged);
+            if (!merged) {
+                idm__cached_points_free(&old);
+                return idm_fail(IDM_ERR_MEMORY, "no memory for %s", IDM__POINTS_FILE);
+            }
+            memcpy(merged, points_now, (size_t)n_points_now * sizeof *merged);
+            for (int q = 0; q < old.n_points; q++)
+                if (!idm__depth_in(old.points[q].depth, depths_now, n_now))
+                    merged[n_points++] = old.points[q];
+            for (int q = 0; q < old.n_depths; q++)
+                if (!idm__depth_in(old.depths[q], depths_now, n_now))
+                    depths[n_depths++] = old.depths[q];
+            points = merged;
+        }
+        idm__cached_points_free(&old);
+    }
     cJSON *o = cJSON_CreateObject();
-    if (!o)
+    if (!o) {
+        free(merged);
         return idm_fail(IDM_ERR_MEMORY, "no memory for %s", IDM__POINTS_FILE);
+    }
     cJSON_AddStringToObject(o, "format", IDM__POINTS_FORMAT);
     cJSON_AddStringToObject(o, "about", "window means of series.csv at the depths analysed (m), and z(t), v(t) "
                                         "thinned for fig. 1: what `analyze` uses when series.csv is gone");
@@ -563,8 +607,9 @@ idm_status idm__points_save(const idm_run *run, double window, const double *dep
         cJSON_AddItemToObject(tr, "v", idm__number_array(s->v, stride, s->n));
     }
     char *path = idm__path_join(run->dir, IDM__POINTS_FILE);
-    idm_status st = path ? idm__write_json(path, o, "force points") : idm_fail(IDM_ERR_MEMORY, "no memory for paths");
+    st = path ? idm__write_json(path, o, "force points") : idm_fail(IDM_ERR_MEMORY, "no memory for paths");
     free(path);
+    free(merged);
     cJSON_Delete(o);
     return st;
 }

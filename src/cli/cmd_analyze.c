@@ -8,7 +8,8 @@
 #include "impactdem/analyze.h"
 
 static const char *HELP =
-    "usage: impactdem analyze DIR [--json] [--figures] [--out OUTDIR] [--depths z1,z2,...] [--quiet]\n"
+    "usage: impactdem analyze DIR [--json] [--figures] [--out OUTDIR] [--depths z1,z2,...] [--window W]\n"
+    "                         [--quiet]\n"
     "Reads every run folder under DIR (a folder with summary.json and series.csv; folders\n"
     "with failed.json are counted as failed) and fits:\n"
     "  alpha, beta, A of delta/d = A (rho/rho_g)^beta (H/d)^alpha (figs. 2, 3, eq. 2.1),\n"
@@ -19,7 +20,9 @@ static const char *HELP =
     "  --figures            write fig1..fig7 .csv and .gp, analysis.json, and draw fig*.png with\n"
     "                       gnuplot if it is on PATH, into OUTDIR\n"
     "  --out OUTDIR         where --figures writes (default DIR/analysis)\n"
-    "  --depths z1,z2,...   depths of the force decomposition, m (default 1.0, 1.5, 2.0 times d)\n"
+    "  --depths z1,z2,...   depths of the force decomposition, m (default 1.0, 1.5, 2.0 times d)\n"    "  --window W           half-width of the depth window of figs. 4-6, as a fraction of d\n"
+    "                       (default 0.1); with another, the runs' force_points.json are left as\n"
+    "                       they are and runs without series.csv give no force points\n"
     "  --quiet              no notes on stderr\n"
     "  --help               this text\n";
 
@@ -57,11 +60,12 @@ static bool parse_depths(const char *arg, idm_analysis_options *o)
 
 int cmd_analyze(int argc, char **argv)
 {
-    enum { O_JSON = 1, O_FIGURES, O_OUT, O_DEPTHS, O_QUIET, O_HELP };
+    enum { O_JSON = 1, O_FIGURES, O_OUT, O_DEPTHS, O_WINDOW, O_QUIET, O_HELP };
     static const struct option opts[] = {{"json", no_argument, 0, O_JSON},
                                          {"figures", no_argument, 0, O_FIGURES},
                                          {"out", required_argument, 0, O_OUT},
                                          {"depths", required_argument, 0, O_DEPTHS},
+                                         {"window", required_argument, 0, O_WINDOW},
                                          {"quiet", no_argument, 0, O_QUIET},
                                          {"help", no_argument, 0, O_HELP},
                                          {0, 0, 0, 0}};
@@ -76,6 +80,15 @@ int cmd_analyze(int argc, char **argv)
         case O_FIGURES: figures = true; break;
         case O_OUT: outdir = optarg; break;
         case O_DEPTHS: if (!parse_depths(optarg, &o)) return 2; break;
+        case O_WINDOW:
+            if (!cli_parse_double("--window", optarg, &o.window))
+                return 2;
+            if (!(o.window > 0 && o.window <= 1)) {
+                fprintf(stderr, "impactdem analyze: error: --window %s: the half-width must be in (0, 1] (fraction of d)\n",
+                        optarg);
+                return 2;
+            }
+            break;
         case O_QUIET: quiet = true; break;
         case O_HELP: fputs(HELP, stdout); return 0;
         default: fputs(HELP, stderr); return 2;
