@@ -298,7 +298,8 @@ static void too_few_runs_give_null(void **state)
 
 /* A summary.json of one repetition of an impact, scaled by the factors
  * given, on bed seed `seed` at x0. */
-static void write_repeat(const char *dir, double d, double R, double vi, double sd, double st, int seed, double x0)
+static void write_run_rising(const char *dir, double d, double R, double vi, double sd, double st, int seed, double x0,
+                             double rise_over_delta)
 {
     assert_int_equal(mkdir(dir, 0777), 0);
     const double delta = 0.8 * d * sd, ts = 0.1 * st, h = vi * vi / (2 * G);
@@ -307,11 +308,16 @@ static void write_repeat(const char *dir, double d, double R, double vi, double 
     FILE *f = fopen(path, "w");
     assert_non_null(f);
     fprintf(f, "{\"delta\": %.17g, \"t_s\": %.17g, \"v_i\": %.17g, \"v_i_requested\": %.17g, \"h\": %.17g,\n"
-               " \"H\": %.17g, \"rise\": 0, \"d\": %.17g, \"rho_ratio\": %.17g, \"grain_density\": %g,\n"
+               " \"H\": %.17g, \"rise\": %.17g, \"d\": %.17g, \"rho_ratio\": %.17g, \"grain_density\": %g,\n"
                " \"grain_diameter\": %g, \"gravity\": %g, \"mass_model\": \"slab\", \"projectile_mass\": 0.01,\n"
                " \"x0\": %g, \"bed\": {\"seed\": %d}}\n",
-            delta, ts, vi * (1 + 1e-4 * seed), vi, h, h + delta, d, R, RHO_G, DG, G, x0, seed);
+            delta, ts, vi * (1 + 1e-4 * seed), vi, h, h + delta, rise_over_delta * delta, d, R, RHO_G, DG, G, x0, seed);
     fclose(f);
+}
+
+static void write_repeat(const char *dir, double d, double R, double vi, double sd, double st, int seed, double x0)
+{
+    write_run_rising(dir, d, R, vi, sd, st, seed, x0, 0.0);
 }
 
 /* Repeated impacts: three of one (delta scaled 1 - e, 1, 1 + e; t_s 1 + f,
@@ -371,6 +377,44 @@ static void bed_to_bed_scatter_by_hand(void **state)
     idm_runs_free(&set);
     snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
     assert_int_equal(system(cmd), 0);
+}
+
+/* The rise at the end: five runs rising by 0, 0.5, 2, 4 and 30 % of delta.
+ * By hand: 3 of 5 reach the 1 % threshold (share 0.6, binomial standard
+ * error sqrt(0.6 0.4 / 5)), and the median rise over them is 4 %. */
+static void rise_counted_by_hand(void **state)
+{
+    (void)state;
+    char dir[400], run[480];
+    snprintf(dir, sizeof dir, "%s_rise", root);
+    assert_int_equal(mkdir(dir, 0777), 0);
+    const double q[5] = {0, 0.005, 0.02, 0.04, 0.3};
+    for (int k = 0; k < 5; k++) {
+        snprintf(run, sizeof run, "%s/r%d", dir, k);
+        write_run_rising(run, 0.02, 1, 0.3 + 0.4 * k, 1, 1, 1, 0.5, q[k]);
+    }
+    idm_run_set set;
+    assert_int_equal(idm_runs_load(dir, &set), IDM_OK);
+    idm_analysis_options o;
+    idm_analysis_options_default(&o);
+    idm_analysis a;
+    assert_int_equal(idm_analysis_run(&set, &o, &a), IDM_OK);
+    assert_int_equal(a.rise_runs, 5);
+    assert_int_equal(a.rising_runs, 3);
+    assert_float_equal(a.rising_share, 0.6, 1e-15);
+    assert_float_equal(a.rising_share_se, sqrt(0.6 * 0.4 / 5), 1e-15);
+    assert_float_equal(a.rise_median, 0.04, 1e-12);
+    char *js = idm_analysis_json(&set, &a);
+    cJSON *j = cJSON_Parse(js);
+    free(js);
+    const cJSON *r = cJSON_GetObjectItemCaseSensitive(j, "rise");
+    assert_int_equal(cJSON_GetObjectItemCaseSensitive(r, "rising")->valueint, 3);
+    assert_float_equal(cJSON_GetObjectItemCaseSensitive(r, "median_over_delta")->valuedouble, 0.04, 1e-12);
+    cJSON_Delete(j);
+    idm_analysis_free(&a);
+    idm_runs_free(&set);
+    snprintf(run, sizeof run, "rm -rf %s", dir);
+    assert_int_equal(system(run), 0);
 }
 
 /* Every series.csv renamed away (a campaign commits force_points.json, not
@@ -512,6 +556,7 @@ int main(void)
         cmocka_unit_test(recovers_model_coefficients),
         cmocka_unit_test(too_few_runs_give_null),
         cmocka_unit_test(bed_to_bed_scatter_by_hand),
+        cmocka_unit_test(rise_counted_by_hand),
         cmocka_unit_test(cached_points_replace_a_missing_series),
         cmocka_unit_test(cache_grows_with_depths_and_ignores_other_windows),
         cmocka_unit_test(missing_directory_is_an_error),

@@ -83,6 +83,9 @@ typedef struct idm_analysis_options {
 
 void idm_analysis_options_default(idm_analysis_options *o);
 
+/* A run "rises" at its end when the rise is at least this fraction of delta. */
+#define IDM_ANALYSIS_RISE_THRESHOLD 0.01
+
 typedef struct idm_estimate {
     bool ok;
     double value, se; /* se: standard error                         */
@@ -143,6 +146,14 @@ typedef struct idm_analysis {
      * and of t_s over such sets (n: runs in them, 0 when the plan has none) */
     idm_estimate delta_scatter, ts_scatter;
     int realisation_sets;
+    /* The rise at the end of a run (the paper on fig. 1: "a small rise of the
+     * sphere, of typically a few percent of the total penetration, is
+     * observed at the end of most of the runs"): of the rise_runs runs with
+     * delta > 0, the rising_runs whose rise (delta - final depth) is at least
+     * IDM_ANALYSIS_RISE_THRESHOLD delta; their share with its binomial
+     * standard error, and the median rise/delta over them (NaN if none). */
+    int rise_runs, rising_runs;
+    double rising_share, rising_share_se, rise_median;
     /* per run (length runs); NaN where undefined */
     double *delta_over_d, *H_over_d, *compensated; /* compensated: (delta/d)(H/d)^-alpha */
     double *v_i_over_V, *t_s_over_tau_z;

@@ -221,6 +221,32 @@ static void idm__scaling(const idm_run_set *set, idm_analysis *a, double *xa, do
     }
 }
 
+/* ---- the rise at the end of the runs ---- */
+
+static idm_status idm__rise(const idm_run_set *set, idm_analysis *a)
+{
+    const int N = set->n;
+    double *q = malloc((size_t)(N ? N : 1) * sizeof *q);
+    if (!q)
+        return idm_fail(IDM_ERR_MEMORY, "analyze: no memory");
+    a->rise_runs = a->rising_runs = 0;
+    for (int i = 0; i < N; i++) {
+        const idm_run *r = &set->runs[i];
+        if (!(r->delta > 0))
+            continue;
+        a->rise_runs++;
+        if (r->rise >= IDM_ANALYSIS_RISE_THRESHOLD * r->delta)
+            q[a->rising_runs++] = r->rise / r->delta;
+    }
+    const double n = a->rise_runs, p = n > 0 ? a->rising_runs / n : NAN;
+    a->rising_share = p;
+    a->rising_share_se = n > 0 ? sqrt(p * (1 - p) / n) : NAN;
+    qsort(q, (size_t)a->rising_runs, sizeof *q, idm__cmp_double);
+    a->rise_median = a->rising_runs > 0 ? idm__median_sorted(q, a->rising_runs) : NAN;
+    free(q);
+    return IDM_OK;
+}
+
 /* ---- bed-to-bed scatter ---- */
 
 /* Runs that repeat one impact: same d, rho/rho_g and requested v_i (to 1e-9
@@ -698,6 +724,8 @@ idm_status idm_analysis_run(const idm_run_set *set, const idm_analysis_options *
     }
     idm__scaling(set, out, scratch, scratch + nd, scratch + 2 * nd);
     idm__scatter(set, out);
+    if ((st = idm__rise(set, out)) != IDM_OK)
+        goto fail;
     if ((st = idm__groups(set, out)) != IDM_OK)
         goto fail;
     if ((st = idm__force_points(set, out)) != IDM_OK)

@@ -119,6 +119,15 @@ char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a)
     idm__est_json(o, "d1_over_d", &a->d1_over_d);
     idm__est_json(o, "ts_plateau", &a->ts_plateau);
     cJSON_AddNumberToObject(o, "ts_plateau_onset", op->plateau_onset);
+    cJSON *rise = cJSON_AddObjectToObject(o, "rise");
+    if (rise) {
+        cJSON_AddNumberToObject(rise, "threshold_over_delta", IDM_ANALYSIS_RISE_THRESHOLD);
+        cJSON_AddNumberToObject(rise, "runs", a->rise_runs);
+        cJSON_AddNumberToObject(rise, "rising", a->rising_runs);
+        idm__num(rise, "share", a->rising_share);
+        idm__num(rise, "share_stderr", a->rising_share_se);
+        idm__num(rise, "median_over_delta", a->rise_median);
+    }
     idm__est_json(o, "delta_scatter", &a->delta_scatter);
     idm__est_json(o, "ts_scatter", &a->ts_scatter);
     cJSON_AddNumberToObject(o, "realisation_sets", a->realisation_sets);
@@ -275,6 +284,14 @@ void idm_analysis_print(const idm_run_set *set, const idm_analysis *a, FILE *out
     fprintf(out, "\nstopping time, fig. 7\n");
     idm__est_line(out, "t_s/tau_z", &a->ts_plateau, "~1.7 for v_i/V > 2");
     fprintf(out, "  plateau: mean over runs with v_i/V > %g\n", a->options.plateau_onset);
+    fprintf(out, "\nrise at the end (fig. 1: \"a few percent of the total penetration, at the end of most of the "
+                 "runs\")\n");
+    if (a->rise_runs > 0)
+        fprintf(out, "  %d of %d runs rise by >= %g delta (share %.3g +- %.2g); median rise/delta over them %.3g\n",
+                a->rising_runs, a->rise_runs, IDM_ANALYSIS_RISE_THRESHOLD, a->rising_share, a->rising_share_se,
+                a->rise_median);
+    else
+        fprintf(out, "  - (no run with delta > 0)\n");
     fprintf(out, "\nbed-to-bed scatter (the same impact on other beds or at other x0; %d sets)\n",
             a->realisation_sets);
     idm__est_line(out, "delta sd/mean", &a->delta_scatter, "not stated");

@@ -375,6 +375,27 @@ static void put_check_row(FILE *f, const char *quantity, const char *paper, cons
             100 * mx, 100 * med, 100 * within, c->n, mx <= tol ? "yes" : "no");
 }
 
+/* The paper on fig. 1: "a small rise of the sphere, of typically a few
+ * percent of the total penetration, is observed at the end of most of the
+ * runs". Read as: more than half of the runs rise by at least 1 % of delta,
+ * and the median rise of those is 1-10 % of delta (docs/analysis.md). */
+static void put_rise_row(FILE *f, const idm_analysis *a)
+{
+    const char *q = "rise at the end, \"typically a few percent of the total penetration\" in \"most of the runs\" "
+                    "(fig. 1)";
+    if (a->rising_runs == 0) {
+        fprintf(f, "| %s | most runs, a few %% of delta | %d of %d runs rise by >= %g %% of delta | – | %d | %s |\n", q,
+                a->rising_runs, a->rise_runs, 100 * IDM_ANALYSIS_RISE_THRESHOLD, a->rise_runs,
+                a->rise_runs ? "no" : "not determined: no run");
+        return;
+    }
+    const bool most = a->rising_share > 0.5, few = a->rise_median >= 0.01 && a->rise_median < 0.1;
+    fprintf(f, "| %s | most runs, a few %% of delta | %d of %d runs (%.0f %%) rise by >= %g %% of delta; median rise "
+               "%.1f %% of delta over them | share %.2g | %d | %s |\n",
+            q, a->rising_runs, a->rise_runs, 100 * a->rising_share, 100 * IDM_ANALYSIS_RISE_THRESHOLD,
+            100 * a->rise_median, a->rising_share_se, a->rise_runs, most && few ? "yes" : "no");
+}
+
 typedef struct collapse {
     int n;
     bool ok;
@@ -527,7 +548,7 @@ static void put_config(FILE *f, const idm_sweep_plan *plan)
 
 static int write_report(const char *dir, const scale_def *sc, const idm_sweep_plan *mp, const idm_sweep_plan *sp,
                         const idm_sweep_report *mr, const idm_sweep_report *sr, const idm_run_set *ms,
-                        const idm_analysis *ma, const idm_run_set *ss, double wall)
+                        const idm_analysis *ma, const idm_run_set *ss, double wall, bool report_only)
 {
     char path[4200];
     snprintf(path, sizeof path, "%s/REPORT.md", dir);
@@ -546,9 +567,13 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
     fprintf(f, "# Reproduction of Seguin, Bertho, Gondret & Crassous, EPL 2009: scale `%s`\n\n", sc->name);
     fprintf(f, "impactdem %s, %s. Plan: `plan.ini` (%d runs in %d series, %d beds); runs in `runs/`, figures "
                "`fig1.png` ... `fig7.png` and `analysis.json` here; side study in `sphere/`. Estimated cost %.3g "
-               "particle-steps (%.2f h at %g ns per particle-step); this invocation took %.0f s of wall time.\n\n",
+               "particle-steps (%.2f h at %g ns per particle-step); %s %.0f s of wall time.\n\n",
             IDM_VERSION_STRING, now, mp->n_runs, mp->n_series, mp->n_beds, rs + bs,
-            (rs + bs) * IDM_SWEEP_NS_PER_STEP * 1e-9 / 3600, IDM_SWEEP_NS_PER_STEP, wall);
+            (rs + bs) * IDM_SWEEP_NS_PER_STEP * 1e-9 / 3600, IDM_SWEEP_NS_PER_STEP,
+            report_only ? "this report was rewritten from the runs made earlier (`--report-only`; each run's own "
+                          "wall time is in its summary.json) in"
+                        : "this invocation took",
+            wall);
     int tl, fl;
     count_stops(ms, &tl, &fl);
     fprintf(f, "Runs: %d done, %d failed, %d not finished (of %d); %d analysed, %d skipped by the analysis. "
@@ -590,8 +615,9 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
                   false, 0.5);
     put_check_row(f, "eq. (4.2) with the fitted a_z, a_v: t_s", "within 20 %", &ma->check_fitted, true, 0.2);
     put_check_row(f, "eq. (4.2) with the fitted a_z, a_v: delta", "within 50 %", &ma->check_fitted, false, 0.5);
+    put_rise_row(f, ma);
     fprintf(f, "\nThe model rows agree when every compared run is within the paper's bound (the largest relative "
-               "error is shown). The c of fig. 5c is fitted here over every (d, rho/rho_g) group with a d_1, the "
+               "error is shown); the rise row when more than half of the runs rise and the median rise is 1-10 %% of delta. The c of fig. 5c is fitted here over every (d, rho/rho_g) group with a d_1, the "
                "paper's over d = 20 d_g; d_1 is the mean over the depths 1, 1.5 and 2 d (docs/analysis.md).\n\n");
 
     fprintf(f, "## Bed-to-bed scatter\n\n");
@@ -863,7 +889,7 @@ int cmd_reproduce(int argc, char **argv)
         if (!rc) {
             rc = analyse(sphere_runs, sphere_dir, true, &ss, &sa);
             if (!rc) {
-                rc = write_report(out, sc, &mp, &sp, &mr, &sr, &ms, &ma, &ss, (double)time(NULL) - t0);
+                rc = write_report(out, sc, &mp, &sp, &mr, &sr, &ms, &ma, &ss, (double)time(NULL) - t0, report_only);
                 if (!rc && !quiet) {
                     idm_analysis_print(&ms, &ma, stdout);
                     printf("\nreport: %s/REPORT.md, figures: %s/fig1.png ... fig7.png\n", out, out);
