@@ -379,6 +379,63 @@ static void bed_to_bed_scatter_by_hand(void **state)
     assert_int_equal(system(cmd), 0);
 }
 
+/* A run whose delta and H are given (h = H - delta, v_i = sqrt(2 g h)). */
+static void write_depth_run(const char *dir, double d, double R, double delta, double H)
+{
+    assert_int_equal(mkdir(dir, 0777), 0);
+    const double h = H - delta, vi = sqrt(2 * G * h);
+    char path[512];
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fprintf(f, "{\"delta\": %.17g, \"t_s\": 0.1, \"v_i\": %.17g, \"h\": %.17g, \"H\": %.17g, \"rise\": 0,\n"
+               " \"d\": %.17g, \"rho_ratio\": %.17g, \"grain_density\": %g, \"grain_diameter\": %g, \"gravity\": %g,\n"
+               " \"mass_model\": \"slab\", \"projectile_mass\": 0.01}\n",
+            delta, vi, h, H, d, R, RHO_G, DG, G);
+    fclose(f);
+}
+
+/* Depths made exactly by delta/d = A (rho/rho_g)^beta (H/d)^alpha (d/d_g)^kappa
+ * over 3 d x 3 rho x 3 H: the fit with the grain scale returns the four
+ * numbers, and with kappa = 0 it finds none. */
+static void grain_scale_exponent_recovered(void **state)
+{
+    (void)state;
+    const double A = 0.5, alpha = 0.33, beta = 0.7, kappas[2] = {0.15, 0.0};
+    const double ds[3] = {0.02, 0.04, 0.08}, Rs[3] = {0.5, 1, 2}, Hs[3] = {3, 6, 12};
+    for (int c = 0; c < 2; c++) {
+        char dir[400], run[480];
+        snprintf(dir, sizeof dir, "%s_size%d", root, c);
+        assert_int_equal(mkdir(dir, 0777), 0);
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++)
+                for (int k = 0; k < 3; k++) {
+                    const double d = ds[i], R = Rs[j], H = Hs[k] * d;
+                    const double delta = d * A * pow(R, beta) * pow(H / d, alpha) * pow(d / DG, kappas[c]);
+                    snprintf(run, sizeof run, "%s/r%d%d%d", dir, i, j, k);
+                    write_depth_run(run, d, R, delta, H);
+                }
+        idm_run_set set;
+        assert_int_equal(idm_runs_load(dir, &set), IDM_OK);
+        assert_int_equal(set.n, 27);
+        idm_analysis_options o;
+        idm_analysis_options_default(&o);
+        idm_analysis a;
+        assert_int_equal(idm_analysis_run(&set, &o, &a), IDM_OK);
+        assert_true(a.size_kappa.ok);
+        assert_int_equal(a.size_kappa.n, 27);
+        assert_float_equal(a.size_kappa.value, kappas[c], 1e-9);
+        assert_float_equal(a.size_alpha.value, alpha, 1e-9);
+        assert_float_equal(a.size_beta.value, beta, 1e-9);
+        assert_float_equal(a.size_A.value, A, 1e-9);
+        assert_true(a.size_kappa.se < 1e-6); /* an exact law: no residual */
+        idm_analysis_free(&a);
+        idm_runs_free(&set);
+        snprintf(run, sizeof run, "rm -rf %s", dir);
+        assert_int_equal(system(run), 0);
+    }
+}
+
 /* The rise at the end: five runs rising by 0, 0.5, 2, 4 and 30 % of delta.
  * By hand: 3 of 5 reach the 1 % threshold (share 0.6, binomial standard
  * error sqrt(0.6 0.4 / 5)), and the median rise over them is 4 %. */
@@ -557,6 +614,7 @@ int main(void)
         cmocka_unit_test(too_few_runs_give_null),
         cmocka_unit_test(bed_to_bed_scatter_by_hand),
         cmocka_unit_test(rise_counted_by_hand),
+        cmocka_unit_test(grain_scale_exponent_recovered),
         cmocka_unit_test(cached_points_replace_a_missing_series),
         cmocka_unit_test(cache_grows_with_depths_and_ignores_other_windows),
         cmocka_unit_test(missing_directory_is_an_error),

@@ -139,6 +139,10 @@ typedef struct idm_analysis {
     idm_analysis_options options;
     int runs, failed, skipped;
     idm_estimate alpha, beta, A, alpha_joint, beta_joint;
+    /* Eq. (2.1) with the grain scale as a fourth variable, the test of the
+     * collapse over d: log(delta/d) = log A + beta log(rho/rho_g) + alpha
+     * log(H/d) + kappa log(d/d_g); eq. (2.1) holds for kappa = 0. */
+    idm_estimate size_A, size_alpha, size_beta, size_kappa;
     idm_estimate a_z, a_v, d1_over_d, ts_plateau;
     /* Bed-to-bed scatter: runs that repeat one impact (same d, rho/rho_g,
      * requested v_i and mass model) on other beds or at other x0 are

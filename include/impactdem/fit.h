@@ -1,9 +1,9 @@
 /* impactdem: ordinary least squares with standard errors, for the scaling
  * fits of the analysis (docs/analysis.md).
  *
- * y = X b + e, X an n x p design matrix (p <= IDM_FIT_MAX_P), solved through
- * the normal equations X^T X b = X^T y by a Cholesky factorisation (columns
- * scaled to unit norm first). Residual variance sigma^2 = RSS / (n - p);
+ * y = X b + e, X an n x p design matrix (p <= IDM_FIT_MAX_P), solved by a QR
+ * factorisation of X (modified Gram-Schmidt; the normal equations are not
+ * formed). Residual variance sigma^2 = RSS / (n - p);
  * covariance of b = sigma^2 (X^T X)^-1; standard error = sqrt of its
  * diagonal. A fit needs n > p (at least one degree of freedom) and a design
  * of full column rank; otherwise IDM_ERR_ARGUMENT with the reason. A perfect

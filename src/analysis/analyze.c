@@ -221,6 +221,48 @@ static void idm__scaling(const idm_run_set *set, idm_analysis *a, double *xa, do
     }
 }
 
+/* ---- eq. (2.1) with d/d_g: does delta/d collapse over d? ---- */
+
+static idm_status idm__size_fit(const idm_run_set *set, idm_analysis *a)
+{
+    const int N = set->n;
+    double *X = malloc((size_t)(N ? N : 1) * 4 * sizeof *X), *y = malloc((size_t)(N ? N : 1) * sizeof *y);
+    if (!X || !y) {
+        free(X);
+        free(y);
+        return idm_fail(IDM_ERR_MEMORY, "analyze: no memory");
+    }
+    int m = 0;
+    for (int i = 0; i < N; i++) {
+        const idm_run *r = &set->runs[i];
+        if (isnan(a->delta_over_d[i]) || isnan(a->H_over_d[i]))
+            continue;
+        X[4 * m] = 1.0;
+        X[4 * m + 1] = log(r->rho_ratio);
+        X[4 * m + 2] = log(a->H_over_d[i]);
+        X[4 * m + 3] = log(r->d / r->grain_diameter);
+        y[m++] = log(a->delta_over_d[i]);
+    }
+    idm_fit f;
+    if (m < 6) {
+        idm__est_none(&a->size_kappa, m, "needs >= 6 runs with delta, H > 0; found %d", m);
+    } else if (idm_fit_ols(X, y, m, 4, &f) != IDM_OK) {
+        idm__est_none(&a->size_kappa, m, "%s (are all runs at one d, or one density ratio?)", idm_last_error());
+    } else {
+        const double A = exp(f.coef[0]);
+        idm__est_set(&a->size_A, A, A * f.se[0], m);
+        idm__est_set(&a->size_beta, f.coef[1], f.se[1], m);
+        idm__est_set(&a->size_alpha, f.coef[2], f.se[2], m);
+        idm__est_set(&a->size_kappa, f.coef[3], f.se[3], m);
+    }
+    if (!a->size_kappa.ok) {
+        a->size_A = a->size_alpha = a->size_beta = a->size_kappa;
+    }
+    free(X);
+    free(y);
+    return IDM_OK;
+}
+
 /* ---- the rise at the end of the runs ---- */
 
 static idm_status idm__rise(const idm_run_set *set, idm_analysis *a)
@@ -725,6 +767,8 @@ idm_status idm_analysis_run(const idm_run_set *set, const idm_analysis_options *
     idm__scaling(set, out, scratch, scratch + nd, scratch + 2 * nd);
     idm__scatter(set, out);
     if ((st = idm__rise(set, out)) != IDM_OK)
+        goto fail;
+    if ((st = idm__size_fit(set, out)) != IDM_OK)
         goto fail;
     if ((st = idm__groups(set, out)) != IDM_OK)
         goto fail;

@@ -113,6 +113,10 @@ char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a)
     idm__est_json(o, "beta", &a->beta);
     idm__est_json(o, "A", &a->A);
     idm__est_json(o, "alpha_joint", &a->alpha_joint);
+    idm__est_json(o, "size_A", &a->size_A);
+    idm__est_json(o, "size_alpha", &a->size_alpha);
+    idm__est_json(o, "size_beta", &a->size_beta);
+    idm__est_json(o, "kappa", &a->size_kappa);
     idm__est_json(o, "beta_joint", &a->beta_joint);
     idm__est_json(o, "a_z", &a->a_z);
     idm__est_json(o, "a_v", &a->a_v);
@@ -253,6 +257,11 @@ void idm_analysis_print(const idm_run_set *set, const idm_analysis *a, FILE *out
     idm__est_line(out, "A", &a->A, "0.92 +- 0.02");
     idm__est_line(out, "alpha_joint", &a->alpha_joint, "0.31");
     idm__est_line(out, "beta_joint", &a->beta_joint, "0.74");
+    fprintf(out, "  with the grain scale, delta/d = A (rho/rho_g)^beta (H/d)^alpha (d/d_g)^kappa:\n");
+    idm__est_line(out, "kappa", &a->size_kappa, "0: the collapse of fig. 2 over d");
+    idm__est_line(out, "A", &a->size_A, "-");
+    idm__est_line(out, "alpha", &a->size_alpha, "-");
+    idm__est_line(out, "beta", &a->size_beta, "-");
     fprintf(out, "\nforces, eq. (4.2) dv/dt = g - a_z (rho_g g/(rho d)) z - a_v (rho_g/(rho d)) v^2\n");
     idm__est_line(out, "a_z", &a->a_z, "1 +- 0.1");
     idm__est_line(out, "a_v", &a->a_v, "0.8 +- 0.1");

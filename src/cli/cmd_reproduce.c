@@ -601,6 +601,8 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
         {"A of eq. (2.1), joint fit", 0.92, 0.02, "0.92 ± 0.02", ma->A},
         {"alpha of the joint fit of eq. (2.1)", 0.31, 0.02, "0.31 ± 0.02", ma->alpha_joint},
         {"beta of the joint fit of eq. (2.1)", 0.74, 0.02, "0.74 ± 0.02", ma->beta_joint},
+        {"kappa: delta/d ∝ (d/d_g)^kappa beside eq. (2.1), fitted with A, alpha, beta (fig. 2's collapse over d)", 0.0,
+         0.0, "0 (collapse)", ma->size_kappa},
         {"a_z of eq. (4.2) (fig. 6)", 1.0, 0.1, "1 ± 0.1", ma->a_z},
         {"a_v of eq. (4.2) (fig. 5)", 0.8, 0.1, "0.8 ± 0.1", ma->a_v},
         {"d_1/d at rho = rho_g (fig. 5b)", 1.3, 0.05, "≈ 1.3", ma->d1_over_d},
@@ -616,6 +618,16 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
     put_check_row(f, "eq. (4.2) with the fitted a_z, a_v: t_s", "within 20 %", &ma->check_fitted, true, 0.2);
     put_check_row(f, "eq. (4.2) with the fitted a_z, a_v: delta", "within 50 %", &ma->check_fitted, false, 0.5);
     put_rise_row(f, ma);
+    if (ma->size_kappa.ok)
+        fprintf(f, "\nWith the grain scale as a fourth variable, delta/d = A' (rho/rho_g)^beta' (H/d)^alpha' "
+                   "(d/d_g)^kappa with A' = %.3g ± %.2g, beta' = %.3g ± %.2g, alpha' = %.3g ± %.2g: the prefactor of "
+                   "eq. (2.1) at a given d is then A' (d/d_g)^kappa = %.3g, %.3g, %.3g, %.3g at d = 20, 40, 70 and 100 "
+                   "d_g, so a fit of eq. (2.1) returns an A that depends on which diameters the runs have "
+                   "(docs/analysis.md).\n",
+                ma->size_A.value, ma->size_A.se, ma->size_beta.value, ma->size_beta.se, ma->size_alpha.value,
+                ma->size_alpha.se, ma->size_A.value * pow(20, ma->size_kappa.value),
+                ma->size_A.value * pow(40, ma->size_kappa.value), ma->size_A.value * pow(70, ma->size_kappa.value),
+                ma->size_A.value * pow(100, ma->size_kappa.value));
     fprintf(f, "\nThe model rows agree when every compared run is within the paper's bound (the largest relative "
                "error is shown); the rise row when more than half of the runs rise and the median rise is 1-10 %% of delta. The c of fig. 5c is fitted here over every (d, rho/rho_g) group with a d_1, the "
                "paper's over d = 20 d_g; d_1 is the mean over the depths 1, 1.5 and 2 d (docs/analysis.md).\n\n");
