@@ -379,20 +379,20 @@ static void bed_to_bed_scatter_by_hand(void **state)
     assert_int_equal(system(cmd), 0);
 }
 
-/* A run whose delta and H are given (h = H - delta, v_i = sqrt(2 g h)). */
+/* The runs under dir (there must be `runs` of them), analysed with the defaults. */
+static void analyse_folder(const char *dir, int runs, idm_run_set *set, idm_analysis *a)
+{
+    assert_int_equal(idm_runs_load(dir, set), IDM_OK);
+    assert_int_equal(set->n, runs);
+    idm_analysis_options o;
+    idm_analysis_options_default(&o);
+    assert_int_equal(idm_analysis_run(set, &o, a), IDM_OK);
+}
+
+/* A run whose delta and H are given (to rounding: h = H - delta). */
 static void write_depth_run(const char *dir, double d, double R, double delta, double H)
 {
-    assert_int_equal(mkdir(dir, 0777), 0);
-    const double h = H - delta, vi = sqrt(2 * G * h);
-    char path[512];
-    snprintf(path, sizeof path, "%s/summary.json", dir);
-    FILE *f = fopen(path, "w");
-    assert_non_null(f);
-    fprintf(f, "{\"delta\": %.17g, \"t_s\": 0.1, \"v_i\": %.17g, \"h\": %.17g, \"H\": %.17g, \"rise\": 0,\n"
-               " \"d\": %.17g, \"rho_ratio\": %.17g, \"grain_density\": %g, \"grain_diameter\": %g, \"gravity\": %g,\n"
-               " \"mass_model\": \"slab\", \"projectile_mass\": 0.01}\n",
-            delta, vi, h, H, d, R, RHO_G, DG, G);
-    fclose(f);
+    write_run_rising(dir, d, R, sqrt(2 * G * (H - delta)), delta / (0.8 * d), 1, 1, 0.5, 0.0);
 }
 
 /* Depths made exactly by delta/d = A (rho/rho_g)^beta (H/d)^alpha (d/d_g)^kappa
@@ -416,12 +416,8 @@ static void grain_scale_exponent_recovered(void **state)
                     write_depth_run(run, d, R, delta, H);
                 }
         idm_run_set set;
-        assert_int_equal(idm_runs_load(dir, &set), IDM_OK);
-        assert_int_equal(set.n, 27);
-        idm_analysis_options o;
-        idm_analysis_options_default(&o);
         idm_analysis a;
-        assert_int_equal(idm_analysis_run(&set, &o, &a), IDM_OK);
+        analyse_folder(dir, 27, &set, &a);
         assert_true(a.size_kappa.ok);
         assert_int_equal(a.size_kappa.n, 27);
         assert_float_equal(a.size_kappa.value, kappas[c], 1e-9);
@@ -451,11 +447,8 @@ static void rise_counted_by_hand(void **state)
         write_run_rising(run, 0.02, 1, 0.3 + 0.4 * k, 1, 1, 1, 0.5, q[k]);
     }
     idm_run_set set;
-    assert_int_equal(idm_runs_load(dir, &set), IDM_OK);
-    idm_analysis_options o;
-    idm_analysis_options_default(&o);
     idm_analysis a;
-    assert_int_equal(idm_analysis_run(&set, &o, &a), IDM_OK);
+    analyse_folder(dir, 5, &set, &a);
     assert_int_equal(a.rise_runs, 5);
     assert_int_equal(a.rising_runs, 3);
     assert_float_equal(a.rising_share, 0.6, 1e-15);
