@@ -77,6 +77,11 @@ typedef struct exec_ctx {
     double t_start, t_runs;
     double cost_done;   /* estimated particle-steps of the runs finished here */
     int finished_here;
+    int parallel;       /* runs going on at once in this process's view (the ETA) */
+    /* per run, from its summary.json once it is done (NaN before): the
+     * measured ns per particle-step, and actual over estimated
+     * particle-steps; allocated at the first ETA */
+    double *measured_ns, *cost_ratio;
     /* the bed a worker has in memory */
     int loaded_bed;
     idm_bed bed;
@@ -451,10 +456,76 @@ static void bed_costs(const exec_ctx *c, double *done, double *todo)
     }
 }
 
-static void eta_text(const exec_ctx *c, double remaining, char *out, size_t size)
+static int cmp_double(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* The median of the finite values of v[0..n) (NaN if none); sorts scratch. */
+static double finite_median(const double *v, int n, double *scratch)
+{
+    int m = 0;
+    for (int k = 0; k < n; k++)
+        if (isfinite(v[k]))
+            scratch[m++] = v[k];
+    if (m == 0)
+        return NAN;
+    qsort(scratch, (size_t)m, sizeof *scratch, cmp_double);
+    return m % 2 ? scratch[m / 2] : 0.5 * (scratch[m / 2 - 1] + scratch[m / 2]);
+}
+
+/* What the finished runs say of this machine: the median ns per
+ * particle-step of a run (measured with the other workers running) and the
+ * median ratio of the particle-steps a run took to its estimate. False
+ * until a run with a readable summary is done. */
+static bool measured_speed(exec_ctx *c, double *ns, double *ratio)
+{
+    const int n = c->plan->n_runs;
+    if (!c->measured_ns) {
+        c->measured_ns = malloc((size_t)(3 * n + 1) * sizeof *c->measured_ns);
+        if (!c->measured_ns)
+            return false;
+        c->cost_ratio = c->measured_ns + n;
+        for (int k = 0; k < 2 * n; k++)
+            c->measured_ns[k] = NAN;
+    }
+    for (int k = 0; k < n; k++) {
+        if (!isnan(c->measured_ns[k]) || !run_has(c, k, "/summary.json"))
+            continue;
+        char p[4200];
+        path_of(p, sizeof p, c, "runs", c->plan->runs[k].name, "/summary.json");
+        cJSON *j = read_json(p);
+        const cJSON *g = cJSON_GetObjectItemCaseSensitive(j, "grains");
+        const cJSON *st = cJSON_GetObjectItemCaseSensitive(j, "steps");
+        const cJSON *ps = cJSON_GetObjectItemCaseSensitive(j, "ns_per_particle_step");
+        c->measured_ns[k] = INFINITY; /* read once, even when unusable */
+        if (cJSON_IsNumber(g) && cJSON_IsNumber(st) && cJSON_IsNumber(ps) && ps->valuedouble > 0 &&
+            c->plan->runs[k].cost > 0) {
+            c->measured_ns[k] = ps->valuedouble;
+            c->cost_ratio[k] = g->valuedouble * st->valuedouble / c->plan->runs[k].cost;
+        }
+        cJSON_Delete(j);
+    }
+    *ns = finite_median(c->measured_ns, n, c->cost_ratio + n);
+    *ratio = finite_median(c->cost_ratio, n, c->cost_ratio + n);
+    return isfinite(*ns) && isfinite(*ratio);
+}
+
+/* From the finished runs' own speed when there are any (robust to a sweep
+ * stopped and continued, or paused: the runs' cost is what is left times
+ * what a run's particle-step took, over the runs going on at once);
+ * before that from the plan's estimate at --ns-per-step. */
+static void eta_text(exec_ctx *c, double remaining, char *out, size_t size)
 {
     double beds_done, beds_todo;
     bed_costs(c, &beds_done, &beds_todo);
+    double ns, ratio;
+    if (measured_speed(c, &ns, &ratio)) {
+        const double eta = (remaining * ratio + beds_todo) * ns * 1e-9 / (c->parallel > 0 ? c->parallel : 1);
+        snprintf(out, size, "ETA %dh%02dm%02ds", (int)(eta / 3600), (int)fmod(eta / 60, 60), (int)fmod(eta, 60));
+        return;
+    }
     remaining += beds_todo;
     const double cost_done = c->cost_done + beds_done;
     double elapsed = idm_clock_seconds() - c->t_runs;
@@ -750,6 +821,7 @@ static int worker_loop(exec_ctx *c, bool claims)
 /* Fork n workers for the runs and wait for them, printing progress. */
 static idm_status run_workers(exec_ctx *c, int n)
 {
+    c->parallel = n;
     pid_t *pids = calloc((size_t)n, sizeof *pids);
     if (!pids)
         return idm_fail(IDM_ERR_MEMORY, "out of memory for the workers");
@@ -1225,6 +1297,7 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
     free(c.bed_state);
     free(c.bed_known);
     free(c.order);
+    free(c.measured_ns);
     free(had);
     free(codes);
     if (st == IDM_OK && interrupted)

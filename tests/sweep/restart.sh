@@ -72,5 +72,20 @@ expect "retry: still failed" test "$(run_field "$F/sweep.json" $bad_run status)"
 echo "1 $(hostname)" > "$F/sweep.lock"
 "$bin" sweep "$here/fail.ini" --out "$F" --quiet 2>"$tmp/err"; rc=$?
 expect "locked folder refused" grep -q "another sweep (pid 1" "$tmp/err"
+# the ETA of a continued sweep comes from the finished runs' own speed: one
+# done run made to say 200000 steps at 1e5 ns per particle-step; the three
+# runs have the same estimated cost, so the two left on two workers need
+# grains x 200000 x 1e5 ns = 9680 s for 484 grains, whatever that cost is
+E="$tmp/E"
+mkdir -p "$E/runs"
+cp -r "$A/beds" "$E/"
+cp -r "$tmp/first/d4_rho1_v0.3_x0.5_s1" "$E/runs/"
+s="$E/runs/d4_rho1_v0.3_x0.5_s1/summary.json"
+sed -i -E 's/"steps":[[:space:]]*[0-9]+/"steps": 200000/; s/"ns_per_particle_step":[[:space:]]*[0-9.e+-]+/"ns_per_particle_step": 100000/' "$s"
+grains=$(json_num "$s" grains)
+want=$(awk -v g="$grains" 'BEGIN { e = g * 200000 * 1e5 * 1e-9; printf "ETA %dh%02dm%02ds", e / 3600, (e / 60) % 60, e % 60 }')
+"$bin" sweep "$here/tiny.ini" --out "$E" --workers 2 > "$tmp/eta.log" 2>&1
+got=$(grep -m1 -o 'ETA [0-9hms]*' "$tmp/eta.log")
+expect "ETA from the done run's speed: $want (got $got)" test "$got" = "$want"
 echo "measured: $(awk -v a="$(date +%s.%N)" -v b="$t0" "BEGIN{printf \"%.1f\", a - b}") s"
 finish
