@@ -233,7 +233,11 @@ int cmd_bench(int argc, char **argv)
                1000.0 * (double)rebuilds / ((double)steps * repeat), neighbours, contacts_per);
         printf("  memory %.0f bytes/grain (world), peak RSS %.0f bytes/grain\n", bytes_per,
                (double)ru.ru_maxrss * 1024.0 / w->n);
-        printf("  roots: %s (IDM_ROOTS)\n", idm_world_root_kernel(w));
+        const char *choice = getenv("IDM_ROOTS");
+        printf("  roots: %s (%s)\n", idm_world_root_kernel(w),
+               choice && *choice && strcmp(choice, "auto") != 0 ? "set by IDM_ROOTS"
+                                                               : "auto: the faster in the first steps; "
+                                                                 "IDM_ROOTS=hardware|fma to choose");
     }
     printf("PERF mode=%s grains=%d steps=%ld threads=%d ns_per_particle_step=%.3f min=%.3f max=%.3f roots=%s\n", mode,
            w->n, steps, threads, median, lo, hi, idm_world_root_kernel(w));
