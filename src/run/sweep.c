@@ -48,6 +48,7 @@
 #include "impactdem/prepare.h"
 #include "impactdem/version.h"
 #include "io/io_internal.h"
+#include "run/sweep_internal.h"
 #include "util/clock.h"
 
 enum { ACT_NONE = 0, ACT_SKIP_DONE = 1, ACT_SKIP_FAILED = 2, ACT_RUN = 3, ACT_RESUME = 4, ACT_RETRY = 5 };
@@ -78,10 +79,6 @@ typedef struct exec_ctx {
     double cost_done;   /* estimated particle-steps of the runs finished here */
     int finished_here;
     int parallel;       /* runs going on at once in this process's view (the ETA) */
-    /* per run, from its summary.json once it is done (NaN before): the
-     * measured ns per particle-step, and actual over estimated
-     * particle-steps; allocated at the first ETA */
-    double *measured_ns, *cost_ratio;
     /* the bed a worker has in memory */
     int loaded_bed;
     idm_bed bed;
@@ -135,7 +132,7 @@ static void logf_(const exec_ctx *c, const char *fmt, ...)
         (void)!write(STDERR_FILENO, out, (size_t)(n < (int)sizeof out ? n : (int)sizeof out - 1));
 }
 
-static char *read_text(const char *path)
+char *idm__sweep_read_text(const char *path)
 {
     FILE *f = fopen(path, "rb");
     if (!f)
@@ -169,9 +166,9 @@ static char *read_text(const char *path)
     return buf;
 }
 
-static cJSON *read_json(const char *path)
+cJSON *idm__sweep_read_json(const char *path)
 {
-    char *t = read_text(path);
+    char *t = idm__sweep_read_text(path);
     if (!t)
         return NULL;
     cJSON *j = cJSON_Parse(t);
@@ -456,72 +453,16 @@ static void bed_costs(const exec_ctx *c, double *done, double *todo)
     }
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-/* The median of the finite values of v[0..n) (NaN if none); sorts scratch. */
-static double finite_median(const double *v, int n, double *scratch)
-{
-    int m = 0;
-    for (int k = 0; k < n; k++)
-        if (isfinite(v[k]))
-            scratch[m++] = v[k];
-    if (m == 0)
-        return NAN;
-    qsort(scratch, (size_t)m, sizeof *scratch, cmp_double);
-    return m % 2 ? scratch[m / 2] : 0.5 * (scratch[m / 2 - 1] + scratch[m / 2]);
-}
-
-/* What the finished runs say of this machine: the median ns per
- * particle-step of a run (measured with the other workers running) and the
- * median ratio of the particle-steps a run took to its estimate. False
- * until a run with a readable summary is done. */
-static bool measured_speed(exec_ctx *c, double *ns, double *ratio)
-{
-    const int n = c->plan->n_runs;
-    if (!c->measured_ns) {
-        c->measured_ns = malloc((size_t)(3 * n + 1) * sizeof *c->measured_ns);
-        if (!c->measured_ns)
-            return false;
-        c->cost_ratio = c->measured_ns + n;
-        for (int k = 0; k < 2 * n; k++)
-            c->measured_ns[k] = NAN;
-    }
-    for (int k = 0; k < n; k++) {
-        if (!isnan(c->measured_ns[k]) || !run_has(c, k, "/summary.json"))
-            continue;
-        char p[4200];
-        path_of(p, sizeof p, c, "runs", c->plan->runs[k].name, "/summary.json");
-        cJSON *j = read_json(p);
-        const cJSON *g = cJSON_GetObjectItemCaseSensitive(j, "grains");
-        const cJSON *st = cJSON_GetObjectItemCaseSensitive(j, "steps");
-        const cJSON *ps = cJSON_GetObjectItemCaseSensitive(j, "ns_per_particle_step");
-        c->measured_ns[k] = INFINITY; /* read once, even when unusable */
-        if (cJSON_IsNumber(g) && cJSON_IsNumber(st) && cJSON_IsNumber(ps) && ps->valuedouble > 0 &&
-            c->plan->runs[k].cost > 0) {
-            c->measured_ns[k] = ps->valuedouble;
-            c->cost_ratio[k] = g->valuedouble * st->valuedouble / c->plan->runs[k].cost;
-        }
-        cJSON_Delete(j);
-    }
-    *ns = finite_median(c->measured_ns, n, c->cost_ratio + n);
-    *ratio = finite_median(c->cost_ratio, n, c->cost_ratio + n);
-    return isfinite(*ns) && isfinite(*ratio);
-}
-
 /* From the finished runs' own speed when there are any (robust to a sweep
  * stopped and continued, or paused: the runs' cost is what is left times
  * what a run's particle-step took, over the runs going on at once);
  * before that from the plan's estimate at --ns-per-step. */
-static void eta_text(exec_ctx *c, double remaining, char *out, size_t size)
+static void eta_text(const exec_ctx *c, double remaining, char *out, size_t size)
 {
     double beds_done, beds_todo;
     bed_costs(c, &beds_done, &beds_todo);
     double ns, ratio;
-    if (measured_speed(c, &ns, &ratio)) {
+    if (idm_sweep_measured_speed(c->plan, c->dir, &ns, &ratio) > 0) {
         const double eta = (remaining * ratio + beds_todo) * ns * 1e-9 / (c->parallel > 0 ? c->parallel : 1);
         snprintf(out, size, "ETA %dh%02dm%02ds", (int)(eta / 3600), (int)fmod(eta / 60, 60), (int)fmod(eta, 60));
         return;
@@ -560,7 +501,7 @@ static int do_run(exec_ctx *c, int k, bool *stop)
         idm_status st = IDM_OK;
         char reason[1400];
         if (!exists(bed_path)) {
-            char *why = read_text(failed);
+            char *why = idm__sweep_read_text(failed);
             if (why && why[0] && why[strlen(why) - 1] == '\n')
                 why[strlen(why) - 1] = '\0';
             snprintf(reason, sizeof reason, "no bed: %s", why ? why : "the bed file is missing");
@@ -569,7 +510,7 @@ static int do_run(exec_ctx *c, int k, bool *stop)
         } else if ((st = idm_bed_load(&c->bed, bed_path)) != IDM_OK) {
             snprintf(reason, sizeof reason, "%s", idm_last_error());
         } else if (exists(failed)) {
-            char *why = read_text(failed);
+            char *why = idm__sweep_read_text(failed);
             snprintf(reason, sizeof reason, "%s", why ? why : "the bed was refused");
             free(why);
             idm_bed_free(&c->bed);
@@ -950,7 +891,7 @@ static void add_run_entry(const exec_ctx *c, cJSON *arr, int k)
     cJSON_AddBoolToObject(o, "ran_now", c->action[k] >= ACT_RUN && out != OUT_PENDING);
     char p[4096];
     path_of(p, sizeof p, c, "runs", r->name, out == OUT_DONE ? "/summary.json" : "/failed.json");
-    cJSON *j = out == OUT_DONE || out == OUT_FAILED ? read_json(p) : NULL;
+    cJSON *j = out == OUT_DONE || out == OUT_FAILED ? idm__sweep_read_json(p) : NULL;
     if (j && out == OUT_DONE) {
         const char *keys[] = {"delta", "t_s", "v_i", "H", "rise", "wall_seconds", "steps", "grains"};
         for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
@@ -1024,7 +965,7 @@ static idm_status write_sweep_json(const exec_ctx *c, const idm_sweep_report *re
             char p[4096], name[96];
             snprintf(name, sizeof name, "bed-%s", b->tag);
             path_of(p, sizeof p, c, "beds", name, ".failed");
-            char *why = read_text(p);
+            char *why = idm__sweep_read_text(p);
             if (why && why[0] && why[strlen(why) - 1] == '\n')
                 why[strlen(why) - 1] = '\0';
             cJSON_AddStringToObject(o, "reason", why ? why : "");
@@ -1297,7 +1238,6 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
     free(c.bed_state);
     free(c.bed_known);
     free(c.order);
-    free(c.measured_ns);
     free(had);
     free(codes);
     if (st == IDM_OK && interrupted)

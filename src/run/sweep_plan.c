@@ -16,6 +16,7 @@
  */
 #include "impactdem/sweep.h"
 
+#include <cJSON.h>
 #include <errno.h>
 #include <ini.h>
 #include <math.h>
@@ -25,6 +26,7 @@
 
 #include "impactdem/model.h"
 #include "impactdem/prepare.h"
+#include "run/sweep_internal.h"
 
 void idm_sweep_rules_default(idm_sweep_rules *r)
 {
@@ -756,6 +758,50 @@ static void done_on_bed(const char *dir, const char *name, char *tag, size_t siz
         snprintf(tag, size, "%.*s", (int)(e - b - 5), b + 5);
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median_of(double *v, int n)
+{
+    qsort(v, (size_t)n, sizeof *v, cmp_double);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+int idm_sweep_measured_speed(const idm_sweep_plan *plan, const char *out_dir, double *ns, double *ratio)
+{
+    *ns = *ratio = NAN;
+    const int n = plan->n_runs;
+    double *a = malloc((size_t)(2 * n + 1) * sizeof *a), *b = a ? a + n : NULL;
+    if (!a)
+        return 0;
+    int m = 0;
+    for (int i = 0; i < n; i++) {
+        const idm_sweep_run *r = &plan->runs[i];
+        char path[4200];
+        snprintf(path, sizeof path, "%s/runs/%s/summary.json", out_dir, r->name);
+        cJSON *j = idm__sweep_read_json(path);
+        const cJSON *g = cJSON_GetObjectItemCaseSensitive(j, "grains");
+        const cJSON *st = cJSON_GetObjectItemCaseSensitive(j, "steps");
+        const cJSON *ps = cJSON_GetObjectItemCaseSensitive(j, "ns_per_particle_step");
+        if (cJSON_IsNumber(g) && cJSON_IsNumber(st) && cJSON_IsNumber(ps) && ps->valuedouble > 0 &&
+            isfinite(ps->valuedouble) && r->cost > 0) {
+            a[m] = ps->valuedouble;
+            b[m] = g->valuedouble * st->valuedouble / r->cost;
+            m++;
+        }
+        cJSON_Delete(j);
+    }
+    if (m > 0) {
+        *ns = median_of(a, m);
+        *ratio = median_of(b, m);
+    }
+    free(a);
+    return m;
+}
+
 static void print_hours(FILE *out, const char *what, double steps, double ns)
 {
     double s = steps * ns * 1e-9;
@@ -834,4 +880,13 @@ void idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, doubl
     fprintf(out, "  (a run's steps: max(2.5 tau_z, t_s of eq. (4.2) + impact.stop_hold), at most impact.max_time, "
                  "over dt; grains: the bed's;\n   worst case: every run goes on to impact.max_time without meeting "
                  "the stop rule)\n");
+    double m_ns, m_ratio;
+    const int m = out_dir ? idm_sweep_measured_speed(plan, out_dir, &m_ns, &m_ratio) : 0;
+    if (m > 0) {
+        const double h = pending * m_ratio * m_ns * 1e-9 / 3600.0;
+        fprintf(out, "measured on the %d run%s done in %s: a run's particle-step took %.3g ns (median, with the "
+                     "other workers running) and a run %.3g times its estimated particle-steps, so the runs still "
+                     "to do take %.3g h of one worker, %.3g h on 2, %.3g h on 4 (beds not included)\n",
+                m, m == 1 ? "" : "s", out_dir, m_ns, m_ratio, h, h / 2, h / 4);
+    }
 }
