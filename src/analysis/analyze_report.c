@@ -553,6 +553,61 @@ static idm_status idm__fig23(const idm_run_set *set, const idm_analysis *a, cons
     return idm__close(g, dir, "fig3.gp");
 }
 
+/* Fig. 2b (not in the paper): delta/d over A' (rho/rho_g)^beta' (H/d)^alpha'
+ * of the fit with the grain scale, against d/d_g, with (d/d_g)^kappa: what
+ * is left of delta/d after eq. (2.1), against the diameter. */
+static idm_status idm__fig2b(const idm_run_set *set, const idm_analysis *a, const char *dir)
+{
+    idm_status st = IDM_OK;
+    FILE *f = idm__open(dir, "fig2b.csv", &st);
+    if (!f)
+        return st;
+    fprintf(f, "d_over_dg,rho_ratio,residual,run\n");
+    int n = 0;
+    const bool ok = a->size_kappa.ok;
+    double log_sum = 0, lo = INFINITY, hi = 0, x_lo = INFINITY, x_hi = 0;
+    for (int i = 0; ok && i < set->n; i++) {
+        const idm_run *r = &set->runs[i];
+        if (!isfinite(a->delta_over_d[i]) || !isfinite(a->H_over_d[i]))
+            continue;
+        const double law = a->size_A.value * pow(r->rho_ratio, a->size_beta.value) *
+                           pow(a->H_over_d[i], a->size_alpha.value);
+        const double y = a->delta_over_d[i] / law, x = r->d / r->grain_diameter;
+        fprintf(f, "%.6g,%.9g,%.9g,", x, r->rho_ratio, y);
+        idm__csv_name(f, r->name);
+        fputc('\n', f);
+        log_sum += log(y);
+        lo = fmin(lo, y);
+        hi = fmax(hi, y);
+        x_lo = fmin(x_lo, x);
+        x_hi = fmax(x_hi, x);
+        n++;
+    }
+    if ((st = idm__close(f, dir, "fig2b.csv")) != IDM_OK)
+        return st;
+    FILE *g = idm__open(dir, "fig2b.gp", &st);
+    if (!g)
+        return st;
+    idm__gp_header(g, "fig2b.png", "Fig. 2b: delta/d over A' (rho/rho_g)^beta' (H/d)^alpha', against d/d_g");
+    fprintf(g, "set logscale xy\nset xlabel 'd/d_g'\nset ylabel '({/Symbol d}/d) / [A'' ({/Symbol r}/{/Symbol r}_g)"
+               "^{{/Symbol b}''} (H/d)^{{/Symbol a}''}]'\nset cblabel '{/Symbol r}/{/Symbol r}_g'\n"
+               "set palette rgb 33,13,10\n");
+    if (n == 0)
+        fprintf(g, "set label 'no data (%s)' at graph 0.5, 0.5 center\nplot [1:100][0.1:10] NaN notitle\n",
+                ok ? "no run" : a->size_kappa.reason);
+    else
+        fprintf(g, "set xrange [%.6g:%.6g]\nset yrange [%.6g:%.6g]\n"
+                   "set xtics (4, 6, 8, 10, 15, 20, 30, 40, 60, 80, 100, 150)\nset ytics 1.1 format '%%.2f'\n"
+                   "f(x) = x**%.9g\n"
+                   "plot 'fig2b.csv' every ::1 using 1:3:2 with points pt 7 ps 1.3 lc palette "
+                   "title 'DEM', \\\n     f(x) with lines dt 2 lw 2 lc rgb 'black' title "
+                   "sprintf('(d/d_g)^{/Symbol k}, {/Symbol k} = %%.3f +- %%.3f', %.9g, %.9g), \\\n"
+                   "     %.9g with lines lw 1 lc rgb 'gray' title 'no d dependence (eq. 2.1)'\n",
+                x_lo / 1.5, x_hi * 1.5, lo / 1.2, hi * 1.2, a->size_kappa.value, a->size_kappa.value,
+                a->size_kappa.se, exp(log_sum / n));
+    return idm__close(g, dir, "fig2b.gp");
+}
+
 static idm_status idm__fig456(const idm_run_set *set, const idm_analysis *a, const char *dir)
 {
     idm_status st = IDM_OK;
@@ -883,7 +938,8 @@ idm_status idm_analysis_write_figures(const idm_run_set *set, const idm_analysis
     if (st != IDM_OK)
         return st;
     if ((st = idm__fig1(set, a, outdir)) != IDM_OK || (st = idm__fig23(set, a, outdir)) != IDM_OK ||
-        (st = idm__fig456(set, a, outdir)) != IDM_OK || (st = idm__fig7(set, a, outdir)) != IDM_OK)
+        (st = idm__fig2b(set, a, outdir)) != IDM_OK || (st = idm__fig456(set, a, outdir)) != IDM_OK ||
+        (st = idm__fig7(set, a, outdir)) != IDM_OK)
         return st;
     char *json = idm_analysis_json(set, a);
     if (!json)
@@ -899,7 +955,7 @@ idm_status idm_analysis_write_figures(const idm_run_set *set, const idm_analysis
     if ((st = idm__close(f, outdir, "analysis.json")) != IDM_OK)
         return st;
     if (log)
-        fprintf(log, "impactdem analyze: wrote fig1..fig7 .csv and .gp and analysis.json in %s\n", outdir);
+        fprintf(log, "impactdem analyze: wrote fig1..fig7 and fig2b .csv and .gp and analysis.json in %s\n", outdir);
     if (!render)
         return IDM_OK;
     if (!idm__have_gnuplot()) {
@@ -911,20 +967,23 @@ idm_status idm_analysis_write_figures(const idm_run_set *set, const idm_analysis
     char q[3000];
     if (!idm__shell_quote(outdir, q, sizeof q))
         return idm_fail(IDM_ERR_ARGUMENT, "output directory name too long for the gnuplot command: %s", outdir);
+    static const char *const figs[] = {"fig1", "fig2", "fig2b", "fig3", "fig4", "fig5", "fig6", "fig7"};
+    const int nf = (int)(sizeof figs / sizeof figs[0]);
     int drawn = 0;
-    for (int k = 1; k <= 7; k++) {
+    for (int k = 0; k < nf; k++) {
         char cmd[3200];
-        snprintf(cmd, sizeof cmd, "cd %s && gnuplot fig%d.gp 2>> gnuplot.log", q, k);
+        snprintf(cmd, sizeof cmd, "cd %s && gnuplot %s.gp 2>> gnuplot.log", q, figs[k]);
         int rc = system(cmd);
         if (rc != 0) {
             if (log)
-                fprintf(log, "impactdem analyze: warning: gnuplot failed on fig%d.gp (status %d; see %s/gnuplot.log)\n",
-                        k, rc, outdir);
+                fprintf(log, "impactdem analyze: warning: gnuplot failed on %s.gp (status %d; see %s/gnuplot.log)\n",
+                        figs[k], rc, outdir);
         } else {
             drawn++;
         }
     }
     if (log)
-        fprintf(log, "impactdem analyze: gnuplot drew %d of 7 figures (fig1.png ... fig7.png) in %s\n", drawn, outdir);
+        fprintf(log, "impactdem analyze: gnuplot drew %d of %d figures (fig1.png ... fig7.png, fig2b.png) in %s\n",
+                drawn, nf, outdir);
     return IDM_OK;
 }

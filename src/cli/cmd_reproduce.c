@@ -623,7 +623,7 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
                    "(d/d_g)^kappa with A' = %.3g ± %.2g, beta' = %.3g ± %.2g, alpha' = %.3g ± %.2g: the prefactor of "
                    "eq. (2.1) at a given d is then A' (d/d_g)^kappa = %.3g, %.3g, %.3g, %.3g at d = 20, 40, 70 and 100 "
                    "d_g, so a fit of eq. (2.1) returns an A that depends on which diameters the runs have "
-                   "(docs/analysis.md).\n",
+                   "(`fig2b.png`; docs/analysis.md).\n",
                 ma->size_A.value, ma->size_A.se, ma->size_beta.value, ma->size_beta.se, ma->size_alpha.value,
                 ma->size_alpha.se, ma->size_A.value * pow(20, ma->size_kappa.value),
                 ma->size_A.value * pow(40, ma->size_kappa.value), ma->size_A.value * pow(70, ma->size_kappa.value),
