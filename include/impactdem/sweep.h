@@ -148,9 +148,11 @@ void idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, doubl
 /* What the runs of the plan already done in out_dir say of the machine:
  * the median ns per particle-step of a run (each measured while the other
  * workers ran) and the median ratio of a run's particle-steps (grains x
- * steps) to its estimate. Returns how many done runs had a readable
- * summary.json (0: *ns and *ratio are NaN). */
-int idm_sweep_measured_speed(const idm_sweep_plan *plan, const char *out_dir, double *ns, double *ratio);
+ * steps) to its estimate; *cost_left (may be NULL) the estimated
+ * particle-steps of the runs without a readable summary. Returns how many
+ * done runs had a readable summary.json (0: *ns and *ratio are NaN). */
+int idm_sweep_measured_speed(const idm_sweep_plan *plan, const char *out_dir, double *ns, double *ratio,
+                             double *cost_left);
 
 /* Parallel context: ranks of an MPI job (or one process). Supplied by the
  * program, so the library itself has no MPI. */

@@ -300,18 +300,10 @@ static void print_cost(const char *what, const idm_sweep_plan *plan, const char 
     double s = (rs + bs) * IDM_SWEEP_NS_PER_STEP * 1e-9;
     printf("%s: %d runs, %d beds, estimated %.3g particle-steps = %.2f h at %g ns per particle-step (2 threads)\n",
            what, plan->n_runs, plan->n_beds, rs + bs, s / 3600.0, IDM_SWEEP_NS_PER_STEP);
-    double ns, ratio;
-    const int m = idm_sweep_measured_speed(plan, dir, &ns, &ratio);
+    double ns, ratio, left;
+    const int m = idm_sweep_measured_speed(plan, dir, &ns, &ratio, &left);
     if (m == 0)
         return;
-    double left = 0;
-    for (int i = 0; i < plan->n_runs; i++) {
-        char p[4200];
-        struct stat sb;
-        snprintf(p, sizeof p, "%s/runs/%s/summary.json", dir, plan->runs[i].name);
-        if (stat(p, &sb) != 0)
-            left += plan->runs[i].cost;
-    }
     const double h = left * ratio * ns * 1e-9 / 3600.0;
     printf("    measured on the %d run%s done: %.3g ns per particle-step of a run, %.3g times the estimate; the runs "
            "left take %.3g h of one worker (%.3g h on 2), beds not included\n",

@@ -462,7 +462,7 @@ static void eta_text(const exec_ctx *c, double remaining, char *out, size_t size
     double beds_done, beds_todo;
     bed_costs(c, &beds_done, &beds_todo);
     double ns, ratio;
-    if (idm_sweep_measured_speed(c->plan, c->dir, &ns, &ratio) > 0) {
+    if (idm_sweep_measured_speed(c->plan, c->dir, &ns, &ratio, NULL) > 0) {
         const double eta = (remaining * ratio + beds_todo) * ns * 1e-9 / (c->parallel > 0 ? c->parallel : 1);
         snprintf(out, size, "ETA %dh%02dm%02ds", (int)(eta / 3600), (int)fmod(eta / 60, 60), (int)fmod(eta, 60));
         return;

@@ -770,9 +770,11 @@ static double median_of(double *v, int n)
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-int idm_sweep_measured_speed(const idm_sweep_plan *plan, const char *out_dir, double *ns, double *ratio)
+int idm_sweep_measured_speed(const idm_sweep_plan *plan, const char *out_dir, double *ns, double *ratio,
+                             double *cost_left)
 {
     *ns = *ratio = NAN;
+    double left = 0;
     const int n = plan->n_runs;
     double *a = malloc((size_t)(2 * n + 1) * sizeof *a), *b = a ? a + n : NULL;
     if (!a)
@@ -791,9 +793,13 @@ int idm_sweep_measured_speed(const idm_sweep_plan *plan, const char *out_dir, do
             a[m] = ps->valuedouble;
             b[m] = g->valuedouble * st->valuedouble / r->cost;
             m++;
+        } else {
+            left += r->cost;
         }
         cJSON_Delete(j);
     }
+    if (cost_left)
+        *cost_left = left;
     if (m > 0) {
         *ns = median_of(a, m);
         *ratio = median_of(b, m);
@@ -881,7 +887,7 @@ void idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, doubl
                  "over dt; grains: the bed's;\n   worst case: every run goes on to impact.max_time without meeting "
                  "the stop rule)\n");
     double m_ns, m_ratio;
-    const int m = out_dir ? idm_sweep_measured_speed(plan, out_dir, &m_ns, &m_ratio) : 0;
+    const int m = out_dir ? idm_sweep_measured_speed(plan, out_dir, &m_ns, &m_ratio, NULL) : 0;
     if (m > 0) {
         const double h = pending * m_ratio * m_ns * 1e-9 / 3600.0;
         fprintf(out, "measured on the %d run%s done in %s: a run's particle-step took %.3g ns (median, with the "
