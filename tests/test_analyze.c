@@ -467,6 +467,86 @@ static void rise_counted_by_hand(void **state)
     assert_int_equal(system(run), 0);
 }
 
+/* The settling time by hand: series whose depth rises linearly to 0.995
+ * delta at t = T, then creeps on to delta at t_s = 3 T (rows every t_s/300,
+ * so the crossing of 0.99 delta lies inside the first segment, where linear
+ * interpolation is exact): t_99 = T 0.99/0.995 and t_s - t_99 = 3 T - t_99.
+ * A fifth run has no series: no t_99. The same numbers come from the
+ * trajectory kept in force_points.json once the series are gone. */
+static void write_creeping_series(const char *dir, double delta, double T, double mass)
+{
+    char path[600];
+    snprintf(path, sizeof path, "%s/series.csv", dir);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fprintf(f, "t,z,v,a,f_x,f_y,contacts,grain_kinetic_energy\n");
+    for (int k = 0; k <= 300; k++) {
+        const double t = 3 * T * k / 300.0;
+        const double z = t <= T ? 0.995 * delta * t / T : delta * (0.995 + 0.005 * (t - T) / (2 * T));
+        const double v = t <= T ? 0.995 * delta / T : 0.005 * delta / (2 * T);
+        fprintf(f, "%.17g,%.17g,%.17g,0,0,%.17g,3,0\n", t, z, v, mass * G);
+    }
+    fclose(f);
+}
+
+static void settling_time_by_hand(void **state)
+{
+    (void)state;
+    char dir[400], run[480];
+    snprintf(dir, sizeof dir, "%s_settle", root);
+    assert_int_equal(mkdir(dir, 0777), 0);
+    const double d = 0.02, R = 1, delta = 0.02, tau = sqrt(R * d / G), V = sqrt(R * G * d);
+    const double u[4] = {1, 1.5, 3, 5}, T[4] = {0.05, 0.06, 0.07, 0.08};
+    double t99[4], lag[4];
+    for (int k = 0; k < 4; k++) {
+        snprintf(run, sizeof run, "%s/r%d", dir, k);
+        write_run_rising(run, d, R, u[k] * V, delta / (0.8 * d), 3 * T[k] / 0.1, 1, 0.5, 0.0);
+        write_creeping_series(run, delta, T[k], 0.01);
+        t99[k] = T[k] * 0.99 / 0.995 / tau;
+        lag[k] = 3 * T[k] / tau - t99[k];
+    }
+    snprintf(run, sizeof run, "%s/no_series", dir);
+    write_run_rising(run, d, R, 2.5 * V, 1, 1, 1, 0.5, 0.0);
+    for (int pass = 0; pass < 2; pass++) { /* from the series, then from the cache */
+        idm_run_set set;
+        idm_analysis a;
+        analyse_folder(dir, 5, &set, &a);
+        assert_int_equal(a.settle_runs, 4);
+        for (int i = 0; i < set.n; i++) {
+            const int k = strstr(set.runs[i].name, "no_series") ? -1 : set.runs[i].name[1] - '0';
+            if (k < 0) {
+                assert_true(isnan(a.t_99_over_tau_z[i]));
+                continue;
+            }
+            assert_float_equal(a.t_99_over_tau_z[i], t99[k], 1e-12);
+        }
+        assert_int_equal(a.settle_lag_n_low, 2);
+        assert_int_equal(a.settle_lag_n_high, 2);
+        assert_float_equal(a.settle_lag_low, 0.5 * (lag[0] + lag[1]), 1e-9);
+        assert_float_equal(a.settle_lag_high, 0.5 * (lag[2] + lag[3]), 1e-9);
+        assert_true(a.t99_plateau.ok);
+        assert_float_equal(a.t99_plateau.value, 0.5 * (t99[2] + t99[3]), 1e-12);
+        assert_float_equal(a.t99_plateau.se, 0.5 * fabs(t99[3] - t99[2]), 1e-12); /* sd/sqrt(2) of two values */
+        assert_int_equal(a.check_paper.n_t99, 4);
+        char *js = idm_analysis_json(&set, &a);
+        cJSON *j = cJSON_Parse(js);
+        free(js);
+        const cJSON *st = cJSON_GetObjectItemCaseSensitive(j, "settling");
+        assert_int_equal(cJSON_GetObjectItemCaseSensitive(st, "runs")->valueint, 4);
+        cJSON_Delete(j);
+        idm_analysis_free(&a);
+        idm_runs_free(&set);
+        for (int k = 0; pass == 0 && k < 4; k++) {
+            char a_[600], b_[600];
+            snprintf(a_, sizeof a_, "%s/r%d/series.csv", dir, k);
+            snprintf(b_, sizeof b_, "%s/r%d/series.csv.away", dir, k);
+            assert_int_equal(rename(a_, b_), 0);
+        }
+    }
+    snprintf(run, sizeof run, "rm -rf %s", dir);
+    assert_int_equal(system(run), 0);
+}
+
 /* Every series.csv renamed away (a campaign commits force_points.json, not
  * the series): the analysis must be the one made from the series, bit for
  * bit, and a window the cache was not made with must not be served. */
@@ -607,6 +687,7 @@ int main(void)
         cmocka_unit_test(too_few_runs_give_null),
         cmocka_unit_test(bed_to_bed_scatter_by_hand),
         cmocka_unit_test(rise_counted_by_hand),
+        cmocka_unit_test(settling_time_by_hand),
         cmocka_unit_test(grain_scale_exponent_recovered),
         cmocka_unit_test(cached_points_replace_a_missing_series),
         cmocka_unit_test(cache_grows_with_depths_and_ignores_other_windows),

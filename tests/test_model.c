@@ -1,7 +1,9 @@
 /* Eq. (4.2) against independent answers:
  *  - a_v = 0: a harmonic oscillator, omega^2 = a_z g / (R d), z_eq = R d / a_z,
  *    z(t) = z_eq (1 - cos wt) + (v_i / w) sin wt, so
- *    t_s = (pi - atan(v_i / (z_eq w))) / w, delta = z_eq + sqrt(z_eq^2 + (v_i/w)^2);
+ *    t_s = (pi - atan(v_i / (z_eq w))) / w, delta = z_eq + sqrt(z_eq^2 + (v_i/w)^2),
+ *    and z = z_eq + A sin(wt - phi), A = sqrt(z_eq^2 + (v_i/w)^2), phi = atan2(z_eq, v_i/w),
+ *    reaches f delta at t = (phi + asin((f delta - z_eq) / A)) / w;
  *  - full equation: a brute-force semi-implicit Euler written here, 1e-7 tau_z steps;
  *  - the scales tau_z, V, tau_v by hand, the collapse t_s/tau_z = f(v_i/V),
  *    the trajectory sampler, and refused inputs. */
@@ -52,6 +54,33 @@ static void harmonic_oscillator_exact(void **state)
         rel_close(r.delta, delta, 1e-6, "harmonic delta");
         print_message("case %zu: t_s err %.2e, delta err %.2e, %ld steps\n", c, r.t_s / ts - 1,
                       r.delta / delta - 1, r.steps);
+    }
+}
+
+static void harmonic_time_to_depth_exact(void **state)
+{
+    (void)state;
+    const struct { double d, R, vi, az; } cases[] = {
+        {0.02, 1.0, 1.0, 1.0}, {0.03, 1.0, 0.0, 1.0}, {0.07, 4.0, 3.0, 1.3}, {0.01, 0.5, 10.0, 0.7},
+    };
+    const double fractions[] = {0.1, 0.5, 0.95, 0.99, 1.0};
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        idm_model m = {cases[c].d, cases[c].R, 9.81, cases[c].az, 0.0};
+        const double w = sqrt(m.a_z * m.gravity / (m.rho_ratio * m.d)), zeq = m.rho_ratio * m.d / m.a_z;
+        const double amp = sqrt(zeq * zeq + pow(cases[c].vi / w, 2)), phi = atan2(zeq, cases[c].vi / w);
+        const double delta = zeq + amp;
+        for (size_t k = 0; k < sizeof fractions / sizeof fractions[0]; k++) {
+            const double want = (phi + asin((fractions[k] * delta - zeq) / amp)) / w;
+            double t = -1;
+            assert_int_equal(idm_model_time_to_depth(&m, cases[c].vi, fractions[k] * delta * (1 - 1e-12), &t),
+                             IDM_OK);
+            /* at f = 1 the depth is flat in t: a 1e-12 depth error moves t by ~1e-6 of t_s */
+            rel_close(t, want, fractions[k] < 1 ? 1e-6 : 1e-5, "harmonic time to depth");
+        }
+        double t;
+        assert_int_equal(idm_model_time_to_depth(&m, cases[c].vi, 1.001 * delta, &t), IDM_ERR_ARGUMENT);
+        assert_int_equal(idm_model_time_to_depth(&m, cases[c].vi, 0, &t), IDM_OK);
+        assert_float_equal(t, 0, 0);
     }
 }
 
@@ -161,6 +190,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(scales_by_hand),
         cmocka_unit_test(harmonic_oscillator_exact),
+        cmocka_unit_test(harmonic_time_to_depth_exact),
         cmocka_unit_test(full_equation_vs_brute_force),
         cmocka_unit_test(master_curve_collapse),
         cmocka_unit_test(trajectory_samples),

@@ -86,6 +86,12 @@ void idm_analysis_options_default(idm_analysis_options *o);
 /* A run "rises" at its end when the rise is at least this fraction of delta. */
 #define IDM_ANALYSIS_RISE_THRESHOLD 0.01
 
+/* The settling time t_99 of a run: when its depth first reaches this
+ * fraction of delta. Unlike t_s (the time of the maximum depth, the paper's
+ * definition) it does not move with the slow creep of the last few tenths of
+ * a percent of delta that a frictionless bed allows (docs/analysis.md). */
+#define IDM_ANALYSIS_SETTLE_FRACTION 0.99
+
 typedef struct idm_estimate {
     bool ok;
     double value, se; /* se: standard error                         */
@@ -133,6 +139,11 @@ typedef struct idm_model_check {
     int n;                         /* runs compared                           */
     double t_s_median, t_s_median_abs, t_s_max_abs, t_s_within;
     double delta_median, delta_median_abs, delta_max_abs, delta_within;
+    /* the settling time: the model's t_99 (when it reaches 0.99 of its own
+     * delta) against the run's, over the n_t99 runs that have a t_99 */
+    double *t_99, *t_99_err;
+    int n_t99;
+    double t_99_median, t_99_median_abs, t_99_max_abs, t_99_within;
 } idm_model_check;
 
 typedef struct idm_analysis {
@@ -158,9 +169,19 @@ typedef struct idm_analysis {
      * standard error, and the median rise/delta over them (NaN if none). */
     int rise_runs, rising_runs;
     double rising_share, rising_share_se, rise_median;
+    /* The settling time (IDM_ANALYSIS_SETTLE_FRACTION): per run t_99/tau_z
+     * (t_99_over_tau_z, NaN where the run has neither series.csv nor a
+     * trajectory in force_points.json), over settle_runs runs; its mean over
+     * v_i/V > plateau_onset; and the lag of the maximum depth behind it,
+     * (t_s - t_99)/tau_z, median over the runs at or below the onset (n_low)
+     * and above it (n_high), NaN where there are none. */
+    int settle_runs;
+    idm_estimate t99_plateau;
+    double settle_lag_low, settle_lag_high;
+    int settle_lag_n_low, settle_lag_n_high;
     /* per run (length runs); NaN where undefined */
     double *delta_over_d, *H_over_d, *compensated; /* compensated: (delta/d)(H/d)^-alpha */
-    double *v_i_over_V, *t_s_over_tau_z;
+    double *v_i_over_V, *t_s_over_tau_z, *t_99_over_tau_z;
     int *group_of_run;
     bool *series_ok;
     char **series_problem; /* per run: NULL or why series.csv was not used */

@@ -67,4 +67,11 @@ idm_status idm_model_solve(const idm_model *m, double v_i, idm_model_result *out
 idm_status idm_model_trajectory(const idm_model *m, double v_i, const double *t, int n, double *z,
                                 double *v, idm_model_result *out);
 
+/* The time (s from first contact) at which the sphere first reaches depth
+ * `depth` (0 <= depth <= delta), located inside its RK4 step by bisection on
+ * the step length (z rises monotonically before the stop). The settling time
+ * t_99 of docs/analysis.md is this at 0.99 delta. IDM_ERR_ARGUMENT if the
+ * stop comes first. */
+idm_status idm_model_time_to_depth(const idm_model *m, double v_i, double depth, double *t);
+
 #endif

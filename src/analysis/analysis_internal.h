@@ -28,7 +28,8 @@ typedef struct idm__cached_points {
 
 idm_status idm__points_save(const idm_run *run, double window, const double *depths, int n_depths,
                             const idm_force_point *points, int n_points, const idm_series *s);
-/* Errors: no file (IDM_ERR_IO), another format or window (IDM_ERR_FORMAT). */
+/* Errors: no file (IDM_ERR_IO), another format or window (IDM_ERR_FORMAT;
+ * window NaN takes any). */
 idm_status idm__points_load(const idm_run *run, double window, idm__cached_points *out);
 void idm__cached_points_free(idm__cached_points *c);
 

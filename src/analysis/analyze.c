@@ -95,6 +95,7 @@ void idm_analysis_free(idm_analysis *a)
     free(a->compensated);
     free(a->v_i_over_V);
     free(a->t_s_over_tau_z);
+    free(a->t_99_over_tau_z);
     free(a->group_of_run);
     free(a->series_ok);
     if (a->series_problem)
@@ -110,6 +111,8 @@ void idm_analysis_free(idm_analysis *a)
         free(c[k]->delta);
         free(c[k]->t_s_err);
         free(c[k]->delta_err);
+        free(c[k]->t_99);
+        free(c[k]->t_99_err);
     }
     memset(a, 0, sizeof *a);
 }
@@ -289,6 +292,54 @@ static idm_status idm__rise(const idm_run_set *set, idm_analysis *a)
     return IDM_OK;
 }
 
+/* ---- the settling time t_99 against t_s ---- */
+
+static idm_status idm__settling(const idm_run_set *set, idm_analysis *a)
+{
+    const int N = set->n;
+    double *low = malloc((size_t)(N ? N : 1) * sizeof *low), *high = malloc((size_t)(N ? N : 1) * sizeof *high);
+    double *plateau = malloc((size_t)(N ? N : 1) * sizeof *plateau);
+    if (!low || !high || !plateau) {
+        free(low);
+        free(high);
+        free(plateau);
+        return idm_fail(IDM_ERR_MEMORY, "analyze: no memory");
+    }
+    int nl = 0, nh = 0, np = 0;
+    a->settle_runs = 0;
+    for (int i = 0; i < N; i++) {
+        const double t99 = a->t_99_over_tau_z[i];
+        if (!isfinite(t99))
+            continue;
+        a->settle_runs++;
+        const double lag = a->t_s_over_tau_z[i] - t99;
+        if (a->v_i_over_V[i] > a->options.plateau_onset) {
+            high[nh++] = lag;
+            plateau[np++] = t99;
+        } else {
+            low[nl++] = lag;
+        }
+    }
+    qsort(low, (size_t)nl, sizeof *low, idm__cmp_double);
+    qsort(high, (size_t)nh, sizeof *high, idm__cmp_double);
+    a->settle_lag_low = idm__median_sorted(low, nl);
+    a->settle_lag_high = idm__median_sorted(high, nh);
+    a->settle_lag_n_low = nl;
+    a->settle_lag_n_high = nh;
+    if (np < 2) {
+        idm__est_none(&a->t99_plateau, np, "needs >= 2 runs with v_i/V > %g and a t_99; found %d",
+                      a->options.plateau_onset, np);
+    } else {
+        double mean, sem;
+        idm__mean_sem(plateau, np, &mean, &sem);
+        idm__est_set(&a->t99_plateau, mean, sem, np);
+    }
+    free(low);
+    free(high);
+    free(plateau);
+    return IDM_OK;
+}
+
 /* ---- bed-to-bed scatter ---- */
 
 /* Runs that repeat one impact: same d, rho/rho_g and requested v_i (to 1e-9
@@ -404,6 +455,29 @@ static idm_status idm__add_point(idm_analysis *a, int *cap, const idm_force_poin
     return IDM_OK;
 }
 
+/* The first time z reaches IDM_ANALYSIS_SETTLE_FRACTION delta, linear
+ * between the row before and the row that does (NaN if none does). */
+static double idm__settle_time(const idm_series *s, double delta)
+{
+    const double target = IDM_ANALYSIS_SETTLE_FRACTION * delta;
+    if (!(delta > 0))
+        return NAN;
+    for (int j = 0; j < s->n; j++) {
+        if (s->t[j] < 0 || s->z[j] < target)
+            continue;
+        if (j == 0 || s->t[j - 1] < 0 || !(s->z[j] > s->z[j - 1]))
+            return s->t[j];
+        const double f = (target - s->z[j - 1]) / (s->z[j] - s->z[j - 1]);
+        return s->t[j - 1] + f * (s->t[j] - s->t[j - 1]);
+    }
+    return NAN;
+}
+
+static double idm__tau_z(const idm_run *r)
+{
+    return sqrt(r->rho_ratio * r->d / r->gravity);
+}
+
 /* Run i's points from its force_points.json (the series is gone): every
  * depth asked for must have been tried there, with the same window. */
 static idm_status idm__cached_force_points(const idm_run_set *set, idm_analysis *a, int i, int *cap, bool *used,
@@ -414,6 +488,12 @@ static idm_status idm__cached_force_points(const idm_run_set *set, idm_analysis 
     idm__cached_points c;
     *used = *drawable = false;
     idm_status st = idm__points_load(r, o->window, &c);
+    if (st == IDM_ERR_FORMAT && idm__points_load(r, NAN, &c) == IDM_OK) {
+        /* kept with another window: its points do not serve, its z(t) does */
+        a->t_99_over_tau_z[i] = idm__settle_time(&c.trajectory, r->delta) / idm__tau_z(r);
+        idm__cached_points_free(&c);
+        return IDM_OK;
+    }
     if (st != IDM_OK)
         return st == IDM_ERR_MEMORY ? st : IDM_OK;
     bool all = true;
@@ -436,6 +516,8 @@ static idm_status idm__cached_force_points(const idm_run_set *set, idm_analysis 
             }
     }
     *drawable = all && c.trajectory.n > 0;
+    /* the kept trajectory is thinned to ~400 rows: t_99 to within one of them */
+    a->t_99_over_tau_z[i] = idm__settle_time(&c.trajectory, r->delta) / idm__tau_z(r);
     idm__cached_points_free(&c);
     *used = all && st == IDM_OK;
     return st;
@@ -469,6 +551,7 @@ static idm_status idm__force_points(const idm_run_set *set, idm_analysis *a)
             continue;
         }
         a->series_ok[i] = true;
+        a->t_99_over_tau_z[i] = idm__settle_time(&s, r->delta) / idm__tau_z(r);
         const int first = a->n_points;
         double tried[IDM_ANALYSIS_MAX_DEPTHS];
         for (int k = 0; k < o->n_depths; k++) {
@@ -653,9 +736,10 @@ static void idm__summarise(const double *err, int N, double tol, double *median,
     *within = n ? (double)inside / n : NAN;
 }
 
-static idm_status idm__model_check(const idm_run_set *set, const idm_analysis_options *o, double a_z, double a_v,
+static idm_status idm__model_check(const idm_run_set *set, const idm_analysis *a, double a_z, double a_v,
                                    idm_model_check *c)
 {
+    const idm_analysis_options *o = &a->options;
     const int N = set->n;
     size_t sz = (size_t)(N ? N : 1) * sizeof(double);
     c->a_z = a_z;
@@ -664,8 +748,10 @@ static idm_status idm__model_check(const idm_run_set *set, const idm_analysis_op
     c->delta = malloc(sz);
     c->t_s_err = malloc(sz);
     c->delta_err = malloc(sz);
+    c->t_99 = malloc(sz);
+    c->t_99_err = malloc(sz);
     double *scratch = malloc(sz);
-    if (!c->t_s || !c->delta || !c->t_s_err || !c->delta_err || !scratch) {
+    if (!c->t_s || !c->delta || !c->t_s_err || !c->delta_err || !c->t_99 || !c->t_99_err || !scratch) {
         free(scratch);
         return idm_fail(IDM_ERR_MEMORY, "analyze: no memory for the model check");
     }
@@ -673,9 +759,16 @@ static idm_status idm__model_check(const idm_run_set *set, const idm_analysis_op
         const idm_run *r = &set->runs[i];
         idm_model m = {.d = r->d, .rho_ratio = r->rho_ratio, .gravity = r->gravity, .a_z = a_z, .a_v = a_v};
         idm_model_result res;
-        c->t_s[i] = c->delta[i] = c->t_s_err[i] = c->delta_err[i] = NAN;
+        c->t_s[i] = c->delta[i] = c->t_s_err[i] = c->delta_err[i] = c->t_99[i] = c->t_99_err[i] = NAN;
         if (idm_model_solve(&m, r->v_i, &res) != IDM_OK)
             continue;
+        double t99;
+        if (idm_model_time_to_depth(&m, r->v_i, IDM_ANALYSIS_SETTLE_FRACTION * res.delta, &t99) == IDM_OK) {
+            c->t_99[i] = t99;
+            const double run_t99 = a->t_99_over_tau_z[i] * idm__tau_z(r);
+            if (run_t99 > 0)
+                c->t_99_err[i] = (t99 - run_t99) / run_t99;
+        }
         c->t_s[i] = res.t_s;
         c->delta[i] = res.delta;
         if (r->t_s > 0)
@@ -688,6 +781,8 @@ static idm_status idm__model_check(const idm_run_set *set, const idm_analysis_op
                    &c->t_s_within, &n1, scratch);
     idm__summarise(c->delta_err, N, o->delta_tolerance, &c->delta_median, &c->delta_median_abs, &c->delta_max_abs,
                    &c->delta_within, &n2, scratch);
+    idm__summarise(c->t_99_err, N, o->ts_tolerance, &c->t_99_median, &c->t_99_median_abs, &c->t_99_max_abs,
+                   &c->t_99_within, &c->n_t99, scratch);
     free(scratch);
     c->n = n1 > n2 ? n1 : n2;
     c->ok = c->n > 0;
@@ -754,16 +849,19 @@ idm_status idm_analysis_run(const idm_run_set *set, const idm_analysis_options *
     out->compensated = malloc(nd * sizeof(double));
     out->v_i_over_V = malloc(nd * sizeof(double));
     out->t_s_over_tau_z = malloc(nd * sizeof(double));
+    out->t_99_over_tau_z = malloc(nd * sizeof(double));
     out->group_of_run = calloc(nd, sizeof(int));
     out->series_ok = calloc(nd, sizeof(bool));
     out->series_problem = calloc(nd, sizeof(char *));
     double *scratch = malloc(nd * 3 * sizeof(double));
     idm_status st = IDM_OK;
-    if (!out->delta_over_d || !out->H_over_d || !out->compensated || !out->v_i_over_V || !out->t_s_over_tau_z ||
+    if (!out->delta_over_d || !out->H_over_d || !out->compensated || !out->v_i_over_V || !out->t_s_over_tau_z || !out->t_99_over_tau_z ||
         !out->group_of_run || !out->series_ok || !out->series_problem || !scratch) {
         st = idm_fail(IDM_ERR_MEMORY, "analyze: no memory for %d runs", N);
         goto fail;
     }
+    for (int i = 0; i < N; i++)
+        out->t_99_over_tau_z[i] = NAN; /* filled with the series */
     idm__scaling(set, out, scratch, scratch + nd, scratch + 2 * nd);
     idm__scatter(set, out);
     if ((st = idm__rise(set, out)) != IDM_OK)
@@ -776,10 +874,12 @@ idm_status idm_analysis_run(const idm_run_set *set, const idm_analysis_options *
         goto fail;
     if ((st = idm__force_fits(set, out)) != IDM_OK)
         goto fail;
-    if ((st = idm__model_check(set, o, IDM_MODEL_A_Z_PAPER, IDM_MODEL_A_V_PAPER, &out->check_paper)) != IDM_OK)
+    if ((st = idm__settling(set, out)) != IDM_OK)
+        goto fail;
+    if ((st = idm__model_check(set, out, IDM_MODEL_A_Z_PAPER, IDM_MODEL_A_V_PAPER, &out->check_paper)) != IDM_OK)
         goto fail;
     if (out->a_z.ok && out->a_v.ok && out->a_z.value > 0 && out->a_v.value >= 0) {
-        if ((st = idm__model_check(set, o, out->a_z.value, out->a_v.value, &out->check_fitted)) != IDM_OK)
+        if ((st = idm__model_check(set, out, out->a_z.value, out->a_v.value, &out->check_fitted)) != IDM_OK)
             goto fail;
     } else {
         out->check_fitted.ok = false;

@@ -59,6 +59,13 @@ static void idm__check_json(cJSON *o, const char *key, const idm_run_set *set, c
     idm__num(d, "max_abs_rel_error", c->delta_max_abs);
     idm__num(d, "fraction_within", c->delta_within);
     idm__num(d, "tolerance", a->options.delta_tolerance);
+    cJSON *t99 = cJSON_AddObjectToObject(j, "t_99");
+    cJSON_AddNumberToObject(t99, "n", c->n_t99);
+    idm__num(t99, "median_rel_error", c->t_99_median);
+    idm__num(t99, "median_abs_rel_error", c->t_99_median_abs);
+    idm__num(t99, "max_abs_rel_error", c->t_99_max_abs);
+    idm__num(t99, "fraction_within", c->t_99_within);
+    idm__num(t99, "tolerance", a->options.ts_tolerance);
     cJSON *runs = cJSON_AddArrayToObject(j, "runs");
     for (int i = 0; i < set->n; i++) {
         cJSON *r = cJSON_CreateObject();
@@ -67,6 +74,8 @@ static void idm__check_json(cJSON *o, const char *key, const idm_run_set *set, c
         idm__num(r, "delta_model", c->delta[i]);
         idm__num(r, "t_s_rel_error", c->t_s_err[i]);
         idm__num(r, "delta_rel_error", c->delta_err[i]);
+        idm__num(r, "t_99_model", c->t_99[i]);
+        idm__num(r, "t_99_rel_error", c->t_99_err[i]);
         cJSON_AddItemToArray(runs, r);
     }
 }
@@ -132,6 +141,16 @@ char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a)
         idm__num(rise, "share_stderr", a->rising_share_se);
         idm__num(rise, "median_over_delta", a->rise_median);
     }
+    cJSON *settle = cJSON_AddObjectToObject(o, "settling");
+    if (settle) {
+        cJSON_AddNumberToObject(settle, "fraction_of_delta", IDM_ANALYSIS_SETTLE_FRACTION);
+        cJSON_AddNumberToObject(settle, "runs", a->settle_runs);
+        idm__est_json(settle, "t99_plateau", &a->t99_plateau);
+        idm__num(settle, "lag_over_tau_z_median_low", a->settle_lag_low);
+        cJSON_AddNumberToObject(settle, "lag_runs_low", a->settle_lag_n_low);
+        idm__num(settle, "lag_over_tau_z_median_high", a->settle_lag_high);
+        cJSON_AddNumberToObject(settle, "lag_runs_high", a->settle_lag_n_high);
+    }
     idm__est_json(o, "delta_scatter", &a->delta_scatter);
     idm__est_json(o, "ts_scatter", &a->ts_scatter);
     cJSON_AddNumberToObject(o, "realisation_sets", a->realisation_sets);
@@ -174,6 +193,7 @@ char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a)
         cJSON_AddStringToObject(p, "run", r->name);
         idm__num(p, "v_i_over_V", a->v_i_over_V[i]);
         idm__num(p, "t_s_over_tau_z", a->t_s_over_tau_z[i]);
+        idm__num(p, "t_99_over_tau_z", a->t_99_over_tau_z[i]);
         cJSON_AddNumberToObject(p, "d", r->d);
         cJSON_AddNumberToObject(p, "rho_ratio", r->rho_ratio);
         cJSON_AddItemToArray(f7, p);
@@ -293,6 +313,12 @@ void idm_analysis_print(const idm_run_set *set, const idm_analysis *a, FILE *out
     fprintf(out, "\nstopping time, fig. 7\n");
     idm__est_line(out, "t_s/tau_z", &a->ts_plateau, "~1.7 for v_i/V > 2");
     fprintf(out, "  plateau: mean over runs with v_i/V > %g\n", a->options.plateau_onset);
+    fprintf(out, "  settling time t_99 (depth first at %g delta), %d runs with a z(t):\n", IDM_ANALYSIS_SETTLE_FRACTION,
+            a->settle_runs);
+    idm__est_line(out, "t_99/tau_z", &a->t99_plateau, "not stated");
+    fprintf(out, "  (t_s - t_99)/tau_z, median: %.3g at v_i/V <= %g (%d runs), %.3g above (%d runs)\n",
+            a->settle_lag_low, a->options.plateau_onset, a->settle_lag_n_low, a->settle_lag_high,
+            a->settle_lag_n_high);
     fprintf(out, "\nrise at the end (fig. 1: \"a few percent of the total penetration, at the end of most of the "
                  "runs\")\n");
     if (a->rise_runs > 0)
@@ -320,6 +346,10 @@ void idm_analysis_print(const idm_run_set *set, const idm_analysis *a, FILE *out
         fprintf(out, "    delta: median %+.3f, median |err| %.3f, max |err| %.3f, within %.0f%%: %.0f%% of runs\n",
                 c[k]->delta_median, c[k]->delta_median_abs, c[k]->delta_max_abs, 100 * a->options.delta_tolerance,
                 100 * c[k]->delta_within);
+        if (c[k]->n_t99 > 0)
+            fprintf(out, "    t_99:  median %+.3f, median |err| %.3f, max |err| %.3f, within %.0f%%: %.0f%% of %d runs\n",
+                    c[k]->t_99_median, c[k]->t_99_median_abs, c[k]->t_99_max_abs, 100 * a->options.ts_tolerance,
+                    100 * c[k]->t_99_within, c[k]->n_t99);
     }
     fprintf(out, "  (paper: t_s within 20 %%, delta within 50 %%)\n");
 }
@@ -820,12 +850,12 @@ static idm_status idm__fig7(const idm_run_set *set, const idm_analysis *a, const
     FILE *f = idm__open(dir, "fig7.csv", &st);
     if (!f)
         return st;
-    fprintf(f, "v_i_over_V,t_s_over_tau_z,d,rho_ratio,v_i,t_s,run\n");
+    fprintf(f, "v_i_over_V,t_s_over_tau_z,d,rho_ratio,v_i,t_s,t_99_over_tau_z,run\n");
     double umax = 10;
     for (int i = 0; i < set->n; i++) {
         const idm_run *r = &set->runs[i];
-        fprintf(f, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,", a->v_i_over_V[i], a->t_s_over_tau_z[i], r->d, r->rho_ratio, r->v_i,
-                r->t_s);
+        fprintf(f, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,", a->v_i_over_V[i], a->t_s_over_tau_z[i], r->d, r->rho_ratio,
+                r->v_i, r->t_s, a->t_99_over_tau_z[i]);
         idm__csv_name(f, r->name);
         fputc('\n', f);
         if (a->v_i_over_V[i] * 1.1 > umax)
@@ -864,7 +894,11 @@ static idm_status idm__fig7(const idm_run_set *set, const idm_analysis *a, const
     fprintf(g, "set arrow 1 from %.9g, graph 0 to %.9g, graph 1 nohead dt 3 lc rgb 'gray40'\n", a->options.plateau_onset,
             a->options.plateau_onset);
     fprintf(g, "plot %s'fig7_model.csv' every ::1 using 1:2 with lines lw 2 lc rgb 'black' title 'eq. (4.2), a_z = 1, a_v = 0.8'",
-            set->n > 0 ? "'fig7.csv' every ::1 using 1:2:4 with points pt 7 ps 1.2 lc palette title 'DEM', \\\n     " : "");
+            set->n > 0 ? "'fig7.csv' every ::1 using 1:2:4 with points pt 7 ps 1.2 lc palette title 'DEM, t_s', \\\n     "
+                         : "");
+    if (a->settle_runs > 0)
+        fprintf(g, ", \\\n     'fig7.csv' every ::1 using 1:7:4 with points pt 6 ps 1.2 lc palette "
+                   "title 'DEM, t_{99} (depth at 0.99 {/Symbol d})'");
     if (fitted)
         fprintf(g, ", \\\n     'fig7_model.csv' every ::1 using 1:3 with lines dt 2 lw 2 lc rgb 'red' "
                    "title sprintf('eq. (4.2), fitted a_z = %%.3g, a_v = %%.3g', %.9g, %.9g)",

@@ -195,3 +195,42 @@ idm_status idm_model_trajectory(const idm_model *m, double v_i, const double *t,
     free(samples);
     return st;
 }
+
+idm_status idm_model_time_to_depth(const idm_model *m, double v_i, double depth, double *t)
+{
+    idm_status st = idm_model_validate(m);
+    if (st != IDM_OK)
+        return st;
+    if (!(isfinite(v_i) && v_i >= 0) || !(isfinite(depth) && depth >= 0))
+        return idm_fail(IDM_ERR_ARGUMENT, "model: impact speed %g m/s and depth %g m must be finite and >= 0", v_i,
+                        depth);
+    idm__state s = {0, 0, v_i};
+    if (depth == 0) {
+        *t = 0;
+        return IDM_OK;
+    }
+    for (long steps = 0; steps < IDM__MAX_STEPS; steps++) {
+        const double h = idm__step(m, s.v);
+        idm__state e = idm__rk4(m, s, h);
+        const bool stopped = e.v <= 0;
+        if (stopped)
+            e = idm__refine_stop(m, s, h, e.v);
+        if (e.z >= depth) {
+            double lo = 0, hi = e.t - s.t;
+            for (int it = 0; it < 200 && hi - lo > 1e-15 * (e.t - s.t); it++) {
+                const double mid = 0.5 * (lo + hi);
+                if (idm__rk4(m, s, mid).z >= depth)
+                    hi = mid;
+                else
+                    lo = mid;
+            }
+            *t = s.t + hi;
+            return IDM_OK;
+        }
+        if (stopped)
+            return idm_fail(IDM_ERR_ARGUMENT, "model: the sphere stops at %g m, above the depth %g m asked for", e.z,
+                            depth);
+        s = e;
+    }
+    return idm_fail(IDM_ERR_UNSTABLE, "model: depth %g m not reached after %ld RK4 steps", depth, IDM__MAX_STEPS);
+}

@@ -645,7 +645,7 @@ idm_status idm__points_load(const idm_run *run, double window, idm__cached_point
         st = idm_fail(IDM_ERR_FORMAT, "%s: not an impactdem force points file", path);
         goto done;
     }
-    if (!idm__same_value(win->valuedouble, window)) {
+    if (!isnan(window) && !idm__same_value(win->valuedouble, window)) {
         st = idm_fail(IDM_ERR_FORMAT, "%s holds a window of %g d, not the %g d asked for", path, win->valuedouble,
                       window);
         goto done;

@@ -5,6 +5,7 @@
 #include <stdlib.h>
 
 #include "cli.h"
+#include "impactdem/analyze.h"
 #include "impactdem/model.h"
 
 static const char *HELP =
@@ -12,7 +13,8 @@ static const char *HELP =
     "Solves eq. (4.2) of Seguin et al. (EPL 2009),\n"
     "  dv/dt = g - a_z (rho_g g/(rho d)) z - a_v (rho_g/(rho d)) v^2,\n"
     "from z = 0, v = v_i until v = 0; prints the penetration depth delta and the\n"
-    "stopping time t_s with the scales tau_z = sqrt(rho d/(rho_g g)), V = sqrt(rho g d/rho_g).\n"
+    "stopping time t_s with the scales tau_z = sqrt(rho d/(rho_g g)), V = sqrt(rho g d/rho_g),\n"
+    "and the settling time t_99, when the depth first reaches 0.99 delta (docs/analysis.md).\n"
     "g is integration.gravity and rho_g material.grain_density of the configuration.\n"
     "  --d D                projectile diameter, m (default: impact.diameter)\n"
     "  --rho-ratio R        rho / rho_g (default: impact.density_ratio)\n"
@@ -88,6 +90,9 @@ int cmd_model(int argc, char **argv)
     idm_status st = idm_model_solve(&m, vi, &r);
     if (st != IDM_OK)
         return cli_report("model", st);
+    double t99 = NAN; /* the settling time of docs/analysis.md */
+    if ((st = idm_model_time_to_depth(&m, vi, IDM_ANALYSIS_SETTLE_FRACTION * r.delta, &t99)) != IDM_OK)
+        return cli_report("model", st);
     double *ts = NULL, *zs = NULL, *vs = NULL;
     if (samples > 0) {
         ts = malloc((size_t)samples * 3 * sizeof *ts);
@@ -119,6 +124,7 @@ int cmd_model(int argc, char **argv)
         cJSON_AddNumberToObject(o, "g", g);
         cJSON_AddNumberToObject(o, "delta", r.delta);
         cJSON_AddNumberToObject(o, "t_s", r.t_s);
+        cJSON_AddNumberToObject(o, "t_99", t99);
         cJSON_AddNumberToObject(o, "tau_z", tau_z);
         if (vi > 0)
             cJSON_AddNumberToObject(o, "tau_v", idm_model_tau_v(&m, vi));
@@ -150,6 +156,8 @@ int cmd_model(int argc, char **argv)
                "a_z = %g, a_v = %g\n", d, R, rho_g, vi, g, az, av);
         printf("  penetration depth delta = %.6g m  (delta/d = %.4f)\n", r.delta, r.delta / d);
         printf("  stopping time     t_s   = %.6g s  (t_s/tau_z = %.4f)\n", r.t_s, r.t_s / tau_z);
+        printf("  settling time     t_99  = %.6g s  (depth at %g delta; t_99/tau_z = %.4f)\n", t99,
+               IDM_ANALYSIS_SETTLE_FRACTION, t99 / tau_z);
         printf("  tau_z = %.6g s, V = %.6g m/s, v_i/V = %.4f\n", tau_z, V, vi / V);
         printf("  fall height h = v_i^2/2g = %.6g m, H = h + delta = %.6g m (H/d = %.4f)\n", h, H, H / d);
         if (samples > 0) {

@@ -406,6 +406,81 @@ static void put_rise_row(FILE *f, const idm_analysis *a)
             100 * a->rise_median, a->rising_share_se, a->rise_runs, most && few ? "yes" : "no");
 }
 
+static int cmp_double(const void *x, const void *y)
+{
+    const double a = *(const double *)x, b = *(const double *)y;
+    return (a > b) - (a < b);
+}
+
+/* Median of the n values in x (sorted in place); NaN for none. */
+static double median_of(double *x, int n)
+{
+    if (n == 0)
+        return NAN;
+    qsort(x, (size_t)n, sizeof *x, cmp_double);
+    return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+}
+
+/* t_s (the time of the maximum depth) against the settling time t_99. */
+static void put_settling(FILE *f, const idm_run_set *set, const idm_analysis *a)
+{
+    fprintf(f, "## Stopping time: t_s and the settling time t_99\n\n");
+    fprintf(f, "t_s is the paper's: the time of the maximum depth. In a bed without friction the projectile can creep "
+               "down by a few tenths of a percent of delta long after it has in effect stopped, and each such step "
+               "moves t_s. The settling time t_99, when the depth first reaches %g %% of delta, does not see that "
+               "creep (docs/analysis.md). ",
+            100 * IDM_ANALYSIS_SETTLE_FRACTION);
+    if (a->settle_runs == 0) {
+        fprintf(f, "No run here has its z(t) (series.csv or the trajectory kept in force_points.json), so t_99 is not "
+                   "measured.\n\n");
+        return;
+    }
+    fprintf(f, "Over the %d of %d runs that have their z(t) (series.csv, or the ~400-row trajectory kept in "
+               "force_points.json, which places t_99 to within one of its rows):\n\n",
+            a->settle_runs, a->runs);
+    fprintf(f, "| | v_i/V <= %g | v_i/V > %g |\n|---|---|---|\n", a->options.plateau_onset, a->options.plateau_onset);
+    fprintf(f, "| (t_s - t_99)/tau_z, median | %.3g (%d runs) | %.3g (%d runs) |\n", a->settle_lag_low,
+            a->settle_lag_n_low, a->settle_lag_high, a->settle_lag_n_high);
+    /* eq. (4.2) has a lag of its own (its last percent of depth takes time):
+     * the part of the runs' lag beyond it is the creep */
+    double *low = malloc((size_t)(set->n ? set->n : 1) * 2 * sizeof *low);
+    if (low && a->check_paper.ok) {
+        double *high = low + set->n;
+        int nl = 0, nh = 0;
+        for (int i = 0; i < set->n; i++) {
+            const idm_run *r = &set->runs[i];
+            const double lag = (a->check_paper.t_s[i] - a->check_paper.t_99[i]) / sqrt(r->rho_ratio * r->d / r->gravity);
+            if (!isfinite(a->t_99_over_tau_z[i]) || !isfinite(lag))
+                continue;
+            if (a->v_i_over_V[i] > a->options.plateau_onset)
+                high[nh++] = lag;
+            else
+                low[nl++] = lag;
+        }
+        fprintf(f, "| the same for eq. (4.2) with a_z = 1, a_v = 0.8 at the same runs' d, rho, v_i | %.3g | %.3g |\n",
+                median_of(low, nl), median_of(high, nh));
+    }
+    free(low);
+    if (a->t99_plateau.ok)
+        fprintf(f, "| t_99/tau_z, mean ± stderr | | %.3g ± %.2g (%d runs) |\n", a->t99_plateau.value, a->t99_plateau.se,
+                a->t99_plateau.n);
+    const idm_model_check *c[2] = {&a->check_paper, &a->check_fitted};
+    const char *label[2] = {"a_z = 1, a_v = 0.8", "the fitted a_z, a_v"};
+    fprintf(f, "\nEq. (4.2), its t_99 taken the same way (when the model reaches %g %% of its own delta), against the "
+               "runs' t_99, beside the t_s rows of the table above:\n\n| eq. (4.2) with | runs | t_99 within %.0f %% | "
+               "median abs. error | max abs. error |\n|---|---|---|---|---|\n",
+            100 * IDM_ANALYSIS_SETTLE_FRACTION, 100 * a->options.ts_tolerance);
+    for (int k = 0; k < 2; k++) {
+        if (!c[k]->ok || c[k]->n_t99 == 0) {
+            fprintf(f, "| %s | 0 | not determined | | |\n", label[k]);
+            continue;
+        }
+        fprintf(f, "| %s (%.3g, %.3g) | %d | %.0f %% of runs | %.0f %% | %.0f %% |\n", label[k], c[k]->a_z, c[k]->a_v,
+                c[k]->n_t99, 100 * c[k]->t_99_within, 100 * c[k]->t_99_median_abs, 100 * c[k]->t_99_max_abs);
+    }
+    fprintf(f, "\n");
+}
+
 typedef struct collapse {
     int n;
     bool ok;
@@ -642,6 +717,8 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
                "error is shown); the rise row when more than half of the runs rise and the median rise is 1-10 %% of delta. The c of fig. 5c is fitted here over every (d, rho/rho_g) group with a d_1, the "
                "paper's over d = 20 d_g; d_1 is the mean over the depths 1, 1.5 and 2 d (docs/analysis.md).\n\n");
 
+    put_settling(f, ms, ma);
+
     fprintf(f, "## Bed-to-bed scatter\n\n");
     if (ma->delta_scatter.ok)
         fprintf(f, "Runs that repeat one impact (same d, rho/rho_g, v_i) on other beds (seeds) or at another x0 show "
@@ -697,15 +774,19 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
     fprintf(f, "The side study differs only by [mass] model = sphere (and its own beds, whose grains then also have "
                "sphere masses).\n\n");
 
-    fprintf(f, "## Every run\n\n| run | d (mm) | rho/rho_g | v_i/V | H/d | delta/d | t_s/tau_z |\n"
-               "|---|---|---|---|---|---|---|\n");
+    fprintf(f, "## Every run\n\n| run | d (mm) | rho/rho_g | v_i/V | H/d | delta/d | t_s/tau_z | t_99/tau_z |\n"
+               "|---|---|---|---|---|---|---|---|\n");
     for (int i = 0; i < ms->n; i++) {
         const idm_run *r = &ms->runs[i];
-        fprintf(f, "| %s | %g | %g | %.3g | %.3g | %.3g | %.3g |\n", r->name, 1e3 * r->d, r->rho_ratio,
+        fprintf(f, "| %s | %g | %g | %.3g | %.3g | %.3g | %.3g | ", r->name, 1e3 * r->d, r->rho_ratio,
                 ma->v_i_over_V[i], ma->H_over_d[i], ma->delta_over_d[i], ma->t_s_over_tau_z[i]);
+        if (isfinite(ma->t_99_over_tau_z[i]))
+            fprintf(f, "%.3g |\n", ma->t_99_over_tau_z[i]);
+        else
+            fprintf(f, "– |\n");
     }
     for (int i = 0; i < ms->n_failed; i++)
-        fprintf(f, "| %s | failed: see its failed.json | | | | | |\n", ms->failed[i]);
+        fprintf(f, "| %s | failed: see its failed.json | | | | | | |\n", ms->failed[i]);
     fprintf(f, "\nsweep.json lists every run of the plan with its state; analysis.json holds the full analysis.\n");
     int bad = ferror(f);
     if (fclose(f) != 0 || bad) {
