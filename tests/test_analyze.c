@@ -198,6 +198,10 @@ static void recovers_model_coefficients(void **state)
     assert_int_equal(a.ts_plateau.n, 6);
     assert_true(fabs(a.ts_plateau.value - mean) < 1e-9);
     assert_true(fabs(a.ts_plateau.se - sqrt(ss / (np - 1) / np)) < 1e-9);
+    /* no bed names: each run is its own packing, and the delete-one
+     * jackknife of a mean is sd/sqrt(n) exactly */
+    assert_int_equal(a.ts_plateau.jackknife_beds, 6);
+    assert_true(fabs(a.ts_plateau.se_jackknife - a.ts_plateau.se) < 1e-12);
 
     /* eq. (4.2) with the fitted coefficients reproduces its own data */
     assert_true(a.check_fitted.ok && a.check_paper.ok);
@@ -310,8 +314,9 @@ static void write_run_rising(const char *dir, double d, double R, double vi, dou
     fprintf(f, "{\"delta\": %.17g, \"t_s\": %.17g, \"v_i\": %.17g, \"v_i_requested\": %.17g, \"h\": %.17g,\n"
                " \"H\": %.17g, \"rise\": %.17g, \"d\": %.17g, \"rho_ratio\": %.17g, \"grain_density\": %g,\n"
                " \"grain_diameter\": %g, \"gravity\": %g, \"mass_model\": \"slab\", \"projectile_mass\": 0.01,\n"
-               " \"x0\": %g, \"bed\": {\"seed\": %d}}\n",
-            delta, ts, vi * (1 + 1e-4 * seed), vi, h, h + delta, rise_over_delta * delta, d, R, RHO_G, DG, G, x0, seed);
+               " \"x0\": %g, \"bed\": {\"seed\": %d, \"file\": \"some/folder/bed-s%d.h5\"}}\n",
+            delta, ts, vi * (1 + 1e-4 * seed), vi, h, h + delta, rise_over_delta * delta, d, R, RHO_G, DG, G, x0, seed,
+            seed);
     fclose(f);
 }
 
@@ -547,6 +552,61 @@ static void settling_time_by_hand(void **state)
     assert_int_equal(system(run), 0);
 }
 
+/* The bed jackknife by hand: six runs in the plateau (v_i/V = 3) on beds
+ * 1, 1, 2, 3, 3, 3 and one below it (v_i/V = 1) on bed 4. The plateau made
+ * without each of beds 1-3 is the mean of the other runs; bed 4 holds none
+ * of its runs and is not a sample of it: se_J^2 = (2/3) sum (theta_b - mean)^2
+ * over the three. Beds 1 and 3 at another x0 are other packings. */
+static void bed_jackknife_by_hand(void **state)
+{
+    (void)state;
+    char dir[400], run[480];
+    snprintf(dir, sizeof dir, "%s_jack", root);
+    assert_int_equal(mkdir(dir, 0777), 0);
+    const double d = 0.02, R = 1, V = sqrt(R * G * d), tau = sqrt(R * d / G);
+    const int bed[7] = {1, 1, 2, 3, 3, 3, 4};
+    const double ts[7] = {0.10, 0.12, 0.11, 0.14, 0.13, 0.16, 0.3}, u[7] = {3, 3, 3, 3, 3, 3, 1};
+    for (int k = 0; k < 7; k++) {
+        snprintf(run, sizeof run, "%s/r%d", dir, k);
+        write_run_rising(run, d, R, u[k] * V, 1, ts[k] / 0.1, bed[k], 0.5, 0.0);
+    }
+    double theta[3], mean = 0;
+    for (int b = 1; b <= 3; b++) {
+        double sum = 0;
+        int n = 0;
+        for (int k = 0; k < 6; k++)
+            if (bed[k] != b) {
+                sum += ts[k] / tau;
+                n++;
+            }
+        theta[b - 1] = sum / n;
+        mean += theta[b - 1] / 3;
+    }
+    double ss = 0;
+    for (int b = 0; b < 3; b++)
+        ss += (theta[b] - mean) * (theta[b] - mean);
+    idm_run_set set;
+    idm_analysis a;
+    analyse_folder(dir, 7, &set, &a);
+    assert_true(a.ts_plateau.ok);
+    assert_int_equal(a.ts_plateau.n, 6);
+    assert_int_equal(a.ts_plateau.jackknife_beds, 3);
+    assert_float_equal(a.ts_plateau.se_jackknife, sqrt(2.0 / 3.0 * ss), 1e-12);
+    idm_analysis_free(&a);
+    idm_runs_free(&set);
+    /* the same beds at another x0 are other packings: five of them */
+    snprintf(run, sizeof run, "%s/r0/summary.json", dir);
+    char cmd[1200];
+    snprintf(cmd, sizeof cmd, "sed -i 's/\"x0\": 0.5/\"x0\": 0.25/' %s %s/r3/summary.json", run, dir);
+    assert_int_equal(system(cmd), 0);
+    analyse_folder(dir, 7, &set, &a);
+    assert_int_equal(a.ts_plateau.jackknife_beds, 5);
+    idm_analysis_free(&a);
+    idm_runs_free(&set);
+    snprintf(run, sizeof run, "rm -rf %s", dir);
+    assert_int_equal(system(run), 0);
+}
+
 /* Every series.csv renamed away (a campaign commits force_points.json, not
  * the series): the analysis must be the one made from the series, bit for
  * bit, and a window the cache was not made with must not be served. */
@@ -688,6 +748,7 @@ int main(void)
         cmocka_unit_test(bed_to_bed_scatter_by_hand),
         cmocka_unit_test(rise_counted_by_hand),
         cmocka_unit_test(settling_time_by_hand),
+        cmocka_unit_test(bed_jackknife_by_hand),
         cmocka_unit_test(grain_scale_exponent_recovered),
         cmocka_unit_test(cached_points_replace_a_missing_series),
         cmocka_unit_test(cache_grows_with_depths_and_ignores_other_windows),

@@ -33,6 +33,7 @@ typedef struct idm_run {
     double v_i_requested;  /* m/s (v_i when absent)                   */
     double x0;             /* fraction of the width (NaN when absent) */
     double bed_seed;       /* bed.seed (NaN when absent)              */
+    char bed[96];          /* the bed file's name, without its folder ("" when absent) */
 } idm_run;
 
 /* A folder that could not be used, and why. */
@@ -97,6 +98,15 @@ typedef struct idm_estimate {
     double value, se; /* se: standard error                         */
     int n;            /* runs (or points) used                      */
     char reason[200]; /* why not ok                                 */
+    /* The standard error of a delete-one-packing jackknife: the estimate
+     * made again without the runs of each bed (and x0) in turn, over the
+     * beds whose runs it uses. Runs on one bed share the packing under the
+     * impact point, which `se` (from the scatter about the fit) cannot see.
+     * NaN with jackknife_reason when fewer than 3 beds enter the estimate
+     * or leaving one out leaves it undetermined. */
+    double se_jackknife;
+    int jackknife_beds;
+    char jackknife_reason[120];
 } idm_estimate;
 
 /* One run at one depth: the window means of fig. 4. */

@@ -32,6 +32,10 @@ static void idm__est_json(cJSON *o, const char *key, const idm_estimate *e)
     cJSON_AddNumberToObject(j, "n", e->n);
     if (!e->ok)
         cJSON_AddStringToObject(j, "reason", e->reason);
+    idm__num(j, "stderr_jackknife", e->ok ? e->se_jackknife : NAN);
+    cJSON_AddNumberToObject(j, "jackknife_beds", e->jackknife_beds);
+    if (e->ok && !isfinite(e->se_jackknife))
+        cJSON_AddStringToObject(j, "jackknife_reason", e->jackknife_reason);
 }
 
 static void idm__check_json(cJSON *o, const char *key, const idm_run_set *set, const idm_analysis *a,
@@ -257,7 +261,10 @@ char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a)
 
 static void idm__est_line(FILE *out, const char *name, const idm_estimate *e, const char *paper)
 {
-    if (e->ok)
+    if (e->ok && isfinite(e->se_jackknife))
+        fprintf(out, "  %-12s %10.4g +- %-10.3g n = %-4d  (paper: %s; bed jackknife +- %.3g over %d beds)\n", name,
+                e->value, e->se, e->n, paper, e->se_jackknife, e->jackknife_beds);
+    else if (e->ok)
         fprintf(out, "  %-12s %10.4g +- %-10.3g n = %-4d  (paper: %s)\n", name, e->value, e->se, e->n, paper);
     else
         fprintf(out, "  %-12s %10s    %-10s n = %-4d  (%s)\n", name, "-", "", e->n, e->reason);

@@ -252,6 +252,11 @@ idm_status idm_run_load(const char *run_dir, idm_run *out)
     out->v_i_requested = cJSON_IsNumber(vr) && isfinite(vr->valuedouble) ? vr->valuedouble : out->v_i;
     out->x0 = cJSON_IsNumber(x0) && isfinite(x0->valuedouble) ? x0->valuedouble : NAN;
     out->bed_seed = cJSON_IsNumber(seed) && isfinite(seed->valuedouble) ? seed->valuedouble : NAN;
+    const cJSON *bed_file = cJSON_IsObject(bed) ? cJSON_GetObjectItemCaseSensitive(bed, "file") : NULL;
+    if (cJSON_IsString(bed_file)) {
+        const char *slash = strrchr(bed_file->valuestring, '/');
+        snprintf(out->bed, sizeof out->bed, "%s", slash ? slash + 1 : bed_file->valuestring);
+    }
     cJSON_Delete(root);
     if (out->v_i < 0 || out->t_s < 0) {
         st = idm_fail(IDM_ERR_FORMAT, "%s: v_i = %g m/s and t_s = %g s must be >= 0", path, out->v_i, out->t_s);

@@ -339,7 +339,10 @@ static void put_row(FILE *f, const row *r)
         agree = fabs(r->est.value - r->paper) <= tol ? "yes" : "no";
         snprintf(bound, sizeof bound, " (|%.3g| vs %.3g)", r->est.value - r->paper, tol);
     }
-    fprintf(f, "| %s | %s | %s | %s | %d | %s%s", r->quantity, r->paper_text, v, s, r->est.n, agree, bound);
+    char jk[48] = "–";
+    if (r->est.ok && isfinite(r->est.se_jackknife))
+        snprintf(jk, sizeof jk, "%.3g (%d beds)", r->est.se_jackknife, r->est.jackknife_beds);
+    fprintf(f, "| %s | %s | %s | %s | %s | %d | %s%s", r->quantity, r->paper_text, v, s, jk, r->est.n, agree, bound);
     if (!r->est.ok && r->est.reason[0])
         fprintf(f, ": %s", r->est.reason);
     fprintf(f, " |\n");
@@ -349,7 +352,7 @@ static void put_row(FILE *f, const row *r)
 static idm_estimate fit_d1_slope(const idm_analysis *a)
 {
     idm_estimate e = {0};
-    e.value = e.se = NAN;
+    e.value = e.se = e.se_jackknife = NAN;
     double *x = malloc((size_t)(a->n_groups + 1) * sizeof *x), *y = malloc((size_t)(a->n_groups + 1) * sizeof *y);
     int n = 0;
     for (int k = 0; x && y && k < a->n_groups; k++)
@@ -376,12 +379,12 @@ static void put_check_row(FILE *f, const char *quantity, const char *paper, cons
                           double tol)
 {
     if (!c->ok || c->n == 0) {
-        fprintf(f, "| %s | %s | null | – | %d | not determined: %s |\n", quantity, paper, c->n, c->reason);
+        fprintf(f, "| %s | %s | null | – | – | %d | not determined: %s |\n", quantity, paper, c->n, c->reason);
         return;
     }
     double mx = t_s ? c->t_s_max_abs : c->delta_max_abs, within = t_s ? c->t_s_within : c->delta_within;
     double med = t_s ? c->t_s_median_abs : c->delta_median_abs;
-    fprintf(f, "| %s | %s | max %.0f %%, median %.0f %%, %.0f %% of runs within | – | %d | %s |\n", quantity, paper,
+    fprintf(f, "| %s | %s | max %.0f %%, median %.0f %%, %.0f %% of runs within | – | – | %d | %s |\n", quantity, paper,
             100 * mx, 100 * med, 100 * within, c->n, mx <= tol ? "yes" : "no");
 }
 
@@ -394,14 +397,14 @@ static void put_rise_row(FILE *f, const idm_analysis *a)
     const char *q = "rise at the end, \"typically a few percent of the total penetration\" in \"most of the runs\" "
                     "(fig. 1)";
     if (a->rising_runs == 0) {
-        fprintf(f, "| %s | most runs, a few %% of delta | %d of %d runs rise by >= %g %% of delta | – | %d | %s |\n", q,
+        fprintf(f, "| %s | most runs, a few %% of delta | %d of %d runs rise by >= %g %% of delta | – | – | %d | %s |\n", q,
                 a->rising_runs, a->rise_runs, 100 * IDM_ANALYSIS_RISE_THRESHOLD, a->rise_runs,
                 a->rise_runs ? "no" : "not determined: no run");
         return;
     }
     const bool most = a->rising_share > 0.5, few = a->rise_median >= 0.01 && a->rise_median < 0.1;
     fprintf(f, "| %s | most runs, a few %% of delta | %d of %d runs (%.0f %%) rise by >= %g %% of delta; median rise "
-               "%.1f %% of delta over them | share %.2g | %d | %s |\n",
+               "%.1f %% of delta over them | share %.2g | – | %d | %s |\n",
             q, a->rising_runs, a->rise_runs, 100 * a->rising_share, 100 * IDM_ANALYSIS_RISE_THRESHOLD,
             100 * a->rise_median, a->rising_share_se, a->rise_runs, most && few ? "yes" : "no");
 }
@@ -678,8 +681,12 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
     fprintf(f, "Agreement: |x - x_paper| <= 2 sqrt(s^2 + s_paper^2), s the standard error of the fit (statistical "
                "only: see docs/analysis.md), s_paper the paper's stated error; where the paper writes only "
                "\"≈\" we take half a unit of its last digit (0.05). \"not determined\": too few runs for the fit "
-               "(the reason is given); no number is substituted.\n\n");
-    fprintf(f, "| quantity | paper | reproduced | stderr | n | agrees |\n|---|---|---|---|---|---|\n");
+               "(the reason is given); no number is substituted. The bed jackknife column is a second "
+               "uncertainty, the spread of the fit made again without the runs of each bed in turn (runs on one bed at one x0 share "
+               "the packing under the impact point, which the fit's scatter cannot see; docs/analysis.md). The "
+               "agreement column uses the fit's stderr, the definition fixed before the runs.\n\n");
+    fprintf(f, "| quantity | paper | reproduced | stderr | stderr, bed jackknife | n | agrees |\n"
+               "|---|---|---|---|---|---|---|\n");
     row rows[] = {
         {"alpha: delta/d ∝ (H/d)^alpha at rho = rho_g (fig. 2)", 0.31, 0.02, "0.31 ± 0.02", ma->alpha},
         {"beta: (delta/d)(H/d)^-alpha ∝ (rho/rho_g)^beta (fig. 3)", 0.74, 0.02, "0.74 ± 0.02", ma->beta},
