@@ -77,9 +77,10 @@ static const char PAPER_MAIN[] =
 static const char PAPER_SPHERE[] =
     "; impactdem reproduce --scale paper: side study, projectile and grains with the mass of a sphere\n"
     "[sweep]\n"
-    "; (the sphere mass makes a d = 30 d_g projectile 30 times denser per unit area: beds of up\n"
-    "; to a metre; this study alone is about a day of computing here)\n"
-    "d = 0.02, 0.03\n"
+    "; the sphere mass makes a d = 25 d_g projectile 25 times denser per unit area: beds of up\n"
+    "; to 75 cm, 14 h of computing here (d = 30 mm would need a metre and 24 h); at equal H/d\n"
+    "; eq. (2.1) then puts d = 25 mm (25/20)^0.74 = 1.18 times deeper than d = 20 mm\n"
+    "d = 0.02, 0.025\n"
     "rho_ratio = 1\n"
     "vi_over_V = 0.3, 1\n"
     "[mass]\n"
