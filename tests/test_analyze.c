@@ -108,6 +108,20 @@ static int teardown(void **state)
 }
 
 /* least-squares slope by the closed form */
+/* A fresh folder beside the shared runs (root + suffix), and its removal. */
+static void make_folder(char *dir, size_t size, const char *suffix)
+{
+    snprintf(dir, size, "%s_%s", root, suffix);
+    assert_int_equal(mkdir(dir, 0777), 0);
+}
+
+static void remove_folder(const char *dir)
+{
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+    assert_int_equal(system(cmd), 0);
+}
+
 static double slope_of(const double *x, const double *y, int n)
 {
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
@@ -333,8 +347,7 @@ static void bed_to_bed_scatter_by_hand(void **state)
 {
     (void)state;
     char dir[400], run[480];
-    snprintf(dir, sizeof dir, "%s_repeats", root);
-    assert_int_equal(mkdir(dir, 0777), 0);
+    make_folder(dir, sizeof dir, "repeats");
     const double e = 0.06, f = 0.04, u = 0.1;
     const double sd[3] = {1 - e, 1, 1 + e}, st[3] = {1 + f, 1, 1 - f};
     for (int k = 0; k < 3; k++) {
@@ -432,8 +445,7 @@ static void grain_scale_exponent_recovered(void **state)
         assert_true(a.size_kappa.se < 1e-6); /* an exact law: no residual */
         idm_analysis_free(&a);
         idm_runs_free(&set);
-        snprintf(run, sizeof run, "rm -rf %s", dir);
-        assert_int_equal(system(run), 0);
+        remove_folder(dir);
     }
 }
 
@@ -444,8 +456,7 @@ static void rise_counted_by_hand(void **state)
 {
     (void)state;
     char dir[400], run[480];
-    snprintf(dir, sizeof dir, "%s_rise", root);
-    assert_int_equal(mkdir(dir, 0777), 0);
+    make_folder(dir, sizeof dir, "rise");
     const double q[5] = {0, 0.005, 0.02, 0.04, 0.3};
     for (int k = 0; k < 5; k++) {
         snprintf(run, sizeof run, "%s/r%d", dir, k);
@@ -468,8 +479,7 @@ static void rise_counted_by_hand(void **state)
     cJSON_Delete(j);
     idm_analysis_free(&a);
     idm_runs_free(&set);
-    snprintf(run, sizeof run, "rm -rf %s", dir);
-    assert_int_equal(system(run), 0);
+    remove_folder(dir);
 }
 
 /* The settling time by hand: series whose depth rises linearly to 0.995
@@ -498,8 +508,7 @@ static void settling_time_by_hand(void **state)
 {
     (void)state;
     char dir[400], run[480];
-    snprintf(dir, sizeof dir, "%s_settle", root);
-    assert_int_equal(mkdir(dir, 0777), 0);
+    make_folder(dir, sizeof dir, "settle");
     const double d = 0.02, R = 1, delta = 0.02, tau = sqrt(R * d / G), V = sqrt(R * G * d);
     const double u[4] = {1, 1.5, 3, 5}, T[4] = {0.05, 0.06, 0.07, 0.08};
     double t99[4], lag[4];
@@ -548,8 +557,7 @@ static void settling_time_by_hand(void **state)
             assert_int_equal(rename(a_, b_), 0);
         }
     }
-    snprintf(run, sizeof run, "rm -rf %s", dir);
-    assert_int_equal(system(run), 0);
+    remove_folder(dir);
 }
 
 /* The bed jackknife by hand: six runs in the plateau (v_i/V = 3) on beds
@@ -561,8 +569,7 @@ static void bed_jackknife_by_hand(void **state)
 {
     (void)state;
     char dir[400], run[480];
-    snprintf(dir, sizeof dir, "%s_jack", root);
-    assert_int_equal(mkdir(dir, 0777), 0);
+    make_folder(dir, sizeof dir, "jack");
     const double d = 0.02, R = 1, V = sqrt(R * G * d), tau = sqrt(R * d / G);
     const int bed[7] = {1, 1, 2, 3, 3, 3, 4};
     const double ts[7] = {0.10, 0.12, 0.11, 0.14, 0.13, 0.16, 0.3}, u[7] = {3, 3, 3, 3, 3, 3, 1};
@@ -603,8 +610,7 @@ static void bed_jackknife_by_hand(void **state)
     assert_int_equal(a.ts_plateau.jackknife_beds, 5);
     idm_analysis_free(&a);
     idm_runs_free(&set);
-    snprintf(run, sizeof run, "rm -rf %s", dir);
-    assert_int_equal(system(run), 0);
+    remove_folder(dir);
 }
 
 /* Every series.csv renamed away (a campaign commits force_points.json, not
