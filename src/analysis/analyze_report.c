@@ -874,7 +874,7 @@ static idm_status idm__fig7(const idm_run_set *set, const idm_analysis *a, const
     f = idm__open(dir, "fig7_model.csv", &st);
     if (!f)
         return st;
-    fprintf(f, "v_i_over_V,t_s_over_tau_z_paper,t_s_over_tau_z_fitted\n");
+    fprintf(f, "v_i_over_V,t_s_over_tau_z_paper,t_s_over_tau_z_fitted,t_99_over_tau_z_paper\n");
     const bool fitted = a->check_fitted.ok;
     for (int k = 0; k <= 400; k++) {
         double u = umax * k / 400.0;
@@ -883,11 +883,15 @@ static idm_status idm__fig7(const idm_run_set *set, const idm_analysis *a, const
         idm_model_result rp, rf;
         double tp = idm_model_solve(&mp, u, &rp) == IDM_OK ? rp.t_s : NAN;
         double tf = fitted && idm_model_solve(&mf, u, &rf) == IDM_OK ? rf.t_s : NAN;
+        double t99 = NAN;
+        if (isfinite(tp) && idm_model_time_to_depth(&mp, u, IDM_ANALYSIS_SETTLE_FRACTION * rp.delta, &t99) != IDM_OK)
+            t99 = NAN;
         fprintf(f, "%.9g,%.9g,", u, tp);
         if (isfinite(tf))
-            fprintf(f, "%.9g\n", tf);
+            fprintf(f, "%.9g,", tf);
         else
-            fprintf(f, "nan\n");
+            fprintf(f, "nan,");
+        fprintf(f, "%.9g\n", t99);
     }
     if ((st = idm__close(f, dir, "fig7_model.csv")) != IDM_OK)
         return st;
@@ -905,7 +909,8 @@ static idm_status idm__fig7(const idm_run_set *set, const idm_analysis *a, const
                          : "");
     if (a->settle_runs > 0)
         fprintf(g, ", \\\n     'fig7.csv' every ::1 using 1:7:4 with points pt 6 ps 1.2 lc palette "
-                   "title 'DEM, t_{99} (depth at 0.99 {/Symbol d})'");
+                   "title 'DEM, t_{99} (depth at 0.99 {/Symbol d})', \\\n     'fig7_model.csv' every ::1 using 1:4 "
+                   "with lines dt 3 lw 2 lc rgb 'black' title 'eq. (4.2), a_z = 1, a_v = 0.8: t_{99}'");
     if (fitted)
         fprintf(g, ", \\\n     'fig7_model.csv' every ::1 using 1:3 with lines dt 2 lw 2 lc rgb 'red' "
                    "title sprintf('eq. (4.2), fitted a_z = %%.3g, a_v = %%.3g', %.9g, %.9g)",
