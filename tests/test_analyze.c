@@ -212,6 +212,13 @@ static void recovers_model_coefficients(void **state)
     assert_int_equal(a.ts_plateau.n, 6);
     assert_true(fabs(a.ts_plateau.value - mean) < 1e-9);
     assert_true(fabs(a.ts_plateau.se - sqrt(ss / (np - 1) / np)) < 1e-9);
+    /* eq. (4.2) fitted to the depths: the runs are its exact solutions */
+    assert_true(a.a_z_depth.ok && a.a_v_depth.ok);
+    assert_int_equal(a.a_z_depth.n, 12);
+    assert_float_equal(a.a_z_depth.value, A_Z, 1e-7);
+    assert_float_equal(a.a_v_depth.value, A_V, 1e-7);
+    assert_true(a.depth_fit_rms < 1e-8);
+    assert_true(a.check_depth.ok && a.check_depth.delta_max_abs < 1e-7 && a.check_depth.t_s_max_abs < 1e-6);
     /* no bed names: each run is its own packing, and the delete-one
      * jackknife of a mean is sd/sqrt(n) exactly */
     assert_int_equal(a.ts_plateau.jackknife_beds, 6);

@@ -165,6 +165,11 @@ typedef struct idm_analysis {
      * log(H/d) + kappa log(d/d_g); eq. (2.1) holds for kappa = 0. */
     idm_estimate size_A, size_alpha, size_beta, size_kappa;
     idm_estimate a_z, a_v, d1_over_d, ts_plateau;
+    /* Eq. (4.2) fitted to the runs' depths instead of to the forces: the
+     * a_z, a_v whose solutions best give every run's delta (least squares
+     * on ln delta, Gauss-Newton), and the rms of ln(model/run) there. */
+    idm_estimate a_z_depth, a_v_depth;
+    double depth_fit_rms;
     /* Bed-to-bed scatter: runs that repeat one impact (same d, rho/rho_g,
      * requested v_i and mass model) on other beds or at other x0 are
      * realisations of it; the pooled relative standard deviation of delta
@@ -201,7 +206,7 @@ typedef struct idm_analysis {
     int n_points;
     idm_force_fit *fits;
     int n_fits;
-    idm_model_check check_fitted, check_paper;
+    idm_model_check check_fitted, check_paper, check_depth; /* force fit, paper, depth fit */
     int fig1_run;   /* run closest to d = 30 d_g, rho = rho_g, v_i = 1 m/s; -1 if none */
     int fig4_group; /* group closest to d = 20 d_g, rho = rho_g; -1 if none */
 } idm_analysis;

@@ -111,8 +111,8 @@ void idm_analysis_free(idm_analysis *a)
     free(a->groups);
     free(a->points);
     free(a->fits);
-    idm_model_check *c[2] = {&a->check_fitted, &a->check_paper};
-    for (int k = 0; k < 2; k++) {
+    idm_model_check *c[3] = {&a->check_fitted, &a->check_paper, &a->check_depth};
+    for (int k = 0; k < 3; k++) {
         free(c[k]->t_s);
         free(c[k]->delta);
         free(c[k]->t_s_err);
@@ -715,6 +715,153 @@ static idm_status idm__force_fits(const idm_run_set *set, idm_analysis *a)
     return IDM_OK;
 }
 
+/* ---- eq. (4.2) fitted to the depths ---- */
+
+/* ln(delta of eq. (4.2) / delta of run r) at a_z = exp(la), a_v = exp(lb). */
+static bool idm__log_depth_ratio(const idm_run *r, double la, double lb, double *out)
+{
+    const idm_model m = {r->d, r->rho_ratio, r->gravity, exp(la), exp(lb)};
+    idm_model_result res;
+    if (idm_model_solve(&m, r->v_i, &res) != IDM_OK || !(res.delta > 0))
+        return false;
+    *out = log(res.delta / r->delta);
+    return true;
+}
+
+/* Residuals of every used run at (la, lb); false if a solve fails. */
+static bool idm__depth_residuals(const idm_run_set *set, const int *use, int m, double la, double lb, double *r,
+                                 double *rss)
+{
+    *rss = 0;
+    for (int k = 0; k < m; k++) {
+        if (!idm__log_depth_ratio(&set->runs[use[k]], la, lb, &r[k]))
+            return false;
+        *rss += r[k] * r[k];
+    }
+    return true;
+}
+
+/* The box the depth fit searches: beyond it a solution of eq. (4.2) costs
+ * ever more steps, and no campaign of this model comes near it. */
+#define IDM__DEPTH_FIT_BOUND 1e3
+
+/* Least squares on ln delta over (ln a_z, ln a_v), from (a_z0, a_v0):
+ * Gauss-Newton, the Jacobian by central differences (the solutions are
+ * accurate to ~1e-10), steps halved until the sum of squares falls; the
+ * standard errors from the last linearisation, s^2 (J^T J)^-1. */
+static idm_status idm__depth_fit(const idm_run_set *set, idm_analysis *a, double a_z0, double a_v0)
+{
+    const int N = set->n;
+    int *use = malloc((size_t)(N ? N : 1) * sizeof *use);
+    double *r = malloc((size_t)(N ? N : 1) * 4 * sizeof *r);
+    if (!use || !r) {
+        free(use);
+        free(r);
+        return idm_fail(IDM_ERR_MEMORY, "analyze: no memory for the depth fit");
+    }
+    double *J = r + N, *rt = J + 2 * N;
+    int m = 0, speeds = 0;
+    double first_u = NAN;
+    for (int i = 0; i < N; i++)
+        if (set->runs[i].delta > 0 && set->runs[i].v_i >= 0) {
+            const double u = a->v_i_over_V[i];
+            if (m == 0)
+                first_u = u;
+            else if (speeds == 1 && fabs(u - first_u) > 1e-6 * fabs(first_u))
+                speeds = 2;
+            speeds = speeds ? speeds : 1;
+            use[m++] = i;
+        }
+    a->depth_fit_rms = NAN;
+    const double bound = log(IDM__DEPTH_FIT_BOUND);
+    double la = log(a_z0), lb = log(a_v0), rss = 0;
+    const char *why = NULL;
+    idm_fit f;
+    if (m < 3) {
+        why = "needs >= 3 runs with delta > 0";
+    } else if (speeds < 2) {
+        why = "needs runs at more than one v_i/V (a_z and a_v act apart only over a range of speeds)";
+    } else if (!idm__depth_residuals(set, use, m, la, lb, r, &rss)) {
+        why = "eq. (4.2) could not be solved for every run";
+    } else {
+        for (int it = 0; it < 30 && !why; it++) {
+            const double h = 1e-5;
+            double rp = 0, rm = 0;
+            for (int k = 0; k < m && !why; k++) {
+                const idm_run *q = &set->runs[use[k]];
+                for (int c = 0; c < 2 && !why; c++) {
+                    const double dla = c == 0 ? h : 0, dlb = c == 1 ? h : 0;
+                    if (!idm__log_depth_ratio(q, la + dla, lb + dlb, &rp) ||
+                        !idm__log_depth_ratio(q, la - dla, lb - dlb, &rm))
+                        why = "eq. (4.2) could not be solved near the fit";
+                    J[2 * k + c] = (rp - rm) / (2 * h);
+                }
+                rt[k] = -r[k];
+            }
+            if (why || idm_fit_ols(J, rt, m, 2, &f) != IDM_OK) {
+                why = why ? why : "the depths do not determine both a_z and a_v";
+                break;
+            }
+            double lambda = 1, rss_new = INFINITY;
+            /* at most a factor e per step, and never out of the box */
+            const double big = fmax(fabs(f.coef[0]), fabs(f.coef[1]));
+            if (big > 1)
+                lambda = 1 / big;
+            for (; lambda > 1e-3; lambda *= 0.5) {
+                const double la_new = fmin(fmax(la + lambda * f.coef[0], -bound), bound);
+                const double lb_new = fmin(fmax(lb + lambda * f.coef[1], -bound), bound);
+                if (idm__depth_residuals(set, use, m, la_new, lb_new, rt, &rss_new) && rss_new <= rss) {
+                    la = la_new;
+                    lb = lb_new;
+                    break;
+                }
+            }
+            if (lambda <= 1e-3)
+                break; /* no descent left along Gauss-Newton's direction: at the minimum */
+            const bool at_edge = fabs(la) >= bound * (1 - 1e-9) || fabs(lb) >= bound * (1 - 1e-9);
+            const bool converged = at_edge || rss - rss_new <= 1e-12 * rss ||
+                                   (fabs(lambda * f.coef[0]) < 1e-10 && fabs(lambda * f.coef[1]) < 1e-10);
+            if (!idm__depth_residuals(set, use, m, la, lb, r, &rss))
+                why = "eq. (4.2) could not be solved at the fit";
+            if (converged)
+                break;
+        }
+    }
+    if (!why && (fabs(la) >= bound * (1 - 1e-9) || fabs(lb) >= bound * (1 - 1e-9)))
+        why = "the fit runs to the edge of its box (a_z or a_v at 1e-3 or 1e3): eq. (4.2) does not describe these depths";
+    /* the standard errors: s^2 (J^T J)^-1 with J at the fit */
+    double s00 = 0, s01 = 0, s11 = 0;
+    for (int k = 0; k < m && !why; k++) {
+        double j[2], rp = 0, rm = 0;
+        for (int c = 0; c < 2 && !why; c++) {
+            const double h = 1e-5, dla = c == 0 ? h : 0, dlb = c == 1 ? h : 0;
+            if (!idm__log_depth_ratio(&set->runs[use[k]], la + dla, lb + dlb, &rp) ||
+                !idm__log_depth_ratio(&set->runs[use[k]], la - dla, lb - dlb, &rm))
+                why = "eq. (4.2) could not be solved near the fit";
+            j[c] = (rp - rm) / (2 * h);
+        }
+        s00 += j[0] * j[0];
+        s01 += j[0] * j[1];
+        s11 += j[1] * j[1];
+    }
+    const double det = s00 * s11 - s01 * s01;
+    if (!why && !(det > 1e-12 * s00 * s11))
+        why = "the depths do not determine both a_z and a_v";
+    if (why) {
+        idm__est_none(&a->a_z_depth, m, "%s", why);
+        idm__est_none(&a->a_v_depth, m, "%s", why);
+    } else {
+        const double s2 = rss / (m - 2);
+        const double se_la = sqrt(s2 * s11 / det), se_lb = sqrt(s2 * s00 / det);
+        idm__est_set(&a->a_z_depth, exp(la), exp(la) * se_la, m);
+        idm__est_set(&a->a_v_depth, exp(lb), exp(lb) * se_lb, m);
+        a->depth_fit_rms = sqrt(rss / m);
+    }
+    free(use);
+    free(r);
+    return IDM_OK;
+}
+
 /* ---- the uncertainty from shared packings: a jackknife over beds ---- */
 
 /* Runs thrown on one bed at one x0 share the packing under the impact
@@ -731,9 +878,10 @@ static bool idm__same_packing(const idm_run *a, const idm_run *b)
 /* The estimates the jackknife gives a second standard error. */
 static idm_estimate *idm__jackknifed(idm_analysis *a, int k)
 {
-    idm_estimate *e[] = {&a->alpha,  &a->beta,       &a->A,          &a->alpha_joint, &a->beta_joint,
-                         &a->size_A, &a->size_alpha, &a->size_beta,  &a->size_kappa,  &a->a_z,
-                         &a->a_v,    &a->d1_over_d,  &a->ts_plateau, &a->t99_plateau};
+    idm_estimate *e[] = {&a->alpha,      &a->beta,       &a->A,          &a->alpha_joint, &a->beta_joint,
+                         &a->size_A,     &a->size_alpha, &a->size_beta,  &a->size_kappa,  &a->a_z,
+                         &a->a_v,        &a->d1_over_d,  &a->ts_plateau, &a->t99_plateau, &a->a_z_depth,
+                         &a->a_v_depth};
     return k < (int)(sizeof e / sizeof e[0]) ? e[k] : NULL;
 }
 
@@ -768,7 +916,11 @@ static idm_status idm__estimates_without(const idm_run_set *set, const idm_analy
             sub.runs[sub.n++] = set->runs[i]; /* shallow: the strings stay the set's */
     t->runs = sub.n;
     idm__scaling(&sub, t, scratch, scratch + nd, scratch + 2 * nd);
-    if ((st = idm__size_fit(&sub, t)) != IDM_OK)
+    /* started from the whole set's fit, which the subset's is near */
+    const bool warm = a->a_z_depth.ok && a->a_v_depth.ok;
+    if ((st = idm__size_fit(&sub, t)) != IDM_OK ||
+        (st = idm__depth_fit(&sub, t, warm ? a->a_z_depth.value : IDM_MODEL_A_Z_PAPER,
+                             warm ? a->a_v_depth.value : IDM_MODEL_A_V_PAPER)) != IDM_OK)
         goto done;
     /* the force fits run over the whole set's groups, with the points of the runs kept */
     memcpy(t->groups, a->groups, (size_t)a->n_groups * sizeof *t->groups);
@@ -1055,8 +1207,6 @@ idm_status idm_analysis_run(const idm_run_set *set, const idm_analysis_options *
         goto fail;
     if ((st = idm__settling(set, out)) != IDM_OK)
         goto fail;
-    if ((st = idm__jackknife(set, out)) != IDM_OK)
-        goto fail;
     if ((st = idm__model_check(set, out, IDM_MODEL_A_Z_PAPER, IDM_MODEL_A_V_PAPER, &out->check_paper)) != IDM_OK)
         goto fail;
     if (out->a_z.ok && out->a_v.ok && out->a_z.value > 0 && out->a_v.value >= 0) {
@@ -1071,6 +1221,18 @@ idm_status idm_analysis_run(const idm_run_set *set, const idm_analysis_options *
                  : !out->a_v.ok ? "needs a fitted a_v (undetermined)"
                                 : "needs fitted a_z > 0 and a_v >= 0");
     }
+    if ((st = idm__depth_fit(set, out, IDM_MODEL_A_Z_PAPER, IDM_MODEL_A_V_PAPER)) != IDM_OK)
+        goto fail;
+    if (out->a_z_depth.ok) {
+        if ((st = idm__model_check(set, out, out->a_z_depth.value, out->a_v_depth.value, &out->check_depth)) != IDM_OK)
+            goto fail;
+    } else {
+        out->check_depth.ok = false;
+        out->check_depth.a_z = out->check_depth.a_v = NAN;
+        snprintf(out->check_depth.reason, sizeof out->check_depth.reason, "the depth fit is undetermined");
+    }
+    if ((st = idm__jackknife(set, out)) != IDM_OK)
+        goto fail;
     idm__chosen(set, out);
     free(scratch);
     return IDM_OK;

@@ -134,6 +134,9 @@ char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a)
     idm__est_json(o, "a_z", &a->a_z);
     idm__est_json(o, "a_v", &a->a_v);
     idm__est_json(o, "d1_over_d", &a->d1_over_d);
+    idm__est_json(o, "a_z_depth", &a->a_z_depth);
+    idm__est_json(o, "a_v_depth", &a->a_v_depth);
+    idm__num(o, "depth_fit_rms", a->depth_fit_rms);
     idm__est_json(o, "ts_plateau", &a->ts_plateau);
     cJSON_AddNumberToObject(o, "ts_plateau_onset", op->plateau_onset);
     cJSON *rise = cJSON_AddObjectToObject(o, "rise");
@@ -252,6 +255,7 @@ char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a)
     cJSON *mc = cJSON_AddObjectToObject(o, "model_check");
     idm__check_json(mc, "fitted", set, a, &a->check_fitted);
     idm__check_json(mc, "paper", set, a, &a->check_paper);
+    idm__check_json(mc, "depth_fit", set, a, &a->check_depth);
     char *s = cJSON_Print(o);
     cJSON_Delete(o);
     return s;
@@ -338,10 +342,15 @@ void idm_analysis_print(const idm_run_set *set, const idm_analysis *a, FILE *out
             a->realisation_sets);
     idm__est_line(out, "delta sd/mean", &a->delta_scatter, "not stated");
     idm__est_line(out, "t_s sd/mean", &a->ts_scatter, "not stated");
+    fprintf(out, "\neq. (4.2) fitted to the runs' depths (least squares on ln delta)\n");
+    idm__est_line(out, "a_z", &a->a_z_depth, "1 +- 0.1, from the forces");
+    idm__est_line(out, "a_v", &a->a_v_depth, "0.8 +- 0.1, from the forces");
+    if (a->a_z_depth.ok)
+        fprintf(out, "  rms of ln(delta_model / delta_run): %.3g\n", a->depth_fit_rms);
     fprintf(out, "\neq. (4.2) solved for every run, relative error (model - run) / run\n");
-    const idm_model_check *c[2] = {&a->check_fitted, &a->check_paper};
-    const char *label[2] = {"fitted", "paper"};
-    for (int k = 0; k < 2; k++) {
+    const idm_model_check *c[3] = {&a->check_fitted, &a->check_paper, &a->check_depth};
+    const char *label[3] = {"fitted", "paper", "depths"};
+    for (int k = 0; k < 3; k++) {
         if (!c[k]->ok) {
             fprintf(out, "  %-6s: - (%s)\n", label[k], c[k]->reason);
             continue;
@@ -930,6 +939,67 @@ static idm_status idm__fig7(const idm_run_set *set, const idm_analysis *a, const
     return idm__close(g, dir, "fig7.gp");
 }
 
+/* Fig. 7b (not a figure of the paper): delta/(rho d/rho_g) against v_i/V,
+ * on which eq. (4.2) is one curve per (a_z, a_v). */
+static idm_status idm__fig7b(const idm_run_set *set, const idm_analysis *a, const char *dir)
+{
+    idm_status st = IDM_OK;
+    FILE *f = idm__open(dir, "fig7b.csv", &st);
+    if (!f)
+        return st;
+    fprintf(f, "v_i_over_V,delta_over_Rd,d,rho_ratio,run\n");
+    double umax = 1;
+    for (int i = 0; i < set->n; i++) {
+        const idm_run *r = &set->runs[i];
+        fprintf(f, "%.9g,%.9g,%.9g,%.9g,", a->v_i_over_V[i], r->delta / (r->rho_ratio * r->d), r->d, r->rho_ratio);
+        idm__csv_name(f, r->name);
+        fputc('\n', f);
+        if (a->v_i_over_V[i] * 1.1 > umax)
+            umax = a->v_i_over_V[i] * 1.1;
+    }
+    if ((st = idm__close(f, dir, "fig7b.csv")) != IDM_OK)
+        return st;
+    f = idm__open(dir, "fig7b_model.csv", &st);
+    if (!f)
+        return st;
+    fprintf(f, "v_i_over_V,delta_over_Rd_paper,delta_over_Rd_forces,delta_over_Rd_depths\n");
+    const idm_model_check *c[3] = {&a->check_paper, &a->check_fitted, &a->check_depth};
+    for (int k = 0; k <= 200; k++) {
+        const double u = umax * k / 200.0;
+        fprintf(f, "%.9g", u);
+        for (int q = 0; q < 3; q++) {
+            const idm_model m = {1.0, 1.0, 1.0, c[q]->a_z, c[q]->a_v};
+            idm_model_result res;
+            const bool ok = c[q]->ok && idm_model_solve(&m, u, &res) == IDM_OK;
+            fprintf(f, ",%.9g", ok ? res.delta : NAN);
+        }
+        fputc('\n', f);
+    }
+    if ((st = idm__close(f, dir, "fig7b_model.csv")) != IDM_OK)
+        return st;
+    FILE *g = idm__open(dir, "fig7b.gp", &st);
+    if (!g)
+        return st;
+    idm__gp_header(g, "fig7b.png", "Fig. 7b: depth over rho d/rho_g against v_i/V, with eq. (4.2)");
+    fprintf(g, "set xlabel 'v_i/V'\nset ylabel '{/Symbol d} {/Symbol r}_g/({/Symbol r} d)'\nset yrange [0:*]\n"
+               "set key bottom right\n"
+               "set cblabel '{/Symbol r}/{/Symbol r}_g'\nset logscale cb\nset palette rgb 33,13,10\n");
+    fprintf(g, "plot 'fig7b_model.csv' every ::1 using 1:2 with lines lw 2 lc rgb 'black' title 'eq. (4.2), a_z = 1, "
+               "a_v = 0.8 (paper)'");
+    if (c[1]->ok)
+        fprintf(g, ", \\\n     'fig7b_model.csv' every ::1 using 1:3 with lines dt 2 lw 2 lc rgb 'red' "
+                   "title sprintf('eq. (4.2), from the forces: a_z = %%.3g, a_v = %%.3g', %.9g, %.9g)",
+                c[1]->a_z, c[1]->a_v);
+    if (c[2]->ok)
+        fprintf(g, ", \\\n     'fig7b_model.csv' every ::1 using 1:4 with lines dt 4 lw 2 lc rgb 'blue' "
+                   "title sprintf('eq. (4.2), fitted to the depths: a_z = %%.3g, a_v = %%.3g', %.9g, %.9g)",
+                c[2]->a_z, c[2]->a_v);
+    if (set->n > 0)
+        fprintf(g, ", \\\n     'fig7b.csv' every ::1 using 1:2:4 with points pt 7 ps 1.2 lc palette title 'DEM'");
+    fprintf(g, "\n");
+    return idm__close(g, dir, "fig7b.gp");
+}
+
 static bool idm__have_gnuplot(void)
 {
     const char *path = getenv("PATH");
@@ -985,7 +1055,7 @@ idm_status idm_analysis_write_figures(const idm_run_set *set, const idm_analysis
         return st;
     if ((st = idm__fig1(set, a, outdir)) != IDM_OK || (st = idm__fig23(set, a, outdir)) != IDM_OK ||
         (st = idm__fig2b(set, a, outdir)) != IDM_OK || (st = idm__fig456(set, a, outdir)) != IDM_OK ||
-        (st = idm__fig7(set, a, outdir)) != IDM_OK)
+        (st = idm__fig7(set, a, outdir)) != IDM_OK || (st = idm__fig7b(set, a, outdir)) != IDM_OK)
         return st;
     char *json = idm_analysis_json(set, a);
     if (!json)
@@ -1001,7 +1071,7 @@ idm_status idm_analysis_write_figures(const idm_run_set *set, const idm_analysis
     if ((st = idm__close(f, outdir, "analysis.json")) != IDM_OK)
         return st;
     if (log)
-        fprintf(log, "impactdem analyze: wrote fig1..fig7 and fig2b .csv and .gp and analysis.json in %s\n", outdir);
+        fprintf(log, "impactdem analyze: wrote fig1..fig7, fig2b and fig7b .csv and .gp and analysis.json in %s\n", outdir);
     if (!render)
         return IDM_OK;
     if (!idm__have_gnuplot()) {
@@ -1013,7 +1083,7 @@ idm_status idm_analysis_write_figures(const idm_run_set *set, const idm_analysis
     char q[3000];
     if (!idm__shell_quote(outdir, q, sizeof q))
         return idm_fail(IDM_ERR_ARGUMENT, "output directory name too long for the gnuplot command: %s", outdir);
-    static const char *const figs[] = {"fig1", "fig2", "fig2b", "fig3", "fig4", "fig5", "fig6", "fig7"};
+    static const char *const figs[] = {"fig1", "fig2", "fig2b", "fig3", "fig4", "fig5", "fig6", "fig7", "fig7b"};
     const int nf = (int)(sizeof figs / sizeof figs[0]);
     int drawn = 0;
     for (int k = 0; k < nf; k++) {
@@ -1029,7 +1099,7 @@ idm_status idm_analysis_write_figures(const idm_run_set *set, const idm_analysis
         }
     }
     if (log)
-        fprintf(log, "impactdem analyze: gnuplot drew %d of %d figures (fig1.png ... fig7.png, fig2b.png) in %s\n",
+        fprintf(log, "impactdem analyze: gnuplot drew %d of %d figures (fig1.png ... fig7.png, fig2b.png, fig7b.png) in %s\n",
                 drawn, nf, outdir);
     return IDM_OK;
 }

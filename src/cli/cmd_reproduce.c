@@ -430,6 +430,49 @@ static double median_of(double *x, int n)
     return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
 }
 
+/* Eq. (4.2) with its coefficients from the forces, from the paper and
+ * fitted to the depths, each against every run's delta, t_s and t_99. */
+static void put_depth_fit(FILE *f, const idm_analysis *a)
+{
+    fprintf(f, "## Eq. (4.2) fitted to the depths\n\n");
+    if (!a->a_z_depth.ok) {
+        fprintf(f, "Not determined: %s.\n\n", a->a_z_depth.reason);
+        return;
+    }
+    fprintf(f, "The a_z, a_v of the table above come from the forces (figs. 4-6). Fitted instead to the runs' depths "
+               "(least squares on ln delta over the %d runs, eq. (4.2) solved for each; docs/analysis.md) they are "
+               "a_z = %.3g ± %.2g (bed jackknife %.2g) and a_v = %.3g ± %.2g (%.2g), and the solutions then give "
+               "every delta to an rms %.1f %%. How each pair of coefficients does on the three things a run gives:\n\n",
+            a->a_z_depth.n, a->a_z_depth.value, a->a_z_depth.se, a->a_z_depth.se_jackknife, a->a_v_depth.value,
+            a->a_v_depth.se, a->a_v_depth.se_jackknife, 100 * a->depth_fit_rms);
+    fprintf(f, "| eq. (4.2) with | a_z | a_v | delta within 50 %% (median abs. error) | t_s within 20 %% (median) | "
+               "t_99 within 20 %% (median; runs) |\n|---|---|---|---|---|---|\n");
+    const idm_model_check *c[3] = {&a->check_paper, &a->check_fitted, &a->check_depth};
+    const char *label[3] = {"the paper's coefficients", "the coefficients from the forces", "the coefficients fitted to the depths"};
+    for (int k = 0; k < 3; k++) {
+        if (!c[k]->ok) {
+            fprintf(f, "| %s | – | – | not determined: %s | | |\n", label[k], c[k]->reason);
+            continue;
+        }
+        fprintf(f, "| %s | %.3g | %.3g | %.0f %% of runs (%.0f %%) | %.0f %% (%.0f %%) | ", label[k], c[k]->a_z, c[k]->a_v,
+                100 * c[k]->delta_within, 100 * c[k]->delta_median_abs, 100 * c[k]->t_s_within, 100 * c[k]->t_s_median_abs);
+        if (c[k]->n_t99 > 0)
+            fprintf(f, "%.0f %% (%.0f %%; %d) |\n", 100 * c[k]->t_99_within, 100 * c[k]->t_99_median_abs, c[k]->n_t99);
+        else
+            fprintf(f, "– |\n");
+    }
+    const idm_model_check *dc = &a->check_depth, *pc = &a->check_paper;
+    fprintf(f, "\nWith the coefficients fitted to the depths the signed median error of t_s is %+.0f %%; with the "
+               "paper's, that of delta is %+.0f %% (fig. 7b: delta/(rho d/rho_g) against v_i/V with the three curves).",
+            100 * dc->t_s_median, 100 * pc->delta_median);
+    if (dc->ok && pc->ok && fabs(dc->t_s_median) > a->options.ts_tolerance &&
+        fabs(pc->delta_median) > a->options.delta_tolerance)
+        fprintf(f, " The pair that gives the depths misses the times by more than the paper's 20 %%, and the one that "
+                   "gives the times misses the depths by more than its 50 %%: with constant a_z and a_v, eq. (4.2) "
+                   "does not hold the depth and the time of these runs at once.");
+    fprintf(f, "\n\n");
+}
+
 /* t_s (the time of the maximum depth) against the settling time t_99. */
 static void put_settling(FILE *f, const idm_run_set *set, const idm_analysis *a)
 {
@@ -731,6 +774,7 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
                "paper's over d = 20 d_g; d_1 is the mean over the depths 1, 1.5 and 2 d (docs/analysis.md).\n\n");
 
     put_settling(f, ms, ma);
+    put_depth_fit(f, ma);
 
     fprintf(f, "## Bed-to-bed scatter\n\n");
     if (ma->delta_scatter.ok)
