@@ -430,6 +430,55 @@ static double median_of(double *x, int n)
     return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
 }
 
+/* The rise at the end per density ratio: the paper saw "a few percent";
+ * whether a projectile lighter than the bed it displaces floats back is
+ * what this table shows. */
+static void put_rise_by_density(FILE *f, const idm_run_set *set)
+{
+    double R[32];
+    int nR = 0;
+    for (int i = 0; i < set->n && nR < 32; i++) {
+        bool seen = false;
+        for (int k = 0; k < nR; k++)
+            seen |= fabs(R[k] - set->runs[i].rho_ratio) <= 1e-9 * R[k];
+        if (!seen)
+            R[nR++] = set->runs[i].rho_ratio;
+    }
+    qsort(R, (size_t)nR, sizeof *R, cmp_double);
+    double *q = malloc((size_t)(set->n ? set->n : 1) * sizeof *q);
+    if (!q || nR == 0) {
+        free(q);
+        return;
+    }
+    fprintf(f, "## The rise at the end, by density ratio\n\n");
+    fprintf(f, "The rise is delta minus the depth at the stop, over delta (the row of the table above counts runs that "
+               "rise by >= %g %%). Per density ratio:\n\n| rho/rho_g | runs | rising | median rise | largest rise "
+               "(its v_i/V) |\n|---|---|---|---|---|\n",
+            100 * IDM_ANALYSIS_RISE_THRESHOLD);
+    for (int k = 0; k < nR; k++) {
+        int n = 0, rising = 0;
+        double big = -1, big_u = NAN;
+        for (int i = 0; i < set->n; i++) {
+            const idm_run *r = &set->runs[i];
+            if (!(fabs(r->rho_ratio - R[k]) <= 1e-9 * R[k]) || !(r->delta > 0))
+                continue;
+            const double x = r->rise / r->delta;
+            q[n++] = x;
+            rising += x >= IDM_ANALYSIS_RISE_THRESHOLD;
+            if (x > big) {
+                big = x;
+                big_u = r->v_i / sqrt(r->rho_ratio * r->gravity * r->d);
+            }
+        }
+        if (n == 0)
+            continue;
+        fprintf(f, "| %g | %d | %d | %.1f %% | %.1f %% (%.2g) |\n", R[k], n, rising, 100 * median_of(q, n), 100 * big,
+                big_u);
+    }
+    fprintf(f, "\n");
+    free(q);
+}
+
 /* Eq. (4.2) with its coefficients from the forces, from the paper and
  * fitted to the depths, each against every run's delta, t_s and t_99. */
 static void put_depth_fit(FILE *f, const idm_analysis *a)
@@ -773,6 +822,7 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
                "error is shown); the rise row when more than half of the runs rise and the median rise is 1-10 %% of delta. The c of fig. 5c is fitted here over every (d, rho/rho_g) group with a d_1, the "
                "paper's over d = 20 d_g; d_1 is the mean over the depths 1, 1.5 and 2 d (docs/analysis.md).\n\n");
 
+    put_rise_by_density(f, ms);
     put_settling(f, ms, ma);
     put_depth_fit(f, ma);
 
