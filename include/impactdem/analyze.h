@@ -189,11 +189,13 @@ typedef struct idm_analysis {
      * trajectory in force_points.json), over settle_runs runs; its mean over
      * v_i/V > plateau_onset; and the lag of the maximum depth behind it,
      * (t_s - t_99)/tau_z, median over the runs at or below the onset (n_low)
-     * and above it (n_high), NaN where there are none. */
+     * and above it (n_high), NaN where there are none; model_lag_*: the same
+     * medians of eq. (4.2)'s own lag (paper a_z, a_v) over the same runs. */
     int settle_runs;
     idm_estimate t99_plateau;
     double settle_lag_low, settle_lag_high;
     int settle_lag_n_low, settle_lag_n_high;
+    double model_lag_low, model_lag_high;
     /* per run (length runs); NaN where undefined */
     double *delta_over_d, *H_over_d, *compensated; /* compensated: (delta/d)(H/d)^-alpha */
     double *v_i_over_V, *t_s_over_tau_z, *t_99_over_tau_z;

@@ -300,49 +300,85 @@ static idm_status idm__rise(const idm_run_set *set, idm_analysis *a)
 
 /* ---- the settling time t_99 against t_s ---- */
 
+static double idm__tau_z(const idm_run *r)
+{
+    return sqrt(r->rho_ratio * r->d / r->gravity);
+}
+
+/* Mean of t_99/tau_z over the runs above the plateau onset that have one,
+ * leaving out those with skip[i] (NULL: none); scratch holds N doubles. */
+static void idm__t99_plateau(const idm_analysis *a, int N, const bool *skip, double *scratch, idm_estimate *out)
+{
+    int m = 0;
+    for (int i = 0; i < N; i++)
+        if (!(skip && skip[i]) && a->v_i_over_V[i] > a->options.plateau_onset && isfinite(a->t_99_over_tau_z[i]))
+            scratch[m++] = a->t_99_over_tau_z[i];
+    if (m < 2) {
+        idm__est_none(out, m, "needs >= 2 runs with v_i/V > %g and a t_99; found %d", a->options.plateau_onset, m);
+        return;
+    }
+    double mean, sem;
+    idm__mean_sem(scratch, m, &mean, &sem);
+    idm__est_set(out, mean, sem, m);
+}
+
+/* Medians of lag[i] (NaN: left out) over the runs that have a t_99, at or
+ * below the plateau onset and above it; scratch holds N doubles. */
+static void idm__lag_medians(const idm_analysis *a, int N, const double *lag, double *scratch, double *low, int *n_low,
+                             double *high, int *n_high)
+{
+    int nl = 0, nh = 0;
+    for (int i = 0; i < N; i++)
+        if (isfinite(a->t_99_over_tau_z[i]) && isfinite(lag[i]) && !(a->v_i_over_V[i] > a->options.plateau_onset))
+            scratch[nl++] = lag[i];
+    qsort(scratch, (size_t)nl, sizeof *scratch, idm__cmp_double);
+    *low = idm__median_sorted(scratch, nl);
+    for (int i = 0; i < N; i++)
+        if (isfinite(a->t_99_over_tau_z[i]) && isfinite(lag[i]) && a->v_i_over_V[i] > a->options.plateau_onset)
+            scratch[nh++] = lag[i];
+    qsort(scratch, (size_t)nh, sizeof *scratch, idm__cmp_double);
+    *high = idm__median_sorted(scratch, nh);
+    if (n_low)
+        *n_low = nl;
+    if (n_high)
+        *n_high = nh;
+}
+
 static idm_status idm__settling(const idm_run_set *set, idm_analysis *a)
 {
     const int N = set->n;
-    double *low = malloc((size_t)(N ? N : 1) * sizeof *low), *high = malloc((size_t)(N ? N : 1) * sizeof *high);
-    double *plateau = malloc((size_t)(N ? N : 1) * sizeof *plateau);
-    if (!low || !high || !plateau) {
-        free(low);
-        free(high);
-        free(plateau);
+    double *lag = malloc((size_t)(N ? N : 1) * 2 * sizeof *lag);
+    if (!lag)
         return idm_fail(IDM_ERR_MEMORY, "analyze: no memory");
-    }
-    int nl = 0, nh = 0, np = 0;
     a->settle_runs = 0;
     for (int i = 0; i < N; i++) {
-        const double t99 = a->t_99_over_tau_z[i];
-        if (!isfinite(t99))
-            continue;
-        a->settle_runs++;
-        const double lag = a->t_s_over_tau_z[i] - t99;
-        if (a->v_i_over_V[i] > a->options.plateau_onset) {
-            high[nh++] = lag;
-            plateau[np++] = t99;
-        } else {
-            low[nl++] = lag;
-        }
+        a->settle_runs += isfinite(a->t_99_over_tau_z[i]);
+        lag[i] = a->t_s_over_tau_z[i] - a->t_99_over_tau_z[i];
     }
-    qsort(low, (size_t)nl, sizeof *low, idm__cmp_double);
-    qsort(high, (size_t)nh, sizeof *high, idm__cmp_double);
-    a->settle_lag_low = idm__median_sorted(low, nl);
-    a->settle_lag_high = idm__median_sorted(high, nh);
-    a->settle_lag_n_low = nl;
-    a->settle_lag_n_high = nh;
-    if (np < 2) {
-        idm__est_none(&a->t99_plateau, np, "needs >= 2 runs with v_i/V > %g and a t_99; found %d",
-                      a->options.plateau_onset, np);
-    } else {
-        double mean, sem;
-        idm__mean_sem(plateau, np, &mean, &sem);
-        idm__est_set(&a->t99_plateau, mean, sem, np);
-    }
-    free(low);
-    free(high);
-    free(plateau);
+    idm__lag_medians(a, N, lag, lag + N, &a->settle_lag_low, &a->settle_lag_n_low, &a->settle_lag_high,
+                     &a->settle_lag_n_high);
+    idm__t99_plateau(a, N, NULL, lag + N, &a->t99_plateau);
+    free(lag);
+    return IDM_OK;
+}
+
+/* Eq. (4.2)'s own lag t_s - t_99 with the paper's a_z, a_v over the same
+ * runs (its last percent of depth takes time too: the runs' lag beyond it
+ * is the creep). After the paper's model check. */
+static idm_status idm__model_lag(const idm_run_set *set, idm_analysis *a)
+{
+    const int N = set->n;
+    const idm_model_check *c = &a->check_paper;
+    a->model_lag_low = a->model_lag_high = NAN;
+    if (!c->ok)
+        return IDM_OK;
+    double *lag = malloc((size_t)(N ? N : 1) * 2 * sizeof *lag);
+    if (!lag)
+        return idm_fail(IDM_ERR_MEMORY, "analyze: no memory");
+    for (int i = 0; i < N; i++)
+        lag[i] = (c->t_s[i] - c->t_99[i]) / idm__tau_z(&set->runs[i]);
+    idm__lag_medians(a, N, lag, lag + N, &a->model_lag_low, NULL, &a->model_lag_high, NULL);
+    free(lag);
     return IDM_OK;
 }
 
@@ -477,11 +513,6 @@ static double idm__settle_time(const idm_series *s, double delta)
         return s->t[j - 1] + f * (s->t[j] - s->t[j - 1]);
     }
     return NAN;
-}
-
-static double idm__tau_z(const idm_run *r)
-{
-    return sqrt(r->rho_ratio * r->d / r->gravity);
 }
 
 /* Run i's points from its force_points.json (the series is gone): every
@@ -728,6 +759,21 @@ static bool idm__log_depth_ratio(const idm_run *r, double la, double lb, double 
     return true;
 }
 
+/* d r / d(ln a_z), d r / d(ln a_v) of run r by central differences (the
+ * solutions are accurate to ~1e-10); false if a solve fails. */
+static bool idm__depth_jacobian_row(const idm_run *r, double la, double lb, double j[2])
+{
+    const double h = 1e-5;
+    double rp, rm;
+    if (!idm__log_depth_ratio(r, la + h, lb, &rp) || !idm__log_depth_ratio(r, la - h, lb, &rm))
+        return false;
+    j[0] = (rp - rm) / (2 * h);
+    if (!idm__log_depth_ratio(r, la, lb + h, &rp) || !idm__log_depth_ratio(r, la, lb - h, &rm))
+        return false;
+    j[1] = (rp - rm) / (2 * h);
+    return true;
+}
+
 /* Residuals of every used run at (la, lb); false if a solve fails. */
 static bool idm__depth_residuals(const idm_run_set *set, const int *use, int m, double la, double lb, double *r,
                                  double *rss)
@@ -760,42 +806,31 @@ static idm_status idm__depth_fit(const idm_run_set *set, idm_analysis *a, double
         return idm_fail(IDM_ERR_MEMORY, "analyze: no memory for the depth fit");
     }
     double *J = r + N, *rt = J + 2 * N;
-    int m = 0, speeds = 0;
-    double first_u = NAN;
+    int m = 0;
+    bool speeds = false; /* more than one v_i/V */
     for (int i = 0; i < N; i++)
         if (set->runs[i].delta > 0 && set->runs[i].v_i >= 0) {
-            const double u = a->v_i_over_V[i];
-            if (m == 0)
-                first_u = u;
-            else if (speeds == 1 && fabs(u - first_u) > 1e-6 * fabs(first_u))
-                speeds = 2;
-            speeds = speeds ? speeds : 1;
+            const double u = a->v_i_over_V[i], u0 = a->v_i_over_V[m ? use[0] : i];
+            speeds |= fabs(u - u0) > 1e-6 * fabs(u0);
             use[m++] = i;
         }
     a->depth_fit_rms = NAN;
     const double bound = log(IDM__DEPTH_FIT_BOUND);
+#define IDM__AT_EDGE(la, lb) (fabs(la) >= bound * (1 - 1e-9) || fabs(lb) >= bound * (1 - 1e-9))
     double la = log(a_z0), lb = log(a_v0), rss = 0;
     const char *why = NULL;
     idm_fit f;
     if (m < 3) {
         why = "needs >= 3 runs with delta > 0";
-    } else if (speeds < 2) {
+    } else if (!speeds) {
         why = "needs runs at more than one v_i/V (a_z and a_v act apart only over a range of speeds)";
     } else if (!idm__depth_residuals(set, use, m, la, lb, r, &rss)) {
         why = "eq. (4.2) could not be solved for every run";
     } else {
         for (int it = 0; it < 30 && !why; it++) {
-            const double h = 1e-5;
-            double rp = 0, rm = 0;
             for (int k = 0; k < m && !why; k++) {
-                const idm_run *q = &set->runs[use[k]];
-                for (int c = 0; c < 2 && !why; c++) {
-                    const double dla = c == 0 ? h : 0, dlb = c == 1 ? h : 0;
-                    if (!idm__log_depth_ratio(q, la + dla, lb + dlb, &rp) ||
-                        !idm__log_depth_ratio(q, la - dla, lb - dlb, &rm))
-                        why = "eq. (4.2) could not be solved near the fit";
-                    J[2 * k + c] = (rp - rm) / (2 * h);
-                }
+                if (!idm__depth_jacobian_row(&set->runs[use[k]], la, lb, J + 2 * k))
+                    why = "eq. (4.2) could not be solved near the fit";
                 rt[k] = -r[k];
             }
             if (why || idm_fit_ols(J, rt, m, 2, &f) != IDM_OK) {
@@ -818,8 +853,7 @@ static idm_status idm__depth_fit(const idm_run_set *set, idm_analysis *a, double
             }
             if (lambda <= 1e-3)
                 break; /* no descent left along Gauss-Newton's direction: at the minimum */
-            const bool at_edge = fabs(la) >= bound * (1 - 1e-9) || fabs(lb) >= bound * (1 - 1e-9);
-            const bool converged = at_edge || rss - rss_new <= 1e-12 * rss ||
+            const bool converged = IDM__AT_EDGE(la, lb) || rss - rss_new <= 1e-12 * rss ||
                                    (fabs(lambda * f.coef[0]) < 1e-10 && fabs(lambda * f.coef[1]) < 1e-10);
             if (!idm__depth_residuals(set, use, m, la, lb, r, &rss))
                 why = "eq. (4.2) could not be solved at the fit";
@@ -827,18 +861,16 @@ static idm_status idm__depth_fit(const idm_run_set *set, idm_analysis *a, double
                 break;
         }
     }
-    if (!why && (fabs(la) >= bound * (1 - 1e-9) || fabs(lb) >= bound * (1 - 1e-9)))
+    if (!why && IDM__AT_EDGE(la, lb))
         why = "the fit runs to the edge of its box (a_z or a_v at 1e-3 or 1e3): eq. (4.2) does not describe these depths";
+#undef IDM__AT_EDGE
     /* the standard errors: s^2 (J^T J)^-1 with J at the fit */
     double s00 = 0, s01 = 0, s11 = 0;
     for (int k = 0; k < m && !why; k++) {
-        double j[2], rp = 0, rm = 0;
-        for (int c = 0; c < 2 && !why; c++) {
-            const double h = 1e-5, dla = c == 0 ? h : 0, dlb = c == 1 ? h : 0;
-            if (!idm__log_depth_ratio(&set->runs[use[k]], la + dla, lb + dlb, &rp) ||
-                !idm__log_depth_ratio(&set->runs[use[k]], la - dla, lb - dlb, &rm))
-                why = "eq. (4.2) could not be solved near the fit";
-            j[c] = (rp - rm) / (2 * h);
+        double j[2];
+        if (!idm__depth_jacobian_row(&set->runs[use[k]], la, lb, j)) {
+            why = "eq. (4.2) could not be solved near the fit";
+            break;
         }
         s00 += j[0] * j[0];
         s01 += j[0] * j[1];
@@ -905,9 +937,10 @@ static idm_status idm__estimates_without(const idm_run_set *set, const idm_analy
     t->groups = malloc((size_t)(a->n_groups ? a->n_groups : 1) * sizeof *t->groups);
     t->points = malloc((size_t)(a->n_points ? a->n_points : 1) * sizeof *t->points);
     double *scratch = malloc(nd * 3 * sizeof(double));
+    bool *left_out = malloc(nd * sizeof *left_out);
     idm_status st = IDM_OK;
     if (!sub.runs || !t->delta_over_d || !t->H_over_d || !t->compensated || !t->v_i_over_V || !t->t_s_over_tau_z ||
-        !t->groups || !t->points || !scratch) {
+        !t->groups || !t->points || !scratch || !left_out) {
         st = idm_fail(IDM_ERR_MEMORY, "analyze: no memory for the jackknife");
         goto done;
     }
@@ -933,18 +966,11 @@ static idm_status idm__estimates_without(const idm_run_set *set, const idm_analy
     t->group_of_run = NULL;
     if (st != IDM_OK)
         goto done;
-    int m = 0;
     for (int i = 0; i < N; i++)
-        if (packing[i] != c && a->v_i_over_V[i] > a->options.plateau_onset && isfinite(a->t_99_over_tau_z[i]))
-            scratch[m++] = a->t_99_over_tau_z[i];
-    if (m < 2) {
-        idm__est_none(&t->t99_plateau, m, "fewer than 2 runs");
-    } else {
-        double mean, sem;
-        idm__mean_sem(scratch, m, &mean, &sem);
-        idm__est_set(&t->t99_plateau, mean, sem, m);
-    }
+        left_out[i] = packing[i] == c;
+    idm__t99_plateau(a, N, left_out, scratch, &t->t99_plateau);
 done:
+    free(left_out);
     free(sub.runs);
     free(scratch);
     return st;
@@ -1207,7 +1233,8 @@ idm_status idm_analysis_run(const idm_run_set *set, const idm_analysis_options *
         goto fail;
     if ((st = idm__settling(set, out)) != IDM_OK)
         goto fail;
-    if ((st = idm__model_check(set, out, IDM_MODEL_A_Z_PAPER, IDM_MODEL_A_V_PAPER, &out->check_paper)) != IDM_OK)
+    if ((st = idm__model_check(set, out, IDM_MODEL_A_Z_PAPER, IDM_MODEL_A_V_PAPER, &out->check_paper)) != IDM_OK ||
+        (st = idm__model_lag(set, out)) != IDM_OK)
         goto fail;
     if (out->a_z.ok && out->a_v.ok && out->a_z.value > 0 && out->a_v.value >= 0) {
         if ((st = idm__model_check(set, out, out->a_z.value, out->a_v.value, &out->check_fitted)) != IDM_OK)

@@ -157,6 +157,8 @@ char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a)
         cJSON_AddNumberToObject(settle, "lag_runs_low", a->settle_lag_n_low);
         idm__num(settle, "lag_over_tau_z_median_high", a->settle_lag_high);
         cJSON_AddNumberToObject(settle, "lag_runs_high", a->settle_lag_n_high);
+        idm__num(settle, "model_lag_over_tau_z_median_low", a->model_lag_low);
+        idm__num(settle, "model_lag_over_tau_z_median_high", a->model_lag_high);
     }
     idm__est_json(o, "delta_scatter", &a->delta_scatter);
     idm__est_json(o, "ts_scatter", &a->ts_scatter);

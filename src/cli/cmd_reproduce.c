@@ -523,7 +523,7 @@ static void put_depth_fit(FILE *f, const idm_analysis *a)
 }
 
 /* t_s (the time of the maximum depth) against the settling time t_99. */
-static void put_settling(FILE *f, const idm_run_set *set, const idm_analysis *a)
+static void put_settling(FILE *f, const idm_analysis *a)
 {
     fprintf(f, "## Stopping time: t_s and the settling time t_99\n\n");
     fprintf(f, "t_s is the paper's: the time of the maximum depth. In a bed without friction the projectile can creep "
@@ -542,26 +542,9 @@ static void put_settling(FILE *f, const idm_run_set *set, const idm_analysis *a)
     fprintf(f, "| | v_i/V <= %g | v_i/V > %g |\n|---|---|---|\n", a->options.plateau_onset, a->options.plateau_onset);
     fprintf(f, "| (t_s - t_99)/tau_z, median | %.3g (%d runs) | %.3g (%d runs) |\n", a->settle_lag_low,
             a->settle_lag_n_low, a->settle_lag_high, a->settle_lag_n_high);
-    /* eq. (4.2) has a lag of its own (its last percent of depth takes time):
-     * the part of the runs' lag beyond it is the creep */
-    double *low = malloc((size_t)(set->n ? set->n : 1) * 2 * sizeof *low);
-    if (low && a->check_paper.ok) {
-        double *high = low + set->n;
-        int nl = 0, nh = 0;
-        for (int i = 0; i < set->n; i++) {
-            const idm_run *r = &set->runs[i];
-            const double lag = (a->check_paper.t_s[i] - a->check_paper.t_99[i]) / sqrt(r->rho_ratio * r->d / r->gravity);
-            if (!isfinite(a->t_99_over_tau_z[i]) || !isfinite(lag))
-                continue;
-            if (a->v_i_over_V[i] > a->options.plateau_onset)
-                high[nh++] = lag;
-            else
-                low[nl++] = lag;
-        }
+    if (a->check_paper.ok) /* eq. (4.2)'s own lag: the runs' lag beyond it is the creep */
         fprintf(f, "| the same for eq. (4.2) with a_z = 1, a_v = 0.8 at the same runs' d, rho, v_i | %.3g | %.3g |\n",
-                median_of(low, nl), median_of(high, nh));
-    }
-    free(low);
+                a->model_lag_low, a->model_lag_high);
     if (a->t99_plateau.ok)
         fprintf(f, "| t_99/tau_z, mean ± stderr | | %.3g ± %.2g (%d runs) |\n", a->t99_plateau.value, a->t99_plateau.se,
                 a->t99_plateau.n);
@@ -823,7 +806,7 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
                "paper's over d = 20 d_g; d_1 is the mean over the depths 1, 1.5 and 2 d (docs/analysis.md).\n\n");
 
     put_rise_by_density(f, ms);
-    put_settling(f, ms, ma);
+    put_settling(f, ma);
     put_depth_fit(f, ma);
 
     fprintf(f, "## Bed-to-bed scatter\n\n");
