@@ -1,0 +1,102 @@
+#!/bin/sh
+# Where does kappa come from? (README.md here; docs/analysis.md, "kappa")
+#
+# At fixed rho/rho_g and H/d a larger projectile hits faster (v ~ d^1/2) and
+# loads the bed harder (stresses ~ d), so delta/d could grow with d through
+# (i) softness: overlap/d_g ~ (d/k)^(2/3), a function of d/k only; or
+# (ii) restitution: 1 - e_n ~ gamma k^(-2/5) v^(-1/5), a function of
+#      gamma v^(-1/5) only; or
+# (iii) the grain scale itself, d/d_g (discreteness).
+# The same impact (d = 20 mm, rho = rho_g, v_i/V = 2, the paper campaign's
+# bed w160_h77_s1) is run with k x 0.1 and x 10 (gamma scaled by the factor
+# ^0.4 so that e_n(v) is unchanged; dt scaled with the contact time), with
+# gamma x 0.5 and x 2, and with v_i changed by +-1e-4 to measure the noise of
+# one packing (delta changes deterministically by ~1e-4 there). Each
+# reading predicts delta/d for each run (columns of results.csv).
+#
+# usage: studies/kappa_origin/run.sh [--bed BED.h5] [--work DIR] [--threads T]
+#            [--impactdem PATH] [--kappa K]
+# Without --bed the bed is prepared as the campaign did (160 mm, 12,848
+# grains, seed 1). Resumable: finished runs are kept. Writes
+# DIR/results.csv and prints it.
+set -eu
+
+HERE=$(cd "$(dirname "$0")" && pwd)
+IMPACTDEM=${IMPACTDEM:-$HERE/../../build/impactdem}
+WORK=${TMPDIR:-/tmp}/impactdem-kappa-origin
+BED=
+THREADS=1
+KAPPA=0.160   # the paper campaign's fit on 59 runs (docs/reproduction/paper/REPORT.md)
+
+while [ $# -gt 0 ]; do
+    case "$1" in
+        --bed) BED=$2; shift 2 ;;
+        --work) WORK=$2; shift 2 ;;
+        --threads) THREADS=$2; shift 2 ;;
+        --impactdem) IMPACTDEM=$2; shift 2 ;;
+        --kappa) KAPPA=$2; shift 2 ;;
+        *) echo "kappa_origin: unknown option '$1' (see the head of $0)" >&2; exit 2 ;;
+    esac
+done
+[ -x "$IMPACTDEM" ] || { echo "kappa_origin: no impactdem at '$IMPACTDEM' (build it, or pass --impactdem)" >&2; exit 1; }
+mkdir -p "$WORK"
+
+if [ -z "$BED" ]; then
+    BED=$WORK/bed-w160_h77_s1.h5
+    if [ ! -f "$BED" ]; then
+        echo "kappa_origin: preparing the bed (12,848 grains; about 10 min on one core)" >&2
+        "$IMPACTDEM" prepare --out "$BED" --width 0.16 --grains 12848 --seed 1 --threads "$THREADS" --quiet
+    fi
+fi
+
+D=0.02
+VI=0.8854            # v_i/V = 2 at d = 20 mm, rho = rho_g: V = sqrt(g d) = 0.4427 m/s
+E0=69e9              # the paper's E*
+G0=0.065             # the paper's gamma
+
+value() { # value KEY FILE: a number of summary.json
+    awk -v k="\"$1\":" '{ for (i = 1; i < NF; i++) if ($i == k) { v = $(i + 1); sub(/,$/, "", v); print v; exit } }' "$2"
+}
+
+run() { # run NAME K_FACTOR GAMMA_FACTOR DT VI
+    dir=$WORK/$1
+    [ -f "$dir/summary.json" ] && return 0
+    echo "kappa_origin: run $1" >&2
+    E=$(awk -v e="$E0" -v f="$2" 'BEGIN { printf "%.6g", e * f }')
+    G=$(awk -v g="$G0" -v f="$3" 'BEGIN { printf "%.6g", g * f }')
+    "$IMPACTDEM" impact --bed "$BED" --d $D --rho-ratio 1 --vi "$5" --out "$dir" --no-png --quiet \
+        --threads "$THREADS" --set material.effective_modulus="$E" --set contact.gamma="$G" \
+        --set integration.dt="$4"
+}
+
+# name, k factor, gamma factor, dt (contact time ~ k^-0.4: 1e-7 s / 10^0.4 = 4e-8 s for k x 10), v_i
+RUNS="base 1 1 1e-7 $VI
+soft 0.1 0.398107 1e-7 $VI
+stiff 10 2.51189 4e-8 $VI
+damped_less 1 0.5 1e-7 $VI
+damped_more 1 2 1e-7 $VI
+vi_plus 1 1 1e-7 0.885489
+vi_minus 1 1 1e-7 0.885311"
+
+echo "$RUNS" | while read -r name kf gf dt vi; do run "$name" "$kf" "$gf" "$dt" "$vi"; done
+
+# Predictions of delta/d, each reading from the base run's delta/d:
+# softness: delta/d ~ k^-kappa; restitution: delta/d ~ (gamma k^-0.4)^(-10 kappa);
+# grain scale: unchanged.
+out=$WORK/results.csv
+base=$(value delta "$WORK/base/summary.json")
+{
+    echo "run,k_factor,gamma_factor,dt,v_i,delta_over_d,t_s,ratio_to_base,softness_predicts,restitution_predicts,grain_scale_predicts"
+    echo "$RUNS" | while read -r name kf gf dt vi; do
+        s=$WORK/$name/summary.json
+        awk -v n="$name" -v kf="$kf" -v gf="$gf" -v dt="$dt" -v vi="$vi" -v d="$D" -v kap="$KAPPA" \
+            -v del="$(value delta "$s")" -v ts="$(value t_s "$s")" -v b="$base" 'BEGIN {
+            b_d = b / d
+            restitution = gf * kf ^ -0.4
+            printf "%s,%s,%s,%s,%s,%.4f,%.5f,%.4f,%.3f,%.3f,%.3f\n", n, kf, gf, dt, vi, del / d, ts, del / b,
+                b_d * kf ^ -kap, b_d * restitution ^ (-10 * kap), b_d
+        }'
+    done
+} > "$out.tmp"
+mv "$out.tmp" "$out"
+cat "$out"
