@@ -3,7 +3,8 @@
  *  - 1 - e_n ~ v^{-1/5} (Schafer et al. 1996): log-log slope -0.2;
  *  - contact time 3.21 (m_eff/k)^{2/5} v^{-1/5} (Hertz, gamma = 0);
  *  - gamma = 0: kinetic energy returns to its initial value, momentum is
- *    conserved to round-off throughout. */
+ *    conserved to round-off throughout;
+ *  - e_n and t_c against the contact ODE solved by RK4 in this file. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -124,6 +125,60 @@ static void verlet_energy_error_is_second_order(void **state)
     assert_true(ratio > 3.0 && ratio < 6.0);
 }
 
+/* The two-grain dashpot contact solved on its own, with no engine code: the
+ * overlap xi obeys m_eff xi'' = -k xi^{3/2} - gamma xi' from xi = 0 at the
+ * speed v until it returns to 0 (the damping may pull at the end, as in the
+ * engine). Classical RK4 with t_c/40000 steps (its own error < 1e-10 here);
+ * the speed at the crossing by linear interpolation in the last step. */
+static void exact_dashpot_contact(double k, double gamma, double m_eff, double v, double *e_n, double *t_c)
+{
+    const double h = 3.21 * pow(m_eff / k, 0.4) * pow(v, -0.2) / 40000.0;
+    double x = 0.0, u = v, t = 0.0;
+#define ACCEL(xx, uu) ((-k * pow(fmax(xx, 0.0), 1.5) - gamma * (uu)) / m_eff)
+    for (;;) {
+        double a1 = ACCEL(x, u);
+        double a2 = ACCEL(x + 0.5 * h * u, u + 0.5 * h * a1);
+        double a3 = ACCEL(x + 0.5 * h * (u + 0.5 * h * a1), u + 0.5 * h * a2);
+        double a4 = ACCEL(x + h * (u + 0.5 * h * a2), u + h * a3);
+        double xn = x + h / 6.0 * (u + 2.0 * (u + 0.5 * h * a1) + 2.0 * (u + 0.5 * h * a2) + (u + h * a3));
+        double un = u + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+        if (xn < 0.0 && t > 0.0) {
+            double s = x / (x - xn);
+            *e_n = -(u + s * (un - u)) / v;
+            *t_c = t + s * h;
+            return;
+        }
+        x = xn, u = un, t += h;
+    }
+#undef ACCEL
+}
+
+/* The engine's e_n and t_c converge to the exact contact: at dt = 2e-9 s the
+ * dashpot's jump at the contact's start and end (0 to gamma v) is resolved to
+ * gamma dt / m_eff = 2e-4 of the speed each, so within 5e-4 (measured:
+ * 1.7e-4 and 3e-5 at 1 and 3 m/s). A 1 % error in gamma moves e_n by 1e-3. At
+ * the run's dt = 1e-7 s the same comparison gives -0.37 % at 1 m/s and
+ * +0.45 % at 3 m/s (docs/model.md). */
+static void restitution_against_the_exact_contact(void **state)
+{
+    (void)state;
+    idm_params p;
+    idm_params_default(&p);
+    p.integration.dt = 2e-9;
+    const double m_eff = 0.5 * idm_params_grain_mass(&p, 1e-3);
+    const double speeds[] = {1.0, 3.0};
+    for (int i = 0; i < 2; i++) {
+        double e_exact, t_exact;
+        exact_dashpot_contact(idm_params_k_ref(&p), p.contact.gamma, m_eff, speeds[i], &e_exact, &t_exact);
+        idm_collision c;
+        assert_int_equal(idm_collide(&p, speeds[i], 1e-3, 1e-3, &c), IDM_OK);
+        print_message("v = %g m/s: e_n %.6f (exact %.6f), t_c %.6g s (exact %.6g)\n", speeds[i], c.e_n, e_exact,
+                      c.t_c, t_exact);
+        assert_true(fabs(c.e_n / e_exact - 1.0) < 5e-4);
+        assert_true(fabs(c.t_c / t_exact - 1.0) < 5e-4);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -134,6 +189,7 @@ int main(void)
         cmocka_unit_test(hertz_contact_time),
         cmocka_unit_test(elastic_energy_and_momentum),
         cmocka_unit_test(verlet_energy_error_is_second_order),
+        cmocka_unit_test(restitution_against_the_exact_contact),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -21,8 +21,8 @@
 # DIR/results.csv and prints it.
 set -eu
 
-HERE=$(cd "$(dirname "$0")" && pwd)
-IMPACTDEM=${IMPACTDEM:-$HERE/../../build/impactdem}
+STUDY=kappa_origin
+. "$(cd "$(dirname "$0")/.." && pwd)/common.sh"
 WORK=${TMPDIR:-/tmp}/impactdem-kappa-origin
 BED=
 THREADS=1
@@ -35,33 +35,22 @@ while [ $# -gt 0 ]; do
         --threads) THREADS=$2; shift 2 ;;
         --impactdem) IMPACTDEM=$2; shift 2 ;;
         --kappa) KAPPA=$2; shift 2 ;;
-        *) echo "kappa_origin: unknown option '$1' (see the head of $0)" >&2; exit 2 ;;
+        *) echo "$STUDY: unknown option '$1' (see the head of $0)" >&2; exit 2 ;;
     esac
 done
-[ -x "$IMPACTDEM" ] || { echo "kappa_origin: no impactdem at '$IMPACTDEM' (build it, or pass --impactdem)" >&2; exit 1; }
+need_impactdem
 mkdir -p "$WORK"
-
-if [ -z "$BED" ]; then
-    BED=$WORK/bed-w160_h77_s1.h5
-    if [ ! -f "$BED" ]; then
-        echo "kappa_origin: preparing the bed (12,848 grains; about 10 min on one core)" >&2
-        "$IMPACTDEM" prepare --out "$BED" --width 0.16 --grains 12848 --seed 1 --threads "$THREADS" --quiet
-    fi
-fi
+[ -n "$BED" ] || BED=$(campaign_bed "$WORK" "$THREADS")
 
 D=0.02
 VI=0.8854            # v_i/V = 2 at d = 20 mm, rho = rho_g: V = sqrt(g d) = 0.4427 m/s
 E0=69e9              # the paper's E*
 G0=0.065             # the paper's gamma
 
-value() { # value KEY FILE: a number of summary.json
-    awk -v k="\"$1\":" '{ for (i = 1; i < NF; i++) if ($i == k) { v = $(i + 1); sub(/,$/, "", v); print v; exit } }' "$2"
-}
-
 run() { # run NAME K_FACTOR GAMMA_FACTOR DT VI
     dir=$WORK/$1
     [ -f "$dir/summary.json" ] && return 0
-    echo "kappa_origin: run $1" >&2
+    echo "$STUDY: run $1" >&2
     E=$(awk -v e="$E0" -v f="$2" 'BEGIN { printf "%.6g", e * f }')
     G=$(awk -v g="$G0" -v f="$3" 'BEGIN { printf "%.6g", g * f }')
     "$IMPACTDEM" impact --bed "$BED" --d $D --rho-ratio 1 --vi "$5" --out "$dir" --no-png --quiet \
