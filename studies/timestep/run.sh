@@ -1,0 +1,67 @@
+#!/bin/sh
+# Is the paper's time step converged for the impacts? (README.md here)
+#
+# The same impacts (d = 20 mm, rho = rho_g, v_i/V = 2 and 6, on the paper
+# campaign's bed w160_h77_s1) at dt = 0.2, 0.1 (the paper's) and 0.05 us,
+# and at dt = 0.1 us with v_i changed by +-1e-4, which measures the noise of
+# one packing (delta itself moves by ~1e-4 there, the rest is the chaos of
+# the grains). dt = 0.4 us is refused by impactdem (more than a fifth of the
+# contact time at 10 m/s).
+#
+# usage: studies/timestep/run.sh [--bed BED.h5] [--work DIR] [--threads T] [--impactdem PATH]
+# Resumable: finished runs are kept. Writes DIR/results.csv and prints it.
+set -eu
+
+STUDY=timestep
+. "$(cd "$(dirname "$0")/.." && pwd)/common.sh"
+WORK=${TMPDIR:-/tmp}/impactdem-timestep
+BED=
+THREADS=1
+
+while [ $# -gt 0 ]; do
+    case "$1" in
+        --bed) BED=$2; shift 2 ;;
+        --work) WORK=$2; shift 2 ;;
+        --threads) THREADS=$2; shift 2 ;;
+        --impactdem) IMPACTDEM=$2; shift 2 ;;
+        *) echo "$STUDY: unknown option '$1' (see the head of $0)" >&2; exit 2 ;;
+    esac
+done
+need_impactdem
+mkdir -p "$WORK"
+[ -n "$BED" ] || BED=$(campaign_bed "$WORK" "$THREADS")
+
+# name, v_i/V, dt, v_i (V = sqrt(g d) = 0.4427 m/s at d = 20 mm, rho = rho_g)
+RUNS="v2_dt0.2 2 2e-7 0.8854
+v2_dt0.1 2 1e-7 0.8854
+v2_dt0.05 2 5e-8 0.8854
+v2_vi_plus 2 1e-7 0.885489
+v2_vi_minus 2 1e-7 0.885311
+v6_dt0.2 6 2e-7 2.656
+v6_dt0.1 6 1e-7 2.656
+v6_dt0.05 6 5e-8 2.656
+v6_vi_plus 6 1e-7 2.656266
+v6_vi_minus 6 1e-7 2.655734"
+
+echo "$RUNS" | while read -r name vv dt vi; do
+    dir=$WORK/$name
+    [ -f "$dir/summary.json" ] && continue
+    echo "$STUDY: run $name" >&2
+    "$IMPACTDEM" impact --bed "$BED" --d 0.02 --rho-ratio 1 --vi "$vi" --out "$dir" --no-png --quiet \
+        --threads "$THREADS" --set integration.dt="$dt"
+done
+
+out=$WORK/results.csv
+{
+    echo "run,vi_over_V,dt,v_i,delta_over_d,ratio_to_dt0.1,t_s,t_s_ratio_to_dt0.1,steps"
+    echo "$RUNS" | while read -r name vv dt vi; do
+        s=$WORK/$name/summary.json
+        b=$WORK/v${vv}_dt0.1/summary.json
+        awk -v n="$name" -v vv="$vv" -v dt="$dt" -v vi="$vi" -v del="$(value delta "$s")" -v ts="$(value t_s "$s")" \
+            -v st="$(value steps "$s")" -v bd="$(value delta "$b")" -v bt="$(value t_s "$b")" 'BEGIN {
+            printf "%s,%s,%s,%s,%.4f,%.4f,%.5f,%.4f,%s\n", n, vv, dt, vi, del / 0.02, del / bd, ts, ts / bt, st
+        }'
+    done
+} > "$out.tmp"
+mv "$out.tmp" "$out"
+cat "$out"
