@@ -3,9 +3,9 @@
 #
 # The same impacts (d = 20 mm, rho = rho_g, v_i/V = 2 and 6, on the paper
 # campaign's bed w160_h77_s1) at dt = 0.2, 0.1 (the paper's) and 0.05 us,
-# and at dt = 0.1 us with v_i changed by +-1e-4, which measures the noise of
-# one packing (delta itself moves by ~1e-4 there, the rest is the chaos of
-# the grains). dt = 0.4 us is refused by impactdem (more than a fifth of the
+# and at dt = 0.1 us with v_i changed by a few 1e-4, which measures the
+# noise of one packing (delta itself moves by < 5e-4 there, the rest is the
+# chaos of the grains). dt = 0.4 us is refused by impactdem (more than a fifth of the
 # contact time at 10 m/s).
 #
 # usage: studies/timestep/run.sh [--bed BED.h5] [--work DIR] [--threads T] [--impactdem PATH]
@@ -31,14 +31,20 @@ need_impactdem
 mkdir -p "$WORK"
 [ -n "$BED" ] || BED=$(campaign_bed "$WORK" "$THREADS")
 
-# name, v_i/V, dt, v_i (V = sqrt(g d) = 0.4427 m/s at d = 20 mm, rho = rho_g)
-RUNS="v2_dt0.2 2 2e-7 0.8854
-v2_dt0.1 2 1e-7 0.8854
+# name, v_i/V, dt, v_i (V = sqrt(g d) = 0.4427 m/s at d = 20 mm, rho = rho_g).
+# The v_i runs at dt = 0.1 us are the noise of one packing: v_i x (1 +- 1e-4,
+# 3e-4, 1e-3) moves delta deterministically by at most ~5e-4 (delta ~ H^alpha).
+RUNS="v2_dt0.1 2 1e-7 0.8854
+v2_dt0.2 2 2e-7 0.8854
 v2_dt0.05 2 5e-8 0.8854
 v2_vi_plus 2 1e-7 0.885489
 v2_vi_minus 2 1e-7 0.885311
-v6_dt0.2 6 2e-7 2.656
 v6_dt0.1 6 1e-7 2.656
+v2_vi_plus3 2 1e-7 0.885666
+v2_vi_minus3 2 1e-7 0.885134
+v2_vi_plus10 2 1e-7 0.886285
+v2_vi_minus10 2 1e-7 0.884515
+v6_dt0.2 6 2e-7 2.656
 v6_dt0.05 6 5e-8 2.656
 v6_vi_plus 6 1e-7 2.656266
 v6_vi_minus 6 1e-7 2.655734"
@@ -65,3 +71,16 @@ out=$WORK/results.csv
 } > "$out.tmp"
 mv "$out.tmp" "$out"
 cat "$out"
+
+# Per v_i/V: the runs at dt = 0.1 us (mean and sd of delta/d: the noise of
+# one packing), and each other dt's delta/d in units of that sd.
+awk -F, 'NR > 1 { if ($3 == "1e-7") { n[$2]++; s[$2] += $5; ss[$2] += $5 * $5 } else other[$2] = other[$2] " " $3 ":" $5 }
+END {
+    for (v in n) {
+        m = s[v] / n[v]; sd = n[v] > 1 ? sqrt((ss[v] - n[v] * m * m) / (n[v] - 1)) : 0
+        printf "v_i/V = %s: dt = 1e-7 s, %d runs: delta/d = %.4f, sd %.4f (%.2f %%);", v, n[v], m, sd, 100 * sd / m
+        k = split(other[v], o, " ")
+        for (i = 1; i <= k; i++) { split(o[i], p, ":"); printf " dt = %s s: %.4f (%+.1f sd)", p[1], p[2], sd > 0 ? (p[2] - m) / sd : 0 }
+        printf "\n"
+    }
+}' "$out"
