@@ -1,6 +1,29 @@
-# Shared by the studies' run.sh scripts (sourced, POSIX sh): the program, the
-# campaign's d = 20 mm bed, and reading a summary.json.
+# Shared by the studies' run.sh scripts (sourced, POSIX sh, after STUDY and
+# WORK are set): the options they all take, the program, the campaign's
+# d = 20 mm bed, and reading a summary.json.
 IMPACTDEM=${IMPACTDEM:-$(cd "$(dirname "$0")/../.." && pwd)/build/impactdem}
+BED=
+THREADS=1
+
+# study_option OPTION VALUE: --bed, --work, --threads, --impactdem; fails for any other
+study_option() {
+    case "$1" in
+        --bed|--work|--threads|--impactdem) ;;
+        *) return 1 ;;
+    esac
+    [ $# -ge 2 ] || { echo "$STUDY: $1 needs a value" >&2; exit 2; }
+    case "$1" in
+        --bed) BED=$2 ;;
+        --work) WORK=$2 ;;
+        --threads) THREADS=$2 ;;
+        --impactdem) IMPACTDEM=$2 ;;
+    esac
+}
+
+unknown_option() {
+    echo "$STUDY: unknown option '$1' (see the head of $0)" >&2
+    exit 2
+}
 
 need_impactdem() {
     [ -x "$IMPACTDEM" ] || { echo "$STUDY: no impactdem at '$IMPACTDEM' (build it, or pass --impactdem)" >&2; exit 1; }
@@ -15,6 +38,14 @@ campaign_bed() {
         "$IMPACTDEM" prepare --out "$bed" --width 0.16 --grains 12848 --seed 1 --threads "$2" --quiet >&2
     fi
     echo "$bed"
+}
+
+# study_setup: after the options: the program checked, WORK made, the bed
+# prepared unless --bed gave one
+study_setup() {
+    need_impactdem
+    mkdir -p "$WORK"
+    [ -n "$BED" ] || BED=$(campaign_bed "$WORK" "$THREADS")
 }
 
 # value KEY FILE: the number after "KEY": in a summary.json (its first occurrence)

@@ -22,25 +22,18 @@
 set -eu
 
 STUDY=kappa_origin
-. "$(cd "$(dirname "$0")/.." && pwd)/common.sh"
 WORK=${TMPDIR:-/tmp}/impactdem-kappa-origin
-BED=
-THREADS=1
 KAPPA=0.160   # the paper campaign's fit on 59 runs (docs/reproduction/paper/REPORT.md)
+. "$(cd "$(dirname "$0")/.." && pwd)/common.sh"
 
 while [ $# -gt 0 ]; do
     case "$1" in
-        --bed) BED=$2; shift 2 ;;
-        --work) WORK=$2; shift 2 ;;
-        --threads) THREADS=$2; shift 2 ;;
-        --impactdem) IMPACTDEM=$2; shift 2 ;;
-        --kappa) KAPPA=$2; shift 2 ;;
-        *) echo "$STUDY: unknown option '$1' (see the head of $0)" >&2; exit 2 ;;
+        --kappa) [ $# -ge 2 ] || unknown_option "$1"; KAPPA=$2 ;;
+        *) study_option "$@" || unknown_option "$1" ;;
     esac
+    shift 2
 done
-need_impactdem
-mkdir -p "$WORK"
-[ -n "$BED" ] || BED=$(campaign_bed "$WORK" "$THREADS")
+study_setup
 
 D=0.02
 VI=0.8854            # v_i/V = 2 at d = 20 mm, rho = rho_g: V = sqrt(g d) = 0.4427 m/s

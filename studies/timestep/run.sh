@@ -13,23 +13,14 @@
 set -eu
 
 STUDY=timestep
-. "$(cd "$(dirname "$0")/.." && pwd)/common.sh"
 WORK=${TMPDIR:-/tmp}/impactdem-timestep
-BED=
-THREADS=1
+. "$(cd "$(dirname "$0")/.." && pwd)/common.sh"
 
 while [ $# -gt 0 ]; do
-    case "$1" in
-        --bed) BED=$2; shift 2 ;;
-        --work) WORK=$2; shift 2 ;;
-        --threads) THREADS=$2; shift 2 ;;
-        --impactdem) IMPACTDEM=$2; shift 2 ;;
-        *) echo "$STUDY: unknown option '$1' (see the head of $0)" >&2; exit 2 ;;
-    esac
+    study_option "$@" || unknown_option "$1"
+    shift 2
 done
-need_impactdem
-mkdir -p "$WORK"
-[ -n "$BED" ] || BED=$(campaign_bed "$WORK" "$THREADS")
+study_setup
 
 # name, v_i/V, dt, v_i (V = sqrt(g d) = 0.4427 m/s at d = 20 mm, rho = rho_g).
 # The v_i runs at dt = 0.1 us are the noise of one packing: v_i x (1 +- 1e-4,
@@ -47,7 +38,9 @@ v2_vi_minus10 2 1e-7 0.884515
 v6_dt0.2 6 2e-7 2.656
 v6_dt0.05 6 5e-8 2.656
 v6_vi_plus 6 1e-7 2.656266
-v6_vi_minus 6 1e-7 2.655734"
+v6_vi_minus 6 1e-7 2.655734
+v6_vi_plus3 6 1e-7 2.656797
+v6_vi_minus3 6 1e-7 2.655203"
 
 echo "$RUNS" | while read -r name vv dt vi; do
     dir=$WORK/$name
@@ -80,7 +73,11 @@ END {
         m = s[v] / n[v]; sd = n[v] > 1 ? sqrt((ss[v] - n[v] * m * m) / (n[v] - 1)) : 0
         printf "v_i/V = %s: dt = 1e-7 s, %d runs: delta/d = %.4f, sd %.4f (%.2f %%);", v, n[v], m, sd, 100 * sd / m
         k = split(other[v], o, " ")
-        for (i = 1; i <= k; i++) { split(o[i], p, ":"); printf " dt = %s s: %.4f (%+.1f sd)", p[1], p[2], sd > 0 ? (p[2] - m) / sd : 0 }
+        for (i = 1; i <= k; i++) {
+            split(o[i], p, ":")
+            z = sd > 0 ? (p[2] - m) / sd : 0
+            printf " dt = %s s: %.4f (%+.1f sd)", p[1], p[2], z
+        }
         printf "\n"
     }
 }' "$out"
