@@ -82,3 +82,34 @@ base=$(value delta "$WORK/base/summary.json")
 } > "$out.tmp"
 mv "$out.tmp" "$out"
 cat "$out"
+
+# The grain scale directly: d = 40 mm into grains of 2 mm, every grain-scale
+# quantity scaled with the grain (k follows from E* at d_g; gamma x 4 keeps
+# e_n(v); dt and the protocol's times and speeds x sqrt 2, kinetic energies
+# x 16). If delta/d depends on d/d_g it equals the d = 20 mm ensemble of
+# ../timestep (1.107); if on d alone, the campaign's d = 40 mm run (1.269).
+G2="--set material.grain_diameter=0.002 --set contact.gamma=0.26 --set integration.dt=2e-7
+    --set bed.rest_kinetic=1.6e-12 --set bed.rest_speed=0.00707 --set impact.stop_speed=0.00707
+    --set impact.stop_hold=0.02828 --set impact.series_interval=1.414e-5"
+bed2=$WORK/bed-w320_grains2mm_s1.h5
+if [ ! -f "$bed2" ]; then
+    echo "$STUDY: preparing the bed of 2 mm grains (12,848 grains; about 5 min on one core)" >&2
+    # shellcheck disable=SC2086 # G2 is a list of options
+    "$IMPACTDEM" prepare --out "$bed2" --width 0.32 --grains 12848 --seed 1 --threads "$THREADS" --quiet $G2 >&2
+fi
+out2=$WORK/grains2mm.csv
+echo "run,d,d_g,v_i,delta_over_d" > "$out2.tmp"
+for vi in 1.2522 1.253452; do   # v_i/V = 2 at d = 40 mm, and v_i x 1.001 (noise)
+    dir=$WORK/grains2mm_vi$vi
+    if [ ! -f "$dir/summary.json" ]; then
+        echo "$STUDY: run grains2mm_vi$vi" >&2
+        # shellcheck disable=SC2086
+        "$IMPACTDEM" impact --bed "$bed2" --d 0.04 --rho-ratio 1 --vi "$vi" --out "$dir" --no-png --quiet \
+            --threads "$THREADS" $G2
+    fi
+    awk -v n="grains2mm_vi$vi" -v vi="$vi" -v del="$(value delta "$dir/summary.json")" \
+        'BEGIN { printf "%s,0.04,0.002,%s,%.4f\n", n, vi, del / 0.04 }' >> "$out2.tmp"
+done
+mv "$out2.tmp" "$out2"
+cat "$out2"
+
