@@ -10,15 +10,16 @@
 # The same impact (d = 20 mm, rho = rho_g, v_i/V = 2, the paper campaign's
 # bed w160_h77_s1) is run with k x 0.1 and x 10 (gamma scaled by the factor
 # ^0.4 so that e_n(v) is unchanged; dt scaled with the contact time), with
-# gamma x 0.5 and x 2, and with v_i changed by +-1e-4 to measure the noise of
-# one packing (delta changes deterministically by ~1e-4 there). Each
-# reading predicts delta/d for each run (columns of results.csv).
+# gamma x 0.5 and x 2, and with v_i changed by +-1e-4 (the wider noise
+# ensemble is ../timestep's). Each reading predicts delta/d for each run
+# (columns of results.csv). Last, the grain scale directly: d = 40 mm into
+# 2 mm grains (grains2mm.csv).
 #
 # usage: studies/kappa_origin/run.sh [--bed BED.h5] [--work DIR] [--threads T]
 #            [--impactdem PATH] [--kappa K]
 # Without --bed the bed is prepared as the campaign did (160 mm, 12,848
 # grains, seed 1). Resumable: finished runs are kept. Writes
-# DIR/results.csv and prints it.
+# DIR/results.csv and DIR/grains2mm.csv and prints them.
 set -eu
 
 STUDY=kappa_origin

@@ -3,10 +3,10 @@
 #
 # The same impacts (d = 20 mm, rho = rho_g, v_i/V = 2 and 6, on the paper
 # campaign's bed w160_h77_s1) at dt = 0.2, 0.1 (the paper's) and 0.05 us,
-# and at dt = 0.1 us with v_i changed by a few 1e-4, which measures the
+# and at dt = 0.1 us with v_i changed by 1e-4 to 1e-3, which measures the
 # noise of one packing (delta itself moves by < 5e-4 there, the rest is the
-# chaos of the grains). dt = 0.4 us is refused by impactdem (more than a fifth of the
-# contact time at 10 m/s).
+# chaos of the grains). dt = 0.4 us is refused by impactdem (more than a
+# fifth of the contact time at 10 m/s).
 #
 # usage: studies/timestep/run.sh [--bed BED.h5] [--work DIR] [--threads T] [--impactdem PATH]
 # Resumable: finished runs are kept. Writes DIR/results.csv and prints it.
