@@ -130,17 +130,22 @@ static void verlet_energy_error_is_second_order(void **state)
  * speed v until it returns to 0 (the damping may pull at the end, as in the
  * engine). Classical RK4 with t_c/40000 steps (its own error < 1e-10 here);
  * the speed at the crossing by linear interpolation in the last step. */
+static double dashpot_accel(double k, double gamma, double m_eff, double xi, double rate)
+{
+    return (-k * pow(fmax(xi, 0.0), 1.5) - gamma * rate) / m_eff;
+}
+
 static void exact_dashpot_contact(double k, double gamma, double m_eff, double v, double *e_n, double *t_c)
 {
     const double h = 3.21 * pow(m_eff / k, 0.4) * pow(v, -0.2) / 40000.0;
     double x = 0.0, u = v, t = 0.0;
-#define ACCEL(xx, uu) ((-k * pow(fmax(xx, 0.0), 1.5) - gamma * (uu)) / m_eff)
     for (;;) {
-        double a1 = ACCEL(x, u);
-        double a2 = ACCEL(x + 0.5 * h * u, u + 0.5 * h * a1);
-        double a3 = ACCEL(x + 0.5 * h * (u + 0.5 * h * a1), u + 0.5 * h * a2);
-        double a4 = ACCEL(x + h * (u + 0.5 * h * a2), u + h * a3);
-        double xn = x + h / 6.0 * (u + 2.0 * (u + 0.5 * h * a1) + 2.0 * (u + 0.5 * h * a2) + (u + h * a3));
+        /* classical RK4 on (xi, xi'): stages k_i = (u_i, a_i) */
+        double u1 = u, a1 = dashpot_accel(k, gamma, m_eff, x, u1);
+        double u2 = u + 0.5 * h * a1, a2 = dashpot_accel(k, gamma, m_eff, x + 0.5 * h * u1, u2);
+        double u3 = u + 0.5 * h * a2, a3 = dashpot_accel(k, gamma, m_eff, x + 0.5 * h * u2, u3);
+        double u4 = u + h * a3, a4 = dashpot_accel(k, gamma, m_eff, x + h * u3, u4);
+        double xn = x + h / 6.0 * (u1 + 2.0 * u2 + 2.0 * u3 + u4);
         double un = u + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
         if (xn < 0.0 && t > 0.0) {
             double s = x / (x - xn);
@@ -150,7 +155,6 @@ static void exact_dashpot_contact(double k, double gamma, double m_eff, double v
         }
         x = xn, u = un, t += h;
     }
-#undef ACCEL
 }
 
 /* The engine's e_n and t_c converge to the exact contact: at dt = 2e-9 s the
