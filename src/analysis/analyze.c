@@ -322,26 +322,19 @@ static void idm__t99_plateau(const idm_analysis *a, int N, const bool *skip, dou
     idm__est_set(out, mean, sem, m);
 }
 
-/* Medians of lag[i] (NaN: left out) over the runs that have a t_99, at or
- * below the plateau onset and above it; scratch holds N doubles. */
-static void idm__lag_medians(const idm_analysis *a, int N, const double *lag, double *scratch, double *low, int *n_low,
-                             double *high, int *n_high)
+/* Median of lag[i] (NaN: left out) over the runs that have a t_99 and lie
+ * above the plateau onset (above) or at or below it; scratch holds N
+ * doubles, n (if not NULL) gets the count. */
+static double idm__lag_median(const idm_analysis *a, int N, const double *lag, bool above, double *scratch, int *n)
 {
-    int nl = 0, nh = 0;
+    int m = 0;
     for (int i = 0; i < N; i++)
-        if (isfinite(a->t_99_over_tau_z[i]) && isfinite(lag[i]) && !(a->v_i_over_V[i] > a->options.plateau_onset))
-            scratch[nl++] = lag[i];
-    qsort(scratch, (size_t)nl, sizeof *scratch, idm__cmp_double);
-    *low = idm__median_sorted(scratch, nl);
-    for (int i = 0; i < N; i++)
-        if (isfinite(a->t_99_over_tau_z[i]) && isfinite(lag[i]) && a->v_i_over_V[i] > a->options.plateau_onset)
-            scratch[nh++] = lag[i];
-    qsort(scratch, (size_t)nh, sizeof *scratch, idm__cmp_double);
-    *high = idm__median_sorted(scratch, nh);
-    if (n_low)
-        *n_low = nl;
-    if (n_high)
-        *n_high = nh;
+        if (isfinite(a->t_99_over_tau_z[i]) && isfinite(lag[i]) && (a->v_i_over_V[i] > a->options.plateau_onset) == above)
+            scratch[m++] = lag[i];
+    qsort(scratch, (size_t)m, sizeof *scratch, idm__cmp_double);
+    if (n)
+        *n = m;
+    return idm__median_sorted(scratch, m);
 }
 
 static idm_status idm__settling(const idm_run_set *set, idm_analysis *a)
@@ -355,8 +348,8 @@ static idm_status idm__settling(const idm_run_set *set, idm_analysis *a)
         a->settle_runs += isfinite(a->t_99_over_tau_z[i]);
         lag[i] = a->t_s_over_tau_z[i] - a->t_99_over_tau_z[i];
     }
-    idm__lag_medians(a, N, lag, lag + N, &a->settle_lag_low, &a->settle_lag_n_low, &a->settle_lag_high,
-                     &a->settle_lag_n_high);
+    a->settle_lag_low = idm__lag_median(a, N, lag, false, lag + N, &a->settle_lag_n_low);
+    a->settle_lag_high = idm__lag_median(a, N, lag, true, lag + N, &a->settle_lag_n_high);
     idm__t99_plateau(a, N, NULL, lag + N, &a->t99_plateau);
     free(lag);
     return IDM_OK;
@@ -377,7 +370,8 @@ static idm_status idm__model_lag(const idm_run_set *set, idm_analysis *a)
         return idm_fail(IDM_ERR_MEMORY, "analyze: no memory");
     for (int i = 0; i < N; i++)
         lag[i] = (c->t_s[i] - c->t_99[i]) / idm__tau_z(&set->runs[i]);
-    idm__lag_medians(a, N, lag, lag + N, &a->model_lag_low, NULL, &a->model_lag_high, NULL);
+    a->model_lag_low = idm__lag_median(a, N, lag, false, lag + N, NULL);
+    a->model_lag_high = idm__lag_median(a, N, lag, true, lag + N, NULL);
     free(lag);
     return IDM_OK;
 }
@@ -791,6 +785,12 @@ static bool idm__depth_residuals(const idm_run_set *set, const int *use, int m, 
  * ever more steps, and no campaign of this model comes near it. */
 #define IDM__DEPTH_FIT_BOUND 1e3
 
+/* (ln a_z, ln a_v) on the edge of the box |ln| <= bound. */
+static bool idm__at_edge(double la, double lb, double bound)
+{
+    return fabs(la) >= bound * (1 - 1e-9) || fabs(lb) >= bound * (1 - 1e-9);
+}
+
 /* Least squares on ln delta over (ln a_z, ln a_v), from (a_z0, a_v0):
  * Gauss-Newton, the Jacobian by central differences (the solutions are
  * accurate to ~1e-10), steps halved until the sum of squares falls; the
@@ -816,7 +816,6 @@ static idm_status idm__depth_fit(const idm_run_set *set, idm_analysis *a, double
         }
     a->depth_fit_rms = NAN;
     const double bound = log(IDM__DEPTH_FIT_BOUND);
-#define IDM__AT_EDGE(la, lb) (fabs(la) >= bound * (1 - 1e-9) || fabs(lb) >= bound * (1 - 1e-9))
     double la = log(a_z0), lb = log(a_v0), rss = 0;
     const char *why = NULL;
     idm_fit f;
@@ -853,17 +852,16 @@ static idm_status idm__depth_fit(const idm_run_set *set, idm_analysis *a, double
             }
             if (lambda <= 1e-3)
                 break; /* no descent left along Gauss-Newton's direction: at the minimum */
-            const bool converged = IDM__AT_EDGE(la, lb) || rss - rss_new <= 1e-12 * rss ||
+            const bool converged = idm__at_edge(la, lb, bound) || rss - rss_new <= 1e-12 * rss ||
                                    (fabs(lambda * f.coef[0]) < 1e-10 && fabs(lambda * f.coef[1]) < 1e-10);
-            if (!idm__depth_residuals(set, use, m, la, lb, r, &rss))
-                why = "eq. (4.2) could not be solved at the fit";
+            memcpy(r, rt, (size_t)m * sizeof *r); /* the accepted step's residuals */
+            rss = rss_new;
             if (converged)
                 break;
         }
     }
-    if (!why && IDM__AT_EDGE(la, lb))
+    if (!why && idm__at_edge(la, lb, bound))
         why = "the fit runs to the edge of its box (a_z or a_v at 1e-3 or 1e3): eq. (4.2) does not describe these depths";
-#undef IDM__AT_EDGE
     /* the standard errors: s^2 (J^T J)^-1 with J at the fit */
     double s00 = 0, s01 = 0, s11 = 0;
     for (int k = 0; k < m && !why; k++) {

@@ -433,7 +433,7 @@ static double median_of(double *x, int n)
 /* The rise at the end per density ratio: the paper saw "a few percent";
  * whether a projectile lighter than the bed it displaces floats back is
  * what this table shows. */
-static void put_rise_by_density(FILE *f, const idm_run_set *set)
+static void put_rise_by_density(FILE *f, const idm_run_set *set, const idm_analysis *a)
 {
     double R[32];
     int nR = 0;
@@ -467,7 +467,7 @@ static void put_rise_by_density(FILE *f, const idm_run_set *set)
             rising += x >= IDM_ANALYSIS_RISE_THRESHOLD;
             if (x > big) {
                 big = x;
-                big_u = r->v_i / sqrt(r->rho_ratio * r->gravity * r->d);
+                big_u = a->v_i_over_V[i];
             }
         }
         if (n == 0)
@@ -805,7 +805,7 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
                "error is shown); the rise row when more than half of the runs rise and the median rise is 1-10 %% of delta. The c of fig. 5c is fitted here over every (d, rho/rho_g) group with a d_1, the "
                "paper's over d = 20 d_g; d_1 is the mean over the depths 1, 1.5 and 2 d (docs/analysis.md).\n\n");
 
-    put_rise_by_density(f, ms);
+    put_rise_by_density(f, ms, ma);
     put_settling(f, ma);
     put_depth_fit(f, ma);
 
