@@ -1,5 +1,6 @@
 /* Reproducibility: two runs are bitwise equal, and so are runs on 1 and 2
- * threads (each grain sums its own contacts in a fixed order). */
+ * threads (each grain sums its own contacts in a fixed order), whatever
+ * the partition of the grains between the threads. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -8,6 +9,7 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "core/neighbour.h"
 #include "impactdem/world.h"
 #include "util/rng.h"
 
@@ -17,7 +19,8 @@ typedef struct state {
     double px, py, pvy;
 } state;
 
-static state run(int threads)
+/* skew: the first thread's share of the pass, or 0 for the default */
+static state run_skewed(int threads, double skew)
 {
     idm_params p;
     idm_params_default(&p);
@@ -27,6 +30,8 @@ static state run(int threads)
     idm_rng_seed(&rng, 3);
     idm_world *w;
     assert_int_equal(idm_world_create(&w, &p, width, 40 * dg, 64 * 25), IDM_OK);
+    if (skew > 0) /* kept at each rebuild; the balance may move it after */
+        idm__balance_set_shares(w, (double[2]){skew, 1 - skew});
     int n = 0;
     for (int row = 0; row < 25; row++)
         for (int col = 0; col < 64; col++) {
@@ -50,6 +55,11 @@ static state run(int threads)
     }
     idm_world_destroy(w);
     return s;
+}
+
+static state run(int threads)
+{
+    return run_skewed(threads, 0);
 }
 
 static void release(state *s)
@@ -91,11 +101,30 @@ static void one_and_two_threads_agree(void **st)
     release(&b);
 }
 
+/* The partition (which the balance moves by the threads' speeds) only
+ * says who computes a grain: far from even, the bits are the same. */
+static void any_partition_agrees(void **st)
+{
+    (void)st;
+    state a = run(1);
+    for (int k = 0; k < 2; k++) {
+        state b = run_skewed(2, k == 0 ? 0.9 : 0.1);
+        assert_memory_equal(a.x, b.x, (size_t)a.n * 8);
+        assert_memory_equal(a.y, b.y, (size_t)a.n * 8);
+        assert_memory_equal(a.vx, b.vx, (size_t)a.n * 8);
+        assert_memory_equal(a.vy, b.vy, (size_t)a.n * 8);
+        assert_memory_equal(&a.py, &b.py, 8);
+        release(&b);
+    }
+    release(&a);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(same_threads_bitwise),
         cmocka_unit_test(one_and_two_threads_agree),
+        cmocka_unit_test(any_partition_agrees),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

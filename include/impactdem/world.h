@@ -122,6 +122,10 @@ size_t idm_world_memory_bytes(const idm_world *w);
  * same bits by estimates and FMAs, AVX-512 builds), or "auto" while the first
  * steps time both (environment variable IDM_ROOTS = auto|hardware|fma). */
 const char *idm_world_root_kernel(const idm_world *w);
+/* The fraction of the force pass's work each thread holds now (the
+ * partition follows the threads' measured speeds); writes up to max of
+ * them and returns the thread count. */
+int idm_world_thread_shares(const idm_world *w, double *share, int max);
 
 /* Checkpoint support. The reference positions of the last neighbour build
  * (grains in array order, and the projectile's) ... */

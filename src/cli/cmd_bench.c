@@ -210,6 +210,9 @@ int cmd_bench(int argc, char **argv)
         cJSON_AddNumberToObject(j, "threads", threads);
         cJSON_AddStringToObject(j, "mode", mode);
         cJSON_AddStringToObject(j, "roots", idm_world_root_kernel(w));
+        double shares[64];
+        const int nshares = idm_world_thread_shares(w, shares, 64);
+        cJSON_AddItemToObject(j, "thread_shares", cJSON_CreateDoubleArray(shares, nshares < 64 ? nshares : 64));
         cJSON_AddNumberToObject(j, "force_fraction", tm.force / wall_total);
         cJSON_AddNumberToObject(j, "neighbour_fraction", tm.neighbour / wall_total);
         cJSON_AddNumberToObject(j, "integrate_fraction", tm.integrate / wall_total);
@@ -238,6 +241,14 @@ int cmd_bench(int argc, char **argv)
                choice && *choice && strcmp(choice, "auto") != 0 ? "set by IDM_ROOTS"
                                                                : "auto: the faster in the first steps; "
                                                                  "IDM_ROOTS=hardware|fma to choose");
+        double shares[64];
+        const int nshares = idm_world_thread_shares(w, shares, 64);
+        if (nshares > 1) {
+            printf("  partition: the threads hold");
+            for (int t = 0; t < nshares && t < 64; t++)
+                printf(" %.3f", shares[t]);
+            printf(" of the work (by their measured speeds)\n");
+        }
     }
     printf("PERF mode=%s grains=%d steps=%ld threads=%d ns_per_particle_step=%.3f min=%.3f max=%.3f roots=%s\n", mode,
            w->n, steps, threads, median, lo, hi, idm_world_root_kernel(w));

@@ -615,7 +615,8 @@ static void thread_slices(idm_world *w, int t, const bool clamp, const bool fuse
 }
 
 /* The grain pass over every thread's slices; the largest overlap goes to
- * w->max_overlap. */
+ * w->max_overlap. Each thread's time in its range feeds the balance of
+ * the partition (neighbour.h). */
 static void grain_pass(idm_world *w, const bool fused)
 {
     idm__neighbour *nb = w->nb;
@@ -638,9 +639,13 @@ static void grain_pass(idm_world *w, const bool fused)
 #endif
             /* ranges are fixed by the partition; a smaller team than asked
              * for only runs them in a different order */
-            for (int t = first; t < T; t += stride)
+            for (int t = first; t < T; t += stride) {
+                const double start = idm_clock_seconds();
                 thread_slices(w, t, clamp, fused, soft);
+                nb->busy[t] += idm_clock_seconds() - start;
+            }
         }
+        idm__balance_window(w);
     }
     if (trial) {
         const double spent = idm_clock_seconds() - t0;

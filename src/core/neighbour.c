@@ -85,9 +85,15 @@ idm_status idm__neighbour_init(idm_world *w)
     nb->thread_nonfinite = calloc((size_t)nb->nthreads, sizeof *nb->thread_nonfinite);
     nb->slice_row = malloc((cap / IDM__LANES + 2) * sizeof *nb->slice_row);
     nb->tslice = calloc((size_t)nb->nthreads + 1, sizeof *nb->tslice);
+    nb->share = malloc((size_t)nb->nthreads * sizeof *nb->share);
+    nb->busy = calloc((size_t)nb->nthreads, sizeof *nb->busy);
+    nb->balance_work = calloc((size_t)nb->nthreads, sizeof *nb->balance_work);
+    for (int t = 0; nb->share && t < nb->nthreads; t++)
+        nb->share[t] = 1.0 / nb->nthreads;
     nb->thread_max_overlap = calloc((size_t)nb->nthreads, sizeof *nb->thread_max_overlap);
     if (!nb->x_ref || !nb->y_ref ||
         !nb->packed || !nb->packed_next || !nb->proj_slice || !nb->wall_slice || !nb->slice_row || !nb->tslice ||
+        !nb->share || !nb->busy || !nb->balance_work ||
         !nb->thread_max_overlap || !nb->thread_max_disp2 || !nb->thread_nonfinite)
         return idm_fail(IDM_ERR_MEMORY, "out of memory allocating the neighbour search for %d grains", w->capacity);
     return IDM_OK;
@@ -113,6 +119,9 @@ void idm__neighbour_free(idm_world *w)
     free(nb->thread_nonfinite);
     free(nb->slice_row);
     free(nb->tslice);
+    free(nb->share);
+    free(nb->busy);
+    free(nb->balance_work);
     free(nb->ell_j);
     free(nb->ell_k);
     free(nb->ell_rs);
@@ -227,6 +236,116 @@ static idm_status build_projectile_list(idm_world *w, double k_ref, double r_ref
     return IDM_OK;
 }
 
+/* Threads own contiguous slices, thread t the fraction share[t] of the
+ * work counted as rows x lanes + grains; a new partition starts a new
+ * balance window. */
+static void partition(idm__neighbour *nb, uint32_t rows, uint32_t n)
+{
+    const int T = nb->nthreads;
+    const uint32_t ns = nb->nslices;
+    const double total = (double)rows * IDM__LANES + n;
+    double before = 0.0;
+    uint32_t s = 0;
+    nb->tslice[0] = 0;
+    for (int t = 1; t < T; t++) {
+        before += nb->share[t - 1];
+        const double target = total * before;
+        while (s < ns && (double)nb->slice_row[s] * IDM__LANES + (double)s * IDM__LANES < target)
+            s++;
+        nb->tslice[t] = s;
+    }
+    nb->tslice[T] = ns;
+    for (int t = 0; t < T; t++)
+        nb->busy[t] = 0.0;
+    nb->balance_passes = 0;
+}
+
+bool idm__balance_shares(int T, const double *work, const double *busy, double *share)
+{
+    if (T < 2 || T > IDM__BALANCE_MAX_THREADS)
+        return false;
+    double rate_sum = 0.0;
+    for (int t = 0; t < T; t++) {
+        if (!(busy[t] > 0.0) || !(work[t] > 0.0))
+            return false; /* a thread without a measurement: keep the shares */
+        rate_sum += work[t] / busy[t];
+    }
+    /* halfway to the shares at which the threads would have finished together */
+    double next[IDM__BALANCE_MAX_THREADS];
+    bool floored[IDM__BALANCE_MAX_THREADS];
+    for (int t = 0; t < T; t++) {
+        next[t] = 0.5 * (share[t] + work[t] / busy[t] / rate_sum);
+        floored[t] = false;
+    }
+    /* the floor, taken from the others in proportion (again while that
+     * takes another under it) */
+    const double floor_share = IDM__BALANCE_FLOOR / T;
+    for (bool again = true; again;) {
+        again = false;
+        double held = 0.0, rest = 0.0;
+        for (int t = 0; t < T; t++) {
+            if (!floored[t] && next[t] < floor_share) {
+                floored[t] = again = true;
+                next[t] = floor_share;
+            }
+            if (floored[t])
+                held += floor_share;
+            else
+                rest += next[t];
+        }
+        for (int t = 0; t < T; t++)
+            if (!floored[t])
+                next[t] *= (1.0 - held) / rest;
+    }
+    double moved = 0.0;
+    for (int t = 0; t < T; t++)
+        moved = fabs(next[t] - share[t]) > moved ? fabs(next[t] - share[t]) : moved;
+    if (!(moved > IDM__BALANCE_TOLERANCE))
+        return false;
+    for (int t = 0; t < T; t++)
+        share[t] = next[t];
+    return true;
+}
+
+static double range_work(const idm__neighbour *nb, int t, uint32_t n)
+{
+    const uint32_t s0 = nb->tslice[t], s1 = nb->tslice[t + 1];
+    const uint32_t g1 = s1 * IDM__LANES < n ? s1 * IDM__LANES : n;
+    const uint32_t g0 = s0 * IDM__LANES < g1 ? s0 * IDM__LANES : g1;
+    return (double)(nb->slice_row[s1] - nb->slice_row[s0]) * IDM__LANES + (double)(g1 - g0);
+}
+
+void idm__balance_window(idm_world *w)
+{
+    idm__neighbour *nb = w->nb;
+    const int T = nb->nthreads;
+    if (T < 2 || ++nb->balance_passes < IDM__BALANCE_PASSES)
+        return;
+    double *work = nb->balance_work;
+    for (int t = 0; t < T; t++)
+        work[t] = range_work(nb, t, (uint32_t)w->n);
+    if (idm__balance_shares(T, work, nb->busy, nb->share))
+        partition(nb, nb->slice_row[nb->nslices], (uint32_t)w->n);
+    else {
+        for (int t = 0; t < T; t++)
+            nb->busy[t] = 0.0;
+        nb->balance_passes = 0;
+    }
+}
+
+void idm__balance_set_shares(idm_world *w, const double *share)
+{
+    idm__neighbour *nb = w->nb;
+    double sum = 0.0;
+    for (int t = 0; t < nb->nthreads; t++)
+        sum += share[t];
+    for (int t = 0; t < nb->nthreads; t++)
+        nb->share[t] = share[t] / sum;
+    if (nb->valid)
+        partition(nb, nb->slice_row[nb->nslices], (uint32_t)w->n);
+}
+
+
 /* The full list in sliced ELL layout, from the half list. A grain's
  * neighbours are listed in a fixed order (earlier grains ascending, then its
  * own half list), so the force sum on each grain is the same for any thread
@@ -304,18 +423,7 @@ static idm_status build_full_list(idm_world *w, double k_ref, double r_ref, idm_
             near |= w->x[i] - r[i] < margin || w->x[i] + r[i] > right || w->y[i] - r[i] < margin;
         nb->wall_slice[s] = near;
     }
-    /* threads own contiguous slices, balanced on rows + grains */
-    const int T = nb->nthreads;
-    const uint64_t total = (uint64_t)rows * IDM__LANES + n;
-    uint32_t s = 0;
-    nb->tslice[0] = 0;
-    for (int t = 1; t < T; t++) {
-        uint64_t target = total * (uint64_t)t / (uint64_t)T;
-        while (s < ns && (uint64_t)nb->slice_row[s] * IDM__LANES + (uint64_t)s * IDM__LANES < target)
-            s++;
-        nb->tslice[t] = s;
-    }
-    nb->tslice[T] = ns;
+    partition(nb, (uint32_t)rows, n);
     return IDM_OK;
 }
 

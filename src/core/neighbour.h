@@ -64,6 +64,15 @@ struct idm__neighbour {
                             * one before the next (a grain moves less than
                             * half a skin), so the only ones tested         */
     uint32_t *tslice;      /* nthreads + 1: slice range of each thread        */
+    /* Load balance: thread t's range holds the fraction share[t] of the
+     * work (rows x lanes + grains). The shares follow the threads' measured
+     * speeds over windows of IDM__BALANCE_PASSES passes, so that a core
+     * running slower (a busy hyperthread sibling, a VM's noisy neighbour,
+     * an efficiency core) gets less; the bits do not depend on them. */
+    double *share;         /* nthreads, summing to 1                          */
+    double *busy;          /* nthreads: seconds spent in the window           */
+    double *balance_work;  /* nthreads: scratch, the work of each range       */
+    int balance_passes;    /* passes in the window so far                     */
 
     /* Projectile's own list: grains within R + r_j + skin of its centre. */
     uint32_t *proj_j;
@@ -82,6 +91,26 @@ struct idm__neighbour {
     double *thread_max_disp2; /* fused step: largest squared displacement   */
     long *thread_nonfinite;   /* fused step: non-finite new positions       */
 };
+
+enum { IDM__BALANCE_PASSES = 64, IDM__BALANCE_MAX_THREADS = 256 };
+/* A window moves the shares only by more than this (timing noise) */
+#define IDM__BALANCE_TOLERANCE 0.01
+/* No thread's share falls below this fraction of 1/T, so each keeps work
+ * whose speed can be measured */
+#define IDM__BALANCE_FLOOR 0.1
+
+/* New shares from one window: thread t did work[t] in busy[t] seconds with
+ * share[t] (2 to IDM__BALANCE_MAX_THREADS threads; more are not balanced). Moves each share halfway to the one that would have made the
+ * threads finish together (a damped step: one noisy window cannot swing
+ * the partition) and returns true if any moved by more than
+ * IDM__BALANCE_TOLERANCE; otherwise leaves share[] as it is. */
+bool idm__balance_shares(int T, const double *work, const double *busy, double *share);
+/* Sets the shares (normalised) and re-partitions: a test's handle on the
+ * partition, which the bits must not depend on. */
+void idm__balance_set_shares(idm_world *w, const double *share);
+/* Ends a pass of the balance window: every IDM__BALANCE_PASSES passes,
+ * new shares from the threads' busy times and a new partition. */
+void idm__balance_window(idm_world *w);
 
 enum { IDM__ROOTS_AUTO = 0, IDM__ROOTS_HARDWARE = 1, IDM__ROOTS_SOFT = 2, IDM__ROOT_TRIALS = 16 };
 

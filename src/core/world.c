@@ -487,6 +487,13 @@ const char *idm_world_root_kernel(const idm_world *w)
     return idm__roots_name(w->nb);
 }
 
+int idm_world_thread_shares(const idm_world *w, double *share, int max)
+{
+    for (int t = 0; t < w->nb->nthreads && t < max; t++)
+        share[t] = w->nb->share[t];
+    return w->nb->nthreads;
+}
+
 size_t idm_world_memory_bytes(const idm_world *w)
 {
     return (size_t)w->capacity * (8 * sizeof(double) + sizeof(uint32_t)) + idm__neighbour_bytes(w) + sizeof *w;
