@@ -70,16 +70,22 @@ static void release(state *s)
     free(s->vy);
 }
 
+static void assert_same(const state *a, const state *b)
+{
+    assert_int_equal(a->n, b->n);
+    assert_memory_equal(a->x, b->x, (size_t)a->n * 8);
+    assert_memory_equal(a->y, b->y, (size_t)a->n * 8);
+    assert_memory_equal(a->vx, b->vx, (size_t)a->n * 8);
+    assert_memory_equal(a->vy, b->vy, (size_t)a->n * 8);
+    assert_memory_equal(&a->py, &b->py, 8);
+}
+
 static void same_threads_bitwise(void **st)
 {
     (void)st;
     for (int t = 1; t <= 2; t++) {
         state a = run(t), b = run(t);
-        assert_memory_equal(a.x, b.x, (size_t)a.n * 8);
-        assert_memory_equal(a.y, b.y, (size_t)a.n * 8);
-        assert_memory_equal(a.vx, b.vx, (size_t)a.n * 8);
-        assert_memory_equal(a.vy, b.vy, (size_t)a.n * 8);
-        assert_memory_equal(&a.py, &b.py, 8);
+        assert_same(&a, &b);
         release(&a);
         release(&b);
     }
@@ -91,12 +97,7 @@ static void one_and_two_threads_agree(void **st)
 {
     (void)st;
     state a = run(1), b = run(2);
-    assert_int_equal(a.n, b.n);
-    assert_memory_equal(a.x, b.x, (size_t)a.n * 8);
-    assert_memory_equal(a.y, b.y, (size_t)a.n * 8);
-    assert_memory_equal(a.vx, b.vx, (size_t)a.n * 8);
-    assert_memory_equal(a.vy, b.vy, (size_t)a.n * 8);
-    assert_memory_equal(&a.py, &b.py, 8);
+    assert_same(&a, &b);
     release(&a);
     release(&b);
 }
@@ -109,11 +110,7 @@ static void any_partition_agrees(void **st)
     state a = run(1);
     for (int k = 0; k < 2; k++) {
         state b = run_skewed(2, k == 0 ? 0.9 : 0.1);
-        assert_memory_equal(a.x, b.x, (size_t)a.n * 8);
-        assert_memory_equal(a.y, b.y, (size_t)a.n * 8);
-        assert_memory_equal(a.vx, b.vx, (size_t)a.n * 8);
-        assert_memory_equal(a.vy, b.vy, (size_t)a.n * 8);
-        assert_memory_equal(&a.py, &b.py, 8);
+        assert_same(&a, &b);
         release(&b);
     }
     release(&a);
