@@ -16,6 +16,7 @@ for key in ns_per_particle_step grains steps threads; do
     expect "json has $key" "grep -q '\"$key\"' <<<'$json'"
 done
 expect "grains = 200" "grep -q '\"grains\":[[:space:]]*200[,}]' <<<'$json'"
+expect "--json: stdout is the JSON document alone" "[ \"\$(head -n1 <<<'$json')\" = '{' ] && [ \"\$(tail -n1 <<<'$json')\" = '}' ]"
 perf=$("$bin" bench --grains 200 --steps 20 --repeat 1 --threads 1 --cache "$tmp" --tile 3 --impact --quiet) || { echo "FAIL: tiled impact bench exited $?"; exit 1; }
 expect "PERF line, 3 tiles = 600 grains, impact mode" "grep -q '^PERF mode=impact grains=600 steps=20 threads=1 ns_per_particle_step=[0-9.]*' <<<'$perf'"
 "$bin" bench --grains 200 --tile 0 --cache "$tmp" >/dev/null 2>&1

@@ -25,7 +25,10 @@ static const char *HELP =
     "neighbours and contacts per grain and memory per grain. --impact adds a\n"
     "projectile of 30 d_g (rho = rho_g) entering the bed at 2 m/s. It also names the\n"
     "square roots the pass took: IDM_ROOTS=auto|hardware|fma in the environment\n"
-    "(auto, the default, times both in the first steps; the results are the same bits).\n"
+    "(auto, the default, times both in the first steps; the results are the same bits),\n"
+    "and on several threads the share of the work each holds (the partition follows\n"
+    "their measured speeds). Ends with a PERF line for grepping (on stderr with --json,\n"
+    "so that stdout is the JSON document alone).\n"
     "  --grains N     bed size (default 30000; bed width = 2 x height)\n"
     "  --steps S      steps per repetition (default 2000)\n"
     "  --repeat K     repetitions; the median is reported (default 3)\n"
@@ -199,6 +202,8 @@ int cmd_bench(int argc, char **argv)
     double other = wall_total - tm.force - tm.neighbour - tm.integrate;
     const char *mode = impact ? "impact" : "rest";
     int threads = w->threads;
+    double shares[64];
+    const int nshares = idm_world_thread_shares(w, shares, 64);
     if (c.json) {
         cJSON *j = cJSON_CreateObject();
         cJSON_AddNumberToObject(j, "ns_per_particle_step", median);
@@ -210,8 +215,6 @@ int cmd_bench(int argc, char **argv)
         cJSON_AddNumberToObject(j, "threads", threads);
         cJSON_AddStringToObject(j, "mode", mode);
         cJSON_AddStringToObject(j, "roots", idm_world_root_kernel(w));
-        double shares[64];
-        const int nshares = idm_world_thread_shares(w, shares, 64);
         cJSON_AddItemToObject(j, "thread_shares", cJSON_CreateDoubleArray(shares, nshares < 64 ? nshares : 64));
         cJSON_AddNumberToObject(j, "force_fraction", tm.force / wall_total);
         cJSON_AddNumberToObject(j, "neighbour_fraction", tm.neighbour / wall_total);
@@ -241,8 +244,6 @@ int cmd_bench(int argc, char **argv)
                choice && *choice && strcmp(choice, "auto") != 0 ? "set by IDM_ROOTS"
                                                                : "auto: the faster in the first steps; "
                                                                  "IDM_ROOTS=hardware|fma to choose");
-        double shares[64];
-        const int nshares = idm_world_thread_shares(w, shares, 64);
         if (nshares > 1) {
             printf("  partition: the threads hold");
             for (int t = 0; t < nshares && t < 64; t++)
@@ -250,8 +251,10 @@ int cmd_bench(int argc, char **argv)
             printf(" of the work (by their measured speeds)\n");
         }
     }
-    printf("PERF mode=%s grains=%d steps=%ld threads=%d ns_per_particle_step=%.3f min=%.3f max=%.3f roots=%s\n", mode,
-           w->n, steps, threads, median, lo, hi, idm_world_root_kernel(w));
+    /* with --json, stdout stays one JSON document: the PERF line goes to stderr */
+    fprintf(c.json ? stderr : stdout,
+            "PERF mode=%s grains=%d steps=%ld threads=%d ns_per_particle_step=%.3f min=%.3f max=%.3f roots=%s\n", mode,
+            w->n, steps, threads, median, lo, hi, idm_world_root_kernel(w));
     idm_world_destroy(w);
     idm_bed_free(&bed);
     free(ns);

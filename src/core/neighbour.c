@@ -236,14 +236,21 @@ static idm_status build_projectile_list(idm_world *w, double k_ref, double r_ref
     return IDM_OK;
 }
 
-/* Threads own contiguous slices, thread t the fraction share[t] of the
- * work counted as rows x lanes + grains; a new partition starts a new
- * balance window. */
-static void partition(idm__neighbour *nb, uint32_t rows, uint32_t n)
+static void start_window(idm__neighbour *nb)
+{
+    for (int t = 0; t < nb->nthreads; t++)
+        nb->busy[t] = 0.0;
+    nb->balance_passes = 0;
+}
+
+/* Threads own contiguous slices of the n grains, thread t the fraction
+ * share[t] of the work counted as rows x lanes + grains; a new partition
+ * starts a new balance window. */
+static void partition(idm__neighbour *nb, uint32_t n)
 {
     const int T = nb->nthreads;
     const uint32_t ns = nb->nslices;
-    const double total = (double)rows * IDM__LANES + n;
+    const double total = (double)nb->slice_row[ns] * IDM__LANES + n;
     double before = 0.0;
     uint32_t s = 0;
     nb->tslice[0] = 0;
@@ -255,9 +262,7 @@ static void partition(idm__neighbour *nb, uint32_t rows, uint32_t n)
         nb->tslice[t] = s;
     }
     nb->tslice[T] = ns;
-    for (int t = 0; t < T; t++)
-        nb->busy[t] = 0.0;
-    nb->balance_passes = 0;
+    start_window(nb);
 }
 
 bool idm__balance_shares(int T, const double *work, const double *busy, double *share)
@@ -325,12 +330,9 @@ void idm__balance_window(idm_world *w)
     for (int t = 0; t < T; t++)
         work[t] = range_work(nb, t, (uint32_t)w->n);
     if (idm__balance_shares(T, work, nb->busy, nb->share))
-        partition(nb, nb->slice_row[nb->nslices], (uint32_t)w->n);
-    else {
-        for (int t = 0; t < T; t++)
-            nb->busy[t] = 0.0;
-        nb->balance_passes = 0;
-    }
+        partition(nb, (uint32_t)w->n);
+    else
+        start_window(nb);
 }
 
 void idm__balance_set_shares(idm_world *w, const double *share)
@@ -342,9 +344,8 @@ void idm__balance_set_shares(idm_world *w, const double *share)
     for (int t = 0; t < nb->nthreads; t++)
         nb->share[t] = share[t] / sum;
     if (nb->valid)
-        partition(nb, nb->slice_row[nb->nslices], (uint32_t)w->n);
+        partition(nb, (uint32_t)w->n);
 }
-
 
 /* The full list in sliced ELL layout, from the half list. A grain's
  * neighbours are listed in a fixed order (earlier grains ascending, then its
@@ -423,7 +424,7 @@ static idm_status build_full_list(idm_world *w, double k_ref, double r_ref, idm_
             near |= w->x[i] - r[i] < margin || w->x[i] + r[i] > right || w->y[i] - r[i] < margin;
         nb->wall_slice[s] = near;
     }
-    partition(nb, (uint32_t)rows, n);
+    partition(nb, n);
     return IDM_OK;
 }
 

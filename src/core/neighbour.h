@@ -100,9 +100,10 @@ enum { IDM__BALANCE_PASSES = 64, IDM__BALANCE_MAX_THREADS = 256 };
 #define IDM__BALANCE_FLOOR 0.1
 
 /* New shares from one window: thread t did work[t] in busy[t] seconds with
- * share[t] (2 to IDM__BALANCE_MAX_THREADS threads; more are not balanced). Moves each share halfway to the one that would have made the
- * threads finish together (a damped step: one noisy window cannot swing
- * the partition) and returns true if any moved by more than
+ * share[t] (2 to IDM__BALANCE_MAX_THREADS threads; more are not balanced).
+ * Moves each share halfway to the one that would have made the threads
+ * finish together (a damped step: one noisy window cannot swing the
+ * partition) and returns true if any moved by more than
  * IDM__BALANCE_TOLERANCE; otherwise leaves share[] as it is. */
 bool idm__balance_shares(int T, const double *work, const double *busy, double *share);
 /* Sets the shares (normalised) and re-partitions: a test's handle on the
