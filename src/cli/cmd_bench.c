@@ -203,7 +203,8 @@ int cmd_bench(int argc, char **argv)
     const char *mode = impact ? "impact" : "rest";
     int threads = w->threads;
     double shares[64];
-    const int nshares = idm_world_thread_shares(w, shares, 64);
+    int nshares = idm_world_thread_shares(w, shares, 64);
+    nshares = nshares < 64 ? nshares : 64;
     if (c.json) {
         cJSON *j = cJSON_CreateObject();
         cJSON_AddNumberToObject(j, "ns_per_particle_step", median);
@@ -215,7 +216,7 @@ int cmd_bench(int argc, char **argv)
         cJSON_AddNumberToObject(j, "threads", threads);
         cJSON_AddStringToObject(j, "mode", mode);
         cJSON_AddStringToObject(j, "roots", idm_world_root_kernel(w));
-        cJSON_AddItemToObject(j, "thread_shares", cJSON_CreateDoubleArray(shares, nshares < 64 ? nshares : 64));
+        cJSON_AddItemToObject(j, "thread_shares", cJSON_CreateDoubleArray(shares, nshares));
         cJSON_AddNumberToObject(j, "force_fraction", tm.force / wall_total);
         cJSON_AddNumberToObject(j, "neighbour_fraction", tm.neighbour / wall_total);
         cJSON_AddNumberToObject(j, "integrate_fraction", tm.integrate / wall_total);
@@ -246,7 +247,7 @@ int cmd_bench(int argc, char **argv)
                                                                  "IDM_ROOTS=hardware|fma to choose");
         if (nshares > 1) {
             printf("  partition: the threads hold");
-            for (int t = 0; t < nshares && t < 64; t++)
+            for (int t = 0; t < nshares; t++)
                 printf(" %.3f", shares[t]);
             printf(" of the work (by their measured speeds)\n");
         }

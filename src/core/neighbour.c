@@ -87,13 +87,12 @@ idm_status idm__neighbour_init(idm_world *w)
     nb->tslice = calloc((size_t)nb->nthreads + 1, sizeof *nb->tslice);
     nb->share = malloc((size_t)nb->nthreads * sizeof *nb->share);
     nb->busy = calloc((size_t)nb->nthreads, sizeof *nb->busy);
-    nb->balance_work = calloc((size_t)nb->nthreads, sizeof *nb->balance_work);
     for (int t = 0; nb->share && t < nb->nthreads; t++)
         nb->share[t] = 1.0 / nb->nthreads;
     nb->thread_max_overlap = calloc((size_t)nb->nthreads, sizeof *nb->thread_max_overlap);
     if (!nb->x_ref || !nb->y_ref ||
         !nb->packed || !nb->packed_next || !nb->proj_slice || !nb->wall_slice || !nb->slice_row || !nb->tslice ||
-        !nb->share || !nb->busy || !nb->balance_work ||
+        !nb->share || !nb->busy ||
         !nb->thread_max_overlap || !nb->thread_max_disp2 || !nb->thread_nonfinite)
         return idm_fail(IDM_ERR_MEMORY, "out of memory allocating the neighbour search for %d grains", w->capacity);
     return IDM_OK;
@@ -121,7 +120,6 @@ void idm__neighbour_free(idm_world *w)
     free(nb->tslice);
     free(nb->share);
     free(nb->busy);
-    free(nb->balance_work);
     free(nb->ell_j);
     free(nb->ell_k);
     free(nb->ell_rs);
@@ -324,9 +322,9 @@ void idm__balance_window(idm_world *w)
 {
     idm__neighbour *nb = w->nb;
     const int T = nb->nthreads;
-    if (T < 2 || ++nb->balance_passes < IDM__BALANCE_PASSES)
+    if (T < 2 || T > IDM__BALANCE_MAX_THREADS || ++nb->balance_passes < IDM__BALANCE_PASSES)
         return;
-    double *work = nb->balance_work;
+    double work[IDM__BALANCE_MAX_THREADS];
     for (int t = 0; t < T; t++)
         work[t] = range_work(nb, t, (uint32_t)w->n);
     if (idm__balance_shares(T, work, nb->busy, nb->share))

@@ -71,7 +71,6 @@ struct idm__neighbour {
      * an efficiency core) gets less; the bits do not depend on them. */
     double *share;         /* nthreads, summing to 1                          */
     double *busy;          /* nthreads: seconds spent in the window           */
-    double *balance_work;  /* nthreads: scratch, the work of each range       */
     int balance_passes;    /* passes in the window so far                     */
 
     /* Projectile's own list: grains within R + r_j + skin of its centre. */
