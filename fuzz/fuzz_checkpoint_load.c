@@ -1,6 +1,7 @@
 /* Fuzz the checkpoint loader: the input as an impact-run checkpoint
- * (idm__checkpoint_load, src/io/checkpoint.h), loaded with the default
- * parameters (the seed corpus is written with them).
+ * (idm__checkpoint_load, src/io/checkpoint.h) and as a bed preparation's
+ * (idm_bed_prepare_resumable), loaded with the default parameters (the
+ * seed corpus is written with them).
  *
  * Each input is loaded as given, which tests the header and the whole-file
  * checksum that keep a damaged file away from HDF5; with IDM_FUZZ_RESEAL=1
@@ -20,6 +21,7 @@
 
 #include "fuzz_common.h"
 #include "fuzz_seal.h"
+#include "impactdem/prepare.h"
 #include "impactdem/world.h"
 #include "io/checkpoint.h"
 
@@ -77,6 +79,38 @@ static void load_one(const uint8_t *data, size_t size, const idm_params *p)
         fail("the message does not name the file");
 }
 
+static bool stop_at_once(void *user, const idm_prepare_progress *pr)
+{
+    (void)user;
+    (void)pr;
+    return false;
+}
+
+/* The input as a bed preparation's checkpoint (the corpus's prep20.h5 is
+ * one of a 20-grain bed 0.008 m wide, default parameters), resumed through
+ * the public call for one chunk: refused naming the file, or accepted and
+ * stopped at its first report (or finished, or stopped by the engine's
+ * guards, which is a state the engine refuses to run, not a crash). */
+static void load_one_prep(const uint8_t *data, size_t size, const idm_params *p)
+{
+    const char *path = idm__fuzz_file("fuzz-prep-checkpoint.h5", data, size);
+    idm_bed bed;
+    idm_status st = idm_bed_prepare_resumable(p, 0.008, 20, path, &bed, stop_at_once, NULL);
+    if (getenv("IDM_FUZZ_VERBOSE"))
+        fprintf(stderr, "prep status %d: %s\n", (int)st, st == IDM_OK ? "finished" : idm_last_error());
+    check_nothing_open();
+    if (st == IDM_OK) {
+        if (bed.n != 20)
+            fail("a resumed preparation gave a bed of the wrong size");
+        idm_bed_free(&bed);
+        return;
+    }
+    if (bed.n != 0 || bed.x)
+        fail("a preparation that did not finish gave a bed");
+    if (st != IDM_ERR_INTERRUPTED && st != IDM_ERR_UNSTABLE && st != IDM_ERR_ESCAPED && !strstr(idm_last_error(), path))
+        fail("the message does not name the file");
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     static int once;
@@ -88,9 +122,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         once = 1;
     }
     load_one(data, size, &p);
+    load_one_prep(data, size, &p);
     uint8_t *sealed;
     if (idm__fuzz_reseal(data, size, IDM__CHECKPOINT_MAGIC, &sealed)) {
         load_one(sealed, size, &p);
+        load_one_prep(sealed, size, &p);
         free(sealed);
     }
     return 0;

@@ -7,6 +7,8 @@
  *   fuzz_bed_load/empty_bed.h5        a valid bed of 0 grains
  *   fuzz_checkpoint_load/ckpt20.h5    a checkpoint of an impact on it
  *   fuzz_checkpoint_load/ckpt20_trunc_*.h5
+ *   fuzz_checkpoint_load/prep20.h5    a bed preparation's checkpoint (the
+ *                                     20-grain bed, stopped in its hardening)
  * usage: make_corpus CORPUS_DIR */
 #include <stdio.h>
 #include <stdlib.h>
@@ -16,6 +18,12 @@
 #include "impactdem/bed.h"
 #include "impactdem/prepare.h"
 #include "io/checkpoint.h"
+
+static bool stop_in_hardening(void *user, const idm_prepare_progress *pr)
+{
+    (void)user;
+    return strcmp(pr->stage, "harden") != 0;
+}
 
 static void die(const char *what)
 {
@@ -123,5 +131,12 @@ int main(int argc, char **argv)
     truncations(path, stem);
     idm_world_destroy(w);
     idm_bed_free(&bed);
+
+    /* the same bed's preparation, stopped in its hardening stage */
+    snprintf(path, sizeof path, "%s/fuzz_checkpoint_load/prep20.h5", argv[1]);
+    remove(path);
+    idm_status st = idm_bed_prepare_resumable(&p, 0.008, 20, path, &bed, stop_in_hardening, NULL);
+    if (st != IDM_ERR_INTERRUPTED)
+        die("the preparation's checkpoint");
     return 0;
 }

@@ -43,4 +43,14 @@ int idm_prepare_grains_for_height(const idm_params *p, double width, double heig
 idm_status idm_bed_prepare(const idm_params *p, double width, int grains, idm_bed *out,
                            idm_prepare_callback callback, void *user);
 
+/* The same, resumable. With `checkpoint` a path (NULL: as above), the
+ * preparation saves its state there every impact.checkpoint_minutes of
+ * wall time and when the callback stops it, and when the file exists it
+ * goes on from it rather than from the rain; the bed is bitwise the one an
+ * uninterrupted preparation makes. A checkpoint of another preparation
+ * (other parameters, width or grain count) is refused, naming the first
+ * difference. The file is left in place: remove it once the bed is saved. */
+idm_status idm_bed_prepare_resumable(const idm_params *p, double width, int grains, const char *checkpoint,
+                                     idm_bed *out, idm_prepare_callback callback, void *user);
+
 #endif

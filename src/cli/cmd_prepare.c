@@ -2,7 +2,10 @@
 #include <cJSON.h>
 #include <getopt.h>
 #include <math.h>
+#include <signal.h>
+#include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "cli.h"
 #include "cli_output.h"
@@ -16,7 +19,18 @@ static const char *HELP =
     "  --width W      box width, m\n"
     "  --height H     bed height, m (grains computed for packing fraction 0.83)\n"
     "  --grains N     number of grains\n"
-    "  --seed S       random seed (default bed.seed)\n" CLI_COMMON_HELP;
+    "  --seed S       random seed (default bed.seed)\n"
+    "  --checkpoint FILE  save the preparation's state to FILE every impact.checkpoint_minutes\n"
+    "                 and at SIGINT/SIGTERM (exit 1), and go on from FILE when it exists;\n"
+    "                 FILE is removed once the bed is written\n" CLI_COMMON_HELP;
+
+static volatile sig_atomic_t stop_signal = 0;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    stop_signal = 1;
+}
 
 static bool on_progress(void *user, const idm_prepare_progress *pr)
 {
@@ -26,16 +40,17 @@ static bool on_progress(void *user, const idm_prepare_progress *pr)
              pr->kinetic_per_grain, pr->max_speed);
     /* fraction: rough, from the kinetic energy's approach to the threshold */
     idm_progress_update(prog, pr->stage[0] == 's' ? 0.3 : (pr->stage[0] == 'h' ? 0.6 : 0.95), text, false);
-    return true; /* an interrupt ends the process: the bed file is written only at the end */
+    return !stop_signal; /* a signal is caught only with --checkpoint; else it ends the process */
 }
 
 int cmd_prepare(int argc, char **argv)
 {
     static const struct option opts[] = {{"out", required_argument, 0, 'o'}, {"width", required_argument, 0, 'w'},
                                          {"height", required_argument, 0, 'h'}, {"grains", required_argument, 0, 'n'},
-                                         {"seed", required_argument, 0, 's'}, CLI_COMMON_OPTIONS, {0, 0, 0, 0}};
+                                         {"seed", required_argument, 0, 's'}, {"checkpoint", required_argument, 0, 'c'},
+                                         CLI_COMMON_OPTIONS, {0, 0, 0, 0}};
     cli_common c = {.threads = -1};
-    const char *out = NULL;
+    const char *out = NULL, *checkpoint = NULL;
     double width = 0, height = 0;
     long grains = 0, seed = -1;
     int opt;
@@ -50,6 +65,7 @@ int cmd_prepare(int argc, char **argv)
         case 'h': if (!cli_parse_double("--height", optarg, &height)) return 2; break;
         case 'n': if (!cli_parse_int("--grains", optarg, &grains)) return 2; break;
         case 's': if (!cli_parse_int("--seed", optarg, &seed)) return 2; break;
+        case 'c': checkpoint = optarg; break;
         default: fputs(HELP, stderr); return 2;
         }
     }
@@ -68,7 +84,8 @@ int cmd_prepare(int argc, char **argv)
         fprintf(stderr, "impactdem prepare: error: --out is required\n");
         return 2;
     }
-    if (!cli_output_ok("prepare", "--out", out, false))
+    if (!cli_output_ok("prepare", "--out", out, false) ||
+        (checkpoint && !cli_output_ok("prepare", "--checkpoint", checkpoint, false)))
         return 2;
     if (!(width > 0)) {
         fprintf(stderr, "impactdem prepare: error: --width must be positive\n");
@@ -88,9 +105,21 @@ int cmd_prepare(int argc, char **argv)
         grains = idm_prepare_grains_for_height(&p, width, height, 0.83);
     idm_progress prog;
     idm_progress_init(&prog, c.quiet); /* progress goes to stderr, so --json output stays clean */
+    struct sigaction sa, old_int, old_term;
+    if (checkpoint) {
+        memset(&sa, 0, sizeof sa);
+        sa.sa_handler = on_signal;
+        sigemptyset(&sa.sa_mask);
+        sigaction(SIGINT, &sa, &old_int);
+        sigaction(SIGTERM, &sa, &old_term);
+    }
     idm_bed bed;
-    idm_status st = idm_bed_prepare(&p, width, (int)grains, &bed, on_progress, &prog);
+    idm_status st = idm_bed_prepare_resumable(&p, width, (int)grains, checkpoint, &bed, on_progress, &prog);
     idm_progress_done(&prog);
+    if (checkpoint) {
+        sigaction(SIGINT, &old_int, NULL);
+        sigaction(SIGTERM, &old_term, NULL);
+    }
     if (st != IDM_OK)
         return cli_report("prepare", st);
     st = idm_bed_save(&bed, out);
@@ -98,6 +127,8 @@ int cmd_prepare(int argc, char **argv)
         idm_bed_free(&bed);
         return cli_report("prepare", st);
     }
+    if (checkpoint)
+        remove(checkpoint); /* only once the bed is safely on disk */
     const idm_bed_properties *b = &bed.props;
     if (c.json) {
         cJSON *o = cJSON_CreateObject();

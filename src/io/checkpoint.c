@@ -1,5 +1,7 @@
-/* Impact-run checkpoints: HDF5 datasets of the world's arrays in their
- * current order, with checksums, plus the run state as attributes.
+/* Checkpoints of impact runs and bed preparations: HDF5 datasets of the
+ * world's arrays in their current order, with checksums, plus the run's
+ * state (dataset run_state) or the preparation's (dataset prep_state and
+ * the string attribute `preparation`, the key of what is prepared).
  *
  * Layout (format version 2): a 512-byte header with magic
  * "impactdem-checkpoint\n", the format version, the file size and a
@@ -32,6 +34,8 @@
 
 #define MAX_GRAINS 100000000ULL
 #define MAX_HEIGHT 1e3 /* m: a centre above this is no impact state */
+#define PREP_STATE_LEN 11
+#define MAX_KEY_BYTES 65536
 
 /* ---------------------------------------------------------------- writing */
 
@@ -71,8 +75,30 @@ static herr_t put_array(hid_t f, const char *name, const void *v, hsize_t n, boo
     return e;
 }
 
-static herr_t write_content(hid_t f, const idm_world *w, const idm__run_state *s)
+/* Fixed-length string attribute (the preparation's key). */
+static herr_t put_attr_text(hid_t obj, const char *name, const char *text)
 {
+    hid_t t = H5Tcopy(H5T_C_S1);
+    herr_t e = t < 0 ? -1 : H5Tset_size(t, strlen(text) + 1);
+    hid_t sp = e < 0 ? -1 : H5Screate(H5S_SCALAR);
+    hid_t a = sp < 0 ? -1 : H5Acreate2(obj, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
+    e = a < 0 ? -1 : H5Awrite(a, t, text);
+    if (a >= 0 && H5Aclose(a) < 0) e = -1;
+    if (sp >= 0) H5Sclose(sp);
+    if (t >= 0) H5Tclose(t);
+    return e;
+}
+
+/* The run's or the preparation's own state, after the world's. */
+typedef struct content {
+    const idm__run_state *run;  /* an impact run's checkpoint, or       */
+    const idm__prep_state *prep; /* a bed preparation's, with its key   */
+    const char *prep_key;
+} content;
+
+static herr_t write_content(hid_t f, const idm_world *w, const content *c)
+{
+    const idm__run_state *s = c->run;
     const hsize_t n = (hsize_t)w->n;
     herr_t e = 0;
     e |= put_attr_u64(f, "format_version", IDM_CHECKPOINT_FORMAT_VERSION);
@@ -103,6 +129,15 @@ static herr_t write_content(hid_t f, const idm_world *w, const idm__run_state *s
     double proj[8] = {p->active, p->x, p->y, p->vx, p->vy, p->r, p->m, p->fx};
     e |= put_array(f, "projectile", proj, 8, false);
     e |= put_array(f, "projectile_ref", pref, 2, false);
+    if (c->prep) {
+        const idm__prep_state *q = c->prep;
+        double prep[PREP_STATE_LEN] = {q->stage,     q->stage_t0,   q->sim_time,         (double)q->steps,
+                                       q->t_sediment, (double)q->steps_sediment, q->t_harden, q->t_fall,
+                                       q->wall_before, w->k_scale,  w->drag};
+        e |= put_array(f, "prep_state", prep, PREP_STATE_LEN, false);
+        e |= put_attr_text(f, "preparation", c->prep_key);
+        return e;
+    }
     double run[16] = {s->contact_started, s->t_contact, s->v_i, s->z_max, s->t_s, s->surface_y, s->x0,
                       (double)s->series_bytes, (double)s->rows, s->next_snapshot, (double)s->snapshot_index,
                       (double)s->step_contact, s->wall_before, s->touched_floor, p->fy, p->contacts};
@@ -111,7 +146,7 @@ static herr_t write_content(hid_t f, const idm_world *w, const idm__run_state *s
 }
 
 /* The whole checkpoint file, header included, in memory (malloc'd). */
-static idm_status build_image(const char *path, const idm_world *w, const idm__run_state *s, unsigned char **out,
+static idm_status build_image(const char *path, const idm_world *w, const content *c, unsigned char **out,
                               size_t *out_size)
 {
     *out = NULL;
@@ -126,7 +161,7 @@ static idm_status build_image(const char *path, const idm_world *w, const idm__r
         st = idm_fail(IDM_ERR_IO, "cannot write checkpoint '%s': creating the HDF5 file in memory failed", path);
         goto out;
     }
-    if (write_content(f, w, s) < 0 || H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) {
+    if (write_content(f, w, c) < 0 || H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) {
         st = idm_fail(IDM_ERR_MEMORY, "cannot write checkpoint '%s': building the HDF5 file in memory failed "
                                       "(out of memory?); the previous checkpoint is kept", path);
         goto out;
@@ -147,7 +182,7 @@ out:
     return st;
 }
 
-idm_status idm__checkpoint_save(const char *path, const idm_world *w, const idm__run_state *s)
+static idm_status save(const char *path, const idm_world *w, const content *c)
 {
     H5E_auto2_t func;
     void *data;
@@ -155,7 +190,7 @@ idm_status idm__checkpoint_save(const char *path, const idm_world *w, const idm_
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     unsigned char *image;
     size_t size;
-    idm_status st = build_image(path, w, s, &image, &size);
+    idm_status st = build_image(path, w, c, &image, &size);
     H5Eset_auto2(H5E_DEFAULT, func, data);
     if (st != IDM_OK)
         return st;
@@ -167,6 +202,18 @@ idm_status idm__checkpoint_save(const char *path, const idm_world *w, const idm_
         return idm_fail(st, "%s; the previous checkpoint is kept", msg);
     }
     return IDM_OK;
+}
+
+idm_status idm__checkpoint_save(const char *path, const idm_world *w, const idm__run_state *s)
+{
+    content c = {s, NULL, NULL};
+    return save(path, w, &c);
+}
+
+idm_status idm__checkpoint_save_prep(const char *path, const idm_world *w, const idm__prep_state *s, const char *key)
+{
+    content c = {NULL, s, key};
+    return save(path, w, &c);
 }
 
 /* ---------------------------------------------------------------- reading */
@@ -248,7 +295,7 @@ static bool is_flag(double v)
 
 /* The checks on the values; a message naming the first bad one. */
 static idm_status check_values(const char *path, uint64_t n, double width, const double *const *arrays,
-                               const uint32_t *id, const double *proj, const double *pref, const double *run)
+                               const uint32_t *id, const double *proj, const double *pref)
 {
     static const char *names[] = {"x", "y", "vx", "vy", "r", "x_ref", "y_ref", "fx", "fy"};
     for (int k = 0; k < 9; k++)
@@ -292,7 +339,12 @@ static idm_status check_values(const char *path, uint64_t n, double width, const
         fabs(pref[1]) > 2 * MAX_HEIGHT)
         return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': projectile reference (%g, %g) m is not a position", path,
                         pref[0], pref[1]);
-    /* run state: z_max is -inf until the first contact */
+    return IDM_OK;
+}
+
+static idm_status check_run_state(const char *path, uint64_t n, const double *run)
+{
+    /* z_max is -inf until the first contact */
     for (int k = 0; k < 16; k++)
         if (!isfinite(run[k]) && !(k == 3 && run[k] == -INFINITY))
             return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': run_state[%d] = %g is not finite", path, k, run[k]);
@@ -315,7 +367,69 @@ static idm_status check_values(const char *path, uint64_t n, double width, const
     return IDM_OK;
 }
 
-static idm_status load_open(const char *path, const idm_params *params, hid_t f, idm_world **out, idm__run_state *s)
+static idm_status check_prep_state(const char *path, const double *q)
+{
+    for (int k = 0; k < PREP_STATE_LEN; k++)
+        if (!isfinite(q[k]))
+            return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': prep_state[%d] = %g is not finite", path, k, q[k]);
+    const double two53 = 9007199254740992.0;
+    struct { int k; bool ok; const char *what; } rules[] = {
+        {0, q[0] == 0 || q[0] == 1 || q[0] == 2, "the stage must be 0, 1 or 2"},
+        {1, q[1] >= 0, "the stage's start time must be >= 0"},
+        {2, q[2] >= 0, "the simulated time must be >= 0"},
+        {3, is_count(q[3], two53), "steps must be a count"},
+        {5, is_count(q[5], two53), "the sedimentation's steps must be a count"},
+        {8, q[8] >= 0, "wall_before must be >= 0"},
+        {9, q[9] > 0 && q[9] <= 1, "the stiffness scale must be in (0, 1]"},
+        {10, q[10] >= 0, "the drag must be >= 0"},
+    };
+    for (size_t k = 0; k < sizeof rules / sizeof rules[0]; k++)
+        if (!rules[k].ok)
+            return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': prep_state[%d] = %g: %s", path, rules[k].k,
+                            q[rules[k].k], rules[k].what);
+    return IDM_OK;
+}
+
+/* The preparation key saved in the file (malloc'd), or NULL. */
+static char *get_attr_text(hid_t obj, const char *name)
+{
+    if (H5Aexists(obj, name) <= 0) return NULL;
+    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+    if (a < 0) return NULL;
+    hid_t t = H5Aget_type(a), mt = -1;
+    size_t size = t >= 0 && H5Tget_class(t) == H5T_STRING && H5Tis_variable_str(t) == 0 ? H5Tget_size(t) : 0;
+    char *text = size > 0 && size <= MAX_KEY_BYTES ? calloc(size + 1, 1) : NULL;
+    if (text && ((mt = H5Tcopy(H5T_C_S1)) < 0 || H5Tset_size(mt, size) < 0 || H5Aread(a, mt, text) < 0)) {
+        free(text);
+        text = NULL;
+    }
+    if (mt >= 0) H5Tclose(mt);
+    if (t >= 0) H5Tclose(t);
+    H5Aclose(a);
+    return text;
+}
+
+/* The first line where two keys differ, for the refusal. */
+static void first_difference(const char *a, const char *b, char *out, size_t size)
+{
+    while (*a && *b) {
+        const char *ea = strchr(a, '\n'), *eb = strchr(b, '\n');
+        size_t la = ea ? (size_t)(ea - a) : strlen(a), lb = eb ? (size_t)(eb - b) : strlen(b);
+        if (la != lb || memcmp(a, b, la) != 0) {
+            snprintf(out, size, "the file has '%.*s', this preparation '%.*s'", (int)la, a, (int)lb, b);
+            return;
+        }
+        a += la + (ea != NULL);
+        b += lb + (eb != NULL);
+    }
+    snprintf(out, size, "the file has %s, this preparation %s", *a ? "more keys" : "fewer keys",
+             *a ? "fewer" : "more");
+}
+
+/* prep_key NULL: an impact run's checkpoint into s; else a bed
+ * preparation's, which must have been saved with this key, into ps. */
+static idm_status load_open(const char *path, const idm_params *params, hid_t f, const char *prep_key,
+                            idm_world **out, idm__run_state *s, idm__prep_state *ps)
 {
     uint64_t version = 0, n = 0, step = 0, rebuilds = 0, kick = 0, threads = 0;
     double time = 0, width = 0, box_height = 0, dt = 0;
@@ -338,7 +452,25 @@ static idm_status load_open(const char *path, const idm_params *params, hid_t f,
         return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' has an invalid header (width %g m, box height %g m, time %g s, "
                                         "threads %llu, kick_pending %llu)", path, width, box_height, time,
                         (unsigned long long)threads, (unsigned long long)kick);
-    if (dt != params->integration.dt)
+    const bool is_prep_file = H5Lexists(f, "prep_state", H5P_DEFAULT) > 0;
+    if (is_prep_file != (prep_key != NULL))
+        return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' is %s's, not %s's", path,
+                        is_prep_file ? "a bed preparation" : "an impact run", prep_key ? "a bed preparation" : "an impact run");
+    if (prep_key) {
+        char *saved = get_attr_text(f, "preparation");
+        if (!saved)
+            return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' lacks the key of its preparation", path);
+        if (strcmp(saved, prep_key) != 0) {
+            char diff[600];
+            first_difference(saved, prep_key, diff, sizeof diff);
+            free(saved);
+            return idm_fail(IDM_ERR_CONFIG, "checkpoint '%s' is of another bed preparation (%s); remove it to "
+                                            "prepare this bed from the start", path, diff);
+        }
+        free(saved);
+        if (!(dt > 0) || dt > 1.0)
+            return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' has time step %g s", path, dt);
+    } else if (dt != params->integration.dt)
         return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' was written with integration.dt = %g s, this run has %g s",
                         path, dt, params->integration.dt);
     /* every dataset present and of its length before memory is committed */
@@ -356,7 +488,7 @@ static idm_status load_open(const char *path, const idm_params *params, hid_t f,
         oom |= !(arrays[k] = malloc(bytes));
     double *x = arrays[0], *y = arrays[1], *vx = arrays[2], *vy = arrays[3], *r = arrays[4];
     double *xr = arrays[5], *yr = arrays[6], *fx = arrays[7], *fy = arrays[8];
-    double proj[8], pref[2], run[16];
+    double proj[8], pref[2], run[16] = {0}, prep[PREP_STATE_LEN] = {0};
     idm_world *w = NULL;
     if (oom) {
         st = idm_fail(IDM_ERR_MEMORY, "out of memory loading checkpoint '%s' (%llu grains)", path,
@@ -371,9 +503,9 @@ static idm_status load_open(const char *path, const idm_params *params, hid_t f,
             goto done;
         }
     }
-    const char *small[] = {"projectile", "projectile_ref", "run_state"};
-    double *small_v[] = {proj, pref, run};
-    const hsize_t small_n[] = {8, 2, 16};
+    const char *small[] = {"projectile", "projectile_ref", prep_key ? "prep_state" : "run_state"};
+    double *small_v[] = {proj, pref, prep_key ? prep : run};
+    const hsize_t small_n[] = {8, 2, prep_key ? PREP_STATE_LEN : 16};
     for (int k = 0; k < 3; k++) {
         int rc = get_array(f, small[k], small_v[k], small_n[k], false);
         if (rc) {
@@ -382,10 +514,14 @@ static idm_status load_open(const char *path, const idm_params *params, hid_t f,
             goto done;
         }
     }
-    st = check_values(path, n, width, (const double *const *)arrays, id, proj, pref, run);
+    st = check_values(path, n, width, (const double *const *)arrays, id, proj, pref);
+    if (st == IDM_OK)
+        st = prep_key ? check_prep_state(path, prep) : check_run_state(path, n, run);
     if (st != IDM_OK)
         goto done;
     idm_params p = *params;
+    if (prep_key)
+        p.integration.dt = dt; /* each stage of a preparation has its own */
     p.integration.threads = (int)threads; /* bitwise resume needs the same thread count */
     st = idm_world_create(&w, &p, width, box_height, (int)n);
     for (uint64_t i = 0; st == IDM_OK && i < n; i++)
@@ -402,6 +538,10 @@ static idm_status load_open(const char *path, const idm_params *params, hid_t f,
     w->step = step;
     w->kick_pending = kick != 0;
     w->rebuilds = rebuilds;
+    if (prep_key) { /* before the lists are made: their pair stiffnesses follow it */
+        w->k_scale = prep[9];
+        w->drag = prep[10];
+    }
     st = idm_world_restore_neighbours(w, xr, yr, pref[0], pref[1]);
     if (st != IDM_OK)
         goto wrap;
@@ -410,6 +550,18 @@ static idm_status load_open(const char *path, const idm_params *params, hid_t f,
     w->proj.fx = proj[7];
     w->proj.fy = run[14];
     w->proj.contacts = (int)run[15];
+    if (prep_key) {
+        ps->stage = (int)prep[0];
+        ps->stage_t0 = prep[1];
+        ps->sim_time = prep[2];
+        ps->steps = (uint64_t)prep[3];
+        ps->t_sediment = prep[4];
+        ps->steps_sediment = (uint64_t)prep[5];
+        ps->t_harden = prep[6];
+        ps->t_fall = prep[7];
+        ps->wall_before = prep[8];
+        goto done;
+    }
     s->contact_started = run[0] != 0;
     s->t_contact = run[1];
     s->v_i = run[2];
@@ -442,7 +594,8 @@ done:
     return IDM_OK;
 }
 
-idm_status idm__checkpoint_load(const char *path, const idm_params *params, idm_world **out, idm__run_state *s)
+static idm_status load(const char *path, const idm_params *params, const char *prep_key, idm_world **out,
+                       idm__run_state *s, idm__prep_state *ps)
 {
     *out = NULL;
     idm_status st = check_seal(path);
@@ -462,16 +615,31 @@ idm_status idm__checkpoint_load(const char *path, const idm_params *params, idm_
         st = idm_fail(IDM_ERR_FORMAT, "cannot open checkpoint '%s': HDF5 cannot read it", path);
     } else {
         idm__run_state rs;
+        idm__prep_state pq;
         memset(&rs, 0, sizeof rs);
-        st = load_open(path, params, f, out, &rs);
+        memset(&pq, 0, sizeof pq);
+        st = load_open(path, params, f, prep_key, out, &rs, &pq);
         if (H5Fclose(f) < 0 && st == IDM_OK) {
             idm_world_destroy(*out);
             *out = NULL;
             st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': closing the file failed", path);
         }
-        if (st == IDM_OK)
+        if (st == IDM_OK && s)
             *s = rs;
+        if (st == IDM_OK && ps)
+            *ps = pq;
     }
     H5Eset_auto2(H5E_DEFAULT, func, data);
     return st;
+}
+
+idm_status idm__checkpoint_load(const char *path, const idm_params *params, idm_world **out, idm__run_state *s)
+{
+    return load(path, params, NULL, out, s, NULL);
+}
+
+idm_status idm__checkpoint_load_prep(const char *path, const idm_params *params, const char *key, idm_world **out,
+                                     idm__prep_state *s)
+{
+    return load(path, params, key, out, NULL, s);
 }

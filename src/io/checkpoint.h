@@ -1,4 +1,5 @@
-/* Internal: impact-run checkpoints (HDF5), written atomically.
+/* Internal: checkpoints of impact runs and bed preparations (HDF5),
+ * written atomically.
  *
  * A checkpoint holds everything the trajectory depends on: the grains in
  * their current array order (the force summation order follows it), the
@@ -28,9 +29,32 @@ typedef struct idm__run_state {
     int touched_floor;
 } idm__run_state;
 
+/* A bed preparation's place in its protocol (src/run/prepare.c); the
+ * stiffness scale, drag and time step of its stage are the world's. */
+typedef struct idm__prep_state {
+    int stage;               /* 0 sediment, 1 harden, 2 relax             */
+    double stage_t0;         /* world time at the start of the stage      */
+    double sim_time;         /* simulated time of the preparation so far  */
+    uint64_t steps;
+    double t_sediment;       /* duration of the sedimentation, once done  */
+    uint64_t steps_sediment;
+    double t_harden;         /* duration of the hardening, once done      */
+    double t_fall;           /* the sedimentation's minimum duration      */
+    double wall_before;      /* wall seconds spent before this checkpoint */
+} idm__prep_state;
+
 idm_status idm__checkpoint_save(const char *path, const idm_world *w, const idm__run_state *s);
 /* Creates the world from the checkpoint with parameters p (which must
  * match the saved ones in everything the trajectory depends on). */
 idm_status idm__checkpoint_load(const char *path, const idm_params *p, idm_world **out, idm__run_state *s);
+
+/* The same for a bed preparation. `key` names the preparation (its
+ * parameters, box and grain count as text): a checkpoint saved under
+ * another key is refused, naming the first difference. The world gets the
+ * saved time step, stiffness scale and drag of its stage. */
+idm_status idm__checkpoint_save_prep(const char *path, const idm_world *w, const idm__prep_state *s,
+                                     const char *key);
+idm_status idm__checkpoint_load_prep(const char *path, const idm_params *p, const char *key, idm_world **out,
+                                     idm__prep_state *s);
 
 #endif

@@ -11,10 +11,12 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
 #include "impactdem/version.h"
+#include "io/checkpoint.h"
 #include "util/clock.h"
 #include "util/rng.h"
 
@@ -72,9 +74,11 @@ typedef struct stage_state {
     idm_world *w;
     idm_prepare_callback callback;
     void *user;
-    double t_start_wall;
-    double sim_time;
-    uint64_t steps;
+    double t_start_wall;       /* this invocation's start                  */
+    idm__prep_state ps;        /* where the protocol is: what a checkpoint keeps */
+    const char *checkpoint;    /* NULL: none                               */
+    const char *key;
+    double t_last_checkpoint;
 } stage_state;
 
 /* false: the callback asks to stop */
@@ -82,39 +86,147 @@ static bool report(stage_state *s, const char *stage, double ke, double vmax)
 {
     if (!s->callback)
         return true;
-    idm_prepare_progress pr = {stage, s->sim_time, s->steps, ke, vmax, idm_clock_seconds() - s->t_start_wall};
+    idm_prepare_progress pr = {stage, s->ps.sim_time, s->ps.steps, ke, vmax,
+                               s->ps.wall_before + idm_clock_seconds() - s->t_start_wall};
     return s->callback(s->user, &pr);
 }
 
-/* Advance in chunks; stop when done() says so after min_time, or at max_time. */
+static idm_status save_checkpoint(stage_state *s)
+{
+    idm__prep_state ps = s->ps;
+    ps.wall_before += idm_clock_seconds() - s->t_start_wall;
+    s->t_last_checkpoint = idm_clock_seconds();
+    return idm__checkpoint_save_prep(s->checkpoint, s->w, &ps, s->key);
+}
+
+/* Advance in chunks from the stage's start (s->ps.stage_t0); stop when the
+ * rest criteria hold after min_time, or at max_time. A checkpoint is taken
+ * only where the stage goes on, so that a resumed stage takes the same
+ * chunks as one never stopped. */
 static idm_status run_stage(stage_state *s, const char *stage, uint64_t chunk, double min_time, double max_time,
                             double ke_below, double vmax_below, bool *reached)
 {
     idm_world *w = s->w;
-    const double t0 = w->time;
+    const double t0 = s->ps.stage_t0;
+    const double every = 60.0 * s->p->impact.checkpoint_minutes;
     *reached = false;
     while (w->time - t0 < max_time) {
         uint64_t before = w->step;
         idm_status st = idm_world_advance(w, chunk);
-        s->steps += w->step - before;
-        s->sim_time += (double)(w->step - before) * w->params.integration.dt;
+        s->ps.steps += w->step - before;
+        s->ps.sim_time += (double)(w->step - before) * w->params.integration.dt;
         if (st != IDM_OK)
             return st;
         idm_world_sync(w);
         double ke = idm_world_kinetic_energy(w) / (w->n ? w->n : 1), vmax = idm_world_max_speed(w);
-        if (!report(s, stage, ke, vmax))
-            return idm_fail(IDM_ERR_INTERRUPTED, "bed preparation stopped in its %s stage at t = %.4g s (%llu steps)",
-                            stage, s->sim_time, (unsigned long long)s->steps);
+        bool go_on = report(s, stage, ke, vmax);
         if (w->time - t0 >= min_time && ke < ke_below && vmax < vmax_below) {
-            *reached = true;
+            *reached = true; /* a stop asked for now is met at the next chunk */
             return IDM_OK;
         }
+        bool saved = false;
+        if (s->checkpoint && (!go_on || (every > 0 && idm_clock_seconds() - s->t_last_checkpoint >= every))) {
+            st = save_checkpoint(s);
+            if (st != IDM_OK)
+                return st;
+            saved = true;
+        }
+        if (!go_on)
+            return idm_fail(IDM_ERR_INTERRUPTED, "bed preparation stopped in its %s stage at t = %.4g s (%llu steps)%s",
+                            stage, s->ps.sim_time, (unsigned long long)s->ps.steps,
+                            saved ? "; its checkpoint is saved and the same command resumes it" : "");
     }
+    return IDM_OK;
+}
+
+/* Stage C's decades: each stiffness with its own time step (dt ~ k^{-2/5})
+ * and a strong drag that removes the elastic energy the stiffer law
+ * releases; a single jump injects (k_true/k_soft) times the stored energy
+ * and the bed takes ~100x longer to calm down (measured). Grains are nearly
+ * at rest: contacts are long (v^-1/5) and the stiffest linearised contact
+ * has omega dt < 1 at 5 dt, so the quench may use it. */
+static void start_decade(stage_state *s, double k_now)
+{
+    const idm_params *p = s->p;
+    s->w->params.integration.dt = fmin(p->bed.prep_dt, 5.0 * p->integration.dt * pow(k_now, -0.4));
+    idm_world_set_stiffness_scale(s->w, k_now);
+    s->w->drag = 5.0 * p->bed.prep_drag;
+    s->ps.stage = 1;
+    s->ps.stage_t0 = s->w->time;
+}
+
+/* Stage D: the true model, nothing added. */
+static void start_relax(stage_state *s)
+{
+    s->w->params.integration.dt = s->p->integration.dt;
+    s->w->drag = 0.0;
+    s->ps.t_harden = s->ps.sim_time - s->ps.t_sediment;
+    s->ps.stage = 2;
+    s->ps.stage_t0 = s->w->time;
+}
+
+/* What a checkpoint must have been saved for: every parameter the
+ * preparation depends on (not the thread count: any partition gives the
+ * same bits), the box width and the grain count. */
+static char *preparation_key(const idm_params *p, double width, int grains)
+{
+    size_t cap = 16384, len = 0;
+    char *key = malloc(cap);
+    if (!key)
+        return NULL;
+    len += (size_t)snprintf(key, cap, "width = %.17g\ngrains = %d\n", width, grains);
+    const char *section, *name;
+    char value[64];
+    for (int i = 0; idm_params_entry(p, i, &section, &name, value, sizeof value); i++) {
+        if (strcmp(section, "impact") == 0 || (strcmp(section, "integration") == 0 && strcmp(name, "threads") == 0))
+            continue;
+        int k = snprintf(key + len, cap - len, "%s.%s = %s\n", section, name, value);
+        if (k < 0 || (size_t)k >= cap - len) {
+            free(key);
+            return NULL;
+        }
+        len += (size_t)k;
+    }
+    return key;
+}
+
+/* A new preparation: the rain (stage A), then stage B's softened world. */
+static idm_status start_fresh(const idm_params *p, const idm_params *soft, double width, int grains,
+                              idm_world **out, idm__prep_state *ps)
+{
+    idm_rng rng;
+    idm_rng_seed(&rng, p->bed.seed);
+    const double g = p->integration.gravity, dg = p->material.grain_diameter;
+    const double est_height = grains * (M_PI / 4 * dg * dg) / (0.83 * width);
+    idm_world *w;
+    idm_status st = idm_world_create(&w, soft, width, 1.5 * est_height + 10 * dg, grains);
+    if (st != IDM_OK)
+        return st;
+    double rain_top = 0.0;
+    st = place_rain(w, p, grains, &rng, &rain_top);
+    if (st != IDM_OK) {
+        idm_world_destroy(w);
+        return st;
+    }
+    idm_world_set_stiffness_scale(w, p->bed.prep_stiffness_factor);
+    w->drag = p->bed.prep_drag;
+    memset(ps, 0, sizeof *ps);
+    ps->stage_t0 = w->time;
+    /* the top row must fall the compaction distance: twice the free-fall time */
+    double fall = fmax(rain_top - est_height, dg);
+    ps->t_fall = 2.0 * sqrt(2.0 * fall / (g > 0 ? g : 1.0)) + 1.0 / (p->bed.prep_drag > 0 ? p->bed.prep_drag : 1.0);
+    *out = w;
     return IDM_OK;
 }
 
 idm_status idm_bed_prepare(const idm_params *p, double width, int grains, idm_bed *out,
                            idm_prepare_callback callback, void *user)
+{
+    return idm_bed_prepare_resumable(p, width, grains, NULL, out, callback, user);
+}
+
+idm_status idm_bed_prepare_resumable(const idm_params *p, double width, int grains, const char *checkpoint,
+                                     idm_bed *out, idm_prepare_callback callback, void *user)
 {
     memset(out, 0, sizeof *out);
     if (grains < 1)
@@ -123,63 +235,54 @@ idm_status idm_bed_prepare(const idm_params *p, double width, int grains, idm_be
         return idm_fail(IDM_ERR_CONFIG, "box width %g m is too narrow for grains of %g m", width,
                         p->bed.diameter_max * p->material.grain_diameter);
     const double t_wall0 = idm_clock_seconds();
-    idm_rng rng;
-    idm_rng_seed(&rng, p->bed.seed);
-    const double g = p->integration.gravity;
-    const double dg = p->material.grain_diameter;
-    double est_height = grains * (M_PI / 4 * dg * dg) / (0.83 * width);
-
+    char *key = checkpoint ? preparation_key(p, width, grains) : NULL;
+    if (checkpoint && !key)
+        return idm_fail(IDM_ERR_MEMORY, "out of memory naming the preparation of checkpoint '%s'", checkpoint);
     /* stage B parameters: soft law, longer step, drag */
     idm_params soft = *p;
     soft.integration.dt = p->bed.prep_dt;
-    idm_world *w;
-    idm_status st = idm_world_create(&w, &soft, width, 1.5 * est_height + 10 * dg, grains);
-    if (st != IDM_OK)
+    idm_world *w = NULL;
+    idm__prep_state ps;
+    FILE *probe = checkpoint ? fopen(checkpoint, "rb") : NULL;
+    idm_status st;
+    if (probe) {
+        fclose(probe);
+        st = idm__checkpoint_load_prep(checkpoint, &soft, key, &w, &ps);
+    } else {
+        st = start_fresh(p, &soft, width, grains, &w, &ps);
+    }
+    if (st != IDM_OK) {
+        free(key);
         return st;
-    double rain_top = 0.0;
-    st = place_rain(w, p, grains, &rng, &rain_top);
-    if (st != IDM_OK)
-        goto done;
-    idm_world_set_stiffness_scale(w, p->bed.prep_stiffness_factor);
-    w->drag = p->bed.prep_drag;
-    stage_state s = {p, w, callback, user, t_wall0, 0.0, 0};
-    /* the top row must fall the compaction distance: twice the free-fall time */
-    double fall = fmax(rain_top - est_height, dg);
-    double t_fall = 2.0 * sqrt(2.0 * fall / (g > 0 ? g : 1.0)) + 1.0 / (p->bed.prep_drag > 0 ? p->bed.prep_drag : 1.0);
+    }
+    const double g = p->integration.gravity, dg = p->material.grain_diameter;
+    stage_state s = {p, w, callback, user, t_wall0, ps, checkpoint, key, t_wall0};
     bool reached;
-    const double m_g = idm_params_grain_mass(p, dg);
-    const double soft_ke = 1e-3 * m_g * g * dg; /* a thousandth of a grain's lift energy */
-    st = run_stage(&s, "sediment", 2000, t_fall, p->bed.max_time, soft_ke, 1e-2, &reached);
-    if (st != IDM_OK)
-        goto done;
-    double t_sediment = s.sim_time;
-    uint64_t steps_sediment = s.steps;
-
-    /* stage C: harden in decades, each with its own time step (dt ~ k^{-2/5})
-     * and a strong drag that removes the elastic energy the
-     * stiffer law releases; a single jump injects (k_true/k_soft) times the
-     * stored energy and the bed takes ~100x longer to calm down (measured) */
-    const double quench = 5.0 * p->bed.prep_drag;
-    double k_now = p->bed.prep_stiffness_factor;
-    while (k_now < 1.0) {
-        k_now = fmin(1.0, 10.0 * k_now);
-        /* grains are nearly at rest: contacts are long (v^-1/5) and the stiffest
-         * linearised contact has omega dt < 1 at 5 dt, so the quench may use it */
-        w->params.integration.dt = fmin(p->bed.prep_dt, 5.0 * p->integration.dt * pow(k_now, -0.4));
-        idm_world_set_stiffness_scale(w, k_now);
-        w->drag = quench;
-        double min_t = 2e-3; /* a few acoustic transit times of the bed */
+    if (s.ps.stage == 0) {
+        const double m_g = idm_params_grain_mass(p, dg);
+        const double soft_ke = 1e-3 * m_g * g * dg; /* a thousandth of a grain's lift energy */
+        st = run_stage(&s, "sediment", 2000, s.ps.t_fall, p->bed.max_time, soft_ke, 1e-2, &reached);
+        if (st != IDM_OK)
+            goto done;
+        s.ps.t_sediment = s.ps.sim_time;
+        s.ps.steps_sediment = s.ps.steps;
+        if (w->k_scale < 1.0)
+            start_decade(&s, fmin(1.0, 10.0 * w->k_scale));
+        else
+            start_relax(&s);
+    }
+    while (s.ps.stage == 1) {
+        const double k_now = w->k_scale, min_t = 2e-3; /* a few acoustic transit times of the bed */
         st = run_stage(&s, "harden", 1000, min_t, k_now < 1.0 ? min_t : p->bed.max_time,
                        k_now < 1.0 ? INFINITY : 0.1 * p->bed.rest_kinetic, k_now < 1.0 ? INFINITY : p->bed.rest_speed,
                        &reached);
         if (st != IDM_OK)
             goto done;
+        if (k_now < 1.0)
+            start_decade(&s, fmin(1.0, 10.0 * k_now));
+        else
+            start_relax(&s);
     }
-    w->params.integration.dt = p->integration.dt;
-    double t_harden = s.sim_time - t_sediment;
-
-    /* stage D: the true model, nothing added */
-    w->drag = 0.0;
     st = run_stage(&s, "relax", 1000, 2000 * p->integration.dt, p->bed.max_time, p->bed.rest_kinetic,
                    p->bed.rest_speed, &reached);
     if (st != IDM_OK)
@@ -191,7 +294,9 @@ idm_status idm_bed_prepare(const idm_params *p, double width, int grains, idm_be
                       p->bed.max_time, idm_world_kinetic_energy(w) / w->n, p->bed.rest_kinetic);
         goto done;
     }
-    double t_relax = s.sim_time - t_sediment - t_harden;
+    const double t_sediment = s.ps.t_sediment, t_harden = s.ps.t_harden;
+    const double t_relax = s.ps.sim_time - t_sediment - t_harden, quench = 5.0 * p->bed.prep_drag;
+    const uint64_t steps_sediment = s.ps.steps_sediment;
 
     st = idm_bed_from_world(out, w);
     if (st != IDM_OK)
@@ -210,9 +315,9 @@ idm_status idm_bed_prepare(const idm_params *p, double width, int grains, idm_be
     gmtime_r(&now, &tmv);
     strftime(pv->created, sizeof pv->created, "%Y-%m-%dT%H:%M:%SZ", &tmv);
     pv->seed = p->bed.seed;
-    pv->sim_time = s.sim_time;
-    pv->steps = s.steps;
-    pv->wall_seconds = idm_clock_seconds() - t_wall0;
+    pv->sim_time = s.ps.sim_time;
+    pv->steps = s.ps.steps;
+    pv->wall_seconds = s.ps.wall_before + idm_clock_seconds() - t_wall0;
     snprintf(pv->protocol, sizeof pv->protocol,
              "rain of %d grains at fill fraction %.3g (diameters uniform %.3g-%.3g d_g, seed %llu); "
              "sediment %.4g s: k x %.3g, dt %.3g s, drag %.3g 1/s (%llu steps); "
@@ -224,5 +329,6 @@ idm_status idm_bed_prepare(const idm_params *p, double width, int grains, idm_be
              p->bed.rest_kinetic, p->bed.rest_speed);
 done:
     idm_world_destroy(w);
+    free(key);
     return st;
 }

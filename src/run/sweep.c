@@ -320,8 +320,8 @@ static void write_text_atomic(const char *path, const char *text)
     idm__temp_fclose_commit(f, tmp, path, "note");
 }
 
-/* A signal stops a bed's preparation as it stops a run (nothing is
- * written; the next invocation prepares the bed again). */
+/* A signal stops a bed's preparation as it stops a run: at its
+ * checkpoint, from which the next invocation goes on. */
 static bool prepare_go_on(void *user, const idm_prepare_progress *progress)
 {
     (void)user;
@@ -334,10 +334,11 @@ static bool prepare_go_on(void *user, const idm_prepare_progress *progress)
 static bool do_bed(exec_ctx *c, int i)
 {
     const idm_sweep_bed *b = &c->plan->beds[i];
-    char name[96], path[4096], failed[4096];
+    char name[96], path[4096], failed[4096], checkpoint[4096];
     snprintf(name, sizeof name, "bed-%s", b->tag);
     path_of(path, sizeof path, c, "beds", name, ".h5");
     path_of(failed, sizeof failed, c, "beds", name, ".failed");
+    path_of(checkpoint, sizeof checkpoint, c, "beds", name, IDM_SWEEP_BED_CHECKPOINT_SUFFIX);
     if (exists(path)) {
         idm_bed bed;
         char why[600] = "";
@@ -356,6 +357,7 @@ static bool do_bed(exec_ctx *c, int i)
             c->bed_state[i] = 3;
         } else {
             remove(failed);
+            remove(checkpoint); /* one a kill left after the bed was written */
             c->bed_state[i] = 1;
         }
         return true;
@@ -363,18 +365,21 @@ static bool do_bed(exec_ctx *c, int i)
     remove(failed);
     idm_params p;
     bed_params(c, b, &p);
-    logf_(c, "bed %s: preparing %d grains in %.4g x %.4g mm", b->tag, b->grains, 1e3 * b->width, 1e3 * b->height);
+    logf_(c, "bed %s: %s %d grains in %.4g x %.4g mm", b->tag, exists(checkpoint) ? "resuming the preparation of" : "preparing",
+          b->grains, 1e3 * b->width, 1e3 * b->height);
     double t0 = idm_clock_seconds();
     idm_bed bed;
-    idm_status st = idm_bed_prepare(&p, b->width, b->grains, &bed, prepare_go_on, NULL);
+    idm_status st = idm_bed_prepare_resumable(&p, b->width, b->grains, checkpoint, &bed, prepare_go_on, NULL);
     if (st == IDM_ERR_INTERRUPTED) {
-        logf_(c, "bed %s: preparation stopped by a signal after %.1f s; the next invocation starts it again", b->tag,
-              idm_clock_seconds() - t0);
+        logf_(c, "bed %s: preparation stopped by a signal after %.1f s: %s", b->tag, idm_clock_seconds() - t0,
+              idm_last_error());
         return false;
     }
     if (st == IDM_OK) {
         st = idm_bed_save(&bed, path);
         idm_bed_free(&bed);
+        if (st == IDM_OK)
+            remove(checkpoint); /* only once the bed is safely on disk */
     }
     if (st != IDM_OK) {
         char text[6000];

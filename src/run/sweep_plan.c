@@ -835,7 +835,9 @@ void idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, doubl
         snprintf(name, sizeof name, "bed-%s", b->tag);
         const char *state = "";
         if (out_dir)
-            state = file_exists(out_dir, "beds", name, ".h5") ? "exists" : "to prepare";
+            state = file_exists(out_dir, "beds", name, ".h5")                             ? "exists"
+                    : file_exists(out_dir, "beds", name, IDM_SWEEP_BED_CHECKPOINT_SUFFIX) ? "to resume"
+                                                                                          : "to prepare";
         fprintf(out, "  %-28s %9.4g %9.4g %8d %5d %10.4g %11.3g %s\n", b->tag, 1e3 * b->width, 1e3 * b->height,
                 b->grains, b->n_runs, 1e3 * b->deepest, b->cost / fmax(1, b->grains), state);
     }

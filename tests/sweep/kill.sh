@@ -8,6 +8,7 @@ set -u
 bin="$1"; here="$(cd "$(dirname "$0")" && pwd)"
 . "$here/common.sh"
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+bed_files() { ls "$1"/beds/*.h5 2>/dev/null | grep -v '\.prep-checkpoint\.h5$'; } # not a bed's checkpoint
 plan="$here/kill.ini"
 runs="d4_rho1_v0.3_x0.5_s1 d4_rho1_v0.6_x0.5_s1 d4_rho1_v1_x0.5_s1"
 
@@ -22,18 +23,30 @@ K="$tmp/killed" kills=0 alive_kills=0
 # reference's bed (a sweep reuses a bed that fits), so kills land in runs
 "$bin" sweep "$plan" --out "$K" --quiet 2>>"$tmp/killed.log" &
 pid=$!; sleep 0.3; kill -KILL "$pid" 2>/dev/null && alive_kills=$((alive_kills + 1)); wait "$pid" 2>/dev/null
-expect "killed during bed preparation: no bed file" test -z "$(ls "$K"/beds/*.h5 2>/dev/null)"
+expect "killed during bed preparation: no bed file" test -z "$(bed_files "$K")"
 # SIGTERM during bed preparation, with workers: the preparation stops (it
-# used to run to its end first, minutes for a paper-scale bed), nothing is
-# written, and the sweep exits 1 to be continued
+# used to run to its end first, minutes for a paper-scale bed) at its
+# checkpoint, no bed file is written, and the sweep exits 1 to be
+# continued; continued, it goes on from the checkpoint to the same bed
 T="$tmp/termed"
 "$bin" sweep "$plan" --out "$T" --workers 2 >"$tmp/term.log" 2>&1 &
 pid=$!; sleep 0.3; kill -TERM "$pid"; wait "$pid"; rc=$?
 expect "SIGTERM during bed preparation: exit code 1 (got $rc)" test "$rc" -eq 1
-expect "SIGTERM during bed preparation: no bed file" test -z "$(ls "$T"/beds/*.h5 2>/dev/null)"
+expect "SIGTERM during bed preparation: no bed file" test -z "$(bed_files "$T")"
 expect "SIGTERM during bed preparation: the log says it stopped" grep -q "preparation stopped by a signal" "$tmp/term.log"
 expect "SIGTERM during bed preparation: no run failed" test -z "$(ls "$T"/runs/*/failed.json 2>/dev/null)"
-mkdir -p "$K/beds" && cp "$tmp"/ref/beds/*.h5 "$K/beds/"
+expect "SIGTERM during bed preparation: its checkpoint is saved" test -n "$(ls "$T"/beds/*.prep-checkpoint.h5 2>/dev/null)"
+expect "SIGTERM during bed preparation: the dry run shows the bed to resume" \
+    grep -q " to resume$" <("$bin" sweep "$plan" --out "$T" --dry-run)
+"$bin" sweep "$plan" --out "$T" --workers 2 >>"$tmp/term.log" 2>&1; rc=$?
+expect "continued after SIGTERM: exit code 0 (got $rc)" test "$rc" -eq 0
+expect "continued after SIGTERM: the preparation resumed" grep -q "resuming the preparation of" "$tmp/term.log"
+expect "continued after SIGTERM: the bed's checkpoint is removed" test -z "$(ls "$T"/beds/*.prep-checkpoint.h5 2>/dev/null)"
+for r in $runs; do
+    expect "$r on the resumed bed: series.csv equals the uninterrupted one" \
+        cmp -s "$tmp/ref/runs/$r/series.csv" "$T/runs/$r/series.csv"
+done
+mkdir -p "$K/beds" && cp $(bed_files "$tmp/ref") "$K/beds/"
 ckpt_kills=0
 for attempt in $(seq 1 20); do
     [ "$(ls "$K"/runs/*/summary.json 2>/dev/null | wc -l)" -eq 3 ] && break
@@ -46,7 +59,7 @@ for attempt in $(seq 1 20); do
         alive_kills=$((alive_kills + 1))
         wait "$pid" 2>/dev/null
         [ -n "$(ls "$K"/runs/*/checkpoint.h5 2>/dev/null)" ] && ckpt_kills=$((ckpt_kills + 1))
-        echo "kill $attempt: SIGKILL after ${wait_ms} ms: bed $(ls "$K"/beds/*.h5 >/dev/null 2>&1 && echo saved || echo 'not yet'), $(ls "$K"/runs/*/summary.json 2>/dev/null | wc -l) runs done, $(ls "$K"/runs/*/checkpoint.h5 2>/dev/null | wc -l) checkpoint(s) on disk"
+        echo "kill $attempt: SIGKILL after ${wait_ms} ms: bed $([ -n "$(bed_files "$K")" ] && echo saved || echo 'not yet'), $(ls "$K"/runs/*/summary.json 2>/dev/null | wc -l) runs done, $(ls "$K"/runs/*/checkpoint.h5 2>/dev/null | wc -l) checkpoint(s) on disk"
     else
         echo "kill $attempt: the sweep had finished before ${wait_ms} ms"
     fi
@@ -57,6 +70,8 @@ done
 expect "final restart exits 0 (got $rc)" test "$rc" -eq 0
 expect "at least 4 kills hit a running sweep ($alive_kills)" test "$alive_kills" -ge 4
 expect "at least 2 kills left a run to resume from its checkpoint ($ckpt_kills)" test "$ckpt_kills" -ge 2
+expect "a bed's checkpoint left by a kill is removed once the bed exists" \
+    test -z "$(ls "$K"/beds/*.prep-checkpoint.h5 2>/dev/null)"
 for r in $runs; do
     expect "$r: summary.json after the kills" test -f "$K/runs/$r/summary.json"
     expect "$r: series.csv equals the uninterrupted one" cmp -s "$tmp/ref/runs/$r/series.csv" "$K/runs/$r/series.csv"
