@@ -27,6 +27,13 @@
 #include "impactdem/contact.h"
 #include "roots_avx512.h"
 
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#include <immintrin.h>
+#define SCAN_AVX512 1
+#else
+#define SCAN_AVX512 0
+#endif
+
 /* C11 aligned_alloc wants the size to be a multiple of the alignment */
 static void *alloc_64(size_t bytes)
 {
@@ -163,13 +170,24 @@ static void permute_double(double *restrict a, const uint32_t *restrict order, d
     memcpy(a, tmp, (size_t)n * sizeof *a);
 }
 
-/* Count (fill == NULL) or write the half-list candidates of grain i. */
-static inline uint32_t scan_grain(const idm_world *w, const idm__neighbour *nb, int i, uint32_t *fill)
+/* The half-list candidates of grain i: returns their count and writes the
+ * first fill_cap of them to fill (none if fill is NULL). The AVX-512 scan
+ * tests 8 candidates of a cell at once and compresses the indices of the
+ * hits; the same operations in the same order as the scalar one (no FMA:
+ * C11 mode contracts nothing), so the lists are the same bit for bit. */
+static inline uint32_t scan_grain(const idm_world *w, const idm__neighbour *nb, int i, uint32_t *fill,
+                                  uint32_t fill_cap)
 {
     const double *x = w->x, *y = w->y, *r = w->r;
     const double xi = x[i], yi = y[i], ri = r[i], skin = nb->skin;
     const int cx = cell_x(nb, xi), cy = cell_y(nb, yi);
-    uint32_t count = 0, found[257]; /* found[256]: where candidates past the limit go */
+    /* found[256..]: where candidates past the limit go (8 at a time) */
+    uint32_t count = 0, found[256 + IDM__LANES];
+#if SCAN_AVX512
+    const __m512d vxi = _mm512_set1_pd(xi), vyi = _mm512_set1_pd(yi), vri = _mm512_set1_pd(ri);
+    const __m512d vskin = _mm512_set1_pd(skin);
+    const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+#endif
     /* half stencil: own cell (j > i), right, then the row above */
     static const int DX[5] = {0, 1, -1, 0, 1};
     static const int DY[5] = {0, 0, 1, 1, 1};
@@ -181,16 +199,34 @@ static inline uint32_t scan_grain(const idm_world *w, const idm__neighbour *nb, 
         uint32_t j0 = nb->cell_start[c], j1 = nb->cell_start[c + 1];
         if (s == 0)
             j0 = (uint32_t)i + 1;
+#if SCAN_AVX512
+        for (uint32_t j = j0; j < j1; j += IDM__LANES) {
+            const uint32_t left = j1 - j;
+            const __mmask8 live = left >= IDM__LANES ? 0xFF : (__mmask8)((1u << left) - 1);
+            const __m512d xj = _mm512_maskz_loadu_pd(live, x + j), yj = _mm512_maskz_loadu_pd(live, y + j);
+            const __m512d rj = _mm512_maskz_loadu_pd(live, r + j);
+            const __m512d dx = _mm512_sub_pd(vxi, xj), dy = _mm512_sub_pd(vyi, yj);
+            const __m512d cut = _mm512_add_pd(_mm512_add_pd(vri, rj), vskin);
+            const __m512d d2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+            const __mmask8 hit = _mm512_mask_cmp_pd_mask(live, d2, _mm512_mul_pd(cut, cut), _CMP_LT_OQ);
+            const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32((int)j), lane);
+            _mm256_storeu_si256((__m256i *)(found + (count < 256 ? count : 256)), _mm256_maskz_compress_epi32(hit, idx));
+            count += (uint32_t)__builtin_popcount(hit);
+        }
+#else
         /* branch-free: about a third of the candidates are kept, at random */
         for (uint32_t j = j0; j < j1; j++) {
             double dx = xi - x[j], dy = yi - y[j], cut = ri + r[j] + skin;
             found[count < 256 ? count : 256] = j;
             count += dx * dx + dy * dy < cut * cut;
         }
+#endif
     }
     /* more than 256 is refused by build_full_list before the list is used */
-    if (fill)
-        memcpy(fill, found, (count < 256 ? count : 256) * sizeof *fill);
+    if (fill) {
+        uint32_t keep = count < 256 ? count : 256;
+        memcpy(fill, found, (keep < fill_cap ? keep : fill_cap) * sizeof *fill);
+    }
     return count;
 }
 
@@ -389,15 +425,6 @@ static idm_status build_full_list(idm_world *w, double k_ref, double r_ref, idm_
             return idm_fail(IDM_ERR_MEMORY, "out of memory for the neighbour list (%zu rows)", rows);
         }
     }
-    /* padding first: each lane points at its own grain, contact distance 0 */
-    for (uint32_t s = 0; s < ns; s++)
-        for (uint32_t row = nb->slice_row[s]; row < nb->slice_row[s + 1]; row++)
-            for (uint32_t l = 0; l < IDM__LANES; l++) {
-                uint32_t i = s * IDM__LANES + l;
-                nb->ell_j[row * IDM__LANES + l] = i < n ? i : s * IDM__LANES;
-                nb->ell_k[row * IDM__LANES + l] = 0.0;
-                nb->ell_rs[row * IDM__LANES + l] = 0.0;
-            }
     const double *r = w->r;
     memset(deg, 0, n * sizeof *deg); /* now the fill cursor */
     for (uint32_t i = 0; i < n; i++) {
@@ -414,6 +441,19 @@ static idm_status build_full_list(idm_world *w, double k_ref, double r_ref, idm_
             nb->ell_rs[cj] = rs;
         }
     }
+    /* then the padding, below each lane's last neighbour (about a seventh of
+     * the slots): the lane points at its own grain (the last slice's empty
+     * lanes at the slice's first), contact distance 0, which never touches */
+    for (uint32_t s = 0; s < ns; s++)
+        for (uint32_t l = 0; l < IDM__LANES; l++) {
+            const uint32_t i = s * IDM__LANES + l, used = i < n ? deg[i] : 0;
+            for (uint32_t row = nb->slice_row[s] + used; row < nb->slice_row[s + 1]; row++) {
+                const size_t c = (size_t)row * IDM__LANES + l;
+                nb->ell_j[c] = i < n ? i : s * IDM__LANES;
+                nb->ell_k[c] = 0.0;
+                nb->ell_rs[c] = 0.0;
+            }
+        }
     /* the slices that may meet a wall before the next build */
     const double margin = nb->skin, right = w->width - nb->skin;
     for (uint32_t s = 0; s < ns; s++) {
@@ -506,30 +546,48 @@ idm_status idm__neighbour_rebuild(idm_world *w)
         nb->tmp_u[k] = w->id[nb->order[k]];
     memcpy(w->id, nb->tmp_u, (size_t)n * sizeof *w->id);
 
-    /* half list: count, prefix sum, fill (both passes parallel over grains) */
-    uint32_t *start = nb->start;
+    /* half list in one scan (parallel over grains): each grain's first
+     * STAGE candidates at a stride of STAGE in the records buffer (32 bytes
+     * a grain: 8 indices; in a bed a grain has ~2.5, at most ~6), packed
+     * into CSR in place after the prefix sum. Only if some grain has more
+     * are all scanned again, straight into the list (the old way). */
+    enum { STAGE = 8 };
+    uint32_t *start = nb->start, *stage = (uint32_t *)nb->packed;
     start[0] = 0;
 #pragma omp parallel for schedule(static) num_threads(w->threads)
     for (int i = 0; i < n; i++)
-        start[i + 1] = scan_grain(w, nb, i, NULL);
-    for (int i = 0; i < n; i++)
+        start[i + 1] = scan_grain(w, nb, i, stage + (size_t)STAGE * (size_t)i, STAGE);
+    bool staged = true;
+    for (int i = 0; i < n; i++) {
+        staged &= start[i + 1] <= STAGE;
         start[i + 1] += start[i];
-    const size_t gcap = (size_t)(w->capacity > 0 ? w->capacity : 1);
-    if (start[n] <= 8 * gcap) {
-        nb->nbr = (uint32_t *)nb->packed;
+    }
+    if (staged) { /* start[i] <= STAGE i: each move goes down, over what is already read */
+        nb->nbr = stage;
+        for (int i = 1; i < n; i++) {
+            const uint32_t *from = stage + (size_t)STAGE * (size_t)i;
+            uint32_t *to = stage + start[i];
+            for (uint32_t k = 0; k < start[i + 1] - start[i]; k++) /* to[k] <= from[k]: ascending is safe */
+                to[k] = from[k];
+        }
     } else {
-        bool fail = false;
-        size_t cap = nb->pair_cap;
-        nb->nbr_heap = grow(nb->nbr_heap, &cap, start[n], sizeof *nb->nbr_heap, &fail);
-        if (fail)
-            return idm_fail(IDM_ERR_MEMORY, "out of memory for %u neighbour pairs", start[n]);
-        nb->pair_cap = cap;
-        nb->nbr = nb->nbr_heap;
+        const size_t gcap = (size_t)(w->capacity > 0 ? w->capacity : 1);
+        if (start[n] <= 8 * gcap) {
+            nb->nbr = stage;
+        } else {
+            bool fail = false;
+            size_t cap = nb->pair_cap;
+            nb->nbr_heap = grow(nb->nbr_heap, &cap, start[n], sizeof *nb->nbr_heap, &fail);
+            if (fail)
+                return idm_fail(IDM_ERR_MEMORY, "out of memory for %u neighbour pairs", start[n]);
+            nb->pair_cap = cap;
+            nb->nbr = nb->nbr_heap;
+        }
+#pragma omp parallel for schedule(static) num_threads(w->threads)
+        for (int i = 0; i < n; i++)
+            scan_grain(w, nb, i, nb->nbr + start[i], 256);
     }
     nb->half_pairs = start[n];
-#pragma omp parallel for schedule(static) num_threads(w->threads)
-    for (int i = 0; i < n; i++)
-        scan_grain(w, nb, i, nb->nbr + start[i]);
 
     memcpy(nb->x_ref, w->x, (size_t)n * sizeof *w->x);
     memcpy(nb->y_ref, w->y, (size_t)n * sizeof *w->y);
