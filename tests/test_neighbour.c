@@ -104,6 +104,42 @@ static void random_configuration(void **state)
     }
 }
 
+/* Four times as crowded (overlaps everywhere): grains with more than the 8
+ * half-list candidates a rebuild stages per grain, so the list is made by
+ * the second scan; the same contacts as brute force. */
+static void crowded_configuration(void **state)
+{
+    (void)state;
+    idm_params p;
+    idm_params_default(&p);
+    const double dg = 1e-3, width = 30 * dg;
+    idm_rng rng;
+    idm_rng_seed(&rng, 7);
+    idm_world *w;
+    const int n = 3000;
+    assert_int_equal(idm_world_create(&w, &p, width, width, n), IDM_OK);
+    for (int i = 0; i < n; i++) {
+        double r = 0.5 * dg * idm_rng_range(&rng, 0.8, 1.2);
+        idm_world_add_grain(w, idm_rng_range(&rng, r, width - r), idm_rng_range(&rng, r, 25 * dg), 0, 0, r,
+                            (uint32_t)i);
+    }
+    compare_with_brute_force(w, false);
+    /* the most half-list candidates of a grain (own cell above it, the
+     * right cell, the row above), by brute force: more than 8 */
+    int most = 0;
+    for (int i = 0; i < n; i++) {
+        int c = 0;
+        for (int j = 0; j < n; j++) {
+            double dx = w->x[i] - w->x[j], dy = w->y[i] - w->y[j], cut = w->r[i] + w->r[j] + p.integration.skin * dg;
+            c += j != i && dx * dx + dy * dy < cut * cut;
+        }
+        most = c > most ? c : most;
+    }
+    print_message("at most %d candidates within the skin of a grain\n", most);
+    assert_true(most > 2 * 8 + 8); /* the half stencil holds about half: well past 8 for some */
+    idm_world_destroy(w);
+}
+
 static void after_many_steps(void **state)
 {
     (void)state;
@@ -428,6 +464,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(random_configuration),
+        cmocka_unit_test(crowded_configuration),
         cmocka_unit_test(after_many_steps),
         cmocka_unit_test(forces_match_brute_force),
         cmocka_unit_test(forces_independent_of_threads),
