@@ -27,13 +27,6 @@
 #include "impactdem/contact.h"
 #include "roots_avx512.h"
 
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-#include <immintrin.h>
-#define SCAN_AVX512 1
-#else
-#define SCAN_AVX512 0
-#endif
-
 /* C11 aligned_alloc wants the size to be a multiple of the alignment */
 static void *alloc_64(size_t bytes)
 {
@@ -171,23 +164,16 @@ static void permute_double(double *restrict a, const uint32_t *restrict order, d
 }
 
 /* The half-list candidates of grain i: returns their count and writes the
- * first fill_cap of them to fill (none if fill is NULL). The AVX-512 scan
- * tests 8 candidates of a cell at once and compresses the indices of the
- * hits; the same operations in the same order as the scalar one (no FMA:
- * C11 mode contracts nothing), so the lists are the same bit for bit. */
+ * first fill_cap of them to fill (none if fill is NULL). An AVX-512 test of
+ * 8 candidates at once with a compress of the hits measured no faster (the
+ * scan waits on memory, not on arithmetic: bench/NOTES.md, round 11). */
 static inline uint32_t scan_grain(const idm_world *w, const idm__neighbour *nb, int i, uint32_t *fill,
                                   uint32_t fill_cap)
 {
     const double *x = w->x, *y = w->y, *r = w->r;
     const double xi = x[i], yi = y[i], ri = r[i], skin = nb->skin;
     const int cx = cell_x(nb, xi), cy = cell_y(nb, yi);
-    /* found[256..]: where candidates past the limit go (8 at a time) */
-    uint32_t count = 0, found[256 + IDM__LANES];
-#if SCAN_AVX512
-    const __m512d vxi = _mm512_set1_pd(xi), vyi = _mm512_set1_pd(yi), vri = _mm512_set1_pd(ri);
-    const __m512d vskin = _mm512_set1_pd(skin);
-    const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-#endif
+    uint32_t count = 0, found[257]; /* found[256]: where candidates past the limit go */
     /* half stencil: own cell (j > i), right, then the row above */
     static const int DX[5] = {0, 1, -1, 0, 1};
     static const int DY[5] = {0, 0, 1, 1, 1};
@@ -199,28 +185,12 @@ static inline uint32_t scan_grain(const idm_world *w, const idm__neighbour *nb, 
         uint32_t j0 = nb->cell_start[c], j1 = nb->cell_start[c + 1];
         if (s == 0)
             j0 = (uint32_t)i + 1;
-#if SCAN_AVX512
-        for (uint32_t j = j0; j < j1; j += IDM__LANES) {
-            const uint32_t left = j1 - j;
-            const __mmask8 live = left >= IDM__LANES ? 0xFF : (__mmask8)((1u << left) - 1);
-            const __m512d xj = _mm512_maskz_loadu_pd(live, x + j), yj = _mm512_maskz_loadu_pd(live, y + j);
-            const __m512d rj = _mm512_maskz_loadu_pd(live, r + j);
-            const __m512d dx = _mm512_sub_pd(vxi, xj), dy = _mm512_sub_pd(vyi, yj);
-            const __m512d cut = _mm512_add_pd(_mm512_add_pd(vri, rj), vskin);
-            const __m512d d2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
-            const __mmask8 hit = _mm512_mask_cmp_pd_mask(live, d2, _mm512_mul_pd(cut, cut), _CMP_LT_OQ);
-            const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32((int)j), lane);
-            _mm256_storeu_si256((__m256i *)(found + (count < 256 ? count : 256)), _mm256_maskz_compress_epi32(hit, idx));
-            count += (uint32_t)__builtin_popcount(hit);
-        }
-#else
         /* branch-free: about a third of the candidates are kept, at random */
         for (uint32_t j = j0; j < j1; j++) {
             double dx = xi - x[j], dy = yi - y[j], cut = ri + r[j] + skin;
             found[count < 256 ? count : 256] = j;
             count += dx * dx + dy * dy < cut * cut;
         }
-#endif
     }
     /* more than 256 is refused by build_full_list before the list is used */
     if (fill) {
