@@ -367,7 +367,7 @@ static idm_status check_run_state(const char *path, uint64_t n, const double *ru
     return IDM_OK;
 }
 
-static idm_status check_prep_state(const char *path, const double *q)
+static idm_status check_prep_state(const char *path, const double *q, double time)
 {
     for (int k = 0; k < PREP_STATE_LEN; k++)
         if (!isfinite(q[k]))
@@ -375,7 +375,7 @@ static idm_status check_prep_state(const char *path, const double *q)
     const double two53 = 9007199254740992.0;
     struct { int k; bool ok; const char *what; } rules[] = {
         {0, q[0] == 0 || q[0] == 1 || q[0] == 2, "the stage must be 0, 1 or 2"},
-        {1, q[1] >= 0, "the stage's start time must be >= 0"},
+        {1, q[1] >= 0 && q[1] <= time, "the stage's start time must be in [0, the checkpoint's time]"},
         {2, q[2] >= 0, "the simulated time must be >= 0"},
         {3, is_count(q[3], two53), "steps must be a count"},
         {5, is_count(q[5], two53), "the sedimentation's steps must be a count"},
@@ -516,7 +516,7 @@ static idm_status load_open(const char *path, const idm_params *params, hid_t f,
     }
     st = check_values(path, n, width, (const double *const *)arrays, id, proj, pref);
     if (st == IDM_OK)
-        st = prep_key ? check_prep_state(path, prep) : check_run_state(path, n, run);
+        st = prep_key ? check_prep_state(path, prep, time) : check_run_state(path, n, run);
     if (st != IDM_OK)
         goto done;
     idm_params p = *params;

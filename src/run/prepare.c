@@ -13,6 +13,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 
 #include "impactdem/version.h"
@@ -243,10 +244,9 @@ idm_status idm_bed_prepare_resumable(const idm_params *p, double width, int grai
     soft.integration.dt = p->bed.prep_dt;
     idm_world *w = NULL;
     idm__prep_state ps;
-    FILE *probe = checkpoint ? fopen(checkpoint, "rb") : NULL;
+    struct stat info; /* a file there, even one we cannot read, is resumed or refused, never overwritten */
     idm_status st;
-    if (probe) {
-        fclose(probe);
+    if (checkpoint && stat(checkpoint, &info) == 0) {
         st = idm__checkpoint_load_prep(checkpoint, &soft, key, &w, &ps);
     } else {
         st = start_fresh(p, &soft, width, grains, &w, &ps);
