@@ -80,6 +80,17 @@ static void compare_with_brute_force(idm_world *w, bool projectile_must_touch)
     free(b);
 }
 
+/* n grains of diameter uniform in 0.8-1.2 d_g at random in [0, width] x
+ * [0, top], overlaps allowed */
+static void random_cloud(idm_world *w, idm_rng *rng, int n, double width, double top)
+{
+    const double dg = 1e-3;
+    for (int i = 0; i < n; i++) {
+        double r = 0.5 * dg * idm_rng_range(rng, 0.8, 1.2);
+        idm_world_add_grain(w, idm_rng_range(rng, r, width - r), idm_rng_range(rng, r, top), 0, 0, r, (uint32_t)i);
+    }
+}
+
 static void random_configuration(void **state)
 {
     (void)state;
@@ -92,11 +103,7 @@ static void random_configuration(void **state)
         idm_world *w;
         int n = 3000;
         assert_int_equal(idm_world_create(&w, &p, width, width, n), IDM_OK);
-        for (int i = 0; i < n; i++) {
-            double r = 0.5 * dg * idm_rng_range(&rng, 0.8, 1.2);
-            idm_world_add_grain(w, idm_rng_range(&rng, r, width - r), idm_rng_range(&rng, r, 50 * dg), 0, 0, r,
-                                (uint32_t)i);
-        }
+        random_cloud(w, &rng, n, width, 50 * dg);
         /* a projectile 100 grains wide sitting on the cloud */
         idm_world_set_projectile(w, 0.5 * width, 45 * dg + 50 * dg * (trial + 1) / 3.0, 0, 0, 100 * dg, 2520);
         compare_with_brute_force(w, true);
@@ -118,14 +125,11 @@ static void crowded_configuration(void **state)
     idm_world *w;
     const int n = 3000;
     assert_int_equal(idm_world_create(&w, &p, width, width, n), IDM_OK);
-    for (int i = 0; i < n; i++) {
-        double r = 0.5 * dg * idm_rng_range(&rng, 0.8, 1.2);
-        idm_world_add_grain(w, idm_rng_range(&rng, r, width - r), idm_rng_range(&rng, r, 25 * dg), 0, 0, r,
-                            (uint32_t)i);
-    }
+    random_cloud(w, &rng, n, width, 25 * dg);
     compare_with_brute_force(w, false);
-    /* the most half-list candidates of a grain (own cell above it, the
-     * right cell, the row above), by brute force: more than 8 */
+    /* the most grains within the skin of one grain, by brute force: the
+     * half stencil holds about half of them, so more than 3 x 8 puts some
+     * grain's half list past the 8 a rebuild stages */
     int most = 0;
     for (int i = 0; i < n; i++) {
         int c = 0;
@@ -136,7 +140,7 @@ static void crowded_configuration(void **state)
         most = c > most ? c : most;
     }
     print_message("at most %d candidates within the skin of a grain\n", most);
-    assert_true(most > 2 * 8 + 8); /* the half stencil holds about half: well past 8 for some */
+    assert_true(most > 3 * 8);
     idm_world_destroy(w);
 }
 
