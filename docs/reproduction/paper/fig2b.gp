@@ -12,10 +12,10 @@ set ylabel '({/Symbol d}/d) / [A'' ({/Symbol r}/{/Symbol r}_g)^{{/Symbol b}''} (
 set cblabel '{/Symbol r}/{/Symbol r}_g'
 set palette rgb 33,13,10
 set xrange [6.66667:90]
-set yrange [1.21237:2.4657]
+set yrange [1.21531:2.47439]
 set xtics (4, 6, 8, 10, 15, 20, 30, 40, 60, 80, 100, 150)
 set ytics 1.1 format '%.2f'
-f(x) = x**0.169939174
+f(x) = x**0.17080057
 plot 'fig2b.csv' every ::1 using 1:3:2 with points pt 7 ps 1.3 lc palette title 'DEM', \
-     f(x) with lines dt 2 lw 2 lc rgb 'black' title sprintf('(d/d_g)^{/Symbol k}, {/Symbol k} = %.3f +- %.3f', 0.169939174, 0.00893989089), \
-     1.74952946 with lines lw 1 lc rgb 'gray' title 'no d dependence (eq. 2.1)'
+     f(x) with lines dt 2 lw 2 lc rgb 'black' title sprintf('(d/d_g)^{/Symbol k}, {/Symbol k} = %.3f +- %.3f', 0.17080057, 0.00883016759), \
+     1.75496672 with lines lw 1 lc rgb 'gray' title 'no d dependence (eq. 2.1)'
