@@ -542,7 +542,7 @@ idm_status idm__neighbour_rebuild(idm_world *w)
         }
     } else {
         const size_t gcap = (size_t)(w->capacity > 0 ? w->capacity : 1);
-        if (start[n] <= 8 * gcap) {
+        if (start[n] <= (size_t)STAGE * gcap) { /* the records buffer holds STAGE indices a grain */
             nb->nbr = stage;
         } else {
             bool fail = false;

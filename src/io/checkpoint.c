@@ -35,6 +35,7 @@
 #define MAX_GRAINS 100000000ULL
 #define MAX_HEIGHT 1e3 /* m: a centre above this is no impact state */
 #define PREP_STATE_LEN 11
+#define TWO53 9007199254740992.0 /* counts stored as doubles are exact below 2^53 */
 #define MAX_KEY_BYTES 65536
 
 /* ---------------------------------------------------------------- writing */
@@ -348,13 +349,12 @@ static idm_status check_run_state(const char *path, uint64_t n, const double *ru
     for (int k = 0; k < 16; k++)
         if (!isfinite(run[k]) && !(k == 3 && run[k] == -INFINITY))
             return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': run_state[%d] = %g is not finite", path, k, run[k]);
-    const double two53 = 9007199254740992.0;
     struct { int k; bool ok; const char *what; } rules[] = {
         {0, is_flag(run[0]), "contact_started must be 0 or 1"},
-        {7, is_count(run[7], two53), "series_bytes must be a byte count"},
+        {7, is_count(run[7], TWO53), "series_bytes must be a byte count"},
         {8, is_count(run[8], 2147483647.0), "rows must be a row count"},
         {9, run[9] >= 0, "next_snapshot must be >= 0"},
-        {10, is_count(run[10], two53), "snapshot_index must be a count"},
+        {10, is_count(run[10], TWO53), "snapshot_index must be a count"},
         {11, is_count(run[11], 18446744073709549568.0), "step_contact must be a step number"},
         {12, run[12] >= 0, "wall_before must be >= 0"},
         {13, is_flag(run[13]), "touched_floor must be 0 or 1"},
@@ -372,13 +372,12 @@ static idm_status check_prep_state(const char *path, const double *q, double tim
     for (int k = 0; k < PREP_STATE_LEN; k++)
         if (!isfinite(q[k]))
             return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': prep_state[%d] = %g is not finite", path, k, q[k]);
-    const double two53 = 9007199254740992.0;
     struct { int k; bool ok; const char *what; } rules[] = {
         {0, q[0] == 0 || q[0] == 1 || q[0] == 2, "the stage must be 0, 1 or 2"},
         {1, q[1] >= 0 && q[1] <= time, "the stage's start time must be in [0, the checkpoint's time]"},
         {2, q[2] >= 0, "the simulated time must be >= 0"},
-        {3, is_count(q[3], two53), "steps must be a count"},
-        {5, is_count(q[5], two53), "the sedimentation's steps must be a count"},
+        {3, is_count(q[3], TWO53), "steps must be a count"},
+        {5, is_count(q[5], TWO53), "the sedimentation's steps must be a count"},
         {8, q[8] >= 0, "wall_before must be >= 0"},
         {9, q[9] > 0 && q[9] <= 1, "the stiffness scale must be in (0, 1]"},
         {10, q[10] >= 0, "the drag must be >= 0"},
