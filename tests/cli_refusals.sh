@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Command-line refusals: every bad argument, configuration or output path
-# of prepare, impact, collide, config, inspect, export and render exits 2
+# of prepare, impact, collide, config, inspect, export, render and analyze exits 2
 # with a message naming the option or file and what is wrong, and writes
 # nothing (the folder holds the same files before and after, and a good
 # file named as output is left byte for byte). Counts the inputs tried.
@@ -118,6 +118,8 @@ check "bed.grains = '2.5' must be an integer" "$bin" config --set bed.grains=2.5
 check "a bed file (BED.h5) is required" "$bin" render --png out.png
 check "series.csv': not an HDF5 file" "$bin" export series.csv --vtk out.vtp
 check "--width-px 'big' is not an integer" "$bin" render bed.h5 --png out.png --width-px big
+check "--d-range '30:20': needs 0 <= LO <= HI" "$bin" analyze . --d-range 30:20
+check "--d-range '20': expected LO:HI" "$bin" analyze . --d-range 20
 
 [ "$(cksum bed.h5)" = "$cksum_before" ] || { echo "FAIL: the bed file was modified"; fail=$((fail + 1)); }
 echo "cli_refusals: $((pass + fail)) bad inputs: $pass passed, $fail failed"

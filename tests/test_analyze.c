@@ -456,6 +456,64 @@ static void grain_scale_exponent_recovered(void **state)
     }
 }
 
+/* The paper's range of d: runs at d = 20 and 40 d_g made exactly by
+ * delta/d = 0.6 (H/d)^0.3, and three at 10 d_g on another law (0.45 (H/d)^0.5).
+ * Over all nine runs alpha is pulled off 0.3; after the split at [20, 100] d_g
+ * (bounds inclusive) the fit is the law's 0.3 again and the three runs are the
+ * ones outside. An empty range is refused and leaves the set as it was. */
+static void size_range_keeps_reference_runs_out_of_the_fits(void **state)
+{
+    (void)state;
+    char dir[400], run[480];
+    snprintf(dir, sizeof dir, "%s_range", root);
+    assert_int_equal(mkdir(dir, 0777), 0);
+    const double Hs[3] = {3, 6, 12}, ds[2] = {0.02, 0.04};
+    for (int k = 0; k < 3; k++) {
+        for (int i = 0; i < 2; i++) {
+            const double d = ds[i], H = Hs[k] * d;
+            snprintf(run, sizeof run, "%s/paper_d%d_H%d", dir, i, k);
+            write_depth_run(run, d, 1, d * 0.6 * pow(Hs[k], 0.3), H);
+        }
+        const double d = 0.01, H = Hs[k] * d;
+        snprintf(run, sizeof run, "%s/reference_H%d", dir, k);
+        write_depth_run(run, d, 1, d * 0.45 * pow(Hs[k], 0.5), H);
+    }
+    idm_run_set set, outside;
+    idm_analysis a;
+    analyse_folder(dir, 9, &set, &a);
+    assert_true(a.alpha.ok);
+    assert_true(fabs(a.alpha.value - 0.3) > 0.02);
+    idm_analysis_free(&a);
+
+    assert_int_equal(idm_runs_split_by_size(&set, 30, 20, &outside), IDM_ERR_ARGUMENT);
+    assert_int_equal(set.n, 9);
+    assert_int_equal(outside.n, 0);
+
+    assert_int_equal(idm_runs_split_by_size(&set, 20, 100, &outside), IDM_OK);
+    assert_int_equal(set.n, 6);
+    assert_int_equal(outside.n, 3);
+    for (int i = 0; i < outside.n; i++)
+        assert_non_null(strstr(outside.runs[i].name, "reference_H"));
+    for (int i = 0; i < set.n; i++)
+        assert_non_null(strstr(set.runs[i].name, "paper_d"));
+    idm_analysis_options o;
+    idm_analysis_options_default(&o);
+    assert_int_equal(idm_analysis_run(&set, &o, &a), IDM_OK);
+    assert_true(a.alpha.ok);
+    assert_int_equal(a.alpha.n, 6);
+    assert_float_equal(a.alpha.value, 0.3, 1e-6);
+    idm_analysis_free(&a);
+    idm_runs_free(&outside);
+
+    /* [0, inf) keeps every run */
+    assert_int_equal(idm_runs_split_by_size(&set, 0, INFINITY, &outside), IDM_OK);
+    assert_int_equal(set.n, 6);
+    assert_int_equal(outside.n, 0);
+    idm_runs_free(&outside);
+    idm_runs_free(&set);
+    remove_folder(dir);
+}
+
 /* The rise at the end: five runs rising by 0, 0.5, 2, 4 and 30 % of delta.
  * By hand: 3 of 5 reach the 1 % threshold (share 0.6, binomial standard
  * error sqrt(0.6 0.4 / 5)), and the median rise over them is 4 %. */
@@ -763,6 +821,7 @@ int main(void)
         cmocka_unit_test(settling_time_by_hand),
         cmocka_unit_test(bed_jackknife_by_hand),
         cmocka_unit_test(grain_scale_exponent_recovered),
+        cmocka_unit_test(size_range_keeps_reference_runs_out_of_the_fits),
         cmocka_unit_test(cached_points_replace_a_missing_series),
         cmocka_unit_test(cache_grows_with_depths_and_ignores_other_windows),
         cmocka_unit_test(missing_directory_is_an_error),

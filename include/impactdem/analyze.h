@@ -63,6 +63,14 @@ typedef struct idm_series {
 idm_status idm_runs_load(const char *dir, idm_run_set *out);
 void idm_runs_free(idm_run_set *s);
 
+/* Move the runs whose d / d_g lies outside [lo, hi] (bounds inclusive, to a
+ * relative 1e-6) from `set` into `outside` (a new set holding runs only; its
+ * failed and skipped lists are empty). Both keep the load order. A fit over
+ * the paper's range of projectiles (20-100 d_g) is a fit over `set` after
+ * this. Errors: lo > hi or either NaN, out of memory
+ * (both sets then as they were). */
+idm_status idm_runs_split_by_size(idm_run_set *set, double lo, double hi, idm_run_set *outside);
+
 /* Read one run folder's summary.json (IDM_ERR_IO / IDM_ERR_FORMAT naming file and key). */
 idm_status idm_run_load(const char *run_dir, idm_run *out);
 void idm_run_free(idm_run *r);

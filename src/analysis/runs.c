@@ -291,6 +291,40 @@ void idm_runs_free(idm_run_set *s)
     memset(s, 0, sizeof *s);
 }
 
+idm_status idm_runs_split_by_size(idm_run_set *set, double lo, double hi, idm_run_set *outside)
+{
+    memset(outside, 0, sizeof *outside);
+    if (isnan(lo) || isnan(hi) || lo > hi)
+        return idm_fail(IDM_ERR_ARGUMENT, "the range of d/d_g [%g, %g] is empty", lo, hi);
+    int n_out = 0;
+    bool *leaves = malloc((size_t)(set->n ? set->n : 1) * sizeof *leaves);
+    if (!leaves)
+        return idm_fail(IDM_ERR_MEMORY, "no memory to split %d runs by size", set->n);
+    for (int i = 0; i < set->n; i++) {
+        const idm_run *r = &set->runs[i];
+        const double s = r->d / r->grain_diameter;
+        leaves[i] = !(s >= lo * (1 - 1e-6) && s <= hi * (1 + 1e-6));
+        n_out += leaves[i];
+    }
+    if (n_out > 0) {
+        outside->runs = malloc((size_t)n_out * sizeof *outside->runs);
+        if (!outside->runs) {
+            free(leaves);
+            return idm_fail(IDM_ERR_MEMORY, "no memory to split %d runs by size", set->n);
+        }
+    }
+    int kept = 0;
+    for (int i = 0; i < set->n; i++) {
+        if (leaves[i])
+            outside->runs[outside->n++] = set->runs[i];
+        else
+            set->runs[kept++] = set->runs[i];
+    }
+    set->n = kept;
+    free(leaves);
+    return IDM_OK;
+}
+
 static const char *idm__relative(const char *root, const char *path)
 {
     size_t n = strlen(root);

@@ -1,6 +1,7 @@
 /* `impactdem analyze DIR`: scaling laws, force decomposition and stopping time
  * of a sweep of runs (figs. 1-7 of the paper; definitions in docs/analysis.md). */
 #include <getopt.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -9,7 +10,7 @@
 
 static const char *HELP =
     "usage: impactdem analyze DIR [--json] [--figures] [--out OUTDIR] [--depths z1,z2,...] [--window W]\n"
-    "                         [--quiet]\n"
+    "                         [--d-range LO:HI] [--quiet]\n"
     "Reads every run folder under DIR (a folder with summary.json and series.csv; folders\n"
     "with failed.json are counted as failed) and fits:\n"
     "  alpha, beta, A of delta/d = A (rho/rho_g)^beta (H/d)^alpha (figs. 2, 3, eq. 2.1),\n"
@@ -24,6 +25,8 @@ static const char *HELP =
     "  --window W           half-width of the depth window of figs. 4-6, as a fraction of d\n"
     "                       (default 0.1); with another, the runs' force_points.json are left as\n"
     "                       they are and runs without series.csv give no force points\n"
+    "  --d-range LO:HI      fit only the runs with LO <= d/d_g <= HI (the paper's range: 20:100);\n"
+    "                       the others are named on stderr and left out of every fit and figure\n"
     "  --quiet              no notes on stderr\n"
     "  --help               this text\n";
 
@@ -59,20 +62,43 @@ static bool parse_depths(const char *arg, idm_analysis_options *o)
     return true;
 }
 
+/* --d-range LO:HI, in grain diameters */
+static bool parse_range(const char *arg, double *lo, double *hi)
+{
+    const char *colon = strchr(arg, ':');
+    char buf[64];
+    if (!colon || (size_t)(colon - arg) >= sizeof buf) {
+        fprintf(stderr, "impactdem analyze: error: --d-range '%s': expected LO:HI in grain diameters, e.g. 20:100\n",
+                arg);
+        return false;
+    }
+    memcpy(buf, arg, (size_t)(colon - arg));
+    buf[colon - arg] = '\0';
+    if (!cli_parse_double("--d-range", buf, lo) || !cli_parse_double("--d-range", colon + 1, hi))
+        return false;
+    if (!(*lo >= 0 && *hi >= *lo)) {
+        fprintf(stderr, "impactdem analyze: error: --d-range '%s': needs 0 <= LO <= HI\n", arg);
+        return false;
+    }
+    return true;
+}
+
 int cmd_analyze(int argc, char **argv)
 {
-    enum { O_JSON = 1, O_FIGURES, O_OUT, O_DEPTHS, O_WINDOW, O_QUIET, O_HELP };
+    enum { O_JSON = 1, O_FIGURES, O_OUT, O_DEPTHS, O_WINDOW, O_RANGE, O_QUIET, O_HELP };
     static const struct option opts[] = {{"json", no_argument, 0, O_JSON},
                                          {"figures", no_argument, 0, O_FIGURES},
                                          {"out", required_argument, 0, O_OUT},
                                          {"depths", required_argument, 0, O_DEPTHS},
                                          {"window", required_argument, 0, O_WINDOW},
+                                         {"d-range", required_argument, 0, O_RANGE},
                                          {"quiet", no_argument, 0, O_QUIET},
                                          {"help", no_argument, 0, O_HELP},
                                          {0, 0, 0, 0}};
     idm_analysis_options o;
     idm_analysis_options_default(&o);
     bool json = false, figures = false, quiet = false;
+    double d_lo = 0, d_hi = INFINITY;
     const char *outdir = NULL;
     int opt;
     while ((opt = getopt_long(argc, argv, "", opts, NULL)) != -1) {
@@ -90,6 +116,7 @@ int cmd_analyze(int argc, char **argv)
                 return 2;
             }
             break;
+        case O_RANGE: if (!parse_range(optarg, &d_lo, &d_hi)) return 2; break;
         case O_QUIET: quiet = true; break;
         case O_HELP: fputs(HELP, stdout); return 0;
         default: fputs(HELP, stderr); return 2;
@@ -119,6 +146,16 @@ int cmd_analyze(int argc, char **argv)
         idm_runs_free(&set);
         return 2;
     }
+    idm_run_set outside;
+    if ((st = idm_runs_split_by_size(&set, d_lo, d_hi, &outside)) != IDM_OK) {
+        idm_runs_free(&set);
+        return cli_report("analyze", st);
+    }
+    if (!quiet)
+        for (int i = 0; i < outside.n; i++)
+            fprintf(stderr, "impactdem analyze: note: %s: d = %g d_g is outside --d-range %g:%g, left out\n",
+                    outside.runs[i].name, outside.runs[i].d / outside.runs[i].grain_diameter, d_lo, d_hi);
+    idm_runs_free(&outside);
     idm_analysis a;
     st = idm_analysis_run(&set, &o, &a);
     if (st != IDM_OK) {

@@ -201,12 +201,16 @@ typedef struct scale_def {
     const char *name;
     const char *main_plan, *sphere_plan;
     const char *cost_text; /* NULL: the paper's grid */
+    /* the main sweep's fits use the runs with fit_lo <= d/d_g <= fit_hi: at the
+     * paper scale the paper's 20-100 d_g, so that reference runs outside it
+     * (the side study's d = 10 mm) do not move the paper's numbers */
+    double fit_lo, fit_hi;
 } scale_def;
 
 static const scale_def SCALES[] = {
-    {"paper", PAPER_MAIN, PAPER_SPHERE, NULL},
-    {"quick", QUICK_MAIN, QUICK_SPHERE, QUICK_COST},
-    {"tiny", TINY_MAIN, TINY_SPHERE, TINY_COST},
+    {"paper", PAPER_MAIN, PAPER_SPHERE, NULL, 20, 100},
+    {"quick", QUICK_MAIN, QUICK_SPHERE, QUICK_COST, 0, INFINITY},
+    {"tiny", TINY_MAIN, TINY_SPHERE, TINY_COST, 0, INFINITY},
 };
 
 static const char *HELP =
@@ -576,13 +580,14 @@ typedef struct collapse {
     int count[8];
 } collapse;
 
-/* Fig. 2 collapse over the runs at rho = rho_g whose d is one of `ds`. */
-static collapse measure_collapse(const idm_run_set *s, const double *ds, int nds)
+/* Fig. 2 collapse over the runs of `s` and `more` (NULL: none) at
+ * rho = rho_g whose d is one of `ds`. */
+static collapse measure_collapse(const idm_run_set *s, const idm_run_set *more, const double *ds, int nds)
 {
     collapse c;
     memset(&c, 0, sizeof c);
     c.alpha = c.alpha_se = c.scatter = NAN;
-    int n = s->n;
+    const int n_s = s->n, n = n_s + (more ? more->n : 0);
     double *x = malloc((size_t)(n + 1) * sizeof *x), *y = malloc((size_t)(n + 1) * sizeof *y);
     int *which = malloc((size_t)(n + 1) * sizeof *which);
     if (!x || !y || !which)
@@ -591,7 +596,7 @@ static collapse measure_collapse(const idm_run_set *s, const double *ds, int nds
     for (int j = 0; j < c.n_d; j++)
         c.d[j] = ds[j];
     for (int i = 0; i < n; i++) {
-        const idm_run *r = &s->runs[i];
+        const idm_run *r = i < n_s ? &s->runs[i] : &more->runs[i - n_s];
         if (fabs(r->rho_ratio - 1.0) > 1e-6 || !(r->delta > 0) || !(r->H > 0))
             continue;
         int j = -1;
@@ -719,7 +724,8 @@ static void put_config(FILE *f, const idm_sweep_plan *plan)
 
 static int write_report(const char *dir, const scale_def *sc, const idm_sweep_plan *mp, const idm_sweep_plan *sp,
                         const idm_sweep_report *mr, const idm_sweep_report *sr, const idm_run_set *ms,
-                        const idm_analysis *ma, const idm_run_set *ss, double wall, bool report_only)
+                        const idm_run_set *ms_outside, const idm_analysis *ma, const idm_run_set *ss, double wall,
+                        bool report_only)
 {
     char path[4200];
     snprintf(path, sizeof path, "%s/REPORT.md", dir);
@@ -745,12 +751,20 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
                           "wall time is in its summary.json) in"
                         : "this invocation took",
             wall);
-    int tl, fl;
+    int tl, fl, tl_out, fl_out;
     count_stops(ms, &tl, &fl);
+    count_stops(ms_outside, &tl_out, &fl_out);
     fprintf(f, "Runs: %d done, %d failed, %d not finished (of %d); %d analysed, %d skipped by the analysis. "
                "%d stopped at the time limit impact.max_time (their delta and t_s are the depth and time at the limit, "
                "not at the stop); %d reached the floor of the bed.\n\n",
-            mr->done, mr->failed, mr->pending, mr->runs, ms->n, ms->n_skipped, tl, fl);
+            mr->done, mr->failed, mr->pending, mr->runs, ms->n, ms->n_skipped, tl + tl_out, fl + fl_out);
+    if (ms_outside->n > 0)
+        fprintf(f, "Every fit below is made over the %d runs whose d lies in the paper's range, %g-%g d_g. The %d "
+                   "finished run%s outside it (the side study's slab reference; `plan.ini`) %s listed in the table of "
+                   "every run and compared in the side study, and enter%s no fit: a run outside the range the paper "
+                   "measured would move the paper's numbers without being part of its grid (docs/analysis.md).\n\n",
+                ms->n, sc->fit_lo, sc->fit_hi, ms_outside->n, ms_outside->n == 1 ? "" : "s",
+                ms_outside->n == 1 ? "is" : "are", ms_outside->n == 1 ? "s" : "");
     if (mr->pending > 0 || sr->pending > 0)
         fprintf(f, "**Partial**: %d of the %d main runs and %d of the %d side-study runs are not finished yet; every "
                    "number below comes from the finished runs only, and a fit the finished runs cannot make is "
@@ -837,7 +851,7 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
         if (!seen)
             ds[nds++] = sp->runs[i].d;
     }
-    collapse cs = measure_collapse(ms, ds, nds), cp = measure_collapse(ss, ds, nds);
+    collapse cs = measure_collapse(ms, ms_outside, ds, nds), cp = measure_collapse(ss, NULL, ds, nds);
     fprintf(f, "`sphere/plan.ini`: %d runs at rho = rho_g over d =", sp->n_runs);
     for (int j = 0; j < nds; j++)
         fprintf(f, " %g%s", 1e3 * ds[j], j + 1 < nds ? "," : " mm");
@@ -877,6 +891,12 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
         else
             fprintf(f, "– |\n");
     }
+    for (int i = 0; i < ms_outside->n; i++) {
+        const idm_run *r = &ms_outside->runs[i];
+        const double tau_z = sqrt(r->rho_ratio * r->d / r->gravity), V = sqrt(r->rho_ratio * r->gravity * r->d);
+        fprintf(f, "| %s (outside the fits) | %g | %g | %.3g | %.3g | %.3g | %.3g | – |\n", r->name, 1e3 * r->d,
+                r->rho_ratio, r->v_i / V, r->H / r->d, r->delta / r->d, r->t_s / tau_z);
+    }
     for (int i = 0; i < ms->n_failed; i++)
         fprintf(f, "| %s | failed: see its failed.json | | | | | | |\n", ms->failed[i]);
     fprintf(f, "\nsweep.json lists every run of the plan with its state; analysis.json holds the full analysis.\n");
@@ -888,10 +908,14 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
     return 0;
 }
 
-/* Analyse one sweep folder: load DIR/runs, fit, figures into `figdir` (NULL: none). */
-static int analyse(const char *runs_dir, const char *figdir, bool quiet, idm_run_set *set, idm_analysis *a)
+/* Analyse one sweep folder: load DIR/runs, move the runs with d/d_g outside
+ * [lo, hi] to `outside`, fit the rest, figures into `figdir` (NULL: none). */
+static int analyse(const char *runs_dir, double lo, double hi, const char *figdir, bool quiet, idm_run_set *set,
+                   idm_run_set *outside, idm_analysis *a)
 {
     idm_status st = idm_runs_load(runs_dir, set);
+    if (st == IDM_OK && (st = idm_runs_split_by_size(set, lo, hi, outside)) != IDM_OK)
+        idm_runs_free(set);
     if (st != IDM_OK) {
         fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
         return 1;
@@ -902,6 +926,7 @@ static int analyse(const char *runs_dir, const char *figdir, bool quiet, idm_run
     if (st != IDM_OK) {
         fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
         idm_runs_free(set);
+        idm_runs_free(outside);
         return 1;
     }
     if (figdir) {
@@ -910,6 +935,7 @@ static int analyse(const char *runs_dir, const char *figdir, bool quiet, idm_run
             fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
             idm_analysis_free(a);
             idm_runs_free(set);
+            idm_runs_free(outside);
             return 1;
         }
     }
@@ -1078,22 +1104,26 @@ int cmd_reproduce(int argc, char **argv)
         char runs_dir[3100], sphere_runs[3200];
         snprintf(runs_dir, sizeof runs_dir, "%s/runs", out);
         snprintf(sphere_runs, sizeof sphere_runs, "%s/runs", sphere_dir);
-        idm_run_set ms, ss;
+        idm_run_set ms, ms_outside, ss, ss_outside;
         idm_analysis ma, sa;
-        rc = analyse(runs_dir, out, quiet, &ms, &ma);
+        rc = analyse(runs_dir, sc->fit_lo, sc->fit_hi, out, quiet, &ms, &ms_outside, &ma);
         if (!rc) {
-            rc = analyse(sphere_runs, sphere_dir, true, &ss, &sa);
+            /* the side study is fitted over all its runs: it is outside the paper's grid by design */
+            rc = analyse(sphere_runs, 0, INFINITY, sphere_dir, true, &ss, &ss_outside, &sa);
             if (!rc) {
-                rc = write_report(out, sc, &mp, &sp, &mr, &sr, &ms, &ma, &ss, (double)time(NULL) - t0, report_only);
+                rc = write_report(out, sc, &mp, &sp, &mr, &sr, &ms, &ms_outside, &ma, &ss, (double)time(NULL) - t0,
+                                  report_only);
                 if (!rc && !quiet) {
                     idm_analysis_print(&ms, &ma, stdout);
                     printf("\nreport: %s/REPORT.md, figures: %s/fig1.png ... fig7.png\n", out, out);
                 }
                 idm_analysis_free(&sa);
                 idm_runs_free(&ss);
+                idm_runs_free(&ss_outside);
             }
             idm_analysis_free(&ma);
             idm_runs_free(&ms);
+            idm_runs_free(&ms_outside);
         }
         if (!rc && (mr.failed || sr.failed)) {
             fprintf(stderr, "impactdem reproduce: %d + %d runs failed (see sweep.json); the report says so\n",
