@@ -8,12 +8,16 @@
 #include <stdarg.h>
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include <cmocka.h>
 
 #include "impactdem/contact.h"
 #include "impactdem/world.h"
+#include "core/neighbour.h"
+#include "io/checkpoint.h"
 #include "util/rng.h"
 
 static int cmp_pair(const void *a, const void *b)
@@ -176,6 +180,148 @@ static void after_many_steps(void **state)
     }
     assert_true(w->rebuilds > 4);
     idm_world_destroy(w);
+}
+
+/* Grains in flight (lone grains: no neighbour, two skins and more of room)
+ * may cover their clearance, not half a skin, between rebuilds. Six of them
+ * at 25 m/s over a gas of slower grains, no gravity: two at the side walls,
+ * two head-on at each other, one at the projectile, one into the gas, one
+ * across the box. At every call of 1 or 3 steps the listed contacts are the
+ * brute force's, and each flyer meets what it was thrown at. The half-skin
+ * rule alone rebuilds once per half skin (75 um) the fastest grain flies:
+ * the flyers keep over 23 m/s throughout, 2.3 um a step, so at least once
+ * per 33 steps, 97 times in 3200 (107 measured); here, less than half that. */
+enum { FLYERS = 7 };
+static const double FLYER_SPEED = 25.0;
+
+/* The box of lone_grains_in_flight; returns the id of the first flyer. */
+static uint32_t flyers_world(idm_params *p, idm_world **out)
+{
+    idm_params_default(p);
+    p->integration.gravity = 0.0;
+    const double dg = 1e-3, width = 60 * dg, v = FLYER_SPEED;
+    idm_rng rng;
+    idm_rng_seed(&rng, 11);
+    idm_world *w;
+    assert_int_equal(idm_world_create(&w, p, width, 60 * dg, 1024), IDM_OK);
+    int n = 0;
+    for (int row = 0; row < 12; row++)
+        for (int col = 0; col < 47; col++) {
+            const double r = 0.5 * dg * idm_rng_range(&rng, 0.8, 1.2);
+            assert_int_equal(idm_world_add_grain(w, (col + 0.7) * 1.25 * dg, (row + 0.5) * 1.25 * dg,
+                                                 idm_rng_range(&rng, -0.5, 0.5), idm_rng_range(&rng, -0.5, 0.5), r,
+                                                 (uint32_t)n),
+                             IDM_OK);
+            n++;
+        }
+    idm_world_set_projectile(w, 30 * dg, 40 * dg, 0, 0, 10 * dg, 2520);
+    const double fly[FLYERS][4] = {
+        {5, 50, -v, 0},  /* 0: left wall        */
+        {55, 50, v, 0},  /* 1: right wall       */
+        {24, 55, v, 0},  /* 2: head-on with 3   */
+        {36, 55, -v, 0}, /* 3                   */
+        {30, 52, 0, -v}, /* 4: the projectile   */
+        {45, 22, 0, -v}, /* 5: into the gas     */
+        {12, 32, 0.7 * v, 0.7 * v}, /* 6: across the box */
+    };
+    const uint32_t first = (uint32_t)n;
+    for (int k = 0; k < FLYERS; k++)
+        assert_int_equal(idm_world_add_grain(w, fly[k][0] * dg, fly[k][1] * dg, fly[k][2], fly[k][3], 0.5 * dg,
+                                             first + (uint32_t)k),
+                         IDM_OK);
+    *out = w;
+    return first;
+}
+
+static void lone_grains_in_flight(void **state)
+{
+    (void)state;
+    idm_params p;
+    idm_world *w;
+    const uint32_t first = flyers_world(&p, &w);
+    const double width = w->width, v = FLYER_SPEED;
+    long steps = 0;
+    for (int call = 0; steps < 3200; call++) {
+        const int chunk = call % 2 ? 3 : 1;
+        assert_int_equal(idm_world_advance(w, (uint64_t)chunk), IDM_OK);
+        steps += chunk;
+        long cap = 8L * w->n + 64;
+        uint32_t *a = malloc((size_t)cap * 2 * sizeof *a), *b = malloc((size_t)cap * 2 * sizeof *b);
+        long na = idm_world_list_contacts(w, a, cap), nb = brute_contacts(w, b, cap);
+        assert_int_equal(na, nb);
+        qsort(a, (size_t)na, 2 * sizeof *a, cmp_pair);
+        qsort(b, (size_t)nb, 2 * sizeof *b, cmp_pair);
+        assert_memory_equal(a, b, (size_t)na * 2 * sizeof *a);
+        free(a);
+        free(b);
+        int npb = 0;
+        for (int i = 0; i < w->n; i++) {
+            double dx = w->proj.x - w->x[i], dy = w->proj.y - w->y[i], rs = w->proj.r + w->r[i];
+            npb += dx * dx + dy * dy < rs * rs;
+        }
+        uint32_t ids[64];
+        assert_int_equal(idm_world_list_projectile_contacts(w, ids, 64), npb);
+    }
+    double vx[FLYERS], vy[FLYERS];
+    for (int i = 0; i < w->n; i++)
+        if (w->id[i] >= first) {
+            vx[w->id[i] - first] = w->vx[i];
+            vy[w->id[i] - first] = w->vy[i];
+            assert_true(w->x[i] > 0 && w->x[i] < width);
+        }
+    print_message("%llu rebuilds in %ld steps; flyers' vx: %.3g %.3g %.3g %.3g, vy: %.3g %.3g\n",
+                  (unsigned long long)w->rebuilds, steps, vx[0], vx[1], vx[2], vx[3], vy[4], vy[5]);
+    assert_true(vx[0] > 0.5 * v && vx[1] < -0.5 * v); /* back off the walls */
+    assert_true(vx[2] < 0 && vx[3] > 0);             /* through each other they would keep their signs */
+    assert_true(vy[4] > 0.5 * v);                    /* off the projectile, 100 times heavier */
+    assert_true(vy[5] > -0.9 * v);                   /* slowed by the gas */
+    assert_true(w->rebuilds < 97 / 2);
+    idm_world_destroy(w);
+}
+
+/* A checkpoint taken while grains are lone holds their build positions (not
+ * the followed ones of x_ref): the world loaded from it rebuilds the same
+ * lists with the same lone grains and goes on bit for bit. */
+static void lone_grains_resume_bitwise(void **state)
+{
+    (void)state;
+    idm_params p;
+    idm_world *a, *b;
+    flyers_world(&p, &a);
+    /* on until a lone grain has flown a skin from its build position, more
+     * than the half skin the bed's test allows */
+    bool far = false;
+    for (int s = 0; s < 3000 && !far; s++) {
+        assert_int_equal(idm_world_advance(a, 1), IDM_OK);
+        for (int k = 0; k < a->nb->lone_n; k++)
+            far |= a->nb->lone[k].moved > a->nb->skin;
+    }
+    assert_true(far);
+    char path[64];
+    snprintf(path, sizeof path, "/tmp/idm_test_lone_%d.h5", (int)getpid());
+    idm__run_state rs = {0};
+    assert_int_equal(idm__checkpoint_save(path, a, &rs), IDM_OK);
+    assert_int_equal(idm__checkpoint_load(path, &p, &b, &rs), IDM_OK);
+    remove(path);
+    const uint64_t rebuilds = a->rebuilds;
+    assert_int_equal(b->rebuilds, rebuilds);
+    for (int round = 0; round < 60; round++) { /* a rebuild the other has not made shows at once */
+        assert_int_equal(idm_world_advance(a, 25), IDM_OK);
+        assert_int_equal(idm_world_advance(b, 25), IDM_OK);
+        assert_int_equal(a->rebuilds, b->rebuilds);
+    }
+    print_message("%llu rebuilds before the checkpoint, %llu after 1500 steps more\n",
+                  (unsigned long long)rebuilds, (unsigned long long)(a->rebuilds - rebuilds));
+    assert_int_equal(a->rebuilds, b->rebuilds);
+    assert_int_equal(a->n, b->n);
+    const size_t bytes = (size_t)a->n * sizeof(double);
+    assert_memory_equal(a->x, b->x, bytes);
+    assert_memory_equal(a->y, b->y, bytes);
+    assert_memory_equal(a->vx, b->vx, bytes);
+    assert_memory_equal(a->vy, b->vy, bytes);
+    assert_memory_equal(a->id, b->id, (size_t)a->n * sizeof *a->id);
+    idm_world_destroy(a);
+    idm_world_destroy(b);
 }
 
 /* The dissipative Hertz force on a from b (long double), as in contact.h. */
@@ -447,7 +593,6 @@ static void walls_met_between_rebuilds(void **state)
     if (st != IDM_OK)
         print_message("%s\n", idm_last_error());
     assert_int_equal(st, IDM_OK);
-    assert_true(w->rebuilds >= 6); /* a rebuild per half skin travelled */
     const double k_ref = idm_params_k_ref(&p) * w->k_scale;
     for (int i = 0; i < w->n; i++) {
         const int id = (int)w->id[i], wall = id % 3;
@@ -461,6 +606,10 @@ static void walls_met_between_rebuilds(void **state)
         assert_float_equal(got_u, u, 1e-12 * v0);
         assert_float_equal(got_c, c, 1e-15);
     }
+    /* lone at first (3 skins of clearance, the wall's: a rebuild once each
+     * has moved 1.5), then a rebuild per half skin travelled */
+    print_message("%llu rebuilds\n", (unsigned long long)w->rebuilds);
+    assert_true(w->rebuilds >= 3);
     idm_world_destroy(w);
 }
 
@@ -474,6 +623,8 @@ int main(void)
         cmocka_unit_test(forces_independent_of_threads),
         cmocka_unit_test(barely_touching_pairs_are_finite),
         cmocka_unit_test(walls_met_between_rebuilds),
+        cmocka_unit_test(lone_grains_in_flight),
+        cmocka_unit_test(lone_grains_resume_bitwise),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -127,10 +127,9 @@ const char *idm_world_root_kernel(const idm_world *w);
  * them and returns the thread count. */
 int idm_world_thread_shares(const idm_world *w, double *share, int max);
 
-/* Checkpoint support. The reference positions of the last neighbour build
- * (grains in array order, and the projectile's) ... */
-const double *idm_world_reference_x(const idm_world *w);
-const double *idm_world_reference_y(const idm_world *w);
+/* Checkpoint support. The positions of the last neighbour build (grains in
+ * array order, into x and y of n each; and the projectile's) ... */
+void idm_world_reference_positions(const idm_world *w, double *x, double *y);
 void idm_world_projectile_reference(const idm_world *w, double *px, double *py);
 /* ... and the inverse: with the grains already in the saved array order and
  * state, rebuild the neighbour lists exactly as they were built at the

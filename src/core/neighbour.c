@@ -124,6 +124,7 @@ void idm__neighbour_free(idm_world *w)
     free(nb->ell_k);
     free(nb->ell_rs);
     free(nb->thread_max_overlap);
+    free(nb->lone);
     free(nb);
     w->nb = NULL;
 }
@@ -136,6 +137,7 @@ size_t idm__neighbour_bytes(const idm_world *w)
     b += nb->cell_cap * 2 * sizeof(uint32_t);
     b += nb->pair_cap * sizeof(uint32_t);
     b += (size_t)nb->proj_cap * (sizeof(uint32_t) + sizeof(double));
+    b += (size_t)nb->lone_cap * sizeof *nb->lone;
     b += (cap / IDM__LANES + 2) * sizeof(uint32_t);
     b += nb->ell_cap * IDM__LANES * (sizeof(uint32_t) + 2 * sizeof(double));
     b += cap * 2 * 4 * sizeof(double) + 2 * (cap / IDM__LANES + 2); /* records, old and new; projectile and wall slices */
@@ -198,6 +200,130 @@ static inline uint32_t scan_grain(const idm_world *w, const idm__neighbour *nb, 
         memcpy(fill, found, (keep < fill_cap ? keep : fill_cap) * sizeof *fill);
     }
     return count;
+}
+
+/* The clearance of grain i (see idm__lone): the smallest gap to the walls,
+ * the projectile and the grains of the 5 x 5 cells about it, and a bound
+ * for every grain beyond them, which lies past the block's edge on a side
+ * where the grid has cells beyond it (a cell's grains lie inside it, except
+ * that the edge rows and columns also take those beyond the grid, which lie
+ * further out still): at least 2 cells - r_i - r_max, 10 skins. (The 3 x 3
+ * block's bound, 1 cell - r_i - r_max, is under 2 skins for most grains.)
+ * Returns early, with a value below `need`, once the clearance is known to
+ * be short of it. */
+static double grain_clearance(const idm_world *w, const idm__neighbour *nb, int i, double need)
+{
+    enum { B = 2 }; /* the block's half-width, cells */
+    const double xi = w->x[i], yi = w->y[i], ri = w->r[i];
+    const double cw = nb->cell_w, ch = nb->cell_h;
+    const int cx = cell_x(nb, xi), cy = cell_y(nb, yi);
+    /* the cell edges in floating point: a hair of slack for the division of cell_x, cell_y */
+    const double beyond = ri + nb->r_max + 1e-9 * (cw + ch);
+    double c = fmin(fmin(xi - ri, w->width - xi - ri), yi - ri);
+    if (w->proj.active)
+        c = fmin(c, hypot(w->proj.x - xi, w->proj.y - yi) - w->proj.r - ri);
+    if (cx - B - 1 >= 0)
+        c = fmin(c, xi - (cx - B) * cw - beyond);
+    if (cx + B + 1 < nb->ncx)
+        c = fmin(c, (cx + B + 1) * cw - xi - beyond);
+    if (cy - B - 1 >= 0)
+        c = fmin(c, yi - (cy - B) * ch - beyond);
+    if (cy + B + 1 < nb->ncy)
+        c = fmin(c, (cy + B + 1) * ch - yi - beyond);
+    for (int uy = cy - B; uy <= cy + B && c >= need; uy++) {
+        if (uy < 0 || uy >= nb->ncy)
+            continue;
+        for (int ux = cx - B; ux <= cx + B; ux++) {
+            if (ux < 0 || ux >= nb->ncx)
+                continue;
+            const int cell = uy * nb->ncx + ux;
+            for (uint32_t j = nb->cell_start[cell]; j < nb->cell_start[cell + 1]; j++)
+                if (j != (uint32_t)i)
+                    c = fmin(c, hypot(xi - w->x[j], yi - w->y[j]) - ri - w->r[j]);
+        }
+    }
+    return c;
+}
+
+/* The lone grains of a build: those without a neighbour in the full list
+ * (deg, from build_full_list) whose clearance is at least
+ * IDM__LONE_MIN_CLEARANCE skins. In a bed there are none; in an impact, the
+ * grains in flight above it. */
+static idm_status find_lone_grains(idm_world *w, const uint32_t *deg)
+{
+    idm__neighbour *nb = w->nb;
+    const double need = IDM__LONE_MIN_CLEARANCE * nb->skin;
+    nb->lone_n = 0;
+    for (int i = 0; i < w->n; i++) {
+        if (deg[i] != 0)
+            continue;
+        const double c = grain_clearance(w, nb, i, need);
+        if (!(c >= need))
+            continue;
+        if (nb->lone_n == nb->lone_cap) {
+            const int cap = nb->lone_cap ? 2 * nb->lone_cap : 64;
+            idm__lone *l = realloc(nb->lone, (size_t)cap * sizeof *l);
+            if (!l)
+                return idm_fail(IDM_ERR_MEMORY, "out of memory for %d lone grains", cap);
+            nb->lone = l;
+            nb->lone_cap = cap;
+        }
+        nb->lone[nb->lone_n++] = (idm__lone){(uint32_t)i, w->x[i], w->y[i], c, 0.0};
+    }
+    return IDM_OK;
+}
+
+bool idm__lone_grains_hold(idm__neighbour *nb, double gd, double pd)
+{
+    if (nb->lone_n == 0)
+        return true;
+    const double *rec = nb->packed;
+    double first = 0.0, second = 0.0;
+    int top = -1;
+    for (int k = 0; k < nb->lone_n; k++) {
+        idm__lone *l = &nb->lone[k];
+        const double x = rec[4 * (size_t)l->i], y = rec[4 * (size_t)l->i + 1];
+        l->moved = hypot(x - l->x0, y - l->y0);
+        nb->x_ref[l->i] = x;
+        nb->y_ref[l->i] = y;
+        if (l->moved > first) {
+            second = first;
+            first = l->moved;
+            top = k;
+        } else if (l->moved > second) {
+            second = l->moved;
+        }
+    }
+    /* a pair closes by at most the sum of its two grains' displacements;
+     * with the projectile, by this grain's and the projectile's */
+    const double others = fmax(gd, pd);
+    bool hold = true;
+    for (int k = 0; k < nb->lone_n; k++) {
+        const double other = fmax(others, k == top ? second : first);
+        hold &= nb->lone[k].moved + other < nb->lone[k].clearance; /* false for NaN */
+    }
+    return hold;
+}
+
+void idm__reference_positions(const idm_world *w, double *x, double *y)
+{
+    const idm__neighbour *nb = w->nb;
+    memcpy(x, nb->x_ref, (size_t)w->n * sizeof *x);
+    memcpy(y, nb->y_ref, (size_t)w->n * sizeof *y);
+    for (int k = 0; k < nb->lone_n; k++) {
+        x[nb->lone[k].i] = nb->lone[k].x0;
+        y[nb->lone[k].i] = nb->lone[k].y0;
+    }
+}
+
+void idm__lone_grains_follow(idm_world *w)
+{
+    idm__neighbour *nb = w->nb;
+    for (int k = 0; k < nb->lone_n; k++) {
+        const uint32_t i = nb->lone[k].i;
+        nb->x_ref[i] = w->x[i];
+        nb->y_ref[i] = w->y[i];
+    }
 }
 
 static idm_status build_projectile_list(idm_world *w, double k_ref, double r_ref)
@@ -458,6 +584,7 @@ idm_status idm__neighbour_rebuild(idm_world *w)
     idm__neighbour *nb = w->nb;
     const int n = w->n;
     point_scratch(nb, (size_t)(w->capacity > 0 ? w->capacity : 1));
+    nb->lone_n = 0; /* their indices are those of the old order */
     const double k_ref = idm_params_k_ref(&w->params) * w->k_scale;
     const double r_ref = w->params.material.grain_diameter / 4.0;
     const idm_stiffness_model model = w->params.contact.stiffness;
@@ -468,6 +595,7 @@ idm_status idm__neighbour_rebuild(idm_world *w)
         if (w->r[i] > rmax) rmax = w->r[i];
         if (w->y[i] > ymax) ymax = w->y[i];
     }
+    nb->r_max = rmax;
     double cell = 2.0 * rmax + nb->skin;
     nb->ncx = (int)(w->width / cell);
     if (nb->ncx < 1) nb->ncx = 1;
@@ -565,6 +693,8 @@ idm_status idm__neighbour_rebuild(idm_world *w)
     if (st != IDM_OK)
         return st;
     st = build_full_list(w, k_ref, r_ref, model);
+    if (st == IDM_OK)
+        st = find_lone_grains(w, nb->degree);
     if (st != IDM_OK)
         return st;
     nb->valid = true;

@@ -11,6 +11,25 @@
 /* Lanes of the force kernel: 8 doubles, one AVX-512 register. */
 #define IDM__LANES 8
 
+/* A lone grain: no neighbour in the lists and, at the build, every other
+ * grain, wall and the projectile at least IDM__LONE_MIN_CLEARANCE skins from
+ * its surface (its clearance). A pair can close only by the sum of its two
+ * grains' displacements, so a lone grain may move its clearance less the
+ * largest displacement of any other before the lists must be rebuilt,
+ * instead of half a skin: the grains a fast impact throws out of the bed
+ * would otherwise rebuild the whole bed every half skin of their flight
+ * (bench/NOTES.md, round 12). Its entry in x_ref, y_ref follows it (set to
+ * its position after each step), so the bed's half-skin test sees only its
+ * last step; where it was built is here. */
+typedef struct idm__lone {
+    uint32_t i;
+    double x0, y0;    /* position at the build                          */
+    double clearance; /* m                                              */
+    double moved;     /* distance from (x0, y0) after the last step, m  */
+} idm__lone;
+
+#define IDM__LONE_MIN_CLEARANCE 2.0
+
 struct idm__neighbour {
     double skin;           /* m                                               */
     double cell_w, cell_h; /* cell sides (m), >= 2 r_max + skin               */
@@ -32,9 +51,13 @@ struct idm__neighbour {
     uint32_t *nbr_heap;    /* when the pairs outgrow the scratch              */
     size_t pair_cap;
     size_t half_pairs;     /* pairs in the lists                              */
-    double *x_ref, *y_ref; /* positions at the last build                     */
+    double *x_ref, *y_ref; /* positions at the last build (of a lone grain:
+                            * after the last step)                         */
     double px_ref, py_ref;
     bool valid;
+    double r_max;          /* largest grain radius at the last build          */
+    idm__lone *lone;       /* the lone grains of the last build              */
+    int lone_n, lone_cap;
 
     /* The same pairs as a full list (each pair under both grains) in sliced
      * ELL layout for the force pass: slices of IDM__LANES consecutive grains,
@@ -122,6 +145,18 @@ void idm__neighbour_free(idm_world *w);
 /* Re-sort grains by cell and rebuild all lists. */
 idm_status idm__neighbour_rebuild(idm_world *w);
 size_t idm__neighbour_bytes(const idm_world *w);
+
+/* After a step (the new positions in the records): moves each lone grain's
+ * x_ref, y_ref to it and returns whether the lists still hold for them, given
+ * the largest displacement gd of the other grains since the build and the
+ * projectile's pd. */
+bool idm__lone_grains_hold(idm__neighbour *nb, double gd, double pd);
+/* The build positions of every grain (x_ref, y_ref with the lone grains'
+ * own), into x and y. */
+void idm__reference_positions(const idm_world *w, double *x, double *y);
+/* After the lists were rebuilt at the build positions: the lone grains'
+ * x_ref, y_ref at their current positions, as the steps since left them. */
+void idm__lone_grains_follow(idm_world *w);
 
 /* forces.c: the contact force pass (grain-grain, walls, projectile). */
 void idm__forces_compute(idm_world *w);

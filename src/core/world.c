@@ -314,9 +314,10 @@ idm_status idm_world_advance(idm_world *w, uint64_t steps)
             idm_status st = check_state(w);
             return st != IDM_OK ? st : idm_fail(IDM_ERR_UNSTABLE, "non-finite state at step %llu", (unsigned long long)w->step);
         }
-        /* the list stays valid while no pair can have closed by a skin */
+        /* the list stays valid while no pair can have closed by a skin
+         * (by a lone grain's clearance where one of them is lone) */
         double gd = sqrt(maxd2);
-        if (2.0 * gd > skin || gd + pd > skin)
+        if (!idm__lone_grains_hold(w->nb, gd, pd) || 2.0 * gd > skin || gd + pd > skin)
             w->nb->valid = false;
     }
     idm__records_unpack(w);
@@ -499,14 +500,9 @@ size_t idm_world_memory_bytes(const idm_world *w)
     return (size_t)w->capacity * (8 * sizeof(double) + sizeof(uint32_t)) + idm__neighbour_bytes(w) + sizeof *w;
 }
 
-const double *idm_world_reference_x(const idm_world *w)
+void idm_world_reference_positions(const idm_world *w, double *x, double *y)
 {
-    return w->nb->x_ref;
-}
-
-const double *idm_world_reference_y(const idm_world *w)
-{
-    return w->nb->y_ref;
+    idm__reference_positions(w, x, y);
 }
 
 void idm_world_projectile_reference(const idm_world *w, double *px, double *py)
@@ -545,6 +541,7 @@ idm_status idm_world_restore_neighbours(idm_world *w, const double *x_ref, const
     free(y_now);
     if (st != IDM_OK)
         return st;
+    idm__lone_grains_follow(w);
     idm__forces_compute(w);
     return check_overlap(w);
 }

@@ -122,8 +122,13 @@ static herr_t write_content(hid_t f, const idm_world *w, const content *c)
     e |= put_array(f, "fx", w->fx, n, false);
     e |= put_array(f, "fy", w->fy, n, false);
     e |= put_array(f, "id", w->id, n, true);
-    e |= put_array(f, "x_ref", idm_world_reference_x(w), n, false);
-    e |= put_array(f, "y_ref", idm_world_reference_y(w), n, false);
+    double *ref = malloc(2 * (size_t)(n ? n : 1) * sizeof *ref);
+    if (!ref)
+        return -1;
+    idm_world_reference_positions(w, ref, ref + n);
+    e |= put_array(f, "x_ref", ref, n, false);
+    e |= put_array(f, "y_ref", ref + n, n, false);
+    free(ref);
     double pref[2];
     idm_world_projectile_reference(w, &pref[0], &pref[1]);
     const idm_projectile *p = &w->proj;
