@@ -245,30 +245,47 @@ static double grain_clearance(const idm_world *w, const idm__neighbour *nb, int 
     return c;
 }
 
-/* The lone grains of a build: those without a neighbour in the full list
- * (deg, from build_full_list) whose clearance is at least
- * IDM__LONE_MIN_CLEARANCE skins. In a bed there are none; in an impact, the
- * grains in flight above it. */
+/* The lone grains of a build: of the grains without a neighbour in the full
+ * list (deg, from build_full_list), the IDM__LONE_MAX fastest, those whose
+ * clearance is at least IDM__LONE_MIN_CLEARANCE skins. In a bed there are
+ * none; in an impact, the grains thrown out of it. Only the fastest can be
+ * what forces a rebuild, and a few keep the test of each step cheap: a rain
+ * of grains in a preparation has thousands without a neighbour, all falling
+ * alike. */
 static idm_status find_lone_grains(idm_world *w, const uint32_t *deg)
 {
     idm__neighbour *nb = w->nb;
     const double need = IDM__LONE_MIN_CLEARANCE * nb->skin;
     nb->lone_n = 0;
+    /* the fastest by insertion into a list kept sorted, slowest last */
+    int fast[IDM__LONE_MAX], nf = 0;
+    double speed2[IDM__LONE_MAX];
     for (int i = 0; i < w->n; i++) {
         if (deg[i] != 0)
             continue;
-        const double c = grain_clearance(w, nb, i, need);
-        if (!(c >= need))
+        const double v2 = w->vx[i] * w->vx[i] + w->vy[i] * w->vy[i];
+        if (nf == IDM__LONE_MAX && !(v2 > speed2[nf - 1]))
             continue;
-        if (nb->lone_n == nb->lone_cap) {
-            const int cap = nb->lone_cap ? 2 * nb->lone_cap : 64;
-            idm__lone *l = realloc(nb->lone, (size_t)cap * sizeof *l);
-            if (!l)
-                return idm_fail(IDM_ERR_MEMORY, "out of memory for %d lone grains", cap);
-            nb->lone = l;
-            nb->lone_cap = cap;
+        int k = nf < IDM__LONE_MAX ? nf++ : nf - 1;
+        for (; k > 0 && speed2[k - 1] < v2; k--) {
+            speed2[k] = speed2[k - 1];
+            fast[k] = fast[k - 1];
         }
-        nb->lone[nb->lone_n++] = (idm__lone){(uint32_t)i, w->x[i], w->y[i], c, 0.0};
+        speed2[k] = v2;
+        fast[k] = i;
+    }
+    if (nf > nb->lone_cap) {
+        idm__lone *l = realloc(nb->lone, IDM__LONE_MAX * sizeof *l);
+        if (!l)
+            return idm_fail(IDM_ERR_MEMORY, "out of memory for %d lone grains", IDM__LONE_MAX);
+        nb->lone = l;
+        nb->lone_cap = IDM__LONE_MAX;
+    }
+    for (int k = 0; k < nf; k++) {
+        const int i = fast[k];
+        const double c = grain_clearance(w, nb, i, need);
+        if (c >= need)
+            nb->lone[nb->lone_n++] = (idm__lone){(uint32_t)i, w->x[i], w->y[i], c, 0.0};
     }
     return IDM_OK;
 }
@@ -283,7 +300,7 @@ bool idm__lone_grains_hold(idm__neighbour *nb, double gd, double pd)
     for (int k = 0; k < nb->lone_n; k++) {
         idm__lone *l = &nb->lone[k];
         const double x = rec[4 * (size_t)l->i], y = rec[4 * (size_t)l->i + 1];
-        l->moved = hypot(x - l->x0, y - l->y0);
+        l->moved = sqrt((x - l->x0) * (x - l->x0) + (y - l->y0) * (y - l->y0));
         nb->x_ref[l->i] = x;
         nb->y_ref[l->i] = y;
         if (l->moved > first) {

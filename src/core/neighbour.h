@@ -11,16 +11,16 @@
 /* Lanes of the force kernel: 8 doubles, one AVX-512 register. */
 #define IDM__LANES 8
 
-/* A lone grain: no neighbour in the lists and, at the build, every other
- * grain, wall and the projectile at least IDM__LONE_MIN_CLEARANCE skins from
- * its surface (its clearance). A pair can close only by the sum of its two
- * grains' displacements, so a lone grain may move its clearance less the
- * largest displacement of any other before the lists must be rebuilt,
- * instead of half a skin: the grains a fast impact throws out of the bed
- * would otherwise rebuild the whole bed every half skin of their flight
- * (bench/NOTES.md, round 12). Its entry in x_ref, y_ref follows it (set to
- * its position after each step), so the bed's half-skin test sees only its
- * last step; where it was built is here. */
+/* A lone grain: one of the fastest with no neighbour in the lists and, at
+ * the build, every other grain, wall and the projectile at least
+ * IDM__LONE_MIN_CLEARANCE skins from its surface (its clearance). A pair
+ * can close only by the sum of its two grains' displacements, so a lone
+ * grain may move its clearance less the largest displacement of any other
+ * before the lists must be rebuilt, instead of half a skin: the grains a
+ * fast impact throws out of the bed would otherwise rebuild the whole bed
+ * every half skin of their flight (bench/NOTES.md, round 12). Its entry in
+ * x_ref, y_ref follows it (set to its position after each step), so the
+ * bed's half-skin test sees only its last step; where it was built is here. */
 typedef struct idm__lone {
     uint32_t i;
     double x0, y0;    /* position at the build                          */
@@ -29,6 +29,8 @@ typedef struct idm__lone {
 } idm__lone;
 
 #define IDM__LONE_MIN_CLEARANCE 2.0
+/* At most this many, the fastest (find_lone_grains in neighbour.c) */
+#define IDM__LONE_MAX 32
 
 struct idm__neighbour {
     double skin;           /* m                                               */
