@@ -88,6 +88,10 @@ typedef struct idm_analysis_options {
     double plateau_onset;   /* t_s plateau: runs with v_i / V above this (2)    */
     double ts_tolerance;    /* model check: |relative error of t_s| within (0.2) */
     double delta_tolerance; /* model check: |relative error of delta| within (0.5) */
+    /* the range of d/d_g the caller kept the runs to (idm_runs_split_by_size),
+     * recorded in the JSON; the analysis itself uses every run it is given
+     * (default 0, INFINITY) */
+    double d_over_dg_min, d_over_dg_max;
 } idm_analysis_options;
 
 void idm_analysis_options_default(idm_analysis_options *o);

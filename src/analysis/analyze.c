@@ -36,6 +36,8 @@ void idm_analysis_options_default(idm_analysis_options *o)
     o->plateau_onset = 2.0;
     o->ts_tolerance = 0.2;
     o->delta_tolerance = 0.5;
+    o->d_over_dg_min = 0.0;
+    o->d_over_dg_max = INFINITY;
 }
 
 static void idm__est_set(idm_estimate *e, double value, double se, int n)

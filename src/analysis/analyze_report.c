@@ -121,6 +121,9 @@ char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a)
     cJSON_AddNumberToObject(opt, "plateau_onset_v_i_over_V", op->plateau_onset);
     cJSON_AddNumberToObject(opt, "t_s_tolerance", op->ts_tolerance);
     cJSON_AddNumberToObject(opt, "delta_tolerance", op->delta_tolerance);
+    cJSON *range = cJSON_AddArrayToObject(opt, "d_over_dg_range"); /* [min, max], null: no bound */
+    cJSON_AddItemToArray(range, cJSON_CreateNumber(op->d_over_dg_min));
+    cJSON_AddItemToArray(range, isfinite(op->d_over_dg_max) ? cJSON_CreateNumber(op->d_over_dg_max) : cJSON_CreateNull());
 
     idm__est_json(o, "alpha", &a->alpha);
     idm__est_json(o, "beta", &a->beta);

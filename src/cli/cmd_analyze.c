@@ -156,6 +156,8 @@ int cmd_analyze(int argc, char **argv)
             fprintf(stderr, "impactdem analyze: note: %s: d = %g d_g is outside --d-range %g:%g, left out\n",
                     outside.runs[i].name, outside.runs[i].d / outside.runs[i].grain_diameter, d_lo, d_hi);
     idm_runs_free(&outside);
+    o.d_over_dg_min = d_lo;
+    o.d_over_dg_max = d_hi;
     idm_analysis a;
     st = idm_analysis_run(&set, &o, &a);
     if (st != IDM_OK) {

@@ -922,6 +922,8 @@ static int analyse(const char *runs_dir, double lo, double hi, const char *figdi
     }
     idm_analysis_options ao;
     idm_analysis_options_default(&ao);
+    ao.d_over_dg_min = lo;
+    ao.d_over_dg_max = hi;
     st = idm_analysis_run(set, &ao, a);
     if (st != IDM_OK) {
         fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
