@@ -498,10 +498,21 @@ static void size_range_keeps_reference_runs_out_of_the_fits(void **state)
         assert_non_null(strstr(set.runs[i].name, "paper_d"));
     idm_analysis_options o;
     idm_analysis_options_default(&o);
+    o.d_over_dg_min = 20;
+    o.d_over_dg_max = 100;
     assert_int_equal(idm_analysis_run(&set, &o, &a), IDM_OK);
     assert_true(a.alpha.ok);
     assert_int_equal(a.alpha.n, 6);
     assert_float_equal(a.alpha.value, 0.3, 1e-6);
+    /* the JSON says which range the runs were kept to */
+    char *js = idm_analysis_json(&set, &a);
+    cJSON *j = cJSON_Parse(js);
+    const cJSON *range = cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(j, "options"), "d_over_dg_range");
+    assert_int_equal(cJSON_GetArraySize(range), 2);
+    assert_float_equal(cJSON_GetArrayItem(range, 0)->valuedouble, 20, 0);
+    assert_float_equal(cJSON_GetArrayItem(range, 1)->valuedouble, 100, 0);
+    cJSON_Delete(j);
+    free(js);
     idm_analysis_free(&a);
     idm_runs_free(&outside);
 
