@@ -1,8 +1,10 @@
 /* The Verlet list finds exactly the contacts a brute-force O(N^2) scan
  * finds: on random polydisperse configurations (overlaps allowed), with a
- * body 100 times larger than a grain, and after many steps of motion with
- * rebuilds. The force pass gives the forces of a brute-force sum of the
- * contact law over every pair in long double, on any thread count. */
+ * body 100 times larger than a grain, after many steps of motion with
+ * rebuilds, and with lone grains in flight let cover their clearance
+ * between rebuilds (also through a checkpoint). The force pass gives the
+ * forces of a brute-force sum of the contact law over every pair in long
+ * double, on any thread count. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
