@@ -22,5 +22,5 @@ plot 'fig5_groups.csv' every ::1 using ((abs($3 - 1) < 1e-6) ? $2*1e3 : NaN):((a
 set title 'Fig. 5c: d_1/d against {/Symbol r}/{/Symbol r}_g (group means)' enhanced
 set xlabel '{/Symbol r}/{/Symbol r}_g'
 set ylabel 'd_1/d'
-plot 'fig5_groups.csv' every ::1 using 3:4:5 with yerrorbars pt 7 title 'DEM', 1.3849723 * x with lines dt 2 lw 2 title 'd_1/d = 1.38 {/Symbol r}/{/Symbol r}_g'
+plot 'fig5_groups.csv' every ::1 using 3:4:5 with yerrorbars pt 7 title 'DEM', 1.36366135 * x with lines dt 2 lw 2 title 'd_1/d = 1.36 {/Symbol r}/{/Symbol r}_g'
 unset multiplot
