@@ -315,7 +315,8 @@ idm_status idm_world_advance(idm_world *w, uint64_t steps)
             return st != IDM_OK ? st : idm_fail(IDM_ERR_UNSTABLE, "non-finite state at step %llu", (unsigned long long)w->step);
         }
         /* the list stays valid while no pair can have closed by a skin
-         * (by a lone grain's clearance where one of them is lone) */
+         * (by a lone grain's clearance where one of them is lone); the lone
+         * test goes first, every step: it also moves their x_ref */
         double gd = sqrt(maxd2);
         if (!idm__lone_grains_hold(w->nb, gd, pd) || 2.0 * gd > skin || gd + pd > skin)
             w->nb->valid = false;
