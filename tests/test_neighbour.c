@@ -2,7 +2,8 @@
  * finds: on random polydisperse configurations (overlaps allowed), with a
  * body 100 times larger than a grain, after many steps of motion with
  * rebuilds, and with lone grains in flight let cover their clearance
- * between rebuilds (also through a checkpoint). The force pass gives the
+ * between rebuilds (also through a checkpoint), and with lists rebuilt in
+ * place for the grains that moved (also through a checkpoint). The force pass gives the
  * forces of a brute-force sum of the contact law over every pair in long
  * double, on any thread count. */
 #include <math.h>
@@ -202,6 +203,26 @@ static void after_many_steps(void **state)
 enum { FLYERS = 7, FREE_FLIGHT = 1600 /* steps before the first flyer, at the right wall, is within 2 skins of anything */ };
 static const double FLYER_SPEED = 25.0;
 
+/* rows x cols grains on a square lattice of `pitch` d_g, the first column
+ * x0 pitches from the left wall, diameters uniform in 0.8-dmax d_g,
+ * velocities uniform in +-vmax; ids from 0; returns how many. */
+static int add_lattice(idm_world *w, idm_rng *rng, int rows, int cols, double pitch, double x0, double dmax,
+                       double vmax)
+{
+    const double dg = 1e-3;
+    int n = 0;
+    for (int row = 0; row < rows; row++)
+        for (int col = 0; col < cols; col++) {
+            const double r = 0.5 * dg * idm_rng_range(rng, 0.8, dmax);
+            assert_int_equal(idm_world_add_grain(w, (col + x0) * pitch * dg, (row + 0.5) * pitch * dg,
+                                                 idm_rng_range(rng, -vmax, vmax), idm_rng_range(rng, -vmax, vmax), r,
+                                                 (uint32_t)n),
+                             IDM_OK);
+            n++;
+        }
+    return n;
+}
+
 /* The box of lone_grains_in_flight, the flyers alone or with partners;
  * returns the id of the first flyer (flyer k has id first + k). */
 static uint32_t flyers_world(idm_params *p, idm_world **out, bool partners)
@@ -213,16 +234,7 @@ static uint32_t flyers_world(idm_params *p, idm_world **out, bool partners)
     idm_rng_seed(&rng, 11);
     idm_world *w;
     assert_int_equal(idm_world_create(&w, p, width, 60 * dg, 1024), IDM_OK);
-    int n = 0;
-    for (int row = 0; row < 12; row++)
-        for (int col = 0; col < 47; col++) {
-            const double r = 0.5 * dg * idm_rng_range(&rng, 0.8, 1.2);
-            assert_int_equal(idm_world_add_grain(w, (col + 0.7) * 1.25 * dg, (row + 0.5) * 1.25 * dg,
-                                                 idm_rng_range(&rng, -0.5, 0.5), idm_rng_range(&rng, -0.5, 0.5), r,
-                                                 (uint32_t)n),
-                             IDM_OK);
-            n++;
-        }
+    int n = add_lattice(w, &rng, 12, 47, 1.25, 0.7, 1.2, 0.5);
     idm_world_set_projectile(w, 30 * dg, 40 * dg, 0, 0, 10 * dg, 2520);
     const double fly[FLYERS][4] = {
         {5, 50, -v, 0},  /* 0: left wall        */
@@ -342,6 +354,18 @@ static idm_world *through_checkpoint(const idm_world *a, const idm_params *p)
     return b;
 }
 
+/* the same grains, bit for bit, in the same order */
+static void assert_same_grains(const idm_world *a, const idm_world *b)
+{
+    assert_int_equal(a->n, b->n);
+    const size_t bytes = (size_t)a->n * sizeof(double);
+    assert_memory_equal(a->x, b->x, bytes);
+    assert_memory_equal(a->y, b->y, bytes);
+    assert_memory_equal(a->vx, b->vx, bytes);
+    assert_memory_equal(a->vy, b->vy, bytes);
+    assert_memory_equal(a->id, b->id, (size_t)a->n * sizeof *a->id);
+}
+
 /* A checkpoint taken while grains are lone holds their build positions (not
  * the followed ones of x_ref): the world loaded from it rebuilds the same
  * lists with the same lone grains and goes on bit for bit. */
@@ -371,12 +395,7 @@ static void resume_bitwise(bool partners)
                   (unsigned long long)rebuilds, (unsigned long long)(a->rebuilds - rebuilds));
     assert_int_equal(a->rebuilds, b->rebuilds);
     assert_int_equal(a->n, b->n);
-    const size_t bytes = (size_t)a->n * sizeof(double);
-    assert_memory_equal(a->x, b->x, bytes);
-    assert_memory_equal(a->y, b->y, bytes);
-    assert_memory_equal(a->vx, b->vx, bytes);
-    assert_memory_equal(a->vy, b->vy, bytes);
-    assert_memory_equal(a->id, b->id, (size_t)a->n * sizeof *a->id);
+    assert_same_grains(a, b);
     idm_world_destroy(a);
     idm_world_destroy(b);
 }
@@ -736,6 +755,118 @@ static void walls_met_between_rebuilds(void **state)
     idm_world_destroy(w);
 }
 
+/* Rebuilds in place (neighbour.h): a still lattice of 1,800 grains, no
+ * gravity, each drifting at up to 0.05 m/s, and a projectile of 20 d_g
+ * driven in at 10 m/s. Most rebuilds leave most grains their build
+ * positions, so they are made in place; the bed is sorted again every
+ * IDM__SORT_EVERY of them. */
+static idm_world *still_lattice(idm_params *p)
+{
+    idm_params_default(p);
+    p->integration.gravity = 0.0;
+    const double dg = 1e-3, width = 60 * 1.1 * dg;
+    idm_rng rng;
+    idm_rng_seed(&rng, 11);
+    idm_world *w;
+    assert_int_equal(idm_world_create(&w, p, width, 60 * dg, 60 * 30), IDM_OK);
+    add_lattice(w, &rng, 30, 60, 1.1, 0.5, 1.0, 0.05);
+    idm_world_set_projectile(w, 0.5 * width, 30 * 1.1 * dg + 10.2 * dg, 0.0, -10.0, 20 * dg, 5 * 2520);
+    return w;
+}
+
+/* Each grain's neighbours in the lists, in order, are the grains within
+ * r_i + r_j + skin of it at the build positions, ascending (brute force over
+ * every pair); the projectile's, those within R + r_j + skin of its build
+ * position: what makes a restore's lists the running world's. */
+static void lists_are_those_of_the_build_positions(const idm_world *w)
+{
+    const idm__neighbour *nb = w->nb;
+    const int n = w->n;
+    double *x = malloc((size_t)n * sizeof *x), *y = malloc((size_t)n * sizeof *y);
+    idm_world_reference_positions(w, x, y);
+    for (int i = 0; i < n; i++) {
+        const uint32_t s = (uint32_t)i / IDM__LANES, l = (uint32_t)i % IDM__LANES;
+        uint32_t q = nb->slice_row[s];
+        for (int j = 0; j < n; j++) {
+            const double dx = x[i] - x[j], dy = y[i] - y[j], cut = w->r[i] + w->r[j] + nb->skin;
+            if (j == i || !(dx * dx + dy * dy < cut * cut))
+                continue;
+            assert_true(q < nb->slice_row[s] + nb->deg[i]);
+            assert_int_equal(nb->ell_j[(size_t)q * IDM__LANES + l], j);
+            assert_true(nb->ell_rs[(size_t)q * IDM__LANES + l] == w->r[i] + w->r[j]);
+            q++;
+        }
+        assert_int_equal(q, nb->slice_row[s] + nb->deg[i]);
+    }
+    double px, py;
+    idm_world_projectile_reference(w, &px, &py);
+    int listed = 0;
+    for (int j = 0; j < n; j++) {
+        const double dx = px - x[j], dy = py - y[j], cut = w->proj.r + w->r[j] + nb->skin;
+        if (!(dx * dx + dy * dy < cut * cut))
+            continue;
+        bool found = false;
+        for (int q = 0; q < nb->proj_n; q++)
+            found |= nb->proj_j[q] == (uint32_t)j;
+        assert_true(found);
+        listed++;
+    }
+    assert_int_equal(listed, nb->proj_n);
+    free(x);
+    free(y);
+}
+
+static void rebuilds_in_place_match_brute_force(void **state)
+{
+    (void)state;
+    idm_params p;
+    idm_world *w = still_lattice(&p);
+    compare_with_brute_force(w, false);
+    for (int call = 0; call < 200; call++) {
+        assert_int_equal(idm_world_advance(w, call % 2 ? 13 : 7), IDM_OK);
+        compare_with_brute_force(w, false);
+    }
+    lists_are_those_of_the_build_positions(w);
+    print_message("%llu rebuilds in 2000 steps, %llu in place; projectile at vy = %.3g m/s, %d contacts\n",
+                  (unsigned long long)w->rebuilds, (unsigned long long)w->nb->in_place, w->proj.vy, w->proj.contacts);
+    assert_true(w->proj.vy > -9.9); /* it has ploughed into the lattice */
+    /* more rebuilds than one sort's worth of them, most in place */
+    assert_true(w->rebuilds > IDM__SORT_EVERY + 2);
+    assert_true(w->nb->in_place > w->rebuilds / 2 && w->nb->in_place < w->rebuilds);
+    idm_world_destroy(w);
+}
+
+/* A checkpoint taken between sorts, with build positions of many ages,
+ * resumes bit for bit: the same rebuilds, in place and sorted, and the same
+ * state. */
+static void rebuilds_in_place_resume_bitwise(void **state)
+{
+    (void)state;
+    idm_params p;
+    idm_world *a = still_lattice(&p), *b;
+    assert_int_equal(idm_world_advance(a, 900), IDM_OK);
+    while (a->nb->since_sort < 3)
+        assert_int_equal(idm_world_advance(a, 1), IDM_OK);
+    b = through_checkpoint(a, &p);
+    lists_are_those_of_the_build_positions(b);
+    const uint64_t rebuilds = a->rebuilds, in_place = a->nb->in_place;
+    assert_int_equal(b->nb->since_sort, a->nb->since_sort);
+    for (int round = 0; round < 60; round++) {
+        assert_int_equal(idm_world_advance(a, 25), IDM_OK);
+        assert_int_equal(idm_world_advance(b, 25), IDM_OK);
+        assert_int_equal(a->rebuilds, b->rebuilds);
+    }
+    print_message("%llu rebuilds (%llu in place) before the checkpoint, %llu (%llu) in 1500 steps after\n",
+                  (unsigned long long)rebuilds, (unsigned long long)in_place,
+                  (unsigned long long)(a->rebuilds - rebuilds), (unsigned long long)(a->nb->in_place - in_place));
+    assert_true(a->nb->in_place - in_place > 2 && b->nb->in_place > 2);
+    assert_true(a->rebuilds - rebuilds > a->nb->in_place - in_place); /* a sort among them */
+    assert_same_grains(a, b);
+    assert_true(a->proj.y == b->proj.y && a->proj.vy == b->proj.vy);
+    idm_world_destroy(a);
+    idm_world_destroy(b);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -751,6 +882,8 @@ int main(void)
         cmocka_unit_test(lone_grains_resume_bitwise),
         cmocka_unit_test(lone_clusters_resume_bitwise),
         cmocka_unit_test(lone_grains_resume_when_their_speeds_cross),
+        cmocka_unit_test(rebuilds_in_place_match_brute_force),
+        cmocka_unit_test(rebuilds_in_place_resume_bitwise),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

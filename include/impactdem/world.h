@@ -135,14 +135,18 @@ void idm_world_projectile_reference(const idm_world *w, double *px, double *py);
  * and clusters in flight), in the order it took them: up to max into
  * leads; returns how many there are. */
 int idm_world_lone_leads(const idm_world *w, uint32_t *leads, int max);
+/* Rebuilds in place since the grains were last sorted (the next sort
+ * comes after a fixed count of them). */
+uint64_t idm_world_rebuilds_since_sort(const idm_world *w);
 /* ... and the inverse: with the grains already in the saved array order and
  * state, rebuild the neighbour lists exactly as they were built at the
  * reference positions, with the lone groups gathered from the saved leads
  * (NULL: chosen afresh, by the grains' speeds now, as checkpoints before
- * leads were saved), then recompute forces. A run resumed this way
+ * leads were saved) and the count of rebuilds in place since the last
+ * sort, then recompute forces. A run resumed this way
  * continues bit for bit as if never stopped. */
 idm_status idm_world_restore_neighbours(idm_world *w, const double *x_ref, const double *y_ref, double px_ref,
-                                        double py_ref, const uint32_t *leads, int nleads);
+                                        double py_ref, const uint32_t *leads, int nleads, uint64_t since_sort);
 
 /* Force a neighbour rebuild at the next step. */
 void idm_world_invalidate_neighbours(idm_world *w);

@@ -55,10 +55,16 @@ typedef struct step_consts {
  * where a grain touches one (a few per cent of the grains) instead of
  * stored: 8 bytes per grain less to hold and to stream. The same call as
  * the world used to store (world.c). */
-static double wall_stiffness(const idm_world *w, double r)
+static double wall_stiffness(const idm_world *w, double k_ref, double r)
 {
-    return idm_pair_stiffness(idm_params_k_ref(&w->params) * w->k_scale, w->params.material.grain_diameter / 4.0,
-                              w->params.contact.stiffness, r, INFINITY);
+    return idm_pair_stiffness(k_ref, w->params.material.grain_diameter / 4.0, w->params.contact.stiffness, r, INFINITY);
+}
+
+/* k_ref of the walls' stiffness: made once per pass (its root cost ~0.7 %
+ * of a fast impact when made per wall contact) */
+static double wall_k_ref(const idm_world *w)
+{
+    return idm_params_k_ref(&w->params) * w->k_scale;
 }
 
 static inline step_consts step_constants(const idm_world *w)
@@ -188,6 +194,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
     const __m512d width = _mm512_set1_pd(w->width);
     const __m512d zero = _mm512_setzero_pd();
     const step_consts k_ = step_constants(w);
+    const double k_wall = wall_k_ref(w);
     const __m512d dt = _mm512_set1_pd(k_.dt), hdt = _mm512_set1_pd(k_.hdt), g = _mm512_set1_pd(k_.g);
     const __m512d keep = _mm512_set1_pd(k_.keep), inf = _mm512_set1_pd(INFINITY);
     __m512d max_ov = zero, max_d2 = zero;
@@ -263,7 +270,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
                 double kl[IDM__LANES] = {0};
                 for (uint32_t l = 0; l < IDM__LANES; l++)
                     if ((hl | hr | hb) >> l & 1)
-                        kl[l] = wall_stiffness(w, r[i0 + l]);
+                        kl[l] = wall_stiffness(w, k_wall, r[i0 + l]);
                 const __m512d kwi = _mm512_loadu_pd(kl);
                 __m512d fl = _mm512_fmsub_pd(_mm512_mul_pd(kwi, ovl), _mm512_sqrt_pd(ovl), _mm512_mul_pd(gamma, vxi));
                 __m512d fr = _mm512_fmadd_pd(_mm512_mul_pd(kwi, ovr), _mm512_sqrt_pd(ovr), _mm512_mul_pd(gamma, vxi));
@@ -376,6 +383,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
     const __m256d width = _mm256_set1_pd(w->width);
     const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
     const step_consts k_ = step_constants(w);
+    const double k_wall = wall_k_ref(w);
     const __m256d dt = _mm256_set1_pd(k_.dt), hdt = _mm256_set1_pd(k_.hdt), g = _mm256_set1_pd(k_.g);
     const __m256d keep = _mm256_set1_pd(k_.keep);
     __m256d max_ov = zero;
@@ -450,7 +458,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
                 double kl[4] = {0, 0, 0, 0};
                 for (uint32_t l = 0; l < 4; l++)
                     if (walls >> l & 1)
-                        kl[l] = wall_stiffness(w, r[i0 + l]);
+                        kl[l] = wall_stiffness(w, k_wall, r[i0 + l]);
                 const __m256d kwi = _mm256_loadu_pd(kl);
                 __m256d fl = _mm256_fmsub_pd(_mm256_mul_pd(kwi, ovl), _mm256_sqrt_pd(ovl), _mm256_mul_pd(gamma, vxi));
                 __m256d fr = _mm256_fmadd_pd(_mm256_mul_pd(kwi, ovr), _mm256_sqrt_pd(ovr), _mm256_mul_pd(gamma, vxi));
@@ -517,6 +525,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
     const double *restrict ek = nb->ell_k, *restrict ers = nb->ell_rs;
     const double gamma = w->params.contact.gamma, width = w->width;
     const step_consts k_ = step_constants(w);
+    const double k_wall = wall_k_ref(w);
     double max_ov = 0.0, max_d2 = 0.0;
     long bad = 0;
 
@@ -549,7 +558,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
                 fyi += f * ny;
             }
             /* walls: left x = 0, right x = width, bottom y = 0 */
-            const double kw = ri > xi || xi + ri > width || ri > yi ? wall_stiffness(w, ri) : 0.0;
+            const double kw = ri > xi || xi + ri > width || ri > yi ? wall_stiffness(w, k_wall, ri) : 0.0;
             double ov = ri - xi;
             if (ov > 0.0) {
                 fxi += idm_contact_force(kw, gamma, ov, -vxi, clamp);

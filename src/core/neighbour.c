@@ -69,12 +69,19 @@ idm_status idm__neighbour_init(idm_world *w)
         nb->roots = IDM__ROOTS_SOFT;
     else
         return idm_fail(IDM_ERR_CONFIG, "environment variable IDM_ROOTS='%s': expected auto, hardware or fma", roots);
+    const char *rebuild = getenv("IDM_REBUILD");
+    if (!rebuild || !*rebuild || !strcmp(rebuild, "in_place"))
+        nb->in_place_ok = true;
+    else if (strcmp(rebuild, "sorted") != 0)
+        return idm_fail(IDM_ERR_CONFIG, "environment variable IDM_REBUILD='%s': expected in_place or sorted", rebuild);
 #ifndef IDM__SOFT_ROOTS
     nb->roots = IDM__ROOTS_HARDWARE; /* the FMA roots need AVX-512 (F, DQ) */
 #endif
     nb->skin = w->params.integration.skin * w->params.material.grain_diameter;
     size_t cap = (size_t)w->capacity > 0 ? (size_t)w->capacity : 1;
     nb->x_ref = malloc(cap * sizeof *nb->x_ref);
+    nb->deg = calloc(cap, sizeof *nb->deg);
+    nb->whole = true;
     nb->y_ref = malloc(cap * sizeof *nb->y_ref);
     nb->nthreads = w->threads;
     nb->packed = alloc_64(cap * 4 * sizeof(double));
@@ -90,7 +97,7 @@ idm_status idm__neighbour_init(idm_world *w)
     for (int t = 0; nb->share && t < nb->nthreads; t++)
         nb->share[t] = 1.0 / nb->nthreads;
     nb->thread_max_overlap = calloc((size_t)nb->nthreads, sizeof *nb->thread_max_overlap);
-    if (!nb->x_ref || !nb->y_ref ||
+    if (!nb->x_ref || !nb->y_ref || !nb->deg ||
         !nb->packed || !nb->packed_next || !nb->proj_slice || !nb->wall_slice || !nb->slice_row || !nb->tslice ||
         !nb->share || !nb->busy ||
         !nb->thread_max_overlap || !nb->thread_max_disp2 || !nb->thread_nonfinite)
@@ -108,6 +115,8 @@ void idm__neighbour_free(idm_world *w)
     free(nb->nbr_heap);
     free(nb->x_ref);
     free(nb->y_ref);
+    free(nb->deg);
+    free(nb->stage_heap);
     free(nb->proj_j);
     free(nb->proj_k);
     free(nb->packed);
@@ -134,7 +143,8 @@ size_t idm__neighbour_bytes(const idm_world *w)
 {
     const idm__neighbour *nb = w->nb;
     size_t cap = (size_t)w->capacity;
-    size_t b = cap * (sizeof(double) * 2); /* x_ref, y_ref */
+    size_t b = cap * (sizeof(double) * 2 + sizeof(uint32_t)); /* x_ref, y_ref, deg */
+    b += nb->stage_cap * sizeof(uint32_t);
     b += nb->cell_cap * 2 * sizeof(uint32_t);
     b += nb->pair_cap * sizeof(uint32_t);
     b += (size_t)nb->proj_cap * (sizeof(uint32_t) + sizeof(double));
@@ -157,6 +167,13 @@ static inline int cell_y(const idm__neighbour *nb, double y)
         return 0;
     double c = y / nb->cell_h;
     return c >= nb->ncy - 1 ? nb->ncy - 1 : (int)c;
+}
+
+/* The k-th grain of the cells' order: during a rebuild in place the cells
+ * index a list (the grains are not sorted), otherwise the grains themselves. */
+static inline uint32_t cell_grain(const idm__neighbour *nb, uint32_t k)
+{
+    return nb->cell_list ? nb->cell_list[k] : k;
 }
 
 static void permute_double(double *restrict a, const uint32_t *restrict order, double *restrict tmp, int n)
@@ -219,7 +236,8 @@ static bool member_clearance(const idm_world *w, const idm__neighbour *nb, idm__
 {
     enum { B = 2 }; /* the block's half-width, cells */
     const uint32_t i = e->member[m];
-    const double xi = w->x[i], yi = w->y[i], ri = w->r[i];
+    const double *x = nb->x_ref, *y = nb->y_ref; /* the build positions */
+    const double xi = x[i], yi = y[i], ri = w->r[i];
     const double cw = nb->cell_w, ch = nb->cell_h;
     const int cx = cell_x(nb, xi), cy = cell_y(nb, yi);
     /* the cell edges in floating point: a hair of slack for the division of cell_x, cell_y */
@@ -242,9 +260,10 @@ static bool member_clearance(const idm_world *w, const idm__neighbour *nb, idm__
             if (ux < 0 || ux >= nb->ncx)
                 continue;
             const int cell = uy * nb->ncx + ux;
-            for (uint32_t j = nb->cell_start[cell]; j < nb->cell_start[cell + 1]; j++) {
+            for (uint32_t q = nb->cell_start[cell]; q < nb->cell_start[cell + 1]; q++) {
+                const uint32_t j = cell_grain(nb, q);
                 /* beyond ri + rj + c a grain neither joins nor lowers c (>= need) */
-                const double dx = xi - w->x[j], dy = yi - w->y[j], far = ri + w->r[j] + c;
+                const double dx = xi - x[j], dy = yi - y[j], far = ri + w->r[j] + c;
                 if (dx * dx + dy * dy >= far * far)
                     continue;
                 bool member = false;
@@ -371,8 +390,8 @@ static idm_status find_lone_grains(idm_world *w, const uint32_t *deg)
             continue;
         for (int m = 0; m < e.count; m++) {
             const uint32_t i = e.member[m];
-            e.x0[m] = w->x[i];
-            e.y0[m] = w->y[i];
+            e.x0[m] = nb->x_ref[i];
+            e.y0[m] = nb->y_ref[i];
             e.radius = fmax(e.radius, hypot(e.x0[m] - e.x0[0], e.y0[m] - e.y0[0]) + w->r[i]);
         }
         nb->lone[nb->lone_n++] = e;
@@ -490,8 +509,9 @@ static idm_status build_projectile_list(idm_world *w, double k_ref, double r_ref
     for (int cy = y0; cy <= y1; cy++) {
         for (int cx = x0; cx <= x1; cx++) {
             int c = cy * nb->ncx + cx;
-            for (uint32_t j = nb->cell_start[c]; j < nb->cell_start[c + 1]; j++) {
-                double dx = p->x - w->x[j], dy = p->y - w->y[j], cut = p->r + w->r[j] + nb->skin;
+            for (uint32_t q = nb->cell_start[c]; q < nb->cell_start[c + 1]; q++) {
+                const uint32_t j = cell_grain(nb, q);
+                double dx = p->x - nb->x_ref[j], dy = p->y - nb->y_ref[j], cut = p->r + w->r[j] + nb->skin;
                 if (dx * dx + dy * dy >= cut * cut)
                     continue;
                 if (nb->proj_n == nb->proj_cap) {
@@ -628,6 +648,51 @@ void idm__balance_set_shares(idm_world *w, const double *share)
         partition(nb, (uint32_t)w->n);
 }
 
+/* The slices that may meet a wall before the next build: a grain within a
+ * skin of one at its build position. */
+static void mark_wall_slices(idm_world *w)
+{
+    idm__neighbour *nb = w->nb;
+    const uint32_t n = (uint32_t)w->n;
+    const double *r = w->r, margin = nb->skin, right = w->width - nb->skin;
+    for (uint32_t s = 0; s < nb->nslices; s++) {
+        uint8_t near = 0;
+        for (uint32_t i = s * IDM__LANES; i < n && i < (s + 1) * IDM__LANES; i++)
+            near |= nb->x_ref[i] - r[i] < margin || nb->x_ref[i] + r[i] > right || nb->y_ref[i] - r[i] < margin;
+        nb->wall_slice[s] = near;
+    }
+}
+
+/* Room for `rows` ELL rows; the rows in use are lost. */
+static idm_status ell_reserve(idm__neighbour *nb, size_t rows)
+{
+    if (rows <= nb->ell_cap)
+        return IDM_OK;
+    size_t cap = rows + rows / 16 + 16; /* the list grows by a few % in an impact */
+    free(nb->ell_j);
+    free(nb->ell_k);
+    free(nb->ell_rs);
+    /* rows are one vector each: 64-byte aligned */
+    nb->ell_j = alloc_64(cap * IDM__LANES * sizeof *nb->ell_j);
+    nb->ell_k = alloc_64(cap * IDM__LANES * sizeof *nb->ell_k);
+    nb->ell_rs = alloc_64(cap * IDM__LANES * sizeof *nb->ell_rs);
+    nb->ell_cap = cap;
+    if (!nb->ell_j || !nb->ell_k || !nb->ell_rs) {
+        nb->ell_cap = 0;
+        return idm_fail(IDM_ERR_MEMORY, "out of memory for the neighbour list (%zu rows)", rows);
+    }
+    return IDM_OK;
+}
+
+/* Slot c of the ELL: padding for grain i (or, for a dead lane, the slice's
+ * first) */
+static inline void ell_pad(idm__neighbour *nb, size_t c, uint32_t i)
+{
+    nb->ell_j[c] = i;
+    nb->ell_k[c] = 0.0;
+    nb->ell_rs[c] = 0.0;
+}
+
 /* The full list in sliced ELL layout, from the half list. A grain's
  * neighbours are listed in a fixed order (earlier grains ascending, then its
  * own half list), so the force sum on each grain is the same for any thread
@@ -656,22 +721,9 @@ static idm_status build_full_list(idm_world *w, double k_ref, double r_ref, idm_
             len = deg[i] > len ? deg[i] : len;
         nb->slice_row[s + 1] = nb->slice_row[s] + len;
     }
-    const size_t rows = nb->slice_row[ns];
-    if (rows > nb->ell_cap) {
-        size_t cap = rows + rows / 16 + 16; /* the list grows by a few % in an impact */
-        free(nb->ell_j);
-        free(nb->ell_k);
-        free(nb->ell_rs);
-        /* rows are one vector each: 64-byte aligned */
-        nb->ell_j = alloc_64(cap * IDM__LANES * sizeof *nb->ell_j);
-        nb->ell_k = alloc_64(cap * IDM__LANES * sizeof *nb->ell_k);
-        nb->ell_rs = alloc_64(cap * IDM__LANES * sizeof *nb->ell_rs);
-        nb->ell_cap = cap;
-        if (!nb->ell_j || !nb->ell_k || !nb->ell_rs) {
-            nb->ell_cap = 0;
-            return idm_fail(IDM_ERR_MEMORY, "out of memory for the neighbour list (%zu rows)", rows);
-        }
-    }
+    idm_status st = ell_reserve(nb, nb->slice_row[ns]);
+    if (st != IDM_OK)
+        return st;
     const double *r = w->r;
     memset(deg, 0, n * sizeof *deg); /* now the fill cursor */
     for (uint32_t i = 0; i < n; i++) {
@@ -694,21 +746,11 @@ static idm_status build_full_list(idm_world *w, double k_ref, double r_ref, idm_
     for (uint32_t s = 0; s < ns; s++)
         for (uint32_t l = 0; l < IDM__LANES; l++) {
             const uint32_t i = s * IDM__LANES + l, used = i < n ? deg[i] : 0;
-            for (uint32_t row = nb->slice_row[s] + used; row < nb->slice_row[s + 1]; row++) {
-                const size_t c = (size_t)row * IDM__LANES + l;
-                nb->ell_j[c] = i < n ? i : s * IDM__LANES;
-                nb->ell_k[c] = 0.0;
-                nb->ell_rs[c] = 0.0;
-            }
+            for (uint32_t row = nb->slice_row[s] + used; row < nb->slice_row[s + 1]; row++)
+                ell_pad(nb, (size_t)row * IDM__LANES + l, i < n ? i : s * IDM__LANES);
         }
-    /* the slices that may meet a wall before the next build */
-    const double margin = nb->skin, right = w->width - nb->skin;
-    for (uint32_t s = 0; s < ns; s++) {
-        uint8_t near = 0;
-        for (uint32_t i = s * IDM__LANES; i < n && i < (s + 1) * IDM__LANES; i++)
-            near |= w->x[i] - r[i] < margin || w->x[i] + r[i] > right || w->y[i] - r[i] < margin;
-        nb->wall_slice[s] = near;
-    }
+    memcpy(nb->deg, deg, n * sizeof *deg);
+    mark_wall_slices(w);
     partition(nb, n);
     return IDM_OK;
 }
@@ -730,21 +772,17 @@ static void point_scratch(idm__neighbour *nb, size_t cap)
     nb->start = u + 4 * cap; /* cap + 1 of the 2 cap left */
 }
 
-idm_status idm__neighbour_rebuild(idm_world *w)
+/* The cell grid for grains at heights y: cells of 2 r_max + skin (at
+ * least a cutoff, so a pair within one lies in neighbouring cells), rows
+ * up to the highest grain, capped so the grid stays O(N). */
+static idm_status set_grid(idm_world *w, const double *y)
 {
     idm__neighbour *nb = w->nb;
     const int n = w->n;
-    point_scratch(nb, (size_t)(w->capacity > 0 ? w->capacity : 1));
-    nb->lone_n = 0; /* their indices are those of the old order */
-    const double k_ref = idm_params_k_ref(&w->params) * w->k_scale;
-    const double r_ref = w->params.material.grain_diameter / 4.0;
-    const idm_stiffness_model model = w->params.contact.stiffness;
-
-    /* grid geometry from the current extent of the grains */
     double rmax = 0.5 * w->params.material.grain_diameter, ymax = 0.0;
     for (int i = 0; i < n; i++) {
         if (w->r[i] > rmax) rmax = w->r[i];
-        if (w->y[i] > ymax) ymax = w->y[i];
+        if (y[i] > ymax) ymax = y[i];
     }
     nb->r_max = rmax;
     double cell = 2.0 * rmax + nb->skin;
@@ -769,10 +807,17 @@ idm_status idm__neighbour_rebuild(idm_world *w)
         nb->cell_cap = ncells + 1;
     }
 
-    /* counting sort of grains by cell */
+    return IDM_OK;
+}
+
+/* Grains by cell of their (x, y), a stable counting sort: cell_start, and
+ * list[k] the k-th grain in cell order. */
+static void bin_grains(idm__neighbour *nb, int n, const double *x, const double *y, uint32_t *list)
+{
+    const size_t ncells = (size_t)nb->ncx * (size_t)nb->ncy;
     memset(nb->cell_start, 0, (ncells + 1) * sizeof *nb->cell_start);
     for (int i = 0; i < n; i++) {
-        uint32_t c = (uint32_t)(cell_y(nb, w->y[i]) * nb->ncx + cell_x(nb, w->x[i]));
+        uint32_t c = (uint32_t)(cell_y(nb, y[i]) * nb->ncx + cell_x(nb, x[i]));
         nb->cell_of[i] = c;
         nb->cell_start[c + 1]++;
     }
@@ -781,7 +826,25 @@ idm_status idm__neighbour_rebuild(idm_world *w)
     /* stable placement keeps the order within a cell deterministic */
     memcpy(nb->cell_fill, nb->cell_start, ncells * sizeof(uint32_t));
     for (int i = 0; i < n; i++)
-        nb->order[nb->cell_fill[nb->cell_of[i]]++] = (uint32_t)i;
+        list[nb->cell_fill[nb->cell_of[i]]++] = (uint32_t)i;
+}
+
+/* Re-sort the grains by cell and build every list afresh at the present
+ * positions, which become the build positions. */
+static idm_status rebuild_sorted(idm_world *w)
+{
+    idm__neighbour *nb = w->nb;
+    const int n = w->n;
+    point_scratch(nb, (size_t)(w->capacity > 0 ? w->capacity : 1));
+    nb->lone_n = 0; /* their indices are those of the old order */
+    nb->cell_list = NULL;
+    const double k_ref = idm_params_k_ref(&w->params) * w->k_scale;
+    const double r_ref = w->params.material.grain_diameter / 4.0;
+    const idm_stiffness_model model = w->params.contact.stiffness;
+    idm_status st = set_grid(w, w->y);
+    if (st != IDM_OK)
+        return st;
+    bin_grains(nb, n, w->x, w->y, nb->order);
     nb->packed_fresh = false;
     permute_double(w->x, nb->order, nb->tmp, n);
     permute_double(w->y, nb->order, nb->tmp, n);
@@ -840,15 +903,310 @@ idm_status idm__neighbour_rebuild(idm_world *w)
 
     memcpy(nb->x_ref, w->x, (size_t)n * sizeof *w->x);
     memcpy(nb->y_ref, w->y, (size_t)n * sizeof *w->y);
-    idm_status st = build_projectile_list(w, k_ref, r_ref);
+    st = build_projectile_list(w, k_ref, r_ref);
     if (st != IDM_OK)
         return st;
     st = build_full_list(w, k_ref, r_ref, model);
     if (st == IDM_OK)
-        st = find_lone_grains(w, nb->degree);
+        st = find_lone_grains(w, nb->deg);
     if (st != IDM_OK)
         return st;
+    nb->since_sort = 0;
+    return IDM_OK;
+}
+
+/* The neighbours of grain i at the build positions, from all sides, in
+ * ascending index order: what the sorted build gives each grain (its
+ * earlier neighbours, then its half list, which the row-major cells order
+ * ascending too), with the same test. Writes at most 256 to out; returns
+ * the count. */
+static uint32_t scan_around(const idm_world *w, const idm__neighbour *nb, uint32_t i, uint32_t out[256])
+{
+    const double *x = nb->x_ref, *y = nb->y_ref, *r = w->r;
+    const double xi = x[i], yi = y[i], ri = r[i], skin = nb->skin;
+    const int cx = cell_x(nb, xi), cy = cell_y(nb, yi);
+    uint32_t count = 0;
+    for (int uy = cy - 1; uy <= cy + 1; uy++) {
+        if (uy < 0 || uy >= nb->ncy)
+            continue;
+        for (int ux = cx - 1; ux <= cx + 1; ux++) {
+            if (ux < 0 || ux >= nb->ncx)
+                continue;
+            const int c = uy * nb->ncx + ux;
+            for (uint32_t q = nb->cell_start[c]; q < nb->cell_start[c + 1]; q++) {
+                const uint32_t j = cell_grain(nb, q);
+                const double dx = xi - x[j], dy = yi - y[j], cut = ri + r[j] + skin;
+                if (j == i || !(dx * dx + dy * dy < cut * cut))
+                    continue;
+                if (count < 256) { /* insertion: ascending */
+                    uint32_t k = count;
+                    for (; k > 0 && out[k - 1] > j; k--)
+                        out[k] = out[k - 1];
+                    out[k] = j;
+                }
+                count++;
+            }
+        }
+    }
+    return count;
+}
+
+/* The rows of the marked grains (mark[i] != 0) made again at the build
+ * positions, the others' kept. With `all`, every grain and a fresh layout;
+ * otherwise a slice keeps its rows and grows where a marked grain needs
+ * more (the slices after it move down; padding rows do not change a force). */
+static idm_status rewrite_rows(idm_world *w, const uint8_t *mark, bool all)
+{
+    idm__neighbour *nb = w->nb;
+    const uint32_t n = (uint32_t)w->n, ns = (n + IDM__LANES - 1) / IDM__LANES;
+    const double k_ref = idm_params_k_ref(&w->params) * w->k_scale;
+    const double r_ref = w->params.material.grain_diameter / 4.0;
+    const idm_stiffness_model model = w->params.contact.stiffness;
+    uint32_t *newdeg = nb->degree, *at = nb->start, *len = nb->cell_of;
+    /* the new rows, in CSR in the stage */
+    size_t total = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        if (!mark[i])
+            continue;
+        if (total + 256 > nb->stage_cap) {
+            size_t cap = 2 * (total + 256) + (all ? 8 * (size_t)n : 0);
+            uint32_t *st = realloc(nb->stage_heap, cap * sizeof *st);
+            if (!st)
+                return idm_fail(IDM_ERR_MEMORY, "out of memory for %zu neighbour pairs", cap);
+            nb->stage_heap = st;
+            nb->stage_cap = cap;
+        }
+        newdeg[i] = scan_around(w, nb, i, nb->stage_heap + total);
+        if (newdeg[i] > 256)
+            return idm_fail(IDM_ERR_UNSTABLE, "grain %u has %u neighbours: grains are piled onto each other "
+                            "(corrupt state or a time step far too large)", w->id[i], newdeg[i]);
+        at[i] = (uint32_t)total;
+        total += newdeg[i];
+    }
+    /* the layout: each slice as long as its longest lane */
+    bool moved = all;
+    size_t rows = 0;
+    for (uint32_t s = 0; s < ns; s++) {
+        uint32_t l = all ? 0 : nb->slice_row[s + 1] - nb->slice_row[s];
+        const uint32_t old = l;
+        for (uint32_t i = s * IDM__LANES; i < n && i < (s + 1) * IDM__LANES; i++) {
+            const uint32_t d = mark[i] ? newdeg[i] : nb->deg[i];
+            l = d > l ? d : l;
+        }
+        len[s] = l;
+        moved |= l != old;
+        rows += l;
+    }
+    if (all) {
+        idm_status st = ell_reserve(nb, rows);
+        if (st != IDM_OK)
+            return st;
+        nb->nslices = ns;
+        nb->slice_row[0] = 0;
+        for (uint32_t s = 0; s < ns; s++)
+            nb->slice_row[s + 1] = nb->slice_row[s] + len[s];
+        for (uint32_t s = 0; s < ns; s++) /* the last slice's dead lanes */
+            for (uint32_t l = n - s * IDM__LANES < IDM__LANES ? n - s * IDM__LANES : IDM__LANES; l < IDM__LANES; l++)
+                for (uint32_t row = nb->slice_row[s]; row < nb->slice_row[s + 1]; row++)
+                    ell_pad(nb, (size_t)row * IDM__LANES + l, s * IDM__LANES);
+    } else if (moved) {
+        uint32_t *ej = nb->ell_j;
+        double *ek = nb->ell_k, *ers = nb->ell_rs;
+        const bool fresh = rows > nb->ell_cap; /* new arrays: copy instead of moving */
+        if (fresh) {
+            const size_t cap = rows + rows / 16 + 16;
+            ej = alloc_64(cap * IDM__LANES * sizeof *ej);
+            ek = alloc_64(cap * IDM__LANES * sizeof *ek);
+            ers = alloc_64(cap * IDM__LANES * sizeof *ers);
+            if (!ej || !ek || !ers) {
+                free(ej);
+                free(ek);
+                free(ers);
+                return idm_fail(IDM_ERR_MEMORY, "out of memory for the neighbour list (%zu rows)", rows);
+            }
+        }
+        /* from the last slice back: each moves down (or stays), over rows already moved */
+        size_t end = rows;
+        for (uint32_t s = ns; s-- > 0;) {
+            const size_t from = nb->slice_row[s], old = nb->slice_row[s + 1] - from, to = end - len[s];
+            const size_t c = from * IDM__LANES, d = to * IDM__LANES, m = old * IDM__LANES;
+            if (fresh || to != from) {
+                memmove(ej + d, nb->ell_j + c, m * sizeof *ej);
+                memmove(ek + d, nb->ell_k + c, m * sizeof *ek);
+                memmove(ers + d, nb->ell_rs + c, m * sizeof *ers);
+            }
+            for (size_t row = to + old; row < end; row++) /* new rows: padding until written */
+                for (uint32_t l = 0; l < IDM__LANES; l++) {
+                    const uint32_t i = s * IDM__LANES + l;
+                    ej[row * IDM__LANES + l] = i < n ? i : s * IDM__LANES;
+                    ek[row * IDM__LANES + l] = 0.0;
+                    ers[row * IDM__LANES + l] = 0.0;
+                }
+            nb->slice_row[s + 1] = (uint32_t)end;
+            end = to;
+        }
+        nb->slice_row[0] = 0;
+        if (fresh) {
+            free(nb->ell_j);
+            free(nb->ell_k);
+            free(nb->ell_rs);
+            nb->ell_j = ej;
+            nb->ell_k = ek;
+            nb->ell_rs = ers;
+            nb->ell_cap = rows + rows / 16 + 16;
+        }
+    }
+    /* the marked grains' rows, then padding to their slice's length */
+    const double *r = w->r;
+    for (uint32_t i = 0; i < n; i++) {
+        if (!mark[i])
+            continue;
+        const uint32_t s = i / IDM__LANES, l = i % IDM__LANES;
+        const uint32_t *js = nb->stage_heap + at[i];
+        for (uint32_t q = 0; q < newdeg[i]; q++) {
+            const size_t c = (size_t)(nb->slice_row[s] + q) * IDM__LANES + l;
+            const uint32_t j = js[q];
+            nb->ell_j[c] = j;
+            nb->ell_k[c] = idm_pair_stiffness(k_ref, r_ref, model, r[i], r[j]);
+            nb->ell_rs[c] = r[i] + r[j];
+        }
+        for (uint32_t row = nb->slice_row[s] + newdeg[i]; row < nb->slice_row[s + 1]; row++)
+            ell_pad(nb, (size_t)row * IDM__LANES + l, i);
+        nb->deg[i] = newdeg[i];
+    }
+    size_t pairs = 0;
+    for (uint32_t i = 0; i < n; i++)
+        pairs += nb->deg[i];
+    nb->half_pairs = pairs / 2;
+    if (all && nb->stage_cap > 1u << 16) { /* a restore's: not kept */
+        free(nb->stage_heap);
+        nb->stage_heap = NULL;
+        nb->stage_cap = 0;
+    }
+    return IDM_OK;
+}
+
+/* A rebuild in place (see `whole` in neighbour.h). With `all` (a restore),
+ * every grain's rows are made at x_ref, y_ref as they are. Otherwise the
+ * movers' build positions become their present ones and the rows of the
+ * movers and of the grains about them (their old and new neighbours) are
+ * made again; sets *instead and changes nothing if too many moved for that
+ * to pay. */
+static idm_status rebuild_in_place(idm_world *w, bool all, bool *instead)
+{
+    idm__neighbour *nb = w->nb;
+    const int n = w->n;
+    *instead = false;
+    point_scratch(nb, (size_t)(w->capacity > 0 ? w->capacity : 1));
+    uint8_t *mark = (uint8_t *)nb->tmp_u;
+    if (all) {
+        memset(mark, 1, (size_t)n);
+    } else {
+        const double th = IDM__MOVER_FRACTION * nb->skin, th2 = th * th;
+        int movers = 0;
+        /* the build positions: the lone groups' members their own */
+        for (int k = 0; k < nb->lone_n; k++)
+            for (int m = 0; m < nb->lone[k].count; m++) {
+                nb->x_ref[nb->lone[k].member[m]] = nb->lone[k].x0[m];
+                nb->y_ref[nb->lone[k].member[m]] = nb->lone[k].y0[m];
+            }
+        for (int i = 0; i < n; i++) {
+            const double dx = w->x[i] - nb->x_ref[i], dy = w->y[i] - nb->y_ref[i];
+            mark[i] = dx * dx + dy * dy > th2;
+            movers += mark[i];
+        }
+        if (movers > n / IDM__MOVERS_WHOLE) {
+            *instead = true;
+            return IDM_OK;
+        }
+        for (int i = 0; i < n; i++)
+            if (mark[i]) {
+                nb->x_ref[i] = w->x[i];
+                nb->y_ref[i] = w->y[i];
+            }
+    }
+    nb->lone_n = 0;
+    idm_status st = set_grid(w, nb->y_ref);
+    if (st != IDM_OK)
+        return st;
+    bin_grains(nb, n, nb->x_ref, nb->y_ref, nb->order);
+    nb->cell_list = nb->order;
+    if (!all) { /* the grains about each mover: its neighbours before and after */
+        uint32_t around[256];
+        for (int i = 0; i < n; i++) {
+            if (mark[i] != 1)
+                continue;
+            const uint32_t s = (uint32_t)i / IDM__LANES, l = (uint32_t)i % IDM__LANES;
+            for (uint32_t row = nb->slice_row[s]; row < nb->slice_row[s] + nb->deg[i]; row++) {
+                const uint32_t j = nb->ell_j[(size_t)row * IDM__LANES + l];
+                mark[j] = mark[j] ? mark[j] : 2;
+            }
+            const uint32_t c = scan_around(w, nb, (uint32_t)i, around);
+            for (uint32_t q = 0; q < c && q < 256; q++)
+                mark[around[q]] = mark[around[q]] ? mark[around[q]] : 2;
+        }
+    }
+    st = rewrite_rows(w, mark, all);
+    if (st == IDM_OK) {
+        const double k_ref = idm_params_k_ref(&w->params) * w->k_scale;
+        st = build_projectile_list(w, k_ref, w->params.material.grain_diameter / 4.0);
+    }
+    if (st != IDM_OK) {
+        nb->cell_list = NULL;
+        return st;
+    }
+    mark_wall_slices(w);
+    partition(nb, (uint32_t)n);
+    st = find_lone_grains(w, nb->deg);
+    nb->cell_list = NULL; /* the list is in the scratch */
+    if (st != IDM_OK)
+        return st;
+    idm__lone_grains_follow(w);
+    return IDM_OK;
+}
+
+idm_status idm__neighbour_rebuild(idm_world *w)
+{
+    idm__neighbour *nb = w->nb;
+    idm_status st = IDM_OK;
+    bool sort = true;
+    if (!nb->whole && nb->built_n == w->n && nb->in_place_ok && nb->since_sort < IDM__SORT_EVERY) {
+        st = rebuild_in_place(w, false, &sort);
+        if (st != IDM_OK)
+            return st;
+    }
+    if (sort) {
+        st = rebuild_sorted(w);
+        if (st != IDM_OK)
+            return st;
+    } else {
+        nb->in_place++;
+        nb->since_sort++;
+    }
+    nb->packed_fresh = false;
     nb->valid = true;
+    nb->whole = false;
+    nb->built_n = w->n;
     w->rebuilds++;
     return IDM_OK;
+}
+
+idm_status idm__neighbour_rebuild_at_references(idm_world *w)
+{
+    idm__neighbour *nb = w->nb;
+    bool unused;
+    idm_status st = rebuild_in_place(w, true, &unused);
+    if (st != IDM_OK)
+        return st;
+    nb->packed_fresh = false;
+    nb->valid = true;
+    nb->whole = false;
+    nb->built_n = w->n;
+    return IDM_OK;
+}
+
+void idm__neighbour_invalidate(idm_world *w)
+{
+    w->nb->valid = false;
+    w->nb->whole = true;
 }

@@ -49,6 +49,12 @@ typedef struct idm__lone {
 } idm__lone;
 
 #define IDM__LONE_MIN_CLEARANCE 2.0
+/* rebuilds in place: a mover has moved more than this many skins since its
+ * build; the bed is sorted and rebuilt whole every IDM__SORT_EVERY
+ * rebuilds, or when more than 1/IDM__MOVERS_WHOLE of the grains moved */
+#define IDM__MOVER_FRACTION 0.125
+#define IDM__SORT_EVERY 32
+#define IDM__MOVERS_WHOLE 8
 /* At most this many lone grains, the fastest, and as many lone clusters
  * tried from the fastest grains with a neighbour (find_lone_grains in
  * neighbour.c) */
@@ -80,6 +86,27 @@ struct idm__neighbour {
                             * after the last step)                         */
     double px_ref, py_ref;
     bool valid;
+    /* Rebuilds in place (bench/NOTES.md, round 14): when the lists went
+     * stale by motion alone, only the grains that moved more than
+     * IDM__MOVER_FRACTION skins from their build positions (the movers) get
+     * new build positions, and only they and the grains about them new
+     * rows; the others keep theirs, the memory order is kept, and every
+     * IDM__SORT_EVERY rebuilds (or when too many moved) the whole bed is
+     * sorted and rebuilt. The lists are a function of the build positions
+     * and the memory order alone (rows in ascending index order, the
+     * projectile's cell by cell): a restore makes them again from those. */
+    bool whole;            /* the next rebuild must be whole (the world changed,
+                            * not only its grains' positions)               */
+    int built_n;           /* grains at the last build                        */
+    bool in_place_ok;      /* IDM_REBUILD=in_place (the default) or sorted    */
+    int since_sort;        /* rebuilds in place since the last sort           */
+    uint64_t in_place;     /* rebuilds in place, in all                       */
+    uint32_t *deg;         /* each grain's neighbours in the full list (cap)  */
+    const uint32_t *cell_list; /* during a rebuild in place: cell_start indexes
+                            * this list of grains (NULL: the grains
+                            * themselves, sorted by cell)                   */
+    uint32_t *stage_heap;  /* rebuild in place: the new rows, in CSR          */
+    size_t stage_cap;
     double r_max;          /* largest grain radius at the last build          */
     idm__lone *lone;       /* the lone grains and clusters of the last build */
     int lone_n, lone_cap;
@@ -174,8 +201,14 @@ const char *idm__roots_name(const idm__neighbour *nb);
 
 idm_status idm__neighbour_init(idm_world *w);
 void idm__neighbour_free(idm_world *w);
-/* Re-sort grains by cell and rebuild all lists. */
+/* Rebuild the lists: in place where only motion made them stale (see
+ * `whole`), else re-sort grains by cell and rebuild all. */
 idm_status idm__neighbour_rebuild(idm_world *w);
+/* The lists of x_ref, y_ref (the build positions) in the grains' present
+ * order, unsorted: a restore's. */
+idm_status idm__neighbour_rebuild_at_references(idm_world *w);
+/* The world changed (grains, projectile, stiffness): the next rebuild is whole. */
+void idm__neighbour_invalidate(idm_world *w);
 size_t idm__neighbour_bytes(const idm_world *w);
 
 /* After a step (the new positions in the records): moves each lone grain's

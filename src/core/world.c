@@ -105,7 +105,7 @@ idm_status idm_world_add_grain(idm_world *w, double x, double y, double vx, doub
     w->r[i] = r;
     w->inv_m[i] = 1.0 / idm_params_grain_mass(&w->params, 2.0 * r);
     w->id[i] = id;
-    w->nb->valid = false;
+    idm__neighbour_invalidate(w);
     return IDM_OK;
 }
 
@@ -121,24 +121,24 @@ void idm_world_set_projectile(idm_world *w, double x, double y, double vx, doubl
     p->r = 0.5 * d;
     p->m = idm_params_body_mass(&w->params, d, density);
     p->inv_m = 1.0 / p->m;
-    w->nb->valid = false;
+    idm__neighbour_invalidate(w);
 }
 
 void idm_world_remove_projectile(idm_world *w)
 {
     w->proj.active = false;
-    w->nb->valid = false;
+    idm__neighbour_invalidate(w);
 }
 
 void idm_world_invalidate_neighbours(idm_world *w)
 {
-    w->nb->valid = false;
+    idm__neighbour_invalidate(w);
 }
 
 void idm_world_set_stiffness_scale(idm_world *w, double k_scale)
 {
     w->k_scale = k_scale; /* the pair stiffnesses are made at the rebuild, the walls' in the force pass */
-    w->nb->valid = false;
+    idm__neighbour_invalidate(w);
 }
 
 /* Guards run after each force pass and at rebuilds: what went wrong, where,
@@ -310,7 +310,7 @@ idm_status idm_world_advance(idm_world *w, uint64_t steps)
         w->step++;
         if (nonfinite) {
             idm__records_unpack(w);
-            w->nb->valid = false; /* let check_state name the grain */
+            idm__neighbour_invalidate(w); /* let check_state name the grain */
             idm_status st = check_state(w);
             return st != IDM_OK ? st : idm_fail(IDM_ERR_UNSTABLE, "non-finite state at step %llu", (unsigned long long)w->step);
         }
@@ -512,46 +512,37 @@ void idm_world_projectile_reference(const idm_world *w, double *px, double *py)
     *py = w->nb->py_ref;
 }
 
+uint64_t idm_world_rebuilds_since_sort(const idm_world *w)
+{
+    return (uint64_t)w->nb->since_sort;
+}
+
 int idm_world_lone_leads(const idm_world *w, uint32_t *leads, int max)
 {
     return idm__lone_leads(w->nb, leads, max);
 }
 
 idm_status idm_world_restore_neighbours(idm_world *w, const double *x_ref, const double *y_ref, double px_ref,
-                                        double py_ref, const uint32_t *leads, int nleads)
+                                        double py_ref, const uint32_t *leads, int nleads, uint64_t since_sort)
 {
+    /* the lists are a function of the build positions and the grains' order
+     * (neighbour.h): made again from them, in the saved order; the lone
+     * groups from the same leads at the same positions too */
     const int n = w->n;
-    double *x_now = malloc((size_t)(n ? n : 1) * sizeof *x_now), *y_now = malloc((size_t)(n ? n : 1) * sizeof *y_now);
-    if (!x_now || !y_now) {
-        free(x_now);
-        free(y_now);
-        return idm_fail(IDM_ERR_MEMORY, "out of memory restoring the neighbour lists");
-    }
-    memcpy(x_now, w->x, (size_t)n * sizeof *x_now);
-    memcpy(y_now, w->y, (size_t)n * sizeof *y_now);
-    memcpy(w->x, x_ref, (size_t)n * sizeof *x_now);
-    memcpy(w->y, y_ref, (size_t)n * sizeof *y_now);
+    memcpy(w->nb->x_ref, x_ref, (size_t)n * sizeof *x_ref);
+    memcpy(w->nb->y_ref, y_ref, (size_t)n * sizeof *y_ref);
     double px = w->proj.x, py = w->proj.y;
     w->proj.x = px_ref;
     w->proj.y = py_ref;
-    uint64_t rebuilds = w->rebuilds;
-    /* grains saved in the order of a sort at the reference positions: the
-     * stable counting sort is the identity, and the lists come out the same;
-     * the lone groups from the same leads at the same positions too */
     w->nb->restore_leads = leads;
     w->nb->restore_nleads = nleads;
-    idm_status st = idm__neighbour_rebuild(w);
+    idm_status st = idm__neighbour_rebuild_at_references(w);
     w->nb->restore_leads = NULL;
-    w->rebuilds = rebuilds;
-    memcpy(w->x, x_now, (size_t)n * sizeof *x_now);
-    memcpy(w->y, y_now, (size_t)n * sizeof *y_now);
+    w->nb->since_sort = since_sort < IDM__SORT_EVERY ? (int)since_sort : IDM__SORT_EVERY;
     w->proj.x = px;
     w->proj.y = py;
-    free(x_now);
-    free(y_now);
     if (st != IDM_OK)
         return st;
-    idm__lone_grains_follow(w);
     idm__forces_compute(w);
     return check_overlap(w);
 }

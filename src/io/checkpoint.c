@@ -106,6 +106,7 @@ static herr_t write_content(hid_t f, const idm_world *w, const content *c)
     e |= put_attr_u64(f, "n", n);
     e |= put_attr_u64(f, "step", w->step);
     e |= put_attr_u64(f, "rebuilds", w->rebuilds);
+    e |= put_attr_u64(f, "rebuilds_since_sort", idm_world_rebuilds_since_sort(w));
     e |= put_attr_u64(f, "kick_pending", w->kick_pending);
     e |= put_attr_u64(f, "threads", (uint64_t)w->threads);
     e |= put_attr_f64(f, "time", w->time);
@@ -576,8 +577,15 @@ static idm_status load_open(const char *path, const idm_params *params, hid_t f,
             goto done;
         }
     }
+    /* optional: checkpoints from before rebuilds in place were sorted at their build */
+    uint64_t since_sort = 0;
+    if (H5Aexists(f, "rebuilds_since_sort") > 0 &&
+        get_attr(f, "rebuilds_since_sort", H5T_NATIVE_UINT64, &since_sort)) {
+        st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': attribute 'rebuilds_since_sort' cannot be read", path);
+        goto done;
+    }
     st = idm_world_restore_neighbours(w, xr, yr, pref[0], pref[1], leads ? leads + 1 : NULL,
-                                      leads ? (int)leads[0] : 0);
+                                      leads ? (int)leads[0] : 0, since_sort);
     if (st != IDM_OK)
         goto wrap;
     memcpy(w->fx, fx, bytes);
