@@ -138,6 +138,8 @@ int idm_world_lone_leads(const idm_world *w, uint32_t *leads, int max);
 /* Rebuilds in place since the grains were last sorted (the next sort
  * comes after a fixed count of them). */
 uint64_t idm_world_rebuilds_since_sort(const idm_world *w);
+/* Rebuilds made in place (of w->rebuilds) since the world was made. */
+uint64_t idm_world_rebuilds_in_place(const idm_world *w);
 /* ... and the inverse: with the grains already in the saved array order and
  * state, rebuild the neighbour lists exactly as they were built at the
  * reference positions, with the lone groups gathered from the saved leads

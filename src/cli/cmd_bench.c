@@ -150,7 +150,7 @@ int cmd_bench(int argc, char **argv)
     double *ns = malloc((size_t)repeat * sizeof *ns);
     idm_world *w = NULL;
     idm_timers tm = {0};
-    uint64_t rebuilds = 0;
+    uint64_t rebuilds = 0, in_place = 0;
     double wall_total = 0;
     for (long k = 0; k < repeat; k++) {
         st = idm_bed_to_world(&bed, &p, &w);
@@ -165,7 +165,7 @@ int cmd_bench(int argc, char **argv)
         if (st != IDM_OK)
             break;
         w->timers = (idm_timers){0};
-        uint64_t r0 = w->rebuilds;
+        uint64_t r0 = w->rebuilds, p0 = idm_world_rebuilds_in_place(w);
         double t0 = idm_clock_seconds();
         st = idm_world_advance(w, (uint64_t)steps);
         idm_world_sync(w);
@@ -178,6 +178,7 @@ int cmd_bench(int argc, char **argv)
         tm.neighbour += w->timers.neighbour;
         tm.integrate += w->timers.integrate;
         rebuilds += w->rebuilds - r0;
+        in_place += idm_world_rebuilds_in_place(w) - p0;
         if (k + 1 < repeat) {
             idm_world_destroy(w);
             w = NULL;
@@ -222,6 +223,7 @@ int cmd_bench(int argc, char **argv)
         cJSON_AddNumberToObject(j, "integrate_fraction", tm.integrate / wall_total);
         cJSON_AddNumberToObject(j, "other_fraction", other / wall_total);
         cJSON_AddNumberToObject(j, "rebuilds_per_1000_steps", 1000.0 * (double)rebuilds / ((double)steps * repeat));
+        cJSON_AddNumberToObject(j, "rebuilds_in_place_fraction", rebuilds ? (double)in_place / (double)rebuilds : 0.0);
         cJSON_AddNumberToObject(j, "neighbours_per_grain", neighbours);
         cJSON_AddNumberToObject(j, "contacts_per_grain", contacts_per);
         cJSON_AddNumberToObject(j, "bytes_per_grain", bytes_per);
@@ -236,8 +238,9 @@ int cmd_bench(int argc, char **argv)
         printf("  split: force %.1f %%, neighbour %.1f %%, integrate %.1f %%, other %.1f %%\n",
                100 * tm.force / wall_total, 100 * tm.neighbour / wall_total, 100 * tm.integrate / wall_total,
                100 * other / wall_total);
-        printf("  rebuilds per 1000 steps %.2f, neighbours/grain %.2f, contacts/grain %.2f\n",
-               1000.0 * (double)rebuilds / ((double)steps * repeat), neighbours, contacts_per);
+        printf("  rebuilds per 1000 steps %.2f (%.0f %% in place), neighbours/grain %.2f, contacts/grain %.2f\n",
+               1000.0 * (double)rebuilds / ((double)steps * repeat),
+               rebuilds ? 100.0 * (double)in_place / (double)rebuilds : 0.0, neighbours, contacts_per);
         printf("  memory %.0f bytes/grain (world), peak RSS %.0f bytes/grain\n", bytes_per,
                (double)ru.ru_maxrss * 1024.0 / w->n);
         const char *choice = getenv("IDM_ROOTS");
