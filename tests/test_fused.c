@@ -4,7 +4,8 @@
  * the separate scheme, step by step, so it is the reference here for one
  * long call and for calls of a few steps, with the projectile, drag, the
  * attraction clamp, rebuilds, a grain count that leaves a slice part-empty,
- * and 1 and 2 threads; and the two root kernels of the pass must agree. */
+ * and 1 and 2 threads, and with velocities synchronised between calls (as
+ * an impact's rows do); and the two root kernels of the pass must agree. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -71,7 +72,7 @@ static void assert_same_world(const idm_world *a, const idm_world *b)
 
 static void check_variant(const variant *v)
 {
-    idm_world *ref = make_world(v), *one_call = make_world(v), *chunks = make_world(v);
+    idm_world *ref = make_world(v), *one_call = make_world(v), *chunks = make_world(v), *synced = make_world(v);
     int most_contacts = 0;
     for (int s = 0; s < STEPS; s++) {
         idm_status e = idm_world_advance(ref, 1);
@@ -84,6 +85,10 @@ static void check_variant(const variant *v)
     for (int done = 0; done < STEPS;) {
         int k = done + 7 <= STEPS ? 7 : STEPS - done; /* calls of 7 steps, so rebuilds fall mid-call */
         assert_int_equal(idm_world_advance(chunks, (uint64_t)k), IDM_OK);
+        /* and velocities synchronised after each call, as an impact does for
+         * a row of its series: output must not change the trajectory */
+        assert_int_equal(idm_world_advance(synced, (uint64_t)k), IDM_OK);
+        idm_world_sync(synced);
         done += k;
     }
     /* the case must exercise what it claims: rebuilds and the projectile in contact */
@@ -95,6 +100,8 @@ static void check_variant(const variant *v)
     idm_world_sync(ref);
     idm_world_sync(one_call);
     assert_memory_equal(ref->vx, one_call->vx, (size_t)ref->n * 8);
+    assert_same_world(ref, synced);
+    idm_world_destroy(synced);
     idm_world_destroy(ref);
     idm_world_destroy(one_call);
     idm_world_destroy(chunks);

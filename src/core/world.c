@@ -330,9 +330,12 @@ void idm_world_sync(idm_world *w)
     if (!w->kick_pending)
         return;
     const double hdt = 0.5 * w->params.integration.dt, g = w->params.integration.gravity;
-    /* drag, when on, is applied with the opening kick only */
+    /* drag, when on, is applied with the opening kick only; the closing kick
+     * rounded as kick_drift and the fused step round it (hdt times the
+     * acceleration), so that a sync between calls changes no bit of the
+     * trajectory (tests/test_fused.c) */
     for (int i = 0; i < w->n; i++) {
-        w->vx[i] += hdt * w->fx[i] * w->inv_m[i];
+        w->vx[i] += hdt * (w->fx[i] * w->inv_m[i]);
         w->vy[i] += hdt * (w->fy[i] * w->inv_m[i] - g);
     }
     if (w->proj.active)

@@ -3,8 +3,9 @@
  * The hot loop advances the world in blocks of one series interval; all
  * output (a CSV row, snapshots, checkpoints, progress) happens between
  * blocks, so its cost is O(N) every ~100 steps at most and never inside the
- * step. Synchronising velocities for a row (idm_world_sync) does not change
- * the trajectory, which is what makes checkpoint/resume bitwise.
+ * step. Synchronising velocities for a row (idm_world_sync) changes no bit
+ * of the trajectory, so neither the row interval nor a checkpoint and
+ * resume does.
  */
 #include "impactdem/impact.h"
 
@@ -207,6 +208,30 @@ static void write_failure(const char *dir, const idm_params *p, const idm_bed *b
 }
 
 /* LAMMPS dump frame (custom: id type x y z radius vx vy), appended. */
+/* Before the first contact: how many steps (1 to max) the projectile may
+ * fall in one call with no chance of touching a grain: its gap to the
+ * highest grain top, less two skins, against the distance it and the
+ * fastest grain can close in that time. A call of k steps gives the bits
+ * of k calls of one (idm_world_advance), so the first contact, met in a
+ * call of one step, is found at the same step as stepping one at a time,
+ * and a throw from its drop height costs its fall in fused steps. */
+static uint64_t free_fall_steps(const idm_world *w, uint64_t max, double dt, double g, double skin)
+{
+    double top = -INFINITY, v2 = 0.0;
+    for (int i = 0; i < w->n; i++) {
+        top = fmax(top, w->y[i] + w->r[i]);
+        v2 = fmax(v2, w->vx[i] * w->vx[i] + w->vy[i] * w->vy[i]);
+    }
+    const double gap = w->proj.y - w->proj.r - top - 2.0 * skin, closing = fmax(0.0, -w->proj.vy) + sqrt(v2);
+    uint64_t k = max;
+    for (; k > 1; k /= 2) {
+        const double t = (double)k * dt;
+        if (closing * t + 0.5 * g * t * t < gap) /* false for NaN */
+            break;
+    }
+    return k;
+}
+
 static void append_dump(FILE *f, const idm_world *w, uint64_t step)
 {
     fprintf(f, "ITEM: TIMESTEP\n%llu\nITEM: NUMBER OF ATOMS\n%d\nITEM: BOX BOUNDS ff ff pp\n",
@@ -349,8 +374,9 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
     double t_last_ckpt = idm_clock_seconds();
     const uint64_t step_start = w->step;
     for (;;) {
-        /* until the first contact, one step at a time so t = 0 is exact to a step */
-        uint64_t chunk = rs.contact_started ? row_steps - (w->step - rs.step_contact) % row_steps : 1;
+        /* until the first contact, one step at a time near the bed, so t = 0 is exact to a step */
+        uint64_t chunk = rs.contact_started ? row_steps - (w->step - rs.step_contact) % row_steps
+                                            : free_fall_steps(w, row_steps, dt, g, p->integration.skin * dg);
         if (o->stop_at_step && w->step + chunk > o->stop_at_step && w->step < o->stop_at_step)
             chunk = o->stop_at_step - w->step;
         st = idm_world_advance(w, chunk);
