@@ -468,16 +468,23 @@ bool idm__lone_grains_hold(idm__neighbour *nb, double gd, double pd)
     return hold;
 }
 
-void idm__reference_positions(const idm_world *w, double *x, double *y)
+/* The lone groups' members' build positions into x, y (x_ref holds where
+ * they follow the first member to). */
+static void put_lone_build_positions(const idm__neighbour *nb, double *x, double *y)
 {
-    const idm__neighbour *nb = w->nb;
-    memcpy(x, nb->x_ref, (size_t)w->n * sizeof *x);
-    memcpy(y, nb->y_ref, (size_t)w->n * sizeof *y);
     for (int k = 0; k < nb->lone_n; k++)
         for (int m = 0; m < nb->lone[k].count; m++) {
             x[nb->lone[k].member[m]] = nb->lone[k].x0[m];
             y[nb->lone[k].member[m]] = nb->lone[k].y0[m];
         }
+}
+
+void idm__reference_positions(const idm_world *w, double *x, double *y)
+{
+    const idm__neighbour *nb = w->nb;
+    memcpy(x, nb->x_ref, (size_t)w->n * sizeof *x);
+    memcpy(y, nb->y_ref, (size_t)w->n * sizeof *y);
+    put_lone_build_positions(nb, x, y);
 }
 
 int idm__lone_leads(const idm__neighbour *nb, uint32_t *leads, int max)
@@ -663,24 +670,33 @@ static void mark_wall_slices(idm_world *w)
     }
 }
 
-/* Room for `rows` ELL rows; the rows in use are lost. */
-static idm_status ell_reserve(idm__neighbour *nb, size_t rows)
+/* Room for `rows` ELL rows, the first `keep` rows kept. */
+static idm_status ell_reserve(idm__neighbour *nb, size_t rows, size_t keep)
 {
     if (rows <= nb->ell_cap)
         return IDM_OK;
     size_t cap = rows + rows / 16 + 16; /* the list grows by a few % in an impact */
+    /* rows are one vector each: 64-byte aligned */
+    uint32_t *ej = alloc_64(cap * IDM__LANES * sizeof *ej);
+    double *ek = alloc_64(cap * IDM__LANES * sizeof *ek), *ers = alloc_64(cap * IDM__LANES * sizeof *ers);
+    if (!ej || !ek || !ers) {
+        free(ej);
+        free(ek);
+        free(ers);
+        return idm_fail(IDM_ERR_MEMORY, "out of memory for the neighbour list (%zu rows)", rows);
+    }
+    if (keep) {
+        memcpy(ej, nb->ell_j, keep * IDM__LANES * sizeof *ej);
+        memcpy(ek, nb->ell_k, keep * IDM__LANES * sizeof *ek);
+        memcpy(ers, nb->ell_rs, keep * IDM__LANES * sizeof *ers);
+    }
     free(nb->ell_j);
     free(nb->ell_k);
     free(nb->ell_rs);
-    /* rows are one vector each: 64-byte aligned */
-    nb->ell_j = alloc_64(cap * IDM__LANES * sizeof *nb->ell_j);
-    nb->ell_k = alloc_64(cap * IDM__LANES * sizeof *nb->ell_k);
-    nb->ell_rs = alloc_64(cap * IDM__LANES * sizeof *nb->ell_rs);
+    nb->ell_j = ej;
+    nb->ell_k = ek;
+    nb->ell_rs = ers;
     nb->ell_cap = cap;
-    if (!nb->ell_j || !nb->ell_k || !nb->ell_rs) {
-        nb->ell_cap = 0;
-        return idm_fail(IDM_ERR_MEMORY, "out of memory for the neighbour list (%zu rows)", rows);
-    }
     return IDM_OK;
 }
 
@@ -721,7 +737,7 @@ static idm_status build_full_list(idm_world *w, double k_ref, double r_ref, idm_
             len = deg[i] > len ? deg[i] : len;
         nb->slice_row[s + 1] = nb->slice_row[s] + len;
     }
-    idm_status st = ell_reserve(nb, nb->slice_row[ns]);
+    idm_status st = ell_reserve(nb, nb->slice_row[ns], 0);
     if (st != IDM_OK)
         return st;
     const double *r = w->r;
@@ -998,7 +1014,7 @@ static idm_status rewrite_rows(idm_world *w, const uint8_t *mark, bool all)
         rows += l;
     }
     if (all) {
-        idm_status st = ell_reserve(nb, rows);
+        idm_status st = ell_reserve(nb, rows, 0);
         if (st != IDM_OK)
             return st;
         nb->nslices = ns;
@@ -1010,51 +1026,26 @@ static idm_status rewrite_rows(idm_world *w, const uint8_t *mark, bool all)
                 for (uint32_t row = nb->slice_row[s]; row < nb->slice_row[s + 1]; row++)
                     ell_pad(nb, (size_t)row * IDM__LANES + l, s * IDM__LANES);
     } else if (moved) {
-        uint32_t *ej = nb->ell_j;
-        double *ek = nb->ell_k, *ers = nb->ell_rs;
-        const bool fresh = rows > nb->ell_cap; /* new arrays: copy instead of moving */
-        if (fresh) {
-            const size_t cap = rows + rows / 16 + 16;
-            ej = alloc_64(cap * IDM__LANES * sizeof *ej);
-            ek = alloc_64(cap * IDM__LANES * sizeof *ek);
-            ers = alloc_64(cap * IDM__LANES * sizeof *ers);
-            if (!ej || !ek || !ers) {
-                free(ej);
-                free(ek);
-                free(ers);
-                return idm_fail(IDM_ERR_MEMORY, "out of memory for the neighbour list (%zu rows)", rows);
-            }
-        }
+        idm_status st = ell_reserve(nb, rows, nb->slice_row[ns]);
+        if (st != IDM_OK)
+            return st;
         /* from the last slice back: each moves down (or stays), over rows already moved */
         size_t end = rows;
         for (uint32_t s = ns; s-- > 0;) {
             const size_t from = nb->slice_row[s], old = nb->slice_row[s + 1] - from, to = end - len[s];
-            const size_t c = from * IDM__LANES, d = to * IDM__LANES, m = old * IDM__LANES;
-            if (fresh || to != from) {
-                memmove(ej + d, nb->ell_j + c, m * sizeof *ej);
-                memmove(ek + d, nb->ell_k + c, m * sizeof *ek);
-                memmove(ers + d, nb->ell_rs + c, m * sizeof *ers);
+            if (to != from) {
+                const size_t c = from * IDM__LANES, d = to * IDM__LANES, m = old * IDM__LANES;
+                memmove(nb->ell_j + d, nb->ell_j + c, m * sizeof *nb->ell_j);
+                memmove(nb->ell_k + d, nb->ell_k + c, m * sizeof *nb->ell_k);
+                memmove(nb->ell_rs + d, nb->ell_rs + c, m * sizeof *nb->ell_rs);
             }
             for (size_t row = to + old; row < end; row++) /* new rows: padding until written */
-                for (uint32_t l = 0; l < IDM__LANES; l++) {
-                    const uint32_t i = s * IDM__LANES + l;
-                    ej[row * IDM__LANES + l] = i < n ? i : s * IDM__LANES;
-                    ek[row * IDM__LANES + l] = 0.0;
-                    ers[row * IDM__LANES + l] = 0.0;
-                }
+                for (uint32_t l = 0; l < IDM__LANES; l++)
+                    ell_pad(nb, row * IDM__LANES + l, s * IDM__LANES + l < n ? s * IDM__LANES + l : s * IDM__LANES);
             nb->slice_row[s + 1] = (uint32_t)end;
             end = to;
         }
         nb->slice_row[0] = 0;
-        if (fresh) {
-            free(nb->ell_j);
-            free(nb->ell_k);
-            free(nb->ell_rs);
-            nb->ell_j = ej;
-            nb->ell_k = ek;
-            nb->ell_rs = ers;
-            nb->ell_cap = rows + rows / 16 + 16;
-        }
     }
     /* the marked grains' rows, then padding to their slice's length */
     const double *r = w->r;
@@ -1104,12 +1095,7 @@ static idm_status rebuild_in_place(idm_world *w, bool all, bool *instead)
     } else {
         const double th = IDM__MOVER_FRACTION * nb->skin, th2 = th * th;
         int movers = 0;
-        /* the build positions: the lone groups' members their own */
-        for (int k = 0; k < nb->lone_n; k++)
-            for (int m = 0; m < nb->lone[k].count; m++) {
-                nb->x_ref[nb->lone[k].member[m]] = nb->lone[k].x0[m];
-                nb->y_ref[nb->lone[k].member[m]] = nb->lone[k].y0[m];
-            }
+        put_lone_build_positions(nb, nb->x_ref, nb->y_ref);
         for (int i = 0; i < n; i++) {
             const double dx = w->x[i] - nb->x_ref[i], dy = w->y[i] - nb->y_ref[i];
             mark[i] = dx * dx + dy * dy > th2;
@@ -1165,6 +1151,15 @@ static idm_status rebuild_in_place(idm_world *w, bool all, bool *instead)
     return IDM_OK;
 }
 
+/* After a rebuild: the lists hold for these grains, the records are to be remade. */
+static void lists_made(idm_world *w)
+{
+    w->nb->packed_fresh = false;
+    w->nb->valid = true;
+    w->nb->whole = false;
+    w->nb->built_n = w->n;
+}
+
 idm_status idm__neighbour_rebuild(idm_world *w)
 {
     idm__neighbour *nb = w->nb;
@@ -1183,26 +1178,18 @@ idm_status idm__neighbour_rebuild(idm_world *w)
         nb->in_place++;
         nb->since_sort++;
     }
-    nb->packed_fresh = false;
-    nb->valid = true;
-    nb->whole = false;
-    nb->built_n = w->n;
+    lists_made(w);
     w->rebuilds++;
     return IDM_OK;
 }
 
 idm_status idm__neighbour_rebuild_at_references(idm_world *w)
 {
-    idm__neighbour *nb = w->nb;
     bool unused;
     idm_status st = rebuild_in_place(w, true, &unused);
-    if (st != IDM_OK)
-        return st;
-    nb->packed_fresh = false;
-    nb->valid = true;
-    nb->whole = false;
-    nb->built_n = w->n;
-    return IDM_OK;
+    if (st == IDM_OK)
+        lists_made(w);
+    return st;
 }
 
 void idm__neighbour_invalidate(idm_world *w)
