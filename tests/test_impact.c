@@ -142,6 +142,9 @@ static void resume_equals_uninterrupted(void **state)
     assert_memory_equal(ta, tb, (size_t)sa);
     assert_memory_equal(&ra.delta, &rb.delta, sizeof ra.delta);
     assert_memory_equal(&ra.t_s, &rb.t_s, sizeof ra.t_s);
+    assert_int_equal(ra.rebuilds, rb.rebuilds);
+    assert_int_equal(ra.rebuilds_in_place, rb.rebuilds_in_place); /* counted through both checkpoints */
+    assert_true(ra.rebuilds_in_place >= 0 && ra.rebuilds_in_place <= (int64_t)ra.rebuilds);
     free(ta);
     free(tb);
 }

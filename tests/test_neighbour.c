@@ -828,11 +828,11 @@ static void rebuilds_in_place_match_brute_force(void **state)
     }
     lists_are_those_of_the_build_positions(w);
     print_message("%llu rebuilds in 2000 steps, %llu in place; projectile at vy = %.3g m/s, %d contacts\n",
-                  (unsigned long long)w->rebuilds, (unsigned long long)w->nb->in_place, w->proj.vy, w->proj.contacts);
+                  (unsigned long long)w->rebuilds, (unsigned long long)w->rebuilds_in_place, w->proj.vy, w->proj.contacts);
     assert_true(w->proj.vy > -9.9); /* it has ploughed into the lattice */
     /* more rebuilds than one sort's worth of them, most in place */
     assert_true(w->rebuilds > IDM__SORT_EVERY + 2);
-    assert_true(w->nb->in_place > w->rebuilds / 2 && w->nb->in_place < w->rebuilds);
+    assert_true(w->rebuilds_in_place > w->rebuilds / 2 && w->rebuilds_in_place < w->rebuilds);
     idm_world_destroy(w);
 }
 
@@ -849,18 +849,20 @@ static void rebuilds_in_place_resume_bitwise(void **state)
         assert_int_equal(idm_world_advance(a, 1), IDM_OK);
     b = through_checkpoint(a, &p);
     lists_are_those_of_the_build_positions(b);
-    const uint64_t rebuilds = a->rebuilds, in_place = a->nb->in_place;
+    const uint64_t rebuilds = a->rebuilds, in_place = a->rebuilds_in_place;
     assert_int_equal(b->nb->since_sort, a->nb->since_sort);
+    assert_int_equal(b->rebuilds_in_place, a->rebuilds_in_place); /* the count goes through too */
     for (int round = 0; round < 60; round++) {
         assert_int_equal(idm_world_advance(a, 25), IDM_OK);
         assert_int_equal(idm_world_advance(b, 25), IDM_OK);
         assert_int_equal(a->rebuilds, b->rebuilds);
+        assert_int_equal(a->rebuilds_in_place, b->rebuilds_in_place);
     }
     print_message("%llu rebuilds (%llu in place) before the checkpoint, %llu (%llu) in 1500 steps after\n",
                   (unsigned long long)rebuilds, (unsigned long long)in_place,
-                  (unsigned long long)(a->rebuilds - rebuilds), (unsigned long long)(a->nb->in_place - in_place));
-    assert_true(a->nb->in_place - in_place > 2 && b->nb->in_place > 2);
-    assert_true(a->rebuilds - rebuilds > a->nb->in_place - in_place); /* a sort among them */
+                  (unsigned long long)(a->rebuilds - rebuilds), (unsigned long long)(a->rebuilds_in_place - in_place));
+    assert_true(a->rebuilds_in_place - in_place > 2 && b->rebuilds_in_place > 2);
+    assert_true(a->rebuilds - rebuilds > a->rebuilds_in_place - in_place); /* a sort among them */
     assert_same_grains(a, b);
     assert_true(a->proj.y == b->proj.y && a->proj.vy == b->proj.vy);
     idm_world_destroy(a);

@@ -48,6 +48,7 @@ typedef struct idm_impact_result {
     double wall_seconds, ns_per_particle_step;
     uint64_t steps;            /* steps of this run (from the start)         */
     uint64_t rebuilds;
+    int64_t rebuilds_in_place; /* of rebuilds; -1: unknown (resumed from a checkpoint that lacked the count) */
     int grains;
     int rows;
     bool touched_floor;        /* the projectile reached the bottom wall     */

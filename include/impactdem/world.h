@@ -59,6 +59,7 @@ typedef struct idm_world {
 
     /* run statistics */
     uint64_t rebuilds;
+    uint64_t rebuilds_in_place; /* of rebuilds, those made in place (neighbour.c) */
     double max_overlap;    /* largest overlap seen in the last force pass (m) */
     idm_timers timers;
     int threads;
@@ -138,8 +139,6 @@ int idm_world_lone_leads(const idm_world *w, uint32_t *leads, int max);
 /* Rebuilds in place since the grains were last sorted (the next sort
  * comes after a fixed count of them). */
 uint64_t idm_world_rebuilds_since_sort(const idm_world *w);
-/* Rebuilds made in place (of w->rebuilds) since the world was made. */
-uint64_t idm_world_rebuilds_in_place(const idm_world *w);
 /* ... and the inverse: with the grains already in the saved array order and
  * state, rebuild the neighbour lists exactly as they were built at the
  * reference positions, with the lone groups gathered from the saved leads

@@ -165,7 +165,7 @@ int cmd_bench(int argc, char **argv)
         if (st != IDM_OK)
             break;
         w->timers = (idm_timers){0};
-        uint64_t r0 = w->rebuilds, p0 = idm_world_rebuilds_in_place(w);
+        uint64_t r0 = w->rebuilds, p0 = w->rebuilds_in_place;
         double t0 = idm_clock_seconds();
         st = idm_world_advance(w, (uint64_t)steps);
         idm_world_sync(w);
@@ -178,7 +178,7 @@ int cmd_bench(int argc, char **argv)
         tm.neighbour += w->timers.neighbour;
         tm.integrate += w->timers.integrate;
         rebuilds += w->rebuilds - r0;
-        in_place += idm_world_rebuilds_in_place(w) - p0;
+        in_place += w->rebuilds_in_place - p0;
         if (k + 1 < repeat) {
             idm_world_destroy(w);
             w = NULL;

@@ -1175,7 +1175,7 @@ idm_status idm__neighbour_rebuild(idm_world *w)
         if (st != IDM_OK)
             return st;
     } else {
-        nb->in_place++;
+        w->rebuilds_in_place++;
         nb->since_sort++;
     }
     lists_made(w);

@@ -100,7 +100,6 @@ struct idm__neighbour {
     int built_n;           /* grains at the last build                        */
     bool in_place_ok;      /* IDM_REBUILD=in_place (the default) or sorted    */
     int since_sort;        /* rebuilds in place since the last sort           */
-    uint64_t in_place;     /* rebuilds in place, in all                       */
     uint32_t *deg;         /* each grain's neighbours in the full list (cap)  */
     const uint32_t *cell_list; /* during a rebuild in place: cell_start indexes
                             * this list of grains (NULL: the grains

@@ -515,11 +515,6 @@ void idm_world_projectile_reference(const idm_world *w, double *px, double *py)
     *py = w->nb->py_ref;
 }
 
-uint64_t idm_world_rebuilds_in_place(const idm_world *w)
-{
-    return w->nb->in_place;
-}
-
 uint64_t idm_world_rebuilds_since_sort(const idm_world *w)
 {
     return (uint64_t)w->nb->since_sort;

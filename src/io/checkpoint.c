@@ -107,6 +107,8 @@ static herr_t write_content(hid_t f, const idm_world *w, const content *c)
     e |= put_attr_u64(f, "step", w->step);
     e |= put_attr_u64(f, "rebuilds", w->rebuilds);
     e |= put_attr_u64(f, "rebuilds_since_sort", idm_world_rebuilds_since_sort(w));
+    if (!(s && s->rebuilds_in_place_unknown)) /* a run resumed from a checkpoint without it stays unknown */
+        e |= put_attr_u64(f, "rebuilds_in_place", w->rebuilds_in_place);
     e |= put_attr_u64(f, "kick_pending", w->kick_pending);
     e |= put_attr_u64(f, "threads", (uint64_t)w->threads);
     e |= put_attr_f64(f, "time", w->time);
@@ -584,6 +586,14 @@ static idm_status load_open(const char *path, const idm_params *params, hid_t f,
         st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': attribute 'rebuilds_since_sort' cannot be read", path);
         goto done;
     }
+    /* optional too: checkpoints before it did not count the rebuilds in place */
+    const bool in_place_counted = H5Aexists(f, "rebuilds_in_place") > 0;
+    if (in_place_counted && get_attr(f, "rebuilds_in_place", H5T_NATIVE_UINT64, &w->rebuilds_in_place)) {
+        st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': attribute 'rebuilds_in_place' cannot be read", path);
+        goto done;
+    }
+    if (s)
+        s->rebuilds_in_place_unknown = !in_place_counted;
     st = idm_world_restore_neighbours(w, xr, yr, pref[0], pref[1], leads ? leads + 1 : NULL,
                                       leads ? (int)leads[0] : 0, since_sort);
     if (st != IDM_OK)

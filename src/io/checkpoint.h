@@ -27,6 +27,7 @@ typedef struct idm__run_state {
     uint64_t step_contact;
     double wall_before;      /* wall seconds spent before this checkpoint */
     int touched_floor;
+    int rebuilds_in_place_unknown; /* loaded from a checkpoint without the count */
 } idm__run_state;
 
 /* A bed preparation's place in its protocol (src/run/prepare.c); the

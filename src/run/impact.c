@@ -174,6 +174,10 @@ static cJSON *summary_json(const idm_params *p, const idm_bed *bed, const idm_im
     cJSON_AddNumberToObject(j, "grains", r->grains);
     cJSON_AddNumberToObject(j, "steps", (double)r->steps);
     cJSON_AddNumberToObject(j, "rebuilds", (double)r->rebuilds);
+    if (r->rebuilds_in_place >= 0)
+        cJSON_AddNumberToObject(j, "rebuilds_in_place", (double)r->rebuilds_in_place);
+    else
+        cJSON_AddNullToObject(j, "rebuilds_in_place");
     cJSON_AddNumberToObject(j, "rows", r->rows);
     cJSON_AddNumberToObject(j, "wall_seconds", r->wall_seconds);
     cJSON_AddNumberToObject(j, "ns_per_particle_step", r->ns_per_particle_step);
@@ -476,6 +480,7 @@ finish:
         fclose(dump);
     r->steps = w->step;
     r->rebuilds = w->rebuilds;
+    r->rebuilds_in_place = rs.rebuilds_in_place_unknown ? -1 : (int64_t)w->rebuilds_in_place;
     r->rows = s.rows;
     r->wall_seconds = rs.wall_before + idm_clock_seconds() - t_wall0;
     r->ns_per_particle_step = r->steps && w->n ? 1e9 * r->wall_seconds / ((double)r->steps * w->n) : 0.0;
