@@ -47,6 +47,12 @@ if(IDM_WITH_MPI)
 endif()
 
 configure_file(include/impactdem/version.h.in ${CMAKE_BINARY_DIR}/generated/impactdem/version.h @ONLY)
+# the git commit of the sources, looked up at every build (outputs record it: docs/reliability.md)
+set(IDM_COMMIT_C ${CMAKE_BINARY_DIR}/generated/source_commit.c)
+add_custom_target(idm_source_commit
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${IDM_COMMIT_C} -P ${CMAKE_SOURCE_DIR}/cmake/source_commit.cmake
+  BYPRODUCTS ${IDM_COMMIT_C}
+  COMMENT "Looking up the source commit")
 
 add_library(impactdem STATIC
   src/core/status.c
@@ -71,7 +77,9 @@ add_library(impactdem STATIC
   src/io/sealed_file.c
   src/io/export.c
   src/io/render.c
+  ${IDM_COMMIT_C}
 )
+add_dependencies(impactdem idm_source_commit)
 target_include_directories(impactdem PUBLIC include ${CMAKE_BINARY_DIR}/generated PRIVATE src)
 target_include_directories(impactdem SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(impactdem PUBLIC PkgConfig::INIH PkgConfig::CJSON PkgConfig::CAIRO ${HDF5_C_LIBRARIES}

@@ -34,6 +34,7 @@ typedef struct idm_run {
     double x0;             /* fraction of the width (NaN when absent) */
     double bed_seed;       /* bed.seed (NaN when absent)              */
     char bed[96];          /* the bed file's name, without its folder ("" when absent) */
+    char program_commit[32]; /* source commit of the binary that finished it ("" when absent) */
 } idm_run;
 
 /* A folder that could not be used, and why. */

@@ -257,6 +257,9 @@ idm_status idm_run_load(const char *run_dir, idm_run *out)
         const char *slash = strrchr(bed_file->valuestring, '/');
         snprintf(out->bed, sizeof out->bed, "%s", slash ? slash + 1 : bed_file->valuestring);
     }
+    const cJSON *commit = cJSON_GetObjectItemCaseSensitive(root, "program_commit");
+    if (cJSON_IsString(commit))
+        snprintf(out->program_commit, sizeof out->program_commit, "%s", commit->valuestring);
     cJSON_Delete(root);
     if (out->v_i < 0 || out->t_s < 0) {
         st = idm_fail(IDM_ERR_FORMAT, "%s: v_i = %g m/s and t_s = %g s must be >= 0", path, out->v_i, out->t_s);

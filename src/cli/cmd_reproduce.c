@@ -653,6 +653,48 @@ static void put_collapse(FILE *f, const char *model, const collapse *c)
 }
 
 /* Number of runs of a set whose summary says it hit the time limit or the floor. */
+/* Which binaries finished the runs: a campaign resumed across sessions is
+ * made by several, and a reader should be able to tell which runs to remake
+ * after a fix. */
+static void write_commits(FILE *f, const idm_run_set *const *sets, int n_sets)
+{
+    enum { MAX_COMMITS = 24 };
+    const char *name[MAX_COMMITS];
+    int count[MAX_COMMITS], distinct = 0, unrecorded = 0, other = 0, total = 0;
+    for (int k = 0; k < n_sets; k++)
+        for (int i = 0; i < sets[k]->n; i++) {
+            const char *c = sets[k]->runs[i].program_commit;
+            total++;
+            if (!c[0]) {
+                unrecorded++;
+                continue;
+            }
+            int m = 0;
+            while (m < distinct && strcmp(name[m], c) != 0)
+                m++;
+            if (m == distinct && distinct == MAX_COMMITS) {
+                other++;
+                continue;
+            }
+            if (m == distinct) {
+                name[distinct] = c;
+                count[distinct++] = 0;
+            }
+            count[m]++;
+        }
+    if (total == 0)
+        return;
+    fprintf(f, "Code: the %d finished runs were finished by ", total);
+    for (int m = 0; m < distinct; m++)
+        fprintf(f, "%s`%s` (%d)", m ? ", " : "source commit ", name[m], count[m]);
+    if (other)
+        fprintf(f, "%s%d by further commits", distinct ? ", " : "", other);
+    if (unrecorded)
+        fprintf(f, "%s%d by binaries from before summaries recorded their commit (program_version %s)",
+                distinct || other ? "; " : "", unrecorded, IDM_VERSION_STRING);
+    fprintf(f, "; each run's own is `program_commit` in its summary.json (docs/reliability.md).\n\n");
+}
+
 static void count_stops(const idm_run_set *s, int *time_limit, int *floor_hits)
 {
     *time_limit = *floor_hits = 0;
@@ -758,6 +800,8 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
                "%d stopped at the time limit impact.max_time (their delta and t_s are the depth and time at the limit, "
                "not at the stop); %d reached the floor of the bed.\n\n",
             mr->done, mr->failed, mr->pending, mr->runs, ms->n, ms->n_skipped, tl + tl_out, fl + fl_out);
+    const idm_run_set *finished[] = {ms, ms_outside, ss};
+    write_commits(f, finished, 3);
     if (ms_outside->n > 0)
         fprintf(f, "Every fit below is made over the %d runs whose d lies in the paper's range, %g-%g d_g. The %d "
                    "finished run%s outside it (the side study's slab reference; `plan.ini`) %s listed in the table of "

@@ -50,7 +50,7 @@ int main(int argc, char **argv)
         return 0;
     }
     if (strcmp(argv[1], "--version") == 0) {
-        printf("impactdem %s\n", IDM_VERSION_STRING);
+        printf("impactdem %s (source commit %s)\n", IDM_VERSION_STRING, idm_source_commit);
         return 0;
     }
     for (int i = 0; i < N_COMMANDS; i++)

@@ -185,6 +185,7 @@ static cJSON *summary_json(const idm_params *p, const idm_bed *bed, const idm_im
     cJSON_AddBoolToObject(j, "touched_floor", r->touched_floor);
     cJSON_AddStringToObject(j, "stop_reason", r->stop_reason);
     cJSON_AddStringToObject(j, "program_version", IDM_VERSION_STRING);
+    cJSON_AddStringToObject(j, "program_commit", idm_source_commit); /* of the binary that finished the run */
     cJSON *b = cJSON_AddObjectToObject(j, "bed");
     cJSON_AddStringToObject(b, "file", o->bed_path ? o->bed_path : "");
     cJSON_AddNumberToObject(b, "grains", bed->n);

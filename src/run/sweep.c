@@ -412,6 +412,7 @@ static void write_run_failure(const exec_ctx *c, int k, const char *bed_path, id
     cJSON_AddStringToObject(j, "bed_file", bed_path);
     cJSON_AddStringToObject(j, "recorded_by", "impactdem sweep");
     cJSON_AddStringToObject(j, "program_version", IDM_VERSION_STRING);
+    cJSON_AddStringToObject(j, "program_commit", idm_source_commit);
     idm__write_json(p, j, "failure record");
     cJSON_Delete(j);
 }
@@ -928,6 +929,7 @@ static idm_status write_sweep_json(const exec_ctx *c, const idm_sweep_report *re
     cJSON_AddStringToObject(j, "out", c->dir);
     cJSON_AddStringToObject(j, "finished", now);
     cJSON_AddStringToObject(j, "program_version", IDM_VERSION_STRING);
+    cJSON_AddStringToObject(j, "program_commit", idm_source_commit);
     cJSON_AddStringToObject(j, "mode", c->size > 1 ? "mpi" : (workers > 1 ? "local workers" : "one process"));
     cJSON_AddNumberToObject(j, "ranks", c->size);
     cJSON_AddNumberToObject(j, "workers", workers);
