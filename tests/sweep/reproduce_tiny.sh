@@ -29,6 +29,12 @@ for s in "| alpha: delta/d" "| beta:" "| A of eq. (2.1)" "| a_z of eq. (4.2)" "|
          "| sphere |" "## What this scale gives up" "Mass model: **slab**" "| contact.gamma | 0.065 |"; do
     expect "REPORT.md has '$s'" grep -qF -- "$s" "$rep"
 done
+# provenance: every run names the binary that made it, and the report counts them
+commit=$("$bin" --version | sed -nE 's/.*\(source commit ([^)]+)\)$/\1/p')
+expect "--version names a source commit" test -n "$commit"
+expect "every summary.json records that commit" \
+    test "$(grep -l "\"program_commit\":[[:space:]]*\"$commit\"" "$R"/runs/*/summary.json "$R"/sphere/runs/*/summary.json | wc -l)" = 8
+expect "REPORT.md counts the 8 runs under it" grep -qF "Code: the 8 finished runs were finished by source commit \`$commit\` (8)" "$rep"
 expect "undetermined quantities are null, not numbers" grep -q "| beta: .* | null | null | .* | not determined" "$rep"
 t1=$(date +%s.%N)
 "$bin" reproduce --scale tiny --out "$R" --quiet >/dev/null 2>&1; rc=$?
