@@ -21,9 +21,13 @@
  *    pre-assigning round-robin, which leaves a worker idle when its share
  *    happens to be cheap.)
  *  - MPI ranks: no claims (ranks may not share a file system with O_EXCL
- *    semantics): bed i goes to rank i % N, then a barrier, then run k of
- *    the plan to rank k % N; rank 0 collects every run's outcome with an
- *    element-wise max reduction and writes sweep.json.
+ *    semantics): the beds to make are dealt to the ranks by their estimated
+ *    cost (idm__sweep_deal, the same on every rank), then a barrier, then
+ *    the runs to do are dealt the same way; rank 0 collects every run's
+ *    outcome with an element-wise max reduction and writes sweep.json.
+ *    (Dealing k % N, the earlier rule, gave rank r every run of index r mod
+ *    N: on a grid of five speeds over five ranks, one rank all the fastest
+ *    throws.)
  * The library has no MPI: the program passes barrier and reduction functions
  * (idm_sweep_comm).
  */
@@ -74,6 +78,7 @@ typedef struct exec_ctx {
     int *bed_state; /* per bed: 0 unknown, 1 reused, 2 prepared, 3 failed */
     bool *bed_known; /* per bed: checked or prepared (by this or another worker) */
     int *order;     /* execution order of the runs (local sweeps: bed by bed) */
+    int *run_rank;  /* MPI: the rank each run is dealt to (idm__sweep_deal) */
     const bool *bed_at_start; /* per bed: its file existed when the sweep began */
     double t_start, t_runs;
     double cost_done;   /* estimated particle-steps of the runs finished here */
@@ -711,7 +716,7 @@ static int worker_loop(exec_ctx *c, bool claims)
             }
             if (c->action[k] < ACT_RUN || c->outcome[k] != OUT_UNKNOWN)
                 continue;
-            if (c->size > 1 && k % c->size != c->rank)
+            if (c->size > 1 && c->run_rank[k] != c->rank)
                 continue;
             if (lazy && !bed_ready(c, c->plan->runs[k].bed, claims, &waiting))
                 continue;
@@ -739,7 +744,7 @@ static int worker_loop(exec_ctx *c, bool claims)
                     int mine = 0;
                     double rem_cost = 0;
                     for (int j = k + 1; j < c->plan->n_runs; j++)
-                        if (c->action[j] >= ACT_RUN && j % c->size == c->rank) {
+                        if (c->action[j] >= ACT_RUN && c->run_rank[j] == c->rank) {
                             mine++;
                             rem_cost += c->plan->runs[j].cost;
                         }
@@ -763,6 +768,38 @@ static int worker_loop(exec_ctx *c, bool claims)
         c->loaded_bed = -1;
     }
     return stop || sweep_signal ? 3 : 0;
+}
+
+bool idm__sweep_deal(const double *cost, const bool *todo, int n, int ranks, int *owner)
+{
+    int *by_cost = malloc((size_t)(n > 0 ? n : 1) * sizeof *by_cost);
+    double *load = calloc((size_t)(ranks > 0 ? ranks : 1), sizeof *load);
+    if (!by_cost || !load) {
+        free(by_cost);
+        free(load);
+        return false;
+    }
+    int m = 0;
+    for (int k = 0; k < n; k++) {
+        owner[k] = -1;
+        if (!todo[k])
+            continue;
+        int q = m++; /* insertion, stable: dearest first, the plan's order among equals */
+        for (; q > 0 && cost[by_cost[q - 1]] < cost[k]; q--)
+            by_cost[q] = by_cost[q - 1];
+        by_cost[q] = k;
+    }
+    for (int q = 0; q < m; q++) {
+        int least = 0;
+        for (int r = 1; r < ranks; r++)
+            if (load[r] < load[least])
+                least = r;
+        owner[by_cost[q]] = least;
+        load[least] += cost[by_cost[q]];
+    }
+    free(by_cost);
+    free(load);
+    return true;
 }
 
 /* Fork n workers for the runs and wait for them, printing progress. */
@@ -1100,8 +1137,8 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
               c.size > 1 ? c.size : workers, c.size > 1 ? "ranks" : "workers", c.threads);
 
     /* beds: only those some run still needs are prepared; under MPI all of
-     * them first (bed i on rank i % N), locally each when its first run
-     * comes up (worker_loop) */
+     * them first (dealt by cost), locally each when its first run comes up
+     * (worker_loop) */
     struct sigaction sa, old_int, old_term;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_sweep_signal;
@@ -1116,18 +1153,33 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
         had[i] = bed_file_exists(&c, i);
     c.bed_at_start = had;
     if (st == IDM_OK && c.size > 1) {
-        bool *needed = calloc((size_t)plan->n_beds, sizeof *needed);
-        if (!needed) {
+        const int nb = plan->n_beds, nr = n_runs;
+        bool *needed = calloc((size_t)(nb + nr), sizeof *needed), *todo = needed + nb;
+        double *cost = malloc((size_t)(nb + nr) * sizeof *cost);
+        int *bed_rank = malloc((size_t)(nb > 0 ? nb : 1) * sizeof *bed_rank);
+        c.run_rank = malloc((size_t)(nr > 0 ? nr : 1) * sizeof *c.run_rank);
+        if (!needed || !cost || !bed_rank || !c.run_rank) {
             st = idm_fail(IDM_ERR_MEMORY, "out of memory");
         } else {
-            for (int k = 0; k < n_runs; k++)
-                if (c.action[k] >= ACT_RUN)
-                    needed[plan->runs[k].bed] = true;
-            for (int i = 0; i < plan->n_beds; i++)
-                if (needed[i] && i % c.size == c.rank)
-                    (void)do_bed(&c, i); /* no handler yet under MPI: a signal ends the rank */
-            free(needed);
+            for (int k = 0; k < nr; k++) {
+                todo[k] = c.action[k] >= ACT_RUN;
+                needed[plan->runs[k].bed] |= todo[k];
+                cost[nb + k] = plan->runs[k].cost;
+            }
+            for (int i = 0; i < nb; i++)
+                cost[i] = needed[i] && !had[i] ? plan->beds[i].cost : 0.0;
+            if (!idm__sweep_deal(cost, needed, nb, c.size, bed_rank) ||
+                !idm__sweep_deal(cost + nb, todo, nr, c.size, c.run_rank)) {
+                st = idm_fail(IDM_ERR_MEMORY, "out of memory");
+            } else {
+                for (int i = 0; i < nb; i++)
+                    if (bed_rank[i] == c.rank)
+                        (void)do_bed(&c, i); /* no handler yet under MPI: a signal ends the rank */
+            }
         }
+        free(needed);
+        free(cost);
+        free(bed_rank);
     }
     if (st == IDM_OK)
         st = comm_barrier(&c);
@@ -1245,6 +1297,7 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
     free(c.bed_state);
     free(c.bed_known);
     free(c.order);
+    free(c.run_rank);
     free(had);
     free(codes);
     if (st == IDM_OK && interrupted)

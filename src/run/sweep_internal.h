@@ -2,11 +2,22 @@
 #ifndef IMPACTDEM_SRC_SWEEP_INTERNAL_H
 #define IMPACTDEM_SRC_SWEEP_INTERNAL_H
 
+#include <stdbool.h>
+
 #include <cJSON.h>
 
 /* A bed being prepared keeps its checkpoint beside it, as
  * beds/bed-<tag>.prep-checkpoint.h5, until the bed file is written. */
 #define IDM_SWEEP_BED_CHECKPOINT_SUFFIX ".prep-checkpoint.h5"
+
+/* How an MPI sweep deals items (beds, runs) to its ranks, the same on
+ * every rank without talking: the items still to do (todo[k]), dearest
+ * first (ties: the plan's order), each to the rank with the least
+ * estimated cost so far (ties: the lowest rank), the longest-processing-
+ * time rule (its busiest rank within 4/3 of the best possible, where
+ * dealing k % N can leave one rank all the dear runs of a grid). owner[k]
+ * = the rank, or -1 for items not to do. Returns false out of memory. */
+bool idm__sweep_deal(const double *cost, const bool *todo, int n, int ranks, int *owner);
 
 /* The whole file as a malloc'd string (NULL if it cannot be read). */
 char *idm__sweep_read_text(const char *path);
