@@ -652,7 +652,6 @@ static void put_collapse(FILE *f, const char *model, const collapse *c)
     fprintf(f, " |\n");
 }
 
-/* Number of runs of a set whose summary says it hit the time limit or the floor. */
 /* Which binaries finished the runs: a campaign resumed across sessions is
  * made by several, and a reader should be able to tell which runs to remake
  * after a fix. */
@@ -695,6 +694,7 @@ static void write_commits(FILE *f, const idm_run_set *const *sets, int n_sets)
     fprintf(f, "; each run's own is `program_commit` in its summary.json (docs/reliability.md).\n\n");
 }
 
+/* Number of runs of a set whose summary says it hit the time limit or the floor. */
 static void count_stops(const idm_run_set *s, int *time_limit, int *floor_hits)
 {
     *time_limit = *floor_hits = 0;
