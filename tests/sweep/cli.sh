@@ -27,5 +27,7 @@ out=$("$bin" sweep "$here/tiny.ini" --dry-run)
 expect "dry run lists the bed" grep -q "w32_h14.5_s1 .* 484 .* 3 " <<<"$out"
 expect "dry run gives the cost" grep -q "total .* particle-steps .* h" <<<"$out"
 expect "dry run lists 3 runs" test "$(grep -c '^  d4_rho1_' <<<"$out")" -eq 3
+# three runs of equal cost: two ranks hold 2 and 1 of them, more ranks one each
+expect "dry run spreads 3 equal runs over ranks" grep -qF "the busiest holds 66.7 % at N = 2, 33.3 % at N = 4, 33.3 % at N = 8" <<<"$out"
 "$bin" sweep --help >/dev/null; expect "help exits 0" test $? -eq 0
 finish
