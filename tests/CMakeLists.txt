@@ -38,6 +38,11 @@ set_tests_properties(cli_errors PROPERTIES TIMEOUT 120)
 add_test(NAME bench_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_smoke.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(bench_smoke PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 
+# the source commit that builds record (cmake/source_commit.cmake)
+add_test(NAME source_commit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/source_commit.sh ${PROJECT_SOURCE_DIR}
+         $<TARGET_FILE:impactdem_cli>)
+set_tests_properties(source_commit PROPERTIES TIMEOUT 60)
+
 add_test(NAME cli_refusals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_refusals.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(cli_refusals PROPERTIES TIMEOUT 300)
 
