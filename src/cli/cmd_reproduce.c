@@ -917,6 +917,11 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
         fprintf(f, "\nSeparation between the smallest and the largest d at equal H/d: slab %.3g, sphere %.3g "
                    "(ratio of their delta/d over the common law; 1 = collapse).\n",
                 exp(cs.offset[nds - 1] - cs.offset[0]), exp(cp.offset[nds - 1] - cp.offset[0]));
+    int tl_s, fl_s;
+    count_stops(ss, &tl_s, &fl_s);
+    if (tl_s || fl_s) /* a sphere-mass projectile goes far deeper than eq. (2.1) at its rho says */
+        fprintf(f, "\n**%d of the side study's runs reached the floor of their bed and %d the time limit**: their "
+                   "delta is bounded by the bed or the clock, not a depth of penetration.\n", fl_s, tl_s);
     fprintf(f, "\n");
 
     fprintf(f, "## Modelling choices\n\n");

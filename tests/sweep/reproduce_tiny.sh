@@ -51,6 +51,15 @@ expect "report-only exits 0 (got $rc)" test "$rc" -eq 0
 expect "report-only ran nothing" test ! -e "$P/runs/$first"
 expect "report-only marks the report partial" grep -q '^\*\*Partial\*\*: 1 of the 4 main runs' "$P/REPORT.md"
 expect "report-only analysed the 3 others" grep -q "3 analysed" "$P/REPORT.md"
+# the tiny side study's runs all stop at its 20 ms time limit, and the side study's section says so;
+# one of them made to have reached the floor is counted there too
+expect "side-study runs at the time limit are reported" \
+    grep -qF "**0 of the side study's runs reached the floor of their bed and 4 the time limit**" "$P/REPORT.md"
+side_run=$(ls "$P/sphere/runs" | head -1)
+sed -i 's/"touched_floor":[[:space:]]*false/"touched_floor": true/' "$P/sphere/runs/$side_run/summary.json"
+"$bin" reproduce --scale tiny --out "$P" --report-only --quiet >/dev/null 2>&1
+expect "a side-study run at the floor is reported" \
+    grep -qF "**1 of the side study's runs reached the floor of their bed and 4 the time limit**" "$P/REPORT.md"
 "$bin" reproduce --scale quick --out "$R" --dry-run >/dev/null 2>"$tmp/err"; rc=$?
 expect "another scale in the same folder refused" test "$rc" -eq 2
 expect "refusal names the folder" grep -q "holds another reproduction" "$tmp/err"
