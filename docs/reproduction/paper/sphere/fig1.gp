@@ -3,11 +3,11 @@ set terminal pngcairo size 900,650 enhanced font ',11'
 set output 'fig1.png'
 set datafile separator ','
 set datafile missing 'nan'
-set title "Fig. 1: no run with a readable series" noenhanced
+set title "Fig. 1: d20_rho1_v0.4427_x0.5_s1 (d = 20 mm = 20 d_g, rho/rho_g = 1, v_i = 0.442698 m/s)" noenhanced
 set key top left box opaque
 set grid
 set xlabel 't (ms)'
 set ylabel 'z (mm)'
 set key bottom right
-set label 'no data' at graph 0.5, 0.5 center
-plot [0:1][0:1] NaN notitle
+plot 'fig1.csv' every ::1 using ($1*1e3):($2*1e3) with lines lw 2 title 'DEM', \
+     '' every ::1 using ($1*1e3):($4*1e3) with lines dt 2 lw 2 title 'eq. (4.2), a_z = 1, a_v = 0.8'

@@ -11,5 +11,5 @@ set xlabel 'd/d_g'
 set ylabel '({/Symbol d}/d) / [A'' ({/Symbol r}/{/Symbol r}_g)^{{/Symbol b}''} (H/d)^{{/Symbol a}''}]'
 set cblabel '{/Symbol r}/{/Symbol r}_g'
 set palette rgb 33,13,10
-set label 'no data (needs >= 6 runs with delta, H > 0; found 0)' at graph 0.5, 0.5 center
+set label 'no data (needs >= 6 runs with delta, H > 0; found 4)' at graph 0.5, 0.5 center
 plot [1:100][0.1:10] NaN notitle

@@ -11,5 +11,4 @@ set xlabel '{/Symbol r}/{/Symbol r}_g'
 set ylabel '({/Symbol d}/d)(H/d)^{-{/Symbol a}}'
 set cblabel 'd/d_g'
 set palette rgb 33,13,10
-set label 'no data' at graph 0.5, 0.5 center
-plot [0.1:10][0.1:10] NaN notitle
+plot 'fig3.csv' every ::1 using 1:4:3 with points pt 7 ps 1.3 lc palette title 'DEM'

@@ -9,7 +9,7 @@ set grid
 set terminal pngcairo size 1500,500 enhanced font ',11'
 set output 'fig5.png'
 set multiplot layout 1,3
-set title 'Fig. 5a: no group'
+set title 'Fig. 5a: d_1 against z (d = 20 mm, {/Symbol r}/{/Symbol r}_g = 1)' enhanced
 set xlabel 'z (mm)'
 set ylabel 'd_1 (mm)'
 set label 1 'no data' at graph 0.5, 0.5 center
