@@ -321,26 +321,28 @@ static void mpi_dealing_balances_costs(void **state)
     /* 10, 1, 10, 1 over 2 ranks: k % 2 loads 20 / 2; the rule 11 / 11 */
     const double a[4] = {10, 1, 10, 1};
     const bool all[6] = {true, true, true, true, true, true};
-    assert_true(idm__sweep_deal(a, all, 4, 2, owner));
+    assert_true(idm__sweep_deal(a, all, 4, 2, owner, NULL));
     const int want_a[4] = {0, 0, 1, 1};
     assert_memory_equal(owner, want_a, sizeof want_a);
     /* 5, 4, 3, 3, 3 over 2 ranks: 5 -> 0, 4 -> 1, 3 -> 1 (4 < 5), 3 -> 0 (5 < 7), 3 -> 1 (7 < 8): loads 8 / 10,
      * within 4/3 of the best split (9 / 9) */
     const double b[5] = {5, 4, 3, 3, 3};
-    assert_true(idm__sweep_deal(b, all, 5, 2, owner));
+    double busiest;
+    assert_true(idm__sweep_deal(b, all, 5, 2, owner, &busiest));
     const int want_b[5] = {0, 1, 1, 0, 1};
     assert_memory_equal(owner, want_b, sizeof want_b);
+    assert_true(busiest == 10.0);
     /* items not to do are dealt to no rank and weigh nothing; one rank takes all */
     const double c[6] = {7, 100, 2, 2, 100, 3};
     const bool some[6] = {true, false, true, true, false, true};
-    assert_true(idm__sweep_deal(c, some, 6, 3, owner));
+    assert_true(idm__sweep_deal(c, some, 6, 3, owner, NULL));
     assert_int_equal(owner[1], -1);
     assert_int_equal(owner[4], -1);
     assert_int_equal(owner[0], 0); /* 7 first */
     assert_int_equal(owner[5], 1); /* then 3 */
     assert_int_equal(owner[2], 2); /* then 2 (plan order among equals) */
     assert_int_equal(owner[3], 2); /* and 2 to the least loaded: rank 2 (2) against 3 and 7 */
-    assert_true(idm__sweep_deal(c, all, 6, 1, owner));
+    assert_true(idm__sweep_deal(c, all, 6, 1, owner, NULL));
     for (int k = 0; k < 6; k++)
         assert_int_equal(owner[k], 0);
 }

@@ -212,7 +212,6 @@ static void write_failure(const char *dir, const idm_params *p, const idm_bed *b
     cJSON_Delete(j);
 }
 
-/* LAMMPS dump frame (custom: id type x y z radius vx vy), appended. */
 /* Before the first contact: how many steps (1 to max) the projectile may
  * fall in one call with no chance of touching a grain: its gap to the
  * highest grain top, less two skins, against the distance it and the
@@ -237,6 +236,7 @@ static uint64_t free_fall_steps(const idm_world *w, uint64_t max, double dt, dou
     return k;
 }
 
+/* LAMMPS dump frame (custom: id type x y z radius vx vy), appended. */
 static void append_dump(FILE *f, const idm_world *w, uint64_t step)
 {
     fprintf(f, "ITEM: TIMESTEP\n%llu\nITEM: NUMBER OF ATOMS\n%d\nITEM: BOX BOUNDS ff ff pp\n",

@@ -770,7 +770,7 @@ static int worker_loop(exec_ctx *c, bool claims)
     return stop || sweep_signal ? 3 : 0;
 }
 
-bool idm__sweep_deal(const double *cost, const bool *todo, int n, int ranks, int *owner)
+bool idm__sweep_deal(const double *cost, const bool *todo, int n, int ranks, int *owner, double *busiest)
 {
     int *by_cost = malloc((size_t)(n > 0 ? n : 1) * sizeof *by_cost);
     double *load = calloc((size_t)(ranks > 0 ? ranks : 1), sizeof *load);
@@ -796,6 +796,11 @@ bool idm__sweep_deal(const double *cost, const bool *todo, int n, int ranks, int
                 least = r;
         owner[by_cost[q]] = least;
         load[least] += cost[by_cost[q]];
+    }
+    if (busiest) {
+        *busiest = 0.0;
+        for (int r = 0; r < ranks; r++)
+            *busiest = load[r] > *busiest ? load[r] : *busiest;
     }
     free(by_cost);
     free(load);
@@ -1168,8 +1173,8 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
             }
             for (int i = 0; i < nb; i++)
                 cost[i] = needed[i] && !had[i] ? plan->beds[i].cost : 0.0;
-            if (!idm__sweep_deal(cost, needed, nb, c.size, bed_rank) ||
-                !idm__sweep_deal(cost + nb, todo, nr, c.size, c.run_rank)) {
+            if (!idm__sweep_deal(cost, needed, nb, c.size, bed_rank, NULL) ||
+                !idm__sweep_deal(cost + nb, todo, nr, c.size, c.run_rank, NULL)) {
                 st = idm_fail(IDM_ERR_MEMORY, "out of memory");
             } else {
                 for (int i = 0; i < nb; i++)

@@ -16,8 +16,9 @@
  * estimated cost so far (ties: the lowest rank), the longest-processing-
  * time rule (its busiest rank within 4/3 of the best possible, where
  * dealing k % N can leave one rank all the dear runs of a grid). owner[k]
- * = the rank, or -1 for items not to do. Returns false out of memory. */
-bool idm__sweep_deal(const double *cost, const bool *todo, int n, int ranks, int *owner);
+ * = the rank, or -1 for items not to do; *busiest (if not NULL) the
+ * largest cost a rank got. Returns false out of memory. */
+bool idm__sweep_deal(const double *cost, const bool *todo, int n, int ranks, int *owner, double *busiest);
 
 /* The whole file as a malloc'd string (NULL if it cannot be read). */
 char *idm__sweep_read_text(const char *path);

@@ -814,37 +814,24 @@ static void print_hours(FILE *out, const char *what, double steps, double ns)
     fprintf(out, "  %-22s %10.3g particle-steps  %8.3f h  (%.0f s)\n", what, steps, s / 3600.0, s);
 }
 
-/* How the runs to do spread over N ranks, dealt as an MPI sweep deals
- * them: a few dear runs bound the wall time however many ranks there are. */
-static void print_spread(const idm_sweep_plan *plan, const char *out_dir, double pending, FILE *out)
+/* How the runs to do (todo[k]) spread over N ranks, dealt as an MPI sweep
+ * deals them: a few dear runs bound the wall time however many ranks
+ * there are. */
+static void print_spread(const idm_sweep_plan *plan, const bool *todo, double pending, FILE *out)
 {
     const int n = plan->n_runs;
     double *cost = malloc((size_t)(n > 0 ? n : 1) * sizeof *cost);
-    bool *todo = malloc((size_t)(n > 0 ? n : 1) * sizeof *todo);
     int *owner = malloc((size_t)(n > 0 ? n : 1) * sizeof *owner);
-    if (cost && todo && owner && pending > 0) {
-        for (int i = 0; i < n; i++) {
+    if (cost && owner && pending > 0) {
+        for (int i = 0; i < n; i++)
             cost[i] = plan->runs[i].cost;
-            todo[i] = !out_dir || (!file_exists(out_dir, "runs", plan->runs[i].name, "/summary.json") &&
-                                   !file_exists(out_dir, "runs", plan->runs[i].name, "/failed.json"));
-        }
         fprintf(out, "  the runs to do over N ranks (dealt as an MPI sweep deals them): the busiest holds");
-        for (int ranks = 2; ranks <= 16; ranks *= 2) {
-            double load[16] = {0};
-            if (!idm__sweep_deal(cost, todo, n, ranks, owner))
-                break;
-            for (int i = 0; i < n; i++)
-                if (owner[i] >= 0)
-                    load[owner[i]] += cost[i];
-            double most = 0;
-            for (int r = 0; r < ranks; r++)
-                most = load[r] > most ? load[r] : most;
+        double most;
+        for (int ranks = 2; ranks <= 16 && idm__sweep_deal(cost, todo, n, ranks, owner, &most); ranks *= 2)
             fprintf(out, "%s %.3g %% at N = %d", ranks == 2 ? "" : ",", 100.0 * most / pending, ranks);
-        }
         fprintf(out, " (1/N when even)\n");
     }
     free(cost);
-    free(todo);
     free(owner);
 }
 
@@ -879,6 +866,7 @@ void idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, doubl
             "bed", "delta_est", "v_i/V", "sim time", "part.-steps", out_dir ? "state" : "");
     double pending = 0;
     int n_pending = 0;
+    bool *todo = malloc((size_t)(plan->n_runs > 0 ? plan->n_runs : 1) * sizeof *todo);
     for (int i = 0; i < plan->n_runs; i++) {
         const idm_sweep_run *r = &plan->runs[i];
         const char *state = "";
@@ -892,7 +880,10 @@ void idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, doubl
             else
                 state = "to run";
         }
-        if (!out_dir || (strcmp(state, "done") != 0 && strcmp(state, "failed") != 0)) {
+        const bool to_do = !out_dir || (strcmp(state, "done") != 0 && strcmp(state, "failed") != 0);
+        if (todo)
+            todo[i] = to_do;
+        if (to_do) {
             pending += r->cost;
             n_pending++;
         }
@@ -915,7 +906,9 @@ void idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, doubl
     print_hours(out, "total", rs + bs, ns);
     if (out_dir)
         print_hours(out, n_pending == plan->n_runs ? "runs to do (all)" : "runs still to do", pending, ns);
-    print_spread(plan, out_dir, pending, out);
+    if (todo)
+        print_spread(plan, todo, pending, out);
+    free(todo);
     double worst = 0;
     for (int i = 0; i < plan->n_runs; i++)
         worst += (double)plan->beds[plan->runs[i].bed].grains * ceil(p->impact.max_time / p->integration.dt);
