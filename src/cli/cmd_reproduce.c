@@ -574,30 +574,100 @@ static void put_settling(FILE *f, const idm_analysis *a)
 typedef struct collapse {
     int n;
     bool ok;
-    double alpha, alpha_se, scatter; /* rms residual of ln(delta/d) about the common power law */
+    double alpha, alpha_se, scatter; /* fig. 2's power law: rms residual of ln(delta/d) against H/d */
     int n_d;
     double d[8], offset[8];           /* mean residual per diameter (ln) */
     int count[8];
+    /* delta/d of the largest d over that of the smallest at equal h/d,
+     * measured and by eq. (2.1) at the model's effective density ratio */
+    int pairs;
+    double separation, separation_lo, separation_hi, separation_eq21;
 } collapse;
 
-/* Fig. 2 collapse over the runs of `s` and `more` (NULL: none) at
- * rho = rho_g whose d is one of `ds`. */
-static collapse measure_collapse(const idm_run_set *s, const idm_run_set *more, const double *ds, int nds)
+/* ln(delta/d) of the runs at one diameter by ln(h/d), ascending; runs at
+ * equal h/d (repeats on other beds) enter as their mean. */
+typedef struct depth_curve {
+    int n;
+    double *ln_x, *sum_ln_y, *sum_ln_y21; /* ln(h/d); sums of ln(delta/d) and of eq. (2.1)'s */
+    int *count;
+} depth_curve;
+
+static void add_to_curve(depth_curve *c, double x, double y, double y21)
+{
+    const double lx = log(x);
+    int i = 0;
+    while (i < c->n && c->ln_x[i] < lx - 1e-9)
+        i++;
+    if (i == c->n || fabs(c->ln_x[i] - lx) > 1e-9) {
+        for (int k = c->n; k > i; k--) {
+            c->ln_x[k] = c->ln_x[k - 1];
+            c->sum_ln_y[k] = c->sum_ln_y[k - 1];
+            c->sum_ln_y21[k] = c->sum_ln_y21[k - 1];
+            c->count[k] = c->count[k - 1];
+        }
+        c->ln_x[i] = lx;
+        c->sum_ln_y[i] = c->sum_ln_y21[i] = 0;
+        c->count[i] = 0;
+        c->n++;
+    }
+    c->sum_ln_y[i] += log(y);
+    c->sum_ln_y21[i] += log(y21);
+    c->count[i]++;
+}
+
+/* Log-log interpolation of curve `c` at ln_x. False outside its range, but
+ * for a 2 % margin: the impact speed is measured at the first contact, so
+ * runs planned at equal v_i/V differ in h/d by a few 0.1 %; across the
+ * margin the end segment is extended. */
+static bool curve_at(const depth_curve *c, double ln_x, double *ln_y, double *ln_y21)
+{
+    const double margin = log(1.02);
+    if (c->n == 0 || ln_x < c->ln_x[0] - margin || ln_x > c->ln_x[c->n - 1] + margin)
+        return false;
+    int i = 0;
+    while (i + 2 < c->n && c->ln_x[i + 1] < ln_x)
+        i++;
+    const double y0 = c->sum_ln_y[i] / c->count[i], y21_0 = c->sum_ln_y21[i] / c->count[i];
+    if (c->n == 1) {
+        *ln_y = y0;
+        *ln_y21 = y21_0;
+        return true;
+    }
+    const double w = (ln_x - c->ln_x[i]) / (c->ln_x[i + 1] - c->ln_x[i]);
+    *ln_y = y0 + w * (c->sum_ln_y[i + 1] / c->count[i + 1] - y0);
+    *ln_y21 = y21_0 + w * (c->sum_ln_y21[i + 1] / c->count[i + 1] - y21_0);
+    return true;
+}
+
+/* Fig. 2's collapse over the runs of `s` and `more` (NULL: none) at
+ * rho = rho_g whose d is one of `ds`, in two ways. In fig. 2's axes
+ * (delta/d against H/d, H = h + delta): the common power law and each
+ * d's offset from it. At equal drop height h/d, which at equal rho is equal
+ * v_i/V: the largest d's delta/d over the smallest's, interpolated in
+ * log-log between the smallest d's runs; this one still sees a separation
+ * when delta >> h puts every run on delta = H, where fig. 2's axes cannot.
+ * `p`: the plan's parameters, for eq. (2.1) at the effective density
+ * ratio of its mass model. */
+static collapse measure_collapse(const idm_run_set *s, const idm_run_set *more, const double *ds, int nds,
+                                 const idm_params *p)
 {
     collapse c;
     memset(&c, 0, sizeof c);
     c.alpha = c.alpha_se = c.scatter = NAN;
+    c.separation = c.separation_lo = c.separation_hi = c.separation_eq21 = NAN;
     const int n_s = s->n, n = n_s + (more ? more->n : 0);
     double *x = malloc((size_t)(n + 1) * sizeof *x), *y = malloc((size_t)(n + 1) * sizeof *y);
-    int *which = malloc((size_t)(n + 1) * sizeof *which);
-    if (!x || !y || !which)
+    double *h = malloc((size_t)(n + 1) * sizeof *h), *y21 = malloc((size_t)(n + 1) * sizeof *y21);
+    double *curve_buf = malloc((size_t)(3 * (n + 1)) * sizeof *curve_buf);
+    int *which = malloc((size_t)(n + 1) * sizeof *which), *curve_count = malloc((size_t)(n + 1) * sizeof *curve_count);
+    if (!x || !y || !h || !y21 || !curve_buf || !which || !curve_count)
         goto out;
     c.n_d = nds < 8 ? nds : 8;
     for (int j = 0; j < c.n_d; j++)
         c.d[j] = ds[j];
     for (int i = 0; i < n; i++) {
         const idm_run *r = i < n_s ? &s->runs[i] : &more->runs[i - n_s];
-        if (fabs(r->rho_ratio - 1.0) > 1e-6 || !(r->delta > 0) || !(r->H > 0))
+        if (fabs(r->rho_ratio - 1.0) > 1e-6 || !(r->delta > 0) || !(r->H > 0) || !(r->h > 0))
             continue;
         int j = -1;
         for (int q = 0; q < c.n_d; q++)
@@ -607,6 +677,9 @@ static collapse measure_collapse(const idm_run_set *s, const idm_run_set *more, 
             continue;
         x[c.n] = r->H / r->d;
         y[c.n] = r->delta / r->d;
+        h[c.n] = r->h / r->d;
+        y21[c.n] = idm_sweep_depth_estimate(r->d, idm_sweep_effective_ratio(p, r->d, r->rho_ratio), r->v_i,
+                                            r->gravity) / r->d;
         which[c.n++] = j;
     }
     idm_power_fit pf;
@@ -629,10 +702,37 @@ static collapse measure_collapse(const idm_run_set *s, const idm_run_set *more, 
         for (int i = 0; i < c.n; i++)
             c.count[which[i]]++;
     }
+    if (c.n_d >= 2) {
+        const int lo = 0, hi = c.n_d - 1;
+        depth_curve small = {0, curve_buf, curve_buf + n + 1, curve_buf + 2 * (n + 1), curve_count};
+        for (int i = 0; i < c.n; i++)
+            if (which[i] == lo && isfinite(y21[i]) && y21[i] > 0)
+                add_to_curve(&small, h[i], y[i], y21[i]);
+        double sum = 0, sum21 = 0;
+        for (int i = 0; i < c.n; i++) {
+            double ln_y, ln_y21;
+            if (which[i] != hi || !isfinite(y21[i]) || !(y21[i] > 0) || !curve_at(&small, log(h[i]), &ln_y, &ln_y21))
+                continue;
+            const double ratio = y[i] / exp(ln_y);
+            c.separation_lo = c.pairs ? fmin(c.separation_lo, ratio) : ratio;
+            c.separation_hi = c.pairs ? fmax(c.separation_hi, ratio) : ratio;
+            sum += log(ratio);
+            sum21 += log(y21[i]) - ln_y21;
+            c.pairs++;
+        }
+        if (c.pairs) {
+            c.separation = exp(sum / c.pairs);
+            c.separation_eq21 = exp(sum21 / c.pairs);
+        }
+    }
 out:
     free(x);
     free(y);
+    free(h);
+    free(y21);
+    free(curve_buf);
     free(which);
+    free(curve_count);
     return c;
 }
 
@@ -649,7 +749,11 @@ static void put_collapse(FILE *f, const char *model, const collapse *c)
         else
             fprintf(f, " – (%d runs)%s", c->count[j], j + 1 < c->n_d ? ";" : "");
     }
-    fprintf(f, " |\n");
+    if (c->pairs)
+        fprintf(f, " | %.3g (%d run%s; %.3g – %.3g) | %.3g |\n", c->separation, c->pairs, c->pairs == 1 ? "" : "s",
+                c->separation_lo, c->separation_hi, c->separation_eq21);
+    else
+        fprintf(f, " | null (no run of the largest d within 2 %% of the h/d range of the smallest) | null |\n");
 }
 
 /* Which binaries finished the runs: a campaign resumed across sessions is
@@ -895,7 +999,8 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
         if (!seen)
             ds[nds++] = sp->runs[i].d;
     }
-    collapse cs = measure_collapse(ms, ms_outside, ds, nds), cp = measure_collapse(ss, NULL, ds, nds);
+    collapse cs = measure_collapse(ms, ms_outside, ds, nds, &mp->params),
+             cp = measure_collapse(ss, NULL, ds, nds, &sp->params);
     fprintf(f, "`sphere/plan.ini`: %d runs at rho = rho_g over d =", sp->n_runs);
     for (int j = 0; j < nds; j++)
         fprintf(f, " %g%s", 1e3 * ds[j], j + 1 < nds ? "," : " mm");
@@ -903,20 +1008,25 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
                "at the same d and rho (slab model). In 2D what sets the dynamics is the mass per unit area: with "
                "the sphere model the projectile carries (2/3) rho d per unit area against (2/3) rho_g d_g for a "
                "grain, so its effective density ratio is (rho/rho_g)(d/d_g) and grows with d; the slab model keeps "
-               "it at rho/rho_g for every d. At equal H/d the sphere model should then put the larger projectile "
-               "deeper, by about (d_2/d_1)^0.74 from eq. (2.1)",
+               "it at rho/rho_g for every d. Eq. (2.1) at that ratio puts the larger projectile deeper in units of "
+               "d",
             sr->done, sr->failed, sr->pending);
     if (nds >= 2)
-        fprintf(f, " = %.3g for these diameters", pow(ds[nds - 1] / ds[0], IDM_SWEEP_EQ21_BETA));
-    fprintf(f, ", and the curves of fig. 2 separate instead of collapsing.\n\n");
-    fprintf(f, "| mass model | runs | alpha over these runs | rms scatter of ln(delta/d) about the common power law | "
-               "delta/d over the common law, per d (1 = on it) |\n|---|---|---|---|---|\n");
+        fprintf(f, " (by (d_2/d_1)^0.74 = %.3g at equal H/d for these diameters)",
+                pow(ds[nds - 1] / ds[0], IDM_SWEEP_EQ21_BETA));
+    fprintf(f, ": the curves of fig. 2 separate instead of collapsing.\n\n"
+               "Two measures. In fig. 2's axes (delta/d against H/d, H = h + delta): the power law common to the "
+               "model's runs, the scatter about it and each d's offset from it. When delta >> h every run sits on "
+               "delta = H whatever d, and these axes cannot show a separation. At equal drop height h/d (at equal "
+               "rho, equal v_i/V): delta/d of each run at the largest d over that of the smallest d at its h/d "
+               "(log-log interpolation between the smallest d's runs, extrapolated by at most 2 %% in h/d), the geometric mean over "
+               "those runs with their range, beside the same ratio from eq. (2.1) at the model's effective density "
+               "ratio for the same runs (1 = collapse).\n\n");
+    fprintf(f, "| mass model | runs | alpha of delta/d against H/d | rms scatter of ln(delta/d) about it | "
+               "delta/d over that law, per d (1 = on it) | largest d over smallest at equal h/d | eq. (2.1) expects "
+               "|\n|---|---|---|---|---|---|---|\n");
     put_collapse(f, "slab (main sweep)", &cs);
     put_collapse(f, "sphere", &cp);
-    if (cs.ok && cp.ok && nds >= 2 && cs.count[0] && cs.count[nds - 1] && cp.count[0] && cp.count[nds - 1])
-        fprintf(f, "\nSeparation between the smallest and the largest d at equal H/d: slab %.3g, sphere %.3g "
-                   "(ratio of their delta/d over the common law; 1 = collapse).\n",
-                exp(cs.offset[nds - 1] - cs.offset[0]), exp(cp.offset[nds - 1] - cp.offset[0]));
     int tl_s, fl_s;
     count_stops(ss, &tl_s, &fl_s);
     if (tl_s || fl_s) /* a sphere-mass projectile goes far deeper than eq. (2.1) at its rho says */

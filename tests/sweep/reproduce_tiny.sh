@@ -60,6 +60,17 @@ sed -i 's/"touched_floor":[[:space:]]*false/"touched_floor": true/' "$P/sphere/r
 "$bin" reproduce --scale tiny --out "$P" --report-only --quiet >/dev/null 2>&1
 expect "a side-study run at the floor is reported" \
     grep -qF "**1 of the side study's runs reached the floor of their bed and 4 the time limit**" "$P/REPORT.md"
+# the separation at equal h/d, on depths written in: delta/d = 2 h/d at d = 4 mm, 6 h/d for the 5 mm run
+# at v_i = 0.5 (whose h/d lies between the 4 mm runs'), so that log-log interpolation gives exactly 3;
+# the 5 mm run at v_i = 0.3 (h/d 20 % below the 4 mm range) is not compared
+set_delta() { # RUN_FOLDER FACTOR: delta = FACTOR h
+    local h; h=$(json_num "$1/summary.json" h)
+    sed -i -E "s/(\"delta\":[[:space:]]*)[^,]*/\1$(awk -v h="$h" -v f="$2" 'BEGIN{printf "%.17g", f * h}')/" "$1/summary.json"
+}
+for r in "$P"/sphere/runs/d4_*; do set_delta "$r" 2; done
+set_delta "$P/sphere/runs/d5_rho1_v0.5_x0.5_s1" 6
+"$bin" reproduce --scale tiny --out "$P" --report-only --quiet >/dev/null 2>&1
+expect "separation at equal h/d: 3 from one run, interpolated" grep -qF "| 3 (1 run; 3 – 3) |" "$P/REPORT.md"
 "$bin" reproduce --scale quick --out "$R" --dry-run >/dev/null 2>"$tmp/err"; rc=$?
 expect "another scale in the same folder refused" test "$rc" -eq 2
 expect "refusal names the folder" grep -q "holds another reproduction" "$tmp/err"
