@@ -792,9 +792,12 @@ static void write_commits(FILE *f, const idm_run_set *const *sets, int n_sets)
         fprintf(f, "%s`%s` (%d)", m ? ", " : "source commit ", name[m], count[m]);
     if (other)
         fprintf(f, "%s%d by further commits", distinct ? ", " : "", other);
-    if (unrecorded)
-        fprintf(f, "%s%d by binaries from before summaries recorded their commit (program_version %s)",
-                distinct || other ? "; " : "", unrecorded, IDM_VERSION_STRING);
+    if (unrecorded == total) /* no number before "by" when the sentence has one already */
+        fprintf(f, "binaries from before summaries recorded their commit (program_version %s), all of them",
+                IDM_VERSION_STRING);
+    else if (unrecorded)
+        fprintf(f, "; %d by binaries from before summaries recorded their commit (program_version %s)", unrecorded,
+                IDM_VERSION_STRING);
     fprintf(f, "; each run's own is `program_commit` in its summary.json (docs/reliability.md).\n\n");
 }
 
