@@ -128,9 +128,13 @@ static void resume_equals_uninterrupted(void **state)
     assert_int_equal(idm_impact_run(&params, &bed, &k, &rb), IDM_ERR_INTERRUPTED);
     k.stop_at_step = 90001; /* a second kill, not on a row boundary */
     k.resume = true;
-    assert_int_equal(idm_impact_run(&params, &bed, &k, &rb), IDM_ERR_INTERRUPTED);
+    idm_params two = params; /* resumed on 2 threads: the thread count changes no bit */
+    two.integration.threads = 2;
+    assert_int_equal(idm_impact_run(&two, &bed, &k, &rb), IDM_ERR_INTERRUPTED);
     k.stop_at_step = 0;
-    assert_int_equal(idm_impact_run(&params, &bed, &k, &rb), IDM_OK);
+    assert_int_equal(idm_impact_run(&two, &bed, &k, &rb), IDM_OK);
+    assert_int_equal(ra.threads, 1);
+    assert_int_equal(rb.threads, 2); /* the resume's own count, not the checkpoint's */
     char pa[400], pb[400];
     snprintf(pa, sizeof pa, "%s/series.csv", a);
     snprintf(pb, sizeof pb, "%s/series.csv", b);

@@ -51,6 +51,7 @@ typedef struct idm_impact_result {
     int64_t rebuilds_in_place; /* of rebuilds; -1: unknown (resumed from a checkpoint that lacked the count) */
     int grains;
     int rows;
+    int threads;               /* OpenMP threads the run (its last segment) ran on */
     bool touched_floor;        /* the projectile reached the bottom wall     */
     char stop_reason[160];
 } idm_impact_result;

@@ -540,7 +540,8 @@ static idm_status load_open(const char *path, const idm_params *params, hid_t f,
     idm_params p = *params;
     if (prep_key)
         p.integration.dt = dt; /* each stage of a preparation has its own */
-    p.integration.threads = (int)threads; /* bitwise resume needs the same thread count */
+    /* the caller's thread count, not the saved one: a run is bitwise the same
+     * on any (docs/model.md), so a resume may use more cores or fewer */
     st = idm_world_create(&w, &p, width, box_height, (int)n);
     for (uint64_t i = 0; st == IDM_OK && i < n; i++)
         st = idm_world_add_grain(w, x[i], y[i], vx[i], vy[i], r[i], id[i]);

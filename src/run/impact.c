@@ -181,7 +181,7 @@ static cJSON *summary_json(const idm_params *p, const idm_bed *bed, const idm_im
     cJSON_AddNumberToObject(j, "rows", r->rows);
     cJSON_AddNumberToObject(j, "wall_seconds", r->wall_seconds);
     cJSON_AddNumberToObject(j, "ns_per_particle_step", r->ns_per_particle_step);
-    cJSON_AddNumberToObject(j, "threads", p->integration.threads);
+    cJSON_AddNumberToObject(j, "threads", r->threads);
     cJSON_AddBoolToObject(j, "touched_floor", r->touched_floor);
     cJSON_AddStringToObject(j, "stop_reason", r->stop_reason);
     cJSON_AddStringToObject(j, "program_version", IDM_VERSION_STRING);
@@ -481,6 +481,7 @@ finish:
         fclose(dump);
     r->steps = w->step;
     r->rebuilds = w->rebuilds;
+    r->threads = w->threads;
     r->rebuilds_in_place = rs.rebuilds_in_place_unknown ? -1 : (int64_t)w->rebuilds_in_place;
     r->rows = s.rows;
     r->wall_seconds = rs.wall_before + idm_clock_seconds() - t_wall0;
