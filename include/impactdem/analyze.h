@@ -242,4 +242,10 @@ void idm_analysis_print(const idm_run_set *set, const idm_analysis *a, FILE *out
 idm_status idm_analysis_write_figures(const idm_run_set *set, const idm_analysis *a, const char *outdir, bool render,
                                       FILE *log);
 
+/* Run gnuplot in `outdir` on NAME.gp for each of the `n` names (NAME.png),
+ * if it is on PATH; a script that fails is a warning on `log` (may be
+ * NULL), not an error. Returns the number drawn (-1: no gnuplot, or a
+ * folder name too long for the command). */
+int idm_analysis_render(const char *outdir, const char *const *names, int n, FILE *log);
+
 #endif

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "analysis/analysis_internal.h"
+#include "io/io_internal.h"
 #include "impactdem/fit.h"
 #include "impactdem/model.h"
 
@@ -403,26 +404,46 @@ static idm_status idm__mkdir_p(const char *dir)
     return IDM_OK;
 }
 
+/* Every output is written to a temporary name and renamed over the old one
+ * when whole (io_internal.h): a full disk or a crash leaves the previous
+ * figures and analysis.json as they were, never half of a new one. */
 static FILE *idm__open(const char *dir, const char *name, idm_status *st)
 {
-    char *p = idm__path_join(dir, name);
+    char *p = idm__path_join(dir, name), tmp[PATH_MAX + 32];
     if (!p) {
         *st = idm_fail(IDM_ERR_MEMORY, "no memory for paths");
         return NULL;
     }
-    FILE *f = fopen(p, "w");
-    if (!f)
-        *st = idm_fail(IDM_ERR_IO, "cannot write '%s': %s", p, strerror(errno));
+    FILE *f;
+    idm_status s = idm__temp_fopen(p, "analysis output", tmp, sizeof tmp, &f);
+    if (s != IDM_OK)
+        *st = s;
     free(p);
     return f;
 }
 
 static idm_status idm__close(FILE *f, const char *dir, const char *name)
 {
-    bool bad = ferror(f) != 0;
-    if (fclose(f) != 0 || bad)
-        return idm_fail(IDM_ERR_IO, "error writing '%s/%s'", dir, name);
-    return IDM_OK;
+    char *p = idm__path_join(dir, name), tmp[PATH_MAX + 32];
+    if (!p || !idm__temp_path(p, tmp, sizeof tmp)) {
+        fclose(f);
+        free(p);
+        return idm_fail(IDM_ERR_MEMORY, "no memory for paths");
+    }
+    idm_status st = idm__temp_fclose_commit(f, tmp, p, "analysis output");
+    free(p);
+    return st;
+}
+
+/* Drop an output opened by idm__open after an error elsewhere. */
+static void idm__abandon(FILE *f, const char *dir, const char *name)
+{
+    char *p = idm__path_join(dir, name), tmp[PATH_MAX + 32];
+    if (p && idm__temp_path(p, tmp, sizeof tmp))
+        idm__temp_abandon(f, tmp);
+    else
+        fclose(f);
+    free(p);
 }
 
 /* Run names in CSV: commas and quotes replaced so that fields stay simple. */
@@ -461,7 +482,7 @@ static idm_status idm__fig1(const idm_run_set *set, const idm_analysis *a, const
             idm__cached_points c = {0};
             if (st == IDM_ERR_MEMORY || idm__points_load(r, a->options.window, &c) != IDM_OK || c.trajectory.n == 0) {
                 idm__cached_points_free(&c);
-                fclose(f);
+                idm__abandon(f, dir, "fig1.csv");
                 return st;
             }
             s = c.trajectory;
@@ -473,7 +494,7 @@ static idm_status idm__fig1(const idm_run_set *set, const idm_analysis *a, const
         double *tm = malloc((size_t)(s.n ? s.n : 1) * 2 * sizeof *tm);
         if (!tm) {
             idm_series_free(&s);
-            fclose(f);
+            idm__abandon(f, dir, "fig1.csv");
             return idm_fail(IDM_ERR_MEMORY, "no memory for fig. 1");
         }
         double *zm = tm + (s.n ? s.n : 1);
@@ -682,7 +703,7 @@ static idm_status idm__fig456(const idm_run_set *set, const idm_analysis *a, con
     fprintf(f, "group,d,rho_ratio,depth_index,depth,n,d1,d1_stderr,d1_over_d,inv_d1,inv_d1_stderr\n");
     FILE *f6 = idm__open(dir, "fig6.csv", &st);
     if (!f6) {
-        fclose(f);
+        idm__abandon(f, dir, "fig5.csv");
         return st;
     }
     fprintf(f6, "group,d,rho_ratio,depth_index,depth,n,Fz_over_m,Fz_over_m_stderr,x_az\n");
@@ -698,7 +719,7 @@ static idm_status idm__fig456(const idm_run_set *set, const idm_analysis *a, con
                 q->depth, q->n, q->fz_over_m, q->fz_over_m_se, q->x_az);
     }
     if ((st = idm__close(f, dir, "fig5.csv")) != IDM_OK) {
-        fclose(f6);
+        idm__abandon(f6, dir, "fig6.csv");
         return st;
     }
     if ((st = idm__close(f6, dir, "fig6.csv")) != IDM_OK)
@@ -1052,6 +1073,36 @@ static bool idm__shell_quote(const char *s, char *out, size_t size)
     return true;
 }
 
+int idm_analysis_render(const char *outdir, const char *const *names, int n, FILE *log)
+{
+    if (!idm__have_gnuplot()) {
+        if (log)
+            fprintf(log, "impactdem: gnuplot is not on PATH: no PNG drawn; the .gp scripts and CSV files are in %s "
+                         "(run: cd %s && gnuplot %s.gp ...)\n", outdir, outdir, n > 0 ? names[0] : "fig1");
+        return -1;
+    }
+    char q[3000];
+    if (!idm__shell_quote(outdir, q, sizeof q)) {
+        if (log)
+            fprintf(log, "impactdem: warning: output directory name too long for the gnuplot command: %s\n", outdir);
+        return -1;
+    }
+    int drawn = 0;
+    for (int k = 0; k < n; k++) {
+        char cmd[3200];
+        snprintf(cmd, sizeof cmd, "cd %s && gnuplot %s.gp 2>> gnuplot.log", q, names[k]);
+        int rc = system(cmd);
+        if (rc != 0) {
+            if (log)
+                fprintf(log, "impactdem: warning: gnuplot failed on %s.gp (status %d; see %s/gnuplot.log)\n", names[k],
+                        rc, outdir);
+        } else {
+            drawn++;
+        }
+    }
+    return drawn;
+}
+
 idm_status idm_analysis_write_figures(const idm_run_set *set, const idm_analysis *a, const char *outdir, bool render,
                                       FILE *log)
 {
@@ -1079,31 +1130,10 @@ idm_status idm_analysis_write_figures(const idm_run_set *set, const idm_analysis
         fprintf(log, "impactdem analyze: wrote fig1..fig7, fig2b and fig7b .csv and .gp and analysis.json in %s\n", outdir);
     if (!render)
         return IDM_OK;
-    if (!idm__have_gnuplot()) {
-        if (log)
-            fprintf(log, "impactdem analyze: gnuplot is not on PATH: no PNG drawn; the .gp scripts and CSV files "
-                         "are in %s (run: cd %s && gnuplot fig1.gp ...)\n", outdir, outdir);
-        return IDM_OK;
-    }
-    char q[3000];
-    if (!idm__shell_quote(outdir, q, sizeof q))
-        return idm_fail(IDM_ERR_ARGUMENT, "output directory name too long for the gnuplot command: %s", outdir);
     static const char *const figs[] = {"fig1", "fig2", "fig2b", "fig3", "fig4", "fig5", "fig6", "fig7", "fig7b"};
     const int nf = (int)(sizeof figs / sizeof figs[0]);
-    int drawn = 0;
-    for (int k = 0; k < nf; k++) {
-        char cmd[3200];
-        snprintf(cmd, sizeof cmd, "cd %s && gnuplot %s.gp 2>> gnuplot.log", q, figs[k]);
-        int rc = system(cmd);
-        if (rc != 0) {
-            if (log)
-                fprintf(log, "impactdem analyze: warning: gnuplot failed on %s.gp (status %d; see %s/gnuplot.log)\n",
-                        figs[k], rc, outdir);
-        } else {
-            drawn++;
-        }
-    }
-    if (log)
+    const int drawn = idm_analysis_render(outdir, figs, nf, log);
+    if (log && drawn >= 0)
         fprintf(log, "impactdem analyze: gnuplot drew %d of %d figures (fig1.png ... fig7.png, fig2b.png, fig7b.png) in %s\n",
                 drawn, nf, outdir);
     return IDM_OK;

@@ -25,6 +25,7 @@
 #include "impactdem/fit.h"
 #include "impactdem/model.h"
 #include "impactdem/version.h"
+#include "io/io_internal.h"
 #include "mpi_wrap.h"
 #include "sweep_cli.h"
 
@@ -295,9 +296,8 @@ static int put_plan(const char *path, const char *text, const char *scale)
                         "holds another reproduction; use another --out\n", path, scale);
         return 2;
     }
-    FILE *f = fopen(path, "w");
-    if (!f || fputs(text, f) < 0 || fclose(f) != 0) {
-        fprintf(stderr, "impactdem reproduce: error: cannot write '%s': %s\n", path, strerror(errno));
+    if (idm__temp_write_bytes(path, "plan", text, strlen(text)) != IDM_OK) {
+        fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
         return 1;
     }
     return 0;
@@ -876,11 +876,11 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
                         const idm_run_set *ms_outside, const idm_analysis *ma, const idm_run_set *ss, double wall,
                         bool report_only)
 {
-    char path[4200];
+    char path[4200], tmp[4300];
     snprintf(path, sizeof path, "%s/REPORT.md", dir);
-    FILE *f = fopen(path, "w");
-    if (!f) {
-        fprintf(stderr, "impactdem reproduce: error: cannot write '%s': %s\n", path, strerror(errno));
+    FILE *f; /* written whole to a temporary name, then renamed over the old report */
+    if (idm__temp_fopen(path, "report", tmp, sizeof tmp, &f) != IDM_OK) {
+        fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
         return 1;
     }
     char now[40];
@@ -1062,9 +1062,8 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
     for (int i = 0; i < ms->n_failed; i++)
         fprintf(f, "| %s | failed: see its failed.json | | | | | | |\n", ms->failed[i]);
     fprintf(f, "\nsweep.json lists every run of the plan with its state; analysis.json holds the full analysis.\n");
-    int bad = ferror(f);
-    if (fclose(f) != 0 || bad) {
-        fprintf(stderr, "impactdem reproduce: error: writing '%s' failed\n", path);
+    if (idm__temp_fclose_commit(f, tmp, path, "report") != IDM_OK) {
+        fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
         return 1;
     }
     return 0;

@@ -42,6 +42,15 @@ expect "second reproduce exits 0" test "$rc" -eq 0
 expect "second reproduce runs nothing" test "$(json_num "$R/sweep.json" ran)" = 0
 echo "second invocation: $(awk -v a="$(date +%s.%N)" -v b="$t1" "BEGIN{printf \"%.1f\", a - b}") s"
 expect "a complete reproduction is not marked partial" bash -c "! grep -q '^\*\*Partial\*\*' '$rep'"
+# a full disk (a 50 kB file-size limit: fig1.csv is ~100 kB) while the report is rewritten: an error naming
+# the file, and every earlier output as it was, no temporary file left
+D="$tmp/D"; cp -r "$R" "$D"
+(cd "$D" && md5sum fig1.csv REPORT.md analysis.json) > "$tmp/D.md5"
+(trap '' XFSZ; ulimit -f 50; "$bin" reproduce --scale tiny --out "$D" --report-only --quiet) >/dev/null 2>"$tmp/D.err"; rc=$?
+expect "full disk: report-only fails (got $rc)" test "$rc" -ne 0
+expect "full disk: the error names the file" grep -q "fig1.csv.*File too large" "$tmp/D.err"
+expect "full disk: the earlier outputs are intact" bash -c "cd '$D' && md5sum --quiet -c '$tmp/D.md5'"
+expect "full disk: no temporary file left" test -z "$(find "$D" -name '*.tmp.*')"
 # --report-only on a folder with a run missing: a partial report, nothing run
 P="$tmp/P"; cp -r "$R" "$P"
 first=$(ls "$P/runs" | head -1)
