@@ -647,9 +647,10 @@ static bool curve_at(const depth_curve *c, double ln_x, double *ln_y, double *ln
  * log-log between the smallest d's runs; this one still sees a separation
  * when delta >> h puts every run on delta = H, where fig. 2's axes cannot.
  * `p`: the plan's parameters, for eq. (2.1) at the effective density
- * ratio of its mass model. */
+ * ratio of its mass model. Each run measured is a row of `csv` (NULL:
+ * none), named by `model`. */
 static collapse measure_collapse(const idm_run_set *s, const idm_run_set *more, const double *ds, int nds,
-                                 const idm_params *p)
+                                 const idm_params *p, FILE *csv, const char *model)
 {
     collapse c;
     memset(&c, 0, sizeof c);
@@ -680,6 +681,9 @@ static collapse measure_collapse(const idm_run_set *s, const idm_run_set *more, 
         h[c.n] = r->h / r->d;
         y21[c.n] = idm_sweep_depth_estimate(r->d, idm_sweep_effective_ratio(p, r->d, r->rho_ratio), r->v_i,
                                             r->gravity) / r->d;
+        if (csv)
+            fprintf(csv, "%s,%.9g,%.9g,%.9g,%.9g,%.9g,%s\n", model, 1e3 * r->d, h[c.n], x[c.n], y[c.n], y21[c.n],
+                    r->name);
         which[c.n++] = j;
     }
     idm_power_fit pf;
@@ -871,10 +875,53 @@ static void put_config(FILE *f, const idm_sweep_plan *plan)
     fputc('\n', f);
 }
 
+/* side_study.gp: the side study's runs and their slab references in fig. 2's
+ * axes and against h/d, beside eq. (2.1) at each model's effective density
+ * ratio (the data: side_study.csv, written by measure_collapse). */
+static int write_side_figure(const char *dir, const double *ds, int nds, bool quiet)
+{
+    char path[4200], tmp[4300];
+    snprintf(path, sizeof path, "%s/side_study.gp", dir);
+    FILE *g;
+    if (idm__temp_fopen(path, "gnuplot script", tmp, sizeof tmp, &g) != IDM_OK) {
+        fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+        return 1;
+    }
+    fprintf(g, "# gnuplot script written by impactdem reproduce; run: gnuplot side_study.gp\n"
+               "set terminal pngcairo size 1300,560 enhanced font ',11'\n"
+               "set output 'side_study.png'\n"
+               "set datafile separator ','\n"
+               "models = 'slab sphere'\n"
+               "ds = '");
+    for (int j = 0; j < nds; j++)
+        fprintf(g, "%s%.9g", j ? " " : "", 1e3 * ds[j]);
+    fprintf(g, "'\n"
+               "sel(m, k, col) = (strcol(1) eq word(models, m) && abs($2 - word(ds, k)) < 1e-6 * $2) ? column(col) : NaN\n"
+               "set multiplot layout 1,2 title \"Side study, rho = rho_g: slab masses (open) and sphere masses (filled)\" noenhanced\n"
+               "set logscale xy\nset grid\nset key top left box opaque\nset ylabel '{/Symbol d}/d'\n"
+               "set xlabel 'H/d (fig. 2)'\n"
+               "plot for [m=1:2] for [k=1:words(ds)] 'side_study.csv' every ::1 using (sel(m, k, 4)):5 "
+               "with points pt (m == 1 ? 6 : 7) ps 1.5 lc k title sprintf('%%s, d = %%s mm', word(models, m), word(ds, k)), \\\n"
+               "     x with lines dt 2 lc rgb 'gray40' title '{/Symbol d} = H'\n"
+               "set xlabel 'h/d (= (v_i/V)^2/2 at rho = rho_g)'\nset key bottom right\n"
+               "plot for [m=1:2] for [k=1:words(ds)] 'side_study.csv' every ::1 using (sel(m, k, 3)):5 "
+               "with points pt (m == 1 ? 6 : 7) ps 1.5 lc k notitle, \\\n"
+               "     for [m=1:2] for [k=1:words(ds)] 'side_study.csv' every ::1 using (sel(m, k, 3)):6 "
+               "with points pt 2 ps 1.2 lc k title (m == 1 && k == 1 ? \"eq. (2.1) at the model's density ratio per unit area\" : '')\n"
+               "unset multiplot\n");
+    if (idm__temp_fclose_commit(g, tmp, path, "gnuplot script") != IDM_OK) {
+        fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+        return 1;
+    }
+    static const char *const names[] = {"side_study"};
+    idm_analysis_render(dir, names, 1, quiet ? NULL : stderr);
+    return 0;
+}
+
 static int write_report(const char *dir, const scale_def *sc, const idm_sweep_plan *mp, const idm_sweep_plan *sp,
                         const idm_sweep_report *mr, const idm_sweep_report *sr, const idm_run_set *ms,
                         const idm_run_set *ms_outside, const idm_analysis *ma, const idm_run_set *ss, double wall,
-                        bool report_only)
+                        bool report_only, bool quiet)
 {
     char path[4200], tmp[4300];
     snprintf(path, sizeof path, "%s/REPORT.md", dir);
@@ -1002,8 +1049,26 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
         if (!seen)
             ds[nds++] = sp->runs[i].d;
     }
-    collapse cs = measure_collapse(ms, ms_outside, ds, nds, &mp->params),
-             cp = measure_collapse(ss, NULL, ds, nds, &sp->params);
+    char csv_path[4200], csv_tmp[4300];
+    snprintf(csv_path, sizeof csv_path, "%s/side_study.csv", dir);
+    FILE *csv;
+    if (idm__temp_fopen(csv_path, "side study data", csv_tmp, sizeof csv_tmp, &csv) != IDM_OK) {
+        fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+        idm__temp_abandon(f, tmp);
+        return 1;
+    }
+    fprintf(csv, "model,d_mm,h_over_d,H_over_d,delta_over_d,eq21_delta_over_d,run\n");
+    collapse cs = measure_collapse(ms, ms_outside, ds, nds, &mp->params, csv, "slab"),
+             cp = measure_collapse(ss, NULL, ds, nds, &sp->params, csv, "sphere");
+    if (idm__temp_fclose_commit(csv, csv_tmp, csv_path, "side study data") != IDM_OK) {
+        fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+        idm__temp_abandon(f, tmp);
+        return 1;
+    }
+    if (write_side_figure(dir, ds, nds, quiet) != 0) {
+        idm__temp_abandon(f, tmp);
+        return 1;
+    }
     fprintf(f, "`sphere/plan.ini`: %d runs at rho = rho_g over d =", sp->n_runs);
     for (int j = 0; j < nds; j++)
         fprintf(f, " %g%s", 1e3 * ds[j], j + 1 < nds ? "," : " mm");
@@ -1024,7 +1089,7 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
                "rho, equal v_i/V): delta/d of each run at the largest d over that of the smallest d at its h/d "
                "(log-log interpolation between the smallest d's runs, extrapolated by at most 2 %% in h/d), the geometric mean over "
                "those runs with their range, beside the same ratio from eq. (2.1) at the model's effective density "
-               "ratio for the same runs (1 = collapse).\n\n");
+               "ratio for the same runs (1 = collapse). Both in `side_study.png` (data: `side_study.csv`).\n\n");
     fprintf(f, "| mass model | runs | alpha of delta/d against H/d | rms scatter of ln(delta/d) about it | "
                "delta/d over that law, per d (1 = on it) | largest d over smallest at equal h/d | eq. (2.1) expects "
                "|\n|---|---|---|---|---|---|---|\n");
@@ -1275,7 +1340,7 @@ int cmd_reproduce(int argc, char **argv)
             rc = analyse(sphere_runs, 0, INFINITY, sphere_dir, true, &ss, &ss_outside, &sa);
             if (!rc) {
                 rc = write_report(out, sc, &mp, &sp, &mr, &sr, &ms, &ms_outside, &ma, &ss, (double)time(NULL) - t0,
-                                  report_only);
+                                  report_only, quiet);
                 if (!rc && !quiet) {
                     idm_analysis_print(&ms, &ma, stdout);
                     printf("\nreport: %s/REPORT.md, figures: %s/fig1.png ... fig7.png\n", out, out);

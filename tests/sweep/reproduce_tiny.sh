@@ -29,6 +29,11 @@ for s in "| alpha: delta/d" "| beta:" "| A of eq. (2.1)" "| a_z of eq. (4.2)" "|
          "| sphere |" "## What this scale gives up" "Mass model: **slab**" "| contact.gamma | 0.065 |"; do
     expect "REPORT.md has '$s'" grep -qF -- "$s" "$rep"
 done
+# the side study's figure: its data, a row for each of the 4 slab and 4 sphere runs at rho = rho_g
+expect "side_study.csv: 4 slab rows" test "$(grep -c '^slab,' "$R/side_study.csv")" = 4
+expect "side_study.csv: 4 sphere rows" test "$(grep -c '^sphere,' "$R/side_study.csv")" = 4
+expect "side_study.gp written" test -s "$R/side_study.gp"
+if command -v gnuplot >/dev/null; then expect "side_study.png drawn" test -s "$R/side_study.png"; fi
 # provenance: every run names the binary that made it, and the report counts them
 commit=$("$bin" --version | sed -nE 's/.*\(source commit ([^)]+)\)$/\1/p')
 expect "--version names a source commit" test -n "$commit"
