@@ -1,12 +1,14 @@
 /* Sweep plans: value lists and ranges, the refusals (with file:line), the
  * expansion into runs and beds, and the eq. (2.1) depth estimate against a
  * hand-computed value. No simulation is run. */
+#include <errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 #include <cmocka.h>
 
@@ -347,6 +349,79 @@ static void mpi_dealing_balances_costs(void **state)
         assert_int_equal(owner[k], 0);
 }
 
+/* The progress of a run in progress, from its series.csv: the last whole
+ * row's t over the plan's simulated time, capped; a row being written (no
+ * newline yet), the header alone or no file at all count as nothing. */
+static void run_progress_from_the_series(void **state)
+{
+    (void)state;
+    char path[80];
+    snprintf(path, sizeof path, "/tmp/idm_test_progress_%d.csv", (int)getpid());
+    unlink(path);
+    assert_true(idm__sweep_run_progress(path, 0.1, 0.9) == 0.0);
+    FILE *f = fopen(path, "w");
+    fputs("t,z,v\n", f);
+    fclose(f);
+    assert_true(idm__sweep_run_progress(path, 0.1, 0.9) == 0.0);
+    f = fopen(path, "a");
+    fputs("0,0,1\n0.01,1e-3,0.9\n0.025,2e-3,0.8\n0.03,2.5e-3", f); /* the last row cut */
+    fclose(f);
+    assert_float_equal(idm__sweep_run_progress(path, 0.1, 0.9), 0.25, 1e-12);
+    /* a long series: only its end is read */
+    f = fopen(path, "w");
+    fputs("t,z,v\n", f);
+    for (int i = 0; i <= 5000; i++)
+        fprintf(f, "%.17g,1e-3,0.5\n", 1e-5 * i);
+    fclose(f);
+    assert_float_equal(idm__sweep_run_progress(path, 0.1, 0.9), 0.5, 1e-12);
+    assert_float_equal(idm__sweep_run_progress(path, 0.04, 0.9), 0.9, 0); /* past the plan's time: the cap */
+    unlink(path);
+}
+
+/* The measured speed for a thread count: the runs of that count when at
+ * least 3 are done, else every run scaled by its count over the one asked. */
+static void measured_speed_by_thread_count(void **state)
+{
+    (void)state;
+    const char *path = write_plan("[sweep]\nd = 0.01\nrho_ratio = 1\nvi = 0.3, 0.5, 0.8, 1\n");
+    idm_sweep_plan plan;
+    assert_int_equal(idm_sweep_plan_load(path, &plan), IDM_OK);
+    unlink(path);
+    assert_int_equal(plan.n_runs, 4);
+    char dir[80], p[300];
+    snprintf(dir, sizeof dir, "/tmp/idm_test_speed_%d", (int)getpid());
+    snprintf(p, sizeof p, "%s/runs", dir);
+    assert_int_equal(mkdir(dir, 0777) == 0 || errno == EEXIST, 1);
+    assert_int_equal(mkdir(p, 0777) == 0 || errno == EEXIST, 1);
+    for (int k = 0; k < 4; k++) { /* three runs of 1 thread at 10 ns, one of 2 at 4 ns */
+        snprintf(p, sizeof p, "%s/runs/%s", dir, plan.runs[k].name);
+        assert_int_equal(mkdir(p, 0777), 0);
+        snprintf(p, sizeof p, "%s/runs/%s/summary.json", dir, plan.runs[k].name);
+        FILE *f = fopen(p, "w");
+        fprintf(f, "{\"grains\": 1000, \"steps\": %.17g, \"ns_per_particle_step\": %g, \"threads\": %d}\n",
+                plan.runs[k].cost / 1000, k < 3 ? 10.0 : 4.0, k < 3 ? 1 : 2);
+        fclose(f);
+    }
+    double ns, ratio;
+    assert_int_equal(idm_sweep_measured_speed(&plan, dir, 0, &ns, &ratio, NULL), 4);
+    assert_float_equal(ns, 10.0, 1e-12); /* median of 10, 10, 10, 4 */
+    assert_float_equal(ratio, 1.0, 1e-9);
+    assert_int_equal(idm_sweep_measured_speed(&plan, dir, 1, &ns, &ratio, NULL), 4);
+    assert_float_equal(ns, 10.0, 1e-12); /* the three of 1 thread */
+    assert_int_equal(idm_sweep_measured_speed(&plan, dir, 2, &ns, &ratio, NULL), 4);
+    assert_float_equal(ns, 5.0, 1e-12); /* one of 2 is too few: 10 x 1/2 three times and 4 x 2/2 */
+    for (int k = 0; k < 4; k++) {
+        snprintf(p, sizeof p, "%s/runs/%s/summary.json", dir, plan.runs[k].name);
+        unlink(p);
+        snprintf(p, sizeof p, "%s/runs/%s", dir, plan.runs[k].name);
+        rmdir(p);
+    }
+    snprintf(p, sizeof p, "%s/runs", dir);
+    rmdir(p);
+    rmdir(dir);
+    idm_sweep_plan_free(&plan);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -359,6 +434,8 @@ int main(void)
         cmocka_unit_test(height_tiers_that_round_together_are_one_bed),
         cmocka_unit_test(refusals_name_file_and_line),
         cmocka_unit_test(mpi_dealing_balances_costs),
+        cmocka_unit_test(run_progress_from_the_series),
+        cmocka_unit_test(measured_speed_by_thread_count),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

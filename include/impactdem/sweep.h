@@ -149,9 +149,13 @@ void idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, doubl
  * the median ns per particle-step of a run (each measured while the other
  * workers ran) and the median ratio of a run's particle-steps (grains x
  * steps) to its estimate; *cost_left (may be NULL) the estimated
- * particle-steps of the runs without a readable summary. Returns how many
- * done runs had a readable summary.json (0: *ns and *ratio are NaN). */
-int idm_sweep_measured_speed(const idm_sweep_plan *plan, const char *out_dir, double *ns, double *ratio,
+ * particle-steps of the runs without a readable summary. With threads > 0,
+ * the speed of a run of that many threads: from the runs that had as many
+ * when at least 3 did, else from all, each scaled by its own thread count
+ * over `threads` (as if threads scaled perfectly: an upper bound when they
+ * do not). Returns how many done runs had a readable summary.json (0: *ns
+ * and *ratio are NaN). */
+int idm_sweep_measured_speed(const idm_sweep_plan *plan, const char *out_dir, int threads, double *ns, double *ratio,
                              double *cost_left);
 
 /* Parallel context: ranks of an MPI job (or one process). Supplied by the

@@ -313,7 +313,7 @@ static void print_cost(const char *what, const idm_sweep_plan *plan, const char 
     printf("%s: %d runs, %d beds, estimated %.3g particle-steps = %.2f h at %g ns per particle-step (2 threads)\n",
            what, plan->n_runs, plan->n_beds, rs + bs, s / 3600.0, IDM_SWEEP_NS_PER_STEP);
     double ns, ratio, left;
-    const int m = idm_sweep_measured_speed(plan, dir, &ns, &ratio, &left);
+    const int m = idm_sweep_measured_speed(plan, dir, 0, &ns, &ratio, &left);
     if (m == 0)
         return;
     const double h = left * ratio * ns * 1e-9 / 3600.0;

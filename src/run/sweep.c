@@ -439,6 +439,38 @@ static bool bed_file_exists(const exec_ctx *c, int b)
     return exists(p);
 }
 
+double idm__sweep_run_progress(const char *series_path, double sim_time, double cap)
+{
+    if (!(sim_time > 0))
+        return 0;
+    FILE *f = fopen(series_path, "rb");
+    if (!f)
+        return 0;
+    char buf[4097];
+    size_t n = 0;
+    if (fseek(f, 0, SEEK_END) == 0) {
+        long size = ftell(f);
+        long from = size > 4096 ? size - 4096 : 0;
+        if (size > 0 && fseek(f, from, SEEK_SET) == 0)
+            n = fread(buf, 1, 4096, f);
+    }
+    fclose(f);
+    buf[n] = '\0';
+    /* the last whole row: the text after the last-but-one newline, up to the last */
+    char *end = n > 0 ? strrchr(buf, '\n') : NULL;
+    if (!end)
+        return 0;
+    *end = '\0';
+    char *row = strrchr(buf, '\n');
+    row = row ? row + 1 : buf;
+    char *after;
+    const double t = strtod(row, &after);
+    if (after == row || *after != ',' || !isfinite(t) || t <= 0)
+        return 0; /* the header, or a row cut by the 4 kB window */
+    const double x = t / sim_time;
+    return x < cap ? x : cap;
+}
+
 /* Local sweeps prepare beds while runs go on, so the time so far holds bed
  * preparations and what is left holds the beds still to prepare: both
  * enter the ETA at their estimated cost (under MPI the beds are made
@@ -473,7 +505,7 @@ static void eta_text(const exec_ctx *c, double remaining, char *out, size_t size
     double beds_done, beds_todo;
     bed_costs(c, &beds_done, &beds_todo);
     double ns, ratio;
-    if (idm_sweep_measured_speed(c->plan, c->dir, &ns, &ratio, NULL) > 0) {
+    if (idm_sweep_measured_speed(c->plan, c->dir, c->threads, &ns, &ratio, NULL) > 0) {
         const double eta = (remaining * ratio + beds_todo) * ns * 1e-9 / (c->parallel > 0 ? c->parallel : 1);
         snprintf(out, size, "ETA %dh%02dm%02ds", (int)(eta / 3600), (int)fmod(eta / 60, 60), (int)fmod(eta, 60));
         return;
@@ -888,11 +920,18 @@ static idm_status run_workers(exec_ctx *c, int n)
                     if (c->action[k] >= ACT_RUN &&
                         (run_has(c, k, "/summary.json") || (c->action[k] != ACT_RETRY && run_has(c, k, "/failed.json"))))
                         c->cost_done += c->plan->runs[k].cost;
+                /* what is left: the runs not finished, less the part of
+                 * those running that their series already holds (at most
+                 * 90 %: a run may go on past the time the plan expects) */
                 double rem = 0;
                 for (int k = 0; k < c->plan->n_runs; k++)
                     if (c->action[k] >= ACT_RUN && !run_has(c, k, "/summary.json") &&
-                        !(c->action[k] != ACT_RETRY && run_has(c, k, "/failed.json")))
-                        rem += c->plan->runs[k].cost;
+                        !(c->action[k] != ACT_RETRY && run_has(c, k, "/failed.json"))) {
+                        char series[4096];
+                        path_of(series, sizeof series, c, "runs", c->plan->runs[k].name, "/series.csv");
+                        rem += c->plan->runs[k].cost *
+                               (1.0 - idm__sweep_run_progress(series, c->plan->runs[k].sim_time, 0.9));
+                    }
                 char eta[96];
                 eta_text(c, rem, eta, sizeof eta);
                 logf_(c, "%d done, %d failed, %d running, %d remaining, %s", v[0], v[1], v[2], v[3], eta);

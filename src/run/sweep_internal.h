@@ -20,6 +20,12 @@
  * largest cost a rank got. Returns false out of memory. */
 bool idm__sweep_deal(const double *cost, const bool *todo, int n, int ranks, int *owner, double *busiest);
 
+/* How far a run in progress is: the time t of the last whole row of its
+ * series.csv (an impact's rows, t = 0 at the first contact) over the
+ * simulated time the plan expects of it, in [0, cap]; 0 when there is no
+ * such row yet. Read from the file's last 4 kB, so cheap at any length. */
+double idm__sweep_run_progress(const char *series_path, double sim_time, double cap);
+
 /* The whole file as a malloc'd string (NULL if it cannot be read). */
 char *idm__sweep_read_text(const char *path);
 /* The file parsed as JSON (NULL if unreadable or not JSON). */

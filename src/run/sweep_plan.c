@@ -770,16 +770,16 @@ static double median_of(double *v, int n)
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-int idm_sweep_measured_speed(const idm_sweep_plan *plan, const char *out_dir, double *ns, double *ratio,
+int idm_sweep_measured_speed(const idm_sweep_plan *plan, const char *out_dir, int threads, double *ns, double *ratio,
                              double *cost_left)
 {
     *ns = *ratio = NAN;
     double left = 0;
     const int n = plan->n_runs;
-    double *a = malloc((size_t)(2 * n + 1) * sizeof *a), *b = a ? a + n : NULL;
+    double *a = malloc((size_t)(3 * n + 1) * sizeof *a), *b = a ? a + n : NULL, *same = a ? a + 2 * n : NULL;
     if (!a)
         return 0;
-    int m = 0;
+    int m = 0, m_same = 0;
     for (int i = 0; i < n; i++) {
         const idm_sweep_run *r = &plan->runs[i];
         char path[4200];
@@ -788,10 +788,14 @@ int idm_sweep_measured_speed(const idm_sweep_plan *plan, const char *out_dir, do
         const cJSON *g = cJSON_GetObjectItemCaseSensitive(j, "grains");
         const cJSON *st = cJSON_GetObjectItemCaseSensitive(j, "steps");
         const cJSON *ps = cJSON_GetObjectItemCaseSensitive(j, "ns_per_particle_step");
+        const cJSON *th = cJSON_GetObjectItemCaseSensitive(j, "threads");
         if (cJSON_IsNumber(g) && cJSON_IsNumber(st) && cJSON_IsNumber(ps) && ps->valuedouble > 0 &&
             isfinite(ps->valuedouble) && r->cost > 0) {
-            a[m] = ps->valuedouble;
+            const int ran_on = cJSON_IsNumber(th) && th->valuedouble >= 1 ? (int)th->valuedouble : 1;
+            a[m] = threads > 0 ? ps->valuedouble * ran_on / threads : ps->valuedouble;
             b[m] = g->valuedouble * st->valuedouble / r->cost;
+            if (threads > 0 && ran_on == threads)
+                same[m_same++] = ps->valuedouble;
             m++;
         } else {
             left += r->cost;
@@ -801,7 +805,7 @@ int idm_sweep_measured_speed(const idm_sweep_plan *plan, const char *out_dir, do
     if (cost_left)
         *cost_left = left;
     if (m > 0) {
-        *ns = median_of(a, m);
+        *ns = m_same >= 3 ? median_of(same, m_same) : median_of(a, m);
         *ratio = median_of(b, m);
     }
     free(a);
@@ -917,7 +921,7 @@ void idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, doubl
                  "over dt; grains: the bed's;\n   worst case: every run goes on to impact.max_time without meeting "
                  "the stop rule)\n");
     double m_ns, m_ratio;
-    const int m = out_dir ? idm_sweep_measured_speed(plan, out_dir, &m_ns, &m_ratio, NULL) : 0;
+    const int m = out_dir ? idm_sweep_measured_speed(plan, out_dir, 0, &m_ns, &m_ratio, NULL) : 0;
     if (m > 0) {
         const double h = pending * m_ratio * m_ns * 1e-9 / 3600.0;
         fprintf(out, "measured on the %d run%s done in %s: a run's particle-step took %.3g ns (median, with the "
