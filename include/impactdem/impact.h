@@ -34,6 +34,10 @@ typedef struct idm_impact_options {
     bool png;                  /* PNG snapshots (when snapshot_interval > 0) */
     bool dump;                 /* LAMMPS dump snapshots                      */
     uint64_t stop_at_step;     /* tests: checkpoint and stop (as if killed) at this step, 0 = never */
+    /* called at every series row with the time since the first contact (s),
+     * between blocks of steps; NULL: none. A sweep's progress line. */
+    void (*on_row)(void *ctx, double t);
+    void *on_row_ctx;
 } idm_impact_options;
 
 typedef struct idm_impact_result {

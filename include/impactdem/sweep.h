@@ -176,6 +176,7 @@ typedef struct idm_sweep_options {
     bool retry_failed;
     const idm_sweep_comm *comm; /* NULL: a single process                    */
     double ns_per_step;       /* for the ETA before the first run ends (0: default) */
+    double progress_seconds;  /* a progress line at least this often during runs (0: 300) */
 } idm_sweep_options;
 
 typedef struct idm_sweep_report {

@@ -10,7 +10,8 @@
 #include "sweep_cli.h"
 
 static const char *HELP =
-    "usage: impactdem sweep PLAN.ini --out DIR [--workers N] [--threads T] [--retry-failed] [--quiet]\n"
+    "usage: impactdem sweep PLAN.ini --out DIR [--workers N] [--threads T] [--retry-failed]\n"
+    "                         [--progress-every S] [--quiet]\n"
     "       impactdem sweep PLAN.ini --dry-run [--out DIR] [--ns-per-step X]\n"
     "       mpirun -np N impactdem sweep PLAN.ini --out DIR [--threads T]\n"
     "Runs every impact of the plan (an INI file: [sweep] d, rho_ratio, vi or vi_over_V, x0, seeds;\n"
@@ -24,6 +25,7 @@ static const char *HELP =
     "  --retry-failed       run again the runs that have failed.json\n"
     "  --dry-run            print the runs, beds, their state in DIR and the estimated cost; run nothing\n"
     "  --ns-per-step X      cost of a particle-step for the estimate, ns (default 12: 2 threads here)\n"
+    "  --progress-every S   a progress line at least every S seconds of wall time during runs (default 300)\n"
     "  --quiet              no progress lines\n"
     "  --help               this text\n"
     "exit: 0 every run done, 1 some runs failed or the sweep was interrupted, 2 bad plan or arguments\n";
@@ -71,19 +73,20 @@ int cli_sweep_plan_execute(const char *command, const char *plan_path, const idm
 
 int cmd_sweep(int argc, char **argv)
 {
-    enum { O_OUT = 1, O_WORKERS, O_THREADS, O_RETRY, O_DRY, O_NS, O_QUIET, O_HELP };
+    enum { O_OUT = 1, O_WORKERS, O_THREADS, O_RETRY, O_DRY, O_NS, O_PROGRESS, O_QUIET, O_HELP };
     static const struct option opts[] = {{"out", required_argument, 0, O_OUT},
                                          {"workers", required_argument, 0, O_WORKERS},
                                          {"threads", required_argument, 0, O_THREADS},
                                          {"retry-failed", no_argument, 0, O_RETRY},
                                          {"dry-run", no_argument, 0, O_DRY},
                                          {"ns-per-step", required_argument, 0, O_NS},
+                                         {"progress-every", required_argument, 0, O_PROGRESS},
                                          {"quiet", no_argument, 0, O_QUIET},
                                          {"help", no_argument, 0, O_HELP},
                                          {0, 0, 0, 0}};
     const char *out = NULL;
     long workers = 1, threads = 0;
-    double ns = IDM_SWEEP_NS_PER_STEP;
+    double ns = IDM_SWEEP_NS_PER_STEP, progress = 300.0;
     bool retry = false, dry = false, quiet = false;
     int opt;
     while ((opt = getopt_long(argc, argv, "", opts, NULL)) != -1) {
@@ -109,6 +112,13 @@ int cmd_sweep(int argc, char **argv)
             if (!cli_parse_double("--ns-per-step", optarg, &ns)) return 2;
             if (!(ns > 0)) {
                 fprintf(stderr, "impactdem sweep: error: --ns-per-step must be > 0\n");
+                return 2;
+            }
+            break;
+        case O_PROGRESS:
+            if (!cli_parse_double("--progress-every", optarg, &progress)) return 2;
+            if (!(progress > 0)) {
+                fprintf(stderr, "impactdem sweep: error: --progress-every must be > 0 (seconds)\n");
                 return 2;
             }
             break;
@@ -152,7 +162,8 @@ int cmd_sweep(int argc, char **argv)
         return 2;
     }
     idm_sweep_options o = {.out_dir = out, .workers = (int)workers, .threads = (int)threads, .quiet = quiet,
-                           .retry_failed = retry, .comm = comm.size > 1 ? &comm : NULL, .ns_per_step = ns};
+                           .retry_failed = retry, .comm = comm.size > 1 ? &comm : NULL, .ns_per_step = ns,
+                           .progress_seconds = progress};
     idm_sweep_report rep;
     rc = cli_sweep_plan_execute("sweep", plan_path, &o, &rep);
     cli_mpi_finalize();

@@ -437,6 +437,8 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
             snprintf(text, sizeof text, "t=%.1fms z=%.2fmm v=%.3fm/s %.1fMps/s", 1e3 * t, 1e3 * z, v,
                      (double)(w->step - step_start) * w->n / 1e6 / fmax(1e-9, idm_clock_seconds() - t_wall0));
             idm_progress_update(&prog, fmin(1.0, t / (2.5 * tau_z)), text, false);
+            if (o->on_row)
+                o->on_row(o->on_row_ctx, t);
             if (t - rs.t_s >= p->impact.stop_hold && fabs(v) < p->impact.stop_speed) {
                 stop = "rest: maximum depth unchanged for impact.stop_hold and speed below impact.stop_speed";
                 break;

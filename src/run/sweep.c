@@ -521,6 +521,40 @@ static void eta_text(const exec_ctx *c, double remaining, char *out, size_t size
              c->cost_done > 0 ? "" : " (estimated)");
 }
 
+/* A sweep in one process prints its progress line during a run too, at
+ * most every --progress-every seconds (5 minutes), the run counted by the part of its simulated time
+ * done (at most 90 %, as the parent of local workers counts it). */
+static void count_progress(exec_ctx *c, bool from_disk, int *done, int *failed, int *running, int *remaining);
+
+static double progress_interval(const exec_ctx *c)
+{
+    return c->o->progress_seconds > 0 ? c->o->progress_seconds : 300.0;
+}
+
+typedef struct row_progress {
+    exec_ctx *c;
+    int k;
+    double last_print;
+} row_progress;
+
+static void progress_during_run(void *ctx, double t)
+{
+    row_progress *rp = ctx;
+    const double now = idm_clock_seconds();
+    if (now - rp->last_print < progress_interval(rp->c))
+        return;
+    rp->last_print = now;
+    exec_ctx *c = rp->c;
+    const idm_sweep_run *r = &c->plan->runs[rp->k];
+    int d, f, running, rem;
+    count_progress(c, false, &d, &f, &running, &rem);
+    const double part = r->sim_time > 0 && t > 0 ? fmin(t / r->sim_time, 0.9) : 0.0;
+    char eta[96];
+    eta_text(c, remaining_cost(c) - r->cost * part, eta, sizeof eta);
+    logf_(c, "%d done, %d failed, 1 running (%s at t = %.3g s), %d remaining, %s", d, f, r->name, t,
+          rem > 0 ? rem - 1 : 0, eta);
+}
+
 /* One run, in this process. Returns its outcome; *stop is set if interrupted. */
 static int do_run(exec_ctx *c, int k, bool *stop)
 {
@@ -579,6 +613,11 @@ static int do_run(exec_ctx *c, int k, bool *stop)
         p.integration.threads = c->threads;
     idm_impact_options io = {.out_dir = dir, .bed_path = bed_path, .quiet = true,
                              .resume = c->action[k] == ACT_RESUME, .png = false, .dump = false};
+    row_progress rp = {c, k, idm_clock_seconds()};
+    if (c->size == 1 && c->parallel <= 1) { /* one process: no parent prints for it */
+        io.on_row = progress_during_run;
+        io.on_row_ctx = &rp;
+    }
     idm_impact_result res;
     double t0 = idm_clock_seconds();
     idm_status st = idm_impact_run(&p, &c->bed, &io, &res);
@@ -913,7 +952,7 @@ static idm_status run_workers(exec_ctx *c, int n)
             int v[4];
             count_progress(c, true, &v[0], &v[1], &v[2], &v[3]);
             double now = idm_clock_seconds();
-            if ((memcmp(v, last, sizeof v) != 0 && now - last_print > 2.0) || now - last_print > 300.0) {
+            if ((memcmp(v, last, sizeof v) != 0 && now - last_print > 2.0) || now - last_print > progress_interval(c)) {
                 /* the cost finished so far, for the ETA */
                 c->cost_done = 0;
                 for (int k = 0; k < c->plan->n_runs; k++)
