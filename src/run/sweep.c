@@ -521,16 +521,17 @@ static void eta_text(const exec_ctx *c, double remaining, char *out, size_t size
              c->cost_done > 0 ? "" : " (estimated)");
 }
 
-/* A sweep in one process prints its progress line during a run too, at
- * most every --progress-every seconds (5 minutes), the run counted by the part of its simulated time
- * done (at most 90 %, as the parent of local workers counts it). */
 static void count_progress(exec_ctx *c, bool from_disk, int *done, int *failed, int *running, int *remaining);
 
+/* --progress-every: how often a progress line comes during runs, at least */
 static double progress_interval(const exec_ctx *c)
 {
     return c->o->progress_seconds > 0 ? c->o->progress_seconds : 300.0;
 }
 
+/* A sweep in one process prints its progress line during a run too (no
+ * parent does it for it), the run counted by the part of its simulated
+ * time done (at most 90 %, as the parent of local workers counts it). */
 typedef struct row_progress {
     exec_ctx *c;
     int k;
