@@ -13,6 +13,7 @@
 
 #include "impactdem/impact.h"
 #include "impactdem/prepare.h"
+#include "impactdem/version.h"
 
 static idm_bed bed;
 static idm_params params;
@@ -133,6 +134,10 @@ static void resume_equals_uninterrupted(void **state)
     assert_int_equal(idm_impact_run(&two, &bed, &k, &rb), IDM_ERR_INTERRUPTED);
     k.stop_at_step = 0;
     assert_int_equal(idm_impact_run(&two, &bed, &k, &rb), IDM_OK);
+    char one[80]; /* one binary made both: the resumed run lists it once, from step 0 */
+    snprintf(one, sizeof one, "%s@0", idm_source_commit);
+    assert_string_equal(ra.program_commits, one);
+    assert_string_equal(rb.program_commits, one);
     assert_int_equal(ra.threads, 1);
     assert_int_equal(rb.threads, 2); /* the resume's own count, not the checkpoint's */
     char pa[400], pb[400];

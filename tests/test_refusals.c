@@ -659,6 +659,43 @@ static void checkpoint_files_refused(void **st)
     assert_int_equal(n_fail, before);
 }
 
+/* The binaries that made a run: the list grows by one entry for each new
+ * commit, not for the same one going on, and goes through a checkpoint; a
+ * checkpoint without it (written before it was kept) gives "unknown@0". */
+static void run_commits_through_checkpoints(void **st)
+{
+    (void)st;
+    char c[40] = "";
+    assert_true(idm__run_commits_add(c, sizeof c, "aaa", 0));
+    assert_string_equal(c, "aaa@0");
+    assert_true(idm__run_commits_add(c, sizeof c, "aaa", 50));
+    assert_string_equal(c, "aaa@0");
+    assert_true(idm__run_commits_add(c, sizeof c, "bbb", 100));
+    assert_true(idm__run_commits_add(c, sizeof c, "bb", 150)); /* a prefix of the last is another commit */
+    assert_string_equal(c, "aaa@0,bbb@100,bb@150");
+    assert_false(idm__run_commits_add(c, sizeof c, "cccccccccccccccccccc", 200)); /* would not fit */
+    assert_string_equal(c, "aaa@0,bbb@100,bb@150");
+
+    idm_params p = ckpt_params();
+    idm_world *w = make_world(10, 3);
+    idm__run_state rs = run_state();
+    const char *cp = tpath("commits_ckpt.h5");
+    snprintf(rs.commits, sizeof rs.commits, "%s", c);
+    assert_int_equal(idm__checkpoint_save(cp, w, &rs), IDM_OK);
+    idm_world *back_w;
+    idm__run_state back;
+    assert_int_equal(idm__checkpoint_load(cp, &p, &back_w, &back), IDM_OK);
+    assert_string_equal(back.commits, "aaa@0,bbb@100,bb@150");
+    idm_world_destroy(back_w);
+    rs.commits[0] = '\0'; /* as a checkpoint from before the list was kept */
+    assert_int_equal(idm__checkpoint_save(cp, w, &rs), IDM_OK);
+    assert_int_equal(idm__checkpoint_load(cp, &p, &back_w, &back), IDM_OK);
+    assert_string_equal(back.commits, "unknown@0");
+    idm_world_destroy(back_w);
+    idm_world_destroy(w);
+    unlink(cp);
+}
+
 /* ---------------------------------------------------------------- full disk */
 
 /* In a child process (so that a crash at exit is seen): with the file size
@@ -784,6 +821,7 @@ int main(void)
         cmocka_unit_test(set_strings_refused),
         cmocka_unit_test(bed_files_refused),
         cmocka_unit_test(checkpoint_files_refused),
+        cmocka_unit_test(run_commits_through_checkpoints),
         cmocka_unit_test(full_disk_keeps_old_files),
     };
     int failed = cmocka_run_group_tests(tests, setup, teardown);

@@ -26,6 +26,8 @@
 #include "impactdem/params.h"
 #include "impactdem/status.h"
 
+#define IDM_RUN_COMMITS_SIZE 512
+
 typedef struct idm_impact_options {
     const char *out_dir;
     const char *bed_path;      /* recorded in the summary                    */
@@ -56,6 +58,10 @@ typedef struct idm_impact_result {
     int grains;
     int rows;
     int threads;               /* OpenMP threads the run (its last segment) ran on */
+    /* the binaries (source commits) that made the run, oldest first, each
+     * with the step it took over at: "COMMIT@STEP,..."; "unknown@0" first
+     * when resumed from a checkpoint that did not keep them */
+    char program_commits[IDM_RUN_COMMITS_SIZE];
     bool touched_floor;        /* the projectile reached the bottom wall     */
     char stop_reason[160];
 } idm_impact_result;

@@ -90,6 +90,21 @@ static herr_t put_attr_text(hid_t obj, const char *name, const char *text)
     return e;
 }
 
+bool idm__run_commits_add(char *commits, size_t size, const char *commit, uint64_t step)
+{
+    const char *last = strrchr(commits, ',');
+    last = last ? last + 1 : commits;
+    const size_t n = strlen(commit), used = strlen(commits);
+    if (used > 0 && strncmp(last, commit, n) == 0 && last[n] == '@')
+        return true; /* the same binary goes on */
+    char entry[96];
+    const int k = snprintf(entry, sizeof entry, "%s%s@%llu", used ? "," : "", commit, (unsigned long long)step);
+    if (k < 0 || (size_t)k >= sizeof entry || used + (size_t)k >= size)
+        return false;
+    memcpy(commits + used, entry, (size_t)k + 1);
+    return true;
+}
+
 /* The run's or the preparation's own state, after the world's. */
 typedef struct content {
     const idm__run_state *run;  /* an impact run's checkpoint, or       */
@@ -109,6 +124,8 @@ static herr_t write_content(hid_t f, const idm_world *w, const content *c)
     e |= put_attr_u64(f, "rebuilds_since_sort", idm_world_rebuilds_since_sort(w));
     if (!(s && s->rebuilds_in_place_unknown)) /* a run resumed from a checkpoint without it stays unknown */
         e |= put_attr_u64(f, "rebuilds_in_place", w->rebuilds_in_place);
+    if (s && s->commits[0])
+        e |= put_attr_text(f, "program_commits", s->commits);
     e |= put_attr_u64(f, "kick_pending", w->kick_pending);
     e |= put_attr_u64(f, "threads", (uint64_t)w->threads);
     e |= put_attr_f64(f, "time", w->time);
@@ -593,8 +610,16 @@ static idm_status load_open(const char *path, const idm_params *params, hid_t f,
         st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': attribute 'rebuilds_in_place' cannot be read", path);
         goto done;
     }
-    if (s)
+    if (s) {
         s->rebuilds_in_place_unknown = !in_place_counted;
+        /* optional: checkpoints from before it leave the earlier binaries unknown */
+        char *commits = get_attr_text(f, "program_commits");
+        if (commits && strlen(commits) < sizeof s->commits && commits[0])
+            snprintf(s->commits, sizeof s->commits, "%s", commits);
+        else
+            snprintf(s->commits, sizeof s->commits, "unknown@0");
+        free(commits);
+    }
     st = idm_world_restore_neighbours(w, xr, yr, pref[0], pref[1], leads ? leads + 1 : NULL,
                                       leads ? (int)leads[0] : 0, since_sort);
     if (st != IDM_OK)

@@ -8,8 +8,11 @@
 #ifndef IMPACTDEM_SRC_CHECKPOINT_H
 #define IMPACTDEM_SRC_CHECKPOINT_H
 
+#include <stdbool.h>
+#include <stddef.h>
 #include <stdint.h>
 
+#include "impactdem/impact.h"
 #include "impactdem/world.h"
 
 #define IDM_CHECKPOINT_FORMAT_VERSION 2
@@ -28,7 +31,15 @@ typedef struct idm__run_state {
     double wall_before;      /* wall seconds spent before this checkpoint */
     int touched_floor;
     int rebuilds_in_place_unknown; /* loaded from a checkpoint without the count */
+    /* the binaries that made the run, oldest first: "COMMIT@STEP,..." with
+     * the step each took over at (idm__run_commits_add); "unknown@0" first
+     * when resumed from a checkpoint written before they were kept */
+    char commits[IDM_RUN_COMMITS_SIZE];
 } idm__run_state;
+
+/* Add `commit`, taking over at `step`, to a run's list (above) unless it
+ * is already the last; false (the list unchanged) if it would not fit. */
+bool idm__run_commits_add(char *commits, size_t size, const char *commit, uint64_t step);
 
 /* A bed preparation's place in its protocol (src/run/prepare.c); the
  * stiffness scale, drag and time step of its stage are the world's. */

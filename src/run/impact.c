@@ -186,6 +186,21 @@ static cJSON *summary_json(const idm_params *p, const idm_bed *bed, const idm_im
     cJSON_AddStringToObject(j, "stop_reason", r->stop_reason);
     cJSON_AddStringToObject(j, "program_version", IDM_VERSION_STRING);
     cJSON_AddStringToObject(j, "program_commit", idm_source_commit); /* of the binary that finished the run */
+    cJSON *segs = cJSON_AddArrayToObject(j, "program_commits"); /* every binary that made it, oldest first */
+    for (const char *e = r->program_commits; *e;) {
+        const char *at = strchr(e, '@'), *end = strchr(e, ',');
+        if (!end)
+            end = e + strlen(e);
+        if (at && at < end) {
+            cJSON *one = cJSON_CreateObject();
+            char name[64];
+            snprintf(name, sizeof name, "%.*s", (int)(at - e), e);
+            cJSON_AddStringToObject(one, "commit", name);
+            cJSON_AddNumberToObject(one, "from_step", strtod(at + 1, NULL));
+            cJSON_AddItemToArray(segs, one);
+        }
+        e = *end ? end + 1 : end;
+    }
     cJSON *b = cJSON_AddObjectToObject(j, "bed");
     cJSON_AddStringToObject(b, "file", o->bed_path ? o->bed_path : "");
     cJSON_AddNumberToObject(b, "grains", bed->n);
@@ -372,6 +387,8 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
     sigaction(SIGTERM, &sa, &old_term);
     stop_signal = 0;
 
+    /* this binary from here on: a resumed run lists the ones before it too */
+    idm__run_commits_add(rs.commits, sizeof rs.commits, idm_source_commit, w->step);
     idm_progress prog;
     idm_progress_init(&prog, o->quiet);
     const uint64_t row_steps = (uint64_t)fmax(1.0, floor(p->impact.series_interval / dt + 0.5));
@@ -484,6 +501,7 @@ finish:
     r->steps = w->step;
     r->rebuilds = w->rebuilds;
     r->threads = w->threads;
+    snprintf(r->program_commits, sizeof r->program_commits, "%s", rs.commits);
     r->rebuilds_in_place = rs.rebuilds_in_place_unknown ? -1 : (int64_t)w->rebuilds_in_place;
     r->rows = s.rows;
     r->wall_seconds = rs.wall_before + idm_clock_seconds() - t_wall0;

@@ -39,6 +39,9 @@ commit=$("$bin" --version | sed -nE 's/.*\(source commit ([^)]+)\)$/\1/p')
 expect "--version names a source commit" test -n "$commit"
 expect "every summary.json records that commit" \
     test "$(grep -l "\"program_commit\":[[:space:]]*\"$commit\"" "$R"/runs/*/summary.json "$R"/sphere/runs/*/summary.json | wc -l)" = 8
+expect "every summary.json lists that commit among the binaries that made it, from step 0" \
+    test "$(grep -h -A3 '"program_commits":' "$R"/runs/*/summary.json "$R"/sphere/runs/*/summary.json | tr -d '\n\t ' |
+            grep -o "\"commit\":\"$commit\",\"from_step\":0}]" | wc -l)" = 8
 expect "REPORT.md counts the 8 runs under it" grep -qF "Code: the 8 finished runs were finished by source commit \`$commit\` (8)" "$rep"
 expect "undetermined quantities are null, not numbers" grep -q "| beta: .* | null | null | .* | not determined" "$rep"
 t1=$(date +%s.%N)
