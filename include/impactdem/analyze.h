@@ -35,6 +35,7 @@ typedef struct idm_run {
     double bed_seed;       /* bed.seed (NaN when absent)              */
     char bed[96];          /* the bed file's name, without its folder ("" when absent) */
     char program_commit[32]; /* source commit of the binary that finished it ("" when absent) */
+    int binaries;            /* entries of its program_commits: the binaries that made it (0: not recorded) */
 } idm_run;
 
 /* A folder that could not be used, and why. */

@@ -260,6 +260,8 @@ idm_status idm_run_load(const char *run_dir, idm_run *out)
     const cJSON *commit = cJSON_GetObjectItemCaseSensitive(root, "program_commit");
     if (cJSON_IsString(commit))
         snprintf(out->program_commit, sizeof out->program_commit, "%s", commit->valuestring);
+    const cJSON *made_by = cJSON_GetObjectItemCaseSensitive(root, "program_commits");
+    out->binaries = cJSON_IsArray(made_by) ? cJSON_GetArraySize(made_by) : 0;
     cJSON_Delete(root);
     if (out->v_i < 0 || out->t_s < 0) {
         st = idm_fail(IDM_ERR_FORMAT, "%s: v_i = %g m/s and t_s = %g s must be >= 0", path, out->v_i, out->t_s);

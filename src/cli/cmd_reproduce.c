@@ -767,11 +767,12 @@ static void write_commits(FILE *f, const idm_run_set *const *sets, int n_sets)
 {
     enum { MAX_COMMITS = 24 };
     const char *name[MAX_COMMITS];
-    int count[MAX_COMMITS], distinct = 0, unrecorded = 0, other = 0, total = 0;
+    int count[MAX_COMMITS], distinct = 0, unrecorded = 0, other = 0, total = 0, several = 0;
     for (int k = 0; k < n_sets; k++)
         for (int i = 0; i < sets[k]->n; i++) {
             const char *c = sets[k]->runs[i].program_commit;
             total++;
+            several += sets[k]->runs[i].binaries > 1;
             if (!c[0]) {
                 unrecorded++;
                 continue;
@@ -802,7 +803,10 @@ static void write_commits(FILE *f, const idm_run_set *const *sets, int n_sets)
     else if (unrecorded)
         fprintf(f, "; %d by binaries from before summaries recorded their commit (program_version %s)", unrecorded,
                 IDM_VERSION_STRING);
-    fprintf(f, "; each run's own is `program_commit` in its summary.json (docs/reliability.md).\n\n");
+    if (several) /* resumed by another binary than the one that started it (or than an unrecorded one) */
+        fprintf(f, "; %d run%s made by more than one binary", several, several == 1 ? " was" : "s were");
+    fprintf(f, "; each run's own is `program_commit` in its summary.json, and every binary that made it "
+               "`program_commits` (docs/reliability.md).\n\n");
 }
 
 /* Number of runs of a set whose summary says it hit the time limit or the floor. */

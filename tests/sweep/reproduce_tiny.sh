@@ -77,6 +77,11 @@ sed -i 's/"touched_floor":[[:space:]]*false/"touched_floor": true/' "$P/sphere/r
 "$bin" reproduce --scale tiny --out "$P" --report-only --quiet >/dev/null 2>&1
 expect "a side-study run at the floor is reported" \
     grep -qF "**1 of the side study's runs reached the floor of their bed and 4 the time limit**" "$P/REPORT.md"
+# a run resumed by another binary than the one that started it is counted as such
+sed -i -E 's/"program_commits":[[:space:]]*\[\{/"program_commits": [{"commit": "0123456789ab", "from_step": 0}, {/' \
+    "$P/sphere/runs/$side_run/summary.json"
+"$bin" reproduce --scale tiny --out "$P" --report-only --quiet >/dev/null 2>&1
+expect "a run made by two binaries is counted" grep -qF "; 1 run was made by more than one binary;" "$P/REPORT.md"
 # the separation at equal h/d, on depths written in: delta/d = 2 h/d at d = 4 mm, 6 h/d for the 5 mm run
 # at v_i = 0.5 (whose h/d lies between the 4 mm runs'), so that log-log interpolation gives exactly 3;
 # the 5 mm run at v_i = 0.3 (h/d 20 % below the 4 mm range) is not compared
