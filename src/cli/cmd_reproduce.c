@@ -707,7 +707,11 @@ static collapse measure_collapse(const idm_run_set *s, const idm_run_set *more, 
             c.count[which[i]]++;
     }
     if (c.n_d >= 2) {
-        const int lo = 0, hi = c.n_d - 1;
+        int lo = 0, hi = 0; /* the smallest and the largest d, in whatever order the plan lists them */
+        for (int j = 1; j < c.n_d; j++) {
+            lo = c.d[j] < c.d[lo] ? j : lo;
+            hi = c.d[j] > c.d[hi] ? j : hi;
+        }
         depth_curve small = {0, curve_buf, curve_buf + n + 1, curve_buf + 2 * (n + 1), curve_count};
         for (int i = 0; i < c.n; i++)
             if (which[i] == lo && isfinite(y21[i]) && y21[i] > 0)
@@ -756,6 +760,8 @@ static void put_collapse(FILE *f, const char *model, const collapse *c)
     if (c->pairs)
         fprintf(f, " | %.3g (%d run%s; %.3g – %.3g) | %.3g |\n", c->separation, c->pairs, c->pairs == 1 ? "" : "s",
                 c->separation_lo, c->separation_hi, c->separation_eq21);
+    else if (c->n_d < 2)
+        fprintf(f, " | null (a single d) | null |\n");
     else
         fprintf(f, " | null (no run of the largest d within 2 %% of the h/d range of the smallest) | null |\n");
 }
@@ -1083,9 +1089,14 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
                "it at rho/rho_g for every d. Eq. (2.1) at that ratio puts the larger projectile deeper in units of "
                "d",
             sr->done, sr->failed, sr->pending);
+    double d_min = nds ? ds[0] : 0, d_max = d_min;
+    for (int j = 1; j < nds; j++) {
+        d_min = fmin(d_min, ds[j]);
+        d_max = fmax(d_max, ds[j]);
+    }
     if (nds >= 2)
         fprintf(f, " (by (d_2/d_1)^0.74 = %.3g at equal H/d for these diameters)",
-                pow(ds[nds - 1] / ds[0], IDM_SWEEP_EQ21_BETA));
+                pow(d_max / d_min, IDM_SWEEP_EQ21_BETA));
     fprintf(f, ": the curves of fig. 2 separate instead of collapsing.\n\n"
                "Two measures. In fig. 2's axes (delta/d against H/d, H = h + delta): the power law common to the "
                "model's runs, the scatter about it and each d's offset from it. When delta >> h every run sits on "
