@@ -439,6 +439,10 @@ static bool bed_file_exists(const exec_ctx *c, int b)
     return exists(p);
 }
 
+/* The largest part of a run in progress the ETA counts as done: a run may
+ * go on past the simulated time the plan expects of it. */
+#define RUNNING_PART_MAX 0.9
+
 double idm__sweep_run_progress(const char *series_path, double sim_time, double cap)
 {
     if (!(sim_time > 0))
@@ -531,7 +535,7 @@ static double progress_interval(const exec_ctx *c)
 
 /* A sweep in one process prints its progress line during a run too (no
  * parent does it for it), the run counted by the part of its simulated
- * time done (at most 90 %, as the parent of local workers counts it). */
+ * time done, as the parent of local workers counts it. */
 typedef struct row_progress {
     exec_ctx *c;
     int k;
@@ -549,7 +553,7 @@ static void progress_during_run(void *ctx, double t)
     const idm_sweep_run *r = &c->plan->runs[rp->k];
     int d, f, running, rem;
     count_progress(c, false, &d, &f, &running, &rem);
-    const double part = r->sim_time > 0 && t > 0 ? fmin(t / r->sim_time, 0.9) : 0.0;
+    const double part = r->sim_time > 0 && t > 0 ? fmin(t / r->sim_time, RUNNING_PART_MAX) : 0.0;
     char eta[96];
     eta_text(c, remaining_cost(c) - r->cost * part, eta, sizeof eta);
     logf_(c, "%d done, %d failed, 1 running (%s at t = %.3g s), %d remaining, %s", d, f, r->name, t,
@@ -961,8 +965,7 @@ static idm_status run_workers(exec_ctx *c, int n)
                         (run_has(c, k, "/summary.json") || (c->action[k] != ACT_RETRY && run_has(c, k, "/failed.json"))))
                         c->cost_done += c->plan->runs[k].cost;
                 /* what is left: the runs not finished, less the part of
-                 * those running that their series already holds (at most
-                 * 90 %: a run may go on past the time the plan expects) */
+                 * those running that their series already holds */
                 double rem = 0;
                 for (int k = 0; k < c->plan->n_runs; k++)
                     if (c->action[k] >= ACT_RUN && !run_has(c, k, "/summary.json") &&
@@ -970,7 +973,7 @@ static idm_status run_workers(exec_ctx *c, int n)
                         char series[4096];
                         path_of(series, sizeof series, c, "runs", c->plan->runs[k].name, "/series.csv");
                         rem += c->plan->runs[k].cost *
-                               (1.0 - idm__sweep_run_progress(series, c->plan->runs[k].sim_time, 0.9));
+                               (1.0 - idm__sweep_run_progress(series, c->plan->runs[k].sim_time, RUNNING_PART_MAX));
                     }
                 char eta[96];
                 eta_text(c, rem, eta, sizeof eta);
