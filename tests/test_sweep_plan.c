@@ -378,6 +378,19 @@ static void run_progress_from_the_series(void **state)
     unlink(path);
 }
 
+/* The speed of the run going on, for the ETA: 10 ms simulated at 1e-7 s a
+ * step is 1e5 steps; on 1000 grains that is 1e8 particle-steps, and 10 s of
+ * wall time for them is 100 ns each. Less than a step, or no wall time
+ * between the rows, gives nothing. */
+static void live_speed_between_two_rows(void **state)
+{
+    (void)state;
+    assert_float_equal(idm__sweep_live_ns(1000, 1e-7, 0.01, 5.0, 0.02, 15.0), 100.0, 1e-9);
+    assert_true(idm__sweep_live_ns(1000, 1e-7, 0.01, 5.0, 0.01, 15.0) == 0.0);
+    assert_true(idm__sweep_live_ns(1000, 1e-7, 0.01, 5.0, 0.02, 5.0) == 0.0);
+    assert_true(idm__sweep_live_ns(0, 1e-7, 0.01, 5.0, 0.02, 15.0) == 0.0);
+}
+
 /* The measured speed for a thread count: the runs of that count when at
  * least 3 are done, else every run scaled by its count over the one asked. */
 static void measured_speed_by_thread_count(void **state)
@@ -435,6 +448,7 @@ int main(void)
         cmocka_unit_test(refusals_name_file_and_line),
         cmocka_unit_test(mpi_dealing_balances_costs),
         cmocka_unit_test(run_progress_from_the_series),
+        cmocka_unit_test(live_speed_between_two_rows),
         cmocka_unit_test(measured_speed_by_thread_count),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

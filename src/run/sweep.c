@@ -84,6 +84,8 @@ typedef struct exec_ctx {
     double cost_done;   /* estimated particle-steps of the runs finished here */
     int finished_here;
     int parallel;       /* runs going on at once in this process's view (the ETA) */
+    double live_ns;     /* one process: the run going on's ns per particle-step
+                         * since this process took it up (0: not yet known) */
     /* the bed a worker has in memory */
     int loaded_bed;
     idm_bed bed;
@@ -502,16 +504,25 @@ static void bed_costs(const exec_ctx *c, double *done, double *todo)
 
 /* From the finished runs' own speed when there are any (robust to a sweep
  * stopped and continued, or paused: the runs' cost is what is left times
- * what a run's particle-step took, over the runs going on at once);
- * before that from the plan's estimate at --ns-per-step. */
+ * what a run's particle-step took, over the runs going on at once), or in
+ * one process from the run going on once it has run LIVE_MIN_SECONDS here
+ * (this machine, these threads, now: done runs may have run on other
+ * thread counts or beside other workers); before either, from the plan's
+ * estimate at --ns-per-step. */
 static void eta_text(const exec_ctx *c, double remaining, char *out, size_t size)
 {
     double beds_done, beds_todo;
     bed_costs(c, &beds_done, &beds_todo);
     double ns, ratio;
-    if (idm_sweep_measured_speed(c->plan, c->dir, c->threads, &ns, &ratio, NULL) > 0) {
+    const int measured = idm_sweep_measured_speed(c->plan, c->dir, c->threads, &ns, &ratio, NULL);
+    if (measured > 0 || c->live_ns > 0) {
+        if (c->live_ns > 0)
+            ns = c->live_ns;
+        if (measured == 0)
+            ratio = 1.0; /* no done run says how far off the plan's step counts are */
         const double eta = (remaining * ratio + beds_todo) * ns * 1e-9 / (c->parallel > 0 ? c->parallel : 1);
-        snprintf(out, size, "ETA %dh%02dm%02ds", (int)(eta / 3600), (int)fmod(eta / 60, 60), (int)fmod(eta, 60));
+        snprintf(out, size, "ETA %dh%02dm%02ds%s", (int)(eta / 3600), (int)fmod(eta / 60, 60), (int)fmod(eta, 60),
+                 c->live_ns > 0 ? " (at the run's present speed)" : "");
         return;
     }
     remaining += beds_todo;
@@ -540,16 +551,34 @@ typedef struct row_progress {
     exec_ctx *c;
     int k;
     double last_print;
+    double t0, wall0; /* the first row this process saw of the run */
+    double grains, dt;
 } row_progress;
+
+/* The run's speed since this process took it up is used for the ETA once
+ * it spans this long (the first steps hold the load and the first build) */
+#define LIVE_MIN_SECONDS 60.0
+
+double idm__sweep_live_ns(double grains, double dt, double t0, double wall0, double t, double wall)
+{
+    const double steps = (t - t0) / dt;
+    return grains > 0 && dt > 0 && steps >= 1 && wall > wall0 ? (wall - wall0) * 1e9 / (grains * steps) : 0.0;
+}
 
 static void progress_during_run(void *ctx, double t)
 {
     row_progress *rp = ctx;
     const double now = idm_clock_seconds();
+    if (rp->wall0 < 0) {
+        rp->t0 = t;
+        rp->wall0 = now;
+    }
     if (now - rp->last_print < progress_interval(rp->c))
         return;
     rp->last_print = now;
     exec_ctx *c = rp->c;
+    if (now - rp->wall0 >= fmin(LIVE_MIN_SECONDS, progress_interval(c)))
+        c->live_ns = idm__sweep_live_ns(rp->grains, rp->dt, rp->t0, rp->wall0, t, now);
     const idm_sweep_run *r = &c->plan->runs[rp->k];
     int d, f, running, rem;
     count_progress(c, false, &d, &f, &running, &rem);
@@ -618,7 +647,7 @@ static int do_run(exec_ctx *c, int k, bool *stop)
         p.integration.threads = c->threads;
     idm_impact_options io = {.out_dir = dir, .bed_path = bed_path, .quiet = true,
                              .resume = c->action[k] == ACT_RESUME, .png = false, .dump = false};
-    row_progress rp = {c, k, idm_clock_seconds()};
+    row_progress rp = {c, k, idm_clock_seconds(), 0.0, -1.0, c->bed.n, p.integration.dt};
     if (c->size == 1 && c->parallel <= 1) { /* one process: no parent prints for it */
         io.on_row = progress_during_run;
         io.on_row_ctx = &rp;

@@ -26,6 +26,12 @@ bool idm__sweep_deal(const double *cost, const bool *todo, int n, int ranks, int
  * such row yet. Read from the file's last 4 kB, so cheap at any length. */
 double idm__sweep_run_progress(const char *series_path, double sim_time, double cap);
 
+/* A run's ns per particle-step between two of its rows (simulated times
+ * t0 < t, in seconds after contact, at wall-clock times wall0 < wall) on
+ * grains grains at time step dt; 0 if less than a step or no time lies
+ * between them. */
+double idm__sweep_live_ns(double grains, double dt, double t0, double wall0, double t, double wall);
+
 /* The whole file as a malloc'd string (NULL if it cannot be read). */
 char *idm__sweep_read_text(const char *path);
 /* The file parsed as JSON (NULL if unreadable or not JSON). */
