@@ -85,7 +85,7 @@ typedef struct exec_ctx {
     int finished_here;
     int parallel;       /* runs going on at once in this process's view (the ETA) */
     double live_ns;     /* one process: the run going on's ns per particle-step
-                         * since this process took it up (0: not yet known) */
+                         * over the last progress interval (0: not yet known) */
     /* the bed a worker has in memory */
     int loaded_bed;
     idm_bed bed;
@@ -505,9 +505,10 @@ static void bed_costs(const exec_ctx *c, double *done, double *todo)
 /* From the finished runs' own speed when there are any (robust to a sweep
  * stopped and continued, or paused: the runs' cost is what is left times
  * what a run's particle-step took, over the runs going on at once), or in
- * one process from the run going on once it has run LIVE_MIN_SECONDS here
- * (this machine, these threads, now: done runs may have run on other
- * thread counts or beside other workers); before either, from the plan's
+ * one process from the run going on, over the last progress interval of at
+ * least LIVE_MIN_SECONDS (this machine, these threads, now: done runs may
+ * have run on other thread counts or beside other workers); before either,
+ * from the plan's
  * estimate at --ns-per-step. */
 static void eta_text(const exec_ctx *c, double remaining, char *out, size_t size)
 {
@@ -551,12 +552,12 @@ typedef struct row_progress {
     exec_ctx *c;
     int k;
     double last_print;
-    double t0, wall0; /* the first row this process saw of the run */
+    double t0, wall0; /* the row the run's present speed is measured from */
     double grains, dt;
 } row_progress;
 
-/* The run's speed since this process took it up is used for the ETA once
- * it spans this long (the first steps hold the load and the first build) */
+/* The run's speed over the last progress interval is used for the ETA once
+ * that spans this long (the first steps hold the load and the first build) */
 #define LIVE_MIN_SECONDS 60.0
 
 double idm__sweep_live_ns(double grains, double dt, double t0, double wall0, double t, double wall)
@@ -577,8 +578,13 @@ static void progress_during_run(void *ctx, double t)
         return;
     rp->last_print = now;
     exec_ctx *c = rp->c;
-    if (now - rp->wall0 >= fmin(LIVE_MIN_SECONDS, progress_interval(c)))
+    if (now - rp->wall0 >= fmin(LIVE_MIN_SECONDS, progress_interval(c))) {
+        /* over the last interval only: a pause (SIGSTOP) or a slow spell of
+         * the host leaves the ETA with the next interval */
         c->live_ns = idm__sweep_live_ns(rp->grains, rp->dt, rp->t0, rp->wall0, t, now);
+        rp->t0 = t;
+        rp->wall0 = now;
+    }
     const idm_sweep_run *r = &c->plan->runs[rp->k];
     int d, f, running, rem;
     count_progress(c, false, &d, &f, &running, &rem);
