@@ -215,7 +215,8 @@ static const scale_def SCALES[] = {
 };
 
 static const char *HELP =
-    "usage: impactdem reproduce --scale quick|paper|tiny --out DIR [--workers N] [--threads T] [--dry-run | --report-only] [--quiet]\n"
+    "usage: impactdem reproduce --scale quick|paper|tiny --out DIR [--workers N] [--threads T] [--progress-every S]\n"
+    "                           [--dry-run | --report-only] [--quiet]\n"
     "Writes the built-in plan of the scale to DIR/plan.ini (and the mass_model = sphere side study to\n"
     "DIR/sphere/plan.ini), prints their estimated cost, runs both sweeps (continuing a previous\n"
     "invocation), analyses the runs (fig1..fig7.png into DIR) and writes DIR/REPORT.md: every number the\n"
@@ -228,6 +229,7 @@ static const char *HELP =
     "  --dry-run     write the plans and print the runs, beds and estimated cost; run nothing\n"
     "  --report-only analyse the runs DIR holds now and write the report (marked partial where runs are\n"
     "                missing), figures and analysis.json; run nothing (a sweep may be running into DIR)\n"
+    "  --progress-every S  a progress line at least every S seconds of wall time during runs (default 300)\n"
     "  --quiet       no progress lines\n"
     "  --help        this text\n";
 
@@ -1187,11 +1189,12 @@ static int analyse(const char *runs_dir, double lo, double hi, const char *figdi
 
 int cmd_reproduce(int argc, char **argv)
 {
-    enum { O_SCALE = 1, O_OUT, O_WORKERS, O_THREADS, O_DRY, O_REPORT, O_QUIET, O_HELP };
+    enum { O_SCALE = 1, O_OUT, O_WORKERS, O_THREADS, O_PROGRESS, O_DRY, O_REPORT, O_QUIET, O_HELP };
     static const struct option opts[] = {{"scale", required_argument, 0, O_SCALE},
                                          {"out", required_argument, 0, O_OUT},
                                          {"workers", required_argument, 0, O_WORKERS},
                                          {"threads", required_argument, 0, O_THREADS},
+                                         {"progress-every", required_argument, 0, O_PROGRESS},
                                          {"dry-run", no_argument, 0, O_DRY},
                                          {"report-only", no_argument, 0, O_REPORT},
                                          {"quiet", no_argument, 0, O_QUIET},
@@ -1200,6 +1203,7 @@ int cmd_reproduce(int argc, char **argv)
     const scale_def *sc = NULL;
     const char *out = NULL;
     long workers = 1, threads = 0;
+    double progress = 0; /* 0: the sweep's default */
     bool dry = false, report_only = false, quiet = false;
     int opt;
     while ((opt = getopt_long(argc, argv, "", opts, NULL)) != -1) {
@@ -1225,6 +1229,13 @@ int cmd_reproduce(int argc, char **argv)
             if (!cli_parse_int("--threads", optarg, &threads)) return 2;
             if (threads < 1 || threads > 1024) {
                 fprintf(stderr, "impactdem reproduce: error: --threads %ld: must be between 1 and 1024\n", threads);
+                return 2;
+            }
+            break;
+        case O_PROGRESS:
+            if (!cli_parse_double("--progress-every", optarg, &progress)) return 2;
+            if (!(progress > 0)) {
+                fprintf(stderr, "impactdem reproduce: error: --progress-every must be > 0 (seconds)\n");
                 return 2;
             }
             break;
@@ -1310,7 +1321,8 @@ int cmd_reproduce(int argc, char **argv)
         return 0;
     }
     idm_sweep_options o = {.out_dir = out, .workers = (int)workers, .quiet = quiet,
-                           .comm = comm.size > 1 ? &comm : NULL, .ns_per_step = IDM_SWEEP_NS_PER_STEP};
+                           .comm = comm.size > 1 ? &comm : NULL, .ns_per_step = IDM_SWEEP_NS_PER_STEP,
+                           .progress_seconds = progress};
     o.threads = threads > 0 ? (int)threads : cli_sweep_default_threads(&mp, (int)workers);
     idm_sweep_report mr, sr;
     idm_status st = IDM_OK;

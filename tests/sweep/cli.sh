@@ -30,6 +30,7 @@ expect "dry run lists 3 runs" test "$(grep -c '^  d4_rho1_' <<<"$out")" -eq 3
 # three runs of equal cost: two ranks hold 2 and 1 of them, more ranks one each
 expect "dry run spreads 3 equal runs over ranks" grep -qF "the busiest holds 66.7 % at N = 2, 33.3 % at N = 4, 33.3 % at N = 8" <<<"$out"
 check "--progress-every must be > 0" "$bin" sweep "$here/tiny.ini" --out "$tmp/x" --progress-every 0
+check "--progress-every must be > 0" "$bin" reproduce --scale tiny --out "$tmp/x" --progress-every 0
 # one process: a progress line also during a run, naming it and how far it is (tiny runs last ~1 s)
 "$bin" sweep "$here/tiny.ini" --out "$tmp/p" --workers 1 --progress-every 0.05 2>"$tmp/p.err" >/dev/null
 expect "progress lines during a run in one process" grep -qE "1 running \(d4_rho1_v0\.3_x0\.5_s1 at t = [0-9.e-]+ s\), 2 remaining, ETA" "$tmp/p.err"
