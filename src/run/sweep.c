@@ -507,9 +507,9 @@ static void bed_costs(const exec_ctx *c, double *done, double *todo)
  * what a run's particle-step took, over the runs going on at once), or in
  * one process from the run going on, over the last progress interval of at
  * least LIVE_MIN_SECONDS (this machine, these threads, now: done runs may
- * have run on other thread counts or beside other workers); before either,
- * from the plan's
- * estimate at --ns-per-step. */
+ * have run on other thread counts or beside other workers; after the run
+ * the last one's); before either, from the plan's estimate at
+ * --ns-per-step. */
 static void eta_text(const exec_ctx *c, double remaining, char *out, size_t size)
 {
     double beds_done, beds_todo;
@@ -523,7 +523,7 @@ static void eta_text(const exec_ctx *c, double remaining, char *out, size_t size
             ratio = 1.0; /* no done run says how far off the plan's step counts are */
         const double eta = (remaining * ratio + beds_todo) * ns * 1e-9 / (c->parallel > 0 ? c->parallel : 1);
         snprintf(out, size, "ETA %dh%02dm%02ds%s", (int)(eta / 3600), (int)fmod(eta / 60, 60), (int)fmod(eta, 60),
-                 c->live_ns > 0 ? " (at the run's present speed)" : "");
+                 c->live_ns > 0 ? " (at this sweep's present speed)" : "");
         return;
     }
     remaining += beds_todo;
