@@ -21,6 +21,7 @@
 #include <cmocka.h>
 
 #include "impactdem/analyze.h"
+#include "impactdem/fit.h"
 #include "impactdem/model.h"
 
 static const double A_Z = 1.2, A_V = 0.6, G = 9.8, RHO_G = 2520, DG = 1e-3;
@@ -212,6 +213,21 @@ static void recovers_model_coefficients(void **state)
     assert_int_equal(a.ts_plateau.n, 6);
     assert_true(fabs(a.ts_plateau.value - mean) < 1e-9);
     assert_true(fabs(a.ts_plateau.se - sqrt(ss / (np - 1) / np)) < 1e-9);
+    /* where it starts: the fit library's hinge over every run's (v_i/V, t_s/tau_z), called here by hand */
+    double vx[12], ty[12];
+    for (int i = 0; i < set.n; i++) {
+        const idm_run *r = &set.runs[i];
+        vx[i] = r->v_i / sqrt(r->rho_ratio * r->gravity * r->d);
+        ty[i] = r->t_s / sqrt(r->rho_ratio * r->d / r->gravity);
+    }
+    idm_onset_fit of;
+    assert_int_equal(idm_fit_plateau_onset(vx, ty, set.n, &of), IDM_OK);
+    print_message("plateau from v_i/V = %.4g [%.4g, %.4g]\n", a.ts_start.onset.value, a.ts_start.lo, a.ts_start.hi);
+    assert_true(a.ts_start.onset.ok);
+    assert_int_equal(a.ts_start.onset.n, 12);
+    assert_float_equal(a.ts_start.onset.value, of.onset, 0);
+    assert_float_equal(a.ts_start.onset.se, of.onset_se, 0);
+    assert_float_equal(a.ts_start.plateau, of.plateau, 0);
     /* eq. (4.2) fitted to the depths: the runs are its exact solutions */
     assert_true(a.a_z_depth.ok && a.a_v_depth.ok);
     assert_int_equal(a.a_z_depth.n, 12);
@@ -247,7 +263,8 @@ static void recovers_model_coefficients(void **state)
     cJSON *j = cJSON_Parse(js);
     free(js);
     assert_non_null(j);
-    const char *keys[] = {"alpha", "beta", "A", "alpha_joint", "beta_joint", "a_z", "a_v", "d1_over_d", "ts_plateau"};
+    const char *keys[] = {"alpha", "beta", "A", "alpha_joint", "beta_joint", "a_z", "a_v", "d1_over_d", "ts_plateau",
+                          "ts_plateau_start"};
     for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++) {
         const cJSON *e = cJSON_GetObjectItemCaseSensitive(j, keys[k]);
         assert_true(cJSON_IsObject(e));

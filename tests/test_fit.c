@@ -11,6 +11,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdlib.h>
 #include <cmocka.h>
 
 #include "impactdem/fit.h"
@@ -183,6 +184,93 @@ static void refused_fits(void **state)
     double r1[4] = {1, 1, 1, 1}, h[4] = {1, 2, 3, 4}, d[4] = {1, 2, 3, 4};
     idm_scaling_fit s;
     assert_int_equal(idm_fit_scaling(d, r1, h, 4, &s), IDM_ERR_ARGUMENT); /* one density: beta undetermined */
+    idm_onset_fit o;
+    const double two[4] = {1, 1, 2, 2}, pos[4] = {1, 2, 3, 4}, bad[4] = {1, 2, 0, 4};
+    assert_int_equal(idm_fit_plateau_onset(two, pos, 4, &o), IDM_ERR_ARGUMENT); /* 2 distinct x */
+    assert_int_equal(idm_fit_plateau_onset(pos, pos, 3, &o), IDM_ERR_ARGUMENT); /* no degree of freedom */
+    assert_int_equal(idm_fit_plateau_onset(bad, pos, 4, &o), IDM_ERR_ARGUMENT); /* x = 0 */
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* The hinge of fig. 7 written down: y = P for x >= x_on, P (x/x_on)^q below. */
+static double hinge(double x, double P, double x_on, double q)
+{
+    return x >= x_on ? P : P * pow(x / x_on, q);
+}
+
+/* Exact data on 24 log-spaced x from 0.3 to 6: the scan finds x_on to its
+ * resolution (a step of ln x is 3/4000) and c, s exactly there. */
+static void plateau_onset_exact(void **state)
+{
+    (void)state;
+    double x[24], y[24];
+    for (int i = 0; i < 24; i++) {
+        x[i] = 0.3 * pow(20.0, i / 23.0);
+        y[i] = hinge(x[i], 1.7, 2.5, -0.8);
+    }
+    idm_onset_fit f;
+    assert_int_equal(idm_fit_plateau_onset(x, y, 24, &f), IDM_OK);
+    print_message("onset %.5f [%.5f, %.5f], plateau %.6f, slope %.6f\n", f.onset, f.onset_lo, f.onset_hi, f.plateau,
+                  f.slope);
+    assert_true(fabs(f.onset / 2.5 - 1) < 2e-3);
+    assert_true(fabs(f.plateau / 1.7 - 1) < 1e-3);
+    assert_true(fabs(f.slope + 0.8) < 5e-3);
+    assert_int_equal(f.dof, 21);
+}
+
+/* The campaign's design (v_i/V = 0.3, 1, 2, 4, 6, twelve runs each) with an
+ * onset between two of its values and 8 % log-normal noise: over 300 sets
+ * the onset's median is within 5 % of the truth, and its profile interval
+ * holds the truth about as often as a 68 % interval should. */
+static void plateau_onset_coverage(void **state)
+{
+    (void)state;
+    static const double grid[5] = {0.3, 1, 2, 4, 6};
+    enum { PER = 12, N = 5 * PER, SETS = 300 };
+    const double P = 1.7, X_ON = 2.8, Q = -0.7;
+    double x[N], y[N], onset[SETS];
+    int covered = 0;
+    rng_state = 0x243F6A8885A308D3ULL;
+    for (int k = 0; k < SETS; k++) {
+        for (int i = 0; i < N; i++) {
+            x[i] = grid[i % 5];
+            y[i] = hinge(x[i], P, X_ON, Q) * exp(0.08 * gaussian());
+        }
+        idm_onset_fit f;
+        assert_int_equal(idm_fit_plateau_onset(x, y, N, &f), IDM_OK);
+        onset[k] = f.onset;
+        covered += f.onset_lo <= X_ON && X_ON <= f.onset_hi;
+    }
+    qsort(onset, SETS, sizeof *onset, cmp_double);
+    const double median = 0.5 * (onset[SETS / 2 - 1] + onset[SETS / 2]);
+    print_message("onset median %.4f (truth %.2f), interval coverage %.3f\n", median, X_ON, (double)covered / SETS);
+    assert_true(fabs(median / X_ON - 1) < 0.05);
+    assert_true(covered > 0.55 * SETS && covered < 0.85 * SETS);
+}
+
+/* Runs planned at v_i/V = 1, 3, 6 realise them to a few 0.1 %: each
+ * cluster is one value of the design, so with a true onset at 2 (between
+ * the first two) the scan starts after the second cluster and the interval
+ * is cut there, not carried down into the first cluster. */
+static void plateau_onset_clusters(void **state)
+{
+    (void)state;
+    static const double grid[3] = {1, 3, 6};
+    double x[30], y[30];
+    for (int i = 0; i < 30; i++) {
+        x[i] = grid[i % 3] * (1 + 0.002 * ((i / 3) % 5 - 2));
+        y[i] = hinge(x[i], 1.7, 2.0, -0.8) * (1 + 0.01 * ((i * 7) % 5 - 2));
+    }
+    idm_onset_fit f;
+    assert_int_equal(idm_fit_plateau_onset(x, y, 30, &f), IDM_OK);
+    print_message("onset %.4f [%.4f, %.4f]%s\n", f.onset, f.onset_lo, f.onset_hi, f.onset_at_edge ? " at the edge" : "");
+    assert_true(f.onset_lo > 3 * 1.004 - 1e-9);
+    assert_true(f.onset_at_edge);
 }
 
 int main(void)
@@ -195,6 +283,9 @@ int main(void)
         cmocka_unit_test(scaling_recovered_within_errors),
         cmocka_unit_test(stderr_matches_monte_carlo),
         cmocka_unit_test(refused_fits),
+        cmocka_unit_test(plateau_onset_exact),
+        cmocka_unit_test(plateau_onset_coverage),
+        cmocka_unit_test(plateau_onset_clusters),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -170,6 +170,17 @@ typedef struct idm_model_check {
     double t_99_median, t_99_median_abs, t_99_max_abs, t_99_within;
 } idm_model_check;
 
+/* Where a stopping time's plateau starts: the hinge ln(t/tau_z) = c + s
+ * min(ln(v_i/V) - ln x_on, 0) fitted in log-log over the runs
+ * (idm_fit_plateau_onset): x_on (se: the half width of its profile
+ * interval [lo, hi], at_edge when that met an end of the scan), and the
+ * hinge's own plateau exp(c) and slope s below the onset. */
+typedef struct idm_plateau_start {
+    idm_estimate onset;
+    double lo, hi, plateau, slope;
+    bool at_edge;
+} idm_plateau_start;
+
 typedef struct idm_analysis {
     idm_analysis_options options;
     int runs, failed, skipped;
@@ -179,6 +190,10 @@ typedef struct idm_analysis {
      * log(H/d) + kappa log(d/d_g); eq. (2.1) holds for kappa = 0. */
     idm_estimate size_A, size_alpha, size_beta, size_kappa;
     idm_estimate a_z, a_v, d1_over_d, ts_plateau;
+    /* Where the plateau starts, measured (the paper: "beyond v_i/V ~ 2"),
+     * for t_s over every run with t_s > 0 and for t_99 over every run with
+     * one (idm_plateau_start) */
+    idm_plateau_start ts_start, t99_start;
     /* Eq. (4.2) fitted to the runs' depths instead of to the forces: the
      * a_z, a_v whose solutions best give every run's delta (least squares
      * on ln delta, Gauss-Newton), and the rms of ln(model/run) there. */

@@ -12,6 +12,8 @@
 #ifndef IMPACTDEM_FIT_H
 #define IMPACTDEM_FIT_H
 
+#include <stdbool.h>
+
 #include "impactdem/status.h"
 
 #define IDM_FIT_MAX_P 4
@@ -59,5 +61,30 @@ typedef struct idm_scaling_fit {
 } idm_scaling_fit;
 idm_status idm_fit_scaling(const double *delta_over_d, const double *rho_ratio, const double *H_over_d, int n,
                            idm_scaling_fit *out);
+
+/* Where a decreasing power law meets a plateau (fig. 7: t_s/tau_z against
+ * v_i/V): the hinge ln y = c + s min(ln x - ln x_on, 0), fitted in
+ * log-log by least squares over the onset x_on (a scan of IDM_FIT_ONSET_GRID
+ * values of ln x_on, with c and s linear at each), for x, y > 0. x_on is
+ * identified only with at least two distinct x below it and one at or
+ * above it: the scan runs over (x_(2), x_(k)] of the k >= 3 distinct x
+ * (more than IDM_FIT_ONSET_DISTINCT apart in ln x: runs planned at one
+ * v_i/V realise it to a few 0.1 %, and a cluster is one value of the
+ * design), and n >= 4 (one degree of freedom beyond c, s, x_on). The interval
+ * [onset_lo, onset_hi] holds the x_on whose residual sum of squares is
+ * within sigma^2 = RSS/(n - 3) of the least (the profile's delta chi^2 = 1,
+ * ~68 % for one parameter); onset_se is its half width, and
+ * onset_at_edge says it reached an end of the scan (the interval is then
+ * cut there). plateau = exp(c), its se and slope_se at the fitted x_on. */
+enum { IDM_FIT_ONSET_GRID = 4000 };
+#define IDM_FIT_ONSET_DISTINCT 0.01
+typedef struct idm_onset_fit {
+    double onset, onset_lo, onset_hi, onset_se;
+    bool onset_at_edge;
+    double plateau, plateau_se, slope, slope_se;
+    double rss;
+    int n, dof;
+} idm_onset_fit;
+idm_status idm_fit_plateau_onset(const double *x, const double *y, int n, idm_onset_fit *out);
 
 #endif

@@ -132,6 +132,34 @@ static double idm__depth_of(const idm_analysis_options *o, int k, double d)
 
 /* ---- eq. (2.1) ---- */
 
+/* Where the plateau of t[i] (t_s/tau_z or t_99/tau_z) against v_i/V starts,
+ * over the runs with both > 0 and finite, leaving out those with skip[i]
+ * (NULL: none); scratch holds 2 N doubles. */
+static void idm__plateau_start(const idm_analysis *a, int N, const double *t, const bool *skip, double *scratch,
+                               idm_plateau_start *out)
+{
+    double *x = scratch, *y = scratch + N;
+    int m = 0;
+    for (int i = 0; i < N; i++)
+        if (!(skip && skip[i]) && a->v_i_over_V[i] > 0 && t[i] > 0 && isfinite(t[i])) {
+            x[m] = a->v_i_over_V[i];
+            y[m] = t[i];
+            m++;
+        }
+    memset(out, 0, sizeof *out);
+    idm_onset_fit f;
+    if (idm_fit_plateau_onset(x, y, m, &f) != IDM_OK) {
+        idm__est_none(&out->onset, m, "%s", idm_last_error());
+        return;
+    }
+    idm__est_set(&out->onset, f.onset, f.onset_se, m);
+    out->lo = f.onset_lo;
+    out->hi = f.onset_hi;
+    out->at_edge = f.onset_at_edge;
+    out->plateau = f.plateau;
+    out->slope = f.slope;
+}
+
 static void idm__scaling(const idm_run_set *set, idm_analysis *a, double *xa, double *xb, double *xc)
 {
     const int N = set->n;
@@ -230,6 +258,7 @@ static void idm__scaling(const idm_run_set *set, idm_analysis *a, double *xa, do
         idm__mean_sem(xa, m, &mean, &sem);
         idm__est_set(&a->ts_plateau, mean, sem, m);
     }
+    idm__plateau_start(a, N, a->t_s_over_tau_z, NULL, xb, &a->ts_start);
 }
 
 /* ---- eq. (2.1) with d/d_g: does delta/d collapse over d? ---- */
@@ -354,6 +383,11 @@ static idm_status idm__settling(const idm_run_set *set, idm_analysis *a)
     a->settle_lag_high = idm__lag_median(a, N, lag, true, lag + N, &a->settle_lag_n_high);
     idm__t99_plateau(a, N, NULL, lag + N, &a->t99_plateau);
     free(lag);
+    double *scratch = malloc((size_t)(N ? N : 1) * 2 * sizeof *scratch);
+    if (!scratch)
+        return idm_fail(IDM_ERR_MEMORY, "analyze: no memory");
+    idm__plateau_start(a, N, a->t_99_over_tau_z, NULL, scratch, &a->t99_start);
+    free(scratch);
     return IDM_OK;
 }
 
@@ -913,7 +947,7 @@ static idm_estimate *idm__jackknifed(idm_analysis *a, int k)
     idm_estimate *e[] = {&a->alpha,      &a->beta,       &a->A,          &a->alpha_joint, &a->beta_joint,
                          &a->size_A,     &a->size_alpha, &a->size_beta,  &a->size_kappa,  &a->a_z,
                          &a->a_v,        &a->d1_over_d,  &a->ts_plateau, &a->t99_plateau, &a->a_z_depth,
-                         &a->a_v_depth};
+                         &a->a_v_depth,  &a->ts_start.onset, &a->t99_start.onset};
     return k < (int)(sizeof e / sizeof e[0]) ? e[k] : NULL;
 }
 
@@ -969,6 +1003,7 @@ static idm_status idm__estimates_without(const idm_run_set *set, const idm_analy
     for (int i = 0; i < N; i++)
         left_out[i] = packing[i] == c;
     idm__t99_plateau(a, N, left_out, scratch, &t->t99_plateau);
+    idm__plateau_start(a, N, a->t_99_over_tau_z, left_out, scratch, &t->t99_start);
 done:
     free(left_out);
     free(sub.runs);

@@ -39,6 +39,21 @@ static void idm__est_json(cJSON *o, const char *key, const idm_estimate *e)
         cJSON_AddStringToObject(j, "jackknife_reason", e->jackknife_reason);
 }
 
+/* The onset of a plateau as JSON: the estimate under key, the rest of the
+ * hinge under hinge_key */
+static void idm__plateau_start_json(cJSON *o, const char *key, const char *hinge_key, const idm_plateau_start *p)
+{
+    idm__est_json(o, key, &p->onset);
+    cJSON *h = p->onset.ok ? cJSON_AddObjectToObject(o, hinge_key) : NULL;
+    if (!h)
+        return;
+    idm__num(h, "onset_lo", p->lo);
+    idm__num(h, "onset_hi", p->hi);
+    cJSON_AddBoolToObject(h, "onset_at_scan_edge", p->at_edge);
+    idm__num(h, "plateau", p->plateau);
+    idm__num(h, "slope_below", p->slope);
+}
+
 static void idm__check_json(cJSON *o, const char *key, const idm_run_set *set, const idm_analysis *a,
                             const idm_model_check *c)
 {
@@ -143,6 +158,7 @@ char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a)
     idm__num(o, "depth_fit_rms", a->depth_fit_rms);
     idm__est_json(o, "ts_plateau", &a->ts_plateau);
     cJSON_AddNumberToObject(o, "ts_plateau_onset", op->plateau_onset);
+    idm__plateau_start_json(o, "ts_plateau_start", "ts_plateau_hinge", &a->ts_start);
     cJSON *rise = cJSON_AddObjectToObject(o, "rise");
     if (rise) {
         cJSON_AddNumberToObject(rise, "threshold_over_delta", IDM_ANALYSIS_RISE_THRESHOLD);
@@ -157,6 +173,7 @@ char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a)
         cJSON_AddNumberToObject(settle, "fraction_of_delta", IDM_ANALYSIS_SETTLE_FRACTION);
         cJSON_AddNumberToObject(settle, "runs", a->settle_runs);
         idm__est_json(settle, "t99_plateau", &a->t99_plateau);
+        idm__plateau_start_json(settle, "t99_plateau_start", "t99_plateau_hinge", &a->t99_start);
         idm__num(settle, "lag_over_tau_z_median_low", a->settle_lag_low);
         cJSON_AddNumberToObject(settle, "lag_runs_low", a->settle_lag_n_low);
         idm__num(settle, "lag_over_tau_z_median_high", a->settle_lag_high);
@@ -269,6 +286,17 @@ char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a)
 
 /* ---- readable report ---- */
 
+static void idm__est_line(FILE *out, const char *name, const idm_estimate *e, const char *paper);
+
+static void idm__plateau_start_lines(FILE *out, const idm_plateau_start *p, const char *paper)
+{
+    idm__est_line(out, "onset v_i/V", &p->onset, paper);
+    if (p->onset.ok)
+        fprintf(out, "  onset: hinge fit in log-log over every run, interval [%.3g, %.3g]%s, its plateau %.3g, "
+                     "slope below %.3g\n",
+                p->lo, p->hi, p->at_edge ? " (cut by the scan)" : "", p->plateau, p->slope);
+}
+
 static void idm__est_line(FILE *out, const char *name, const idm_estimate *e, const char *paper)
 {
     if (e->ok && isfinite(e->se_jackknife))
@@ -330,9 +358,11 @@ void idm_analysis_print(const idm_run_set *set, const idm_analysis *a, FILE *out
     fprintf(out, "\nstopping time, fig. 7\n");
     idm__est_line(out, "t_s/tau_z", &a->ts_plateau, "~1.7 for v_i/V > 2");
     fprintf(out, "  plateau: mean over runs with v_i/V > %g\n", a->options.plateau_onset);
+    idm__plateau_start_lines(out, &a->ts_start, "~2");
     fprintf(out, "  settling time t_99 (depth first at %g delta), %d runs with a z(t):\n", IDM_ANALYSIS_SETTLE_FRACTION,
             a->settle_runs);
     idm__est_line(out, "t_99/tau_z", &a->t99_plateau, "not stated");
+    idm__plateau_start_lines(out, &a->t99_start, "not stated");
     fprintf(out, "  (t_s - t_99)/tau_z, median: %.3g at v_i/V <= %g (%d runs), %.3g above (%d runs)\n",
             a->settle_lag_low, a->options.plateau_onset, a->settle_lag_n_low, a->settle_lag_high,
             a->settle_lag_n_high);
@@ -954,6 +984,11 @@ static idm_status idm__fig7(const idm_run_set *set, const idm_analysis *a, const
         fprintf(g, ", \\\n     (x > %.9g ? %.9g : NaN) with lines dt 4 lw 2 lc rgb 'gray30' "
                    "title sprintf('plateau %%.3f', %.9g)",
                 a->options.plateau_onset, a->ts_plateau.value, a->ts_plateau.value);
+    const idm_plateau_start *h = &a->ts_start;
+    if (h->onset.ok)
+        fprintf(g, ", \\\n     (x >= %.9g ? %.9g : %.9g * (x / %.9g)**%.9g) with lines dt 1 lw 1 lc rgb 'gray50' "
+                   "title sprintf('hinge fit to t_s: plateau from v_i/V = %%.2g', %.9g)",
+                h->onset.value, h->plateau, h->plateau, h->onset.value, h->slope, h->onset.value);
     fprintf(g, "\n");
     /* inset: t_s against v_i */
     fprintf(g, "unset arrow 1\nunset title\nset origin 0.45, 0.42\nset size 0.42, 0.36\nset xlabel 'v_i (m/s)'\n"

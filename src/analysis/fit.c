@@ -231,3 +231,114 @@ idm_status idm_fit_scaling(const double *delta_over_d, const double *rho_ratio, 
     *out = r;
     return IDM_OK;
 }
+
+/* c and s of the hinge at ln x_on = uon by least squares; returns the RSS
+ * (INFINITY where the design is singular: every z = 0) */
+static double hinge_at(const double *u, const double *w, int n, double uon, double *c, double *s, double *se_c,
+                       double *se_s)
+{
+    double sz = 0, szz = 0, sw = 0, szw = 0;
+    for (int i = 0; i < n; i++) {
+        const double z = u[i] < uon ? u[i] - uon : 0.0;
+        sz += z;
+        szz += z * z;
+        sw += w[i];
+        szw += z * w[i];
+    }
+    const double det = n * szz - sz * sz;
+    if (!(det > 0))
+        return INFINITY;
+    *s = (n * szw - sz * sw) / det;
+    *c = (sw - *s * sz) / n;
+    double rss = 0;
+    for (int i = 0; i < n; i++) {
+        const double z = u[i] < uon ? u[i] - uon : 0.0, e = w[i] - *c - *s * z;
+        rss += e * e;
+    }
+    if (se_c && se_s) { /* (X^T X)^-1 of the two columns, times sigma^2 of the three-parameter fit */
+        const double s2 = n > 3 ? rss / (n - 3) : NAN;
+        *se_c = sqrt(s2 * szz / det);
+        *se_s = sqrt(s2 * n / det);
+    }
+    return rss;
+}
+
+static int cmp_ascending(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+idm_status idm_fit_plateau_onset(const double *x, const double *y, int n, idm_onset_fit *out)
+{
+    if (n < 4 || !x || !y)
+        return idm_fail(IDM_ERR_ARGUMENT, "plateau onset fit: needs >= 4 points, got %d", n);
+    double *u = malloc((size_t)n * 3 * sizeof *u);
+    if (!u)
+        return idm_fail(IDM_ERR_MEMORY, "plateau onset fit: no memory for %d points", n);
+    double *w = u + n, *sorted = u + 2 * n;
+    for (int i = 0; i < n; i++) {
+        if (!(x[i] > 0 && y[i] > 0 && isfinite(x[i]) && isfinite(y[i]))) {
+            free(u);
+            return idm_fail(IDM_ERR_ARGUMENT, "plateau onset fit: point %d (x = %g, y = %g) is not positive and finite",
+                            i, x[i], y[i]);
+        }
+        u[i] = sorted[i] = log(x[i]);
+        w[i] = log(y[i]);
+    }
+    qsort(sorted, (size_t)n, sizeof *sorted, cmp_ascending);
+    /* the distinct values: clusters of values within IDM_FIT_ONSET_DISTINCT
+     * of their first, each kept as its largest, in place */
+    int k = 0;
+    double first = 0;
+    for (int i = 0; i < n; i++) {
+        if (k == 0 || sorted[i] > first + IDM_FIT_ONSET_DISTINCT) {
+            first = sorted[i];
+            k++;
+        }
+        sorted[k - 1] = sorted[i];
+    }
+    if (k < 3) {
+        free(u);
+        return idm_fail(IDM_ERR_ARGUMENT, "plateau onset fit: needs >= 3 distinct x, got %d", k);
+    }
+    /* the scan: (u_(2), u_(k)], two whole clusters always below */
+    const double lo = sorted[1], hi = sorted[k - 1], step = (hi - lo) / IDM_FIT_ONSET_GRID;
+    double *rss = malloc((size_t)IDM_FIT_ONSET_GRID * sizeof *rss);
+    if (!rss) {
+        free(u);
+        return idm_fail(IDM_ERR_MEMORY, "plateau onset fit: no memory for the scan");
+    }
+    int best = -1;
+    for (int g = 0; g < IDM_FIT_ONSET_GRID; g++) {
+        double c, s;
+        rss[g] = hinge_at(u, w, n, lo + (g + 1) * step, &c, &s, NULL, NULL);
+        if (best < 0 || rss[g] < rss[best])
+            best = g;
+    }
+    idm_onset_fit r = {0};
+    const double uon = lo + (best + 1) * step;
+    double c, s, se_c, se_s;
+    r.rss = hinge_at(u, w, n, uon, &c, &s, &se_c, &se_s);
+    r.n = n;
+    r.dof = n - 3;
+    const double bound = r.rss * (1.0 + 1.0 / r.dof);
+    int g0 = best, g1 = best;
+    while (g0 > 0 && rss[g0 - 1] <= bound)
+        g0--;
+    while (g1 < IDM_FIT_ONSET_GRID - 1 && rss[g1 + 1] <= bound)
+        g1++;
+    r.onset_at_edge = g0 == 0 || g1 == IDM_FIT_ONSET_GRID - 1;
+    r.onset = exp(uon);
+    r.onset_lo = exp(lo + (g0 + 1) * step);
+    r.onset_hi = exp(lo + (g1 + 1) * step);
+    r.onset_se = 0.5 * (r.onset_hi - r.onset_lo);
+    r.plateau = exp(c);
+    r.plateau_se = r.plateau * se_c;
+    r.slope = s;
+    r.slope_se = se_s;
+    free(rss);
+    free(u);
+    *out = r;
+    return IDM_OK;
+}

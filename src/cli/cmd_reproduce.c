@@ -571,6 +571,26 @@ static void put_settling(FILE *f, const idm_analysis *a)
         fprintf(f, "| %s (%.3g, %.3g) | %d | %.0f %% of runs | %.0f %% | %.0f %% |\n", label[k], c[k]->a_z, c[k]->a_v,
                 c[k]->n_t99, 100 * c[k]->t_99_within, 100 * c[k]->t_99_median_abs, 100 * c[k]->t_99_max_abs);
     }
+    /* where each plateau starts: the same hinge fit on either time */
+    const idm_plateau_start *p[2] = {&a->ts_start, &a->t99_start};
+    const char *time[2] = {"t_s", "t_99"};
+    fprintf(f, "\nWhere the plateau starts (the paper: beyond v_i/V ≈ 2), measured on each time by the hinge "
+               "ln(t/tau_z) = c + s min(ln(v_i/V) - ln x_on, 0) fitted in log-log over every run that has the time "
+               "(least squares, x_on scanned; the interval is where the residual sum of squares is within one "
+               "residual variance of its least, ~68 %%; docs/analysis.md):\n\n| time | runs | x_on | interval | "
+               "bed jackknife | plateau of the hinge | slope below |\n|---|---|---|---|---|---|---|\n");
+    for (int k = 0; k < 2; k++) {
+        if (!p[k]->onset.ok) {
+            fprintf(f, "| %s | %d | not determined (%s) | | | | |\n", time[k], p[k]->onset.n, p[k]->onset.reason);
+            continue;
+        }
+        char jk[64] = "–";
+        if (isfinite(p[k]->onset.se_jackknife))
+            snprintf(jk, sizeof jk, "%.2g (%d beds)", p[k]->onset.se_jackknife, p[k]->onset.jackknife_beds);
+        fprintf(f, "| %s | %d | %.3g | %.3g – %.3g%s | %s | %.3g | %.3g |\n", time[k], p[k]->onset.n, p[k]->onset.value,
+                p[k]->lo, p[k]->hi, p[k]->at_edge ? " (cut by the scan: the design's speeds cannot place it further)" : "",
+                jk, p[k]->plateau, p[k]->slope);
+    }
     fprintf(f, "\n");
 }
 
@@ -1008,6 +1028,7 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
         {"d_1/d at rho = rho_g (fig. 5b)", 1.3, 0.05, "≈ 1.3", ma->d1_over_d},
         {"c of d_1/d = c rho/rho_g (fig. 5c)", 1.2, 0.05, "≈ 1.2", fit_d1_slope(ma)},
         {"t_s/tau_z plateau, v_i/V > 2 (fig. 7)", 1.7, 0.05, "≈ 1.7", ma->ts_plateau},
+        {"where the plateau starts, v_i/V (fig. 7; hinge fit over every run)", 2.0, 0.5, "≈ 2", ma->ts_start.onset},
     };
     for (size_t i = 0; i < sizeof rows / sizeof rows[0]; i++)
         put_row(f, &rows[i]);
