@@ -342,7 +342,8 @@ static void fmt_num(char *out, size_t n, double v)
         snprintf(out, n, "null");
 }
 
-static void put_row(FILE *f, const row *r)
+/* note (NULL: none) follows the verdict */
+static void put_row(FILE *f, const row *r, const char *note)
 {
     char v[32], s[32];
     fmt_num(v, sizeof v, r->est.ok ? r->est.value : NAN);
@@ -360,6 +361,8 @@ static void put_row(FILE *f, const row *r)
     fprintf(f, "| %s | %s | %s | %s | %s | %d | %s%s", r->quantity, r->paper_text, v, s, jk, r->est.n, agree, bound);
     if (!r->est.ok && r->est.reason[0])
         fprintf(f, ": %s", r->est.reason);
+    if (note)
+        fprintf(f, "; %s", note);
     fprintf(f, " |\n");
 }
 
@@ -1028,10 +1031,16 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
         {"d_1/d at rho = rho_g (fig. 5b)", 1.3, 0.05, "≈ 1.3", ma->d1_over_d},
         {"c of d_1/d = c rho/rho_g (fig. 5c)", 1.2, 0.05, "≈ 1.2", fit_d1_slope(ma)},
         {"t_s/tau_z plateau, v_i/V > 2 (fig. 7)", 1.7, 0.05, "≈ 1.7", ma->ts_plateau},
-        {"where the plateau starts, v_i/V (fig. 7; hinge fit over every run)", 2.0, 0.5, "≈ 2", ma->ts_start.onset},
     };
     for (size_t i = 0; i < sizeof rows / sizeof rows[0]; i++)
-        put_row(f, &rows[i]);
+        put_row(f, &rows[i], NULL);
+    const row onset = {"where the plateau starts, v_i/V (fig. 7; hinge fit over every run)", 2.0, 0.5, "≈ 2",
+                       ma->ts_start.onset};
+    put_row(f, &onset,
+            ma->ts_start.onset.ok && ma->ts_start.at_edge
+                ? "its interval met an end of the scan (the design's speeds cannot place the onset further out): "
+                  "the stderr is a lower bound"
+                : NULL);
     put_check_row(f, "eq. (4.2) with a_z = 1, a_v = 0.8: t_s against the runs", "within 20 %", &ma->check_paper, true,
                   0.2);
     put_check_row(f, "eq. (4.2) with a_z = 1, a_v = 0.8: delta against the runs", "within 50 %", &ma->check_paper,
