@@ -46,6 +46,8 @@ int cli_load_params(const cli_common *c, idm_params *p);
 
 /* Parse a number argument of an option; prints an error naming the option. */
 bool cli_parse_double(const char *option, const char *arg, double *out);
+/* As cli_parse_double, and > 0: otherwise "impactdem CMD: error: OPTION must be > 0[ (UNIT)]" (unit may be NULL) */
+bool cli_parse_positive(const char *cmd, const char *option, const char *arg, const char *unit, double *out);
 bool cli_parse_int(const char *option, const char *arg, long *out);
 
 /* Report a failure from the library: "impactdem <cmd>: error: ..." and the exit code. */

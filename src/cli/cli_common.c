@@ -22,6 +22,17 @@ bool cli_parse_double(const char *option, const char *arg, double *out)
     return true;
 }
 
+bool cli_parse_positive(const char *cmd, const char *option, const char *arg, const char *unit, double *out)
+{
+    if (!cli_parse_double(option, arg, out))
+        return false;
+    if (*out > 0)
+        return true;
+    fprintf(stderr, "impactdem %s: error: %s must be > 0%s%s%s\n", cmd, option, unit ? " (" : "", unit ? unit : "",
+            unit ? ")" : "");
+    return false;
+}
+
 bool cli_parse_int(const char *option, const char *arg, long *out)
 {
     char *end;

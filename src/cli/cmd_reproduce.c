@@ -1264,11 +1264,7 @@ int cmd_reproduce(int argc, char **argv)
             }
             break;
         case O_PROGRESS:
-            if (!cli_parse_double("--progress-every", optarg, &progress)) return 2;
-            if (!(progress > 0)) {
-                fprintf(stderr, "impactdem reproduce: error: --progress-every must be > 0 (seconds)\n");
-                return 2;
-            }
+            if (!cli_parse_positive("reproduce", "--progress-every", optarg, "seconds", &progress)) return 2;
             break;
         case O_DRY: dry = true; break;
         case O_REPORT: report_only = true; break;

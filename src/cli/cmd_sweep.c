@@ -109,18 +109,10 @@ int cmd_sweep(int argc, char **argv)
         case O_RETRY: retry = true; break;
         case O_DRY: dry = true; break;
         case O_NS:
-            if (!cli_parse_double("--ns-per-step", optarg, &ns)) return 2;
-            if (!(ns > 0)) {
-                fprintf(stderr, "impactdem sweep: error: --ns-per-step must be > 0\n");
-                return 2;
-            }
+            if (!cli_parse_positive("sweep", "--ns-per-step", optarg, NULL, &ns)) return 2;
             break;
         case O_PROGRESS:
-            if (!cli_parse_double("--progress-every", optarg, &progress)) return 2;
-            if (!(progress > 0)) {
-                fprintf(stderr, "impactdem sweep: error: --progress-every must be > 0 (seconds)\n");
-                return 2;
-            }
+            if (!cli_parse_positive("sweep", "--progress-every", optarg, "seconds", &progress)) return 2;
             break;
         case O_QUIET: quiet = true; break;
         case O_HELP: fputs(HELP, stdout); return 0;
