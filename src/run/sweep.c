@@ -327,12 +327,28 @@ static void write_text_atomic(const char *path, const char *text)
     idm__temp_fclose_commit(f, tmp, path, "note");
 }
 
+static double progress_interval(const exec_ctx *c);
+
+/* A bed's preparation in one process: a line every --progress-every
+ * seconds (a big bed takes tens of minutes, with no run to report on). */
+typedef struct bed_progress {
+    const exec_ctx *c;
+    const idm_sweep_bed *b;
+    double last_print;
+} bed_progress;
+
 /* A signal stops a bed's preparation as it stops a run: at its
  * checkpoint, from which the next invocation goes on. */
 static bool prepare_go_on(void *user, const idm_prepare_progress *progress)
 {
-    (void)user;
-    (void)progress;
+    bed_progress *bp = user;
+    const double now = idm_clock_seconds();
+    if (bp && progress && now - bp->last_print >= progress_interval(bp->c)) {
+        bp->last_print = now;
+        logf_(bp->c, "bed %s: %s, %.3g s simulated in %.3g of the %.3g steps the plan expects, fastest grain %.3g m/s",
+              bp->b->tag, progress->stage, progress->sim_time, (double)progress->steps,
+              bp->b->grains > 0 ? bp->b->cost / bp->b->grains : NAN, progress->max_speed);
+    }
     return !sweep_signal;
 }
 
@@ -376,7 +392,9 @@ static bool do_bed(exec_ctx *c, int i)
           b->grains, 1e3 * b->width, 1e3 * b->height);
     double t0 = idm_clock_seconds();
     idm_bed bed;
-    idm_status st = idm_bed_prepare_resumable(&p, b->width, b->grains, checkpoint, &bed, prepare_go_on, NULL);
+    bed_progress bp = {c, b, t0};
+    idm_status st = idm_bed_prepare_resumable(&p, b->width, b->grains, checkpoint, &bed, prepare_go_on,
+                                              c->size == 1 && c->parallel <= 1 ? &bp : NULL);
     if (st == IDM_ERR_INTERRUPTED) {
         logf_(c, "bed %s: preparation stopped by a signal after %.1f s: %s", b->tag, idm_clock_seconds() - t0,
               idm_last_error());

@@ -34,6 +34,7 @@ check "--progress-every must be > 0" "$bin" reproduce --scale tiny --out "$tmp/x
 # one process: a progress line also during a run, naming it and how far it is (tiny runs last ~1 s)
 "$bin" sweep "$here/tiny.ini" --out "$tmp/p" --workers 1 --progress-every 0.05 2>"$tmp/p.err" >/dev/null
 expect "progress lines during a run in one process" grep -qE "1 running \(d4_rho1_v0\.3_x0\.5_s1 at t = [0-9.e-]+ s\), 2 remaining, ETA" "$tmp/p.err"
+expect "progress lines during a bed's preparation in one process" grep -qE "bed w32_h14\.5_s1: sediment, [0-9.e+-]+ s simulated in [0-9.e+-]+ of the [0-9.e+-]+ steps the plan expects" "$tmp/p.err"
 expect "the ETA at the run's own speed once it is measured" grep -qF "(at this sweep's present speed)" "$tmp/p.err"
 "$bin" sweep --help >/dev/null; expect "help exits 0" test $? -eq 0
 finish
