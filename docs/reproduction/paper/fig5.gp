@@ -18,9 +18,9 @@ set xlabel 'd (mm)'
 set ylabel 'd_1 (mm)'
 set xrange [0:*]
 set yrange [0:*]
-plot 'fig5_groups.csv' every ::1 using ((abs($3 - 1) < 1e-6) ? $2*1e3 : NaN):((abs($3 - 1) < 1e-6) ? $7*1e3 : NaN):($5*$2*1e3) with yerrorbars pt 7 title 'DEM', 1.97609756 * x with lines dt 2 lw 2 title 'd_1 = 1.98 d'
+plot 'fig5_groups.csv' every ::1 using ((abs($3 - 1) < 1e-6) ? $2*1e3 : NaN):((abs($3 - 1) < 1e-6) ? $7*1e3 : NaN):($5*$2*1e3) with yerrorbars pt 7 title 'DEM', 1.80554035 * x with lines dt 2 lw 2 title 'd_1 = 1.81 d'
 set title 'Fig. 5c: d_1/d against {/Symbol r}/{/Symbol r}_g (group means)' enhanced
 set xlabel '{/Symbol r}/{/Symbol r}_g'
 set ylabel 'd_1/d'
-plot 'fig5_groups.csv' every ::1 using 3:4:5 with yerrorbars pt 7 title 'DEM', 1.37338932 * x with lines dt 2 lw 2 title 'd_1/d = 1.37 {/Symbol r}/{/Symbol r}_g'
+plot 'fig5_groups.csv' every ::1 using 3:4:5 with yerrorbars pt 7 title 'DEM', 1.36978136 * x with lines dt 2 lw 2 title 'd_1/d = 1.37 {/Symbol r}/{/Symbol r}_g'
 unset multiplot
