@@ -382,12 +382,8 @@ static idm_status idm__settling(const idm_run_set *set, idm_analysis *a)
     a->settle_lag_low = idm__lag_median(a, N, lag, false, lag + N, &a->settle_lag_n_low);
     a->settle_lag_high = idm__lag_median(a, N, lag, true, lag + N, &a->settle_lag_n_high);
     idm__t99_plateau(a, N, NULL, lag + N, &a->t99_plateau);
+    idm__plateau_start(a, N, a->t_99_over_tau_z, NULL, lag, &a->t99_start); /* the lags are done with */
     free(lag);
-    double *scratch = malloc((size_t)(N ? N : 1) * 2 * sizeof *scratch);
-    if (!scratch)
-        return idm_fail(IDM_ERR_MEMORY, "analyze: no memory");
-    idm__plateau_start(a, N, a->t_99_over_tau_z, NULL, scratch, &a->t99_start);
-    free(scratch);
     return IDM_OK;
 }
 

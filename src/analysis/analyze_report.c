@@ -286,17 +286,6 @@ char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a)
 
 /* ---- readable report ---- */
 
-static void idm__est_line(FILE *out, const char *name, const idm_estimate *e, const char *paper);
-
-static void idm__plateau_start_lines(FILE *out, const idm_plateau_start *p, const char *paper)
-{
-    idm__est_line(out, "onset v_i/V", &p->onset, paper);
-    if (p->onset.ok)
-        fprintf(out, "  onset: hinge fit in log-log over every run, interval [%.3g, %.3g]%s, its plateau %.3g, "
-                     "slope below %.3g\n",
-                p->lo, p->hi, p->at_edge ? " (cut by the scan)" : "", p->plateau, p->slope);
-}
-
 static void idm__est_line(FILE *out, const char *name, const idm_estimate *e, const char *paper)
 {
     if (e->ok && isfinite(e->se_jackknife))
@@ -306,6 +295,15 @@ static void idm__est_line(FILE *out, const char *name, const idm_estimate *e, co
         fprintf(out, "  %-12s %10.4g +- %-10.3g n = %-4d  (paper: %s)\n", name, e->value, e->se, e->n, paper);
     else
         fprintf(out, "  %-12s %10s    %-10s n = %-4d  (%s)\n", name, "-", "", e->n, e->reason);
+}
+
+static void idm__plateau_start_lines(FILE *out, const idm_plateau_start *p, const char *paper)
+{
+    idm__est_line(out, "onset v_i/V", &p->onset, paper);
+    if (p->onset.ok)
+        fprintf(out, "  onset: hinge fit in log-log over every run, interval [%.3g, %.3g]%s, its plateau %.3g, "
+                     "slope below %.3g\n",
+                p->lo, p->hi, p->at_edge ? " (cut by the scan)" : "", p->plateau, p->slope);
 }
 
 void idm_analysis_print(const idm_run_set *set, const idm_analysis *a, FILE *out)
