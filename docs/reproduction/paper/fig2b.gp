@@ -11,11 +11,11 @@ set xlabel 'd/d_g'
 set ylabel '({/Symbol d}/d) / [A'' ({/Symbol r}/{/Symbol r}_g)^{{/Symbol b}''} (H/d)^{{/Symbol a}''}]'
 set cblabel '{/Symbol r}/{/Symbol r}_g'
 set palette rgb 33,13,10
-set xrange [13.3333:120]
-set yrange [1.22321:2.38369]
+set xrange [13.3333:150]
+set yrange [1.21381:2.36492]
 set xtics (4, 6, 8, 10, 15, 20, 30, 40, 60, 80, 100, 150)
 set ytics 1.1 format '%.2f'
-f(x) = x**0.150504158
+f(x) = x**0.148328811
 plot 'fig2b.csv' every ::1 using 1:3:2 with points pt 7 ps 1.3 lc palette title 'DEM', \
-     f(x) with lines dt 2 lw 2 lc rgb 'black' title sprintf('(d/d_g)^{/Symbol k}, {/Symbol k} = %.3f +- %.3f', 0.150504158, 0.00741175584), \
-     1.68031023 with lines lw 1 lc rgb 'gray' title 'no d dependence (eq. 2.1)'
+     f(x) with lines dt 2 lw 2 lc rgb 'black' title sprintf('(d/d_g)^{/Symbol k}, {/Symbol k} = %.3f +- %.3f', 0.148328811, 0.007186645), \
+     1.67129004 with lines lw 1 lc rgb 'gray' title 'no d dependence (eq. 2.1)'
