@@ -391,6 +391,27 @@ static void live_speed_between_two_rows(void **state)
     assert_true(idm__sweep_live_ns(0, 1e-7, 0.01, 5.0, 0.02, 15.0) == 0.0);
 }
 
+/* The ETA's text: 3723 s is 1 h 2 min 3 s; a run past the plan's time for
+ * it makes the ETA a lower bound, said so with the run's name; a buffer too
+ * short for the note is cut, not overrun. */
+static void eta_text_and_lower_bound(void **state)
+{
+    (void)state;
+    char out[256];
+    idm__sweep_eta_format(out, sizeof out, 3723.4, NULL, NULL);
+    assert_string_equal(out, "ETA 1h02m03s");
+    idm__sweep_eta_format(out, sizeof out, 59.0, " (estimated)", NULL);
+    assert_string_equal(out, "ETA 0h00m59s (estimated)");
+    idm__sweep_eta_format(out, sizeof out, 7200.0, " (at this sweep's present speed)", "d100_rho0.5_v4.2_x0.5_s1");
+    assert_string_equal(out, "ETA at least 2h00m00s (at this sweep's present speed) (d100_rho0.5_v4.2_x0.5_s1 is past "
+                             "the simulated time the plan expects of it)");
+    idm__sweep_eta_format(out, sizeof out, NAN, NULL, NULL);
+    assert_string_equal(out, "ETA 0h00m00s");
+    char small[20];
+    idm__sweep_eta_format(small, sizeof small, 3723.4, NULL, "run");
+    assert_string_equal(small, "ETA at least 1h02m0");
+}
+
 /* The measured speed for a thread count: the runs of that count when at
  * least 3 are done, else every run scaled by its count over the one asked. */
 static void measured_speed_by_thread_count(void **state)
@@ -449,6 +470,7 @@ int main(void)
         cmocka_unit_test(mpi_dealing_balances_costs),
         cmocka_unit_test(run_progress_from_the_series),
         cmocka_unit_test(live_speed_between_two_rows),
+        cmocka_unit_test(eta_text_and_lower_bound),
         cmocka_unit_test(measured_speed_by_thread_count),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

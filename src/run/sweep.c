@@ -520,6 +520,15 @@ static void bed_costs(const exec_ctx *c, double *done, double *todo)
     }
 }
 
+void idm__sweep_eta_format(char *out, size_t size, double seconds, const char *note, const char *past)
+{
+    const double e = seconds > 0 && isfinite(seconds) ? fmin(seconds, 3.6e9) : 0; /* at most 1e6 h: an int */
+    const int n = snprintf(out, size, "ETA %s%dh%02dm%02ds%s", past ? "at least " : "", (int)(e / 3600),
+                           (int)fmod(e / 60, 60), (int)fmod(e, 60), note ? note : "");
+    if (past && n >= 0 && (size_t)n < size)
+        snprintf(out + n, size - (size_t)n, " (%s is past the simulated time the plan expects of it)", past);
+}
+
 /* From the finished runs' own speed when there are any (robust to a sweep
  * stopped and continued, or paused: the runs' cost is what is left times
  * what a run's particle-step took, over the runs going on at once), or in
@@ -528,7 +537,7 @@ static void bed_costs(const exec_ctx *c, double *done, double *todo)
  * have run on other thread counts or beside other workers; after the run
  * the last one's); before either, from the plan's estimate at
  * --ns-per-step. */
-static void eta_text(const exec_ctx *c, double remaining, char *out, size_t size)
+static void eta_text(const exec_ctx *c, double remaining, const char *past, char *out, size_t size)
 {
     double beds_done, beds_todo;
     bed_costs(c, &beds_done, &beds_todo);
@@ -540,8 +549,7 @@ static void eta_text(const exec_ctx *c, double remaining, char *out, size_t size
         if (measured == 0)
             ratio = 1.0; /* no done run says how far off the plan's step counts are */
         const double eta = (remaining * ratio + beds_todo) * ns * 1e-9 / (c->parallel > 0 ? c->parallel : 1);
-        snprintf(out, size, "ETA %dh%02dm%02ds%s", (int)(eta / 3600), (int)fmod(eta / 60, 60), (int)fmod(eta, 60),
-                 c->live_ns > 0 ? " (at this sweep's present speed)" : "");
+        idm__sweep_eta_format(out, size, eta, c->live_ns > 0 ? " (at this sweep's present speed)" : NULL, past);
         return;
     }
     remaining += beds_todo;
@@ -550,9 +558,7 @@ static void eta_text(const exec_ctx *c, double remaining, char *out, size_t size
     double rate = c->cost_done > 0 && elapsed > 0 ? cost_done / elapsed
                                                   : 1e9 / (c->o->ns_per_step > 0 ? c->o->ns_per_step
                                                                                 : IDM_SWEEP_NS_PER_STEP);
-    double eta = remaining / rate;
-    snprintf(out, size, "ETA %dh%02dm%02ds%s", (int)(eta / 3600), (int)fmod(eta / 60, 60), (int)fmod(eta, 60),
-             c->cost_done > 0 ? "" : " (estimated)");
+    idm__sweep_eta_format(out, size, remaining / rate, c->cost_done > 0 ? NULL : " (estimated)", past);
 }
 
 static void count_progress(exec_ctx *c, bool from_disk, int *done, int *failed, int *running, int *remaining);
@@ -607,8 +613,8 @@ static void progress_during_run(void *ctx, double t)
     int d, f, running, rem;
     count_progress(c, false, &d, &f, &running, &rem);
     const double part = r->sim_time > 0 && t > 0 ? fmin(t / r->sim_time, RUNNING_PART_MAX) : 0.0;
-    char eta[96];
-    eta_text(c, remaining_cost(c) - r->cost * part, eta, sizeof eta);
+    char eta[256];
+    eta_text(c, remaining_cost(c) - r->cost * part, part >= RUNNING_PART_MAX ? r->name : NULL, eta, sizeof eta);
     logf_(c, "%d done, %d failed, 1 running (%s at t = %.3g s), %d remaining, %s", d, f, r->name, t,
           rem > 0 ? rem - 1 : 0, eta);
 }
@@ -710,8 +716,8 @@ static int do_run(exec_ctx *c, int k, bool *stop)
 
 static void progress_line(exec_ctx *c, int done, int failed, int running, int remaining)
 {
-    char eta[96];
-    eta_text(c, remaining_cost(c), eta, sizeof eta);
+    char eta[256];
+    eta_text(c, remaining_cost(c), NULL, eta, sizeof eta);
     logf_(c, "%d done, %d failed, %d running, %d remaining, %s", done, failed, running, remaining, eta);
 }
 
@@ -877,8 +883,8 @@ static int worker_loop(exec_ctx *c, bool claims)
                             mine++;
                             rem_cost += c->plan->runs[j].cost;
                         }
-                    char eta[96];
-                    eta_text(c, rem_cost, eta, sizeof eta);
+                    char eta[256];
+                    eta_text(c, rem_cost, NULL, eta, sizeof eta);
                     logf_(c, "this rank: %d done, %d failed, %d remaining, %s", done, failed, mine, eta);
                 } else {
                     progress_line(c, d, f, 0, rem);
@@ -1020,16 +1026,19 @@ static idm_status run_workers(exec_ctx *c, int n)
                 /* what is left: the runs not finished, less the part of
                  * those running that their series already holds */
                 double rem = 0;
+                const char *past = NULL;
                 for (int k = 0; k < c->plan->n_runs; k++)
                     if (c->action[k] >= ACT_RUN && !run_has(c, k, "/summary.json") &&
                         !(c->action[k] != ACT_RETRY && run_has(c, k, "/failed.json"))) {
                         char series[4096];
                         path_of(series, sizeof series, c, "runs", c->plan->runs[k].name, "/series.csv");
-                        rem += c->plan->runs[k].cost *
-                               (1.0 - idm__sweep_run_progress(series, c->plan->runs[k].sim_time, RUNNING_PART_MAX));
+                        const double part = idm__sweep_run_progress(series, c->plan->runs[k].sim_time, RUNNING_PART_MAX);
+                        rem += c->plan->runs[k].cost * (1.0 - part);
+                        if (part >= RUNNING_PART_MAX)
+                            past = c->plan->runs[k].name;
                     }
-                char eta[96];
-                eta_text(c, rem, eta, sizeof eta);
+                char eta[256];
+                eta_text(c, rem, past, eta, sizeof eta);
                 logf_(c, "%d done, %d failed, %d running, %d remaining, %s", v[0], v[1], v[2], v[3], eta);
                 memcpy(last, v, sizeof v);
                 last_print = now;

@@ -3,6 +3,7 @@
 #define IMPACTDEM_SRC_SWEEP_INTERNAL_H
 
 #include <stdbool.h>
+#include <stddef.h>
 
 #include <cJSON.h>
 
@@ -31,6 +32,13 @@ double idm__sweep_run_progress(const char *series_path, double sim_time, double 
  * grains grains at time step dt; 0 if less than a step or no time lies
  * between them. */
 double idm__sweep_live_ns(double grains, double dt, double t0, double wall0, double t, double wall);
+
+/* The ETA text of a progress line: "ETA 1h02m03s" for seconds, then the
+ * note (without it, nothing); when past names a run going on beyond the
+ * simulated time the plan expects of it (its part done is then capped and
+ * the ETA only bounds what is left from below), "ETA at least ..." and
+ * that run's name. */
+void idm__sweep_eta_format(char *out, size_t size, double seconds, const char *note, const char *past);
 
 /* The whole file as a malloc'd string (NULL if it cannot be read). */
 char *idm__sweep_read_text(const char *path);
