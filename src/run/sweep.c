@@ -520,6 +520,9 @@ static void bed_costs(const exec_ctx *c, double *done, double *todo)
     }
 }
 
+/* room for the ETA's text with its notes and a run's name */
+#define ETA_TEXT_SIZE 256
+
 void idm__sweep_eta_format(char *out, size_t size, double seconds, const char *note, const char *past)
 {
     const double e = seconds > 0 && isfinite(seconds) ? fmin(seconds, 3.6e9) : 0; /* at most 1e6 h: an int */
@@ -613,7 +616,7 @@ static void progress_during_run(void *ctx, double t)
     int d, f, running, rem;
     count_progress(c, false, &d, &f, &running, &rem);
     const double part = r->sim_time > 0 && t > 0 ? fmin(t / r->sim_time, RUNNING_PART_MAX) : 0.0;
-    char eta[256];
+    char eta[ETA_TEXT_SIZE];
     eta_text(c, remaining_cost(c) - r->cost * part, part >= RUNNING_PART_MAX ? r->name : NULL, eta, sizeof eta);
     logf_(c, "%d done, %d failed, 1 running (%s at t = %.3g s), %d remaining, %s", d, f, r->name, t,
           rem > 0 ? rem - 1 : 0, eta);
@@ -716,7 +719,7 @@ static int do_run(exec_ctx *c, int k, bool *stop)
 
 static void progress_line(exec_ctx *c, int done, int failed, int running, int remaining)
 {
-    char eta[256];
+    char eta[ETA_TEXT_SIZE];
     eta_text(c, remaining_cost(c), NULL, eta, sizeof eta);
     logf_(c, "%d done, %d failed, %d running, %d remaining, %s", done, failed, running, remaining, eta);
 }
@@ -883,7 +886,7 @@ static int worker_loop(exec_ctx *c, bool claims)
                             mine++;
                             rem_cost += c->plan->runs[j].cost;
                         }
-                    char eta[256];
+                    char eta[ETA_TEXT_SIZE];
                     eta_text(c, rem_cost, NULL, eta, sizeof eta);
                     logf_(c, "this rank: %d done, %d failed, %d remaining, %s", done, failed, mine, eta);
                 } else {
@@ -1037,7 +1040,7 @@ static idm_status run_workers(exec_ctx *c, int n)
                         if (part >= RUNNING_PART_MAX)
                             past = c->plan->runs[k].name;
                     }
-                char eta[256];
+                char eta[ETA_TEXT_SIZE];
                 eta_text(c, rem, past, eta, sizeof eta);
                 logf_(c, "%d done, %d failed, %d running, %d remaining, %s", v[0], v[1], v[2], v[3], eta);
                 memcpy(last, v, sizeof v);
