@@ -792,7 +792,7 @@ static void lists_are_those_of_the_build_positions(const idm_world *w)
             if (j == i || !(dx * dx + dy * dy < cut * cut))
                 continue;
             assert_true(q < nb->slice_row[s] + nb->deg[i]);
-            assert_int_equal(nb->ell_j[(size_t)q * IDM__LANES + l], j);
+            assert_int_equal(nb->ell_rec[(size_t)q * IDM__LANES + l], 4 * j); /* the record offset */
             assert_true(nb->ell_rs[(size_t)q * IDM__LANES + l] == w->r[i] + w->r[j]);
             q++;
         }

@@ -91,20 +91,20 @@ transpose_records(__m512d z01, __m512d z23, __m512d z45, __m512d z67, __m512d *x
     *vy = _mm512_permutex2var_pd(a_hi, second, b_hi);
 }
 
-/* The {x, y, vx, vy} records of the 8 grains j[0..7], transposed into one
- * vector per quantity: 8 loads of 32 bytes and 12 shuffles, where gathers
- * would cost four times as much. */
+/* The {x, y, vx, vy} records at the offsets off[0..7] (idm__rec),
+ * transposed into one vector per quantity: 8 loads of 32 bytes and 12
+ * shuffles, where gathers would cost four times as much. */
 static inline __attribute__((always_inline)) void
-load_records(const double *restrict rec, const uint32_t *restrict j, __m512d *x, __m512d *y, __m512d *vx, __m512d *vy)
+load_records(const double *restrict rec, const uint32_t *restrict off, __m512d *x, __m512d *y, __m512d *vx, __m512d *vy)
 {
-    const __m512d z01 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(rec + 4 * (size_t)j[0])),
-                                           _mm256_load_pd(rec + 4 * (size_t)j[1]), 1);
-    const __m512d z23 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(rec + 4 * (size_t)j[2])),
-                                           _mm256_load_pd(rec + 4 * (size_t)j[3]), 1);
-    const __m512d z45 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(rec + 4 * (size_t)j[4])),
-                                           _mm256_load_pd(rec + 4 * (size_t)j[5]), 1);
-    const __m512d z67 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(rec + 4 * (size_t)j[6])),
-                                           _mm256_load_pd(rec + 4 * (size_t)j[7]), 1);
+    const __m512d z01 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(rec + off[0])),
+                                           _mm256_load_pd(rec + off[1]), 1);
+    const __m512d z23 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(rec + off[2])),
+                                           _mm256_load_pd(rec + off[3]), 1);
+    const __m512d z45 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(rec + off[4])),
+                                           _mm256_load_pd(rec + off[5]), 1);
+    const __m512d z67 = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(rec + off[6])),
+                                           _mm256_load_pd(rec + off[7]), 1);
     transpose_records(z01, z23, z45, z67, x, y, vx, vy);
 }
 
@@ -188,7 +188,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
     const double *restrict r = w->r;
     const double *restrict pk = nb->packed;
     double *restrict fx = w->fx, *restrict fy = w->fy;
-    const uint32_t *restrict row_of = nb->slice_row, *restrict ej = nb->ell_j;
+    const uint32_t *restrict row_of = nb->slice_row, *restrict erec = nb->ell_rec;
     const double *restrict ek = nb->ell_k, *restrict ers = nb->ell_rs;
     const __m512d gamma = _mm512_set1_pd(w->params.contact.gamma);
     const __m512d width = _mm512_set1_pd(w->width);
@@ -209,7 +209,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
         } else if (fused) { /* the last slice, short */
             uint32_t own[IDM__LANES];
             for (uint32_t l = 0; l < IDM__LANES; l++)
-                own[l] = i0 + l < n ? i0 + l : i0;
+                own[l] = idm__rec(i0 + l < n ? i0 + l : i0);
             load_records(pk, own, &xi, &yi, &vxi, &vyi);
             xi = _mm512_maskz_mov_pd(live, xi);
             yi = _mm512_maskz_mov_pd(live, yi);
@@ -225,7 +225,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
         for (uint32_t row = row_of[s]; row < row_of[s + 1]; row++) {
             const __m512d rs = _mm512_load_pd(ers + (size_t)row * IDM__LANES);
             __m512d xj, yj, vxj, vyj;
-            load_records(pk, ej + (size_t)row * IDM__LANES, &xj, &yj, &vxj, &vyj);
+            load_records(pk, erec + (size_t)row * IDM__LANES, &xj, &yj, &vxj, &vyj);
             const __m512d dx = _mm512_sub_pd(xi, xj);
             const __m512d dy = _mm512_sub_pd(yi, yj);
             const __m512d d2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
@@ -314,12 +314,12 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
     acc->bad = bad;
 }
 #elif defined(__AVX2__) && defined(__FMA__)
-/* The {x, y, vx, vy} records of grains j[0..3], transposed */
+/* The {x, y, vx, vy} records at the offsets off[0..3] (idm__rec), transposed */
 static inline __attribute__((always_inline)) void
-load_records(const double *restrict rec, const uint32_t *restrict j, __m256d *x, __m256d *y, __m256d *vx, __m256d *vy)
+load_records(const double *restrict rec, const uint32_t *restrict off, __m256d *x, __m256d *y, __m256d *vx, __m256d *vy)
 {
-    const __m256d r0 = _mm256_load_pd(rec + 4 * (size_t)j[0]), r1 = _mm256_load_pd(rec + 4 * (size_t)j[1]);
-    const __m256d r2 = _mm256_load_pd(rec + 4 * (size_t)j[2]), r3 = _mm256_load_pd(rec + 4 * (size_t)j[3]);
+    const __m256d r0 = _mm256_load_pd(rec + off[0]), r1 = _mm256_load_pd(rec + off[1]);
+    const __m256d r2 = _mm256_load_pd(rec + off[2]), r3 = _mm256_load_pd(rec + off[3]);
     const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
     const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
     *x = _mm256_permute2f128_pd(t0, t2, 0x20);
@@ -377,7 +377,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
     const double *restrict r = w->r;
     const double *restrict pk = nb->packed;
     double *restrict fx = w->fx, *restrict fy = w->fy;
-    const uint32_t *restrict row_of = nb->slice_row, *restrict ej = nb->ell_j;
+    const uint32_t *restrict row_of = nb->slice_row, *restrict erec = nb->ell_rec;
     const double *restrict ek = nb->ell_k, *restrict ers = nb->ell_rs;
     const __m256d gamma = _mm256_set1_pd(w->params.contact.gamma);
     const __m256d width = _mm256_set1_pd(w->width);
@@ -398,7 +398,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
             const uint32_t live = n - i0;
             __m256d xi, yi, vxi, vyi;
             if (fused && live >= 4) { /* inside a call the state is in the records */
-                const uint32_t own[4] = {i0, i0 + 1, i0 + 2, i0 + 3};
+                const uint32_t own[4] = {idm__rec(i0), idm__rec(i0 + 1), idm__rec(i0 + 2), idm__rec(i0 + 3)};
                 load_records(pk, own, &xi, &yi, &vxi, &vyi);
             } else if (fused) {
                 double t[4][4] = {{0}};
@@ -420,7 +420,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
                 const size_t q = (size_t)row * IDM__LANES + h;
                 const __m256d rs = _mm256_load_pd(ers + q);
                 __m256d xj, yj, vxj, vyj;
-                load_records(pk, ej + q, &xj, &yj, &vxj, &vyj);
+                load_records(pk, erec + q, &xj, &yj, &vxj, &vyj);
                 const __m256d dx = _mm256_sub_pd(xi, xj), dy = _mm256_sub_pd(yi, yj);
                 const __m256d d2 = _mm256_fmadd_pd(dx, dx, _mm256_mul_pd(dy, dy));
                 const __m256d touch = _mm256_cmp_pd(d2, _mm256_mul_pd(rs, rs), _CMP_LT_OQ);
@@ -521,7 +521,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
     const double *restrict vx = w->vx, *restrict vy = w->vy;
     const double *restrict r = w->r, *restrict pk = nb->packed;
     double *restrict fx = w->fx, *restrict fy = w->fy;
-    const uint32_t *restrict row_of = nb->slice_row, *restrict ej = nb->ell_j;
+    const uint32_t *restrict row_of = nb->slice_row, *restrict erec = nb->ell_rec;
     const double *restrict ek = nb->ell_k, *restrict ers = nb->ell_rs;
     const double gamma = w->params.contact.gamma, width = w->width;
     const step_consts k_ = step_constants(w);
@@ -541,7 +541,7 @@ slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, c
             double fxi = 0.0, fyi = 0.0;
             for (uint32_t row = row_of[s]; row < row_of[s + 1]; row++) {
                 const size_t q = (size_t)row * IDM__LANES + l;
-                const double *rj = pk + 4 * (size_t)ej[q];
+                const double *rj = pk + erec[q];
                 const double rs = ers[q], dx = xi - rj[0], dy = yi - rj[1];
                 const double d2 = dx * dx + dy * dy;
                 if (!(d2 < rs * rs))

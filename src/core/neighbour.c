@@ -129,7 +129,7 @@ void idm__neighbour_free(idm_world *w)
     free(nb->tslice);
     free(nb->share);
     free(nb->busy);
-    free(nb->ell_j);
+    free(nb->ell_rec);
     free(nb->ell_k);
     free(nb->ell_rs);
     free(nb->thread_max_overlap);
@@ -297,7 +297,7 @@ static bool small_in_list(const idm__neighbour *nb, const uint32_t *deg, uint32_
     for (int q = 0; q < count; q++) {
         const uint32_t i = member[q], s = i / IDM__LANES, lane = i % IDM__LANES;
         for (uint32_t row = nb->slice_row[s]; row < nb->slice_row[s] + deg[i]; row++) {
-            const uint32_t j = nb->ell_j[(size_t)row * IDM__LANES + lane];
+            const uint32_t j = idm__rec_grain(nb->ell_rec[(size_t)row * IDM__LANES + lane]);
             bool known = false;
             for (int k = 0; k < count; k++)
                 known |= member[k] == j;
@@ -686,14 +686,14 @@ static idm_status ell_reserve(idm__neighbour *nb, size_t rows, size_t keep)
         return idm_fail(IDM_ERR_MEMORY, "out of memory for the neighbour list (%zu rows)", rows);
     }
     if (keep) {
-        memcpy(ej, nb->ell_j, keep * IDM__LANES * sizeof *ej);
+        memcpy(ej, nb->ell_rec, keep * IDM__LANES * sizeof *ej);
         memcpy(ek, nb->ell_k, keep * IDM__LANES * sizeof *ek);
         memcpy(ers, nb->ell_rs, keep * IDM__LANES * sizeof *ers);
     }
-    free(nb->ell_j);
+    free(nb->ell_rec);
     free(nb->ell_k);
     free(nb->ell_rs);
-    nb->ell_j = ej;
+    nb->ell_rec = ej;
     nb->ell_k = ek;
     nb->ell_rs = ers;
     nb->ell_cap = cap;
@@ -704,7 +704,7 @@ static idm_status ell_reserve(idm__neighbour *nb, size_t rows, size_t keep)
  * first) */
 static inline void ell_pad(idm__neighbour *nb, size_t c, uint32_t i)
 {
-    nb->ell_j[c] = i;
+    nb->ell_rec[c] = idm__rec(i);
     nb->ell_k[c] = 0.0;
     nb->ell_rs[c] = 0.0;
 }
@@ -748,10 +748,10 @@ static idm_status build_full_list(idm_world *w, double k_ref, double r_ref, idm_
             const double rs = r[i] + r[j], k = idm_pair_stiffness(k_ref, r_ref, model, r[i], r[j]);
             size_t ci = (size_t)(nb->slice_row[i / IDM__LANES] + deg[i]++) * IDM__LANES + i % IDM__LANES;
             size_t cj = (size_t)(nb->slice_row[j / IDM__LANES] + deg[j]++) * IDM__LANES + j % IDM__LANES;
-            nb->ell_j[ci] = j;
+            nb->ell_rec[ci] = idm__rec(j);
             nb->ell_k[ci] = k;
             nb->ell_rs[ci] = rs;
-            nb->ell_j[cj] = i;
+            nb->ell_rec[cj] = idm__rec(i);
             nb->ell_k[cj] = k;
             nb->ell_rs[cj] = rs;
         }
@@ -1035,7 +1035,7 @@ static idm_status rewrite_rows(idm_world *w, const uint8_t *mark, bool all)
             const size_t from = nb->slice_row[s], old = nb->slice_row[s + 1] - from, to = end - len[s];
             if (to != from) {
                 const size_t c = from * IDM__LANES, d = to * IDM__LANES, m = old * IDM__LANES;
-                memmove(nb->ell_j + d, nb->ell_j + c, m * sizeof *nb->ell_j);
+                memmove(nb->ell_rec + d, nb->ell_rec + c, m * sizeof *nb->ell_rec);
                 memmove(nb->ell_k + d, nb->ell_k + c, m * sizeof *nb->ell_k);
                 memmove(nb->ell_rs + d, nb->ell_rs + c, m * sizeof *nb->ell_rs);
             }
@@ -1057,7 +1057,7 @@ static idm_status rewrite_rows(idm_world *w, const uint8_t *mark, bool all)
         for (uint32_t q = 0; q < newdeg[i]; q++) {
             const size_t c = (size_t)(nb->slice_row[s] + q) * IDM__LANES + l;
             const uint32_t j = js[q];
-            nb->ell_j[c] = j;
+            nb->ell_rec[c] = idm__rec(j);
             nb->ell_k[c] = idm_pair_stiffness(k_ref, r_ref, model, r[i], r[j]);
             nb->ell_rs[c] = r[i] + r[j];
         }
@@ -1124,7 +1124,7 @@ static idm_status rebuild_in_place(idm_world *w, bool all, bool *instead)
                 continue;
             const uint32_t s = (uint32_t)i / IDM__LANES, l = (uint32_t)i % IDM__LANES;
             for (uint32_t row = nb->slice_row[s]; row < nb->slice_row[s] + nb->deg[i]; row++) {
-                const uint32_t j = nb->ell_j[(size_t)row * IDM__LANES + l];
+                const uint32_t j = idm__rec_grain(nb->ell_rec[(size_t)row * IDM__LANES + l]);
                 mark[j] = mark[j] ? mark[j] : 2;
             }
             const uint32_t c = scan_around(w, nb, (uint32_t)i, around);

@@ -11,6 +11,16 @@
 /* Lanes of the force kernel: 8 doubles, one AVX-512 register. */
 #define IDM__LANES 8
 
+/* Doubles in a grain's {x, y, vx, vy} record. The ELL holds each
+ * neighbour's record offset (IDM__REC j) rather than its index j: the pass
+ * then loads a record with no shift per lane (8 integer operations a row,
+ * ~2 % of the pass; bench/NOTES.md row 53). A uint32_t offset bounds a
+ * world at IDM__MAX_GRAINS grains (world.c refuses more). */
+#define IDM__REC 4u
+#define IDM__MAX_GRAINS (UINT32_MAX / IDM__REC)
+static inline uint32_t idm__rec(uint32_t j) { return IDM__REC * j; }
+static inline uint32_t idm__rec_grain(uint32_t offset) { return offset / IDM__REC; }
+
 /* A lone grain: one of the fastest with no neighbour in the lists and, at
  * the build, every other grain, wall and the projectile at least
  * IDM__LONE_MIN_CLEARANCE skins from its surface (its clearance). A pair
@@ -126,7 +136,8 @@ struct idm__neighbour {
      * result does not depend on the thread count. */
     uint32_t nslices;
     uint32_t *slice_row;   /* nslices + 1: first row of each slice            */
-    uint32_t *ell_j;       /* rows * IDM__LANES neighbour indices             */
+    uint32_t *ell_rec;     /* rows * IDM__LANES neighbour record offsets,
+                            * idm__rec(j): packed + ell_rec[q] is j's record */
     double *ell_k;         /* pair stiffness                                  */
     double *ell_rs;        /* contact distance r_i + r_j (0 for padding)      */
     size_t ell_cap;        /* rows allocated                                  */

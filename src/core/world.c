@@ -40,6 +40,9 @@ idm_status idm_world_create(idm_world **out, const idm_params *params, double wi
         return idm_fail(IDM_ERR_CONFIG, "box width must be positive and finite (got %g m)", width);
     if (capacity < 1)
         capacity = 1;
+    if ((uint64_t)capacity > IDM__MAX_GRAINS) /* the lists hold 32-bit record offsets (neighbour.h) */
+        return idm_fail(IDM_ERR_CONFIG, "%d grains is more than one world holds (%u)", capacity,
+                        (unsigned)IDM__MAX_GRAINS);
     idm_world *w = calloc(1, sizeof *w);
     if (!w)
         return idm_fail(IDM_ERR_MEMORY, "out of memory creating the world");
@@ -377,8 +380,9 @@ static int later_neighbours(const idm__neighbour *nb, uint32_t i, uint32_t js[25
     int m = 0;
     for (uint32_t row = nb->slice_row[s]; row < nb->slice_row[s + 1]; row++) {
         const size_t q = (size_t)row * IDM__LANES + l;
-        if (nb->ell_rs[q] > 0 && nb->ell_j[q] > i)
-            js[m++] = nb->ell_j[q];
+        const uint32_t j = idm__rec_grain(nb->ell_rec[q]);
+        if (nb->ell_rs[q] > 0 && j > i)
+            js[m++] = j;
     }
     return m;
 }
