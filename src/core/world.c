@@ -337,9 +337,15 @@ void idm_world_sync(idm_world *w)
      * rounded as kick_drift and the fused step round it (hdt times the
      * acceleration), so that a sync between calls changes no bit of the
      * trajectory (tests/test_fused.c) */
-    for (int i = 0; i < w->n; i++) {
-        w->vx[i] += hdt * (w->fx[i] * w->inv_m[i]);
-        w->vy[i] += hdt * (w->fy[i] * w->inv_m[i] - g);
+    double *restrict vx = w->vx, *restrict vy = w->vy;
+    const double *restrict fx = w->fx, *restrict fy = w->fy, *restrict inv_m = w->inv_m;
+    const int n = w->n;
+    /* an impact syncs at every series row (every 100 steps): serial, this
+     * loop cost ~1 % of a 2-thread run (bench/NOTES.md round 20) */
+#pragma omp parallel for schedule(static) num_threads(w->threads) if (w->threads > 1)
+    for (int i = 0; i < n; i++) {
+        vx[i] += hdt * (fx[i] * inv_m[i]);
+        vy[i] += hdt * (fy[i] * inv_m[i] - g);
     }
     if (w->proj.active)
         projectile_kick(w, hdt);

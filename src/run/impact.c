@@ -237,9 +237,10 @@ static void write_failure(const char *dir, const idm_params *p, const idm_bed *b
 static uint64_t free_fall_steps(const idm_world *w, uint64_t max, double dt, double g, double skin)
 {
     double top = -INFINITY, v2 = 0.0;
-    for (int i = 0; i < w->n; i++) {
-        top = fmax(top, w->y[i] + w->r[i]);
-        v2 = fmax(v2, w->vx[i] * w->vx[i] + w->vy[i] * w->vy[i]);
+    for (int i = 0; i < w->n; i++) { /* comparisons, not fmax calls: this runs at each of the last ~3,000 steps before contact */
+        const double t = w->y[i] + w->r[i], u = w->vx[i] * w->vx[i] + w->vy[i] * w->vy[i];
+        top = t > top ? t : top; /* a NaN is skipped, as fmax skips it */
+        v2 = u > v2 ? u : v2;
     }
     const double gap = w->proj.y - w->proj.r - top - 2.0 * skin, closing = fmax(0.0, -w->proj.vy) + sqrt(v2);
     uint64_t k = max;
