@@ -677,23 +677,23 @@ static idm_status ell_reserve(idm__neighbour *nb, size_t rows, size_t keep)
         return IDM_OK;
     size_t cap = rows + rows / 16 + 16; /* the list grows by a few % in an impact */
     /* rows are one vector each: 64-byte aligned */
-    uint32_t *ej = alloc_64(cap * IDM__LANES * sizeof *ej);
+    uint32_t *erec = alloc_64(cap * IDM__LANES * sizeof *erec);
     double *ek = alloc_64(cap * IDM__LANES * sizeof *ek), *ers = alloc_64(cap * IDM__LANES * sizeof *ers);
-    if (!ej || !ek || !ers) {
-        free(ej);
+    if (!erec || !ek || !ers) {
+        free(erec);
         free(ek);
         free(ers);
         return idm_fail(IDM_ERR_MEMORY, "out of memory for the neighbour list (%zu rows)", rows);
     }
     if (keep) {
-        memcpy(ej, nb->ell_rec, keep * IDM__LANES * sizeof *ej);
+        memcpy(erec, nb->ell_rec, keep * IDM__LANES * sizeof *erec);
         memcpy(ek, nb->ell_k, keep * IDM__LANES * sizeof *ek);
         memcpy(ers, nb->ell_rs, keep * IDM__LANES * sizeof *ers);
     }
     free(nb->ell_rec);
     free(nb->ell_k);
     free(nb->ell_rs);
-    nb->ell_rec = ej;
+    nb->ell_rec = erec;
     nb->ell_k = ek;
     nb->ell_rs = ers;
     nb->ell_cap = cap;

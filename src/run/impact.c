@@ -237,7 +237,8 @@ static void write_failure(const char *dir, const idm_params *p, const idm_bed *b
 static uint64_t free_fall_steps(const idm_world *w, uint64_t max, double dt, double g, double skin)
 {
     double top = -INFINITY, v2 = 0.0;
-    for (int i = 0; i < w->n; i++) { /* comparisons, not fmax calls: this runs at each of the last ~3,000 steps before contact */
+    /* comparisons, not fmax calls: this runs at each of the last ~3,000 steps before contact */
+    for (int i = 0; i < w->n; i++) {
         const double t = w->y[i] + w->r[i], u = w->vx[i] * w->vx[i] + w->vy[i] * w->vy[i];
         top = t > top ? t : top; /* a NaN is skipped, as fmax skips it */
         v2 = u > v2 ? u : v2;
