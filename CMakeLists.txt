@@ -40,6 +40,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(OpenMP REQUIRED COMPONENTS C)
 if(IDM_WITH_MPI)
@@ -67,6 +68,7 @@ add_library(impactdem STATIC
   src/analysis/runs.c
   src/analysis/analyze.c
   src/analysis/analyze_report.c
+  src/analysis/paper_protocol.c
   src/run/prepare.c
   src/run/impact.c
   src/run/sweep_plan.c
@@ -82,7 +84,7 @@ add_library(impactdem STATIC
 add_dependencies(impactdem idm_source_commit)
 target_include_directories(impactdem PUBLIC include ${CMAKE_BINARY_DIR}/generated PRIVATE src)
 target_include_directories(impactdem SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
-target_link_libraries(impactdem PUBLIC PkgConfig::INIH PkgConfig::CJSON PkgConfig::CAIRO ${HDF5_C_LIBRARIES}
+target_link_libraries(impactdem PUBLIC PkgConfig::INIH PkgConfig::CJSON PkgConfig::CAIRO PkgConfig::GSL ${HDF5_C_LIBRARIES}
                       OpenMP::OpenMP_C m)
 
 add_executable(impactdem_cli

@@ -86,6 +86,29 @@ static void maximum_of_synthetic_series(void **state)
     assert_float_equal(ts, 2.0, 1e-12);
 }
 
+static void first_stop_of_synthetic_series(void **state)
+{
+    (void)state;
+    /* v = 1 - t every 0.3 from t = 0, z = t - t^2/2: v falls to 0 between the
+     * rows at 0.9 and 1.2, at t = 1 exactly by linear interpolation in v
+     * (v is linear); z there interpolated between z(0.9) = 0.495 and z(1.2) = 0.48 */
+    double t[10], z[10], v[10];
+    for (int i = 0; i < 10; i++) {
+        t[i] = 0.3 * i;
+        v[i] = 1.0 - t[i];
+        z[i] = t[i] - 0.5 * t[i] * t[i];
+    }
+    double ts, zs;
+    assert_int_equal(idm_series_first_stop(t, z, v, 10, &ts, &zs), 4);
+    assert_float_equal(ts, 1.0, 1e-12);
+    assert_float_equal(zs, 0.495 + (1.0 / 3.0) * (0.48 - 0.495), 1e-12);
+    /* never stopping: NaN */
+    for (int i = 0; i < 10; i++)
+        v[i] = 1.0;
+    assert_int_equal(idm_series_first_stop(t, z, v, 10, &ts, &zs), -1);
+    assert_true(isnan(ts) && isnan(zs));
+}
+
 static void realised_speed_and_summary(void **state)
 {
     (void)state;
@@ -105,6 +128,7 @@ static void realised_speed_and_summary(void **state)
     cJSON *j = cJSON_Parse(text);
     assert_non_null(j);
     const char *keys[] = {"delta", "t_s", "v_i", "h", "H", "rise", "d", "rho_ratio", "bed", "parameters", "steps",
+                          "t_first_stop", "z_first_stop", "z_contact",
                           "wall_seconds", "ns_per_particle_step", "mass_model", "projectile_mass", "stop_reason"};
     for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++) {
         if (!cJSON_GetObjectItemCaseSensitive(j, keys[k]))
@@ -242,7 +266,8 @@ static void guard_non_finite(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(maximum_of_synthetic_series), cmocka_unit_test(realised_speed_and_summary),
+        cmocka_unit_test(maximum_of_synthetic_series), cmocka_unit_test(first_stop_of_synthetic_series),
+        cmocka_unit_test(realised_speed_and_summary),
         cmocka_unit_test(resume_equals_uninterrupted),
         cmocka_unit_test(resume_on_another_bed_is_refused), cmocka_unit_test(guard_time_step_too_large),
         cmocka_unit_test(guard_grain_outside_box),     cmocka_unit_test(guard_non_finite),

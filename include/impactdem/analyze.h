@@ -35,6 +35,12 @@ typedef struct idm_run {
     double bed_seed;       /* bed.seed (NaN when absent)              */
     char bed[96];          /* the bed file's name, without its folder ("" when absent) */
     char program_commit[32]; /* source commit of the binary that finished it ("" when absent) */
+    /* the first stop (first v <= 0 after contact) and the depth at contact
+     * (optional keys t_first_stop, z_first_stop, z_contact: NaN when absent;
+     * the analysis then takes them from the trajectory of force_points.json
+     * where it has one) */
+    double t_first_stop, z_first_stop, z_contact;
+    bool stopped; /* the stop rule ended it (false: impact.max_time did; its delta and t_s are not final) */
     int binaries;            /* entries of its program_commits: the binaries that made it (0: not recorded) */
 } idm_run;
 
@@ -64,6 +70,11 @@ typedef struct idm_series {
  * out of memory. */
 idm_status idm_runs_load(const char *dir, idm_run_set *out);
 void idm_runs_free(idm_run_set *s);
+
+/* Move every run of `src` to the end of `dst` (src is freed, whatever the
+ * outcome; its failed and skipped lists are dropped). Errors: out of memory
+ * (dst as it was). */
+idm_status idm_runs_append(idm_run_set *dst, idm_run_set *src);
 
 /* Move the runs whose d / d_g lies outside [lo, hi] (bounds inclusive, to a
  * relative 1e-6) from `set` into `outside` (a new set holding runs only; its
@@ -239,6 +250,11 @@ typedef struct idm_analysis {
     int n_fits;
     idm_model_check check_fitted, check_paper, check_depth; /* force fit, paper, depth fit */
     int fig1_run;   /* run closest to d = 30 d_g, rho = rho_g, v_i = 1 m/s; -1 if none */
+    /* figs. 4-7 by the paper's protocols (paper_protocol.h), set by the
+     * caller after idm_analysis_run and owned by it (NULL: not measured):
+     * the JSON then has it as "paper_protocol" and the figures add
+     * fig4_paper, fig5_paper and fig6_paper */
+    const struct idm_paper_protocol *protocol;
     int fig4_group; /* group closest to d = 20 d_g, rho = rho_g; -1 if none */
 } idm_analysis;
 

@@ -49,6 +49,13 @@ typedef struct idm_impact_result {
     double h, H;               /* v_i^2/2g and h + delta (m)                 */
     double rise;               /* delta - final depth (m)                    */
     double z_final, t_end;
+    /* the first stop: the first row after contact with v <= 0, the time
+     * interpolated linearly to v = 0 from the row before (NaN if v never
+     * falls to 0), and the depth there; without friction a heavy projectile
+     * can creep on after it, so that t_s, the time of the maximum depth, lies
+     * later (docs/analysis.md) */
+    double t_first_stop, z_first_stop;
+    double z_contact;          /* depth at first contact, t = 0 (m): the sphere's bottom against the mean surface */
     double projectile_mass;    /* kg                                         */
     double x0;                 /* m                                          */
     double wall_seconds, ns_per_particle_step;
@@ -77,5 +84,12 @@ double idm_impact_touch_height(const idm_bed *bed, double x0, double R);
 
 /* Locate the maximum of a depth series (t_i, z_i): delta, t_s and the index. */
 int idm_series_maximum(const double *t, const double *z, int n, double *delta, double *t_s);
+
+/* The first stop of a depth series (t_i, z_i, v_i), v the downward speed:
+ * the first row i >= 1 with v_i <= 0; t_stop interpolated linearly in v
+ * between rows i - 1 and i, z_stop likewise. Returns i, or -1 (t_stop,
+ * z_stop NaN) if v never falls to 0. */
+int idm_series_first_stop(const double *t, const double *z, const double *v, int n, double *t_stop,
+                          double *z_stop);
 
 #endif

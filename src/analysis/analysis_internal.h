@@ -26,6 +26,11 @@ typedef struct idm__cached_points {
     idm_series trajectory; /* t, z, v only; n = 0 when absent */
 } idm__cached_points;
 
+/* The window mean of series s of run r at depth z (m) with half-width
+ * window * d (docs/analysis.md, "Window"): false if r never reaches z or no
+ * row lies in the window. Sets every field of p but run, group, depth_index. */
+bool idm__window_point(const idm_series *s, const idm_run *r, double z, double window, idm_force_point *p);
+
 idm_status idm__points_save(const idm_run *run, double window, const double *depths, int n_depths,
                             const idm_force_point *points, int n_points, const idm_series *s);
 /* Errors: no file (IDM_ERR_IO), another format or window (IDM_ERR_FORMAT;

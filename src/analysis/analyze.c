@@ -586,6 +586,27 @@ static idm_status idm__cached_force_points(const idm_run_set *set, idm_analysis 
     return st;
 }
 
+bool idm__window_point(const idm_series *s, const idm_run *r, double z, double window, idm_force_point *p)
+{
+    if (r->delta < z)
+        return false;
+    const double w = window * r->d, t_end = r->t_s * (1 + 1e-9) + 1e-12;
+    double sv2 = 0, sacc = 0, sz = 0;
+    int rows = 0;
+    for (int j = 0; j < s->n; j++) {
+        if (s->t[j] < 0 || s->t[j] > t_end || !(s->v[j] > 0) || !(fabs(s->z[j] - z) < w))
+            continue;
+        sv2 += s->v[j] * s->v[j];
+        sacc += s->f_y[j] / r->projectile_mass;
+        sz += s->z[j];
+        rows++;
+    }
+    if (rows == 0)
+        return false;
+    *p = (idm_force_point){-1, -1, -1, z, sv2 / rows, sacc / rows, sz / rows, rows};
+    return true;
+}
+
 static idm_status idm__force_points(const idm_run_set *set, idm_analysis *a)
 {
     const idm_analysis_options *o = &a->options;
@@ -618,24 +639,14 @@ static idm_status idm__force_points(const idm_run_set *set, idm_analysis *a)
         const int first = a->n_points;
         double tried[IDM_ANALYSIS_MAX_DEPTHS];
         for (int k = 0; k < o->n_depths; k++) {
-            const double z = idm__depth_of(o, k, r->d), w = o->window * r->d;
+            const double z = idm__depth_of(o, k, r->d);
             tried[k] = z;
-            if (r->delta < z)
-                continue; /* depth not reached */
-            double sv2 = 0, sacc = 0, sz = 0;
-            int rows = 0;
-            const double t_end = r->t_s * (1 + 1e-9) + 1e-12;
-            for (int j = 0; j < s.n; j++) {
-                if (s.t[j] < 0 || s.t[j] > t_end || !(s.v[j] > 0) || !(fabs(s.z[j] - z) < w))
-                    continue;
-                sv2 += s.v[j] * s.v[j];
-                sacc += s.f_y[j] / r->projectile_mass;
-                sz += s.z[j];
-                rows++;
-            }
-            if (rows == 0)
-                continue;
-            const idm_force_point p = {i, a->group_of_run[i], k, z, sv2 / rows, sacc / rows, sz / rows, rows};
+            idm_force_point p;
+            if (!idm__window_point(&s, r, z, o->window, &p))
+                continue; /* depth not reached, or no row in the window */
+            p.run = i;
+            p.group = a->group_of_run[i];
+            p.depth_index = k;
             if ((st = idm__add_point(a, &cap, &p)) != IDM_OK) {
                 idm_series_free(&s);
                 return st;

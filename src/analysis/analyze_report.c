@@ -13,6 +13,7 @@
 #include "analysis/analysis_internal.h"
 #include "io/io_internal.h"
 #include "impactdem/fit.h"
+#include "impactdem/paper_protocol.h"
 #include "impactdem/model.h"
 
 /* ---- JSON ---- */
@@ -274,6 +275,11 @@ char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a)
         if (f->reason[0])
             cJSON_AddStringToObject(p, "reason", f->reason);
         cJSON_AddItemToArray(ff, p);
+    }
+    if (a->protocol) {
+        cJSON *pp = idm_paper_protocol_json(a->protocol);
+        if (pp)
+            cJSON_AddItemToObject(o, "paper_protocol", pp);
     }
     cJSON *mc = cJSON_AddObjectToObject(o, "model_check");
     idm__check_json(mc, "fitted", set, a, &a->check_fitted);
@@ -914,6 +920,141 @@ static idm_status idm__fig456(const idm_run_set *set, const idm_analysis *a, con
     return idm__close(g, dir, "fig6.gp");
 }
 
+
+/* Figs. 4, 5 and 6 at the paper's fixed depths (paper_protocol.h): the
+ * points and lines of the protocol, each panel the paper's own selection. */
+static idm_status idm__fig_paper(const idm_analysis *a, const char *dir)
+{
+    const idm_paper_protocol *p = a->protocol;
+    idm_status st = IDM_OK;
+    FILE *f = idm__open(dir, "fig4_paper.csv", &st);
+    if (!f)
+        return st;
+    fprintf(f, "d,rho_ratio,depth,v2,reduced_accel,run\n");
+    for (int k = 0; k < p->n_points; k++) {
+        const idm_protocol_point *q = &p->points[k];
+        fprintf(f, "%.9g,%.9g,%.9g,%.9g,%.9g,", q->d, q->rho_ratio, q->depth, q->v2, q->reduced_accel);
+        idm__csv_name(f, q->run);
+        fputc('\n', f);
+    }
+    if ((st = idm__close(f, dir, "fig4_paper.csv")) != IDM_OK)
+        return st;
+    f = idm__open(dir, "fig56_paper_lines.csv", &st);
+    if (!f)
+        return st;
+    fprintf(f, "d,rho_ratio,depth,runs,ok,Fz_over_m,Fz_over_m_stderr,d1,d1_stderr\n");
+    for (int k = 0; k < p->n_lines; k++) {
+        const idm_protocol_line *l = &p->lines[k];
+        fprintf(f, "%.9g,%.9g,%.9g,%d,%d,%.9g,%.9g,%.9g,%.9g\n", l->d, l->rho_ratio, l->depth, l->runs, l->ok ? 1 : 0,
+                l->fz_over_m, l->fz_over_m_se, l->d1, l->d1_se);
+    }
+    if ((st = idm__close(f, dir, "fig56_paper_lines.csv")) != IDM_OK)
+        return st;
+    const idm_protocol_value *v = p->value;
+    const double d20 = 0.02; /* the paper's d = 20 d_g (d_g = 1 mm) */
+    const char *sel20 = "(abs($1 - 0.02) < 1e-8 && abs($2 - 1) < 1e-6)";
+    /* fig. 4 */
+    FILE *g = idm__open(dir, "fig4_paper.gp", &st);
+    if (!g)
+        return st;
+    idm__gp_header(g, "fig4_paper.png",
+                   "Fig. 4 by the paper's protocol: d = 20 mm, rho = rho_g, at z = 30, 40, 50 mm (d_1 = 36.4 mm in the paper)");
+    fprintf(g, "set xlabel 'v^2 (m^2 s^{-2})'\nset ylabel '-dv/dt + g (m s^{-2})'\n");
+    bool any = false;
+    for (int k = 0; k < p->n_lines; k++) {
+        const idm_protocol_line *l = &p->lines[k];
+        if (!(fabs(l->d - d20) < 1e-8 && idm__same_value(l->rho_ratio, 1.0) && l->depth > 0.025))
+            continue;
+        const int c = (int)lround(l->depth * 100) ; /* 3, 4, 5 */
+        fprintf(g, "%s'fig4_paper.csv' every ::1 using ((%s && abs($3 - %.9g) < 1e-9) ? $4 : NaN):5 with points pt %d ps 1.4 lc %d "
+                   "title 'z = %.0f mm'",
+                any ? ", \\\n     " : "plot ", sel20, l->depth, 4 + 2 * c, c, 1e3 * l->depth);
+        any = true;
+        if (l->ok && isfinite(l->d1))
+            fprintf(g, ", \\\n     %.9g + x / %.9g with lines dt 2 lw 2 lc %d title 'd_1 = %.3g mm'", l->fz_over_m, l->d1, c,
+                    1e3 * l->d1);
+    }
+    fprintf(g, any ? "\n" : "set label 'no run reaches these depths' at graph 0.5, 0.5 center\nplot [0:1][0:1] NaN notitle\n");
+    if ((st = idm__close(g, dir, "fig4_paper.gp")) != IDM_OK)
+        return st;
+    const char *no_data = "set label 1 'no data' at graph 0.5, 0.5 center\nplot [0:1][0:1] NaN notitle\nunset label 1\n";
+    /* fig. 5 */
+    g = idm__open(dir, "fig5_paper.gp", &st);
+    if (!g)
+        return st;
+    idm__gp_header(g, "fig5_paper.png", "");
+    fprintf(g, "set terminal pngcairo size 1500,500 enhanced font ',11'\nset output 'fig5_paper.png'\nset multiplot layout 1,3\n");
+    fprintf(g, "set title 'Fig. 5a (paper protocol): d_1 against z, d = 20 mm, {/Symbol r} = {/Symbol r}_g' enhanced\n"
+               "set xlabel 'z (mm)'\nset ylabel 'd_1 (mm)'\nset xrange [25:55]\nset yrange [0:*]\n");
+    if (v[IDM_PROTOCOL_D1_FIG5A].ok)
+        fprintf(g, "plot 'fig56_paper_lines.csv' every ::1 using ((%s && $3 > 0.025) ? $3*1e3 : NaN):($8*1e3):($9*1e3) with yerrorbars pt 7 "
+                   "title 'DEM', %.9g with lines dt 2 lw 2 title 'mean %.3g mm', 36.4 with lines dt 3 lw 2 lc rgb 'red' title 'paper 36.4 mm'\n",
+                sel20, 1e3 * v[IDM_PROTOCOL_D1_FIG5A].value, 1e3 * v[IDM_PROTOCOL_D1_FIG5A].value);
+    else
+        fputs(no_data, g);
+    fprintf(g, "set title 'Fig. 5b (paper protocol): d_1 against d, {/Symbol r} = {/Symbol r}_g, z = 20 mm' enhanced\n"
+               "set xlabel 'd (mm)'\nset ylabel 'd_1 (mm)'\nset xrange [0:*]\nset yrange [0:*]\n");
+    if (v[IDM_PROTOCOL_C_FIG5B].ok)
+        fprintf(g, "plot 'fig56_paper_lines.csv' every ::1 using ((abs($2 - 1) < 1e-6 && abs($3 - 0.02) < 1e-9) ? $1*1e3 : NaN):($8*1e3):($9*1e3) "
+                   "with yerrorbars pt 7 title 'DEM', %.9g * x with lines dt 2 lw 2 title 'd_1 = %.3g d', 1.3 * x with lines dt 3 lw 2 "
+                   "lc rgb 'red' title 'paper 1.3 d'\n",
+                v[IDM_PROTOCOL_C_FIG5B].value, v[IDM_PROTOCOL_C_FIG5B].value);
+    else
+        fputs(no_data, g);
+    fprintf(g, "set title 'Fig. 5c (paper protocol): d_1/d against {/Symbol r}/{/Symbol r}_g, d = 20 mm, z = 30 mm' enhanced\n"
+               "set xlabel '{/Symbol r}/{/Symbol r}_g'\nset ylabel 'd_1/d'\nset xrange [0:*]\nset yrange [0:*]\n");
+    if (v[IDM_PROTOCOL_C_FIG5C].ok)
+        fprintf(g, "plot 'fig56_paper_lines.csv' every ::1 using ((abs($1 - 0.02) < 1e-8 && abs($3 - 0.03) < 1e-9) ? $2 : NaN):($8/$1):($9/$1) "
+                   "with yerrorbars pt 7 title 'DEM', %.9g * x with lines dt 2 lw 2 title 'd_1/d = %.3g {/Symbol r}/{/Symbol r}_g', "
+                   "1.2 * x with lines dt 3 lw 2 lc rgb 'red' title 'paper 1.2'\n",
+                v[IDM_PROTOCOL_C_FIG5C].value, v[IDM_PROTOCOL_C_FIG5C].value);
+    else
+        fputs(no_data, g);
+    fprintf(g, "unset multiplot\n");
+    if ((st = idm__close(g, dir, "fig5_paper.gp")) != IDM_OK)
+        return st;
+    /* fig. 6 */
+    g = idm__open(dir, "fig6_paper.gp", &st);
+    if (!g)
+        return st;
+    idm__gp_header(g, "fig6_paper.png", "");
+    fprintf(g, "set terminal pngcairo size 1500,500 enhanced font ',11'\nset output 'fig6_paper.png'\nset multiplot layout 1,3\n");
+    fprintf(g, "set title 'Fig. 6a (paper protocol): F_z/m against z, d = 20 mm, {/Symbol r} = {/Symbol r}_g' enhanced\n"
+               "set xlabel 'z (mm)'\nset ylabel 'F_z/m (m s^{-2})'\nset xrange [0:55]\nset yrange [0:*]\n");
+    if (v[IDM_PROTOCOL_AZ_FIG6A_ORIGIN].ok) {
+        /* F_z/m = a_z g z/(R d) with z in mm: slope a_z g/(d 1e3) at R = 1 */
+        fprintf(g, "plot 'fig56_paper_lines.csv' every ::1 using (%s ? $3*1e3 : NaN):6:7 with yerrorbars pt 7 title 'DEM'", sel20);
+        if (v[IDM_PROTOCOL_AZ_FIG6A].ok)
+            fprintf(g, ", %.9g + %.9g * x with lines dt 2 lw 2 title 'free line, a_z = %.3g'", v[IDM_PROTOCOL_FZ0_FIG6A].value,
+                    v[IDM_PROTOCOL_AZ_FIG6A].value * p->gravity / (d20 * 1e3), v[IDM_PROTOCOL_AZ_FIG6A].value);
+        fprintf(g, ", %.9g * x with lines dt 1 lw 1 title 'through 0, a_z = %.3g', %.9g * x with lines dt 3 lw 2 lc rgb 'red' "
+                   "title 'paper a_z = 1'\n",
+                v[IDM_PROTOCOL_AZ_FIG6A_ORIGIN].value * p->gravity / (d20 * 1e3), v[IDM_PROTOCOL_AZ_FIG6A_ORIGIN].value, p->gravity / (d20 * 1e3));
+    } else {
+        fputs(no_data, g);
+    }
+    fprintf(g, "set title 'Fig. 6b (paper protocol): F_z/m against 1/d, {/Symbol r} = {/Symbol r}_g, z = 20 mm' enhanced\n"
+               "set xlabel '1/d (m^{-1})'\nset ylabel 'F_z/m (m s^{-2})'\nset xrange [0:*]\nset yrange [0:*]\n");
+    if (v[IDM_PROTOCOL_AZ_FIG6B].ok)
+        fprintf(g, "plot 'fig56_paper_lines.csv' every ::1 using ((abs($2 - 1) < 1e-6 && abs($3 - 0.02) < 1e-9) ? 1/$1 : NaN):6:7 "
+                   "with yerrorbars pt 7 title 'DEM', %.9g * x with lines dt 2 lw 2 title 'a_z = %.3g', %.9g * x with lines dt 3 lw 2 "
+                   "lc rgb 'red' title 'paper a_z = 1'\n",
+                v[IDM_PROTOCOL_AZ_FIG6B].value * p->gravity * 0.02, v[IDM_PROTOCOL_AZ_FIG6B].value, p->gravity * 0.02);
+    else
+        fputs(no_data, g);
+    fprintf(g, "set title 'Fig. 6c (paper protocol): F_z/(m g) against {/Symbol r}_g/{/Symbol r}, d = 20 mm, z = 30 mm' enhanced\n"
+               "set xlabel '{/Symbol r}_g/{/Symbol r}'\nset ylabel 'F_z/(m g)'\nset xrange [0:*]\nset yrange [0:*]\n");
+    if (v[IDM_PROTOCOL_AZ_FIG6C].ok)
+        fprintf(g, "plot 'fig56_paper_lines.csv' every ::1 using ((abs($1 - 0.02) < 1e-8 && abs($3 - 0.03) < 1e-9) ? 1/$2 : NaN):($6/%.9g):($7/%.9g) "
+                   "with yerrorbars pt 7 title 'DEM', %.9g * x with lines dt 2 lw 2 title 'a_z = %.3g', %.9g * x with lines dt 3 lw 2 "
+                   "lc rgb 'red' title 'paper a_z = 1'\n",
+                p->gravity, p->gravity, v[IDM_PROTOCOL_AZ_FIG6C].value * 0.03 / d20, v[IDM_PROTOCOL_AZ_FIG6C].value, 0.03 / d20);
+    else
+        fputs(no_data, g);
+    fprintf(g, "unset multiplot\n");
+    return idm__close(g, dir, "fig6_paper.gp");
+}
+
 static idm_status idm__fig7(const idm_run_set *set, const idm_analysis *a, const char *dir)
 {
     idm_status st = IDM_OK;
@@ -1144,7 +1285,8 @@ idm_status idm_analysis_write_figures(const idm_run_set *set, const idm_analysis
         return st;
     if ((st = idm__fig1(set, a, outdir)) != IDM_OK || (st = idm__fig23(set, a, outdir)) != IDM_OK ||
         (st = idm__fig2b(set, a, outdir)) != IDM_OK || (st = idm__fig456(set, a, outdir)) != IDM_OK ||
-        (st = idm__fig7(set, a, outdir)) != IDM_OK || (st = idm__fig7b(set, a, outdir)) != IDM_OK)
+        (st = idm__fig7(set, a, outdir)) != IDM_OK || (st = idm__fig7b(set, a, outdir)) != IDM_OK ||
+        (a->protocol && (st = idm__fig_paper(a, outdir)) != IDM_OK))
         return st;
     char *json = idm_analysis_json(set, a);
     if (!json)
@@ -1163,8 +1305,9 @@ idm_status idm_analysis_write_figures(const idm_run_set *set, const idm_analysis
         fprintf(log, "impactdem analyze: wrote fig1..fig7, fig2b and fig7b .csv and .gp and analysis.json in %s\n", outdir);
     if (!render)
         return IDM_OK;
-    static const char *const figs[] = {"fig1", "fig2", "fig2b", "fig3", "fig4", "fig5", "fig6", "fig7", "fig7b"};
-    const int nf = (int)(sizeof figs / sizeof figs[0]);
+    static const char *const figs[] = {"fig1", "fig2", "fig2b", "fig3", "fig4", "fig5", "fig6", "fig7", "fig7b",
+                                       "fig4_paper", "fig5_paper", "fig6_paper"};
+    const int nf = (int)(sizeof figs / sizeof figs[0]) - (a->protocol ? 0 : 3);
     const int drawn = idm_analysis_render(outdir, figs, nf, log);
     if (log && drawn >= 0)
         fprintf(log, "impactdem analyze: gnuplot drew %d of %d figures (fig1.png ... fig7.png, fig2b.png, fig7b.png) in %s\n",

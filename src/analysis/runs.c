@@ -260,6 +260,18 @@ idm_status idm_run_load(const char *run_dir, idm_run *out)
     const cJSON *commit = cJSON_GetObjectItemCaseSensitive(root, "program_commit");
     if (cJSON_IsString(commit))
         snprintf(out->program_commit, sizeof out->program_commit, "%s", commit->valuestring);
+    static const struct { const char *key; size_t off; } optional[] = {
+        {"t_first_stop", offsetof(idm_run, t_first_stop)},
+        {"z_first_stop", offsetof(idm_run, z_first_stop)},
+        {"z_contact", offsetof(idm_run, z_contact)},
+    };
+    for (size_t k = 0; k < sizeof optional / sizeof optional[0]; k++) {
+        const cJSON *it = cJSON_GetObjectItemCaseSensitive(root, optional[k].key);
+        *(double *)((char *)out + optional[k].off) =
+            cJSON_IsNumber(it) && isfinite(it->valuedouble) ? it->valuedouble : NAN;
+    }
+    const cJSON *why = cJSON_GetObjectItemCaseSensitive(root, "stop_reason");
+    out->stopped = !(cJSON_IsString(why) && strncmp(why->valuestring, "time limit", 10) == 0);
     const cJSON *made_by = cJSON_GetObjectItemCaseSensitive(root, "program_commits");
     out->binaries = cJSON_IsArray(made_by) ? cJSON_GetArraySize(made_by) : 0;
     cJSON_Delete(root);
@@ -294,6 +306,21 @@ void idm_runs_free(idm_run_set *s)
     }
     free(s->skipped);
     memset(s, 0, sizeof *s);
+}
+
+idm_status idm_runs_append(idm_run_set *dst, idm_run_set *src)
+{
+    idm_run *runs = realloc(dst->runs, (size_t)(dst->n + src->n + 1) * sizeof *runs);
+    if (!runs) {
+        idm_runs_free(src);
+        return idm_fail(IDM_ERR_MEMORY, "no memory for %d runs", dst->n + src->n);
+    }
+    memcpy(runs + dst->n, src->runs, (size_t)src->n * sizeof *runs);
+    dst->runs = runs;
+    dst->n += src->n;
+    src->n = 0; /* moved: only the lists of failed and skipped folders are left to free */
+    idm_runs_free(src);
+    return IDM_OK;
 }
 
 idm_status idm_runs_split_by_size(idm_run_set *set, double lo, double hi, idm_run_set *outside)

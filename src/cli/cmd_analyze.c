@@ -7,10 +7,11 @@
 
 #include "cli.h"
 #include "impactdem/analyze.h"
+#include "impactdem/paper_protocol.h"
 
 static const char *HELP =
     "usage: impactdem analyze DIR [--json] [--figures] [--out OUTDIR] [--depths z1,z2,...] [--window W]\n"
-    "                         [--d-range LO:HI] [--quiet]\n"
+    "                         [--d-range LO:HI] [--paper-protocol [--extra DIR2]] [--quiet]\n"
     "Reads every run folder under DIR (a folder with summary.json and series.csv; folders\n"
     "with failed.json are counted as failed) and fits:\n"
     "  alpha, beta, A of delta/d = A (rho/rho_g)^beta (H/d)^alpha (figs. 2, 3, eq. 2.1),\n"
@@ -27,6 +28,12 @@ static const char *HELP =
     "                       they are and runs without series.csv give no force points\n"
     "  --d-range LO:HI      fit only the runs with LO <= d/d_g <= HI (the paper's range: 20:100);\n"
     "                       the others are named on stderr and left out of every fit and figure\n"
+    "  --paper-protocol     also figs. 4-7 the way the paper measured them (fixed depths of\n"
+    "                       20-50 mm, its selections, bootstrap errors over runs): JSON\n"
+    "                       'paper_protocol', figures fig4_paper, fig5_paper, fig6_paper\n"
+    "  --extra DIR2         with --paper-protocol: runs that only add force points at fixed\n"
+    "                       depths where no run of DIR of the same impact has one (e.g. the same\n"
+    "                       impacts again with their series kept); may be given several times\n"
     "  --quiet              no notes on stderr\n"
     "  --help               this text\n";
 
@@ -85,19 +92,24 @@ static bool parse_range(const char *arg, double *lo, double *hi)
 
 int cmd_analyze(int argc, char **argv)
 {
-    enum { O_JSON = 1, O_FIGURES, O_OUT, O_DEPTHS, O_WINDOW, O_RANGE, O_QUIET, O_HELP };
+    enum { O_JSON = 1, O_FIGURES, O_OUT, O_DEPTHS, O_WINDOW, O_RANGE, O_PROTOCOL, O_EXTRA, O_QUIET, O_HELP };
     static const struct option opts[] = {{"json", no_argument, 0, O_JSON},
                                          {"figures", no_argument, 0, O_FIGURES},
                                          {"out", required_argument, 0, O_OUT},
                                          {"depths", required_argument, 0, O_DEPTHS},
                                          {"window", required_argument, 0, O_WINDOW},
                                          {"d-range", required_argument, 0, O_RANGE},
+                                         {"paper-protocol", no_argument, 0, O_PROTOCOL},
+                                         {"extra", required_argument, 0, O_EXTRA},
                                          {"quiet", no_argument, 0, O_QUIET},
                                          {"help", no_argument, 0, O_HELP},
                                          {0, 0, 0, 0}};
     idm_analysis_options o;
     idm_analysis_options_default(&o);
-    bool json = false, figures = false, quiet = false;
+    bool json = false, figures = false, quiet = false, protocol = false;
+    enum { MAX_EXTRA = 8 };
+    const char *extra_dirs[MAX_EXTRA];
+    int n_extra = 0;
     double d_lo = 0, d_hi = INFINITY;
     const char *outdir = NULL;
     int opt;
@@ -117,6 +129,14 @@ int cmd_analyze(int argc, char **argv)
             }
             break;
         case O_RANGE: if (!parse_range(optarg, &d_lo, &d_hi)) return 2; break;
+        case O_PROTOCOL: protocol = true; break;
+        case O_EXTRA:
+            if (n_extra == MAX_EXTRA) {
+                fprintf(stderr, "impactdem analyze: error: --extra: at most %d folders\n", MAX_EXTRA);
+                return 2;
+            }
+            extra_dirs[n_extra++] = optarg;
+            break;
         case O_QUIET: quiet = true; break;
         case O_HELP: fputs(HELP, stdout); return 0;
         default: fputs(HELP, stderr); return 2;
@@ -128,6 +148,10 @@ int cmd_analyze(int argc, char **argv)
     }
     if (optind + 1 < argc) {
         fprintf(stderr, "impactdem analyze: error: unexpected argument '%s'\n", argv[optind + 1]);
+        return 2;
+    }
+    if (n_extra > 0 && !protocol) {
+        fprintf(stderr, "impactdem analyze: error: --extra is only used with --paper-protocol\n");
         return 2;
     }
     if (outdir && !figures) {
@@ -164,6 +188,33 @@ int cmd_analyze(int argc, char **argv)
         idm_runs_free(&set);
         return cli_report("analyze", st);
     }
+    idm_paper_protocol pp;
+    bool have_pp = false;
+    if (protocol) {
+        idm_run_set extra = {0};
+        for (int k = 0; k < n_extra && st == IDM_OK; k++) {
+            idm_run_set more;
+            if ((st = idm_runs_load(extra_dirs[k], &more)) != IDM_OK)
+                break;
+            st = idm_runs_append(&extra, &more);
+        }
+        idm_protocol_options po;
+        idm_protocol_options_default(&po);
+        po.window = o.window;
+        po.min_runs = o.min_runs_per_depth;
+        po.plateau_onset = o.plateau_onset;
+        if (st == IDM_OK && (st = idm_paper_protocol_run(&set, &extra, &po, &pp)) == IDM_OK) {
+            have_pp = true;
+            a.protocol = &pp;
+        }
+        if (st != IDM_OK) {
+            idm_runs_free(&extra);
+            idm_analysis_free(&a);
+            idm_runs_free(&set);
+            return cli_report("analyze", st);
+        }
+        idm_runs_free(&extra);
+    }
     int rc = 0;
     if (json) {
         char *s = idm_analysis_json(&set, &a);
@@ -197,6 +248,8 @@ int cmd_analyze(int argc, char **argv)
         }
         free(def);
     }
+    if (have_pp)
+        idm_paper_protocol_free(&pp);
     idm_analysis_free(&a);
     idm_runs_free(&set);
     return rc;

@@ -59,6 +59,22 @@ int idm_series_maximum(const double *t, const double *z, int n, double *delta, d
     return k;
 }
 
+int idm_series_first_stop(const double *t, const double *z, const double *v, int n, double *t_stop,
+                          double *z_stop)
+{
+    *t_stop = *z_stop = NAN;
+    for (int i = 1; i < n; i++) {
+        if (!(v[i] <= 0.0))
+            continue;
+        /* v[i - 1] > 0 >= v[i]: the fraction of the interval where v = 0 */
+        const double f = v[i - 1] > 0.0 ? v[i - 1] / (v[i - 1] - v[i]) : 0.0;
+        *t_stop = t[i - 1] + f * (t[i] - t[i - 1]);
+        *z_stop = z[i - 1] + f * (z[i] - z[i - 1]);
+        return i;
+    }
+    return -1;
+}
+
 typedef struct series {
     double *data; /* rows x 8 */
     int rows, cap;
@@ -159,6 +175,15 @@ static cJSON *summary_json(const idm_params *p, const idm_bed *bed, const idm_im
     cJSON_AddNumberToObject(j, "rise", r->rise);
     cJSON_AddNumberToObject(j, "z_final", r->z_final);
     cJSON_AddNumberToObject(j, "t_end", r->t_end);
+    /* NaN (v never fell to 0) is written as null */
+    if (isfinite(r->t_first_stop)) {
+        cJSON_AddNumberToObject(j, "t_first_stop", r->t_first_stop);
+        cJSON_AddNumberToObject(j, "z_first_stop", r->z_first_stop);
+    } else {
+        cJSON_AddNullToObject(j, "t_first_stop");
+        cJSON_AddNullToObject(j, "z_first_stop");
+    }
+    cJSON_AddNumberToObject(j, "z_contact", r->z_contact);
     cJSON_AddNumberToObject(j, "d", p->impact.diameter);
     cJSON_AddNumberToObject(j, "rho_ratio", p->impact.density_ratio);
     cJSON_AddNumberToObject(j, "rho", p->impact.density_ratio * p->material.grain_density);
@@ -510,19 +535,25 @@ finish:
     r->ns_per_particle_step = r->steps && w->n ? 1e9 * r->wall_seconds / ((double)r->steps * w->n) : 0.0;
     r->v_i = rs.v_i;
     r->touched_floor = rs.touched_floor != 0;
+    r->t_first_stop = r->z_first_stop = r->z_contact = NAN;
     if (s.rows > 0) {
         double *tt = malloc((size_t)s.rows * sizeof *tt), *zz = malloc((size_t)s.rows * sizeof *zz);
-        if (tt && zz) {
+        double *vv = malloc((size_t)s.rows * sizeof *vv);
+        if (tt && zz && vv) {
             for (int i = 0; i < s.rows; i++) {
                 tt[i] = s.data[(size_t)i * COLS];
                 zz[i] = s.data[(size_t)i * COLS + 1];
+                vv[i] = s.data[(size_t)i * COLS + 2];
             }
             idm_series_maximum(tt, zz, s.rows, &r->delta, &r->t_s);
+            idm_series_first_stop(tt, zz, vv, s.rows, &r->t_first_stop, &r->z_first_stop);
+            r->z_contact = zz[0];
             r->z_final = zz[s.rows - 1];
             r->t_end = tt[s.rows - 1];
         }
         free(tt);
         free(zz);
+        free(vv);
     }
     r->h = r->v_i * r->v_i / (2.0 * g);
     r->H = r->h + r->delta;
