@@ -98,6 +98,7 @@ enum {
     IDM_PROTOCOL_PLATEAU_KAPPA, /* t_s/tau_z ~ (d/d_g)^kappa_t (rho/rho_g)^beta_t over the plateau runs */
     IDM_PROTOCOL_PLATEAU_BETA,
     IDM_PROTOCOL_FIRST_STOP_PLATEAU, /* mean t_first_stop/tau_z over the same runs as the plateau     */
+    IDM_PROTOCOL_FIRST_STOP_ONSET, /* where the plateau of t_first_stop/tau_z starts (hinge, fit.h), v_i/V (2) */
     IDM_PROTOCOL_KAPPA,         /* kappa of the size fit (analyze.h) on the runs with z(0) known     */
     IDM_PROTOCOL_KAPPA_CONTACT, /* ... with delta - z(0), the depth below the point of first contact */
     IDM_PROTOCOL_VALUES

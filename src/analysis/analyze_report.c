@@ -983,7 +983,8 @@ static idm_status idm__fig_paper(const idm_analysis *a, const char *dir)
     if (!g)
         return st;
     idm__gp_header(g, "fig5_paper.png", "");
-    fprintf(g, "set terminal pngcairo size 1500,500 enhanced font ',11'\nset output 'fig5_paper.png'\nset multiplot layout 1,3\n");
+    fprintf(g, "set terminal pngcairo size 1500,500 enhanced font ',11'\nset output 'fig5_paper.png'\nset multiplot layout 1,3\n"
+               "set offsets 0, graph 0.08, graph 0.08, 0\n");
     fprintf(g, "set title 'Fig. 5a (paper protocol): d_1 against z, d = 20 mm, {/Symbol r} = {/Symbol r}_g' enhanced\n"
                "set xlabel 'z (mm)'\nset ylabel 'd_1 (mm)'\nset xrange [25:55]\nset yrange [0:*]\n");
     if (v[IDM_PROTOCOL_D1_FIG5A].ok)
@@ -1018,7 +1019,8 @@ static idm_status idm__fig_paper(const idm_analysis *a, const char *dir)
     if (!g)
         return st;
     idm__gp_header(g, "fig6_paper.png", "");
-    fprintf(g, "set terminal pngcairo size 1500,500 enhanced font ',11'\nset output 'fig6_paper.png'\nset multiplot layout 1,3\n");
+    fprintf(g, "set terminal pngcairo size 1500,500 enhanced font ',11'\nset output 'fig6_paper.png'\nset multiplot layout 1,3\n"
+               "set offsets 0, graph 0.08, graph 0.08, 0\n");
     fprintf(g, "set title 'Fig. 6a (paper protocol): F_z/m against z, d = 20 mm, {/Symbol r} = {/Symbol r}_g' enhanced\n"
                "set xlabel 'z (mm)'\nset ylabel 'F_z/m (m s^{-2})'\nset xrange [0:55]\nset yrange [0:*]\n");
     if (v[IDM_PROTOCOL_AZ_FIG6A_ORIGIN].ok) {

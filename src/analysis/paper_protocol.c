@@ -65,6 +65,7 @@ static const struct {
     [IDM_PROTOCOL_PLATEAU_KAPPA] = {"ts_plateau_kappa", "fig. 7", NAN},
     [IDM_PROTOCOL_PLATEAU_BETA] = {"ts_plateau_beta", "fig. 7", NAN},
     [IDM_PROTOCOL_FIRST_STOP_PLATEAU] = {"first_stop_plateau", "fig. 7", NAN},
+    [IDM_PROTOCOL_FIRST_STOP_ONSET] = {"first_stop_plateau_start", "fig. 7", 2.0},
     [IDM_PROTOCOL_KAPPA] = {"kappa", "fig. 2b", NAN},
     [IDM_PROTOCOL_KAPPA_CONTACT] = {"kappa_below_contact", "fig. 2b", NAN},
 };
@@ -509,6 +510,24 @@ static idm_status evaluate(ctx *c, const int *mult, idm_protocol_value *v, idm_p
         }
         free(X);
         free(ly);
+        /* the hinge over every run with a first stop (fit.h): where its plateau starts */
+        int mo = 0, runs_o = 0;
+        double *xo = c->x, *yo = c->y;
+        for (int i = 0; i < c->n; i++) {
+            const prun *r = &c->r[i];
+            if (!r->main || mult[i] == 0 || !(r->t_first > 0) || !(r->v_i > 0))
+                continue;
+            runs_o++;
+            for (int k = 0; k < mult[i]; k++, mo++) {
+                xo[mo] = r->v_i / sqrt(r->R * r->g * r->d);
+                yo[mo] = r->t_first / r->tau_z;
+            }
+        }
+        idm_onset_fit of;
+        if (idm_fit_plateau_onset(xo, yo, mo, &of) == IDM_OK)
+            set_value(&v[IDM_PROTOCOL_FIRST_STOP_ONSET], of.onset, of.onset_se, runs_o, runs_o);
+        else
+            no_value(&v[IDM_PROTOCOL_FIRST_STOP_ONSET], runs_o, idm_last_error());
         if (full) {
             for (int g = 0; g < c->ng; g++) {
                 int k = 0;
@@ -519,7 +538,13 @@ static idm_status evaluate(ctx *c, const int *mult, idm_protocol_value *v, idm_p
                 }
                 if (k == 0)
                     continue;
-                p->plateaus[p->n_plateaus++] = (idm_protocol_group_plateau){
+                int at = p->n_plateaus++; /* in order of (rho/rho_g, d) */
+                while (at > 0 && (p->plateaus[at - 1].rho_ratio > c->g[g].R ||
+                                  (p->plateaus[at - 1].rho_ratio == c->g[g].R && p->plateaus[at - 1].d > c->g[g].d))) {
+                    p->plateaus[at] = p->plateaus[at - 1];
+                    at--;
+                }
+                p->plateaus[at] = (idm_protocol_group_plateau){
                     c->g[g].d, c->g[g].R, k, gsl_stats_mean(y, 1, (size_t)k),
                     k > 1 ? gsl_stats_sd(y, 1, (size_t)k) / sqrt(k) : NAN};
             }

@@ -24,6 +24,7 @@
 #include "impactdem/analyze.h"
 #include "impactdem/fit.h"
 #include "impactdem/model.h"
+#include "impactdem/paper_protocol.h"
 #include "impactdem/version.h"
 #include "io/io_internal.h"
 #include "mpi_wrap.h"
@@ -397,6 +398,129 @@ static idm_estimate fit_d1_slope(const idm_analysis *a)
     free(x);
     free(y);
     return e;
+}
+
+
+/* One row of the paper-protocol table: today's definition beside the
+ * paper's protocol, each with its errors. */
+static void put_protocol_row(FILE *f, const char *quantity, const char *figure, const char *paper,
+                             const idm_estimate *today, const char *today_note, const idm_protocol_value *v,
+                             double scale, double today_scale)
+{
+    char t[96] = "–", pr[200];
+    if (today && today->ok)
+        snprintf(t, sizeof t, "%.3g ± %.2g (n = %d%s%s)", today_scale * today->value, today_scale * today->se, today->n,
+                 today_note ? ", " : "", today_note ? today_note : "");
+    else if (today)
+        snprintf(t, sizeof t, "not determined");
+    if (v->ok)
+        snprintf(pr, sizeof pr, "**%.3g** ± %.2g (fit ± %.2g; %d points, %d runs)", scale * v->value,
+                 scale * v->se_boot, scale * v->se_fit, v->n, v->runs);
+    else
+        snprintf(pr, sizeof pr, "not determined: %s", v->reason);
+    fprintf(f, "| %s | %s | %s | %s | %s |\n", quantity, figure, paper, t, pr);
+}
+
+/* figs. 4-7 by the paper's protocols beside today's definitions (issue of
+ * fidelity; docs/analysis.md "The paper's protocols") */
+static void put_protocol(FILE *f, const idm_analysis *ma)
+{
+    const idm_paper_protocol *p = ma->protocol;
+    if (!p)
+        return;
+    const idm_protocol_value *v = p->value;
+    fprintf(f, "## Figs. 4-7 by the paper's protocols\n\n");
+    fprintf(f, "The rows above use this project's definitions, fixed before the runs: the force decomposition at "
+               "depths that scale with d (1, 1.5, 2 d), every group pooled. The paper reads each figure at fixed "
+               "depths in millimetres for one projectile or one density (the captions of its figs. 4-6); here "
+               "each quantity is also measured that way, beside today's value, never instead of it. Errors: the "
+               "first is a bootstrap over runs (%d replicates; a run drawn twice brings all of its points twice, "
+               "so points that share runs are not counted as independent), the second that of the value's own "
+               "fit. One weighting throughout: every point counts once. %d runs (%d of them with a first stop, "
+               "%d with z(0) recorded or kept in their trajectory), and %d runs of the same impacts again with "
+               "their series kept (`fixed_depth/`), used only for force points at depths no grid run of that "
+               "impact has.\n\n",
+            p->options.bootstrap, p->runs, p->runs_with_first_stop, p->runs_with_contact, p->extra_runs);
+    fprintf(f, "| quantity | figure | paper | today's definition | by the paper's protocol |\n|---|---|---|---|---|\n");
+    /* today's d_1 of the d = 20 d_g, rho_g group (mean over 1-2 d) */
+    const idm_estimate *d20 = NULL;
+    double d20_d = NAN;
+    for (int g = 0; g < ma->n_groups; g++)
+        if (fabs(ma->groups[g].d - 0.02) < 1e-9 && fabs(ma->groups[g].rho_ratio - 1) < 1e-6) {
+            d20 = &ma->groups[g].d1_over_d;
+            d20_d = ma->groups[g].d;
+        }
+    put_protocol_row(f, "d_1 (mm), d = 20 d_g, rho_g", "4, 5a", "36.4", d20, "z = 1-2 d", &v[IDM_PROTOCOL_D1_FIG5A],
+                     1e3, 1e3 * d20_d);
+    put_protocol_row(f, "d_1/d, d = 20 d_g, rho_g", "4, 5a", "1.82", d20, "z = 1-2 d", &v[IDM_PROTOCOL_D1_OVER_D_FIG5A],
+                     1, 1);
+    put_protocol_row(f, "c of d_1 = c d, rho_g", "5b", "≈ 1.3", &ma->d1_over_d, "group means over 1-2 d",
+                     &v[IDM_PROTOCOL_C_FIG5B], 1, 1);
+    const idm_estimate c5c = fit_d1_slope(ma);
+    put_protocol_row(f, "c of d_1/d = c rho/rho_g", "5c", "≈ 1.2", &c5c, "every group, means over 1-2 d",
+                     &v[IDM_PROTOCOL_C_FIG5C], 1, 1);
+    put_protocol_row(f, "a_v from fig. 5a (rho d/(rho_g d_1))", "5a", "0.8 ± 0.1", &ma->a_v, "all (group, depth) fits",
+                     &v[IDM_PROTOCOL_AV_FIG5A], 1, 1);
+    put_protocol_row(f, "a_v from fig. 5b (1/c)", "5b", "0.8 ± 0.1", NULL, NULL, &v[IDM_PROTOCOL_AV_FIG5B], 1, 1);
+    put_protocol_row(f, "a_v from fig. 5c (1/c)", "5c", "0.8 ± 0.1", NULL, NULL, &v[IDM_PROTOCOL_AV_FIG5C], 1, 1);
+    put_protocol_row(f, "a_z, F_z/m against z with a free intercept, d = 20 d_g, rho_g", "6a", "1 ± 0.1", &ma->a_z,
+                     "through 0, all (group, depth) fits", &v[IDM_PROTOCOL_AZ_FIG6A], 1, 1);
+    put_protocol_row(f, "its intercept F_z/m at z = 0 (m/s²)", "6a", "–", NULL, NULL, &v[IDM_PROTOCOL_FZ0_FIG6A], 1, 1);
+    put_protocol_row(f, "a_z, the same line through 0", "6a", "1 ± 0.1", NULL, NULL, &v[IDM_PROTOCOL_AZ_FIG6A_ORIGIN], 1, 1);
+    put_protocol_row(f, "a_z from F_z/m against 1/d, rho_g, z = 20 mm", "6b", "1 ± 0.1", NULL, NULL,
+                     &v[IDM_PROTOCOL_AZ_FIG6B], 1, 1);
+    put_protocol_row(f, "a_z from F_z/(m g) against rho_g/rho, d = 20 d_g, z = 30 mm", "6c", "1 ± 0.1", NULL, NULL,
+                     &v[IDM_PROTOCOL_AZ_FIG6C], 1, 1);
+    put_protocol_row(f, "t_s/tau_z plateau", "7", "≈ 1.7", &ma->ts_plateau, "realised v_i/V > 2",
+                     &v[IDM_PROTOCOL_PLATEAU], 1, 1);
+    put_protocol_row(f, "the first stop (first v <= 0) over tau_z, the same runs", "7", "–", &ma->t99_plateau,
+                     "today: t_99", &v[IDM_PROTOCOL_FIRST_STOP_PLATEAU], 1, 1);
+    put_protocol_row(f, "where the plateau starts, v_i/V (hinge)", "7", "≈ 2", &ma->ts_start.onset, "on t_s",
+                     &v[IDM_PROTOCOL_FIRST_STOP_ONSET], 1, 1);
+    put_protocol_row(f, "the plateau's trend: t_s/tau_z ∝ (d/d_g)^kappa_t", "7", "–", NULL, NULL,
+                     &v[IDM_PROTOCOL_PLATEAU_KAPPA], 1, 1);
+    put_protocol_row(f, "... and ∝ (rho/rho_g)^beta_t", "7", "–", NULL, NULL, &v[IDM_PROTOCOL_PLATEAU_BETA], 1, 1);
+    put_protocol_row(f, "kappa of the size fit, the runs with z(0)", "2b", "0 (collapse)", &ma->size_kappa, "every run",
+                     &v[IDM_PROTOCOL_KAPPA], 1, 1);
+    put_protocol_row(f, "kappa with delta - z(0), the depth below the first contact", "2b", "0 (collapse)", NULL, NULL,
+                     &v[IDM_PROTOCOL_KAPPA_CONTACT], 1, 1);
+    fprintf(f, "\nSelections. Today's plateau takes the runs whose realised v_i/V exceeds 2, so runs planned at "
+               "exactly 2 (realised at 2.0001-2.0006) enter; the paper's protocol takes the runs planned above 2 "
+               "(by more than 1 %%). The first stop is the first series row with v <= 0, interpolated to v = 0 (from "
+               "the trajectory kept in force_points.json, ~400 rows, where the series is gone): without friction a "
+               "heavy projectile can creep on after it, and t_s, the time of the maximum depth, moves with that creep.\n\n");
+    if (p->model_runs > 0)
+        fprintf(f, "Eq. (4.2) with the paper's a_z = 1, a_v = 0.8 against the %d runs with a first stop: median "
+                   "relative error %+.1f %% against the first stop (%.0f %% of runs within 20 %%), %+.1f %% against t_s "
+                   "(%.0f %% within 20 %%).\n\n",
+                p->model_runs, 100 * p->model_first_stop_median, 100 * p->model_first_stop_within,
+                100 * p->model_t_s_median, 100 * p->model_t_s_within);
+    fprintf(f, "The paper disagrees with itself on d_1: figs. 4 and 5a give d_1 = 36.4 mm at d = 20 d_g (1.82 d), "
+               "fig. 5b gives 1.3 d (at z = 20 mm) and fig. 5c 1.2 d at rho_g (z = 30 mm). Each row above is "
+               "compared with the figure it belongs to.\n\n");
+    fprintf(f, "The plateau per (d, rho/rho_g), runs planned above v_i/V = 2 (mean ± sd/√n):\n\n"
+               "| d (mm) | rho/rho_g | runs | t_s/tau_z |\n|---|---|---|---|\n");
+    for (int k = 0; k < p->n_plateaus; k++) {
+        const idm_protocol_group_plateau *g = &p->plateaus[k];
+        if (isfinite(g->se))
+            fprintf(f, "| %g | %g | %d | %.3f ± %.3f |\n", 1e3 * g->d, g->rho_ratio, g->runs, g->mean, g->se);
+        else
+            fprintf(f, "| %g | %g | %d | %.3f |\n", 1e3 * g->d, g->rho_ratio, g->runs, g->mean);
+    }
+    fprintf(f, "\nThe lines behind figs. 4-6 (`fig4_paper.png`, `fig5_paper.png`, `fig6_paper.png`):\n\n"
+               "| d (mm) | rho/rho_g | z (mm) | runs | F_z/m (m/s²) | d_1 (mm) |\n|---|---|---|---|---|---|\n");
+    for (int k = 0; k < p->n_lines; k++) {
+        const idm_protocol_line *l = &p->lines[k];
+        if (!l->ok)
+            fprintf(f, "| %g | %g | %g | %d | too few runs | |\n", 1e3 * l->d, l->rho_ratio, 1e3 * l->depth, l->runs);
+        else if (isfinite(l->d1))
+            fprintf(f, "| %g | %g | %g | %d | %.3g ± %.2g | %.3g ± %.2g |\n", 1e3 * l->d, l->rho_ratio, 1e3 * l->depth,
+                    l->runs, l->fz_over_m, l->fz_over_m_se, 1e3 * l->d1, 1e3 * l->d1_se);
+        else
+            fprintf(f, "| %g | %g | %g | %d | %.3g ± %.2g | slope <= 0 |\n", 1e3 * l->d, l->rho_ratio, 1e3 * l->depth,
+                    l->runs, l->fz_over_m, l->fz_over_m_se);
+    }
+    fprintf(f, "\n");
 }
 
 /* A model check as an estimate-like row: the largest |relative error|. */
@@ -1069,6 +1193,7 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
                "error is shown); the rise row when more than half of the runs rise and the median rise is 1-10 %% of delta. The c of fig. 5c is fitted here over every (d, rho/rho_g) group with a d_1, the "
                "paper's over d = 20 d_g; d_1 is the mean over the depths 1, 1.5 and 2 d (docs/analysis.md).\n\n");
 
+    put_protocol(f, ma);
     put_rise_by_density(f, ms, ma);
     put_settling(f, ma);
     put_depth_fit(f, ma);
@@ -1191,8 +1316,32 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
 
 /* Analyse one sweep folder: load DIR/runs, move the runs with d/d_g outside
  * [lo, hi] to `outside`, fit the rest, figures into `figdir` (NULL: none). */
+/* The runs of DIR/fixed_depth/<study>/runs, if any: the same impacts again
+ * with their series kept, for force points at the paper's fixed depths */
+static idm_status load_fixed_depth(const char *dir, idm_run_set *extra)
+{
+    memset(extra, 0, sizeof *extra);
+    static const char *const studies[] = {"full", "d70"};
+    for (size_t k = 0; k < sizeof studies / sizeof studies[0]; k++) {
+        char path[4200];
+        snprintf(path, sizeof path, "%s/fixed_depth/%s/runs", dir, studies[k]);
+        struct stat sb;
+        if (stat(path, &sb) != 0 || !S_ISDIR(sb.st_mode))
+            continue;
+        idm_run_set more;
+        idm_status st = idm_runs_load(path, &more);
+        if (st == IDM_OK)
+            st = idm_runs_append(extra, &more);
+        if (st != IDM_OK) {
+            idm_runs_free(extra);
+            return st;
+        }
+    }
+    return IDM_OK;
+}
+
 static int analyse(const char *runs_dir, double lo, double hi, const char *figdir, bool quiet, idm_run_set *set,
-                   idm_run_set *outside, idm_analysis *a)
+                   idm_run_set *outside, idm_analysis *a, const char *protocol_dir, idm_paper_protocol *pp)
 {
     idm_status st = idm_runs_load(runs_dir, set);
     if (st == IDM_OK && (st = idm_runs_split_by_size(set, lo, hi, outside)) != IDM_OK)
@@ -1212,10 +1361,30 @@ static int analyse(const char *runs_dir, double lo, double hi, const char *figdi
         idm_runs_free(outside);
         return 1;
     }
+    if (protocol_dir) {
+        idm_run_set extra;
+        idm_protocol_options po;
+        idm_protocol_options_default(&po);
+        st = load_fixed_depth(protocol_dir, &extra);
+        if (st == IDM_OK) {
+            st = idm_paper_protocol_run(set, &extra, &po, pp);
+            idm_runs_free(&extra);
+        }
+        if (st != IDM_OK) {
+            fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+            idm_analysis_free(a);
+            idm_runs_free(set);
+            idm_runs_free(outside);
+            return 1;
+        }
+        a->protocol = pp;
+    }
     if (figdir) {
         st = idm_analysis_write_figures(set, a, figdir, true, quiet ? NULL : stderr);
         if (st != IDM_OK) {
             fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+            if (pp && a->protocol)
+                idm_paper_protocol_free(pp);
             idm_analysis_free(a);
             idm_runs_free(set);
             idm_runs_free(outside);
@@ -1395,10 +1564,11 @@ int cmd_reproduce(int argc, char **argv)
         snprintf(sphere_runs, sizeof sphere_runs, "%s/runs", sphere_dir);
         idm_run_set ms, ms_outside, ss, ss_outside;
         idm_analysis ma, sa;
-        rc = analyse(runs_dir, sc->fit_lo, sc->fit_hi, out, quiet, &ms, &ms_outside, &ma);
+        idm_paper_protocol mpp;
+        rc = analyse(runs_dir, sc->fit_lo, sc->fit_hi, out, quiet, &ms, &ms_outside, &ma, out, &mpp);
         if (!rc) {
             /* the side study is fitted over all its runs: it is outside the paper's grid by design */
-            rc = analyse(sphere_runs, 0, INFINITY, sphere_dir, true, &ss, &ss_outside, &sa);
+            rc = analyse(sphere_runs, 0, INFINITY, sphere_dir, true, &ss, &ss_outside, &sa, NULL, NULL);
             if (!rc) {
                 rc = write_report(out, sc, &mp, &sp, &mr, &sr, &ms, &ms_outside, &ma, &ss, (double)time(NULL) - t0,
                                   report_only, quiet);
@@ -1410,6 +1580,7 @@ int cmd_reproduce(int argc, char **argv)
                 idm_runs_free(&ss);
                 idm_runs_free(&ss_outside);
             }
+            idm_paper_protocol_free(&mpp);
             idm_analysis_free(&ma);
             idm_runs_free(&ms);
             idm_runs_free(&ms_outside);
