@@ -99,6 +99,24 @@ static void depth_estimate_by_hand(void **st)
     assert_true(isnan(idm_sweep_depth_estimate(0.03, 1, 1, 0)));
 }
 
+/* The kappa law for the paper grid's d = 70 mm, rho_g, v_i = 4.97 m/s:
+ * x = 0.489 70^0.146 (h/d + x)^0.346, h = 4.97^2/19.6 m; iterated by hand
+ * (python, 200 steps) x = 2.5897, delta = 181.3 mm, against 182.9 mm
+ * measured and 163.9 mm from eq. (2.1); with no fall height x =
+ * (0.489 20^0.146)^(1/0.654) at d = 20 mm. */
+static void kappa_depth_estimate_by_hand(void **st)
+{
+    (void)st;
+    const double delta = idm_sweep_depth_estimate_kappa(0.07, 70, 1.0, 4.97, 9.8);
+    assert_true(fabs(delta / 0.07 - 2.58965) < 1e-4);
+    const double h = 4.97 * 4.97 / 19.6;
+    assert_true(fabs(delta - 0.07 * 0.489 * pow(70, 0.146) * pow((h + delta) / 0.07, 0.346)) < 1e-12);
+    const double d0 = idm_sweep_depth_estimate_kappa(0.02, 20, 1.0, 0.0, 9.8);
+    assert_true(fabs(d0 / 0.02 - pow(0.489 * pow(20, 0.146), 1.0 / 0.654)) < 1e-10);
+    assert_true(delta > idm_sweep_depth_estimate(0.07, 1.0, 4.97, 9.8));
+    assert_true(isnan(idm_sweep_depth_estimate_kappa(0.07, 0, 1, 1, 9.8)));
+}
+
 static void effective_ratio_of_mass_models(void **st)
 {
     (void)st;
@@ -460,7 +478,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(value_lists_and_ranges),
-        cmocka_unit_test(depth_estimate_by_hand),
+        cmocka_unit_test(depth_estimate_by_hand), cmocka_unit_test(kappa_depth_estimate_by_hand),
         cmocka_unit_test(effective_ratio_of_mass_models),
         cmocka_unit_test(plan_expands_in_order),
         cmocka_unit_test(min_width_shares_a_bed),

@@ -32,9 +32,9 @@
  * the last tier all below, and each bed's height is the largest need of its
  * runs, rounded up to 0.5 mm. A run so costs in proportion to its own depth
  * rather than the deepest run's, for one more bed per tier. delta_est is
- * eq. (2.1) of the paper solved for
- * delta (idm_sweep_depth_estimate), capped by the depth reachable within
- * impact.max_time. Grains: the count that fills width x height at phi = 0.83.
+ * the larger of eq. (2.1) of the paper and of the kappa law above, each
+ * solved for delta (idm_sweep_depth_estimate, idm_sweep_depth_estimate_kappa),
+ * capped by the depth reachable within impact.max_time. Grains: the count that fills width x height at phi = 0.83.
  *
  * Layout of a sweep folder DIR:
  *     DIR/beds/bed-<tag>.h5        prepared once, reused when present
@@ -67,6 +67,15 @@
 #define IDM_SWEEP_EQ21_A 0.92
 #define IDM_SWEEP_EQ21_ALPHA 0.31
 #define IDM_SWEEP_EQ21_BETA 0.74
+/* The law with the grain scale this reproduction measured over the paper's
+ * grid (docs/reproduction/paper/REPORT.md, 85 runs): delta/d =
+ * A' R^beta' (H/d)^alpha' (d/d_g)^kappa. Eq. (2.1) has no kappa and so
+ * underestimates delta at large d (by 10-16 % at d = 70-100 d_g), which left
+ * 1.2 d of bed under the deepest d = 70 mm runs instead of the margin. */
+#define IDM_SWEEP_KAPPA_A 0.489
+#define IDM_SWEEP_KAPPA_ALPHA 0.346
+#define IDM_SWEEP_KAPPA_BETA 0.702
+#define IDM_SWEEP_KAPPA_KAPPA 0.146
 #define IDM_SWEEP_PACKING 0.83
 /* Default cost of a particle-step on this project's 2-core machine (2 threads). */
 #define IDM_SWEEP_NS_PER_STEP 12.0
@@ -128,6 +137,10 @@ idm_status idm_sweep_parse_values(const char *text, const char *where, double *v
  * h = v_i^2 / 2g, by fixed-point iteration from delta = d (a contraction for
  * alpha < 1), to a relative 1e-13. Returns NaN for bad arguments. */
 double idm_sweep_depth_estimate(double d, double rho_ratio, double vi, double gravity);
+
+/* The kappa law (IDM_SWEEP_KAPPA_*) solved for delta the same way, for a
+ * projectile of d_over_dg grain diameters. NaN for bad arguments. */
+double idm_sweep_depth_estimate_kappa(double d, double d_over_dg, double rho_ratio, double vi, double gravity);
 
 /* The density ratio eq. (2.1) sees under a mass model: the ratio of 2D areal
  * densities m / (pi d^2/4) of the projectile and of a d_g grain; equal to

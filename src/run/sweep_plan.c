@@ -120,15 +120,14 @@ idm_status idm_sweep_parse_values(const char *text, const char *where, double *v
 
 /* ----------------------------------------------------------- estimates */
 
-double idm_sweep_depth_estimate(double d, double rho_ratio, double vi, double gravity)
+/* delta = d c ((h + delta)/d)^alpha by fixed-point iteration from delta = d
+ * (a contraction for alpha < 1) */
+static double solve_depth_law(double d, double c, double alpha, double vi, double gravity)
 {
-    if (!(d > 0) || !(rho_ratio > 0) || !(vi >= 0) || !(gravity > 0) || !isfinite(d + rho_ratio + vi + gravity))
-        return NAN;
     const double h = vi * vi / (2.0 * gravity);
-    const double c = d * IDM_SWEEP_EQ21_A * pow(rho_ratio, IDM_SWEEP_EQ21_BETA);
     double delta = d;
     for (int it = 0; it < 10000; it++) {
-        double next = c * pow((h + delta) / d, IDM_SWEEP_EQ21_ALPHA);
+        double next = d * c * pow((h + delta) / d, alpha);
         if (fabs(next - delta) <= 1e-13 * next) {
             delta = next;
             break;
@@ -136,6 +135,22 @@ double idm_sweep_depth_estimate(double d, double rho_ratio, double vi, double gr
         delta = next;
     }
     return delta;
+}
+
+double idm_sweep_depth_estimate(double d, double rho_ratio, double vi, double gravity)
+{
+    if (!(d > 0) || !(rho_ratio > 0) || !(vi >= 0) || !(gravity > 0) || !isfinite(d + rho_ratio + vi + gravity))
+        return NAN;
+    return solve_depth_law(d, IDM_SWEEP_EQ21_A * pow(rho_ratio, IDM_SWEEP_EQ21_BETA), IDM_SWEEP_EQ21_ALPHA, vi, gravity);
+}
+
+double idm_sweep_depth_estimate_kappa(double d, double d_over_dg, double rho_ratio, double vi, double gravity)
+{
+    if (!(d > 0) || !(d_over_dg > 0) || !(rho_ratio > 0) || !(vi >= 0) || !(gravity > 0) ||
+        !isfinite(d + d_over_dg + rho_ratio + vi + gravity))
+        return NAN;
+    const double c = IDM_SWEEP_KAPPA_A * pow(rho_ratio, IDM_SWEEP_KAPPA_BETA) * pow(d_over_dg, IDM_SWEEP_KAPPA_KAPPA);
+    return solve_depth_law(d, c, IDM_SWEEP_KAPPA_ALPHA, vi, gravity);
 }
 
 double idm_sweep_effective_ratio(const idm_params *p, double d, double rho_ratio)
@@ -597,7 +612,8 @@ static idm_status assign_beds(idm_sweep_plan *plan)
     for (int i = 0; i < n; i++) {
         idm_sweep_run *r = &plan->runs[i];
         const double r_eff = idm_sweep_effective_ratio(p, r->d, r->rho_ratio);
-        double delta = idm_sweep_depth_estimate(r->d, r_eff, r->vi, g);
+        double delta = fmax(idm_sweep_depth_estimate(r->d, r_eff, r->vi, g),
+                            idm_sweep_depth_estimate_kappa(r->d, r->d / p->material.grain_diameter, r_eff, r->vi, g));
         double reach = r->vi * T + 0.5 * g * T * T; /* free fall from v_i for impact.max_time */
         if (!isfinite(delta) || delta > reach)
             delta = reach;
