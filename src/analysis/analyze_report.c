@@ -540,10 +540,18 @@ static idm_status idm__fig1(const idm_run_set *set, const idm_analysis *a, const
         if (idm_model_trajectory(&m, r->v_i, tm, nm, zm, NULL, NULL) != IDM_OK)
             for (int j = 0; j < nm; j++)
                 zm[j] = NAN;
+        /* a figure's data, not the series: at most ~FIG1_ROWS rows (a run's
+         * series has 10^4-10^5), so that fig1.csv stays small text */
+        enum { FIG1_ROWS = 4000 };
+        const int stride = s.n > FIG1_ROWS ? (s.n + FIG1_ROWS - 1) / FIG1_ROWS : 1;
         for (int j = 0, k = 0; j < s.n; j++) {
+            const bool model = s.t[j] >= 0;
+            const double zj = model ? zm[k++] : NAN;
+            if (j % stride != 0 && j != s.n - 1)
+                continue;
             fprintf(f, "%.9g,%.9g,%.9g,", s.t[j], s.z[j], s.v[j]);
-            if (s.t[j] >= 0)
-                fprintf(f, "%.9g\n", zm[k++]);
+            if (model)
+                fprintf(f, "%.9g\n", zj);
             else
                 fprintf(f, "nan\n");
         }
