@@ -40,6 +40,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(OpenMP REQUIRED COMPONENTS C)
 if(IDM_WITH_MPI)
@@ -62,6 +63,7 @@ add_library(impactdem STATIC
   src/core/world.c
   src/core/collide.c
   src/core/bed.c
+  src/analysis/kd_ode.c
   src/analysis/model.c
   src/analysis/fit.c
   src/analysis/runs.c
@@ -82,7 +84,7 @@ add_library(impactdem STATIC
 add_dependencies(impactdem idm_source_commit)
 target_include_directories(impactdem PUBLIC include ${CMAKE_BINARY_DIR}/generated PRIVATE src)
 target_include_directories(impactdem SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
-target_link_libraries(impactdem PUBLIC PkgConfig::INIH PkgConfig::CJSON PkgConfig::CAIRO ${HDF5_C_LIBRARIES}
+target_link_libraries(impactdem PUBLIC PkgConfig::INIH PkgConfig::CJSON PkgConfig::CAIRO PkgConfig::GSL ${HDF5_C_LIBRARIES}
                       OpenMP::OpenMP_C m)
 
 add_executable(impactdem_cli

@@ -13,12 +13,12 @@
  * tau_v = R d / v_i; in the units (R d, tau_z, V) the equation is
  * u' = 1 - a_z zeta - a_v u^2, so t_s / tau_z is a function of v_i / V only.
  *
- * Integration: classical fourth-order Runge-Kutta with a fixed step of
- * 1e-3 / r, where r = max(sqrt(a_z g / (R d)), a_v max(v_i, V) / (R d)) is the
- * fastest rate of the equation (at most 1e-3 tau_z); the step in which v
- * changes sign is refined by Newton iterations on the length of a single RK4
- * step from its start, so the stop is located to the accuracy of the scheme
- * (relative error ~1e-10 on t_s and delta).
+ * Integration: gsl_odeiv2's rk8pd (Prince-Dormand 8(9)), adaptive, to a
+ * relative 1e-12 of each quantity's natural scale (src/analysis/kd_ode.h);
+ * in the step where v changes sign, the length of a single step from its
+ * start that ends at v = 0 is found by Brent's method, so the stop is
+ * located to the accuracy of the path (relative error ~1e-12 on t_s and
+ * delta). The steps do not depend on the times sampled.
  *
  * After the stop the model holds the sphere at rest: z = delta, v = 0 (the
  * equation applies to downward motion only).
@@ -42,7 +42,7 @@ typedef struct idm_model {
 typedef struct idm_model_result {
     double delta; /* depth at the stop, m                       */
     double t_s;   /* stopping time from first contact, s        */
-    long steps;   /* RK4 steps taken                            */
+    long steps;   /* integrator steps taken                     */
 } idm_model_result;
 
 /* d, R and g with the paper's a_z = 1, a_v = 0.8. */
@@ -68,8 +68,8 @@ idm_status idm_model_trajectory(const idm_model *m, double v_i, const double *t,
                                 double *v, idm_model_result *out);
 
 /* The time (s from first contact) at which the sphere first reaches depth
- * `depth` (0 <= depth <= delta), located inside its RK4 step by bisection on
- * the step length (z rises monotonically before the stop). The settling time
+ * `depth` (0 <= depth <= delta), located inside its integrator step by
+ * Brent's method on the step length (z rises monotonically before the stop). The settling time
  * t_99 of docs/analysis.md is this at 0.99 delta. IDM_ERR_ARGUMENT if the
  * stop comes first. */
 idm_status idm_model_time_to_depth(const idm_model *m, double v_i, double depth, double *t);

@@ -1,13 +1,18 @@
 /* Ordinary least squares with standard errors (include/impactdem/fit.h).
  *
- * The normal equations are not formed: X is factorised as Q R by modified
- * Gram-Schmidt (with y carried as an extra column, which gives Q^T y), then
- * R b = Q^T y by back substitution and (X^T X)^-1 = R^-1 R^-T. */
+ * The normal equations are not formed: gsl_multifit_linear solves by the
+ * singular value decomposition of X with its columns balanced, and gives
+ * Cov(b) = sigma^2 (X^T X)^-1 with sigma^2 = RSS/(n - p). The design is
+ * refused when the reciprocal condition number of the balanced X is below
+ * IDM__FIT_RCOND (a column within ~1e-10 of a combination of the others). */
 #include "impactdem/fit.h"
 
+#include <gsl/gsl_multifit.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+
+#define IDM__FIT_RCOND 1e-10
 
 idm_status idm_fit_ols(const double *X, const double *y, int n, int p, idm_fit *out)
 {
@@ -22,88 +27,57 @@ idm_status idm_fit_ols(const double *X, const double *y, int n, int p, idm_fit *
             if (!isfinite(X[(size_t)i * p + j]))
                 return idm_fail(IDM_ERR_ARGUMENT, "fit: X[%d][%d] = %g is not finite", i, j, X[(size_t)i * p + j]);
     }
-    const int q = p + 1; /* columns of [X y] */
-    double *A = malloc((size_t)n * q * sizeof *A);
-    if (!A)
-        return idm_fail(IDM_ERR_MEMORY, "fit: no memory for %d x %d design", n, p);
-    for (int i = 0; i < n; i++) {
-        memcpy(A + (size_t)i * q, X + (size_t)i * p, (size_t)p * sizeof *A);
-        A[(size_t)i * q + p] = y[i];
+    gsl_matrix *A = gsl_matrix_alloc((size_t)n, (size_t)p), *cov = gsl_matrix_alloc((size_t)p, (size_t)p);
+    gsl_vector *b = gsl_vector_alloc((size_t)p);
+    gsl_multifit_linear_workspace *w = gsl_multifit_linear_alloc((size_t)n, (size_t)p);
+    idm_status st = IDM_OK;
+    if (!A || !cov || !b || !w) {
+        st = idm_fail(IDM_ERR_MEMORY, "fit: no memory for %d x %d design", n, p);
+        goto done;
     }
-    double R[IDM_FIT_MAX_P][IDM_FIT_MAX_P + 1] = {{0}};
-    for (int j = 0; j < p; j++) {
-        double orig = 0, norm = 0;
-        for (int i = 0; i < n; i++)
-            orig += X[(size_t)i * p + j] * X[(size_t)i * p + j];
-        for (int i = 0; i < n; i++)
-            norm += A[(size_t)i * q + j] * A[(size_t)i * q + j];
-        norm = sqrt(norm);
-        if (!(norm > 1e-10 * sqrt(orig)) || norm == 0) {
-            free(A);
-            return idm_fail(IDM_ERR_ARGUMENT,
-                            "fit: design column %d is (nearly) a combination of the others over %d points "
-                            "(e.g. all x values equal): the fit is undetermined", j, n);
-        }
-        R[j][j] = norm;
-        for (int i = 0; i < n; i++)
-            A[(size_t)i * q + j] /= norm;
-        for (int k = j + 1; k < q; k++) {
-            double dot = 0;
-            for (int i = 0; i < n; i++)
-                dot += A[(size_t)i * q + j] * A[(size_t)i * q + k];
-            R[j][k] = dot;
-            for (int i = 0; i < n; i++)
-                A[(size_t)i * q + k] -= dot * A[(size_t)i * q + j];
-        }
+    memcpy(A->data, X, (size_t)n * p * sizeof *X); /* row-major, tda = p */
+    gsl_vector_const_view yv = gsl_vector_const_view_array(y, (size_t)n);
+    double rss = 0;
+    size_t rank = 0;
+    if (gsl_multifit_linear_tsvd(A, &yv.vector, GSL_DBL_EPSILON, b, cov, &rss, &rank, w) != GSL_SUCCESS) {
+        st = idm_fail(IDM_ERR_ARGUMENT, "fit: the least-squares solver failed over %d points", n);
+        goto done;
     }
-    free(A);
-    idm_fit f = {0};
+    const double rcond = gsl_multifit_linear_rcond(w);
+    if (!(rcond >= IDM__FIT_RCOND) || rank < (size_t)p) {
+        st = idm_fail(IDM_ERR_ARGUMENT,
+                      "fit: the design's columns are (nearly) dependent over %d points (reciprocal condition "
+                      "number %.2g; e.g. all x values equal): the fit is undetermined", n, rcond);
+        goto done;
+    }
+    idm_fit f;
     memset(&f, 0, sizeof f);
     f.n = n;
     f.p = p;
     f.dof = n - p;
-    for (int j = p - 1; j >= 0; j--) {
-        double s = R[j][p];
-        for (int k = j + 1; k < p; k++)
-            s -= R[j][k] * f.coef[k];
-        f.coef[j] = s / R[j][j];
-    }
-    /* Rinv, upper triangular */
-    double Ri[IDM_FIT_MAX_P][IDM_FIT_MAX_P] = {{0}};
-    for (int j = 0; j < p; j++) {
-        Ri[j][j] = 1.0 / R[j][j];
-        for (int i = j - 1; i >= 0; i--) {
-            double s = 0;
-            for (int k = i + 1; k <= j; k++)
-                s += R[i][k] * Ri[k][j];
-            Ri[i][j] = -s / R[i][i];
-        }
-    }
-    double rss = 0, mean = 0, tss = 0;
+    for (int j = 0; j < p; j++)
+        f.coef[j] = gsl_vector_get(b, (size_t)j);
+    double mean = 0, tss = 0;
     for (int i = 0; i < n; i++)
         mean += y[i];
     mean /= n;
-    for (int i = 0; i < n; i++) {
-        double fit = 0;
-        for (int j = 0; j < p; j++)
-            fit += X[(size_t)i * p + j] * f.coef[j];
-        rss += (y[i] - fit) * (y[i] - fit);
+    for (int i = 0; i < n; i++)
         tss += (y[i] - mean) * (y[i] - mean);
-    }
     f.rss = rss;
     f.sigma2 = rss / f.dof;
     f.r2 = tss > 0 ? 1.0 - rss / tss : 1.0;
     for (int a = 0; a < p; a++)
-        for (int b = 0; b < p; b++) {
-            double s = 0;
-            for (int k = (a > b ? a : b); k < p; k++)
-                s += Ri[a][k] * Ri[b][k];
-            f.cov[a][b] = f.sigma2 * s;
-        }
+        for (int c = 0; c < p; c++)
+            f.cov[a][c] = gsl_matrix_get(cov, (size_t)a, (size_t)c);
     for (int j = 0; j < p; j++)
         f.se[j] = sqrt(f.cov[j][j]);
     *out = f;
-    return IDM_OK;
+done:
+    gsl_multifit_linear_free(w);
+    gsl_vector_free(b);
+    gsl_matrix_free(cov);
+    gsl_matrix_free(A);
+    return st;
 }
 
 static idm_status idm__line(const double *x, const double *y, int n, int through_origin, idm_line_fit *out)
