@@ -66,6 +66,7 @@ add_library(impactdem STATIC
   src/analysis/kd_ode.c
   src/analysis/model.c
   src/analysis/fit.c
+  src/analysis/trajectory_fit.c
   src/analysis/runs.c
   src/analysis/analyze.c
   src/analysis/analyze_report.c
@@ -78,6 +79,7 @@ add_library(impactdem STATIC
   src/io/bed_file.c
   src/io/sealed_file.c
   src/io/export.c
+  src/io/trajectory_csv.c
   src/io/render.c
   ${IDM_COMMIT_C}
 )

@@ -23,6 +23,7 @@ idm_test(test_impact)
 idm_test(test_prepare)
 idm_test(test_model)
 idm_test(test_fit)
+idm_test(test_trajectory_fit)
 idm_test(test_analyze)
 idm_test(test_bed_file)
 # tests/data/bed_v1.h5: a 20-grain bed of format version 1 (unsealed), as the
