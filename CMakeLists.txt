@@ -96,6 +96,7 @@ add_executable(impactdem_cli
   src/cli/cmd_collide.c
   src/cli/cmd_config.c
   src/cli/cmd_model.c
+  src/cli/cmd_fit.c
   src/cli/cmd_analyze.c
   src/cli/cmd_prepare.c
   src/cli/cmd_impact.c

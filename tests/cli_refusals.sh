@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Command-line refusals: every bad argument, configuration or output path
-# of prepare, impact, collide, config, inspect, export, render and analyze exits 2
+# of prepare, impact, collide, config, inspect, export, render, analyze and fit exits 2
 # with a message naming the option or file and what is wrong, and writes
 # nothing (the folder holds the same files before and after, and a good
 # file named as output is left byte for byte). Counts the inputs tried.
@@ -121,6 +121,79 @@ check "--width-px 'big' is not an integer" "$bin" render bed.h5 --png out.png --
 check "--d-range '30:20': needs 0 <= LO <= HI" "$bin" analyze . --d-range 30:20
 check "--d-range '20': expected LO:HI" "$bin" analyze . --d-range 20
 
+# fit: the trajectory file (each refusal naming FILE:LINE) and the options
+# a trajectory: eq. (4.2) sampled by `impactdem model`, with a row before the contact
+"$bin" model --d 0.02 --rho-ratio 1 --vi 1 --samples 120 |
+    awk 'BEGIN { print "# eq. (4.2), d = 20 mm"; print "t,z,v"; print "-0.001,-0.000995,0.99" }
+         $1 ~ /^[0-9.e-]+$/ && NF == 3 { print $1 "," $2 "," $3 }' >good.csv
+[ "$(wc -l <good.csv)" -ge 100 ] || { echo "cli_refusals: cannot make the fit's test trajectory"; exit 1; }
+fit=("$bin" fit good.csv --d 0.02 --mass 0.01)
+
+check "missing.csv': No such file" "$bin" fit missing.csv --d 0.02 --mass 0.01
+printf 't,x\n0,0\n' >nocol.csv
+check "nocol.csv:1: the header has no column z" "$bin" fit nocol.csv --d 0.02 --mass 0.01
+printf 't,z (mm)\n0,0\n' >mm.csv
+check "mm.csv:1: column 'z (mm)' is in 'mm'" "$bin" fit mm.csv --d 0.02 --mass 0.01
+sed '7s/,[^,]*,/,nan,/' good.csv >nan.csv
+check "nan.csv:7: z = 'nan' is not a finite number" "$bin" fit nan.csv --d 0.02 --mass 0.01
+awk 'NR == 9 { t = $0; getline; print; print t; next } { print }' good.csv >order.csv
+check "order.csv:10: t = " "$bin" fit order.csv --d 0.02 --mass 0.01
+check "times must increase" "$bin" fit order.csv --d 0.02 --mass 0.01
+awk -F, 'NR > 2 { $2 = $2 * 1e6 } { print }' OFS=, good.csv >km.csv
+check "km.csv:3: z = -995 m: a depth beyond 10 m" "$bin" fit km.csv --d 0.02 --mass 0.01
+awk -F, 'NR > 2 { $2 = $2 * 1e2 } { print }' OFS=, good.csv >cm.csv
+check "diameters deep (d = 0.02 m): are the depths (and d) in metres?" "$bin" fit cm.csv --d 0.02 --mass 0.01
+awk -F, 'NR > 2 { $1 = $1 * 1e3 } { print }' OFS=, good.csv >ms.csv
+check "are the times in seconds?" "$bin" fit ms.csv --d 0.02 --mass 0.01
+head -8 good.csv >few.csv
+check "few.csv: only 6 rows" "$bin" fit few.csv --d 0.02 --mass 0.01
+printf 't,z\n0,-0.001\n0.001,-0.002\n' >above.csv
+check "above.csv: the sphere never goes below the surface" "$bin" fit above.csv --d 0.02 --mass 0.01
+printf 't,z\n0,0\n0.001,0.001,7\n' >fields.csv
+check "fields.csv:3: 3 fields where the header has 2" "$bin" fit fields.csv --d 0.02 --mass 0.01
+# the options
+check "a trajectory file (FILE.csv) is required" "$bin" fit --d 0.02 --mass 0.01
+check "--d (the projectile diameter, m) and --mass (kg) are required" "$bin" fit good.csv --d 0.02
+check "--d 30: a projectile diameter beyond 1 m" "$bin" fit good.csv --d 30 --mass 0.01
+check "--mass must be > 0 (kg)" "$bin" fit good.csv --d 0.02 --mass -1
+check "--vi -1: the impact speed must be >= 0" "${fit[@]}" --vi -1
+check "--bootstrap -3: between 0 and 100000" "${fit[@]}" --bootstrap -3
+check "--simulate needs --out DIR" "${fit[@]}" --simulate --rho-ratio 1
+check "--simulate needs --out DIR" "${fit[@]}" --simulate --out new
+check "--bed applies to --simulate only" "${fit[@]}" --bed bed.h5
+check "unexpected argument 'extra'" "${fit[@]}" extra
+mkdir full && echo keep >full/keep
+check "--out 'full': exists and is not an empty folder" "${fit[@]}" --out full
+check "--out 'good.csv': exists and is not a folder" "${fit[@]}" --out good.csv
+[ "$(cat full/keep)" = keep ] || { echo "FAIL: full/keep changed"; fail=$((fail + 1)); }
+
+
+# the positive control: the same command on good input gives the JSON object of docs/fit.md
+json=$("${fit[@]}" --rho-ratio 1 --json --bootstrap 50)
+rc=$?
+for key in '"k":' '"d_1":' '"v_i":' '"a_z":' '"a_v":' '"delta":' '"t_s":' '"rms":' '"points":' '"value":' \
+    '"stderr":' '"stderr_bootstrap":' '"data":'; do
+    if [ "$rc" -ne 0 ] || ! grep -qF -- "$key" <<<"$json"; then
+        echo "FAIL: fit --json (exit $rc) lacks $key"; fail=$((fail + 1))
+    else
+        pass=$((pass + 1))
+    fi
+done
+# with --out: the files, into a new folder and into an empty one
+mkdir empty
+for out in new empty; do
+    if "${fit[@]}" --rho-ratio 1 --bootstrap 20 --out "$out" --quiet >/dev/null 2>"$out.err" &&
+        [ -s "$out/fit.csv" ] && [ -s "$out/curve.csv" ] && [ -s "$out/fit.json" ] && [ -s "$out/fit.gp" ] &&
+        [ "$(head -1 "$out/fit.csv")" = "t,z,z_fit,residual,in_window,v_fit,a_fit,v" ] &&
+        ! ls "$out" | grep -q tmp; then
+        pass=$((pass + 1))
+    else
+        echo "FAIL: fit --out $out: $(cat "$out.err"), files: $(ls "$out" 2>&1)"; fail=$((fail + 1))
+    fi
+    if command -v gnuplot >/dev/null; then
+        if [ -s "$out/fit.png" ]; then pass=$((pass + 1)); else echo "FAIL: no $out/fit.png"; fail=$((fail + 1)); fi
+    fi
+done
 [ "$(cksum bed.h5)" = "$cksum_before" ] || { echo "FAIL: the bed file was modified"; fail=$((fail + 1)); }
-echo "cli_refusals: $((pass + fail)) bad inputs: $pass passed, $fail failed"
+echo "cli_refusals: $((pass + fail)) checks (bad inputs, and fit's good runs): $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -134,6 +134,17 @@ double idm_sweep_depth_estimate(double d, double rho_ratio, double vi, double gr
  * rho/rho_g for the slab model, (rho/rho_g) d/d_g for the sphere model. */
 double idm_sweep_effective_ratio(const idm_params *p, double d, double rho_ratio);
 
+/* The bed rules for one run at (d, rho/rho_g, v_i): the bed's width (m,
+ * rounded to 0.1 mm) and the depth of bed the run needs (m): its delta
+ * estimate (eq. 2.1, capped by a free fall of impact.max_time; into
+ * *delta_estimate, may be NULL) plus margin_factor d, at least
+ * min_height_factor d. A bed's height is the largest need of its runs,
+ * rounded up by idm_sweep_bed_height. */
+void idm_sweep_run_bed(const idm_params *p, const idm_sweep_rules *rules, double d, double rho_ratio, double vi,
+                       double *width, double *need, double *delta_estimate);
+/* A bed height (m) for a need (m): rounded up to 0.5 mm. */
+double idm_sweep_bed_height(double need);
+
 /* Load a plan: parse, expand the runs, apply the bed rules, estimate costs. */
 idm_status idm_sweep_plan_load(const char *path, idm_sweep_plan *out);
 void idm_sweep_plan_free(idm_sweep_plan *plan);

@@ -59,6 +59,7 @@ bool cli_is_tty(void);
 int cmd_collide(int argc, char **argv);
 int cmd_config(int argc, char **argv);
 int cmd_model(int argc, char **argv);
+int cmd_fit(int argc, char **argv);
 int cmd_analyze(int argc, char **argv);
 int cmd_prepare(int argc, char **argv);
 int cmd_impact(int argc, char **argv);

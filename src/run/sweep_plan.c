@@ -575,13 +575,31 @@ static idm_status expand(plan_ctx *ctx, idm_sweep_plan *plan)
     return IDM_OK;
 }
 
+void idm_sweep_run_bed(const idm_params *p, const idm_sweep_rules *rules, double d, double rho_ratio, double vi,
+                       double *width, double *need, double *delta_estimate)
+{
+    const double g = p->integration.gravity, T = p->impact.max_time;
+    double delta = idm_sweep_depth_estimate(d, idm_sweep_effective_ratio(p, d, rho_ratio), vi, g);
+    const double reach = vi * T + 0.5 * g * T * T; /* free fall from v_i for impact.max_time */
+    if (!isfinite(delta) || delta > reach)
+        delta = reach;
+    *width = floor(fmax(rules->width_factor * d, rules->min_width) * 1e4 + 0.5) / 1e4; /* 0.1 mm */
+    *need = fmax(delta + rules->margin_factor * d, rules->min_height_factor * d);
+    if (delta_estimate)
+        *delta_estimate = delta;
+}
+
+double idm_sweep_bed_height(double need)
+{
+    return ceil(need * 2000.0 - 1e-6) / 2000.0; /* up to 0.5 mm */
+}
+
 /* Beds: one per (width, seed) and height tier (idm_sweep_rules); a bed's
  * height serves the deepest of its runs. */
 static idm_status assign_beds(idm_sweep_plan *plan)
 {
     const idm_params *p = &plan->params;
     const idm_sweep_rules *ru = &plan->rules;
-    const double g = p->integration.gravity, T = p->impact.max_time;
     const int n = plan->n_runs;
     plan->beds = calloc((size_t)n, sizeof *plan->beds);
     double *height = calloc((size_t)n, sizeof *height);
@@ -596,15 +614,8 @@ static idm_status assign_beds(idm_sweep_plan *plan)
     }
     for (int i = 0; i < n; i++) {
         idm_sweep_run *r = &plan->runs[i];
-        const double r_eff = idm_sweep_effective_ratio(p, r->d, r->rho_ratio);
-        double delta = idm_sweep_depth_estimate(r->d, r_eff, r->vi, g);
-        double reach = r->vi * T + 0.5 * g * T * T; /* free fall from v_i for impact.max_time */
-        if (!isfinite(delta) || delta > reach)
-            delta = reach;
-        r->delta_estimate = delta;
-        r->sim_time = run_sim_time(p, r->d, r_eff, r->vi);
-        width[i] = floor(fmax(ru->width_factor * r->d, ru->min_width) * 1e4 + 0.5) / 1e4; /* 0.1 mm */
-        need[i] = fmax(delta + ru->margin_factor * r->d, ru->min_height_factor * r->d);
+        idm_sweep_run_bed(p, ru, r->d, r->rho_ratio, r->vi, &width[i], &need[i], &r->delta_estimate);
+        r->sim_time = run_sim_time(p, r->d, idm_sweep_effective_ratio(p, r->d, r->rho_ratio), r->vi);
     }
     /* the deepest need of each (width, seed) sets the tiers' bounds */
     for (int i = 0; i < n; i++)
@@ -636,7 +647,7 @@ static idm_status assign_beds(idm_sweep_plan *plan)
     free(width);
     free(deepest_need);
     for (int k = 0; k < plan->n_beds; k++)
-        height[k] = ceil(height[k] * 2000.0 - 1e-6) / 2000.0; /* up to 0.5 mm */
+        height[k] = idm_sweep_bed_height(height[k]);
     /* two tiers whose heights round to the same 0.5 mm are one bed */
     for (int k = 1; k < plan->n_beds; k++) {
         idm_sweep_bed *bk = &plan->beds[k];
