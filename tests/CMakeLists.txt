@@ -44,6 +44,10 @@ add_test(NAME source_commit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/source_comm
          $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(source_commit PROPERTIES TIMEOUT 60)
 
+# fit --simulate on a tiny case: a bed of ~1000 grains and one impact (about 15 s)
+add_test(NAME fit_simulate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fit_simulate.sh $<TARGET_FILE:impactdem_cli>)
+set_tests_properties(fit_simulate PROPERTIES TIMEOUT 1200 LABELS slow ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+
 add_test(NAME cli_refusals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_refusals.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(cli_refusals PROPERTIES TIMEOUT 300)
 

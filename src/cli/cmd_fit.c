@@ -320,9 +320,9 @@ static idm_status write_script(const char *dir, const fit_args *a, const idm_tra
         fprintf(g, ", \\\n     'simulation/series.csv' every ::1 using (($1+%.9g)*1e3):($2*1e3) with lines lw 1.5 "
                    "lc rgb '#008000' title sprintf('impactdem, %%d grains', %d)",
                 r->t_0.value, sim->run.grains);
-    fprintf(g, "\nset size 1,0.32\nset origin 0,0\nset title ''\nset xlabel 't (ms)'\nset ylabel 'data - fit (mm)'\n"
+    fprintf(g, "\nset size 1,0.32\nset origin 0,0\nset title ''\nset xlabel 't (ms)'\nset ylabel 'data - fit ({/Symbol m}m)'\n"
                "set key off\n"
-               "plot 'fit.csv' every ::1 using ($5 > 0 ? $1*1e3 : NaN):($4*1e3) with points pt 7 ps 0.4 "
+               "plot 'fit.csv' every ::1 using ($5 > 0 ? $1*1e3 : NaN):($4*1e6) with points pt 7 ps 0.4 "
                "lc rgb '#c00000', 0 with lines lc rgb 'black'\nunset multiplot\n");
     return idm__temp_fclose_commit(g, tmp, path, "gnuplot script");
 }
@@ -391,6 +391,7 @@ static int simulate(const fit_args *a, const idm_params *p0, const idm_trajector
             return cli_report("fit", st == IDM_ERR_IO ? IDM_ERR_FORMAT : st);
         if (!quiet)
             printf("fit: simulating on the bed %s (%d grains)\n", sim->bed, bed.n);
+        fflush(stdout);
     } else {
         idm_sweep_rules rules;
         idm_sweep_rules_default(&rules);
@@ -402,6 +403,7 @@ static int simulate(const fit_args *a, const idm_params *p0, const idm_trajector
         if (!quiet)
             printf("fit: preparing a bed %.4g x %.4g mm of %d grains for the simulation (minutes) ...\n", 1e3 * width,
                    1e3 * height, grains);
+        fflush(stdout);
         if ((st = idm_bed_prepare(&p, width, grains, &bed, NULL, NULL)) != IDM_OK ||
             (st = idm_bed_save(&bed, sim->bed)) != IDM_OK)
             return cli_report("fit", st);
@@ -409,13 +411,14 @@ static int simulate(const fit_args *a, const idm_params *p0, const idm_trajector
     if (!quiet)
         printf("fit: throwing d = %g m, rho/rho_g = %g at v_i = %.4g m/s (%d grains) ...\n", r->d, r->rho_ratio,
                r->v_i.value, bed.n);
+    fflush(stdout);
     idm_impact_options io = {.out_dir = sim->dir, .bed_path = sim->bed, .quiet = quiet};
     st = idm_impact_run(&p, &bed, &io, &sim->run);
     idm_bed_free(&bed);
     if (st != IDM_OK)
         return cli_report("fit", st);
     sim->ran = true;
-    /* the run's own law: t = 0 and v_i are the run's contact, exactly */
+    /* the run's own law, fitted as the data were (the same parameters free) */
     char series[4200];
     snprintf(series, sizeof series, "%s/series.csv", sim->dir);
     idm_trajectory dem;
@@ -423,8 +426,6 @@ static int simulate(const fit_args *a, const idm_params *p0, const idm_trajector
         return cli_report("fit", IDM_ERR_FORMAT);
     idm_trajectory_fit_options o = a->o;
     o.mass = sim->run.projectile_mass;
-    o.t0 = 0;
-    o.v_i = sim->run.v_i;
     o.bootstrap = 100;
     st = idm_trajectory_fit(&dem, &o, &sim->fit);
     idm_trajectory_free(&dem);
@@ -442,8 +443,10 @@ static void print_simulation(const simulation *sim, const idm_trajectory_fit_res
            "%.4g ms)\n", sim->dir, sim->run.grains, 1e3 * sim->run.delta, 1e3 * sim->run.t_s, 1e3 * r->delta_data,
            1e3 * r->t_s_data);
     if (sim->fitted)
-        printf("  its own law (t_0 = 0, v_i given): a_z = %.4g ± %.2g, a_v = %.4g ± %.2g, rms %.3g mm\n",
-               sim->fit.a_z.value, fmax(sim->fit.a_z.se, sim->fit.a_z.se_bootstrap), sim->fit.a_v.value,
+        printf("  its own law, fitted as the data: k = %.4g N/m, d_1 = %.4g mm, v_i = %.4g m/s (the run's %.4g), "
+               "a_z = %.4g ± %.2g, a_v = %.4g ± %.2g, rms %.3g mm\n",
+               sim->fit.k.value, 1e3 * sim->fit.d_1.value, sim->fit.v_i.value, sim->run.v_i, sim->fit.a_z.value,
+               fmax(sim->fit.a_z.se, sim->fit.a_z.se_bootstrap), sim->fit.a_v.value,
                fmax(sim->fit.a_v.se, sim->fit.a_v.se_bootstrap), 1e3 * sim->fit.rms);
 }
 
