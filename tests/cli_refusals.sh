@@ -157,7 +157,7 @@ check "--d (the projectile diameter, m) and --mass (kg) are required" "$bin" fit
 check "--d 30: a projectile diameter beyond 1 m" "$bin" fit good.csv --d 30 --mass 0.01
 check "--mass must be > 0 (kg)" "$bin" fit good.csv --d 0.02 --mass -1
 check "--vi -1: the impact speed must be >= 0" "${fit[@]}" --vi -1
-check "--bootstrap -3: between 0 and 100000" "${fit[@]}" --bootstrap -3
+check "--bootstrap -3: between 0 and 100000 replicates" "${fit[@]}" --bootstrap -3
 check "--simulate needs --out DIR" "${fit[@]}" --simulate --rho-ratio 1
 check "--simulate needs --out DIR" "${fit[@]}" --simulate --out new
 check "--bed applies to --simulate only" "${fit[@]}" --bed bed.h5

@@ -83,22 +83,7 @@ static void exact_power_law(void **state)
     assert_true(f.exponent_se < 1e-12 && f.prefactor_se < 1e-11);
 }
 
-/* xorshift64* and Box-Muller: a fixed, platform-independent noise source. */
-static uint64_t rng_state;
-static double uniform01(void)
-{
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return ((rng_state * 2685821657736338717ULL) >> 11) * (1.0 / 9007199254740992.0);
-}
-static double gaussian(void)
-{
-    double u = uniform01(), v = uniform01();
-    if (u < 1e-300)
-        u = 1e-300;
-    return sqrt(-2 * log(u)) * cos(2 * M_PI * v);
-}
+#include "test_rng.h"
 
 enum { NPTS = 40, NSETS = 200 };
 static const double A0 = 0.92, ALPHA0 = 0.31, BETA0 = 0.74, NOISE = 0.08;

@@ -105,23 +105,7 @@ static double truth_z(const truth *L, double tau)
     return L->delta - s * s;
 }
 
-/* ------------------------------------------------------------ noise */
-
-static uint64_t rng_state;
-static double uniform01(void)
-{
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return ((rng_state * 2685821657736338717ULL) >> 11) * (1.0 / 9007199254740992.0);
-}
-static double gaussian(void)
-{
-    double u = uniform01(), v = uniform01();
-    if (u < 1e-300)
-        u = 1e-300;
-    return sqrt(-2 * log(u)) * cos(2 * M_PI * v);
-}
+#include "test_rng.h"
 
 static int cmp_double(const void *a, const void *b)
 {

@@ -131,8 +131,9 @@ static int gsl_f(const gsl_vector *x, void *params, gsl_vector *f)
 {
     fit_ctx *c = params;
     idm_status st = evaluate(c, x->data, f->data, c->jac);
-    if (st == IDM_ERR_ARGUMENT) {
-        /* a trial step outside the law's domain (v_i < 0): a cost the solver rejects */
+    if (st == IDM_ERR_ARGUMENT || st == IDM_ERR_UNSTABLE) {
+        /* a trial step outside the law's domain (v_i < 0), or where it cannot
+         * be integrated: a cost the solver rejects */
         for (int j = 0; j < c->n; j++)
             gsl_vector_set(f, (size_t)j, 1e3);
         c->have_cache = false;

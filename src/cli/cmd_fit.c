@@ -452,6 +452,20 @@ static void print_simulation(const simulation *sim, const idm_trajectory_fit_res
 
 /* ------------------------------------------------------------------ main */
 
+/* An integer option between lo and hi (`what` they count), into *out. */
+static bool count_option(const char *option, const char *arg, long lo, long hi, const char *what, int *out)
+{
+    long n;
+    if (!cli_parse_int(option, arg, &n))
+        return false;
+    if (n < lo || n > hi) {
+        fprintf(stderr, "impactdem fit: error: %s %ld: between %ld and %ld %s\n", option, n, lo, hi, what);
+        return false;
+    }
+    *out = (int)n;
+    return true;
+}
+
 static int parse(int argc, char **argv, fit_args *a, cli_common *c)
 {
     enum { O_D = 1, O_MASS, O_R, O_T0, O_VI, O_BOOT, O_BLOCK, O_SEED, O_OUT, O_SIM, O_BED };
@@ -488,22 +502,8 @@ static int parse(int argc, char **argv, fit_args *a, cli_common *c)
                 return 2;
             }
             break;
-        case O_BOOT:
-            if (!cli_parse_int("--bootstrap", optarg, &n)) return 2;
-            if (n < 0 || n > 100000) {
-                fprintf(stderr, "impactdem fit: error: --bootstrap %ld: between 0 and 100000 replicates\n", n);
-                return 2;
-            }
-            a->o.bootstrap = (int)n;
-            break;
-        case O_BLOCK:
-            if (!cli_parse_int("--block", optarg, &n)) return 2;
-            if (n < 1 || n > 1000000) {
-                fprintf(stderr, "impactdem fit: error: --block %ld: a block of 1 to 1000000 rows\n", n);
-                return 2;
-            }
-            a->o.block = (int)n;
-            break;
+        case O_BOOT: if (!count_option("--bootstrap", optarg, 0, 100000, "replicates", &a->o.bootstrap)) return 2; break;
+        case O_BLOCK: if (!count_option("--block", optarg, 1, 1000000, "rows", &a->o.block)) return 2; break;
         case O_SEED:
             if (!cli_parse_int("--seed", optarg, &n)) return 2;
             a->o.seed = (unsigned long)n;
