@@ -44,8 +44,8 @@ static const char *HELP =
     "  --seed S             bootstrap seed (default 1)\n"
     "  --out DIR            a new (or empty) folder: fit.csv (rows, fit, residuals), curve.csv,\n"
     "                       fit.json, fit.gp and fit.png (data, fit, eq. (4.2) with a_z = 1, a_v = 0.8)\n"
-    "  --simulate           also run impactdem on the same impact (d, R, the fitted v_i) and draw its\n"
-    "                       z(t) in the figure (needs --out and --rho-ratio; minutes: a bed is prepared)\n"
+    "  --simulate           also run impactdem on the same impact (d, R, --vi or the fitted v_i) and draw\n"
+    "                       its z(t) in the figure (needs --out and --rho-ratio; minutes: a bed is prepared)\n"
     "  --bed BED.h5         with --simulate: the bed to use, prepared and saved there if missing\n"
     "                       (default DIR/bed.h5, sized by the sweep's bed rules)\n" CLI_COMMON_HELP;
 
