@@ -63,8 +63,10 @@ add_library(impactdem STATIC
   src/core/world.c
   src/core/collide.c
   src/core/bed.c
+  src/analysis/kd_ode.c
   src/analysis/model.c
   src/analysis/fit.c
+  src/analysis/trajectory_fit.c
   src/analysis/runs.c
   src/analysis/analyze.c
   src/analysis/analyze_report.c
@@ -78,6 +80,7 @@ add_library(impactdem STATIC
   src/io/bed_file.c
   src/io/sealed_file.c
   src/io/export.c
+  src/io/trajectory_csv.c
   src/io/render.c
   ${IDM_COMMIT_C}
 )
@@ -94,6 +97,7 @@ add_executable(impactdem_cli
   src/cli/cmd_collide.c
   src/cli/cmd_config.c
   src/cli/cmd_model.c
+  src/cli/cmd_fit.c
   src/cli/cmd_analyze.c
   src/cli/cmd_prepare.c
   src/cli/cmd_impact.c
