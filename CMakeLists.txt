@@ -41,6 +41,9 @@ pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
+# movies (src/io/movie.c): H.264 by libx264 inside Debian's libavcodec, MP4 by libavformat
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavcodec libavformat libswscale libavutil)
+pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(OpenMP REQUIRED COMPONENTS C)
 if(IDM_WITH_MPI)
@@ -79,12 +82,17 @@ add_library(impactdem STATIC
   src/io/sealed_file.c
   src/io/export.c
   src/io/render.c
+  src/io/frames.c
+  src/io/movie.c
+  src/io/import.c
+  src/run/snapshots.c
   ${IDM_COMMIT_C}
 )
 add_dependencies(impactdem idm_source_commit)
 target_include_directories(impactdem PUBLIC include ${CMAKE_BINARY_DIR}/generated PRIVATE src)
 target_include_directories(impactdem SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
-target_link_libraries(impactdem PUBLIC PkgConfig::INIH PkgConfig::CJSON PkgConfig::CAIRO PkgConfig::GSL ${HDF5_C_LIBRARIES}
+target_link_libraries(impactdem PUBLIC PkgConfig::INIH PkgConfig::CJSON PkgConfig::CAIRO PkgConfig::GSL
+                      PkgConfig::LIBAV PkgConfig::ZLIB ${HDF5_C_LIBRARIES}
                       OpenMP::OpenMP_C m)
 
 add_executable(impactdem_cli
@@ -103,6 +111,8 @@ add_executable(impactdem_cli
   src/cli/cmd_inspect.c
   src/cli/cmd_export.c
   src/cli/cmd_render.c
+  src/cli/cmd_movie.c
+  src/cli/cmd_import.c
   src/cli/cmd_sweep.c
   src/cli/cmd_reproduce.c
   src/cli/mpi_wrap.c

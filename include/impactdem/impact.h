@@ -14,7 +14,8 @@
  * Output folder: series.csv (written while the run goes), series.h5,
  * summary.json (only on success) or failed.json (with the reason),
  * checkpoint.h5 (atomic, every impact.checkpoint_minutes of wall time),
- * frames/ (PNG and LAMMPS dump snapshots every impact.snapshot_interval).
+ * frames/ (every impact.snapshot_interval: frames.idmf, the grains' states
+ * (movie.h), and optionally PNG pictures and a LAMMPS dump), movie.mp4.
  */
 #ifndef IMPACTDEM_IMPACT_H
 #define IMPACTDEM_IMPACT_H
@@ -23,6 +24,7 @@
 #include <stdint.h>
 
 #include "impactdem/bed.h"
+#include "impactdem/movie.h"
 #include "impactdem/params.h"
 #include "impactdem/status.h"
 
@@ -35,6 +37,9 @@ typedef struct idm_impact_options {
     bool resume;               /* continue from out_dir/checkpoint.h5        */
     bool png;                  /* PNG snapshots (when snapshot_interval > 0) */
     bool dump;                 /* LAMMPS dump snapshots                      */
+    bool movie;                /* out_dir/movie.mp4, encoded as the run goes */
+    const idm_movie_options *view; /* colour, range, width of PNG frames and
+                                  the movie; NULL: the defaults (movie.h)  */
     uint64_t stop_at_step;     /* tests: checkpoint and stop (as if killed) at this step, 0 = never */
     /* called at every series row with the time since the first contact (s),
      * between blocks of steps; NULL: none. A sweep's progress line. */
@@ -71,6 +76,8 @@ typedef struct idm_impact_result {
     char program_commits[IDM_RUN_COMMITS_SIZE];
     bool touched_floor;        /* the projectile reached the bottom wall     */
     char stop_reason[160];
+    int64_t frames;            /* snapshots stored in frames/frames.idmf     */
+    idm_movie_stats movie;     /* of movie.mp4 (frames 0: none)              */
 } idm_impact_result;
 
 /* Run (or resume) an impact. On failure, out_dir/failed.json gives the

@@ -16,8 +16,8 @@
 #include "impactdem/world.h"
 
 typedef enum idm_color_mode {
-    IDM_COLOR_SPEED = 0,    /* |v|, from 0 to the largest speed             */
-    IDM_COLOR_PRESSURE = 1, /* contact pressure proxy (N/m), 0 to its 99th percentile */
+    IDM_COLOR_SPEED = 0,    /* |v|, from 0 to the largest speed (or a fixed range) */
+    IDM_COLOR_PRESSURE = 1, /* contact pressure proxy (N/m), 0 to its 99th percentile (or fixed) */
     IDM_COLOR_ID = 2        /* a distinct colour per grain id               */
 } idm_color_mode;
 
@@ -32,7 +32,21 @@ typedef struct idm_frame {
     int has_projectile;
     double px, py, pr;       /* projectile centre and radius (m)                 */
     const char *label;       /* legend text; may be NULL                         */
+    const double *speed;     /* per grain |v| (m/s); NULL: from vx, vy           */
+    /* a fixed colour range: the quantity mapped from color_lo to color_hi,
+     * the same in every frame of a movie; color_hi <= color_lo (zeros): the
+     * range of this frame alone, as the modes above say */
+    double color_lo, color_hi;
+    const char *overlay;     /* text at the top left of the box (time, depth,
+                                speed of a movie frame); NULL: none          */
 } idm_frame;
+
+/* An image in memory: cairo's RGB24, one 32-bit native-endian word per
+ * pixel, 0x00RRGGBB; `stride` bytes per row. */
+typedef struct idm_image {
+    int width, height, stride;
+    unsigned char *data;
+} idm_image;
 
 /* "speed", "pressure", "id" <-> mode; parse returns false on other names. */
 bool idm_color_mode_parse(const char *name, idm_color_mode *mode);
@@ -41,6 +55,18 @@ const char *idm_color_mode_name(idm_color_mode mode);
 /* Draw the frame into a PNG `width_px` pixels wide (16 .. 16384); the
  * height follows from the aspect ratio of width x view_height. */
 idm_status idm_render_png(const idm_frame *f, idm_color_mode mode, int width_px, const char *path);
+
+/* The same picture into memory. With img->data NULL, a new image (the
+ * caller frees it with idm_image_free); otherwise drawn over img's pixels,
+ * which must have the picture's width and height (a movie draws every
+ * frame into one buffer). */
+idm_status idm_render_image(const idm_frame *f, idm_color_mode mode, int width_px, idm_image *img);
+void idm_image_free(idm_image *img);
+
+/* The colour range a picture of `f` in `mode` uses: the fixed one when
+ * given, else this frame's (speed: 0 to the largest; pressure: 0 to the
+ * 99th percentile; 1 when all is zero). The id mode has none: 0 and 1. */
+idm_status idm_render_color_range(const idm_frame *f, idm_color_mode mode, double *lo, double *hi);
 
 /* Picture of a world (grains, walls, projectile if active), the pressure
  * from idm_world_contact_pressure (which may re-sort the grains). */

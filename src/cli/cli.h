@@ -69,6 +69,27 @@ int cmd_export(int argc, char **argv);
 int cmd_render(int argc, char **argv);
 int cmd_sweep(int argc, char **argv);
 int cmd_reproduce(int argc, char **argv);
+int cmd_movie(int argc, char **argv);
+int cmd_import(int argc, char **argv);
+
+/* Options of pictures and movies (src/cli/cmd_movie.c), taken by `movie`,
+ * `impact` and `demo`. */
+struct idm_movie_options;
+enum { OPT_FPS = 1100, OPT_COLOR, OPT_COLOR_RANGE, OPT_WIDTH_PX };
+#define CLI_VIEW_OPTIONS                                          \
+    {"fps", required_argument, 0, OPT_FPS},                       \
+    {"color", required_argument, 0, OPT_COLOR},                   \
+    {"color-range", required_argument, 0, OPT_COLOR_RANGE},       \
+    {"width-px", required_argument, 0, OPT_WIDTH_PX}
+#define CLI_VIEW_HELP                                                                       \
+    "  --color MODE         colour grains by speed (default), pressure or id\n"             \
+    "  --color-range LO:HI  one colour range for every frame (default: speed 0 to v_i,\n"   \
+    "                       pressure 0 to the hydrostatic pressure at the floor)\n"         \
+    "  --width-px N         picture width, even, 16 to 4096 (default 960)\n"                \
+    "  --fps N              frames per second of the movie (default 25)\n"
+/* Handle a view option: 1 handled, 0 not a view option, -1 error (printed).
+ * `scan` (may be NULL: refused) is set by --color-range scan. */
+int cli_view_option(const char *command, struct idm_movie_options *v, bool *scan, int opt, const char *arg);
 
 /* Bed-reading commands (src/cli/cli_bed.c). Load a bed file, printing the
  * error; returns 0 or the exit code (2 also for a missing file). */

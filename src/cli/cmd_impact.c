@@ -19,9 +19,11 @@ static const char *HELP =
     "  --vi V                impact speed, m/s\n"
     "  --x0 X                drop abscissa as a fraction of the box width (default 0.5)\n"
     "  --out DIR             output folder (series.csv/.h5, summary.json, frames/)\n"
-    "  --snapshot-every S    snapshots every S simulated seconds (PNG; see --dump)\n"
-    "  --dump                also write LAMMPS dump frames (frames/dump.lammpstrj)\n"
-    "  --no-png              no PNG frames\n"
+    "  --snapshot-every S    snapshots every S simulated seconds: the grains' states in frames/frames.idmf\n"
+    "                        (`impactdem movie DIR` makes the movie from them)\n"
+    "  --movie               also DIR/movie.mp4, encoded as the run goes (snapshots every 1 ms unless given)\n"
+    "  --png                 also a PNG picture per snapshot (frames/frame_NNNNN.png)\n"
+    "  --dump                also LAMMPS dump frames (frames/dump.lammpstrj)\n" CLI_VIEW_HELP
     "  --resume              continue a killed run from DIR/checkpoint.h5\n" CLI_COMMON_HELP;
 
 int cmd_impact(int argc, char **argv)
@@ -32,16 +34,21 @@ int cmd_impact(int argc, char **argv)
         {"x0", required_argument, 0, 'x'},        {"out", required_argument, 0, 'o'},
         {"snapshot-every", required_argument, 0, 's'}, {"dump", no_argument, 0, 'u'},
         {"no-png", no_argument, 0, 'n'},          {"resume", no_argument, 0, 'R'},
-        CLI_COMMON_OPTIONS,                       {0, 0, 0, 0}};
+        {"png", no_argument, 0, 'P'},             {"movie", no_argument, 0, 'M'},
+        CLI_VIEW_OPTIONS,                         CLI_COMMON_OPTIONS,
+        {0, 0, 0, 0}};
     cli_common c = {.threads = -1};
     const char *bed_path = NULL, *out = NULL;
     double d = NAN, rr = NAN, vi = NAN, x0 = NAN, snap = NAN;
-    bool dump = false, png = true, resume = false;
+    bool dump = false, png = false, resume = false, movie = false;
+    idm_movie_options view = {0};
     int opt;
     while ((opt = getopt_long(argc, argv, "", opts, NULL)) != -1) {
         int h = cli_common_option(&c, opt, optarg);
         if (h == 2) { fputs(HELP, stdout); return 0; }
         if (h < 0) return 2;
+        if (h == 1) continue;
+        if ((h = cli_view_option("impact", &view, NULL, opt, optarg)) < 0) return 2;
         if (h == 1) continue;
         switch (opt) {
         case 'b': bed_path = optarg; break;
@@ -52,7 +59,9 @@ int cmd_impact(int argc, char **argv)
         case 'x': if (!cli_parse_double("--x0", optarg, &x0)) return 2; break;
         case 's': if (!cli_parse_double("--snapshot-every", optarg, &snap)) return 2; break;
         case 'u': dump = true; break;
-        case 'n': png = false; break;
+        case 'n': png = false; break; /* the default now; kept for scripts */
+        case 'P': png = true; break;
+        case 'M': movie = true; break;
         case 'R': resume = true; break;
         default: fputs(HELP, stderr); return 2;
         }
@@ -71,6 +80,8 @@ int cmd_impact(int argc, char **argv)
     int rc = cli_load_params(&c, &p);
     if (rc)
         return rc;
+    if (movie && isnan(snap) && !(p.impact.snapshot_interval > 0))
+        snap = 1e-3;
     /* command-line values go through the same validation as the INI keys */
     char buf[64];
     struct { double v; const char *key; } given[] = {{d, "diameter"}, {rr, "density_ratio"}, {vi, "impact_speed"},
@@ -101,12 +112,14 @@ int cmd_impact(int argc, char **argv)
         fprintf(stderr, "impactdem impact: warning: bed width %.6g m is under 8 d = %.6g m (%.4g d): side walls may matter\n",
                 bed.width, 8 * p.impact.diameter, bed.width / p.impact.diameter);
     idm_impact_options o = {.out_dir = out, .bed_path = bed_path, .quiet = c.quiet, .resume = resume,
-                            .png = png, .dump = dump};
+                            .png = png, .dump = dump, .movie = movie, .view = &view};
+    if (movie)
+        idm_movie_codec_messages(false);
     idm_impact_result r;
     st = idm_impact_run(&p, &bed, &o, &r);
     idm_bed_free(&bed);
-    if (png && p.impact.snapshot_interval > 0)
-        idm_render_release_caches(); /* after the last PNG frame: clean under valgrind */
+    if ((png || movie) && p.impact.snapshot_interval > 0)
+        idm_render_release_caches(); /* after the last picture: clean under valgrind */
     if (st != IDM_OK)
         return cli_report("impact", st);
     if (c.json) {
@@ -122,6 +135,15 @@ int cmd_impact(int argc, char **argv)
         cJSON_AddNumberToObject(j, "steps", (double)r.steps);
         cJSON_AddNumberToObject(j, "wall_seconds", r.wall_seconds);
         cJSON_AddNumberToObject(j, "ns_per_particle_step", r.ns_per_particle_step);
+        cJSON_AddNumberToObject(j, "frames", (double)r.frames);
+        if (r.movie.frames > 0) {
+            cJSON *mv = cJSON_AddObjectToObject(j, "movie");
+            cJSON_AddNumberToObject(mv, "frames", (double)r.movie.frames);
+            cJSON_AddNumberToObject(mv, "width", r.movie.width);
+            cJSON_AddNumberToObject(mv, "height", r.movie.height);
+            cJSON_AddNumberToObject(mv, "bytes", (double)r.movie.bytes);
+            cJSON_AddNumberToObject(mv, "seconds", r.movie.seconds);
+        }
         char *text = cJSON_Print(j);
         puts(text);
         free(text);
@@ -131,6 +153,13 @@ int cmd_impact(int argc, char **argv)
                "H = %.5g m\n  %d grains, %llu steps, %.1f s wall, %.2f ns per particle-step\n  stop: %s\n",
                out, r.delta, r.delta / p.impact.diameter, r.t_s, r.rise, r.v_i, r.H, r.grains,
                (unsigned long long)r.steps, r.wall_seconds, r.ns_per_particle_step, r.stop_reason);
+        if (r.frames > 0)
+            printf("  frames: %lld in %s/frames/%s%s\n", (long long)r.frames, out, IDM_FRAMES_FILE,
+                   r.movie.frames > 0 ? "" : " (`impactdem movie` makes the movie)");
+        if (r.movie.frames > 0)
+            printf("  movie: %s/%s: %lld frames, %d x %d px, %.2f MB, %.1f s to draw and encode\n", out,
+                   IDM_MOVIE_FILE, (long long)r.movie.frames, r.movie.width, r.movie.height, r.movie.bytes / 1e6,
+                   r.movie.seconds);
         if (r.touched_floor)
             printf("  warning: the projectile reached the floor: the bed is too shallow for this impact\n");
     }

@@ -23,6 +23,8 @@ static const command COMMANDS[] = {
     {"inspect", cmd_inspect, "a bed file: grains, box, measured properties, provenance"},
     {"export", cmd_export, "a bed file as LAMMPS data (atom_style sphere) and/or VTK (.vtp)"},
     {"render", cmd_render, "a bed file as a PNG picture coloured by speed, pressure or id"},
+    {"movie", cmd_movie, "a run's frames as an MP4 movie (H.264), time, depth and speed on each frame"},
+    {"import", cmd_import, "a LAMMPS data file (atom_style sphere, 2D) as a bed file"},
     {"sweep", cmd_sweep, "many runs from a plan: shared beds, restart, local workers or MPI ranks"},
     {"reproduce", cmd_reproduce, "the paper end to end: plan, sweep, analysis, figures and REPORT.md"},
 };

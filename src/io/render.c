@@ -90,15 +90,20 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-/* Upper end of the colour scale: the largest speed, or the 99th percentile
- * of the pressure (a few grains at the floor would otherwise wash out the
- * picture); 1 when everything is zero. */
-static idm_status color_scale(const idm_frame *f, idm_color_mode mode, double *vmax)
+static double grain_speed(const idm_frame *f, int i)
+{
+    return f->speed ? f->speed[i] : hypot(f->vx[i], f->vy[i]);
+}
+
+/* Upper end of a frame's own colour scale: the largest speed, or the 99th
+ * percentile of the pressure (a few grains at the floor would otherwise
+ * wash out the picture); 1 when everything is zero. */
+static idm_status frame_scale(const idm_frame *f, idm_color_mode mode, double *vmax)
 {
     *vmax = 0.0;
     if (mode == IDM_COLOR_SPEED) {
         for (int i = 0; i < f->n; i++) {
-            double v = hypot(f->vx[i], f->vy[i]);
+            double v = grain_speed(f, i);
             if (isfinite(v) && v > *vmax)
                 *vmax = v;
         }
@@ -123,11 +128,25 @@ static idm_status color_scale(const idm_frame *f, idm_color_mode mode, double *v
     return IDM_OK;
 }
 
-static rgb grain_color(const idm_frame *f, idm_color_mode mode, int i, double vmax)
+idm_status idm_render_color_range(const idm_frame *f, idm_color_mode mode, double *lo, double *hi)
+{
+    *lo = 0.0;
+    *hi = 1.0;
+    if (mode == IDM_COLOR_ID)
+        return IDM_OK;
+    if (isfinite(f->color_lo) && isfinite(f->color_hi) && f->color_hi > f->color_lo) {
+        *lo = f->color_lo;
+        *hi = f->color_hi;
+        return IDM_OK;
+    }
+    return frame_scale(f, mode, hi);
+}
+
+static rgb grain_color(const idm_frame *f, idm_color_mode mode, int i, double lo, double hi)
 {
     switch (mode) {
-    case IDM_COLOR_SPEED: return colormap(VIRIDIS, hypot(f->vx[i], f->vy[i]) / vmax);
-    case IDM_COLOR_PRESSURE: return colormap(INFERNO, f->pressure[i] / vmax);
+    case IDM_COLOR_SPEED: return colormap(VIRIDIS, (grain_speed(f, i) - lo) / (hi - lo));
+    case IDM_COLOR_PRESSURE: return colormap(INFERNO, (f->pressure[i] - lo) / (hi - lo));
     default: return id_color(f->id ? f->id[i] : (uint32_t)i);
     }
 }
@@ -164,6 +183,27 @@ static cairo_status_t png_write(void *closure, const unsigned char *data, unsign
     return fwrite(data, 1, length, s->f) == length ? CAIRO_STATUS_SUCCESS : CAIRO_STATUS_WRITE_ERROR;
 }
 
+/* Text on a translucent white box at (x, y) (its top left), font size fs:
+ * legible over grains of any colour. */
+static void draw_overlay(cairo_t *cr, const char *text, double x, double y, double fs)
+{
+    char safe[512];
+    safe_text(text, safe, sizeof safe);
+    cairo_save(cr);
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
+    cairo_set_font_size(cr, fs);
+    cairo_text_extents_t e;
+    cairo_text_extents(cr, safe, &e);
+    const double pad = 0.3 * fs;
+    cairo_rectangle(cr, x, y + pad, e.x_advance + 2 * pad, 1.3 * fs + pad);
+    cairo_set_source_rgba(cr, 1, 1, 1, 0.8);
+    cairo_fill(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_move_to(cr, x + pad, y + pad + 1.05 * fs);
+    cairo_show_text(cr, safe);
+    cairo_restore(cr);
+}
+
 static double fit_height(const idm_frame *f)
 {
     double top = 0.0;
@@ -175,13 +215,18 @@ static double fit_height(const idm_frame *f)
     return top > 0 ? 1.05 * top : f->width;
 }
 
-idm_status idm_render_png(const idm_frame *f, idm_color_mode mode, int width_px, const char *path)
+/* Draw the frame into a new cairo surface (*out): over the pixels of
+ * `into` when it has some (they must have the picture's size), else its
+ * own. `path` names the picture in messages. */
+static idm_status draw(const idm_frame *f, idm_color_mode mode, int width_px, const char *path, const idm_image *into,
+                       cairo_surface_t **out)
 {
+    *out = NULL;
     if (!f || f->n < 0 || (f->n > 0 && (!f->x || !f->y || !f->r)))
         return idm_fail(IDM_ERR_ARGUMENT, "cannot render '%s': no grain positions or radii", path);
     if (mode != IDM_COLOR_SPEED && mode != IDM_COLOR_PRESSURE && mode != IDM_COLOR_ID)
         return idm_fail(IDM_ERR_ARGUMENT, "cannot render '%s': unknown colour mode %d", path, (int)mode);
-    if (mode == IDM_COLOR_SPEED && f->n > 0 && (!f->vx || !f->vy))
+    if (mode == IDM_COLOR_SPEED && f->n > 0 && !f->speed && (!f->vx || !f->vy))
         return idm_fail(IDM_ERR_ARGUMENT, "cannot render '%s': colour by speed needs velocities", path);
     if (mode == IDM_COLOR_PRESSURE && f->n > 0 && !f->pressure)
         return idm_fail(IDM_ERR_ARGUMENT, "cannot render '%s': colour by pressure needs the pressure", path);
@@ -205,12 +250,20 @@ idm_status idm_render_png(const idm_frame *f, idm_color_mode mode, int width_px,
                         "wide (at most %d)",
                         path, view_h, f->width, ph_d + 2 * margin + legend, width_px, MAX_PX);
     const int ph = (int)ph_d, height_px = (int)(ph + 2 * margin + legend);
-    double vmax;
-    idm_status st = color_scale(f, mode, &vmax);
+    double lo, hi;
+    idm_status st = idm_render_color_range(f, mode, &lo, &hi);
     if (st != IDM_OK)
         return st;
 
-    cairo_surface_t *surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width_px, height_px);
+    cairo_surface_t *surf;
+    if (into && into->data) {
+        if (into->width != width_px || into->height != height_px)
+            return idm_fail(IDM_ERR_ARGUMENT, "cannot render '%s': the picture is %d x %d px, its image %d x %d", path,
+                            width_px, height_px, into->width, into->height);
+        surf = cairo_image_surface_create_for_data(into->data, CAIRO_FORMAT_RGB24, width_px, height_px, into->stride);
+    } else {
+        surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width_px, height_px);
+    }
     cairo_t *cr = cairo_create(surf);
     cairo_set_source_rgb(cr, 1, 1, 1);
     cairo_paint(cr);
@@ -226,17 +279,18 @@ idm_status idm_render_png(const idm_frame *f, idm_color_mode mode, int width_px,
             continue;
         if (cy + rr < margin || cy - rr > y0) /* outside the view */
             continue;
-        rgb c = grain_color(f, mode, i, vmax);
+        rgb c = grain_color(f, mode, i, lo, hi);
+        if (rr >= 3.0) {
+            /* the outline as a dark disk under the grain: two fills take
+             * cairo less time than a fill and a stroke */
+            cairo_set_source_rgba(cr, 0, 0, 0, 0.35);
+            cairo_arc(cr, cx, cy, rr + 0.3, 0, 2 * M_PI);
+            cairo_fill(cr);
+            rr -= 0.3;
+        }
         cairo_set_source_rgb(cr, c.r, c.g, c.b);
         cairo_arc(cr, cx, cy, rr, 0, 2 * M_PI);
-        if (rr >= 3.0) {
-            cairo_fill_preserve(cr);
-            cairo_set_source_rgba(cr, 0, 0, 0, 0.35);
-            cairo_set_line_width(cr, 0.6);
-            cairo_stroke(cr);
-        } else {
-            cairo_fill(cr);
-        }
+        cairo_fill(cr);
     }
     if (f->has_projectile && isfinite(f->px) && isfinite(f->py) && f->pr > 0) {
         double cx = x0 + f->px * scale, cy = y0 - f->py * scale, rr = f->pr * scale;
@@ -279,14 +333,17 @@ idm_status idm_render_png(const idm_frame *f, idm_color_mode mode, int width_px,
         cairo_fill(cr);
         cairo_pattern_destroy(grad);
         tx += bw + 0.6 * fs;
-        snprintf(text, sizeof text, "%s 0 to %.3g %s%s%s", mode == IDM_COLOR_SPEED ? "speed" : "pressure", vmax,
-                 mode == IDM_COLOR_SPEED ? "m/s" : "N/m (99th pct)", label[0] ? "   " : "", label);
+        const bool fixed = f->color_hi > f->color_lo;
+        snprintf(text, sizeof text, "%s %.3g to %.3g %s%s%s", mode == IDM_COLOR_SPEED ? "speed" : "pressure", lo, hi,
+                 mode == IDM_COLOR_SPEED ? "m/s" : fixed ? "N/m" : "N/m (99th pct)", label[0] ? "   " : "", label);
     } else {
         snprintf(text, sizeof text, "colour: grain id%s%s", label[0] ? "   " : "", label);
     }
     cairo_set_source_rgb(cr, 0, 0, 0);
     cairo_move_to(cr, tx, ly + 0.85 * fs);
     cairo_show_text(cr, text);
+    if (f->overlay && f->overlay[0])
+        draw_overlay(cr, f->overlay, margin + 0.6 * fs, margin, 1.3 * fs);
 
     cairo_status_t cs = cairo_status(cr);
     cairo_destroy(cr);
@@ -298,6 +355,16 @@ idm_status idm_render_png(const idm_frame *f, idm_color_mode mode, int width_px,
         return idm_fail(cs == CAIRO_STATUS_NO_MEMORY ? IDM_ERR_MEMORY : IDM_ERR_IO, "cannot render '%s': cairo: %s",
                         path, cairo_status_to_string(cs));
     }
+    *out = surf;
+    return IDM_OK;
+}
+
+idm_status idm_render_png(const idm_frame *f, idm_color_mode mode, int width_px, const char *path)
+{
+    cairo_surface_t *surf;
+    idm_status st = draw(f, mode, width_px, path, NULL, &surf);
+    if (st != IDM_OK)
+        return st;
     char tmp[PATH_MAX + 32];
     FILE *out;
     st = idm__temp_fopen(path, "PNG", tmp, sizeof tmp, &out);
@@ -306,13 +373,44 @@ idm_status idm_render_png(const idm_frame *f, idm_color_mode mode, int width_px,
         return st;
     }
     png_sink sink = {out};
-    cs = cairo_surface_write_to_png_stream(surf, png_write, &sink);
+    cairo_status_t cs = cairo_surface_write_to_png_stream(surf, png_write, &sink);
     cairo_surface_destroy(surf);
     if (cs != CAIRO_STATUS_SUCCESS) {
         idm__temp_abandon(out, tmp);
         return idm_fail(IDM_ERR_IO, "cannot write PNG '%s': cairo: %s", path, cairo_status_to_string(cs));
     }
     return idm__temp_fclose_commit(out, tmp, path, "PNG");
+}
+
+idm_status idm_render_image(const idm_frame *f, idm_color_mode mode, int width_px, idm_image *img)
+{
+    cairo_surface_t *surf;
+    idm_status st = draw(f, mode, width_px, "(image)", img, &surf);
+    if (st != IDM_OK)
+        return st;
+    if (img->data) { /* drawn in place */
+        cairo_surface_destroy(surf);
+        return IDM_OK;
+    }
+    const int w = cairo_image_surface_get_width(surf), h = cairo_image_surface_get_height(surf);
+    const int stride = cairo_image_surface_get_stride(surf);
+    img->data = malloc((size_t)stride * (size_t)h);
+    if (!img->data) {
+        cairo_surface_destroy(surf);
+        return idm_fail(IDM_ERR_MEMORY, "out of memory for a %d x %d picture", w, h);
+    }
+    memcpy(img->data, cairo_image_surface_get_data(surf), (size_t)stride * (size_t)h);
+    img->width = w;
+    img->height = h;
+    img->stride = stride;
+    cairo_surface_destroy(surf);
+    return IDM_OK;
+}
+
+void idm_image_free(idm_image *img)
+{
+    free(img->data);
+    memset(img, 0, sizeof *img);
 }
 
 idm_status idm_render_world(idm_world *w, idm_color_mode mode, int width_px, double view_height, const char *label,

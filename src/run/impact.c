@@ -20,10 +20,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "impactdem/render.h"
 #include "impactdem/version.h"
 #include "io/checkpoint.h"
 #include "io/io_internal.h"
+#include "run/snapshots.h"
 #include "util/clock.h"
 #include "util/progress.h"
 
@@ -393,11 +393,12 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
         free(s.data);
         return idm_fail(IDM_ERR_IO, "cannot write '%s': %s", path_series, strerror(errno));
     }
-    const bool snapshots = p->impact.snapshot_interval > 0 && (o->png || o->dump);
-    if (snapshots && make_dir(path_frames) != IDM_OK) {
-        st = IDM_ERR_IO;
+    const bool snapshots = p->impact.snapshot_interval > 0;
+    idm__snapshots *snap = NULL;
+    if (snapshots && (st = make_dir(path_frames)) != IDM_OK)
         goto finish;
-    }
+    if (snapshots && (st = idm__snapshots_open(p, bed, o, w, rs.snapshot_index, &snap)) != IDM_OK)
+        goto finish;
     if (snapshots && o->dump) {
         char dp[4200];
         path_join(dp, sizeof dp, path_frames, "dump.lammpstrj");
@@ -466,13 +467,8 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
             if (pj->y - pj->r < 0.5 * dg)
                 rs.touched_floor = 1;
             if (snapshots && t >= rs.next_snapshot) {
-                char fp[4300];
-                if (o->png) {
-                    snprintf(fp, sizeof fp, "%s/frame_%05lld.png", path_frames, (long long)rs.snapshot_index);
-                    snprintf(text, sizeof text, "t = %.1f ms  z = %.1f mm  v = %.3f m/s", 1e3 * t, 1e3 * z, v);
-                    double view = fmin(bed->box_height, rs.surface_y + 2.0 * d);
-                    idm_render_world(w, IDM_COLOR_SPEED, 1000, view, text, fp);
-                }
+                if ((st = idm__snapshots_take(snap, w, t, z, v)) != IDM_OK)
+                    break;
                 if (dump)
                     append_dump(dump, w, w->step);
                 rs.snapshot_index++;
@@ -570,6 +566,17 @@ finish:
         }
         if (st == IDM_OK)
             remove(path_ckpt); /* finished: the summary supersedes it */
+    }
+    r->frames = rs.snapshot_index;
+    idm_status movie_st = idm__snapshots_close(snap, st == IDM_OK, &r->movie);
+    if (st == IDM_OK && movie_st != IDM_OK) {
+        /* the run's results are written; only its pictures failed */
+        char msg[1024];
+        snprintf(msg, sizeof msg, "%s", idm_last_error());
+        idm_fail(movie_st, "the run finished (summary.json is written), its snapshots did not: %s", msg);
+        free(s.data);
+        idm_world_destroy(w);
+        return movie_st;
     }
     if (st != IDM_OK && st != IDM_ERR_INTERRUPTED) {
         char msg[1024];
