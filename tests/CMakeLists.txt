@@ -30,6 +30,8 @@ idm_test(test_bed_file)
 # program wrote it before bed files were sealed
 target_compile_definitions(test_bed_file PRIVATE IDM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 idm_test(test_export)
+idm_test(test_import)
+idm_test(test_movie)
 idm_test(test_refusals)
 idm_test(test_sweep_plan)
 

@@ -90,4 +90,17 @@ idm_status idm_bed_load(idm_bed *bed, const char *path);
 idm_status idm_bed_export_lammps(const idm_bed *bed, const char *path);
 idm_status idm_bed_export_vtk(const idm_bed *bed, const char *path);
 
+/* Import (src/io/import.c): a LAMMPS data file of atom_style sphere in 2D
+ * (as idm_bed_export_lammps writes it, or LAMMPS's write_data, or LIGGGHTS)
+ * read as a bed with parameters `p`. What the file does not hold comes from
+ * `p` and is written into the provenance: the masses are the mass model's,
+ * and the file's densities must give the same masses unless
+ * `ignore_density`. Refuses (IDM_ERR_FORMAT, "FILE:LINE: ...") anything
+ * else: header counts, box, atom style, ids other than 1..N each once,
+ * non-finite numbers, z or vz not 0, atoms outside the box, diameters
+ * outside p's grain sizes, overlaps no bed at rest has. The bed exported
+ * and imported with its own parameters is the same bed bit for bit (its
+ * provenance aside). */
+idm_status idm_bed_import_lammps(const char *path, const idm_params *p, bool ignore_density, idm_bed *out);
+
 #endif
