@@ -41,7 +41,8 @@ pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
-# movies (src/io/movie.c): H.264 by libx264 inside Debian's libavcodec, MP4 by libavformat
+# movies (src/io/movie.c): H.264 by libx264 inside Debian's libavcodec, MP4 by libavformat;
+# their headers here, the libraries opened at the first movie (movie.c says why)
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavcodec libavformat libswscale libavutil)
 pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
 find_package(HDF5 REQUIRED COMPONENTS C)
@@ -82,6 +83,7 @@ add_library(impactdem STATIC
   src/io/sealed_file.c
   src/io/export.c
   src/io/render.c
+  src/io/disks.c
   src/io/frames.c
   src/io/movie.c
   src/io/import.c
@@ -91,8 +93,9 @@ add_library(impactdem STATIC
 add_dependencies(impactdem idm_source_commit)
 target_include_directories(impactdem PUBLIC include ${CMAKE_BINARY_DIR}/generated PRIVATE src)
 target_include_directories(impactdem SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
+target_include_directories(impactdem SYSTEM PRIVATE ${LIBAV_INCLUDE_DIRS})
 target_link_libraries(impactdem PUBLIC PkgConfig::INIH PkgConfig::CJSON PkgConfig::CAIRO PkgConfig::GSL
-                      PkgConfig::LIBAV PkgConfig::ZLIB ${HDF5_C_LIBRARIES}
+                      PkgConfig::ZLIB ${CMAKE_DL_LIBS} ${HDF5_C_LIBRARIES}
                       OpenMP::OpenMP_C m)
 
 add_executable(impactdem_cli

@@ -32,6 +32,8 @@ target_compile_definitions(test_bed_file PRIVATE IDM_TEST_DATA_DIR="${CMAKE_CURR
 idm_test(test_export)
 idm_test(test_import)
 idm_test(test_movie)
+# the test decodes the movies with libavformat itself: linked here, not in the library
+target_link_libraries(test_movie PRIVATE PkgConfig::LIBAV PkgConfig::CAIRO)
 idm_test(test_refusals)
 idm_test(test_sweep_plan)
 

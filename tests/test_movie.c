@@ -22,6 +22,9 @@
 #include "impactdem/movie.h"
 #include "impactdem/prepare.h"
 #include "impactdem/render.h"
+#include "io/disks.h"
+
+#include <cairo.h>
 
 static char root[256];
 
@@ -205,6 +208,79 @@ static uint32_t grain_pixel(const idm_frame *f, const idm_image *img, int id)
     uint32_t v;
     memcpy(&v, img->data + (size_t)py * img->stride + 4 * (size_t)px, sizeof v);
     return v & 0xffffffu;
+}
+
+/* A white canvas of w x h pixels in a cairo image. */
+static cairo_surface_t *white(int w, int h)
+{
+    cairo_surface_t *s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
+    cairo_t *cr = cairo_create(s);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_paint(cr);
+    cairo_destroy(cr);
+    cairo_surface_flush(s);
+    return s;
+}
+
+static void disks_cover_their_area_and_match_cairo(void **state)
+{
+    (void)state;
+    enum { W = 96, H = 64 };
+    const double cx[4] = {10.3, 30.71, 55.5, 80.2}, cy[4] = {12.6, 30.05, 31.33, 40.9}, r[4] = {0.9, 2.6, 6.3, 15.2};
+    const uint32_t rgb = 0x3b528b; /* viridis at 1/4 */
+    /* the area: a black disk on white darkens pi r^2 pixels' worth */
+    for (int k = 0; k < 4; k++) {
+        cairo_surface_t *s = white(W, H);
+        idm__canvas c = {cairo_image_surface_get_data(s), cairo_image_surface_get_stride(s), 0, 0, W, H};
+        idm__draw_disk(&c, cx[k], cy[k], r[k], 0x000000, false);
+        double covered = 0;
+        for (int y = 0; y < H; y++)
+            for (int x = 0; x < W; x++) {
+                uint32_t v;
+                memcpy(&v, c.data + (size_t)y * c.stride + 4 * (size_t)x, 4);
+                covered += (255 - (double)(v & 0xff)) / 255;
+            }
+        const double area = M_PI * r[k] * r[k];
+        if (fabs(covered - area) > 0.01 * area + 0.05)
+            fail_msg("radius %g px: covers %.4f px^2, pi r^2 = %.4f", r[k], covered, area);
+        cairo_surface_destroy(s);
+    }
+    /* against cairo's own disks and outlines (as render.c drew them before) */
+    cairo_surface_t *mine = white(W, H), *ref = white(W, H);
+    idm__canvas c = {cairo_image_surface_get_data(mine), cairo_image_surface_get_stride(mine), 0, 0, W, H};
+    cairo_t *cr = cairo_create(ref);
+    for (int k = 0; k < 4; k++) {
+        const bool outline = r[k] >= 3.0;
+        idm__draw_disk(&c, cx[k], cy[k], r[k], rgb, outline);
+        if (outline) {
+            cairo_set_source_rgba(cr, 0, 0, 0, 0.35);
+            cairo_arc(cr, cx[k], cy[k], r[k] + 0.3, 0, 2 * M_PI);
+            cairo_fill(cr);
+        }
+        cairo_set_source_rgb(cr, 0x3b / 255.0, 0x52 / 255.0, 0x8b / 255.0);
+        cairo_arc(cr, cx[k], cy[k], outline ? r[k] - 0.3 : r[k], 0, 2 * M_PI);
+        cairo_fill(cr);
+    }
+    cairo_destroy(cr);
+    cairo_surface_flush(ref);
+    const unsigned char *a = cairo_image_surface_get_data(mine), *b = cairo_image_surface_get_data(ref);
+    const int stride = cairo_image_surface_get_stride(ref);
+    double sum = 0;
+    int worst = 0, edge = 0;
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++)
+            for (int ch = 0; ch < 3; ch++) {
+                const int d = abs(a[y * stride + 4 * x + ch] - b[y * stride + 4 * x + ch]);
+                sum += d;
+                worst = d > worst ? d : worst;
+                edge += d > 2;
+            }
+    print_message("disks against cairo: mean %.3f, largest %d, %d channel values off by more than 2\n",
+                  sum / (3.0 * W * H), worst, edge);
+    assert_true(sum / (3.0 * W * H) < 0.3); /* edges only: 0.3 of 255 over the whole canvas */
+    assert_true(worst <= 24);               /* an edge pixel's coverage off by under a tenth */
+    cairo_surface_destroy(mine);
+    cairo_surface_destroy(ref);
 }
 
 static void one_color_range_in_every_frame(void **state)
@@ -471,6 +547,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(frames_read_back_within_their_precision),
+        cmocka_unit_test(disks_cover_their_area_and_match_cairo),
         cmocka_unit_test(one_color_range_in_every_frame),
         cmocka_unit_test(movie_decodes_to_its_frames),
         cmocka_unit_test(run_movie_and_resume),

@@ -1,5 +1,6 @@
 /* `impactdem demo`: the README's main job: a small bed (prepared once,
- * reused), one impact, its series, summary, z(t) plot and a snapshot. */
+ * reused), one impact, its series, summary, z(t) plot, a snapshot and a
+ * movie. */
 #include <getopt.h>
 #include <math.h>
 #include <stdlib.h>
@@ -9,14 +10,40 @@
 
 #include "cli.h"
 #include "impactdem/impact.h"
+#include "impactdem/movie.h"
 #include "impactdem/prepare.h"
+#include "impactdem/render.h"
 
 static const char *HELP =
     "usage: impactdem demo [--out DIR] [options]\n"
     "Prepares (or reuses DIR/bed.h5) a bed of 2000 grains 60 mm wide, throws a 10 mm disk of the\n"
     "grains' density at 1 m/s onto it, and writes DIR/impact/{series.csv,series.h5,summary.json},\n"
-    "DIR/zt.png (z(t), drawn with gnuplot) and DIR/snapshot.png (the bed during penetration).\n"
+    "DIR/zt.png (z(t), drawn with gnuplot), DIR/snapshot.png (the bed during penetration) and\n"
+    "DIR/impact/movie.mp4 (a frame every simulated ms, 25 frames per second).\n"
     "  --out DIR    output folder (default impactdem-demo)\n" CLI_COMMON_HELP;
+
+/* Frame k of the run's frames as a PNG, coloured as the movie is. */
+static idm_status snapshot_png(const char *frames, int64_t k, const char *png)
+{
+    idm_frames_reader *fr;
+    idm_status st = idm_frames_open(frames, &fr);
+    if (st != IDM_OK)
+        return st;
+    idm_frame f;
+    idm_frame_stamp stamp;
+    int got = 1;
+    for (int64_t i = 0; got == 1 && i <= k; i++)
+        got = idm_frames_next(fr, &f, &stamp);
+    if (got == 1) {
+        const idm_movie_options view = {0};
+        idm_movie_color_range(&view, idm_frames_reader_info(fr), &f.color_lo, &f.color_hi);
+        st = idm_render_png(&f, IDM_COLOR_SPEED, 960, png);
+    } else {
+        st = got == 0 ? idm_fail(IDM_ERR_FORMAT, "'%s' has no frame %lld", frames, (long long)k) : IDM_ERR_FORMAT;
+    }
+    idm_frames_close_reader(fr);
+    return st;
+}
 
 static int run_gnuplot(const char *dir, const char *series)
 {
@@ -79,8 +106,9 @@ int cmd_demo(int argc, char **argv)
     p.impact.diameter = 0.01;
     p.impact.density_ratio = 1.0;
     p.impact.impact_speed = 1.0;
-    p.impact.snapshot_interval = 0.005;
-    idm_impact_options o = {.out_dir = run_dir, .bed_path = bed_path, .quiet = c.quiet, .png = true};
+    p.impact.snapshot_interval = 0.001;
+    idm_impact_options o = {.out_dir = run_dir, .bed_path = bed_path, .quiet = c.quiet, .movie = true};
+    idm_movie_codec_messages(false);
     idm_impact_result r;
     if (!c.quiet)
         printf("demo: throwing a 10 mm disk at 1 m/s ...\n");
@@ -88,15 +116,15 @@ int cmd_demo(int argc, char **argv)
     idm_bed_free(&bed);
     if (st != IDM_OK)
         return cli_report("demo", st);
-    char series[4300], frame[4400], snap[4200], cmd[9000];
+    char series[4300], frames[4400], snap[4200];
     snprintf(series, sizeof series, "%s/series.csv", run_dir);
     int gp = run_gnuplot(dir, series);
     /* the frame half-way to the stop: the sphere still penetrating */
-    long k = lround(0.5 * r.t_s / p.impact.snapshot_interval);
-    snprintf(frame, sizeof frame, "%s/frames/frame_%05ld.png", run_dir, k);
+    int64_t k = (int64_t)lround(0.5 * r.t_s / p.impact.snapshot_interval);
+    snprintf(frames, sizeof frames, "%s/frames/%s", run_dir, IDM_FRAMES_FILE);
     snprintf(snap, sizeof snap, "%s/snapshot.png", dir);
-    snprintf(cmd, sizeof cmd, "cp '%s' '%s'", frame, snap);
-    int cp = system(cmd);
+    idm_status snap_st = snapshot_png(frames, k, snap);
+    idm_render_release_caches();
     printf("impactdem demo: d = 10 mm, rho/rho_g = 1, v_i = %.4g m/s on %d grains\n", r.v_i, r.grains);
     printf("  delta = %.3f mm (%.3f d), t_s = %.2f ms (%.2f tau_z), rise = %.3f mm\n", 1e3 * r.delta, r.delta / 0.01,
            1e3 * r.t_s, r.t_s / sqrt(0.01 / p.integration.gravity), 1e3 * r.rise);
@@ -104,6 +132,11 @@ int cmd_demo(int argc, char **argv)
            r.ns_per_particle_step);
     printf("  series:   %s (and series.h5)\n  summary:  %s/summary.json\n", series, run_dir);
     printf("  z(t):     %s/zt.png%s\n", dir, gp == 0 ? "" : "  (gnuplot failed or missing: see zt.gp)");
-    printf("  snapshot: %s%s\n", snap, cp == 0 ? "" : "  (not written)");
+    printf("  snapshot: %s", snap);
+    if (snap_st != IDM_OK)
+        printf("  (not written: %s)", idm_last_error());
+    printf("\n  movie:    %s/%s: %lld frames, %d x %d px, %.2f MB, %.1f s to draw and encode\n", run_dir,
+           IDM_MOVIE_FILE, (long long)r.movie.frames, r.movie.width, r.movie.height, r.movie.bytes / 1e6,
+           r.movie.seconds);
     return 0;
 }

@@ -16,9 +16,11 @@
  */
 #include "impactdem/movie.h"
 
+#include <dlfcn.h>
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -34,6 +36,90 @@
 #include "util/clock.h"
 
 enum { MAX_MOVIE_PX = 4096 };
+
+/* The libraries are opened at the first movie, not linked: linked, their
+ * ~90 dependencies (every codec's library) cost each start of the program
+ * about 50 ms of symbol binding, for all commands, movie or not. The
+ * sonames are those of the headers compiled against, so the ABI is theirs. */
+#define SONAME(name, major) "lib" name ".so." AV_STRINGIFY(major)
+static const char *const SONAMES[] = {SONAME("avutil", LIBAVUTIL_VERSION_MAJOR),
+                                      SONAME("avcodec", LIBAVCODEC_VERSION_MAJOR),
+                                      SONAME("avformat", LIBAVFORMAT_VERSION_MAJOR),
+                                      SONAME("swscale", LIBSWSCALE_VERSION_MAJOR)};
+enum { LIB_avutil, LIB_avcodec, LIB_avformat, LIB_swscale, N_LIBS };
+
+#define AV_FUNCTIONS(X) \
+    X(avutil, av_strerror) \
+    X(avutil, av_log_set_level) \
+    X(avutil, av_d2q) \
+    X(avutil, av_dict_set) \
+    X(avutil, av_dict_free) \
+    X(avutil, av_frame_alloc) \
+    X(avutil, av_frame_get_buffer) \
+    X(avutil, av_frame_make_writable) \
+    X(avutil, av_frame_free) \
+    X(avcodec, avcodec_find_encoder_by_name) \
+    X(avcodec, avcodec_alloc_context3) \
+    X(avcodec, avcodec_open2) \
+    X(avcodec, avcodec_parameters_from_context) \
+    X(avcodec, avcodec_send_frame) \
+    X(avcodec, avcodec_receive_packet) \
+    X(avcodec, av_packet_alloc) \
+    X(avcodec, av_packet_rescale_ts) \
+    X(avcodec, avcodec_free_context) \
+    X(avcodec, av_packet_free) \
+    X(avformat, avformat_alloc_output_context2) \
+    X(avformat, avformat_new_stream) \
+    X(avformat, avio_open) \
+    X(avformat, avformat_write_header) \
+    X(avformat, av_interleaved_write_frame) \
+    X(avformat, avio_closep) \
+    X(avformat, avformat_free_context) \
+    X(avformat, av_write_trailer) \
+    X(swscale, sws_getContext) \
+    X(swscale, sws_setColorspaceDetails) \
+    X(swscale, sws_getCoefficients) \
+    X(swscale, sws_scale) \
+    X(swscale, sws_freeContext)
+
+static struct {
+#define X(lib, fn) __typeof__(&fn) fn;
+    AV_FUNCTIONS(X)
+#undef X
+} av;
+static pthread_once_t av_once = PTHREAD_ONCE_INIT;
+static char av_missing[512]; /* empty once every function is found */
+
+static void av_open(void)
+{
+    void *lib[N_LIBS];
+    for (int k = 0; k < N_LIBS; k++) {
+        lib[k] = dlopen(SONAMES[k], RTLD_NOW | RTLD_LOCAL);
+        if (!lib[k]) {
+            snprintf(av_missing, sizeof av_missing, "cannot load %s (%s): install Debian's libavcodec59, "
+                     "libavformat59 and libswscale6", SONAMES[k], dlerror());
+            return;
+        }
+    }
+    void *sym;
+#define X(libname, fn)                                                                                  \
+    if (!(sym = dlsym(lib[LIB_##libname], #fn))) {                                                       \
+        snprintf(av_missing, sizeof av_missing, "%s has no %s", SONAMES[LIB_##libname], #fn);            \
+        return;                                                                                          \
+    }                                                                                                    \
+    memcpy(&av.fn, &sym, sizeof av.fn);
+    AV_FUNCTIONS(X)
+#undef X
+}
+
+/* Whether the libraries are there (a message naming the problem if not). */
+static bool av_loaded(const char *path)
+{
+    pthread_once(&av_once, av_open);
+    if (av_missing[0])
+        idm_fail(IDM_ERR_IO, "movie '%s': %s", path, av_missing);
+    return av_missing[0] == '\0';
+}
 
 struct idm_movie {
     char path[PATH_MAX], tmp[PATH_MAX + 32];
@@ -55,13 +141,14 @@ struct idm_movie {
 static idm_status av_fail(const idm_movie *m, int err, const char *what)
 {
     char buf[AV_ERROR_MAX_STRING_SIZE] = "";
-    av_strerror(err, buf, sizeof buf);
+    av.av_strerror(err, buf, sizeof buf);
     return idm_fail(err == AVERROR(ENOMEM) ? IDM_ERR_MEMORY : IDM_ERR_IO, "movie '%s': %s: %s", m->path, what, buf);
 }
 
 void idm_movie_codec_messages(bool verbose)
 {
-    av_log_set_level(verbose ? AV_LOG_INFO : AV_LOG_ERROR);
+    if (av_loaded("(none)"))
+        av.av_log_set_level(verbose ? AV_LOG_INFO : AV_LOG_ERROR);
 }
 
 void idm_movie_color_range(const idm_movie_options *o, const idm_frames_info *info, double *lo, double *hi)
@@ -101,6 +188,8 @@ idm_status idm_movie_open(const char *path, const idm_movie_options *o, double l
     idm_status st = check_options(o, path);
     if (st != IDM_OK)
         return st;
+    if (!av_loaded(path))
+        return IDM_ERR_IO;
     if (o->color != IDM_COLOR_ID && !(isfinite(lo) && isfinite(hi) && hi > lo))
         return idm_fail(IDM_ERR_ARGUMENT, "movie '%s': colour range %g to %g is empty", path, lo, hi);
     idm_movie *m = calloc(1, sizeof *m);
@@ -131,17 +220,17 @@ static idm_status start(idm_movie *m, int src_w, int src_h)
     m->src_h = src_h;
     m->w = (src_w + 1) & ~1;
     m->h = (src_h + 1) & ~1;
-    const AVCodec *codec = avcodec_find_encoder_by_name("libx264");
+    const AVCodec *codec = av.avcodec_find_encoder_by_name("libx264");
     if (!codec)
         return idm_fail(IDM_ERR_IO, "movie '%s': this libavcodec has no libx264 encoder (Debian's libavcodec59 has "
                         "it)", m->path);
-    int err = avformat_alloc_output_context2(&m->oc, NULL, "mp4", m->tmp);
+    int err = av.avformat_alloc_output_context2(&m->oc, NULL, "mp4", m->tmp);
     if (err < 0 || !m->oc)
         return av_fail(m, err < 0 ? err : AVERROR(ENOMEM), "no MP4 muxer");
-    m->stream = avformat_new_stream(m->oc, NULL);
-    m->cc = avcodec_alloc_context3(codec);
-    m->yuv = av_frame_alloc();
-    m->pkt = av_packet_alloc();
+    m->stream = av.avformat_new_stream(m->oc, NULL);
+    m->cc = av.avcodec_alloc_context3(codec);
+    m->yuv = av.av_frame_alloc();
+    m->pkt = av.av_packet_alloc();
     m->even = malloc((size_t)m->w * 4 * (size_t)m->h);
     if (!m->stream || !m->cc || !m->yuv || !m->pkt || !m->even)
         return idm_fail(IDM_ERR_MEMORY, "out of memory for movie '%s'", m->path);
@@ -150,7 +239,7 @@ static idm_status start(idm_movie *m, int src_w, int src_h)
     cc->width = m->w;
     cc->height = m->h;
     cc->pix_fmt = AV_PIX_FMT_YUV420P;
-    cc->framerate = av_d2q(m->o.fps, 100000);
+    cc->framerate = av.av_d2q(m->o.fps, 100000);
     cc->time_base = av_inv_q(cc->framerate);
     cc->gop_size = (int)fmin(250, 10 * m->o.fps); /* a key frame every 10 s of video: seekable */
     cc->thread_count = m->o.threads;
@@ -163,36 +252,36 @@ static idm_status start(idm_movie *m, int src_w, int src_h)
     AVDictionary *opts = NULL;
     char crf[16];
     snprintf(crf, sizeof crf, "%d", m->o.crf);
-    av_dict_set(&opts, "crf", crf, 0);
-    av_dict_set(&opts, "preset", "medium", 0);
-    av_dict_set(&opts, "tune", "animation", 0); /* flat colours, sharp edges */
-    err = avcodec_open2(cc, codec, &opts);
-    av_dict_free(&opts);
+    av.av_dict_set(&opts, "crf", crf, 0);
+    av.av_dict_set(&opts, "preset", "superfast", 0); /* docs/movie.md: its cost and size against the others */
+    av.av_dict_set(&opts, "tune", "animation", 0); /* flat colours, sharp edges */
+    err = av.avcodec_open2(cc, codec, &opts);
+    av.av_dict_free(&opts);
     if (err < 0)
         return av_fail(m, err, "cannot open the H.264 encoder");
-    if ((err = avcodec_parameters_from_context(m->stream->codecpar, cc)) < 0)
+    if ((err = av.avcodec_parameters_from_context(m->stream->codecpar, cc)) < 0)
         return av_fail(m, err, "stream parameters");
     m->stream->time_base = cc->time_base;
     m->stream->avg_frame_rate = cc->framerate;
     m->yuv->format = cc->pix_fmt;
     m->yuv->width = m->w;
     m->yuv->height = m->h;
-    if ((err = av_frame_get_buffer(m->yuv, 0)) < 0)
+    if ((err = av.av_frame_get_buffer(m->yuv, 0)) < 0)
         return av_fail(m, err, "frame buffer");
-    m->sws = sws_getContext(m->w, m->h, AV_PIX_FMT_0RGB32, m->w, m->h, AV_PIX_FMT_YUV420P,
+    m->sws = av.sws_getContext(m->w, m->h, AV_PIX_FMT_0RGB32, m->w, m->h, AV_PIX_FMT_YUV420P,
                             SWS_BICUBIC | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INP, NULL, NULL, NULL);
     if (!m->sws)
         return idm_fail(IDM_ERR_MEMORY, "movie '%s': no RGB to yuv420p converter", m->path);
     /* cairo's RGB is full range sRGB; the stream is BT.709, limited range */
-    sws_setColorspaceDetails(m->sws, sws_getCoefficients(SWS_CS_ITU709), 1, sws_getCoefficients(SWS_CS_ITU709), 0, 0,
+    av.sws_setColorspaceDetails(m->sws, av.sws_getCoefficients(SWS_CS_ITU709), 1, av.sws_getCoefficients(SWS_CS_ITU709), 0, 0,
                              1 << 16, 1 << 16);
-    if ((err = avio_open(&m->oc->pb, m->tmp, AVIO_FLAG_WRITE)) < 0)
+    if ((err = av.avio_open(&m->oc->pb, m->tmp, AVIO_FLAG_WRITE)) < 0)
         return av_fail(m, err, "cannot create the file");
     m->opened = true;
     AVDictionary *mux = NULL;
-    av_dict_set(&mux, "movflags", "+faststart", 0);
-    err = avformat_write_header(m->oc, &mux);
-    av_dict_free(&mux);
+    av.av_dict_set(&mux, "movflags", "+faststart", 0);
+    err = av.avformat_write_header(m->oc, &mux);
+    av.av_dict_free(&mux);
     if (err < 0)
         return av_fail(m, err, "cannot write the MP4 header");
     return IDM_OK;
@@ -201,18 +290,18 @@ static idm_status start(idm_movie *m, int src_w, int src_h)
 /* Send a frame (NULL: flush) and write every packet the encoder returns. */
 static idm_status encode(idm_movie *m, AVFrame *frame)
 {
-    int err = avcodec_send_frame(m->cc, frame);
+    int err = av.avcodec_send_frame(m->cc, frame);
     if (err < 0)
         return av_fail(m, err, "encoding");
     for (;;) {
-        err = avcodec_receive_packet(m->cc, m->pkt);
+        err = av.avcodec_receive_packet(m->cc, m->pkt);
         if (err == AVERROR(EAGAIN) || err == AVERROR_EOF)
             return IDM_OK;
         if (err < 0)
             return av_fail(m, err, "encoding");
-        av_packet_rescale_ts(m->pkt, m->cc->time_base, m->stream->time_base);
+        av.av_packet_rescale_ts(m->pkt, m->cc->time_base, m->stream->time_base);
         m->pkt->stream_index = m->stream->index;
-        err = av_interleaved_write_frame(m->oc, m->pkt);
+        err = av.av_interleaved_write_frame(m->oc, m->pkt);
         if (err < 0)
             return av_fail(m, err, "writing");
     }
@@ -246,12 +335,12 @@ idm_status idm_movie_add(idm_movie *m, const idm_frame *f)
         if ((st = idm_render_image(&g, m->o.color, m->o.width_px, &img)) != IDM_OK)
             return st;
     }
-    int err = av_frame_make_writable(m->yuv);
+    int err = av.av_frame_make_writable(m->yuv);
     if (err < 0)
         return av_fail(m, err, "frame buffer");
     const uint8_t *src[1] = {m->even};
     const int stride[1] = {m->w * 4};
-    sws_scale(m->sws, src, stride, 0, m->h, m->yuv->data, m->yuv->linesize);
+    av.sws_scale(m->sws, src, stride, 0, m->h, m->yuv->data, m->yuv->linesize);
     m->yuv->pts = m->frames;
     st = encode(m, m->yuv);
     if (st != IDM_OK)
@@ -264,12 +353,12 @@ idm_status idm_movie_add(idm_movie *m, const idm_frame *f)
 static void release(idm_movie *m)
 {
     if (m->oc && m->opened)
-        avio_closep(&m->oc->pb);
-    avformat_free_context(m->oc);
-    avcodec_free_context(&m->cc);
-    av_frame_free(&m->yuv);
-    av_packet_free(&m->pkt);
-    sws_freeContext(m->sws);
+        av.avio_closep(&m->oc->pb);
+    av.avformat_free_context(m->oc);
+    av.avcodec_free_context(&m->cc);
+    av.av_frame_free(&m->yuv);
+    av.av_packet_free(&m->pkt);
+    av.sws_freeContext(m->sws);
     free(m->even);
     m->oc = NULL;
     m->sws = NULL;
@@ -296,11 +385,11 @@ idm_status idm_movie_finish(idm_movie *m, idm_movie_stats *stats)
     }
     const double t0 = idm_clock_seconds();
     idm_status st = encode(m, NULL);
-    int err = st == IDM_OK ? av_write_trailer(m->oc) : 0;
+    int err = st == IDM_OK ? av.av_write_trailer(m->oc) : 0;
     if (err < 0)
         st = av_fail(m, err, "cannot write the MP4 trailer");
     if (st == IDM_OK) {
-        err = avio_closep(&m->oc->pb);
+        err = av.avio_closep(&m->oc->pb);
         m->opened = false;
         if (err < 0) {
             st = av_fail(m, err, "cannot close the file");

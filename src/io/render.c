@@ -15,6 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "io/disks.h"
 #include "io/io_internal.h"
 
 enum { MAX_PX = 16384, MIN_PX = 16 };
@@ -268,11 +269,11 @@ static idm_status draw(const idm_frame *f, idm_color_mode mode, int width_px, co
     cairo_set_source_rgb(cr, 1, 1, 1);
     cairo_paint(cr);
 
-    /* the box: clip, then world coordinates (y up) */
-    cairo_save(cr);
-    cairo_rectangle(cr, margin, margin, pw, ph);
-    cairo_clip(cr);
+    /* the grains, straight into the pixels (io/disks.c), clipped to the box */
     const double x0 = margin, y0 = margin + ph; /* pixel of the origin */
+    cairo_surface_flush(surf);
+    const idm__canvas canvas = {cairo_image_surface_get_data(surf), cairo_image_surface_get_stride(surf),
+                                (int)margin, (int)margin, (int)(margin + pw), (int)y0};
     for (int i = 0; i < f->n; i++) {
         double cx = x0 + f->x[i] * scale, cy = y0 - f->y[i] * scale, rr = f->r[i] * scale;
         if (!isfinite(cx) || !isfinite(cy) || !(rr > 0) || !isfinite(rr))
@@ -280,18 +281,14 @@ static idm_status draw(const idm_frame *f, idm_color_mode mode, int width_px, co
         if (cy + rr < margin || cy - rr > y0) /* outside the view */
             continue;
         rgb c = grain_color(f, mode, i, lo, hi);
-        if (rr >= 3.0) {
-            /* the outline as a dark disk under the grain: two fills take
-             * cairo less time than a fill and a stroke */
-            cairo_set_source_rgba(cr, 0, 0, 0, 0.35);
-            cairo_arc(cr, cx, cy, rr + 0.3, 0, 2 * M_PI);
-            cairo_fill(cr);
-            rr -= 0.3;
-        }
-        cairo_set_source_rgb(cr, c.r, c.g, c.b);
-        cairo_arc(cr, cx, cy, rr, 0, 2 * M_PI);
-        cairo_fill(cr);
+        const uint32_t packed = (uint32_t)lround(255 * c.r) << 16 | (uint32_t)lround(255 * c.g) << 8 |
+                                (uint32_t)lround(255 * c.b);
+        idm__draw_disk(&canvas, cx, cy, rr, packed, rr >= 3.0);
     }
+    cairo_surface_mark_dirty(surf);
+    cairo_save(cr);
+    cairo_rectangle(cr, margin, margin, pw, ph);
+    cairo_clip(cr);
     if (f->has_projectile && isfinite(f->px) && isfinite(f->py) && f->pr > 0) {
         double cx = x0 + f->px * scale, cy = y0 - f->py * scale, rr = f->pr * scale;
         cairo_arc(cr, cx, cy, rr, 0, 2 * M_PI);
