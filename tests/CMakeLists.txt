@@ -48,6 +48,10 @@ add_test(NAME source_commit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/source_comm
          $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(source_commit PROPERTIES TIMEOUT 60)
 
+# movie and import at the command line (tests/movie_import_cli.sh)
+add_test(NAME movie_import_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/movie_import_cli.sh $<TARGET_FILE:impactdem_cli>)
+set_tests_properties(movie_import_cli PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+
 add_test(NAME cli_refusals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_refusals.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(cli_refusals PROPERTIES TIMEOUT 300)
 

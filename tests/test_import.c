@@ -141,6 +141,7 @@ static void prepared_bed_round_trip(void **state)
     assert_int_equal(idm_bed_import_lammps(tpath("p.data"), &q, false, &b), IDM_ERR_FORMAT);
     assert_non_null(strstr(idm_last_error(), "p.data:"));
     assert_non_null(strstr(idm_last_error(), "--set mass.model=sphere --set material.grain_density=2500"));
+    assert_non_null(strstr(idm_last_error(), "its densities are spheres' of 2500 kg/m^3"));
     print_message("refused: %s\n", idm_last_error());
     assert_int_equal(b.n, 0);
     /* or taken with the model's masses, when asked */

@@ -334,7 +334,7 @@ static void one_color_range_in_every_frame(void **state)
     assert_true(lo1 == 0 && hi1 == 0.5);
     o.color = IDM_COLOR_PRESSURE;
     idm_movie_color_range(&o, &info, &lo1, &hi1);
-    assert_true(lo1 == 0 && hi1 == 0.1);
+    assert_true(lo1 == 0 && hi1 == 0.2); /* twice p_floor */
     o.color_lo = 0.25;
     o.color_hi = 3;
     idm_movie_color_range(&o, &info, &lo1, &hi1);

@@ -14,10 +14,10 @@
  * yuv420p, with the time, depth and speed of the projectile written on each
  * frame and one colour range for the whole movie, so that it does not
  * flicker: by default speed from 0 to the impact speed v_i, pressure from 0
- * to the hydrostatic pressure at the floor of the bed (pressure_ref below:
- * the whole bed at rest spans the colours, and what the impact loads beyond
- * it shows in the brightest); or a range the caller gives; or, for a
- * finished run, the largest value over its frames.
+ * to IDM_MOVIE_PRESSURE_RANGE times the hydrostatic pressure at the floor
+ * of the bed (pressure_ref below: the bed at rest spans the colours, and
+ * what the impact loads beyond it shows in the brightest); or a range the
+ * caller gives; or, for a finished run, the largest value over its frames.
  */
 #ifndef IMPACTDEM_MOVIE_H
 #define IMPACTDEM_MOVIE_H
@@ -32,6 +32,10 @@
 #define IDM_FRAMES_FILE "frames.idmf"     /* in RUN/frames/ */
 #define IDM_FRAMES_FORMAT_VERSION 1
 #define IDM_MOVIE_FILE "movie.mp4"        /* in RUN/ */
+/* The top of the default pressure range, in hydrostatic pressures at the
+ * floor: about the 99th percentile of the pressure proxy of a bed at rest,
+ * whose forces are broadly spread (docs/movie.md). */
+#define IDM_MOVIE_PRESSURE_RANGE 2.0
 
 /* What a frames file holds besides the frames (fixed for the run). */
 typedef struct idm_frames_info {

@@ -71,13 +71,15 @@ int cmd_import(int argc, char **argv)
         return rc;
     idm_bed bed;
     idm_status st = idm_bed_import_lammps(in, &p, ignore_density, &bed);
-    if (st == IDM_OK) {
-        st = idm_bed_save(&bed, out);
-        if (st != IDM_OK)
-            idm_bed_free(&bed);
+    if (st != IDM_OK) { /* an input that cannot be read is the user's to fix, like a refused one: exit 2 */
+        fprintf(stderr, "impactdem import: error: %s\n", idm_last_error());
+        return st == IDM_ERR_IO ? 2 : idm_status_exit_code(st);
     }
-    if (st != IDM_OK)
+    st = idm_bed_save(&bed, out);
+    if (st != IDM_OK) {
+        idm_bed_free(&bed);
         return cli_report("import", st);
+    }
     if (c.json) {
         cJSON *o = cJSON_CreateObject();
         cJSON_AddStringToObject(o, "lammps", in);

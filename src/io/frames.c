@@ -328,8 +328,9 @@ static idm_status read_header(FILE *f, const char *path, idm_frames_info *info, 
     }
     for (uint32_t i = 0; i < n; i++)
         if (!(r[i] > 0) || !isfinite(r[i])) {
+            const double bad = r[i];
             free(r);
-            return idm_fail(IDM_ERR_FORMAT, "'%s': grain %u has radius %g", path, i, (double)r[i]);
+            return idm_fail(IDM_ERR_FORMAT, "'%s': grain %u has radius %g", path, i, bad);
         }
     *radii = r;
     return IDM_OK;

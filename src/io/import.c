@@ -45,7 +45,7 @@ typedef struct parser {
 static idm_status pfail(const parser *ps, int line, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 static idm_status pfail(const parser *ps, int line, const char *fmt, ...)
 {
-    char msg[768];
+    char msg[900];
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
@@ -393,6 +393,31 @@ static idm_status read_sections(parser *ps, char **tok, int nt, char *comment, a
     return IDM_OK;
 }
 
+/* What material the file's densities say, for a refusal's message: one
+ * density for every atom is spheres of it; a density times the diameter
+ * the same for every atom is slabs (m = rho pi d^2 / 4 t written as a
+ * sphere's density: 1.5 rho t / d); else neither model. */
+static void density_hint(const atoms *a, const idm_params *p, char *out, size_t size)
+{
+    double lo = INFINITY, hi = 0.0, lo_d = INFINITY, hi_d = 0.0;
+    for (int64_t k = 0; k < a->n; k++) {
+        lo = fmin(lo, a->rho[k]);
+        hi = fmax(hi, a->rho[k]);
+        lo_d = fmin(lo_d, a->rho[k] * a->d[k]);
+        hi_d = fmax(hi_d, a->rho[k] * a->d[k]);
+    }
+    const double t = p->mass.slab_factor * p->material.grain_diameter;
+    if (hi - lo <= 1e-9 * hi)
+        snprintf(out, size, "its densities are spheres' of %.9g kg/m^3: --set mass.model=sphere --set "
+                 "material.grain_density=%.9g", lo, lo);
+    else if (hi_d - lo_d <= 1e-9 * hi_d)
+        snprintf(out, size, "its densities fall as 1/d, slabs' of %.9g kg/m^3 at slab thickness %g m (mass.slab_factor "
+                 "x material.grain_diameter): --set mass.model=slab --set material.grain_density=%.9g", lo_d / (1.5 * t),
+                 t, lo_d / (1.5 * t));
+    else
+        snprintf(out, size, "its densities (%.6g to %.6g kg/m^3) fit neither mass model", lo, hi);
+}
+
 /* The overlap with which a contact would carry the weight of the whole
  * bed: more than any contact of a bed at rest (see the top). */
 static double rest_overlap_bound(const idm_params *p, const idm_bed *b)
@@ -556,6 +581,11 @@ idm_status idm_bed_import_lammps(const char *path, const idm_params *p, bool ign
         st = pfail(&ps, ps.line, "zlo zhi = %g %g: a 2D box holds z = 0 strictly inside", a.zlo, a.zhi);
         goto done;
     }
+    /* an atom's row is at least 14 bytes ("1 1 1 1 1 1 0\n"): no memory for a count the file cannot hold */
+    if (a.n > (int64_t)(size / 14)) {
+        st = pfail(&ps, ps.line, "the header's %" PRId64 " atoms cannot be in a file of %zu bytes", a.n, size);
+        goto done;
+    }
     if ((st = atoms_alloc(&a, &ps)) != IDM_OK)
         goto done;
     if ((st = read_sections(&ps, tok, nt, comment, &a)) != IDM_OK)
@@ -608,14 +638,14 @@ idm_status idm_bed_import_lammps(const char *path, const idm_params *p, bool ign
         out->id[k] = (uint32_t)k;
         const double m_file = a.rho[k] * M_PI * a.d[k] * a.d[k] * a.d[k] / 6.0;
         if (!ignore_density && !(fabs(m_file / out->m[k] - 1.0) <= tol)) {
+            char hint[256];
+            density_hint(&a, p, hint, sizeof hint);
             st = pfail(&ps, a.atom_line[k],
                        "atom %" PRId64 ": its density %.6g kg/m^3 gives it a sphere's mass %.6g kg; the mass model "
                        "(mass.model = %s, material.grain_density = %g kg/m^3, mass.slab_factor = %g) gives %.6g kg, "
-                       "which the file would write as density %.6g: give the material (e.g. --set mass.model=sphere --set "
-                       "material.grain_density=%.6g), or --ignore-density to take the model's masses",
+                       "which the file would write as density %.6g: %s, or --ignore-density to take the model's masses",
                        k + 1, a.rho[k], m_file, idm_mass_model_name(p->mass.model), p->material.grain_density,
-                       p->mass.slab_factor, out->m[k], out->m[k] / (M_PI * a.d[k] * a.d[k] * a.d[k] / 6.0),
-                       a.rho[k]);
+                       p->mass.slab_factor, out->m[k], out->m[k] / (M_PI * a.d[k] * a.d[k] * a.d[k] / 6.0), hint);
             goto done;
         }
     }

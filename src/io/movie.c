@@ -163,7 +163,7 @@ void idm_movie_color_range(const idm_movie_options *o, const idm_frames_info *in
     if (o->color == IDM_COLOR_SPEED && info->v_i > 0)
         *hi = info->v_i;
     else if (o->color == IDM_COLOR_PRESSURE && info->pressure_ref > 0)
-        *hi = info->pressure_ref;
+        *hi = IDM_MOVIE_PRESSURE_RANGE * info->pressure_ref;
 }
 
 static idm_status check_options(const idm_movie_options *o, const char *path)
