@@ -18,7 +18,7 @@ static const command COMMANDS[] = {
     {"analyze", cmd_analyze, "a sweep of runs: alpha, beta, A, a_z, a_v, d_1, t_s plateau; figs. 1-7"},
     {"prepare", cmd_prepare, "prepare a granular bed by sedimentation (HDF5 bed file)"},
     {"impact", cmd_impact, "throw the projectile onto a bed: z(t), v(t), force, delta, t_s"},
-    {"demo", cmd_demo, "the main job: a small bed, one impact, z(t) plot and snapshot"},
+    {"demo", cmd_demo, "the main job: a small bed, one impact, z(t) plot, snapshot and movie"},
     {"bench", cmd_bench, "cost per particle-step on a settled bed (PERF line)"},
     {"inspect", cmd_inspect, "a bed file: grains, box, measured properties, provenance"},
     {"export", cmd_export, "a bed file as LAMMPS data (atom_style sphere) and/or VTK (.vtp)"},
