@@ -293,6 +293,7 @@ static void bad_inputs_are_refused(void **state)
         {{7, ""}, none, 10, "no 'ylo yhi' line"},
         {{4, NULL}, none, 9, "no 'N atom types' line"}, /* a line left out: Atoms moves up */
         {{6, "0.01 0 xlo xhi"}, none, 6, "the box is empty"},
+        {{6, "0 1e90 xlo xhi"}, none, 6, "is more than 100 times the area of its 3 grains"},
         {{8, "0 0.001 zlo zhi"}, none, 10, "a 2D box holds z = 0 strictly inside"},
         {{9, "0 0 0 xy xz yz"}, none, 9, "triclinic"},
         {{9, "2 bonds"}, none, 9, "a bed holds spheres alone"},
@@ -301,6 +302,8 @@ static void bad_inputs_are_refused(void **state)
         {{10, "Atoms # atomic"}, none, 10, "atom_style atomic is not sphere"},
         {{10, "Atoms # ellipsoid"}, none, 10, "atom_style ellipsoid is not sphere"},
         {{12, "1 1 0.001 0.002 0.0005"}, none, 12, "5 columns where atom_style sphere has 7"},
+        {{13, "2 1 0.0012 1 0.005 0.0006 0 0 0 0 0 0 0 0 0 0 0 0"}, none, 13, "more than 16 words on a line"},
+        {{16, "Velocities a b c d e f g h i j k l m n o p q"}, none, 16, "more than 16 words on a line"},
         {{14, "4 1 0.0009 1 0.008 0.00045 0"}, none, 14, "atom id 4 is not one of 1..3"},
         {{14, "2 1 0.0009 1 0.008 0.00045 0"}, none, 14, "atom id 2 appears twice (first at line 13)"},
         {{13, nan_x}, none, 13, "x 'nan' is not a finite number"},

@@ -166,6 +166,7 @@ static idm_status atoms_alloc(atoms *a, const parser *ps)
 
 typedef struct header_seen {
     int atoms, types, x, y, z;
+    int box_line;              /* the line of 'xlo xhi' */
 } header_seen;
 
 /* One header line (tokens tok[0..nt)); *section set when it is not a
@@ -209,6 +210,7 @@ static idm_status header_line(const parser *ps, char **tok, int nt, atoms *a, he
             return pfail(ps, ps->line, "'%s': the box is empty (%s >= %s)", words, tok[0], tok[1]);
         if (words[0] == 'x') {
             once = &seen->x;
+            seen->box_line = ps->line;
             a->xlo = lo;
             a->xhi = hi;
         } else if (words[0] == 'y') {
@@ -258,7 +260,7 @@ static idm_status atom_line(const parser *ps, char **tok, int nt, atoms *a)
     if (nt != 7 && nt != 10)
         return pfail(ps, ps->line,
                      "%d columns where atom_style sphere has 7 (id type diameter density x y z) or 10 (with image "
-                     "flags)", nt > MAX_TOKENS ? MAX_TOKENS + 1 : nt);
+                     "flags)", nt);
     int64_t id, type;
     if (!parse_i64(tok[0], &id))
         return pfail(ps, ps->line, "atom id '%s' is not an integer", tok[0]);
@@ -306,7 +308,7 @@ static idm_status velocity_line(const parser *ps, char **tok, int nt, atoms *a)
 {
     if (nt != 7)
         return pfail(ps, ps->line, "%d columns where the Velocities of atom_style sphere have 7 (id vx vy vz wx wy wz)",
-                     nt > MAX_TOKENS ? MAX_TOKENS + 1 : nt);
+                     nt);
     int64_t id;
     if (!parse_i64(tok[0], &id))
         return pfail(ps, ps->line, "atom id '%s' is not an integer", tok[0]);
@@ -337,6 +339,8 @@ static idm_status read_sections(parser *ps, char **tok, int nt, char *comment, a
     int section_line = 0;
     bool had_atoms = false;
     for (;;) {
+        if (nt > MAX_TOKENS)
+            return pfail(ps, ps->line, "more than %d words on a line", MAX_TOKENS);
         if (nt > 0 && !(tok[0][0] == '-' || tok[0][0] == '+' || tok[0][0] == '.' ||
                         (tok[0][0] >= '0' && tok[0][0] <= '9'))) {
             /* a section keyword: the one before must be whole */
@@ -599,7 +603,7 @@ idm_status idm_bed_import_lammps(const char *path, const idm_params *p, bool ign
 
     /* the bed, checked against the parameters */
     const double dg = p->material.grain_diameter, tol = 1e-9;
-    double dmin = INFINITY, dmax = 0.0;
+    double dmin = INFINITY, dmax = 0.0, area = 0.0;
     for (int64_t k = 0; k < a.n; k++) {
         const int line = a.atom_line[k];
         if (a.x[k] < a.xlo || a.x[k] > a.xhi || a.y[k] < a.ylo || a.y[k] > a.yhi) {
@@ -609,6 +613,14 @@ idm_status idm_bed_import_lammps(const char *path, const idm_params *p, bool ign
         }
         dmin = fmin(dmin, a.d[k]);
         dmax = fmax(dmax, a.d[k]);
+        area += 0.25 * M_PI * a.d[k] * a.d[k];
+    }
+    /* a bed fills its box; the engine's cell grid covers it (O(box area) cells) */
+    const double box_area = (a.xhi - a.xlo) * (a.yhi - a.ylo);
+    if (!(box_area <= 100.0 * area)) {
+        st = pfail(&ps, seen.box_line, "the box, %g m x %g m, is more than 100 times the area of its %" PRId64
+                   " grains (%g m^2): not a bed", a.xhi - a.xlo, a.yhi - a.ylo, a.n, area);
+        goto done;
     }
     for (int64_t k = 0; k < a.n; k++) {
         const double rel = a.d[k] / dg;
