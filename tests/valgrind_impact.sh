@@ -55,6 +55,9 @@ run impact impact --bed bed.h5 --d 0.004 --vi 0.5 --set impact.max_time=0.003 --
 run inspect inspect bed.h5
 run inspect_json inspect bed.h5 --json
 run export export bed.h5 --lammps bed.data --vtk bed.vtp
+run import import --lammps bed.data --out imported.h5
+# not `movie`: libavcodec's dependency libhwy (libjxl) runs RDTSCP when it is
+# loaded, which valgrind 3.19 cannot execute (SIGILL inside libhwy's init)
 run render render bed.h5 --png bed.png --color pressure --width-px 300
 run collide collide --vn 0.5 --threads 1
 run config config --set contact.gamma=0.05

@@ -363,6 +363,11 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
         remove(path_summary);
         remove(path_failed);
         remove(path_ckpt);
+        char stale[4300]; /* a folder holds one run: no frames or movie of an earlier one */
+        snprintf(stale, sizeof stale, "%s/%s", path_frames, IDM_FRAMES_FILE);
+        remove(stale);
+        path_join(stale, sizeof stale, o->out_dir, IDM_MOVIE_FILE);
+        remove(stale);
         idm_params wp = *p;
         st = idm_bed_to_world(bed, &wp, &w);
         if (st != IDM_OK)
