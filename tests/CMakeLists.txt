@@ -31,6 +31,10 @@ idm_test(test_bed_file)
 # program wrote it before bed files were sealed
 target_compile_definitions(test_bed_file PRIVATE IDM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 idm_test(test_export)
+idm_test(test_import)
+idm_test(test_movie)
+# the test decodes the movies with libavformat itself: linked here, not in the library
+target_link_libraries(test_movie PRIVATE PkgConfig::LIBAV PkgConfig::CAIRO)
 idm_test(test_refusals)
 idm_test(test_sweep_plan)
 
@@ -48,6 +52,9 @@ set_tests_properties(source_commit PROPERTIES TIMEOUT 60)
 # fit --simulate on a tiny case: a bed of ~1000 grains and one impact (about 15 s)
 add_test(NAME fit_simulate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fit_simulate.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(fit_simulate PROPERTIES TIMEOUT 1200 LABELS slow ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+# movie and import at the command line (tests/movie_import_cli.sh)
+add_test(NAME movie_import_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/movie_import_cli.sh $<TARGET_FILE:impactdem_cli>)
+set_tests_properties(movie_import_cli PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 
 add_test(NAME cli_refusals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_refusals.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(cli_refusals PROPERTIES TIMEOUT 300)
