@@ -84,6 +84,10 @@ idm_status idm_runs_append(idm_run_set *dst, idm_run_set *src);
  * (both sets then as they were). */
 idm_status idm_runs_split_by_size(idm_run_set *set, double lo, double hi, idm_run_set *outside);
 
+/* The same for the runs planned faster than max_vi_over_V (v_i_requested
+ * over V = sqrt(rho g d / rho_g), more than 1 % above it). */
+idm_status idm_runs_split_by_speed(idm_run_set *set, double max_vi_over_V, idm_run_set *outside);
+
 /* Read one run folder's summary.json (IDM_ERR_IO / IDM_ERR_FORMAT naming file and key). */
 idm_status idm_run_load(const char *run_dir, idm_run *out);
 void idm_run_free(idm_run *r);

@@ -323,26 +323,23 @@ idm_status idm_runs_append(idm_run_set *dst, idm_run_set *src)
     return IDM_OK;
 }
 
-idm_status idm_runs_split_by_size(idm_run_set *set, double lo, double hi, idm_run_set *outside)
+/* Move the runs for which leaves(r) holds from set to outside, both in load order. */
+static idm_status split_runs(idm_run_set *set, bool (*leaves_if)(const idm_run *, const double *), const double *arg,
+                             idm_run_set *outside)
 {
-    memset(outside, 0, sizeof *outside);
-    if (isnan(lo) || isnan(hi) || lo > hi)
-        return idm_fail(IDM_ERR_ARGUMENT, "the range of d/d_g [%g, %g] is empty", lo, hi);
     int n_out = 0;
     bool *leaves = malloc((size_t)(set->n ? set->n : 1) * sizeof *leaves);
     if (!leaves)
-        return idm_fail(IDM_ERR_MEMORY, "no memory to split %d runs by size", set->n);
+        return idm_fail(IDM_ERR_MEMORY, "no memory to split %d runs", set->n);
     for (int i = 0; i < set->n; i++) {
-        const idm_run *r = &set->runs[i];
-        const double s = r->d / r->grain_diameter;
-        leaves[i] = !(s >= lo * (1 - 1e-6) && s <= hi * (1 + 1e-6));
+        leaves[i] = leaves_if(&set->runs[i], arg);
         n_out += leaves[i];
     }
     if (n_out > 0) {
         outside->runs = malloc((size_t)n_out * sizeof *outside->runs);
         if (!outside->runs) {
             free(leaves);
-            return idm_fail(IDM_ERR_MEMORY, "no memory to split %d runs by size", set->n);
+            return idm_fail(IDM_ERR_MEMORY, "no memory to split %d runs", set->n);
         }
     }
     int kept = 0;
@@ -355,6 +352,35 @@ idm_status idm_runs_split_by_size(idm_run_set *set, double lo, double hi, idm_ru
     set->n = kept;
     free(leaves);
     return IDM_OK;
+}
+
+static bool outside_size(const idm_run *r, const double *range)
+{
+    const double s = r->d / r->grain_diameter;
+    return !(s >= range[0] * (1 - 1e-6) && s <= range[1] * (1 + 1e-6));
+}
+
+idm_status idm_runs_split_by_size(idm_run_set *set, double lo, double hi, idm_run_set *outside)
+{
+    memset(outside, 0, sizeof *outside);
+    if (isnan(lo) || isnan(hi) || lo > hi)
+        return idm_fail(IDM_ERR_ARGUMENT, "the range of d/d_g [%g, %g] is empty", lo, hi);
+    const double range[2] = {lo, hi};
+    return split_runs(set, outside_size, range, outside);
+}
+
+static bool faster_than(const idm_run *r, const double *max)
+{
+    /* planned: a plan's vi_over_V is realised to a few 0.1 % */
+    return r->v_i_requested / sqrt(r->rho_ratio * r->gravity * r->d) > *max * 1.01;
+}
+
+idm_status idm_runs_split_by_speed(idm_run_set *set, double max_vi_over_V, idm_run_set *outside)
+{
+    memset(outside, 0, sizeof *outside);
+    if (!(max_vi_over_V > 0))
+        return idm_fail(IDM_ERR_ARGUMENT, "the largest v_i/V %g must be > 0", max_vi_over_V);
+    return split_runs(set, faster_than, &max_vi_over_V, outside);
 }
 
 static const char *idm__relative(const char *root, const char *path)

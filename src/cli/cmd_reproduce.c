@@ -401,6 +401,62 @@ static idm_estimate fit_d1_slope(const idm_analysis *a)
 }
 
 
+/* The grid's fits without the runs planned above v_i/V = 6 (the fig. 4
+ * series, v_i/V 7-15 at d = 20 d_g, rho_g): the fits of eq. (2.1) move
+ * with the range of H/d they cover, and the reports before that series
+ * were made over v_i/V <= 6. Both are given; nothing is dropped. */
+static void put_without_fast(FILE *f, const char *dir, double lo, double hi, const idm_analysis *ma)
+{
+    enum { GRID_MAX = 6 };
+    char runs_dir[4200];
+    snprintf(runs_dir, sizeof runs_dir, "%s/runs", dir);
+    idm_run_set set, outside, fast;
+    if (idm_runs_load(runs_dir, &set) != IDM_OK)
+        return;
+    idm_analysis a;
+    bool ok = idm_runs_split_by_size(&set, lo, hi, &outside) == IDM_OK;
+    if (ok) {
+        idm_runs_free(&outside);
+        ok = idm_runs_split_by_speed(&set, GRID_MAX, &fast) == IDM_OK;
+    }
+    if (ok && fast.n == 0) {
+        idm_runs_free(&fast);
+        idm_runs_free(&set);
+        return;
+    }
+    idm_analysis_options o;
+    idm_analysis_options_default(&o);
+    ok = ok && idm_analysis_run(&set, &o, &a) == IDM_OK;
+    if (ok) {
+        fprintf(f, "\nThe %d runs planned above v_i/V = %d (the fig. 4 series) enter every fit above. Without them "
+                   "(%d runs, the grid of v_i/V 0.3-%d):\n\n| quantity | every run | v_i/V <= %d |\n|---|---|---|\n",
+                fast.n, GRID_MAX, set.n, GRID_MAX, GRID_MAX);
+        const struct {
+            const char *name;
+            const idm_estimate *all, *grid;
+        } rows[] = {{"alpha (fig. 2)", &ma->alpha, &a.alpha},
+                    {"beta (fig. 3)", &ma->beta, &a.beta},
+                    {"A, joint fit", &ma->A, &a.A},
+                    {"alpha, joint fit", &ma->alpha_joint, &a.alpha_joint},
+                    {"beta, joint fit", &ma->beta_joint, &a.beta_joint},
+                    {"kappa", &ma->size_kappa, &a.size_kappa},
+                    {"a_z", &ma->a_z, &a.a_z},
+                    {"a_v", &ma->a_v, &a.a_v},
+                    {"t_s/tau_z plateau", &ma->ts_plateau, &a.ts_plateau}};
+        for (size_t k = 0; k < sizeof rows / sizeof rows[0]; k++) {
+            char x[64] = "not determined", y[64] = "not determined";
+            if (rows[k].all->ok)
+                snprintf(x, sizeof x, "%.3g ± %.2g (%d)", rows[k].all->value, rows[k].all->se, rows[k].all->n);
+            if (rows[k].grid->ok)
+                snprintf(y, sizeof y, "%.3g ± %.2g (%d)", rows[k].grid->value, rows[k].grid->se, rows[k].grid->n);
+            fprintf(f, "| %s | %s | %s |\n", rows[k].name, x, y);
+        }
+        idm_analysis_free(&a);
+    }
+    idm_runs_free(&fast);
+    idm_runs_free(&set);
+}
+
 /* One row of the paper-protocol table: today's definition beside the
  * paper's protocol, each with its errors. */
 static void put_protocol_row(FILE *f, const char *quantity, const char *figure, const char *paper,
@@ -1179,6 +1235,7 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
     put_check_row(f, "eq. (4.2) with the fitted a_z, a_v: t_s", "within 20 %", &ma->check_fitted, true, 0.2);
     put_check_row(f, "eq. (4.2) with the fitted a_z, a_v: delta", "within 50 %", &ma->check_fitted, false, 0.5);
     put_rise_row(f, ma);
+    put_without_fast(f, dir, sc->fit_lo, sc->fit_hi, ma);
     if (ma->size_kappa.ok)
         fprintf(f, "\nWith the grain scale as a fourth variable, delta/d = A' (rho/rho_g)^beta' (H/d)^alpha' "
                    "(d/d_g)^kappa with A' = %.3g ± %.2g, beta' = %.3g ± %.2g, alpha' = %.3g ± %.2g: the prefactor of "

@@ -12,10 +12,10 @@ set ylabel '({/Symbol d}/d) / [A'' ({/Symbol r}/{/Symbol r}_g)^{{/Symbol b}''} (
 set cblabel '{/Symbol r}/{/Symbol r}_g'
 set palette rgb 33,13,10
 set xrange [13.3333:150]
-set yrange [1.20474:2.38972]
+set yrange [1.22008:2.673]
 set xtics (4, 6, 8, 10, 15, 20, 30, 40, 60, 80, 100, 150)
 set ytics 1.1 format '%.2f'
-f(x) = x**0.146301717
+f(x) = x**0.166944041
 plot 'fig2b.csv' every ::1 using 1:3:2 with points pt 7 ps 1.3 lc palette title 'DEM', \
-     f(x) with lines dt 2 lw 2 lc rgb 'black' title sprintf('(d/d_g)^{/Symbol k}, {/Symbol k} = %.3f +- %.3f', 0.146301717, 0.00646368216), \
-     1.67270755 with lines lw 1 lc rgb 'gray' title 'no d dependence (eq. 2.1)'
+     f(x) with lines dt 2 lw 2 lc rgb 'black' title sprintf('(d/d_g)^{/Symbol k}, {/Symbol k} = %.3f +- %.3f', 0.166944041, 0.00848753602), \
+     1.77404252 with lines lw 1 lc rgb 'gray' title 'no d dependence (eq. 2.1)'

@@ -9,6 +9,8 @@ set grid
 set xlabel 'v^2 (m^2 s^{-2})'
 set ylabel '-dv/dt + g (m s^{-2})'
 plot 'fig4.csv' every ::1 using (($1 == 6 && $4 == 0) ? $6 : NaN):(($1 == 6 && $4 == 0) ? $7 : NaN) with points pt 6 ps 1.4 lc 1 title 'z = 20 mm', \
-     16.2916283 + x * 28.4003052 with lines dt 2 lw 2 lc 1 title 'F_z/m + v^2/d_1, d_1 = 35.2 mm', \
+     26.5599377 + x * 24.7319747 with lines dt 2 lw 2 lc 1 title 'F_z/m + v^2/d_1, d_1 = 40.4 mm', \
      'fig4.csv' every ::1 using (($1 == 6 && $4 == 1) ? $6 : NaN):(($1 == 6 && $4 == 1) ? $7 : NaN) with points pt 8 ps 1.4 lc 2 title 'z = 30 mm', \
-     'fig4.csv' every ::1 using (($1 == 6 && $4 == 2) ? $6 : NaN):(($1 == 6 && $4 == 2) ? $7 : NaN) with points pt 10 ps 1.4 lc 3 title 'z = 40 mm'
+     14.5425397 + x * 28.9858457 with lines dt 2 lw 2 lc 2 title 'F_z/m + v^2/d_1, d_1 = 34.5 mm', \
+     'fig4.csv' every ::1 using (($1 == 6 && $4 == 2) ? $6 : NaN):(($1 == 6 && $4 == 2) ? $7 : NaN) with points pt 10 ps 1.4 lc 3 title 'z = 40 mm', \
+     14.7342022 + x * 35.1646776 with lines dt 2 lw 2 lc 3 title 'F_z/m + v^2/d_1, d_1 = 28.4 mm'

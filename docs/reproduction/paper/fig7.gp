@@ -19,9 +19,9 @@ plot 'fig7.csv' every ::1 using 1:2:4 with points pt 7 ps 1.2 lc palette title '
      'fig7_model.csv' every ::1 using 1:2 with lines lw 2 lc rgb 'black' title 'eq. (4.2), a_z = 1, a_v = 0.8', \
      'fig7.csv' every ::1 using 1:7:4 with points pt 6 ps 1.2 lc palette title 'DEM, t_{99} (depth at 0.99 {/Symbol d})', \
      'fig7_model.csv' every ::1 using 1:4 with lines dt 3 lw 2 lc rgb 'black' title 'eq. (4.2), a_z = 1, a_v = 0.8: t_{99}', \
-     'fig7_model.csv' every ::1 using 1:3 with lines dt 2 lw 2 lc rgb 'red' title sprintf('eq. (4.2), fitted a_z = %.3g, a_v = %.3g', 1.68294793, 0.67486504), \
-     (x > 2 ? 1.86970908 : NaN) with lines dt 4 lw 2 lc rgb 'gray30' title sprintf('plateau %.3f', 1.86970908), \
-     (x >= 3.98460216 ? 1.81025695 : 1.81025695 * (x / 3.98460216)**-0.273156177) with lines dt 1 lw 1 lc rgb 'gray50' title sprintf('hinge fit to t_s: plateau from v_i/V = %.2g', 3.98460216)
+     'fig7_model.csv' every ::1 using 1:3 with lines dt 2 lw 2 lc rgb 'red' title sprintf('eq. (4.2), fitted a_z = %.3g, a_v = %.3g', 1.43039241, 0.650521152), \
+     (x > 2 ? 1.81519721 : NaN) with lines dt 4 lw 2 lc rgb 'gray30' title sprintf('plateau %.3f', 1.81519721), \
+     (x >= 4.47697113 ? 1.75125882 : 1.75125882 * (x / 4.47697113)**-0.273796215) with lines dt 1 lw 1 lc rgb 'gray50' title sprintf('hinge fit to t_s: plateau from v_i/V = %.2g', 4.47697113)
 unset arrow 1
 unset title
 set origin 0.45, 0.42
