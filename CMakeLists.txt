@@ -59,6 +59,7 @@ add_library(impactdem STATIC
   src/core/params.c
   src/core/neighbour.c
   src/core/forces.c
+  src/core/forces_scalar.c
   src/core/world.c
   src/core/collide.c
   src/core/bed.c
@@ -80,6 +81,16 @@ add_library(impactdem STATIC
   ${IDM_COMMIT_C}
 )
 add_dependencies(impactdem idm_source_commit)
+# The force kernel's vector instances (src/core/force_kernel.h), each built
+# for its instruction set whatever the target and chosen at run time by the
+# CPU (src/core/forces.c); the scalar one is always built. The AVX2 one is
+# kept to AVX2 under -march=native too, so that it is what an AVX2 CPU runs.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64|i.86")
+  target_sources(impactdem PRIVATE src/core/forces_avx2.c src/core/forces_avx512.c)
+  set_source_files_properties(src/core/forces_avx2.c PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-mno-avx512f")
+  set_source_files_properties(src/core/forces_avx512.c PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx2;-mfma")
+  target_compile_definitions(impactdem PRIVATE IDM_KERNEL_AVX2=1 IDM_KERNEL_AVX512=1)
+endif()
 target_include_directories(impactdem PUBLIC include ${CMAKE_BINARY_DIR}/generated PRIVATE src)
 target_include_directories(impactdem SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(impactdem PUBLIC PkgConfig::INIH PkgConfig::CJSON PkgConfig::CAIRO ${HDF5_C_LIBRARIES}

@@ -24,8 +24,8 @@
 #include <omp.h>
 #endif
 
+#include "forces.h"
 #include "impactdem/contact.h"
-#include "roots_avx512.h"
 
 /* C11 aligned_alloc wants the size to be a multiple of the alignment */
 static void *alloc_64(size_t bytes)
@@ -74,9 +74,7 @@ idm_status idm__neighbour_init(idm_world *w)
         nb->in_place_ok = true;
     else if (strcmp(rebuild, "sorted") != 0)
         return idm_fail(IDM_ERR_CONFIG, "environment variable IDM_REBUILD='%s': expected in_place or sorted", rebuild);
-#ifndef IDM__SOFT_ROOTS
-    nb->roots = IDM__ROOTS_HARDWARE; /* the FMA roots need AVX-512 (F, DQ) */
-#endif
+    idm__kernel_select(w); /* by the CPU; the FMA roots need the AVX-512 instance */
     nb->skin = w->params.integration.skin * w->params.material.grain_diameter;
     size_t cap = (size_t)w->capacity > 0 ? (size_t)w->capacity : 1;
     nb->x_ref = malloc(cap * sizeof *nb->x_ref);

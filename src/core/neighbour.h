@@ -8,7 +8,8 @@
 
 #include "impactdem/world.h"
 
-/* Lanes of the force kernel: 8 doubles, one AVX-512 register. */
+/* Grains of a slice of the force kernel: 8, one AVX-512 vector (two AVX2
+ * ones, 8 scalar lanes: force_kernel.h). */
 #define IDM__LANES 8
 
 /* Doubles in a grain's {x, y, vx, vy} record. The ELL holds each
@@ -170,6 +171,7 @@ struct idm__neighbour {
     double *proj_k;
     int proj_n, proj_cap;
 
+    int kernel;            /* the instance of the grain pass (forces.h)     */
     /* Which roots the AVX-512 pass takes (same bits either way):
      * IDM_ROOTS=hardware|fma|auto; auto times both over the first
      * 2 IDM__ROOT_TRIALS fused passes and keeps the faster. */

@@ -18,7 +18,10 @@
 #include <omp.h>
 #endif
 
+#include "forces.h"
 #include "impactdem/contact.h"
+#include "lanes_scalar.h"
+#include "lane_laws.h"
 #include "neighbour.h"
 #include "util/clock.h"
 
@@ -208,14 +211,14 @@ idm_status idm_world_compute_forces(idm_world *w)
 }
 
 /* The fused sweep; `pending` selects whether the deferred half kick is
- * applied first. Returns the largest squared displacement since the last
- * rebuild and counts non-finite positions. */
+ * applied first. The step is lane_laws.h's, at width 1: the force kernel's
+ * own. Returns the largest squared displacement since the last rebuild and
+ * counts non-finite positions. */
 static inline __attribute__((always_inline)) double
 kick_drift(idm_world *restrict w, const bool pending, long *nonfinite)
 {
     const int n = w->n;
-    const double dt = w->params.integration.dt, hdt = 0.5 * dt, g = w->params.integration.gravity;
-    const double keep = w->drag > 0 ? 1.0 / (1.0 + w->drag * dt) : 1.0;
+    const idm__step_lanes c = idm__step_lanes_of(idm__step_constants(w));
     double *restrict x = w->x, *restrict y = w->y, *restrict vx = w->vx, *restrict vy = w->vy;
     const double *restrict fx = w->fx, *restrict fy = w->fy, *restrict inv_m = w->inv_m;
     const double *restrict xr = w->nb->x_ref, *restrict yr = w->nb->y_ref;
@@ -224,25 +227,19 @@ kick_drift(idm_world *restrict w, const bool pending, long *nonfinite)
     long bad = 0;
 #pragma omp parallel for schedule(static) reduction(max : maxd2) reduction(+ : bad) num_threads(w->threads) if (w->threads > 1)
     for (int i = 0; i < n; i++) {
-        const double ax = fx[i] * inv_m[i], ay = fy[i] * inv_m[i] - g;
-        double ux = vx[i], uy = vy[i];
-        if (pending) {
-            ux += hdt * ax;
-            uy += hdt * ay;
-        }
-        ux = (ux + hdt * ax) * keep;
-        uy = (uy + hdt * ay) * keep;
+        double ax, ay, nx = x[i], ny = y[i], ux = vx[i], uy = vy[i];
+        idm__accelerations(&c, fx[i], fy[i], inv_m[i], &ax, &ay);
+        idm__kick_drift(&c, ax, pending, &nx, &ux);
+        idm__kick_drift(&c, ay, pending, &ny, &uy);
         vx[i] = ux;
         vy[i] = uy;
-        const double nx = x[i] + dt * ux, ny = y[i] + dt * uy;
         x[i] = nx;
         y[i] = ny;
         rec[4 * i] = nx;
         rec[4 * i + 1] = ny;
         rec[4 * i + 2] = ux;
         rec[4 * i + 3] = uy;
-        const double ddx = nx - xr[i], ddy = ny - yr[i];
-        const double d2 = ddx * ddx + ddy * ddy;
+        const double d2 = idm__length2(nx - xr[i], ny - yr[i]);
         maxd2 = d2 > maxd2 ? d2 : maxd2;
         bad += !(d2 < INFINITY);
     }
@@ -332,11 +329,10 @@ void idm_world_sync(idm_world *w)
 {
     if (!w->kick_pending)
         return;
-    const double hdt = 0.5 * w->params.integration.dt, g = w->params.integration.gravity;
-    /* drag, when on, is applied with the opening kick only; the closing kick
-     * rounded as kick_drift and the fused step round it (hdt times the
-     * acceleration), so that a sync between calls changes no bit of the
-     * trajectory (tests/test_fused.c) */
+    /* the closing kick of the step's own functions (drag, when on, goes
+     * with the opening kick), so that a sync between calls changes no bit
+     * of the trajectory (tests/test_fused.c) */
+    const idm__step_lanes c = idm__step_lanes_of(idm__step_constants(w));
     double *restrict vx = w->vx, *restrict vy = w->vy;
     const double *restrict fx = w->fx, *restrict fy = w->fy, *restrict inv_m = w->inv_m;
     const int n = w->n;
@@ -344,11 +340,13 @@ void idm_world_sync(idm_world *w)
      * loop cost ~1 % of a 2-thread run (bench/NOTES.md round 20) */
 #pragma omp parallel for schedule(static) num_threads(w->threads) if (w->threads > 1)
     for (int i = 0; i < n; i++) {
-        vx[i] += hdt * (fx[i] * inv_m[i]);
-        vy[i] += hdt * (fy[i] * inv_m[i] - g);
+        double ax, ay;
+        idm__accelerations(&c, fx[i], fy[i], inv_m[i], &ax, &ay);
+        vx[i] = idm__kick_close(&c, ax, vx[i]);
+        vy[i] = idm__kick_close(&c, ay, vy[i]);
     }
     if (w->proj.active)
-        projectile_kick(w, hdt);
+        projectile_kick(w, c.hdt);
     w->kick_pending = false;
 }
 

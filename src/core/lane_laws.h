@@ -1,0 +1,96 @@
+/* Internal: the contact law, the wall law and the velocity-Verlet step over
+ * the lane type (lanes.h), written once for every instance of the force
+ * kernel (force_kernel.h) and for world.c's sweeps (at width 1). Include a
+ * lanes_*.h first.
+ *
+ * The law is that of include/impactdem/contact.h, F = k xi^{3/2} + gamma
+ * dxi/dt; what these functions add is where it rounds, which the
+ * trajectories' bits depend on. A new term (the tangential force and the
+ * torque of friction) is one more function here, called from the kernel
+ * under a compile-time flag, so that the frictionless instances stay as
+ * they are. Each step function works on one axis, so that a third one is a
+ * third call. */
+#ifndef IMPACTDEM_SRC_LANE_LAWS_H
+#define IMPACTDEM_SRC_LANE_LAWS_H
+#ifndef IDM__VW
+#error "include a lanes_*.h before lane_laws.h"
+#endif
+
+#include <stdbool.h>
+
+#include "forces.h"
+
+/* The normal force of a pair in the lanes of hit, 0 in the others: the
+ * elastic term (k ov) sqrt(ov) rounded, then the damping gamma rate added
+ * to it in one FMA; with clamp, not below 0. ov is the overlap, rate the
+ * approach rate (positive when the grains close). */
+IDM__INLINE idm__vd idm__pair_law(idm__vm hit, idm__vd k, idm__vd ov, idm__vd gamma, idm__vd rate, const bool clamp)
+{
+    const idm__vd elastic = idm__vd_mul(idm__vd_mul(k, ov), idm__vd_sqrt_in(hit, ov));
+    return clamp ? idm__vd_maskz_max(hit, idm__vd_fmadd(gamma, rate, elastic), idm__vd_zero())
+                 : idm__vd_maskz_fmadd(hit, gamma, rate, elastic);
+}
+
+/* The same law against a wall, for grains overlapping it by ov >= 0: here
+ * the elastic product is the fused one, (k ov) sqrt(ov) + gamma rate with
+ * gamma rate rounded first, where rate = -v for a wall below or to the left
+ * of the grain (rate_is_minus_v) and +v for one to its right, and gamma_v =
+ * gamma v. The pair law fuses the other product; the kernels have always
+ * rounded the two so, and making them one would move the wall forces' last
+ * bits and with them every trajectory. */
+IDM__INLINE idm__vd idm__wall_law(idm__vd k, idm__vd ov, idm__vd gamma_v, const bool rate_is_minus_v, const bool clamp)
+{
+    const idm__vd kov = idm__vd_mul(k, ov), root = idm__vd_sqrt(ov);
+    const idm__vd f = rate_is_minus_v ? idm__vd_fmsub(kov, root, gamma_v) : idm__vd_fmadd(kov, root, gamma_v);
+    return clamp ? idm__vd_max(f, idm__vd_zero()) : f;
+}
+
+/* The step's constants in lanes (idm__step_constants) */
+typedef struct idm__step_lanes {
+    idm__vd dt, hdt, g, keep;
+} idm__step_lanes;
+
+IDM__INLINE idm__step_lanes idm__step_lanes_of(idm__step_consts c)
+{
+    return (idm__step_lanes){idm__vd_set1(c.dt), idm__vd_set1(c.hdt), idm__vd_set1(c.g), idm__vd_set1(c.keep)};
+}
+
+/* Accelerations from forces: f / m, gravity along -y */
+IDM__INLINE void idm__accelerations(const idm__step_lanes *c, idm__vd fx, idm__vd fy, idm__vd inv_m, idm__vd *ax,
+                                    idm__vd *ay)
+{
+    *ax = idm__vd_mul(fx, inv_m);
+    *ay = idm__vd_sub(idm__vd_mul(fy, inv_m), c->g);
+}
+
+/* One axis of a velocity-Verlet step from the acceleration a at the
+ * current position: the closing half kick of the previous step where it is
+ * pending (the world defers it to here), the opening half kick, the drag
+ * (keep) and the drift. Each half kick is added on its own, mul then add
+ * (no FMA), so that a step rounds the same whether its closing kick is
+ * made here or by idm__kick_close. */
+IDM__INLINE void idm__kick_drift(const idm__step_lanes *c, idm__vd a, const bool pending, idm__vd *x, idm__vd *v)
+{
+    const idm__vd half_dv = idm__vd_mul(c->hdt, a);
+    idm__vd u = *v;
+    if (pending)
+        u = idm__vd_add(u, half_dv);
+    u = idm__vd_mul(idm__vd_add(u, half_dv), c->keep);
+    *v = u;
+    *x = idm__vd_add(*x, idm__vd_mul(c->dt, u));
+}
+
+/* The closing half kick alone (idm_world_sync): no drag, which goes with
+ * the opening kick */
+IDM__INLINE idm__vd idm__kick_close(const idm__step_lanes *c, idm__vd a, idm__vd v)
+{
+    return idm__vd_add(v, idm__vd_mul(c->hdt, a));
+}
+
+/* The squared length of a displacement (the Verlet list's check) */
+IDM__INLINE idm__vd idm__length2(idm__vd dx, idm__vd dy)
+{
+    return idm__vd_add(idm__vd_mul(dx, dx), idm__vd_mul(dy, dy));
+}
+
+#endif
