@@ -1,14 +1,19 @@
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 
-# One ctest entry per suite; each runs in its own process with a timeout.
+# One ctest entry per suite (named after it, or NAME); each runs in its own
+# process with a timeout.
 function(idm_test name)
-  add_executable(${name} ${name}.c ${ARGN})
+  cmake_parse_arguments(T "" "NAME" "" ${ARGN})
+  if(NOT T_NAME)
+    set(T_NAME ${name})
+  endif()
+  add_executable(${name} ${name}.c ${T_UNPARSED_ARGUMENTS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(${name} PRIVATE impactdem PkgConfig::CMOCKA)
-  add_test(NAME ${name} COMMAND ${name})
+  add_test(NAME ${T_NAME} COMMAND ${name})
   # ctest -j2 runs two suites at once on two cores: one OpenMP thread each
   # unless a test asks for more (spinning barriers collapse when oversubscribed)
-  set_tests_properties(${name} PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+  set_tests_properties(${T_NAME} PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 endfunction()
 
 idm_test(test_contact_law)
@@ -18,6 +23,8 @@ idm_test(test_determinism)
 idm_test(test_balance)
 idm_test(test_fused)
 idm_test(test_roots)
+# every instance of the force kernel the CPU runs, against the scalar one, bit for bit
+idm_test(test_kernels_agree NAME kernels_agree)
 idm_test(test_params)
 idm_test(test_impact)
 idm_test(test_prepare)
