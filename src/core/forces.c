@@ -124,6 +124,9 @@ static void grain_pass(idm_world *w, const bool fused)
             w->max_overlap = nb->thread_max_overlap[t];
 }
 
+/* The projectile's contacts, serial, in list order, with contact.h's law as
+ * it is written (its own roundings: a multiply and an add where the grain
+ * kernel fuses one), and its force on each grain into that grain's fx, fy. */
 static void projectile_pass(idm_world *w, const bool clamp, const bool fused)
 {
     idm__neighbour *nb = w->nb;

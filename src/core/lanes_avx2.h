@@ -61,7 +61,7 @@ IDM__INLINE idm__vd idm__vd_loadu(const double *p) { return _mm256_loadu_pd(p); 
 
 IDM__INLINE idm__vd idm__vd_load_live(const double *p, idm__vlive live)
 {
-    if (live >= 4)
+    if (__builtin_expect(live >= 4, 1))
         return _mm256_loadu_pd(p);
     double t[4] = {0, 0, 0, 0};
     for (uint32_t l = 0; l < live; l++)
@@ -71,7 +71,7 @@ IDM__INLINE idm__vd idm__vd_load_live(const double *p, idm__vlive live)
 
 IDM__INLINE void idm__vd_store_live(double *p, idm__vlive live, idm__vd v)
 {
-    if (live >= 4) {
+    if (__builtin_expect(live >= 4, 1)) {
         _mm256_storeu_pd(p, v);
         return;
     }
@@ -83,7 +83,7 @@ IDM__INLINE void idm__vd_store_live(double *p, idm__vlive live, idm__vd v)
 
 IDM__INLINE idm__vd idm__vd_zero_dead(idm__vd v, idm__vlive live)
 {
-    if (live >= 4)
+    if (__builtin_expect(live >= 4, 1))
         return v;
     const __m256i lane = _mm256_setr_epi64x(0, 1, 2, 3);
     return _mm256_and_pd(_mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_set1_epi64x(live), lane)), v);
@@ -112,7 +112,7 @@ IDM__INLINE void idm__vd_load_records(const double *restrict rec, const uint32_t
 IDM__INLINE void idm__vd_load_own_records(const double *restrict rec, uint32_t i0, idm__vlive live, idm__vd *x,
                                           idm__vd *y, idm__vd *vx, idm__vd *vy)
 {
-    if (live >= 4) {
+    if (__builtin_expect(live >= 4, 1)) {
         const uint32_t own[4] = {4 * i0, 4 * (i0 + 1), 4 * (i0 + 2), 4 * (i0 + 3)};
         idm__vd_load_records(rec, own, x, y, vx, vy);
         return;

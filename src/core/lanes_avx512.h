@@ -105,7 +105,7 @@ IDM__INLINE void idm__vd_load_records(const double *restrict rec, const uint32_t
 IDM__INLINE void idm__vd_load_own_records(const double *restrict rec, uint32_t i0, idm__vlive live, idm__vd *x,
                                           idm__vd *y, idm__vd *vx, idm__vd *vy)
 {
-    if (live == 0xff) {
+    if (__builtin_expect(live == 0xff, 1)) { /* all but the last slice */
         const double *p = rec + 4 * (size_t)i0;
         transpose_records(_mm512_load_pd(p), _mm512_load_pd(p + 8), _mm512_load_pd(p + 16), _mm512_load_pd(p + 24),
                           x, y, vx, vy);
@@ -134,7 +134,7 @@ IDM__INLINE void idm__vd_store_records(double *restrict rec, uint32_t i0, idm__v
     const __m512d r01 = _mm512_permutex2var_pd(xy03, first, v03), r23 = _mm512_permutex2var_pd(xy03, second, v03);
     const __m512d r45 = _mm512_permutex2var_pd(xy47, first, v47), r67 = _mm512_permutex2var_pd(xy47, second, v47);
     double *q = rec + 4 * (size_t)i0;
-    if (live == 0xff) {
+    if (__builtin_expect(live == 0xff, 1)) { /* all but the last slice */
         _mm512_store_pd(q, r01);
         _mm512_store_pd(q + 8, r23);
         _mm512_store_pd(q + 16, r45);
