@@ -119,6 +119,8 @@ add_executable(impactdem_cli
   src/cli/cmd_collide.c
   src/cli/cmd_config.c
   src/cli/cmd_model.c
+  src/cli/cmd_plan.c
+  src/cli/cli_experiment.c
   src/cli/cmd_fit.c
   src/cli/cmd_analyze.c
   src/cli/cmd_prepare.c

@@ -158,6 +158,32 @@ void idm_sweep_run_bed(const idm_params *p, const idm_sweep_rules *rules, double
 /* A bed height (m) for a need (m): rounded up to 0.5 mm. */
 double idm_sweep_bed_height(double need);
 
+/* What one run will need, by the rules a sweep applies (`impactdem plan`,
+ * `impact --bed auto`). */
+typedef struct idm_run_estimate {
+    double vi, h;                    /* m/s, fall height v_i^2/2g (m)          */
+    double delta_eq21, delta_kappa;  /* eq. (2.1) and the kappa law, m          */
+    double delta_estimate;           /* the larger, capped by a free fall (m)   */
+    double t_s_model;                /* eq. (4.2) with the paper's a_z, a_v (s) */
+    double width, height;            /* the bed, m                              */
+    int grains;
+    double sim_time;                 /* simulated time of the run, s            */
+    double run_particle_steps, bed_particle_steps;
+    double ns_per_particle_step;     /* idm_sweep_ns_per_particle_step(threads) */
+    double run_seconds, bed_seconds; /* the costs at that speed                 */
+} idm_run_estimate;
+
+/* The cost of a particle-step of an impact (ns) on `threads` threads of this
+ * project's 2-core machine (AMD EPYC Zen 5, AVX-512; bench/NOTES.md): 6.5 on
+ * one thread, 3.9 on two (the fig. 1 run: 3.85); more threads are taken at
+ * the two-thread figure's efficiency. A reference, not a measurement of
+ * the machine it runs on. */
+double idm_sweep_ns_per_particle_step(int threads);
+
+/* The estimate of one run (d, rho/rho_g, v_i) under params p and rules. */
+idm_status idm_sweep_estimate_run(const idm_params *p, const idm_sweep_rules *rules, double d, double rho_ratio,
+                                  double vi, int threads, idm_run_estimate *out);
+
 /* Load a plan: parse, expand the runs, apply the bed rules, estimate costs. */
 idm_status idm_sweep_plan_load(const char *path, idm_sweep_plan *out);
 void idm_sweep_plan_free(idm_sweep_plan *plan);

@@ -72,6 +72,7 @@ int cmd_sweep(int argc, char **argv);
 int cmd_reproduce(int argc, char **argv);
 int cmd_movie(int argc, char **argv);
 int cmd_import(int argc, char **argv);
+int cmd_plan(int argc, char **argv);
 
 /* Options of pictures and movies (src/cli/cmd_movie.c), taken by `movie`,
  * `impact` and `demo`. */

@@ -16,6 +16,7 @@ static const command COMMANDS[] = {
     {"collide", cmd_collide, "two-grain collision: restitution e_n and contact time t_c"},
     {"config", cmd_config, "print the full effective configuration with units"},
     {"model", cmd_model, "eq. (4.2) of the paper: delta and t_s of the two-force model"},
+    {"plan", cmd_plan, "what one experiment takes before it runs: its depth, bed, time and cost"},
     {"fit", cmd_fit, "a measured z(t): its force law k, d_1 (eq. 4.1), a_z, a_v, beside eq. (4.2) and a run"},
     {"analyze", cmd_analyze, "a sweep of runs: alpha, beta, A, a_z, a_v, d_1, t_s plateau; figs. 1-7"},
     {"prepare", cmd_prepare, "prepare a granular bed by sedimentation (HDF5 bed file)"},

@@ -606,6 +606,43 @@ void idm_sweep_run_bed(const idm_params *p, const idm_sweep_rules *rules, double
         *delta_estimate = delta;
 }
 
+double idm_sweep_ns_per_particle_step(int threads)
+{
+    static const double one = 6.5, two = 3.9;
+    if (threads <= 1)
+        return one;
+    return one / (1.0 + (threads - 1) * (one / two - 1.0));
+}
+
+idm_status idm_sweep_estimate_run(const idm_params *p, const idm_sweep_rules *rules, double d, double rho_ratio,
+                                  double vi, int threads, idm_run_estimate *out)
+{
+    memset(out, 0, sizeof *out);
+    const double g = p->integration.gravity;
+    if (!(d > 0) || !(rho_ratio > 0) || !(vi >= 0) || !(g > 0) || !isfinite(d + rho_ratio + vi))
+        return idm_fail(IDM_ERR_ARGUMENT, "estimate: d = %g m, rho/rho_g = %g, v_i = %g m/s, g = %g out of range", d,
+                        rho_ratio, vi, g);
+    const double r_eff = idm_sweep_effective_ratio(p, d, rho_ratio);
+    out->vi = vi;
+    out->h = vi * vi / (2 * g);
+    out->delta_eq21 = idm_sweep_depth_estimate(d, r_eff, vi, g);
+    out->delta_kappa = idm_sweep_depth_estimate_kappa(d, d / p->material.grain_diameter, r_eff, vi, g);
+    double need;
+    idm_sweep_run_bed(p, rules, d, rho_ratio, vi, &out->width, &need, &out->delta_estimate);
+    out->height = idm_sweep_bed_height(need);
+    out->grains = idm_prepare_grains_for_height(p, out->width, out->height, IDM_SWEEP_PACKING);
+    const idm_model m = idm_model_paper(d, r_eff, g);
+    idm_model_result res;
+    out->t_s_model = idm_model_solve(&m, vi, &res) == IDM_OK ? res.t_s : NAN;
+    out->sim_time = run_sim_time(p, d, r_eff, vi);
+    out->run_particle_steps = (double)out->grains * ceil(out->sim_time / p->integration.dt);
+    out->bed_particle_steps = (double)out->grains * bed_prep_steps(out->height);
+    out->ns_per_particle_step = idm_sweep_ns_per_particle_step(threads);
+    out->run_seconds = out->run_particle_steps * out->ns_per_particle_step * 1e-9;
+    out->bed_seconds = out->bed_particle_steps * out->ns_per_particle_step * 1e-9;
+    return IDM_OK;
+}
+
 double idm_sweep_bed_height(double need)
 {
     return ceil(need * 2000.0 - 1e-6) / 2000.0; /* up to 0.5 mm */
