@@ -320,18 +320,24 @@ static void too_few_runs_give_null(void **state)
     idm_analysis_options_default(&o);
     idm_analysis a;
     assert_int_equal(idm_analysis_run(&set, &o, &a), IDM_OK);
-    assert_false(a.alpha.ok);
-    assert_true(isnan(a.alpha.value));
-    assert_non_null(strstr(a.alpha.reason, "rho/rho_g = 1"));
+    /* alpha at the runs' one density (issue 33): the line of log(delta/d) on log(H/d) by hand */
+    double lx[4], ly[4];
+    for (int i = 0; i < 4; i++) {
+        lx[i] = log(set.runs[i].H / set.runs[i].d);
+        ly[i] = log(set.runs[i].delta / set.runs[i].d);
+    }
+    assert_true(a.alpha.ok);
+    assert_true(fabs(a.alpha_rho_ratio - 3.0) < 1e-12);
+    assert_true(fabs(a.alpha.value - slope_of(lx, ly, 4)) < 1e-10);
     assert_false(a.beta.ok);
     assert_false(a.A.ok); /* one density ratio: beta undetermined */
     assert_false(a.d1_over_d.ok);
     char *js = idm_analysis_json(&set, &a);
     cJSON *j = cJSON_Parse(js);
     free(js);
-    const cJSON *alpha = cJSON_GetObjectItemCaseSensitive(j, "alpha");
-    assert_true(cJSON_IsNull(cJSON_GetObjectItemCaseSensitive(alpha, "value")));
-    assert_true(cJSON_IsString(cJSON_GetObjectItemCaseSensitive(alpha, "reason")));
+    const cJSON *beta = cJSON_GetObjectItemCaseSensitive(j, "beta");
+    assert_true(cJSON_IsNull(cJSON_GetObjectItemCaseSensitive(beta, "value")));
+    assert_true(cJSON_IsString(cJSON_GetObjectItemCaseSensitive(beta, "reason")));
     cJSON_Delete(j);
     idm_analysis_free(&a);
     set.n = all;
@@ -839,6 +845,83 @@ static void missing_directory_is_an_error(void **state)
     assert_non_null(strstr(idm_last_error(), "/nonexistent/idm/dir"));
 }
 
+/* Points a figure script draws: its terminal made SVG, run through gnuplot,
+ * and the point markers counted after the SVG's definitions (-1: gnuplot
+ * missing or failed). */
+static int drawn_points(const char *dir, const char *fig)
+{
+    char cmd[1400];
+    snprintf(cmd, sizeof cmd,
+             "cd '%s' && command -v gnuplot > /dev/null && "
+             "sed -e \"s/^set terminal pngcairo.*/set terminal svg size 900,650/\" -e \"s/^set output '%s.png'/set output '%s.svg'/\" "
+             "%s.gp > %s_svg.gp && gnuplot %s_svg.gp 2> %s_svg.log && sed -n '/<\\/defs>/,$p' %s.svg | grep -o '#gpPt' | wc -l",
+             dir, fig, fig, fig, fig, fig, fig, fig);
+    FILE *p = popen(cmd, "r");
+    if (!p)
+        return -1;
+    int n = -1;
+    if (fscanf(p, "%d", &n) != 1)
+        n = -1;
+    return pclose(p) == 0 ? n : -1;
+}
+
+/* Every figure with data draws its DEM points on a one-density input (all
+ * runs at the steel ball's 7800/2520 of issue 33: gnuplot's logarithmic
+ * colour range of rho/rho_g is then empty, and it drew no point) and on
+ * a one-run input (figs. 4 and 6 need three runs per line; their points
+ * are still drawn). */
+static void figures_draw_points_with_one_density_and_one_run(void **state)
+{
+    (void)state;
+    char dir[300], figs[400];
+    make_folder(dir, sizeof dir, "one_density");
+    const double ds[2] = {0.02, 0.04};
+    for (int k = 0; k < 2; k++)
+        for (int s = 0; s < 4; s++) {
+            char run[400];
+            snprintf(run, sizeof run, "%s/d%g_v%d", dir, 1e3 * ds[k], s);
+            write_run(run, ds[k], 7800.0 / 2520.0, SPEEDS[s] * sqrt(7800.0 / 2520.0 * ds[k] * G));
+        }
+    idm_run_set set;
+    idm_analysis a;
+    analyse_folder(dir, 8, &set, &a);
+    snprintf(figs, sizeof figs, "%s/figs", dir);
+    assert_int_equal(idm_analysis_write_figures(&set, &a, figs, false, NULL), IDM_OK);
+    if (drawn_points(figs, "fig2") < 0) {
+        print_message("gnuplot missing: figure test skipped\n");
+    } else {
+        /* fig. 2 and alpha at the one density the runs have (none at rho_g) */
+        assert_true(a.alpha.ok && fabs(a.alpha_rho_ratio - 7800.0 / 2520.0) < 1e-12);
+        static const char *const with_points[] = {"fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig7b"};
+        for (size_t k = 0; k < sizeof with_points / sizeof with_points[0]; k++) {
+            const int n = drawn_points(figs, with_points[k]);
+            if (n < 1)
+                fail_msg("%s draws %d points on a one-density input", with_points[k], n);
+        }
+    }
+    idm_analysis_free(&a);
+    idm_runs_free(&set);
+    remove_folder(dir);
+
+    make_folder(dir, sizeof dir, "one_run");
+    char run[400];
+    snprintf(run, sizeof run, "%s/only", dir);
+    write_run(run, 0.03, 2.0, 3 * sqrt(2.0 * 0.03 * G));
+    analyse_folder(dir, 1, &set, &a);
+    assert_int_equal(idm_analysis_write_figures(&set, &a, figs, false, NULL), IDM_OK);
+    if (drawn_points(figs, "fig2") >= 0) {
+        static const char *const with_points[] = {"fig4", "fig7", "fig7b"}; /* fig. 3 needs alpha: 3 runs */
+        for (size_t k = 0; k < sizeof with_points / sizeof with_points[0]; k++) {
+            const int n = drawn_points(figs, with_points[k]);
+            if (n < 1)
+                fail_msg("%s draws %d points on a one-run input", with_points[k], n);
+        }
+    }
+    idm_analysis_free(&a);
+    idm_runs_free(&set);
+    remove_folder(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -853,6 +936,7 @@ int main(void)
         cmocka_unit_test(cached_points_replace_a_missing_series),
         cmocka_unit_test(cache_grows_with_depths_and_ignores_other_windows),
         cmocka_unit_test(missing_directory_is_an_error),
+        cmocka_unit_test(figures_draw_points_with_one_density_and_one_run),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -200,6 +200,9 @@ typedef struct idm_analysis {
     idm_analysis_options options;
     int runs, failed, skipped;
     idm_estimate alpha, beta, A, alpha_joint, beta_joint;
+    /* the density of the runs alpha (fig. 2) is fitted over: rho_g, or
+     * when no run has it and all share one density, that one (NaN: none) */
+    double alpha_rho_ratio;
     /* Eq. (2.1) with the grain scale as a fourth variable, the test of the
      * collapse over d: log(delta/d) = log A + beta log(rho/rho_g) + alpha
      * log(H/d) + kappa log(d/d_g); eq. (2.1) holds for kappa = 0. */

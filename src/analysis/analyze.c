@@ -172,10 +172,22 @@ static void idm__scaling(const idm_run_set *set, idm_analysis *a, double *xa, do
         a->v_i_over_V[i] = r->v_i / V;
         a->t_s_over_tau_z[i] = r->t_s / tau;
     }
-    /* alpha: rho = rho_g only, log(delta/d) on log(H/d) */
+    /* alpha: rho = rho_g only (or the one density of a set without rho_g),
+     * log(delta/d) on log(H/d) */
+    bool any_g = false, single = true;
+    double only = NAN;
+    for (int i = 0; i < N; i++) {
+        const double R = set->runs[i].rho_ratio;
+        any_g |= idm__same_value(R, 1.0);
+        if (isnan(only))
+            only = R;
+        else if (!idm__same_value(R, only))
+            single = false;
+    }
+    a->alpha_rho_ratio = any_g ? 1.0 : single ? only : NAN;
     int m = 0, excluded = 0;
     for (int i = 0; i < N; i++) {
-        if (!idm__same_value(set->runs[i].rho_ratio, 1.0))
+        if (!idm__same_value(set->runs[i].rho_ratio, a->alpha_rho_ratio))
             continue;
         if (isnan(a->delta_over_d[i]) || isnan(a->H_over_d[i])) {
             excluded++;
@@ -186,9 +198,12 @@ static void idm__scaling(const idm_run_set *set, idm_analysis *a, double *xa, do
         m++;
     }
     if (m < 3) {
-        idm__est_none(&a->alpha, m,
-                      "needs >= 3 runs with rho/rho_g = 1 and delta, H > 0; found %d (%d more with delta or H <= 0)",
-                      m, excluded);
+        if (isnan(a->alpha_rho_ratio))
+            idm__est_none(&a->alpha, 0, "needs >= 3 runs at rho/rho_g = 1 (or at a single density); none at 1");
+        else
+            idm__est_none(&a->alpha, m,
+                          "needs >= 3 runs with rho/rho_g = %g and delta, H > 0; found %d (%d more with delta or H <= 0)",
+                          a->alpha_rho_ratio, m, excluded);
     } else {
         idm_power_fit pf;
         if (idm_fit_power(xa, xb, m, &pf) == IDM_OK)

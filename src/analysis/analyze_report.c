@@ -143,6 +143,7 @@ char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a)
     cJSON_AddItemToArray(range, isfinite(op->d_over_dg_max) ? cJSON_CreateNumber(op->d_over_dg_max) : cJSON_CreateNull());
 
     idm__est_json(o, "alpha", &a->alpha);
+    idm__num(o, "alpha_rho_ratio", a->alpha_rho_ratio);
     idm__est_json(o, "beta", &a->beta);
     idm__est_json(o, "A", &a->A);
     idm__est_json(o, "alpha_joint", &a->alpha_joint);
@@ -204,7 +205,8 @@ char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a)
     cJSON *f7 = cJSON_AddArrayToObject(o, "fig7");
     for (int i = 0; i < set->n; i++) {
         const idm_run *r = &set->runs[i];
-        if (idm__same_value(r->rho_ratio, 1.0) && isfinite(a->delta_over_d[i]) && isfinite(a->H_over_d[i])) {
+        if (idm__same_value(r->rho_ratio, a->alpha_rho_ratio) && isfinite(a->delta_over_d[i]) &&
+            isfinite(a->H_over_d[i])) {
             cJSON *p = cJSON_CreateObject();
             cJSON_AddStringToObject(p, "run", r->name);
             cJSON_AddNumberToObject(p, "d", r->d);
@@ -321,6 +323,8 @@ void idm_analysis_print(const idm_run_set *set, const idm_analysis *a, FILE *out
         if (a->series_problem[i])
             fprintf(out, "  series not used for %s: %s\n", set->runs[i].name, a->series_problem[i]);
     fprintf(out, "\npenetration depth, eq. (2.1) delta/d = A (rho/rho_g)^beta (H/d)^alpha\n");
+    if (isfinite(a->alpha_rho_ratio) && !idm__same_value(a->alpha_rho_ratio, 1.0))
+        fprintf(out, "  (no run at rho_g: alpha at the runs' one density, rho/rho_g = %g)\n", a->alpha_rho_ratio);
     idm__est_line(out, "alpha", &a->alpha, "0.31 +- 0.02, fig. 2");
     idm__est_line(out, "beta", &a->beta, "0.74 +- 0.02, fig. 3");
     idm__est_line(out, "A", &a->A, "0.92 +- 0.02");
@@ -575,6 +579,33 @@ static idm_status idm__fig1(const idm_run_set *set, const idm_analysis *a, const
     return idm__close(g, dir, "fig1.gp");
 }
 
+/* The colour range of a quantity of the runs (rho/rho_g, or d/d_g with
+ * by_size), explicit: gnuplot refuses an empty range ("empty cb range")
+ * when every run has one value, and then draws no point. A single value
+ * gets a factor 2 either side. */
+static void idm__cb_range_by(FILE *g, const idm_run_set *set, bool by_size)
+{
+    double lo = INFINITY, hi = -INFINITY;
+    for (int i = 0; i < set->n; i++) {
+        const idm_run *r = &set->runs[i];
+        const double v = by_size ? r->d / r->grain_diameter : r->rho_ratio;
+        lo = fmin(lo, v);
+        hi = fmax(hi, v);
+    }
+    if (!(lo > 0) || !isfinite(hi))
+        return;
+    if (hi < lo * 1.01) {
+        lo /= 2;
+        hi *= 2;
+    }
+    fprintf(g, "set cbrange [%.9g:%.9g]\n", lo, hi);
+}
+
+static void idm__cb_range(FILE *g, const idm_run_set *set)
+{
+    idm__cb_range_by(g, set, false);
+}
+
 static idm_status idm__fig23(const idm_run_set *set, const idm_analysis *a, const char *dir)
 {
     idm_status st = IDM_OK;
@@ -585,7 +616,8 @@ static idm_status idm__fig23(const idm_run_set *set, const idm_analysis *a, cons
     int n2 = 0, n3 = 0;
     for (int i = 0; i < set->n; i++) {
         const idm_run *r = &set->runs[i];
-        if (!idm__same_value(r->rho_ratio, 1.0) || !isfinite(a->delta_over_d[i]) || !isfinite(a->H_over_d[i]))
+        if (!idm__same_value(r->rho_ratio, a->alpha_rho_ratio) || !isfinite(a->delta_over_d[i]) ||
+            !isfinite(a->H_over_d[i]))
             continue;
         fprintf(f, "%.9g,%.6g,%.9g,%.9g,", r->d, r->d / r->grain_diameter, a->H_over_d[i], a->delta_over_d[i]);
         idm__csv_name(f, r->name);
@@ -597,9 +629,14 @@ static idm_status idm__fig23(const idm_run_set *set, const idm_analysis *a, cons
     FILE *g = idm__open(dir, "fig2.gp", &st);
     if (!g)
         return st;
-    idm__gp_header(g, "fig2.png", "Fig. 2: delta/d against H/d, rho = rho_g");
+    char title2[128] = "Fig. 2: delta/d against H/d, rho = rho_g";
+    if (isfinite(a->alpha_rho_ratio) && !idm__same_value(a->alpha_rho_ratio, 1.0))
+        snprintf(title2, sizeof title2, "Fig. 2: delta/d against H/d, rho/rho_g = %g (no run at rho_g)",
+                 a->alpha_rho_ratio);
+    idm__gp_header(g, "fig2.png", title2);
     fprintf(g, "set logscale xy\nset xlabel 'H/d'\nset ylabel '{/Symbol d}/d'\n"
                "set cblabel 'd/d_g'\nset palette rgb 33,13,10\n");
+    idm__cb_range_by(g, set, true);
     if (n2 == 0) {
         fprintf(g, "set label 'no data' at graph 0.5, 0.5 center\nplot [1:10][0.1:10] NaN notitle\n");
     } else if (a->alpha.ok) {
@@ -607,7 +644,7 @@ static idm_status idm__fig23(const idm_run_set *set, const idm_analysis *a, cons
         double sx = 0, sy = 0;
         int m = 0;
         for (int i = 0; i < set->n; i++)
-            if (idm__same_value(set->runs[i].rho_ratio, 1.0) && isfinite(a->delta_over_d[i]) &&
+            if (idm__same_value(set->runs[i].rho_ratio, a->alpha_rho_ratio) && isfinite(a->delta_over_d[i]) &&
                 isfinite(a->H_over_d[i])) {
                 sx += log(a->H_over_d[i]);
                 sy += log(a->delta_over_d[i]);
@@ -645,6 +682,7 @@ static idm_status idm__fig23(const idm_run_set *set, const idm_analysis *a, cons
     idm__gp_header(g, "fig3.png", "Fig. 3: (delta/d)(H/d)^-alpha against rho/rho_g");
     fprintf(g, "set logscale xy\nset xlabel '{/Symbol r}/{/Symbol r}_g'\nset ylabel '({/Symbol d}/d)(H/d)^{-{/Symbol a}}'\n"
                "set cblabel 'd/d_g'\nset palette rgb 33,13,10\n");
+    idm__cb_range_by(g, set, true);
     if (n3 == 0) {
         fprintf(g, "set label 'no data' at graph 0.5, 0.5 center\nplot [0.1:10][0.1:10] NaN notitle\n");
     } else if (a->beta.ok) {
@@ -706,6 +744,7 @@ static idm_status idm__fig2b(const idm_run_set *set, const idm_analysis *a, cons
     fprintf(g, "set logscale xy\nset xlabel 'd/d_g'\nset ylabel '({/Symbol d}/d) / [A'' ({/Symbol r}/{/Symbol r}_g)"
                "^{{/Symbol b}''} (H/d)^{{/Symbol a}''}]'\nset cblabel '{/Symbol r}/{/Symbol r}_g'\n"
                "set palette rgb 33,13,10\n");
+    idm__cb_range(g, set);
     if (n == 0)
         fprintf(g, "set label 'no data (%s)' at graph 0.5, 0.5 center\nplot [1:100][0.1:10] NaN notitle\n",
                 ok ? "no run" : a->size_kappa.reason);
@@ -1116,6 +1155,7 @@ static idm_status idm__fig7(const idm_run_set *set, const idm_analysis *a, const
     fprintf(g, "set xlabel 'v_i/V'\nset ylabel 't_s/{/Symbol t}_z'\nset key bottom left\nset yrange [0:*]\n"
                "set cblabel '{/Symbol r}/{/Symbol r}_g'\nset logscale cb\nset palette rgb 33,13,10\n"
                "set multiplot\n");
+    idm__cb_range(g, set);
     fprintf(g, "set arrow 1 from %.9g, graph 0 to %.9g, graph 1 nohead dt 3 lc rgb 'gray40'\n", a->options.plateau_onset,
             a->options.plateau_onset);
     fprintf(g, "plot %s'fig7_model.csv' every ::1 using 1:2 with lines lw 2 lc rgb 'black' title 'eq. (4.2), a_z = 1, a_v = 0.8'",
@@ -1142,7 +1182,8 @@ static idm_status idm__fig7(const idm_run_set *set, const idm_analysis *a, const
     /* inset: t_s against v_i */
     fprintf(g, "unset arrow 1\nunset title\nset origin 0.45, 0.42\nset size 0.42, 0.36\nset xlabel 'v_i (m/s)'\n"
                "set ylabel 't_s (ms)'\nunset colorbox\nset key off\nset yrange [0:*]\nset object 1 rectangle from "
-               "graph 0,0 to graph 1,1 behind fc rgb 'white' fs solid\n");
+               "graph 0,0 to graph 1,1 behind fc rgb 'white' fs solid\n"
+               "set offsets graph 0.05, graph 0.08, graph 0.08, 0\n"); /* the fastest point inside the frame */
     if (set->n > 0)
         fprintf(g, "plot 'fig7.csv' every ::1 using 5:($6*1e3):4 with points pt 7 ps 0.8 lc palette notitle\n");
     fprintf(g, "unset multiplot\n");
@@ -1194,6 +1235,7 @@ static idm_status idm__fig7b(const idm_run_set *set, const idm_analysis *a, cons
     fprintf(g, "set xlabel 'v_i/V'\nset ylabel '{/Symbol d} {/Symbol r}_g/({/Symbol r} d)'\nset yrange [0:*]\n"
                "set key bottom right\n"
                "set cblabel '{/Symbol r}/{/Symbol r}_g'\nset logscale cb\nset palette rgb 33,13,10\n");
+    idm__cb_range(g, set);
     fprintf(g, "plot 'fig7b_model.csv' every ::1 using 1:2 with lines lw 2 lc rgb 'black' title 'eq. (4.2), a_z = 1, "
                "a_v = 0.8 (paper)'");
     if (c[1]->ok)
