@@ -48,6 +48,9 @@ idm_test(test_sweep_plan)
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:impactdem_cli>)
 # plan: the experiment of issue 33 by hand, and its refusals
 add_test(NAME cli_plan COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_plan.sh $<TARGET_FILE:impactdem_cli>)
+# docs/parameters.md has a row for every key `config` prints, and no other
+add_test(NAME docs_parameters COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs_parameters.sh $<TARGET_FILE:impactdem_cli>
+         ${PROJECT_SOURCE_DIR}/docs/parameters.md)
 set_tests_properties(cli_errors PROPERTIES TIMEOUT 120)
 # Command-line refusals: bad arguments and unwritable outputs exit 2, named, nothing written.
 add_test(NAME bench_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_smoke.sh $<TARGET_FILE:impactdem_cli>)
