@@ -56,6 +56,9 @@ set_tests_properties(cli_errors PROPERTIES TIMEOUT 120)
 add_test(NAME bench_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_smoke.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(bench_smoke PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 
+# no tracked file over 1 MB, no beds, series, checkpoints or movies in git
+add_test(NAME repository_files COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repository_files.sh ${PROJECT_SOURCE_DIR})
+
 # the source commit that builds record (cmake/source_commit.cmake)
 add_test(NAME source_commit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/source_commit.sh ${PROJECT_SOURCE_DIR}
          $<TARGET_FILE:impactdem_cli>)
