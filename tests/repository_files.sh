@@ -12,14 +12,12 @@ if ! git -C "$src" rev-parse --git-dir >/dev/null 2>&1; then
     exit 0
 fi
 fail=0
-while IFS= read -r -d '' f; do
-    [ -f "$src/$f" ] || continue
-    size=$(stat -c %s "$src/$f")
+while read -r size f; do
     if [ "$size" -gt 1048576 ]; then echo "FAIL: $f is $size bytes (over 1 MB)"; fail=1; fi
     case "$f" in
         tests/data/*|fuzz/corpus/*)
             if [ "$size" -gt 65536 ]; then echo "FAIL: $f is a fixture of $size bytes (over 64 kB)"; fail=1; fi ;;
         *.h5|*.idmf|*.mp4) echo "FAIL: $f is generated binary data"; fail=1 ;;
     esac
-done < <(git -C "$src" ls-files -z)
+done < <(cd "$src" && git ls-files -z | xargs -0 stat -c '%s %n' 2>/dev/null)
 exit $fail
