@@ -57,6 +57,7 @@ add_custom_target(idm_source_commit
 add_library(impactdem STATIC
   src/core/status.c
   src/core/params.c
+  src/core/ini_file.c
   src/core/neighbour.c
   src/core/forces.c
   src/core/world.c
@@ -69,6 +70,7 @@ add_library(impactdem STATIC
   src/analysis/analyze_report.c
   src/run/prepare.c
   src/run/impact.c
+  src/run/run_folder.c
   src/run/sweep_plan.c
   src/run/sweep.c
   src/io/checkpoint.c

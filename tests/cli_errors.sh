@@ -38,7 +38,7 @@ check "do not apply" "$bin" inspect "$tmp/corrupt.h5" --set contact.gamma=0.1
 check "give --lammps FILE and/or --vtk FILE" "$bin" export "$tmp/corrupt.h5"
 check "missing.h5': No such file" "$bin" export "$tmp/missing.h5" --vtk "$tmp/out.vtp"
 check "not an HDF5 file" "$bin" export "$tmp/corrupt.h5" --lammps "$tmp/out.data" --vtk "$tmp/out.vtp"
-check "name the same file" "$bin" export "$tmp/corrupt.h5" --lammps "$tmp/out" --vtk "$tmp/out"
+check "is the same file as" "$bin" export "$tmp/corrupt.h5" --lammps "$tmp/out" --vtk "$tmp/out"
 check "--png FILE is required" "$bin" render "$tmp/corrupt.h5"
 check "--color 'rainbow': must be speed, pressure or id" "$bin" render "$tmp/corrupt.h5" --png "$tmp/out.png" --color rainbow
 check "--width-px 0: must be between 16 and 16384" "$bin" render "$tmp/corrupt.h5" --png "$tmp/out.png" --width-px 0

@@ -43,7 +43,7 @@ check() { # expected-message command...
 }
 
 P=(prepare --grains 20 --width 0.01 --threads 1 --quiet)
-I=(impact --bed bed.h5 --d 0.003 --vi 0.5 --threads 1 --quiet)
+I=(impact --bed bed.h5 --d 0.003 --rho-ratio 1 --vi 0.5 --threads 1 --quiet)
 # prepare: required, non-numeric, negative, conflicting
 check "--out is required" "$bin" prepare --grains 20 --width 0.01
 check "--width must be positive" "$bin" prepare --grains 20 --out new.h5
@@ -59,7 +59,7 @@ check "--grains 'many' is not an integer" "$bin" prepare --width 0.01 --grains m
 check "give exactly one of --height (> 0) and --grains (> 0)" "$bin" prepare --width 0.01 --grains -5 --out new.h5
 check "must be positive" "$bin" prepare --width 0.01 --height -0.01 --grains 20 --out new.h5
 check "grains <= 1e8" "$bin" prepare --width 0.01 --grains 1000000000 --out new.h5
-check "--seed 'x' is not an integer" "$bin" prepare --width 0.01 --grains 20 --seed x --out new.h5
+check "--seed: bed.seed = 'x' must be an integer" "$bin" prepare --width 0.01 --grains 20 --seed x --out new.h5
 check "unexpected argument 'extra'" "$bin" "${P[@]}" --out new.h5 extra
 check "--threads" "$bin" "${P[@]}" --out new.h5 --threads 0
 check "--threads 'two' is not an integer" "$bin" "${P[@]}" --out new.h5 --threads two

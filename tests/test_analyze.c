@@ -30,6 +30,10 @@ static const double SPEEDS[4] = {0.5, 1.5, 3, 5}; /* v_i / V */
 
 static char root[256];
 
+/* What an unsealed summary (written before summaries were sealed) must
+ * carry besides the numbers to count as a result (src/run/run_folder.c). */
+#define LEGACY_FIELDS " \"steps\": 1000, \"stop_reason\": \"rest\", \"program_version\": \"0.1.0\", \"parameters\": {}"
+
 static void write_run(const char *dir, double d, double R, double vi)
 {
     assert_int_equal(mkdir(dir, 0777), 0);
@@ -43,7 +47,7 @@ static void write_run(const char *dir, double d, double R, double vi)
     assert_non_null(f);
     fprintf(f, "{\"delta\": %.17g, \"t_s\": %.17g, \"v_i\": %.17g, \"h\": %.17g, \"H\": %.17g, \"rise\": 0,\n"
                " \"d\": %.17g, \"rho_ratio\": %.17g, \"grain_density\": %g, \"grain_diameter\": %g, \"gravity\": %g,\n"
-               " \"mass_model\": \"slab\", \"projectile_mass\": %.17g, \"extra\": [1, 2]}\n",
+               " \"mass_model\": \"slab\", \"projectile_mass\": %.17g, \"extra\": [1, 2],\n" LEGACY_FIELDS "}\n",
             r.delta, r.t_s, vi, h, h + r.delta, d, R, RHO_G, DG, G, mass);
     fclose(f);
     enum { ROWS = 2000, AFTER = 50 };
@@ -352,7 +356,7 @@ static void write_run_rising(const char *dir, double d, double R, double vi, dou
     fprintf(f, "{\"delta\": %.17g, \"t_s\": %.17g, \"v_i\": %.17g, \"v_i_requested\": %.17g, \"h\": %.17g,\n"
                " \"H\": %.17g, \"rise\": %.17g, \"d\": %.17g, \"rho_ratio\": %.17g, \"grain_density\": %g,\n"
                " \"grain_diameter\": %g, \"gravity\": %g, \"mass_model\": \"slab\", \"projectile_mass\": 0.01,\n"
-               " \"x0\": %g, \"bed\": {\"seed\": %d, \"file\": \"some/folder/bed-s%d.h5\"}}\n",
+               " \"x0\": %g, \"bed\": {\"seed\": %d, \"file\": \"some/folder/bed-s%d.h5\"},\n" LEGACY_FIELDS "}\n",
             delta, ts, vi * (1 + 1e-4 * seed), vi, h, h + delta, rise_over_delta * delta, d, R, RHO_G, DG, G, x0, seed,
             seed);
     fclose(f);

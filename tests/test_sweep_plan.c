@@ -307,7 +307,7 @@ static void refusals_name_file_and_line(void **st)
     for (int i = 0; i < 60; i++)
         strcat(big, ", 0.02");
     strcat(big, "\n");
-    expect_refused(big, ":4: line too long");
+    expect_refused(big, ":4: line longer than 198 characters");
     idm_sweep_plan plan;
     assert_int_equal(idm_sweep_plan_load("/nonexistent/plan.ini", &plan), IDM_ERR_CONFIG);
     assert_non_null(strstr(idm_last_error(), "cannot open plan '/nonexistent/plan.ini'"));

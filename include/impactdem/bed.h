@@ -7,6 +7,7 @@
 #ifndef IMPACTDEM_BED_H
 #define IMPACTDEM_BED_H
 
+#include <stdbool.h>
 #include <stdint.h>
 
 #include "impactdem/params.h"
@@ -59,6 +60,17 @@ idm_status idm_bed_from_world(idm_bed *bed, const idm_world *w);
  * contact and integration parameters of an impact may differ from the
  * bed's). Extra capacity is not needed: the projectile is separate. */
 idm_status idm_bed_to_world(const idm_bed *bed, const idm_params *p, idm_world **out);
+
+/* The parameters that describe a bed rather than an impact on it: the
+ * material, the contact law, the mass model, gravity and the [bed]
+ * section. An impact runs on its bed's own (docs/reliability.md):
+ * idm_bed_inherit_params copies them from the bed into p (before a
+ * configuration file and --set are applied), idm_bed_check_params refuses
+ * (IDM_ERR_CONFIG, naming every difference) parameters that contradict
+ * them. idm_impact_run and a sweep reusing a bed go through the same check. */
+bool idm_params_describe_bed(const char *section, const char *key);
+void idm_bed_inherit_params(const idm_bed *bed, idm_params *p);
+idm_status idm_bed_check_params(const idm_bed *bed, const idm_params *p);
 
 /* Measure the properties (fills bed->props):
  *  - surface profile: the box is cut into columns 2 d_g wide; in each, the

@@ -15,6 +15,18 @@
  * summary.json (only on success) or failed.json (with the reason),
  * checkpoint.h5 (atomic, every impact.checkpoint_minutes of wall time),
  * frames/ (PNG and LAMMPS dump snapshots every impact.snapshot_interval).
+ * summary.json and failed.json are sealed (a checksum member).
+ *
+ * Everything is checked before anything in out_dir is touched: the run's
+ * parameters against its bed (idm_bed_check_params), the folder (a folder
+ * that holds a run, finished, failed, interrupted or only started, is used
+ * only with `resume` for an interrupted one, or `overwrite`), and on a
+ * resume the checkpoint (every parameter that changes the result and the
+ * bed's content must be the ones it was written with; each difference is
+ * named) and series.csv (its rows up to the checkpoint). A refusal is
+ * IDM_ERR_ARGUMENT (the folder) or IDM_ERR_CONFIG (the parameters) and
+ * leaves out_dir as it was. The checkpoint is removed only once the
+ * summary is durably written.
  */
 #ifndef IMPACTDEM_IMPACT_H
 #define IMPACTDEM_IMPACT_H
@@ -33,6 +45,7 @@ typedef struct idm_impact_options {
     const char *bed_path;      /* recorded in the summary                    */
     bool quiet;
     bool resume;               /* continue from out_dir/checkpoint.h5        */
+    bool overwrite;            /* replace the run out_dir holds (not with resume) */
     bool png;                  /* PNG snapshots (when snapshot_interval > 0) */
     bool dump;                 /* LAMMPS dump snapshots                      */
     uint64_t stop_at_step;     /* tests: checkpoint and stop (as if killed) at this step, 0 = never */

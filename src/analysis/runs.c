@@ -12,6 +12,7 @@
 
 #include "analysis/analysis_internal.h"
 #include "io/io_internal.h"
+#include "run/run_folder.h"
 
 #define IDM__MAX_WALK_DEPTH 12
 #define IDM__MAX_JSON_BYTES (16u << 20)
@@ -128,45 +129,7 @@ static idm_status idm__walk(const char *dir, int depth, idm__strlist *runs, idm_
 
 static idm_status idm__read_text(const char *path, char **out)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return idm_fail(IDM_ERR_IO, "cannot open '%s': %s", path, strerror(errno));
-    size_t cap = 4096, n = 0;
-    char *buf = malloc(cap);
-    if (!buf) {
-        fclose(f);
-        return idm_fail(IDM_ERR_MEMORY, "no memory to read '%s'", path);
-    }
-    for (;;) {
-        if (n + 1 >= cap) {
-            if (cap >= IDM__MAX_JSON_BYTES) {
-                free(buf);
-                fclose(f);
-                return idm_fail(IDM_ERR_FORMAT, "'%s' is larger than %u bytes", path, IDM__MAX_JSON_BYTES);
-            }
-            char *b = realloc(buf, cap * 2);
-            if (!b) {
-                free(buf);
-                fclose(f);
-                return idm_fail(IDM_ERR_MEMORY, "no memory to read '%s'", path);
-            }
-            buf = b;
-            cap *= 2;
-        }
-        size_t got = fread(buf + n, 1, cap - 1 - n, f);
-        n += got;
-        if (got == 0)
-            break;
-    }
-    bool bad = ferror(f) != 0;
-    fclose(f);
-    if (bad) {
-        free(buf);
-        return idm_fail(IDM_ERR_IO, "error reading '%s'", path);
-    }
-    buf[n] = '\0';
-    *out = buf;
-    return IDM_OK;
+    return idm__input_read(path, "file", IDM__MAX_JSON_BYTES, out, NULL); /* the input rule: a regular file */
 }
 
 void idm_run_free(idm_run *r)
@@ -206,9 +169,8 @@ idm_status idm_run_load(const char *run_dir, idm_run *out)
     idm_status st = idm__read_json(run_dir, "summary.json", &path, &root);
     if (st != IDM_OK)
         return st;
-    if (!cJSON_IsObject(root)) {
+    if ((st = idm__summary_check(root, path)) != IDM_OK) { /* sealed, or complete if written before seals */
         cJSON_Delete(root);
-        st = idm_fail(IDM_ERR_FORMAT, "%s: not a JSON object", path);
         free(path);
         return st;
     }
@@ -468,11 +430,10 @@ idm_status idm_series_load(const idm_run *run, idm_series *out)
     char *path = idm__path_join(run->dir, "series.csv");
     if (!path)
         return idm_fail(IDM_ERR_MEMORY, "no memory for paths");
-    FILE *f = fopen(path, "r");
+    FILE *f = idm__input_fopen(path, "series");
     if (!f) {
-        idm_status st = idm_fail(IDM_ERR_IO, "cannot open '%s': %s", path, strerror(errno));
         free(path);
-        return st;
+        return IDM_ERR_IO;
     }
     static const char *names[IDM__NCOL] = {"t", "z", "v", "a", "f_y"};
     static const bool required[IDM__NCOL] = {true, true, true, false, true};
@@ -537,6 +498,11 @@ idm_status idm_series_load(const idm_run *run, idm_series *out)
                 }
             }
             (*dst[c])[out->n] = v;
+        }
+        if (out->n > 0 && !(out->t[out->n] > out->t[out->n - 1])) {
+            st = idm_fail(IDM_ERR_FORMAT, "%s:%ld: t = %g s is not after the row before it (t = %g s): the rows are "
+                                          "out of order or repeated", path, lineno, out->t[out->n], out->t[out->n - 1]);
+            goto done;
         }
         out->n++;
     }

@@ -41,8 +41,17 @@ enum { OPT_CONFIG = 1000, OPT_SET, OPT_JSON, OPT_QUIET, OPT_THREADS, OPT_HELP };
 int cli_common_option(cli_common *c, int opt, const char *arg);
 
 /* Defaults, then --config, then --set, then --threads; validated. Prints the
- * error and returns the exit code (2) on failure, 0 on success. */
+ * error and returns the exit code (2) on failure, 0 on success. A thread
+ * count above the processors this process may use is capped to them, with
+ * a warning (cli_cap_threads). */
 int cli_load_params(const cli_common *c, idm_params *p);
+/* The same from `base` instead of the defaults (impact: the bed's own). */
+int cli_load_params_from(const cli_common *c, const idm_params *base, idm_params *p);
+/* OpenMP threads for a run asked for as `threads` (0: the OpenMP default,
+ * OMP_NUM_THREADS or all processors): at most the processors available;
+ * more only slow a run down (each step ends at a barrier that waits for
+ * the slowest thread), so they are capped with a warning naming `option`. */
+int cli_cap_threads(int threads, const char *option);
 
 /* Parse a number argument of an option; prints an error naming the option. */
 bool cli_parse_double(const char *option, const char *arg, double *out);
@@ -50,8 +59,28 @@ bool cli_parse_double(const char *option, const char *arg, double *out);
 bool cli_parse_positive(const char *cmd, const char *option, const char *arg, const char *unit, double *out);
 bool cli_parse_int(const char *option, const char *arg, long *out);
 
-/* Report a failure from the library: "impactdem <cmd>: error: ..." and the exit code. */
+/* The one way the program reports an error: "impactdem COMMAND: error:
+ * MESSAGE" on stderr (command NULL: "impactdem: error: ..."), the first
+ * message kept for the JSON error object (cli_finish). Returns 2. */
+int cli_error(const char *command, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* Report a failure from the library: cli_error with idm_last_error(), and the exit code. */
 int cli_report(const char *command, int status);
+/* getopt's '?' (an unknown option, or one without its argument): names it,
+ * prints the help on stderr, returns 2. */
+int cli_usage_error(const char *command, char **argv, const char *help);
+
+/* --json: main() looks for it before the command parses its options, so an
+ * error found before --json is reached is still reported as JSON. */
+void cli_set_json(bool on);
+/* Print a command's JSON result on stdout (and free it): one object, and
+ * cli_finish adds none. */
+struct cJSON;
+void cli_print_json(struct cJSON *obj);
+void cli_print_json_text(const char *text);
+/* The command's exit code, after writing {"error": ..., "exit": rc} on
+ * stdout when --json was given, the command failed and printed no JSON:
+ * with --json every outcome is one JSON object on stdout. */
+int cli_finish(int rc);
 
 /* Whether progress output goes to a terminal. */
 bool cli_is_tty(void);

@@ -9,7 +9,7 @@ int cli_load_bed(const char *command, const char *path, idm_bed *bed)
     idm_status st = idm_bed_load(bed, path);
     if (st == IDM_OK)
         return 0;
-    fprintf(stderr, "impactdem %s: error: %s\n", command, idm_last_error());
+    cli_error(command, "%s", idm_last_error());
     /* A bed file that cannot be read is bad input, like a bad configuration
      * file: exit 2 also when it is missing or unreadable (IDM_ERR_IO). */
     return st == IDM_ERR_IO ? 2 : idm_status_exit_code(st);
@@ -19,16 +19,16 @@ int cli_bed_arguments(const char *command, const cli_common *c, int argc, char *
                       const char **path, const char *help)
 {
     if (c->config || c->nsets > 0) {
-        fprintf(stderr, "impactdem %s: error: --config and --set do not apply: a bed file carries its own parameters\n",
-                command);
+        cli_error(command, "--config and --set do not apply: a bed file carries its own parameters");
         return 2;
     }
     if (first >= argc) {
-        fprintf(stderr, "impactdem %s: error: a bed file (BED.h5) is required\n%s", command, help);
+        cli_error(command, "a bed file (BED.h5) is required");
+        fputs(help, stderr);
         return 2;
     }
     if (first + 1 < argc) {
-        fprintf(stderr, "impactdem %s: error: unexpected argument '%s'\n", command, argv[first + 1]);
+        cli_error(command, "unexpected argument '%s'", argv[first + 1]);
         return 2;
     }
     *path = argv[first];

@@ -1,7 +1,9 @@
 /* Output paths checked before any work (cli_output.h): by creating, then
- * removing, what the command will create (a file next to the output, or
- * the folder), since access() tells root it may write where it cannot. */
+ * removing, a probe file where the command will create its output, since
+ * access() tells root it may write where it cannot. */
 #include "cli_output.h"
+
+#include "cli.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -21,7 +23,7 @@ static bool refuse(const char *command, const char *option, const char *path, co
     va_start(ap, fmt);
     vsnprintf(why, sizeof why, fmt, ap);
     va_end(ap);
-    fprintf(stderr, "impactdem %s: error: %s '%s': %s\n", command, option, path, why);
+    cli_error(command, "%s '%s': %s", option, path, why);
     return false;
 }
 
@@ -61,7 +63,8 @@ static const char *folder_problem(const char *dir, char *buf, size_t size)
     return NULL;
 }
 
-bool cli_output_ok(const char *command, const char *option, const char *path, bool folder)
+bool cli_output_ok(const char *command, const char *option, const char *path, bool folder,
+                   const idm__input_ref *inputs)
 {
     char buf[PATH_MAX + 128], dir[PATH_MAX];
     if (!path[0])
@@ -75,7 +78,13 @@ bool cli_output_ok(const char *command, const char *option, const char *path, bo
             return refuse(command, option, path, "names a folder, not a file");
         parent_of(path, dir, sizeof dir);
         const char *why = folder_problem(dir, buf, sizeof buf);
-        return why ? refuse(command, option, path, "%s", why) : true;
+        if (why)
+            return refuse(command, option, path, "%s", why);
+        if (idm__output_check(path, option, inputs) != IDM_OK) {
+            cli_error(command, "%s", idm_last_error());
+            return false;
+        }
+        return true;
     }
     if (exists) {
         if (!S_ISDIR(sb.st_mode))
@@ -83,15 +92,9 @@ bool cli_output_ok(const char *command, const char *option, const char *path, bo
         const char *why = folder_problem(path, buf, sizeof buf);
         return why ? refuse(command, option, path, "%s", why) : true;
     }
-    if (mkdir(path, 0777) != 0) {
-        if (errno == ENOENT || errno == ENOTDIR) {
-            parent_of(path, dir, sizeof dir);
-            const char *why = folder_problem(dir, buf, sizeof buf);
-            if (why)
-                return refuse(command, option, path, "%s", why);
-        }
-        return refuse(command, option, path, "cannot create the folder: %s", strerror(errno));
-    }
-    rmdir(path);
-    return true;
+    /* not there yet: its parent must take new entries (a probe file of this
+     * process, not the folder itself: MPI ranks check at the same time) */
+    parent_of(path, dir, sizeof dir);
+    const char *why = folder_problem(dir, buf, sizeof buf);
+    return why ? refuse(command, option, path, "%s", why) : true;
 }

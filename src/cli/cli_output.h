@@ -6,12 +6,17 @@
 
 #include <stdbool.h>
 
+#include "io/file_rules.h"
+
 /* Whether `path` (given as `option` to `command`) can be written: as a file
- * (folder = false: its folder exists and is writable, and the path is not
- * a folder) or as an output folder (folder = true: an existing writable
- * folder, or one that can be created in an existing writable folder).
- * Prints "impactdem COMMAND: error: OPTION 'PATH': ..." and returns false
- * if not. Nothing is created. */
-bool cli_output_ok(const char *command, const char *option, const char *path, bool folder);
+ * (folder = false: its folder exists and is writable, and the path is
+ * absent or a regular file that is none of `inputs`: the output rule of
+ * src/io/file_rules.h) or as an output folder (folder = true: an existing
+ * writable folder, or one that can be created in an existing writable
+ * folder). Prints "impactdem COMMAND: error: OPTION 'PATH': ..." and
+ * returns false if not. Nothing is created. `inputs` ends with a NULL
+ * `what`; NULL for none. */
+bool cli_output_ok(const char *command, const char *option, const char *path, bool folder,
+                   const idm__input_ref *inputs);
 
 #endif

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "cli_output.h"
 #include "impactdem/analyze.h"
 
 static const char *HELP =
@@ -34,7 +35,7 @@ static bool parse_depths(const char *arg, idm_analysis_options *o)
 {
     char buf[1024];
     if (strlen(arg) >= sizeof buf) {
-        fprintf(stderr, "impactdem analyze: error: --depths list too long\n");
+        cli_error("analyze", "--depths list too long");
         return false;
     }
     strcpy(buf, arg);
@@ -45,17 +46,17 @@ static bool parse_depths(const char *arg, idm_analysis_options *o)
         if (!cli_parse_double("--depths", tok, &z))
             return false;
         if (!(z > 0)) {
-            fprintf(stderr, "impactdem analyze: error: --depths %s: each depth must be > 0 (m)\n", tok);
+            cli_error("analyze", "--depths %s: each depth must be > 0 (m)", tok);
             return false;
         }
         if (o->n_depths >= IDM_ANALYSIS_MAX_DEPTHS) {
-            fprintf(stderr, "impactdem analyze: error: --depths: at most %d depths\n", IDM_ANALYSIS_MAX_DEPTHS);
+            cli_error("analyze", "--depths: at most %d depths", IDM_ANALYSIS_MAX_DEPTHS);
             return false;
         }
         o->depths[o->n_depths++] = z;
     }
     if (o->n_depths == 0) {
-        fprintf(stderr, "impactdem analyze: error: --depths '%s': no depth given\n", arg);
+        cli_error("analyze", "--depths '%s': no depth given", arg);
         return false;
     }
     o->depths_in_metres = true;
@@ -68,8 +69,7 @@ static bool parse_range(const char *arg, double *lo, double *hi)
     const char *colon = strchr(arg, ':');
     char buf[64];
     if (!colon || (size_t)(colon - arg) >= sizeof buf) {
-        fprintf(stderr, "impactdem analyze: error: --d-range '%s': expected LO:HI in grain diameters, e.g. 20:100\n",
-                arg);
+        cli_error("analyze", "--d-range '%s': expected LO:HI in grain diameters, e.g. 20:100", arg);
         return false;
     }
     memcpy(buf, arg, (size_t)(colon - arg));
@@ -77,7 +77,7 @@ static bool parse_range(const char *arg, double *lo, double *hi)
     if (!cli_parse_double("--d-range", buf, lo) || !cli_parse_double("--d-range", colon + 1, hi))
         return false;
     if (!(*lo >= 0 && *hi >= *lo)) {
-        fprintf(stderr, "impactdem analyze: error: --d-range '%s': needs 0 <= LO <= HI\n", arg);
+        cli_error("analyze", "--d-range '%s': needs 0 <= LO <= HI", arg);
         return false;
     }
     return true;
@@ -111,38 +111,56 @@ int cmd_analyze(int argc, char **argv)
             if (!cli_parse_double("--window", optarg, &o.window))
                 return 2;
             if (!(o.window > 0 && o.window <= 1)) {
-                fprintf(stderr, "impactdem analyze: error: --window %s: the half-width must be in (0, 1] (fraction of d)\n",
-                        optarg);
+                cli_error("analyze", "--window %s: the half-width must be in (0, 1] (fraction of d)", optarg);
                 return 2;
             }
             break;
         case O_RANGE: if (!parse_range(optarg, &d_lo, &d_hi)) return 2; break;
         case O_QUIET: quiet = true; break;
         case O_HELP: fputs(HELP, stdout); return 0;
-        default: fputs(HELP, stderr); return 2;
+        default: return cli_usage_error("analyze", argv, HELP);
         }
     }
     if (optind >= argc) {
-        fprintf(stderr, "impactdem analyze: error: the run directory DIR is required\n%s", HELP);
+        cli_error("analyze", "the run directory DIR is required");
+        fputs(HELP, stderr);
         return 2;
     }
     if (optind + 1 < argc) {
-        fprintf(stderr, "impactdem analyze: error: unexpected argument '%s'\n", argv[optind + 1]);
+        cli_error("analyze", "unexpected argument '%s'", argv[optind + 1]);
         return 2;
     }
     if (outdir && !figures) {
-        fprintf(stderr, "impactdem analyze: error: --out is only used with --figures\n");
+        cli_error("analyze", "--out is only used with --figures");
         return 2;
     }
     const char *dir = argv[optind];
+    char def_out[4096];
+    if (figures && !outdir) {
+        snprintf(def_out, sizeof def_out, "%s/analysis", dir);
+        outdir = def_out;
+    }
+    /* the outputs before any work: the analysis writes force_points.json into the runs */
+    if (figures && !cli_output_ok("analyze", "--out", outdir, true, NULL))
+        return 2;
     idm_run_set set;
     idm_status st = idm_runs_load(dir, &set);
     if (st != IDM_OK) {
-        fprintf(stderr, "impactdem analyze: error: %s\n", idm_last_error());
+        cli_error("analyze", "%s", idm_last_error());
         return st == IDM_ERR_IO ? 2 : idm_status_exit_code(st);
     }
     if (set.n == 0 && set.n_failed == 0 && set.n_skipped == 0) {
-        fprintf(stderr, "impactdem analyze: error: no run folder (summary.json or failed.json) under '%s'\n", dir);
+        cli_error("analyze", "no run folder (summary.json or failed.json) under '%s'", dir);
+        idm_runs_free(&set);
+        return 2;
+    }
+    if (set.n == 0) {
+        if (set.n_skipped > 0)
+            cli_error("analyze", "no run to analyse under '%s': %d summar%s refused (first: %s: %s), %d failed", dir,
+                      set.n_skipped, set.n_skipped > 1 ? "ies" : "y", set.skipped[0].dir, set.skipped[0].reason,
+                      set.n_failed);
+        else
+            cli_error("analyze", "no run to analyse under '%s': all %d runs failed", dir, set.n_failed);
         idm_runs_free(&set);
         return 2;
     }
@@ -168,34 +186,19 @@ int cmd_analyze(int argc, char **argv)
     if (json) {
         char *s = idm_analysis_json(&set, &a);
         if (!s) {
-            fprintf(stderr, "impactdem analyze: error: no memory for the JSON report\n");
+            cli_error("analyze", "no memory for the JSON report");
             rc = 1;
         } else {
-            puts(s);
+            cli_print_json_text(s);
             free(s);
         }
     } else {
         idm_analysis_print(&set, &a, stdout);
     }
     if (rc == 0 && figures) {
-        char *def = NULL;
-        if (!outdir) {
-            size_t n = strlen(dir) + 16;
-            def = malloc(n);
-            if (!def) {
-                fprintf(stderr, "impactdem analyze: error: no memory\n");
-                rc = 1;
-            } else {
-                snprintf(def, n, "%s/analysis", dir);
-                outdir = def;
-            }
-        }
-        if (rc == 0) {
-            st = idm_analysis_write_figures(&set, &a, outdir, true, quiet ? NULL : stderr);
-            if (st != IDM_OK)
-                rc = cli_report("analyze", st);
-        }
-        free(def);
+        st = idm_analysis_write_figures(&set, &a, outdir, true, quiet ? NULL : stderr);
+        if (st != IDM_OK)
+            rc = cli_report("analyze", st);
     }
     idm_analysis_free(&a);
     idm_runs_free(&set);

@@ -98,12 +98,12 @@ int cmd_bench(int argc, char **argv)
         case 'i': impact = true; break;
         case 'b': bed_path = optarg; break;
         case 'c': cache = optarg; break;
-        default: fputs(HELP, stderr); return 2;
+        default: return cli_usage_error("bench", argv, HELP);
         }
     }
     if (grains < 10 || steps < 1 || repeat < 1 || repeat > 100 || tile < 1 || tile > 1000) {
-        fprintf(stderr, "impactdem bench: error: need --grains >= 10, --steps >= 1, 1 <= --repeat <= 100, "
-                        "1 <= --tile <= 1000\n");
+        cli_error("bench", "need --grains >= 10, --steps >= 1, 1 <= --repeat <= 100, "
+                        "1 <= --tile <= 1000");
         return 2;
     }
     idm_params p;
@@ -124,7 +124,7 @@ int cmd_bench(int argc, char **argv)
              * minutes of preparation could be lost to it */
             if (cache && stat(cache, &sb) != 0)
                 mkdir(cache, 0777);
-            if (!cli_output_ok("bench", "--cache", cached, false))
+            if (!cli_output_ok("bench", "--cache", cached, false, NULL))
                 return 2;
             /* width = 2 x height at phi 0.83: W^2/2 * 0.83 = N * area */
             double area = M_PI / 4 * 1.0133 * p.material.grain_diameter * p.material.grain_diameter;
@@ -228,10 +228,7 @@ int cmd_bench(int argc, char **argv)
         cJSON_AddNumberToObject(j, "contacts_per_grain", contacts_per);
         cJSON_AddNumberToObject(j, "bytes_per_grain", bytes_per);
         cJSON_AddNumberToObject(j, "peak_rss_bytes_per_grain", (double)ru.ru_maxrss * 1024.0 / w->n);
-        char *t = cJSON_Print(j);
-        puts(t);
-        free(t);
-        cJSON_Delete(j);
+        cli_print_json(j);
     } else {
         printf("bench %s: %d grains, %ld steps x %ld, %d threads\n", mode, w->n, steps, repeat, threads);
         printf("  ns per particle-step: median %.3f (min %.3f, max %.3f)\n", median, lo, hi);

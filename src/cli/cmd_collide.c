@@ -30,19 +30,20 @@ int cmd_collide(int argc, char **argv)
         case 'v': if (!cli_parse_double("--vn", optarg, &vn)) return 2; break;
         case '1': if (!cli_parse_double("--d1", optarg, &d1)) return 2; break;
         case '2': if (!cli_parse_double("--d2", optarg, &d2)) return 2; break;
-        default: fputs(HELP, stderr); return 2;
+        default: return cli_usage_error("collide", argv, HELP);
         }
     }
     if (optind < argc) {
-        fprintf(stderr, "impactdem collide: error: unexpected argument '%s'\n", argv[optind]);
+        cli_error("collide", "unexpected argument '%s'", argv[optind]);
         return 2;
     }
     if (isnan(vn)) {
-        fprintf(stderr, "impactdem collide: error: --vn is required\n%s", HELP);
+        cli_error("collide", "--vn is required");
+        fputs(HELP, stderr);
         return 2;
     }
     if (!(vn > 0) || d1 < 0 || d2 < 0) {
-        fprintf(stderr, "impactdem collide: error: --vn must be > 0 and diameters > 0\n");
+        cli_error("collide", "--vn must be > 0 and diameters > 0");
         return 2;
     }
     idm_params p;
@@ -53,6 +54,11 @@ int cmd_collide(int argc, char **argv)
     if (d2 == 0) d2 = p.material.grain_diameter;
     idm_collision r;
     idm_status st = idm_collide(&p, vn, d1, d2, &r);
+    if (st == IDM_ERR_UNSTABLE || st == IDM_ERR_ESCAPED) {
+        /* two grains and the arguments: nothing but the arguments can be the cause */
+        cli_error("collide", "--vn %g m/s cannot be integrated with these parameters: %s", vn, idm_last_error());
+        return 2;
+    }
     if (st != IDM_OK)
         return cli_report("collide", st);
     if (c.json) {
@@ -68,10 +74,7 @@ int cmd_collide(int argc, char **argv)
         cJSON_AddStringToObject(o, "mass_model", idm_mass_model_name(p.mass.model));
         cJSON_AddStringToObject(o, "stiffness", idm_stiffness_model_name(p.contact.stiffness));
         cJSON_AddNumberToObject(o, "grain_mass_1", idm_params_grain_mass(&p, d1));
-        char *s = cJSON_Print(o);
-        puts(s);
-        free(s);
-        cJSON_Delete(o);
+        cli_print_json(o);
     } else {
         printf("two-grain collision at v_n = %g m/s (d1 = %g m, d2 = %g m, mass model %s, stiffness %s)\n", vn, d1,
                d2, idm_mass_model_name(p.mass.model), idm_stiffness_model_name(p.contact.stiffness));

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "cli_output.h"
 #include "impactdem/impact.h"
 #include "impactdem/prepare.h"
 
@@ -47,14 +48,16 @@ int cmd_demo(int argc, char **argv)
         if (h < 0) return 2;
         if (h == 1) continue;
         if (opt == 'o') dir = optarg;
-        else { fputs(HELP, stderr); return 2; }
+        else return cli_usage_error("demo", argv, HELP);
     }
+    if (!cli_output_ok("demo", "--out", dir, true, NULL))
+        return 2;
     idm_params p;
     int rc = cli_load_params(&c, &p);
     if (rc)
         return rc;
     if (mkdir(dir, 0777) != 0 && access(dir, W_OK) != 0) {
-        fprintf(stderr, "impactdem demo: error: cannot create or write the folder '%s'\n", dir);
+        cli_error("demo", "cannot create or write the folder '%s'", dir);
         return 1;
     }
     char bed_path[4096], run_dir[4096];
@@ -80,7 +83,8 @@ int cmd_demo(int argc, char **argv)
     p.impact.density_ratio = 1.0;
     p.impact.impact_speed = 1.0;
     p.impact.snapshot_interval = 0.005;
-    idm_impact_options o = {.out_dir = run_dir, .bed_path = bed_path, .quiet = c.quiet, .png = true};
+    /* the demo's own folder: running the demo again replaces its run */
+    idm_impact_options o = {.out_dir = run_dir, .bed_path = bed_path, .quiet = c.quiet, .png = true, .overwrite = true};
     idm_impact_result r;
     if (!c.quiet)
         printf("demo: throwing a 10 mm disk at 1 m/s ...\n");

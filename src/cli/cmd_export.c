@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "cli_output.h"
 #include "impactdem/bed.h"
 
 static const char *HELP =
@@ -32,7 +33,7 @@ int cmd_export(int argc, char **argv)
         switch (opt) {
         case 'l': lammps = optarg; break;
         case 'v': vtk = optarg; break;
-        default: fputs(HELP, stderr); return 2;
+        default: return cli_usage_error("export", argv, HELP);
         }
     }
     const char *path;
@@ -40,13 +41,14 @@ int cmd_export(int argc, char **argv)
     if (rc)
         return rc;
     if (!lammps && !vtk) {
-        fprintf(stderr, "impactdem export: error: nothing to do: give --lammps FILE and/or --vtk FILE\n");
+        cli_error("export", "nothing to do: give --lammps FILE and/or --vtk FILE");
         return 2;
     }
-    if (lammps && vtk && strcmp(lammps, vtk) == 0) {
-        fprintf(stderr, "impactdem export: error: --lammps and --vtk name the same file '%s'\n", vtk);
+    const idm__input_ref lammps_inputs[] = {{"the bed file", path}, {"--vtk", vtk}, {NULL, NULL}};
+    const idm__input_ref vtk_inputs[] = {{"the bed file", path}, {NULL, NULL}};
+    if ((lammps && !cli_output_ok("export", "--lammps", lammps, false, lammps_inputs)) ||
+        (vtk && !cli_output_ok("export", "--vtk", vtk, false, vtk_inputs)))
         return 2;
-    }
     idm_bed bed;
     if ((rc = cli_load_bed("export", path, &bed)) != 0)
         return rc;
@@ -67,10 +69,7 @@ int cmd_export(int argc, char **argv)
             cJSON_AddStringToObject(o, "lammps", lammps);
         if (vtk)
             cJSON_AddStringToObject(o, "vtk", vtk);
-        char *s = cJSON_Print(o);
-        puts(s);
-        free(s);
-        cJSON_Delete(o);
+        cli_print_json(o);
     } else if (!c.quiet) {
         if (lammps)
             printf("wrote %s: LAMMPS data file, %d grains (atom_style sphere)\n", lammps, n);

@@ -13,16 +13,21 @@ static const char *HELP =
     "usage: impactdem impact --bed BED.h5 --d D --rho-ratio R --vi V --out DIR [options]\n"
     "Throws a projectile of diameter D (m) and density R * rho_g onto the bed so that it\n"
     "touches the first grain at V (m/s); records z(t), v(t), a(t) and the force until it stops.\n"
+    "The run uses the bed's own material, contact law, masses, gravity and [bed] values;\n"
+    "--config and --set may not contradict them.\n"
     "  --bed FILE            prepared bed (impactdem prepare)\n"
-    "  --d D                 projectile diameter, m\n"
-    "  --rho-ratio R         projectile / grain density\n"
-    "  --vi V                impact speed, m/s\n"
+    "  --d D                 projectile diameter, m (required, or impact.diameter in --config/--set)\n"
+    "  --rho-ratio R         projectile / grain density (required, or impact.density_ratio)\n"
+    "  --vi V                impact speed, m/s (required, or impact.impact_speed)\n"
     "  --x0 X                drop abscissa as a fraction of the box width (default 0.5)\n"
     "  --out DIR             output folder (series.csv/.h5, summary.json, frames/)\n"
     "  --snapshot-every S    snapshots every S simulated seconds (PNG; see --dump)\n"
     "  --dump                also write LAMMPS dump frames (frames/dump.lammpstrj)\n"
     "  --no-png              no PNG frames\n"
-    "  --resume              continue a killed run from DIR/checkpoint.h5\n" CLI_COMMON_HELP;
+    "  --resume              continue an interrupted run from DIR/checkpoint.h5 (same bed and\n"
+    "                        arguments: a difference is refused, each named)\n"
+    "  --overwrite           replace the run DIR holds (finished, failed or interrupted); without\n"
+    "                        it such a folder is refused and left as it is\n" CLI_COMMON_HELP;
 
 int cmd_impact(int argc, char **argv)
 {
@@ -32,11 +37,12 @@ int cmd_impact(int argc, char **argv)
         {"x0", required_argument, 0, 'x'},        {"out", required_argument, 0, 'o'},
         {"snapshot-every", required_argument, 0, 's'}, {"dump", no_argument, 0, 'u'},
         {"no-png", no_argument, 0, 'n'},          {"resume", no_argument, 0, 'R'},
+        {"overwrite", no_argument, 0, 'O'},
         CLI_COMMON_OPTIONS,                       {0, 0, 0, 0}};
     cli_common c = {.threads = -1};
     const char *bed_path = NULL, *out = NULL;
     double d = NAN, rr = NAN, vi = NAN, x0 = NAN, snap = NAN;
-    bool dump = false, png = true, resume = false;
+    bool dump = false, png = true, resume = false, overwrite = false;
     int opt;
     while ((opt = getopt_long(argc, argv, "", opts, NULL)) != -1) {
         int h = cli_common_option(&c, opt, optarg);
@@ -54,23 +60,40 @@ int cmd_impact(int argc, char **argv)
         case 'u': dump = true; break;
         case 'n': png = false; break;
         case 'R': resume = true; break;
-        default: fputs(HELP, stderr); return 2;
+        case 'O': overwrite = true; break;
+        default: return cli_usage_error("impact", argv, HELP);
         }
     }
     if (optind < argc) {
-        fprintf(stderr, "impactdem impact: error: unexpected argument '%s'\n", argv[optind]);
+        cli_error("impact", "unexpected argument '%s'", argv[optind]);
         return 2;
     }
     if (!bed_path || !out) {
-        fprintf(stderr, "impactdem impact: error: --bed and --out are required\n");
+        cli_error("impact", "--bed and --out are required");
         return 2;
     }
-    if (!cli_output_ok("impact", "--out", out, true))
+    if (resume && overwrite) {
+        cli_error("impact", "--resume and --overwrite exclude each other");
         return 2;
-    idm_params p;
-    int rc = cli_load_params(&c, &p);
+    }
+    if (!cli_output_ok("impact", "--out", out, true, NULL))
+        return 2;
+    idm_bed bed;
+    int rc = cli_load_bed("impact", bed_path, &bed); /* exit 2 also for a missing bed file */
     if (rc)
         return rc;
+    /* the bed's own material, contact law, masses, gravity and [bed] values,
+     * then --config and --set (checked against them by idm_impact_run);
+     * NAN marks the three values the run needs to be given */
+    idm_params base, p;
+    idm_params_default(&base);
+    idm_bed_inherit_params(&bed, &base);
+    base.impact.diameter = base.impact.density_ratio = base.impact.impact_speed = NAN;
+    rc = cli_load_params_from(&c, &base, &p);
+    if (rc) {
+        idm_bed_free(&bed);
+        return rc;
+    }
     /* command-line values go through the same validation as the INI keys */
     char buf[64];
     struct { double v; const char *key; } given[] = {{d, "diameter"}, {rr, "density_ratio"}, {vi, "impact_speed"},
@@ -82,18 +105,27 @@ int cmd_impact(int argc, char **argv)
         if (strtod(buf, NULL) != given[k].v)
             snprintf(buf, sizeof buf, "%.17g", given[k].v);
         if (idm_params_set_value(&p, "impact", given[k].key, buf, "command line") != IDM_OK) {
-            fprintf(stderr, "impactdem impact: error: %s\n", idm_last_error());
+            cli_error("impact", "%s", idm_last_error());
+            idm_bed_free(&bed);
             return 2;
         }
     }
-    idm_bed bed;
-    rc = cli_load_bed("impact", bed_path, &bed); /* exit 2 also for a missing bed file */
-    if (rc)
-        return rc;
+    const char *missing[3];
+    int n_missing = 0;
+    if (isnan(p.impact.diameter)) missing[n_missing++] = "--d (impact.diameter)";
+    if (isnan(p.impact.density_ratio)) missing[n_missing++] = "--rho-ratio (impact.density_ratio)";
+    if (isnan(p.impact.impact_speed)) missing[n_missing++] = "--vi (impact.impact_speed)";
+    if (n_missing) {
+        cli_error("impact", "%s%s%s%s%s %s required (on the command line, or in --config or --set)", missing[0],
+                  n_missing > 1 ? (n_missing > 2 ? ", " : " and ") : "", n_missing > 1 ? missing[1] : "",
+                  n_missing > 2 ? " and " : "", n_missing > 2 ? missing[2] : "", n_missing > 1 ? "are" : "is");
+        idm_bed_free(&bed);
+        return 2;
+    }
     idm_status st;
     if (p.impact.diameter >= bed.width) {
-        fprintf(stderr, "impactdem impact: error: projectile diameter %g m is not smaller than the bed width %g m\n",
-                p.impact.diameter, bed.width);
+        cli_error("impact", "projectile diameter %g m is not smaller than the bed width %g m", p.impact.diameter,
+                  bed.width);
         idm_bed_free(&bed);
         return 2;
     }
@@ -101,7 +133,7 @@ int cmd_impact(int argc, char **argv)
         fprintf(stderr, "impactdem impact: warning: bed width %.6g m is under 8 d = %.6g m (%.4g d): side walls may matter\n",
                 bed.width, 8 * p.impact.diameter, bed.width / p.impact.diameter);
     idm_impact_options o = {.out_dir = out, .bed_path = bed_path, .quiet = c.quiet, .resume = resume,
-                            .png = png, .dump = dump};
+                            .overwrite = overwrite, .png = png, .dump = dump};
     idm_impact_result r;
     st = idm_impact_run(&p, &bed, &o, &r);
     idm_bed_free(&bed);
@@ -122,10 +154,7 @@ int cmd_impact(int argc, char **argv)
         cJSON_AddNumberToObject(j, "steps", (double)r.steps);
         cJSON_AddNumberToObject(j, "wall_seconds", r.wall_seconds);
         cJSON_AddNumberToObject(j, "ns_per_particle_step", r.ns_per_particle_step);
-        char *text = cJSON_Print(j);
-        puts(text);
-        free(text);
-        cJSON_Delete(j);
+        cli_print_json(j);
     } else {
         printf("impact run in %s\n  delta = %.5g m (%.4g d), t_s = %.5g s, rise = %.3g m\n  v_i = %.5g m/s, "
                "H = %.5g m\n  %d grains, %llu steps, %.1f s wall, %.2f ns per particle-step\n  stop: %s\n",

@@ -43,10 +43,7 @@ static void print_json(const char *path, const idm_bed *b)
     cJSON_AddNumberToObject(o, "wall_seconds", pv->wall_seconds);
     cJSON_AddNumberToObject(o, "sim_time", pv->sim_time);
     cJSON_AddNumberToObject(o, "steps", (double)pv->steps);
-    char *s = cJSON_Print(o);
-    puts(s);
-    free(s);
-    cJSON_Delete(o);
+    cli_print_json(o);
 }
 
 static void print_text(const char *path, const idm_bed *b)
@@ -92,8 +89,7 @@ int cmd_inspect(int argc, char **argv)
         if (h == 2) { fputs(HELP, stdout); return 0; }
         if (h < 0) return 2;
         if (h == 1) continue;
-        fputs(HELP, stderr);
-        return 2;
+        return cli_usage_error("inspect", argv, HELP);
     }
     const char *path;
     int rc = cli_bed_arguments("inspect", &c, argc, argv, optind, &path, HELP);

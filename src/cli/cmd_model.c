@@ -50,15 +50,15 @@ int cmd_model(int argc, char **argv)
         case O_AZ: if (!cli_parse_double("--az", optarg, &az)) return 2; break;
         case O_AV: if (!cli_parse_double("--av", optarg, &av)) return 2; break;
         case O_SAMPLES: if (!cli_parse_int("--samples", optarg, &samples)) return 2; break;
-        default: fputs(HELP, stderr); return 2;
+        default: return cli_usage_error("model", argv, HELP);
         }
     }
     if (optind < argc) {
-        fprintf(stderr, "impactdem model: error: unexpected argument '%s'\n", argv[optind]);
+        cli_error("model", "unexpected argument '%s'", argv[optind]);
         return 2;
     }
     if (samples < 0 || samples > 1000000) {
-        fprintf(stderr, "impactdem model: error: --samples %ld: must be between 0 and 1000000\n", samples);
+        cli_error("model", "--samples %ld: must be between 0 and 1000000", samples);
         return 2;
     }
     idm_params p;
@@ -69,19 +69,19 @@ int cmd_model(int argc, char **argv)
     if (isnan(R)) R = p.impact.density_ratio;
     if (isnan(vi)) vi = p.impact.impact_speed;
     if (!(d > 0)) {
-        fprintf(stderr, "impactdem model: error: --d %g: the projectile diameter must be > 0 (in metres)\n", d);
+        cli_error("model", "--d %g: the projectile diameter must be > 0 (in metres)", d);
         return 2;
     }
     if (!(R > 0)) {
-        fprintf(stderr, "impactdem model: error: --rho-ratio %g: must be > 0\n", R);
+        cli_error("model", "--rho-ratio %g: must be > 0", R);
         return 2;
     }
     if (!(vi >= 0)) {
-        fprintf(stderr, "impactdem model: error: --vi %g: the impact speed must be >= 0 (downward, m/s)\n", vi);
+        cli_error("model", "--vi %g: the impact speed must be >= 0 (downward, m/s)", vi);
         return 2;
     }
     if (!(az > 0) || !(av >= 0)) {
-        fprintf(stderr, "impactdem model: error: --az %g --av %g: need a_z > 0 and a_v >= 0\n", az, av);
+        cli_error("model", "--az %g --av %g: need a_z > 0 and a_v >= 0", az, av);
         return 2;
     }
     const double g = p.integration.gravity, rho_g = p.material.grain_density;
@@ -97,7 +97,7 @@ int cmd_model(int argc, char **argv)
     if (samples > 0) {
         ts = malloc((size_t)samples * 3 * sizeof *ts);
         if (!ts) {
-            fprintf(stderr, "impactdem model: error: no memory for %ld samples\n", samples);
+            cli_error("model", "no memory for %ld samples", samples);
             return 1;
         }
         zs = ts + samples;
@@ -147,10 +147,7 @@ int cmd_model(int argc, char **argv)
                 cJSON_AddItemToArray(a, row);
             }
         }
-        char *s = cJSON_Print(o);
-        puts(s);
-        free(s);
-        cJSON_Delete(o);
+        cli_print_json(o);
     } else {
         printf("eq. (4.2): d = %g m, rho/rho_g = %g (rho_g = %g kg/m^3), v_i = %g m/s, g = %g m/s^2, "
                "a_z = %g, a_v = %g\n", d, R, rho_g, vi, g, az, av);

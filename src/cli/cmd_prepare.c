@@ -52,7 +52,8 @@ int cmd_prepare(int argc, char **argv)
     cli_common c = {.threads = -1};
     const char *out = NULL, *checkpoint = NULL;
     double width = 0, height = 0;
-    long grains = 0, seed = -1;
+    long grains = 0;
+    const char *seed = NULL;
     int opt;
     while ((opt = getopt_long(argc, argv, "", opts, NULL)) != -1) {
         int h = cli_common_option(&c, opt, optarg);
@@ -64,13 +65,13 @@ int cmd_prepare(int argc, char **argv)
         case 'w': if (!cli_parse_double("--width", optarg, &width)) return 2; break;
         case 'h': if (!cli_parse_double("--height", optarg, &height)) return 2; break;
         case 'n': if (!cli_parse_int("--grains", optarg, &grains)) return 2; break;
-        case 's': if (!cli_parse_int("--seed", optarg, &seed)) return 2; break;
+        case 's': seed = optarg; break;
         case 'c': checkpoint = optarg; break;
-        default: fputs(HELP, stderr); return 2;
+        default: return cli_usage_error("prepare", argv, HELP);
         }
     }
     if (optind < argc) {
-        fprintf(stderr, "impactdem prepare: error: unexpected argument '%s'\n", argv[optind]);
+        cli_error("prepare", "unexpected argument '%s'", argv[optind]);
         return 2;
     }
     idm_params p;
@@ -81,26 +82,30 @@ int cmd_prepare(int argc, char **argv)
     if (height == 0) height = p.bed.height;
     if (grains == 0) grains = p.bed.grains;
     if (!out) {
-        fprintf(stderr, "impactdem prepare: error: --out is required\n");
+        cli_error("prepare", "--out is required");
         return 2;
     }
-    if (!cli_output_ok("prepare", "--out", out, false) ||
-        (checkpoint && !cli_output_ok("prepare", "--checkpoint", checkpoint, false)))
+    /* the bed and the checkpoint are two files, and neither is the configuration */
+    const idm__input_ref out_inputs[] = {{"--checkpoint", checkpoint}, {"--config", c.config}, {NULL, NULL}};
+    const idm__input_ref ckpt_inputs[] = {{"--config", c.config}, {NULL, NULL}};
+    if (!cli_output_ok("prepare", "--out", out, false, out_inputs) ||
+        (checkpoint && !cli_output_ok("prepare", "--checkpoint", checkpoint, false, ckpt_inputs)))
         return 2;
     if (!(width > 0)) {
-        fprintf(stderr, "impactdem prepare: error: --width must be positive\n");
+        cli_error("prepare", "--width must be positive");
         return 2;
     }
     if ((height > 0) == (grains > 0)) {
-        fprintf(stderr, "impactdem prepare: error: give exactly one of --height (> 0) and --grains (> 0)\n");
+        cli_error("prepare", "give exactly one of --height (> 0) and --grains (> 0)");
         return 2;
     }
     if (height < 0 || grains < 0 || grains > 100000000L) {
-        fprintf(stderr, "impactdem prepare: error: --height and --grains must be positive (grains <= 1e8)\n");
+        cli_error("prepare", "--height and --grains must be positive (grains <= 1e8)");
         return 2;
     }
-    if (seed >= 0)
-        p.bed.seed = (uint64_t)seed;
+    /* a 64-bit integer, through the key table (never a double: docs/bed-format.md) */
+    if (seed && idm_params_set_value(&p, "bed", "seed", seed, "--seed") != IDM_OK)
+        return cli_error("prepare", "%s", idm_last_error());
     if (height > 0)
         grains = idm_prepare_grains_for_height(&p, width, height, 0.83);
     idm_progress prog;
@@ -147,10 +152,7 @@ int cmd_prepare(int argc, char **argv)
         cJSON_AddNumberToObject(o, "wall_seconds", bed.prov.wall_seconds);
         cJSON_AddNumberToObject(o, "seed", (double)bed.prov.seed);
         cJSON_AddStringToObject(o, "protocol", bed.prov.protocol);
-        char *text = cJSON_Print(o);
-        puts(text);
-        free(text);
-        cJSON_Delete(o);
+        cli_print_json(o);
     } else {
         printf("bed written to %s\n  grains %d, box width %.4g m\n  packing fraction %.4f, surface y %.5g m "
                "(roughness %.3g m), coordination %.3f\n  kinetic energy %.3g J, max speed %.3g m/s, max overlap %.3g m\n"

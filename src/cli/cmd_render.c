@@ -4,6 +4,7 @@
 #include <stdlib.h>
 
 #include "cli.h"
+#include "cli_output.h"
 #include "impactdem/bed.h"
 #include "impactdem/render.h"
 
@@ -44,7 +45,7 @@ int cmd_render(int argc, char **argv)
         case 'l': label = optarg; break;
         case 'c':
             if (!idm_color_mode_parse(optarg, &mode)) {
-                fprintf(stderr, "impactdem render: error: --color '%s': must be speed, pressure or id\n", optarg);
+                cli_error("render", "--color '%s': must be speed, pressure or id", optarg);
                 return 2;
             }
             break;
@@ -52,7 +53,7 @@ int cmd_render(int argc, char **argv)
             if (!cli_parse_int("--width-px", optarg, &width_px))
                 return 2;
             if (width_px < 16 || width_px > 16384) {
-                fprintf(stderr, "impactdem render: error: --width-px %ld: must be between 16 and 16384\n", width_px);
+                cli_error("render", "--width-px %ld: must be between 16 and 16384", width_px);
                 return 2;
             }
             break;
@@ -60,11 +61,11 @@ int cmd_render(int argc, char **argv)
             if (!cli_parse_double("--view-height", optarg, &view_height))
                 return 2;
             if (!(view_height > 0)) {
-                fprintf(stderr, "impactdem render: error: --view-height %s: must be > 0 (m)\n", optarg);
+                cli_error("render", "--view-height %s: must be > 0 (m)", optarg);
                 return 2;
             }
             break;
-        default: fputs(HELP, stderr); return 2;
+        default: return cli_usage_error("render", argv, HELP);
         }
     }
     const char *path;
@@ -72,9 +73,13 @@ int cmd_render(int argc, char **argv)
     if (rc)
         return rc;
     if (!png) {
-        fprintf(stderr, "impactdem render: error: --png FILE is required\n%s", HELP);
+        cli_error("render", "--png FILE is required");
+        fputs(HELP, stderr);
         return 2;
     }
+    const idm__input_ref inputs[] = {{"the bed file", path}, {NULL, NULL}};
+    if (!cli_output_ok("render", "--png", png, false, inputs))
+        return 2;
     idm_bed bed;
     if ((rc = cli_load_bed("render", path, &bed)) != 0)
         return rc;
@@ -96,10 +101,7 @@ int cmd_render(int argc, char **argv)
         cJSON_AddStringToObject(o, "color", idm_color_mode_name(mode));
         cJSON_AddNumberToObject(o, "width_px", (double)width_px);
         cJSON_AddNumberToObject(o, "grains", n);
-        char *s = cJSON_Print(o);
-        puts(s);
-        free(s);
-        cJSON_Delete(o);
+        cli_print_json(o);
     } else if (!c.quiet) {
         printf("wrote %s: %d grains coloured by %s\n", png, n, idm_color_mode_name(mode));
     }

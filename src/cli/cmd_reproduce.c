@@ -21,12 +21,14 @@
 #include <time.h>
 
 #include "cli.h"
+#include "cli_output.h"
 #include "impactdem/analyze.h"
 #include "impactdem/fit.h"
 #include "impactdem/model.h"
 #include "impactdem/version.h"
 #include "io/io_internal.h"
 #include "mpi_wrap.h"
+#include "run/run_folder.h"
 #include "sweep_cli.h"
 
 /* ------------------------------------------------------------ plans */
@@ -244,21 +246,19 @@ static const char *HELP =
 /* --------------------------------------------------------- utilities */
 
 /* --report-only: the state of each run of a plan from its folder, as the
- * sweep records it (summary.json done, failed.json failed, else pending). */
+ * sweep records it (run/run_folder.h: a summary that verifies is done,
+ * failed.json failed, anything else pending). */
 static void folder_state(const idm_sweep_plan *plan, const char *dir, idm_sweep_report *r)
 {
     memset(r, 0, sizeof *r);
     r->runs = plan->n_runs;
     for (int k = 0; k < plan->n_runs; k++) {
         char p[4200];
-        struct stat sb;
-        snprintf(p, sizeof p, "%s/runs/%s/summary.json", dir, plan->runs[k].name);
-        if (stat(p, &sb) == 0) {
+        snprintf(p, sizeof p, "%s/runs/%s", dir, plan->runs[k].name);
+        const idm__folder_state state = idm__run_folder_state(p, NULL, 0);
+        if (state == IDM__RUN_FINISHED)
             r->done++;
-            continue;
-        }
-        snprintf(p, sizeof p, "%s/runs/%s/failed.json", dir, plan->runs[k].name);
-        if (stat(p, &sb) == 0)
+        else if (state == IDM__RUN_FAILED)
             r->failed++;
         else
             r->pending++;
@@ -268,7 +268,7 @@ static void folder_state(const idm_sweep_plan *plan, const char *dir, idm_sweep_
 static int make_dir(const char *dir)
 {
     if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
-        fprintf(stderr, "impactdem reproduce: error: cannot create '%s': %s\n", dir, strerror(errno));
+        cli_error("reproduce", "cannot create '%s': %s", dir, strerror(errno));
         return 1;
     }
     return 0;
@@ -276,7 +276,7 @@ static int make_dir(const char *dir)
 
 static char *slurp(const char *path)
 {
-    FILE *f = fopen(path, "rb");
+    FILE *f = idm__input_fopen(path, "plan");
     if (!f)
         return NULL;
     fseek(f, 0, SEEK_END);
@@ -302,12 +302,12 @@ static int put_plan(const char *path, const char *text, const char *scale)
         free(old);
         if (same)
             return 0;
-        fprintf(stderr, "impactdem reproduce: error: '%s' exists and is not the plan of --scale %s: this folder "
-                        "holds another reproduction; use another --out\n", path, scale);
+        cli_error("reproduce", "'%s' exists and is not the plan of --scale %s: this folder "
+                        "holds another reproduction; use another --out", path, scale);
         return 2;
     }
     if (idm__temp_write_bytes(path, "plan", text, strlen(text)) != IDM_OK) {
-        fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+        cli_error("reproduce", "%s", idm_last_error());
         return 1;
     }
     return 0;
@@ -927,7 +927,7 @@ static int write_side_figure(const char *dir, const double *ds, int nds, bool qu
     snprintf(path, sizeof path, "%s/side_study.gp", dir);
     FILE *g;
     if (idm__temp_fopen(path, "gnuplot script", tmp, sizeof tmp, &g) != IDM_OK) {
-        fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+        cli_error("reproduce", "%s", idm_last_error());
         return 1;
     }
     fprintf(g, "# gnuplot script written by impactdem reproduce; run: gnuplot side_study.gp\n"
@@ -953,7 +953,7 @@ static int write_side_figure(const char *dir, const double *ds, int nds, bool qu
                "with points pt 2 ps 1.2 lc k title (m == 1 && k == 1 ? \"eq. (2.1) at the model's density ratio per unit area\" : '')\n"
                "unset multiplot\n");
     if (idm__temp_fclose_commit(g, tmp, path, "gnuplot script") != IDM_OK) {
-        fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+        cli_error("reproduce", "%s", idm_last_error());
         return 1;
     }
     static const char *const names[] = {"side_study"};
@@ -970,7 +970,7 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
     snprintf(path, sizeof path, "%s/REPORT.md", dir);
     FILE *f; /* written whole to a temporary name, then renamed over the old report */
     if (idm__temp_fopen(path, "report", tmp, sizeof tmp, &f) != IDM_OK) {
-        fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+        cli_error("reproduce", "%s", idm_last_error());
         return 1;
     }
     char now[40];
@@ -1103,7 +1103,7 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
     snprintf(csv_path, sizeof csv_path, "%s/side_study.csv", dir);
     FILE *csv;
     if (idm__temp_fopen(csv_path, "side study data", csv_tmp, sizeof csv_tmp, &csv) != IDM_OK) {
-        fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+        cli_error("reproduce", "%s", idm_last_error());
         idm__temp_abandon(f, tmp);
         return 1;
     }
@@ -1111,7 +1111,7 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
     collapse cs = measure_collapse(ms, ms_outside, ds, nds, &mp->params, csv, "slab"),
              cp = measure_collapse(ss, NULL, ds, nds, &sp->params, csv, "sphere");
     if (idm__temp_fclose_commit(csv, csv_tmp, csv_path, "side study data") != IDM_OK) {
-        fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+        cli_error("reproduce", "%s", idm_last_error());
         idm__temp_abandon(f, tmp);
         return 1;
     }
@@ -1183,7 +1183,7 @@ static int write_report(const char *dir, const scale_def *sc, const idm_sweep_pl
         fprintf(f, "| %s | failed: see its failed.json | | | | | | |\n", ms->failed[i]);
     fprintf(f, "\nsweep.json lists every run of the plan with its state; analysis.json holds the full analysis.\n");
     if (idm__temp_fclose_commit(f, tmp, path, "report") != IDM_OK) {
-        fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+        cli_error("reproduce", "%s", idm_last_error());
         return 1;
     }
     return 0;
@@ -1198,7 +1198,7 @@ static int analyse(const char *runs_dir, double lo, double hi, const char *figdi
     if (st == IDM_OK && (st = idm_runs_split_by_size(set, lo, hi, outside)) != IDM_OK)
         idm_runs_free(set);
     if (st != IDM_OK) {
-        fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+        cli_error("reproduce", "%s", idm_last_error());
         return 1;
     }
     idm_analysis_options ao;
@@ -1207,7 +1207,7 @@ static int analyse(const char *runs_dir, double lo, double hi, const char *figdi
     ao.d_over_dg_max = hi;
     st = idm_analysis_run(set, &ao, a);
     if (st != IDM_OK) {
-        fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+        cli_error("reproduce", "%s", idm_last_error());
         idm_runs_free(set);
         idm_runs_free(outside);
         return 1;
@@ -1215,7 +1215,7 @@ static int analyse(const char *runs_dir, double lo, double hi, const char *figdi
     if (figdir) {
         st = idm_analysis_write_figures(set, a, figdir, true, quiet ? NULL : stderr);
         if (st != IDM_OK) {
-            fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+            cli_error("reproduce", "%s", idm_last_error());
             idm_analysis_free(a);
             idm_runs_free(set);
             idm_runs_free(outside);
@@ -1251,7 +1251,7 @@ int cmd_reproduce(int argc, char **argv)
                 if (strcmp(optarg, SCALES[i].name) == 0)
                     sc = &SCALES[i];
             if (!sc) {
-                fprintf(stderr, "impactdem reproduce: error: --scale '%s': expected quick, paper or tiny\n", optarg);
+                cli_error("reproduce", "--scale '%s': expected quick, paper or tiny", optarg);
                 return 2;
             }
             break;
@@ -1259,14 +1259,14 @@ int cmd_reproduce(int argc, char **argv)
         case O_WORKERS:
             if (!cli_parse_int("--workers", optarg, &workers)) return 2;
             if (workers < 1 || workers > 1024) {
-                fprintf(stderr, "impactdem reproduce: error: --workers %ld: must be between 1 and 1024\n", workers);
+                cli_error("reproduce", "--workers %ld: must be between 1 and 1024", workers);
                 return 2;
             }
             break;
         case O_THREADS:
             if (!cli_parse_int("--threads", optarg, &threads)) return 2;
             if (threads < 1 || threads > 1024) {
-                fprintf(stderr, "impactdem reproduce: error: --threads %ld: must be between 1 and 1024\n", threads);
+                cli_error("reproduce", "--threads %ld: must be between 1 and 1024", threads);
                 return 2;
             }
             break;
@@ -1277,28 +1277,31 @@ int cmd_reproduce(int argc, char **argv)
         case O_REPORT: report_only = true; break;
         case O_QUIET: quiet = true; break;
         case O_HELP: fputs(HELP, stdout); return 0;
-        default: fputs(HELP, stderr); return 2;
+        default: return cli_usage_error("reproduce", argv, HELP);
         }
     }
     if (optind < argc) {
-        fprintf(stderr, "impactdem reproduce: error: unexpected argument '%s'\n", argv[optind]);
+        cli_error("reproduce", "unexpected argument '%s'", argv[optind]);
         return 2;
     }
     if (!sc || !out) {
-        fprintf(stderr, "impactdem reproduce: error: --scale and --out are required\n%s", HELP);
+        cli_error("reproduce", "--scale and --out are required");
+        fputs(HELP, stderr);
         return 2;
     }
     if (strlen(out) > 3000) {
-        fprintf(stderr, "impactdem reproduce: error: --out path too long\n");
+        cli_error("reproduce", "--out path too long");
         return 2;
     }
+    if (!dry && !cli_output_ok("reproduce", "--out", out, true, NULL))
+        return 2;
     idm_sweep_comm comm = {.rank = 0, .size = 1};
     int rc = dry ? 0 : cli_mpi_init(&argc, &argv, &comm);
     if (rc)
         return rc;
     if (comm.size > 1 && workers > 1) {
         if (comm.rank == 0)
-            fprintf(stderr, "impactdem reproduce: error: --workers does not combine with mpirun: use -np\n");
+            cli_error("reproduce", "--workers does not combine with mpirun: use -np");
         cli_mpi_finalize();
         return 2;
     }
@@ -1329,13 +1332,13 @@ int cmd_reproduce(int argc, char **argv)
     idm_sweep_plan mp, sp;
     if (idm_sweep_plan_load(main_plan, &mp) != IDM_OK) {
         if (rank0)
-            fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+            cli_error("reproduce", "%s", idm_last_error());
         cli_mpi_finalize();
         return 1;
     }
     if (idm_sweep_plan_load(sphere_plan, &sp) != IDM_OK) {
         if (rank0)
-            fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+            cli_error("reproduce", "%s", idm_last_error());
         idm_sweep_plan_free(&mp);
         cli_mpi_finalize();
         return 1;
@@ -1382,7 +1385,7 @@ int cmd_reproduce(int argc, char **argv)
     }
     if (st != IDM_OK) {
         if (rank0)
-            fprintf(stderr, "impactdem reproduce: error: %s\n", idm_last_error());
+            cli_error("reproduce", "%s", idm_last_error());
         idm_sweep_plan_free(&mp);
         idm_sweep_plan_free(&sp);
         cli_mpi_finalize();

@@ -1,11 +1,13 @@
 /* `impactdem sweep PLAN.ini --out DIR`: many impact runs from a plan, with
  * shared beds, restart, local workers or MPI ranks (docs/sweeps.md). */
 #include <getopt.h>
+#include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
 #include "cli.h"
+#include "cli_output.h"
 #include "mpi_wrap.h"
 #include "sweep_cli.h"
 
@@ -49,17 +51,21 @@ int cli_sweep_plan_execute(const char *command, const char *plan_path, const idm
     idm_status st = idm_sweep_plan_load(plan_path, &plan);
     if (st != IDM_OK) {
         if (rank0)
-            fprintf(stderr, "impactdem %s: error: %s\n", command, idm_last_error());
+            cli_error(command, "%s", idm_last_error());
         return idm_status_exit_code(st);
     }
     idm_sweep_options opt = *o;
     if (opt.threads <= 0)
         opt.threads = cli_sweep_default_threads(&plan, opt.workers);
+    if (rank0) /* the same cap on every rank, warned about once */
+        opt.threads = cli_cap_threads(opt.threads, "--threads");
+    else if (opt.threads > omp_get_num_procs())
+        opt.threads = omp_get_num_procs();
     st = idm_sweep_execute(&plan, &opt, report);
     idm_sweep_plan_free(&plan);
     if (st != IDM_OK) {
         if (rank0 || st != IDM_ERR_INTERRUPTED)
-            fprintf(stderr, "impactdem %s: error: %s\n", command, idm_last_error());
+            cli_error(command, "%s", idm_last_error());
         return st == IDM_ERR_ARGUMENT ? 2 : 1;
     }
     if (report->failed > 0 || report->pending > 0) {
@@ -95,14 +101,14 @@ int cmd_sweep(int argc, char **argv)
         case O_WORKERS:
             if (!cli_parse_int("--workers", optarg, &workers)) return 2;
             if (workers < 1 || workers > 1024) {
-                fprintf(stderr, "impactdem sweep: error: --workers %ld: must be between 1 and 1024\n", workers);
+                cli_error("sweep", "--workers %ld: must be between 1 and 1024", workers);
                 return 2;
             }
             break;
         case O_THREADS:
             if (!cli_parse_int("--threads", optarg, &threads)) return 2;
             if (threads < 1 || threads > 1024) {
-                fprintf(stderr, "impactdem sweep: error: --threads %ld: must be between 1 and 1024\n", threads);
+                cli_error("sweep", "--threads %ld: must be between 1 and 1024", threads);
                 return 2;
             }
             break;
@@ -116,15 +122,16 @@ int cmd_sweep(int argc, char **argv)
             break;
         case O_QUIET: quiet = true; break;
         case O_HELP: fputs(HELP, stdout); return 0;
-        default: fputs(HELP, stderr); return 2;
+        default: return cli_usage_error("sweep", argv, HELP);
         }
     }
     if (optind >= argc) {
-        fprintf(stderr, "impactdem sweep: error: the plan file PLAN.ini is required\n%s", HELP);
+        cli_error("sweep", "the plan file PLAN.ini is required");
+        fputs(HELP, stderr);
         return 2;
     }
     if (optind + 1 < argc) {
-        fprintf(stderr, "impactdem sweep: error: unexpected argument '%s'\n", argv[optind + 1]);
+        cli_error("sweep", "unexpected argument '%s'", argv[optind + 1]);
         return 2;
     }
     const char *plan_path = argv[optind];
@@ -132,7 +139,7 @@ int cmd_sweep(int argc, char **argv)
         idm_sweep_plan plan;
         idm_status st = idm_sweep_plan_load(plan_path, &plan);
         if (st != IDM_OK) {
-            fprintf(stderr, "impactdem sweep: error: %s\n", idm_last_error());
+            cli_error("sweep", "%s", idm_last_error());
             return idm_status_exit_code(st);
         }
         idm_sweep_plan_print(&plan, out, ns, stdout);
@@ -140,16 +147,18 @@ int cmd_sweep(int argc, char **argv)
         return 0;
     }
     if (!out) {
-        fprintf(stderr, "impactdem sweep: error: --out DIR is required\n");
+        cli_error("sweep", "--out DIR is required");
         return 2;
     }
+    if (!cli_output_ok("sweep", "--out", out, true, NULL))
+        return 2;
     idm_sweep_comm comm;
     int rc = cli_mpi_init(&argc, &argv, &comm);
     if (rc)
         return rc;
     if (comm.size > 1 && workers > 1) {
         if (comm.rank == 0)
-            fprintf(stderr, "impactdem sweep: error: --workers does not combine with mpirun: use -np for the ranks\n");
+            cli_error("sweep", "--workers does not combine with mpirun: use -np for the ranks");
         cli_mpi_finalize();
         return 2;
     }

@@ -1,4 +1,5 @@
 /* impactdem: the command-line program, a thin layer over libimpactdem. */
+#include <getopt.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -53,9 +54,13 @@ int main(int argc, char **argv)
         printf("impactdem %s (source commit %s)\n", IDM_VERSION_STRING, idm_source_commit);
         return 0;
     }
+    opterr = 0; /* getopt's own messages: cli_usage_error words them, as JSON too */
+    for (int i = 2; i < argc && strcmp(argv[i], "--") != 0; i++)
+        if (strcmp(argv[i], "--json") == 0)
+            cli_set_json(true);
     for (int i = 0; i < N_COMMANDS; i++)
         if (strcmp(argv[1], COMMANDS[i].name) == 0)
-            return COMMANDS[i].run(argc - 1, argv + 1);
-    fprintf(stderr, "impactdem: error: unknown command '%s' (impactdem --help lists them)\n", argv[1]);
+            return cli_finish(COMMANDS[i].run(argc - 1, argv + 1));
+    cli_error(NULL, "unknown command '%s' (impactdem --help lists them)", argv[1]);
     return 2;
 }

@@ -2,6 +2,8 @@
  * is built without MPI. */
 #include "mpi_wrap.h"
 
+#include "cli.h"
+
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -77,7 +79,7 @@ int cli_mpi_init(int *argc, char ***argv, idm_sweep_comm *comm)
     int provided;
     /* OpenMP threads compute; only the main thread calls MPI */
     if (MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS) {
-        fprintf(stderr, "impactdem: error: MPI_Init failed\n");
+        cli_error(NULL, "MPI_Init failed");
         return 1;
     }
     mpi_started = true;
@@ -90,8 +92,8 @@ int cli_mpi_init(int *argc, char ***argv, idm_sweep_comm *comm)
     (void)argc;
     (void)argv;
     if (announced > 1) {
-        fprintf(stderr, "impactdem: error: started as %ld MPI ranks, but this impactdem was built without MPI "
-                        "(install libopenmpi-dev and rebuild, or run without mpirun and use --workers)\n", announced);
+        cli_error(NULL, "started as %ld MPI ranks, but this impactdem was built without MPI "
+                        "(install libopenmpi-dev and rebuild, or run without mpirun and use --workers)", announced);
         return 2;
     }
     return 0;

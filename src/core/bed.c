@@ -185,3 +185,38 @@ idm_status idm_bed_measure(idm_bed *bed)
     pr->max_speed = sqrt(vmax);
     return IDM_OK;
 }
+
+bool idm_params_describe_bed(const char *section, const char *key)
+{
+    return strcmp(section, "material") == 0 || strcmp(section, "contact") == 0 || strcmp(section, "mass") == 0 ||
+           strcmp(section, "bed") == 0 || (strcmp(section, "integration") == 0 && strcmp(key, "gravity") == 0);
+}
+
+void idm_bed_inherit_params(const idm_bed *bed, idm_params *p)
+{
+    const char *section, *key;
+    char value[64];
+    for (int i = 0; idm_params_entry(&bed->params, i, &section, &key, value, sizeof value); i++)
+        if (idm_params_describe_bed(section, key))
+            idm_params_set_value(p, section, key, value, "the bed"); /* a bed's values passed the table when loaded */
+}
+
+idm_status idm_bed_check_params(const idm_bed *bed, const idm_params *p)
+{
+    const char *section, *key;
+    char mine[64], theirs[64], diff[900] = "";
+    size_t used = 0;
+    for (int i = 0; idm_params_entry(p, i, &section, &key, mine, sizeof mine); i++) {
+        if (!idm_params_describe_bed(section, key))
+            continue;
+        idm_params_entry(&bed->params, i, &section, &key, theirs, sizeof theirs);
+        if (strcmp(mine, theirs) != 0 && used < sizeof diff) {
+            int k = snprintf(diff + used, sizeof diff - used, "%s%s.%s = %s in the bed, %s here", used ? "; " : "",
+                             section, key, theirs, mine);
+            used = k < 0 ? sizeof diff : used + (size_t)k;
+        }
+    }
+    if (!diff[0])
+        return IDM_OK;
+    return idm_fail(IDM_ERR_CONFIG, "the parameters contradict the bed's: %s", diff);
+}

@@ -1,4 +1,5 @@
-/* Parameters: defaults, INI parsing (libinih), overrides and validation.
+/* Parameters: defaults, INI files (through the strict reader of
+ * core/ini_file.h), overrides and validation.
  *
  * Design: one table, `KEYS`, describes every key (section, type, unit,
  * range, help). Parsing, printing and range checks all walk the same table,
@@ -9,12 +10,13 @@
 #include "impactdem/params.h"
 
 #include <errno.h>
-#include <ini.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+
+#include "core/ini_file.h"
 
 typedef enum key_type { T_DOUBLE, T_INT, T_U64, T_BOOL, T_MASS, T_STIFF } key_type;
 
@@ -50,7 +52,7 @@ static const key_spec KEYS[] = {
     {"bed", "width", T_DOUBLE, OFF(bed.width), 0, 100, false, "m", "box width (0: given on the command line)"},
     {"bed", "height", T_DOUBLE, OFF(bed.height), 0, 100, false, "m", "target bed height (0: from grains)"},
     {"bed", "grains", T_INT, OFF(bed.grains), 0, 1e8, false, "", "number of grains (0: from height)"},
-    {"bed", "seed", T_U64, OFF(bed.seed), 0, 1.8e19, false, "", "random seed of the initial configuration"},
+    {"bed", "seed", T_U64, OFF(bed.seed), 0, 18446744073709551615.0, false, "", "random seed of the initial configuration"},
     {"bed", "fill_fraction", T_DOUBLE, OFF(bed.fill_fraction), 0.05, 0.8, false, "", "packing fraction of the initial dilute rain"},
     {"bed", "prep_dt", T_DOUBLE, OFF(bed.prep_dt), 0, 1e-4, true, "s", "time step of the accelerated sedimentation stage"},
     {"bed", "prep_stiffness_factor", T_DOUBLE, OFF(bed.prep_stiffness_factor), 0, 1, true, "", "k multiplier during the accelerated stage"},
@@ -171,6 +173,32 @@ static bool parse_double(const char *s, double *out)
     return true;
 }
 
+/* An integer key's value as an integer, never through a double (a seed
+ * above 2^53 would lose its last bits): optional blanks, a '-' only when
+ * signed, digits, blanks. 0: fine; 1: not an integer; 2: beyond 64 bits. */
+static int parse_integer(const char *s, bool is_signed, long long *sv, unsigned long long *uv)
+{
+    while (*s == ' ' || *s == '\t')
+        s++;
+    const char *digits = s + (*s == '-');
+    if (*digits < '0' || *digits > '9')
+        return 1;
+    if (!is_signed && *s == '-')
+        return 2; /* a negative count or seed: out of range, not garbage */
+    char *end;
+    errno = 0;
+    if (is_signed)
+        *sv = strtoll(s, &end, 10);
+    else
+        *uv = strtoull(s, &end, 10);
+    const bool overflow = errno == ERANGE;
+    while (*end == ' ' || *end == '\t')
+        end++;
+    if (*end != '\0')
+        return 1;
+    return overflow ? 2 : 0;
+}
+
 static bool parse_bool(const char *s, bool *out)
 {
     static const char *yes[] = {"true", "yes", "on", "1"};
@@ -210,6 +238,32 @@ idm_status idm_params_set_value(idm_params *p, const char *section, const char *
         else if (strcmp(value, "constant") == 0) *(idm_stiffness_model *)field = IDM_STIFFNESS_CONSTANT;
         else return idm_fail(IDM_ERR_CONFIG, "%s: %s.%s = '%s' must be hertz or constant", where, section, key, value);
         return IDM_OK;
+    case T_INT:
+    case T_U64: {
+        long long sv = 0;
+        unsigned long long uv = 0;
+        const int bad = parse_integer(value, k->type == T_INT, &sv, &uv);
+        if (bad == 1)
+            return idm_fail(IDM_ERR_CONFIG, "%s: %s.%s = '%s' must be an integer (digits only)", where, section, key,
+                            value);
+        /* T_U64 spans all of uint64 (the table's max is 2^64 as a double, not a bound) */
+        const bool out = bad == 2 || (k->type == T_INT ? sv < (long long)k->min || sv > (long long)k->max
+                                                       : uv < (unsigned long long)k->min);
+        if (out) {
+            char max[32];
+            if (k->type == T_INT)
+                snprintf(max, sizeof max, "%.0f", k->max);
+            else
+                snprintf(max, sizeof max, "%llu", (unsigned long long)UINT64_MAX);
+            return idm_fail(IDM_ERR_CONFIG, "%s: %s.%s = %s is out of range: must be >= %.0f and <= %s (%s)", where,
+                            section, key, value, k->min, max, k->help);
+        }
+        if (k->type == T_INT)
+            *(int *)field = (int)sv;
+        else
+            *(uint64_t *)field = (uint64_t)uv;
+        return IDM_OK;
+    }
     default:
         break;
     }
@@ -218,87 +272,27 @@ idm_status idm_params_set_value(idm_params *p, const char *section, const char *
         return idm_fail(IDM_ERR_CONFIG, "%s: %s.%s = '%s' is not a number", where, section, key, value);
     if (!isfinite(v))
         return idm_fail(IDM_ERR_CONFIG, "%s: %s.%s = '%s' is not finite", where, section, key, value);
-    if ((k->type == T_INT || k->type == T_U64) && v != floor(v))
-        return idm_fail(IDM_ERR_CONFIG, "%s: %s.%s = '%s' must be an integer", where, section, key, value);
     bool below = k->min_exclusive ? !(v > k->min) : !(v >= k->min);
     if (below || v > k->max)
         return idm_fail(IDM_ERR_CONFIG, "%s: %s.%s = %s is out of range: must be %s %g and <= %g %s (%s)",
                         where, section, key, value, k->min_exclusive ? ">" : ">=", k->min, k->max,
                         k->unit, k->help);
-    switch (k->type) {
-    case T_DOUBLE: *(double *)field = v; break;
-    case T_INT: *(int *)field = (int)v; break;
-    case T_U64: *(uint64_t *)field = (uint64_t)v; break;
-    default: break;
-    }
+    *(double *)field = v;
     return IDM_OK;
 }
 
-typedef struct ini_ctx {
-    idm_params *p;
-    const char *path;
-    FILE *file;
-    int line;       /* counted by read_line: the handler sees the current line */
-    int error_line; /* the line of the first refused entry */
-    idm_status status;
-} ini_ctx;
-
-/* fgets wrapper that counts lines (the Debian libinih handler has no line
- * number) and refuses a line longer than libinih's buffer: libinih would
- * read its tail as the next line, and a tail that starts with a space as a
- * continuation that silently replaces the value. */
-static char *read_line(char *str, int num, void *stream)
+static idm_status apply_entry(void *user, const idm__ini_entry *e)
 {
-    ini_ctx *ctx = stream;
-    char *r = fgets(str, num, ctx->file);
-    if (!r)
-        return NULL;
-    ctx->line++;
-    int next;
-    if (!strchr(str, '\n') && (next = getc(ctx->file)) != EOF && ungetc(next, ctx->file) != EOF &&
-        ctx->status == IDM_OK) {
-        ctx->status = idm_fail(IDM_ERR_CONFIG, "%s:%d: line longer than %d characters", ctx->path, ctx->line,
-                               num - 2);
-        ctx->error_line = ctx->line;
-        return NULL; /* stops the parse */
-    }
-    return r;
-}
-
-static int handle_entry(void *user, const char *section, const char *name, const char *value)
-{
-    ini_ctx *ctx = user;
-    char where[512];
-    snprintf(where, sizeof where, "%s:%d", ctx->path, ctx->line);
-    if (name == NULL) /* a section header alone: check the section exists */
-        return 1;
-    idm_status st = idm_params_set_value(ctx->p, section, name, value, where);
-    if (st != IDM_OK) {
-        ctx->status = st;
-        ctx->error_line = ctx->line;
-        return 0;
-    }
-    return 1;
+    return idm_params_set_value(user, e->section, e->key, e->value, e->where);
 }
 
 idm_status idm_params_load_ini(idm_params *p, const char *path)
 {
-    FILE *f = fopen(path, "r");
-    if (!f)
-        return idm_fail(IDM_ERR_CONFIG, "cannot open configuration file '%s': %s", path, strerror(errno));
     idm_params work = *p; /* nothing applied unless the whole file is good */
-    ini_ctx ctx = {&work, path, f, 0, 0, IDM_OK};
-    int rc = ini_parse_stream(read_line, &ctx, handle_entry, &ctx);
-    fclose(f);
-    /* libinih goes on after a malformed line: report whichever came first */
-    if (rc > 0 && (ctx.status == IDM_OK || rc < ctx.error_line))
-        return idm_fail(IDM_ERR_CONFIG, "%s:%d: malformed line (expected [section] or key = value)", path, rc);
-    if (ctx.status != IDM_OK)
-        return ctx.status;
-    if (rc < 0)
-        return idm_fail(IDM_ERR_CONFIG, "cannot read configuration file '%s'", path);
-    *p = work;
-    return IDM_OK;
+    idm_status st = idm__ini_read(path, "configuration file", 0, apply_entry, &work);
+    if (st == IDM_OK)
+        *p = work;
+    return st;
 }
 
 idm_status idm_params_set(idm_params *p, const char *assignment)

@@ -959,7 +959,7 @@ static idm_status read_file(const rctx *c, hid_t file, idm_bed *b)
  * file, which HDF5 must not parse). */
 static bool file_has(const char *path, const void *needle, size_t len, long at, size_t limit)
 {
-    FILE *f = fopen(path, "rb");
+    FILE *f = idm__input_fopen(path, "bed file");
     if (!f)
         return false;
     unsigned char *buf = malloc(limit);

@@ -25,6 +25,7 @@
 
 #include <hdf5.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -126,6 +127,8 @@ static herr_t write_content(hid_t f, const idm_world *w, const content *c)
         e |= put_attr_u64(f, "rebuilds_in_place", w->rebuilds_in_place);
     if (s && s->commits[0])
         e |= put_attr_text(f, "program_commits", s->commits);
+    if (s && s->identity[0])
+        e |= put_attr_text(f, "run_identity", s->identity);
     e |= put_attr_u64(f, "kick_pending", w->kick_pending);
     e |= put_attr_u64(f, "threads", (uint64_t)w->threads);
     e |= put_attr_f64(f, "time", w->time);
@@ -444,21 +447,93 @@ static char *get_attr_text(hid_t obj, const char *name)
     return text;
 }
 
-/* The first line where two keys differ, for the refusal. */
-static void first_difference(const char *a, const char *b, char *out, size_t size)
+/* The value of `key` (of length n) in a key text "k = v\n...", or NULL;
+ * its length in *len. */
+static const char *key_value(const char *text, const char *key, size_t n, size_t *len)
 {
-    while (*a && *b) {
-        const char *ea = strchr(a, '\n'), *eb = strchr(b, '\n');
-        size_t la = ea ? (size_t)(ea - a) : strlen(a), lb = eb ? (size_t)(eb - b) : strlen(b);
-        if (la != lb || memcmp(a, b, la) != 0) {
-            snprintf(out, size, "the file has '%.*s', this preparation '%.*s'", (int)la, a, (int)lb, b);
-            return;
+    for (const char *line = text; *line;) {
+        const char *end = strchr(line, '\n');
+        const size_t ll = end ? (size_t)(end - line) : strlen(line);
+        if (ll > n + 3 && memcmp(line, key, n) == 0 && memcmp(line + n, " = ", 3) == 0) {
+            *len = ll - n - 3;
+            return line + n + 3;
         }
-        a += la + (ea != NULL);
-        b += lb + (eb != NULL);
+        line += ll + (end != NULL);
     }
-    snprintf(out, size, "the file has %s, this preparation %s", *a ? "more keys" : "fewer keys",
-             *a ? "fewer" : "more");
+    return NULL;
+}
+
+static void append(char *out, size_t size, size_t *used, const char *fmt, ...) __attribute__((format(printf, 4, 5)));
+static void append(char *out, size_t size, size_t *used, const char *fmt, ...)
+{
+    if (*used >= size)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    const int k = vsnprintf(out + *used, size - *used, fmt, ap);
+    va_end(ap);
+    *used = k < 0 ? size : *used + (size_t)k;
+}
+
+/* A value as a message shows it: a number in the fewest digits that give
+ * it back (the texts compared hold %.17g), anything else as it is. */
+static const char *shown(const char *v, size_t n, char *buf, size_t size)
+{
+    char text[64];
+    snprintf(text, sizeof text, "%.*s", (int)(n < sizeof text ? n : sizeof text - 1), v);
+    char *end;
+    const double x = strtod(text, &end);
+    if (end == text || *end || !isfinite(x) || strchr(text, 'x')) {
+        snprintf(buf, size, "%s", text);
+        return buf;
+    }
+    snprintf(buf, size, "%.15g", x);
+    if (strtod(buf, NULL) != x)
+        snprintf(buf, size, "%.17g", x);
+    return buf;
+}
+
+/* Every key of one text that the other lacks or gives another value. */
+static void differences_one_way(const char *a, const char *b, bool a_is_saved, char *out, size_t size, size_t *used,
+                                int *count)
+{
+    for (const char *line = a; *line;) {
+        const char *end = strchr(line, '\n'), *eq = strstr(line, " = ");
+        const size_t ll = end ? (size_t)(end - line) : strlen(line);
+        if (eq && eq < line + ll) {
+            const size_t n = (size_t)(eq - line), la = ll - n - 3;
+            size_t lb = 0;
+            const char *vb = key_value(b, line, n, &lb);
+            if (!vb || lb != la || memcmp(vb, eq + 3, la) != 0) {
+                if (vb && !a_is_saved) {
+                    /* listed once, from the saved side */
+                } else if (vb) {
+                    char s1[64], s2[64];
+                    append(out, size, used, "%s%.*s = %s in the file, %s here", *count ? "; " : "", (int)n, line,
+                           shown(eq + 3, la, s1, sizeof s1), shown(vb, lb, s2, sizeof s2));
+                    ++*count;
+                } else {
+                    char s1[64];
+                    append(out, size, used, "%s%.*s = %s %s, absent %s", *count ? "; " : "", (int)n, line,
+                           shown(eq + 3, la, s1, sizeof s1), a_is_saved ? "in the file" : "here",
+                           a_is_saved ? "here" : "in the file");
+                    ++*count;
+                }
+            }
+        }
+        line += ll + (end != NULL);
+    }
+}
+
+void idm__key_differences(const char *saved, const char *now, char *out, size_t size)
+{
+    size_t used = 0;
+    int count = 0;
+    out[0] = '\0';
+    differences_one_way(saved, now, true, out, size, &used, &count);
+    differences_one_way(now, saved, false, out, size, &used, &count);
+    if (!count)
+        snprintf(out, size, "the same keys in another order");
 }
 
 /* prep_key NULL: an impact run's checkpoint into s; else a bed
@@ -497,7 +572,7 @@ static idm_status load_open(const char *path, const idm_params *params, hid_t f,
             return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s' lacks the key of its preparation", path);
         if (strcmp(saved, prep_key) != 0) {
             char diff[600];
-            first_difference(saved, prep_key, diff, sizeof diff);
+            idm__key_differences(saved, prep_key, diff, sizeof diff);
             free(saved);
             return idm_fail(IDM_ERR_CONFIG, "checkpoint '%s' is of another bed preparation (%s); remove it to "
                                             "prepare this bed from the start", path, diff);
@@ -612,6 +687,13 @@ static idm_status load_open(const char *path, const idm_params *params, hid_t f,
     }
     if (s) {
         s->rebuilds_in_place_unknown = !in_place_counted;
+        /* optional: checkpoints from before it cannot be checked against the run resuming them */
+        char *identity = get_attr_text(f, "run_identity");
+        if (identity && strlen(identity) < sizeof s->identity)
+            snprintf(s->identity, sizeof s->identity, "%s", identity);
+        else
+            s->identity[0] = '\0';
+        free(identity);
         /* optional: checkpoints from before it leave the earlier binaries unknown */
         char *commits = get_attr_text(f, "program_commits");
         if (commits && strlen(commits) < sizeof s->commits && commits[0])

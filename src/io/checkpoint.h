@@ -16,6 +16,7 @@
 #include "impactdem/world.h"
 
 #define IDM_CHECKPOINT_FORMAT_VERSION 2
+#define IDM__RUN_IDENTITY_SIZE 8192
 
 typedef struct idm__run_state {
     int contact_started;
@@ -35,6 +36,10 @@ typedef struct idm__run_state {
      * the step each took over at (idm__run_commits_add); "unknown@0" first
      * when resumed from a checkpoint written before they were kept */
     char commits[IDM_RUN_COMMITS_SIZE];
+    /* what the run is (its bed's content and every parameter that changes
+     * its result, as "section.key = value" lines: src/run/impact.c); empty
+     * when loaded from a checkpoint written before it was kept */
+    char identity[IDM__RUN_IDENTITY_SIZE];
 } idm__run_state;
 
 /* Add `commit`, taking over at `step`, to a run's list (above) unless it
@@ -54,6 +59,10 @@ typedef struct idm__prep_state {
     double t_fall;           /* the sedimentation's minimum duration      */
     double wall_before;      /* wall seconds spent before this checkpoint */
 } idm__prep_state;
+
+/* Every difference between two key texts ("section.key = value" lines):
+ * "k = v1 in the file, v2 here; ..." (the checkpoint's side first). */
+void idm__key_differences(const char *saved, const char *now, char *out, size_t size);
 
 idm_status idm__checkpoint_save(const char *path, const idm_world *w, const idm__run_state *s);
 /* Creates the world from the checkpoint with parameters p (which must

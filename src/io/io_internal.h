@@ -11,6 +11,7 @@
 #include <hdf5.h>
 
 #include "impactdem/status.h"
+#include "io/file_rules.h"
 
 /* 64-bit FNV-1a over the little-endian bytes of each value, so that the
  * checksum of a dataset does not depend on the byte order of the host. */
@@ -84,6 +85,7 @@ typedef enum idm__seal_problem {
 typedef struct idm__seal_info {
     idm__seal_problem problem;
     int err;
+    unsigned mode; /* the st_mode of a file that is not regular */
     unsigned char head[64]; /* the file's first head_len bytes */
     size_t head_len;
     uint64_t version, size, file_size, read, stored, computed;
@@ -101,5 +103,17 @@ idm_status idm__seal_refuse(const char *path, const char *what, uint64_t version
  * above; `what` names the file in messages. */
 struct cJSON;
 idm_status idm__write_json(const char *path, const struct cJSON *obj, const char *what);
+
+/* Sealed JSON records (a run's summary.json and failed.json): the member
+ * "checksum", last, holds "fnv1a64:<16 hex digits>" of the record's
+ * compact text without it (cJSON_PrintUnformatted). Printing a parsed
+ * record gives back the text it was parsed from, so the seal sees any
+ * change of a value, a key or their order, and not a change of layout.
+ * idm__write_json_sealed adds the member to `obj` and writes it. */
+#define IDM__JSON_SEAL_KEY "checksum"
+idm_status idm__write_json_sealed(const char *path, struct cJSON *obj, const char *what);
+/* 1: the seal holds; 0: no seal (a record written before seals); -1: the
+ * seal does not hold (or is not a seal). `obj` is left as it was. */
+int idm__json_seal_verify(struct cJSON *obj);
 
 #endif

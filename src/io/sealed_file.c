@@ -87,16 +87,24 @@ int idm__seal_h5_image(hid_t h5, const char *magic, uint64_t version, unsigned c
 bool idm__seal_check(const char *path, const char *magic, uint64_t version, idm__seal_info *s)
 {
     memset(s, 0, sizeof *s);
-    FILE *f = fopen(path, "rb");
-    if (!f) {
+    struct stat sb;
+    if (stat(path, &sb) != 0) {
         s->problem = IDM__SEAL_OPEN;
         s->err = errno;
         return false;
     }
-    struct stat sb;
+    s->mode = sb.st_mode;
+    /* the input rule: a regular file, opened without blocking (file_rules.h) */
+    FILE *f = S_ISREG(sb.st_mode) ? idm__input_fopen(path, "file") : NULL;
+    if (!f) {
+        s->problem = S_ISREG(sb.st_mode) ? IDM__SEAL_OPEN : IDM__SEAL_NOT_REGULAR;
+        s->err = errno;
+        return false;
+    }
     unsigned char head[IDM__SEAL_HEADER_SIZE];
     if (fstat(fileno(f), &sb) != 0 || !S_ISREG(sb.st_mode)) {
         s->problem = IDM__SEAL_NOT_REGULAR;
+        s->mode = sb.st_mode;
         goto out;
     }
     s->file_size = (uint64_t)sb.st_size;
@@ -148,7 +156,8 @@ idm_status idm__seal_refuse(const char *path, const char *what, uint64_t version
     case IDM__SEAL_OPEN:
         return idm_fail(IDM_ERR_IO, "cannot open %s '%s': %s", what, path, strerror(s->err));
     case IDM__SEAL_NOT_REGULAR:
-        return idm_fail(IDM_ERR_IO, "cannot read %s '%s': not a regular file", what, path);
+        return idm_fail(IDM_ERR_IO, "cannot read %s '%s': it is %s, not a regular file", what, path,
+                        idm__file_kind(s->mode));
     case IDM__SEAL_NO_MAGIC:
         return idm_fail(IDM_ERR_FORMAT, "%s '%s' has no impactdem header: not a %s of format version %" PRIu64, what,
                         path, what, version);

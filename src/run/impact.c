@@ -24,6 +24,7 @@
 #include "impactdem/version.h"
 #include "io/checkpoint.h"
 #include "io/io_internal.h"
+#include "run/run_folder.h"
 #include "util/clock.h"
 #include "util/progress.h"
 
@@ -223,7 +224,7 @@ static void write_failure(const char *dir, const idm_params *p, const idm_bed *b
     cJSON *j = summary_json(p, bed, o, r);
     cJSON_AddStringToObject(j, "error", idm_status_name(st));
     cJSON_AddStringToObject(j, "reason", message);
-    idm__write_json(path, j, "failure record");
+    idm__write_json_sealed(path, j, "failure record");
     cJSON_Delete(j);
 }
 
@@ -271,6 +272,113 @@ static void append_dump(FILE *f, const idm_world *w, uint64_t step)
                 w->proj.vy);
 }
 
+/* The content of a bed (its grains, box and size), hashed for a run's
+ * identity: another bed of the same size and width has another one. */
+static uint64_t bed_content_hash(const idm_bed *bed)
+{
+    uint64_t h = IDM__FNV_OFFSET;
+    const double box[2] = {bed->width, bed->box_height};
+    h = idm__fnv1a64_bytes(h, &bed->n, sizeof bed->n);
+    h = idm__fnv1a64_bytes(h, box, sizeof box);
+    const double *arrays[] = {bed->x, bed->y, bed->vx, bed->vy, bed->r};
+    for (int k = 0; k < 5; k++)
+        h = idm__fnv1a64_bytes(h, arrays[k], (size_t)bed->n * sizeof(double));
+    return idm__fnv1a64_bytes(h, bed->id, (size_t)bed->n * sizeof *bed->id);
+}
+
+/* What a run is, as a checkpoint records it: its bed's content and every
+ * parameter but the three that change no result (the thread count, the
+ * checkpoint interval and the snapshot interval: a run is bitwise the same
+ * with any of them). A resume must match it line for line. */
+static bool run_identity(const idm_params *p, const idm_bed *bed, char *out, size_t size)
+{
+    size_t used = 0;
+    int k = snprintf(out, size, "bed.content = fnv1a64:%016llx\nbed.grain_count = %d\nbed.box_width = %.17g\n",
+                     (unsigned long long)bed_content_hash(bed), bed->n, bed->width);
+    if (k < 0 || (size_t)k >= size)
+        return false;
+    used = (size_t)k;
+    const char *section, *key;
+    char value[64];
+    for (int i = 0; idm_params_entry(p, i, &section, &key, value, sizeof value); i++) {
+        if ((strcmp(section, "integration") == 0 && strcmp(key, "threads") == 0) ||
+            (strcmp(section, "impact") == 0 &&
+             (strcmp(key, "checkpoint_minutes") == 0 || strcmp(key, "snapshot_interval") == 0)))
+            continue;
+        k = snprintf(out + used, size - used, "%s.%s = %s\n", section, key, value);
+        if (k < 0 || (size_t)k >= size - used)
+            return false;
+        used += (size_t)k;
+    }
+    return true;
+}
+
+/* The rows of series.csv up to `bytes` (the checkpoint's length), read
+ * without changing the file: a resume refused later leaves it whole. */
+static idm_status read_series_prefix(const char *path, int64_t bytes, series *s)
+{
+    FILE *in = idm__input_fopen(path, "series");
+    if (!in)
+        return IDM_ERR_ARGUMENT;
+    struct stat sb;
+    if (fstat(fileno(in), &sb) != 0 || sb.st_size < bytes) {
+        fclose(in);
+        return idm_fail(IDM_ERR_FORMAT, "'%s' is shorter (%lld bytes) than at its checkpoint (%lld bytes)", path,
+                        (long long)sb.st_size, (long long)bytes);
+    }
+    char line[1024];
+    int64_t used = 0;
+    bool header = true;
+    while (used < bytes && fgets(line, sizeof line, in)) {
+        used += (int64_t)strlen(line);
+        if (header) {
+            header = false;
+            continue;
+        }
+        double row[COLS];
+        if (sscanf(line, "%lg,%lg,%lg,%lg,%lg,%lg,%lg,%lg", &row[0], &row[1], &row[2], &row[3], &row[4], &row[5],
+                   &row[6], &row[7]) == COLS &&
+            series_push(s, row) != 0) {
+            fclose(in);
+            return idm_fail(IDM_ERR_MEMORY, "out of memory for the time series");
+        }
+    }
+    fclose(in);
+    return used == bytes ? IDM_OK
+                         : idm_fail(IDM_ERR_FORMAT, "'%s' does not end a row at its checkpointed length", path);
+}
+
+/* Whether out_dir may be used as asked (run_folder.h); the message names
+ * the folder, what it holds and what to do. */
+static idm_status check_folder(const idm_impact_options *o)
+{
+    char why[1200];
+    const idm__folder_state state = idm__run_folder_state(o->out_dir, why, sizeof why);
+    if (state == IDM__RUN_BLOCKED)
+        return idm_fail(IDM_ERR_ARGUMENT, "run folder '%s': %s", o->out_dir, why);
+    if (o->resume) {
+        switch (state) {
+        case IDM__RUN_INTERRUPTED: return IDM_OK;
+        case IDM__RUN_NONE:
+            return idm_fail(IDM_ERR_ARGUMENT, "--resume: no checkpoint.h5 in '%s': nothing to resume (run it without "
+                                              "--resume)", o->out_dir);
+        case IDM__RUN_FINISHED:
+            return idm_fail(IDM_ERR_ARGUMENT, "--resume: %s: nothing to resume", why);
+        case IDM__RUN_DAMAGED:
+            return idm_fail(IDM_ERR_ARGUMENT, "--resume: %s; nothing to resume", why);
+        default:
+            return idm_fail(IDM_ERR_ARGUMENT, "--resume: %s: nothing to resume; --overwrite runs it again", why);
+        }
+    }
+    if (state == IDM__RUN_NONE || o->overwrite)
+        return IDM_OK;
+    if (state == IDM__RUN_DAMAGED)
+        return idm_fail(IDM_ERR_ARGUMENT, "--out '%s' holds a run whose summary is damaged (%s): it is kept; give "
+                                          "--overwrite to run it again, or another --out", o->out_dir, why);
+    return idm_fail(IDM_ERR_ARGUMENT, "--out %s: it is kept; give %s--overwrite to replace it, or another --out", why,
+                    state == IDM__RUN_INTERRUPTED ? "--resume to continue it, " : "");
+}
+
 idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_impact_options *o, idm_impact_result *r)
 {
     memset(r, 0, sizeof *r);
@@ -279,28 +387,45 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
     const double d = p->impact.diameter, R = 0.5 * d;
     const double rho = p->impact.density_ratio * p->material.grain_density;
     char path_series[4096], path_ckpt[4096], path_summary[4096], path_failed[4096], path_frames[4096];
-    idm_status st = make_dir(o->out_dir);
-    if (st != IDM_OK)
-        return st;
     path_join(path_series, sizeof path_series, o->out_dir, "series.csv");
     path_join(path_ckpt, sizeof path_ckpt, o->out_dir, "checkpoint.h5");
     path_join(path_summary, sizeof path_summary, o->out_dir, "summary.json");
     path_join(path_failed, sizeof path_failed, o->out_dir, "failed.json");
     path_join(path_frames, sizeof path_frames, o->out_dir, "frames");
+
+    /* everything is checked before anything in out_dir is touched */
+    if (o->resume && o->overwrite)
+        return idm_fail(IDM_ERR_ARGUMENT, "--resume and --overwrite exclude each other");
     if (!(d < bed->width))
         return idm_fail(IDM_ERR_CONFIG, "projectile diameter %g m is not smaller than the box width %g m", d, bed->width);
+    const double x0 = p->impact.x0 * bed->width;
+    if (x0 - R < 0 || x0 + R > bed->width)
+        return idm_fail(IDM_ERR_CONFIG, "impact.x0 = %g puts the projectile (d = %g m) across a wall", p->impact.x0, d);
+    idm_status st = idm_bed_check_params(bed, p);
+    if (st != IDM_OK) {
+        char msg[1024];
+        snprintf(msg, sizeof msg, "%s", idm_last_error());
+        return idm_fail(st, "impact on bed '%s': %s (drop the --config or --set value, or prepare a bed with it)",
+                        o->bed_path ? o->bed_path : "", msg);
+    }
+    if ((st = check_folder(o)) != IDM_OK)
+        return st;
 
     idm_world *w = NULL;
     idm__run_state rs;
     memset(&rs, 0, sizeof rs);
+    if (!run_identity(p, bed, rs.identity, sizeof rs.identity))
+        return idm_fail(IDM_ERR_MEMORY, "the run's identity does not fit its buffer");
     series s = {0};
     FILE *csv = NULL, *dump = NULL;
     char text[256] = "";
     const char *stop = NULL;
     if (o->resume) {
+        char identity[sizeof rs.identity];
+        memcpy(identity, rs.identity, sizeof identity);
         st = idm__checkpoint_load(path_ckpt, p, &w, &rs);
         if (st != IDM_OK)
-            return st;
+            return st == IDM_ERR_IO ? IDM_ERR_ARGUMENT : st;
         if (w->n != bed->n || w->width != bed->width) {
             /* the checkpoint is a whole world: resumed on it, the run would
              * be reported as run on a bed it never saw */
@@ -310,42 +435,46 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
             idm_world_destroy(w);
             return e;
         }
-        /* drop rows written after the checkpoint, reload the rest */
-        if (truncate(path_series, (off_t)rs.series_bytes) != 0) {
+        if (!rs.identity[0] || strcmp(rs.identity, identity) != 0) {
+            char diff[900];
+            if (rs.identity[0])
+                idm__key_differences(rs.identity, identity, diff, sizeof diff);
             idm_world_destroy(w);
-            return idm_fail(IDM_ERR_IO, "cannot truncate '%s' to its checkpointed length: %s", path_series, strerror(errno));
+            if (!rs.identity[0])
+                return idm_fail(IDM_ERR_CONFIG, "checkpoint '%s' was written before checkpoints kept their run's "
+                                                "identity (bed and parameters): it cannot be checked against this "
+                                                "run; start the run again with --overwrite", path_ckpt);
+            return idm_fail(IDM_ERR_CONFIG, "checkpoint '%s' is of another run (%s): resume with the run's own bed and "
+                                            "arguments, or start again with --overwrite", path_ckpt, diff);
         }
-        FILE *in = fopen(path_series, "r");
-        char line[1024];
-        if (in && fgets(line, sizeof line, in)) {
-            double row[COLS];
-            while (fgets(line, sizeof line, in)) {
-                if (sscanf(line, "%lg,%lg,%lg,%lg,%lg,%lg,%lg,%lg", &row[0], &row[1], &row[2], &row[3], &row[4],
-                           &row[5], &row[6], &row[7]) == COLS)
-                    series_push(&s, row);
-            }
-        }
-        if (in)
-            fclose(in);
-        if (s.rows != rs.rows) {
+        /* the rows written up to the checkpoint, read before the file is cut */
+        if ((st = read_series_prefix(path_series, rs.series_bytes, &s)) != IDM_OK || s.rows != rs.rows) {
+            if (st == IDM_OK)
+                st = idm_fail(IDM_ERR_FORMAT, "'%s' has %d rows where the checkpoint expects %lld", path_series,
+                              s.rows, (long long)rs.rows);
             idm_world_destroy(w);
             free(s.data);
-            return idm_fail(IDM_ERR_FORMAT, "'%s' has %d rows where the checkpoint expects %lld", path_series, s.rows,
-                            (long long)rs.rows);
+            return st;
+        }
+        if (truncate(path_series, (off_t)rs.series_bytes) != 0) { /* drop the rows written after the checkpoint */
+            idm_world_destroy(w);
+            free(s.data);
+            return idm_fail(IDM_ERR_IO, "cannot truncate '%s' to its checkpointed length: %s", path_series, strerror(errno));
         }
         csv = fopen(path_series, "a");
     } else {
-        remove(path_summary);
-        remove(path_failed);
-        remove(path_ckpt);
         idm_params wp = *p;
         st = idm_bed_to_world(bed, &wp, &w);
         if (st != IDM_OK)
             return st;
-        const double x0 = p->impact.x0 * bed->width;
-        if (x0 - R < 0 || x0 + R > bed->width) {
+        if ((st = make_dir(o->out_dir)) != IDM_OK) {
             idm_world_destroy(w);
-            return idm_fail(IDM_ERR_CONFIG, "impact.x0 = %g puts the projectile (d = %g m) across a wall", p->impact.x0, d);
+            return st;
+        }
+        if (o->overwrite) { /* asked for: the run the folder held is replaced (the summary first) */
+            remove(path_summary);
+            remove(path_failed);
+            remove(path_ckpt);
         }
         double y_touch = idm_impact_touch_height(bed, x0, R);
         if (!isfinite(y_touch))
@@ -534,7 +663,7 @@ finish:
         st = write_series_h5(h5, &s);
         if (st == IDM_OK) {
             cJSON *j = summary_json(p, bed, o, r);
-            st = idm__write_json(path_summary, j, "run summary");
+            st = idm__write_json_sealed(path_summary, j, "run summary");
             cJSON_Delete(j);
         }
         if (st == IDM_OK)

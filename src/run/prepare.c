@@ -233,8 +233,10 @@ idm_status idm_bed_prepare_resumable(const idm_params *p, double width, int grai
     if (grains < 1)
         return idm_fail(IDM_ERR_CONFIG, "a bed needs at least one grain (got %d)", grains);
     if (!(width > 4 * p->bed.diameter_max * p->material.grain_diameter))
-        return idm_fail(IDM_ERR_CONFIG, "box width %g m is too narrow for grains of %g m", width,
-                        p->bed.diameter_max * p->material.grain_diameter);
+        return idm_fail(IDM_ERR_CONFIG, "box width %g m is too narrow: it must exceed 4 d_max = %g m (4 x "
+                                        "bed.diameter_max %g x material.grain_diameter %g m)", width,
+                        4 * p->bed.diameter_max * p->material.grain_diameter, p->bed.diameter_max,
+                        p->material.grain_diameter);
     const double t_wall0 = idm_clock_seconds();
     char *key = checkpoint ? preparation_key(p, width, grains) : NULL;
     if (checkpoint && !key)

@@ -1,10 +1,12 @@
 /* Sweep execution: beds, then runs, restartable, on local worker processes
  * or MPI ranks (sweep.h, docs/sweeps.md).
  *
- * State lives in the file system only: a run is done when its folder holds
- * summary.json, failed when it holds failed.json, resumable when it holds
- * checkpoint.h5. Nothing else is remembered between invocations, so a sweep
- * killed at any moment is continued by running it again.
+ * State lives in the file system only (run/run_folder.h): a run is done
+ * when its folder holds a summary.json that verifies, failed when it holds
+ * failed.json, resumable when it holds checkpoint.h5; a damaged summary is
+ * kept as summary.damaged.json and the run made again. Nothing else is
+ * remembered between invocations, so a sweep killed at any moment is
+ * continued by running it again.
  *
  * Sharing out the work:
  *  - one process (workers = 1) or local workers: the runs are taken bed by
@@ -52,12 +54,14 @@
 #include "impactdem/prepare.h"
 #include "impactdem/version.h"
 #include "io/io_internal.h"
+#include "run/run_folder.h"
 #include "run/sweep_internal.h"
 #include "util/clock.h"
 
-enum { ACT_NONE = 0, ACT_SKIP_DONE = 1, ACT_SKIP_FAILED = 2, ACT_RUN = 3, ACT_RESUME = 4, ACT_RETRY = 5 };
+enum { ACT_NONE = 0, ACT_SKIP_DONE = 1, ACT_SKIP_FAILED = 2, ACT_RUN = 3, ACT_RESUME = 4, ACT_RETRY = 5, ACT_RERUN = 6 };
 enum { OUT_UNKNOWN = 0, OUT_DONE = 1, OUT_FAILED = 2, OUT_PENDING = 3 };
-static const char *ACTION_NAMES[] = {"none", "skipped (done)", "skipped (failed)", "ran", "resumed", "retried"};
+static const char *ACTION_NAMES[] = {"none",    "skipped (done)", "skipped (failed)",       "ran",
+                                     "resumed", "retried",        "rerun (summary damaged)"};
 static const char *OUTCOME_NAMES[] = {"unknown", "done", "failed", "pending"};
 
 static volatile sig_atomic_t sweep_signal = 0;
@@ -111,6 +115,19 @@ static bool run_has(const exec_ctx *c, int k, const char *file)
     return exists(p);
 }
 
+/* The state of run k's folder (run/run_folder.h); `why` may be NULL. */
+static idm__folder_state run_state_why(const exec_ctx *c, int k, char *why, size_t size)
+{
+    char p[4096];
+    path_of(p, sizeof p, c, "runs", c->plan->runs[k].name, "");
+    return idm__run_folder_state(p, why, size);
+}
+
+static idm__folder_state run_state(const exec_ctx *c, int k)
+{
+    return run_state_why(c, k, NULL, 0);
+}
+
 static idm_status make_dir(const char *dir)
 {
     if (mkdir(dir, 0777) != 0 && errno != EEXIST)
@@ -141,7 +158,7 @@ static void logf_(const exec_ctx *c, const char *fmt, ...)
 
 char *idm__sweep_read_text(const char *path)
 {
-    FILE *f = fopen(path, "rb");
+    FILE *f = idm__input_fopen(path, "file");
     if (!f)
         return NULL;
     char *buf = NULL;
@@ -303,18 +320,9 @@ static void bed_check(const exec_ctx *c, const idm_sweep_bed *b, const idm_bed *
                  b->grains, b->width);
         return;
     }
-    const char *s1, *k1, *s2, *k2;
-    char v1[64], v2[64];
-    for (int i = 0; idm_params_entry(&want, i, &s1, &k1, v1, sizeof v1); i++) {
-        if (strcmp(s1, "material") && strcmp(s1, "contact") && strcmp(s1, "mass") && strcmp(s1, "bed"))
-            continue;
-        if (!idm_params_entry(&bed->params, i, &s2, &k2, v2, sizeof v2))
-            break;
-        if (strcmp(v1, v2) != 0) {
-            snprintf(why, size, "it was prepared with %s.%s = %s where the plan has %s", s1, k1, v2, v1);
-            return;
-        }
-    }
+    /* the rule every impact on a bed goes through (idm_bed_check_params) */
+    if (idm_bed_check_params(bed, &want) != IDM_OK)
+        snprintf(why, size, "%s", idm_last_error());
 }
 
 static void write_text_atomic(const char *path, const char *text)
@@ -467,7 +475,7 @@ double idm__sweep_run_progress(const char *series_path, double sim_time, double 
 {
     if (!(sim_time > 0))
         return 0;
-    FILE *f = fopen(series_path, "rb");
+    FILE *f = idm__input_fopen(series_path, "series");
     if (!f)
         return 0;
     char buf[4097];
@@ -678,8 +686,20 @@ static int do_run(exec_ctx *c, int k, bool *stop)
     p.bed.grains = b->grains;
     if (c->threads > 0)
         p.integration.threads = c->threads;
+    if (c->action[k] == ACT_RERUN) { /* the damaged summary is kept aside, not overwritten */
+        char why[1200], summary[4200], aside[4200];
+        if (run_state_why(c, k, why, sizeof why) == IDM__RUN_DAMAGED) {
+            snprintf(summary, sizeof summary, "%s/summary.json", dir);
+            snprintf(aside, sizeof aside, "%s/summary.damaged.json", dir);
+            if (rename(summary, aside) == 0)
+                logf_(c, "run %s: %s: kept as summary.damaged.json, running it again", r->name, why);
+        }
+    }
+    /* the sweep decides from the folder's state (above): a run it starts
+     * afresh replaces what an earlier, unfinished attempt left */
     idm_impact_options io = {.out_dir = dir, .bed_path = bed_path, .quiet = true,
-                             .resume = c->action[k] == ACT_RESUME, .png = false, .dump = false};
+                             .resume = c->action[k] == ACT_RESUME, .overwrite = c->action[k] != ACT_RESUME,
+                             .png = false, .dump = false};
     row_progress rp = {c, k, idm_clock_seconds(), 0.0, -1.0, c->bed.n, p.integration.dt};
     if (c->size == 1 && c->parallel <= 1) { /* one process: no parent prints for it */
         io.on_row = progress_during_run;
@@ -694,6 +714,7 @@ static int do_run(exec_ctx *c, int k, bool *stop)
         /* the checkpoint could not be used: the run is deterministic, start it again */
         logf_(c, "run %s: cannot resume (%s); starting it again", r->name, idm_last_error());
         io.resume = false;
+        io.overwrite = true;
         st = idm_impact_run(&p, &c->bed, &io, &res);
     }
     if (st == IDM_ERR_INTERRUPTED) {
@@ -1263,18 +1284,22 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
 
     /* what each run needs, from the folder as it is now (before any run starts) */
     for (int k = 0; k < n_runs; k++) {
-        if (run_has(&c, k, "/summary.json")) {
+        switch (run_state(&c, k)) {
+        case IDM__RUN_FINISHED:
             c.action[k] = ACT_SKIP_DONE;
             c.outcome[k] = OUT_DONE;
-        } else if (run_has(&c, k, "/failed.json")) {
+            break;
+        case IDM__RUN_DAMAGED: c.action[k] = ACT_RERUN; break;
+        case IDM__RUN_FAILED:
             if (o->retry_failed) {
                 c.action[k] = ACT_RETRY;
             } else {
                 c.action[k] = ACT_SKIP_FAILED;
                 c.outcome[k] = OUT_FAILED;
             }
-        } else {
-            c.action[k] = run_has(&c, k, "/checkpoint.h5") ? ACT_RESUME : ACT_RUN;
+            break;
+        case IDM__RUN_INTERRUPTED: c.action[k] = ACT_RESUME; break;
+        default: c.action[k] = ACT_RUN; break;
         }
     }
     int n_todo = 0, n_done = 0, n_failed = 0;
@@ -1375,12 +1400,8 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
             continue;
         if (c.size > 1 && k % c.size != c.rank)
             continue;
-        if (run_has(&c, k, "/summary.json"))
-            c.outcome[k] = OUT_DONE;
-        else if (run_has(&c, k, "/failed.json"))
-            c.outcome[k] = OUT_FAILED;
-        else
-            c.outcome[k] = OUT_PENDING;
+        const idm__folder_state state = run_state(&c, k);
+        c.outcome[k] = state == IDM__RUN_FINISHED ? OUT_DONE : state == IDM__RUN_FAILED ? OUT_FAILED : OUT_PENDING;
     }
     /* rank 0 gathers: outcome of every run, bed states, interruption */
     for (int k = 0; k < n_runs; k++)

@@ -8,17 +8,15 @@
  * file: every MPI rank and every worker derives the same run list, in the
  * same order, which is what lets them share out the work without talking.
  *
- * Debian's libinih calls the handler without a line number; lines are counted
- * by the reader wrapper (as in src/core/params.c). The wrapper also sees
- * whether a line is a continuation (starts with white space: libinih passes
- * it as another value of the previous key) and refuses lines longer than the
- * parser's buffer instead of letting it split them silently.
+ * The file is read by the strict INI reader every configuration goes
+ * through (src/core/ini_file.h: a regular file, no NUL byte, no over-long
+ * line, no section or key given twice), with continuation lines allowed:
+ * a [sweep] list may span several lines; an engine key may not.
  */
 #include "impactdem/sweep.h"
 
 #include <cJSON.h>
 #include <errno.h>
-#include <ini.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -26,6 +24,9 @@
 
 #include "impactdem/model.h"
 #include "impactdem/prepare.h"
+#include "core/ini_file.h"
+#include "io/file_rules.h"
+#include "run/run_folder.h"
 #include "run/sweep_internal.h"
 
 void idm_sweep_rules_default(idm_sweep_rules *r)
@@ -196,52 +197,12 @@ typedef struct series_def {
     int line_of[N_SWEEP_KEYS];
 } series_def;
 
-typedef struct seen_key {
-    char section[64], key[64];
-    int line;
-} seen_key;
-
 typedef struct plan_ctx {
     const char *path;
-    FILE *file;
-    int line, max_line;
-    int section_line;
-    bool continuation, too_long;
-    idm_status status;
     idm_sweep_plan *plan;
     series_def *series;
     int n_series, cap_series;
-    seen_key *seen;
-    int n_seen, cap_seen;
-    char last_section[64], last_key[64];
 } plan_ctx;
-
-static char *read_line(char *str, int num, void *stream)
-{
-    plan_ctx *ctx = stream;
-    char *r = fgets(str, num, ctx->file);
-    if (!r)
-        return NULL;
-    ctx->line++;
-    size_t len = strlen(str);
-    if (len > 0 && str[len - 1] != '\n' && !feof(ctx->file)) {
-        /* longer than the parser's buffer: swallow the rest, hand on a comment */
-        int c;
-        while ((c = fgetc(ctx->file)) != EOF && c != '\n') {
-        }
-        if (!ctx->too_long) {
-            ctx->too_long = true;
-            ctx->max_line = ctx->line;
-        }
-        snprintf(str, (size_t)num, ";\n");
-        return str;
-    }
-    ctx->continuation = str[0] == ' ' || str[0] == '\t';
-    const char *s = str + strspn(str, " \t");
-    if (*s == '[')
-        ctx->section_line = ctx->line;
-    return r;
-}
 
 static bool is_series_section(const char *section)
 {
@@ -256,7 +217,7 @@ static bool is_series_section(const char *section)
     return true;
 }
 
-static series_def *find_series(plan_ctx *ctx, const char *section)
+static series_def *find_series(plan_ctx *ctx, const char *section, int section_line)
 {
     for (int i = 0; i < ctx->n_series; i++)
         if (strcmp(ctx->series[i].name, section) == 0)
@@ -272,34 +233,13 @@ static series_def *find_series(plan_ctx *ctx, const char *section)
     series_def *s = &ctx->series[ctx->n_series++];
     memset(s, 0, sizeof *s);
     snprintf(s->name, sizeof s->name, "%s", section);
-    s->line = ctx->section_line;
+    s->line = section_line;
     return s;
 }
 
-static idm_status note_key(plan_ctx *ctx, const char *section, const char *key, const char *where)
+static idm_status series_entry(plan_ctx *ctx, const idm__ini_entry *e)
 {
-    for (int i = 0; i < ctx->n_seen; i++)
-        if (strcmp(ctx->seen[i].section, section) == 0 && strcmp(ctx->seen[i].key, key) == 0)
-            return idm_fail(IDM_ERR_CONFIG, "%s: '%s' is given twice in [%s] (first at line %d)", where, key, section,
-                            ctx->seen[i].line);
-    if (ctx->n_seen == ctx->cap_seen) {
-        int cap = ctx->cap_seen ? 2 * ctx->cap_seen : 32;
-        seen_key *s = realloc(ctx->seen, (size_t)cap * sizeof *s);
-        if (!s)
-            return idm_fail(IDM_ERR_MEMORY, "out of memory reading %s", ctx->path);
-        ctx->seen = s;
-        ctx->cap_seen = cap;
-    }
-    seen_key *k = &ctx->seen[ctx->n_seen++];
-    snprintf(k->section, sizeof k->section, "%s", section);
-    snprintf(k->key, sizeof k->key, "%s", key);
-    k->line = ctx->line;
-    return IDM_OK;
-}
-
-static idm_status series_entry(plan_ctx *ctx, const char *section, const char *name, const char *value,
-                               const char *where, bool continued)
-{
+    const char *section = e->section, *name = e->key, *value = e->value, *where = e->where;
     int k = -1;
     for (int i = 0; i < N_SWEEP_KEYS; i++)
         if (strcmp(name, SWEEP_KEYS[i]) == 0)
@@ -308,15 +248,11 @@ static idm_status series_entry(plan_ctx *ctx, const char *section, const char *n
         return idm_fail(IDM_ERR_CONFIG,
                         "%s: unknown key '%s' in section [%s] (a series takes d, rho_ratio, vi or vi_over_V, x0, seeds)",
                         where, name, section);
-    series_def *s = find_series(ctx, section);
+    series_def *s = find_series(ctx, section, e->section_line);
     if (!s)
         return idm_fail(IDM_ERR_MEMORY, "out of memory reading %s", ctx->path);
-    if (!continued) {
-        idm_status st = note_key(ctx, section, name, where);
-        if (st != IDM_OK)
-            return st;
-        s->line_of[k] = ctx->line;
-    }
+    if (!e->continued)
+        s->line_of[k] = e->line;
     double *vals = malloc(IDM_SWEEP_MAX_VALUES * sizeof *vals);
     if (!vals)
         return idm_fail(IDM_ERR_MEMORY, "out of memory reading %s", ctx->path);
@@ -344,8 +280,10 @@ static idm_status series_entry(plan_ctx *ctx, const char *section, const char *n
             st = idm_params_set_value(&scratch, "impact", SWEEP_ENGINE_KEYS[k], buf, where);
         } else if (k == K_VV && !(v >= 0 && v <= 1e3)) {
             st = idm_fail(IDM_ERR_CONFIG, "%s: vi_over_V = %g is out of range: must be >= 0 and <= 1000", where, v);
-        } else if (k == K_SEEDS && !(v >= 0 && v <= 9.2e18 && v == floor(v))) {
-            st = idm_fail(IDM_ERR_CONFIG, "%s: seeds = %g: a seed must be an integer >= 0", where, v);
+        } else if (k == K_SEEDS && !(v >= 0 && v <= 9007199254740992.0 && v == floor(v))) {
+            /* list values are read as numbers: a seed above 2^53 would lose its last bits */
+            st = idm_fail(IDM_ERR_CONFIG, "%s: seeds = %g: a seed in a plan must be an integer from 0 to 2^53", where,
+                          v);
         }
     }
     free(vals);
@@ -363,10 +301,10 @@ static const char *REFUSED[][3] = {
     {"bed", "seed", "the sweep sets it from [sweep] seeds"},
 };
 
-static idm_status engine_entry(plan_ctx *ctx, const char *section, const char *name, const char *value,
-                               const char *where, bool continued)
+static idm_status engine_entry(plan_ctx *ctx, const idm__ini_entry *e)
 {
-    if (continued)
+    const char *section = e->section, *name = e->key, *value = e->value, *where = e->where;
+    if (e->continued)
         return idm_fail(IDM_ERR_CONFIG, "%s: continuation line for '%s': only [sweep] lists may span several lines",
                         where, name);
     for (size_t i = 0; i < sizeof REFUSED / sizeof REFUSED[0]; i++)
@@ -374,9 +312,6 @@ static idm_status engine_entry(plan_ctx *ctx, const char *section, const char *n
             return idm_fail(IDM_ERR_CONFIG, "%s: %s.%s cannot be set in a plan: %s", where, section, name,
                             REFUSED[i][2]);
     if (strcmp(section, "bed") == 0 && strcmp(name, "height_tiers") == 0) {
-        idm_status st = note_key(ctx, section, name, where);
-        if (st != IDM_OK)
-            return st;
         char *end;
         errno = 0;
         long v = strtol(value, &end, 10);
@@ -398,9 +333,6 @@ static idm_status engine_entry(plan_ctx *ctx, const char *section, const char *n
         for (size_t i = 0; i < sizeof rules / sizeof rules[0]; i++) {
             if (strcmp(name, rules[i].key) != 0)
                 continue;
-            idm_status st = note_key(ctx, section, name, where);
-            if (st != IDM_OK)
-                return st;
             double v;
             if (!parse_number(value, value + strlen(value), &v))
                 return idm_fail(IDM_ERR_CONFIG, "%s: bed.%s = '%s' is not a finite number", where, name, value);
@@ -411,32 +343,13 @@ static idm_status engine_entry(plan_ctx *ctx, const char *section, const char *n
             return IDM_OK;
         }
     }
-    idm_status st = idm_params_set_value(&ctx->plan->params, section, name, value, where);
-    if (st != IDM_OK)
-        return st;
-    return note_key(ctx, section, name, where);
+    return idm_params_set_value(&ctx->plan->params, section, name, value, where);
 }
 
-static int handle_entry(void *user, const char *section, const char *name, const char *value)
+static idm_status handle_entry(void *user, const idm__ini_entry *e)
 {
     plan_ctx *ctx = user;
-    if (name == NULL)
-        return 1;
-    if (ctx->status != IDM_OK)
-        return 0;
-    char where[1100];
-    snprintf(where, sizeof where, "%s:%d", ctx->path, ctx->line);
-    /* libinih hands a continuation line to the handler as the previous key again */
-    bool continued = ctx->continuation && strcmp(section, ctx->last_section) == 0 && strcmp(name, ctx->last_key) == 0;
-    snprintf(ctx->last_section, sizeof ctx->last_section, "%s", section);
-    snprintf(ctx->last_key, sizeof ctx->last_key, "%s", name);
-    idm_status st = is_series_section(section) ? series_entry(ctx, section, name, value, where, continued)
-                                               : engine_entry(ctx, section, name, value, where, continued);
-    if (st != IDM_OK) {
-        ctx->status = st;
-        return 0;
-    }
-    return 1;
+    return is_series_section(e->section) ? series_entry(ctx, e) : engine_entry(ctx, e);
 }
 
 static void ctx_free(plan_ctx *ctx)
@@ -445,7 +358,6 @@ static void ctx_free(plan_ctx *ctx)
         for (int k = 0; k < N_SWEEP_KEYS; k++)
             free(ctx->series[i].v[k]);
     free(ctx->series);
-    free(ctx->seen);
 }
 
 void idm_sweep_plan_free(idm_sweep_plan *plan)
@@ -692,25 +604,11 @@ idm_status idm_sweep_plan_load(const char *path, idm_sweep_plan *out)
     snprintf(out->path, sizeof out->path, "%s", path);
     idm_params_default(&out->params);
     idm_sweep_rules_default(&out->rules);
-    FILE *f = fopen(path, "r");
-    if (!f)
-        return idm_fail(IDM_ERR_CONFIG, "cannot open plan '%s': %s", path, strerror(errno));
     plan_ctx ctx;
     memset(&ctx, 0, sizeof ctx);
     ctx.path = path;
-    ctx.file = f;
     ctx.plan = out;
-    ctx.status = IDM_OK;
-    int rc = ini_parse_stream(read_line, &ctx, handle_entry, &ctx);
-    fclose(f);
-    idm_status st = ctx.status;
-    if (st == IDM_OK && ctx.too_long)
-        st = idm_fail(IDM_ERR_CONFIG, "%s:%d: line too long for the INI parser: split the list over continuation "
-                      "lines (indented)", path, ctx.max_line);
-    if (st == IDM_OK && rc > 0)
-        st = idm_fail(IDM_ERR_CONFIG, "%s:%d: malformed line (expected [section] or key = value)", path, rc);
-    if (st == IDM_OK && rc < 0)
-        st = idm_fail(IDM_ERR_CONFIG, "cannot read plan '%s'", path);
+    idm_status st = idm__ini_read(path, "plan", IDM__INI_CONTINUATION, handle_entry, &ctx);
     if (st == IDM_OK) {
         st = idm_params_validate(&out->params);
         if (st != IDM_OK) {
@@ -746,7 +644,7 @@ static void done_on_bed(const char *dir, const char *name, char *tag, size_t siz
     char path[4096], text[8192];
     tag[0] = '\0';
     snprintf(path, sizeof path, "%s/runs/%s/summary.json", dir, name);
-    FILE *f = fopen(path, "r");
+    FILE *f = idm__input_fopen(path, "run summary");
     if (!f)
         return;
     size_t len = fread(text, 1, sizeof text - 1, f);
@@ -874,15 +772,16 @@ void idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, doubl
     for (int i = 0; i < plan->n_runs; i++) {
         const idm_sweep_run *r = &plan->runs[i];
         const char *state = "";
-        if (out_dir) {
-            if (file_exists(out_dir, "runs", r->name, "/summary.json"))
-                state = "done";
-            else if (file_exists(out_dir, "runs", r->name, "/failed.json"))
-                state = "failed";
-            else if (file_exists(out_dir, "runs", r->name, "/checkpoint.h5"))
-                state = "to resume";
-            else
-                state = "to run";
+        if (out_dir) { /* as the sweep will see it (run/run_folder.h) */
+            char dir[4200];
+            snprintf(dir, sizeof dir, "%s/runs/%s", out_dir, r->name);
+            switch (idm__run_folder_state(dir, NULL, 0)) {
+            case IDM__RUN_FINISHED: state = "done"; break;
+            case IDM__RUN_DAMAGED: state = "to rerun (summary damaged)"; break;
+            case IDM__RUN_FAILED: state = "failed"; break;
+            case IDM__RUN_INTERRUPTED: state = "to resume"; break;
+            default: state = "to run"; break;
+            }
         }
         const bool to_do = !out_dir || (strcmp(state, "done") != 0 && strcmp(state, "failed") != 0);
         if (todo)

@@ -73,6 +73,7 @@ expect "report-only analysed the 3 others" grep -q "3 analysed" "$P/REPORT.md"
 expect "side-study runs at the time limit are reported" \
     grep -qF "**0 of the side study's runs reached the floor of their bed and 4 the time limit**" "$P/REPORT.md"
 side_run=$(ls "$P/sphere/runs" | head -1)
+unseal "$P/sphere/runs/$side_run/summary.json"
 sed -i 's/"touched_floor":[[:space:]]*false/"touched_floor": true/' "$P/sphere/runs/$side_run/summary.json"
 "$bin" reproduce --scale tiny --out "$P" --report-only --quiet >/dev/null 2>&1
 expect "a side-study run at the floor is reported" \
@@ -87,6 +88,7 @@ expect "a run made by two binaries is counted" grep -qF "; 1 run was made by mor
 # the 5 mm run at v_i = 0.3 (h/d 20 % below the 4 mm range) is not compared
 set_delta() { # RUN_FOLDER FACTOR: delta = FACTOR h
     local h; h=$(json_num "$1/summary.json" h)
+    unseal "$1/summary.json"
     sed -i -E "s/(\"delta\":[[:space:]]*)[^,]*/\1$(awk -v h="$h" -v f="$2" 'BEGIN{printf "%.17g", f * h}')/" "$1/summary.json"
 }
 for r in "$P"/sphere/runs/d4_*; do set_delta "$r" 2; done

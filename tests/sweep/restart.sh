@@ -42,6 +42,7 @@ done
 expect "dry run sees 3 done" test "$("$bin" sweep "$here/tiny.ini" --dry-run --out "$A" | grep -c ' done$')" -eq 3
 # a run finished under other bed rules is listed with the bed it ran on
 s="$A/runs/d4_rho1_v1_x0.5_s1/summary.json"; cp "$s" "$tmp/summary.keep"
+unseal "$s"
 sed -i 's#/bed-[^"]*\.h5"#/bed-w99_h9_s1.h5"#' "$s"
 expect "dry run names the bed a run ran on" test "$("$bin" sweep "$here/tiny.ini" --dry-run --out "$A" | grep -c 'd4_rho1_v1_x0.5_s1 .* done (ran on w99_h9_s1)$')" -eq 1
 cp "$tmp/summary.keep" "$s"
@@ -81,6 +82,7 @@ mkdir -p "$E/runs"
 cp -r "$A/beds" "$E/"
 cp -r "$tmp/first/d4_rho1_v0.3_x0.5_s1" "$E/runs/"
 s="$E/runs/d4_rho1_v0.3_x0.5_s1/summary.json"
+unseal "$s"
 sed -i -E 's/"steps":[[:space:]]*[0-9]+/"steps": 200000/; s/"ns_per_particle_step":[[:space:]]*[0-9.e+-]+/"ns_per_particle_step": 100000/' "$s"
 grains=$(json_num "$s" grains)
 want=$(awk -v g="$grains" 'BEGIN { e = g * 200000 * 1e5 * 1e-9; printf "ETA %dh%02dm%02ds", e / 3600, (e / 60) % 60, e % 60 }')
