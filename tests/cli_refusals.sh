@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
 # Command-line refusals: every bad argument, configuration or output path
-# of prepare, impact, collide, config, inspect, export, render and analyze exits 2
-# with a message naming the option or file and what is wrong, and writes
-# nothing (the folder holds the same files before and after, and a good
-# file named as output is left byte for byte). Counts the inputs tried.
+# of prepare, impact, collide, config, inspect, export, render, sweep and
+# analyze exits 2 with a message naming the option or file and what is
+# wrong, and changes nothing: every file that existed is byte for byte the
+# same after (sha256 of each), and nothing new is left (the list of names
+# and their types). The destructive cases of issue 28 run against a
+# character device (mknod c 1 3, made in this test's own temporary folder,
+# never a real /dev path), a FIFO and a symbolic link made here, a finished
+# run and an interrupted one. Counts the inputs tried.
 #
 #   bash tests/cli_refusals.sh IMPACTDEM_BINARY
 set -u
@@ -25,7 +29,12 @@ printf '[contact]\ngamma 0.1\n' >malformed.ini
 printf 't,z\n0,0\n' >series.csv
 cksum_before=$(cksum bed.h5)
 
-snapshot() { find . -mindepth 1 | LC_ALL=C sort | tr '\n' ' '; }
+# The folder's state: every name with its type, and the sha256 of every
+# regular file (a FIFO or a device is never read).
+snapshot() {
+    find . -mindepth 1 -printf '%y %p\n' | LC_ALL=C sort
+    find . -type f -print0 | LC_ALL=C sort -z | xargs -0 -r sha256sum
+}
 check() { # expected-message command...
     local want="$1"; shift
     local before out rc
@@ -38,7 +47,21 @@ check() { # expected-message command...
     else
         fail=$((fail + 1))
         echo "FAIL: '$*' exited $rc, message: $out (wanted exit 2 and '$want')"
-        [ "$before" = "$after" ] || echo "      and it wrote: $(comm -13 <(tr ' ' '\n' <<<"$before") <(tr ' ' '\n' <<<"$after") | tr '\n' ' ')"
+        [ "$before" = "$after" ] || echo "      and it changed: $(diff <(echo "$before") <(echo "$after") | grep '^[<>]' | tr '\n' ' ')"
+    fi
+}
+# check_json expected-message command...: as check, and stdout is the one
+# JSON object {"error": "...", "exit": 2}
+check_json() {
+    local want="$1"; shift
+    local out rc
+    out=$("$@" 2>/dev/null); rc=$?
+    if [ "$rc" -eq 2 ] && [ "$(wc -l <<<"$out")" -eq 1 ] && grep -qE '^\{"error":".*","exit":2\}$' <<<"$out" &&
+        grep -qF -- "$want" <<<"$out"; then
+        pass=$((pass + 1))
+    else
+        fail=$((fail + 1))
+        echo "FAIL: '$*' exited $rc, stdout: $out (wanted one JSON error object with exit 2 and '$want')"
     fi
 }
 
@@ -120,6 +143,111 @@ check "series.csv': not an HDF5 file" "$bin" export series.csv --vtk out.vtp
 check "--width-px 'big' is not an integer" "$bin" render bed.h5 --png out.png --width-px big
 check "--d-range '30:20': needs 0 <= LO <= HI" "$bin" analyze . --d-range 30:20
 check "--d-range '20': expected LO:HI" "$bin" analyze . --d-range 20
+
+# ---------------------------------------------------------------- issue 28
+# Things that are not regular files, made here: a character device (the
+# numbers of /dev/null: harmless if written), a FIFO, a symbolic link.
+mknod dev c 1 3 || { echo "cli_refusals: cannot mknod (not root?)"; exit 1; }
+mkfifo fifo
+ln -s bed.h5 link.h5
+mkdir folder
+"$bin" prepare --grains 20 --width 0.01 --seed 7 --out bed7.h5 --threads 1 --quiet >/dev/null 2>&1 ||
+    { echo "cli_refusals: cannot prepare the second bed"; exit 1; }
+ln bed.h5 hard.h5
+R=(--d 0.003 --rho-ratio 1 --vi 0.5 --threads 1 --quiet)
+# a finished run, and an interrupted one (SIGTERM once its first checkpoint is there)
+"$bin" impact --bed bed.h5 "${R[@]}" --set impact.max_time=0.005 --out done >/dev/null 2>&1 ||
+    { echo "cli_refusals: cannot make the finished run"; exit 1; }
+"$bin" impact --bed bed.h5 "${R[@]}" --set impact.max_time=0.3 --set impact.stop_speed=1e-9 \
+    --set impact.checkpoint_minutes=0.0002 --out cut >/dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 500); do [ -f cut/checkpoint.h5 ] && break; sleep 0.01; done
+kill -TERM "$pid"; wait "$pid"
+[ -f cut/checkpoint.h5 ] && [ ! -e cut/summary.json ] || { echo "cli_refusals: cannot make the interrupted run"; exit 1; }
+C=(--set impact.max_time=0.3 --set impact.stop_speed=1e-9 --set impact.checkpoint_minutes=0.0002)
+printf '[sweep]\nd = 0.003\nrho_ratio = 1\nvi = 0.5\n' >plan.ini
+printf '[contact]\ngamma = 0.05\n  0.07\n' >continued.ini
+printf '[contact]\ngamma = 0.05\ngamma = 0.07\n' >twice.ini
+printf '[contact]\ngamma = 0.05\n[contact]\nk = 0\n' >sections.ini
+printf '[contact]\ngamma = 0.05\0junk\n' >nul.ini
+mkdir -p garbage/r1 garbage/r2 && echo '{"delta":' >garbage/r1/summary.json && echo nonsense >garbage/r2/summary.json
+mkdir -p runs_copy && cp -r done runs_copy/ && echo "not a run" >taken
+
+# 1. outputs over things that are not regular files, and outputs that are inputs
+check "--lammps 'dev' exists and is a character device" "$bin" export bed.h5 --lammps dev
+check "--lammps 'fifo' exists and is a FIFO" "$bin" export bed.h5 --lammps fifo
+check "--vtk 'dev' exists and is a character device" "$bin" export bed.h5 --vtk dev
+check "--lammps 'link.h5' exists and is a symbolic link" "$bin" export bed.h5 --lammps link.h5
+check "--png 'dev' exists and is a character device" "$bin" render bed.h5 --png dev
+check "--png 'fifo' exists and is a FIFO" "$bin" render bed.h5 --png fifo
+check "--out 'dev' exists and is a character device" "$bin" "${P[@]}" --out dev
+check "--out 'fifo' exists and is a FIFO" "$bin" "${P[@]}" --out fifo
+check "--checkpoint 'fifo' exists and is a FIFO" "$bin" "${P[@]}" --out new.h5 --checkpoint fifo
+check "--lammps 'bed.h5' is the same file as the bed file 'bed.h5'" "$bin" export bed.h5 --lammps bed.h5
+check "--lammps './bed.h5' is the same file as the bed file 'bed.h5'" "$bin" export bed.h5 --lammps ./bed.h5
+check "--lammps 'hard.h5' is the same file as the bed file 'bed.h5'" "$bin" export bed.h5 --lammps hard.h5
+check "--vtk '../$(basename "$tmp")/bed.h5' is the same file as the bed file" "$bin" export bed.h5 --vtk "../$(basename "$tmp")/bed.h5"
+check "--png 'bed.h5' is the same file as the bed file 'bed.h5'" "$bin" render bed.h5 --png bed.h5
+check "--out 'same.h5' is the same file as --checkpoint 'same.h5'" "$bin" "${P[@]}" --out same.h5 --checkpoint same.h5
+printf '[contact]\ngamma = 0.065\n' >good.ini
+check "--out 'good.ini' is the same file as --config 'good.ini'" "$bin" "${P[@]}" --out good.ini --config good.ini
+# 1. a run folder in use is refused before anything is touched
+check "--out 'done' holds a finished run (summary.json): it is kept" "$bin" impact --bed bed.h5 "${R[@]}" --out done
+check "impact.x0 = 0.01 puts the projectile" "$bin" impact --bed bed.h5 "${R[@]}" --out done --x0 0.01
+check "impact.x0 = 0.01 puts the projectile" "$bin" impact --bed bed.h5 "${R[@]}" --out cut --x0 0.01
+check "--out 'cut' holds an interrupted run (checkpoint.h5): it is kept; give --resume" "$bin" impact --bed bed.h5 "${R[@]}" "${C[@]}" --out cut
+check "--resume and --overwrite exclude each other" "$bin" impact --bed bed.h5 "${R[@]}" --out cut --resume --overwrite
+check "--out 'taken': exists and is not a folder" "$bin" impact --bed bed.h5 "${R[@]}" --out taken
+# 2. a resume must be the run it resumes
+check "impact.diameter = 0.003 in the file, 0.004 here" "$bin" impact --bed bed.h5 "${R[@]}" "${C[@]}" --out cut --resume --d 0.004
+check "impact.density_ratio = 1 in the file, 2 here; impact.impact_speed = 0.5 in the file, 1 here" \
+    "$bin" impact --bed bed.h5 "${R[@]}" "${C[@]}" --out cut --resume --rho-ratio 2 --vi 1
+check "bed.content = fnv1a64:" "$bin" impact --bed bed7.h5 "${R[@]}" "${C[@]}" --out cut --resume
+check "impact.max_time = 0.3 in the file, 0.2 here" "$bin" impact --bed bed.h5 "${R[@]}" "${C[@]}" --set impact.max_time=0.2 --out cut --resume
+# 2. overrides that contradict the bed
+check "material.grain_diameter = 0.001 in the bed, 0.002 here" "$bin" impact --bed bed.h5 "${R[@]}" --out new_run --set material.grain_diameter=0.002
+check "mass.model = slab in the bed, sphere here" "$bin" impact --bed bed.h5 "${R[@]}" --out new_run --set mass.model=sphere
+check "integration.gravity = 9.8 in the bed, 5 here" "$bin" impact --bed bed.h5 "${R[@]}" --out new_run --set integration.gravity=5
+check "material.effective_modulus = 69000000000 in the bed, 1000000000 here" "$bin" impact --bed bed.h5 "${R[@]}" --out new_run --set material.effective_modulus=1e9
+check "bed.seed = 1 in the bed, 7 here" "$bin" impact --bed bed.h5 "${R[@]}" --out new_run --set bed.seed=7
+# 2. integers as integers, configuration files strictly
+check "bed.seed = 18446744073709551616 is out of range" "$bin" config --set bed.seed=18446744073709551616
+check "bed.seed = -1 is out of range" "$bin" config --set bed.seed=-1
+check "bed.seed = '1e3' must be an integer" "$bin" config --set bed.seed=1e3
+check "bed.grains = '0x10' must be an integer" "$bin" config --set bed.grains=0x10
+check "continued.ini:3: indented line after 'gamma' (line 2)" "$bin" config --config continued.ini
+check "twice.ini:3: 'gamma' is given twice in [contact] (first at line 2)" "$bin" config --config twice.ini
+check "sections.ini:3: section [contact] is given twice (first at line 1)" "$bin" config --config sections.ini
+check "nul.ini:2: a NUL byte at column 13" "$bin" config --config nul.ini
+# 3. inputs that are not regular files
+check "configuration file 'fifo' is a FIFO, not a regular file" "$bin" config --config fifo
+check "configuration file 'folder' is a folder, not a regular file" "$bin" config --config folder
+check "configuration file 'dev' is a character device" "$bin" config --config dev
+check "plan 'fifo' is a FIFO, not a regular file" "$bin" sweep fifo --dry-run
+check "plan 'folder' is a folder, not a regular file" "$bin" sweep folder --dry-run
+check "bed file 'fifo': it is a FIFO, not a regular file" "$bin" inspect fifo
+check "bed file 'dev': it is a character device, not a regular file" "$bin" impact --bed dev "${R[@]}" --out new_run
+# 4. exit codes: 2 for every bad argument
+check "--out 'afile': exists and is not a folder" "$bin" sweep plan.ini --out afile --quiet
+check "--out 'nope/sub': no folder 'nope'" "$bin" sweep plan.ini --out nope/sub --quiet
+check "--out '/proc/x': cannot create files in folder '/proc'" "$bin" sweep plan.ini --out /proc/x --quiet
+check "--resume: no checkpoint.h5 in 'folder': nothing to resume" "$bin" impact --bed bed.h5 "${R[@]}" --out folder --resume
+check "--resume: no checkpoint.h5 in 'new_run'" "$bin" impact --bed bed.h5 "${R[@]}" --out new_run --resume
+check "--resume: 'done' holds a finished run (summary.json): nothing to resume" "$bin" impact --bed bed.h5 "${R[@]}" --out done --resume
+mkdir -p ckdir/checkpoint.h5
+check "run folder 'ckdir': 'ckdir/checkpoint.h5' is a folder, not a regular file" "$bin" impact --bed bed.h5 "${R[@]}" --out ckdir --resume
+mkdir -p noseries && cp cut/checkpoint.h5 noseries/
+check "cannot open series 'noseries/series.csv'" "$bin" impact --bed bed.h5 "${R[@]}" "${C[@]}" --out noseries --resume
+check "--out 'afile': exists and is not a folder" "$bin" analyze runs_copy --figures --out afile
+check "--vn 1e+06 m/s cannot be integrated with these parameters" "$bin" collide --vn 1e6
+check "--d (impact.diameter) and --rho-ratio (impact.density_ratio) are required" "$bin" impact --bed bed.h5 --vi 1 --out new_run
+check "--rho-ratio (impact.density_ratio) and --vi (impact.impact_speed) are required" "$bin" impact --bed bed.h5 --set impact.diameter=0.003 --out new_run
+check "it must exceed 4 d_max = 0.0048 m" "$bin" prepare --grains 5 --width 0.0013 --out w.h5
+check "no run to analyse under 'garbage': 2 summaries refused" "$bin" analyze garbage
+check_json "cannot open bed file 'missing.h5'" "$bin" impact --json --bed missing.h5 "${R[@]}" --out new_run
+check_json "--width 'x' is not a finite number" "$bin" prepare --width x --grains 20 --out n.h5 --json
+check_json "unknown option or missing value: '--nope'" "$bin" config --json --nope
+check_json "holds a finished run" "$bin" impact --bed bed.h5 "${R[@]}" --out done --json
 
 [ "$(cksum bed.h5)" = "$cksum_before" ] || { echo "FAIL: the bed file was modified"; fail=$((fail + 1)); }
 echo "cli_refusals: $((pass + fail)) bad inputs: $pass passed, $fail failed"

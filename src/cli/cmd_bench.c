@@ -206,6 +206,17 @@ int cmd_bench(int argc, char **argv)
     double shares[64];
     int nshares = idm_world_thread_shares(w, shares, 64);
     nshares = nshares < 64 ? nshares : 64;
+    /* how OpenMP's idle threads wait (main.c): the program's default, or the environment's */
+    char wait[128];
+    const char *set_by_us = getenv("IMPACTDEM_OMP_WAIT"), *policy = getenv("OMP_WAIT_POLICY"),
+               *spin = getenv("GOMP_SPINCOUNT");
+    if (set_by_us)
+        snprintf(wait, sizeof wait, "%s", set_by_us);
+    else if (policy || spin)
+        snprintf(wait, sizeof wait, "%s%s%s%s%s (the environment's)", policy ? "OMP_WAIT_POLICY=" : "",
+                 policy ? policy : "", policy && spin ? " " : "", spin ? "GOMP_SPINCOUNT=" : "", spin ? spin : "");
+    else
+        snprintf(wait, sizeof wait, "the OpenMP runtime's default");
     if (c.json) {
         cJSON *j = cJSON_CreateObject();
         cJSON_AddNumberToObject(j, "ns_per_particle_step", median);
@@ -217,6 +228,7 @@ int cmd_bench(int argc, char **argv)
         cJSON_AddNumberToObject(j, "threads", threads);
         cJSON_AddStringToObject(j, "mode", mode);
         cJSON_AddStringToObject(j, "roots", idm_world_root_kernel(w));
+        cJSON_AddStringToObject(j, "omp_wait", wait);
         cJSON_AddItemToObject(j, "thread_shares", cJSON_CreateDoubleArray(shares, nshares));
         cJSON_AddNumberToObject(j, "force_fraction", tm.force / wall_total);
         cJSON_AddNumberToObject(j, "neighbour_fraction", tm.neighbour / wall_total);
@@ -245,6 +257,7 @@ int cmd_bench(int argc, char **argv)
                choice && *choice && strcmp(choice, "auto") != 0 ? "set by IDM_ROOTS"
                                                                : "auto: the faster in the first steps; "
                                                                  "IDM_ROOTS=hardware|fma to choose");
+        printf("  OpenMP idle threads: %s\n", wait);
         if (nshares > 1) {
             printf("  partition: the threads hold");
             for (int t = 0; t < nshares; t++)

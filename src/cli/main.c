@@ -1,7 +1,9 @@
 /* impactdem: the command-line program, a thin layer over libimpactdem. */
 #include <getopt.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cli.h"
 #include "impactdem/version.h"
@@ -40,8 +42,35 @@ static void usage(FILE *out)
     fprintf(out, "\n  --version  print the version\n  --help     this text\n");
 }
 
+/* OpenMP's idle threads. With no wait policy given, libgomp spins about
+ * 300,000 times at every barrier before it sleeps: on a machine with other
+ * work, a thread spinning on one core while the thread it waits for shares
+ * the other with someone else slows a step to a scheduler time slice (2
+ * threads ran 300 times slower than 1 beside one busy core). A bounded spin
+ * keeps a normal run's speed and yields the core when the wait is long
+ * (measurements in bench/NOTES.md, "OpenMP wait policy"). libgomp reads the
+ * policy only as it loads, before main(), so unless the user chose one
+ * (OMP_WAIT_POLICY or GOMP_SPINCOUNT in the environment), the program runs
+ * itself again with GOMP_SPINCOUNT set. Process-level, so here, never in
+ * the library. IMPACTDEM_OMP_WAIT tells `bench` whose choice it is. */
+#define IDM_GOMP_SPINCOUNT "10000"
+
+static void choose_omp_wait(char **argv)
+{
+    if (getenv("OMP_WAIT_POLICY") || getenv("GOMP_SPINCOUNT"))
+        return;
+    if (setenv("GOMP_SPINCOUNT", IDM_GOMP_SPINCOUNT, 1) != 0)
+        return;
+    setenv("IMPACTDEM_OMP_WAIT", "GOMP_SPINCOUNT=" IDM_GOMP_SPINCOUNT " (impactdem's default)", 1);
+    execv("/proc/self/exe", argv);
+    /* no /proc: go on as libgomp chose, and say nothing was set */
+    unsetenv("GOMP_SPINCOUNT");
+    unsetenv("IMPACTDEM_OMP_WAIT");
+}
+
 int main(int argc, char **argv)
 {
+    choose_omp_wait(argv);
     if (argc < 2) {
         usage(stderr);
         return 2;

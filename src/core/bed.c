@@ -6,6 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "util/number_text.h"
+
 idm_status idm_bed_alloc(idm_bed *bed, int n)
 {
     memset(bed, 0, sizeof *bed);
@@ -211,8 +213,10 @@ idm_status idm_bed_check_params(const idm_bed *bed, const idm_params *p)
             continue;
         idm_params_entry(&bed->params, i, &section, &key, theirs, sizeof theirs);
         if (strcmp(mine, theirs) != 0 && used < sizeof diff) {
+            char a[64], b[64];
             int k = snprintf(diff + used, sizeof diff - used, "%s%s.%s = %s in the bed, %s here", used ? "; " : "",
-                             section, key, theirs, mine);
+                             section, key, idm__number_shown(theirs, strlen(theirs), a, sizeof a),
+                             idm__number_shown(mine, strlen(mine), b, sizeof b));
             used = k < 0 ? sizeof diff : used + (size_t)k;
         }
     }

@@ -1014,6 +1014,8 @@ idm_status idm_bed_load(idm_bed *bed, const char *path)
         return idm_fail(IDM_ERR_IO, "cannot open bed file '%s': %s", path, strerror(errno));
     if (S_ISDIR(sb.st_mode))
         return idm_fail(IDM_ERR_IO, "cannot open bed file '%s': it is a folder", path);
+    if (!S_ISREG(sb.st_mode)) /* the input rule (file_rules.h): a FIFO is never opened */
+        return idm_fail(IDM_ERR_IO, "bed file '%s': it is %s, not a regular file", path, idm__file_kind(sb.st_mode));
     if (access(path, R_OK) != 0)
         return idm_fail(IDM_ERR_IO, "cannot open bed file '%s': %s", path, strerror(errno));
     if (sb.st_size == 0)

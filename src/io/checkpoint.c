@@ -32,6 +32,7 @@
 
 #include "impactdem/version.h"
 #include "io/io_internal.h"
+#include "util/number_text.h"
 
 #define MAX_GRAINS 100000000ULL
 #define MAX_HEIGHT 1e3 /* m: a centre above this is no impact state */
@@ -475,24 +476,6 @@ static void append(char *out, size_t size, size_t *used, const char *fmt, ...)
     *used = k < 0 ? size : *used + (size_t)k;
 }
 
-/* A value as a message shows it: a number in the fewest digits that give
- * it back (the texts compared hold %.17g), anything else as it is. */
-static const char *shown(const char *v, size_t n, char *buf, size_t size)
-{
-    char text[64];
-    snprintf(text, sizeof text, "%.*s", (int)(n < sizeof text ? n : sizeof text - 1), v);
-    char *end;
-    const double x = strtod(text, &end);
-    if (end == text || *end || !isfinite(x) || strchr(text, 'x')) {
-        snprintf(buf, size, "%s", text);
-        return buf;
-    }
-    snprintf(buf, size, "%.15g", x);
-    if (strtod(buf, NULL) != x)
-        snprintf(buf, size, "%.17g", x);
-    return buf;
-}
-
 /* Every key of one text that the other lacks or gives another value. */
 static void differences_one_way(const char *a, const char *b, bool a_is_saved, char *out, size_t size, size_t *used,
                                 int *count)
@@ -510,12 +493,12 @@ static void differences_one_way(const char *a, const char *b, bool a_is_saved, c
                 } else if (vb) {
                     char s1[64], s2[64];
                     append(out, size, used, "%s%.*s = %s in the file, %s here", *count ? "; " : "", (int)n, line,
-                           shown(eq + 3, la, s1, sizeof s1), shown(vb, lb, s2, sizeof s2));
+                           idm__number_shown(eq + 3, la, s1, sizeof s1), idm__number_shown(vb, lb, s2, sizeof s2));
                     ++*count;
                 } else {
                     char s1[64];
                     append(out, size, used, "%s%.*s = %s %s, absent %s", *count ? "; " : "", (int)n, line,
-                           shown(eq + 3, la, s1, sizeof s1), a_is_saved ? "in the file" : "here",
+                           idm__number_shown(eq + 3, la, s1, sizeof s1), a_is_saved ? "in the file" : "here",
                            a_is_saved ? "here" : "in the file");
                     ++*count;
                 }
