@@ -1,7 +1,7 @@
 # libFuzzer harnesses (IDM_FUZZ=ON, clang only): the library is built with
 # -fsanitize=fuzzer-no-link,address,undefined (top-level CMakeLists.txt),
 # each harness links libFuzzer's main. Run them with fuzz/run_all.sh.
-set(IDM_FUZZERS fuzz_params fuzz_bed_load fuzz_checkpoint_load)
+set(IDM_FUZZERS fuzz_params fuzz_bed_load fuzz_checkpoint_load fuzz_summary)
 foreach(f IN LISTS IDM_FUZZERS)
   add_executable(${f} ${f}.c)
   target_include_directories(${f} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,5 +1,7 @@
-/* Fuzz the parameter parser: the input as an INI file (idm_params_load_ini)
- * and as a --set string (idm_params_set).
+/* Fuzz the parameter parser: the input as an INI file (idm_params_load_ini),
+ * as a --set string (idm_params_set) and as a sweep plan
+ * (idm_sweep_plan_load): every configuration goes through the strict INI
+ * reader of src/core/ini_file.h.
  *
  * Oracles beyond the sanitizers: a refused input leaves the parameters
  * untouched (the parser promises "nothing applied unless the whole file is
@@ -14,6 +16,7 @@
 
 #include "fuzz_common.h"
 #include "impactdem/params.h"
+#include "impactdem/sweep.h"
 
 static FILE *null_out;
 
@@ -33,8 +36,7 @@ static void check_round_trip(const idm_params *p)
     }
     for (int i = 0; idm_params_entry(p, i, &section, &key, value, sizeof value); i++) {
         idm_params_entry(&back, i, &section, &key, again, sizeof again);
-        /* bed.seed goes through a double in the generic parser: exact below 2^53 only */
-        if (strcmp(value, again) != 0 && !(strcmp(section, "bed") == 0 && strcmp(key, "seed") == 0)) {
+        if (strcmp(value, again) != 0) { /* bed.seed too: integers are parsed as integers */
             fprintf(stderr, "round trip changed %s.%s: %s -> %s\n", section, key, value, again);
             abort();
         }
@@ -88,5 +90,19 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     st = idm_params_set(&p, text);
     check_refusal(st, &p, &before);
     free(text);
+
+    /* as a sweep plan: the same strict reader, continuation lines allowed */
+    idm_sweep_plan plan;
+    st = idm_sweep_plan_load(idm__fuzz_file("fuzz.ini", data, size), &plan);
+    if (st == IDM_OK) {
+        if (plan.n_runs < 1 || plan.n_beds < 1 || plan.n_runs > IDM_SWEEP_MAX_RUNS) {
+            fprintf(stderr, "fuzz_params: an accepted plan with %d runs on %d beds\n", plan.n_runs, plan.n_beds);
+            abort();
+        }
+        idm_sweep_plan_free(&plan);
+    } else if ((st != IDM_ERR_CONFIG && st != IDM_ERR_MEMORY) || !idm_last_error()[0]) {
+        fprintf(stderr, "fuzz_params: a plan refused with status %d: %s\n", (int)st, idm_last_error());
+        abort();
+    }
     return 0;
 }

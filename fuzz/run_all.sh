@@ -28,7 +28,7 @@ seconds="${2:?usage: run_all.sh BUILD_DIR SECONDS}"
 here="$(cd "$(dirname "$0")" && pwd)"
 build="$(cd "$build" && pwd)" || { echo "run_all: no build folder $1"; exit 1; }
 runs="$build/fuzz-runs"
-harnesses=(fuzz_params fuzz_bed_load fuzz_checkpoint_load)
+harnesses=(fuzz_params fuzz_bed_load fuzz_checkpoint_load fuzz_summary)
 # Leaks are checked per input (libFuzzer's -detect_leaks=1); the ones HDF5
 # makes inside its own error paths are suppressed (fuzz/lsan.supp).
 export ASAN_OPTIONS="${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:allocator_may_return_null=1:fast_unwind_on_malloc=0}"

@@ -64,3 +64,8 @@ if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
   # Open MPI's own allocations outlive MPI_Finalize: no leak report under the sanitizers
   set_tests_properties(sweep_mpi PROPERTIES TIMEOUT 1800 LABELS slow ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 endif()
+# Random bad arguments and random damage to every kind of input file (fixed
+# seed): each refused with 2 and nothing changed, or accepted with the
+# undamaged input's result.
+add_test(NAME property_refusals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/property_refusals.sh $<TARGET_FILE:impactdem_cli>)
+set_tests_properties(property_refusals PROPERTIES TIMEOUT 600)

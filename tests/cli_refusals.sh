@@ -249,6 +249,14 @@ check_json "--width 'x' is not a finite number" "$bin" prepare --width x --grain
 check_json "unknown option or missing value: '--nope'" "$bin" config --json --nope
 check_json "holds a finished run" "$bin" impact --bed bed.h5 "${R[@]}" --out done --json
 
+# accepted, not bad: --bed-differs runs another contact law on this packing and the summary says so
+if "$bin" impact --bed bed.h5 "${R[@]}" --set impact.max_time=0.002 --set contact.gamma=0.1 --bed-differs \
+        --out differs >/dev/null 2>&1 &&
+    grep -q '"parameters_differ":[[:space:]]*"contact.gamma = 0.065 in the bed, 0.1 here"' differs/summary.json; then
+    :
+else
+    echo "FAIL: --bed-differs: the run or its record of the difference"; fail=$((fail + 1))
+fi
 [ "$(cksum bed.h5)" = "$cksum_before" ] || { echo "FAIL: the bed file was modified"; fail=$((fail + 1)); }
 echo "cli_refusals: $((pass + fail)) bad inputs: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

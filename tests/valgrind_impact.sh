@@ -23,6 +23,9 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 cd "$tmp" || exit 1
 export OMP_NUM_THREADS=1
+# a wait policy of our own, so that the program does not run itself again
+# to set one (src/cli/main.c): valgrind does not follow that exec
+export GOMP_SPINCOUNT="${GOMP_SPINCOUNT:-10000}"
 pass=0 fail=0
 run() { # name command...   (the command must exit 0; `want=2 run ...` for a refusal)
     local name="$1"; shift
@@ -49,7 +52,7 @@ if [ ! -s bed.h5 ]; then
     echo "FAIL: prepare wrote no bed; the other commands need it"
     exit 1
 fi
-run impact impact --bed bed.h5 --d 0.004 --vi 0.5 --set impact.max_time=0.003 --set impact.stop_hold=0.001 \
+run impact impact --bed bed.h5 --d 0.004 --rho-ratio 1 --vi 0.5 --set impact.max_time=0.003 --set impact.stop_hold=0.001 \
     --threads 1 --out run --quiet --snapshot-every 0.001 --dump
 [ -s run/summary.json ] || { echo "FAIL: impact wrote no summary.json"; fail=$((fail + 1)); }
 run inspect inspect bed.h5

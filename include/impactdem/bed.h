@@ -8,6 +8,7 @@
 #define IMPACTDEM_BED_H
 
 #include <stdbool.h>
+#include <stddef.h>
 #include <stdint.h>
 
 #include "impactdem/params.h"
@@ -67,10 +68,16 @@ idm_status idm_bed_to_world(const idm_bed *bed, const idm_params *p, idm_world *
  * idm_bed_inherit_params copies them from the bed into p (before a
  * configuration file and --set are applied), idm_bed_check_params refuses
  * (IDM_ERR_CONFIG, naming every difference) parameters that contradict
- * them. idm_impact_run and a sweep reusing a bed go through the same check. */
+ * them. idm_impact_run and a sweep reusing a bed go through the same check;
+ * only an explicit idm_impact_options.bed_may_differ (a sensitivity study
+ * on one packing) lets an impact differ, and its summary then lists every
+ * difference. */
 bool idm_params_describe_bed(const char *section, const char *key);
 void idm_bed_inherit_params(const idm_bed *bed, idm_params *p);
 idm_status idm_bed_check_params(const idm_bed *bed, const idm_params *p);
+/* The differences idm_bed_check_params refuses, as "section.key = V in the
+ * bed, W here; ..." in `out` (empty if none); returns their number. */
+int idm_bed_params_differences(const idm_bed *bed, const idm_params *p, char *out, size_t size);
 
 /* Measure the properties (fills bed->props):
  *  - surface profile: the box is cut into columns 2 d_g wide; in each, the

@@ -46,6 +46,8 @@ typedef struct idm_impact_options {
     bool quiet;
     bool resume;               /* continue from out_dir/checkpoint.h5        */
     bool overwrite;            /* replace the run out_dir holds (not with resume) */
+    bool bed_may_differ;       /* explicit: parameters may contradict the bed's
+                                * (idm_bed_check_params); the summary lists each */
     bool png;                  /* PNG snapshots (when snapshot_interval > 0) */
     bool dump;                 /* LAMMPS dump snapshots                      */
     uint64_t stop_at_step;     /* tests: checkpoint and stop (as if killed) at this step, 0 = never */

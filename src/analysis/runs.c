@@ -156,7 +156,7 @@ static idm_status idm__read_json(const char *dir, const char *name, char **path,
         *path = NULL;
         return st;
     }
-    *json = cJSON_Parse(text);
+    *json = cJSON_ParseWithOpts(text, NULL, 1); /* the whole text: junk after the object is damage */
     free(text);
     return IDM_OK;
 }

@@ -213,7 +213,7 @@ int cmd_bench(int argc, char **argv)
     if (set_by_us)
         snprintf(wait, sizeof wait, "%s", set_by_us);
     else if (policy || spin)
-        snprintf(wait, sizeof wait, "%s%s%s%s%s (the environment's)", policy ? "OMP_WAIT_POLICY=" : "",
+        snprintf(wait, sizeof wait, "%s%s%s%s%s (set in the environment)", policy ? "OMP_WAIT_POLICY=" : "",
                  policy ? policy : "", policy && spin ? " " : "", spin ? "GOMP_SPINCOUNT=" : "", spin ? spin : "");
     else
         snprintf(wait, sizeof wait, "the OpenMP runtime's default");

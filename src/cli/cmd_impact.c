@@ -27,7 +27,10 @@ static const char *HELP =
     "  --resume              continue an interrupted run from DIR/checkpoint.h5 (same bed and\n"
     "                        arguments: a difference is refused, each named)\n"
     "  --overwrite           replace the run DIR holds (finished, failed or interrupted); without\n"
-    "                        it such a folder is refused and left as it is\n" CLI_COMMON_HELP;
+    "                        it such a folder is refused and left as it is\n"
+    "  --bed-differs         let --config/--set change the bed's material, contact law, masses,\n"
+    "                        gravity or [bed] values (a study on one packing); the summary lists\n"
+    "                        each difference under bed.parameters_differ\n" CLI_COMMON_HELP;
 
 int cmd_impact(int argc, char **argv)
 {
@@ -37,12 +40,12 @@ int cmd_impact(int argc, char **argv)
         {"x0", required_argument, 0, 'x'},        {"out", required_argument, 0, 'o'},
         {"snapshot-every", required_argument, 0, 's'}, {"dump", no_argument, 0, 'u'},
         {"no-png", no_argument, 0, 'n'},          {"resume", no_argument, 0, 'R'},
-        {"overwrite", no_argument, 0, 'O'},
+        {"overwrite", no_argument, 0, 'O'},       {"bed-differs", no_argument, 0, 'D'},
         CLI_COMMON_OPTIONS,                       {0, 0, 0, 0}};
     cli_common c = {.threads = -1};
     const char *bed_path = NULL, *out = NULL;
     double d = NAN, rr = NAN, vi = NAN, x0 = NAN, snap = NAN;
-    bool dump = false, png = true, resume = false, overwrite = false;
+    bool dump = false, png = true, resume = false, overwrite = false, bed_may_differ = false;
     int opt;
     while ((opt = getopt_long(argc, argv, "", opts, NULL)) != -1) {
         int h = cli_common_option(&c, opt, optarg);
@@ -61,6 +64,7 @@ int cmd_impact(int argc, char **argv)
         case 'n': png = false; break;
         case 'R': resume = true; break;
         case 'O': overwrite = true; break;
+        case 'D': bed_may_differ = true; break;
         default: return cli_usage_error("impact", argv, HELP);
         }
     }
@@ -133,7 +137,7 @@ int cmd_impact(int argc, char **argv)
         fprintf(stderr, "impactdem impact: warning: bed width %.6g m is under 8 d = %.6g m (%.4g d): side walls may matter\n",
                 bed.width, 8 * p.impact.diameter, bed.width / p.impact.diameter);
     idm_impact_options o = {.out_dir = out, .bed_path = bed_path, .quiet = c.quiet, .resume = resume,
-                            .overwrite = overwrite, .png = png, .dump = dump};
+                            .overwrite = overwrite, .bed_may_differ = bed_may_differ, .png = png, .dump = dump};
     idm_impact_result r;
     st = idm_impact_run(&p, &bed, &o, &r);
     idm_bed_free(&bed);

@@ -61,7 +61,7 @@ static void choose_omp_wait(char **argv)
         return;
     if (setenv("GOMP_SPINCOUNT", IDM_GOMP_SPINCOUNT, 1) != 0)
         return;
-    setenv("IMPACTDEM_OMP_WAIT", "GOMP_SPINCOUNT=" IDM_GOMP_SPINCOUNT " (impactdem's default)", 1);
+    setenv("IMPACTDEM_OMP_WAIT", "GOMP_SPINCOUNT=" IDM_GOMP_SPINCOUNT " (set by impactdem)", 1);
     execv("/proc/self/exe", argv);
     /* no /proc: go on as libgomp chose, and say nothing was set */
     unsetenv("GOMP_SPINCOUNT");
@@ -84,7 +84,7 @@ int main(int argc, char **argv)
         return 0;
     }
     opterr = 0; /* getopt's own messages: cli_usage_error words them, as JSON too */
-    for (int i = 2; i < argc && strcmp(argv[i], "--") != 0; i++)
+    for (int i = 2; i < argc; i++) /* anywhere: an error may come before getopt reaches it */
         if (strcmp(argv[i], "--json") == 0)
             cli_set_json(true);
     for (int i = 0; i < N_COMMANDS; i++)

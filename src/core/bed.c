@@ -203,24 +203,35 @@ void idm_bed_inherit_params(const idm_bed *bed, idm_params *p)
             idm_params_set_value(p, section, key, value, "the bed"); /* a bed's values passed the table when loaded */
 }
 
-idm_status idm_bed_check_params(const idm_bed *bed, const idm_params *p)
+int idm_bed_params_differences(const idm_bed *bed, const idm_params *p, char *out, size_t size)
 {
     const char *section, *key;
-    char mine[64], theirs[64], diff[900] = "";
+    char mine[64], theirs[64];
     size_t used = 0;
+    int count = 0;
+    out[0] = '\0';
     for (int i = 0; idm_params_entry(p, i, &section, &key, mine, sizeof mine); i++) {
         if (!idm_params_describe_bed(section, key))
             continue;
         idm_params_entry(&bed->params, i, &section, &key, theirs, sizeof theirs);
-        if (strcmp(mine, theirs) != 0 && used < sizeof diff) {
+        if (strcmp(mine, theirs) == 0)
+            continue;
+        count++;
+        if (used < size) {
             char a[64], b[64];
-            int k = snprintf(diff + used, sizeof diff - used, "%s%s.%s = %s in the bed, %s here", used ? "; " : "",
-                             section, key, idm__number_shown(theirs, strlen(theirs), a, sizeof a),
+            int k = snprintf(out + used, size - used, "%s%s.%s = %s in the bed, %s here", used ? "; " : "", section,
+                             key, idm__number_shown(theirs, strlen(theirs), a, sizeof a),
                              idm__number_shown(mine, strlen(mine), b, sizeof b));
-            used = k < 0 ? sizeof diff : used + (size_t)k;
+            used = k < 0 ? size : used + (size_t)k;
         }
     }
-    if (!diff[0])
+    return count;
+}
+
+idm_status idm_bed_check_params(const idm_bed *bed, const idm_params *p)
+{
+    char diff[900];
+    if (idm_bed_params_differences(bed, p, diff, sizeof diff) == 0)
         return IDM_OK;
     return idm_fail(IDM_ERR_CONFIG, "the parameters contradict the bed's: %s", diff);
 }

@@ -212,6 +212,9 @@ static cJSON *summary_json(const idm_params *p, const idm_bed *bed, const idm_im
     cJSON_AddStringToObject(b, "created", bed->prov.created);
     cJSON_AddStringToObject(b, "protocol", bed->prov.protocol);
     cJSON_AddStringToObject(b, "program_version", bed->prov.program_version);
+    char differ[900];
+    if (idm_bed_params_differences(bed, p, differ, sizeof differ) > 0) /* only with bed_may_differ */
+        cJSON_AddStringToObject(b, "parameters_differ", differ);
     add_params(j, p);
     return j;
 }
@@ -401,12 +404,12 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
     const double x0 = p->impact.x0 * bed->width;
     if (x0 - R < 0 || x0 + R > bed->width)
         return idm_fail(IDM_ERR_CONFIG, "impact.x0 = %g puts the projectile (d = %g m) across a wall", p->impact.x0, d);
-    idm_status st = idm_bed_check_params(bed, p);
+    idm_status st = o->bed_may_differ ? IDM_OK : idm_bed_check_params(bed, p);
     if (st != IDM_OK) {
         char msg[1024];
         snprintf(msg, sizeof msg, "%s", idm_last_error());
-        return idm_fail(st, "impact on bed '%s': %s (drop the --config or --set value, or prepare a bed with it)",
-                        o->bed_path ? o->bed_path : "", msg);
+        return idm_fail(st, "impact on bed '%s': %s (drop the --config or --set value, prepare a bed with it, or "
+                            "give --bed-differs for a study on this packing)", o->bed_path ? o->bed_path : "", msg);
     }
     if ((st = check_folder(o)) != IDM_OK)
         return st;

@@ -53,7 +53,7 @@ idm_status idm__summary_verify(const char *path)
     idm_status st = idm__input_read(path, "run summary", MAX_SUMMARY_BYTES, &text, NULL);
     if (st != IDM_OK)
         return st == IDM_ERR_MEMORY ? st : IDM_ERR_FORMAT;
-    cJSON *root = cJSON_Parse(text);
+    cJSON *root = cJSON_ParseWithOpts(text, NULL, 1); /* the whole text: junk after the object is damage */
     free(text);
     st = idm__summary_check(root, path);
     cJSON_Delete(root);

@@ -47,7 +47,8 @@ run() { # run NAME K_FACTOR GAMMA_FACTOR DT VI
     echo "$STUDY: run $1" >&2
     E=$(awk -v e="$E0" -v f="$2" 'BEGIN { printf "%.6g", e * f }')
     G=$(awk -v g="$G0" -v f="$3" 'BEGIN { printf "%.6g", g * f }')
-    "$IMPACTDEM" impact --bed "$BED" --d $D --rho-ratio 1 --vi "$5" --out "$dir" --no-png --quiet \
+    # --bed-differs: the contact law changed on the campaign's packing, on purpose (recorded in the summary)
+    "$IMPACTDEM" impact --bed "$BED" --d $D --rho-ratio 1 --vi "$5" --out "$dir" --no-png --quiet --bed-differs \
         --threads "$THREADS" --set material.effective_modulus="$E" --set contact.gamma="$G" \
         --set integration.dt="$4"
 }

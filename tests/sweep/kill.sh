@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # SIGKILL a real sweep at random moments, restart it each time, and check
 # that the final results equal those of a sweep never interrupted: every
-# run's series.csv byte for byte and its delta and t_s. Checkpoints are
+# run's series.csv byte for byte and its delta and t_s; meanwhile a run
+# folder a kill left is refused to a resume with other arguments and to
+# reuse without --resume, unchanged. Checkpoints are
 # written every ~0.1 s, so kills land in bed preparation, in runs, between
 # and during checkpoint writes. The moments are drawn from a fixed seed.
 set -u
@@ -48,6 +50,36 @@ for r in $runs; do
 done
 mkdir -p "$K/beds" && cp $(bed_files "$tmp/ref") "$K/beds/"
 ckpt_kills=0
+# a run folder a kill left is refused to any other use: a resume with other
+# arguments (each difference named), a fresh run without --resume or
+# --overwrite, a run over a finished one; each leaves the folder as it was
+# (and the sweep, continued, still gives the uninterrupted results)
+folder_sum() { (cd "$1" && find . -type f -print0 | LC_ALL=C sort -z | xargs -0 -r sha256sum; ls -la); }
+refusals_done=0
+refuse_reuse() { # RUN_FOLDER WANT ARGS...: exit 2, WANT in the message, folder unchanged
+    local dir="$1" want="$2"; shift 2
+    local before out rc
+    before=$(folder_sum "$dir")
+    out=$("$bin" impact --bed "$(bed_files "$K" | head -1)" --threads 1 --quiet --set impact.max_time=0.02 \
+          --set impact.stop_hold=0.005 --set impact.checkpoint_minutes=0.002 --out "$dir" "$@" 2>&1 >/dev/null); rc=$?
+    expect "reuse of $(basename "$dir") ($*): exit 2 (got $rc)" test "$rc" -eq 2
+    expect "reuse of $(basename "$dir") ($*): '$want' in: $out" grep -qF -- "$want" <<<"$out"
+    expect "reuse of $(basename "$dir") ($*): the folder is unchanged" test "$before" = "$(folder_sum "$dir")"
+}
+try_reuse() {
+    [ "$refusals_done" -eq 1 ] && return
+    local ck done_run
+    ck=$(ls "$K"/runs/*/checkpoint.h5 2>/dev/null | head -1)
+    done_run=$(ls -d "$K"/runs/*/summary.json 2>/dev/null | head -1)
+    [ -n "$ck" ] && [ -n "$done_run" ] || return
+    local run; run=$(dirname "$ck")
+    local v; v=$(basename "$run" | sed -E 's/.*_v([0-9.]+)_.*/\1/')
+    refuse_reuse "$run" "impact.impact_speed = $v in the file, 0.7 here" --d 0.004 --rho-ratio 1 --vi 0.7 --resume
+    refuse_reuse "$run" "impact.diameter = 0.004 in the file, 0.005 here" --d 0.005 --rho-ratio 1 --vi "$v" --resume
+    refuse_reuse "$run" "holds an interrupted run (checkpoint.h5): it is kept" --d 0.004 --rho-ratio 1 --vi "$v"
+    refuse_reuse "$(dirname "$done_run")" "holds a finished run (summary.json): it is kept" --d 0.004 --rho-ratio 1 --vi 1
+    refusals_done=1
+}
 for attempt in $(seq 1 20); do
     [ "$(ls "$K"/runs/*/summary.json 2>/dev/null | wc -l)" -eq 3 ] && break
     wait_ms=$(( 100 + RANDOM % (t_ref_ms / 8 + 1) ))
@@ -59,6 +91,7 @@ for attempt in $(seq 1 20); do
         alive_kills=$((alive_kills + 1))
         wait "$pid" 2>/dev/null
         [ -n "$(ls "$K"/runs/*/checkpoint.h5 2>/dev/null)" ] && ckpt_kills=$((ckpt_kills + 1))
+        try_reuse
         echo "kill $attempt: SIGKILL after ${wait_ms} ms: bed $([ -n "$(bed_files "$K")" ] && echo saved || echo 'not yet'), $(ls "$K"/runs/*/summary.json 2>/dev/null | wc -l) runs done, $(ls "$K"/runs/*/checkpoint.h5 2>/dev/null | wc -l) checkpoint(s) on disk"
     else
         echo "kill $attempt: the sweep had finished before ${wait_ms} ms"
@@ -66,6 +99,17 @@ for attempt in $(seq 1 20); do
     wait "$pid" 2>/dev/null
     kills=$((kills + 1))
 done
+if [ "$refusals_done" -eq 0 ]; then # no kill above left both: make one that does, by watching
+    L="$tmp/watched"; mkdir -p "$L/beds" && cp $(bed_files "$tmp/ref") "$L/beds/"
+    "$bin" sweep "$plan" --out "$L" --quiet 2>>"$tmp/killed.log" &
+    pid=$!
+    for _ in $(seq 1 6000); do
+        [ -n "$(ls "$L"/runs/*/summary.json 2>/dev/null)" ] && [ -n "$(ls "$L"/runs/*/checkpoint.h5 2>/dev/null)" ] && break
+        sleep 0.01
+    done
+    kill -KILL "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+    K_saved="$K"; K="$L"; try_reuse; K="$K_saved"
+fi
 "$bin" sweep "$plan" --out "$K" --quiet 2>>"$tmp/killed.log"; rc=$?
 expect "final restart exits 0 (got $rc)" test "$rc" -eq 0
 expect "at least 4 kills hit a running sweep ($alive_kills)" test "$alive_kills" -ge 4
@@ -79,5 +123,6 @@ for r in $runs; do
     expect "$r: same t_s" test "$(json_num "$tmp/ref/runs/$r/summary.json" t_s)" = "$(json_num "$K/runs/$r/summary.json" t_s)"
 done
 expect "no failed run" test -z "$(ls "$K"/runs/*/failed.json 2>/dev/null)"
+expect "a kill left an interrupted run beside a finished one, and reusing them was refused" test "$refusals_done" -eq 1
 echo "kill test: $alive_kills SIGKILLs of a running sweep survived (reference sweep ${t_ref_ms} ms)"
 finish

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Sweep restart semantics on three tiny runs: a rerun skips done runs, reruns
-# exactly the ones whose results were deleted (with two local workers) and
-# reproduces them bit for bit; a failing run is recorded (failed.json,
+# exactly the ones whose results were deleted (with two local workers) or
+# damaged (kept as summary.damaged.json) and reproduces them bit for bit; a
+# failing run is recorded (failed.json,
 # sweep.json) while the others finish, is kept on a rerun and retried with
 # --retry-failed.
 set -u
@@ -39,6 +40,25 @@ for r in $runs; do
     [ -f "$tmp/first/$r/summary.json" ] &&
         expect "$r: same delta" test "$(json_num "$tmp/first/$r/summary.json" delta)" = "$(json_num "$A/runs/$r/summary.json" delta)"
 done
+# damaged summaries are never counted done: truncated, or one value altered
+# (the seal sees it), each is kept as summary.damaged.json and the run made
+# again, bit for bit; analyze then counts all three
+truncate -s 100 "$A/runs/d4_rho1_v0.6_x0.5_s1/summary.json"
+sed -i -E '0,/"delta":/s/("delta":[[:space:]]*)[0-9]/\19/' "$A/runs/d4_rho1_v1_x0.5_s1/summary.json"
+cp "$A/runs/d4_rho1_v0.6_x0.5_s1/summary.json" "$tmp/damaged.json"
+expect "dry run: 2 summaries damaged, to rerun" \
+    test "$("$bin" sweep "$here/tiny.ini" --dry-run --out "$A" | grep -c 'to rerun (summary damaged)$')" -eq 2
+"$bin" sweep "$here/tiny.ini" --out "$A" --quiet; rc=$?
+expect "sweep over damaged summaries exits 0 (got $rc)" test "$rc" -eq 0
+for r in d4_rho1_v0.6_x0.5_s1 d4_rho1_v1_x0.5_s1; do
+    expect "$r: damaged summary rerun" test "$(run_field "$A/sweep.json" $r action)" = "rerun (summary damaged)"
+    expect "$r: the damaged summary is kept aside" test -f "$A/runs/$r/summary.damaged.json"
+    expect "$r: rerun gives the same delta" \
+        test "$(json_num "$tmp/first/$r/summary.json" delta)" = "$(json_num "$A/runs/$r/summary.json" delta)"
+    expect "$r: rerun gives series.csv bit for bit" cmp -s "$tmp/first/$r/series.csv" "$A/runs/$r/series.csv"
+done
+expect "the truncated summary is kept byte for byte" cmp -s "$tmp/damaged.json" "$A/runs/d4_rho1_v0.6_x0.5_s1/summary.damaged.json"
+expect "analyze counts the 3 runs, none skipped" grep -q 'analyze: 3 runs, 0 failed, 0 skipped' <("$bin" analyze "$A/runs" 2>/dev/null)
 expect "dry run sees 3 done" test "$("$bin" sweep "$here/tiny.ini" --dry-run --out "$A" | grep -c ' done$')" -eq 3
 # a run finished under other bed rules is listed with the bed it ran on
 s="$A/runs/d4_rho1_v1_x0.5_s1/summary.json"; cp "$s" "$tmp/summary.keep"
