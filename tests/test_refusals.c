@@ -24,8 +24,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cJSON.h>
+#include <sys/sysmacros.h>
+
 #include "impactdem/bed.h"
 #include "impactdem/params.h"
+#include "impactdem/sweep.h"
+#include "run/run_folder.h"
 #include "io/checkpoint.h"
 #include "file_edits.h"
 #include "io/io_internal.h"
@@ -151,7 +156,42 @@ static void ini_files_refused(void **st)
     snprintf(long_line, sizeof long_line, "; %0300d\n[contact]\ngamma = 0.05\n", 0);
     ini_refused(long_line, "1", "line longer than");
 
+    /* what libinih would give a meaning silently (src/core/ini_file.c) */
+    ini_refused("[contact]\ngamma = 0.05\n  0.07\n", "3", "indented line after 'gamma' (line 2)");
+    ini_refused("[contact]\ngamma = 0.05\n\n; a note\n\t0.07\n", "5", "it would be read as a new value of 'gamma'");
+    ini_refused("[contact]\ngamma = 0.05\n  [impact]\n", "3", "indented line after 'gamma'");
+    ini_refused("[contact]\ngamma = 0.05\ngamma = 0.07\n", "3", "'gamma' is given twice in [contact] (first at line 2)");
+    ini_refused("[contact]\ngamma = 0.05\n[impact]\nx0 = 0.5\n[contact]\nk = 0\n", "5",
+                "section [contact] is given twice (first at line 1)");
+    ini_refused("[bed]\nseed = 18446744073709551616\n", "2", "bed.seed = 18446744073709551616 is out of range");
+    ini_refused("[bed]\nseed = 1e3\n", "2", "bed.seed = '1e3' must be an integer");
+    ini_refused("[bed]\ngrains = 0x10\n", "2", "bed.grains = '0x10' must be an integer");
+    ini_refused("[integration]\nthreads = 99999999999999999999\n", "2", "out of range");
+    {
+        static const char nul[] = "[contact]\ngamma = 0.05\0 0.07\n";
+        idm_params q, q0;
+        memset(&q, 0, sizeof q);
+        idm_params_default(&q);
+        q0 = q;
+        write_all(tpath("nul.ini"), nul, (long)sizeof nul - 1);
+        check("a NUL byte", idm_params_load_ini(&q, tpath("nul.ini")), IDM_ERR_CONFIG, "nul.ini:2: a NUL byte at column 13",
+              NULL);
+        if (memcmp(&q, &q0, sizeof q) != 0) {
+            n_fail++;
+            print_error("FAIL a NUL byte: the parameters changed\n");
+        }
+    }
+    /* accepted, and exactly: an integer beyond 2^53, the largest seed, an indented first key */
     idm_params p;
+    idm_params_default(&p);
+    write_text(tpath("ok.ini"), "[bed]\nseed = 9007199254740993\n[contact]\n  gamma = 0.05\n");
+    assert_int_equal(idm_params_load_ini(&p, tpath("ok.ini")), IDM_OK);
+    assert_true(p.bed.seed == 9007199254740993ULL);
+    assert_true(p.contact.gamma == 0.05);
+    assert_int_equal(idm_params_set(&p, "bed.seed=18446744073709551615"), IDM_OK);
+    assert_true(p.bed.seed == UINT64_MAX);
+    unlink(tpath("ok.ini"));
+    unlink(tpath("nul.ini"));
     idm_params_default(&p);
     check("missing INI file", idm_params_load_ini(&p, tpath("missing.ini")), IDM_ERR_CONFIG,
           "cannot open configuration file", "missing.ini");
@@ -206,6 +246,207 @@ static void set_strings_refused(void **st)
     long_set[sizeof long_set - 1] = '\0';
     memcpy(long_set, "contact.gamma=", 14);
     set_refused(long_set, "too long");
+    assert_int_equal(n_fail, before);
+}
+
+/* ------------------------------------------ the file rules (io/file_rules.h) */
+
+static void make_bed(idm_bed *b, int n);
+
+static void files_not_regular_refused(void **st)
+{
+    (void)st;
+    int before = n_fail;
+    char fifo[200], folder[200], symlink_path[200], dev[200], in[200]; /* tpath's buffers rotate */
+    snprintf(fifo, sizeof fifo, "%s", tpath("fifo"));
+    snprintf(folder, sizeof folder, "%s", tpath("folder"));
+    snprintf(symlink_path, sizeof symlink_path, "%s", tpath("link"));
+    snprintf(dev, sizeof dev, "%s", tpath("dev"));
+    snprintf(in, sizeof in, "%s", tpath("input.h5"));
+    assert_int_equal(mkfifo(fifo, 0600), 0);
+    assert_int_equal(mkdir(folder, 0700), 0);
+    write_text(tpath("target.txt"), "a file\n");
+    assert_int_equal(symlink("target.txt", symlink_path), 0);
+    /* a character device of this test's own, with /dev/null's numbers: harmless if written */
+    const bool have_dev = mknod(dev, S_IFCHR | 0600, makedev(1, 3)) == 0;
+    if (!have_dev)
+        print_message("note: mknod refused (not root?): the device cases are left out\n");
+    /* inputs: refused before a byte is read (a FIFO would block the open) */
+    idm_params p;
+    idm_params_default(&p);
+    check("a FIFO as configuration", idm_params_load_ini(&p, fifo), IDM_ERR_CONFIG, "configuration file", "is a FIFO");
+    check("a folder as configuration", idm_params_load_ini(&p, folder), IDM_ERR_CONFIG, "is a folder", NULL);
+    idm_bed bed;
+    check("a FIFO as bed", idm_bed_load(&bed, fifo), IDM_ERR_IO, "is a FIFO, not a regular file", NULL);
+    idm_world *w = NULL;
+    idm__run_state rs;
+    check("a FIFO as checkpoint", idm__checkpoint_load(fifo, &p, &w, &rs), IDM_ERR_IO, "a FIFO", NULL);
+    idm_sweep_plan plan;
+    check("a FIFO as plan", idm_sweep_plan_load(fifo, &plan), IDM_ERR_CONFIG, "plan", "is a FIFO");
+    check("a folder as plan", idm_sweep_plan_load(folder, &plan), IDM_ERR_CONFIG, "plan", "is a folder");
+    check("a FIFO as summary", idm__summary_verify(fifo), IDM_ERR_FORMAT, "is a FIFO", NULL);
+    if (have_dev)
+        check("a device as configuration", idm_params_load_ini(&p, dev), IDM_ERR_CONFIG, "is a character device", NULL);
+    /* outputs: never over anything but a regular file */
+    check("output over a FIFO", idm__output_check(fifo, "--out", NULL), IDM_ERR_ARGUMENT, "exists and is a FIFO", NULL);
+    check("output over a folder", idm__output_check(folder, "--out", NULL), IDM_ERR_ARGUMENT, "is a folder", NULL);
+    check("output over a symbolic link", idm__output_check(symlink_path, "--out", NULL), IDM_ERR_ARGUMENT,
+          "is a symbolic link", NULL);
+    if (have_dev)
+        check("output over a device", idm__output_check(dev, "--out", NULL), IDM_ERR_ARGUMENT, "is a character device",
+              NULL);
+    /* and at the rename too, whoever calls it: the FIFO is still a FIFO, no temporary file is left */
+    check("bytes written over a FIFO", idm__temp_write_bytes(fifo, "test file", "x", 1), IDM_ERR_IO, "is a FIFO", NULL);
+    make_bed(&bed, 20);
+    check("a bed saved over a FIFO", idm_bed_save(&bed, fifo), IDM_ERR_IO, "is a FIFO", NULL);
+    if (have_dev)
+        check("a bed saved over a device", idm_bed_save(&bed, dev), IDM_ERR_IO, "is a character device", NULL);
+    idm_bed_free(&bed);
+    struct stat sb;
+    assert_int_equal(lstat(fifo, &sb), 0);
+    assert_true(S_ISFIFO(sb.st_mode));
+    assert_int_equal(lstat(symlink_path, &sb), 0);
+    assert_true(S_ISLNK(sb.st_mode));
+    if (have_dev) {
+        assert_int_equal(lstat(dev, &sb), 0);
+        assert_true(S_ISCHR(sb.st_mode));
+    }
+    assert_false(temp_files_left());
+    /* an output that is an input, by identity and not by spelling */
+    write_text(in, "the input\n");
+    char other[200], missing_a[200], missing_b[200];
+    snprintf(other, sizeof other, "%s/./input.h5", dir);
+    const idm__input_ref inputs[] = {{"the bed file", in}, {NULL, NULL}};
+    check("output = input", idm__output_check(in, "--lammps", inputs), IDM_ERR_ARGUMENT, "is the same file as the bed file",
+          NULL);
+    check("output = input, spelt otherwise", idm__output_check(other, "--lammps", inputs), IDM_ERR_ARGUMENT,
+          "is the same file as", NULL);
+    assert_int_equal(link(in, tpath("hard.h5")), 0);
+    check("output = input by a hard link", idm__output_check(tpath("hard.h5"), "--lammps", inputs), IDM_ERR_ARGUMENT,
+          "is the same file as", NULL);
+    snprintf(missing_a, sizeof missing_a, "%s/new.h5", dir);
+    snprintf(missing_b, sizeof missing_b, "%s/folder/../new.h5", dir);
+    const idm__input_ref ckpt[] = {{"--checkpoint", missing_b}, {NULL, NULL}};
+    check("two outputs, one file not there yet", idm__output_check(missing_a, "--out", ckpt), IDM_ERR_ARGUMENT,
+          "is the same file as --checkpoint", NULL);
+    const idm__input_ref elsewhere[] = {{"--checkpoint", tpath("other.h5")}, {NULL, NULL}};
+    assert_int_equal(idm__output_check(missing_a, "--out", elsewhere), IDM_OK); /* and two files are two */
+    assert_int_equal(idm__output_check(in, "--out", NULL), IDM_OK);
+    unlink(fifo);
+    unlink(symlink_path);
+    unlink(dev);
+    unlink(in);
+    unlink(tpath("hard.h5"));
+    unlink(tpath("target.txt"));
+    rmdir(folder);
+    assert_int_equal(n_fail, before);
+}
+
+/* -------------------------------------- summaries and run folders (run/run_folder.h) */
+
+static const char LEGACY[] = "{\"delta\": 0.01, \"t_s\": 0.05, \"v_i\": 0.5, \"h\": 0.0127, \"H\": 0.0227, "
+                             "\"rise\": 0, \"d\": 0.01, \"rho_ratio\": 1, \"grain_density\": 2520, "
+                             "\"grain_diameter\": 0.001, \"gravity\": 9.8, \"projectile_mass\": 0.001, "
+                             "\"steps\": 1000, \"stop_reason\": \"rest\", \"program_version\": \"0.1.0\", "
+                             "\"parameters\": {}}";
+
+/* A copy of `text` with the first `from` replaced by `to`. */
+static void write_replaced(const char *path, const char *text, const char *from, const char *to)
+{
+    const char *at = strstr(text, from);
+    assert_non_null(at);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fprintf(f, "%.*s%s%s", (int)(at - text), text, to, at + strlen(from));
+    assert_int_equal(fclose(f), 0);
+}
+
+static void state_is(const char *what, const char *folder, idm__folder_state want)
+{
+    char why[1200];
+    const idm__folder_state got = idm__run_folder_state(folder, why, sizeof why);
+    if (got == want) {
+        n_pass++;
+    } else {
+        n_fail++;
+        print_error("FAIL %s: state %s (want %s): %s\n", what, idm__run_state_name(got), idm__run_state_name(want), why);
+    }
+}
+
+static void summaries_and_folders(void **st)
+{
+    (void)st;
+    int before = n_fail;
+    /* a sealed summary, as a run writes it */
+    const char *sealed = tpath("sealed.json");
+    cJSON *o = cJSON_Parse(LEGACY);
+    assert_non_null(o);
+    assert_int_equal(idm__write_json_sealed(sealed, o, "run summary"), IDM_OK);
+    cJSON_Delete(o);
+    assert_int_equal(idm__summary_verify(sealed), IDM_OK);
+    long size;
+    char *text = (char *)read_all(sealed, &size);
+    text = realloc(text, (size_t)size + 1);
+    text[size] = '\0';
+    const char *bad = tpath("bad.json");
+    write_replaced(bad, text, "0.01", "0.02");
+    check("a sealed summary with a value changed", idm__summary_verify(bad), IDM_ERR_FORMAT, "fails its checksum", NULL);
+    write_replaced(bad, text, "\"delta\"", "\"Delta\"");
+    check("a sealed summary with a key changed", idm__summary_verify(bad), IDM_ERR_FORMAT, "fails its checksum", NULL);
+    write_all(bad, text, size / 2);
+    check("a truncated summary", idm__summary_verify(bad), IDM_ERR_FORMAT, "is not a JSON object", NULL);
+    write_replaced(bad, text, "\n}", "\n} trailing");
+    check("a summary with junk after it", idm__summary_verify(bad), IDM_ERR_FORMAT, "is not a JSON object", NULL);
+    write_replaced(bad, text, "\"fnv1a64:", "\"fnv1a64:0");
+    check("a summary with its checksum altered", idm__summary_verify(bad), IDM_ERR_FORMAT, "fails its checksum", NULL);
+    write_text(bad, "{\"checksum\": \"fnv1a64:0000000000000000\", \"delta\": 1}");
+    check("a checksum that is not the last member", idm__summary_verify(bad), IDM_ERR_FORMAT, "fails its checksum", NULL);
+    write_text(bad, "[1, 2]");
+    check("a summary that is an array", idm__summary_verify(bad), IDM_ERR_FORMAT, "is not a JSON object", NULL);
+    /* unsealed (written before summaries were sealed): complete, or refused */
+    write_text(bad, LEGACY);
+    assert_int_equal(idm__summary_verify(bad), IDM_OK);
+    write_replaced(bad, LEGACY, "\"steps\": 1000, ", "");
+    check("an unsealed summary without steps", idm__summary_verify(bad), IDM_ERR_FORMAT, "no finite number 'steps'", NULL);
+    write_replaced(bad, LEGACY, "\"delta\": 0.01", "\"delta\": null");
+    check("an unsealed summary with delta null", idm__summary_verify(bad), IDM_ERR_FORMAT, "'delta'", NULL);
+    write_replaced(bad, LEGACY, ", \"parameters\": {}", "");
+    check("an unsealed summary without parameters", idm__summary_verify(bad), IDM_ERR_FORMAT, "'parameters'", NULL);
+    write_replaced(bad, LEGACY, "\"stop_reason\": \"rest\", ", "");
+    check("an unsealed summary without stop_reason", idm__summary_verify(bad), IDM_ERR_FORMAT, "'stop_reason'", NULL);
+    /* the states of a run folder */
+    char run[200], p2[300];
+    snprintf(run, sizeof run, "%s/run", dir);
+    state_is("no folder", run, IDM__RUN_NONE);
+    assert_int_equal(mkdir(run, 0700), 0);
+    state_is("an empty folder", run, IDM__RUN_NONE);
+    snprintf(p2, sizeof p2, "%s/series.csv", run);
+    write_text(p2, "t,z\n");
+    state_is("series.csv alone", run, IDM__RUN_STARTED);
+    snprintf(p2, sizeof p2, "%s/checkpoint.h5", run);
+    write_text(p2, "x");
+    state_is("a checkpoint", run, IDM__RUN_INTERRUPTED);
+    snprintf(p2, sizeof p2, "%s/failed.json", run);
+    write_text(p2, "{}");
+    state_is("a failure record", run, IDM__RUN_FAILED);
+    snprintf(p2, sizeof p2, "%s/summary.json", run);
+    write_all(p2, text, size);
+    state_is("a sealed summary", run, IDM__RUN_FINISHED);
+    write_all(p2, text, size - 10);
+    state_is("a truncated summary", run, IDM__RUN_DAMAGED);
+    unlink(p2);
+    assert_int_equal(mkdir(p2, 0700), 0);
+    state_is("summary.json a folder", run, IDM__RUN_BLOCKED);
+    rmdir(p2);
+    free(text);
+    const char *names[] = {"series.csv", "checkpoint.h5", "failed.json"};
+    for (int k = 0; k < 3; k++) {
+        snprintf(p2, sizeof p2, "%s/%s", run, names[k]);
+        unlink(p2);
+    }
+    rmdir(run);
+    unlink(sealed);
+    unlink(bad);
     assert_int_equal(n_fail, before);
 }
 
@@ -818,6 +1059,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(ini_files_refused),
+        cmocka_unit_test(files_not_regular_refused),
+        cmocka_unit_test(summaries_and_folders),
         cmocka_unit_test(set_strings_refused),
         cmocka_unit_test(bed_files_refused),
         cmocka_unit_test(checkpoint_files_refused),
