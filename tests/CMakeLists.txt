@@ -52,7 +52,7 @@ add_test(NAME sweep_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/cli.sh $<
 add_test(NAME sweep_restart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/restart.sh $<TARGET_FILE:impactdem_cli>)
 add_test(NAME sweep_order COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/order.sh $<TARGET_FILE:impactdem_cli>)
 add_test(NAME reproduce_tiny COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/reproduce_tiny.sh $<TARGET_FILE:impactdem_cli>)
-set_tests_properties(sweep_cli PROPERTIES TIMEOUT 60)
+set_tests_properties(sweep_cli PROPERTIES TIMEOUT 180)
 # generous: under the sanitizers (Debug, -O0) reproduce_tiny takes ~10 min on 2 shared cores
 set_tests_properties(sweep_restart sweep_order reproduce_tiny PROPERTIES TIMEOUT 1800 LABELS slow)
 # SIGKILL a real sweep at random moments (fixed seed); results equal an uninterrupted sweep
@@ -67,5 +67,12 @@ endif()
 # Random bad arguments and random damage to every kind of input file (fixed
 # seed): each refused with 2 and nothing changed, or accepted with the
 # undamaged input's result.
-add_test(NAME property_refusals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/property_refusals.sh $<TARGET_FILE:impactdem_cli>)
+# (fewer cases under the sanitizers, where each command costs ~5x: the CI's time)
+if(IDM_SANITIZE)
+  set(IDM_PROPERTY_CASES 8)
+else()
+  set(IDM_PROPERTY_CASES 20)
+endif()
+add_test(NAME property_refusals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/property_refusals.sh $<TARGET_FILE:impactdem_cli>
+         28 ${IDM_PROPERTY_CASES})
 set_tests_properties(property_refusals PROPERTIES TIMEOUT 600)

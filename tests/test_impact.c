@@ -158,6 +158,38 @@ static void resume_equals_uninterrupted(void **state)
     free(tb);
 }
 
+/* A stop before the first contact (a signal in the free fall, which the
+ * loop once skipped) checkpoints and stops, and the resumed run is the
+ * straight one, byte for byte. */
+static void stop_in_the_free_fall(void **state)
+{
+    (void)state;
+    char a[300], b[300];
+    snprintf(a, sizeof a, "%s/straight2", root);
+    snprintf(b, sizeof b, "%s/fall", root);
+    idm_impact_options o = {.out_dir = a, .quiet = true};
+    idm_impact_result ra, rb;
+    assert_int_equal(idm_impact_run(&params, &bed, &o, &ra), IDM_OK);
+    idm_impact_options k = {.out_dir = b, .quiet = true, .stop_at_step = 7};
+    assert_int_equal(idm_impact_run(&params, &bed, &k, &rb), IDM_ERR_INTERRUPTED);
+    assert_int_equal(rb.rows, 0); /* before the first contact: no row yet */
+    k.stop_at_step = 0;
+    k.resume = true;
+    assert_int_equal(idm_impact_run(&params, &bed, &k, &rb), IDM_OK);
+    char pa[400], pb[400];
+    snprintf(pa, sizeof pa, "%s/series.csv", a);
+    snprintf(pb, sizeof pb, "%s/series.csv", b);
+    long sa, sb;
+    char *ta = read_file(pa, &sa), *tb = read_file(pb, &sb);
+    assert_non_null(ta);
+    assert_non_null(tb);
+    assert_int_equal(sa, sb);
+    assert_memory_equal(ta, tb, (size_t)sa);
+    assert_memory_equal(&ra.delta, &rb.delta, sizeof ra.delta);
+    free(ta);
+    free(tb);
+}
+
 /* A checkpoint is a whole world: resuming it for a run given another bed
  * (a plan whose bed rules changed) must be refused, not reported as run on
  * the new bed. */
@@ -243,7 +275,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(maximum_of_synthetic_series), cmocka_unit_test(realised_speed_and_summary),
-        cmocka_unit_test(resume_equals_uninterrupted),
+        cmocka_unit_test(resume_equals_uninterrupted),   cmocka_unit_test(stop_in_the_free_fall),
         cmocka_unit_test(resume_on_another_bed_is_refused), cmocka_unit_test(guard_time_step_too_large),
         cmocka_unit_test(guard_grain_outside_box),     cmocka_unit_test(guard_non_finite),
     };

@@ -30,6 +30,8 @@
 
 static volatile sig_atomic_t stop_signal = 0;
 
+#define MAX_CALL_SECONDS 0.1 /* wall time of one call of the stepping loop: how late a signal may act */
+
 static void on_signal(int sig)
 {
     stop_signal = sig;
@@ -529,31 +531,41 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
     const double tau_z = sqrt(p->impact.density_ratio * d / g);
     double t_last_ckpt = idm_clock_seconds();
     const uint64_t step_start = w->step;
+    double step_wall = 0.0; /* wall seconds per step in the last call */
     for (;;) {
         /* until the first contact, one step at a time near the bed, so t = 0 is exact to a step */
         uint64_t chunk = rs.contact_started ? row_steps - (w->step - rs.step_contact) % row_steps
                                             : free_fall_steps(w, row_steps, dt, g, p->integration.skin * dg);
         if (o->stop_at_step && w->step + chunk > o->stop_at_step && w->step < o->stop_at_step)
             chunk = o->stop_at_step - w->step;
+        /* a signal is acted on between calls: each is kept to ~0.1 s of wall
+         * time, whatever the bed, the threads or the machine's load (a call
+         * of k steps gives the bits of k calls of one: no result changes) */
+        if (step_wall > 0.0 && (double)chunk * step_wall > MAX_CALL_SECONDS)
+            chunk = (uint64_t)fmax(1.0, MAX_CALL_SECONDS / step_wall);
+        const double t_call = idm_clock_seconds();
         st = idm_world_advance(w, chunk);
+        step_wall = (idm_clock_seconds() - t_call) / (double)chunk;
         if (st != IDM_OK)
             break;
         idm_world_sync(w);
+        bool falling = false; /* no row before the first contact; a checkpoint or a signal may still come */
         if (!rs.contact_started) {
             if (w->proj.contacts == 0) {
                 if (w->time > 10.0) {
                     st = idm_fail(IDM_ERR_UNSTABLE, "the projectile never touched the bed");
                     break;
                 }
-                continue;
+                falling = true;
+            } else {
+                rs.contact_started = 1;
+                rs.t_contact = w->time;
+                rs.step_contact = w->step;
+                rs.v_i = -w->proj.vy;
             }
-            rs.contact_started = 1;
-            rs.t_contact = w->time;
-            rs.step_contact = w->step;
-            rs.v_i = -w->proj.vy;
         }
         const double t = w->time - rs.t_contact;
-        const bool on_row = (w->step - rs.step_contact) % row_steps == 0;
+        const bool on_row = !falling && (w->step - rs.step_contact) % row_steps == 0;
         if (on_row) {
             const idm_projectile *pj = &w->proj;
             double z = rs.surface_y - (pj->y - pj->r);
