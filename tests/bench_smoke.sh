@@ -24,7 +24,7 @@ expect "--tile 0 refused with exit 2" "[ $? -eq 2 ]"
 # the OpenMP wait policy: the program's bounded spin unless the environment chose (src/cli/main.c)
 own=$(env -u OMP_WAIT_POLICY -u GOMP_SPINCOUNT -u IMPACTDEM_OMP_WAIT "$bin" bench --grains 200 --steps 5 --repeat 1 \
       --threads 1 --cache "$tmp" --quiet)
-expect "no wait policy given: the program's bounded spin" "grep -q 'OpenMP idle threads: GOMP_SPINCOUNT=10000 (set by impactdem)' <<<\"\$own\""
+expect "no wait policy given: the program's bounded spin" "grep -q 'OpenMP idle threads: GOMP_SPINCOUNT=1000 (set by impactdem)' <<<\"\$own\""
 theirs=$(env -u GOMP_SPINCOUNT -u IMPACTDEM_OMP_WAIT OMP_WAIT_POLICY=PASSIVE "$bin" bench --grains 200 --steps 5 \
          --repeat 1 --threads 1 --cache "$tmp" --quiet)
 expect "OMP_WAIT_POLICY given: the environment's" "grep -q 'OpenMP idle threads: OMP_WAIT_POLICY=PASSIVE (set in the environment)' <<<\"\$theirs\""

@@ -43,7 +43,14 @@ cd ..
 # the undamaged inputs' results
 ref_inspect=$(cd base && "$bin" inspect bed.h5 --json 2>/dev/null)
 ref_config=$(cd base && "$bin" config --config good.ini --json 2>/dev/null)
-ref_plan=$(cd base && "$bin" sweep plan.ini --dry-run 2>/dev/null)
+# a plan's result is its runs and beds: a value listed twice is one run ("N duplicate runs listed once")
+dry_run() {
+    local rc
+    "$bin" sweep plan.ini --dry-run >"$tmp/dry.txt" 2>/dev/null; rc=$?
+    sed -E 's/ \([0-9]+ duplicate runs? listed once\)//' "$tmp/dry.txt"
+    return $rc
+}
+ref_plan=$(cd base && dry_run)
 ref_analyze=$(cd base && "$bin" analyze done 2>/dev/null)
 [ -n "$ref_inspect" ] && [ -n "$ref_config" ] && [ -n "$ref_plan" ] && [ -n "$ref_analyze" ] || { echo "no references"; exit 1; }
 
@@ -52,8 +59,10 @@ snapshot() {
     find . -type f -print0 | LC_ALL=C sort -z | xargs -0 -r sha256sum
 }
 # outcome WHAT RC BEFORE AFTER ACCEPTED_OK: the property
+trace="" # every case, listed in $TRACE_FILE if set (to replay one; a summary's damage depends on its length)
 outcome() {
     local what="$1" rc="$2" before="$3" after="$4" same="$5"
+    trace+="$what|"
     if [ "$rc" -eq 2 ] && [ "$before" = "$after" ]; then
         pass=$((pass + 1)); refused=$((refused + 1))
     elif [ "$rc" -eq 0 ] && [ "$same" = yes ]; then
@@ -65,20 +74,28 @@ outcome() {
 }
 
 # ---------------------------------------------------------------- damage
+# random_bytes N: N bytes from the seeded generator (the damage is the same on every run)
+random_bytes() {
+    local j v
+    for ((j = 0; j < $1; j++)); do v=$((RANDOM % 256)); printf "\\$(printf '%03o' "$v")"; done
+}
+# Every random draw is made in this shell, never in a $(...) or <(...):
+# bash reseeds $RANDOM in each subshell, and the cases would differ from
+# run to run. The damage functions say what they did in $how.
 # damage_bytes FILE: one of four kinds of byte damage, at a random place
 damage_bytes() {
     local f="$1" size kind at len
     size=$(stat -c %s "$f")
     kind=$((RANDOM % 4)); at=$(( (RANDOM * 32768 + RANDOM) % size ))
     case $kind in
-    0) truncate -s "$at" "$f"; echo "truncated to $at bytes" ;;
+    0) truncate -s "$at" "$f"; how="truncated to $at bytes" ;;
     1) local b=$(( RANDOM % 255 + 1 )) old
        old=$(od -An -tu1 -j "$at" -N1 "$f" | tr -d ' ')
        printf "$(printf '\\%03o' $(( old ^ b )))" | dd of="$f" bs=1 seek="$at" conv=notrunc status=none
-       echo "byte $at xor $b" ;;
-    2) len=$((RANDOM % 64 + 1)); head -c "$len" /dev/urandom >>"$f"; echo "$len bytes appended" ;;
+       how="byte $at xor $b" ;;
+    2) len=$((RANDOM % 64 + 1)); random_bytes "$len" >>"$f"; how="$len bytes appended" ;;
     3) len=$((RANDOM % 256 + 1)); dd if=/dev/zero of="$f" bs=1 seek="$at" count="$len" conv=notrunc status=none
-       echo "$len bytes zeroed at $at" ;;
+       how="$len bytes zeroed at $at" ;;
     esac
 }
 # damage_text FILE: what a strict INI reader must see (or what changes nothing)
@@ -87,13 +104,13 @@ damage_text() {
     n=$(wc -l <"$f"); k=$((RANDOM % n + 1)); line=$(sed -n "${k}p" "$f")
     case $((RANDOM % 6)) in
     0) local at=$((RANDOM % $(stat -c %s "$f")))
-       { head -c "$at" "$f"; printf '\0'; tail -c +$((at + 1)) "$f"; } >"$f.d" && mv "$f.d" "$f"; echo "NUL at $at" ;;
-    1) awk -v k="$k" '{ print } NR == k { print }' "$f" >"$f.d" && mv "$f.d" "$f"; echo "line $k twice" ;;
-    2) awk -v k="$k" 'NR == k { $0 = "   " $0 } { print }' "$f" >"$f.d" && mv "$f.d" "$f"; echo "line $k indented" ;;
+       { head -c "$at" "$f"; printf '\0'; tail -c +$((at + 1)) "$f"; } >"$f.d" && mv "$f.d" "$f"; how="NUL at $at" ;;
+    1) awk -v k="$k" '{ print } NR == k { print }' "$f" >"$f.d" && mv "$f.d" "$f"; how="line $k twice" ;;
+    2) awk -v k="$k" 'NR == k { $0 = "   " $0 } { print }' "$f" >"$f.d" && mv "$f.d" "$f"; how="line $k indented" ;;
     3) awk -v k="$k" 'NR == k { s = $0 " ;"; while (length(s) < 230) s = s "x"; $0 = s } { print }' "$f" >"$f.d" &&
-           mv "$f.d" "$f"; echo "line $k made 230 long" ;;
-    4) cat "$f" "$f" >"$f.d" && mv "$f.d" "$f"; echo "the file twice" ;;
-    5) local len=$((RANDOM % 32 + 1)); head -c "$len" /dev/urandom >>"$f"; echo "$len bytes of junk appended ($line)" ;;
+           mv "$f.d" "$f"; how="line $k made 230 long" ;;
+    4) cat "$f" "$f" >"$f.d" && mv "$f.d" "$f"; how="the file twice" ;;
+    5) local len=$((RANDOM % 32 + 1)); random_bytes "$len" >>"$f"; how="$len bytes of junk appended ($line)" ;;
     esac
 }
 
@@ -103,14 +120,14 @@ case_dir() { rm -rf case && cp -a base case && cd case; }
 
 for i in $(seq 1 "$per_kind"); do # beds: inspect, and an impact run on them
     case_dir
-    how=$(damage_bytes bed.h5); before=$(snapshot)
+    damage_bytes bed.h5; before=$(snapshot)
     out=$("$bin" inspect bed.h5 --json 2>/dev/null); rc=$?
     outcome "bed ($how): inspect" "$rc" "$before" "$(snapshot)" "$([ "$out" = "$ref_inspect" ] && echo yes)"
     cd ..
 done
 for i in $(seq 1 "$per_kind"); do # checkpoints: resumed, must give the uninterrupted series
     case_dir
-    how=$(damage_bytes cut/checkpoint.h5); before=$(snapshot)
+    damage_bytes cut/checkpoint.h5; before=$(snapshot)
     "$bin" impact --bed bed.h5 "${R[@]}" "${C[@]}" --out cut --resume >/dev/null 2>&1; rc=$?
     after=$(snapshot)
     outcome "checkpoint ($how): resume" "$rc" "$before" "$after" "$(cmp -s cut/series.csv full/series.csv && echo yes)"
@@ -118,7 +135,7 @@ for i in $(seq 1 "$per_kind"); do # checkpoints: resumed, must give the uninterr
 done
 for i in $(seq 1 "$per_kind"); do # summaries: analysed, and the run reused
     case_dir
-    how=$(damage_bytes done/summary.json); before=$(snapshot)
+    damage_bytes done/summary.json; before=$(snapshot)
     out=$("$bin" analyze done 2>/dev/null); rc=$?
     outcome "summary ($how): analyze" "$rc" "$before" "$(snapshot)" "$([ "$out" = "$ref_analyze" ] && echo yes)"
     # a damaged summary is not a finished run, but the folder still holds a run: refused without --overwrite
@@ -129,14 +146,14 @@ for i in $(seq 1 "$per_kind"); do # summaries: analysed, and the run reused
 done
 for i in $(seq 1 "$per_kind"); do # plans
     case_dir
-    how=$(damage_text plan.ini); before=$(snapshot)
-    out=$("$bin" sweep plan.ini --dry-run 2>/dev/null); rc=$?
+    damage_text plan.ini; before=$(snapshot)
+    out=$(dry_run); rc=$?
     outcome "plan ($how): dry run" "$rc" "$before" "$(snapshot)" "$([ "$out" = "$ref_plan" ] && echo yes)"
     cd ..
 done
 for i in $(seq 1 "$per_kind"); do # configurations
     case_dir
-    how=$(damage_text good.ini); before=$(snapshot)
+    damage_text good.ini; before=$(snapshot)
     out=$("$bin" config --config good.ini --json 2>/dev/null); rc=$?
     outcome "configuration ($how): config" "$rc" "$before" "$(snapshot)" "$([ "$out" = "$ref_config" ] && echo yes)"
     cd ..
@@ -147,7 +164,7 @@ done
 # replaced by one bad for that option, a required option dropped, or an
 # unknown option added; half of them with --json, whose stdout must then
 # be one JSON error object.
-pick() { local a=("$@"); echo "${a[$((RANDOM % ${#a[@]}))]}"; }
+pick() { local a=("$@"); PICK=${a[$((RANDOM % ${#a[@]}))]}; } # in $PICK
 POSITIVE=("" abc nan inf -inf -1 0 -0 1e999 1,5 -- 1e . "1 2")
 SPEED=("" abc nan inf -1 1e999 1,5 1e . 2000)
 COUNT=("" abc 2.5 -5 1e3 99999999999999999999 " ")
@@ -156,43 +173,43 @@ FILE_OUT=(fifo dev folder link.h5 /proc/x missing/x "" afile/x)
 RUN_OUT=(done cut afile /proc/x missing/x "")
 SETS=(contact.gamma=abc bed.seed=-1 nope.x=1 contact = contact.gamma= bed.grains=2.5 bed.seed=18446744073709551616
       integration.dt=0 material.grain_diameter=0.002 mass.model=lead)
-bad_case() {
-    local cmd=$((RANDOM % 9)) args slot
+bad_case() { # fills the global args
+    local cmd=$((RANDOM % 9)) slot
     case $cmd in
     0) args=(prepare --grains 20 --width 0.01 --out new.h5 --threads 1 --quiet)
        case $((RANDOM % 4)) in
-       0) args[2]=$(pick "${COUNT[@]}") ;; 1) args[4]=$(pick "${POSITIVE[@]}") ;;
-       2) args[6]=$(pick "${FILE_OUT[@]}") ;; 3) args=("${args[@]:0:5}" "${args[@]:7}") ;; esac ;;
+       0) pick "${COUNT[@]}"; args[2]=$PICK ;; 1) pick "${POSITIVE[@]}"; args[4]=$PICK ;;
+       2) pick "${FILE_OUT[@]}"; args[6]=$PICK ;; 3) args=("${args[@]:0:5}" "${args[@]:7}") ;; esac ;;
     1) args=(impact --bed bed.h5 --d 0.003 --rho-ratio 1 --vi 0.5 --out new_run --threads 1 --quiet)
        case $((RANDOM % 7)) in
-       0) args[2]=$(pick "${BED_IN[@]}") ;; 1) args[4]=$(pick "${POSITIVE[@]}") ;; 2) args[6]=$(pick "${POSITIVE[@]}") ;;
-       3) args[8]=$(pick "${SPEED[@]}") ;; 4) args[10]=$(pick "${RUN_OUT[@]}") ;;
-       5) args+=(--set "$(pick "${SETS[@]}")") ;; 6) slot=$(( (RANDOM % 4) * 2 + 1 )); args=("${args[@]:0:$slot}" "${args[@]:$((slot + 2))}") ;; esac ;;
+       0) pick "${BED_IN[@]}"; args[2]=$PICK ;; 1) pick "${POSITIVE[@]}"; args[4]=$PICK ;; 2) pick "${POSITIVE[@]}"; args[6]=$PICK ;;
+       3) pick "${SPEED[@]}"; args[8]=$PICK ;; 4) pick "${RUN_OUT[@]}"; args[10]=$PICK ;;
+       5) pick "${SETS[@]}"; args+=(--set "$PICK") ;; 6) slot=$(( (RANDOM % 4) * 2 + 1 )); args=("${args[@]:0:$slot}" "${args[@]:$((slot + 2))}") ;; esac ;;
     2) args=(collide --vn 1)
-       case $((RANDOM % 2)) in 0) args[2]=$(pick "${POSITIVE[@]}" 1e6) ;; 1) args=(collide) ;; esac ;;
-    3) args=(config --set "$(pick "${SETS[@]:0:9}" "${SETS[@]:10}")") ;; # not the valid grain_diameter
-    4) args=(inspect "$(pick "${BED_IN[@]}")") ;;
+       case $((RANDOM % 2)) in 0) pick "${POSITIVE[@]}" 1e6; args[2]=$PICK ;; 1) args=(collide) ;; esac ;;
+    3) pick "${SETS[@]:0:9}" "${SETS[@]:10}"; args=(config --set "$PICK") ;; # not the valid grain_diameter
+    4) pick "${BED_IN[@]}"; args=(inspect "$PICK") ;;
     5) args=(export bed.h5 --lammps new.data)
-       case $((RANDOM % 3)) in 0) args[1]=$(pick "${BED_IN[@]}") ;; 1) args[3]=$(pick "${FILE_OUT[@]}" bed.h5 ./bed.h5) ;;
+       case $((RANDOM % 3)) in 0) pick "${BED_IN[@]}"; args[1]=$PICK ;; 1) pick "${FILE_OUT[@]}" bed.h5 ./bed.h5; args[3]=$PICK ;;
        2) args=(export bed.h5) ;; esac ;;
     6) args=(render bed.h5 --png new.png)
-       case $((RANDOM % 3)) in 0) args[1]=$(pick "${BED_IN[@]}") ;; 1) args[3]=$(pick "${FILE_OUT[@]}" bed.h5) ;;
-       2) args+=(--width-px "$(pick "${COUNT[@]}" 15 16385)") ;; esac ;;
+       case $((RANDOM % 3)) in 0) pick "${BED_IN[@]}"; args[1]=$PICK ;; 1) pick "${FILE_OUT[@]}" bed.h5; args[3]=$PICK ;;
+       2) pick "${COUNT[@]}" 15 16385; args+=(--width-px "$PICK") ;; esac ;;
     7) args=(sweep plan.ini --out new_sweep --quiet)
-       case $((RANDOM % 2)) in 0) args[1]=$(pick fifo dev folder missing.ini bed.h5) ;;
-       1) args[3]=$(pick afile /proc/x missing/x "") ;; esac ;;
+       case $((RANDOM % 2)) in 0) pick fifo dev folder missing.ini bed.h5; args[1]=$PICK ;;
+       1) pick afile /proc/x missing/x ""; args[3]=$PICK ;; esac ;;
     8) args=(analyze done)
-       case $((RANDOM % 2)) in 0) args[1]=$(pick missing folder afile fifo) ;; 1) args+=(--figures --out afile) ;; esac ;;
+       case $((RANDOM % 2)) in 0) pick missing folder afile fifo; args[1]=$PICK ;; 1) args+=(--figures --out afile) ;; esac ;;
     esac
-    [ $((RANDOM % 3)) -eq 0 ] && args+=("$(pick --frobnicate -x --json=1 --threads)")
-    printf '%s\0' "${args[@]}"
+    if [ $((RANDOM % 3)) -eq 0 ]; then pick --frobnicate -x --json=1 --threads; args+=("$PICK"); fi
 }
 n_args=$((6 * per_kind))
 cd base || exit 1
 for i in $(seq 1 "$n_args"); do
-    mapfile -d '' -t args < <(bad_case)
+    bad_case
     json=$((RANDOM % 2))
     [ "$json" -eq 1 ] && args+=(--json)
+    trace+="$(printf '%s ' "${args[@]}")|"
     before=$(snapshot)
     out=$("$bin" "${args[@]}" 2>/dev/null); rc=$?
     after=$(snapshot)
@@ -206,5 +223,6 @@ for i in $(seq 1 "$n_args"); do
 done
 cd ..
 
+[ -n "${TRACE_FILE:-}" ] && echo "$trace" | tr "|" "\n" >"$TRACE_FILE"
 echo "property_refusals: $((pass + fail)) random bad inputs (seed ${2:-28}): $pass passed ($refused refused, $accepted accepted with the undamaged result), $fail failed"
 [ "$fail" -eq 0 ]

@@ -25,7 +25,7 @@ cd "$tmp" || exit 1
 export OMP_NUM_THREADS=1
 # a wait policy of our own, so that the program does not run itself again
 # to set one (src/cli/main.c): valgrind does not follow that exec
-export GOMP_SPINCOUNT="${GOMP_SPINCOUNT:-10000}"
+export GOMP_SPINCOUNT="${GOMP_SPINCOUNT:-1000}"
 pass=0 fail=0
 run() { # name command...   (the command must exit 0; `want=2 run ...` for a refusal)
     local name="$1"; shift

@@ -42,18 +42,20 @@ static void usage(FILE *out)
     fprintf(out, "\n  --version  print the version\n  --help     this text\n");
 }
 
-/* OpenMP's idle threads. With no wait policy given, libgomp spins about
- * 300,000 times at every barrier before it sleeps: on a machine with other
- * work, a thread spinning on one core while the thread it waits for shares
- * the other with someone else slows a step to a scheduler time slice (2
- * threads ran 300 times slower than 1 beside one busy core). A bounded spin
- * keeps a normal run's speed and yields the core when the wait is long
- * (measurements in bench/NOTES.md, "OpenMP wait policy"). libgomp reads the
+/* OpenMP's idle threads. With no wait policy given, libgomp spins 300,000
+ * times (~11 ms here) at every barrier before it sleeps: on a machine with
+ * other work, a thread spinning on one core while the thread it waits for
+ * shares the other with someone else slows each step to a scheduler time
+ * slice (2 threads ran 50-100 times slower than 1 beside a busy core). A
+ * spin of 1,000 (~36 us) covers the serial gap between a step's parallel
+ * regions, so a normal run keeps its speed, and yields the core when the
+ * wait is long (measurements and the choice in bench/NOTES.md, "OpenMP
+ * wait policy"). libgomp reads the
  * policy only as it loads, before main(), so unless the user chose one
  * (OMP_WAIT_POLICY or GOMP_SPINCOUNT in the environment), the program runs
  * itself again with GOMP_SPINCOUNT set. Process-level, so here, never in
  * the library. IMPACTDEM_OMP_WAIT tells `bench` whose choice it is. */
-#define IDM_GOMP_SPINCOUNT "10000"
+#define IDM_GOMP_SPINCOUNT "1000"
 
 static void choose_omp_wait(char **argv)
 {
