@@ -40,6 +40,11 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
+# movies (src/io/movie.c): H.264 by libx264 inside Debian's libavcodec, MP4 by libavformat;
+# their headers here, the libraries opened at the first movie (movie.c says why)
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavcodec libavformat libswscale libavutil)
+pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(OpenMP REQUIRED COMPONENTS C)
 if(IDM_WITH_MPI)
@@ -60,14 +65,18 @@ add_library(impactdem STATIC
   src/core/ini_file.c
   src/core/neighbour.c
   src/core/forces.c
+  src/core/forces_scalar.c
   src/core/world.c
   src/core/collide.c
   src/core/bed.c
+  src/analysis/kd_ode.c
   src/analysis/model.c
   src/analysis/fit.c
+  src/analysis/trajectory_fit.c
   src/analysis/runs.c
   src/analysis/analyze.c
   src/analysis/analyze_report.c
+  src/analysis/paper_protocol.c
   src/run/prepare.c
   src/run/impact.c
   src/run/run_folder.c
@@ -78,13 +87,31 @@ add_library(impactdem STATIC
   src/io/bed_file.c
   src/io/sealed_file.c
   src/io/export.c
+  src/io/trajectory_csv.c
   src/io/render.c
+  src/io/disks.c
+  src/io/frames.c
+  src/io/movie.c
+  src/io/import.c
+  src/run/snapshots.c
   ${IDM_COMMIT_C}
 )
 add_dependencies(impactdem idm_source_commit)
+# The force kernel's vector instances (src/core/force_kernel.h), each built
+# for its instruction set whatever the target and chosen at run time by the
+# CPU (src/core/forces.c); the scalar one is always built. The AVX2 one is
+# kept to AVX2 under -march=native too, so that it is what an AVX2 CPU runs.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64|i.86")
+  target_sources(impactdem PRIVATE src/core/forces_avx2.c src/core/forces_avx512.c)
+  set_source_files_properties(src/core/forces_avx2.c PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-mno-avx512f")
+  set_source_files_properties(src/core/forces_avx512.c PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx2;-mfma")
+  target_compile_definitions(impactdem PRIVATE IDM_KERNEL_AVX2=1 IDM_KERNEL_AVX512=1)
+endif()
 target_include_directories(impactdem PUBLIC include ${CMAKE_BINARY_DIR}/generated PRIVATE src)
 target_include_directories(impactdem SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
-target_link_libraries(impactdem PUBLIC PkgConfig::INIH PkgConfig::CJSON PkgConfig::CAIRO ${HDF5_C_LIBRARIES}
+target_include_directories(impactdem SYSTEM PRIVATE ${LIBAV_INCLUDE_DIRS})
+target_link_libraries(impactdem PUBLIC PkgConfig::INIH PkgConfig::CJSON PkgConfig::CAIRO PkgConfig::GSL
+                      PkgConfig::ZLIB ${CMAKE_DL_LIBS} ${HDF5_C_LIBRARIES}
                       OpenMP::OpenMP_C m)
 
 add_executable(impactdem_cli
@@ -94,6 +121,9 @@ add_executable(impactdem_cli
   src/cli/cmd_collide.c
   src/cli/cmd_config.c
   src/cli/cmd_model.c
+  src/cli/cmd_plan.c
+  src/cli/cli_experiment.c
+  src/cli/cmd_fit.c
   src/cli/cmd_analyze.c
   src/cli/cmd_prepare.c
   src/cli/cmd_impact.c
@@ -103,6 +133,8 @@ add_executable(impactdem_cli
   src/cli/cmd_inspect.c
   src/cli/cmd_export.c
   src/cli/cmd_render.c
+  src/cli/cmd_movie.c
+  src/cli/cmd_import.c
   src/cli/cmd_sweep.c
   src/cli/cmd_reproduce.c
   src/cli/mpi_wrap.c

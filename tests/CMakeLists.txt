@@ -1,14 +1,19 @@
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 
-# One ctest entry per suite; each runs in its own process with a timeout.
+# One ctest entry per suite (named after it, or NAME); each runs in its own
+# process with a timeout.
 function(idm_test name)
-  add_executable(${name} ${name}.c ${ARGN})
+  cmake_parse_arguments(T "" "NAME" "" ${ARGN})
+  if(NOT T_NAME)
+    set(T_NAME ${name})
+  endif()
+  add_executable(${name} ${name}.c ${T_UNPARSED_ARGUMENTS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(${name} PRIVATE impactdem PkgConfig::CMOCKA)
-  add_test(NAME ${name} COMMAND ${name})
+  add_test(NAME ${T_NAME} COMMAND ${name})
   # ctest -j2 runs two suites at once on two cores: one OpenMP thread each
   # unless a test asks for more (spinning barriers collapse when oversubscribed)
-  set_tests_properties(${name} PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+  set_tests_properties(${T_NAME} PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 endfunction()
 
 idm_test(test_contact_law)
@@ -18,21 +23,31 @@ idm_test(test_determinism)
 idm_test(test_balance)
 idm_test(test_fused)
 idm_test(test_roots)
+# every instance of the force kernel the CPU runs, against the scalar one, bit for bit
+idm_test(test_kernels_agree NAME kernels_agree)
 idm_test(test_params)
 idm_test(test_impact)
 idm_test(test_prepare)
 idm_test(test_model)
 idm_test(test_fit)
+idm_test(test_trajectory_fit)
 idm_test(test_analyze)
+idm_test(test_paper_protocol)
 idm_test(test_bed_file)
 # tests/data/bed_v1.h5: a 20-grain bed of format version 1 (unsealed), as the
 # program wrote it before bed files were sealed
 target_compile_definitions(test_bed_file PRIVATE IDM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 idm_test(test_export)
+idm_test(test_import)
+idm_test(test_movie)
+# the test decodes the movies with libavformat itself: linked here, not in the library
+target_link_libraries(test_movie PRIVATE PkgConfig::LIBAV PkgConfig::CAIRO)
 idm_test(test_refusals)
 idm_test(test_sweep_plan)
 
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:impactdem_cli>)
+# plan: the experiment of issue 33 by hand, and its refusals
+add_test(NAME cli_plan COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_plan.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(cli_errors PROPERTIES TIMEOUT 120)
 # Command-line refusals: bad arguments and unwritable outputs exit 2, named, nothing written.
 add_test(NAME bench_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_smoke.sh $<TARGET_FILE:impactdem_cli>)
@@ -42,6 +57,13 @@ set_tests_properties(bench_smoke PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THR
 add_test(NAME source_commit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/source_commit.sh ${PROJECT_SOURCE_DIR}
          $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(source_commit PROPERTIES TIMEOUT 60)
+
+# fit --simulate on a tiny case: a bed of ~1000 grains and one impact (about 15 s)
+add_test(NAME fit_simulate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fit_simulate.sh $<TARGET_FILE:impactdem_cli>)
+set_tests_properties(fit_simulate PROPERTIES TIMEOUT 1200 LABELS slow ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+# movie and import at the command line (tests/movie_import_cli.sh)
+add_test(NAME movie_import_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/movie_import_cli.sh $<TARGET_FILE:impactdem_cli>)
+set_tests_properties(movie_import_cli PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 
 add_test(NAME cli_refusals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_refusals.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(cli_refusals PROPERTIES TIMEOUT 300)

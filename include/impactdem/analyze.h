@@ -35,6 +35,12 @@ typedef struct idm_run {
     double bed_seed;       /* bed.seed (NaN when absent)              */
     char bed[96];          /* the bed file's name, without its folder ("" when absent) */
     char program_commit[32]; /* source commit of the binary that finished it ("" when absent) */
+    /* the first stop (first v <= 0 after contact) and the depth at contact
+     * (optional keys t_first_stop, z_first_stop, z_contact: NaN when absent;
+     * the analysis then takes them from the trajectory of force_points.json
+     * where it has one) */
+    double t_first_stop, z_first_stop, z_contact;
+    bool stopped; /* the stop rule ended it (false: impact.max_time did; its delta and t_s are not final) */
     int binaries;            /* entries of its program_commits: the binaries that made it (0: not recorded) */
 } idm_run;
 
@@ -65,6 +71,11 @@ typedef struct idm_series {
 idm_status idm_runs_load(const char *dir, idm_run_set *out);
 void idm_runs_free(idm_run_set *s);
 
+/* Move every run of `src` to the end of `dst` (src is freed, whatever the
+ * outcome; its failed and skipped lists are dropped). Errors: out of memory
+ * (dst as it was). */
+idm_status idm_runs_append(idm_run_set *dst, idm_run_set *src);
+
 /* Move the runs whose d / d_g lies outside [lo, hi] (bounds inclusive, to a
  * relative 1e-6) from `set` into `outside` (a new set holding runs only; its
  * failed and skipped lists are empty). Both keep the load order. A fit over
@@ -72,6 +83,10 @@ void idm_runs_free(idm_run_set *s);
  * this. Errors: lo > hi or either NaN, out of memory
  * (both sets then as they were). */
 idm_status idm_runs_split_by_size(idm_run_set *set, double lo, double hi, idm_run_set *outside);
+
+/* The same for the runs planned faster than max_vi_over_V (v_i_requested
+ * over V = sqrt(rho g d / rho_g), more than 1 % above it). */
+idm_status idm_runs_split_by_speed(idm_run_set *set, double max_vi_over_V, idm_run_set *outside);
 
 /* Read one run folder's summary.json (IDM_ERR_IO / IDM_ERR_FORMAT naming file and key). */
 idm_status idm_run_load(const char *run_dir, idm_run *out);
@@ -185,6 +200,9 @@ typedef struct idm_analysis {
     idm_analysis_options options;
     int runs, failed, skipped;
     idm_estimate alpha, beta, A, alpha_joint, beta_joint;
+    /* the density of the runs alpha (fig. 2) is fitted over: rho_g, or
+     * when no run has it and all share one density, that one (NaN: none) */
+    double alpha_rho_ratio;
     /* Eq. (2.1) with the grain scale as a fourth variable, the test of the
      * collapse over d: log(delta/d) = log A + beta log(rho/rho_g) + alpha
      * log(H/d) + kappa log(d/d_g); eq. (2.1) holds for kappa = 0. */
@@ -239,6 +257,11 @@ typedef struct idm_analysis {
     int n_fits;
     idm_model_check check_fitted, check_paper, check_depth; /* force fit, paper, depth fit */
     int fig1_run;   /* run closest to d = 30 d_g, rho = rho_g, v_i = 1 m/s; -1 if none */
+    /* figs. 4-7 by the paper's protocols (paper_protocol.h), set by the
+     * caller after idm_analysis_run and owned by it (NULL: not measured):
+     * the JSON then has it as "paper_protocol" and the figures add
+     * fig4_paper, fig5_paper and fig6_paper */
+    const struct idm_paper_protocol *protocol;
     int fig4_group; /* group closest to d = 20 d_g, rho = rho_g; -1 if none */
 } idm_analysis;
 

@@ -14,7 +14,8 @@
  * Output folder: series.csv (written while the run goes), series.h5,
  * summary.json (only on success) or failed.json (with the reason),
  * checkpoint.h5 (atomic, every impact.checkpoint_minutes of wall time),
- * frames/ (PNG and LAMMPS dump snapshots every impact.snapshot_interval).
+ * frames/ (every impact.snapshot_interval: frames.idmf, the grains' states
+ * (movie.h), and optionally PNG pictures and a LAMMPS dump), movie.mp4.
  * summary.json and failed.json are sealed (a checksum member).
  *
  * Everything is checked before anything in out_dir is touched: the run's
@@ -35,6 +36,7 @@
 #include <stdint.h>
 
 #include "impactdem/bed.h"
+#include "impactdem/movie.h"
 #include "impactdem/params.h"
 #include "impactdem/status.h"
 
@@ -50,6 +52,9 @@ typedef struct idm_impact_options {
                                 * (idm_bed_check_params); the summary lists each */
     bool png;                  /* PNG snapshots (when snapshot_interval > 0) */
     bool dump;                 /* LAMMPS dump snapshots                      */
+    bool movie;                /* out_dir/movie.mp4, encoded as the run goes */
+    const idm_movie_options *view; /* colour, range, width of PNG frames and
+                                  the movie; NULL: the defaults (movie.h)  */
     uint64_t stop_at_step;     /* tests: checkpoint and stop (as if killed) at this step, 0 = never */
     /* called at every series row with the time since the first contact (s),
      * between blocks of steps; NULL: none. A sweep's progress line. */
@@ -64,6 +69,13 @@ typedef struct idm_impact_result {
     double h, H;               /* v_i^2/2g and h + delta (m)                 */
     double rise;               /* delta - final depth (m)                    */
     double z_final, t_end;
+    /* the first stop: the first row after contact with v <= 0, the time
+     * interpolated linearly to v = 0 from the row before (NaN if v never
+     * falls to 0), and the depth there; without friction a heavy projectile
+     * can creep on after it, so that t_s, the time of the maximum depth, lies
+     * later (docs/analysis.md) */
+    double t_first_stop, z_first_stop;
+    double z_contact;          /* depth at first contact, t = 0 (m): the sphere's bottom against the mean surface */
     double projectile_mass;    /* kg                                         */
     double x0;                 /* m                                          */
     double wall_seconds, ns_per_particle_step;
@@ -79,6 +91,8 @@ typedef struct idm_impact_result {
     char program_commits[IDM_RUN_COMMITS_SIZE];
     bool touched_floor;        /* the projectile reached the bottom wall     */
     char stop_reason[160];
+    int64_t frames;            /* snapshots stored in frames/frames.idmf     */
+    idm_movie_stats movie;     /* of movie.mp4 (frames 0: none)              */
 } idm_impact_result;
 
 /* Run (or resume) an impact. On failure, out_dir/failed.json gives the
@@ -92,5 +106,12 @@ double idm_impact_touch_height(const idm_bed *bed, double x0, double R);
 
 /* Locate the maximum of a depth series (t_i, z_i): delta, t_s and the index. */
 int idm_series_maximum(const double *t, const double *z, int n, double *delta, double *t_s);
+
+/* The first stop of a depth series (t_i, z_i, v_i), v the downward speed:
+ * the first row i >= 1 with v_i <= 0; t_stop interpolated linearly in v
+ * between rows i - 1 and i, z_stop likewise. Returns i, or -1 (t_stop,
+ * z_stop NaN) if v never falls to 0. */
+int idm_series_first_stop(const double *t, const double *z, const double *v, int n, double *t_stop,
+                          double *z_stop);
 
 #endif

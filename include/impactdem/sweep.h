@@ -32,9 +32,9 @@
  * the last tier all below, and each bed's height is the largest need of its
  * runs, rounded up to 0.5 mm. A run so costs in proportion to its own depth
  * rather than the deepest run's, for one more bed per tier. delta_est is
- * eq. (2.1) of the paper solved for
- * delta (idm_sweep_depth_estimate), capped by the depth reachable within
- * impact.max_time. Grains: the count that fills width x height at phi = 0.83.
+ * the larger of eq. (2.1) of the paper and of the kappa law above, each
+ * solved for delta (idm_sweep_depth_estimate, idm_sweep_depth_estimate_kappa),
+ * capped by the depth reachable within impact.max_time. Grains: the count that fills width x height at phi = 0.83.
  *
  * Layout of a sweep folder DIR:
  *     DIR/beds/bed-<tag>.h5        prepared once, reused when present
@@ -67,6 +67,15 @@
 #define IDM_SWEEP_EQ21_A 0.92
 #define IDM_SWEEP_EQ21_ALPHA 0.31
 #define IDM_SWEEP_EQ21_BETA 0.74
+/* The law with the grain scale this reproduction measured over the paper's
+ * grid (docs/reproduction/paper/REPORT.md, 85 runs): delta/d =
+ * A' R^beta' (H/d)^alpha' (d/d_g)^kappa. Eq. (2.1) has no kappa and so
+ * underestimates delta at large d (by 10-16 % at d = 70-100 d_g), which left
+ * 1.2 d of bed under the deepest d = 70 mm runs instead of the margin. */
+#define IDM_SWEEP_KAPPA_A 0.489
+#define IDM_SWEEP_KAPPA_ALPHA 0.346
+#define IDM_SWEEP_KAPPA_BETA 0.702
+#define IDM_SWEEP_KAPPA_KAPPA 0.146
 #define IDM_SWEEP_PACKING 0.83
 /* Default cost of a particle-step on this project's 2-core machine (2 threads). */
 #define IDM_SWEEP_NS_PER_STEP 12.0
@@ -129,10 +138,51 @@ idm_status idm_sweep_parse_values(const char *text, const char *where, double *v
  * alpha < 1), to a relative 1e-13. Returns NaN for bad arguments. */
 double idm_sweep_depth_estimate(double d, double rho_ratio, double vi, double gravity);
 
+/* The kappa law (IDM_SWEEP_KAPPA_*) solved for delta the same way, for a
+ * projectile of d_over_dg grain diameters. NaN for bad arguments. */
+double idm_sweep_depth_estimate_kappa(double d, double d_over_dg, double rho_ratio, double vi, double gravity);
+
 /* The density ratio eq. (2.1) sees under a mass model: the ratio of 2D areal
  * densities m / (pi d^2/4) of the projectile and of a d_g grain; equal to
  * rho/rho_g for the slab model, (rho/rho_g) d/d_g for the sphere model. */
 double idm_sweep_effective_ratio(const idm_params *p, double d, double rho_ratio);
+
+/* The bed rules for one run at (d, rho/rho_g, v_i): the bed's width (m,
+ * rounded to 0.1 mm) and the depth of bed the run needs (m): its delta
+ * estimate (the larger of eq. 2.1 and the kappa law, capped by a free fall of impact.max_time; into
+ * *delta_estimate, may be NULL) plus margin_factor d, at least
+ * min_height_factor d. A bed's height is the largest need of its runs,
+ * rounded up by idm_sweep_bed_height. */
+void idm_sweep_run_bed(const idm_params *p, const idm_sweep_rules *rules, double d, double rho_ratio, double vi,
+                       double *width, double *need, double *delta_estimate);
+/* A bed height (m) for a need (m): rounded up to 0.5 mm. */
+double idm_sweep_bed_height(double need);
+
+/* What one run will need, by the rules a sweep applies (`impactdem plan`,
+ * `impact --bed auto`). */
+typedef struct idm_run_estimate {
+    double vi, h;                    /* m/s, fall height v_i^2/2g (m)          */
+    double delta_eq21, delta_kappa;  /* eq. (2.1) and the kappa law, m          */
+    double delta_estimate;           /* the larger, capped by a free fall (m)   */
+    double t_s_model;                /* eq. (4.2) with the paper's a_z, a_v (s) */
+    double width, height;            /* the bed, m                              */
+    int grains;
+    double sim_time;                 /* simulated time of the run, s            */
+    double run_particle_steps, bed_particle_steps;
+    double ns_per_particle_step;     /* idm_sweep_ns_per_particle_step(threads) */
+    double run_seconds, bed_seconds; /* the costs at that speed                 */
+} idm_run_estimate;
+
+/* The cost of a particle-step of an impact (ns) on `threads` threads of this
+ * project's 2-core machine (AMD EPYC Zen 5, AVX-512; bench/NOTES.md): 6.5 on
+ * one thread, 3.9 on two (the fig. 1 run: 3.85); more threads are taken at
+ * the two-thread figure's efficiency. A reference, not a measurement of
+ * the machine it runs on. */
+double idm_sweep_ns_per_particle_step(int threads);
+
+/* The estimate of one run (d, rho/rho_g, v_i) under params p and rules. */
+idm_status idm_sweep_estimate_run(const idm_params *p, const idm_sweep_rules *rules, double d, double rho_ratio,
+                                  double vi, int threads, idm_run_estimate *out);
 
 /* Load a plan: parse, expand the runs, apply the bed rules, estimate costs. */
 idm_status idm_sweep_plan_load(const char *path, idm_sweep_plan *out);

@@ -172,10 +172,22 @@ static void idm__scaling(const idm_run_set *set, idm_analysis *a, double *xa, do
         a->v_i_over_V[i] = r->v_i / V;
         a->t_s_over_tau_z[i] = r->t_s / tau;
     }
-    /* alpha: rho = rho_g only, log(delta/d) on log(H/d) */
+    /* alpha: rho = rho_g only (or the one density of a set without rho_g),
+     * log(delta/d) on log(H/d) */
+    bool any_g = false, single = true;
+    double only = NAN;
+    for (int i = 0; i < N; i++) {
+        const double R = set->runs[i].rho_ratio;
+        any_g |= idm__same_value(R, 1.0);
+        if (isnan(only))
+            only = R;
+        else if (!idm__same_value(R, only))
+            single = false;
+    }
+    a->alpha_rho_ratio = any_g ? 1.0 : single ? only : NAN;
     int m = 0, excluded = 0;
     for (int i = 0; i < N; i++) {
-        if (!idm__same_value(set->runs[i].rho_ratio, 1.0))
+        if (!idm__same_value(set->runs[i].rho_ratio, a->alpha_rho_ratio))
             continue;
         if (isnan(a->delta_over_d[i]) || isnan(a->H_over_d[i])) {
             excluded++;
@@ -186,9 +198,12 @@ static void idm__scaling(const idm_run_set *set, idm_analysis *a, double *xa, do
         m++;
     }
     if (m < 3) {
-        idm__est_none(&a->alpha, m,
-                      "needs >= 3 runs with rho/rho_g = 1 and delta, H > 0; found %d (%d more with delta or H <= 0)",
-                      m, excluded);
+        if (isnan(a->alpha_rho_ratio))
+            idm__est_none(&a->alpha, 0, "needs >= 3 runs at rho/rho_g = 1 (or at a single density); none at 1");
+        else
+            idm__est_none(&a->alpha, m,
+                          "needs >= 3 runs with rho/rho_g = %g and delta, H > 0; found %d (%d more with delta or H <= 0)",
+                          a->alpha_rho_ratio, m, excluded);
     } else {
         idm_power_fit pf;
         if (idm_fit_power(xa, xb, m, &pf) == IDM_OK)
@@ -586,6 +601,27 @@ static idm_status idm__cached_force_points(const idm_run_set *set, idm_analysis 
     return st;
 }
 
+bool idm__window_point(const idm_series *s, const idm_run *r, double z, double window, idm_force_point *p)
+{
+    if (r->delta < z)
+        return false;
+    const double w = window * r->d, t_end = r->t_s * (1 + 1e-9) + 1e-12;
+    double sv2 = 0, sacc = 0, sz = 0;
+    int rows = 0;
+    for (int j = 0; j < s->n; j++) {
+        if (s->t[j] < 0 || s->t[j] > t_end || !(s->v[j] > 0) || !(fabs(s->z[j] - z) < w))
+            continue;
+        sv2 += s->v[j] * s->v[j];
+        sacc += s->f_y[j] / r->projectile_mass;
+        sz += s->z[j];
+        rows++;
+    }
+    if (rows == 0)
+        return false;
+    *p = (idm_force_point){-1, -1, -1, z, sv2 / rows, sacc / rows, sz / rows, rows};
+    return true;
+}
+
 static idm_status idm__force_points(const idm_run_set *set, idm_analysis *a)
 {
     const idm_analysis_options *o = &a->options;
@@ -618,24 +654,14 @@ static idm_status idm__force_points(const idm_run_set *set, idm_analysis *a)
         const int first = a->n_points;
         double tried[IDM_ANALYSIS_MAX_DEPTHS];
         for (int k = 0; k < o->n_depths; k++) {
-            const double z = idm__depth_of(o, k, r->d), w = o->window * r->d;
+            const double z = idm__depth_of(o, k, r->d);
             tried[k] = z;
-            if (r->delta < z)
-                continue; /* depth not reached */
-            double sv2 = 0, sacc = 0, sz = 0;
-            int rows = 0;
-            const double t_end = r->t_s * (1 + 1e-9) + 1e-12;
-            for (int j = 0; j < s.n; j++) {
-                if (s.t[j] < 0 || s.t[j] > t_end || !(s.v[j] > 0) || !(fabs(s.z[j] - z) < w))
-                    continue;
-                sv2 += s.v[j] * s.v[j];
-                sacc += s.f_y[j] / r->projectile_mass;
-                sz += s.z[j];
-                rows++;
-            }
-            if (rows == 0)
-                continue;
-            const idm_force_point p = {i, a->group_of_run[i], k, z, sv2 / rows, sacc / rows, sz / rows, rows};
+            idm_force_point p;
+            if (!idm__window_point(&s, r, z, o->window, &p))
+                continue; /* depth not reached, or no row in the window */
+            p.run = i;
+            p.group = a->group_of_run[i];
+            p.depth_index = k;
             if ((st = idm__add_point(a, &cap, &p)) != IDM_OK) {
                 idm_series_free(&s);
                 return st;

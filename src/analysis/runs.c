@@ -222,6 +222,18 @@ idm_status idm_run_load(const char *run_dir, idm_run *out)
     const cJSON *commit = cJSON_GetObjectItemCaseSensitive(root, "program_commit");
     if (cJSON_IsString(commit))
         snprintf(out->program_commit, sizeof out->program_commit, "%s", commit->valuestring);
+    static const struct { const char *key; size_t off; } optional[] = {
+        {"t_first_stop", offsetof(idm_run, t_first_stop)},
+        {"z_first_stop", offsetof(idm_run, z_first_stop)},
+        {"z_contact", offsetof(idm_run, z_contact)},
+    };
+    for (size_t k = 0; k < sizeof optional / sizeof optional[0]; k++) {
+        const cJSON *it = cJSON_GetObjectItemCaseSensitive(root, optional[k].key);
+        *(double *)((char *)out + optional[k].off) =
+            cJSON_IsNumber(it) && isfinite(it->valuedouble) ? it->valuedouble : NAN;
+    }
+    const cJSON *why = cJSON_GetObjectItemCaseSensitive(root, "stop_reason");
+    out->stopped = !(cJSON_IsString(why) && strncmp(why->valuestring, "time limit", 10) == 0);
     const cJSON *made_by = cJSON_GetObjectItemCaseSensitive(root, "program_commits");
     out->binaries = cJSON_IsArray(made_by) ? cJSON_GetArraySize(made_by) : 0;
     cJSON_Delete(root);
@@ -258,26 +270,38 @@ void idm_runs_free(idm_run_set *s)
     memset(s, 0, sizeof *s);
 }
 
-idm_status idm_runs_split_by_size(idm_run_set *set, double lo, double hi, idm_run_set *outside)
+idm_status idm_runs_append(idm_run_set *dst, idm_run_set *src)
 {
-    memset(outside, 0, sizeof *outside);
-    if (isnan(lo) || isnan(hi) || lo > hi)
-        return idm_fail(IDM_ERR_ARGUMENT, "the range of d/d_g [%g, %g] is empty", lo, hi);
+    idm_run *runs = realloc(dst->runs, (size_t)(dst->n + src->n + 1) * sizeof *runs);
+    if (!runs) {
+        idm_runs_free(src);
+        return idm_fail(IDM_ERR_MEMORY, "no memory for %d runs", dst->n + src->n);
+    }
+    memcpy(runs + dst->n, src->runs, (size_t)src->n * sizeof *runs);
+    dst->runs = runs;
+    dst->n += src->n;
+    src->n = 0; /* moved: only the lists of failed and skipped folders are left to free */
+    idm_runs_free(src);
+    return IDM_OK;
+}
+
+/* Move the runs for which leaves(r) holds from set to outside, both in load order. */
+static idm_status split_runs(idm_run_set *set, bool (*leaves_if)(const idm_run *, const double *), const double *arg,
+                             idm_run_set *outside)
+{
     int n_out = 0;
     bool *leaves = malloc((size_t)(set->n ? set->n : 1) * sizeof *leaves);
     if (!leaves)
-        return idm_fail(IDM_ERR_MEMORY, "no memory to split %d runs by size", set->n);
+        return idm_fail(IDM_ERR_MEMORY, "no memory to split %d runs", set->n);
     for (int i = 0; i < set->n; i++) {
-        const idm_run *r = &set->runs[i];
-        const double s = r->d / r->grain_diameter;
-        leaves[i] = !(s >= lo * (1 - 1e-6) && s <= hi * (1 + 1e-6));
+        leaves[i] = leaves_if(&set->runs[i], arg);
         n_out += leaves[i];
     }
     if (n_out > 0) {
         outside->runs = malloc((size_t)n_out * sizeof *outside->runs);
         if (!outside->runs) {
             free(leaves);
-            return idm_fail(IDM_ERR_MEMORY, "no memory to split %d runs by size", set->n);
+            return idm_fail(IDM_ERR_MEMORY, "no memory to split %d runs", set->n);
         }
     }
     int kept = 0;
@@ -290,6 +314,35 @@ idm_status idm_runs_split_by_size(idm_run_set *set, double lo, double hi, idm_ru
     set->n = kept;
     free(leaves);
     return IDM_OK;
+}
+
+static bool outside_size(const idm_run *r, const double *range)
+{
+    const double s = r->d / r->grain_diameter;
+    return !(s >= range[0] * (1 - 1e-6) && s <= range[1] * (1 + 1e-6));
+}
+
+idm_status idm_runs_split_by_size(idm_run_set *set, double lo, double hi, idm_run_set *outside)
+{
+    memset(outside, 0, sizeof *outside);
+    if (isnan(lo) || isnan(hi) || lo > hi)
+        return idm_fail(IDM_ERR_ARGUMENT, "the range of d/d_g [%g, %g] is empty", lo, hi);
+    const double range[2] = {lo, hi};
+    return split_runs(set, outside_size, range, outside);
+}
+
+static bool faster_than(const idm_run *r, const double *max)
+{
+    /* planned: a plan's vi_over_V is realised to a few 0.1 % */
+    return r->v_i_requested / sqrt(r->rho_ratio * r->gravity * r->d) > *max * 1.01;
+}
+
+idm_status idm_runs_split_by_speed(idm_run_set *set, double max_vi_over_V, idm_run_set *outside)
+{
+    memset(outside, 0, sizeof *outside);
+    if (!(max_vi_over_V > 0))
+        return idm_fail(IDM_ERR_ARGUMENT, "the largest v_i/V %g must be > 0", max_vi_over_V);
+    return split_runs(set, faster_than, &max_vi_over_V, outside);
 }
 
 static const char *idm__relative(const char *root, const char *path)

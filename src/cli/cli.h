@@ -53,6 +53,12 @@ int cli_load_params_from(const cli_common *c, const idm_params *base, idm_params
  * the slowest thread), so they are capped with a warning naming `option`. */
 int cli_cap_threads(int threads, const char *option);
 
+/* Set `section.key` of p to a number given on the command line, through the
+ * key table (its type and range: `impact --d -1` is refused as
+ * `impact.diameter = -1` is); prints the error (command named) and returns
+ * false if refused. */
+bool cli_set_number(const char *command, idm_params *p, const char *section, const char *key, double v);
+
 /* Parse a number argument of an option; prints an error naming the option. */
 bool cli_parse_double(const char *option, const char *arg, double *out);
 /* As cli_parse_double, and > 0: otherwise "impactdem CMD: error: OPTION must be > 0[ (UNIT)]" (unit may be NULL) */
@@ -65,6 +71,10 @@ bool cli_parse_int(const char *option, const char *arg, long *out);
 int cli_error(const char *command, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 /* Report a failure from the library: cli_error with idm_last_error(), and the exit code. */
 int cli_report(const char *command, int status);
+/* The same for a failure reading an input the user named (a bed, a
+ * trajectory, a data file, a run folder): one that cannot be read at all
+ * (IDM_ERR_IO: missing, not a regular file) is bad input too, exit 2. */
+int cli_report_input(const char *command, int status);
 /* getopt's '?' (an unknown option, or one without its argument): names it,
  * prints the help on stderr, returns 2. */
 int cli_usage_error(const char *command, char **argv, const char *help);
@@ -88,6 +98,7 @@ bool cli_is_tty(void);
 int cmd_collide(int argc, char **argv);
 int cmd_config(int argc, char **argv);
 int cmd_model(int argc, char **argv);
+int cmd_fit(int argc, char **argv);
 int cmd_analyze(int argc, char **argv);
 int cmd_prepare(int argc, char **argv);
 int cmd_impact(int argc, char **argv);
@@ -98,6 +109,28 @@ int cmd_export(int argc, char **argv);
 int cmd_render(int argc, char **argv);
 int cmd_sweep(int argc, char **argv);
 int cmd_reproduce(int argc, char **argv);
+int cmd_movie(int argc, char **argv);
+int cmd_import(int argc, char **argv);
+int cmd_plan(int argc, char **argv);
+
+/* Options of pictures and movies (src/cli/cmd_movie.c), taken by `movie`,
+ * `impact` and `demo`. */
+struct idm_movie_options;
+enum { OPT_FPS = 1100, OPT_COLOR, OPT_COLOR_RANGE, OPT_WIDTH_PX };
+#define CLI_VIEW_OPTIONS                                          \
+    {"fps", required_argument, 0, OPT_FPS},                       \
+    {"color", required_argument, 0, OPT_COLOR},                   \
+    {"color-range", required_argument, 0, OPT_COLOR_RANGE},       \
+    {"width-px", required_argument, 0, OPT_WIDTH_PX}
+#define CLI_VIEW_HELP                                                                       \
+    "  --color MODE         colour grains by speed (default), pressure or id\n"             \
+    "  --color-range LO:HI  one colour range for every frame (default: speed 0 to v_i,\n"   \
+    "                       pressure 0 to twice the hydrostatic pressure at the floor)\n"   \
+    "  --width-px N         picture width, even, 16 to 4096 (default 960)\n"                \
+    "  --fps N              frames per second of the movie (default 25)\n"
+/* Handle a view option: 1 handled, 0 not a view option, -1 error (printed).
+ * `scan` (may be NULL: refused) is set by --color-range scan. */
+int cli_view_option(const char *command, struct idm_movie_options *v, bool *scan, int opt, const char *arg);
 
 /* Bed-reading commands (src/cli/cli_bed.c). Load a bed file, printing the
  * error; returns 0 or the exit code (2 also for a missing file). */

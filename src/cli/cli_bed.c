@@ -9,10 +9,7 @@ int cli_load_bed(const char *command, const char *path, idm_bed *bed)
     idm_status st = idm_bed_load(bed, path);
     if (st == IDM_OK)
         return 0;
-    cli_error(command, "%s", idm_last_error());
-    /* A bed file that cannot be read is bad input, like a bad configuration
-     * file: exit 2 also when it is missing or unreadable (IDM_ERR_IO). */
-    return st == IDM_ERR_IO ? 2 : idm_status_exit_code(st);
+    return cli_report_input(command, st);
 }
 
 int cli_bed_arguments(const char *command, const cli_common *c, int argc, char **argv, int first,

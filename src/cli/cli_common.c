@@ -144,6 +144,24 @@ int cli_report(const char *command, int status)
     return idm_status_exit_code((idm_status)status);
 }
 
+bool cli_set_number(const char *command, idm_params *p, const char *section, const char *key, double v)
+{
+    char buf[64];
+    snprintf(buf, sizeof buf, "%.15g", v); /* as typed, unless that loses a bit */
+    if (strtod(buf, NULL) != v)
+        snprintf(buf, sizeof buf, "%.17g", v);
+    if (idm_params_set_value(p, section, key, buf, "command line") == IDM_OK)
+        return true;
+    cli_error(command, "%s", idm_last_error());
+    return false;
+}
+
+int cli_report_input(const char *command, int status)
+{
+    cli_error(command, "%s", idm_last_error());
+    return status == IDM_ERR_IO ? 2 : idm_status_exit_code((idm_status)status);
+}
+
 int cli_usage_error(const char *command, char **argv, const char *help)
 {
     /* getopt_long leaves optind past the offending word */

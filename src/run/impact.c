@@ -20,11 +20,11 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "impactdem/render.h"
 #include "impactdem/version.h"
 #include "io/checkpoint.h"
 #include "io/io_internal.h"
 #include "run/run_folder.h"
+#include "run/snapshots.h"
 #include "util/clock.h"
 #include "util/progress.h"
 
@@ -60,6 +60,22 @@ int idm_series_maximum(const double *t, const double *z, int n, double *delta, d
     *delta = k >= 0 ? z[k] : NAN;
     *t_s = k >= 0 ? t[k] : NAN;
     return k;
+}
+
+int idm_series_first_stop(const double *t, const double *z, const double *v, int n, double *t_stop,
+                          double *z_stop)
+{
+    *t_stop = *z_stop = NAN;
+    for (int i = 1; i < n; i++) {
+        if (!(v[i] <= 0.0))
+            continue;
+        /* v[i - 1] > 0 >= v[i]: the fraction of the interval where v = 0 */
+        const double f = v[i - 1] > 0.0 ? v[i - 1] / (v[i - 1] - v[i]) : 0.0;
+        *t_stop = t[i - 1] + f * (t[i] - t[i - 1]);
+        *z_stop = z[i - 1] + f * (z[i] - z[i - 1]);
+        return i;
+    }
+    return -1;
 }
 
 typedef struct series {
@@ -162,6 +178,15 @@ static cJSON *summary_json(const idm_params *p, const idm_bed *bed, const idm_im
     cJSON_AddNumberToObject(j, "rise", r->rise);
     cJSON_AddNumberToObject(j, "z_final", r->z_final);
     cJSON_AddNumberToObject(j, "t_end", r->t_end);
+    /* NaN (v never fell to 0) is written as null */
+    if (isfinite(r->t_first_stop)) {
+        cJSON_AddNumberToObject(j, "t_first_stop", r->t_first_stop);
+        cJSON_AddNumberToObject(j, "z_first_stop", r->z_first_stop);
+    } else {
+        cJSON_AddNullToObject(j, "t_first_stop");
+        cJSON_AddNullToObject(j, "z_first_stop");
+    }
+    cJSON_AddNumberToObject(j, "z_contact", r->z_contact);
     cJSON_AddNumberToObject(j, "d", p->impact.diameter);
     cJSON_AddNumberToObject(j, "rho_ratio", p->impact.density_ratio);
     cJSON_AddNumberToObject(j, "rho", p->impact.density_ratio * p->material.grain_density);
@@ -480,6 +505,11 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
             remove(path_summary);
             remove(path_failed);
             remove(path_ckpt);
+            char stale[4300]; /* a folder holds one run: no frames or movie of an earlier one */
+            snprintf(stale, sizeof stale, "%s/%s", path_frames, IDM_FRAMES_FILE);
+            remove(stale);
+            path_join(stale, sizeof stale, o->out_dir, IDM_MOVIE_FILE);
+            remove(stale);
         }
         double y_touch = idm_impact_touch_height(bed, x0, R);
         if (!isfinite(y_touch))
@@ -502,11 +532,12 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
         free(s.data);
         return idm_fail(IDM_ERR_IO, "cannot write '%s': %s", path_series, strerror(errno));
     }
-    const bool snapshots = p->impact.snapshot_interval > 0 && (o->png || o->dump);
-    if (snapshots && make_dir(path_frames) != IDM_OK) {
-        st = IDM_ERR_IO;
+    const bool snapshots = p->impact.snapshot_interval > 0;
+    idm__snapshots *snap = NULL;
+    if (snapshots && (st = make_dir(path_frames)) != IDM_OK)
         goto finish;
-    }
+    if (snapshots && (st = idm__snapshots_open(p, bed, o, w, rs.snapshot_index, &snap)) != IDM_OK)
+        goto finish;
     if (snapshots && o->dump) {
         char dp[4200];
         path_join(dp, sizeof dp, path_frames, "dump.lammpstrj");
@@ -585,13 +616,8 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
             if (pj->y - pj->r < 0.5 * dg)
                 rs.touched_floor = 1;
             if (snapshots && t >= rs.next_snapshot) {
-                char fp[4300];
-                if (o->png) {
-                    snprintf(fp, sizeof fp, "%s/frame_%05lld.png", path_frames, (long long)rs.snapshot_index);
-                    snprintf(text, sizeof text, "t = %.1f ms  z = %.1f mm  v = %.3f m/s", 1e3 * t, 1e3 * z, v);
-                    double view = fmin(bed->box_height, rs.surface_y + 2.0 * d);
-                    idm_render_world(w, IDM_COLOR_SPEED, 1000, view, text, fp);
-                }
+                if ((st = idm__snapshots_take(snap, w, t, z, v)) != IDM_OK)
+                    break;
                 if (dump)
                     append_dump(dump, w, w->step);
                 rs.snapshot_index++;
@@ -654,19 +680,25 @@ finish:
     r->ns_per_particle_step = r->steps && w->n ? 1e9 * r->wall_seconds / ((double)r->steps * w->n) : 0.0;
     r->v_i = rs.v_i;
     r->touched_floor = rs.touched_floor != 0;
+    r->t_first_stop = r->z_first_stop = r->z_contact = NAN;
     if (s.rows > 0) {
         double *tt = malloc((size_t)s.rows * sizeof *tt), *zz = malloc((size_t)s.rows * sizeof *zz);
-        if (tt && zz) {
+        double *vv = malloc((size_t)s.rows * sizeof *vv);
+        if (tt && zz && vv) {
             for (int i = 0; i < s.rows; i++) {
                 tt[i] = s.data[(size_t)i * COLS];
                 zz[i] = s.data[(size_t)i * COLS + 1];
+                vv[i] = s.data[(size_t)i * COLS + 2];
             }
             idm_series_maximum(tt, zz, s.rows, &r->delta, &r->t_s);
+            idm_series_first_stop(tt, zz, vv, s.rows, &r->t_first_stop, &r->z_first_stop);
+            r->z_contact = zz[0];
             r->z_final = zz[s.rows - 1];
             r->t_end = tt[s.rows - 1];
         }
         free(tt);
         free(zz);
+        free(vv);
     }
     r->h = r->v_i * r->v_i / (2.0 * g);
     r->H = r->h + r->delta;
@@ -683,6 +715,17 @@ finish:
         }
         if (st == IDM_OK)
             remove(path_ckpt); /* finished: the summary supersedes it */
+    }
+    r->frames = rs.snapshot_index;
+    idm_status movie_st = idm__snapshots_close(snap, st == IDM_OK, &r->movie);
+    if (st == IDM_OK && movie_st != IDM_OK) {
+        /* the run's results are written; only its pictures failed */
+        char msg[1024];
+        snprintf(msg, sizeof msg, "%s", idm_last_error());
+        idm_fail(movie_st, "the run finished (summary.json is written), its snapshots did not: %s", msg);
+        free(s.data);
+        idm_world_destroy(w);
+        return movie_st;
     }
     if (st != IDM_OK && st != IDM_ERR_INTERRUPTED) {
         char msg[1024];

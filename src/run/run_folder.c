@@ -10,6 +10,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "impactdem/movie.h"
 #include "io/io_internal.h"
 
 #define MAX_SUMMARY_BYTES (16u << 20)
@@ -82,8 +83,9 @@ static void say(char *why, size_t size, const char *fmt, const char *dir, const 
 
 idm__folder_state idm__run_folder_state(const char *dir, char *why, size_t size)
 {
-    static const char *const FILES[] = {"summary.json", "failed.json", "checkpoint.h5", "series.csv", "series.h5"};
-    enum { F_SUMMARY, F_FAILED, F_CHECKPOINT, F_SERIES, F_SERIES_H5, N_FILES };
+    static const char *const FILES[] = {"summary.json", "failed.json", "checkpoint.h5", "series.csv", "series.h5",
+                                        "frames/" IDM_FRAMES_FILE, IDM_MOVIE_FILE};
+    enum { F_SUMMARY, F_FAILED, F_CHECKPOINT, F_SERIES, F_SERIES_H5, F_FRAMES, F_MOVIE, N_FILES };
     bool present[N_FILES];
     char path[4200];
     struct stat sb;
@@ -120,11 +122,11 @@ idm__folder_state idm__run_folder_state(const char *dir, char *why, size_t size)
         say(why, size, "'%s' holds an interrupted run (checkpoint.h5)%s", dir, "");
         return IDM__RUN_INTERRUPTED;
     }
-    if (present[F_SERIES] || present[F_SERIES_H5]) {
-        say(why, size, "'%s' holds the start of a run (%s, no checkpoint to resume from)", dir,
-            present[F_SERIES] ? "series.csv" : "series.h5");
-        return IDM__RUN_STARTED;
-    }
+    for (int k = F_SERIES; k < N_FILES; k++)
+        if (present[k]) {
+            say(why, size, "'%s' holds the start of a run (%s, no checkpoint to resume from)", dir, FILES[k]);
+            return IDM__RUN_STARTED;
+        }
     say(why, size, "'%s' holds no run%s", dir, "");
     return IDM__RUN_NONE;
 }

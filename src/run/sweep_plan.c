@@ -121,15 +121,14 @@ idm_status idm_sweep_parse_values(const char *text, const char *where, double *v
 
 /* ----------------------------------------------------------- estimates */
 
-double idm_sweep_depth_estimate(double d, double rho_ratio, double vi, double gravity)
+/* delta = d c ((h + delta)/d)^alpha by fixed-point iteration from delta = d
+ * (a contraction for alpha < 1) */
+static double solve_depth_law(double d, double c, double alpha, double vi, double gravity)
 {
-    if (!(d > 0) || !(rho_ratio > 0) || !(vi >= 0) || !(gravity > 0) || !isfinite(d + rho_ratio + vi + gravity))
-        return NAN;
     const double h = vi * vi / (2.0 * gravity);
-    const double c = d * IDM_SWEEP_EQ21_A * pow(rho_ratio, IDM_SWEEP_EQ21_BETA);
     double delta = d;
     for (int it = 0; it < 10000; it++) {
-        double next = c * pow((h + delta) / d, IDM_SWEEP_EQ21_ALPHA);
+        double next = d * c * pow((h + delta) / d, alpha);
         if (fabs(next - delta) <= 1e-13 * next) {
             delta = next;
             break;
@@ -137,6 +136,22 @@ double idm_sweep_depth_estimate(double d, double rho_ratio, double vi, double gr
         delta = next;
     }
     return delta;
+}
+
+double idm_sweep_depth_estimate(double d, double rho_ratio, double vi, double gravity)
+{
+    if (!(d > 0) || !(rho_ratio > 0) || !(vi >= 0) || !(gravity > 0) || !isfinite(d + rho_ratio + vi + gravity))
+        return NAN;
+    return solve_depth_law(d, IDM_SWEEP_EQ21_A * pow(rho_ratio, IDM_SWEEP_EQ21_BETA), IDM_SWEEP_EQ21_ALPHA, vi, gravity);
+}
+
+double idm_sweep_depth_estimate_kappa(double d, double d_over_dg, double rho_ratio, double vi, double gravity)
+{
+    if (!(d > 0) || !(d_over_dg > 0) || !(rho_ratio > 0) || !(vi >= 0) || !(gravity > 0) ||
+        !isfinite(d + d_over_dg + rho_ratio + vi + gravity))
+        return NAN;
+    const double c = IDM_SWEEP_KAPPA_A * pow(rho_ratio, IDM_SWEEP_KAPPA_BETA) * pow(d_over_dg, IDM_SWEEP_KAPPA_KAPPA);
+    return solve_depth_law(d, c, IDM_SWEEP_KAPPA_ALPHA, vi, gravity);
 }
 
 double idm_sweep_effective_ratio(const idm_params *p, double d, double rho_ratio)
@@ -487,13 +502,70 @@ static idm_status expand(plan_ctx *ctx, idm_sweep_plan *plan)
     return IDM_OK;
 }
 
+void idm_sweep_run_bed(const idm_params *p, const idm_sweep_rules *rules, double d, double rho_ratio, double vi,
+                       double *width, double *need, double *delta_estimate)
+{
+    const double g = p->integration.gravity, T = p->impact.max_time;
+    const double r_eff = idm_sweep_effective_ratio(p, d, rho_ratio);
+    double delta = fmax(idm_sweep_depth_estimate(d, r_eff, vi, g),
+                        idm_sweep_depth_estimate_kappa(d, d / p->material.grain_diameter, r_eff, vi, g));
+    const double reach = vi * T + 0.5 * g * T * T; /* free fall from v_i for impact.max_time */
+    if (!isfinite(delta) || delta > reach)
+        delta = reach;
+    *width = floor(fmax(rules->width_factor * d, rules->min_width) * 1e4 + 0.5) / 1e4; /* 0.1 mm */
+    *need = fmax(delta + rules->margin_factor * d, rules->min_height_factor * d);
+    if (delta_estimate)
+        *delta_estimate = delta;
+}
+
+double idm_sweep_ns_per_particle_step(int threads)
+{
+    static const double one = 6.5, two = 3.9;
+    if (threads <= 1)
+        return one;
+    return one / (1.0 + (threads - 1) * (one / two - 1.0));
+}
+
+idm_status idm_sweep_estimate_run(const idm_params *p, const idm_sweep_rules *rules, double d, double rho_ratio,
+                                  double vi, int threads, idm_run_estimate *out)
+{
+    memset(out, 0, sizeof *out);
+    const double g = p->integration.gravity;
+    if (!(d > 0) || !(rho_ratio > 0) || !(vi >= 0) || !(g > 0) || !isfinite(d + rho_ratio + vi))
+        return idm_fail(IDM_ERR_ARGUMENT, "estimate: d = %g m, rho/rho_g = %g, v_i = %g m/s, g = %g out of range", d,
+                        rho_ratio, vi, g);
+    const double r_eff = idm_sweep_effective_ratio(p, d, rho_ratio);
+    out->vi = vi;
+    out->h = vi * vi / (2 * g);
+    out->delta_eq21 = idm_sweep_depth_estimate(d, r_eff, vi, g);
+    out->delta_kappa = idm_sweep_depth_estimate_kappa(d, d / p->material.grain_diameter, r_eff, vi, g);
+    double need;
+    idm_sweep_run_bed(p, rules, d, rho_ratio, vi, &out->width, &need, &out->delta_estimate);
+    out->height = idm_sweep_bed_height(need);
+    out->grains = idm_prepare_grains_for_height(p, out->width, out->height, IDM_SWEEP_PACKING);
+    const idm_model m = idm_model_paper(d, r_eff, g);
+    idm_model_result res;
+    out->t_s_model = idm_model_solve(&m, vi, &res) == IDM_OK ? res.t_s : NAN;
+    out->sim_time = run_sim_time(p, d, r_eff, vi);
+    out->run_particle_steps = (double)out->grains * ceil(out->sim_time / p->integration.dt);
+    out->bed_particle_steps = (double)out->grains * bed_prep_steps(out->height);
+    out->ns_per_particle_step = idm_sweep_ns_per_particle_step(threads);
+    out->run_seconds = out->run_particle_steps * out->ns_per_particle_step * 1e-9;
+    out->bed_seconds = out->bed_particle_steps * out->ns_per_particle_step * 1e-9;
+    return IDM_OK;
+}
+
+double idm_sweep_bed_height(double need)
+{
+    return ceil(need * 2000.0 - 1e-6) / 2000.0; /* up to 0.5 mm */
+}
+
 /* Beds: one per (width, seed) and height tier (idm_sweep_rules); a bed's
  * height serves the deepest of its runs. */
 static idm_status assign_beds(idm_sweep_plan *plan)
 {
     const idm_params *p = &plan->params;
     const idm_sweep_rules *ru = &plan->rules;
-    const double g = p->integration.gravity, T = p->impact.max_time;
     const int n = plan->n_runs;
     plan->beds = calloc((size_t)n, sizeof *plan->beds);
     double *height = calloc((size_t)n, sizeof *height);
@@ -508,15 +580,8 @@ static idm_status assign_beds(idm_sweep_plan *plan)
     }
     for (int i = 0; i < n; i++) {
         idm_sweep_run *r = &plan->runs[i];
-        const double r_eff = idm_sweep_effective_ratio(p, r->d, r->rho_ratio);
-        double delta = idm_sweep_depth_estimate(r->d, r_eff, r->vi, g);
-        double reach = r->vi * T + 0.5 * g * T * T; /* free fall from v_i for impact.max_time */
-        if (!isfinite(delta) || delta > reach)
-            delta = reach;
-        r->delta_estimate = delta;
-        r->sim_time = run_sim_time(p, r->d, r_eff, r->vi);
-        width[i] = floor(fmax(ru->width_factor * r->d, ru->min_width) * 1e4 + 0.5) / 1e4; /* 0.1 mm */
-        need[i] = fmax(delta + ru->margin_factor * r->d, ru->min_height_factor * r->d);
+        idm_sweep_run_bed(p, ru, r->d, r->rho_ratio, r->vi, &width[i], &need[i], &r->delta_estimate);
+        r->sim_time = run_sim_time(p, r->d, idm_sweep_effective_ratio(p, r->d, r->rho_ratio), r->vi);
     }
     /* the deepest need of each (width, seed) sets the tiers' bounds */
     for (int i = 0; i < n; i++)
@@ -548,7 +613,7 @@ static idm_status assign_beds(idm_sweep_plan *plan)
     free(width);
     free(deepest_need);
     for (int k = 0; k < plan->n_beds; k++)
-        height[k] = ceil(height[k] * 2000.0 - 1e-6) / 2000.0; /* up to 0.5 mm */
+        height[k] = idm_sweep_bed_height(height[k]);
     /* two tiers whose heights round to the same 0.5 mm are one bed */
     for (int k = 1; k < plan->n_beds; k++) {
         idm_sweep_bed *bk = &plan->beds[k];
