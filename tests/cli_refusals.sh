@@ -249,6 +249,60 @@ check_json "--width 'x' is not a finite number" "$bin" prepare --width x --grain
 check_json "unknown option or missing value: '--nope'" "$bin" config --json --nope
 check_json "holds a finished run" "$bin" impact --bed bed.h5 "${R[@]}" --out done --json
 
+# the commands main brought: import, movie, fit, plan, analyze --paper-protocol, impact --movie
+"$bin" export bed.h5 --lammps bed.data --quiet || { echo "cli_refusals: cannot export the test bed"; exit 1; }
+ln bed.data hard.data
+"$bin" impact --bed bed.h5 "${R[@]}" --set impact.max_time=0.004 --snapshot-every 0.001 --out snaps >/dev/null 2>&1 &&
+    [ -s snaps/frames/frames.idmf ] || { echo "cli_refusals: cannot make the run with frames"; exit 1; }
+mkdir -p fifoframes/frames && mkfifo fifoframes/frames/frames.idmf
+mkdir -p oldmovie && echo "an earlier movie" >oldmovie/movie.mp4
+head -c 3000 /dev/urandom >noise.csv
+check "--out 'dev' exists and is a character device" "$bin" import --lammps bed.data --out dev
+check "--out 'fifo' exists and is a FIFO" "$bin" import --lammps bed.data --out fifo
+check "--out 'link.h5' exists and is a symbolic link" "$bin" import --lammps bed.data --out link.h5
+check "--out 'hard.data' is the same file as --lammps 'bed.data'" "$bin" import --lammps bed.data --out hard.data
+check "--out './bed.data' is the same file as --lammps 'bed.data'" "$bin" import --lammps bed.data --out ./bed.data
+check "--out 'good.ini' is the same file as --config 'good.ini'" "$bin" import --lammps bed.data --out good.ini --config good.ini
+check "LAMMPS data file 'fifo' is a FIFO, not a regular file" "$bin" import --lammps fifo --out new.h5
+check "LAMMPS data file 'folder' is a folder, not a regular file" "$bin" import --lammps folder --out new.h5
+check "LAMMPS data file 'dev' is a character device" "$bin" import --lammps dev --out new.h5
+check "unknown option or missing value: '--nope'" "$bin" import --lammps bed.data --out new.h5 --nope
+check_json "LAMMPS data file 'fifo' is a FIFO" "$bin" import --lammps fifo --out new.h5 --json
+check "--out 'dev' exists and is a character device" "$bin" movie snaps --out dev
+check "--out 'fifo' exists and is a FIFO" "$bin" movie snaps --out fifo
+check "--out 'snaps/frames/frames.idmf' is the same file as the frames file" "$bin" movie snaps --out snaps/frames/frames.idmf
+check "is the same file as the frames file" "$bin" movie snaps --out snaps/frames/../frames/frames.idmf
+check "frames file 'fifoframes/frames/frames.idmf' is a FIFO, not a regular file" "$bin" movie fifoframes
+check "--crf 0: must be 1 to 51" "$bin" movie snaps --crf 0
+check "--crf '2x' is not an integer" "$bin" movie snaps --crf 2x
+check_json "--fps 0: must be 1 to 240" "$bin" movie snaps --fps 0 --json
+check "--out 'done' holds a finished run (summary.json): it is kept" "$bin" impact --bed bed.h5 "${R[@]}" --out done --movie
+check "--out 'oldmovie' holds the start of a run (movie.mp4" "$bin" impact --bed bed.h5 "${R[@]}" --out oldmovie --movie
+check "--out 'snaps' holds a finished run" "$bin" impact --bed bed.h5 "${R[@]}" --out snaps --snapshot-every 0.002
+check "trajectory file 'fifo' is a FIFO, not a regular file" "$bin" fit fifo --d 0.02 --mass 0.01
+check "trajectory file 'folder' is a folder, not a regular file" "$bin" fit folder --d 0.02 --mass 0.01
+check "trajectory file 'dev' is a character device" "$bin" fit dev --d 0.02 --mass 0.01
+check "noise.csv:" "$bin" fit noise.csv --d 0.02 --mass 0.01
+check "bed file 'fifo': it is a FIFO, not a regular file" "$bin" fit series.csv --d 0.02 --mass 0.01 --rho-ratio 1 --simulate --out fitrun --bed fifo
+check "bed file 'dev': it is a character device" "$bin" fit series.csv --d 0.02 --mass 0.01 --rho-ratio 1 --simulate --out fitrun --bed dev
+check "--bed 'nope/b.h5': no folder 'nope'" "$bin" fit series.csv --d 0.02 --mass 0.01 --rho-ratio 1 --simulate --out fitrun --bed nope/b.h5
+check "--out 'dev': exists and is not a folder" "$bin" fit series.csv --d 0.02 --mass 0.01 --out dev
+check "--out 'done': exists and is not an empty folder" "$bin" fit series.csv --d 0.02 --mass 0.01 --out done
+check "--seed -1: must be >= 0" "$bin" fit series.csv --d 0.02 --mass 0.01 --seed -1
+check "configuration file 'fifo' is a FIFO" "$bin" fit series.csv --d 0.02 --mass 0.01 --config fifo
+check_json "trajectory file 'fifo' is a FIFO" "$bin" fit fifo --d 0.02 --mass 0.01 --json
+check "impact.diameter = 20 is out of range" "$bin" plan --d 20 --rho-ratio 1 --vi 1
+check "impact.density_ratio = 20000 is out of range" "$bin" plan --d 0.01 --rho-ratio 2e4 --vi 1
+check "impact.impact_speed = 5000 is out of range" "$bin" plan --d 0.01 --rho-ratio 1 --vi 5000
+check "configuration file 'fifo' is a FIFO" "$bin" plan --d 0.01 --rho-ratio 1 --vi 1 --config fifo
+check "unexpected argument 'extra'" "$bin" plan --d 0.01 --rho-ratio 1 --vi 1 extra
+check_json "unknown option or missing value: '--nope'" "$bin" plan --nope --json
+check_json "--d (the projectile's diameter, m) is required" "$bin" plan --rho-ratio 1 --vi 1 --json
+check "cannot open directory 'missing'" "$bin" analyze runs_copy --paper-protocol --extra missing
+check "'afile'" "$bin" analyze runs_copy --paper-protocol --extra afile
+check "--extra is only used with --paper-protocol" "$bin" analyze runs_copy --extra runs_copy
+check "--out 'afile': exists and is not a folder" "$bin" analyze runs_copy --paper-protocol --figures --out afile
+
 # accepted, not bad: --bed-differs runs another contact law on this packing and the summary says so
 if "$bin" impact --bed bed.h5 "${R[@]}" --set impact.max_time=0.002 --set contact.gamma=0.1 --bed-differs \
         --out differs >/dev/null 2>&1 &&

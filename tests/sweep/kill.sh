@@ -32,7 +32,11 @@ expect "killed during bed preparation: no bed file" test -z "$(bed_files "$K")"
 # continued; continued, it goes on from the checkpoint to the same bed
 T="$tmp/termed"
 "$bin" sweep "$plan" --out "$T" --workers 2 >"$tmp/term.log" 2>&1 &
-pid=$!; sleep 0.3; kill -TERM "$pid"; wait "$pid"; rc=$?
+pid=$!
+# once the preparation has begun (a fixed sleep loses the race on a loaded
+# machine: the signal then lands before the handlers are installed)
+for _ in $(seq 1 1000); do grep -q "preparing" "$tmp/term.log" 2>/dev/null && break; sleep 0.01; done
+sleep 0.1; kill -TERM "$pid"; wait "$pid"; rc=$?
 expect "SIGTERM during bed preparation: exit code 1 (got $rc)" test "$rc" -eq 1
 expect "SIGTERM during bed preparation: no bed file" test -z "$(bed_files "$T")"
 expect "SIGTERM during bed preparation: the log says it stopped" grep -q "preparation stopped by a signal" "$tmp/term.log"
