@@ -28,6 +28,10 @@
 static const double A_Z = 1.2, A_V = 0.6, G = 9.8, RHO_G = 2520, DG = 1e-3;
 static char root[256];
 
+/* What an unsealed summary (written before summaries were sealed) must
+ * carry besides the numbers to count as a result (src/run/run_folder.c). */
+#define LEGACY_FIELDS " \"steps\": 1000, \"stop_reason\": \"rest\", \"program_version\": \"0.1.0\", \"parameters\": {}"
+
 /* A run of eq. (4.2): summary.json (with t_first_stop = t_s and
  * z_contact = 0, as the model has them) and, when `series`, series.csv */
 static void write_run(const char *dir, double d, double R, double q, bool series, double *ts_over_tau)
@@ -47,7 +51,7 @@ static void write_run(const char *dir, double d, double R, double q, bool series
     fprintf(f, "{\"delta\": %.17g, \"t_s\": %.17g, \"v_i\": %.17g, \"v_i_requested\": %.17g, \"h\": %.17g, \"H\": %.17g,\n"
                " \"rise\": 0, \"d\": %.17g, \"rho_ratio\": %.17g, \"grain_density\": %g, \"grain_diameter\": %g,\n"
                " \"gravity\": %g, \"mass_model\": \"slab\", \"projectile_mass\": %.17g, \"t_first_stop\": %.17g,\n"
-               " \"z_first_stop\": %.17g, \"z_contact\": 0}\n",
+               " \"z_first_stop\": %.17g, \"z_contact\": 0,\n" LEGACY_FIELDS "}\n",
             r.delta, r.t_s, vi, vi, h, h + r.delta, d, R, RHO_G, DG, G, mass, r.t_s, r.delta);
     fclose(f);
     if (!series)

@@ -367,11 +367,11 @@ static int draw(const char *dir)
 
 /* ------------------------------------------------------------- simulate */
 
-/* A bed for the impact (loaded from a->bed if it exists, else prepared by
- * the sweep's rules and saved there or in DIR/bed.h5), then the run into
- * DIR/simulation at the fitted v_i, then the fit of its own z(t). */
-static int simulate(const fit_args *a, const idm_params *p0, const idm_trajectory_fit_result *r, bool quiet,
-                    simulation *sim)
+/* A bed for the impact (`given`: a->bed, loaded before any work; else one
+ * prepared by the sweep's rules and saved in a->bed or DIR/bed.h5), then the
+ * run into DIR/simulation at the fitted v_i, then the fit of its own z(t). */
+static int simulate(const fit_args *a, const idm_params *p0, const idm_trajectory_fit_result *r, const idm_bed *given,
+                    bool quiet, simulation *sim)
 {
     idm_params p = *p0;
     p.impact.diameter = r->d;
@@ -383,14 +383,12 @@ static int simulate(const fit_args *a, const idm_params *p0, const idm_trajector
     if (!a->bed)
         snprintf(sim->bed, sizeof sim->bed, "%s/bed.h5", a->out);
     snprintf(sim->dir, sizeof sim->dir, "%s/simulation", a->out);
-    idm_bed bed;
+    idm_bed made = {0};
+    const idm_bed *bed = given;
     idm_status st = IDM_ERR_IO;
-    struct stat sb;
-    if (stat(sim->bed, &sb) == 0) {
-        if ((st = idm_bed_load(&bed, sim->bed)) != IDM_OK)
-            return cli_report("fit", st == IDM_ERR_IO ? IDM_ERR_FORMAT : st);
+    if (given) {
         if (!quiet)
-            printf("fit: simulating on the bed %s (%d grains)\n", sim->bed, bed.n);
+            printf("fit: simulating on the bed %s (%d grains)\n", sim->bed, given->n);
         fflush(stdout);
     } else {
         idm_sweep_rules rules;
@@ -404,17 +402,20 @@ static int simulate(const fit_args *a, const idm_params *p0, const idm_trajector
             printf("fit: preparing a bed %.4g x %.4g mm of %d grains for the simulation (minutes) ...\n", 1e3 * width,
                    1e3 * height, grains);
         fflush(stdout);
-        if ((st = idm_bed_prepare(&p, width, grains, &bed, NULL, NULL)) != IDM_OK ||
-            (st = idm_bed_save(&bed, sim->bed)) != IDM_OK)
+        if ((st = idm_bed_prepare(&p, width, grains, &made, NULL, NULL)) != IDM_OK ||
+            (st = idm_bed_save(&made, sim->bed)) != IDM_OK) {
+            idm_bed_free(&made);
             return cli_report("fit", st);
+        }
+        bed = &made;
     }
     if (!quiet)
         printf("fit: throwing d = %g m, rho/rho_g = %g at v_i = %.4g m/s (%d grains) ...\n", r->d, r->rho_ratio,
-               r->v_i.value, bed.n);
+               r->v_i.value, bed->n);
     fflush(stdout);
     idm_impact_options io = {.out_dir = sim->dir, .bed_path = sim->bed, .quiet = quiet};
-    st = idm_impact_run(&p, &bed, &io, &sim->run);
-    idm_bed_free(&bed);
+    st = idm_impact_run(&p, bed, &io, &sim->run);
+    idm_bed_free(&made);
     if (st != IDM_OK)
         return cli_report("fit", st);
     sim->ran = true;
@@ -459,7 +460,7 @@ static bool count_option(const char *option, const char *arg, long lo, long hi, 
     if (!cli_parse_int(option, arg, &n))
         return false;
     if (n < lo || n > hi) {
-        fprintf(stderr, "impactdem fit: error: %s %ld: between %ld and %ld %s\n", option, n, lo, hi, what);
+        cli_error("fit", "%s %ld: between %ld and %ld %s", option, n, lo, hi, what);
         return false;
     }
     *out = (int)n;
@@ -497,8 +498,7 @@ static int parse(int argc, char **argv, fit_args *a, cli_common *c)
         case O_VI:
             if (!cli_parse_double("--vi", optarg, &a->o.v_i)) return 2;
             if (!(a->o.v_i >= 0)) {
-                fprintf(stderr, "impactdem fit: error: --vi %g: the impact speed must be >= 0 (downward, m/s)\n",
-                        a->o.v_i);
+                cli_error("fit", "--vi %g: the impact speed must be >= 0 (downward, m/s)", a->o.v_i);
                 return 2;
             }
             break;
@@ -506,20 +506,25 @@ static int parse(int argc, char **argv, fit_args *a, cli_common *c)
         case O_BLOCK: if (!count_option("--block", optarg, 1, 1000000, "rows", &a->o.block)) return 2; break;
         case O_SEED:
             if (!cli_parse_int("--seed", optarg, &n)) return 2;
+            if (n < 0) {
+                cli_error("fit", "--seed %ld: must be >= 0", n);
+                return 2;
+            }
             a->o.seed = (unsigned long)n;
             break;
         case O_OUT: a->out = optarg; break;
         case O_SIM: a->simulate = true; break;
         case O_BED: a->bed = optarg; break;
-        default: fputs(HELP, stderr); return 2;
+        default: return cli_usage_error("fit", argv, HELP);
         }
     }
     if (optind >= argc) {
-        fprintf(stderr, "impactdem fit: error: a trajectory file (FILE.csv) is required\n%s", HELP);
+        cli_error("fit", "a trajectory file (FILE.csv) is required");
+        fputs(HELP, stderr);
         return 2;
     }
     if (optind + 1 < argc) {
-        fprintf(stderr, "impactdem fit: error: unexpected argument '%s'\n", argv[optind + 1]);
+        cli_error("fit", "unexpected argument '%s'", argv[optind + 1]);
         return 2;
     }
     a->file = argv[optind];
@@ -535,46 +540,58 @@ int cmd_fit(int argc, char **argv)
     if (rc >= 0)
         return rc;
     if (isnan(a.o.d) || isnan(a.o.mass)) {
-        fprintf(stderr, "impactdem fit: error: --d (the projectile diameter, m) and --mass (kg) are required\n");
+        cli_error("fit", "--d (the projectile diameter, m) and --mass (kg) are required");
         return 2;
     }
     if (a.o.d > 1) {
-        fprintf(stderr, "impactdem fit: error: --d %g: a projectile diameter beyond 1 m; give it in metres\n", a.o.d);
+        cli_error("fit", "--d %g: a projectile diameter beyond 1 m; give it in metres", a.o.d);
         return 2;
     }
     if (a.simulate && (!a.out || isnan(a.o.rho_ratio))) {
-        fprintf(stderr, "impactdem fit: error: --simulate needs --out DIR (for the run and the figure) and "
-                        "--rho-ratio R (the projectile of the simulation)\n");
+        cli_error("fit", "--simulate needs --out DIR (for the run and the figure) and --rho-ratio R (the projectile "
+                         "of the simulation)");
         return 2;
     }
     if (a.bed && !a.simulate) {
-        fprintf(stderr, "impactdem fit: error: --bed applies to --simulate only\n");
+        cli_error("fit", "--bed applies to --simulate only");
         return 2;
     }
     if (a.out) {
-        if (!cli_output_ok("fit", "--out", a.out, true))
+        if (!cli_output_ok("fit", "--out", a.out, true, NULL))
             return 2;
         if (!folder_empty_or_absent(a.out)) {
-            fprintf(stderr, "impactdem fit: error: --out '%s': exists and is not an empty folder (nothing is "
-                            "overwritten: give a new folder)\n", a.out);
+            cli_error("fit", "--out '%s': exists and is not an empty folder (nothing is overwritten: give a new "
+                             "folder)", a.out);
             return 2;
         }
     }
-    if (a.bed && access(a.bed, F_OK) != 0 && !cli_output_ok("fit", "--bed", a.bed, false))
-        return 2;
     idm_params p;
     if ((rc = cli_load_params(&c, &p)))
         return rc;
     a.o.gravity = p.integration.gravity;
+    /* --bed: an existing one is an input, read (and refused) before any work;
+     * a new one an output that may replace nothing */
+    idm_bed given = {0};
+    bool have_bed = false;
+    struct stat sb;
+    const idm__input_ref inputs[] = {{"the trajectory file", a.file}, {"--config", c.config}, {NULL, NULL}};
+    if (a.bed && lstat(a.bed, &sb) == 0) {
+        if ((rc = cli_load_bed("fit", a.bed, &given)))
+            return rc;
+        have_bed = true;
+    } else if (a.bed && !cli_output_ok("fit", "--bed", a.bed, false, inputs)) {
+        return 2;
+    }
 
     idm_trajectory tr;
     idm_status st = idm_trajectory_load_csv(a.file, &tr);
     if (st != IDM_OK) {
-        fprintf(stderr, "impactdem fit: error: %s\n", idm_last_error());
-        return st == IDM_ERR_IO ? 2 : idm_status_exit_code(st); /* a missing file is bad input too */
+        idm_bed_free(&given);
+        return cli_report_input("fit", st);
     }
     idm_trajectory_fit_result r;
     if ((st = idm_trajectory_fit(&tr, &a.o, &r)) != IDM_OK) {
+        idm_bed_free(&given);
         idm_trajectory_free(&tr);
         return cli_report("fit", st);
     }
@@ -586,12 +603,13 @@ int cmd_fit(int argc, char **argv)
     int status = 0;
     if (a.out) {
         if (mkdir(a.out, 0777) != 0 && errno != EEXIST) {
-            fprintf(stderr, "impactdem fit: error: cannot create the folder '%s': %s\n", a.out, strerror(errno));
+            cli_error("fit", "cannot create the folder '%s': %s", a.out, strerror(errno));
+            idm_bed_free(&given);
             idm_trajectory_free(&tr);
             return 1;
         }
         if (a.simulate) {
-            status = simulate(&a, &p, &r, c.quiet || c.json, &sim);
+            status = simulate(&a, &p, &r, have_bed ? &given : NULL, c.quiet || c.json, &sim);
             if (sim.ran && !c.json)
                 print_simulation(&sim, &r);
         }
@@ -601,6 +619,7 @@ int cmd_fit(int argc, char **argv)
         if ((st = write_tables(a.out, &tr, &r)) != IDM_OK || (st = idm__write_json(path, j, "fit report")) != IDM_OK ||
             (st = write_script(a.out, &a, &tr, &r, &sim)) != IDM_OK) {
             cJSON_Delete(j);
+            idm_bed_free(&given);
             idm_trajectory_free(&tr);
             return cli_report("fit", st);
         }
@@ -610,13 +629,9 @@ int cmd_fit(int argc, char **argv)
             printf("  wrote %s/{fit.csv,curve.csv,fit.json,fit.gp}%s\n", a.out,
                    drawn ? " and fit.png" : "; gnuplot could not draw fit.png (see gnuplot.log)");
     }
-    if (c.json) {
-        cJSON *j = fit_json(&a, &tr, &r, &sim);
-        char *s = cJSON_Print(j);
-        puts(s);
-        free(s);
-        cJSON_Delete(j);
-    }
+    if (c.json)
+        cli_print_json(fit_json(&a, &tr, &r, &sim));
+    idm_bed_free(&given);
     idm_trajectory_free(&tr);
     return status;
 }

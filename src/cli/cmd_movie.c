@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "cli.h"
 #include "cli_output.h"
@@ -31,15 +32,15 @@ int cli_view_option(const char *command, idm_movie_options *v, bool *scan, int o
     switch (opt) {
     case OPT_COLOR:
         if (!idm_color_mode_parse(arg, &v->color)) {
-            fprintf(stderr, "impactdem %s: error: --color '%s': must be speed, pressure or id\n", command, arg);
+            cli_error(command, "--color '%s': must be speed, pressure or id", arg);
             return -1;
         }
         return 1;
     case OPT_COLOR_RANGE: {
         if (strcmp(arg, "scan") == 0) {
             if (!scan) {
-                fprintf(stderr, "impactdem %s: error: --color-range scan needs the finished run: "
-                                "give LO:HI, or make the movie afterwards with `impactdem movie`\n", command);
+                cli_error(command, "--color-range scan needs the finished run: give LO:HI, or make the movie "
+                                   "afterwards with `impactdem movie`");
                 return -1;
             }
             *scan = true;
@@ -49,15 +50,14 @@ int cli_view_option(const char *command, idm_movie_options *v, bool *scan, int o
         char lo_text[64];
         double lo, hi;
         if (!colon || (size_t)(colon - arg) >= sizeof lo_text) {
-            fprintf(stderr, "impactdem %s: error: --color-range '%s': must be LO:HI (e.g. 0:1.5)%s\n", command, arg,
-                    scan ? " or scan" : "");
+            cli_error(command, "--color-range '%s': must be LO:HI (e.g. 0:1.5)%s", arg, scan ? " or scan" : "");
             return -1;
         }
         snprintf(lo_text, sizeof lo_text, "%.*s", (int)(colon - arg), arg);
         if (!cli_parse_double("--color-range LO", lo_text, &lo) || !cli_parse_double("--color-range HI", colon + 1, &hi))
             return -1;
         if (!(hi > lo)) {
-            fprintf(stderr, "impactdem %s: error: --color-range '%s': HI must be larger than LO\n", command, arg);
+            cli_error(command, "--color-range '%s': HI must be larger than LO", arg);
             return -1;
         }
         v->color_lo = lo;
@@ -69,8 +69,7 @@ int cli_view_option(const char *command, idm_movie_options *v, bool *scan, int o
         if (!cli_parse_int("--width-px", arg, &w))
             return -1;
         if (w < 16 || w > 4096 || w % 2 != 0) {
-            fprintf(stderr, "impactdem %s: error: --width-px %ld: must be even, 16 to 4096 (H.264 in yuv420p)\n",
-                    command, w);
+            cli_error(command, "--width-px %ld: must be even, 16 to 4096 (H.264 in yuv420p)", w);
             return -1;
         }
         v->width_px = (int)w;
@@ -81,7 +80,7 @@ int cli_view_option(const char *command, idm_movie_options *v, bool *scan, int o
         if (!cli_parse_double("--fps", arg, &fps))
             return -1;
         if (!(fps >= 1 && fps <= 240)) {
-            fprintf(stderr, "impactdem %s: error: --fps %s: must be 1 to 240\n", command, arg);
+            cli_error(command, "--fps %s: must be 1 to 240", arg);
             return -1;
         }
         v->fps = fps;
@@ -115,33 +114,36 @@ int cmd_movie(int argc, char **argv)
             if (!cli_parse_int("--crf", optarg, &q))
                 return 2;
             if (q < 1 || q > 51) {
-                fprintf(stderr, "impactdem movie: error: --crf %ld: must be 1 to 51\n", q);
+                cli_error("movie", "--crf %ld: must be 1 to 51", q);
                 return 2;
             }
             v.crf = (int)q;
         } else {
-            fputs(HELP, stderr);
-            return 2;
+            return cli_usage_error("movie", argv, HELP);
         }
     }
     if (optind != argc - 1) {
-        fprintf(stderr, "impactdem movie: error: give one run folder (RUN_DIR)\n%s", HELP);
+        cli_error("movie", "give one run folder (RUN_DIR)");
+        fputs(HELP, stderr);
         return 2;
     }
     if (c.config || c.nsets) {
-        fprintf(stderr, "impactdem movie: error: --config and --set do not apply: the run's frames hold what the "
-                        "movie shows\n");
+        cli_error("movie", "--config and --set do not apply: the run's frames hold what the movie shows");
         return 2;
     }
     const char *run = argv[optind];
     char frames[4200], def_out[4200];
     snprintf(frames, sizeof frames, "%s/frames/%s", run, IDM_FRAMES_FILE);
     struct stat sb;
-    if (stat(frames, &sb) != 0) {
-        fprintf(stderr, "impactdem movie: error: '%s' has no frames/%s (%s): make the run with "
-                        "`impactdem impact ... --snapshot-every S`\n", run, IDM_FRAMES_FILE, strerror(errno));
+    if (lstat(frames, &sb) != 0) {
+        cli_error("movie", "'%s' has no frames/%s (%s): make the run with `impactdem impact ... --snapshot-every S`",
+                  run, IDM_FRAMES_FILE, strerror(errno));
         return 2;
     }
+    const int fd = idm__input_open(frames, "frames file"); /* the input rule, before any work */
+    if (fd < 0)
+        return cli_report_input("movie", IDM_ERR_IO);
+    close(fd);
     if (!out) {
         if (v.color == IDM_COLOR_SPEED)
             snprintf(def_out, sizeof def_out, "%s/%s", run, IDM_MOVIE_FILE);
@@ -149,7 +151,8 @@ int cmd_movie(int argc, char **argv)
             snprintf(def_out, sizeof def_out, "%s/movie_%s.mp4", run, idm_color_mode_name(v.color));
         out = def_out;
     }
-    if (!cli_output_ok("movie", "--out", out, false))
+    const idm__input_ref inputs[] = {{"the frames file", frames}, {NULL, NULL}};
+    if (!cli_output_ok("movie", "--out", out, false, inputs))
         return 2;
     idm_movie_codec_messages(false);
     idm_movie_stats ms;
@@ -173,10 +176,7 @@ int cmd_movie(int argc, char **argv)
             cJSON_AddNumberToObject(o, "color_lo", ms.color_lo);
             cJSON_AddNumberToObject(o, "color_hi", ms.color_hi);
         }
-        char *text = cJSON_Print(o);
-        puts(text);
-        free(text);
-        cJSON_Delete(o);
+        cli_print_json(o);
     } else if (!c.quiet) {
         printf("wrote %s: %lld frames at %g fps (%.1f s), %d x %d px, %.2f MB, %.1f s to draw and encode\n", out,
                (long long)ms.frames, ms.fps, ms.frames / ms.fps, ms.width, ms.height, ms.bytes / 1e6, ms.seconds);

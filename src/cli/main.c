@@ -1,7 +1,10 @@
 /* impactdem: the command-line program, a thin layer over libimpactdem. */
+#include <getopt.h>
 #include <gsl/gsl_errno.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cli.h"
 #include "impactdem/version.h"
@@ -44,8 +47,37 @@ static void usage(FILE *out)
     fprintf(out, "\n  --version  print the version\n  --help     this text\n");
 }
 
+/* OpenMP's idle threads. With no wait policy given, libgomp spins 300,000
+ * times (~11 ms here) at every barrier before it sleeps: on a machine with
+ * other work, a thread spinning on one core while the thread it waits for
+ * shares the other with someone else slows each step to a scheduler time
+ * slice (2 threads ran 50-100 times slower than 1 beside a busy core). A
+ * spin of 1,000 (~36 us) covers the serial gap between a step's parallel
+ * regions, so a normal run keeps its speed, and yields the core when the
+ * wait is long (measurements and the choice in bench/NOTES.md, "OpenMP
+ * wait policy"). libgomp reads the
+ * policy only as it loads, before main(), so unless the user chose one
+ * (OMP_WAIT_POLICY or GOMP_SPINCOUNT in the environment), the program runs
+ * itself again with GOMP_SPINCOUNT set. Process-level, so here, never in
+ * the library. IMPACTDEM_OMP_WAIT tells `bench` whose choice it is. */
+#define IDM_GOMP_SPINCOUNT "1000"
+
+static void choose_omp_wait(char **argv)
+{
+    if (getenv("OMP_WAIT_POLICY") || getenv("GOMP_SPINCOUNT"))
+        return;
+    if (setenv("GOMP_SPINCOUNT", IDM_GOMP_SPINCOUNT, 1) != 0)
+        return;
+    setenv("IMPACTDEM_OMP_WAIT", "GOMP_SPINCOUNT=" IDM_GOMP_SPINCOUNT " (set by impactdem)", 1);
+    execv("/proc/self/exe", argv);
+    /* no /proc: go on as libgomp chose, and say nothing was set */
+    unsetenv("GOMP_SPINCOUNT");
+    unsetenv("IMPACTDEM_OMP_WAIT");
+}
+
 int main(int argc, char **argv)
 {
+    choose_omp_wait(argv);
     /* the library reports GSL's errors as status codes; GSL's default
      * handler would abort the program instead */
     gsl_set_error_handler_off();
@@ -61,9 +93,13 @@ int main(int argc, char **argv)
         printf("impactdem %s (source commit %s)\n", IDM_VERSION_STRING, idm_source_commit);
         return 0;
     }
+    opterr = 0; /* getopt's own messages: cli_usage_error words them, as JSON too */
+    for (int i = 2; i < argc; i++) /* anywhere: an error may come before getopt reaches it */
+        if (strcmp(argv[i], "--json") == 0)
+            cli_set_json(true);
     for (int i = 0; i < N_COMMANDS; i++)
         if (strcmp(argv[1], COMMANDS[i].name) == 0)
-            return COMMANDS[i].run(argc - 1, argv + 1);
-    fprintf(stderr, "impactdem: error: unknown command '%s' (impactdem --help lists them)\n", argv[1]);
+            return cli_finish(COMMANDS[i].run(argc - 1, argv + 1));
+    cli_error(NULL, "unknown command '%s' (impactdem --help lists them)", argv[1]);
     return 2;
 }

@@ -6,6 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "util/number_text.h"
+
 idm_status idm_bed_alloc(idm_bed *bed, int n)
 {
     memset(bed, 0, sizeof *bed);
@@ -184,4 +186,52 @@ idm_status idm_bed_measure(idm_bed *bed)
     pr->kinetic_energy = ke;
     pr->max_speed = sqrt(vmax);
     return IDM_OK;
+}
+
+bool idm_params_describe_bed(const char *section, const char *key)
+{
+    return strcmp(section, "material") == 0 || strcmp(section, "contact") == 0 || strcmp(section, "mass") == 0 ||
+           strcmp(section, "bed") == 0 || (strcmp(section, "integration") == 0 && strcmp(key, "gravity") == 0);
+}
+
+void idm_bed_inherit_params(const idm_bed *bed, idm_params *p)
+{
+    const char *section, *key;
+    char value[64];
+    for (int i = 0; idm_params_entry(&bed->params, i, &section, &key, value, sizeof value); i++)
+        if (idm_params_describe_bed(section, key))
+            idm_params_set_value(p, section, key, value, "the bed"); /* a bed's values passed the table when loaded */
+}
+
+int idm_bed_params_differences(const idm_bed *bed, const idm_params *p, char *out, size_t size)
+{
+    const char *section, *key;
+    char mine[64], theirs[64];
+    size_t used = 0;
+    int count = 0;
+    out[0] = '\0';
+    for (int i = 0; idm_params_entry(p, i, &section, &key, mine, sizeof mine); i++) {
+        if (!idm_params_describe_bed(section, key))
+            continue;
+        idm_params_entry(&bed->params, i, &section, &key, theirs, sizeof theirs);
+        if (strcmp(mine, theirs) == 0)
+            continue;
+        count++;
+        if (used < size) {
+            char a[64], b[64];
+            int k = snprintf(out + used, size - used, "%s%s.%s = %s in the bed, %s here", used ? "; " : "", section,
+                             key, idm__number_shown(theirs, strlen(theirs), a, sizeof a),
+                             idm__number_shown(mine, strlen(mine), b, sizeof b));
+            used = k < 0 ? size : used + (size_t)k;
+        }
+    }
+    return count;
+}
+
+idm_status idm_bed_check_params(const idm_bed *bed, const idm_params *p)
+{
+    char diff[900];
+    if (idm_bed_params_differences(bed, p, diff, sizeof diff) == 0)
+        return IDM_OK;
+    return idm_fail(IDM_ERR_CONFIG, "the parameters contradict the bed's: %s", diff);
 }

@@ -10,6 +10,8 @@
 #include <string.h>
 #include <strings.h>
 
+#include "io/file_rules.h"
+
 enum { COL_T, COL_Z, COL_V, COL_A, N_COLS };
 
 typedef struct column_kind {
@@ -172,9 +174,9 @@ idm_status idm_trajectory_load_csv(const char *path, idm_trajectory *out)
 {
     memset(out, 0, sizeof *out);
     snprintf(out->source, sizeof out->source, "%s", path);
-    FILE *f = fopen(path, "r");
+    FILE *f = idm__input_fopen(path, "trajectory file"); /* the input rule: a regular file */
     if (!f)
-        return idm_fail(IDM_ERR_IO, "cannot open '%s': %s", path, strerror(errno));
+        return IDM_ERR_IO;
     char *buf = NULL, *fields[MAX_FIELDS];
     size_t bufcap = 0;
     int lineno = 0, nfields = 0, cap = 0, col[N_COLS] = {-1, -1, -1, -1};
