@@ -67,6 +67,7 @@ add_library(impactdem STATIC
   src/core/forces.c
   src/core/forces_scalar.c
   src/core/world.c
+  src/core/world_hooks.c
   src/core/collide.c
   src/core/bed.c
   src/analysis/kd_ode.c

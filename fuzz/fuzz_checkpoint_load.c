@@ -43,13 +43,14 @@ static void check_nothing_open(void)
 
 static void check_accepted(const idm_world *w, const idm__run_state *s)
 {
-    if (w->n < 1 || !(w->width > 0) || !isfinite(w->width) || !isfinite(w->time))
+    const idm_world_state ws = idm_world_get_state(w);
+    if (ws.n < 1 || !(ws.width > 0) || !isfinite(ws.width) || !isfinite(ws.time))
         fail("accepted a world with a bad size or clock");
-    for (int i = 0; i < w->n; i++)
-        if (!(w->r[i] > 0) || !isfinite(w->r[i]) || !isfinite(w->x[i]) || !isfinite(w->y[i]) ||
-            !isfinite(w->vx[i]) || !isfinite(w->vy[i]) || !isfinite(w->fx[i]) || !isfinite(w->fy[i]))
+    for (int i = 0; i < ws.n; i++)
+        if (!(ws.r[i] > 0) || !isfinite(ws.r[i]) || !isfinite(ws.x[i]) || !isfinite(ws.y[i]) ||
+            !isfinite(ws.vx[i]) || !isfinite(ws.vy[i]) || !isfinite(ws.fx[i]) || !isfinite(ws.fy[i]))
             fail("accepted a world with a bad grain");
-    if (w->proj.active && (!(w->proj.r > 0) || !(w->proj.m > 0) || !isfinite(w->proj.x) || !isfinite(w->proj.y)))
+    if (ws.proj.active && (!(ws.proj.r > 0) || !(ws.proj.m > 0) || !isfinite(ws.proj.x) || !isfinite(ws.proj.y)))
         fail("accepted a bad projectile");
     if (s->series_bytes < 0 || s->rows < 0 || s->snapshot_index < 0 || !isfinite(s->surface_y) ||
         !isfinite(s->wall_before))

@@ -116,7 +116,7 @@ int main(int argc, char **argv)
         die("advance");
     idm__run_state s;
     memset(&s, 0, sizeof s);
-    s.contact_started = w->proj.contacts > 0;
+    s.contact_started = idm_world_get_state(w).proj.contacts > 0;
     s.surface_y = bed.props.surface_y;
     s.x0 = 0.5 * bed.width;
     s.z_max = 1e-5;

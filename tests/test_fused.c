@@ -14,6 +14,7 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "core/world_internal.h"
 #include "impactdem/world.h"
 #include "util/rng.h"
 
@@ -141,14 +142,14 @@ static void root_kernels_give_the_same_bits(void **st)
     const variant v = {2, 0.0, true};
     idm_world *hw = world_with_roots("hardware", &v), *fma = world_with_roots("fma", &v);
     idm_world *autosel = world_with_roots("auto", &v);
-    assert_string_equal(idm_world_root_kernel(hw), "hardware");
-    if (strcmp(idm_world_root_kernel(fma), "fma") != 0) {
+    assert_string_equal(idm_world_get_stats(hw).root_kernel, "hardware");
+    if (strcmp(idm_world_get_stats(fma).root_kernel, "fma") != 0) {
         idm_world_destroy(hw);
         idm_world_destroy(fma);
         idm_world_destroy(autosel);
         skip(); /* built without AVX-512 F and DQ: one kernel only */
     }
-    assert_string_equal(idm_world_root_kernel(autosel), "auto");
+    assert_string_equal(idm_world_get_stats(autosel).root_kernel, "auto");
     int most_contacts = 0;
     for (int done = 0; done < STEPS; done += 10) { /* calls of 10 steps: fused, rebuilds mid-call */
         assert_int_equal(idm_world_advance(hw, 10), IDM_OK);
@@ -159,7 +160,7 @@ static void root_kernels_give_the_same_bits(void **st)
     assert_true(most_contacts >= 2 && hw->rebuilds >= 3);
     assert_same_world(hw, fma);
     assert_same_world(hw, autosel);
-    assert_string_not_equal(idm_world_root_kernel(autosel), "auto"); /* chosen after its trials */
+    assert_string_not_equal(idm_world_get_stats(autosel).root_kernel, "auto"); /* chosen after its trials */
     idm_world_destroy(hw);
     idm_world_destroy(fma);
     idm_world_destroy(autosel);

@@ -13,6 +13,7 @@
 
 #include "impactdem/impact.h"
 #include "impactdem/prepare.h"
+#include "core/world_internal.h" /* the test corrupts the state */
 #include "impactdem/version.h"
 
 static idm_bed bed;

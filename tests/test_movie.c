@@ -18,10 +18,12 @@
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
 
+#include "core/world_internal.h"
 #include "impactdem/impact.h"
 #include "impactdem/movie.h"
 #include "impactdem/prepare.h"
 #include "impactdem/render.h"
+#include "core/world_hooks.h"
 #include "io/disks.h"
 
 #include <cairo.h>
@@ -109,7 +111,7 @@ static void frames_read_back_within_their_precision(void **state)
     for (int k = 0; k < 3; k++) {
         for (int i = 0; i < 40; i++) /* grains move between frames (tens of quanta): stored as changes */
             w->y[i] += 3e-6 * k * (i % 3);
-        idm_world_invalidate_neighbours(w);
+        idm__world_invalidate_neighbours(w);
         assert_int_equal(idm_world_compute_forces(w), IDM_OK);
         assert_int_equal(idm_world_contact_pressure(w, pressure), IDM_OK);
         for (int i = 0; i < 40; i++) {

@@ -18,6 +18,7 @@
 #include <cmocka.h>
 
 #include "impactdem/contact.h"
+#include "core/world_hooks.h"
 #include "impactdem/world.h"
 #include "core/neighbour.h"
 #include "io/checkpoint.h"
@@ -67,7 +68,7 @@ static void compare_with_brute_force(idm_world *w, bool projectile_must_touch)
     assert_memory_equal(a, b, (size_t)na * 2 * sizeof *a);
     if (w->proj.active) {
         uint32_t *pa = malloc((size_t)w->n * sizeof *pa), *pb = malloc((size_t)w->n * sizeof *pb);
-        int npa = idm_world_list_projectile_contacts(w, pa, w->n), npb = 0;
+        int npa = idm__world_list_projectile_contacts(w, pa, w->n), npb = 0;
         for (int i = 0; i < w->n; i++) {
             double dx = w->proj.x - w->x[i], dy = w->proj.y - w->y[i], rs = w->proj.r + w->r[i];
             if (dx * dx + dy * dy < rs * rs)
@@ -82,7 +83,7 @@ static void compare_with_brute_force(idm_world *w, bool projectile_must_touch)
         free(pa);
         free(pb);
     }
-    print_message("%ld contacts agree (%zu listed pairs)\n", na, idm_world_neighbour_pairs(w));
+    print_message("%ld contacts agree (%zu listed pairs)\n", na, idm_world_get_stats(w).neighbour_pairs);
     free(a);
     free(b);
 }
@@ -300,7 +301,7 @@ static void flyers_fly(bool partners)
             npb += dx * dx + dy * dy < rs * rs;
         }
         uint32_t ids[64];
-        assert_int_equal(idm_world_list_projectile_contacts(w, ids, 64), npb);
+        assert_int_equal(idm__world_list_projectile_contacts(w, ids, 64), npb);
     }
     double vx[FLYERS], vy[FLYERS];
     for (int i = 0; i < w->n; i++) {
@@ -783,7 +784,7 @@ static void lists_are_those_of_the_build_positions(const idm_world *w)
     const idm__neighbour *nb = w->nb;
     const int n = w->n;
     double *x = malloc((size_t)n * sizeof *x), *y = malloc((size_t)n * sizeof *y);
-    idm_world_reference_positions(w, x, y);
+    idm__world_reference_positions(w, x, y);
     for (int i = 0; i < n; i++) {
         const uint32_t s = (uint32_t)i / IDM__LANES, l = (uint32_t)i % IDM__LANES;
         uint32_t q = nb->slice_row[s];
@@ -799,7 +800,7 @@ static void lists_are_those_of_the_build_positions(const idm_world *w)
         assert_int_equal(q, nb->slice_row[s] + nb->deg[i]);
     }
     double px, py;
-    idm_world_projectile_reference(w, &px, &py);
+    idm__world_projectile_reference(w, &px, &py);
     int listed = 0;
     for (int j = 0; j < n; j++) {
         const double dx = px - x[j], dy = py - y[j], cut = w->proj.r + w->r[j] + nb->skin;

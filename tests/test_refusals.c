@@ -24,9 +24,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "core/world_internal.h"
 #include <cJSON.h>
 #include <sys/sysmacros.h>
-
 #include "impactdem/bed.h"
 #include "impactdem/params.h"
 #include "impactdem/sweep.h"

@@ -7,6 +7,7 @@
 #include <stddef.h>
 #include <cmocka.h>
 
+#include "core/world_internal.h"
 #include "impactdem/world.h"
 
 static void grain_on_floor(void **state)

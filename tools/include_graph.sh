@@ -15,7 +15,7 @@ layers=(util core io run analysis cli)
 declare -A rank
 for i in "${!layers[@]}"; do rank[${layers[$i]}]=$i; done
 # public headers without a .c of their name
-declare -A public_home=([status]=core [contact]=core [version]=util [impactdem]=cli)
+declare -A public_home=([status]=core [contact]=core [types]=core [version]=util [impactdem]=cli)
 
 home_of_public() { # X.h -> folder
     local base=${1%.h}

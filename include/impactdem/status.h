@@ -3,15 +3,14 @@
  * Runtime errors (bad input, files, memory, a simulation that blew up) are
  * returned as idm_status codes; the function that detected the error also
  * records a human-readable message (what and where) retrievable with
- * idm_last_error(). Programmer errors are caught by IDM_ASSERT instead.
+ * idm_last_error(). Programmer errors (a broken invariant, never bad
+ * input) are checked by IDM_ASSERT inside the library, in debug builds.
  *
  * Naming scheme of the whole library: idm_noun_verb() public, idm__name()
  * internal, IDM_ macros, idm_type structs.
  */
 #ifndef IMPACTDEM_STATUS_H
 #define IMPACTDEM_STATUS_H
-
-#include <stdarg.h>
 
 typedef enum idm_status {
     IDM_OK = 0,
@@ -30,10 +29,6 @@ const char *idm_status_name(idm_status status);
 
 /* The message recorded by the most recent failing call on this thread. */
 const char *idm_last_error(void);
-
-/* Record a message for idm_last_error() and return `status` (printf-style). */
-idm_status idm_fail(idm_status status, const char *fmt, ...)
-    __attribute__((format(printf, 2, 3)));
 
 /* Exit code a command-line program should use for a status:
  * 2 for user input errors (configuration, arguments, bad files), 1 otherwise. */

@@ -20,52 +20,10 @@
 
 #include "impactdem/params.h"
 #include "impactdem/status.h"
+#include "impactdem/types.h"
 
-typedef struct idm_projectile {
-    bool active;
-    double x, y, vx, vy;   /* centre position (m) and velocity (m/s)         */
-    double r;              /* radius (m)                                     */
-    double m, inv_m;       /* mass (kg) from the mass model                  */
-    double fx, fy;         /* contact force of grains and walls on it (N)    */
-    int contacts;          /* grains touching it after the last force pass   */
-} idm_projectile;
-
-typedef struct idm_timers {
-    double force, neighbour, integrate; /* wall seconds spent in each phase */
-} idm_timers;
-
-typedef struct idm__neighbour idm__neighbour;
-
-typedef struct idm_world {
-    idm_params params;     /* the parameters the world was created with      */
-    double width;          /* box width (m)                                  */
-    double box_height;     /* nominal height of the box (m), for reference   */
-    int n;                 /* number of grains                               */
-    int capacity;
-    /* hot per-grain state (SoA) */
-    double *restrict x, *restrict y, *restrict vx, *restrict vy;
-    double *restrict fx, *restrict fy; /* contact forces (N)                  */
-    double *restrict r, *restrict inv_m;
-    uint32_t *restrict id; /* stable identity of each grain                  */
-
-    idm_projectile proj;
-    double time;           /* simulated time (s)                             */
-    uint64_t step;         /* steps taken                                    */
-    bool kick_pending;     /* the last step's closing half kick is deferred  */
-
-    /* modifiers used by bed preparation (1 and 0 in normal runs) */
-    double k_scale;        /* multiplies every stiffness                     */
-    double drag;           /* viscous drag rate on grains (1/s)              */
-
-    /* run statistics */
-    uint64_t rebuilds;
-    uint64_t rebuilds_in_place; /* of rebuilds, those made in place (neighbour.c) */
-    double max_overlap;    /* largest overlap seen in the last force pass (m) */
-    idm_timers timers;
-    int threads;
-
-    idm__neighbour *nb;    /* neighbour-search state (src/core/neighbour.c)  */
-} idm_world;
+/* Opaque: read through idm_world_get_state and idm_world_get_stats. */
+typedef struct idm_world idm_world;
 
 /* Create an empty world of the given box width; `capacity` grains. */
 idm_status idm_world_create(idm_world **out, const idm_params *params, double width,
@@ -92,8 +50,18 @@ idm_status idm_world_advance(idm_world *w, uint64_t steps);
 /* Apply the deferred half kick so velocities are at the same time as positions. */
 void idm_world_sync(idm_world *w);
 
-/* Change the stiffness multiplier (forces a neighbour rebuild). */
+/* The state (a view of the world's arrays, types.h) and the counters. */
+idm_world_state idm_world_get_state(const idm_world *w);
+idm_world_stats idm_world_get_stats(const idm_world *w);
+/* The parameters the world runs with (its time step as last set). */
+const idm_params *idm_world_get_params(const idm_world *w);
+
+/* Modifiers of bed preparation (1, 0 and params.integration.dt in normal
+ * runs): a multiplier of every stiffness (forces a neighbour rebuild), a
+ * viscous drag rate on the grains (1/s), and the time step (s). */
 void idm_world_set_stiffness_scale(idm_world *w, double k_scale);
+void idm_world_set_drag(idm_world *w, double drag);
+void idm_world_set_time_step(idm_world *w, double dt);
 
 /* Recompute forces at the current state (e.g. after loading). */
 idm_status idm_world_compute_forces(idm_world *w);
@@ -104,52 +72,14 @@ double idm_world_max_speed(const idm_world *w);
 /* Number of grain-grain contacts and largest / mean overlap (brute force over the lists). */
 void idm_world_contact_stats(idm_world *w, long *contacts, double *mean_overlap, double *max_overlap);
 
-/* Contacts per grain found by the neighbour list (for tests): fills pairs
- * (i<j by id) into `pairs` (2 entries each), returns the count; at most cap. */
+/* The grain-grain contacts found by the neighbour list: fills pairs of ids
+ * (the smaller first, 2 entries each) into `pairs`, at most cap of them;
+ * returns the count (-1 if the lists could not be built). */
 long idm_world_list_contacts(idm_world *w, uint32_t *pairs, long cap);
-/* Grains in contact with the projectile (ids), returns count. */
-int idm_world_list_projectile_contacts(idm_world *w, uint32_t *ids, int cap);
 
 /* Per grain (array order), the sum of the magnitudes of its elastic contact
  * forces k xi^1.5 over its perimeter 2 pi r (N/m): a 2D pressure proxy for
  * pictures and diagnostics. */
 idm_status idm_world_contact_pressure(idm_world *w, double *pressure);
-
-/* Number of neighbour pairs held in the Verlet list. */
-size_t idm_world_neighbour_pairs(const idm_world *w);
-/* Bytes allocated by the world (grain arrays + neighbour structures). */
-size_t idm_world_memory_bytes(const idm_world *w);
-/* The roots the force pass takes: "hardware" (vsqrtpd, vdivpd), "fma" (the
- * same bits by estimates and FMAs, AVX-512 builds), or "auto" while the first
- * steps time both (environment variable IDM_ROOTS = auto|hardware|fma). */
-const char *idm_world_root_kernel(const idm_world *w);
-/* The fraction of the force pass's work each thread holds now (the
- * partition follows the threads' measured speeds); writes up to max of
- * them and returns the thread count. */
-int idm_world_thread_shares(const idm_world *w, double *share, int max);
-
-/* Checkpoint support. The positions of the last neighbour build (grains in
- * array order, into x and y of n each; and the projectile's) ... */
-void idm_world_reference_positions(const idm_world *w, double *x, double *y);
-void idm_world_projectile_reference(const idm_world *w, double *px, double *py);
-/* The grains from which the last build gathered its lone groups (grains
- * and clusters in flight), in the order it took them: up to max into
- * leads; returns how many there are. */
-int idm_world_lone_leads(const idm_world *w, uint32_t *leads, int max);
-/* Rebuilds in place since the grains were last sorted (the next sort
- * comes after a fixed count of them). */
-uint64_t idm_world_rebuilds_since_sort(const idm_world *w);
-/* ... and the inverse: with the grains already in the saved array order and
- * state, rebuild the neighbour lists exactly as they were built at the
- * reference positions, with the lone groups gathered from the saved leads
- * (NULL: chosen afresh, by the grains' speeds now, as checkpoints before
- * leads were saved) and the count of rebuilds in place since the last
- * sort, then recompute forces. A run resumed this way
- * continues bit for bit as if never stopped. */
-idm_status idm_world_restore_neighbours(idm_world *w, const double *x_ref, const double *y_ref, double px_ref,
-                                        double py_ref, const uint32_t *leads, int nleads, uint64_t since_sort);
-
-/* Force a neighbour rebuild at the next step. */
-void idm_world_invalidate_neighbours(idm_world *w);
 
 #endif

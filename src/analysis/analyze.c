@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "analysis/analysis_internal.h"
+#include "core/fail.h"
 #include "impactdem/fit.h"
 #include "impactdem/model.h"
 

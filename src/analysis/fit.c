@@ -12,6 +12,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/fail.h"
+
 #define IDM__FIT_RCOND 1e-10
 
 idm_status idm_fit_ols(const double *X, const double *y, int n, int p, idm_fit *out)

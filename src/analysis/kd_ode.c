@@ -18,6 +18,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "core/fail.h"
+
 typedef struct kd_path {
     idm__kd_law law;
     int dim;

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 
 #include "analysis/kd_ode.h"
+#include "core/fail.h"
 
 idm_model idm_model_paper(double d, double rho_ratio, double gravity)
 {

@@ -11,6 +11,7 @@
 #include <sys/stat.h>
 
 #include "analysis/analysis_internal.h"
+#include "core/fail.h"
 #include "io/io_internal.h"
 #include "run/run_folder.h"
 

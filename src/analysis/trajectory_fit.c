@@ -23,6 +23,7 @@
 #include <string.h>
 
 #include "analysis/kd_ode.h"
+#include "core/fail.h"
 #include "impactdem/fit.h"
 
 #define IDM__TF_MAX_ITER 200

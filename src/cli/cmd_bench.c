@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "core/world_hooks.h"
 #include "cli_output.h"
 #include "impactdem/bed.h"
 #include "impactdem/impact.h"
@@ -164,21 +165,21 @@ int cmd_bench(int argc, char **argv)
         st = idm_world_advance(w, 1); /* first build and forces, outside the timing */
         if (st != IDM_OK)
             break;
-        w->timers = (idm_timers){0};
-        uint64_t r0 = w->rebuilds, p0 = w->rebuilds_in_place;
+        const idm_world_stats s0 = idm_world_get_stats(w);
         double t0 = idm_clock_seconds();
         st = idm_world_advance(w, (uint64_t)steps);
         idm_world_sync(w);
         double wall = idm_clock_seconds() - t0;
         if (st != IDM_OK)
             break;
-        ns[k] = 1e9 * wall / ((double)steps * w->n);
+        const idm_world_stats s1 = idm_world_get_stats(w);
+        ns[k] = 1e9 * wall / ((double)steps * idm_world_get_state(w).n);
         wall_total += wall;
-        tm.force += w->timers.force;
-        tm.neighbour += w->timers.neighbour;
-        tm.integrate += w->timers.integrate;
-        rebuilds += w->rebuilds - r0;
-        in_place += w->rebuilds_in_place - p0;
+        tm.force += s1.timers.force - s0.timers.force;
+        tm.neighbour += s1.timers.neighbour - s0.timers.neighbour;
+        tm.integrate += s1.timers.integrate - s0.timers.integrate;
+        rebuilds += s1.rebuilds - s0.rebuilds;
+        in_place += s1.rebuilds_in_place - s0.rebuilds_in_place;
         if (k + 1 < repeat) {
             idm_world_destroy(w);
             w = NULL;
@@ -195,16 +196,18 @@ int cmd_bench(int argc, char **argv)
     long contacts;
     double mean_ov, max_ov;
     idm_world_contact_stats(w, &contacts, &mean_ov, &max_ov);
-    double neighbours = 2.0 * (double)idm_world_neighbour_pairs(w) / w->n;
-    double contacts_per = 2.0 * (double)contacts / w->n;
-    double bytes_per = (double)idm_world_memory_bytes(w) / w->n;
+    const idm_world_stats stats = idm_world_get_stats(w);
+    const int n = idm_world_get_state(w).n;
+    double neighbours = 2.0 * (double)stats.neighbour_pairs / n;
+    double contacts_per = 2.0 * (double)contacts / n;
+    double bytes_per = (double)stats.memory_bytes / n;
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
     double other = wall_total - tm.force - tm.neighbour - tm.integrate;
     const char *mode = impact ? "impact" : "rest";
-    int threads = w->threads;
+    int threads = stats.threads;
     double shares[64];
-    int nshares = idm_world_thread_shares(w, shares, 64);
+    int nshares = idm__world_thread_shares(w, shares, 64);
     nshares = nshares < 64 ? nshares : 64;
     /* how OpenMP's idle threads wait (main.c): the program's default, or the environment's */
     char wait[128];
@@ -222,12 +225,12 @@ int cmd_bench(int argc, char **argv)
         cJSON_AddNumberToObject(j, "ns_per_particle_step", median);
         cJSON_AddNumberToObject(j, "ns_min", lo);
         cJSON_AddNumberToObject(j, "ns_max", hi);
-        cJSON_AddNumberToObject(j, "grains", w->n);
+        cJSON_AddNumberToObject(j, "grains", n);
         cJSON_AddNumberToObject(j, "steps", (double)steps);
         cJSON_AddNumberToObject(j, "repeat", (double)repeat);
         cJSON_AddNumberToObject(j, "threads", threads);
         cJSON_AddStringToObject(j, "mode", mode);
-        cJSON_AddStringToObject(j, "roots", idm_world_root_kernel(w));
+        cJSON_AddStringToObject(j, "roots", stats.root_kernel);
         cJSON_AddStringToObject(j, "omp_wait", wait);
         cJSON_AddItemToObject(j, "thread_shares", cJSON_CreateDoubleArray(shares, nshares));
         cJSON_AddNumberToObject(j, "force_fraction", tm.force / wall_total);
@@ -239,10 +242,10 @@ int cmd_bench(int argc, char **argv)
         cJSON_AddNumberToObject(j, "neighbours_per_grain", neighbours);
         cJSON_AddNumberToObject(j, "contacts_per_grain", contacts_per);
         cJSON_AddNumberToObject(j, "bytes_per_grain", bytes_per);
-        cJSON_AddNumberToObject(j, "peak_rss_bytes_per_grain", (double)ru.ru_maxrss * 1024.0 / w->n);
+        cJSON_AddNumberToObject(j, "peak_rss_bytes_per_grain", (double)ru.ru_maxrss * 1024.0 / n);
         cli_print_json(j);
     } else {
-        printf("bench %s: %d grains, %ld steps x %ld, %d threads\n", mode, w->n, steps, repeat, threads);
+        printf("bench %s: %d grains, %ld steps x %ld, %d threads\n", mode, n, steps, repeat, threads);
         printf("  ns per particle-step: median %.3f (min %.3f, max %.3f)\n", median, lo, hi);
         printf("  split: force %.1f %%, neighbour %.1f %%, integrate %.1f %%, other %.1f %%\n",
                100 * tm.force / wall_total, 100 * tm.neighbour / wall_total, 100 * tm.integrate / wall_total,
@@ -251,9 +254,9 @@ int cmd_bench(int argc, char **argv)
                1000.0 * (double)rebuilds / ((double)steps * repeat),
                rebuilds ? 100.0 * (double)in_place / (double)rebuilds : 0.0, neighbours, contacts_per);
         printf("  memory %.0f bytes/grain (world), peak RSS %.0f bytes/grain\n", bytes_per,
-               (double)ru.ru_maxrss * 1024.0 / w->n);
+               (double)ru.ru_maxrss * 1024.0 / n);
         const char *choice = getenv("IDM_ROOTS");
-        printf("  roots: %s (%s)\n", idm_world_root_kernel(w),
+        printf("  roots: %s (%s)\n", stats.root_kernel,
                choice && *choice && strcmp(choice, "auto") != 0 ? "set by IDM_ROOTS"
                                                                : "auto: the faster in the first steps; "
                                                                  "IDM_ROOTS=hardware|fma to choose");
@@ -268,7 +271,7 @@ int cmd_bench(int argc, char **argv)
     /* with --json, stdout stays one JSON document: the PERF line goes to stderr */
     fprintf(c.json ? stderr : stdout,
             "PERF mode=%s grains=%d steps=%ld threads=%d ns_per_particle_step=%.3f min=%.3f max=%.3f roots=%s\n", mode,
-            w->n, steps, threads, median, lo, hi, idm_world_root_kernel(w));
+            n, steps, threads, median, lo, hi, stats.root_kernel);
     idm_world_destroy(w);
     idm_bed_free(&bed);
     free(ns);

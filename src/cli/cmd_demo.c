@@ -10,6 +10,7 @@
 
 #include "cli.h"
 #include "cli_output.h"
+#include "core/fail.h"
 #include "impactdem/impact.h"
 #include "impactdem/movie.h"
 #include "impactdem/prepare.h"

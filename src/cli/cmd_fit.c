@@ -15,6 +15,7 @@
 
 #include "cli.h"
 #include "cli_output.h"
+#include "core/fail.h"
 #include "impactdem/bed.h"
 #include "impactdem/impact.h"
 #include "impactdem/model.h"

@@ -8,6 +8,7 @@
 
 #include "cli.h"
 #include "cli_experiment.h"
+#include "core/fail.h"
 #include "impactdem/sweep.h"
 
 static const char *HELP =

@@ -9,6 +9,8 @@
 
 #ifdef IDM_HAVE_MPI
 #include <mpi.h>
+
+#include "core/fail.h"
 #endif
 
 static bool mpi_started = false;

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/fail.h"
 #include "util/number_text.h"
 
 idm_status idm_bed_alloc(idm_bed *bed, int n)
@@ -46,24 +47,25 @@ void idm_bed_free(idm_bed *bed)
 
 idm_status idm_bed_from_world(idm_bed *bed, const idm_world *w)
 {
-    idm_status st = idm_bed_alloc(bed, w->n);
+    const idm_world_state ws = idm_world_get_state(w);
+    idm_status st = idm_bed_alloc(bed, ws.n);
     if (st != IDM_OK)
         return st;
-    bed->width = w->width;
-    bed->box_height = w->box_height;
-    bed->params = w->params;
-    for (int i = 0; i < w->n; i++) {
-        uint32_t k = w->id[i];
-        if (k >= (uint32_t)w->n) {
+    bed->width = ws.width;
+    bed->box_height = ws.box_height;
+    bed->params = *idm_world_get_params(w);
+    for (int i = 0; i < ws.n; i++) {
+        uint32_t k = ws.id[i];
+        if (k >= (uint32_t)ws.n) {
             idm_bed_free(bed);
-            return idm_fail(IDM_ERR_ARGUMENT, "grain ids must be 0..n-1 (found %u for n = %d)", k, w->n);
+            return idm_fail(IDM_ERR_ARGUMENT, "grain ids must be 0..n-1 (found %u for n = %d)", k, ws.n);
         }
-        bed->x[k] = w->x[i];
-        bed->y[k] = w->y[i];
-        bed->vx[k] = w->vx[i];
-        bed->vy[k] = w->vy[i];
-        bed->r[k] = w->r[i];
-        bed->m[k] = 1.0 / w->inv_m[i];
+        bed->x[k] = ws.x[i];
+        bed->y[k] = ws.y[i];
+        bed->vx[k] = ws.vx[i];
+        bed->vy[k] = ws.vy[i];
+        bed->r[k] = ws.r[i];
+        bed->m[k] = 1.0 / ws.inv_m[i];
         bed->id[k] = k;
     }
     return IDM_OK;

@@ -6,6 +6,7 @@
 
 #include <math.h>
 
+#include "core/fail.h"
 #include "impactdem/world.h"
 
 idm_status idm_collide(const idm_params *p_in, double v_rel, double d1, double d2, idm_collision *out)
@@ -38,10 +39,11 @@ idm_status idm_collide(const idm_params *p_in, double v_rel, double d1, double d
             break;
         steps++;
         idm_world_sync(w);
-        int a = w->id[0] == 0 ? 0 : 1, b = 1 - a;
-        double gap = fabs(w->x[b] - w->x[a]) - (r1 + r2);
-        double t = w->time;
-        double mom = w->vx[a] * m1 + w->vx[b] * m2;
+        const idm_world_state ws = idm_world_get_state(w);
+        int a = ws.id[0] == 0 ? 0 : 1, b = 1 - a;
+        double gap = fabs(ws.x[b] - ws.x[a]) - (r1 + r2);
+        double t = ws.time;
+        double mom = ws.vx[a] * m1 + ws.vx[b] * m2;
         if (fabs(mom) / p_scale > drift)
             drift = fabs(mom) / p_scale;
         if (-gap > max_ov)
@@ -60,8 +62,9 @@ idm_status idm_collide(const idm_params *p_in, double v_rel, double d1, double d
         st = idm_fail(IDM_ERR_UNSTABLE, "the grains did not separate within %ld steps", limit);
     if (st == IDM_OK) {
         idm_world_sync(w);
-        int a = w->id[0] == 0 ? 0 : 1, b = 1 - a;
-        double u1 = w->vx[a], u2 = w->vx[b];
+        const idm_world_state ws = idm_world_get_state(w);
+        int a = ws.id[0] == 0 ? 0 : 1, b = 1 - a;
+        double u1 = ws.vx[a], u2 = ws.vx[b];
         out->e_n = (u2 - u1) / v_rel;
         out->t_c = t_end - t_start;
         out->max_overlap = max_ov;

@@ -28,6 +28,7 @@
 
 #include "forces.h"
 #include "impactdem/contact.h"
+#include "util/assert.h"
 #include "util/clock.h"
 
 static idm__slices_fn *const kernel_fn[IDM__KERNEL_COUNT] = {
@@ -75,6 +76,7 @@ void idm__kernel_select(idm_world *w)
     for (int k = IDM__KERNEL_COUNT - 1; k >= 0; k--)
         if (idm__kernel_use(w, (idm__kernel)k))
             return;
+    IDM_ASSERT(!"the scalar instance is always available");
 }
 
 /* The grain pass over every thread's slices; the largest overlap goes to
@@ -83,6 +85,8 @@ void idm__kernel_select(idm_world *w)
 static void grain_pass(idm_world *w, const bool fused)
 {
     idm__neighbour *nb = w->nb;
+    IDM_ASSERT(nb->valid && nb->built_n == w->n); /* the lists are of these grains */
+    IDM_ASSERT(nb->kernel >= 0 && nb->kernel < IDM__KERNEL_COUNT && kernel_fn[nb->kernel]);
     idm__slices_fn *const thread_slices = kernel_fn[nb->kernel];
     const bool clamp = w->params.contact.clamp_attraction;
     const int T = nb->nthreads;

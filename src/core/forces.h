@@ -5,7 +5,7 @@
 
 #include <stdbool.h>
 
-#include "impactdem/world.h"
+#include "core/world_internal.h"
 
 /* The instances, by lane width; each is built when the compiler can target
  * its instruction set, and runs where the CPU has it. The scalar one is

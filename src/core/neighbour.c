@@ -24,7 +24,7 @@
 #include <omp.h>
 #endif
 
-#include "forces.h"
+#include "core/fail.h"
 #include "impactdem/contact.h"
 
 /* C11 aligned_alloc wants the size to be a multiple of the alignment */
@@ -74,7 +74,6 @@ idm_status idm__neighbour_init(idm_world *w)
         nb->in_place_ok = true;
     else if (strcmp(rebuild, "sorted") != 0)
         return idm_fail(IDM_ERR_CONFIG, "environment variable IDM_REBUILD='%s': expected in_place or sorted", rebuild);
-    idm__kernel_select(w); /* by the CPU; the FMA roots need the AVX-512 instance */
     nb->skin = w->params.integration.skin * w->params.material.grain_diameter;
     size_t cap = (size_t)w->capacity > 0 ? (size_t)w->capacity : 1;
     nb->x_ref = malloc(cap * sizeof *nb->x_ref);

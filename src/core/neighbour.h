@@ -6,7 +6,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "impactdem/world.h"
+#include "core/world_internal.h"
 
 /* Grains of a slice of the force kernel: 8, one AVX-512 vector (two AVX2
  * ones, 8 scalar lanes: force_kernel.h). */

@@ -16,6 +16,7 @@
 #include <string.h>
 #include <strings.h>
 
+#include "core/fail.h"
 #include "core/ini_file.h"
 
 typedef enum key_type { T_DOUBLE, T_INT, T_U64, T_BOOL, T_MASS, T_STIFF } key_type;

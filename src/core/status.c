@@ -1,7 +1,10 @@
 /* Status codes and the per-thread last-error message. */
 #include "impactdem/status.h"
 
+#include <stdarg.h>
 #include <stdio.h>
+
+#include "core/fail.h"
 
 static _Thread_local char last_message[1024];
 

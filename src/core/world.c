@@ -18,12 +18,15 @@
 #include <omp.h>
 #endif
 
+#include "core/fail.h"
 #include "forces.h"
 #include "impactdem/contact.h"
 #include "lanes_scalar.h"
 #include "lane_laws.h"
 #include "neighbour.h"
+#include "util/assert.h"
 #include "util/clock.h"
+#include "world_internal.h"
 
 static int resolve_threads(int requested)
 {
@@ -74,6 +77,7 @@ idm_status idm_world_create(idm_world **out, const idm_params *params, double wi
         idm_world_destroy(w);
         return st;
     }
+    idm__kernel_select(w); /* by the CPU; the FMA roots need the AVX-512 instance */
     *out = w;
     return IDM_OK;
 }
@@ -136,15 +140,45 @@ void idm_world_remove_projectile(idm_world *w)
     idm__neighbour_invalidate(w);
 }
 
-void idm_world_invalidate_neighbours(idm_world *w)
-{
-    idm__neighbour_invalidate(w);
-}
-
 void idm_world_set_stiffness_scale(idm_world *w, double k_scale)
 {
     w->k_scale = k_scale; /* the pair stiffnesses are made at the rebuild, the walls' in the force pass */
     idm__neighbour_invalidate(w);
+}
+
+void idm_world_set_drag(idm_world *w, double drag)
+{
+    IDM_ASSERT(drag >= 0 && isfinite(drag));
+    w->drag = drag; /* read by each step (idm__step_constants) */
+}
+
+void idm_world_set_time_step(idm_world *w, double dt)
+{
+    IDM_ASSERT(dt > 0 && isfinite(dt));
+    w->params.integration.dt = dt; /* read by each step */
+}
+
+idm_world_state idm_world_get_state(const idm_world *w)
+{
+    return (idm_world_state){.n = w->n, .x = w->x, .y = w->y, .vx = w->vx, .vy = w->vy, .fx = w->fx, .fy = w->fy,
+                             .r = w->r, .inv_m = w->inv_m, .id = w->id, .proj = w->proj, .time = w->time,
+                             .step = w->step, .kick_pending = w->kick_pending, .width = w->width,
+                             .box_height = w->box_height, .k_scale = w->k_scale, .drag = w->drag};
+}
+
+idm_world_stats idm_world_get_stats(const idm_world *w)
+{
+    return (idm_world_stats){.rebuilds = w->rebuilds, .rebuilds_in_place = w->rebuilds_in_place,
+                             .max_overlap = w->max_overlap, .timers = w->timers, .threads = w->threads,
+                             .neighbour_pairs = w->nb->half_pairs,
+                             .memory_bytes = (size_t)w->capacity * (8 * sizeof(double) + sizeof(uint32_t)) +
+                                             idm__neighbour_bytes(w) + sizeof *w,
+                             .root_kernel = idm__roots_name(w->nb)};
+}
+
+const idm_params *idm_world_get_params(const idm_world *w)
+{
+    return &w->params;
 }
 
 /* Guards run after each force pass and at rebuilds: what went wrong, where,
@@ -443,24 +477,6 @@ long idm_world_list_contacts(idm_world *w, uint32_t *pairs, long cap)
     return count;
 }
 
-int idm_world_list_projectile_contacts(idm_world *w, uint32_t *ids, int cap)
-{
-    if (ensure_lists(w) != IDM_OK)
-        return -1;
-    const idm__neighbour *nb = w->nb;
-    int count = 0;
-    for (int q = 0; q < nb->proj_n; q++) {
-        uint32_t j = nb->proj_j[q];
-        double dx = w->proj.x - w->x[j], dy = w->proj.y - w->y[j], rs = w->proj.r + w->r[j];
-        if (dx * dx + dy * dy < rs * rs) {
-            if (count < cap)
-                ids[count] = w->id[j];
-            count++;
-        }
-    }
-    return count;
-}
-
 idm_status idm_world_contact_pressure(idm_world *w, double *pressure)
 {
     idm_status st = ensure_lists(w);
@@ -488,72 +504,4 @@ idm_status idm_world_contact_pressure(idm_world *w, double *pressure)
     for (int i = 0; i < w->n; i++)
         pressure[i] /= 2.0 * 3.14159265358979323846 * w->r[i];
     return IDM_OK;
-}
-
-size_t idm_world_neighbour_pairs(const idm_world *w)
-{
-    return w->nb->half_pairs;
-}
-
-const char *idm_world_root_kernel(const idm_world *w)
-{
-    return idm__roots_name(w->nb);
-}
-
-int idm_world_thread_shares(const idm_world *w, double *share, int max)
-{
-    for (int t = 0; t < w->nb->nthreads && t < max; t++)
-        share[t] = w->nb->share[t];
-    return w->nb->nthreads;
-}
-
-size_t idm_world_memory_bytes(const idm_world *w)
-{
-    return (size_t)w->capacity * (8 * sizeof(double) + sizeof(uint32_t)) + idm__neighbour_bytes(w) + sizeof *w;
-}
-
-void idm_world_reference_positions(const idm_world *w, double *x, double *y)
-{
-    idm__reference_positions(w, x, y);
-}
-
-void idm_world_projectile_reference(const idm_world *w, double *px, double *py)
-{
-    *px = w->nb->px_ref;
-    *py = w->nb->py_ref;
-}
-
-uint64_t idm_world_rebuilds_since_sort(const idm_world *w)
-{
-    return (uint64_t)w->nb->since_sort;
-}
-
-int idm_world_lone_leads(const idm_world *w, uint32_t *leads, int max)
-{
-    return idm__lone_leads(w->nb, leads, max);
-}
-
-idm_status idm_world_restore_neighbours(idm_world *w, const double *x_ref, const double *y_ref, double px_ref,
-                                        double py_ref, const uint32_t *leads, int nleads, uint64_t since_sort)
-{
-    /* the lists are a function of the build positions and the grains' order
-     * (neighbour.h): made again from them, in the saved order; the lone
-     * groups from the same leads at the same positions too */
-    const int n = w->n;
-    memcpy(w->nb->x_ref, x_ref, (size_t)n * sizeof *x_ref);
-    memcpy(w->nb->y_ref, y_ref, (size_t)n * sizeof *y_ref);
-    double px = w->proj.x, py = w->proj.y;
-    w->proj.x = px_ref;
-    w->proj.y = py_ref;
-    w->nb->restore_leads = leads;
-    w->nb->restore_nleads = nleads;
-    idm_status st = idm__neighbour_rebuild_at_references(w);
-    w->nb->restore_leads = NULL;
-    w->nb->since_sort = since_sort < IDM__SORT_EVERY ? (int)since_sort : IDM__SORT_EVERY;
-    w->proj.x = px;
-    w->proj.y = py;
-    if (st != IDM_OK)
-        return st;
-    idm__forces_compute(w);
-    return check_overlap(w);
 }

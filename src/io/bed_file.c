@@ -39,6 +39,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "core/fail.h"
 #include "impactdem/version.h"
 #include "io/io_internal.h"
 

@@ -30,6 +30,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/fail.h"
+#include "core/world_hooks.h"
 #include "impactdem/version.h"
 #include "io/io_internal.h"
 #include "util/number_text.h"
@@ -117,55 +119,57 @@ typedef struct content {
 static herr_t write_content(hid_t f, const idm_world *w, const content *c)
 {
     const idm__run_state *s = c->run;
-    const hsize_t n = (hsize_t)w->n;
+    const idm_world_state ws = idm_world_get_state(w);
+    const idm_world_stats stats = idm_world_get_stats(w);
+    const hsize_t n = (hsize_t)ws.n;
     herr_t e = 0;
     e |= put_attr_u64(f, "format_version", IDM_CHECKPOINT_FORMAT_VERSION);
     e |= put_attr_u64(f, "n", n);
-    e |= put_attr_u64(f, "step", w->step);
-    e |= put_attr_u64(f, "rebuilds", w->rebuilds);
-    e |= put_attr_u64(f, "rebuilds_since_sort", idm_world_rebuilds_since_sort(w));
+    e |= put_attr_u64(f, "step", ws.step);
+    e |= put_attr_u64(f, "rebuilds", stats.rebuilds);
+    e |= put_attr_u64(f, "rebuilds_since_sort", idm__world_rebuilds_since_sort(w));
     if (!(s && s->rebuilds_in_place_unknown)) /* a run resumed from a checkpoint without it stays unknown */
-        e |= put_attr_u64(f, "rebuilds_in_place", w->rebuilds_in_place);
+        e |= put_attr_u64(f, "rebuilds_in_place", stats.rebuilds_in_place);
     if (s && s->commits[0])
         e |= put_attr_text(f, "program_commits", s->commits);
     if (s && s->identity[0])
         e |= put_attr_text(f, "run_identity", s->identity);
-    e |= put_attr_u64(f, "kick_pending", w->kick_pending);
-    e |= put_attr_u64(f, "threads", (uint64_t)w->threads);
-    e |= put_attr_f64(f, "time", w->time);
-    e |= put_attr_f64(f, "width", w->width);
-    e |= put_attr_f64(f, "box_height", w->box_height);
-    e |= put_attr_f64(f, "dt", w->params.integration.dt);
-    e |= put_array(f, "x", w->x, n, false);
-    e |= put_array(f, "y", w->y, n, false);
-    e |= put_array(f, "vx", w->vx, n, false);
-    e |= put_array(f, "vy", w->vy, n, false);
-    e |= put_array(f, "r", w->r, n, false);
+    e |= put_attr_u64(f, "kick_pending", ws.kick_pending);
+    e |= put_attr_u64(f, "threads", (uint64_t)stats.threads);
+    e |= put_attr_f64(f, "time", ws.time);
+    e |= put_attr_f64(f, "width", ws.width);
+    e |= put_attr_f64(f, "box_height", ws.box_height);
+    e |= put_attr_f64(f, "dt", idm_world_get_params(w)->integration.dt);
+    e |= put_array(f, "x", ws.x, n, false);
+    e |= put_array(f, "y", ws.y, n, false);
+    e |= put_array(f, "vx", ws.vx, n, false);
+    e |= put_array(f, "vy", ws.vy, n, false);
+    e |= put_array(f, "r", ws.r, n, false);
     /* forces as the step computed them, from half-step velocities: they
      * cannot be recomputed from the synchronised velocities saved here */
-    e |= put_array(f, "fx", w->fx, n, false);
-    e |= put_array(f, "fy", w->fy, n, false);
-    e |= put_array(f, "id", w->id, n, true);
+    e |= put_array(f, "fx", ws.fx, n, false);
+    e |= put_array(f, "fy", ws.fy, n, false);
+    e |= put_array(f, "id", ws.id, n, true);
     double *ref = malloc(2 * (size_t)(n ? n : 1) * sizeof *ref);
     if (!ref)
         return -1;
-    idm_world_reference_positions(w, ref, ref + n);
+    idm__world_reference_positions(w, ref, ref + n);
     e |= put_array(f, "x_ref", ref, n, false);
     e |= put_array(f, "y_ref", ref + n, n, false);
     free(ref);
     /* the lone groups' leads, after their count: chosen by speed at the
      * build, they cannot be chosen again from the speeds saved here */
-    const int nl = idm_world_lone_leads(w, NULL, 0);
+    const int nl = idm__world_lone_leads(w, NULL, 0);
     uint32_t *leads = malloc(((size_t)nl + 1) * sizeof *leads);
     if (!leads)
         return -1;
     leads[0] = (uint32_t)nl;
-    idm_world_lone_leads(w, leads + 1, nl);
+    idm__world_lone_leads(w, leads + 1, nl);
     e |= put_array(f, "lone_leads", leads, (hsize_t)nl + 1, true);
     free(leads);
     double pref[2];
-    idm_world_projectile_reference(w, &pref[0], &pref[1]);
-    const idm_projectile *p = &w->proj;
+    idm__world_projectile_reference(w, &pref[0], &pref[1]);
+    const idm_projectile *p = &ws.proj;
     double proj[8] = {p->active, p->x, p->y, p->vx, p->vy, p->r, p->m, p->fx};
     e |= put_array(f, "projectile", proj, 8, false);
     e |= put_array(f, "projectile_ref", pref, 2, false);
@@ -173,7 +177,7 @@ static herr_t write_content(hid_t f, const idm_world *w, const content *c)
         const idm__prep_state *q = c->prep;
         double prep[PREP_STATE_LEN] = {q->stage,     q->stage_t0,   q->sim_time,         (double)q->steps,
                                        q->t_sediment, (double)q->steps_sediment, q->t_harden, q->t_fall,
-                                       q->wall_before, w->k_scale,  w->drag};
+                                       q->wall_before, ws.k_scale,  ws.drag};
         e |= put_array(f, "prep_state", prep, PREP_STATE_LEN, false);
         e |= put_attr_text(f, "preparation", c->prep_key);
         return e;
@@ -625,16 +629,12 @@ static idm_status load_open(const char *path, const idm_params *params, hid_t f,
     if (proj[0] != 0) {
         /* density from the saved mass so that the mass is bit-identical */
         idm_world_set_projectile(w, proj[1], proj[2], proj[3], proj[4], 2.0 * proj[5], 1.0);
-        w->proj.m = proj[6];
-        w->proj.inv_m = 1.0 / proj[6];
+        idm__world_restore_projectile_mass(w, proj[6]);
     }
-    w->time = time;
-    w->step = step;
-    w->kick_pending = kick != 0;
-    w->rebuilds = rebuilds;
+    idm__world_clock clock = {.time = time, .step = step, .kick_pending = kick != 0, .rebuilds = rebuilds};
     if (prep_key) { /* before the lists are made: their pair stiffnesses follow it */
-        w->k_scale = prep[9];
-        w->drag = prep[10];
+        idm_world_set_stiffness_scale(w, prep[9]);
+        idm_world_set_drag(w, prep[10]);
     }
     /* optional: checkpoints written before the leads were saved choose them afresh */
     const int64_t nlead = array_length(f, "lone_leads");
@@ -664,7 +664,7 @@ static idm_status load_open(const char *path, const idm_params *params, hid_t f,
     }
     /* optional too: checkpoints before it did not count the rebuilds in place */
     const bool in_place_counted = H5Aexists(f, "rebuilds_in_place") > 0;
-    if (in_place_counted && get_attr(f, "rebuilds_in_place", H5T_NATIVE_UINT64, &w->rebuilds_in_place)) {
+    if (in_place_counted && get_attr(f, "rebuilds_in_place", H5T_NATIVE_UINT64, &clock.rebuilds_in_place)) {
         st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': attribute 'rebuilds_in_place' cannot be read", path);
         goto done;
     }
@@ -685,15 +685,12 @@ static idm_status load_open(const char *path, const idm_params *params, hid_t f,
             snprintf(s->commits, sizeof s->commits, "unknown@0");
         free(commits);
     }
-    st = idm_world_restore_neighbours(w, xr, yr, pref[0], pref[1], leads ? leads + 1 : NULL,
+    idm__world_restore_clock(w, &clock);
+    st = idm__world_restore_neighbours(w, xr, yr, pref[0], pref[1], leads ? leads + 1 : NULL,
                                       leads ? (int)leads[0] : 0, since_sort);
     if (st != IDM_OK)
         goto wrap;
-    memcpy(w->fx, fx, bytes);
-    memcpy(w->fy, fy, bytes);
-    w->proj.fx = proj[7];
-    w->proj.fy = run[14];
-    w->proj.contacts = (int)run[15];
+    idm__world_restore_forces(w, fx, fy, proj[7], run[14], (int)run[15]);
     if (prep_key) {
         ps->stage = (int)prep[0];
         ps->stage_t0 = prep[1];

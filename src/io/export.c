@@ -9,6 +9,7 @@
 #include <math.h>
 #include <stdio.h>
 
+#include "core/fail.h"
 #include "impactdem/version.h"
 #include "io/io_internal.h"
 

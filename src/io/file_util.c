@@ -12,6 +12,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "core/fail.h"
+
 #define FNV_OFFSET IDM__FNV_OFFSET
 #define FNV_PRIME 0x100000001b3ULL
 

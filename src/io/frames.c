@@ -31,6 +31,7 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include "core/fail.h"
 #include "io/io_internal.h"
 
 #define MAGIC "IMPACTDEM-FRAMES"            /* 16 bytes, no terminator */
@@ -421,23 +422,24 @@ static void writer_free(idm_frames_writer *fw)
 /* The world's radii in id order, as stored; refuses ids that are not 0..n-1. */
 static idm_status world_radii(const idm_world *w, const char *path, float **out)
 {
-    float *r = malloc((w->n > 0 ? (size_t)w->n : 1) * sizeof *r);
-    char *seen = calloc(w->n > 0 ? (size_t)w->n : 1, 1);
+    const idm_world_state ws = idm_world_get_state(w);
+    float *r = malloc((ws.n > 0 ? (size_t)ws.n : 1) * sizeof *r);
+    char *seen = calloc(ws.n > 0 ? (size_t)ws.n : 1, 1);
     if (!r || !seen) {
         free(r);
         free(seen);
-        return idm_fail(IDM_ERR_MEMORY, "out of memory for the frames of %d grains", w->n);
+        return idm_fail(IDM_ERR_MEMORY, "out of memory for the frames of %d grains", ws.n);
     }
-    for (int i = 0; i < w->n; i++) {
-        uint32_t k = w->id[i];
-        if (k >= (uint32_t)w->n || seen[k]) {
+    for (int i = 0; i < ws.n; i++) {
+        uint32_t k = ws.id[i];
+        if (k >= (uint32_t)ws.n || seen[k]) {
             free(r);
             free(seen);
             return idm_fail(IDM_ERR_ARGUMENT, "cannot write frames '%s': grain ids must be 0..%d, each once", path,
-                            w->n - 1);
+                            ws.n - 1);
         }
         seen[k] = 1;
-        r[k] = radius_f32(w->r[i]);
+        r[k] = radius_f32(ws.r[i]);
     }
     free(seen);
     *out = r;
@@ -472,9 +474,10 @@ idm_status idm_frames_create(const char *path, const idm_frames_info *info, cons
     idm_status st = check_info(info, path);
     if (st != IDM_OK)
         return st;
-    if (info->n != w->n)
+    const int n = idm_world_get_state(w).n;
+    if (info->n != n)
         return idm_fail(IDM_ERR_ARGUMENT, "cannot write frames '%s': %d grains announced, the world has %d", path,
-                        info->n, w->n);
+                        info->n, n);
     float *r;
     if ((st = world_radii(w, path, &r)) != IDM_OK)
         return st;
@@ -510,9 +513,10 @@ idm_status idm_frames_resume(const char *path, int64_t frames, const idm_world *
     double quantum;
     float *stored, *mine = NULL;
     idm_status st = read_header(f, path, &info, &quantum, &stored);
-    if (st == IDM_OK && info.n != w->n)
+    const int n = idm_world_get_state(w).n;
+    if (st == IDM_OK && info.n != n)
         st = idm_fail(IDM_ERR_FORMAT, "frames '%s' hold %d grains, the run %d: they belong to another run", path,
-                      info.n, w->n);
+                      info.n, n);
     if (st == IDM_OK)
         st = world_radii(w, path, &mine);
     if (st == IDM_OK && info.n > 0 && memcmp(stored, mine, (size_t)info.n * sizeof *mine) != 0)
@@ -554,16 +558,18 @@ idm_status idm_frames_resume(const char *path, int64_t frames, const idm_world *
 idm_status idm_frames_append(idm_frames_writer *fw, idm_world *w, const idm_frame_stamp *stamp, idm_frame *decoded)
 {
     coder *c = &fw->c;
-    if (w->n != c->n)
-        return idm_fail(IDM_ERR_ARGUMENT, "frames '%s': %d grains, the world has %d", fw->path, c->n, w->n);
+    if (idm_world_get_state(w).n != c->n)
+        return idm_fail(IDM_ERR_ARGUMENT, "frames '%s': %d grains, the world has %d", fw->path, c->n,
+                        idm_world_get_state(w).n);
     idm_status st = idm_world_contact_pressure(w, fw->pressure);
     if (st != IDM_OK)
         return st;
     /* after the pressure pass, which may have re-sorted the grains */
-    for (int i = 0; i < w->n; i++) {
-        const int k = (int)w->id[i];
-        const uint16_t qx = quantise(w->x[i], c->quantum), qy = quantise(w->y[i], c->quantum);
-        const uint16_t s = to_bf16(hypot(w->vx[i], w->vy[i])), p = to_bf16(fw->pressure[i]);
+    const idm_world_state ws = idm_world_get_state(w);
+    for (int i = 0; i < ws.n; i++) {
+        const int k = (int)ws.id[i];
+        const uint16_t qx = quantise(ws.x[i], c->quantum), qy = quantise(ws.y[i], c->quantum);
+        const uint16_t s = to_bf16(hypot(ws.vx[i], ws.vy[i])), p = to_bf16(fw->pressure[i]);
         raw_put(c->raw, c->n, 0, k, (uint16_t)(qx - c->qx[k]));
         raw_put(c->raw, c->n, 1, k, (uint16_t)(qy - c->qy[k]));
         raw_put(c->raw, c->n, 2, k, s);
@@ -575,7 +581,7 @@ idm_status idm_frames_append(idm_frames_writer *fw, idm_world *w, const idm_fram
     if (compress2(c->z, &zlen, c->raw, (uLong)(8 * (size_t)c->n), 6) != Z_OK)
         return idm_fail(IDM_ERR_MEMORY, "frames '%s': zlib could not deflate frame %lld", fw->path,
                         (long long)fw->written);
-    const idm_projectile *pj = &w->proj;
+    const idm_projectile *pj = &ws.proj;
     unsigned char head[RECORD_HEAD], sum[8];
     put_u32(head, RECORD_MAGIC);
     put_u32(head + 4, (uint32_t)fw->written);

@@ -29,6 +29,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "core/fail.h"
 #include "impactdem/version.h"
 #include "io/io_internal.h"
 #include "util/clock.h"

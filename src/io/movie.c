@@ -32,6 +32,7 @@
 #include <libavutil/opt.h>
 #include <libswscale/swscale.h>
 
+#include "core/fail.h"
 #include "io/io_internal.h"
 #include "util/clock.h"
 

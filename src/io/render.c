@@ -15,6 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/fail.h"
 #include "io/disks.h"
 #include "io/io_internal.h"
 
@@ -414,10 +415,11 @@ idm_status idm_render_world(idm_world *w, idm_color_mode mode, int width_px, dou
                             const char *path)
 {
     double *pressure = NULL;
+    const int n = idm_world_get_state(w).n;
     if (mode == IDM_COLOR_PRESSURE) {
-        pressure = malloc((w->n > 0 ? (size_t)w->n : 1) * sizeof *pressure);
+        pressure = malloc((n > 0 ? (size_t)n : 1) * sizeof *pressure);
         if (!pressure)
-            return idm_fail(IDM_ERR_MEMORY, "out of memory rendering %d grains", w->n);
+            return idm_fail(IDM_ERR_MEMORY, "out of memory rendering %d grains", n);
         idm_status st = idm_world_contact_pressure(w, pressure);
         if (st != IDM_OK) {
             free(pressure);
@@ -425,9 +427,10 @@ idm_status idm_render_world(idm_world *w, idm_color_mode mode, int width_px, dou
         }
     }
     /* after the pressure pass: it may have re-sorted the grains */
-    idm_frame f = {.n = w->n, .x = w->x, .y = w->y, .r = w->r, .vx = w->vx, .vy = w->vy, .pressure = pressure,
-                   .id = w->id, .width = w->width, .view_height = view_height,
-                   .has_projectile = w->proj.active, .px = w->proj.x, .py = w->proj.y, .pr = w->proj.r,
+    const idm_world_state ws = idm_world_get_state(w);
+    idm_frame f = {.n = ws.n, .x = ws.x, .y = ws.y, .r = ws.r, .vx = ws.vx, .vy = ws.vy, .pressure = pressure,
+                   .id = ws.id, .width = ws.width, .view_height = view_height,
+                   .has_projectile = ws.proj.active, .px = ws.proj.x, .py = ws.proj.y, .pr = ws.proj.r,
                    .label = label};
     idm_status st = idm_render_png(&f, mode, width_px, path);
     free(pressure);

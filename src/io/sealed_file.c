@@ -12,6 +12,8 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "core/fail.h"
+
 enum { OFF_VERSION = 24, OFF_SIZE = 32, OFF_SUM = 40, SUM_END = 48 };
 
 static void put_le64(unsigned char *b, uint64_t v)

@@ -10,6 +10,7 @@
 #include <string.h>
 #include <strings.h>
 
+#include "core/fail.h"
 #include "io/file_rules.h"
 
 enum { COL_T, COL_Z, COL_V, COL_A, N_COLS };

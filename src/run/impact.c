@@ -20,6 +20,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "core/fail.h"
+#include "core/world_internal.h" /* until the view (world.h) replaces the fields used here */
 #include "impactdem/version.h"
 #include "io/checkpoint.h"
 #include "io/io_internal.h"

@@ -16,6 +16,7 @@
 #include <sys/stat.h>
 #include <time.h>
 
+#include "core/fail.h"
 #include "impactdem/version.h"
 #include "io/checkpoint.h"
 #include "util/clock.h"
@@ -32,6 +33,7 @@ int idm_prepare_grains_for_height(const idm_params *p, double width, double heig
  * row separated by random gaps whose mean sets the fill fraction. */
 static idm_status place_rain(idm_world *w, const idm_params *p, int grains, idm_rng *rng, double *top)
 {
+    const double width = idm_world_get_state(w).width;
     const double dg = p->material.grain_diameter;
     const double dmin = p->bed.diameter_min * dg, dmax = p->bed.diameter_max * dg;
     const double row_h = 1.02 * dmax;
@@ -50,7 +52,7 @@ static idm_status place_rain(idm_world *w, const idm_params *p, int grains, idm_
             double r = 0.5 * idm_rng_range(rng, dmin, dmax);
             double gap = idm_rng_range(rng, 0.0, 2.0 * mean_gap);
             double cx = (r_prev == 0.0 ? x + r + 0.01 * dg : x + r_prev + gap + r);
-            if (cx + r > w->width - 0.01 * dg)
+            if (cx + r > width - 0.01 * dg)
                 break;
             double vx = idm_rng_range(rng, -0.01, 0.01), vy = idm_rng_range(rng, -0.01, 0.01);
             idm_status st = idm_world_add_grain(w, cx, y, vx, vy, r, (uint32_t)placed);
@@ -63,7 +65,7 @@ static idm_status place_rain(idm_world *w, const idm_params *p, int grains, idm_
                 break;
         }
         if (++row > 10 * grains + 10)
-            return idm_fail(IDM_ERR_CONFIG, "the box (width %g m) is too narrow for one grain", w->width);
+            return idm_fail(IDM_ERR_CONFIG, "the box (width %g m) is too narrow for one grain", width);
         y += row_h;
     }
     *top = y + 0.5 * row_h;
@@ -111,17 +113,18 @@ static idm_status run_stage(stage_state *s, const char *stage, uint64_t chunk, d
     const double t0 = s->ps.stage_t0;
     const double every = 60.0 * s->p->impact.checkpoint_minutes;
     *reached = false;
-    while (w->time - t0 < max_time) {
-        uint64_t before = w->step;
+    while (idm_world_get_state(w).time - t0 < max_time) {
+        uint64_t before = idm_world_get_state(w).step;
         idm_status st = idm_world_advance(w, chunk);
-        s->ps.steps += w->step - before;
-        s->ps.sim_time += (double)(w->step - before) * w->params.integration.dt;
+        const idm_world_state ws = idm_world_get_state(w);
+        s->ps.steps += ws.step - before;
+        s->ps.sim_time += (double)(ws.step - before) * idm_world_get_params(w)->integration.dt;
         if (st != IDM_OK)
             return st;
         idm_world_sync(w);
-        double ke = idm_world_kinetic_energy(w) / (w->n ? w->n : 1), vmax = idm_world_max_speed(w);
+        double ke = idm_world_kinetic_energy(w) / (ws.n ? ws.n : 1), vmax = idm_world_max_speed(w);
         bool go_on = report(s, stage, ke, vmax);
-        if (w->time - t0 >= min_time && ke < ke_below && vmax < vmax_below) {
+        if (ws.time - t0 >= min_time && ke < ke_below && vmax < vmax_below) {
             *reached = true; /* a stop asked for now is met at the next chunk */
             return IDM_OK;
         }
@@ -149,21 +152,21 @@ static idm_status run_stage(stage_state *s, const char *stage, uint64_t chunk, d
 static void start_decade(stage_state *s, double k_now)
 {
     const idm_params *p = s->p;
-    s->w->params.integration.dt = fmin(p->bed.prep_dt, 5.0 * p->integration.dt * pow(k_now, -0.4));
+    idm_world_set_time_step(s->w, fmin(p->bed.prep_dt, 5.0 * p->integration.dt * pow(k_now, -0.4)));
     idm_world_set_stiffness_scale(s->w, k_now);
-    s->w->drag = 5.0 * p->bed.prep_drag;
+    idm_world_set_drag(s->w, 5.0 * p->bed.prep_drag);
     s->ps.stage = 1;
-    s->ps.stage_t0 = s->w->time;
+    s->ps.stage_t0 = idm_world_get_state(s->w).time;
 }
 
 /* Stage D: the true model, nothing added. */
 static void start_relax(stage_state *s)
 {
-    s->w->params.integration.dt = s->p->integration.dt;
-    s->w->drag = 0.0;
+    idm_world_set_time_step(s->w, s->p->integration.dt);
+    idm_world_set_drag(s->w, 0.0);
     s->ps.t_harden = s->ps.sim_time - s->ps.t_sediment;
     s->ps.stage = 2;
-    s->ps.stage_t0 = s->w->time;
+    s->ps.stage_t0 = idm_world_get_state(s->w).time;
 }
 
 /* What a checkpoint must have been saved for: every parameter the
@@ -210,9 +213,9 @@ static idm_status start_fresh(const idm_params *p, const idm_params *soft, doubl
         return st;
     }
     idm_world_set_stiffness_scale(w, p->bed.prep_stiffness_factor);
-    w->drag = p->bed.prep_drag;
+    idm_world_set_drag(w, p->bed.prep_drag);
     memset(ps, 0, sizeof *ps);
-    ps->stage_t0 = w->time;
+    ps->stage_t0 = idm_world_get_state(w).time;
     /* the top row must fall the compaction distance: twice the free-fall time */
     double fall = fmax(rain_top - est_height, dg);
     ps->t_fall = 2.0 * sqrt(2.0 * fall / (g > 0 ? g : 1.0)) + 1.0 / (p->bed.prep_drag > 0 ? p->bed.prep_drag : 1.0);
@@ -268,13 +271,14 @@ idm_status idm_bed_prepare_resumable(const idm_params *p, double width, int grai
             goto done;
         s.ps.t_sediment = s.ps.sim_time;
         s.ps.steps_sediment = s.ps.steps;
-        if (w->k_scale < 1.0)
-            start_decade(&s, fmin(1.0, 10.0 * w->k_scale));
+        const double k_scale = idm_world_get_state(w).k_scale;
+        if (k_scale < 1.0)
+            start_decade(&s, fmin(1.0, 10.0 * k_scale));
         else
             start_relax(&s);
     }
     while (s.ps.stage == 1) {
-        const double k_now = w->k_scale, min_t = 2e-3; /* a few acoustic transit times of the bed */
+        const double k_now = idm_world_get_state(w).k_scale, min_t = 2e-3; /* a few acoustic transit times of the bed */
         st = run_stage(&s, "harden", 1000, min_t, k_now < 1.0 ? min_t : p->bed.max_time,
                        k_now < 1.0 ? INFINITY : 0.1 * p->bed.rest_kinetic, k_now < 1.0 ? INFINITY : p->bed.rest_speed,
                        &reached);
@@ -293,7 +297,7 @@ idm_status idm_bed_prepare_resumable(const idm_params *p, double width, int grai
         st = idm_fail(IDM_ERR_UNSTABLE,
                       "the bed did not come to rest within bed.max_time = %g s of relaxation "
                       "(kinetic energy per grain %.3g J, rest_kinetic %.3g J); raise bed.max_time",
-                      p->bed.max_time, idm_world_kinetic_energy(w) / w->n, p->bed.rest_kinetic);
+                      p->bed.max_time, idm_world_kinetic_energy(w) / idm_world_get_state(w).n, p->bed.rest_kinetic);
         goto done;
     }
     const double t_sediment = s.ps.t_sediment, t_harden = s.ps.t_harden;
@@ -304,7 +308,7 @@ idm_status idm_bed_prepare_resumable(const idm_params *p, double width, int grai
     if (st != IDM_OK)
         goto done;
     out->params = *p; /* the true parameters, not the softened ones */
-    out->box_height = w->box_height;
+    out->box_height = idm_world_get_state(w).box_height;
     st = idm_bed_measure(out);
     if (st != IDM_OK) {
         idm_bed_free(out);

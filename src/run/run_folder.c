@@ -10,6 +10,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "core/fail.h"
 #include "impactdem/movie.h"
 #include "io/io_internal.h"
 

@@ -13,6 +13,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "core/fail.h"
 #include "impactdem/movie.h"
 #include "impactdem/render.h"
 

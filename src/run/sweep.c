@@ -49,6 +49,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "core/fail.h"
 #include "impactdem/bed.h"
 #include "impactdem/impact.h"
 #include "impactdem/prepare.h"

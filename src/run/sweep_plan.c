@@ -22,6 +22,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "core/fail.h"
 #include "impactdem/model.h"
 #include "impactdem/prepare.h"
 #include "core/ini_file.h"

@@ -1,0 +1,59 @@
+/* Internal: what checkpoints, benchmarks and tests need of a world beyond
+ * its public API (world.h). Implemented in world.c. */
+#ifndef IMPACTDEM_SRC_CORE_WORLD_HOOKS_H
+#define IMPACTDEM_SRC_CORE_WORLD_HOOKS_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "impactdem/status.h"
+#include "impactdem/world.h"
+
+/* Checkpoint support. The positions of the last neighbour build (grains in
+ * array order, into x and y of n each; and the projectile's) ... */
+void idm__world_reference_positions(const idm_world *w, double *x, double *y);
+void idm__world_projectile_reference(const idm_world *w, double *px, double *py);
+/* The grains from which the last build gathered its lone groups (grains
+ * and clusters in flight), in the order it took them: up to max into
+ * leads; returns how many there are. */
+int idm__world_lone_leads(const idm_world *w, uint32_t *leads, int max);
+/* Rebuilds in place since the grains were last sorted (the next sort
+ * comes after a fixed count of them). */
+uint64_t idm__world_rebuilds_since_sort(const idm_world *w);
+/* ... and the inverse: with the grains already in the saved array order and
+ * state, rebuild the neighbour lists exactly as they were built at the
+ * reference positions, with the lone groups gathered from the saved leads
+ * (NULL: chosen afresh, by the grains' speeds now, as checkpoints before
+ * leads were saved) and the count of rebuilds in place since the last
+ * sort, then recompute forces. A run resumed this way
+ * continues bit for bit as if never stopped. */
+idm_status idm__world_restore_neighbours(idm_world *w, const double *x_ref, const double *y_ref, double px_ref,
+                                         double py_ref, const uint32_t *leads, int nleads, uint64_t since_sort);
+
+/* The clock and counters of a saved world, set back as they were. */
+typedef struct idm__world_clock {
+    double time;
+    uint64_t step;
+    bool kick_pending;
+    uint64_t rebuilds;
+    uint64_t rebuilds_in_place;
+} idm__world_clock;
+void idm__world_restore_clock(idm_world *w, const idm__world_clock *c);
+/* The projectile's saved mass, bit for bit (not made again from a density). */
+void idm__world_restore_projectile_mass(idm_world *w, double m);
+/* The forces as the saved step computed them (from half-step velocities:
+ * they cannot be recomputed from synchronised ones): n of each, then the
+ * projectile's force and contact count. */
+void idm__world_restore_forces(idm_world *w, const double *fx, const double *fy, double proj_fx, double proj_fy,
+                               int proj_contacts);
+
+/* Grains in contact with the projectile (ids), at most cap; returns the count. */
+int idm__world_list_projectile_contacts(idm_world *w, uint32_t *ids, int cap);
+/* The fraction of the force pass's work each thread holds now (the
+ * partition follows the threads' measured speeds); writes up to max of
+ * them and returns the thread count. */
+int idm__world_thread_shares(const idm_world *w, double *share, int max);
+/* Force a neighbour rebuild at the next step. */
+void idm__world_invalidate_neighbours(idm_world *w);
+
+#endif
