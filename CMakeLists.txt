@@ -61,6 +61,7 @@ add_custom_target(idm_source_commit
 
 add_library(impactdem STATIC
   src/core/status.c
+  src/core/fail.c
   src/core/params.c
   src/core/ini_file.c
   src/core/neighbour.c
@@ -70,8 +71,8 @@ add_library(impactdem STATIC
   src/core/world_hooks.c
   src/core/collide.c
   src/core/bed.c
-  src/analysis/kd_ode.c
-  src/analysis/model.c
+  src/model/kd_ode.c
+  src/model/model.c
   src/analysis/fit.c
   src/analysis/trajectory_fit.c
   src/analysis/runs.c
@@ -83,12 +84,12 @@ add_library(impactdem STATIC
   src/run/run_folder.c
   src/run/sweep_plan.c
   src/run/sweep.c
-  src/io/checkpoint.c
+  src/run/checkpoint.c
   src/io/file_util.c
   src/io/bed_file.c
   src/io/sealed_file.c
   src/io/export.c
-  src/io/trajectory_csv.c
+  src/analysis/trajectory_csv.c
   src/io/render.c
   src/io/disks.c
   src/io/frames.c

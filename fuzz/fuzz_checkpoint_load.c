@@ -1,5 +1,5 @@
 /* Fuzz the checkpoint loader: the input as an impact-run checkpoint
- * (idm__checkpoint_load, src/io/checkpoint.h) and as a bed preparation's
+ * (idm__checkpoint_load, src/run/checkpoint.h) and as a bed preparation's
  * (idm_bed_prepare_resumable), loaded with the default parameters (the
  * seed corpus is written with them).
  *
@@ -23,7 +23,7 @@
 #include "fuzz_seal.h"
 #include "impactdem/prepare.h"
 #include "impactdem/world.h"
-#include "io/checkpoint.h"
+#include "run/checkpoint.h"
 
 static void fail(const char *what)
 {

@@ -17,7 +17,7 @@
 
 #include "impactdem/bed.h"
 #include "impactdem/prepare.h"
-#include "io/checkpoint.h"
+#include "run/checkpoint.h"
 
 static bool stop_in_hardening(void *user, const idm_prepare_progress *pr)
 {

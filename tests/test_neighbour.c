@@ -21,7 +21,7 @@
 #include "core/world_hooks.h"
 #include "impactdem/world.h"
 #include "core/neighbour.h"
-#include "io/checkpoint.h"
+#include "run/checkpoint.h"
 #include "util/rng.h"
 
 static int cmp_pair(const void *a, const void *b)

@@ -13,7 +13,7 @@
 #include <cmocka.h>
 
 #include "impactdem/prepare.h"
-#include "io/checkpoint.h"
+#include "run/checkpoint.h"
 
 static void two_thousand_grains(void **state)
 {

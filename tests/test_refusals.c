@@ -30,8 +30,8 @@
 #include "impactdem/bed.h"
 #include "impactdem/params.h"
 #include "impactdem/sweep.h"
+#include "run/checkpoint.h"
 #include "run/run_folder.h"
-#include "io/checkpoint.h"
 #include "file_edits.h"
 #include "io/io_internal.h"
 

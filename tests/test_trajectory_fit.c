@@ -27,7 +27,7 @@
 #include <unistd.h>
 #include <cmocka.h>
 
-#include "analysis/kd_ode.h"
+#include "model/kd_ode.h"
 #include "impactdem/trajectory_fit.h"
 
 static const double G = 9.8;

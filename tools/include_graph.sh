@@ -11,7 +11,7 @@
 # folder of src/*/X.c (or to the table below when no such file exists).
 set -euo pipefail
 src=${1:-"$(dirname "$0")/../src"}
-layers=(util core io run analysis cli)
+layers=(util core model io run analysis cli)
 declare -A rank
 for i in "${!layers[@]}"; do rank[${layers[$i]}]=$i; done
 # public headers without a .c of their name

@@ -39,8 +39,7 @@
 #include "impactdem/movie.h"
 #include "impactdem/params.h"
 #include "impactdem/status.h"
-
-#define IDM_RUN_COMMITS_SIZE 512
+#include "impactdem/version.h"
 
 typedef struct idm_impact_options {
     const char *out_dir;

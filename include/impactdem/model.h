@@ -14,7 +14,7 @@
  * u' = 1 - a_z zeta - a_v u^2, so t_s / tau_z is a function of v_i / V only.
  *
  * Integration: gsl_odeiv2's rk8pd (Prince-Dormand 8(9)), adaptive, to a
- * relative 1e-12 of each quantity's natural scale (src/analysis/kd_ode.h);
+ * relative 1e-12 of each quantity's natural scale (src/model/kd_ode.h);
  * in the step where v changes sign, the length of a single step from its
  * start that ends at v = 0 is found by Brent's method, so the stop is
  * located to the accuracy of the path (relative error ~1e-12 on t_s and

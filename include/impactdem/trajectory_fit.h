@@ -19,7 +19,7 @@
  * residuals are model - data on z itself, never on a differentiated signal.
  * Solver: gsl_multifit_nlinear (Levenberg-Marquardt trust region, More
  * scaling) in the parameters ln k, ln d_1, v_i, t_0, with the exact
- * Jacobian from the law's variational equations (src/analysis/kd_ode.h).
+ * Jacobian from the law's variational equations (src/model/kd_ode.h).
  * Start: v_i, t_0 from a parabola through the rows within 0.3 delta of the
  * surface; then, on a grid of d_1, the k whose law stops exactly at the
  * data's maximum depth (closed form from v^2(z)), the grid point with the

@@ -1,7 +1,7 @@
 /* The force law of a measured trajectory (include/impactdem/trajectory_fit.h).
  *
  * Design: the residuals are those of z itself, model - data, with the model
- * the law integrated to each row's time (src/analysis/kd_ode.h) together
+ * the law integrated to each row's time (src/model/kd_ode.h) together
  * with its variational equations, so the Jacobian is exact rather than a
  * finite difference of an adaptive integration (whose step choices would
  * put noise of ~1e-12 / h into it). The fit runs in ln k, ln d_1 (both stay
@@ -22,7 +22,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "analysis/kd_ode.h"
+#include "model/kd_ode.h"
 #include "core/fail.h"
 #include "impactdem/fit.h"
 

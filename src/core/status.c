@@ -1,12 +1,6 @@
-/* Status codes and the per-thread last-error message. */
+/* Status codes: their names (the messages are fail.c's). */
 #include "impactdem/status.h"
 
-#include <stdarg.h>
-#include <stdio.h>
-
-#include "core/fail.h"
-
-static _Thread_local char last_message[1024];
 
 const char *idm_status_name(idm_status status)
 {
@@ -22,20 +16,6 @@ const char *idm_status_name(idm_status status)
     case IDM_ERR_INTERRUPTED: return "interrupted";
     }
     return "unknown status";
-}
-
-const char *idm_last_error(void)
-{
-    return last_message;
-}
-
-idm_status idm_fail(idm_status status, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(last_message, sizeof last_message, fmt, ap);
-    va_end(ap);
-    return status;
 }
 
 int idm_status_exit_code(idm_status status)

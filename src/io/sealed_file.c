@@ -1,6 +1,6 @@
 /* Sealed files: a 512-byte header in front of an HDF5 image, with the file
  * size and a whole-file checksum, checked before HDF5 reads a byte. Used by
- * checkpoints (src/io/checkpoint.c) and bed files (src/io/bed_file.c);
+ * checkpoints (src/run/checkpoint.c) and bed files (src/io/bed_file.c);
  * layout in io_internal.h. HDF5 looks for its signature at offsets 0, 512,
  * 1024, ... and takes what comes before as a user block, so h5dump and h5py
  * still read a sealed file. */

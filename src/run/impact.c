@@ -23,7 +23,7 @@
 #include "core/fail.h"
 #include "core/world_internal.h" /* until the view (world.h) replaces the fields used here */
 #include "impactdem/version.h"
-#include "io/checkpoint.h"
+#include "run/checkpoint.h"
 #include "io/io_internal.h"
 #include "run/run_folder.h"
 #include "run/snapshots.h"

@@ -18,7 +18,7 @@
 
 #include "core/fail.h"
 #include "impactdem/version.h"
-#include "io/checkpoint.h"
+#include "run/checkpoint.h"
 #include "util/clock.h"
 #include "util/rng.h"
 

@@ -12,7 +12,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "impactdem/impact.h"
+#include "impactdem/version.h"
 #include "impactdem/world.h"
 
 #define IDM_CHECKPOINT_FORMAT_VERSION 2

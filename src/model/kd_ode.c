@@ -1,5 +1,5 @@
 /* The two-force law of the penetration integrated with gsl_odeiv2 to its
- * stop (src/analysis/kd_ode.h has the scheme and its accuracy).
+ * stop (src/model/kd_ode.h has the scheme and its accuracy).
  *
  * Design: the path advances with gsl_odeiv2_evolve_apply on its own
  * adaptive steps, towards a far end it never reaches, so the steps (and so
@@ -10,7 +10,7 @@
  * driver stepping to each sample time (the path, and the stop, would then
  * move with the sampling), and a Hermite interpolant between steps (less
  * accurate than a step of the method itself). */
-#include "analysis/kd_ode.h"
+#include "model/kd_ode.h"
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_odeiv2.h>

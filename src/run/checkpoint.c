@@ -21,7 +21,7 @@
  * close it keeps it half-open and crashes at exit; see bed_file.c).
  *
  * Not thread-safe: the serial HDF5 library is not. */
-#include "checkpoint.h"
+#include "run/checkpoint.h"
 
 #include <hdf5.h>
 #include <math.h>

@@ -1,12 +1,12 @@
 /* Eq. (4.2) of Seguin et al. (EPL 2009): the two-force law of
- * src/analysis/kd_ode.h with c_z = a_z g/(R d), c_v = a_v/(R d), integrated
+ * src/model/kd_ode.h with c_z = a_z g/(R d), c_v = a_v/(R d), integrated
  * with gsl_odeiv2 to the stop. See include/impactdem/model.h. */
 #include "impactdem/model.h"
 
 #include <math.h>
 #include <stdlib.h>
 
-#include "analysis/kd_ode.h"
+#include "model/kd_ode.h"
 #include "core/fail.h"
 
 idm_model idm_model_paper(double d, double rho_ratio, double gravity)

@@ -5,7 +5,7 @@
  * z the depth (down positive), until z' returns to 0 (the stop, at depth
  * delta and time t_s), after which the path holds z = delta, z' = 0. It is
  * eq. (4.2) of the paper with c_z = a_z rho_g g/(rho d), c_v = a_v rho_g/(rho
- * d) (src/analysis/model.c), and eq. (4.1) in the Katsuragi-Durian form with
+ * d) (src/model/model.c), and eq. (4.1) in the Katsuragi-Durian form with
  * c_z = k/m, c_v = 1/d_1 (src/analysis/trajectory_fit.c).
  *
  * Integration: gsl_odeiv2 rk8pd (Prince-Dormand 8(9)), adaptive, with a
