@@ -46,6 +46,7 @@ pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavcodec libavformat libswscale libavutil)
 pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
 find_package(HDF5 REQUIRED COMPONENTS C)
+include(GNUInstallDirs)
 find_package(OpenMP REQUIRED COMPONENTS C)
 if(IDM_WITH_MPI)
   find_package(MPI COMPONENTS C)
@@ -59,7 +60,16 @@ add_custom_target(idm_source_commit
   BYPRODUCTS ${IDM_COMMIT_C}
   COMMENT "Looking up the source commit")
 
-add_library(impactdem STATIC
+# The library, split by what each part depends on, so that a program that
+# embeds the engine links only libm, OpenMP and inih (docs/extending.md,
+# "Layers"): impactdem_engine (src/core, src/util), impactdem_model (eq.
+# (4.2), src/model: GSL), impactdem_io (src/io and src/run: files,
+# pictures, movies, bed preparation, impacts, sweeps: HDF5, cairo, cJSON,
+# zlib) and impactdem_analysis (src/analysis: GSL, cJSON); `impactdem`
+# links all four. Installed as the CMake package `impactdem`
+# (impactdem::engine ... impactdem::impactdem) and the pkg-config modules
+# impactdem and impactdem-engine.
+add_library(impactdem_engine STATIC
   src/core/status.c
   src/core/fail.c
   src/core/params.c
@@ -71,50 +81,73 @@ add_library(impactdem STATIC
   src/core/world_hooks.c
   src/core/collide.c
   src/core/bed.c
-  src/model/kd_ode.c
-  src/model/model.c
-  src/analysis/fit.c
-  src/analysis/trajectory_fit.c
-  src/analysis/runs.c
-  src/analysis/analyze.c
-  src/analysis/analyze_report.c
-  src/analysis/paper_protocol.c
-  src/run/prepare.c
-  src/run/impact.c
-  src/run/run_folder.c
-  src/run/sweep_plan.c
-  src/run/sweep.c
-  src/run/checkpoint.c
-  src/io/file_util.c
-  src/io/bed_file.c
-  src/io/sealed_file.c
-  src/io/export.c
-  src/analysis/trajectory_csv.c
-  src/io/render.c
-  src/io/disks.c
-  src/io/frames.c
-  src/io/movie.c
-  src/io/import.c
-  src/run/snapshots.c
   ${IDM_COMMIT_C}
 )
-add_dependencies(impactdem idm_source_commit)
+add_dependencies(impactdem_engine idm_source_commit)
 # The force kernel's vector instances (src/core/force_kernel.h), each built
 # for its instruction set whatever the target and chosen at run time by the
 # CPU (src/core/forces.c); the scalar one is always built. The AVX2 one is
 # kept to AVX2 under -march=native too, so that it is what an AVX2 CPU runs.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64|i.86")
-  target_sources(impactdem PRIVATE src/core/forces_avx2.c src/core/forces_avx512.c)
+  target_sources(impactdem_engine PRIVATE src/core/forces_avx2.c src/core/forces_avx512.c)
   set_source_files_properties(src/core/forces_avx2.c PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-mno-avx512f")
   set_source_files_properties(src/core/forces_avx512.c PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx2;-mfma")
-  target_compile_definitions(impactdem PRIVATE IDM_KERNEL_AVX2=1 IDM_KERNEL_AVX512=1)
+  target_compile_definitions(impactdem_engine PRIVATE IDM_KERNEL_AVX2=1 IDM_KERNEL_AVX512=1)
 endif()
-target_include_directories(impactdem PUBLIC include ${CMAKE_BINARY_DIR}/generated PRIVATE src)
-target_include_directories(impactdem SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
-target_include_directories(impactdem SYSTEM PRIVATE ${LIBAV_INCLUDE_DIRS})
-target_link_libraries(impactdem PUBLIC PkgConfig::INIH PkgConfig::CJSON PkgConfig::CAIRO PkgConfig::GSL
-                      PkgConfig::ZLIB ${CMAKE_DL_LIBS} ${HDF5_C_LIBRARIES}
-                      OpenMP::OpenMP_C m)
+target_link_libraries(impactdem_engine PUBLIC PkgConfig::INIH OpenMP::OpenMP_C m)
+
+add_library(impactdem_model STATIC
+  src/model/kd_ode.c
+  src/model/model.c
+)
+target_link_libraries(impactdem_model PUBLIC impactdem_engine PkgConfig::GSL)
+
+add_library(impactdem_io STATIC
+  src/io/file_util.c
+  src/io/bed_file.c
+  src/io/sealed_file.c
+  src/io/export.c
+  src/io/render.c
+  src/io/disks.c
+  src/io/frames.c
+  src/io/movie.c
+  src/io/import.c
+  src/run/checkpoint.c
+  src/run/run_folder.c
+  src/run/prepare.c
+  src/run/impact.c
+  src/run/snapshots.c
+  src/run/sweep_plan.c
+  src/run/sweep.c
+)
+# movies: libav's headers here, its libraries opened at the first movie (src/io/movie.c)
+target_include_directories(impactdem_io SYSTEM PRIVATE ${LIBAV_INCLUDE_DIRS})
+target_link_libraries(impactdem_io PUBLIC impactdem_engine impactdem_model HDF5::HDF5 PkgConfig::CJSON
+                      PkgConfig::CAIRO PkgConfig::ZLIB ${CMAKE_DL_LIBS})
+
+add_library(impactdem_analysis STATIC
+  src/analysis/fit.c
+  src/analysis/trajectory_fit.c
+  src/analysis/trajectory_csv.c
+  src/analysis/runs.c
+  src/analysis/analyze.c
+  src/analysis/analyze_report.c
+  src/analysis/paper_protocol.c
+)
+target_link_libraries(impactdem_analysis PUBLIC impactdem_io impactdem_model PkgConfig::GSL PkgConfig::CJSON)
+
+add_library(impactdem INTERFACE)
+target_link_libraries(impactdem INTERFACE impactdem_analysis impactdem_io impactdem_model impactdem_engine)
+
+set(IDM_LIBRARIES impactdem_engine impactdem_model impactdem_io impactdem_analysis)
+foreach(lib IN LISTS IDM_LIBRARIES)
+  target_include_directories(${lib} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                             $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated> $<INSTALL_INTERFACE:include>
+                             PRIVATE src)
+  string(REPLACE "impactdem_" "" short ${lib})
+  set_target_properties(${lib} PROPERTIES EXPORT_NAME ${short})
+endforeach()
+set_target_properties(impactdem PROPERTIES EXPORT_NAME impactdem)
 
 add_executable(impactdem_cli
   src/cli/main.c
@@ -148,6 +181,33 @@ if(MPI_C_FOUND)
   target_compile_definitions(impactdem_cli PRIVATE IDM_HAVE_MPI=1)
   target_link_libraries(impactdem_cli PRIVATE MPI::MPI_C)
 endif()
+
+# Install: the program, the libraries, the public headers, the CMake package
+# and the pkg-config modules (examples/drop builds against them; the
+# install_example test does it out of tree).
+install(TARGETS impactdem_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS ${IDM_LIBRARIES} impactdem EXPORT impactdemTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/impactdem DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+install(FILES ${PROJECT_BINARY_DIR}/generated/impactdem/version.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/impactdem)
+set(IDM_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/impactdem)
+install(EXPORT impactdemTargets NAMESPACE impactdem:: DESTINATION ${IDM_CMAKE_DIR})
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/impactdemConfig.cmake.in ${PROJECT_BINARY_DIR}/impactdemConfig.cmake
+                              INSTALL_DESTINATION ${IDM_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/impactdemConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/impactdemConfig.cmake ${PROJECT_BINARY_DIR}/impactdemConfigVersion.cmake
+        DESTINATION ${IDM_CMAKE_DIR})
+# the libraries are static: their dependencies go in Libs and Requires; the
+# prefix is the .pc file's own place, so an install may be moved
+set(IDM_OPENMP_FLAGS ${OpenMP_C_FLAGS})
+string(REGEX REPLACE "[^/]+" ".." IDM_PC_UP "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
+configure_file(cmake/impactdem.pc.in ${PROJECT_BINARY_DIR}/impactdem.pc @ONLY)
+configure_file(cmake/impactdem-engine.pc.in ${PROJECT_BINARY_DIR}/impactdem-engine.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/impactdem.pc ${PROJECT_BINARY_DIR}/impactdem-engine.pc
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
 include(CTest)
 if(BUILD_TESTING)

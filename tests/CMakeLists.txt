@@ -59,6 +59,15 @@ set_tests_properties(bench_smoke PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THR
 # no tracked file over 1 MB, no beds, series, checkpoints or movies in git
 add_test(NAME repository_files COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repository_files.sh ${PROJECT_SOURCE_DIR})
 
+# cmake --install into a temporary prefix, then examples/drop built out of
+# tree with find_package(impactdem) and with pkg-config, and run; not under
+# the sanitizers or the fuzzers (an instrumented library needs their flags)
+if(NOT IDM_SANITIZE AND NOT IDM_FUZZ)
+  add_test(NAME install_example COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_example.sh ${PROJECT_BINARY_DIR}
+           ${PROJECT_SOURCE_DIR})
+  set_tests_properties(install_example PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+endif()
+
 # the source commit that builds record (cmake/source_commit.cmake)
 add_test(NAME source_commit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/source_commit.sh ${PROJECT_SOURCE_DIR}
          $<TARGET_FILE:impactdem_cli>)
