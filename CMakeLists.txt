@@ -74,6 +74,7 @@ add_library(impactdem_engine STATIC
   src/core/fail.c
   src/core/params.c
   src/core/ini_file.c
+  src/core/input_file.c
   src/core/neighbour.c
   src/core/forces.c
   src/core/forces_scalar.c
@@ -181,6 +182,13 @@ if(MPI_C_FOUND)
   target_compile_definitions(impactdem_cli PRIVATE IDM_HAVE_MPI=1)
   target_link_libraries(impactdem_cli PRIVATE MPI::MPI_C)
 endif()
+
+# Run steps of the workflow presets (CMakePresets.json): the demo, valgrind
+# over the main commands, 60 s of each fuzzer (IDM_FUZZ_SECONDS)
+add_custom_target(demo COMMAND impactdem_cli demo --out ${PROJECT_SOURCE_DIR}/impactdem-demo
+                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} USES_TERMINAL)
+add_custom_target(valgrind_run COMMAND bash ${PROJECT_SOURCE_DIR}/tests/valgrind_impact.sh ${PROJECT_BINARY_DIR}
+                  DEPENDS impactdem_cli USES_TERMINAL)
 
 # Install: the program, the libraries, the public headers, the CMake package
 # and the pkg-config modules (examples/drop builds against them; the

@@ -18,7 +18,7 @@
 #include <string.h>
 
 #include "core/fail.h"
-#include "io/file_rules.h"
+#include "core/input_file.h"
 
 typedef struct seen {
     char section[64], key[64]; /* key "" for a section header */
