@@ -21,7 +21,6 @@
 #include <unistd.h>
 
 #include "core/fail.h"
-#include "core/world_internal.h" /* until the view (world.h) replaces the fields used here */
 #include "impactdem/version.h"
 #include "run/checkpoint.h"
 #include "io/io_internal.h"
@@ -269,14 +268,15 @@ static void write_failure(const char *dir, const idm_params *p, const idm_bed *b
  * and a throw from its drop height costs its fall in fused steps. */
 static uint64_t free_fall_steps(const idm_world *w, uint64_t max, double dt, double g, double skin)
 {
+    const idm_world_state ws = idm_world_get_state(w);
     double top = -INFINITY, v2 = 0.0;
     /* comparisons, not fmax calls: this runs at each of the last ~3,000 steps before contact */
-    for (int i = 0; i < w->n; i++) {
-        const double t = w->y[i] + w->r[i], u = w->vx[i] * w->vx[i] + w->vy[i] * w->vy[i];
+    for (int i = 0; i < ws.n; i++) {
+        const double t = ws.y[i] + ws.r[i], u = ws.vx[i] * ws.vx[i] + ws.vy[i] * ws.vy[i];
         top = t > top ? t : top; /* a NaN is skipped, as fmax skips it */
         v2 = u > v2 ? u : v2;
     }
-    const double gap = w->proj.y - w->proj.r - top - 2.0 * skin, closing = fmax(0.0, -w->proj.vy) + sqrt(v2);
+    const double gap = ws.proj.y - ws.proj.r - top - 2.0 * skin, closing = fmax(0.0, -ws.proj.vy) + sqrt(v2);
     uint64_t k = max;
     for (; k > 1; k /= 2) {
         const double t = (double)k * dt;
@@ -289,19 +289,20 @@ static uint64_t free_fall_steps(const idm_world *w, uint64_t max, double dt, dou
 /* LAMMPS dump frame (custom: id type x y z radius vx vy), appended. */
 static void append_dump(FILE *f, const idm_world *w, uint64_t step)
 {
+    const idm_world_state ws = idm_world_get_state(w);
     fprintf(f, "ITEM: TIMESTEP\n%llu\nITEM: NUMBER OF ATOMS\n%d\nITEM: BOX BOUNDS ff ff pp\n",
-            (unsigned long long)step, w->n + (w->proj.active ? 1 : 0));
+            (unsigned long long)step, ws.n + (ws.proj.active ? 1 : 0));
     double ymax = 0;
-    for (int i = 0; i < w->n; i++)
-        ymax = fmax(ymax, w->y[i] + w->r[i]);
-    if (w->proj.active)
-        ymax = fmax(ymax, w->proj.y + w->proj.r);
-    fprintf(f, "0 %.9g\n0 %.9g\n-0.0005 0.0005\nITEM: ATOMS id type x y z radius vx vy\n", w->width, ymax);
-    for (int i = 0; i < w->n; i++)
-        fprintf(f, "%u 1 %.9g %.9g 0 %.6g %.6g %.6g\n", w->id[i] + 1, w->x[i], w->y[i], w->r[i], w->vx[i], w->vy[i]);
-    if (w->proj.active)
-        fprintf(f, "%d 2 %.9g %.9g 0 %.6g %.6g %.6g\n", w->n + 1, w->proj.x, w->proj.y, w->proj.r, w->proj.vx,
-                w->proj.vy);
+    for (int i = 0; i < ws.n; i++)
+        ymax = fmax(ymax, ws.y[i] + ws.r[i]);
+    if (ws.proj.active)
+        ymax = fmax(ymax, ws.proj.y + ws.proj.r);
+    fprintf(f, "0 %.9g\n0 %.9g\n-0.0005 0.0005\nITEM: ATOMS id type x y z radius vx vy\n", ws.width, ymax);
+    for (int i = 0; i < ws.n; i++)
+        fprintf(f, "%u 1 %.9g %.9g 0 %.6g %.6g %.6g\n", ws.id[i] + 1, ws.x[i], ws.y[i], ws.r[i], ws.vx[i], ws.vy[i]);
+    if (ws.proj.active)
+        fprintf(f, "%d 2 %.9g %.9g 0 %.6g %.6g %.6g\n", ws.n + 1, ws.proj.x, ws.proj.y, ws.proj.r, ws.proj.vx,
+                ws.proj.vy);
 }
 
 /* The content of a bed (its grains, box and size), hashed for a run's
@@ -458,11 +459,12 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
         st = idm__checkpoint_load(path_ckpt, p, &w, &rs);
         if (st != IDM_OK)
             return st == IDM_ERR_IO ? IDM_ERR_ARGUMENT : st;
-        if (w->n != bed->n || w->width != bed->width) {
+        const idm_world_state ws = idm_world_get_state(w);
+        if (ws.n != bed->n || ws.width != bed->width) {
             /* the checkpoint is a whole world: resumed on it, the run would
              * be reported as run on a bed it never saw */
             idm_status e = idm_fail(IDM_ERR_CONFIG, "checkpoint '%s' holds %d grains in a %g m box, the bed of this "
-                                    "run %d grains in %g m: it belongs to another bed", path_ckpt, w->n, w->width,
+                                    "run %d grains in %g m: it belongs to another bed", path_ckpt, ws.n, ws.width,
                                     bed->n, bed->width);
             idm_world_destroy(w);
             return e;
@@ -538,16 +540,17 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
     idm__snapshots *snap = NULL;
     if (snapshots && (st = make_dir(path_frames)) != IDM_OK)
         goto finish;
-    if (snapshots && (st = idm__snapshots_open(p, bed, o, w, rs.snapshot_index, &snap)) != IDM_OK)
+    const idm__snapshot_options so = {o->out_dir, o->view, o->png, o->movie, o->resume};
+    if (snapshots && (st = idm__snapshots_open(p, bed, &so, w, rs.snapshot_index, &snap)) != IDM_OK)
         goto finish;
     if (snapshots && o->dump) {
         char dp[4200];
         path_join(dp, sizeof dp, path_frames, "dump.lammpstrj");
         dump = fopen(dp, o->resume ? "a" : "w");
     }
-    r->projectile_mass = w->proj.m;
+    r->projectile_mass = idm_world_get_state(w).proj.m;
     r->x0 = rs.x0;
-    r->grains = w->n;
+    r->grains = idm_world_get_state(w).n;
 
     struct sigaction sa, old_int, old_term;
     memset(&sa, 0, sizeof sa);
@@ -557,20 +560,21 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
     stop_signal = 0;
 
     /* this binary from here on: a resumed run lists the ones before it too */
-    idm__run_commits_add(rs.commits, sizeof rs.commits, idm_source_commit, w->step);
+    idm__run_commits_add(rs.commits, sizeof rs.commits, idm_source_commit, idm_world_get_state(w).step);
     idm_progress prog;
     idm_progress_init(&prog, o->quiet);
     const uint64_t row_steps = (uint64_t)fmax(1.0, floor(p->impact.series_interval / dt + 0.5));
     const double tau_z = sqrt(p->impact.density_ratio * d / g);
     double t_last_ckpt = idm_clock_seconds();
-    const uint64_t step_start = w->step;
+    const uint64_t step_start = idm_world_get_state(w).step;
     double step_wall = 0.0; /* wall seconds per step in the last call */
     for (;;) {
+        idm_world_state ws = idm_world_get_state(w);
         /* until the first contact, one step at a time near the bed, so t = 0 is exact to a step */
-        uint64_t chunk = rs.contact_started ? row_steps - (w->step - rs.step_contact) % row_steps
+        uint64_t chunk = rs.contact_started ? row_steps - (ws.step - rs.step_contact) % row_steps
                                             : free_fall_steps(w, row_steps, dt, g, p->integration.skin * dg);
-        if (o->stop_at_step && w->step + chunk > o->stop_at_step && w->step < o->stop_at_step)
-            chunk = o->stop_at_step - w->step;
+        if (o->stop_at_step && ws.step + chunk > o->stop_at_step && ws.step < o->stop_at_step)
+            chunk = o->stop_at_step - ws.step;
         /* a signal is acted on between calls: each is kept to ~0.1 s of wall
          * time, whatever the bed, the threads or the machine's load (a call
          * of k steps gives the bits of k calls of one: no result changes) */
@@ -582,25 +586,26 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
         if (st != IDM_OK)
             break;
         idm_world_sync(w);
+        ws = idm_world_get_state(w);
         bool falling = false; /* no row before the first contact; a checkpoint or a signal may still come */
         if (!rs.contact_started) {
-            if (w->proj.contacts == 0) {
-                if (w->time > 10.0) {
+            if (ws.proj.contacts == 0) {
+                if (ws.time > 10.0) {
                     st = idm_fail(IDM_ERR_UNSTABLE, "the projectile never touched the bed");
                     break;
                 }
                 falling = true;
             } else {
                 rs.contact_started = 1;
-                rs.t_contact = w->time;
-                rs.step_contact = w->step;
-                rs.v_i = -w->proj.vy;
+                rs.t_contact = ws.time;
+                rs.step_contact = ws.step;
+                rs.v_i = -ws.proj.vy;
             }
         }
-        const double t = w->time - rs.t_contact;
-        const bool on_row = !falling && (w->step - rs.step_contact) % row_steps == 0;
+        const double t = ws.time - rs.t_contact;
+        const bool on_row = !falling && (ws.step - rs.step_contact) % row_steps == 0;
         if (on_row) {
-            const idm_projectile *pj = &w->proj;
+            const idm_projectile *pj = &ws.proj;
             double z = rs.surface_y - (pj->y - pj->r);
             double v = -pj->vy;
             double a = g - pj->fy * pj->inv_m; /* downward acceleration */
@@ -621,12 +626,12 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
                 if ((st = idm__snapshots_take(snap, w, t, z, v)) != IDM_OK)
                     break;
                 if (dump)
-                    append_dump(dump, w, w->step);
+                    append_dump(dump, w, ws.step);
                 rs.snapshot_index++;
                 rs.next_snapshot += p->impact.snapshot_interval;
             }
             snprintf(text, sizeof text, "t=%.1fms z=%.2fmm v=%.3fm/s %.1fMps/s", 1e3 * t, 1e3 * z, v,
-                     (double)(w->step - step_start) * w->n / 1e6 / fmax(1e-9, idm_clock_seconds() - t_wall0));
+                     (double)(ws.step - step_start) * ws.n / 1e6 / fmax(1e-9, idm_clock_seconds() - t_wall0));
             idm_progress_update(&prog, fmin(1.0, t / (2.5 * tau_z)), text, false);
             if (o->on_row)
                 o->on_row(o->on_row_ctx, t);
@@ -641,7 +646,7 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
         }
         bool want_ckpt = p->impact.checkpoint_minutes > 0 &&
                          idm_clock_seconds() - t_last_ckpt >= 60.0 * p->impact.checkpoint_minutes;
-        bool killed = o->stop_at_step && w->step >= o->stop_at_step;
+        bool killed = o->stop_at_step && ws.step >= o->stop_at_step;
         if (want_ckpt || killed || stop_signal) {
             fflush(csv);
             fsync(fileno(csv));
@@ -655,7 +660,7 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
                 break;
             if (killed || stop_signal) {
                 st = idm_fail(IDM_ERR_INTERRUPTED, "stopped at step %llu after a checkpoint; continue with --resume",
-                              (unsigned long long)w->step);
+                              (unsigned long long)ws.step);
                 break;
             }
         }
@@ -672,14 +677,16 @@ finish:
     }
     if (dump)
         fclose(dump);
-    r->steps = w->step;
-    r->rebuilds = w->rebuilds;
-    r->threads = w->threads;
+    const idm_world_stats stats = idm_world_get_stats(w);
+    r->steps = idm_world_get_state(w).step;
+    r->rebuilds = stats.rebuilds;
+    r->threads = stats.threads;
     snprintf(r->program_commits, sizeof r->program_commits, "%s", rs.commits);
-    r->rebuilds_in_place = rs.rebuilds_in_place_unknown ? -1 : (int64_t)w->rebuilds_in_place;
+    r->rebuilds_in_place = rs.rebuilds_in_place_unknown ? -1 : (int64_t)stats.rebuilds_in_place;
     r->rows = s.rows;
     r->wall_seconds = rs.wall_before + idm_clock_seconds() - t_wall0;
-    r->ns_per_particle_step = r->steps && w->n ? 1e9 * r->wall_seconds / ((double)r->steps * w->n) : 0.0;
+    const int grains = idm_world_get_state(w).n;
+    r->ns_per_particle_step = r->steps && grains ? 1e9 * r->wall_seconds / ((double)r->steps * grains) : 0.0;
     r->v_i = rs.v_i;
     r->touched_floor = rs.touched_floor != 0;
     r->t_first_stop = r->z_first_stop = r->z_contact = NAN;

@@ -58,7 +58,7 @@ static void frames_info(const idm_params *p, const idm_bed *bed, idm_frames_info
              p->impact.density_ratio, p->impact.impact_speed, bed->n);
 }
 
-idm_status idm__snapshots_open(const idm_params *p, const idm_bed *bed, const idm_impact_options *o,
+idm_status idm__snapshots_open(const idm_params *p, const idm_bed *bed, const idm__snapshot_options *o,
                                const idm_world *w, int64_t frames, idm__snapshots **out)
 {
     *out = NULL;

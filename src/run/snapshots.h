@@ -8,15 +8,22 @@
 #include <stdint.h>
 
 #include "impactdem/bed.h"
-#include "impactdem/impact.h"
+#include "impactdem/movie.h"
 #include "impactdem/world.h"
 
 typedef struct idm__snapshots idm__snapshots;
 
+/* What of an impact's options (impact.h) the snapshots follow. */
+typedef struct idm__snapshot_options {
+    const char *out_dir;
+    const idm_movie_options *view; /* NULL: the defaults (movie.h) */
+    bool png, movie, resume;
+} idm__snapshot_options;
+
 /* Open the snapshots of the run in o->out_dir (its frames/ folder exists):
  * frames/frames.idmf created, or, resumed, cut back to its first `frames`
  * frames and those encoded into the movie again. */
-idm_status idm__snapshots_open(const idm_params *p, const idm_bed *bed, const idm_impact_options *o,
+idm_status idm__snapshots_open(const idm_params *p, const idm_bed *bed, const idm__snapshot_options *o,
                                const idm_world *w, int64_t frames, idm__snapshots **out);
 /* One snapshot of the synchronised world: stored, drawn to PNG (o->png),
  * encoded (o->movie). */
