@@ -130,7 +130,9 @@ add_library(impactdem_analysis STATIC
   src/analysis/fit.c
   src/analysis/trajectory_fit.c
   src/analysis/trajectory_csv.c
+  src/analysis/analysis_internal.c
   src/analysis/runs.c
+  src/analysis/force_points.c
   src/analysis/analyze.c
   src/analysis/analyze_report.c
   src/analysis/paper_protocol.c

@@ -56,6 +56,10 @@ set_tests_properties(cli_errors PROPERTIES TIMEOUT 120)
 add_test(NAME bench_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_smoke.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(bench_smoke PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 
+# the include graph of src/: no upward arrow between the layers, no cycle
+# between the files of a folder (tools/include_graph.sh, docs/extending.md)
+add_test(NAME include_graph COMMAND bash ${PROJECT_SOURCE_DIR}/tools/include_graph.sh ${PROJECT_SOURCE_DIR}/src)
+
 # no tracked file over 1 MB, no beds, series, checkpoints or movies in git
 add_test(NAME repository_files COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repository_files.sh ${PROJECT_SOURCE_DIR})
 

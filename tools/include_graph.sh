@@ -7,8 +7,18 @@
 #   bash tools/include_graph.sh [SRC_DIR]
 #
 # The layers, bottom first: each folder may use only itself and what is
-# listed before it. A public header include/impactdem/X.h belongs to the
-# folder of src/*/X.c (or to the table below when no such file exists).
+# listed before it (docs/extending.md, "Layers and libraries"):
+#   util      clocks, progress, random numbers, IDM_ASSERT (headers only)
+#   core      parameters, the world, neighbours, the force kernel, beds as data
+#   model     eq. (4.2) and its integrator
+#   io        bed files, sealed files, exports, imports, pictures, movies
+#   run       bed preparation, impacts, checkpoints, sweeps
+#   analysis  run folders, fits, reports, the paper's protocol
+#   cli       the program
+# A public header include/impactdem/X.h belongs to the folder of src/*/X.c
+# (or to the table below when no such file exists). A module is a file's
+# basename: X.h and X.c are one module, so a cycle between modules is a
+# cycle between concepts.
 set -euo pipefail
 src=${1:-"$(dirname "$0")/../src"}
 layers=(util core model io run analysis cli)
@@ -17,12 +27,17 @@ for i in "${!layers[@]}"; do rank[${layers[$i]}]=$i; done
 # public headers without a .c of their name
 declare -A public_home=([status]=core [contact]=core [types]=core [version]=util [impactdem]=cli)
 
+# the folder of every .c, by basename (one find, not one per include)
+declare -A c_home
+while IFS= read -r c; do
+    b=$(basename "$c" .c)
+    [[ -z ${c_home[$b]:-} ]] && c_home[$b]=$(basename "$(dirname "$c")")
+done < <(find "$src" -name '*.c' | sort)
+
 home_of_public() { # X.h -> folder
     local base=${1%.h}
     if [[ -n ${public_home[$base]:-} ]]; then echo "${public_home[$base]}"; return; fi
-    local c
-    c=$(find "$src" -name "$base.c" -print -quit)
-    if [[ -n $c ]]; then basename "$(dirname "$c")"; else echo "?"; fi
+    echo "${c_home[$base]:-?}"
 }
 
 edges=$(mktemp)

@@ -12,14 +12,10 @@
 #include <string.h>
 
 #include "analysis/analysis_internal.h"
+#include "analysis/force_points.h"
 #include "core/fail.h"
 #include "impactdem/fit.h"
 #include "impactdem/model.h"
-
-bool idm__same_value(double a, double b)
-{
-    return fabs(a - b) <= 1e-6 * fmax(fabs(a), fabs(b));
-}
 
 /* The depth window's half-width, fraction of d, that campaigns record. */
 #define IDM__DEFAULT_WINDOW 0.1
@@ -600,27 +596,6 @@ static idm_status idm__cached_force_points(const idm_run_set *set, idm_analysis 
     idm__cached_points_free(&c);
     *used = all && st == IDM_OK;
     return st;
-}
-
-bool idm__window_point(const idm_series *s, const idm_run *r, double z, double window, idm_force_point *p)
-{
-    if (r->delta < z)
-        return false;
-    const double w = window * r->d, t_end = r->t_s * (1 + 1e-9) + 1e-12;
-    double sv2 = 0, sacc = 0, sz = 0;
-    int rows = 0;
-    for (int j = 0; j < s->n; j++) {
-        if (s->t[j] < 0 || s->t[j] > t_end || !(s->v[j] > 0) || !(fabs(s->z[j] - z) < w))
-            continue;
-        sv2 += s->v[j] * s->v[j];
-        sacc += s->f_y[j] / r->projectile_mass;
-        sz += s->z[j];
-        rows++;
-    }
-    if (rows == 0)
-        return false;
-    *p = (idm_force_point){-1, -1, -1, z, sv2 / rows, sacc / rows, sz / rows, rows};
-    return true;
 }
 
 static idm_status idm__force_points(const idm_run_set *set, idm_analysis *a)

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "analysis/analysis_internal.h"
+#include "analysis/force_points.h"
 #include "core/fail.h"
 #include "io/io_internal.h"
 #include "impactdem/fit.h"

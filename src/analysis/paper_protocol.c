@@ -23,6 +23,7 @@
 #include <string.h>
 
 #include "analysis/analysis_internal.h"
+#include "analysis/force_points.h"
 #include "core/fail.h"
 #include "impactdem/fit.h"
 #include "impactdem/impact.h"

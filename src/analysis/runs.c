@@ -1,5 +1,6 @@
-/* Reading a sweep: finding run folders, summary.json (cJSON) and series.csv. */
-#include "impactdem/analyze.h"
+/* Reading a sweep: finding run folders, summary.json (cJSON) and series.csv
+ * (runs.h). */
+#include "impactdem/runs.h"
 
 #include <cJSON.h>
 #include <dirent.h>
@@ -16,30 +17,6 @@
 #include "run/run_folder.h"
 
 #define IDM__MAX_WALK_DEPTH 12
-#define IDM__MAX_JSON_BYTES (16u << 20)
-
-char *idm__strdup(const char *s)
-{
-    size_t n = strlen(s) + 1;
-    char *r = malloc(n);
-    if (r)
-        memcpy(r, s, n);
-    return r;
-}
-
-char *idm__path_join(const char *a, const char *b)
-{
-    size_t na = strlen(a), nb = strlen(b);
-    while (na > 1 && a[na - 1] == '/')
-        na--;
-    char *r = malloc(na + nb + 2);
-    if (!r)
-        return NULL;
-    memcpy(r, a, na);
-    r[na] = '/';
-    memcpy(r + na + 1, b, nb + 1);
-    return r;
-}
 
 static bool idm__is_file(const char *dir, const char *name)
 {
@@ -128,10 +105,6 @@ static idm_status idm__walk(const char *dir, int depth, idm__strlist *runs, idm_
     return st;
 }
 
-static idm_status idm__read_text(const char *path, char **out)
-{
-    return idm__input_read(path, "file", IDM__MAX_JSON_BYTES, out, NULL); /* the input rule: a regular file */
-}
 
 void idm_run_free(idm_run *r)
 {
@@ -144,23 +117,6 @@ void idm_run_free(idm_run *r)
 
 /* dir/name parsed as JSON: *path (malloc'd, for messages) and *json (NULL
  * if the text is not JSON; the caller checks its shape). */
-static idm_status idm__read_json(const char *dir, const char *name, char **path, cJSON **json)
-{
-    *json = NULL;
-    *path = idm__path_join(dir, name);
-    if (!*path)
-        return idm_fail(IDM_ERR_MEMORY, "no memory for paths");
-    char *text = NULL;
-    idm_status st = idm__read_text(*path, &text);
-    if (st != IDM_OK) {
-        free(*path);
-        *path = NULL;
-        return st;
-    }
-    *json = cJSON_ParseWithOpts(text, NULL, 1); /* the whole text: junk after the object is damage */
-    free(text);
-    return IDM_OK;
-}
 
 idm_status idm_run_load(const char *run_dir, idm_run *out)
 {
@@ -572,208 +528,3 @@ done:
 }
 
 /* ---- force_points.json ---- */
-
-#define IDM__POINTS_FILE "force_points.json"
-#define IDM__POINTS_FORMAT "impactdem force points 1"
-enum { IDM__TRAJECTORY_ROWS = 400 };
-
-/* A number printed to round-trip exactly (cJSON's own printing may drop the
- * last bit), null if not finite. */
-static cJSON *idm__exact(double v)
-{
-    if (!isfinite(v))
-        return cJSON_CreateNull();
-    char text[40];
-    snprintf(text, sizeof text, "%.17g", v);
-    return cJSON_CreateRaw(text);
-}
-
-static cJSON *idm__number_array(const double *v, int stride, int total)
-{
-    cJSON *a = cJSON_CreateArray();
-    for (int j = 0; a && j < total; j += stride)
-        cJSON_AddItemToArray(a, idm__exact(v[j]));
-    if (a && total > 0 && (total - 1) % stride != 0) /* the last row too: the stop */
-        cJSON_AddItemToArray(a, idm__exact(v[total - 1]));
-    return a;
-}
-
-static bool idm__depth_in(double z, const double *depths, int n)
-{
-    for (int k = 0; k < n; k++)
-        if (idm__same_value(z, depths[k]))
-            return true;
-    return false;
-}
-
-idm_status idm__points_save(const idm_run *run, double window, const double *depths_now, int n_now,
-                            const idm_force_point *points_now, int n_points_now, const idm_series *s)
-{
-    /* The depths an earlier analysis with this window tried and this one did
-     * not are kept with their points: an analysis at other depths adds to
-     * the record instead of replacing it. */
-    double depths[4 * IDM_ANALYSIS_MAX_DEPTHS];
-    int n_depths = n_now < 4 * IDM_ANALYSIS_MAX_DEPTHS ? n_now : 4 * IDM_ANALYSIS_MAX_DEPTHS;
-    memcpy(depths, depths_now, (size_t)n_depths * sizeof *depths);
-    const idm_force_point *points = points_now;
-    int n_points = n_points_now;
-    idm_force_point *merged = NULL;
-    idm__cached_points old;
-    idm_status st = idm__points_load(run, window, &old);
-    if (st == IDM_ERR_MEMORY)
-        return st;
-    if (st == IDM_OK) {
-        int extra = 0;
-        for (int q = 0; q < old.n_depths; q++)
-            extra += !idm__depth_in(old.depths[q], depths_now, n_now);
-        if (extra > 0 && n_depths + extra <= 4 * IDM_ANALYSIS_MAX_DEPTHS) {
-            merged = malloc((size_t)(n_points_now + old.n_points + 1) * sizeof *merged);
-            if (!merged) {
-                idm__cached_points_free(&old);
-                return idm_fail(IDM_ERR_MEMORY, "no memory for %s", IDM__POINTS_FILE);
-            }
-            memcpy(merged, points_now, (size_t)n_points_now * sizeof *merged);
-            for (int q = 0; q < old.n_points; q++)
-                if (!idm__depth_in(old.points[q].depth, depths_now, n_now))
-                    merged[n_points++] = old.points[q];
-            for (int q = 0; q < old.n_depths; q++)
-                if (!idm__depth_in(old.depths[q], depths_now, n_now))
-                    depths[n_depths++] = old.depths[q];
-            points = merged;
-        }
-        idm__cached_points_free(&old);
-    }
-    cJSON *o = cJSON_CreateObject();
-    if (!o) {
-        free(merged);
-        return idm_fail(IDM_ERR_MEMORY, "no memory for %s", IDM__POINTS_FILE);
-    }
-    cJSON_AddStringToObject(o, "format", IDM__POINTS_FORMAT);
-    cJSON_AddStringToObject(o, "about", "window means of series.csv at the depths analysed (m), and z(t), v(t) "
-                                        "thinned for fig. 1: what `analyze` uses when series.csv is gone");
-    cJSON_AddItemToObject(o, "window_half_width_over_d", idm__exact(window));
-    cJSON_AddItemToObject(o, "depths", idm__number_array(depths, 1, n_depths));
-    cJSON *pa = cJSON_AddArrayToObject(o, "points");
-    for (int k = 0; pa && k < n_points; k++) {
-        cJSON *p = cJSON_CreateObject();
-        cJSON_AddItemToObject(p, "depth", idm__exact(points[k].depth));
-        cJSON_AddItemToObject(p, "v2", idm__exact(points[k].v2));
-        cJSON_AddItemToObject(p, "reduced_accel", idm__exact(points[k].reduced_accel));
-        cJSON_AddItemToObject(p, "z_mean", idm__exact(points[k].z_mean));
-        cJSON_AddNumberToObject(p, "rows", points[k].rows);
-        cJSON_AddItemToArray(pa, p);
-    }
-    const int stride = s->n > IDM__TRAJECTORY_ROWS ? (s->n + IDM__TRAJECTORY_ROWS - 1) / IDM__TRAJECTORY_ROWS : 1;
-    cJSON *tr = cJSON_AddObjectToObject(o, "trajectory");
-    if (tr) {
-        cJSON_AddItemToObject(tr, "t", idm__number_array(s->t, stride, s->n));
-        cJSON_AddItemToObject(tr, "z", idm__number_array(s->z, stride, s->n));
-        cJSON_AddItemToObject(tr, "v", idm__number_array(s->v, stride, s->n));
-    }
-    char *path = idm__path_join(run->dir, IDM__POINTS_FILE);
-    st = path ? idm__write_json(path, o, "force points") : idm_fail(IDM_ERR_MEMORY, "no memory for paths");
-    free(path);
-    free(merged);
-    cJSON_Delete(o);
-    return st;
-}
-
-static int idm__json_doubles(const cJSON *a, double *out, int max)
-{
-    int n = 0;
-    const cJSON *e;
-    cJSON_ArrayForEach(e, a)
-    {
-        if (!cJSON_IsNumber(e) || n >= max)
-            return -1;
-        out[n++] = e->valuedouble;
-    }
-    return n;
-}
-
-idm_status idm__points_load(const idm_run *run, double window, idm__cached_points *out)
-{
-    memset(out, 0, sizeof *out);
-    char *path;
-    cJSON *o;
-    idm_status st = idm__read_json(run->dir, IDM__POINTS_FILE, &path, &o);
-    if (st != IDM_OK)
-        return st;
-    const cJSON *fmt = cJSON_GetObjectItemCaseSensitive(o, "format");
-    const cJSON *win = cJSON_GetObjectItemCaseSensitive(o, "window_half_width_over_d");
-    const cJSON *dep = cJSON_GetObjectItemCaseSensitive(o, "depths");
-    const cJSON *pts = cJSON_GetObjectItemCaseSensitive(o, "points");
-    const cJSON *tr = cJSON_GetObjectItemCaseSensitive(o, "trajectory");
-    if (!cJSON_IsString(fmt) || strcmp(fmt->valuestring, IDM__POINTS_FORMAT) != 0 || !cJSON_IsNumber(win) ||
-        !cJSON_IsArray(dep) || !cJSON_IsArray(pts)) {
-        st = idm_fail(IDM_ERR_FORMAT, "%s: not an impactdem force points file", path);
-        goto done;
-    }
-    if (!isnan(window) && !idm__same_value(win->valuedouble, window)) {
-        st = idm_fail(IDM_ERR_FORMAT, "%s holds a window of %g d, not the %g d asked for", path, win->valuedouble,
-                      window);
-        goto done;
-    }
-    out->n_depths = idm__json_doubles(dep, out->depths, IDM_ANALYSIS_MAX_DEPTHS * 4);
-    if (out->n_depths < 0) {
-        st = idm_fail(IDM_ERR_FORMAT, "%s: bad 'depths'", path);
-        goto done;
-    }
-    const int np = cJSON_GetArraySize(pts);
-    out->points = calloc((size_t)(np > 0 ? np : 1), sizeof *out->points);
-    if (!out->points) {
-        st = idm_fail(IDM_ERR_MEMORY, "no memory for %s", path);
-        goto done;
-    }
-    const cJSON *p;
-    cJSON_ArrayForEach(p, pts)
-    {
-        static const char *keys[] = {"depth", "v2", "reduced_accel", "z_mean", "rows"};
-        double v[5];
-        for (int k = 0; k < 5; k++) {
-            const cJSON *e = cJSON_GetObjectItemCaseSensitive(p, keys[k]);
-            if (!cJSON_IsNumber(e)) {
-                st = idm_fail(IDM_ERR_FORMAT, "%s: a point without a number '%s'", path, keys[k]);
-                goto done;
-            }
-            v[k] = e->valuedouble;
-        }
-        idm_force_point *q = &out->points[out->n_points++];
-        q->depth = v[0];
-        q->v2 = v[1];
-        q->reduced_accel = v[2];
-        q->z_mean = v[3];
-        q->rows = (int)v[4];
-    }
-    if (cJSON_IsObject(tr)) { /* optional: fig. 1 only */
-        const cJSON *t = cJSON_GetObjectItemCaseSensitive(tr, "t"), *z = cJSON_GetObjectItemCaseSensitive(tr, "z");
-        const cJSON *vv = cJSON_GetObjectItemCaseSensitive(tr, "v");
-        const int n = cJSON_GetArraySize(t);
-        if (n > 0 && cJSON_GetArraySize(z) == n && cJSON_GetArraySize(vv) == n) {
-            idm_series *s = &out->trajectory;
-            s->t = malloc((size_t)n * sizeof *s->t);
-            s->z = malloc((size_t)n * sizeof *s->z);
-            s->v = malloc((size_t)n * sizeof *s->v);
-            if (!s->t || !s->z || !s->v) {
-                st = idm_fail(IDM_ERR_MEMORY, "no memory for %s", path);
-                goto done;
-            }
-            if (idm__json_doubles(t, s->t, n) == n && idm__json_doubles(z, s->z, n) == n &&
-                idm__json_doubles(vv, s->v, n) == n)
-                s->n = n;
-        }
-    }
-done:
-    cJSON_Delete(o);
-    free(path);
-    if (st != IDM_OK)
-        idm__cached_points_free(out);
-    return st;
-}
-
-void idm__cached_points_free(idm__cached_points *c)
-{
-    free(c->points);
-    idm_series_free(&c->trajectory);
-    memset(c, 0, sizeof *c);
-}
