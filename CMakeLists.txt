@@ -155,6 +155,8 @@ set_target_properties(impactdem PROPERTIES EXPORT_NAME impactdem)
 add_executable(impactdem_cli
   src/cli/main.c
   src/cli/cli_common.c
+  src/cli/cli_signals.c
+  src/cli/cli_gnuplot.c
   src/cli/cli_output.c
   src/cli/cmd_collide.c
   src/cli/cmd_config.c
@@ -176,6 +178,7 @@ add_executable(impactdem_cli
   src/cli/cmd_sweep.c
   src/cli/cmd_reproduce.c
   src/cli/mpi_wrap.c
+  src/cli/sweep_workers.c
 )
 set_target_properties(impactdem_cli PROPERTIES OUTPUT_NAME impactdem)
 target_include_directories(impactdem_cli PRIVATE src)

@@ -18,6 +18,8 @@ check() { # expected-message command...
 printf '[contact]\ngama = 1\n' > "$tmp/typo.ini"
 printf '[contact]\ngamma = -2\n' > "$tmp/neg.ini"
 check "unknown command" "$bin" frobnicate
+# the roots of the AVX-512 pass: the program's choice, from the environment
+check "IDM_ROOTS='fast': expected auto, hardware or fma" env IDM_ROOTS=fast "$bin" config
 check "--vn is required" "$bin" collide
 check "not a finite number" "$bin" collide --vn abc
 check "unknown key 'gama'" "$bin" collide --vn 1 --config "$tmp/typo.ini"

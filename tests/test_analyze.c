@@ -284,7 +284,7 @@ static void recovers_model_coefficients(void **state)
     /* figure files, without drawing */
     char out[512];
     snprintf(out, sizeof out, "%s/analysis/sub", root);
-    assert_int_equal(idm_analysis_write_figures(&set, &a, out, false, NULL), IDM_OK);
+    assert_int_equal(idm_analysis_write_figures(&set, &a, out, NULL), IDM_OK);
     const char *files[] = {"fig1.csv", "fig2.csv", "fig3.csv", "fig4.csv", "fig5.csv", "fig6.csv", "fig7.csv",
                            "fig7_model.csv", "fig1.gp", "fig4.gp", "fig7.gp", "analysis.json"};
     for (size_t k = 0; k < sizeof files / sizeof files[0]; k++) {
@@ -890,7 +890,7 @@ static void figures_draw_points_with_one_density_and_one_run(void **state)
     idm_analysis a;
     analyse_folder(dir, 8, &set, &a);
     snprintf(figs, sizeof figs, "%s/figs", dir);
-    assert_int_equal(idm_analysis_write_figures(&set, &a, figs, false, NULL), IDM_OK);
+    assert_int_equal(idm_analysis_write_figures(&set, &a, figs, NULL), IDM_OK);
     if (drawn_points(figs, "fig2") < 0) {
         print_message("gnuplot missing: figure test skipped\n");
     } else {
@@ -912,7 +912,7 @@ static void figures_draw_points_with_one_density_and_one_run(void **state)
     snprintf(run, sizeof run, "%s/only", dir);
     write_run(run, 0.03, 2.0, 3 * sqrt(2.0 * 0.03 * G));
     analyse_folder(dir, 1, &set, &a);
-    assert_int_equal(idm_analysis_write_figures(&set, &a, figs, false, NULL), IDM_OK);
+    assert_int_equal(idm_analysis_write_figures(&set, &a, figs, NULL), IDM_OK);
     if (drawn_points(figs, "fig2") >= 0) {
         static const char *const with_points[] = {"fig4", "fig7", "fig7b"}; /* fig. 3 needs alpha: 3 runs */
         for (size_t k = 0; k < sizeof with_points / sizeof with_points[0]; k++) {

@@ -26,11 +26,12 @@ typedef struct variant {
     bool clamp;
 } variant;
 
-static idm_world *make_world(const variant *v)
+static idm_world *make_world_roots(const variant *v, idm_roots roots)
 {
     idm_params p;
     idm_params_default(&p);
     p.integration.threads = v->threads;
+    p.integration.roots = roots;
     p.contact.clamp_attraction = v->clamp;
     const double dg = 1e-3, width = 76 * dg;
     idm_rng rng;
@@ -50,6 +51,11 @@ static idm_world *make_world(const variant *v)
     idm_world_set_projectile(w, 0.5 * width, ROWS * 1.21 * dg + 10.0 * dg, 0.1, -4.0, 20 * dg, 2520);
     w->drag = v->drag;
     return w;
+}
+
+static idm_world *make_world(const variant *v)
+{
+    return make_world_roots(v, IDM_ROOTS_AUTO);
 }
 
 static void assert_same_world(const idm_world *a, const idm_world *b)
@@ -127,12 +133,11 @@ static void fused_equals_separate_with_drag_and_clamp(void **st)
 }
 
 /* The FMA roots (roots_avx512.h) give the hardware's bits, so a run does
- * not depend on the kernel IDM_ROOTS picks, nor on what auto's timing picks. */
-static idm_world *world_with_roots(const char *roots, const variant *v)
+ * not depend on the kernel integration.roots picks, nor on what auto's
+ * timing picks. */
+static idm_world *world_with_roots(idm_roots roots, const variant *v)
 {
-    assert_int_equal(setenv("IDM_ROOTS", roots, 1), 0);
-    idm_world *w = make_world(v);
-    unsetenv("IDM_ROOTS");
+    idm_world *w = make_world_roots(v, roots);
     return w;
 }
 
@@ -140,8 +145,8 @@ static void root_kernels_give_the_same_bits(void **st)
 {
     (void)st;
     const variant v = {2, 0.0, true};
-    idm_world *hw = world_with_roots("hardware", &v), *fma = world_with_roots("fma", &v);
-    idm_world *autosel = world_with_roots("auto", &v);
+    idm_world *hw = world_with_roots(IDM_ROOTS_HARDWARE, &v), *fma = world_with_roots(IDM_ROOTS_FMA, &v);
+    idm_world *autosel = world_with_roots(IDM_ROOTS_AUTO, &v);
     assert_string_equal(idm_world_get_stats(hw).root_kernel, "hardware");
     if (strcmp(idm_world_get_stats(fma).root_kernel, "fma") != 0) {
         idm_world_destroy(hw);
@@ -172,11 +177,10 @@ static void bad_root_choice_is_refused(void **st)
     idm_params p;
     idm_params_default(&p);
     idm_world *w = NULL;
-    assert_int_equal(setenv("IDM_ROOTS", "fast", 1), 0);
+    p.integration.roots = (idm_roots)7;
     const idm_status e = idm_world_create(&w, &p, 0.05, 0.05, 10);
-    unsetenv("IDM_ROOTS");
     assert_int_equal(e, IDM_ERR_CONFIG);
-    assert_non_null(strstr(idm_last_error(), "IDM_ROOTS='fast'"));
+    assert_non_null(strstr(idm_last_error(), "integration.roots = 7"));
     idm_world_destroy(w);
 }
 

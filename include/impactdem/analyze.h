@@ -186,16 +186,13 @@ char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a);
 /* A readable report. */
 void idm_analysis_print(const idm_run_set *set, const idm_analysis *a, FILE *out);
 
-/* Write fig1.csv ... fig7.csv, fig1.gp ... fig7.gp and analysis.json into
- * `outdir` (created if missing); with `render`, run gnuplot on the scripts if
- * it is on PATH (fig1.png ... fig7.png). Notes go to `log` (may be NULL). */
-idm_status idm_analysis_write_figures(const idm_run_set *set, const idm_analysis *a, const char *outdir, bool render,
-                                      FILE *log);
-
-/* Run gnuplot in `outdir` on NAME.gp for each of the `n` names (NAME.png),
- * if it is on PATH; a script that fails is a warning on `log` (may be
- * NULL), not an error. Returns the number drawn (-1: no gnuplot, or a
- * folder name too long for the command). */
-int idm_analysis_render(const char *outdir, const char *const *names, int n, FILE *log);
+/* Write fig1.csv ... fig7.csv, the gnuplot scripts fig1.gp ... fig7.gp
+ * and analysis.json into `outdir` (created if missing). Notes go to `log`
+ * (may be NULL). The library runs no program: drawing the PNGs from the
+ * scripts is the caller's (the impactdem program runs gnuplot). */
+idm_status idm_analysis_write_figures(const idm_run_set *set, const idm_analysis *a, const char *outdir, FILE *log);
+/* The names NAME of the scripts NAME.gp idm_analysis_write_figures writes
+ * for `a` (static strings); returns how many. */
+int idm_analysis_figure_names(const idm_analysis *a, const char *const **names);
 
 #endif

@@ -55,6 +55,12 @@ typedef struct idm_impact_options {
     const idm_movie_options *view; /* colour, range, width of PNG frames and
                                   the movie; NULL: the defaults (movie.h)  */
     uint64_t stop_at_step;     /* tests: checkpoint and stop (as if killed) at this step, 0 = never */
+    /* asked between blocks of steps (at most ~0.1 s of wall time apart):
+     * true stops the run after a checkpoint, with IDM_ERR_INTERRUPTED (the
+     * program's signal handler behind it: the library installs none);
+     * NULL: never */
+    bool (*stop_requested)(void *ctx);
+    void *stop_ctx;
     /* called at every series row with the time since the first contact (s),
      * between blocks of steps; NULL: none. A sweep's progress line. */
     void (*on_row)(void *ctx, double t);

@@ -29,6 +29,15 @@ typedef enum idm_stiffness_model {
     IDM_STIFFNESS_CONSTANT = 1 /* k_ij = k_ref for every contact              */
 } idm_stiffness_model;
 
+/* How the AVX-512 force pass takes its square roots and reciprocals: the
+ * same bits either way (docs/model.md); auto times both in the first steps
+ * and keeps the faster. */
+typedef enum idm_roots {
+    IDM_ROOTS_AUTO = 0,
+    IDM_ROOTS_HARDWARE = 1, /* vsqrtpd, vdivpd                              */
+    IDM_ROOTS_FMA = 2       /* estimates refined by FMAs (roots_avx512.h)    */
+} idm_roots;
+
 typedef struct idm_params {
     struct {
         double grain_density;    /* rho_g, kg/m^3 (2520, glass)              */
@@ -51,6 +60,9 @@ typedef struct idm_params {
         double skin;             /* Verlet skin as a fraction of d_g (0.15)  */
         int threads;             /* OpenMP threads, 0 = OpenMP default       */
         double max_overlap;      /* guard: overlap / d_g that stops a run (0.1) */
+        /* the program's choice, not a key of the table: it changes no
+         * result, so no file records it (impactdem: IDM_ROOTS) */
+        idm_roots roots;
     } integration;
     struct {
         double diameter_min;     /* smallest grain / d_g (0.8)               */

@@ -218,6 +218,36 @@ typedef struct idm_sweep_comm {
     idm_status (*allreduce_max)(void *user, int *values, int n);
 } idm_sweep_comm;
 
+/* A sweep going on, as the program's local workers see it (below). */
+typedef struct idm_sweep_exec idm_sweep_exec;
+
+/* Local worker processes, started by the program (the library does not
+ * fork). `run` starts n workers at once, each a process of its own (a
+ * fork of this one) that calls idm_sweep_work(exec) and exits with what it
+ * returns (each takes its runs by claims in the sweep's folder); while
+ * they run it calls idm_sweep_watch(exec) every fraction of a second (the
+ * progress lines), and when a worker ends other than by exiting with 0 or
+ * 3 it calls idm_sweep_worker_lost(exec, its process id, how). When the
+ * sweep's stop_requested answers true it asks the workers to stop and
+ * waits for them. Returns IDM_OK, IDM_ERR_INTERRUPTED if a worker was
+ * interrupted, or another status if no worker could be started. */
+typedef struct idm_sweep_workers {
+    idm_status (*run)(void *ctx, idm_sweep_exec *exec, int n);
+    void *ctx;
+} idm_sweep_workers;
+
+/* A worker's work: runs until none is left to take; returns the exit code
+ * 0, or 3 if stopped by stop_requested. */
+int idm_sweep_work(idm_sweep_exec *exec);
+/* In the process that waits for the workers: a progress line when the
+ * counts changed (or a while passed). */
+void idm_sweep_watch(idm_sweep_exec *exec);
+/* Worker process `pid` ended abnormally (`how`: "signal 9", "exit code
+ * 1"): the run it held is recorded as failed. */
+void idm_sweep_worker_lost(idm_sweep_exec *exec, long pid, const char *how);
+/* A line of the sweep's log (stderr, sweep.log), as the sweep writes them. */
+void idm_sweep_log(const idm_sweep_exec *exec, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
 typedef struct idm_sweep_options {
     const char *out_dir;
     int workers;              /* local worker processes (>= 1; 1 = in this process) */
@@ -227,6 +257,14 @@ typedef struct idm_sweep_options {
     const idm_sweep_comm *comm; /* NULL: a single process                    */
     double ns_per_step;       /* for the ETA before the first run ends (0: default) */
     double progress_seconds;  /* a progress line at least this often during runs (0: 300) */
+    const idm_sweep_workers *spawn; /* starts the workers when workers > 1 (NULL:
+                               * the runs are made in this process)          */
+    /* asked between runs (and by every impact and bed preparation, between
+     * blocks of steps): true stops the sweep, runs and beds in progress
+     * checkpointed, with IDM_ERR_INTERRUPTED. NULL: never. The program's
+     * SIGINT/SIGTERM handler is behind it (the library installs none). */
+    bool (*stop_requested)(void *ctx);
+    void *stop_ctx;
 } idm_sweep_options;
 
 typedef struct idm_sweep_report {
@@ -239,8 +277,9 @@ typedef struct idm_sweep_report {
 
 /* Execute a plan into o->out_dir (beds, then runs), write sweep.json. A run
  * that fails is recorded and the sweep goes on: IDM_OK then means the sweep
- * completed (report->failed may be > 0). IDM_ERR_INTERRUPTED after SIGINT or
- * SIGTERM (runs in progress checkpointed; rerun to continue). Other errors:
+ * completed (report->failed may be > 0). IDM_ERR_INTERRUPTED when
+ * o->stop_requested said so (runs in progress checkpointed; rerun to
+ * continue). Other errors:
  * the folder cannot be used, or another sweep holds it. */
 idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options *o, idm_sweep_report *report);
 

@@ -1254,85 +1254,15 @@ static idm_status idm__fig7b(const idm_run_set *set, const idm_analysis *a, cons
     return idm__close(g, dir, "fig7b.gp");
 }
 
-static bool idm__have_gnuplot(void)
+int idm_analysis_figure_names(const idm_analysis *a, const char *const **names)
 {
-    const char *path = getenv("PATH");
-    if (!path)
-        return false;
-    char buf[4096];
-    const char *p = path;
-    while (*p) {
-        const char *e = strchr(p, ':');
-        size_t n = e ? (size_t)(e - p) : strlen(p);
-        if (n > 0 && n + 9 < sizeof buf) {
-            memcpy(buf, p, n);
-            memcpy(buf + n, "/gnuplot", 9);
-            if (access(buf, X_OK) == 0)
-                return true;
-        }
-        if (!e)
-            break;
-        p = e + 1;
-    }
-    return false;
+    static const char *const figs[] = {"fig1", "fig2", "fig2b", "fig3", "fig4", "fig5", "fig6", "fig7", "fig7b",
+                                       "fig4_paper", "fig5_paper", "fig6_paper"};
+    *names = figs;
+    return (int)(sizeof figs / sizeof figs[0]) - (a->protocol ? 0 : 3);
 }
 
-/* Shell single-quoting of `s` into `out`; false if it does not fit. */
-static bool idm__shell_quote(const char *s, char *out, size_t size)
-{
-    size_t k = 0;
-    if (size < 3)
-        return false;
-    out[k++] = '\'';
-    for (; *s; s++) {
-        if (*s == '\'') {
-            if (k + 5 >= size)
-                return false;
-            memcpy(out + k, "'\\''", 4);
-            k += 4;
-        } else {
-            if (k + 2 >= size)
-                return false;
-            out[k++] = *s;
-        }
-    }
-    out[k++] = '\'';
-    out[k] = '\0';
-    return true;
-}
-
-int idm_analysis_render(const char *outdir, const char *const *names, int n, FILE *log)
-{
-    if (!idm__have_gnuplot()) {
-        if (log)
-            fprintf(log, "impactdem: gnuplot is not on PATH: no PNG drawn; the .gp scripts and CSV files are in %s "
-                         "(run: cd %s && gnuplot %s.gp ...)\n", outdir, outdir, n > 0 ? names[0] : "fig1");
-        return -1;
-    }
-    char q[3000];
-    if (!idm__shell_quote(outdir, q, sizeof q)) {
-        if (log)
-            fprintf(log, "impactdem: warning: output directory name too long for the gnuplot command: %s\n", outdir);
-        return -1;
-    }
-    int drawn = 0;
-    for (int k = 0; k < n; k++) {
-        char cmd[3200];
-        snprintf(cmd, sizeof cmd, "cd %s && gnuplot %s.gp 2>> gnuplot.log", q, names[k]);
-        int rc = system(cmd);
-        if (rc != 0) {
-            if (log)
-                fprintf(log, "impactdem: warning: gnuplot failed on %s.gp (status %d; see %s/gnuplot.log)\n", names[k],
-                        rc, outdir);
-        } else {
-            drawn++;
-        }
-    }
-    return drawn;
-}
-
-idm_status idm_analysis_write_figures(const idm_run_set *set, const idm_analysis *a, const char *outdir, bool render,
-                                      FILE *log)
+idm_status idm_analysis_write_figures(const idm_run_set *set, const idm_analysis *a, const char *outdir, FILE *log)
 {
     idm_status st = idm__mkdir_p(outdir);
     if (st != IDM_OK)
@@ -1357,14 +1287,5 @@ idm_status idm_analysis_write_figures(const idm_run_set *set, const idm_analysis
         return st;
     if (log)
         fprintf(log, "impactdem analyze: wrote fig1..fig7, fig2b and fig7b .csv and .gp and analysis.json in %s\n", outdir);
-    if (!render)
-        return IDM_OK;
-    static const char *const figs[] = {"fig1", "fig2", "fig2b", "fig3", "fig4", "fig5", "fig6", "fig7", "fig7b",
-                                       "fig4_paper", "fig5_paper", "fig6_paper"};
-    const int nf = (int)(sizeof figs / sizeof figs[0]) - (a->protocol ? 0 : 3);
-    const int drawn = idm_analysis_render(outdir, figs, nf, log);
-    if (log && drawn >= 0)
-        fprintf(log, "impactdem analyze: gnuplot drew %d of %d figures (fig1.png ... fig7.png, fig2b.png, fig7b.png) in %s\n",
-                drawn, nf, outdir);
     return IDM_OK;
 }

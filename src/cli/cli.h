@@ -47,6 +47,10 @@ int cli_common_option(cli_common *c, int opt, const char *arg);
 int cli_load_params(const cli_common *c, idm_params *p);
 /* The same from `base` instead of the defaults (impact: the bed's own). */
 int cli_load_params_from(const cli_common *c, const idm_params *base, idm_params *p);
+/* The roots of the AVX-512 pass the environment asks for (IDM_ROOTS =
+ * auto|hardware|fma; the same bits either way): false, with the error
+ * printed, for another value. cli_load_params applies it. */
+bool cli_roots(idm_roots *roots);
 /* OpenMP threads for a run asked for as `threads` (0: the OpenMP default,
  * OMP_NUM_THREADS or all processors): at most the processors available;
  * more only slow a run down (each step ends at a barrier that waits for
@@ -94,6 +98,26 @@ int cli_finish(int rc);
 
 /* Whether progress output goes to a terminal. */
 bool cli_is_tty(void);
+
+/* Run gnuplot in `outdir` on NAME.gp for each of the `n` names (NAME.png),
+ * if it is on PATH (cli_gnuplot.c); a script that fails is a warning on
+ * `log` (may be NULL), not an error. Returns the number drawn (-1: no
+ * gnuplot, or a folder name too long for the command). */
+int cli_gnuplot(const char *outdir, const char *const *names, int n, FILE *log);
+/* idm_analysis_write_figures, then gnuplot on its scripts (the PNGs). */
+struct idm_run_set;
+struct idm_analysis;
+idm_status cli_analysis_figures(const struct idm_run_set *set, const struct idm_analysis *a, const char *outdir,
+                                FILE *log);
+
+/* SIGINT and SIGTERM (cli_signals.c): caught from cli_signals_catch to the
+ * matching cli_signals_release (nested pairs allowed); meanwhile
+ * cli_stop_requested (the library's stop callback: impact, preparation,
+ * sweep) returns true once one came, and cli_signal_caught which. */
+void cli_signals_catch(void);
+void cli_signals_release(void);
+int cli_signal_caught(void);
+bool cli_stop_requested(void *unused);
 
 int cmd_collide(int argc, char **argv);
 int cmd_config(int argc, char **argv);

@@ -97,6 +97,22 @@ int cli_load_params(const cli_common *c, idm_params *p)
     return cli_load_params_from(c, &base, p);
 }
 
+bool cli_roots(idm_roots *roots)
+{
+    const char *v = getenv("IDM_ROOTS");
+    if (!v || !*v || strcmp(v, "auto") == 0)
+        *roots = IDM_ROOTS_AUTO;
+    else if (strcmp(v, "hardware") == 0)
+        *roots = IDM_ROOTS_HARDWARE;
+    else if (strcmp(v, "fma") == 0)
+        *roots = IDM_ROOTS_FMA;
+    else {
+        cli_error(NULL, "environment variable IDM_ROOTS='%s': expected auto, hardware or fma", v);
+        return false;
+    }
+    return true;
+}
+
 int cli_load_params_from(const cli_common *c, const idm_params *base, idm_params *p)
 {
     *p = *base;
@@ -116,7 +132,7 @@ int cli_load_params_from(const cli_common *c, const idm_params *base, idm_params
         cli_error(NULL, "%s", idm_last_error());
         return idm_status_exit_code(st);
     }
-    return 0;
+    return cli_roots(&p->integration.roots) ? 0 : 2;
 }
 
 static struct {

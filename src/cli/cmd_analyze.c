@@ -251,7 +251,7 @@ int cmd_analyze(int argc, char **argv)
         idm_analysis_print(&set, &a, stdout);
     }
     if (rc == 0 && figures) {
-        st = idm_analysis_write_figures(&set, &a, outdir, true, quiet ? NULL : stderr);
+        st = cli_analysis_figures(&set, &a, outdir, quiet ? NULL : stderr);
         if (st != IDM_OK)
             rc = cli_report("analyze", st);
     }

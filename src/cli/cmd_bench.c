@@ -255,7 +255,7 @@ int cmd_bench(int argc, char **argv)
                rebuilds ? 100.0 * (double)in_place / (double)rebuilds : 0.0, neighbours, contacts_per);
         printf("  memory %.0f bytes/grain (world), peak RSS %.0f bytes/grain\n", bytes_per,
                (double)ru.ru_maxrss * 1024.0 / n);
-        const char *choice = getenv("IDM_ROOTS");
+        const char *choice = getenv("IDM_ROOTS"); /* applied by cli_load_params */
         printf("  roots: %s (%s)\n", stats.root_kernel,
                choice && *choice && strcmp(choice, "auto") != 0 ? "set by IDM_ROOTS"
                                                                : "auto: the faster in the first steps; "

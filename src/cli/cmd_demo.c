@@ -117,7 +117,10 @@ int cmd_demo(int argc, char **argv)
     idm_impact_result r;
     if (!c.quiet)
         printf("demo: throwing a 10 mm disk at 1 m/s ...\n");
+    o.stop_requested = cli_stop_requested;
+    cli_signals_catch();
     st = idm_impact_run(&p, &bed, &o, &r);
+    cli_signals_release();
     idm_bed_free(&bed);
     if (st != IDM_OK)
         return cli_report("demo", st);

@@ -414,8 +414,11 @@ static int simulate(const fit_args *a, const idm_params *p0, const idm_trajector
         printf("fit: throwing d = %g m, rho/rho_g = %g at v_i = %.4g m/s (%d grains) ...\n", r->d, r->rho_ratio,
                r->v_i.value, bed->n);
     fflush(stdout);
-    idm_impact_options io = {.out_dir = sim->dir, .bed_path = sim->bed, .quiet = quiet};
+    idm_impact_options io = {.out_dir = sim->dir, .bed_path = sim->bed, .quiet = quiet,
+                             .stop_requested = cli_stop_requested};
+    cli_signals_catch();
     st = idm_impact_run(&p, bed, &io, &sim->run);
+    cli_signals_release();
     idm_bed_free(&made);
     if (st != IDM_OK)
         return cli_report("fit", st);

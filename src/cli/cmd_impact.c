@@ -145,7 +145,10 @@ int cmd_impact(int argc, char **argv)
     if (movie)
         idm_movie_codec_messages(false);
     idm_impact_result r;
+    o.stop_requested = cli_stop_requested; /* SIGINT, SIGTERM: a checkpoint, then exit 1 (--resume goes on) */
+    cli_signals_catch();
     st = idm_impact_run(&p, &bed, &o, &r);
+    cli_signals_release();
     idm_bed_free(&bed);
     if ((png || movie) && p.impact.snapshot_interval > 0)
         idm_render_release_caches(); /* after the last picture: clean under valgrind */

@@ -2,7 +2,6 @@
 #include <cJSON.h>
 #include <getopt.h>
 #include <math.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -24,14 +23,6 @@ static const char *HELP =
     "                 and at SIGINT/SIGTERM (exit 1), and go on from FILE when it exists;\n"
     "                 FILE is removed once the bed is written\n" CLI_COMMON_HELP;
 
-static volatile sig_atomic_t stop_signal = 0;
-
-static void on_signal(int sig)
-{
-    (void)sig;
-    stop_signal = 1;
-}
-
 static bool on_progress(void *user, const idm_prepare_progress *pr)
 {
     idm_progress *prog = user;
@@ -40,7 +31,7 @@ static bool on_progress(void *user, const idm_prepare_progress *pr)
              pr->kinetic_per_grain, pr->max_speed);
     /* fraction: rough, from the kinetic energy's approach to the threshold */
     idm_progress_update(prog, pr->stage[0] == 's' ? 0.3 : (pr->stage[0] == 'h' ? 0.6 : 0.95), text, false);
-    return !stop_signal; /* a signal is caught only with --checkpoint; else it ends the process */
+    return !cli_stop_requested(NULL); /* a signal is caught only with --checkpoint; else it ends the process */
 }
 
 int cmd_prepare(int argc, char **argv)
@@ -110,21 +101,13 @@ int cmd_prepare(int argc, char **argv)
         grains = idm_prepare_grains_for_height(&p, width, height, 0.83);
     idm_progress prog;
     idm_progress_init(&prog, c.quiet); /* progress goes to stderr, so --json output stays clean */
-    struct sigaction sa, old_int, old_term;
-    if (checkpoint) {
-        memset(&sa, 0, sizeof sa);
-        sa.sa_handler = on_signal;
-        sigemptyset(&sa.sa_mask);
-        sigaction(SIGINT, &sa, &old_int);
-        sigaction(SIGTERM, &sa, &old_term);
-    }
+    if (checkpoint)
+        cli_signals_catch();
     idm_bed bed;
     idm_status st = idm_bed_prepare_resumable(&p, width, (int)grains, checkpoint, &bed, on_progress, &prog);
     idm_progress_done(&prog);
-    if (checkpoint) {
-        sigaction(SIGINT, &old_int, NULL);
-        sigaction(SIGTERM, &old_term, NULL);
-    }
+    if (checkpoint)
+        cli_signals_release();
     if (st != IDM_OK)
         return cli_report("prepare", st);
     st = idm_bed_save(&bed, out);

@@ -1137,7 +1137,7 @@ static int write_side_figure(const char *dir, const double *ds, int nds, bool qu
         return 1;
     }
     static const char *const names[] = {"side_study"};
-    idm_analysis_render(dir, names, 1, quiet ? NULL : stderr);
+    cli_gnuplot(dir, names, 1, quiet ? NULL : stderr);
     return 0;
 }
 
@@ -1437,7 +1437,7 @@ static int analyse(const char *runs_dir, double lo, double hi, const char *figdi
         a->protocol = pp;
     }
     if (figdir) {
-        st = idm_analysis_write_figures(set, a, figdir, true, quiet ? NULL : stderr);
+        st = cli_analysis_figures(set, a, figdir, quiet ? NULL : stderr);
         if (st != IDM_OK) {
             cli_error("reproduce", "%s", idm_last_error());
             if (pp && a->protocol)
@@ -1602,12 +1602,12 @@ int cmd_reproduce(int argc, char **argv)
         if (rc)
             st = IDM_ERR_IO;
     } else {
-        st = idm_sweep_execute(&mp, &o, &mr);
+        st = cli_sweep_execute(&mp, &o, &mr);
     }
     if (st == IDM_OK && !report_only) {
         o.out_dir = sphere_dir;
         o.threads = threads > 0 ? (int)threads : cli_sweep_default_threads(&sp, (int)workers);
-        st = idm_sweep_execute(&sp, &o, &sr);
+        st = cli_sweep_execute(&sp, &o, &sr);
     }
     if (st != IDM_OK) {
         if (rank0)

@@ -61,7 +61,7 @@ int cli_sweep_plan_execute(const char *command, const char *plan_path, const idm
         opt.threads = cli_cap_threads(opt.threads, "--threads");
     else if (opt.threads > omp_get_num_procs())
         opt.threads = omp_get_num_procs();
-    st = idm_sweep_execute(&plan, &opt, report);
+    st = cli_sweep_execute(&plan, &opt, report);
     idm_sweep_plan_free(&plan);
     if (st != IDM_OK) {
         if (rank0 || st != IDM_ERR_INTERRUPTED)

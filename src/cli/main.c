@@ -97,6 +97,9 @@ int main(int argc, char **argv)
     for (int i = 2; i < argc; i++) /* anywhere: an error may come before getopt reaches it */
         if (strcmp(argv[i], "--json") == 0)
             cli_set_json(true);
+    idm_roots roots; /* a bad IDM_ROOTS is refused before any command starts */
+    if (!cli_roots(&roots))
+        return cli_finish(2);
     for (int i = 0; i < N_COMMANDS; i++)
         if (strcmp(argv[1], COMMANDS[i].name) == 0)
             return cli_finish(COMMANDS[i].run(argc - 1, argv + 1));

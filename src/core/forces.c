@@ -17,7 +17,7 @@
  * divide can also be made by estimates and FMAs to the same bits
  * (roots_avx512.h), which is 1.2x faster on an Intel core where vsqrtpd and
  * vdivpd are slow; the first fused passes time both and keep the faster
- * (IDM_ROOTS overrides; bench/NOTES.md round 6).
+ * (params.integration.roots overrides; bench/NOTES.md round 6).
  */
 #include "neighbour.h"
 
@@ -90,7 +90,7 @@ static void grain_pass(idm_world *w, const bool fused)
     idm__slices_fn *const thread_slices = kernel_fn[nb->kernel];
     const bool clamp = w->params.contact.clamp_attraction;
     const int T = nb->nthreads;
-    /* IDM_ROOTS=auto: the first fused passes alternate the two root kernels
+    /* roots auto: the first fused passes alternate the two root kernels
      * and the faster by its best time is kept; both give the same bits */
     const bool trial = fused && nb->roots == IDM__ROOTS_AUTO;
     const bool soft = trial ? (nb->root_trials & 1) != 0 : nb->roots == IDM__ROOTS_SOFT;

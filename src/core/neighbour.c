@@ -60,20 +60,11 @@ idm_status idm__neighbour_init(idm_world *w)
     if (!nb)
         return idm_fail(IDM_ERR_MEMORY, "out of memory allocating the neighbour search");
     w->nb = nb;
-    const char *roots = getenv("IDM_ROOTS");
-    if (!roots || !*roots || !strcmp(roots, "auto"))
-        nb->roots = IDM__ROOTS_AUTO;
-    else if (!strcmp(roots, "hardware"))
-        nb->roots = IDM__ROOTS_HARDWARE;
-    else if (!strcmp(roots, "fma"))
-        nb->roots = IDM__ROOTS_SOFT;
-    else
-        return idm_fail(IDM_ERR_CONFIG, "environment variable IDM_ROOTS='%s': expected auto, hardware or fma", roots);
-    const char *rebuild = getenv("IDM_REBUILD");
-    if (!rebuild || !*rebuild || !strcmp(rebuild, "in_place"))
-        nb->in_place_ok = true;
-    else if (strcmp(rebuild, "sorted") != 0)
-        return idm_fail(IDM_ERR_CONFIG, "environment variable IDM_REBUILD='%s': expected in_place or sorted", rebuild);
+    const idm_roots roots = w->params.integration.roots;
+    if (roots != IDM_ROOTS_AUTO && roots != IDM_ROOTS_HARDWARE && roots != IDM_ROOTS_FMA)
+        return idm_fail(IDM_ERR_CONFIG, "integration.roots = %d: expected auto (0), hardware (1) or fma (2)", (int)roots);
+    nb->roots = roots == IDM_ROOTS_FMA ? IDM__ROOTS_SOFT : roots == IDM_ROOTS_HARDWARE ? IDM__ROOTS_HARDWARE
+                                                                                       : IDM__ROOTS_AUTO;
     nb->skin = w->params.integration.skin * w->params.material.grain_diameter;
     size_t cap = (size_t)w->capacity > 0 ? (size_t)w->capacity : 1;
     nb->x_ref = malloc(cap * sizeof *nb->x_ref);
@@ -1162,7 +1153,7 @@ idm_status idm__neighbour_rebuild(idm_world *w)
     idm__neighbour *nb = w->nb;
     idm_status st = IDM_OK;
     bool sort = true;
-    if (!nb->whole && nb->built_n == w->n && nb->in_place_ok && nb->since_sort < IDM__SORT_EVERY) {
+    if (!nb->whole && nb->built_n == w->n && nb->since_sort < IDM__SORT_EVERY) {
         st = rebuild_in_place(w, false, &sort);
         if (st != IDM_OK)
             return st;

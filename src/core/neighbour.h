@@ -109,7 +109,6 @@ struct idm__neighbour {
     bool whole;            /* the next rebuild must be whole (the world changed,
                             * not only its grains' positions)               */
     int built_n;           /* grains at the last build                        */
-    bool in_place_ok;      /* IDM_REBUILD=in_place (the default) or sorted    */
     int since_sort;        /* rebuilds in place since the last sort           */
     uint32_t *deg;         /* each grain's neighbours in the full list (cap)  */
     const uint32_t *cell_list; /* during a rebuild in place: cell_start indexes
@@ -173,7 +172,7 @@ struct idm__neighbour {
 
     int kernel;            /* the instance of the grain pass (forces.h)     */
     /* Which roots the AVX-512 pass takes (same bits either way):
-     * IDM_ROOTS=hardware|fma|auto; auto times both over the first
+     * params.integration.roots; auto times both over the first
      * 2 IDM__ROOT_TRIALS fused passes and keeps the faster. */
     int roots;
     int root_trials;

@@ -13,7 +13,6 @@
 #include <errno.h>
 #include <hdf5.h>
 #include <math.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -29,13 +28,13 @@
 #include "util/clock.h"
 #include "util/progress.h"
 
-static volatile sig_atomic_t stop_signal = 0;
+/* wall time of one call of the stepping loop: how late a stop request may act */
+#define MAX_CALL_SECONDS 0.1
 
-#define MAX_CALL_SECONDS 0.1 /* wall time of one call of the stepping loop: how late a signal may act */
 
-static void on_signal(int sig)
+static bool stop_requested(const idm_impact_options *o)
 {
-    stop_signal = sig;
+    return o->stop_requested && o->stop_requested(o->stop_ctx);
 }
 
 double idm_impact_touch_height(const idm_bed *bed, double x0, double R)
@@ -552,13 +551,6 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
     r->x0 = rs.x0;
     r->grains = idm_world_get_state(w).n;
 
-    struct sigaction sa, old_int, old_term;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigaction(SIGINT, &sa, &old_int);
-    sigaction(SIGTERM, &sa, &old_term);
-    stop_signal = 0;
-
     /* this binary from here on: a resumed run lists the ones before it too */
     idm__run_commits_add(rs.commits, sizeof rs.commits, idm_source_commit, idm_world_get_state(w).step);
     idm_progress prog;
@@ -575,7 +567,7 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
                                             : free_fall_steps(w, row_steps, dt, g, p->integration.skin * dg);
         if (o->stop_at_step && ws.step + chunk > o->stop_at_step && ws.step < o->stop_at_step)
             chunk = o->stop_at_step - ws.step;
-        /* a signal is acted on between calls: each is kept to ~0.1 s of wall
+        /* a stop request is acted on between calls: each is kept to ~0.1 s of wall
          * time, whatever the bed, the threads or the machine's load (a call
          * of k steps gives the bits of k calls of one: no result changes) */
         if (step_wall > 0.0 && (double)chunk * step_wall > MAX_CALL_SECONDS)
@@ -587,7 +579,7 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
             break;
         idm_world_sync(w);
         ws = idm_world_get_state(w);
-        bool falling = false; /* no row before the first contact; a checkpoint or a signal may still come */
+        bool falling = false; /* no row before the first contact; a checkpoint or a stop request may still come */
         if (!rs.contact_started) {
             if (ws.proj.contacts == 0) {
                 if (ws.time > 10.0) {
@@ -647,7 +639,7 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
         bool want_ckpt = p->impact.checkpoint_minutes > 0 &&
                          idm_clock_seconds() - t_last_ckpt >= 60.0 * p->impact.checkpoint_minutes;
         bool killed = o->stop_at_step && ws.step >= o->stop_at_step;
-        if (want_ckpt || killed || stop_signal) {
+        if (want_ckpt || killed || stop_requested(o)) {
             fflush(csv);
             fsync(fileno(csv));
             rs.series_bytes = (int64_t)ftell(csv);
@@ -658,7 +650,7 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
             t_last_ckpt = idm_clock_seconds();
             if (st != IDM_OK)
                 break;
-            if (killed || stop_signal) {
+            if (killed || stop_requested(o)) {
                 st = idm_fail(IDM_ERR_INTERRUPTED, "stopped at step %llu after a checkpoint; continue with --resume",
                               (unsigned long long)ws.step);
                 break;
@@ -667,8 +659,6 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
     }
     idm_progress_update(&prog, 1.0, text, true);
     idm_progress_done(&prog);
-    sigaction(SIGINT, &old_int, NULL);
-    sigaction(SIGTERM, &old_term, NULL);
 
 finish:
     if (csv) {

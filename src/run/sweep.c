@@ -14,7 +14,8 @@
  *    prepared when its first run comes up, so a sweep that takes days gives
  *    complete series from the first hours (all beds first would spend the
  *    first hours on beds alone).
- *  - local workers: fork() N processes; each walks the same deterministic
+ *  - local workers: N processes the program starts (idm_sweep_workers: the
+ *    library does not fork; src/cli/sweep_workers.c); each walks the same deterministic
  *    list and takes an item by creating DIR/claims/<item> with
  *    O_CREAT | O_EXCL (atomic on a local file system), so no item runs twice
  *    and a fast worker takes more; a worker that meets a bed another one is
@@ -39,13 +40,12 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
-#include <signal.h>
+#include <signal.h> /* kill(pid, 0) only: whether a lock's or a claim's process still lives */
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <sys/types.h>
-#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -65,14 +65,8 @@ static const char *ACTION_NAMES[] = {"none",    "skipped (done)", "skipped (fail
                                      "resumed", "retried",        "rerun (summary damaged)"};
 static const char *OUTCOME_NAMES[] = {"unknown", "done", "failed", "pending"};
 
-static volatile sig_atomic_t sweep_signal = 0;
-
-static void on_sweep_signal(int sig)
-{
-    sweep_signal = sig;
-}
-
-typedef struct exec_ctx {
+/* The sweep going on (sweep.h's idm_sweep_exec). */
+typedef struct idm_sweep_exec {
     const idm_sweep_plan *plan;
     const idm_sweep_options *o;
     int rank, size;
@@ -94,7 +88,16 @@ typedef struct exec_ctx {
     /* the bed a worker has in memory */
     int loaded_bed;
     idm_bed bed;
+    /* the waiting process's last progress line (idm_sweep_watch) */
+    double watch_printed;
+    int watch_counts[4];
 } exec_ctx;
+
+/* The program's stop request (a signal, behind o->stop_requested). */
+static bool stop_now(const exec_ctx *c)
+{
+    return c->o->stop_requested && c->o->stop_requested(c->o->stop_ctx);
+}
 
 /* ------------------------------------------------------------ helpers */
 
@@ -344,21 +347,22 @@ typedef struct bed_progress {
     const exec_ctx *c;
     const idm_sweep_bed *b;
     double last_print;
+    bool print;           /* one process alone: the lines are its own */
 } bed_progress;
 
-/* A signal stops a bed's preparation as it stops a run: at its
+/* A stop request stops a bed's preparation as it stops a run: at its
  * checkpoint, from which the next invocation goes on. */
 static bool prepare_go_on(void *user, const idm_prepare_progress *progress)
 {
     bed_progress *bp = user;
     const double now = idm_clock_seconds();
-    if (bp && progress && now - bp->last_print >= progress_interval(bp->c)) {
+    if (bp->print && progress && now - bp->last_print >= progress_interval(bp->c)) {
         bp->last_print = now;
         logf_(bp->c, "bed %s: %s, %.3g s simulated in %.3g of the %.3g steps the plan expects, fastest grain %.3g m/s",
               bp->b->tag, progress->stage, progress->sim_time, (double)progress->steps,
               bp->b->grains > 0 ? bp->b->cost / bp->b->grains : NAN, progress->max_speed);
     }
-    return !sweep_signal;
+    return !stop_now(bp->c);
 }
 
 /* Prepare (or check) bed i; the outcome goes to c->bed_state[i]. Returns
@@ -401,9 +405,8 @@ static bool do_bed(exec_ctx *c, int i)
           b->grains, 1e3 * b->width, 1e3 * b->height);
     double t0 = idm_clock_seconds();
     idm_bed bed;
-    bed_progress bp = {c, b, t0};
-    idm_status st = idm_bed_prepare_resumable(&p, b->width, b->grains, checkpoint, &bed, prepare_go_on,
-                                              c->size == 1 && c->parallel <= 1 ? &bp : NULL);
+    bed_progress bp = {c, b, t0, c->size == 1 && c->parallel <= 1};
+    idm_status st = idm_bed_prepare_resumable(&p, b->width, b->grains, checkpoint, &bed, prepare_go_on, &bp);
     if (st == IDM_ERR_INTERRUPTED) {
         logf_(c, "bed %s: preparation stopped by a signal after %.1f s: %s", b->tag, idm_clock_seconds() - t0,
               idm_last_error());
@@ -699,6 +702,7 @@ static int do_run(exec_ctx *c, int k, bool *stop)
     /* the sweep decides from the folder's state (above): a run it starts
      * afresh replaces what an earlier, unfinished attempt left */
     idm_impact_options io = {.out_dir = dir, .bed_path = bed_path, .quiet = true,
+                             .stop_requested = c->o->stop_requested, .stop_ctx = c->o->stop_ctx,
                              .resume = c->action[k] == ACT_RESUME, .overwrite = c->action[k] != ACT_RESUME,
                              .png = false, .dump = false};
     row_progress rp = {c, k, idm_clock_seconds(), 0.0, -1.0, c->bed.n, p.integration.dt};
@@ -870,7 +874,7 @@ static int worker_loop(exec_ctx *c, bool claims)
         bool waiting = false;
         for (int q = 0; q < c->plan->n_runs && !stop; q++) {
             const int k = c->order[q];
-            if (sweep_signal) {
+            if (stop_now(c)) {
                 stop = true;
                 break;
             }
@@ -884,7 +888,7 @@ static int worker_loop(exec_ctx *c, bool claims)
             snprintf(item, sizeof item, "run-%s", c->plan->runs[k].name);
             if (claims && !claim(c, item))
                 continue;
-            if (sweep_signal) {
+            if (stop_now(c)) {
                 stop = true;
                 break;
             }
@@ -918,7 +922,7 @@ static int worker_loop(exec_ctx *c, bool claims)
             q = next_q;
         }
         /* another worker is preparing a bed that runs left here need */
-        if (!waiting || stop || sweep_signal)
+        if (!waiting || stop || stop_now(c))
             break;
         struct timespec ts = {1, 0};
         nanosleep(&ts, NULL);
@@ -927,7 +931,7 @@ static int worker_loop(exec_ctx *c, bool claims)
         idm_bed_free(&c->bed);
         c->loaded_bed = -1;
     }
-    return stop || sweep_signal ? 3 : 0;
+    return stop || stop_now(c) ? 3 : 0;
 }
 
 bool idm__sweep_deal(const double *cost, const bool *todo, int n, int ranks, int *owner, double *busiest)
@@ -967,118 +971,95 @@ bool idm__sweep_deal(const double *cost, const bool *todo, int n, int ranks, int
     return true;
 }
 
-/* Fork n workers for the runs and wait for them, printing progress. */
+/* ------------------------------------------------------ local workers */
+
+int idm_sweep_work(idm_sweep_exec *c)
+{
+    const int code = worker_loop(c, true);
+    fflush(NULL);
+    return code;
+}
+
+void idm_sweep_worker_lost(idm_sweep_exec *c, long pid, const char *how)
+{
+    /* the run it held is recorded as failed */
+    for (int k = 0; k < c->plan->n_runs; k++) {
+        char item[IDM_SWEEP_NAME_SIZE + 8];
+        snprintf(item, sizeof item, "run-%s", c->plan->runs[k].name);
+        if (c->action[k] >= ACT_RUN && claim_owner(c, item) == pid && !run_has(c, k, "/summary.json")) {
+            char why[200];
+            snprintf(why, sizeof why, "worker process %ld died (%s) during this run", pid, how);
+            write_run_failure(c, k, "", IDM_ERR_UNSTABLE, why);
+            logf_(c, "run %s: FAILED: %s", c->plan->runs[k].name, why);
+        }
+    }
+}
+
+void idm_sweep_log(const idm_sweep_exec *c, const char *fmt, ...)
+{
+    char line[2048];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(line, sizeof line, fmt, ap);
+    va_end(ap);
+    logf_(c, "%s", line);
+}
+
+void idm_sweep_watch(idm_sweep_exec *c)
+{
+    int *last = c->watch_counts;
+    double *last_print = &c->watch_printed;
+    {
+        int v[4];
+        count_progress(c, true, &v[0], &v[1], &v[2], &v[3]);
+        double now = idm_clock_seconds();
+        if ((memcmp(v, last, sizeof v) != 0 && now - *last_print > 2.0) || now - *last_print > progress_interval(c)) {
+            /* the cost finished so far, for the ETA */
+            c->cost_done = 0;
+            for (int k = 0; k < c->plan->n_runs; k++)
+                if (c->action[k] >= ACT_RUN &&
+                    (run_has(c, k, "/summary.json") || (c->action[k] != ACT_RETRY && run_has(c, k, "/failed.json"))))
+                    c->cost_done += c->plan->runs[k].cost;
+            /* what is left: the runs not finished, less the part of
+             * those running that their series already holds */
+            double rem = 0;
+            const char *past = NULL;
+            for (int k = 0; k < c->plan->n_runs; k++)
+                if (c->action[k] >= ACT_RUN && !run_has(c, k, "/summary.json") &&
+                    !(c->action[k] != ACT_RETRY && run_has(c, k, "/failed.json"))) {
+                    char series[4096];
+                    path_of(series, sizeof series, c, "runs", c->plan->runs[k].name, "/series.csv");
+                    const double part = idm__sweep_run_progress(series, c->plan->runs[k].sim_time, RUNNING_PART_MAX);
+                    rem += c->plan->runs[k].cost * (1.0 - part);
+                    if (part >= RUNNING_PART_MAX)
+                        past = c->plan->runs[k].name;
+                }
+            char eta[ETA_TEXT_SIZE];
+            eta_text(c, rem, past, eta, sizeof eta);
+            logf_(c, "%d done, %d failed, %d running, %d remaining, %s", v[0], v[1], v[2], v[3], eta);
+            memcpy(last, v, sizeof v);
+            *last_print = now;
+        }
+    }
+}
+
+/* The program's n workers for the runs (o->spawn), waited for. */
 static idm_status run_workers(exec_ctx *c, int n)
 {
     c->parallel = n;
-    pid_t *pids = calloc((size_t)n, sizeof *pids);
-    if (!pids)
-        return idm_fail(IDM_ERR_MEMORY, "out of memory for the workers");
+    c->watch_printed = 0;
+    for (int i = 0; i < 4; i++)
+        c->watch_counts[i] = -1;
     fflush(NULL);
-    int started = 0;
-    for (int w = 0; w < n; w++) {
-        pid_t pid = fork();
-        if (pid < 0) {
-            logf_(c, "cannot fork worker %d: %s", w, strerror(errno));
-            break;
-        }
-        if (pid == 0) {
-            int code = worker_loop(c, true);
-            fflush(NULL);
-            _exit(code);
-        }
-        pids[started++] = pid;
-    }
-    if (started == 0) {
-        free(pids);
-        return idm_fail(IDM_ERR_IO, "cannot start any worker process: %s", strerror(errno));
-    }
-    int alive = started;
-    double last_print = 0;
-    int last[4] = {-1, -1, -1, -1};
-    bool forwarded = false, interrupted = false;
-    while (alive > 0) {
-        int status;
-        pid_t pid = waitpid(-1, &status, WNOHANG);
-        if (pid > 0) {
-            for (int w = 0; w < started; w++)
-                if (pids[w] == pid) {
-                    pids[w] = 0;
-                    alive--;
-                }
-            if (WIFEXITED(status) && WEXITSTATUS(status) == 3)
-                interrupted = true;
-            if (WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) != 0 && WEXITSTATUS(status) != 3)) {
-                /* a crashed worker: the run it held is recorded as failed */
-                for (int k = 0; k < c->plan->n_runs; k++) {
-                    char item[IDM_SWEEP_NAME_SIZE + 8];
-                    snprintf(item, sizeof item, "run-%s", c->plan->runs[k].name);
-                    if (c->action[k] >= ACT_RUN && claim_owner(c, item) == (long)pid &&
-                        !run_has(c, k, "/summary.json")) {
-                        char why[200];
-                        snprintf(why, sizeof why, "worker process %ld died (%s %d) during this run", (long)pid,
-                                 WIFSIGNALED(status) ? "signal" : "exit code",
-                                 WIFSIGNALED(status) ? WTERMSIG(status) : WEXITSTATUS(status));
-                        write_run_failure(c, k, "", IDM_ERR_UNSTABLE, why);
-                        logf_(c, "run %s: FAILED: %s", c->plan->runs[k].name, why);
-                    }
-                }
-                if (WIFSIGNALED(status) && (WTERMSIG(status) == SIGINT || WTERMSIG(status) == SIGTERM))
-                    interrupted = true;
-            }
-            continue;
-        }
-        if (pid < 0 && errno != EINTR)
-            break;
-        if (sweep_signal && !forwarded) {
-            for (int w = 0; w < started; w++)
-                if (pids[w] > 0)
-                    kill(pids[w], SIGTERM);
-            forwarded = true;
-            interrupted = true;
-        }
-        {
-            int v[4];
-            count_progress(c, true, &v[0], &v[1], &v[2], &v[3]);
-            double now = idm_clock_seconds();
-            if ((memcmp(v, last, sizeof v) != 0 && now - last_print > 2.0) || now - last_print > progress_interval(c)) {
-                /* the cost finished so far, for the ETA */
-                c->cost_done = 0;
-                for (int k = 0; k < c->plan->n_runs; k++)
-                    if (c->action[k] >= ACT_RUN &&
-                        (run_has(c, k, "/summary.json") || (c->action[k] != ACT_RETRY && run_has(c, k, "/failed.json"))))
-                        c->cost_done += c->plan->runs[k].cost;
-                /* what is left: the runs not finished, less the part of
-                 * those running that their series already holds */
-                double rem = 0;
-                const char *past = NULL;
-                for (int k = 0; k < c->plan->n_runs; k++)
-                    if (c->action[k] >= ACT_RUN && !run_has(c, k, "/summary.json") &&
-                        !(c->action[k] != ACT_RETRY && run_has(c, k, "/failed.json"))) {
-                        char series[4096];
-                        path_of(series, sizeof series, c, "runs", c->plan->runs[k].name, "/series.csv");
-                        const double part = idm__sweep_run_progress(series, c->plan->runs[k].sim_time, RUNNING_PART_MAX);
-                        rem += c->plan->runs[k].cost * (1.0 - part);
-                        if (part >= RUNNING_PART_MAX)
-                            past = c->plan->runs[k].name;
-                    }
-                char eta[ETA_TEXT_SIZE];
-                eta_text(c, rem, past, eta, sizeof eta);
-                logf_(c, "%d done, %d failed, %d running, %d remaining, %s", v[0], v[1], v[2], v[3], eta);
-                memcpy(last, v, sizeof v);
-                last_print = now;
-            }
-        }
-        struct timespec ts = {0, 200 * 1000 * 1000};
-        nanosleep(&ts, NULL);
-    }
+    idm_status st = c->o->spawn->run(c->o->spawn->ctx, c, n);
     {
         int v[4];
         count_progress(c, true, &v[0], &v[1], &v[2], &v[3]);
         logf_(c, "%d done, %d failed, %d running, %d remaining", v[0], v[1], v[2], v[3]);
     }
-    free(pids);
-    return interrupted ? IDM_ERR_INTERRUPTED : IDM_OK;
+    if (st != IDM_OK && st != IDM_ERR_INTERRUPTED)
+        return idm_fail(st, "cannot start the sweep's worker processes (the log says why)");
+    return st;
 }
 
 /* --------------------------------------------------------- sweep.json */
@@ -1317,10 +1298,6 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
     /* beds: only those some run still needs are prepared; under MPI all of
      * them first (dealt by cost), locally each when its first run comes up
      * (worker_loop) */
-    struct sigaction sa, old_int, old_term;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_sweep_signal;
-    sweep_signal = 0;
     bool interrupted = false;
     bool *had = calloc((size_t)plan->n_beds, sizeof *had);
     c.bed_known = calloc((size_t)plan->n_beds, sizeof *c.bed_known);
@@ -1352,7 +1329,7 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
             } else {
                 for (int i = 0; i < nb; i++)
                     if (bed_rank[i] == c.rank)
-                        (void)do_bed(&c, i); /* no handler yet under MPI: a signal ends the rank */
+                        (void)do_bed(&c, i); /* a stop request stops it at a checkpoint */
             }
         }
         free(needed);
@@ -1365,9 +1342,9 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
     /* runs */
     c.t_runs = idm_clock_seconds();
     if (st == IDM_OK && !interrupted && n_todo > 0) {
-        sigaction(SIGINT, &sa, &old_int);
-        sigaction(SIGTERM, &sa, &old_term);
-        if (c.size == 1 && workers > 1) {
+        if (c.size == 1 && workers > 1 && !o->spawn)
+            logf_(&c, "no way to start worker processes was given: the runs are made in this process");
+        if (c.size == 1 && workers > 1 && o->spawn) {
             idm_status ws = run_workers(&c, workers < n_todo ? workers : n_todo);
             if (ws == IDM_ERR_INTERRUPTED)
                 interrupted = true;
@@ -1389,10 +1366,8 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
             if (worker_loop(&c, false) == 3)
                 interrupted = true;
         }
-        sigaction(SIGINT, &old_int, NULL);
-        sigaction(SIGTERM, &old_term, NULL);
     }
-    if (sweep_signal)
+    if (stop_now(&c))
         interrupted = true;
 
     /* outcomes: from this process's own runs, then the file system (workers) */
