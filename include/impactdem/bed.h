@@ -55,7 +55,9 @@ typedef struct idm_bed {
 idm_status idm_bed_alloc(idm_bed *bed, int n);
 void idm_bed_free(idm_bed *bed);
 
-/* Copy the grains of a synchronised world (in id order) into a bed. */
+/* Copy the grains of a synchronised world (in id order) into a bed; its
+ * parameters are the world's engine parameters, the bed's and the
+ * impact's sections at their defaults (the caller sets them). */
 idm_status idm_bed_from_world(idm_bed *bed, const idm_world *w);
 /* Create a world holding the bed's grains, with the given parameters (the
  * contact and integration parameters of an impact may differ from the

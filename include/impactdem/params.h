@@ -38,60 +38,85 @@ typedef enum idm_roots {
     IDM_ROOTS_FMA = 2       /* estimates refined by FMAs (roots_avx512.h)    */
 } idm_roots;
 
+/* The parameters, by section of the INI files and of `--set SECTION.KEY`.
+ * The engine (a world) takes only the first four: idm_engine_params. */
+typedef struct idm_material_params {
+    double grain_density;    /* rho_g, kg/m^3 (2520, glass)              */
+    double grain_diameter;   /* d_g, m: mean grain diameter (1e-3)       */
+    double effective_modulus;/* E* = E/(1-nu^2), Pa (69e9)               */
+} idm_material_params;
+
+typedef struct idm_contact_params {
+    idm_stiffness_model stiffness;
+    double k;                /* k_ref, N/m^1.5; 0 = from E*: (2/3)E*sqrt(2 d_g) */
+    double gamma;            /* damping, kg/s (0.065)                    */
+    bool clamp_attraction;   /* clamp total normal force at >= 0         */
+} idm_contact_params;
+
+typedef struct idm_mass_params {
+    idm_mass_model model;
+    double slab_factor;      /* slab thickness t = slab_factor * d_g (2/3) */
+} idm_mass_params;
+
+typedef struct idm_integration_params {
+    double dt;               /* time step, s (1e-7)                      */
+    double gravity;          /* g, m/s^2, along -y (9.8)                 */
+    double skin;             /* Verlet skin as a fraction of d_g (0.15)  */
+    int threads;             /* OpenMP threads, 0 = OpenMP default       */
+    double max_overlap;      /* guard: overlap / d_g that stops a run (0.1) */
+    /* the program's choice, not a key of the table: it changes no
+     * result, so no file records it (impactdem: IDM_ROOTS) */
+    idm_roots roots;
+} idm_integration_params;
+
+/* Bed preparation (src/run/prepare.c) */
+typedef struct idm_bed_params {
+    double diameter_min;     /* smallest grain / d_g (0.8)               */
+    double diameter_max;     /* largest grain / d_g (1.2)                */
+    double width;            /* box width, m (0 = from the command line) */
+    double height;           /* bed height target, m                     */
+    int grains;              /* number of grains (0 = from height)       */
+    uint64_t seed;           /* random seed                              */
+    double fill_fraction;    /* packing fraction of the initial rain     */
+    double prep_dt;          /* time step of the sedimentation stage, s  */
+    double prep_stiffness_factor; /* k reduction during sedimentation    */
+    double prep_drag;        /* extra viscous drag rate during fall, 1/s */
+    double rest_kinetic;     /* rest: kinetic energy per grain below, J  */
+    double rest_speed;       /* rest: largest grain speed below, m/s     */
+    double max_time;         /* give up preparing after this sim time, s */
+} idm_bed_params;
+
+/* The impact protocol (src/run/impact.c) */
+typedef struct idm_impact_params {
+    double diameter;         /* d, m                                     */
+    double density_ratio;    /* rho / rho_g                              */
+    double impact_speed;     /* v_i, m/s (downward)                      */
+    double x0;               /* drop abscissa, fraction of box width (0.5) */
+    double gap;              /* start gap above the first grain / d_g    */
+    double series_interval;  /* time-series row interval, s (1e-5)       */
+    double stop_speed;       /* stop: |v| below, m/s                     */
+    double stop_hold;        /* stop: max depth unchanged for, s         */
+    double max_time;         /* hard time limit after first contact, s   */
+    double checkpoint_minutes; /* wall minutes between checkpoints       */
+    double snapshot_interval;/* simulated s between snapshots, 0 = none  */
+} idm_impact_params;
+
+/* What the engine uses: the world keeps these and nothing else of a run. */
+typedef struct idm_engine_params {
+    idm_material_params material;
+    idm_contact_params contact;
+    idm_mass_params mass;
+    idm_integration_params integration;
+} idm_engine_params;
+
+/* Every parameter: the engine's, the bed preparation's, the impact's. */
 typedef struct idm_params {
-    struct {
-        double grain_density;    /* rho_g, kg/m^3 (2520, glass)              */
-        double grain_diameter;   /* d_g, m: mean grain diameter (1e-3)       */
-        double effective_modulus;/* E* = E/(1-nu^2), Pa (69e9)               */
-    } material;
-    struct {
-        idm_stiffness_model stiffness;
-        double k;                /* k_ref, N/m^1.5; 0 = from E*: (2/3)E*sqrt(2 d_g) */
-        double gamma;            /* damping, kg/s (0.065)                    */
-        bool clamp_attraction;   /* clamp total normal force at >= 0         */
-    } contact;
-    struct {
-        idm_mass_model model;
-        double slab_factor;      /* slab thickness t = slab_factor * d_g (2/3) */
-    } mass;
-    struct {
-        double dt;               /* time step, s (1e-7)                      */
-        double gravity;          /* g, m/s^2, along -y (9.8)                 */
-        double skin;             /* Verlet skin as a fraction of d_g (0.15)  */
-        int threads;             /* OpenMP threads, 0 = OpenMP default       */
-        double max_overlap;      /* guard: overlap / d_g that stops a run (0.1) */
-        /* the program's choice, not a key of the table: it changes no
-         * result, so no file records it (impactdem: IDM_ROOTS) */
-        idm_roots roots;
-    } integration;
-    struct {
-        double diameter_min;     /* smallest grain / d_g (0.8)               */
-        double diameter_max;     /* largest grain / d_g (1.2)                */
-        double width;            /* box width, m (0 = from the command line) */
-        double height;           /* bed height target, m                     */
-        int grains;              /* number of grains (0 = from height)       */
-        uint64_t seed;           /* random seed                              */
-        double fill_fraction;    /* packing fraction of the initial rain     */
-        double prep_dt;          /* time step of the sedimentation stage, s  */
-        double prep_stiffness_factor; /* k reduction during sedimentation    */
-        double prep_drag;        /* extra viscous drag rate during fall, 1/s */
-        double rest_kinetic;     /* rest: kinetic energy per grain below, J  */
-        double rest_speed;       /* rest: largest grain speed below, m/s     */
-        double max_time;         /* give up preparing after this sim time, s */
-    } bed;
-    struct {
-        double diameter;         /* d, m                                     */
-        double density_ratio;    /* rho / rho_g                              */
-        double impact_speed;     /* v_i, m/s (downward)                      */
-        double x0;               /* drop abscissa, fraction of box width (0.5) */
-        double gap;              /* start gap above the first grain / d_g    */
-        double series_interval;  /* time-series row interval, s (1e-5)       */
-        double stop_speed;       /* stop: |v| below, m/s                     */
-        double stop_hold;        /* stop: max depth unchanged for, s         */
-        double max_time;         /* hard time limit after first contact, s   */
-        double checkpoint_minutes; /* wall minutes between checkpoints       */
-        double snapshot_interval;/* simulated s between snapshots, 0 = none  */
-    } impact;
+    idm_material_params material;
+    idm_contact_params contact;
+    idm_mass_params mass;
+    idm_integration_params integration;
+    idm_bed_params bed;
+    idm_impact_params impact;
 } idm_params;
 
 /* The paper's defaults. */
@@ -120,7 +145,14 @@ void idm_params_print_ini(const idm_params *p, FILE *out);
 bool idm_params_entry(const idm_params *p, int index, const char **section,
                       const char **key, char *value, int value_size);
 
-/* Derived quantities. */
+/* The engine's part of p, and p with the engine's part replaced by e. */
+idm_engine_params idm_params_engine(const idm_params *p);
+void idm_params_set_engine(idm_params *p, const idm_engine_params *e);
+
+/* Derived quantities, of the engine's parameters and (the same) of all. */
+double idm_engine_k_ref(const idm_engine_params *e);   /* N/m^1.5 */
+double idm_engine_body_mass(const idm_engine_params *e, double diameter, double density);
+double idm_engine_grain_mass(const idm_engine_params *e, double diameter);
 double idm_params_k_ref(const idm_params *p);          /* N/m^1.5 */
 double idm_params_body_mass(const idm_params *p, double diameter, double density);
 double idm_params_grain_mass(const idm_params *p, double diameter);

@@ -25,7 +25,8 @@
 /* Opaque: read through idm_world_get_state and idm_world_get_stats. */
 typedef struct idm_world idm_world;
 
-/* Create an empty world of the given box width; `capacity` grains. */
+/* Create an empty world of the given box width; `capacity` grains. It
+ * keeps the engine's part of `params` (idm_params_engine). */
 idm_status idm_world_create(idm_world **out, const idm_params *params, double width,
                             double box_height, int capacity);
 void idm_world_destroy(idm_world *w);
@@ -53,8 +54,9 @@ void idm_world_sync(idm_world *w);
 /* The state (a view of the world's arrays, types.h) and the counters. */
 idm_world_state idm_world_get_state(const idm_world *w);
 idm_world_stats idm_world_get_stats(const idm_world *w);
-/* The parameters the world runs with (its time step as last set). */
-const idm_params *idm_world_get_params(const idm_world *w);
+/* The engine's parameters the world runs with (its time step as last
+ * set): a world keeps these alone, not the bed's or the impact's. */
+const idm_engine_params *idm_world_get_params(const idm_world *w);
 
 /* Modifiers of bed preparation (1, 0 and params.integration.dt in normal
  * runs): a multiplier of every stiffness (forces a neighbour rebuild), a

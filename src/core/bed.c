@@ -53,7 +53,8 @@ idm_status idm_bed_from_world(idm_bed *bed, const idm_world *w)
         return st;
     bed->width = ws.width;
     bed->box_height = ws.box_height;
-    bed->params = *idm_world_get_params(w);
+    idm_params_default(&bed->params); /* the world knows only the engine's parameters */
+    idm_params_set_engine(&bed->params, idm_world_get_params(w));
     for (int i = 0; i < ws.n; i++) {
         uint32_t k = ws.id[i];
         if (k >= (uint32_t)ws.n) {

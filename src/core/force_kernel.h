@@ -118,7 +118,7 @@ IDM__INLINE void slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, co
     const idm__step_lanes step = idm__step_lanes_of(idm__step_constants(w));
     /* k_ref of the walls' stiffness: made once per pass (its root cost ~0.7 %
      * of a fast impact when made per wall contact) */
-    const double k_wall = idm_params_k_ref(&w->params) * w->k_scale;
+    const double k_wall = idm_engine_k_ref(&w->params) * w->k_scale;
     idm__vd max_ov = zero, max_d2 = zero;
     long bad = 0;
 

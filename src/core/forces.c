@@ -170,7 +170,7 @@ static void projectile_pass(idm_world *w, const bool clamp, const bool fused)
         contacts++;
     }
     /* the projectile against the walls */
-    const double k_ref = idm_params_k_ref(&w->params) * w->k_scale;
+    const double k_ref = idm_engine_k_ref(&w->params) * w->k_scale;
     const double kw = idm_pair_stiffness(k_ref, w->params.material.grain_diameter / 4.0,
                                          w->params.contact.stiffness, p->r, INFINITY);
     double ov = p->r - p->x;

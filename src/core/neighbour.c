@@ -842,7 +842,7 @@ static idm_status rebuild_sorted(idm_world *w)
     point_scratch(nb, (size_t)(w->capacity > 0 ? w->capacity : 1));
     nb->lone_n = 0; /* their indices are those of the old order */
     nb->cell_list = NULL;
-    const double k_ref = idm_params_k_ref(&w->params) * w->k_scale;
+    const double k_ref = idm_engine_k_ref(&w->params) * w->k_scale;
     const double r_ref = w->params.material.grain_diameter / 4.0;
     const idm_stiffness_model model = w->params.contact.stiffness;
     idm_status st = set_grid(w, w->y);
@@ -963,7 +963,7 @@ static idm_status rewrite_rows(idm_world *w, const uint8_t *mark, bool all)
 {
     idm__neighbour *nb = w->nb;
     const uint32_t n = (uint32_t)w->n, ns = (n + IDM__LANES - 1) / IDM__LANES;
-    const double k_ref = idm_params_k_ref(&w->params) * w->k_scale;
+    const double k_ref = idm_engine_k_ref(&w->params) * w->k_scale;
     const double r_ref = w->params.material.grain_diameter / 4.0;
     const idm_stiffness_model model = w->params.contact.stiffness;
     uint32_t *newdeg = nb->degree, *at = nb->start, *len = nb->cell_of;
@@ -1122,7 +1122,7 @@ static idm_status rebuild_in_place(idm_world *w, bool all, bool *instead)
     }
     st = rewrite_rows(w, mark, all);
     if (st == IDM_OK) {
-        const double k_ref = idm_params_k_ref(&w->params) * w->k_scale;
+        const double k_ref = idm_engine_k_ref(&w->params) * w->k_scale;
         st = build_projectile_list(w, k_ref, w->params.material.grain_diameter / 4.0);
     }
     if (st != IDM_OK) {

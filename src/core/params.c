@@ -126,24 +126,64 @@ const char *idm_stiffness_model_name(idm_stiffness_model s)
     return s == IDM_STIFFNESS_CONSTANT ? "constant" : "hertz";
 }
 
+idm_engine_params idm_params_engine(const idm_params *p)
+{
+    return (idm_engine_params){p->material, p->contact, p->mass, p->integration};
+}
+
+void idm_params_set_engine(idm_params *p, const idm_engine_params *e)
+{
+    p->material = e->material;
+    p->contact = e->contact;
+    p->mass = e->mass;
+    p->integration = e->integration;
+}
+
+/* The derived quantities read material, contact and mass only: one
+ * definition, for an engine's parameters or the whole set. */
+static double k_ref(const idm_material_params *m, const idm_contact_params *c)
+{
+    if (c->k > 0)
+        return c->k;
+    return 2.0 / 3.0 * m->effective_modulus * sqrt(2.0 * m->grain_diameter);
+}
+
+static double body_mass(const idm_material_params *m, const idm_mass_params *ms, double diameter, double density)
+{
+    const double pi = 3.14159265358979323846;
+    if (ms->model == IDM_MASS_SPHERE)
+        return density * pi * diameter * diameter * diameter / 6.0;
+    return density * pi * diameter * diameter / 4.0 * ms->slab_factor * m->grain_diameter;
+}
+
+double idm_engine_k_ref(const idm_engine_params *e)
+{
+    return k_ref(&e->material, &e->contact);
+}
+
+double idm_engine_body_mass(const idm_engine_params *e, double diameter, double density)
+{
+    return body_mass(&e->material, &e->mass, diameter, density);
+}
+
+double idm_engine_grain_mass(const idm_engine_params *e, double diameter)
+{
+    return body_mass(&e->material, &e->mass, diameter, e->material.grain_density);
+}
+
 double idm_params_k_ref(const idm_params *p)
 {
-    if (p->contact.k > 0)
-        return p->contact.k;
-    return 2.0 / 3.0 * p->material.effective_modulus * sqrt(2.0 * p->material.grain_diameter);
+    return k_ref(&p->material, &p->contact);
 }
 
 double idm_params_body_mass(const idm_params *p, double diameter, double density)
 {
-    const double pi = 3.14159265358979323846;
-    if (p->mass.model == IDM_MASS_SPHERE)
-        return density * pi * diameter * diameter * diameter / 6.0;
-    return density * pi * diameter * diameter / 4.0 * p->mass.slab_factor * p->material.grain_diameter;
+    return body_mass(&p->material, &p->mass, diameter, density);
 }
 
 double idm_params_grain_mass(const idm_params *p, double diameter)
 {
-    return idm_params_body_mass(p, diameter, p->material.grain_density);
+    return body_mass(&p->material, &p->mass, diameter, p->material.grain_density);
 }
 
 static const key_spec *find_key(const char *section, const char *key, bool *section_known)

@@ -52,7 +52,7 @@ idm_status idm_world_create(idm_world **out, const idm_params *params, double wi
     idm_world *w = calloc(1, sizeof *w);
     if (!w)
         return idm_fail(IDM_ERR_MEMORY, "out of memory creating the world");
-    w->params = *params;
+    w->params = idm_params_engine(params); /* the engine's part alone */
     w->width = width;
     w->box_height = box_height > 0 ? box_height : width;
     w->capacity = capacity;
@@ -113,7 +113,7 @@ idm_status idm_world_add_grain(idm_world *w, double x, double y, double vx, doub
     w->fx[i] = 0.0;
     w->fy[i] = 0.0;
     w->r[i] = r;
-    w->inv_m[i] = 1.0 / idm_params_grain_mass(&w->params, 2.0 * r);
+    w->inv_m[i] = 1.0 / idm_engine_grain_mass(&w->params, 2.0 * r);
     w->id[i] = id;
     idm__neighbour_invalidate(w);
     return IDM_OK;
@@ -129,7 +129,7 @@ void idm_world_set_projectile(idm_world *w, double x, double y, double vx, doubl
     p->vx = vx;
     p->vy = vy;
     p->r = 0.5 * d;
-    p->m = idm_params_body_mass(&w->params, d, density);
+    p->m = idm_engine_body_mass(&w->params, d, density);
     p->inv_m = 1.0 / p->m;
     idm__neighbour_invalidate(w);
 }
@@ -176,7 +176,7 @@ idm_world_stats idm_world_get_stats(const idm_world *w)
                              .root_kernel = idm__roots_name(w->nb)};
 }
 
-const idm_params *idm_world_get_params(const idm_world *w)
+const idm_engine_params *idm_world_get_params(const idm_world *w)
 {
     return &w->params;
 }
@@ -483,7 +483,7 @@ idm_status idm_world_contact_pressure(idm_world *w, double *pressure)
     if (st != IDM_OK)
         return st;
     const idm__neighbour *nb = w->nb;
-    const double k_ref = idm_params_k_ref(&w->params) * w->k_scale;
+    const double k_ref = idm_engine_k_ref(&w->params) * w->k_scale;
     const double r_ref = w->params.material.grain_diameter / 4.0;
     uint32_t js[256];
     for (int i = 0; i < w->n; i++)

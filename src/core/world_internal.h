@@ -16,7 +16,7 @@ typedef struct idm__neighbour idm__neighbour;
 typedef struct idm_world idm_world; /* as world.h declares it (C11 allows the repeat) */
 
 struct idm_world {
-    idm_params params;     /* the parameters the world was created with      */
+    idm_engine_params params; /* the engine's parameters it was created with */
     double width;          /* box width (m)                                  */
     double box_height;     /* nominal height of the box (m), for reference   */
     int n;                 /* number of grains                               */
