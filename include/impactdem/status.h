@@ -30,8 +30,4 @@ const char *idm_status_name(idm_status status);
 /* The message recorded by the most recent failing call on this thread. */
 const char *idm_last_error(void);
 
-/* Exit code a command-line program should use for a status:
- * 2 for user input errors (configuration, arguments, bad files), 1 otherwise. */
-int idm_status_exit_code(idm_status status);
-
 #endif

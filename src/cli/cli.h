@@ -110,6 +110,10 @@ struct idm_analysis;
 idm_status cli_analysis_figures(const struct idm_run_set *set, const struct idm_analysis *a, const char *outdir,
                                 FILE *log);
 
+/* The program's exit code for a library status: 0 for IDM_OK, 2 for input
+ * the user can fix (configuration, arguments, bad files), 1 otherwise. */
+int cli_exit_code(idm_status status);
+
 /* SIGINT and SIGTERM (cli_signals.c): caught from cli_signals_catch to the
  * matching cli_signals_release (nested pairs allowed); meanwhile
  * cli_stop_requested (the library's stop callback: impact, preparation,

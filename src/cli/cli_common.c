@@ -97,6 +97,17 @@ int cli_load_params(const cli_common *c, idm_params *p)
     return cli_load_params_from(c, &base, p);
 }
 
+int cli_exit_code(idm_status status)
+{
+    switch (status) {
+    case IDM_OK: return 0;
+    case IDM_ERR_CONFIG:
+    case IDM_ERR_FORMAT:
+    case IDM_ERR_ARGUMENT: return 2;
+    default: return 1;
+    }
+}
+
 bool cli_roots(idm_roots *roots)
 {
     const char *v = getenv("IDM_ROOTS");
@@ -130,7 +141,7 @@ int cli_load_params_from(const cli_common *c, const idm_params *base, idm_params
         st = idm_params_validate(p);
     if (st != IDM_OK) {
         cli_error(NULL, "%s", idm_last_error());
-        return idm_status_exit_code(st);
+        return cli_exit_code(st);
     }
     return cli_roots(&p->integration.roots) ? 0 : 2;
 }
@@ -157,7 +168,7 @@ int cli_error(const char *command, const char *fmt, ...)
 int cli_report(const char *command, int status)
 {
     cli_error(command, "%s", idm_last_error());
-    return idm_status_exit_code((idm_status)status);
+    return cli_exit_code((idm_status)status);
 }
 
 bool cli_set_number(const char *command, idm_params *p, const char *section, const char *key, double v)
@@ -175,7 +186,7 @@ bool cli_set_number(const char *command, idm_params *p, const char *section, con
 int cli_report_input(const char *command, int status)
 {
     cli_error(command, "%s", idm_last_error());
-    return status == IDM_ERR_IO ? 2 : idm_status_exit_code((idm_status)status);
+    return status == IDM_ERR_IO ? 2 : cli_exit_code((idm_status)status);
 }
 
 int cli_usage_error(const char *command, char **argv, const char *help)

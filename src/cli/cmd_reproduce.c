@@ -1615,7 +1615,7 @@ int cmd_reproduce(int argc, char **argv)
         idm_sweep_plan_free(&mp);
         idm_sweep_plan_free(&sp);
         cli_mpi_finalize();
-        return st == IDM_ERR_INTERRUPTED ? 1 : idm_status_exit_code(st);
+        return st == IDM_ERR_INTERRUPTED ? 1 : cli_exit_code(st);
     }
     rc = 0;
     if (rank0) {

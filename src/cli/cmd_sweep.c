@@ -52,7 +52,7 @@ int cli_sweep_plan_execute(const char *command, const char *plan_path, const idm
     if (st != IDM_OK) {
         if (rank0)
             cli_error(command, "%s", idm_last_error());
-        return idm_status_exit_code(st);
+        return cli_exit_code(st);
     }
     idm_sweep_options opt = *o;
     if (opt.threads <= 0)
@@ -140,7 +140,7 @@ int cmd_sweep(int argc, char **argv)
         idm_status st = idm_sweep_plan_load(plan_path, &plan);
         if (st != IDM_OK) {
             cli_error("sweep", "%s", idm_last_error());
-            return idm_status_exit_code(st);
+            return cli_exit_code(st);
         }
         idm_sweep_plan_print(&plan, out, ns, stdout);
         idm_sweep_plan_free(&plan);

@@ -17,14 +17,3 @@ const char *idm_status_name(idm_status status)
     }
     return "unknown status";
 }
-
-int idm_status_exit_code(idm_status status)
-{
-    switch (status) {
-    case IDM_OK: return 0;
-    case IDM_ERR_CONFIG:
-    case IDM_ERR_FORMAT:
-    case IDM_ERR_ARGUMENT: return 2;
-    default: return 1;
-    }
-}
