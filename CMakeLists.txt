@@ -157,6 +157,7 @@ add_executable(impactdem_cli
   src/cli/cli_common.c
   src/cli/cli_signals.c
   src/cli/cli_gnuplot.c
+  src/cli/cli_data.c
   src/cli/cli_output.c
   src/cli/cmd_collide.c
   src/cli/cmd_config.c
@@ -181,6 +182,10 @@ add_executable(impactdem_cli
   src/cli/sweep_workers.c
 )
 set_target_properties(impactdem_cli PROPERTIES OUTPUT_NAME impactdem)
+# the data files (share/impactdem: the reproduction's plans), found beside
+# the installed program or, from the build folder, in the source tree
+set_source_files_properties(src/cli/cli_data.c PROPERTIES COMPILE_DEFINITIONS
+                            IDM_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/share/impactdem")
 target_include_directories(impactdem_cli PRIVATE src)
 target_link_libraries(impactdem_cli PRIVATE impactdem)
 if(MPI_C_FOUND)
@@ -199,6 +204,7 @@ add_custom_target(valgrind_run COMMAND bash ${PROJECT_SOURCE_DIR}/tests/valgrind
 # and the pkg-config modules (examples/drop builds against them; the
 # install_example test does it out of tree).
 install(TARGETS impactdem_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY share/impactdem DESTINATION ${CMAKE_INSTALL_DATADIR})
 install(TARGETS ${IDM_LIBRARIES} impactdem EXPORT impactdemTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/impactdem DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")

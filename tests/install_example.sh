@@ -18,6 +18,10 @@ done
 # the public headers stand alone: no internal header is installed or needed
 [ -z "$(ls "$tmp/prefix/include/impactdem" | grep -v '\.h$')" ] || fail "non-header files installed in include/"
 "$tmp/prefix/bin/impactdem" --version > /dev/null || fail "the installed program does not run"
+# its data (the reproduction's plans) found beside it: the same text as the source tree's
+"$tmp/prefix/bin/impactdem" reproduce --scale tiny --out "$tmp/repro" --dry-run > "$tmp/repro.log" 2>&1 ||
+    { cat "$tmp/repro.log"; fail "the installed program does not find its plans"; }
+cmp -s "$tmp/repro/plan.ini" "$src/share/impactdem/plans/tiny.ini" || fail "the installed plan differs from share/"
 
 # 1. CMake package
 cmake -S "$src/examples/drop" -B "$tmp/cmake" -DCMAKE_PREFIX_PATH="$tmp/prefix" > "$tmp/cmake.log" 2>&1 ||

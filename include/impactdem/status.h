@@ -21,7 +21,7 @@ typedef enum idm_status {
     IDM_ERR_UNSTABLE = 5, /* NaN, runaway overlap: the time step is too large */
     IDM_ERR_ESCAPED = 6,  /* a body left the box                             */
     IDM_ERR_ARGUMENT = 7, /* bad command-line argument                       */
-    IDM_ERR_INTERRUPTED = 8 /* stopped by a signal after a clean checkpoint  */
+    IDM_ERR_INTERRUPTED = 8 /* stopped on request (a stop callback) after a clean checkpoint */
 } idm_status;
 
 /* Short name of a status code ("configuration error", ...). */

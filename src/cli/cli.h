@@ -110,6 +110,11 @@ struct idm_analysis;
 idm_status cli_analysis_figures(const struct idm_run_set *set, const struct idm_analysis *a, const char *outdir,
                                 FILE *log);
 
+/* The text of the program's data file `name` (a path under
+ * share/impactdem/, e.g. "plans/quick.ini"; cli_data.c says where it is
+ * looked for), malloc'd; NULL with the error printed. */
+char *cli_data_read(const char *name);
+
 /* The program's exit code for a library status: 0 for IDM_OK, 2 for input
  * the user can fix (configuration, arguments, bad files), 1 otherwise. */
 int cli_exit_code(idm_status status);

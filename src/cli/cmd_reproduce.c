@@ -34,157 +34,8 @@
 
 /* ------------------------------------------------------------ plans */
 
-static const char PAPER_MAIN[] =
-    "; impactdem reproduce --scale paper: the grid of Seguin et al. (EPL 2009), figs. 2, 3 and 7\n"
-    "; five impact speeds per series, v_i/V from 0.3 to 6 (V = sqrt(rho g d / rho_g))\n"
-    "[sweep.rho0.5]\n"
-    "d = 0.02, 0.03, 0.04, 0.06, 0.08, 0.1\n"
-    "rho_ratio = 0.5\n"
-    "vi_over_V = 0.3, 1, 2, 4, 6\n"
-    "[sweep.rho1]\n"
-    "d = 0.02, 0.03, 0.04, 0.07\n"
-    "rho_ratio = 1\n"
-    "vi_over_V = 0.3, 1, 2, 4, 6\n"
-    "[sweep.rho1.5]\n"
-    "d = 0.03\n"
-    "rho_ratio = 1.5\n"
-    "vi_over_V = 0.3, 1, 2, 4, 6\n"
-    "[sweep.rho2]\n"
-    "d = 0.02, 0.03\n"
-    "rho_ratio = 2\n"
-    "vi_over_V = 0.3, 1, 2, 4, 6\n"
-    "[sweep.rho3]\n"
-    "d = 0.02\n"
-    "rho_ratio = 3\n"
-    "vi_over_V = 0.3, 1, 2, 4, 6\n"
-    "[sweep.rho4]\n"
-    "d = 0.03\n"
-    "rho_ratio = 4\n"
-    "vi_over_V = 0.3, 1, 2, 4, 6\n"
-    "[sweep.rho6]\n"
-    "d = 0.02\n"
-    "rho_ratio = 6\n"
-    "vi_over_V = 0.3, 1, 2, 4, 6\n"
-    "[sweep.repeats]\n"
-    "; the bed-to-bed scatter: one impact of the rho1 series again on three other beds\n"
-    "d = 0.02\n"
-    "rho_ratio = 1\n"
-    "vi_over_V = 2\n"
-    "seeds = 2, 3, 4\n"
-    "[sweep.fig4]\n"
-    "; the paper's fig. 4 (d = 20 d_g, rho = rho_g at z = 30, 40 and 50 mm) needs depths the grid's\n"
-    "; v_i/V <= 6 never reaches at this d: eight faster impacts on two beds\n"
-    "d = 0.02\n"
-    "rho_ratio = 1\n"
-    "vi_over_V = 7, 8, 9, 10, 11, 12, 13.5, 15\n"
-    "seeds = 1, 2\n"
-    "[sweep.sphere_reference]\n"
-    "; the slab runs the side study (sphere/plan.ini) is compared with at d = 10 mm (its d = 20 mm\n"
-    "; has the rho1 series); d = 25 mm was the reference of the study's second plan, done, kept\n"
-    "d = 0.010, 0.025\n"
-    "rho_ratio = 1\n"
-    "vi_over_V = 0.3, 1\n"
-    "[bed]\n"
-    "; d = 20 and 30 mm carry density ratios up to 6 and 4, whose beds are over 30 cm deep: the\n"
-    "; light runs go on beds of a half and a quarter of that depth (20 % of the campaign's cost)\n"
-    "height_tiers = 3\n"
-    "[impact]\n"
-    "checkpoint_minutes = 10\n";
-
-static const char PAPER_SPHERE[] =
-    "; impactdem reproduce --scale paper: side study, projectile and grains with the mass of a sphere\n"
-    "[sweep]\n"
-    "; the sphere mass makes a d = 20 d_g projectile 20 times denser per unit area: its beds are\n"
-    "; near half a metre deep; at equal H/d eq. (2.1) then puts d = 20 mm (20/10)^0.74 = 1.67\n"
-    "; times deeper than d = 10 mm (the second plan, d = 20 and 25 mm, would have cost 14 h for\n"
-    "; a separation of 1.18; no run of it had started when it changed, 2026-12-16)\n"
-    "d = 0.01, 0.02\n"
-    "rho_ratio = 1\n"
-    "vi_over_V = 0.3, 1\n"
-    "[mass]\n"
-    "model = sphere\n"
-    "[impact]\n"
-    "checkpoint_minutes = 10\n";
-
-static const char QUICK_MAIN[] =
-    "; impactdem reproduce --scale quick: small diameters (6-16 d_g) so that the whole reproduction\n"
-    "; runs in under an hour on 2 cores; three impact speeds per series, v_i/V = 1, 3, 6\n"
-    "[sweep.rho1]\n"
-    "; fig. 2: several diameters at rho = rho_g\n"
-    "d = 0.006, 0.008, 0.010, 0.012, 0.016\n"
-    "rho_ratio = 1\n"
-    "vi_over_V = 1, 3, 6\n"
-    "[sweep.rho_d8]\n"
-    "; fig. 3: density ratios at d = 8 d_g; bed seed 2, so that the deep beds these need are\n"
-    "; not also imposed on the rho = rho_g runs (one bed per (d, seed))\n"
-    "d = 0.008\n"
-    "rho_ratio = 0.5, 2, 4\n"
-    "vi_over_V = 1, 3, 6\n"
-    "seeds = 2\n"
-    "[sweep.rho_d12]\n"
-    "d = 0.012\n"
-    "rho_ratio = 0.5, 2\n"
-    "vi_over_V = 1, 3, 6\n"
-    "seeds = 2\n"
-    "[sweep.repeats]\n"
-    "; the bed-to-bed scatter: one impact of the rho1 series again on three other beds\n"
-    "d = 0.010\n"
-    "rho_ratio = 1\n"
-    "vi_over_V = 3\n"
-    "seeds = 3, 4, 5\n"
-    "[impact]\n"
-    "; a cap on the cost: by eq. (4.2) the slowest run of this grid stops after 0.14 s; a run\n"
-    "; cut here is counted in REPORT.md\n"
-    "max_time = 0.3\n"
-    "checkpoint_minutes = 5\n";
-
-static const char QUICK_SPHERE[] =
-    "; impactdem reproduce --scale quick: side study, projectile and grains with the mass of a sphere\n"
-    "[sweep]\n"
-    "d = 0.006, 0.008\n"
-    "rho_ratio = 1\n"
-    "vi_over_V = 1, 3\n"
-    "[mass]\n"
-    "model = sphere\n"
-    "[impact]\n"
-    "max_time = 0.4\n"
-    "checkpoint_minutes = 5\n";
-
-static const char TINY_MAIN[] =
-    "; impactdem reproduce --scale tiny: a check of the pipeline for CI, not of the physics:\n"
-    "; four runs on one bed of a few hundred grains, each cut at impact.max_time = 20 ms\n"
-    "[sweep]\n"
-    "d = 0.004, 0.005\n"
-    "rho_ratio = 1\n"
-    "vi = 0.3, 0.8\n"
-    "[bed]\n"
-    "; both diameters on one 40 mm bed (8 d for d = 5 mm)\n"
-    "min_width = 0.04\n"
-    "[impact]\n"
-    "max_time = 0.02\n"
-    "stop_hold = 0.005\n"
-    "checkpoint_minutes = 0\n"
-    "[integration]\n"
-    "; beds of a few hundred grains: one thread is fastest, and CI runs tests side by side\n"
-    "threads = 1\n";
-
-static const char TINY_SPHERE[] =
-    "; impactdem reproduce --scale tiny: side study, projectile and grains with the mass of a sphere\n"
-    "[sweep]\n"
-    "d = 0.004, 0.005\n"
-    "rho_ratio = 1\n"
-    "vi = 0.3, 0.5\n"
-    "[bed]\n"
-    "min_width = 0.04\n"
-    "[mass]\n"
-    "model = sphere\n"
-    "[impact]\n"
-    "max_time = 0.02\n"
-    "stop_hold = 0.005\n"
-    "checkpoint_minutes = 0\n"
-    "[integration]\n"
-    "; beds of a few hundred grains: one thread is fastest, and CI runs tests side by side\n"
-    "threads = 1\n";
+/* The plans are data (share/impactdem/plans/, installed with the program,
+ * found by cli_data_read): SCALE.ini and SCALE-sphere.ini. */
 
 static const char QUICK_COST[] =
     "The quick scale keeps the paper's physics (grains, contact law, time step, bed preparation) but not its "
@@ -210,7 +61,7 @@ static const char TINY_COST[] =
 
 typedef struct scale_def {
     const char *name;
-    const char *main_plan, *sphere_plan;
+    const char *main_plan, *sphere_plan; /* under share/impactdem/ */
     const char *cost_text; /* NULL: the paper's grid */
     /* the main sweep's fits use the runs with fit_lo <= d/d_g <= fit_hi: at the
      * paper scale the paper's 20-100 d_g, so that reference runs outside it
@@ -219,9 +70,9 @@ typedef struct scale_def {
 } scale_def;
 
 static const scale_def SCALES[] = {
-    {"paper", PAPER_MAIN, PAPER_SPHERE, NULL, 20, 100},
-    {"quick", QUICK_MAIN, QUICK_SPHERE, QUICK_COST, 0, INFINITY},
-    {"tiny", TINY_MAIN, TINY_SPHERE, TINY_COST, 0, INFINITY},
+    {"paper", "plans/paper.ini", "plans/paper-sphere.ini", NULL, 20, 100},
+    {"quick", "plans/quick.ini", "plans/quick-sphere.ini", QUICK_COST, 0, INFINITY},
+    {"tiny", "plans/tiny.ini", "plans/tiny-sphere.ini", TINY_COST, 0, INFINITY},
 };
 
 static const char *HELP =
@@ -275,30 +126,11 @@ static int make_dir(const char *dir)
     return 0;
 }
 
-static char *slurp(const char *path)
+/* Write the plan (data file `plan`), or check that the one there is the same. */
+static int put_plan_text(const char *path, const char *text, const char *scale)
 {
-    FILE *f = idm__input_fopen(path, "plan");
-    if (!f)
-        return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *b = n >= 0 ? malloc((size_t)n + 1) : NULL;
-    if (b && fread(b, 1, (size_t)n, f) != (size_t)n) {
-        free(b);
-        b = NULL;
-    }
-    if (b)
-        b[n] = '\0';
-    fclose(f);
-    return b;
-}
-
-/* Write the plan, or check that the one there is the same. */
-static int put_plan(const char *path, const char *text, const char *scale)
-{
-    char *old = slurp(path);
-    if (old) {
+    char *old = NULL; /* absent or unreadable: written (the output rule then judges the path) */
+    if (idm__input_read(path, "plan", 1u << 20, &old, NULL) == IDM_OK) {
         int same = strcmp(old, text) == 0;
         free(old);
         if (same)
@@ -312,6 +144,16 @@ static int put_plan(const char *path, const char *text, const char *scale)
         return 1;
     }
     return 0;
+}
+
+static int put_plan(const char *path, const char *plan, const char *scale)
+{
+    char *text = cli_data_read(plan);
+    if (!text)
+        return 1; /* the message is printed */
+    const int rc = put_plan_text(path, text, scale);
+    free(text);
+    return rc;
 }
 
 /* The plan's estimate, and when dir holds runs already done, what they
@@ -1035,8 +877,8 @@ static void count_stops(const idm_run_set *s, int *time_limit, int *floor_hits)
     for (int i = 0; i < s->n; i++) {
         char p[4200];
         snprintf(p, sizeof p, "%s/summary.json", s->runs[i].dir);
-        char *t = slurp(p);
-        cJSON *j = t ? cJSON_Parse(t) : NULL;
+        char *t = NULL;
+        cJSON *j = idm__input_read(p, "run summary", 16u << 20, &t, NULL) == IDM_OK ? cJSON_Parse(t) : NULL;
         free(t);
         if (!j)
             continue;
