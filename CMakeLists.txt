@@ -136,6 +136,7 @@ add_library(impactdem_analysis STATIC
   src/analysis/analyze.c
   src/analysis/analyze_report.c
   src/analysis/paper_protocol.c
+  src/analysis/paper_report.c
 )
 target_link_libraries(impactdem_analysis PUBLIC impactdem_io impactdem_model PkgConfig::GSL PkgConfig::CJSON)
 
