@@ -16,6 +16,7 @@
 #include "core/fail.h"
 #include "impactdem/fit.h"
 #include "impactdem/model.h"
+#include "util/median.h"
 
 /* The depth window's half-width, fraction of d, that campaigns record. */
 #define IDM__DEFAULT_WINDOW 0.1
@@ -76,19 +77,6 @@ static void idm__mean_sem(const double *x, int n, double *mean, double *sem)
         ss += (x[i] - m) * (x[i] - m);
     *mean = m;
     *sem = n > 1 ? sqrt(ss / (n - 1) / n) : NAN;
-}
-
-static int idm__cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double idm__median_sorted(const double *x, int n)
-{
-    if (n <= 0)
-        return NAN;
-    return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
 }
 
 void idm_analysis_free(idm_analysis *a)

@@ -418,32 +418,6 @@ void idm_analysis_print(const idm_run_set *set, const idm_analysis *a, FILE *out
 
 /* ---- figures ---- */
 
-static idm_status idm__mkdir_p(const char *dir)
-{
-    char *p = idm__strdup(dir);
-    if (!p)
-        return idm_fail(IDM_ERR_MEMORY, "no memory for paths");
-    for (char *c = p + 1;; c++) {
-        if (*c == '/' || *c == '\0') {
-            char keep = *c;
-            *c = '\0';
-            if (mkdir(p, 0777) != 0 && errno != EEXIST) {
-                idm_status st = idm_fail(IDM_ERR_IO, "cannot create directory '%s': %s", p, strerror(errno));
-                free(p);
-                return st;
-            }
-            *c = keep;
-            if (keep == '\0')
-                break;
-        }
-    }
-    free(p);
-    struct stat s;
-    if (stat(dir, &s) != 0 || !S_ISDIR(s.st_mode))
-        return idm_fail(IDM_ERR_IO, "'%s' is not a directory", dir);
-    return IDM_OK;
-}
-
 /* Every output is written to a temporary name and renamed over the old one
  * when whole (io_internal.h): a full disk or a crash leaves the previous
  * figures and analysis.json as they were, never half of a new one. */
@@ -1264,7 +1238,7 @@ int idm_analysis_figure_names(const idm_analysis *a, const char *const **names)
 
 idm_status idm_analysis_write_figures(const idm_run_set *set, const idm_analysis *a, const char *outdir, FILE *log)
 {
-    idm_status st = idm__mkdir_p(outdir);
+    idm_status st = idm__make_dir(outdir, true);
     if (st != IDM_OK)
         return st;
     if ((st = idm__fig1(set, a, outdir)) != IDM_OK || (st = idm__fig23(set, a, outdir)) != IDM_OK ||

@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "core/fail.h"
+#include "util/median.h"
 
 #define IDM__FIT_RCOND 1e-10
 
@@ -239,12 +240,6 @@ static double hinge_at(const double *u, const double *w, int n, double uon, doub
     return rss;
 }
 
-static int cmp_ascending(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
 idm_status idm_fit_plateau_onset(const double *x, const double *y, int n, idm_onset_fit *out)
 {
     if (n < 4 || !x || !y)
@@ -262,7 +257,7 @@ idm_status idm_fit_plateau_onset(const double *x, const double *y, int n, idm_on
         u[i] = sorted[i] = log(x[i]);
         w[i] = log(y[i]);
     }
-    qsort(sorted, (size_t)n, sizeof *sorted, cmp_ascending);
+    qsort(sorted, (size_t)n, sizeof *sorted, idm__cmp_double);
     /* the distinct values: clusters of values within IDM_FIT_ONSET_DISTINCT
      * of their first, each kept as its largest, in place */
     int k = 0;

@@ -23,6 +23,7 @@
 #include "impactdem/paper_protocol.h"
 #include "impactdem/version.h"
 #include "io/io_internal.h"
+#include "util/median.h"
 
 typedef struct row {
     const char *quantity;
@@ -303,21 +304,6 @@ static void put_rise_row(FILE *f, const idm_analysis *a)
             100 * a->rise_median, a->rising_share_se, a->rise_runs, most && few ? "yes" : "no");
 }
 
-static int cmp_double(const void *x, const void *y)
-{
-    const double a = *(const double *)x, b = *(const double *)y;
-    return (a > b) - (a < b);
-}
-
-/* Median of the n values in x (sorted in place); NaN for none. */
-static double median_of(double *x, int n)
-{
-    if (n == 0)
-        return NAN;
-    qsort(x, (size_t)n, sizeof *x, cmp_double);
-    return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
-}
-
 /* The rise at the end per density ratio: the paper saw "a few percent";
  * whether a projectile lighter than the bed it displaces floats back is
  * what this table shows. */
@@ -332,7 +318,7 @@ static void put_rise_by_density(FILE *f, const idm_run_set *set, const idm_analy
         if (!seen)
             R[nR++] = set->runs[i].rho_ratio;
     }
-    qsort(R, (size_t)nR, sizeof *R, cmp_double);
+    qsort(R, (size_t)nR, sizeof *R, idm__cmp_double);
     double *q = malloc((size_t)(set->n ? set->n : 1) * sizeof *q);
     if (!q || nR == 0) {
         free(q);
@@ -360,7 +346,7 @@ static void put_rise_by_density(FILE *f, const idm_run_set *set, const idm_analy
         }
         if (n == 0)
             continue;
-        fprintf(f, "| %g | %d | %d | %.1f %% | %.1f %% (%.2g) |\n", R[k], n, rising, 100 * median_of(q, n), 100 * big,
+        fprintf(f, "| %g | %d | %d | %.1f %% | %.1f %% (%.2g) |\n", R[k], n, rising, 100 * idm__median(q, n), 100 * big,
                 big_u);
     }
     fprintf(f, "\n");

@@ -12,12 +12,14 @@
 #include <unistd.h>
 
 #include "cli.h"
-#include "core/world_hooks.h"
 #include "cli_output.h"
+#include "core/world_hooks.h"
+#include "io/io_internal.h"
 #include "impactdem/bed.h"
 #include "impactdem/impact.h"
 #include "impactdem/prepare.h"
 #include "util/clock.h"
+#include "util/median.h"
 
 static const char *HELP =
     "usage: impactdem bench [--grains N] [--steps S] [--threads T] [--impact] [--bed FILE] [--repeat K] [--json]\n"
@@ -66,12 +68,6 @@ static idm_status tile_bed(idm_bed *bed, int k)
     idm_bed_free(bed);
     *bed = t;
     return IDM_OK;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
 }
 
 int cmd_bench(int argc, char **argv)
@@ -124,7 +120,7 @@ int cmd_bench(int argc, char **argv)
             /* the cache folder is made if missing, and checked before
              * minutes of preparation could be lost to it */
             if (cache && stat(cache, &sb) != 0)
-                mkdir(cache, 0777);
+                (void)idm__make_dir(cache, false); /* a folder that cannot be made is refused just below */
             if (!cli_output_ok("bench", "--cache", cached, false, NULL))
                 return 2;
             /* width = 2 x height at phi 0.83: W^2/2 * 0.83 = N * area */
@@ -191,7 +187,7 @@ int cmd_bench(int argc, char **argv)
         free(ns);
         return cli_report("bench", st);
     }
-    qsort(ns, (size_t)repeat, sizeof *ns, cmp_double);
+    qsort(ns, (size_t)repeat, sizeof *ns, idm__cmp_double);
     double median = ns[repeat / 2], lo = ns[0], hi = ns[repeat - 1];
     long contacts;
     double mean_ov, max_ov;

@@ -606,8 +606,8 @@ int cmd_fit(int argc, char **argv)
     fflush(stdout);
     int status = 0;
     if (a.out) {
-        if (mkdir(a.out, 0777) != 0 && errno != EEXIST) {
-            cli_error("fit", "cannot create the folder '%s': %s", a.out, strerror(errno));
+        if (idm__make_dir(a.out, false) != IDM_OK) {
+            cli_error("fit", "%s", idm_last_error());
             idm_bed_free(&given);
             idm_trajectory_free(&tr);
             return 1;

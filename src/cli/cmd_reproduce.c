@@ -120,11 +120,7 @@ static void folder_state(const idm_sweep_plan *plan, const char *dir, idm_sweep_
 
 static int make_dir(const char *dir)
 {
-    if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
-        cli_error("reproduce", "cannot create '%s': %s", dir, strerror(errno));
-        return 1;
-    }
-    return 0;
+    return idm__make_dir(dir, false) == IDM_OK ? 0 : (cli_error("reproduce", "%s", idm_last_error()), 1);
 }
 
 /* Write the plan (data file `plan`), or check that the one there is the same. */

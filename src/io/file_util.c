@@ -313,3 +313,25 @@ int idm__json_seal_verify(cJSON *obj)
     cJSON_AddItemToObject(obj, IDM__JSON_SEAL_KEY, detached);
     return ok ? 1 : -1;
 }
+
+idm_status idm__make_dir(const char *dir, bool parents)
+{
+    char path[PATH_MAX];
+    if (snprintf(path, sizeof path, "%s", dir) >= (int)sizeof path)
+        return idm_fail(IDM_ERR_IO, "folder name too long: '%s'", dir);
+    for (char *c = parents ? path + 1 : path + strlen(path);; c++) {
+        if (*c != '/' && *c != '\0')
+            continue;
+        const char keep = *c;
+        *c = '\0';
+        if (mkdir(path, 0777) != 0 && errno != EEXIST)
+            return idm_fail(IDM_ERR_IO, "cannot create folder '%s': %s", path, strerror(errno));
+        *c = keep;
+        if (keep == '\0')
+            break;
+    }
+    struct stat sb;
+    if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
+        return idm_fail(IDM_ERR_IO, "'%s' exists and is not a folder", dir);
+    return IDM_OK;
+}

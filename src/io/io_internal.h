@@ -35,6 +35,10 @@ idm_status idm__temp_commit(const char *tmp, const char *path, const char *what)
  * file, write, fsync, rename (e.g. an HDF5 file built in memory). */
 idm_status idm__temp_write_bytes(const char *path, const char *what, const void *data, size_t size);
 
+/* Make folder `dir` (and, with `parents`, the folders above it) unless it
+ * exists; IDM_ERR_IO if it cannot be made or is something else. */
+idm_status idm__make_dir(const char *dir, bool parents);
+
 /* Text writers: create the temporary file of `path` for writing (its name
  * goes to `tmp`), and close + commit it, checking every write. Both remove
  * the temporary file on failure and report IDM_ERR_IO naming `path`. */

@@ -35,6 +35,7 @@
 #include "core/fail.h"
 #include "io/io_internal.h"
 #include "util/clock.h"
+#include "util/median.h"
 
 enum { MAX_MOVIE_PX = 4096 };
 
@@ -422,12 +423,6 @@ idm_status idm_movie_finish(idm_movie *m, idm_movie_stats *stats)
     return st;
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 /* The first pass of a scanned range: the largest speed of any grain in
  * view, or the largest of the frames' 99th percentiles of the pressure. */
 static idm_status scan_range(idm_frames_reader *fr, idm_color_mode mode, double *hi)
@@ -455,7 +450,7 @@ static idm_status scan_range(idm_frames_reader *fr, idm_color_mode mode, double 
             for (int i = 0; i < m; i++)
                 *hi = fmax(*hi, s[i]);
         } else {
-            qsort(s, (size_t)m, sizeof *s, cmp_double);
+            qsort(s, (size_t)m, sizeof *s, idm__cmp_double);
             *hi = fmax(*hi, s[(int)floor(0.99 * (m - 1))]);
         }
     }

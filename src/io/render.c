@@ -18,6 +18,7 @@
 #include "core/fail.h"
 #include "io/disks.h"
 #include "io/io_internal.h"
+#include "util/median.h"
 
 enum { MAX_PX = 16384, MIN_PX = 16 };
 
@@ -86,12 +87,6 @@ const char *idm_color_mode_name(idm_color_mode mode)
     return "unknown";
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 static double grain_speed(const idm_frame *f, int i)
 {
     return f->speed ? f->speed[i] : hypot(f->vx[i], f->vy[i]);
@@ -118,7 +113,7 @@ static idm_status frame_scale(const idm_frame *f, idm_color_mode mode, double *v
             if (isfinite(f->pressure[i]))
                 s[m++] = f->pressure[i];
         if (m > 0) {
-            qsort(s, (size_t)m, sizeof *s, cmp_double);
+            qsort(s, (size_t)m, sizeof *s, idm__cmp_double);
             *vmax = s[(int)floor(0.99 * (m - 1))];
             if (!(*vmax > 0))
                 *vmax = s[m - 1];

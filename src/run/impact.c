@@ -106,17 +106,6 @@ static void path_join(char *out, size_t size, const char *dir, const char *name)
     snprintf(out, size, "%s/%s", dir, name);
 }
 
-static idm_status make_dir(const char *dir)
-{
-    if (mkdir(dir, 0777) != 0 && errno != EEXIST)
-        return idm_fail(IDM_ERR_IO, "cannot create output folder '%s': %s", dir, strerror(errno));
-    struct stat sb;
-    if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
-        return idm_fail(IDM_ERR_IO, "output path '%s' exists and is not a folder", dir);
-    return IDM_OK;
-}
-
-
 static idm_status write_series_h5(const char *path, const series *s)
 {
     char tmp[4096];
@@ -500,7 +489,7 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
         st = idm_bed_to_world(bed, &wp, &w);
         if (st != IDM_OK)
             return st;
-        if ((st = make_dir(o->out_dir)) != IDM_OK) {
+        if ((st = idm__make_dir(o->out_dir, false)) != IDM_OK) {
             idm_world_destroy(w);
             return st;
         }
@@ -537,7 +526,7 @@ idm_status idm_impact_run(const idm_params *p, const idm_bed *bed, const idm_imp
     }
     const bool snapshots = p->impact.snapshot_interval > 0;
     idm__snapshots *snap = NULL;
-    if (snapshots && (st = make_dir(path_frames)) != IDM_OK)
+    if (snapshots && (st = idm__make_dir(path_frames, false)) != IDM_OK)
         goto finish;
     const idm__snapshot_options so = {o->out_dir, o->view, o->png, o->movie, o->resume};
     if (snapshots && (st = idm__snapshots_open(p, bed, &so, w, rs.snapshot_index, &snap)) != IDM_OK)

@@ -132,16 +132,6 @@ static idm__folder_state run_state(const exec_ctx *c, int k)
     return run_state_why(c, k, NULL, 0);
 }
 
-static idm_status make_dir(const char *dir)
-{
-    if (mkdir(dir, 0777) != 0 && errno != EEXIST)
-        return idm_fail(IDM_ERR_IO, "cannot create folder '%s': %s", dir, strerror(errno));
-    struct stat sb;
-    if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
-        return idm_fail(IDM_ERR_IO, "'%s' exists and is not a folder", dir);
-    return IDM_OK;
-}
-
 static void logf_(const exec_ctx *c, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 static void logf_(const exec_ctx *c, const char *fmt, ...)
 {
@@ -644,7 +634,7 @@ static int do_run(exec_ctx *c, int k, bool *stop)
     path_of(dir, sizeof dir, c, "runs", r->name, "");
     snprintf(name, sizeof name, "bed-%s", b->tag);
     path_of(bed_path, sizeof bed_path, c, "beds", name, ".h5");
-    if (make_dir(dir) != IDM_OK) {
+    if (idm__make_dir(dir, false) != IDM_OK) {
         logf_(c, "run %s: %s", r->name, idm_last_error());
         return OUT_PENDING;
     }
@@ -1234,11 +1224,11 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
     bool locked = false;
     if (c.rank == 0) {
         char sub[2200];
-        st = make_dir(c.dir);
+        st = idm__make_dir(c.dir, false);
         const char *subs[] = {"beds", "runs", "claims"};
         for (int i = 0; st == IDM_OK && i < 3; i++) {
             snprintf(sub, sizeof sub, "%s/%s", c.dir, subs[i]);
-            st = make_dir(sub);
+            st = idm__make_dir(sub, false);
         }
         if (st == IDM_OK)
             st = take_lock(&c);

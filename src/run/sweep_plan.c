@@ -23,12 +23,13 @@
 #include <sys/stat.h>
 
 #include "core/fail.h"
+#include "core/ini_file.h"
 #include "impactdem/model.h"
 #include "impactdem/prepare.h"
-#include "core/ini_file.h"
 #include "io/file_rules.h"
 #include "run/run_folder.h"
 #include "run/sweep_internal.h"
+#include "util/median.h"
 
 void idm_sweep_rules_default(idm_sweep_rules *r)
 {
@@ -722,18 +723,6 @@ static void done_on_bed(const char *dir, const char *name, char *tag, size_t siz
         snprintf(tag, size, "%.*s", (int)(e - b - 5), b + 5);
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double median_of(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 int idm_sweep_measured_speed(const idm_sweep_plan *plan, const char *out_dir, int threads, double *ns, double *ratio,
                              double *cost_left)
 {
@@ -769,8 +758,8 @@ int idm_sweep_measured_speed(const idm_sweep_plan *plan, const char *out_dir, in
     if (cost_left)
         *cost_left = left;
     if (m > 0) {
-        *ns = m_same >= 3 ? median_of(same, m_same) : median_of(a, m);
-        *ratio = median_of(b, m);
+        *ns = m_same >= 3 ? idm__median(same, m_same) : idm__median(a, m);
+        *ratio = idm__median(b, m);
     }
     free(a);
     return m;
