@@ -16,3 +16,6 @@ target_include_directories(make_corpus PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(make_corpus PRIVATE impactdem)
 
 add_custom_target(fuzzers DEPENDS ${IDM_FUZZERS} make_corpus)
+set(IDM_FUZZ_SECONDS 60 CACHE STRING "Seconds of each harness in the fuzz_run target")
+add_custom_target(fuzz_run COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_all.sh ${PROJECT_BINARY_DIR} ${IDM_FUZZ_SECONDS}
+                  DEPENDS fuzzers USES_TERMINAL)
