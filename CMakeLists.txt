@@ -119,7 +119,11 @@ add_library(impactdem_io STATIC
   src/run/impact.c
   src/run/snapshots.c
   src/run/sweep_plan.c
-  src/run/sweep.c
+  src/run/sweep_run.c
+  src/run/sweep_folder.c
+  src/run/sweep_items.c
+  src/run/sweep_progress.c
+  src/run/sweep_report.c
 )
 # movies: libav's headers here, its libraries opened at the first movie (src/io/movie.c)
 target_include_directories(impactdem_io SYSTEM PRIVATE ${LIBAV_INCLUDE_DIRS})

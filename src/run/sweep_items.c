@@ -1,0 +1,292 @@
+/* One item of a sweep (sweep_exec.h): a bed checked or prepared, a run
+ * made, resumed or recorded as failed. */
+#include "run/sweep_exec.h"
+
+#include <cJSON.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <signal.h> /* kill(pid, 0) only: whether a lock's or a claim's process still lives */
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "core/fail.h"
+#include "impactdem/bed.h"
+#include "impactdem/impact.h"
+#include "impactdem/prepare.h"
+#include "impactdem/version.h"
+#include "io/io_internal.h"
+#include "run/run_folder.h"
+#include "run/sweep_internal.h"
+#include "util/clock.h"
+
+static void bed_params(const exec_ctx *c, const idm_sweep_bed *b, idm_params *p)
+{
+    *p = c->plan->params;
+    p->bed.width = b->width;
+    p->bed.height = b->height;
+    p->bed.grains = b->grains;
+    p->bed.seed = b->seed;
+    if (c->threads > 0)
+        p->integration.threads = c->threads;
+}
+
+/* Does an existing bed file fit the plan? Empty `why` if so. */
+static void bed_check(const exec_ctx *c, const idm_sweep_bed *b, const idm_bed *bed, char *why, size_t size)
+{
+    why[0] = '\0';
+    idm_params want;
+    bed_params(c, b, &want);
+    if (bed->n != b->grains || fabs(bed->width - b->width) > 1e-12) {
+        snprintf(why, size, "it holds %d grains in a %g m box where the plan wants %d in %g m", bed->n, bed->width,
+                 b->grains, b->width);
+        return;
+    }
+    /* the rule every impact on a bed goes through (idm_bed_check_params) */
+    if (idm_bed_check_params(bed, &want) != IDM_OK)
+        snprintf(why, size, "%s", idm_last_error());
+}
+
+static void write_text_atomic(const char *path, const char *text)
+{
+    char tmp[4200];
+    FILE *f;
+    if (idm__temp_fopen(path, "note", tmp, sizeof tmp, &f) != IDM_OK)
+        return;
+    fputs(text, f);
+    idm__temp_fclose_commit(f, tmp, path, "note");
+}
+
+/* A bed's preparation in one process: a line every --progress-every
+ * seconds (a big bed takes tens of minutes, with no run to report on). */
+typedef struct bed_progress {
+    const exec_ctx *c;
+    const idm_sweep_bed *b;
+    double last_print;
+    bool print;           /* one process alone: the lines are its own */
+} bed_progress;
+
+/* A stop request stops a bed's preparation as it stops a run: at its
+ * checkpoint, from which the next invocation goes on. */
+static bool prepare_go_on(void *user, const idm_prepare_progress *progress)
+{
+    bed_progress *bp = user;
+    const double now = idm_clock_seconds();
+    if (bp->print && progress && now - bp->last_print >= idm__sweep_progress_interval(bp->c)) {
+        bp->last_print = now;
+        idm__sweep_logf(bp->c, "bed %s: %s, %.3g s simulated in %.3g of the %.3g steps the plan expects, fastest grain %.3g m/s",
+              bp->b->tag, progress->stage, progress->sim_time, (double)progress->steps,
+              bp->b->grains > 0 ? bp->b->cost / bp->b->grains : NAN, progress->max_speed);
+    }
+    return !idm__sweep_stop_now(bp->c);
+}
+
+/* Prepare (or check) bed i; the outcome goes to c->bed_state[i]. Returns
+ * false when a signal stopped the preparation (bed_state stays unknown). */
+bool idm__sweep_do_bed(exec_ctx *c, int i)
+{
+    const idm_sweep_bed *b = &c->plan->beds[i];
+    char name[96], path[4096], failed[4096], checkpoint[4096];
+    snprintf(name, sizeof name, "bed-%s", b->tag);
+    idm__sweep_path(path, sizeof path, c, "beds", name, ".h5");
+    idm__sweep_path(failed, sizeof failed, c, "beds", name, ".failed");
+    idm__sweep_path(checkpoint, sizeof checkpoint, c, "beds", name, IDM_SWEEP_BED_CHECKPOINT_SUFFIX);
+    if (idm__sweep_exists(path)) {
+        idm_bed bed;
+        char why[600] = "";
+        if (idm_bed_load(&bed, path) != IDM_OK) {
+            snprintf(why, sizeof why, "%s", idm_last_error());
+        } else {
+            bed_check(c, b, &bed, why, sizeof why);
+            idm_bed_free(&bed);
+        }
+        if (why[0]) {
+            char text[6000];
+            snprintf(text, sizeof text, "bed file %s exists but cannot be used: %s; remove it to prepare it again\n",
+                     path, why);
+            write_text_atomic(failed, text);
+            idm__sweep_logf(c, "bed %s: %s", b->tag, why);
+            c->bed_state[i] = 3;
+        } else {
+            remove(failed);
+            remove(checkpoint); /* one a kill left after the bed was written */
+            c->bed_state[i] = 1;
+        }
+        return true;
+    }
+    remove(failed);
+    idm_params p;
+    bed_params(c, b, &p);
+    idm__sweep_logf(c, "bed %s: %s %d grains in %.4g x %.4g mm", b->tag, idm__sweep_exists(checkpoint) ? "resuming the preparation of" : "preparing",
+          b->grains, 1e3 * b->width, 1e3 * b->height);
+    double t0 = idm_clock_seconds();
+    idm_bed bed;
+    bed_progress bp = {c, b, t0, c->size == 1 && c->parallel <= 1};
+    idm_status st = idm_bed_prepare_resumable(&p, b->width, b->grains, checkpoint, &bed, prepare_go_on, &bp);
+    if (st == IDM_ERR_INTERRUPTED) {
+        idm__sweep_logf(c, "bed %s: preparation stopped by a signal after %.1f s: %s", b->tag, idm_clock_seconds() - t0,
+              idm_last_error());
+        return false;
+    }
+    if (st == IDM_OK) {
+        st = idm_bed_save(&bed, path);
+        idm_bed_free(&bed);
+        if (st == IDM_OK)
+            remove(checkpoint); /* only once the bed is safely on disk */
+    }
+    if (st != IDM_OK) {
+        char text[6000];
+        snprintf(text, sizeof text, "preparation of %s failed: %s: %s\n", path, idm_status_name(st), idm_last_error());
+        write_text_atomic(failed, text);
+        idm__sweep_logf(c, "bed %s: FAILED: %s", b->tag, idm_last_error());
+        c->bed_state[i] = 3;
+        return true;
+    }
+    idm__sweep_logf(c, "bed %s: prepared in %.1f s", b->tag, idm_clock_seconds() - t0);
+    c->bed_state[i] = 2;
+    return true;
+}
+
+void idm__sweep_write_run_failure(const exec_ctx *c, int k, const char *bed_path, idm_status st, const char *reason)
+{
+    const idm_sweep_run *r = &c->plan->runs[k];
+    char p[4096];
+    idm__sweep_path(p, sizeof p, c, "runs", r->name, "/failed.json");
+    cJSON *j = cJSON_CreateObject();
+    cJSON_AddStringToObject(j, "error", idm_status_name(st));
+    cJSON_AddStringToObject(j, "reason", reason);
+    cJSON_AddNumberToObject(j, "d", r->d);
+    cJSON_AddNumberToObject(j, "rho_ratio", r->rho_ratio);
+    cJSON_AddNumberToObject(j, "v_i_requested", r->vi);
+    cJSON_AddNumberToObject(j, "x0_fraction", r->x0);
+    cJSON_AddNumberToObject(j, "seed", (double)r->seed);
+    cJSON_AddStringToObject(j, "bed_file", bed_path);
+    cJSON_AddStringToObject(j, "recorded_by", "impactdem sweep");
+    cJSON_AddStringToObject(j, "program_version", IDM_VERSION_STRING);
+    cJSON_AddStringToObject(j, "program_commit", idm_source_commit);
+    idm__write_json(p, j, "failure record");
+    cJSON_Delete(j);
+}
+
+bool idm__sweep_bed_file_exists(const exec_ctx *c, int b)
+{
+    char p[4096], name[96];
+    snprintf(name, sizeof name, "bed-%s", c->plan->beds[b].tag);
+    idm__sweep_path(p, sizeof p, c, "beds", name, ".h5");
+    return idm__sweep_exists(p);
+}
+
+/* One run, in this process. Returns its outcome; *stop is set if interrupted. */
+int idm__sweep_do_run(exec_ctx *c, int k, bool *stop)
+{
+    const idm_sweep_plan *plan = c->plan;
+    const idm_sweep_run *r = &plan->runs[k];
+    const idm_sweep_bed *b = &plan->beds[r->bed];
+    char dir[4096], bed_path[4096], name[96];
+    idm__sweep_path(dir, sizeof dir, c, "runs", r->name, "");
+    snprintf(name, sizeof name, "bed-%s", b->tag);
+    idm__sweep_path(bed_path, sizeof bed_path, c, "beds", name, ".h5");
+    if (idm__make_dir(dir, false) != IDM_OK) {
+        idm__sweep_logf(c, "run %s: %s", r->name, idm_last_error());
+        return OUT_PENDING;
+    }
+    if (c->loaded_bed != r->bed) {
+        if (c->loaded_bed >= 0)
+            idm_bed_free(&c->bed);
+        c->loaded_bed = -1;
+        char failed[4096];
+        idm__sweep_path(failed, sizeof failed, c, "beds", name, ".failed");
+        idm_status st = IDM_OK;
+        char reason[1400];
+        if (!idm__sweep_exists(bed_path)) {
+            char *why = idm__sweep_read_text(failed);
+            if (why && why[0] && why[strlen(why) - 1] == '\n')
+                why[strlen(why) - 1] = '\0';
+            snprintf(reason, sizeof reason, "no bed: %s", why ? why : "the bed file is missing");
+            free(why);
+            st = IDM_ERR_IO;
+        } else if ((st = idm_bed_load(&c->bed, bed_path)) != IDM_OK) {
+            snprintf(reason, sizeof reason, "%s", idm_last_error());
+        } else if (idm__sweep_exists(failed)) {
+            char *why = idm__sweep_read_text(failed);
+            snprintf(reason, sizeof reason, "%s", why ? why : "the bed was refused");
+            free(why);
+            idm_bed_free(&c->bed);
+            st = IDM_ERR_CONFIG;
+        }
+        if (st != IDM_OK) {
+            idm__sweep_write_run_failure(c, k, bed_path, st, reason);
+            idm__sweep_logf(c, "run %s: FAILED: %s", r->name, reason);
+            return OUT_FAILED;
+        }
+        c->loaded_bed = r->bed;
+    }
+    idm_params p = plan->params;
+    p.impact.diameter = r->d;
+    p.impact.density_ratio = r->rho_ratio;
+    p.impact.impact_speed = r->vi;
+    p.impact.x0 = r->x0;
+    p.bed.seed = r->seed;
+    p.bed.width = b->width;
+    p.bed.height = b->height;
+    p.bed.grains = b->grains;
+    if (c->threads > 0)
+        p.integration.threads = c->threads;
+    if (c->action[k] == ACT_RERUN) { /* the damaged summary is kept aside, not overwritten */
+        char why[1200], summary[4200], aside[4200];
+        if (idm__sweep_run_state_why(c, k, why, sizeof why) == IDM__RUN_DAMAGED) {
+            snprintf(summary, sizeof summary, "%s/summary.json", dir);
+            snprintf(aside, sizeof aside, "%s/summary.damaged.json", dir);
+            if (rename(summary, aside) == 0)
+                idm__sweep_logf(c, "run %s: %s: kept as summary.damaged.json, running it again", r->name, why);
+        }
+    }
+    /* the sweep decides from the folder's state (above): a run it starts
+     * afresh replaces what an earlier, unfinished attempt left */
+    idm_impact_options io = {.out_dir = dir, .bed_path = bed_path, .quiet = true,
+                             .stop_requested = c->o->stop_requested, .stop_ctx = c->o->stop_ctx,
+                             .resume = c->action[k] == ACT_RESUME, .overwrite = c->action[k] != ACT_RESUME,
+                             .png = false, .dump = false};
+    row_progress rp = {c, k, idm_clock_seconds(), 0.0, -1.0, c->bed.n, p.integration.dt};
+    if (c->size == 1 && c->parallel <= 1) { /* one process: no parent prints for it */
+        io.on_row = idm__sweep_progress_during_run;
+        io.on_row_ctx = &rp;
+    }
+    idm_impact_result res;
+    double t0 = idm_clock_seconds();
+    idm_status st = idm_impact_run(&p, &c->bed, &io, &res);
+    char failed_path[4096];
+    idm__sweep_path(failed_path, sizeof failed_path, c, "runs", r->name, "/failed.json");
+    if (io.resume && st != IDM_OK && st != IDM_ERR_INTERRUPTED && !idm__sweep_exists(failed_path)) {
+        /* the checkpoint could not be used: the run is deterministic, start it again */
+        idm__sweep_logf(c, "run %s: cannot resume (%s); starting it again", r->name, idm_last_error());
+        io.resume = false;
+        io.overwrite = true;
+        st = idm_impact_run(&p, &c->bed, &io, &res);
+    }
+    if (st == IDM_ERR_INTERRUPTED) {
+        idm__sweep_logf(c, "run %s: interrupted after a checkpoint", r->name);
+        *stop = true;
+        return OUT_PENDING;
+    }
+    c->cost_done += r->cost;
+    c->finished_here++;
+    if (st != IDM_OK) {
+        char msg[1024];
+        snprintf(msg, sizeof msg, "%s", idm_last_error());
+        if (!idm__sweep_exists(failed_path))
+            idm__sweep_write_run_failure(c, k, bed_path, st, msg);
+        idm__sweep_logf(c, "run %s: FAILED (%s): %s", r->name, idm_status_name(st), msg);
+        return OUT_FAILED;
+    }
+    idm__sweep_logf(c, "run %s: delta = %.4g mm (%.3g d), t_s = %.4g ms, %.1f s wall%s", r->name, 1e3 * res.delta,
+          res.delta / r->d, 1e3 * res.t_s, idm_clock_seconds() - t0,
+          res.touched_floor ? " (warning: reached the floor)" : "");
+    return OUT_DONE;
+}
