@@ -137,7 +137,11 @@ add_library(impactdem_analysis STATIC
   src/analysis/analysis_internal.c
   src/analysis/runs.c
   src/analysis/force_points.c
-  src/analysis/analyze.c
+  src/analysis/analysis_run.c
+  src/analysis/scaling.c
+  src/analysis/force_decomposition.c
+  src/analysis/depth_fit.c
+  src/analysis/jackknife.c
   src/analysis/analyze_report.c
   src/analysis/paper_protocol.c
   src/analysis/paper_report.c
