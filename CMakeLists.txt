@@ -142,7 +142,11 @@ add_library(impactdem_analysis STATIC
   src/analysis/force_decomposition.c
   src/analysis/depth_fit.c
   src/analysis/jackknife.c
-  src/analysis/analyze_report.c
+  src/analysis/analysis_json.c
+  src/analysis/analysis_print.c
+  src/analysis/figure_files.c
+  src/analysis/figures.c
+  src/analysis/figures_forces.c
   src/analysis/paper_protocol.c
   src/analysis/paper_report.c
 )
