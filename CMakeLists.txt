@@ -148,7 +148,9 @@ add_library(impactdem_analysis STATIC
   src/analysis/figures.c
   src/analysis/figures_forces.c
   src/analysis/paper_protocol.c
-  src/analysis/paper_report.c
+  src/analysis/report.c
+  src/analysis/report_tables.c
+  src/analysis/paper_compare.c
 )
 target_link_libraries(impactdem_analysis PUBLIC impactdem_io impactdem_model PkgConfig::GSL PkgConfig::CJSON)
 

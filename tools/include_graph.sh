@@ -25,7 +25,7 @@ layers=(util core model io run analysis cli)
 declare -A rank
 for i in "${!layers[@]}"; do rank[${layers[$i]}]=$i; done
 # public headers without a .c of their name
-declare -A public_home=([status]=core [contact]=core [types]=core [sweep]=run [analyze]=analysis [version]=util [impactdem]=cli)
+declare -A public_home=([status]=core [contact]=core [types]=core [sweep]=run [analyze]=analysis [paper_report]=analysis [version]=util [impactdem]=cli)
 
 # the folder of every .c, by basename (one find, not one per include)
 declare -A c_home

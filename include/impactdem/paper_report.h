@@ -1,5 +1,5 @@
 /* impactdem: REPORT.md, the paper's numbers beside the reproduction's
- * (src/analysis/paper_report.c): for each quantity Seguin et al. (EPL 2009)
+ * (src/analysis/report.c, report_tables.c, paper_compare.c): for each quantity Seguin et al. (EPL 2009)
  * state, the paper's value, the reproduced one with its standard error and
  * the runs behind it, and whether the two agree within the combined error;
  * the side study (mass_model = sphere) and its collapse in fig. 2's axes

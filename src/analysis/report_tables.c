@@ -1,13 +1,7 @@
-/* REPORT.md (paper_report.h): the paper's numbers beside the reproduction's.
- *
- * Each row is a quantity the paper states: its value, the reproduced one
- * with its standard error and the runs behind it, and whether they agree
- * within the combined error (put_row); the paper-protocol rows (figs. 4-7
- * measured the paper's way), the checks of eq. (4.2), the side study's
- * collapse in fig. 2's axes (measure_collapse, side_study.csv and .gp),
- * then the runs, the binaries that made them and the configuration. The
- * definitions are docs/analysis.md's. */
-#include "impactdem/paper_report.h"
+/* The sections of REPORT.md (report_parts.h): the paper-protocol table,
+ * the checks of eq. (4.2), the rise, the settling time, the side study, the
+ * binaries that made the runs, the configuration. */
+#include "analysis/report_parts.h"
 
 #include <cJSON.h>
 #include <math.h>
@@ -25,77 +19,12 @@
 #include "io/io_internal.h"
 #include "util/median.h"
 
-typedef struct row {
-    const char *quantity;
-    double paper, paper_se;
-    const char *paper_text;
-    idm_estimate est;
-} row;
-
-static void fmt_num(char *out, size_t n, double v)
-{
-    if (isfinite(v))
-        snprintf(out, n, "%.3g", v);
-    else
-        snprintf(out, n, "null");
-}
-
-/* note (NULL: none) follows the verdict */
-static void put_row(FILE *f, const row *r, const char *note)
-{
-    char v[32], s[32];
-    fmt_num(v, sizeof v, r->est.ok ? r->est.value : NAN);
-    fmt_num(s, sizeof s, r->est.ok ? r->est.se : NAN);
-    const char *agree = "not determined";
-    char bound[64] = "";
-    if (r->est.ok && isfinite(r->est.value) && isfinite(r->est.se)) {
-        double tol = 2.0 * sqrt(r->est.se * r->est.se + r->paper_se * r->paper_se);
-        agree = fabs(r->est.value - r->paper) <= tol ? "yes" : "no";
-        snprintf(bound, sizeof bound, " (|%.3g| vs %.3g)", r->est.value - r->paper, tol);
-    }
-    char jk[48] = "–";
-    if (r->est.ok && isfinite(r->est.se_jackknife))
-        snprintf(jk, sizeof jk, "%.3g (%d beds)", r->est.se_jackknife, r->est.jackknife_beds);
-    fprintf(f, "| %s | %s | %s | %s | %s | %d | %s%s", r->quantity, r->paper_text, v, s, jk, r->est.n, agree, bound);
-    if (!r->est.ok && r->est.reason[0])
-        fprintf(f, ": %s", r->est.reason);
-    if (note)
-        fprintf(f, "; %s", note);
-    fprintf(f, " |\n");
-}
-
-/* d_1/d = c rho/rho_g over the groups (fig. 5c). */
-static idm_estimate fit_d1_slope(const idm_analysis *a)
-{
-    idm_estimate e = {0};
-    e.value = e.se = e.se_jackknife = NAN;
-    double *x = malloc((size_t)(a->n_groups + 1) * sizeof *x), *y = malloc((size_t)(a->n_groups + 1) * sizeof *y);
-    int n = 0;
-    for (int k = 0; x && y && k < a->n_groups; k++)
-        if (a->groups[k].d1_over_d.ok) {
-            x[n] = a->groups[k].rho_ratio;
-            y[n++] = a->groups[k].d1_over_d.value;
-        }
-    e.n = n;
-    idm_line_fit lf;
-    if (n >= 2 && idm_fit_proportional(x, y, n, &lf) == IDM_OK) {
-        e.ok = true;
-        e.value = lf.slope;
-        e.se = lf.slope_se;
-    } else {
-        snprintf(e.reason, sizeof e.reason, "needs d_1/d of at least 2 groups (d, rho/rho_g), have %d", n);
-    }
-    free(x);
-    free(y);
-    return e;
-}
-
 
 /* The grid's fits without the runs planned above v_i/V = 6 (the fig. 4
  * series, v_i/V 7-15 at d = 20 d_g, rho_g): the fits of eq. (2.1) move
  * with the range of H/d they cover, and the reports before that series
  * were made over v_i/V <= 6. Both are given; nothing is dropped. */
-static void put_without_fast(FILE *f, const char *dir, double lo, double hi, const idm_analysis *ma)
+void idm__report_without_fast(FILE *f, const char *dir, double lo, double hi, const idm_analysis *ma)
 {
     enum { GRID_MAX = 6 };
     char runs_dir[4200];
@@ -169,7 +98,7 @@ static void put_protocol_row(FILE *f, const char *quantity, const char *figure, 
 
 /* figs. 4-7 by the paper's protocols beside today's definitions (issue of
  * fidelity; docs/analysis.md "The paper's protocols") */
-static void put_protocol(FILE *f, const idm_analysis *ma)
+void idm__report_protocol(FILE *f, const idm_analysis *ma)
 {
     const idm_paper_protocol *p = ma->protocol;
     if (!p)
@@ -202,7 +131,7 @@ static void put_protocol(FILE *f, const idm_analysis *ma)
                      1, 1);
     put_protocol_row(f, "c of d_1 = c d, rho_g", "5b", "≈ 1.3", &ma->d1_over_d, "group means over 1-2 d",
                      &v[IDM_PROTOCOL_C_FIG5B], 1, 1);
-    const idm_estimate c5c = fit_d1_slope(ma);
+    const idm_estimate c5c = idm__paper_d1_slope(ma);
     put_protocol_row(f, "c of d_1/d = c rho/rho_g", "5c", "≈ 1.2", &c5c, "every group, means over 1-2 d",
                      &v[IDM_PROTOCOL_C_FIG5C], 1, 1);
     put_protocol_row(f, "a_v from fig. 5a (rho d/(rho_g d_1))", "5a", "0.8 ± 0.1", &ma->a_v, "all (group, depth) fits",
@@ -226,9 +155,9 @@ static void put_protocol(FILE *f, const idm_analysis *ma)
     put_protocol_row(f, "the plateau's trend: t_s/tau_z ∝ (d/d_g)^kappa_t", "7", "–", NULL, NULL,
                      &v[IDM_PROTOCOL_PLATEAU_KAPPA], 1, 1);
     put_protocol_row(f, "... and ∝ (rho/rho_g)^beta_t", "7", "–", NULL, NULL, &v[IDM_PROTOCOL_PLATEAU_BETA], 1, 1);
-    put_protocol_row(f, "kappa of the size fit, the runs with z(0)", "2b", "0 (collapse)", &ma->size_kappa, "every run",
+    put_protocol_row(f, "kappa of the size fit, the runs with z(0)", "2b", "0 (idm__collapse)", &ma->size_kappa, "every run",
                      &v[IDM_PROTOCOL_KAPPA], 1, 1);
-    put_protocol_row(f, "kappa with delta - z(0), the depth below the first contact", "2b", "0 (collapse)", NULL, NULL,
+    put_protocol_row(f, "kappa with delta - z(0), the depth below the first contact", "2b", "0 (idm__collapse)", NULL, NULL,
                      &v[IDM_PROTOCOL_KAPPA_CONTACT], 1, 1);
     fprintf(f, "\nSelections. Today's plateau takes the runs whose realised v_i/V exceeds 2, so runs planned at "
                "exactly 2 (realised at 2.0001-2.0006) enter; the paper's protocol takes the runs planned above 2 "
@@ -270,7 +199,7 @@ static void put_protocol(FILE *f, const idm_analysis *ma)
 }
 
 /* A model check as an estimate-like row: the largest |relative error|. */
-static void put_check_row(FILE *f, const char *quantity, const char *paper, const idm_model_check *c, bool t_s,
+void idm__report_check_row(FILE *f, const char *quantity, const char *paper, const idm_model_check *c, bool t_s,
                           double tol)
 {
     if (!c->ok || c->n == 0) {
@@ -287,7 +216,7 @@ static void put_check_row(FILE *f, const char *quantity, const char *paper, cons
  * percent of the total penetration, is observed at the end of most of the
  * runs". Read as: more than half of the runs rise by at least 1 % of delta,
  * and the median rise of those is 1-10 % of delta (docs/analysis.md). */
-static void put_rise_row(FILE *f, const idm_analysis *a)
+void idm__report_rise_row(FILE *f, const idm_analysis *a)
 {
     const char *q = "rise at the end, \"typically a few percent of the total penetration\" in \"most of the runs\" "
                     "(fig. 1)";
@@ -307,7 +236,7 @@ static void put_rise_row(FILE *f, const idm_analysis *a)
 /* The rise at the end per density ratio: the paper saw "a few percent";
  * whether a projectile lighter than the bed it displaces floats back is
  * what this table shows. */
-static void put_rise_by_density(FILE *f, const idm_run_set *set, const idm_analysis *a)
+void idm__report_rise_by_density(FILE *f, const idm_run_set *set, const idm_analysis *a)
 {
     double R[32];
     int nR = 0;
@@ -355,7 +284,7 @@ static void put_rise_by_density(FILE *f, const idm_run_set *set, const idm_analy
 
 /* Eq. (4.2) with its coefficients from the forces, from the paper and
  * fitted to the depths, each against every run's delta, t_s and t_99. */
-static void put_depth_fit(FILE *f, const idm_analysis *a)
+void idm__report_depth_fit(FILE *f, const idm_analysis *a)
 {
     fprintf(f, "## Eq. (4.2) fitted to the depths\n\n");
     if (!a->a_z_depth.ok) {
@@ -397,7 +326,7 @@ static void put_depth_fit(FILE *f, const idm_analysis *a)
 }
 
 /* t_s (the time of the maximum depth) against the settling time t_99. */
-static void put_settling(FILE *f, const idm_analysis *a)
+void idm__report_settling(FILE *f, const idm_analysis *a)
 {
     fprintf(f, "## Stopping time: t_s and the settling time t_99\n\n");
     fprintf(f, "t_s is the paper's: the time of the maximum depth. In a bed without friction the projectile can creep "
@@ -459,180 +388,7 @@ static void put_settling(FILE *f, const idm_analysis *a)
     fprintf(f, "\n");
 }
 
-typedef struct collapse {
-    int n;
-    bool ok;
-    double alpha, alpha_se, scatter; /* fig. 2's power law: rms residual of ln(delta/d) against H/d */
-    int n_d;
-    double d[8], offset[8];           /* mean residual per diameter (ln) */
-    int count[8];
-    /* delta/d of the largest d over that of the smallest at equal h/d,
-     * measured and by eq. (2.1) at the model's effective density ratio */
-    int pairs;
-    double separation, separation_lo, separation_hi, separation_eq21;
-} collapse;
-
-/* ln(delta/d) of the runs at one diameter by ln(h/d), ascending; runs at
- * equal h/d (repeats on other beds) enter as their mean. */
-typedef struct depth_curve {
-    int n;
-    double *ln_x, *sum_ln_y, *sum_ln_y21; /* ln(h/d); sums of ln(delta/d) and of eq. (2.1)'s */
-    int *count;
-} depth_curve;
-
-static void add_to_curve(depth_curve *c, double x, double y, double y21)
-{
-    const double lx = log(x);
-    int i = 0;
-    while (i < c->n && c->ln_x[i] < lx - 1e-9)
-        i++;
-    if (i == c->n || fabs(c->ln_x[i] - lx) > 1e-9) {
-        for (int k = c->n; k > i; k--) {
-            c->ln_x[k] = c->ln_x[k - 1];
-            c->sum_ln_y[k] = c->sum_ln_y[k - 1];
-            c->sum_ln_y21[k] = c->sum_ln_y21[k - 1];
-            c->count[k] = c->count[k - 1];
-        }
-        c->ln_x[i] = lx;
-        c->sum_ln_y[i] = c->sum_ln_y21[i] = 0;
-        c->count[i] = 0;
-        c->n++;
-    }
-    c->sum_ln_y[i] += log(y);
-    c->sum_ln_y21[i] += log(y21);
-    c->count[i]++;
-}
-
-/* Log-log interpolation of curve `c` at ln_x. False outside its range, but
- * for a 2 % margin: the impact speed is measured at the first contact, so
- * runs planned at equal v_i/V differ in h/d by a few 0.1 %; across the
- * margin the end segment is extended. */
-static bool curve_at(const depth_curve *c, double ln_x, double *ln_y, double *ln_y21)
-{
-    const double margin = log(1.02);
-    if (c->n == 0 || ln_x < c->ln_x[0] - margin || ln_x > c->ln_x[c->n - 1] + margin)
-        return false;
-    int i = 0;
-    while (i + 2 < c->n && c->ln_x[i + 1] < ln_x)
-        i++;
-    const double y0 = c->sum_ln_y[i] / c->count[i], y21_0 = c->sum_ln_y21[i] / c->count[i];
-    if (c->n == 1) {
-        *ln_y = y0;
-        *ln_y21 = y21_0;
-        return true;
-    }
-    const double w = (ln_x - c->ln_x[i]) / (c->ln_x[i + 1] - c->ln_x[i]);
-    *ln_y = y0 + w * (c->sum_ln_y[i + 1] / c->count[i + 1] - y0);
-    *ln_y21 = y21_0 + w * (c->sum_ln_y21[i + 1] / c->count[i + 1] - y21_0);
-    return true;
-}
-
-/* Fig. 2's collapse over the runs of `s` and `more` (NULL: none) at
- * rho = rho_g whose d is one of `ds`, in two ways. In fig. 2's axes
- * (delta/d against H/d, H = h + delta): the common power law and each
- * d's offset from it. At equal drop height h/d, which at equal rho is equal
- * v_i/V: the largest d's delta/d over the smallest's, interpolated in
- * log-log between the smallest d's runs; this one still sees a separation
- * when delta >> h puts every run on delta = H, where fig. 2's axes cannot.
- * `p`: the plan's parameters, for eq. (2.1) at the effective density
- * ratio of its mass model. Each run measured is a row of `csv` (NULL:
- * none), named by `model`. */
-static collapse measure_collapse(const idm_run_set *s, const idm_run_set *more, const double *ds, int nds,
-                                 const idm_params *p, FILE *csv, const char *model)
-{
-    collapse c;
-    memset(&c, 0, sizeof c);
-    c.alpha = c.alpha_se = c.scatter = NAN;
-    c.separation = c.separation_lo = c.separation_hi = c.separation_eq21 = NAN;
-    const int n_s = s->n, n = n_s + (more ? more->n : 0);
-    double *x = malloc((size_t)(n + 1) * sizeof *x), *y = malloc((size_t)(n + 1) * sizeof *y);
-    double *h = malloc((size_t)(n + 1) * sizeof *h), *y21 = malloc((size_t)(n + 1) * sizeof *y21);
-    double *curve_buf = malloc((size_t)(3 * (n + 1)) * sizeof *curve_buf);
-    int *which = malloc((size_t)(n + 1) * sizeof *which), *curve_count = malloc((size_t)(n + 1) * sizeof *curve_count);
-    if (!x || !y || !h || !y21 || !curve_buf || !which || !curve_count)
-        goto out;
-    c.n_d = nds < 8 ? nds : 8;
-    for (int j = 0; j < c.n_d; j++)
-        c.d[j] = ds[j];
-    for (int i = 0; i < n; i++) {
-        const idm_run *r = i < n_s ? &s->runs[i] : &more->runs[i - n_s];
-        if (fabs(r->rho_ratio - 1.0) > 1e-6 || !(r->delta > 0) || !(r->H > 0) || !(r->h > 0))
-            continue;
-        int j = -1;
-        for (int q = 0; q < c.n_d; q++)
-            if (fabs(r->d - ds[q]) <= 1e-6 * ds[q])
-                j = q;
-        if (j < 0)
-            continue;
-        x[c.n] = r->H / r->d;
-        y[c.n] = r->delta / r->d;
-        h[c.n] = r->h / r->d;
-        y21[c.n] = idm_sweep_depth_estimate(r->d, idm_sweep_effective_ratio(p, r->d, r->rho_ratio), r->v_i,
-                                            r->gravity) / r->d;
-        if (csv)
-            fprintf(csv, "%s,%.9g,%.9g,%.9g,%.9g,%.9g,%s\n", model, 1e3 * r->d, h[c.n], x[c.n], y[c.n], y21[c.n],
-                    r->name);
-        which[c.n++] = j;
-    }
-    idm_power_fit pf;
-    if (c.n >= 3 && idm_fit_power(x, y, c.n, &pf) == IDM_OK) {
-        c.ok = true;
-        c.alpha = pf.exponent;
-        c.alpha_se = pf.exponent_se;
-        double ss = 0;
-        double sum[8] = {0};
-        for (int i = 0; i < c.n; i++) {
-            double res = log(y[i]) - (pf.log_prefactor + pf.exponent * log(x[i]));
-            ss += res * res;
-            sum[which[i]] += res;
-            c.count[which[i]]++;
-        }
-        c.scatter = sqrt(ss / c.n);
-        for (int j = 0; j < c.n_d; j++)
-            c.offset[j] = c.count[j] ? sum[j] / c.count[j] : NAN;
-    } else {
-        for (int i = 0; i < c.n; i++)
-            c.count[which[i]]++;
-    }
-    if (c.n_d >= 2) {
-        int lo = 0, hi = 0; /* the smallest and the largest d, in whatever order the plan lists them */
-        for (int j = 1; j < c.n_d; j++) {
-            lo = c.d[j] < c.d[lo] ? j : lo;
-            hi = c.d[j] > c.d[hi] ? j : hi;
-        }
-        depth_curve small = {0, curve_buf, curve_buf + n + 1, curve_buf + 2 * (n + 1), curve_count};
-        for (int i = 0; i < c.n; i++)
-            if (which[i] == lo && isfinite(y21[i]) && y21[i] > 0)
-                add_to_curve(&small, h[i], y[i], y21[i]);
-        double sum = 0, sum21 = 0;
-        for (int i = 0; i < c.n; i++) {
-            double ln_y, ln_y21;
-            if (which[i] != hi || !isfinite(y21[i]) || !(y21[i] > 0) || !curve_at(&small, log(h[i]), &ln_y, &ln_y21))
-                continue;
-            const double ratio = y[i] / exp(ln_y);
-            c.separation_lo = c.pairs ? fmin(c.separation_lo, ratio) : ratio;
-            c.separation_hi = c.pairs ? fmax(c.separation_hi, ratio) : ratio;
-            sum += log(ratio);
-            sum21 += log(y21[i]) - ln_y21;
-            c.pairs++;
-        }
-        if (c.pairs) {
-            c.separation = exp(sum / c.pairs);
-            c.separation_eq21 = exp(sum21 / c.pairs);
-        }
-    }
-out:
-    free(x);
-    free(y);
-    free(h);
-    free(y21);
-    free(curve_buf);
-    free(which);
-    free(curve_count);
-    return c;
-}
-
-static void put_collapse(FILE *f, const char *model, const collapse *c)
+void idm__report_collapse(FILE *f, const char *model, const idm__collapse *c)
 {
     fprintf(f, "| %s | %d |", model, c->n);
     if (c->ok)
@@ -657,7 +413,7 @@ static void put_collapse(FILE *f, const char *model, const collapse *c)
 /* Which binaries finished the runs: a campaign resumed across sessions is
  * made by several, and a reader should be able to tell which runs to remake
  * after a fix. */
-static void write_commits(FILE *f, const idm_run_set *const *sets, int n_sets)
+void idm__report_commits(FILE *f, const idm_run_set *const *sets, int n_sets)
 {
     enum { MAX_COMMITS = 24 };
     const char *name[MAX_COMMITS];
@@ -704,7 +460,7 @@ static void write_commits(FILE *f, const idm_run_set *const *sets, int n_sets)
 }
 
 /* Number of runs of a set whose summary says it hit the time limit or the floor. */
-static void count_stops(const idm_run_set *s, int *time_limit, int *floor_hits)
+void idm__report_count_stops(const idm_run_set *s, int *time_limit, int *floor_hits)
 {
     *time_limit = *floor_hits = 0;
     for (int i = 0; i < s->n; i++) {
@@ -724,7 +480,7 @@ static void count_stops(const idm_run_set *s, int *time_limit, int *floor_hits)
     }
 }
 
-static void put_config(FILE *f, const idm_sweep_plan *plan)
+void idm__report_config(FILE *f, const idm_sweep_plan *plan)
 {
     const idm_params *p = &plan->params;
     const double dg = p->material.grain_diameter;
@@ -776,7 +532,7 @@ static void put_config(FILE *f, const idm_sweep_plan *plan)
 /* side_study.gp: the side study's runs and their slab references in fig. 2's
  * axes and against h/d, beside eq. (2.1) at each model's effective density
  * ratio (the data: side_study.csv, written by measure_collapse). */
-static idm_status write_side_figure(const char *dir, const double *ds, int nds)
+idm_status idm__report_side_figure(const char *dir, const double *ds, int nds)
 {
     char path[4200], tmp[4300];
     snprintf(path, sizeof path, "%s/side_study.gp", dir);
@@ -808,229 +564,3 @@ static idm_status write_side_figure(const char *dir, const double *ds, int nds)
                "unset multiplot\n");
     return idm__temp_fclose_commit(g, tmp, path, "gnuplot script"); /* drawn by the program */
 }
-
-idm_status idm_paper_report_write(const idm_paper_report *in)
-{
-    const char *dir = in->dir;
-    const idm_paper_scale *sc = &in->scale;
-    const idm_sweep_plan *mp = in->main_plan, *sp = in->side_plan;
-    const idm_sweep_report *mr = in->main_state, *sr = in->side_state;
-    const idm_run_set *ms = in->main_runs, *ms_outside = in->main_outside, *ss = in->side_runs;
-    const idm_analysis *ma = in->main_analysis;
-    const double wall = in->wall_seconds;
-    const bool report_only = in->report_only;
-    char path[4200], tmp[4300];
-    snprintf(path, sizeof path, "%s/REPORT.md", dir);
-    FILE *f; /* written whole to a temporary name, then renamed over the old report */
-    idm_status st = idm__temp_fopen(path, "report", tmp, sizeof tmp, &f);
-    if (st != IDM_OK)
-        return st;
-    char now[40];
-    time_t t = time(NULL);
-    struct tm tm;
-    gmtime_r(&t, &tm);
-    strftime(now, sizeof now, "%Y-%m-%d %H:%M UTC", &tm);
-    double rs, bs;
-    idm_sweep_plan_cost(mp, &rs, &bs);
-    fprintf(f, "# Reproduction of Seguin, Bertho, Gondret & Crassous, EPL 2009: scale `%s`\n\n", sc->name);
-    fprintf(f, "impactdem %s, %s. Plan: `plan.ini` (%d runs in %d series, %d beds); runs in `runs/`, figures "
-               "`fig1.png` ... `fig7.png` and `analysis.json` here; side study in `sphere/`. Estimated cost %.3g "
-               "particle-steps (%.2f h at %g ns per particle-step); %s %.0f s of wall time.\n\n",
-            IDM_VERSION_STRING, now, mp->n_runs, mp->n_series, mp->n_beds, rs + bs,
-            (rs + bs) * IDM_SWEEP_NS_PER_STEP * 1e-9 / 3600, IDM_SWEEP_NS_PER_STEP,
-            report_only ? "this report was rewritten from the runs made earlier (`--report-only`; each run's own "
-                          "wall time is in its summary.json) in"
-                        : "this invocation took",
-            wall);
-    int tl, fl, tl_out, fl_out;
-    count_stops(ms, &tl, &fl);
-    count_stops(ms_outside, &tl_out, &fl_out);
-    fprintf(f, "Runs: %d done, %d failed, %d not finished (of %d); %d analysed, %d skipped by the analysis. "
-               "%d stopped at the time limit impact.max_time (their delta and t_s are the depth and time at the limit, "
-               "not at the stop); %d reached the floor of the bed.\n\n",
-            mr->done, mr->failed, mr->pending, mr->runs, ms->n, ms->n_skipped, tl + tl_out, fl + fl_out);
-    const idm_run_set *finished[] = {ms, ms_outside, ss};
-    write_commits(f, finished, 3);
-    if (ms_outside->n > 0)
-        fprintf(f, "Every fit below is made over the %d runs whose d lies in the paper's range, %g-%g d_g. The %d "
-                   "finished run%s outside it (the side study's slab reference; `plan.ini`) %s listed in the table of "
-                   "every run and compared in the side study, and enter%s no fit: a run outside the range the paper "
-                   "measured would move the paper's numbers without being part of its grid (docs/analysis.md).\n\n",
-                ms->n, sc->fit_lo, sc->fit_hi, ms_outside->n, ms_outside->n == 1 ? "" : "s",
-                ms_outside->n == 1 ? "is" : "are", ms_outside->n == 1 ? "s" : "");
-    if (mr->pending > 0 || sr->pending > 0)
-        fprintf(f, "**Partial**: %d of the %d main runs and %d of the %d side-study runs are not finished yet; every "
-                   "number below comes from the finished runs only, and a fit the finished runs cannot make is "
-                   "reported as not determined. The campaign continues where it stopped when the same command is "
-                   "run again.\n\n",
-                mr->pending, mr->runs, sr->pending, sr->runs);
-    if (sc->cost_text)
-        fprintf(f, "## What this scale gives up\n\n%s\n\n", sc->cost_text);
-
-    fprintf(f, "## The paper's numbers\n\n");
-    fprintf(f, "Agreement: |x - x_paper| <= 2 sqrt(s^2 + s_paper^2), s the standard error of the fit (statistical "
-               "only: see docs/analysis.md), s_paper the paper's stated error; where the paper writes only "
-               "\"≈\" we take half a unit of its last digit (0.05). \"not determined\": too few runs for the fit "
-               "(the reason is given); no number is substituted. The bed jackknife column is a second "
-               "uncertainty, the spread of the fit made again without the runs of each bed in turn (runs on one bed at one x0 share "
-               "the packing under the impact point, which the fit's scatter cannot see; docs/analysis.md). The "
-               "agreement column uses the fit's stderr, the definition fixed before the runs.\n\n");
-    fprintf(f, "| quantity | paper | reproduced | stderr | stderr, bed jackknife | n | agrees |\n"
-               "|---|---|---|---|---|---|---|\n");
-    row rows[] = {
-        {"alpha: delta/d ∝ (H/d)^alpha at rho = rho_g (fig. 2)", 0.31, 0.02, "0.31 ± 0.02", ma->alpha},
-        {"beta: (delta/d)(H/d)^-alpha ∝ (rho/rho_g)^beta (fig. 3)", 0.74, 0.02, "0.74 ± 0.02", ma->beta},
-        {"A of eq. (2.1), joint fit", 0.92, 0.02, "0.92 ± 0.02", ma->A},
-        {"alpha of the joint fit of eq. (2.1)", 0.31, 0.02, "0.31 ± 0.02", ma->alpha_joint},
-        {"beta of the joint fit of eq. (2.1)", 0.74, 0.02, "0.74 ± 0.02", ma->beta_joint},
-        {"kappa: delta/d ∝ (d/d_g)^kappa beside eq. (2.1), fitted with A, alpha, beta (fig. 2's collapse over d)", 0.0,
-         0.0, "0 (collapse)", ma->size_kappa},
-        {"a_z of eq. (4.2) (fig. 6)", 1.0, 0.1, "1 ± 0.1", ma->a_z},
-        {"a_v of eq. (4.2) (fig. 5)", 0.8, 0.1, "0.8 ± 0.1", ma->a_v},
-        {"d_1/d at rho = rho_g (fig. 5b)", 1.3, 0.05, "≈ 1.3", ma->d1_over_d},
-        {"c of d_1/d = c rho/rho_g (fig. 5c)", 1.2, 0.05, "≈ 1.2", fit_d1_slope(ma)},
-        {"t_s/tau_z plateau, v_i/V > 2 (fig. 7)", 1.7, 0.05, "≈ 1.7", ma->ts_plateau},
-    };
-    for (size_t i = 0; i < sizeof rows / sizeof rows[0]; i++)
-        put_row(f, &rows[i], NULL);
-    const row onset = {"where the plateau starts, v_i/V (fig. 7; hinge fit over every run)", 2.0, 0.5, "≈ 2",
-                       ma->ts_start.onset};
-    put_row(f, &onset,
-            ma->ts_start.onset.ok && ma->ts_start.at_edge
-                ? "its interval met an end of the scan (the design's speeds cannot place the onset further out): "
-                  "the stderr is a lower bound"
-                : NULL);
-    put_check_row(f, "eq. (4.2) with a_z = 1, a_v = 0.8: t_s against the runs", "within 20 %", &ma->check_paper, true,
-                  0.2);
-    put_check_row(f, "eq. (4.2) with a_z = 1, a_v = 0.8: delta against the runs", "within 50 %", &ma->check_paper,
-                  false, 0.5);
-    put_check_row(f, "eq. (4.2) with the fitted a_z, a_v: t_s", "within 20 %", &ma->check_fitted, true, 0.2);
-    put_check_row(f, "eq. (4.2) with the fitted a_z, a_v: delta", "within 50 %", &ma->check_fitted, false, 0.5);
-    put_rise_row(f, ma);
-    put_without_fast(f, dir, sc->fit_lo, sc->fit_hi, ma);
-    if (ma->size_kappa.ok)
-        fprintf(f, "\nWith the grain scale as a fourth variable, delta/d = A' (rho/rho_g)^beta' (H/d)^alpha' "
-                   "(d/d_g)^kappa with A' = %.3g ± %.2g, beta' = %.3g ± %.2g, alpha' = %.3g ± %.2g: the prefactor of "
-                   "eq. (2.1) at a given d is then A' (d/d_g)^kappa = %.3g, %.3g, %.3g, %.3g at d = 20, 40, 70 and 100 "
-                   "d_g, so a fit of eq. (2.1) returns an A that depends on which diameters the runs have "
-                   "(`fig2b.png`; docs/analysis.md).\n",
-                ma->size_A.value, ma->size_A.se, ma->size_beta.value, ma->size_beta.se, ma->size_alpha.value,
-                ma->size_alpha.se, ma->size_A.value * pow(20, ma->size_kappa.value),
-                ma->size_A.value * pow(40, ma->size_kappa.value), ma->size_A.value * pow(70, ma->size_kappa.value),
-                ma->size_A.value * pow(100, ma->size_kappa.value));
-    fprintf(f, "\nThe model rows agree when every compared run is within the paper's bound (the largest relative "
-               "error is shown); the rise row when more than half of the runs rise and the median rise is 1-10 %% of delta. The c of fig. 5c is fitted here over every (d, rho/rho_g) group with a d_1, the "
-               "paper's over d = 20 d_g; d_1 is the mean over the depths 1, 1.5 and 2 d (docs/analysis.md).\n\n");
-
-    put_protocol(f, ma);
-    put_rise_by_density(f, ms, ma);
-    put_settling(f, ma);
-    put_depth_fit(f, ma);
-
-    fprintf(f, "## Bed-to-bed scatter\n\n");
-    if (ma->delta_scatter.ok)
-        fprintf(f, "Runs that repeat one impact (same d, rho/rho_g, v_i) on other beds (seeds) or at another x0 show "
-                   "how much of a single run's result is the packing under its impact point: over %d such set%s "
-                   "(%d runs) the relative standard deviation of delta is %.3g ± %.2g and of t_s %.3g ± %.2g "
-                   "(pooled; docs/analysis.md). Every series of the grid is thrown on one bed at one x0, so its runs "
-                   "share that realisation and the standard errors of the fits above, made from the scatter about "
-                   "the fitted laws, do not contain it: a single run's delta carries about this relative "
-                   "uncertainty on top.\n\n",
-                ma->realisation_sets, ma->realisation_sets == 1 ? "" : "s", ma->delta_scatter.n, ma->delta_scatter.value, ma->delta_scatter.se,
-                ma->ts_scatter.value, ma->ts_scatter.se);
-    else
-        fprintf(f, "Not measured: %s. Every series of the grid is thrown on one bed at one x0, so the standard errors "
-                   "of the fits above do not contain the bed-to-bed scatter of a single run.\n\n",
-                ma->delta_scatter.reason);
-
-    fprintf(f, "## Side study: mass_model = sphere\n\n");
-    double ds[8] = {0};
-    int nds = 0;
-    for (int i = 0; i < sp->n_runs && nds < 8; i++) {
-        bool seen = false;
-        for (int j = 0; j < nds; j++)
-            seen |= fabs(ds[j] - sp->runs[i].d) <= 1e-9;
-        if (!seen)
-            ds[nds++] = sp->runs[i].d;
-    }
-    char csv_path[4200], csv_tmp[4300];
-    snprintf(csv_path, sizeof csv_path, "%s/side_study.csv", dir);
-    FILE *csv;
-    if ((st = idm__temp_fopen(csv_path, "side study data", csv_tmp, sizeof csv_tmp, &csv)) != IDM_OK) {
-        idm__temp_abandon(f, tmp);
-        return st;
-    }
-    fprintf(csv, "model,d_mm,h_over_d,H_over_d,delta_over_d,eq21_delta_over_d,run\n");
-    collapse cs = measure_collapse(ms, ms_outside, ds, nds, &mp->params, csv, "slab"),
-             cp = measure_collapse(ss, NULL, ds, nds, &sp->params, csv, "sphere");
-    if ((st = idm__temp_fclose_commit(csv, csv_tmp, csv_path, "side study data")) != IDM_OK ||
-        (st = write_side_figure(dir, ds, nds)) != IDM_OK) {
-        idm__temp_abandon(f, tmp);
-        return st;
-    }
-    fprintf(f, "`sphere/plan.ini`: %d runs at rho = rho_g over d =", sp->n_runs);
-    for (int j = 0; j < nds; j++)
-        fprintf(f, " %g%s", 1e3 * ds[j], j + 1 < nds ? "," : " mm");
-    fprintf(f, " with [mass] model = sphere (%d done, %d failed, %d not finished), against the runs of the main sweep "
-               "at the same d and rho (slab model). In 2D what sets the dynamics is the mass per unit area: with "
-               "the sphere model the projectile carries (2/3) rho d per unit area against (2/3) rho_g d_g for a "
-               "grain, so its effective density ratio is (rho/rho_g)(d/d_g) and grows with d; the slab model keeps "
-               "it at rho/rho_g for every d. Eq. (2.1) at that ratio puts the larger projectile deeper in units of "
-               "d",
-            sr->done, sr->failed, sr->pending);
-    double d_min = nds ? ds[0] : 0, d_max = d_min;
-    for (int j = 1; j < nds; j++) {
-        d_min = fmin(d_min, ds[j]);
-        d_max = fmax(d_max, ds[j]);
-    }
-    if (nds >= 2)
-        fprintf(f, " (by (d_2/d_1)^0.74 = %.3g at equal H/d for these diameters)",
-                pow(d_max / d_min, IDM_SWEEP_EQ21_BETA));
-    fprintf(f, ": the curves of fig. 2 separate instead of collapsing.\n\n"
-               "Two measures. In fig. 2's axes (delta/d against H/d, H = h + delta): the power law common to the "
-               "model's runs, the scatter about it and each d's offset from it. When delta >> h every run sits on "
-               "delta = H whatever d, and these axes cannot show a separation. At equal drop height h/d (at equal "
-               "rho, equal v_i/V): delta/d of each run at the largest d over that of the smallest d at its h/d "
-               "(log-log interpolation between the smallest d's runs, extrapolated by at most 2 %% in h/d), the geometric mean over "
-               "those runs with their range, beside the same ratio from eq. (2.1) at the model's effective density "
-               "ratio for the same runs (1 = collapse). Both in `side_study.png` (data: `side_study.csv`).\n\n");
-    fprintf(f, "| mass model | runs | alpha of delta/d against H/d | rms scatter of ln(delta/d) about it | "
-               "delta/d over that law, per d (1 = on it) | largest d over smallest at equal h/d | eq. (2.1) expects "
-               "|\n|---|---|---|---|---|---|---|\n");
-    put_collapse(f, "slab (main sweep)", &cs);
-    put_collapse(f, "sphere", &cp);
-    int tl_s, fl_s;
-    count_stops(ss, &tl_s, &fl_s);
-    if (tl_s || fl_s) /* a sphere-mass projectile goes far deeper than eq. (2.1) at its rho says */
-        fprintf(f, "\n**%d of the side study's runs reached the floor of their bed and %d the time limit**: their "
-                   "delta is bounded by the bed or the clock, not a depth of penetration.\n", fl_s, tl_s);
-    fprintf(f, "\n");
-
-    fprintf(f, "## Modelling choices\n\n");
-    put_config(f, mp);
-    fprintf(f, "The side study differs only by [mass] model = sphere (and its own beds, whose grains then also have "
-               "sphere masses).\n\n");
-
-    fprintf(f, "## Every run\n\n| run | d (mm) | rho/rho_g | v_i/V | H/d | delta/d | t_s/tau_z | t_99/tau_z |\n"
-               "|---|---|---|---|---|---|---|---|\n");
-    for (int i = 0; i < ms->n; i++) {
-        const idm_run *r = &ms->runs[i];
-        fprintf(f, "| %s | %g | %g | %.3g | %.3g | %.3g | %.3g | ", r->name, 1e3 * r->d, r->rho_ratio,
-                ma->v_i_over_V[i], ma->H_over_d[i], ma->delta_over_d[i], ma->t_s_over_tau_z[i]);
-        if (isfinite(ma->t_99_over_tau_z[i]))
-            fprintf(f, "%.3g |\n", ma->t_99_over_tau_z[i]);
-        else
-            fprintf(f, "– |\n");
-    }
-    for (int i = 0; i < ms_outside->n; i++) {
-        const idm_run *r = &ms_outside->runs[i];
-        const double tau_z = sqrt(r->rho_ratio * r->d / r->gravity), V = sqrt(r->rho_ratio * r->gravity * r->d);
-        fprintf(f, "| %s (outside the fits) | %g | %g | %.3g | %.3g | %.3g | %.3g | – |\n", r->name, 1e3 * r->d,
-                r->rho_ratio, r->v_i / V, r->H / r->d, r->delta / r->d, r->t_s / tau_z);
-    }
-    for (int i = 0; i < ms->n_failed; i++)
-        fprintf(f, "| %s | failed: see its failed.json | | | | | | |\n", ms->failed[i]);
-    fprintf(f, "\nsweep.json lists every run of the plan with its state; analysis.json holds the full analysis.\n");
-    return idm__temp_fclose_commit(f, tmp, path, "report");
-}
-
