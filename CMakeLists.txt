@@ -76,6 +76,8 @@ add_library(impactdem_engine STATIC
   src/core/ini_file.c
   src/core/input_file.c
   src/core/neighbour.c
+  src/core/lone_groups.c
+  src/core/balance.c
   src/core/forces.c
   src/core/forces_scalar.c
   src/core/world.c
@@ -106,6 +108,8 @@ target_link_libraries(impactdem_model PUBLIC impactdem_engine PkgConfig::GSL)
 add_library(impactdem_io STATIC
   src/io/file_util.c
   src/io/bed_file.c
+  src/io/bed_file_write.c
+  src/io/bed_file_read.c
   src/io/sealed_file.c
   src/io/export.c
   src/io/render.c

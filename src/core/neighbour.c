@@ -143,27 +143,6 @@ size_t idm__neighbour_bytes(const idm_world *w)
     return b;
 }
 
-static inline int cell_x(const idm__neighbour *nb, double x)
-{
-    int c = (int)(x / nb->cell_w);
-    return c < 0 ? 0 : (c >= nb->ncx ? nb->ncx - 1 : c);
-}
-
-static inline int cell_y(const idm__neighbour *nb, double y)
-{
-    if (!(y > 0)) /* also catches NaN: such a grain is reported by the guards */
-        return 0;
-    double c = y / nb->cell_h;
-    return c >= nb->ncy - 1 ? nb->ncy - 1 : (int)c;
-}
-
-/* The k-th grain of the cells' order: during a rebuild in place the cells
- * index a list (the grains are not sorted), otherwise the grains themselves. */
-static inline uint32_t cell_grain(const idm__neighbour *nb, uint32_t k)
-{
-    return nb->cell_list ? nb->cell_list[k] : k;
-}
-
 static void permute_double(double *restrict a, const uint32_t *restrict order, double *restrict tmp, int n)
 {
     for (int k = 0; k < n; k++)
@@ -180,7 +159,7 @@ static inline uint32_t scan_grain(const idm_world *w, const idm__neighbour *nb, 
 {
     const double *x = w->x, *y = w->y, *r = w->r;
     const double xi = x[i], yi = y[i], ri = r[i], skin = nb->skin;
-    const int cx = cell_x(nb, xi), cy = cell_y(nb, yi);
+    const int cx = idm__cell_x(nb, xi), cy = idm__cell_y(nb, yi);
     uint32_t count = 0, found[257]; /* found[256]: where candidates past the limit go */
     /* half stencil: own cell (j > i), right, then the row above */
     static const int DX[5] = {0, 1, -1, 0, 1};
@@ -208,289 +187,6 @@ static inline uint32_t scan_grain(const idm_world *w, const idm__neighbour *nb, 
     return count;
 }
 
-/* The clearance of member m of group e (see idm__lone) against everything
- * outside the group: the walls, the projectile, the grains of the 5 x 5
- * cells about it, and a bound for every grain beyond them, which lies past
- * the block's edge on a side where the grid has cells beyond it (a cell's
- * grains lie inside it, except that the edge rows and columns also take
- * those beyond the grid, which lie further out still): at least 2 cells -
- * r_i - r_max, 10 skins. (The 3 x 3 block's bound, 1 cell - r_i - r_max,
- * is under 2 skins for most grains.) A grain of the block closer than
- * `need` joins the group instead (its gaps to the members scanned before
- * it were at least `need`, so counting them keeps the clearance a lower
- * bound); false if the group would outgrow IDM__CLUSTER_MAX or the
- * clearance falls short of `need`. */
-static bool member_clearance(const idm_world *w, const idm__neighbour *nb, idm__lone *e, int m, double need)
-{
-    enum { B = 2 }; /* the block's half-width, cells */
-    const uint32_t i = e->member[m];
-    const double *x = nb->x_ref, *y = nb->y_ref; /* the build positions */
-    const double xi = x[i], yi = y[i], ri = w->r[i];
-    const double cw = nb->cell_w, ch = nb->cell_h;
-    const int cx = cell_x(nb, xi), cy = cell_y(nb, yi);
-    /* the cell edges in floating point: a hair of slack for the division of cell_x, cell_y */
-    const double beyond = ri + nb->r_max + 1e-9 * (cw + ch);
-    double c = fmin(fmin(xi - ri, w->width - xi - ri), yi - ri);
-    if (w->proj.active)
-        c = fmin(c, hypot(w->proj.x - xi, w->proj.y - yi) - w->proj.r - ri);
-    if (cx - B - 1 >= 0)
-        c = fmin(c, xi - (cx - B) * cw - beyond);
-    if (cx + B + 1 < nb->ncx)
-        c = fmin(c, (cx + B + 1) * cw - xi - beyond);
-    if (cy - B - 1 >= 0)
-        c = fmin(c, yi - (cy - B) * ch - beyond);
-    if (cy + B + 1 < nb->ncy)
-        c = fmin(c, (cy + B + 1) * ch - yi - beyond);
-    for (int uy = cy - B; uy <= cy + B && c >= need; uy++) {
-        if (uy < 0 || uy >= nb->ncy)
-            continue;
-        for (int ux = cx - B; ux <= cx + B; ux++) {
-            if (ux < 0 || ux >= nb->ncx)
-                continue;
-            const int cell = uy * nb->ncx + ux;
-            for (uint32_t q = nb->cell_start[cell]; q < nb->cell_start[cell + 1]; q++) {
-                const uint32_t j = cell_grain(nb, q);
-                /* beyond ri + rj + c a grain neither joins nor lowers c (>= need) */
-                const double dx = xi - x[j], dy = yi - y[j], far = ri + w->r[j] + c;
-                if (dx * dx + dy * dy >= far * far)
-                    continue;
-                bool member = false;
-                for (int k = 0; k < e->count; k++)
-                    member |= e->member[k] == j;
-                if (member)
-                    continue;
-                const double gap = sqrt(dx * dx + dy * dy) - ri - w->r[j];
-                if (gap >= need) {
-                    c = fmin(c, gap);
-                } else if (e->count == IDM__CLUSTER_MAX) {
-                    return false;
-                } else {
-                    e->member[e->count++] = j;
-                }
-            }
-        }
-    }
-    e->clearance = fmin(e->clearance, c);
-    return c >= need;
-}
-
-/* Whether the component of grain c in the full list (deg from
- * build_full_list) has at most IDM__CLUSTER_MAX grains: a cheap first
- * test, the list's pairs being a part of a group's (a grain of the bed is
- * refused after a few of its neighbours' rows are read). */
-static bool small_in_list(const idm__neighbour *nb, const uint32_t *deg, uint32_t c)
-{
-    uint32_t member[IDM__CLUSTER_MAX] = {c};
-    int count = 1;
-    for (int q = 0; q < count; q++) {
-        const uint32_t i = member[q], s = i / IDM__LANES, lane = i % IDM__LANES;
-        for (uint32_t row = nb->slice_row[s]; row < nb->slice_row[s] + deg[i]; row++) {
-            const uint32_t j = idm__rec_grain(nb->ell_rec[(size_t)row * IDM__LANES + lane]);
-            bool known = false;
-            for (int k = 0; k < count; k++)
-                known |= member[k] == j;
-            if (known)
-                continue;
-            if (count == IDM__CLUSTER_MAX)
-                return false;
-            member[count++] = j;
-        }
-    }
-    return true;
-}
-
-/* Grain i of squared speed v2 into fast[0 .. *nf), the nmax fastest kept
- * sorted, slowest last. */
-static void keep_fastest(int i, double v2, int nmax, int *fast, double *speed2, int *nf)
-{
-    if (*nf == nmax && !(v2 > speed2[*nf - 1]))
-        return;
-    int k = *nf < nmax ? (*nf)++ : *nf - 1;
-    for (; k > 0 && speed2[k - 1] < v2; k--) {
-        speed2[k] = speed2[k - 1];
-        fast[k] = fast[k - 1];
-    }
-    speed2[k] = v2;
-    fast[k] = i;
-}
-
-/* The lone grains and clusters of a build. From each of the IDM__LONE_MAX
- * fastest grains without a neighbour in the full list (deg, from
- * build_full_list) and the IDM__LONE_CLUSTER_TRIES fastest with one, the
- * group of grains closer than IDM__LONE_MIN_CLEARANCE skins to it or to
- * each other: lone if it has at most IDM__CLUSTER_MAX grains and that
- * clearance from everything else (a lone grain: a group of one). In a bed
- * there are none; in an impact, the grains thrown out of it, alone, in
- * pairs and in small clusters. Only the fastest can be what forces a
- * rebuild, and a few keep the test of each step cheap: a rain of grains
- * in a preparation has thousands without a neighbour, all falling alike. */
-static idm_status find_lone_grains(idm_world *w, const uint32_t *deg)
-{
-    idm__neighbour *nb = w->nb;
-    const double need = IDM__LONE_MIN_CLEARANCE * nb->skin;
-    enum { CAP = IDM__LONE_MAX + IDM__LONE_CLUSTER_TRIES };
-    nb->lone_n = 0;
-    if (nb->lone_cap < CAP) {
-        idm__lone *l = realloc(nb->lone, CAP * sizeof *l);
-        if (l)
-            nb->lone = l;
-        double *apart = realloc(nb->lone_apart, CAP * CAP * sizeof *apart);
-        if (apart)
-            nb->lone_apart = apart;
-        if (!l || !apart)
-            return idm_fail(IDM_ERR_MEMORY, "out of memory for %d lone grains", CAP);
-        nb->lone_cap = CAP;
-    }
-    int fast[CAP], tries;
-    if (nb->restore_leads) { /* a checkpoint's: the speeds now are not those of its build */
-        tries = nb->restore_nleads < CAP ? nb->restore_nleads : CAP;
-        for (int k = 0; k < tries; k++) {
-            if (nb->restore_leads[k] >= (uint32_t)w->n)
-                return idm_fail(IDM_ERR_FORMAT, "checkpoint: lone group lead %u of %d grains", nb->restore_leads[k],
-                                w->n);
-            fast[k] = (int)nb->restore_leads[k];
-        }
-    } else { /* in one pass: the fastest alone, and the fastest with a neighbour */
-        int with[IDM__LONE_CLUSTER_TRIES], nf = 0, nw = 0;
-        double s_alone[IDM__LONE_MAX], s_with[IDM__LONE_CLUSTER_TRIES];
-        for (int i = 0; i < w->n; i++) {
-            if (deg[i] >= IDM__CLUSTER_MAX)
-                continue;
-            const double v2 = w->vx[i] * w->vx[i] + w->vy[i] * w->vy[i];
-            if (deg[i] == 0)
-                keep_fastest(i, v2, IDM__LONE_MAX, fast, s_alone, &nf);
-            else
-                keep_fastest(i, v2, IDM__LONE_CLUSTER_TRIES, with, s_with, &nw);
-        }
-        memcpy(fast + nf, with, (size_t)nw * sizeof *with);
-        tries = nf + nw;
-    }
-    for (int k = 0; k < tries; k++) {
-        idm__lone e = {.i = (uint32_t)fast[k], .count = 1, .member = {(uint32_t)fast[k]}, .clearance = INFINITY};
-        bool taken = false; /* in a group found from a faster grain */
-        for (int q = 0; q < nb->lone_n; q++)
-            for (int m = 0; m < nb->lone[q].count; m++)
-                taken |= nb->lone[q].member[m] == e.i;
-        bool lone = !taken && small_in_list(nb, deg, e.i);
-        for (int m = 0; m < e.count && lone; m++) /* e.count grows as the scan meets close grains */
-            lone = member_clearance(w, nb, &e, m, need);
-        if (!lone)
-            continue;
-        for (int m = 0; m < e.count; m++) {
-            const uint32_t i = e.member[m];
-            e.x0[m] = nb->x_ref[i];
-            e.y0[m] = nb->y_ref[i];
-            e.radius = fmax(e.radius, hypot(e.x0[m] - e.x0[0], e.y0[m] - e.y0[0]) + w->r[i]);
-        }
-        nb->lone[nb->lone_n++] = e;
-    }
-    /* the distance of their discs: the groups' own clearances see only the
-     * 5 x 5 cells about them, and two groups of the splash are often far
-     * apart (a bound for the step's test: bench/NOTES.md round 13) */
-    for (int a = 0; a < nb->lone_n; a++)
-        for (int b = a + 1; b < nb->lone_n; b++) {
-            const idm__lone *e = &nb->lone[a], *f = &nb->lone[b];
-            const double dx = e->x0[0] - f->x0[0], dy = e->y0[0] - f->y0[0];
-            const double apart = sqrt(dx * dx + dy * dy) - e->radius - f->radius;
-            nb->lone_apart[a * nb->lone_cap + b] = nb->lone_apart[b * nb->lone_cap + a] =
-                fmax(fmax(e->clearance, f->clearance), apart);
-        }
-    return IDM_OK;
-}
-
-/* Group l's first member is at (x, y): its x_ref there, the other members'
- * at their build positions moved as it has, and that displacement kept. */
-static void follow_first_member(idm__neighbour *nb, idm__lone *l, double x, double y)
-{
-    const double dx = x - l->x0[0], dy = y - l->y0[0];
-    nb->x_ref[l->i] = x;
-    nb->y_ref[l->i] = y;
-    for (int m = 1; m < l->count; m++) {
-        nb->x_ref[l->member[m]] = l->x0[m] + dx;
-        nb->y_ref[l->member[m]] = l->y0[m] + dy;
-    }
-    l->ax = dx;
-    l->ay = dy;
-}
-
-bool idm__lone_grains_hold(idm__neighbour *nb, double gd, double pd)
-{
-    if (nb->lone_n == 0)
-        return true;
-    const double *rec = nb->packed;
-    double first = 0.0, second = 0.0;
-    int top = -1;
-    for (int k = 0; k < nb->lone_n; k++) {
-        idm__lone *l = &nb->lone[k];
-        const double x = rec[4 * (size_t)l->i], y = rec[4 * (size_t)l->i + 1];
-        const double dx = x - l->x0[0], dy = y - l->y0[0];
-        const double moved = sqrt(dx * dx + dy * dy);
-        /* a member's x_ref was its build position plus (ax, ay), and gd
-         * bounds its distance from that */
-        l->moved = l->count == 1 ? moved : fmax(moved, sqrt(l->ax * l->ax + l->ay * l->ay) + gd);
-        follow_first_member(nb, l, x, y);
-        if (l->moved > first) {
-            second = first;
-            first = l->moved;
-            top = k;
-        } else if (l->moved > second) {
-            second = l->moved;
-        }
-    }
-    /* a pair closes by at most the sum of its two grains' displacements;
-     * with the projectile, by this grain's and the projectile's. Two lone
-     * grains (or clusters) e, f were at least max(c_e, c_f) apart, and at
-     * least the distance of their discs (lone_apart): where the quick test
-     * against the largest other fails, each other is tried. */
-    const double others = fmax(gd, pd);
-    bool hold = true;
-    for (int k = 0; k < nb->lone_n && hold; k++) {
-        const idm__lone *e = &nb->lone[k];
-        if (e->moved + fmax(others, k == top ? second : first) < e->clearance)
-            continue;
-        hold = e->moved + others < e->clearance; /* false for NaN */
-        const double *apart = nb->lone_apart + (size_t)k * nb->lone_cap;
-        for (int q = 0; q < nb->lone_n && hold; q++)
-            hold = q == k || e->moved + nb->lone[q].moved < apart[q];
-    }
-    return hold;
-}
-
-/* The lone groups' members' build positions into x, y (x_ref holds where
- * they follow the first member to). */
-static void put_lone_build_positions(const idm__neighbour *nb, double *x, double *y)
-{
-    for (int k = 0; k < nb->lone_n; k++)
-        for (int m = 0; m < nb->lone[k].count; m++) {
-            x[nb->lone[k].member[m]] = nb->lone[k].x0[m];
-            y[nb->lone[k].member[m]] = nb->lone[k].y0[m];
-        }
-}
-
-void idm__reference_positions(const idm_world *w, double *x, double *y)
-{
-    const idm__neighbour *nb = w->nb;
-    memcpy(x, nb->x_ref, (size_t)w->n * sizeof *x);
-    memcpy(y, nb->y_ref, (size_t)w->n * sizeof *y);
-    put_lone_build_positions(nb, x, y);
-}
-
-int idm__lone_leads(const idm__neighbour *nb, uint32_t *leads, int max)
-{
-    for (int k = 0; k < nb->lone_n && k < max; k++)
-        leads[k] = nb->lone[k].i;
-    return nb->lone_n;
-}
-
-void idm__lone_grains_follow(idm_world *w)
-{
-    idm__neighbour *nb = w->nb;
-    for (int k = 0; k < nb->lone_n; k++) {
-        idm__lone *l = &nb->lone[k];
-        follow_first_member(nb, l, w->x[l->i], w->y[l->i]);
-    }
-}
-
 static idm_status build_projectile_list(idm_world *w, double k_ref, double r_ref)
 {
     idm__neighbour *nb = w->nb;
@@ -499,13 +195,13 @@ static idm_status build_projectile_list(idm_world *w, double k_ref, double r_ref
         return IDM_OK;
     const idm_projectile *p = &w->proj;
     double reach = p->r + 0.5 * (nb->cell_w < nb->cell_h ? nb->cell_w : nb->cell_h) + nb->skin;
-    int x0 = cell_x(nb, p->x - reach), x1 = cell_x(nb, p->x + reach);
-    int y0 = cell_y(nb, p->y - reach), y1 = cell_y(nb, p->y + reach);
+    int x0 = idm__cell_x(nb, p->x - reach), x1 = idm__cell_x(nb, p->x + reach);
+    int y0 = idm__cell_y(nb, p->y - reach), y1 = idm__cell_y(nb, p->y + reach);
     for (int cy = y0; cy <= y1; cy++) {
         for (int cx = x0; cx <= x1; cx++) {
             int c = cy * nb->ncx + cx;
             for (uint32_t q = nb->cell_start[c]; q < nb->cell_start[c + 1]; q++) {
-                const uint32_t j = cell_grain(nb, q);
+                const uint32_t j = idm__cell_grain(nb, q);
                 double dx = p->x - nb->x_ref[j], dy = p->y - nb->y_ref[j], cut = p->r + w->r[j] + nb->skin;
                 if (dx * dx + dy * dy >= cut * cut)
                     continue;
@@ -530,117 +226,6 @@ static idm_status build_projectile_list(idm_world *w, double k_ref, double r_ref
     nb->px_ref = p->x;
     nb->py_ref = p->y;
     return IDM_OK;
-}
-
-static void start_window(idm__neighbour *nb)
-{
-    for (int t = 0; t < nb->nthreads; t++)
-        nb->busy[t] = 0.0;
-    nb->balance_passes = 0;
-}
-
-/* Threads own contiguous slices of the n grains, thread t the fraction
- * share[t] of the work counted as rows x lanes + grains; a new partition
- * starts a new balance window. */
-static void partition(idm__neighbour *nb, uint32_t n)
-{
-    const int T = nb->nthreads;
-    const uint32_t ns = nb->nslices;
-    const double total = (double)nb->slice_row[ns] * IDM__LANES + n;
-    double before = 0.0;
-    uint32_t s = 0;
-    nb->tslice[0] = 0;
-    for (int t = 1; t < T; t++) {
-        before += nb->share[t - 1];
-        const double target = total * before;
-        while (s < ns && (double)nb->slice_row[s] * IDM__LANES + (double)s * IDM__LANES < target)
-            s++;
-        nb->tslice[t] = s;
-    }
-    nb->tslice[T] = ns;
-    start_window(nb);
-}
-
-bool idm__balance_shares(int T, const double *work, const double *busy, double *share)
-{
-    if (T < 2 || T > IDM__BALANCE_MAX_THREADS)
-        return false;
-    double rate_sum = 0.0;
-    for (int t = 0; t < T; t++) {
-        if (!(busy[t] > 0.0) || !(work[t] > 0.0))
-            return false; /* a thread without a measurement: keep the shares */
-        rate_sum += work[t] / busy[t];
-    }
-    /* halfway to the shares at which the threads would have finished together */
-    double next[IDM__BALANCE_MAX_THREADS];
-    bool floored[IDM__BALANCE_MAX_THREADS];
-    for (int t = 0; t < T; t++) {
-        next[t] = 0.5 * (share[t] + work[t] / busy[t] / rate_sum);
-        floored[t] = false;
-    }
-    /* the floor, taken from the others in proportion (again while that
-     * takes another under it) */
-    const double floor_share = IDM__BALANCE_FLOOR / T;
-    for (bool again = true; again;) {
-        again = false;
-        double held = 0.0, rest = 0.0;
-        for (int t = 0; t < T; t++) {
-            if (!floored[t] && next[t] < floor_share) {
-                floored[t] = again = true;
-                next[t] = floor_share;
-            }
-            if (floored[t])
-                held += floor_share;
-            else
-                rest += next[t];
-        }
-        for (int t = 0; t < T; t++)
-            if (!floored[t])
-                next[t] *= (1.0 - held) / rest;
-    }
-    double moved = 0.0;
-    for (int t = 0; t < T; t++)
-        moved = fabs(next[t] - share[t]) > moved ? fabs(next[t] - share[t]) : moved;
-    if (!(moved > IDM__BALANCE_TOLERANCE))
-        return false;
-    for (int t = 0; t < T; t++)
-        share[t] = next[t];
-    return true;
-}
-
-static double range_work(const idm__neighbour *nb, int t, uint32_t n)
-{
-    const uint32_t s0 = nb->tslice[t], s1 = nb->tslice[t + 1];
-    const uint32_t g1 = s1 * IDM__LANES < n ? s1 * IDM__LANES : n;
-    const uint32_t g0 = s0 * IDM__LANES < g1 ? s0 * IDM__LANES : g1;
-    return (double)(nb->slice_row[s1] - nb->slice_row[s0]) * IDM__LANES + (double)(g1 - g0);
-}
-
-void idm__balance_window(idm_world *w)
-{
-    idm__neighbour *nb = w->nb;
-    const int T = nb->nthreads;
-    if (T < 2 || T > IDM__BALANCE_MAX_THREADS || ++nb->balance_passes < IDM__BALANCE_PASSES)
-        return;
-    double work[IDM__BALANCE_MAX_THREADS];
-    for (int t = 0; t < T; t++)
-        work[t] = range_work(nb, t, (uint32_t)w->n);
-    if (idm__balance_shares(T, work, nb->busy, nb->share))
-        partition(nb, (uint32_t)w->n);
-    else
-        start_window(nb);
-}
-
-void idm__balance_set_shares(idm_world *w, const double *share)
-{
-    idm__neighbour *nb = w->nb;
-    double sum = 0.0;
-    for (int t = 0; t < nb->nthreads; t++)
-        sum += share[t];
-    for (int t = 0; t < nb->nthreads; t++)
-        nb->share[t] = share[t] / sum;
-    if (nb->valid)
-        partition(nb, (uint32_t)w->n);
 }
 
 /* The slices that may meet a wall before the next build: a grain within a
@@ -755,7 +340,7 @@ static idm_status build_full_list(idm_world *w, double k_ref, double r_ref, idm_
         }
     memcpy(nb->deg, deg, n * sizeof *deg);
     mark_wall_slices(w);
-    partition(nb, n);
+    idm__balance_partition(nb, n);
     return IDM_OK;
 }
 
@@ -821,7 +406,7 @@ static void bin_grains(idm__neighbour *nb, int n, const double *x, const double 
     const size_t ncells = (size_t)nb->ncx * (size_t)nb->ncy;
     memset(nb->cell_start, 0, (ncells + 1) * sizeof *nb->cell_start);
     for (int i = 0; i < n; i++) {
-        uint32_t c = (uint32_t)(cell_y(nb, y[i]) * nb->ncx + cell_x(nb, x[i]));
+        uint32_t c = (uint32_t)(idm__cell_y(nb, y[i]) * nb->ncx + idm__cell_x(nb, x[i]));
         nb->cell_of[i] = c;
         nb->cell_start[c + 1]++;
     }
@@ -912,7 +497,7 @@ static idm_status rebuild_sorted(idm_world *w)
         return st;
     st = build_full_list(w, k_ref, r_ref, model);
     if (st == IDM_OK)
-        st = find_lone_grains(w, nb->deg);
+        st = idm__find_lone_grains(w, nb->deg);
     if (st != IDM_OK)
         return st;
     nb->since_sort = 0;
@@ -928,7 +513,7 @@ static uint32_t scan_around(const idm_world *w, const idm__neighbour *nb, uint32
 {
     const double *x = nb->x_ref, *y = nb->y_ref, *r = w->r;
     const double xi = x[i], yi = y[i], ri = r[i], skin = nb->skin;
-    const int cx = cell_x(nb, xi), cy = cell_y(nb, yi);
+    const int cx = idm__cell_x(nb, xi), cy = idm__cell_y(nb, yi);
     uint32_t count = 0;
     for (int uy = cy - 1; uy <= cy + 1; uy++) {
         if (uy < 0 || uy >= nb->ncy)
@@ -938,7 +523,7 @@ static uint32_t scan_around(const idm_world *w, const idm__neighbour *nb, uint32
                 continue;
             const int c = uy * nb->ncx + ux;
             for (uint32_t q = nb->cell_start[c]; q < nb->cell_start[c + 1]; q++) {
-                const uint32_t j = cell_grain(nb, q);
+                const uint32_t j = idm__cell_grain(nb, q);
                 const double dx = xi - x[j], dy = yi - y[j], cut = ri + r[j] + skin;
                 if (j == i || !(dx * dx + dy * dy < cut * cut))
                     continue;
@@ -1083,7 +668,7 @@ static idm_status rebuild_in_place(idm_world *w, bool all, bool *instead)
     } else {
         const double th = IDM__MOVER_FRACTION * nb->skin, th2 = th * th;
         int movers = 0;
-        put_lone_build_positions(nb, nb->x_ref, nb->y_ref);
+        idm__put_lone_build_positions(nb, nb->x_ref, nb->y_ref);
         for (int i = 0; i < n; i++) {
             const double dx = w->x[i] - nb->x_ref[i], dy = w->y[i] - nb->y_ref[i];
             mark[i] = dx * dx + dy * dy > th2;
@@ -1130,8 +715,8 @@ static idm_status rebuild_in_place(idm_world *w, bool all, bool *instead)
         return st;
     }
     mark_wall_slices(w);
-    partition(nb, (uint32_t)n);
-    st = find_lone_grains(w, nb->deg);
+    idm__balance_partition(nb, (uint32_t)n);
+    st = idm__find_lone_grains(w, nb->deg);
     nb->cell_list = NULL; /* the list is in the scratch */
     if (st != IDM_OK)
         return st;

@@ -210,6 +210,38 @@ enum { IDM__ROOTS_AUTO = 0, IDM__ROOTS_HARDWARE = 1, IDM__ROOTS_SOFT = 2, IDM__R
 /* The kernel in use once chosen: "hardware", "fma", or "auto" while timing. */
 const char *idm__roots_name(const idm__neighbour *nb);
 
+/* The cell of a position, and the k-th grain of the cells' order (during
+ * a rebuild in place the cells index a list, the grains not being
+ * sorted; otherwise the grains themselves). */
+static inline int idm__cell_x(const idm__neighbour *nb, double x)
+{
+    int c = (int)(x / nb->cell_w);
+    return c < 0 ? 0 : (c >= nb->ncx ? nb->ncx - 1 : c);
+}
+
+static inline int idm__cell_y(const idm__neighbour *nb, double y)
+{
+    if (!(y > 0)) /* also catches NaN: such a grain is reported by the guards */
+        return 0;
+    double c = y / nb->cell_h;
+    return c >= nb->ncy - 1 ? nb->ncy - 1 : (int)c;
+}
+
+/* The k-th grain of the cells' order: during a rebuild in place the cells
+ * index a list (the grains are not sorted), otherwise the grains themselves. */
+static inline uint32_t idm__cell_grain(const idm__neighbour *nb, uint32_t k)
+{
+    return nb->cell_list ? nb->cell_list[k] : k;
+}
+
+/* lone_groups.c: at a build, the lone grains and clusters of these lists
+ * (deg: each grain's neighbours); the build positions of every grain, the
+ * lone groups' own (into x and y) */
+idm_status idm__find_lone_grains(idm_world *w, const uint32_t *deg);
+void idm__put_lone_build_positions(const idm__neighbour *nb, double *x, double *y);
+/* balance.c: the slices of the n grains shared out by the threads' shares */
+void idm__balance_partition(idm__neighbour *nb, uint32_t n);
+
 idm_status idm__neighbour_init(idm_world *w);
 void idm__neighbour_free(idm_world *w);
 /* Rebuild the lists: in place where only motion made them stale (see
