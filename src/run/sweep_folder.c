@@ -83,36 +83,8 @@ void idm__sweep_logf(const exec_ctx *c, const char *fmt, ...)
 
 char *idm__sweep_read_text(const char *path)
 {
-    FILE *f = idm__input_fopen(path, "file");
-    if (!f)
-        return NULL;
-    char *buf = NULL;
-    size_t len = 0, cap = 0;
-    char chunk[4096];
-    size_t got;
-    while ((got = fread(chunk, 1, sizeof chunk, f)) > 0) {
-        if (len + got + 1 > cap) {
-            size_t nc = cap ? 2 * cap : 8192;
-            while (nc < len + got + 1)
-                nc *= 2;
-            char *b = realloc(buf, nc);
-            if (!b) {
-                free(buf);
-                fclose(f);
-                return NULL;
-            }
-            buf = b;
-            cap = nc;
-        }
-        memcpy(buf + len, chunk, got);
-        len += got;
-    }
-    fclose(f);
-    if (!buf)
-        buf = calloc(1, 1);
-    else
-        buf[len] = '\0';
-    return buf;
+    char *text = NULL; /* the input rule's reader: one copy of the loop (a sweep's files are small) */
+    return idm__input_read(path, "file", (size_t)1 << 30, &text, NULL) == IDM_OK ? text : NULL;
 }
 
 cJSON *idm__sweep_read_json(const char *path)
