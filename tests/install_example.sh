@@ -39,7 +39,12 @@ flags=$(pkg-config --cflags --libs impactdem) || fail "pkg-config impactdem"
 cc -O2 -o "$tmp/drop-pc" "$src/examples/drop/drop.c" $flags || fail "building the example with pkg-config"
 out_pc=$("$tmp/drop-pc" 20 1) || fail "the pkg-config-built example failed: $out_pc"
 [ "$out_pc" = "$out_cmake" ] || fail "the two builds disagree"
-# and the engine's own module
+# and the engine's own module, through the example's Makefile: it links alone
 engine=$(pkg-config --libs impactdem-engine)
 [[ $engine != *hdf5* && $engine != *cairo* ]] || fail "impactdem-engine.pc drags in HDF5 or cairo: $engine"
-echo "install_example: installed, found by CMake and pkg-config, built and run twice with the same output"
+cp -r "$src/examples/drop" "$tmp/make"
+rm -f "$tmp/make/drop"
+make -s -C "$tmp/make" MODULE=impactdem-engine > "$tmp/make.log" 2>&1 || { cat "$tmp/make.log"; fail "make MODULE=impactdem-engine"; }
+out_make=$("$tmp/make/drop" 20 1) || fail "the engine-only example failed: $out_make"
+[ "$out_make" = "$out_cmake" ] || fail "the engine-only build disagrees"
+echo "install_example: installed, found by CMake and pkg-config (impactdem, impactdem-engine), built and run three times with the same output"
