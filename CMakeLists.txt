@@ -123,6 +123,8 @@ add_executable(impactdem_cli
   src/cli/cmd_model.c
   src/cli/cmd_plan.c
   src/cli/cli_experiment.c
+  src/cli/cli_bed_auto.c
+  src/cli/cli_plot.c
   src/cli/cmd_fit.c
   src/cli/cmd_analyze.c
   src/cli/cmd_prepare.c

@@ -48,6 +48,9 @@ idm_test(test_sweep_plan)
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:impactdem_cli>)
 # plan: the experiment of issue 33 by hand, and its refusals
 add_test(NAME cli_plan COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_plan.sh $<TARGET_FILE:impactdem_cli>)
+# impact --bed auto: the bed by the sweep's rules, cached; zt.png; the experiment's options
+add_test(NAME cli_bed_auto COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_bed_auto.sh $<TARGET_FILE:impactdem_cli>)
+set_tests_properties(cli_bed_auto PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1")
 # docs/parameters.md has a row for every key `config` prints, and no other
 add_test(NAME docs_parameters COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs_parameters.sh $<TARGET_FILE:impactdem_cli>
          ${PROJECT_SOURCE_DIR}/docs/parameters.md)

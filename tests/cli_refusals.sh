@@ -67,6 +67,10 @@ check_json() {
 
 P=(prepare --grains 20 --width 0.01 --threads 1 --quiet)
 I=(impact --bed bed.h5 --d 0.003 --rho-ratio 1 --vi 0.5 --threads 1 --quiet)
+# the same without one of the experiment's options (an option given twice is refused)
+I_d=(impact --bed bed.h5 --rho-ratio 1 --vi 0.5 --threads 1 --quiet)
+I_vi=(impact --bed bed.h5 --d 0.003 --rho-ratio 1 --threads 1 --quiet)
+I_rho=(impact --bed bed.h5 --d 0.003 --vi 0.5 --threads 1 --quiet)
 # prepare: required, non-numeric, negative, conflicting
 check "--out is required" "$bin" prepare --grains 20 --width 0.01
 check "--width must be positive" "$bin" prepare --grains 20 --out new.h5
@@ -109,17 +113,17 @@ check "--out '': the path is empty" "$bin" "${P[@]}" --out ""
 # impact: required, non-numeric, negative, out of range
 check "--bed and --out are required" "$bin" impact --d 0.003 --vi 0.5 --out run
 check "--bed and --out are required" "$bin" impact --bed bed.h5 --d 0.003 --vi 0.5
-check "--d 'abc' is not a finite number" "$bin" "${I[@]}" --out run --d abc
-check "impact.diameter = -0.003 is out of range" "$bin" "${I[@]}" --out run --d -0.003
-check "impact.diameter = 0 is out of range" "$bin" "${I[@]}" --out run --d 0
-check "--vi 'nan' is not a finite number" "$bin" "${I[@]}" --out run --vi nan
-check "impact.impact_speed = -1 is out of range" "$bin" "${I[@]}" --out run --vi -1
-check "impact.density_ratio = 0 is out of range" "$bin" "${I[@]}" --out run --rho-ratio 0
-check "--rho-ratio '1,5' is not a finite number" "$bin" "${I[@]}" --out run --rho-ratio 1,5
+check "--d 'abc' is not a finite number" "$bin" "${I_d[@]}" --out run --d abc
+check "--d must be > 0 (m)" "$bin" "${I_d[@]}" --out run --d -0.003
+check "--d must be > 0 (m)" "$bin" "${I_d[@]}" --out run --d 0
+check "--vi 'nan' is not a finite number" "$bin" "${I_vi[@]}" --out run --vi nan
+check "--vi -1 must be >= 0 (m/s)" "$bin" "${I_vi[@]}" --out run --vi -1
+check "--rho-ratio must be > 0" "$bin" "${I_rho[@]}" --out run --rho-ratio 0
+check "--rho-ratio '1,5' is not a finite number" "$bin" "${I_rho[@]}" --out run --rho-ratio 1,5
 check "impact.x0 = 2 is out of range" "$bin" "${I[@]}" --out run --x0 2
 check "impact.x0 = 2 is out of range" "$bin" "${I[@]}" --out run --config range.ini
 check "impact.snapshot_interval = -1 is out of range" "$bin" "${I[@]}" --out run --snapshot-every -1
-check "projectile diameter 0.02 m is not smaller than the bed width" "$bin" "${I[@]}" --out run --d 0.02
+check "projectile diameter 0.02 m is not smaller than the bed width" "$bin" "${I_d[@]}" --out run --d 0.02
 check "unexpected argument 'more'" "$bin" "${I[@]}" --out run more
 check "impact.max_time = 0 is out of range" "$bin" "${I[@]}" --out run --set impact.max_time=0
 # impact: bad bed files
@@ -199,9 +203,9 @@ check "--out 'cut' holds an interrupted run (checkpoint.h5): it is kept; give --
 check "--resume and --overwrite exclude each other" "$bin" impact --bed bed.h5 "${R[@]}" --out cut --resume --overwrite
 check "--out 'taken': exists and is not a folder" "$bin" impact --bed bed.h5 "${R[@]}" --out taken
 # 2. a resume must be the run it resumes
-check "impact.diameter = 0.003 in the file, 0.004 here" "$bin" impact --bed bed.h5 "${R[@]}" "${C[@]}" --out cut --resume --d 0.004
+check "impact.diameter = 0.003 in the file, 0.004 here" "$bin" impact --bed bed.h5 --rho-ratio 1 --vi 0.5 --threads 1 --quiet "${C[@]}" --out cut --resume --d 0.004
 check "impact.density_ratio = 1 in the file, 2 here; impact.impact_speed = 0.5 in the file, 1 here" \
-    "$bin" impact --bed bed.h5 "${R[@]}" "${C[@]}" --out cut --resume --rho-ratio 2 --vi 1
+    "$bin" impact --bed bed.h5 --d 0.003 --threads 1 --quiet "${C[@]}" --out cut --resume --rho-ratio 2 --vi 1
 check "bed.content = fnv1a64:" "$bin" impact --bed bed7.h5 "${R[@]}" "${C[@]}" --out cut --resume
 check "impact.max_time = 0.3 in the file, 0.2 here" "$bin" impact --bed bed.h5 "${R[@]}" "${C[@]}" --set impact.max_time=0.2 --out cut --resume
 # 2. overrides that contradict the bed
@@ -240,8 +244,8 @@ mkdir -p noseries && cp cut/checkpoint.h5 noseries/
 check "cannot open series 'noseries/series.csv'" "$bin" impact --bed bed.h5 "${R[@]}" "${C[@]}" --out noseries --resume
 check "--out 'afile': exists and is not a folder" "$bin" analyze runs_copy --figures --out afile
 check "--vn 1e+06 m/s cannot be integrated with these parameters" "$bin" collide --vn 1e6
-check "--d (impact.diameter) and --rho-ratio (impact.density_ratio) are required" "$bin" impact --bed bed.h5 --vi 1 --out new_run
-check "--rho-ratio (impact.density_ratio) and --vi (impact.impact_speed) are required" "$bin" impact --bed bed.h5 --set impact.diameter=0.003 --out new_run
+check "--d (impact.diameter) and --rho-ratio or --density (impact.density_ratio) are required" "$bin" impact --bed bed.h5 --vi 1 --out new_run
+check "--rho-ratio or --density (impact.density_ratio) and --vi or --drop-height (impact.impact_speed) are required" "$bin" impact --bed bed.h5 --set impact.diameter=0.003 --out new_run
 check "it must exceed 4 d_max = 0.0048 m" "$bin" prepare --grains 5 --width 0.0013 --out w.h5
 check "no run to analyse under 'garbage': 2 summaries refused" "$bin" analyze garbage
 check_json "cannot open bed file 'missing.h5'" "$bin" impact --json --bed missing.h5 "${R[@]}" --out new_run

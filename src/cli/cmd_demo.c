@@ -10,6 +10,7 @@
 
 #include "cli.h"
 #include "cli_output.h"
+#include "cli_plot.h"
 #include "impactdem/impact.h"
 #include "impactdem/movie.h"
 #include "impactdem/prepare.h"
@@ -44,23 +45,6 @@ static idm_status snapshot_png(const char *frames, int64_t k, const char *png)
     }
     idm_frames_close_reader(fr);
     return st;
-}
-
-static int run_gnuplot(const char *dir, const char *series)
-{
-    char gp[4096], png[4096], cmd[8400];
-    snprintf(gp, sizeof gp, "%s/zt.gp", dir);
-    snprintf(png, sizeof png, "%s/zt.png", dir);
-    FILE *f = fopen(gp, "w");
-    if (!f)
-        return -1;
-    fprintf(f, "set terminal pngcairo size 800,560\nset output '%s'\nset datafile separator ','\n"
-               "set xlabel 't (ms)'\nset ylabel 'z (mm)'\nset key off\nset grid\n"
-               "set title 'impactdem demo: d = 10 mm, rho = rho_g, v_i = 1 m/s'\n"
-               "plot '%s' every ::1 using ($1*1e3):($2*1e3) with lines lw 2\n", png, series);
-    fclose(f);
-    snprintf(cmd, sizeof cmd, "gnuplot '%s' 2>&1", gp);
-    return system(cmd);
 }
 
 int cmd_demo(int argc, char **argv)
@@ -122,7 +106,9 @@ int cmd_demo(int argc, char **argv)
         return cli_report("demo", st);
     char series[4300], frames[4400], snap[4200];
     snprintf(series, sizeof series, "%s/series.csv", run_dir);
-    int gp = run_gnuplot(dir, series);
+    char gp_why[600];
+    const bool gp = cli_plot_zt(dir, "impact/series.csv", "impactdem demo: d = 10 mm, rho = rho_g, v_i = 1 m/s", r.delta,
+                                r.t_s, gp_why, sizeof gp_why);
     /* the frame half-way to the stop: the sphere still penetrating */
     int64_t k = (int64_t)lround(0.5 * r.t_s / p.impact.snapshot_interval);
     snprintf(frames, sizeof frames, "%s/frames/%s", run_dir, IDM_FRAMES_FILE);
@@ -135,7 +121,10 @@ int cmd_demo(int argc, char **argv)
     printf("  %llu steps in %.1f s: %.2f ns per particle-step\n", (unsigned long long)r.steps, r.wall_seconds,
            r.ns_per_particle_step);
     printf("  series:   %s (and series.h5)\n  summary:  %s/summary.json\n", series, run_dir);
-    printf("  z(t):     %s/zt.png%s\n", dir, gp == 0 ? "" : "  (gnuplot failed or missing: see zt.gp)");
+    if (gp)
+        printf("  z(t):     %s/zt.png\n", dir);
+    else
+        printf("  z(t):     none: %s\n", gp_why);
     printf("  snapshot: %s", snap);
     if (snap_st != IDM_OK)
         printf("  (not written: %s)", idm_last_error());

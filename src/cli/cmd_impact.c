@@ -3,22 +3,34 @@
 #include <getopt.h>
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "cli.h"
+#include "cli_bed_auto.h"
+#include "cli_experiment.h"
 #include "cli_output.h"
+#include "cli_plot.h"
 #include "impactdem/impact.h"
 #include "impactdem/render.h"
+#include "impactdem/sweep.h"
+#include "run/run_folder.h"
 
 static const char *HELP =
-    "usage: impactdem impact --bed BED.h5 --d D --rho-ratio R --vi V --out DIR [options]\n"
+    "usage: impactdem impact --bed (BED.h5 | auto) --d D (--rho-ratio R | --density RHO)\n"
+    "                        (--vi V | --drop-height H) --out DIR [options]\n"
     "Throws a projectile of diameter D (m) and density R * rho_g onto the bed so that it\n"
-    "touches the first grain at V (m/s); records z(t), v(t), a(t) and the force until it stops.\n"
+    "touches the first grain at V (m/s); records z(t), v(t), a(t) and the force until it stops,\n"
+    "draws DIR/zt.png and prints delta and t_s beside eq. (2.1), the kappa law and eq. (4.2).\n"
     "The run uses the bed's own material, contact law, masses, gravity and [bed] values;\n"
     "--config and --set may not contradict them.\n"
-    "  --bed FILE            prepared bed (impactdem prepare)\n"
-    "  --d D                 projectile diameter, m (required, or impact.diameter in --config/--set)\n"
-    "  --rho-ratio R         projectile / grain density (required, or impact.density_ratio)\n"
-    "  --vi V                impact speed, m/s (required, or impact.impact_speed)\n"
+    "  --bed FILE            prepared bed (impactdem prepare), or\n"
+    "  --bed auto            a bed sized for this run by the sweep's rules (`impactdem plan` shows it),\n"
+    "                        prepared once into the bed cache and reused by later runs that need it\n"
+    "  --bed-cache DIR       the bed cache (default $IMPACTDEM_BED_CACHE, else\n"
+    "                        $XDG_CACHE_HOME/impactdem/beds, else ~/.cache/impactdem/beds)\n"
+    "  --d, --rho-ratio/--density, --vi/--drop-height: required (or impact.diameter,\n"
+    "                        impact.density_ratio, impact.impact_speed in --config/--set):\n"
+    CLI_EXPERIMENT_HELP
     "  --x0 X                drop abscissa as a fraction of the box width (default 0.5)\n"
     "  --out DIR             output folder (series.csv/.h5, summary.json, frames/)\n"
     "  --snapshot-every S    snapshots every S simulated seconds: the grains' states in frames/frames.idmf\n"
@@ -34,11 +46,46 @@ static const char *HELP =
     "                        gravity or [bed] values (a study on one packing); the summary lists\n"
     "                        each difference under bed.parameters_differ\n" CLI_COMMON_HELP;
 
+/* The run's parameters: the bed's own (when it is known), then --config and
+ * --set, then the command line's experiment, x0 and snapshot interval, each
+ * through the key table; the three quantities of an experiment required. */
+static int run_params(const cli_common *c, const cli_experiment *e, const idm_bed *bed, double x0, double snap,
+                      bool movie, idm_params *p)
+{
+    idm_params base;
+    idm_params_default(&base);
+    if (bed)
+        idm_bed_inherit_params(bed, &base);
+    /* NAN marks the three values the run needs to be given */
+    base.impact.diameter = base.impact.density_ratio = base.impact.impact_speed = NAN;
+    int rc = cli_load_params_from(c, &base, p);
+    if (rc)
+        return rc;
+    if ((rc = cli_experiment_apply(e, "impact", true, p)) != 0)
+        return rc;
+    if (movie && isnan(snap) && !(p->impact.snapshot_interval > 0))
+        snap = 1e-3;
+    if ((!isnan(x0) && !cli_set_number("impact", p, "impact", "x0", x0)) ||
+        (!isnan(snap) && !cli_set_number("impact", p, "impact", "snapshot_interval", snap)))
+        return 2;
+    const char *missing[3];
+    int n_missing = 0;
+    if (isnan(p->impact.diameter)) missing[n_missing++] = "--d (impact.diameter)";
+    if (isnan(p->impact.density_ratio)) missing[n_missing++] = "--rho-ratio or --density (impact.density_ratio)";
+    if (isnan(p->impact.impact_speed)) missing[n_missing++] = "--vi or --drop-height (impact.impact_speed)";
+    if (n_missing)
+        return cli_error("impact", "%s%s%s%s%s %s required (on the command line, or in --config or --set)",
+                         missing[0], n_missing > 1 ? (n_missing > 2 ? ", " : " and ") : "",
+                         n_missing > 1 ? missing[1] : "", n_missing > 2 ? " and " : "",
+                         n_missing > 2 ? missing[2] : "", n_missing > 1 ? "are" : "is");
+    return 0;
+}
+
 int cmd_impact(int argc, char **argv)
 {
     static const struct option opts[] = {
-        {"bed", required_argument, 0, 'b'},       {"d", required_argument, 0, 'd'},
-        {"rho-ratio", required_argument, 0, 'r'}, {"vi", required_argument, 0, 'v'},
+        {"bed", required_argument, 0, 'b'},       {"bed-cache", required_argument, 0, 'C'},
+        CLI_EXPERIMENT_OPTIONS,
         {"x0", required_argument, 0, 'x'},        {"out", required_argument, 0, 'o'},
         {"snapshot-every", required_argument, 0, 's'}, {"dump", no_argument, 0, 'u'},
         {"no-png", no_argument, 0, 'n'},          {"resume", no_argument, 0, 'R'},
@@ -47,8 +94,10 @@ int cmd_impact(int argc, char **argv)
         CLI_VIEW_OPTIONS,                         CLI_COMMON_OPTIONS,
         {0, 0, 0, 0}};
     cli_common c = {.threads = -1};
-    const char *bed_path = NULL, *out = NULL;
-    double d = NAN, rr = NAN, vi = NAN, x0 = NAN, snap = NAN;
+    const char *bed_path = NULL, *out = NULL, *bed_cache = NULL;
+    double x0 = NAN, snap = NAN;
+    cli_experiment e;
+    cli_experiment_init(&e);
     bool dump = false, png = false, resume = false, movie = false, overwrite = false, bed_may_differ = false;
     idm_movie_options view = {0};
     int opt;
@@ -59,12 +108,12 @@ int cmd_impact(int argc, char **argv)
         if (h == 1) continue;
         if ((h = cli_view_option("impact", &view, NULL, opt, optarg)) < 0) return 2;
         if (h == 1) continue;
+        if ((h = cli_experiment_option(&e, "impact", opt, optarg)) < 0) return 2;
+        if (h == 1) continue;
         switch (opt) {
         case 'b': bed_path = optarg; break;
         case 'o': out = optarg; break;
-        case 'd': if (!cli_parse_double("--d", optarg, &d)) return 2; break;
-        case 'r': if (!cli_parse_double("--rho-ratio", optarg, &rr)) return 2; break;
-        case 'v': if (!cli_parse_double("--vi", optarg, &vi)) return 2; break;
+        case 'C': bed_cache = optarg; break;
         case 'x': if (!cli_parse_double("--x0", optarg, &x0)) return 2; break;
         case 's': if (!cli_parse_double("--snapshot-every", optarg, &snap)) return 2; break;
         case 'u': dump = true; break;
@@ -91,43 +140,43 @@ int cmd_impact(int argc, char **argv)
     }
     if (!cli_output_ok("impact", "--out", out, true, NULL))
         return 2;
+    const bool bed_auto = strcmp(bed_path, "auto") == 0;
+    idm_params p;
+    idm_run_estimate est;
+    char auto_path[4600];
+    int rc;
+    if (bed_auto) {
+        /* everything is checked before a bed of minutes is prepared */
+        char cache[4096], why[600];
+        if (!cli_bed_cache_folder(bed_cache, cache, sizeof cache))
+            return cli_error("impact", "--bed auto: no bed cache folder (give --bed-cache DIR or set HOME)");
+        const idm__folder_state fs = idm__run_folder_state(out, why, sizeof why);
+        if (fs != IDM__RUN_NONE && !overwrite && !(resume && fs == IDM__RUN_INTERRUPTED))
+            return cli_error("impact", "--out %s: it is kept; give %s--overwrite to replace it, or another --out",
+                             why, fs == IDM__RUN_INTERRUPTED ? "--resume to continue it, " : "");
+        if ((rc = run_params(&c, &e, NULL, x0, snap, movie, &p)) != 0)
+            return rc;
+        if ((rc = cli_bed_auto("impact", &p, cache, p.integration.threads, c.quiet, &est, auto_path,
+                               sizeof auto_path)) != 0)
+            return rc;
+        bed_path = auto_path;
+    } else if (bed_cache) {
+        return cli_error("impact", "--bed-cache goes with --bed auto");
+    }
     idm_bed bed;
-    int rc = cli_load_bed("impact", bed_path, &bed); /* exit 2 also for a missing bed file */
+    rc = cli_load_bed("impact", bed_path, &bed); /* exit 2 also for a missing bed file */
     if (rc)
         return rc;
-    /* the bed's own material, contact law, masses, gravity and [bed] values,
-     * then --config and --set (checked against them by idm_impact_run);
-     * NAN marks the three values the run needs to be given */
-    idm_params base, p;
-    idm_params_default(&base);
-    idm_bed_inherit_params(&bed, &base);
-    base.impact.diameter = base.impact.density_ratio = base.impact.impact_speed = NAN;
-    rc = cli_load_params_from(&c, &base, &p);
-    if (rc) {
+    if ((rc = run_params(&c, &e, &bed, x0, snap, movie, &p)) != 0) {
         idm_bed_free(&bed);
         return rc;
     }
-    if (movie && isnan(snap) && !(p.impact.snapshot_interval > 0))
-        snap = 1e-3;
-    /* command-line values go through the same validation as the INI keys */
-    struct { double v; const char *key; } given[] = {{d, "diameter"}, {rr, "density_ratio"}, {vi, "impact_speed"},
-                                                     {x0, "x0"}, {snap, "snapshot_interval"}};
-    for (size_t k = 0; k < sizeof given / sizeof given[0]; k++)
-        if (!isnan(given[k].v) && !cli_set_number("impact", &p, "impact", given[k].key, given[k].v)) {
-            idm_bed_free(&bed);
-            return 2;
-        }
-    const char *missing[3];
-    int n_missing = 0;
-    if (isnan(p.impact.diameter)) missing[n_missing++] = "--d (impact.diameter)";
-    if (isnan(p.impact.density_ratio)) missing[n_missing++] = "--rho-ratio (impact.density_ratio)";
-    if (isnan(p.impact.impact_speed)) missing[n_missing++] = "--vi (impact.impact_speed)";
-    if (n_missing) {
-        cli_error("impact", "%s%s%s%s%s %s required (on the command line, or in --config or --set)", missing[0],
-                  n_missing > 1 ? (n_missing > 2 ? ", " : " and ") : "", n_missing > 1 ? missing[1] : "",
-                  n_missing > 2 ? " and " : "", n_missing > 2 ? missing[2] : "", n_missing > 1 ? "are" : "is");
-        idm_bed_free(&bed);
-        return 2;
+    if (!bed_auto) {
+        idm_sweep_rules rules;
+        idm_sweep_rules_default(&rules);
+        if (idm_sweep_estimate_run(&p, &rules, p.impact.diameter, p.impact.density_ratio, p.impact.impact_speed, 1,
+                                   &est) != IDM_OK)
+            est.delta_eq21 = est.delta_kappa = est.t_s_model = NAN;
     }
     idm_status st;
     if (p.impact.diameter >= bed.width) {
@@ -151,9 +200,24 @@ int cmd_impact(int argc, char **argv)
         idm_render_release_caches(); /* after the last picture: clean under valgrind */
     if (st != IDM_OK)
         return cli_report("impact", st);
+    /* the picture is a view of the result, which is already on disk: a
+     * missing gnuplot is a warning, never a failed run */
+    char title[200], plot_why[600] = "";
+    snprintf(title, sizeof title, "impactdem: d = %g mm, rho/rho_g = %.4g, v_i = %.4g m/s, %d grains",
+             1e3 * p.impact.diameter, p.impact.density_ratio, r.v_i, r.grains);
+    const bool plotted = cli_plot_zt(out, "series.csv", title, r.delta, r.t_s, plot_why, sizeof plot_why);
+    if (!plotted)
+        fprintf(stderr, "impactdem impact: warning: no zt.png: %s\n", plot_why);
     if (c.json) {
         cJSON *j = cJSON_CreateObject();
         cJSON_AddStringToObject(j, "out", out);
+        cJSON_AddStringToObject(j, "bed", bed_path);
+        if (plotted)
+            cJSON_AddStringToObject(j, "zt_png", "zt.png");
+        cJSON *m = cJSON_AddObjectToObject(j, "model");
+        cJSON_AddNumberToObject(m, "delta_eq21", est.delta_eq21);
+        cJSON_AddNumberToObject(m, "delta_kappa", est.delta_kappa);
+        cJSON_AddNumberToObject(m, "t_s_eq42", est.t_s_model);
         cJSON_AddNumberToObject(j, "delta", r.delta);
         cJSON_AddNumberToObject(j, "t_s", r.t_s);
         cJSON_AddNumberToObject(j, "v_i", r.v_i);
@@ -179,6 +243,11 @@ int cmd_impact(int argc, char **argv)
                "H = %.5g m\n  %d grains, %llu steps, %.1f s wall, %.2f ns per particle-step\n  stop: %s\n",
                out, r.delta, r.delta / p.impact.diameter, r.t_s, r.rise, r.v_i, r.H, r.grains,
                (unsigned long long)r.steps, r.wall_seconds, r.ns_per_particle_step, r.stop_reason);
+        printf("  expected: delta = %.4g m by eq. (2.1), %.4g m by the kappa law; t_s = %.4g s by eq. (4.2)\n"
+               "            (the paper's coefficients; docs/analysis.md)\n",
+               est.delta_eq21, est.delta_kappa, est.t_s_model);
+        if (plotted)
+            printf("  z(t): %s/zt.png (gnuplot script %s/zt.gp)\n", out, out);
         if (r.frames > 0)
             printf("  frames: %lld in %s/frames/%s%s\n", (long long)r.frames, out, IDM_FRAMES_FILE,
                    r.movie.frames > 0 ? "" : " (`impactdem movie` makes the movie)");
