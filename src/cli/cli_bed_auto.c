@@ -13,6 +13,7 @@
 #include "impactdem/bed.h"
 #include "impactdem/prepare.h"
 #include "impactdem/status.h"
+#include "util/progress.h"
 
 bool cli_bed_cache_folder(const char *option, char *out, size_t size)
 {
@@ -94,10 +95,14 @@ static void on_signal(int sig)
     (void)sig;
     stop_signal = 1;
 }
-static bool go_on(void *user, const idm_prepare_progress *progress)
+/* the progress line `prepare` prints, and the signal that stops at a checkpoint */
+static bool go_on(void *user, const idm_prepare_progress *pr)
 {
-    (void)user;
-    (void)progress;
+    idm_progress *prog = user;
+    char text[200];
+    snprintf(text, sizeof text, "bed %-8s t=%.4fs KE/grain=%.2e J vmax=%.2e m/s", pr->stage, pr->sim_time,
+             pr->kinetic_per_grain, pr->max_speed);
+    idm_progress_update(prog, pr->stage[0] == 's' ? 0.3 : (pr->stage[0] == 'h' ? 0.6 : 0.95), text, false);
     return !stop_signal;
 }
 
@@ -154,7 +159,10 @@ int cli_bed_auto(const char *cmd, const idm_params *p, const char *cache, int th
     sigaction(SIGINT, &sa, &old_int);
     sigaction(SIGTERM, &sa, &old_term);
     idm_bed bed;
-    st = idm_bed_prepare_resumable(&pb, est->width, est->grains, checkpoint, &bed, go_on, NULL);
+    idm_progress prog;
+    idm_progress_init(&prog, quiet);
+    st = idm_bed_prepare_resumable(&pb, est->width, est->grains, checkpoint, &bed, go_on, &prog);
+    idm_progress_done(&prog);
     sigaction(SIGINT, &old_int, NULL);
     sigaction(SIGTERM, &old_term, NULL);
     if (st == IDM_ERR_INTERRUPTED) {

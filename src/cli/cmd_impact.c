@@ -138,7 +138,12 @@ int cmd_impact(int argc, char **argv)
         cli_error("impact", "--resume and --overwrite exclude each other");
         return 2;
     }
-    if (!cli_output_ok("impact", "--out", out, true, NULL))
+    /* A folder that holds a run is judged by idm_impact_run (its arguments
+     * first, then the folder): it is not probed for writability, since the
+     * probe's file would change it, even when the run is refused. */
+    char why[600];
+    const idm__folder_state fs = idm__run_folder_state(out, why, sizeof why);
+    if (fs == IDM__RUN_NONE && !cli_output_ok("impact", "--out", out, true, NULL))
         return 2;
     const bool bed_auto = strcmp(bed_path, "auto") == 0;
     idm_params p;
@@ -147,10 +152,9 @@ int cmd_impact(int argc, char **argv)
     int rc;
     if (bed_auto) {
         /* everything is checked before a bed of minutes is prepared */
-        char cache[4096], why[600];
+        char cache[4096];
         if (!cli_bed_cache_folder(bed_cache, cache, sizeof cache))
             return cli_error("impact", "--bed auto: no bed cache folder (give --bed-cache DIR or set HOME)");
-        const idm__folder_state fs = idm__run_folder_state(out, why, sizeof why);
         if (fs != IDM__RUN_NONE && !overwrite && !(resume && fs == IDM__RUN_INTERRUPTED))
             return cli_error("impact", "--out %s: it is kept; give %s--overwrite to replace it, or another --out",
                              why, fs == IDM__RUN_INTERRUPTED ? "--resume to continue it, " : "");

@@ -137,11 +137,13 @@ static idm_status write_series_h5(const char *path, const series *s)
         hid_t a = H5Acreate2(d, "columns", ts, as, H5P_DEFAULT, H5P_DEFAULT);
         if (a < 0 || H5Awrite(a, ts, COLUMN_NAMES) < 0) e = -1;
         if (a >= 0) H5Aclose(a);
-        hid_t a2 = H5Acreate2(d, "units", ts, as, H5P_DEFAULT, H5P_DEFAULT);
-        char units[64];
-        snprintf(units, sizeof units, "%-*s", (int)strlen(COLUMN_NAMES), "s,m,m/s,m/s^2,N,N,1,J");
-        if (a2 < 0 || H5Awrite(a2, ts, units) < 0) e = -1;
+        static const char units[] = "s,m,m/s,m/s^2,N,N,1,J";
+        hid_t tu = H5Tcopy(H5T_C_S1);
+        H5Tset_size(tu, sizeof units);
+        hid_t a2 = H5Acreate2(d, "units", tu, as, H5P_DEFAULT, H5P_DEFAULT);
+        if (a2 < 0 || H5Awrite(a2, tu, units) < 0) e = -1;
         if (a2 >= 0) H5Aclose(a2);
+        H5Tclose(tu);
         H5Sclose(as);
         H5Tclose(ts);
         H5Dclose(d);

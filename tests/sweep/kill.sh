@@ -58,7 +58,7 @@ ckpt_kills=0
 # arguments (each difference named), a fresh run without --resume or
 # --overwrite, a run over a finished one; each leaves the folder as it was
 # (and the sweep, continued, still gives the uninterrupted results)
-folder_sum() { (cd "$1" && find . -type f -print0 | LC_ALL=C sort -z | xargs -0 -r sha256sum; ls -la); }
+folder_sum() { (cd "$1" && find . -type f -print0 | LC_ALL=C sort -z | xargs -0 -r sha256sum; ls -la --time-style=full-iso); }
 refusals_done=0
 refuse_reuse() { # RUN_FOLDER WANT ARGS...: exit 2, WANT in the message, folder unchanged
     local dir="$1" want="$2"; shift 2
