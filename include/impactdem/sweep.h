@@ -9,6 +9,7 @@
  *     vi = 0.5, 1, 2               ; m/s (or vi_over_V = 0.3, 1, 3: v_i / V)
  *     x0 = 0.5                     ; fraction of the bed width (default 0.5)
  *     seeds = 1                    ; bed seeds (default 1)
+ *     bed = FILE.h5                ; or: the runs go on this bed (no seeds then)
  *     [bed]
  *     width_factor = 8             ; bed width = max(width_factor d, min_width)
  *     margin_factor = 1.5          ; bed height = max(delta_est + margin d, min_height_factor d)
@@ -98,6 +99,8 @@ typedef struct idm_sweep_bed {
     int n_runs;
     double deepest;           /* largest delta_est of its runs, m            */
     double cost;              /* estimated particle-steps of the preparation */
+    const char *file;         /* a bed the plan names (bed = FILE): its path
+                               * (in plan->series_beds); NULL: made by the sweep */
 } idm_sweep_bed;
 
 typedef struct idm_sweep_run {
@@ -116,6 +119,7 @@ typedef struct idm_sweep_plan {
     idm_params params;        /* engine configuration of every run           */
     idm_sweep_rules rules;
     char (*series_names)[64];
+    char (*series_beds)[1024]; /* per series: the bed file it names, "" if none */
     int n_series;
     idm_sweep_run *runs;
     int n_runs;
@@ -192,8 +196,11 @@ void idm_sweep_plan_free(idm_sweep_plan *plan);
 void idm_sweep_plan_cost(const idm_sweep_plan *plan, double *run_steps, double *bed_steps);
 
 /* The dry run: runs, beds, the state of each in out_dir (may be NULL),
- * estimated particle-steps and hours at ns_per_step. */
-void idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, double ns_per_step, FILE *out);
+ * estimated particle-steps and hours at ns_per_step. Every bed file that
+ * exists (in out_dir/beds, or named by the plan) is loaded and shown "ok"
+ * or "REFUSED: <reason>" by the check the sweep applies. Returns the
+ * number of named beds refused (the sweep would refuse the plan). */
+int idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, double ns_per_step, FILE *out);
 
 /* What the runs of the plan already done in out_dir say of the machine:
  * the median ns per particle-step of a run (each measured while the other

@@ -108,6 +108,10 @@ int cmd_prepare(int argc, char **argv)
         return cli_error("prepare", "%s", idm_last_error());
     if (height > 0)
         grains = idm_prepare_grains_for_height(&p, width, height, 0.83);
+    /* the bed records its geometry as given (a sweep's check reads it: docs/sweeps.md) */
+    p.bed.width = width;
+    p.bed.height = height;
+    p.bed.grains = (int)grains;
     idm_progress prog;
     idm_progress_init(&prog, c.quiet); /* progress goes to stderr, so --json output stays clean */
     struct sigaction sa, old_int, old_term;

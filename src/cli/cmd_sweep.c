@@ -142,9 +142,11 @@ int cmd_sweep(int argc, char **argv)
             cli_error("sweep", "%s", idm_last_error());
             return idm_status_exit_code(st);
         }
-        idm_sweep_plan_print(&plan, out, ns, stdout);
+        const int refused = idm_sweep_plan_print(&plan, out, ns, stdout);
         idm_sweep_plan_free(&plan);
-        return 0;
+        if (refused > 0) /* the plan's load refuses them too: a bed changed since */
+            cli_error("sweep", "%d bed file%s the plan names cannot be used (above)", refused, refused == 1 ? "" : "s");
+        return refused > 0 ? 2 : 0;
     }
     if (!out) {
         cli_error("sweep", "--out DIR is required");

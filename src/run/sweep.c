@@ -309,22 +309,6 @@ static void bed_params(const exec_ctx *c, const idm_sweep_bed *b, idm_params *p)
         p->integration.threads = c->threads;
 }
 
-/* Does an existing bed file fit the plan? Empty `why` if so. */
-static void bed_check(const exec_ctx *c, const idm_sweep_bed *b, const idm_bed *bed, char *why, size_t size)
-{
-    why[0] = '\0';
-    idm_params want;
-    bed_params(c, b, &want);
-    if (bed->n != b->grains || fabs(bed->width - b->width) > 1e-12) {
-        snprintf(why, size, "it holds %d grains in a %g m box where the plan wants %d in %g m", bed->n, bed->width,
-                 b->grains, b->width);
-        return;
-    }
-    /* the rule every impact on a bed goes through (idm_bed_check_params) */
-    if (idm_bed_check_params(bed, &want) != IDM_OK)
-        snprintf(why, size, "%s", idm_last_error());
-}
-
 static void write_text_atomic(const char *path, const char *text)
 {
     char tmp[4200];
@@ -361,27 +345,29 @@ static bool prepare_go_on(void *user, const idm_prepare_progress *progress)
 }
 
 /* Prepare (or check) bed i; the outcome goes to c->bed_state[i]. Returns
- * false when a signal stopped the preparation (bed_state stays unknown). */
+ * false when a signal stopped the preparation (bed_state stays unknown).
+ * A bed the plan names is only checked, never prepared. */
 static bool do_bed(exec_ctx *c, int i)
 {
     const idm_sweep_bed *b = &c->plan->beds[i];
     char name[96], path[4096], failed[4096], checkpoint[4096];
     snprintf(name, sizeof name, "bed-%s", b->tag);
-    path_of(path, sizeof path, c, "beds", name, ".h5");
+    idm__sweep_bed_path(c->plan, i, c->dir, path, sizeof path);
     path_of(failed, sizeof failed, c, "beds", name, ".failed");
     path_of(checkpoint, sizeof checkpoint, c, "beds", name, IDM_SWEEP_BED_CHECKPOINT_SUFFIX);
-    if (exists(path)) {
+    if (exists(path) || b->file) {
         idm_bed bed;
-        char why[600] = "";
+        char why[1200] = "";
         if (idm_bed_load(&bed, path) != IDM_OK) {
             snprintf(why, sizeof why, "%s", idm_last_error());
         } else {
-            bed_check(c, b, &bed, why, sizeof why);
+            idm__sweep_bed_refused(c->plan, i, &bed, why, sizeof why);
             idm_bed_free(&bed);
         }
         if (why[0]) {
             char text[6000];
-            snprintf(text, sizeof text, "bed file %s exists but cannot be used: %s; remove it to prepare it again\n",
+            snprintf(text, sizeof text, b->file ? "the plan's bed file %s cannot be used: %s\n"
+                                                : "bed file %s exists but cannot be used: %s; remove it to prepare it again\n",
                      path, why);
             write_text_atomic(failed, text);
             logf_(c, "bed %s: %s", b->tag, why);
@@ -461,9 +447,8 @@ static double remaining_cost(const exec_ctx *c)
 
 static bool bed_file_exists(const exec_ctx *c, int b)
 {
-    char p[4096], name[96];
-    snprintf(name, sizeof name, "bed-%s", c->plan->beds[b].tag);
-    path_of(p, sizeof p, c, "beds", name, ".h5");
+    char p[4096];
+    idm__sweep_bed_path(c->plan, b, c->dir, p, sizeof p);
     return exists(p);
 }
 
@@ -639,7 +624,7 @@ static int do_run(exec_ctx *c, int k, bool *stop)
     char dir[4096], bed_path[4096], name[96];
     path_of(dir, sizeof dir, c, "runs", r->name, "");
     snprintf(name, sizeof name, "bed-%s", b->tag);
-    path_of(bed_path, sizeof bed_path, c, "beds", name, ".h5");
+    idm__sweep_bed_path(plan, r->bed, c->dir, bed_path, sizeof bed_path);
     if (make_dir(dir) != IDM_OK) {
         logf_(c, "run %s: %s", r->name, idm_last_error());
         return OUT_PENDING;
@@ -680,10 +665,11 @@ static int do_run(exec_ctx *c, int k, bool *stop)
     p.impact.density_ratio = r->rho_ratio;
     p.impact.impact_speed = r->vi;
     p.impact.x0 = r->x0;
+    /* the bed's geometry as it records it (checked: idm__sweep_bed_refused) */
     p.bed.seed = r->seed;
-    p.bed.width = b->width;
-    p.bed.height = b->height;
-    p.bed.grains = b->grains;
+    p.bed.width = c->bed.params.bed.width;
+    p.bed.height = c->bed.params.bed.height;
+    p.bed.grains = c->bed.params.bed.grains;
     if (c->threads > 0)
         p.integration.threads = c->threads;
     if (c->action[k] == ACT_RERUN) { /* the damaged summary is kept aside, not overwritten */
@@ -1096,9 +1082,9 @@ static void add_run_entry(const exec_ctx *c, cJSON *arr, int k)
     cJSON_AddNumberToObject(o, "vi", r->vi);
     cJSON_AddNumberToObject(o, "x0", r->x0);
     cJSON_AddNumberToObject(o, "seed", (double)r->seed);
-    char bed[96];
+    char bed[1100];
     snprintf(bed, sizeof bed, "beds/bed-%s.h5", c->plan->beds[r->bed].tag);
-    cJSON_AddStringToObject(o, "bed", bed);
+    cJSON_AddStringToObject(o, "bed", c->plan->beds[r->bed].file ? c->plan->beds[r->bed].file : bed);
     cJSON_AddNumberToObject(o, "delta_estimate", r->delta_estimate);
     cJSON_AddNumberToObject(o, "cost_estimate", r->cost);
     int out = c->outcome[k];
@@ -1170,7 +1156,8 @@ static idm_status write_sweep_json(const exec_ctx *c, const idm_sweep_report *re
         cJSON *o = cJSON_CreateObject();
         char f[96];
         snprintf(f, sizeof f, "beds/bed-%s.h5", b->tag);
-        cJSON_AddStringToObject(o, "file", f);
+        cJSON_AddStringToObject(o, "file", b->file ? b->file : f);
+        cJSON_AddBoolToObject(o, "named", b->file != NULL);
         cJSON_AddNumberToObject(o, "width", b->width);
         cJSON_AddNumberToObject(o, "height", b->height);
         cJSON_AddNumberToObject(o, "grains", b->grains);
@@ -1377,7 +1364,7 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
             for (int i = 0; i < plan->n_beds; i++) {
                 char p[4096], f[4096], name[96];
                 snprintf(name, sizeof name, "bed-%s", plan->beds[i].tag);
-                path_of(p, sizeof p, &c, "beds", name, ".h5");
+                idm__sweep_bed_path(plan, i, c.dir, p, sizeof p);
                 path_of(f, sizeof f, &c, "beds", name, ".failed");
                 if (exists(f))
                     c.bed_state[i] = 3;
@@ -1422,9 +1409,8 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
     /* a bed nobody needed this time existed already */
     for (int i = 0; i < plan->n_beds; i++)
         if (c.bed_state[i] == 0) {
-            char p[4096], name[96];
-            snprintf(name, sizeof name, "bed-%s", plan->beds[i].tag);
-            path_of(p, sizeof p, &c, "beds", name, ".h5");
+            char p[4096];
+            idm__sweep_bed_path(plan, i, c.dir, p, sizeof p);
             c.bed_state[i] = exists(p) ? 1 : 0;
         }
 

@@ -7,9 +7,25 @@
 
 #include <cJSON.h>
 
+#include "impactdem/bed.h"
+#include "impactdem/sweep.h"
+
 /* A bed being prepared keeps its checkpoint beside it, as
  * beds/bed-<tag>.prep-checkpoint.h5, until the bed file is written. */
 #define IDM_SWEEP_BED_CHECKPOINT_SUFFIX ".prep-checkpoint.h5"
+
+/* The one check of a bed file against the plan, made by the run (before
+ * any run on bed b) and by the dry run and the plan's load (a named bed):
+ * it must hold bed b's grains in its width, and its describing parameters
+ * (idm_params_describe_bed: material, contact, mass, gravity, the [bed]
+ * protocol keys and seed) must be the plan's, the geometry keys
+ * (bed.width, height, grains) being the bed's own (`prepare` records its
+ * --height as given, 0 with --grains). Returns true, with the reason in
+ * `why`, if the bed cannot be used; else `why` is "". */
+bool idm__sweep_bed_refused(const idm_sweep_plan *plan, int b, const idm_bed *bed, char *why, size_t size);
+
+/* The file of bed b: the one the plan names, or DIR/beds/bed-<tag>.h5. */
+void idm__sweep_bed_path(const idm_sweep_plan *plan, int b, const char *dir, char *out, size_t size);
 
 /* How an MPI sweep deals items (beds, runs) to its ranks, the same on
  * every rank without talking: the items still to do (todo[k]), dearest

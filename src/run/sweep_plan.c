@@ -21,7 +21,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
+#include "impactdem/bed.h"
 #include "impactdem/model.h"
 #include "impactdem/prepare.h"
 #include "core/ini_file.h"
@@ -210,6 +212,10 @@ typedef struct series_def {
     double *v[N_SWEEP_KEYS];
     int n[N_SWEEP_KEYS];
     int line_of[N_SWEEP_KEYS];
+    char bed[1024];           /* bed = FILE: the path, resolved from the plan's folder */
+    int bed_line;
+    idm_bed loaded;           /* that bed, loaded at the plan's load */
+    bool has_loaded;
 } series_def;
 
 typedef struct plan_ctx {
@@ -252,16 +258,36 @@ static series_def *find_series(plan_ctx *ctx, const char *section, int section_l
     return s;
 }
 
+/* bed = FILE in a series: relative to the plan file's folder, or absolute */
+static idm_status series_bed_entry(plan_ctx *ctx, series_def *s, const idm__ini_entry *e)
+{
+    if (e->continued)
+        return idm_fail(IDM_ERR_CONFIG, "%s: continuation line for 'bed': a series names one bed file", e->where);
+    const char *v = e->value, *slash = strrchr(ctx->path, '/');
+    if (!v[0])
+        return idm_fail(IDM_ERR_CONFIG, "%s: bed = : no file given", e->where);
+    int n = v[0] == '/' || !slash ? snprintf(s->bed, sizeof s->bed, "%s", v)
+                                  : snprintf(s->bed, sizeof s->bed, "%.*s/%s", (int)(slash - ctx->path), ctx->path, v);
+    if (n < 0 || (size_t)n >= sizeof s->bed)
+        return idm_fail(IDM_ERR_CONFIG, "%s: bed = %.60s...: path too long", e->where, v);
+    s->bed_line = e->line;
+    return IDM_OK;
+}
+
 static idm_status series_entry(plan_ctx *ctx, const idm__ini_entry *e)
 {
     const char *section = e->section, *name = e->key, *value = e->value, *where = e->where;
+    if (strcmp(name, "bed") == 0) {
+        series_def *s = find_series(ctx, section, e->section_line);
+        return s ? series_bed_entry(ctx, s, e) : idm_fail(IDM_ERR_MEMORY, "out of memory reading %s", ctx->path);
+    }
     int k = -1;
     for (int i = 0; i < N_SWEEP_KEYS; i++)
         if (strcmp(name, SWEEP_KEYS[i]) == 0)
             k = i;
     if (k < 0)
         return idm_fail(IDM_ERR_CONFIG,
-                        "%s: unknown key '%s' in section [%s] (a series takes d, rho_ratio, vi or vi_over_V, x0, seeds)",
+                        "%s: unknown key '%s' in section [%s] (a series takes d, rho_ratio, vi or vi_over_V, x0, seeds, bed)",
                         where, name, section);
     series_def *s = find_series(ctx, section, e->section_line);
     if (!s)
@@ -369,10 +395,39 @@ static idm_status handle_entry(void *user, const idm__ini_entry *e)
 
 static void ctx_free(plan_ctx *ctx)
 {
-    for (int i = 0; i < ctx->n_series; i++)
+    for (int i = 0; i < ctx->n_series; i++) {
         for (int k = 0; k < N_SWEEP_KEYS; k++)
             free(ctx->series[i].v[k]);
+        if (ctx->series[i].has_loaded)
+            idm_bed_free(&ctx->series[i].loaded);
+    }
     free(ctx->series);
+}
+
+/* The beds the series name, loaded for their size and seed (the runs' and
+ * the cost's) before the runs are expanded: a regular file (the input
+ * rule, src/io/file_rules.h) that loads as a bed. */
+static idm_status load_named_beds(plan_ctx *ctx)
+{
+    for (int i = 0; i < ctx->n_series; i++) {
+        series_def *s = &ctx->series[i];
+        if (!s->bed[0])
+            continue;
+        if (s->n[K_SEEDS] > 0)
+            return idm_fail(IDM_ERR_CONFIG, "%s:%d: [%s] seeds cannot be given with bed = (line %d): a named bed is "
+                            "one packing, and its seed is the file's", ctx->path, s->line_of[K_SEEDS], s->name,
+                            s->bed_line);
+        char msg[1400];
+        int fd = idm__input_open(s->bed, "bed file");
+        if (fd >= 0)
+            close(fd);
+        if (fd < 0 || idm_bed_load(&s->loaded, s->bed) != IDM_OK) {
+            snprintf(msg, sizeof msg, "%s", idm_last_error());
+            return idm_fail(IDM_ERR_CONFIG, "%s:%d: [%s] bed: %s", ctx->path, s->bed_line, s->name, msg);
+        }
+        s->has_loaded = true;
+    }
+    return IDM_OK;
 }
 
 void idm_sweep_plan_free(idm_sweep_plan *plan)
@@ -380,9 +435,11 @@ void idm_sweep_plan_free(idm_sweep_plan *plan)
     free(plan->runs);
     free(plan->beds);
     free(plan->series_names);
+    free(plan->series_beds);
     plan->runs = NULL;
     plan->beds = NULL;
     plan->series_names = NULL;
+    plan->series_beds = NULL;
     plan->n_runs = plan->n_beds = plan->n_series = 0;
 }
 
@@ -438,7 +495,8 @@ static idm_status expand(plan_ctx *ctx, idm_sweep_plan *plan)
         return idm_fail(IDM_ERR_CONFIG, "%s: no [sweep] section: nothing to run", ctx->path);
     plan->runs = calloc((size_t)total, sizeof *plan->runs);
     plan->series_names = calloc((size_t)ctx->n_series, sizeof *plan->series_names);
-    if (!plan->runs || !plan->series_names)
+    plan->series_beds = calloc((size_t)ctx->n_series, sizeof *plan->series_beds);
+    if (!plan->runs || !plan->series_names || !plan->series_beds)
         return idm_fail(IDM_ERR_MEMORY, "out of memory expanding %s", ctx->path);
     plan->n_series = ctx->n_series;
     int n = 0;
@@ -446,12 +504,14 @@ static idm_status expand(plan_ctx *ctx, idm_sweep_plan *plan)
     for (int s = 0; s < ctx->n_series; s++) {
         series_def *sd = &ctx->series[s];
         snprintf(plan->series_names[s], sizeof plan->series_names[s], "%s", sd->name);
+        snprintf(plan->series_beds[s], sizeof plan->series_beds[s], "%s", sd->bed);
+        const double named_seed = sd->has_loaded ? (double)sd->loaded.params.bed.seed : 0;
         const bool by_V = sd->n[K_VV] > 0;
         const double *vs = by_V ? sd->v[K_VV] : sd->v[K_VI];
         const int nv = by_V ? sd->n[K_VV] : sd->n[K_VI];
         const double *xs = sd->n[K_X0] ? sd->v[K_X0] : &default_x0;
         const int nx = sd->n[K_X0] ? sd->n[K_X0] : 1;
-        const double *ss = sd->n[K_SEEDS] ? sd->v[K_SEEDS] : &default_seed;
+        const double *ss = sd->has_loaded ? &named_seed : sd->n[K_SEEDS] ? sd->v[K_SEEDS] : &default_seed;
         const int ns = sd->n[K_SEEDS] ? sd->n[K_SEEDS] : 1;
         for (int a = 0; a < sd->n[K_D]; a++)
             for (int b = 0; b < sd->n[K_RHO]; b++)
@@ -470,7 +530,7 @@ static idm_status expand(plan_ctx *ctx, idm_sweep_plan *plan)
                                 r->vi = vs[c];
                             }
                             r->x0 = xs[e];
-                            r->seed = (uint64_t)ss[f];
+                            r->seed = sd->has_loaded ? sd->loaded.params.bed.seed : (uint64_t)ss[f];
                             snprintf(r->name, sizeof r->name, "d%.6g_rho%.6g_v%.6g_x%.6g_s%llu", 1e3 * r->d,
                                      r->rho_ratio, r->vi, r->x0, (unsigned long long)r->seed);
                         }
@@ -487,9 +547,18 @@ static idm_status expand(plan_ctx *ctx, idm_sweep_plan *plan)
     for (int i = 0; i < n; i++)
         idx[i] = i;
     sort_indices(idx, tmp, n, plan->runs);
-    for (int i = 1; i < n; i++)
-        if (strcmp(plan->runs[idx[i]].name, plan->runs[idx[i - 1]].name) == 0)
-            drop[idx[i]] = true;
+    idm_status st = IDM_OK;
+    for (int i = 1; i < n && st == IDM_OK; i++) {
+        const idm_sweep_run *a = &plan->runs[idx[i - 1]], *b = &plan->runs[idx[i]];
+        if (strcmp(a->name, b->name) != 0)
+            continue;
+        drop[idx[i]] = true;
+        /* one folder cannot hold a run on two beds */
+        if (strcmp(plan->series_beds[a->series], plan->series_beds[b->series]) != 0)
+            st = idm_fail(IDM_ERR_CONFIG, "%s: run %s is listed in [%s] and in [%s] on two different beds: give the "
+                          "series other values", ctx->path, a->name, ctx->series[a->series].name,
+                          ctx->series[b->series].name);
+    }
     int m = 0;
     for (int i = 0; i < n; i++)
         if (!drop[i])
@@ -499,7 +568,7 @@ static idm_status expand(plan_ctx *ctx, idm_sweep_plan *plan)
     free(idx);
     free(tmp);
     free(drop);
-    return IDM_OK;
+    return st;
 }
 
 void idm_sweep_run_bed(const idm_params *p, const idm_sweep_rules *rules, double d, double rho_ratio, double vi,
@@ -560,9 +629,38 @@ double idm_sweep_bed_height(double need)
     return ceil(need * 2000.0 - 1e-6) / 2000.0; /* up to 0.5 mm */
 }
 
+/* A bed the plan names: its size is the file's, its tag the file's name
+ * (sanitised, numbered if two files share it), and it costs no preparation. */
+static void named_bed(idm_sweep_plan *plan, int k, const char *file, const idm_bed *loaded)
+{
+    idm_sweep_bed *bed = &plan->beds[k];
+    bed->file = file;
+    bed->width = loaded->width;
+    bed->height = loaded->props.surface_y;
+    bed->seed = loaded->params.bed.seed;
+    bed->grains = loaded->n;
+    const char *base = strrchr(file, '/') ? strrchr(file, '/') + 1 : file;
+    int len = (int)strlen(base);
+    if (len > 3 && strcmp(base + len - 3, ".h5") == 0)
+        len -= 3;
+    char stem[41];
+    snprintf(stem, sizeof stem, "%.*s", len, base);
+    for (char *c = stem; *c; c++)
+        if (!((*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z') || (*c >= '0' && *c <= '9') || *c == '_' ||
+              *c == '-' || *c == '.'))
+            *c = '_';
+    snprintf(bed->tag, sizeof bed->tag, "file-%s", stem);
+    for (int q = 0, n = 1; q < k; q++)
+        if (strcmp(plan->beds[q].tag, bed->tag) == 0) {
+            snprintf(bed->tag, sizeof bed->tag, "file-%s-%d", stem, ++n);
+            q = -1;
+        }
+}
+
 /* Beds: one per (width, seed) and height tier (idm_sweep_rules); a bed's
- * height serves the deepest of its runs. */
-static idm_status assign_beds(idm_sweep_plan *plan)
+ * height serves the deepest of its runs. A series that names a bed file
+ * has its runs on that bed, whatever the rules. */
+static idm_status assign_beds(const plan_ctx *ctx, idm_sweep_plan *plan)
 {
     const idm_params *p = &plan->params;
     const idm_sweep_rules *ru = &plan->rules;
@@ -590,23 +688,29 @@ static idm_status assign_beds(idm_sweep_plan *plan)
                 deepest_need[i] = fmax(deepest_need[i], need[j]);
     for (int i = 0; i < n; i++) {
         idm_sweep_run *r = &plan->runs[i];
+        const series_def *sd = &ctx->series[r->series];
         int tier = 0;
         while (tier + 1 < ru->height_tiers && need[i] <= deepest_need[i] / ldexp(1.0, tier + 1))
             tier++;
         int b = -1;
         for (int k = 0; k < plan->n_beds; k++)
-            if (plan->beds[k].width == width[i] && plan->beds[k].seed == r->seed && plan->beds[k].tier == tier)
+            if (sd->has_loaded ? plan->beds[k].file && strcmp(plan->beds[k].file, plan->series_beds[r->series]) == 0
+                               : !plan->beds[k].file && plan->beds[k].width == width[i] &&
+                                     plan->beds[k].seed == r->seed && plan->beds[k].tier == tier)
                 b = k;
         if (b < 0) {
             b = plan->n_beds++;
             plan->beds[b].width = width[i];
             plan->beds[b].seed = r->seed;
             plan->beds[b].tier = tier;
+            if (sd->has_loaded)
+                named_bed(plan, b, plan->series_beds[r->series], &sd->loaded);
         }
         idm_sweep_bed *bed = &plan->beds[b];
         r->bed = b;
         bed->n_runs++;
-        height[b] = fmax(height[b], need[i]);
+        if (!bed->file)
+            height[b] = fmax(height[b], need[i]);
         bed->deepest = fmax(bed->deepest, r->delta_estimate);
     }
     free(need);
@@ -619,7 +723,7 @@ static idm_status assign_beds(idm_sweep_plan *plan)
         idm_sweep_bed *bk = &plan->beds[k];
         for (int q = 0; q < k; q++) {
             idm_sweep_bed *bq = &plan->beds[q];
-            if (bq->width != bk->width || bq->seed != bk->seed || height[q] != height[k])
+            if (bq->file || bk->file || bq->width != bk->width || bq->seed != bk->seed || height[q] != height[k])
                 continue;
             bq->n_runs += bk->n_runs;
             bq->deepest = fmax(bq->deepest, bk->deepest);
@@ -638,6 +742,8 @@ static idm_status assign_beds(idm_sweep_plan *plan)
     }
     for (int k = 0; k < plan->n_beds; k++) {
         idm_sweep_bed *bed = &plan->beds[k];
+        if (bed->file)
+            continue;
         bed->height = height[k];
         bed->grains = idm_prepare_grains_for_height(p, bed->width, bed->height, IDM_SWEEP_PACKING);
         bed->cost = (double)bed->grains * bed_prep_steps(bed->height);
@@ -683,13 +789,58 @@ idm_status idm_sweep_plan_load(const char *path, idm_sweep_plan *out)
         }
     }
     if (st == IDM_OK)
+        st = load_named_beds(&ctx);
+    if (st == IDM_OK)
         st = expand(&ctx, out);
     if (st == IDM_OK)
-        st = assign_beds(out);
+        st = assign_beds(&ctx, out);
+    /* a named bed is checked now, by the check the run makes */
+    for (int k = 0; st == IDM_OK && k < out->n_beds; k++) {
+        const idm_sweep_bed *b = &out->beds[k];
+        for (int i = 0; b->file && i < ctx.n_series; i++) {
+            const series_def *sd = &ctx.series[i];
+            char why[1200];
+            if (!sd->has_loaded || strcmp(sd->bed, b->file) != 0 || !idm__sweep_bed_refused(out, k, &sd->loaded, why, sizeof why))
+                continue;
+            st = idm_fail(IDM_ERR_CONFIG, "%s:%d: [%s] bed = %s cannot be used: %s", path, sd->bed_line, sd->name,
+                          b->file, why);
+            break;
+        }
+    }
     ctx_free(&ctx);
     if (st != IDM_OK)
         idm_sweep_plan_free(out);
     return st;
+}
+
+/* --------------------------------------------------------- bed check */
+
+bool idm__sweep_bed_refused(const idm_sweep_plan *plan, int b, const idm_bed *bed, char *why, size_t size)
+{
+    const idm_sweep_bed *sb = &plan->beds[b];
+    why[0] = '\0';
+    if (bed->n != sb->grains || fabs(bed->width - sb->width) > 1e-12) {
+        snprintf(why, size, "it holds %d grains in a %g m box where the plan wants %d in %g m", bed->n, bed->width,
+                 sb->grains, sb->width);
+        return true;
+    }
+    idm_params want = plan->params;
+    want.bed.seed = sb->seed;
+    want.bed.width = bed->params.bed.width;
+    want.bed.height = bed->params.bed.height;
+    want.bed.grains = bed->params.bed.grains;
+    char diff[900];
+    if (idm_bed_params_differences(bed, &want, diff, sizeof diff) > 0)
+        snprintf(why, size, "it was prepared with other parameters than the plan's: %s", diff);
+    return why[0] != '\0';
+}
+
+void idm__sweep_bed_path(const idm_sweep_plan *plan, int b, const char *dir, char *out, size_t size)
+{
+    if (plan->beds[b].file)
+        snprintf(out, size, "%s", plan->beds[b].file);
+    else
+        snprintf(out, size, "%s/beds/bed-%s.h5", dir, plan->beds[b].tag);
 }
 
 /* ------------------------------------------------------------ dry run */
@@ -802,8 +953,9 @@ static void print_spread(const idm_sweep_plan *plan, const bool *todo, double pe
     free(owner);
 }
 
-void idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, double ns, FILE *out)
+int idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, double ns, FILE *out)
 {
+    int refused_named = 0;
     if (!(ns > 0))
         ns = IDM_SWEEP_NS_PER_STEP;
     const idm_params *p = &plan->params;
@@ -821,11 +973,25 @@ void idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, doubl
         const idm_sweep_bed *b = &plan->beds[k];
         char name[80];
         snprintf(name, sizeof name, "bed-%s", b->tag);
-        const char *state = "";
-        if (out_dir)
-            state = file_exists(out_dir, "beds", name, ".h5")                             ? "exists"
-                    : file_exists(out_dir, "beds", name, IDM_SWEEP_BED_CHECKPOINT_SUFFIX) ? "to resume"
-                                                                                          : "to prepare";
+        char state[5600] = "", file[4200];
+        idm__sweep_bed_path(plan, k, out_dir ? out_dir : "DIR", file, sizeof file);
+        struct stat sb;
+        if (b->file || (out_dir && stat(file, &sb) == 0)) { /* the run's own check (idm__sweep_bed_refused) */
+            idm_bed bed;
+            char why[1200];
+            if (idm_bed_load(&bed, file) != IDM_OK) {
+                snprintf(why, sizeof why, "%s", idm_last_error());
+            } else {
+                idm__sweep_bed_refused(plan, k, &bed, why, sizeof why);
+                idm_bed_free(&bed);
+            }
+            refused_named += b->file && why[0];
+            snprintf(state, sizeof state, "%s%s%s%s", b->file ? "named " : "exists", b->file ? file : "",
+                     why[0] ? ", REFUSED: " : ", ok", why);
+        } else if (out_dir) {
+            snprintf(state, sizeof state, "%s", file_exists(out_dir, "beds", name, IDM_SWEEP_BED_CHECKPOINT_SUFFIX)
+                                                    ? "to resume" : "to prepare");
+        }
         fprintf(out, "  %-28s %9.4g %9.4g %8d %5d %10.4g %11.3g %s\n", b->tag, 1e3 * b->width, 1e3 * b->height,
                 b->grains, b->n_runs, 1e3 * b->deepest, b->cost / fmax(1, b->grains), state);
     }
@@ -856,7 +1022,7 @@ void idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, doubl
             n_pending++;
         }
         char ran_on[64] = "", note[96] = "";
-        if (strcmp(state, "done") == 0) {
+        if (strcmp(state, "done") == 0 && !plan->beds[r->bed].file) {
             done_on_bed(out_dir, r->name, ran_on, sizeof ran_on);
             if (ran_on[0] && strcmp(ran_on, plan->beds[r->bed].tag) != 0)
                 snprintf(note, sizeof note, " (ran on %s)", ran_on);
@@ -893,4 +1059,5 @@ void idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, doubl
                      "to do take %.3g h of one worker, %.3g h on 2, %.3g h on 4 (beds not included)\n",
                 m, m == 1 ? "" : "s", out_dir, m_ns, m_ratio, h, h / 2, h / 4);
     }
+    return refused_named;
 }
