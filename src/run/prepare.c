@@ -304,8 +304,6 @@ idm_status idm_bed_prepare_resumable(const idm_params *p, double width, int grai
     if (st != IDM_OK)
         goto done;
     out->params = *p; /* the true parameters, not the softened ones */
-    out->params.bed.width = width; /* and the bed's own geometry (bed.height: as the caller gave it) */
-    out->params.bed.grains = grains;
     out->box_height = w->box_height;
     st = idm_bed_measure(out);
     if (st != IDM_OK) {

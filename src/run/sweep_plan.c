@@ -21,7 +21,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include "impactdem/bed.h"
 #include "impactdem/model.h"
@@ -406,7 +405,7 @@ static void ctx_free(plan_ctx *ctx)
 
 /* The beds the series name, loaded for their size and seed (the runs' and
  * the cost's) before the runs are expanded: a regular file (the input
- * rule, src/io/file_rules.h) that loads as a bed. */
+ * rule, src/io/file_rules.h, which idm_bed_load applies) that loads. */
 static idm_status load_named_beds(plan_ctx *ctx)
 {
     for (int i = 0; i < ctx->n_series; i++) {
@@ -418,10 +417,7 @@ static idm_status load_named_beds(plan_ctx *ctx)
                             "one packing, and its seed is the file's", ctx->path, s->line_of[K_SEEDS], s->name,
                             s->bed_line);
         char msg[1400];
-        int fd = idm__input_open(s->bed, "bed file");
-        if (fd >= 0)
-            close(fd);
-        if (fd < 0 || idm_bed_load(&s->loaded, s->bed) != IDM_OK) {
+        if (idm_bed_load(&s->loaded, s->bed) != IDM_OK) { /* which applies the input rule first */
             snprintf(msg, sizeof msg, "%s", idm_last_error());
             return idm_fail(IDM_ERR_CONFIG, "%s:%d: [%s] bed: %s", ctx->path, s->bed_line, s->name, msg);
         }
@@ -505,13 +501,12 @@ static idm_status expand(plan_ctx *ctx, idm_sweep_plan *plan)
         series_def *sd = &ctx->series[s];
         snprintf(plan->series_names[s], sizeof plan->series_names[s], "%s", sd->name);
         snprintf(plan->series_beds[s], sizeof plan->series_beds[s], "%s", sd->bed);
-        const double named_seed = sd->has_loaded ? (double)sd->loaded.params.bed.seed : 0;
         const bool by_V = sd->n[K_VV] > 0;
         const double *vs = by_V ? sd->v[K_VV] : sd->v[K_VI];
         const int nv = by_V ? sd->n[K_VV] : sd->n[K_VI];
         const double *xs = sd->n[K_X0] ? sd->v[K_X0] : &default_x0;
         const int nx = sd->n[K_X0] ? sd->n[K_X0] : 1;
-        const double *ss = sd->has_loaded ? &named_seed : sd->n[K_SEEDS] ? sd->v[K_SEEDS] : &default_seed;
+        const double *ss = sd->n[K_SEEDS] ? sd->v[K_SEEDS] : &default_seed;
         const int ns = sd->n[K_SEEDS] ? sd->n[K_SEEDS] : 1;
         for (int a = 0; a < sd->n[K_D]; a++)
             for (int b = 0; b < sd->n[K_RHO]; b++)

@@ -76,5 +76,5 @@ sed 's/^bed = .*/bed = missing.h5/' "$tmp/named.ini" >"$tmp/missing.ini"
 check "missing.ini:5: [sweep] bed: cannot open bed file '$tmp/missing.h5'" "$tmp/missing.ini"
 mkdir "$tmp/folder.h5"
 sed 's/^bed = .*/bed = folder.h5/' "$tmp/named.ini" >"$tmp/folder.ini"
-check "folder.ini:5: [sweep] bed: bed file '$tmp/folder.h5' is a folder, not a regular file" "$tmp/folder.ini"
+check "folder.ini:5: [sweep] bed: cannot open bed file '$tmp/folder.h5': it is a folder" "$tmp/folder.ini"
 finish
