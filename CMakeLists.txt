@@ -63,6 +63,7 @@ add_library(impactdem STATIC
   src/core/status.c
   src/core/params.c
   src/core/neighbour.c
+  src/core/history.c
   src/core/forces.c
   src/core/forces_scalar.c
   src/core/world.c

@@ -29,11 +29,25 @@ typedef enum idm_stiffness_model {
     IDM_STIFFNESS_CONSTANT = 1 /* k_ij = k_ref for every contact              */
 } idm_stiffness_model;
 
+/* The tangential spring of friction (docs/model.md, "Friction") */
+typedef enum idm_friction_model {
+    IDM_FRICTION_MINDLIN = 0,       /* F_t = -k_t a xi_t - eta_t v_t, a = sqrt(R_eff xi_n) (default) */
+    IDM_FRICTION_LINEAR_HISTORY = 1 /* F_t = -k_t xi_t - eta_t v_t (Cundall-Strack)          */
+} idm_friction_model;
+
+/* The moment of inertia I = kappa m R^2 */
+typedef enum idm_inertia_model {
+    IDM_INERTIA_AUTO = 0,  /* from mass.model: slab a disc, sphere a sphere */
+    IDM_INERTIA_DISC = 1,  /* kappa = 1/2 */
+    IDM_INERTIA_SPHERE = 2 /* kappa = 2/5 */
+} idm_inertia_model;
+
 typedef struct idm_params {
     struct {
         double grain_density;    /* rho_g, kg/m^3 (2520, glass)              */
         double grain_diameter;   /* d_g, m: mean grain diameter (1e-3)       */
         double effective_modulus;/* E* = E/(1-nu^2), Pa (69e9)               */
+        double poisson_ratio;    /* nu (0.22, glass): the Mindlin stiffness  */
     } material;
     struct {
         idm_stiffness_model stiffness;
@@ -42,9 +56,22 @@ typedef struct idm_params {
         bool clamp_attraction;   /* clamp total normal force at >= 0         */
     } contact;
     struct {
+        double mu;               /* grain-grain Coulomb coefficient (0: no friction) */
+        double mu_wall;          /* grain-wall (and projectile-wall); NAN: mu */
+        double mu_projectile;    /* grain-projectile; NAN: mu                */
+        idm_friction_model model;
+        double kt;               /* Mindlin k_t, N/m^2, or linear k_t, N/m; 0: from the material */
+        double damping_ratio;    /* eta_t / gamma (1)                        */
+        double mu_roll;          /* rolling resistance coefficient (0: none) */
+        double k_roll;           /* rolling spring, N/m; 0: the sliding one  */
+    } friction;
+    struct {
         idm_mass_model model;
         double slab_factor;      /* slab thickness t = slab_factor * d_g (2/3) */
     } mass;
+    struct {
+        idm_inertia_model inertia;
+    } rotation;
     struct {
         double dt;               /* time step, s (1e-7)                      */
         double gravity;          /* g, m/s^2, along -y (9.8)                 */
@@ -108,8 +135,28 @@ void idm_params_print_ini(const idm_params *p, FILE *out);
 bool idm_params_entry(const idm_params *p, int index, const char **section,
                       const char **key, char *value, int value_size);
 
+/* Whether an entry may be absent from a file written before it existed
+ * (the friction, rotation and Poisson ratio keys): it then takes its
+ * default, which is what the file's engine did. */
+bool idm_params_entry_optional(int index);
+
 /* Derived quantities. */
 double idm_params_k_ref(const idm_params *p);          /* N/m^1.5 */
+/* k_n of LAMMPS's `hertz` (F = k_n a xi, a = sqrt(R_eff xi)): k_ref /
+ * sqrt(R_ref), N/m^2 */
+double idm_params_kn(const idm_params *p);
+/* Friction is on when some contact has mu > 0 */
+bool idm_params_friction_on(const idm_params *p);
+double idm_params_mu_wall(const idm_params *p);
+double idm_params_mu_projectile(const idm_params *p);
+/* The tangential k_t: friction.kt, or for Mindlin with kt = 0 the
+ * material's, 3 (1 - nu) / (2 - nu) k_n (docs/model.md); N/m^2 (Mindlin)
+ * or N/m (linear) */
+double idm_params_kt(const idm_params *p);
+/* kappa of I = kappa m R^2 */
+double idm_params_inertia_factor(const idm_params *p);
+const char *idm_friction_model_name(idm_friction_model m);
+const char *idm_inertia_model_name(idm_inertia_model m);
 double idm_params_body_mass(const idm_params *p, double diameter, double density);
 double idm_params_grain_mass(const idm_params *p, double diameter);
 const char *idm_mass_model_name(idm_mass_model m);

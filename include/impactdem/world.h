@@ -28,6 +28,10 @@ typedef struct idm_projectile {
     double m, inv_m;       /* mass (kg) from the mass model                  */
     double fx, fy;         /* contact force of grains and walls on it (N)    */
     int contacts;          /* grains touching it after the last force pass   */
+    /* rotation (turns only with friction on) */
+    double theta, omega;   /* angle (rad) and angular velocity (rad/s), CCW  */
+    double torque;         /* of the contacts on it (N m)                    */
+    double inv_inertia;    /* 1 / (kappa m R^2)                              */
 } idm_projectile;
 
 typedef struct idm_timers {
@@ -47,6 +51,10 @@ typedef struct idm_world {
     double *restrict fx, *restrict fy; /* contact forces (N)                  */
     double *restrict r, *restrict inv_m;
     uint32_t *restrict id; /* stable identity of each grain                  */
+    /* rotation, with friction on (NULL without: the grains never turn):
+     * angle (rad), angular velocity (rad/s), counter-clockwise, the
+     * contacts' torque (N m) and 1 / I, I = kappa m R^2 */
+    double *restrict theta, *restrict omega, *restrict torque, *restrict inv_inertia;
 
     idm_projectile proj;
     double time;           /* simulated time (s)                             */
@@ -75,6 +83,11 @@ void idm_world_destroy(idm_world *w);
 /* Append a grain (diameter from r; mass from the mass model). */
 idm_status idm_world_add_grain(idm_world *w, double x, double y, double vx, double vy,
                                double r, uint32_t id);
+
+/* The angle (rad) and angular velocity (rad/s, counter-clockwise) of the
+ * grain at array index i (new grains have 0); ignored without friction,
+ * where nothing turns a grain. */
+idm_status idm_world_set_grain_spin(idm_world *w, int i, double theta, double omega);
 
 /* Place the projectile (diameter d, density rho). */
 void idm_world_set_projectile(idm_world *w, double x, double y, double vx, double vy,

@@ -50,6 +50,7 @@
 
 #include "forces.h"
 #include "impactdem/contact.h"
+#include "history.h"
 #include "lane_laws.h"
 #include "neighbour.h"
 
@@ -99,8 +100,94 @@ IDM__INLINE void wall_forces(const idm_world *w, double k_wall, const double *r,
     *max_ov = idm__vd_max(*max_ov, idm__vd_max(ovl, idm__vd_max(ovr, ovb)));
 }
 
+/* One wall's tangential force and torque on a group of lanes (the
+ * frictional kernel): hit the lanes touching it, ov their overlaps, fn its
+ * normal force, slip_v the velocity of the lanes along the wall's tangent
+ * t = z x n (n its normal into the grains), hist its history per grain
+ * (advanced where fused). Returns g (the force is -g t), and adds the
+ * torques to *tq. The contact point is in the middle of the overlap, as
+ * between grains. */
+IDM__INLINE idm__vd wall_tangential(const idm__friction_lanes *fl, const int tang, const bool rolling, idm__vm hit,
+                                    idm__vd k, idm__vd ov, idm__vd fn, idm__vd slip_v, idm__vd ri, idm__vd wi,
+                                    double *hist, double *hist_roll, uint32_t i0, idm__vlive live, const bool fused,
+                                    idm__vd *tq)
+{
+    const idm__vd a = idm__vd_fnmadd(idm__vd_set1(0.5), ov, ri);
+    const idm__vd slip = idm__vd_fnmadd(a, wi, slip_v);
+    const idm__vd ka = tang == IDM__TANGENTIAL_MINDLIN ? idm__vd_mul(idm__vd_mul(fl->ct, k), idm__vd_sqrt_in(hit, ov))
+                                                       : fl->kt;
+    idm__vd next;
+    const idm__vd g = idm__tangential_law(hit, ka, fl->eta, fl->mu_wall, fl->dt, slip, fn,
+                                          idm__vd_load_live(hist + i0, live), &next);
+    *tq = idm__vd_fmadd(a, g, *tq);
+    if (fused)
+        idm__vd_store_live(hist + i0, live, next);
+    if (rolling) { /* the wall does not turn: the rolling velocity is R omega, R_eff = r */
+        const idm__vd kr = idm__vd_select(idm__vd_gt(fl->k_roll, idm__vd_zero()), fl->k_roll, ka);
+        const idm__vd gr = idm__tangential_law(hit, kr, fl->eta_roll, fl->mu_roll, fl->dt, idm__vd_mul(ri, wi), fn,
+                                               idm__vd_load_live(hist_roll + i0, live), &next);
+        *tq = idm__vd_fnmadd(ri, gr, *tq);
+        if (fused)
+            idm__vd_store_live(hist_roll + i0, live, next);
+    }
+    return g;
+}
+
+/* wall_forces with friction: the normal forces as there, and each wall's
+ * tangential force, torque and history. A group that touches no wall
+ * clears its histories (contacts that opened since the last pass). */
+IDM__INLINE void wall_forces_frictional(const idm_world *w, const idm__friction_lanes *fl, const int tang,
+                                        const bool rolling, double k_wall, uint32_t i0, idm__vlive live, idm__vd ri,
+                                        idm__vd xi, idm__vd yi, idm__vd vxi, idm__vd vyi, idm__vd wi, idm__vd gamma,
+                                        idm__vd width, const bool clamp, const bool fused, idm__vd *fx, idm__vd *fy,
+                                        idm__vd *tq, idm__vd *max_ov)
+{
+    idm__history *h = &w->nb->hist;
+    const idm__vd zero = idm__vd_zero();
+    const idm__vd ovl = idm__vd_max(idm__vd_sub(ri, xi), zero);
+    const idm__vd ovr = idm__vd_max(idm__vd_sub(idm__vd_add(xi, ri), width), zero);
+    const idm__vd ovb = idm__vd_max(idm__vd_sub(ri, yi), zero);
+    const idm__vm hl = idm__vd_gt(ovl, zero), hr = idm__vd_gt(ovr, zero), hb = idm__vd_gt(ovb, zero);
+    const unsigned touching = idm__vm_bits(idm__vm_or(idm__vm_or(hl, hr), hb));
+    if (!touching) {
+        if (fused)
+            for (int c = 0; c < 3; c++) {
+                idm__vd_store_live(h->wall[c] + i0, live, zero);
+                if (rolling)
+                    idm__vd_store_live(h->wall_roll[c] + i0, live, zero);
+            }
+        return;
+    }
+    double kl[IDM__VW] = {0};
+    const double *r = w->r + i0;
+    for (uint32_t l = 0; l < IDM__VW; l++)
+        if (touching >> l & 1)
+            kl[l] = wall_stiffness(w, k_wall, r[l]);
+    const idm__vd k = idm__vd_loadu(kl);
+    const idm__vd gvx = idm__vd_mul(gamma, vxi), gvy = idm__vd_mul(gamma, vyi);
+    const idm__vd fl_n = idm__wall_law(k, ovl, gvx, true, clamp), fr_n = idm__wall_law(k, ovr, gvx, false, clamp);
+    const idm__vd fb_n = idm__wall_law(k, ovb, gvy, true, clamp);
+    *fx = idm__vd_mask_add(hl, *fx, fl_n);
+    *fx = idm__vd_mask_sub(hr, *fx, fr_n);
+    *fy = idm__vd_mask_add(hb, *fy, fb_n);
+    *max_ov = idm__vd_max(*max_ov, idm__vd_max(ovl, idm__vd_max(ovr, ovb)));
+    /* tangents z x n: the left wall's (0, 1), the right's (0, -1), the floor's (-1, 0) */
+    const idm__vd gl = wall_tangential(fl, tang, rolling, hl, k, ovl, fl_n, vyi, ri, wi, h->wall[0], h->wall_roll[0],
+                                       i0, live, fused, tq);
+    const idm__vd gr = wall_tangential(fl, tang, rolling, hr, k, ovr, fr_n, idm__vd_neg(vyi), ri, wi, h->wall[1],
+                                       h->wall_roll[1], i0, live, fused, tq);
+    const idm__vd gb = wall_tangential(fl, tang, rolling, hb, k, ovb, fb_n, idm__vd_neg(vxi), ri, wi, h->wall[2],
+                                       h->wall_roll[2], i0, live, fused, tq);
+    *fy = idm__vd_sub(idm__vd_add(*fy, gr), gl);
+    *fx = idm__vd_add(*fx, gb);
+}
+
+/* The pass over slices s0 .. s1. tang: IDM__TANGENTIAL_NONE (the
+ * frictionless kernel), or the frictional one with that spring (forces.h):
+ * each contact then also has a tangential force, a torque and a history
+ * (idm__tangential_law), and the step turns the grains. */
 IDM__INLINE void slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, const bool clamp, const bool fused,
-                             const bool soft, step_acc *acc)
+                             const bool soft, const int tang, step_acc *acc)
 {
     (void)soft; /* only IDM__CONTACT_TEST_ON_ROOT's roots have a soft form */
     const idm__neighbour *nb = w->nb;
@@ -121,6 +208,17 @@ IDM__INLINE void slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, co
     const double k_wall = idm_params_k_ref(&w->params) * w->k_scale;
     idm__vd max_ov = zero, max_d2 = zero;
     long bad = 0;
+    /* friction: the constants, the spin records, the history; the step
+     * closes a pending kick only where one is (the frictional kernel makes
+     * every step of a call, the first one too: world.c) */
+    const idm__friction *fr = &nb->fric;
+    const idm__friction_lanes fl = idm__friction_lanes_of(fr);
+    const bool rolling = tang && fr->rolling;
+    const bool pending = tang ? w->kick_pending : true;
+    const double *restrict spin = nb->spin, *restrict omega = w->omega, *restrict inv_i = w->inv_inertia;
+    double *restrict hist = nb->hist.slot, *restrict hist_roll = nb->hist.slot_roll;
+    double *restrict theta = w->theta, *restrict torque = w->torque;
+    const idm__vd half = idm__vd_set1(0.5);
 
     for (uint32_t s = s0; s < s1; s++) {
         for (uint32_t h = 0; h < IDM__LANES; h += IDM__VW) {
@@ -137,7 +235,14 @@ IDM__INLINE void slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, co
                 vxi = idm__vd_load_live(vx + i0, live);
                 vyi = idm__vd_load_live(vy + i0, live);
             }
-            idm__vd fxi = zero, fyi = zero;
+            idm__vd fxi = zero, fyi = zero, tqi = zero, wi = zero, ri = zero;
+            if (tang) {
+                ri = idm__vd_load_live(r + i0, live);
+                if (fused)
+                    idm__vd_load_own_spins(spin, i0, live, &wi, &ri);
+                else
+                    wi = idm__vd_load_live(omega + i0, live);
+            }
             for (uint32_t row = row_of[s]; row < row_of[s + 1]; row++) {
                 const size_t q = (size_t)row * IDM__LANES + h;
                 const idm__vd rs = idm__vd_load(ers + q);
@@ -169,27 +274,79 @@ IDM__INLINE void slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, co
                 const idm__vd dvx = idm__vd_sub(vxj, vxi), dvy = idm__vd_sub(vyj, vyi);
                 const idm__vd rate = idm__vd_fmadd(dvx, nx, idm__vd_mul(dvy, ny));
                 const idm__vd k = idm__vd_load(ek + q);
-                const idm__vd f = idm__pair_law(hit, k, ov, gamma, rate, clamp);
+                if (!tang) {
+                    const idm__vd f = idm__pair_law(hit, k, ov, gamma, rate, clamp);
+                    fxi = idm__vd_fmadd(f, nx, fxi);
+                    fyi = idm__vd_fmadd(f, ny, fyi);
+                    max_ov = idm__vd_mask_max(hit, max_ov, ov);
+                    continue;
+                }
+                const idm__vd root = idm__vd_sqrt_in(hit, ov);
+                const idm__vd f = idm__pair_law_rooted(hit, k, ov, root, gamma, rate, clamp);
                 fxi = idm__vd_fmadd(f, nx, fxi);
                 fyi = idm__vd_fmadd(f, ny, fyi);
                 max_ov = idm__vd_mask_max(hit, max_ov, ov);
+                /* the slip of i's contact point on j's along t = (-n_y, n_x):
+                 * (v_i - v_j) . t - (a_i w_i + a_j w_j), the lever arms to
+                 * the middle of the overlap, the products summed in the same
+                 * order from both sides (no FMA), so both see the same bits */
+                idm__vd wj, rj;
+                idm__vd_load_spins(spin, erec + q, &wj, &rj);
+                const idm__vd half_ov = idm__vd_mul(half, ov);
+                const idm__vd ai = idm__vd_sub(ri, half_ov), aj = idm__vd_sub(rj, half_ov);
+                const idm__vd turn = idm__vd_add(idm__vd_mul(ai, wi), idm__vd_mul(aj, wj));
+                const idm__vd slip = idm__vd_sub(idm__vd_fmsub(dvx, ny, idm__vd_mul(dvy, nx)), turn);
+                const idm__vd ka = tang == IDM__TANGENTIAL_MINDLIN ? idm__vd_mul(idm__vd_mul(fl.ct, k), root) : fl.kt;
+                idm__vd next;
+                const idm__vd g = idm__tangential_law(hit, ka, fl.eta, fl.mu, fl.dt, slip, f, idm__vd_load(hist + q),
+                                                      &next);
+                fxi = idm__vd_fmadd(g, ny, fxi);
+                fyi = idm__vd_fnmadd(g, nx, fyi);
+                tqi = idm__vd_fmadd(ai, g, tqi);
+                if (fused)
+                    idm__vd_store(hist + q, next);
+                if (rolling) { /* R_eff (w_i - w_j): exact negatives from the two sides */
+                    const idm__vd reff = idm__vd_maskz(hit, idm__vd_div(idm__vd_mul(ri, rj), rs));
+                    const idm__vd kr = idm__vd_select(idm__vd_gt(fl.k_roll, zero), fl.k_roll, ka);
+                    const idm__vd gr = idm__tangential_law(hit, kr, fl.eta_roll, fl.mu_roll, fl.dt,
+                                                           idm__vd_mul(reff, idm__vd_sub(wi, wj)), f,
+                                                           idm__vd_load(hist_roll + q), &next);
+                    tqi = idm__vd_fnmadd(reff, gr, tqi);
+                    if (fused)
+                        idm__vd_store(hist_roll + q, next);
+                }
             }
-            if (nb->wall_slice[s]) /* the only slices that can reach a wall (neighbour.c) */
-                wall_forces(w, k_wall, r + i0, idm__vd_load_live(r + i0, live), xi, yi, vxi, vyi, gamma, width, clamp,
-                            &fxi, &fyi, &max_ov);
+            if (nb->wall_slice[s]) { /* the only slices that can reach a wall (neighbour.c) */
+                if (tang)
+                    wall_forces_frictional(w, &fl, tang, rolling, k_wall, i0, live, ri, xi, yi, vxi, vyi, wi, gamma,
+                                           width, clamp, fused, &fxi, &fyi, &tqi, &max_ov);
+                else
+                    wall_forces(w, k_wall, r + i0, idm__vd_load_live(r + i0, live), xi, yi, vxi, vyi, gamma, width,
+                                clamp, &fxi, &fyi, &max_ov);
+            }
             if (!fused) {
                 idm__vd_store_live(fx + i0, live, fxi);
                 idm__vd_store_live(fy + i0, live, fyi);
+                if (tang)
+                    idm__vd_store_live(torque + i0, live, tqi);
                 continue;
             }
             if (nb->proj_slice[s]) { /* the projectile's force on these grains */
                 fxi = idm__vd_add(fxi, idm__vd_load_live(fx + i0, live));
                 fyi = idm__vd_add(fyi, idm__vd_load_live(fy + i0, live));
+                if (tang)
+                    tqi = idm__vd_add(tqi, idm__vd_load_live(torque + i0, live));
             }
             idm__vd ax, ay;
             idm__accelerations(&step, fxi, fyi, idm__vd_load_live(inv_m + i0, live), &ax, &ay);
-            idm__kick_drift(&step, ax, true, &xi, &vxi);
-            idm__kick_drift(&step, ay, true, &yi, &vyi);
+            idm__kick_drift(&step, ax, pending, &xi, &vxi);
+            idm__kick_drift(&step, ay, pending, &yi, &vyi);
+            if (tang) { /* the turn: theta is its owner's alone, omega the neighbours' too */
+                idm__vd thi = idm__vd_load_live(theta + i0, live);
+                idm__kick_drift(&step, idm__vd_mul(tqi, idm__vd_load_live(inv_i + i0, live)), pending, &thi, &wi);
+                idm__vd_store_live(theta + i0, live, thi);
+                idm__vd_store_own_spins(nb->spin_next, i0, live, wi, ri);
+            }
             idm__vd_store_records(nb->packed_next, i0, live, xi, yi, vxi, vyi);
             const idm__vd ddx = idm__vd_sub(xi, idm__vd_load_live(nb->x_ref + i0, live));
             const idm__vd ddy = idm__vd_sub(yi, idm__vd_load_live(nb->y_ref + i0, live));
@@ -204,19 +361,21 @@ IDM__INLINE void slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, co
     acc->bad = bad;
 }
 
-/* The instance's idm__slices_fn: each combination of the options a kernel
- * of its own (constant arguments). */
-static inline void thread_slices(idm_world *w, int t, const bool clamp, const bool fused, const bool soft)
+/* The instance's idm__slices_fn (tang = IDM__TANGENTIAL_NONE) and
+ * idm__friction_slices_fn: each combination of the options a kernel of its
+ * own (constant arguments). */
+IDM__INLINE void thread_slices_of(idm_world *w, int t, const bool clamp, const bool fused, const bool soft,
+                                  const int tang)
 {
     idm__neighbour *nb = w->nb;
     step_acc acc = {0, 0, 0};
     const uint32_t s0 = nb->tslice[t], s1 = nb->tslice[t + 1];
 #if IDM__CONTACT_TEST_ON_ROOT && defined(IDM__SOFT_ROOTS)
 #define IDM__SLICES(c, f)                                                                                              \
-    (soft ? slice_range(w, s0, s1, c, f, true, &acc) : slice_range(w, s0, s1, c, f, false, &acc))
+    (soft ? slice_range(w, s0, s1, c, f, true, tang, &acc) : slice_range(w, s0, s1, c, f, false, tang, &acc))
 #else
     (void)soft;
-#define IDM__SLICES(c, f) slice_range(w, s0, s1, c, f, false, &acc)
+#define IDM__SLICES(c, f) slice_range(w, s0, s1, c, f, false, tang, &acc)
 #endif
     if (fused)
         clamp ? IDM__SLICES(true, true) : IDM__SLICES(false, true);
@@ -226,6 +385,20 @@ static inline void thread_slices(idm_world *w, int t, const bool clamp, const bo
     nb->thread_max_overlap[t] = acc.max_ov;
     nb->thread_max_disp2[t] = acc.max_d2;
     nb->thread_nonfinite[t] = acc.bad;
+}
+
+static inline void thread_slices(idm_world *w, int t, const bool clamp, const bool fused, const bool soft)
+{
+    thread_slices_of(w, t, clamp, fused, soft, IDM__TANGENTIAL_NONE);
+}
+
+static inline void thread_friction_slices(idm_world *w, int t, const bool clamp, const bool fused, const bool soft,
+                                          int model)
+{
+    if (model == IDM__TANGENTIAL_LINEAR)
+        thread_slices_of(w, t, clamp, fused, soft, IDM__TANGENTIAL_LINEAR);
+    else
+        thread_slices_of(w, t, clamp, fused, soft, IDM__TANGENTIAL_MINDLIN);
 }
 
 #endif

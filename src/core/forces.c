@@ -28,6 +28,8 @@
 
 #include "forces.h"
 #include "impactdem/contact.h"
+#include "lanes_scalar.h"
+#include "lane_laws.h"
 #include "util/clock.h"
 
 static idm__slices_fn *const kernel_fn[IDM__KERNEL_COUNT] = {
@@ -39,6 +41,40 @@ static idm__slices_fn *const kernel_fn[IDM__KERNEL_COUNT] = {
     [IDM__KERNEL_AVX512] = idm__slices_avx512,
 #endif
 };
+
+static idm__friction_slices_fn *const friction_fn[IDM__KERNEL_COUNT] = {
+    [IDM__KERNEL_SCALAR] = idm__friction_slices_scalar,
+#ifdef IDM_KERNEL_AVX2
+    [IDM__KERNEL_AVX2] = idm__friction_slices_avx2,
+#endif
+#ifdef IDM_KERNEL_AVX512
+    [IDM__KERNEL_AVX512] = idm__friction_slices_avx512,
+#endif
+};
+
+idm__friction idm__friction_of(const idm_world *w)
+{
+    const idm_params *p = &w->params;
+    idm__friction f = {0};
+    if (!idm_params_friction_on(p))
+        return f;
+    const bool linear = p->friction.model == IDM_FRICTION_LINEAR_HISTORY;
+    f.model = linear ? IDM__TANGENTIAL_LINEAR : IDM__TANGENTIAL_MINDLIN;
+    f.mu = p->friction.mu;
+    f.mu_wall = idm_params_mu_wall(p);
+    f.mu_proj = idm_params_mu_projectile(p);
+    f.eta = p->friction.damping_ratio * p->contact.gamma;
+    /* k_t a = k_t sqrt(R_eff xi) = (k_t / k_n) k_ij sqrt(xi), k_ij = k_n sqrt(R_eff)
+     * (the constant stiffness model: R_eff = R_ref for every pair) */
+    f.ct = linear ? 0.0 : idm_params_kt(p) / idm_params_kn(p);
+    f.kt = linear ? idm_params_kt(p) * w->k_scale : 0.0;
+    f.dt = p->integration.dt;
+    f.rolling = p->friction.mu_roll > 0;
+    f.mu_roll = p->friction.mu_roll;
+    f.k_roll = p->friction.k_roll * w->k_scale;
+    f.eta_roll = f.eta;
+    return f;
+}
 
 const char *idm__kernel_name(idm__kernel k)
 {
@@ -83,7 +119,11 @@ void idm__kernel_select(idm_world *w)
 static void grain_pass(idm_world *w, const bool fused)
 {
     idm__neighbour *nb = w->nb;
-    idm__slices_fn *const thread_slices = kernel_fn[nb->kernel];
+    idm__slices_fn *const plain = kernel_fn[nb->kernel];
+    idm__friction_slices_fn *const frictional = friction_fn[nb->kernel];
+    const int model = nb->fric.model;
+#define thread_slices(w, t, clamp, fused, soft)                                                                        \
+    (model ? frictional(w, t, clamp, fused, soft, model) : plain(w, t, clamp, fused, soft))
     const bool clamp = w->params.contact.clamp_attraction;
     const int T = nb->nthreads;
     /* IDM_ROOTS=auto: the first fused passes alternate the two root kernels
@@ -118,21 +158,69 @@ static void grain_pass(idm_world *w, const bool fused)
         if (++nb->root_trials == 2 * IDM__ROOT_TRIALS)
             nb->roots = nb->root_best[1] < nb->root_best[0] ? IDM__ROOTS_SOFT : IDM__ROOTS_HARDWARE;
     }
+#undef thread_slices
     w->max_overlap = 0.0;
     for (int t = 0; t < T; t++)
         if (nb->thread_max_overlap[t] > w->max_overlap)
             w->max_overlap = nb->thread_max_overlap[t];
 }
 
+/* The tangential force of one of the projectile's contacts (width 1 of
+ * lane_laws.h, the grains' law): g as idm__tangential_law returns it for
+ * the body whose contact point slips at `slip`, the history advanced where
+ * fused. */
+static double projectile_tangential(const idm__friction *fr, double mu, double k, double ov, double slip, double fn,
+                                    double *hist, const bool fused)
+{
+    const double ka = fr->model == IDM__TANGENTIAL_MINDLIN ? fr->ct * k * sqrt(ov) : fr->kt;
+    double next;
+    const double g = idm__tangential_law(true, ka, fr->eta, mu, fr->dt, slip, fn, *hist, &next);
+    if (fused)
+        *hist = next;
+    return g;
+}
+
+/* ... and its rolling resistance, for the rolling velocity v_roll */
+static double projectile_rolling(const idm__friction *fr, double k, double ov, double v_roll, double fn, double *hist,
+                                 const bool fused)
+{
+    const double ka = fr->k_roll > 0 ? fr->k_roll
+                      : fr->model == IDM__TANGENTIAL_MINDLIN ? fr->ct * k * sqrt(ov) : fr->kt;
+    double next;
+    const double g = idm__tangential_law(true, ka, fr->eta_roll, fr->mu_roll, fr->dt, v_roll, fn, *hist, &next);
+    if (fused)
+        *hist = next;
+    return g;
+}
+
+/* The projectile against one wall with friction: its tangential force
+ * along the wall's tangent z x n is -g (returned), its torque added. */
+static double projectile_wall_friction(const idm__friction *fr, const idm_projectile *p, double kw, double ov,
+                                       double slip_v, double fn, int c, idm__history *h, double *torque,
+                                       const bool fused)
+{
+    const double a = p->r - 0.5 * ov;
+    const double g = projectile_tangential(fr, fr->mu_wall, kw, ov, slip_v - a * p->omega, fn, &h->proj_wall[c], fused);
+    *torque += a * g;
+    if (fr->rolling)
+        *torque -= p->r * projectile_rolling(fr, kw, ov, p->r * p->omega, fn, &h->proj_wall_roll[c], fused);
+    return g;
+}
+
 /* The projectile's contacts, serial, in list order, with contact.h's law as
  * it is written (its own roundings: a multiply and an add where the grain
- * kernel fuses one), and its force on each grain into that grain's fx, fy. */
+ * kernel fuses one), and its force on each grain into that grain's fx, fy.
+ * With friction, the tangential forces and torques of lane_laws.h (as the
+ * grains'), the history advanced where fused. */
 static void projectile_pass(idm_world *w, const bool clamp, const bool fused)
 {
     idm__neighbour *nb = w->nb;
     idm_projectile *p = &w->proj;
     const double gamma = w->params.contact.gamma;
-    double pfx = 0.0, pfy = 0.0, max_ov = 0.0;
+    const idm__friction *fr = &nb->fric;
+    const bool friction = fr->model != IDM__TANGENTIAL_NONE;
+    idm__history *h = &nb->hist;
+    double pfx = 0.0, pfy = 0.0, ptq = 0.0, max_ov = 0.0;
     int contacts = 0;
     if (fused) {
         w->max_overlap = 0.0;
@@ -141,8 +229,11 @@ static void projectile_pass(idm_world *w, const bool clamp, const bool fused)
             if (nb->proj_slice[s])
                 continue;
             nb->proj_slice[s] = 1;
-            for (uint32_t i = s * IDM__LANES; i < (s + 1) * IDM__LANES && i < (uint32_t)w->n; i++)
+            for (uint32_t i = s * IDM__LANES; i < (s + 1) * IDM__LANES && i < (uint32_t)w->n; i++) {
                 w->fx[i] = w->fy[i] = 0.0;
+                if (friction)
+                    w->torque[i] = 0.0;
+            }
         }
     }
     for (int q = 0; q < nb->proj_n; q++) {
@@ -150,12 +241,18 @@ static void projectile_pass(idm_world *w, const bool clamp, const bool fused)
         const double *g = nb->packed + 4 * (size_t)j; /* the records: current in both passes */
         const double dx = p->x - g[0], dy = p->y - g[1], rs = p->r + w->r[j];
         const double d2 = dx * dx + dy * dy;
-        if (d2 >= rs * rs)
+        double dist = 0.0;
+        const bool touch = d2 < rs * rs && (dist = sqrt(d2)) < rs; /* d2 < rs^2 may round to dist = rs */
+        if (!touch) {
+            if (friction && fused) { /* the contact opened: it forgets */
+                h->proj[q] = 0.0;
+                if (fr->rolling)
+                    h->proj_roll[q] = 0.0;
+            }
             continue;
-        const double dist = sqrt(d2), inv = 1.0 / dist;
+        }
+        const double inv = 1.0 / dist;
         const double nx = dx * inv, ny = dy * inv, ov = rs - dist;
-        if (!(ov > 0.0))
-            continue; /* d2 < rs^2 rounded to dist >= rs */
         const double rate = (g[2] - p->vx) * nx + (g[3] - p->vy) * ny;
         const double f = idm_contact_force(nb->proj_k[q], gamma, ov, rate, clamp);
         max_ov = ov > max_ov ? ov : max_ov;
@@ -164,19 +261,54 @@ static void projectile_pass(idm_world *w, const bool clamp, const bool fused)
         w->fx[j] -= f * nx;
         w->fy[j] -= f * ny;
         contacts++;
+        if (!friction)
+            continue;
+        /* the projectile is body i here: n from the grain to it */
+        const double wj = nb->spin[2 * (size_t)j], rj = w->r[j];
+        const double ap = p->r - 0.5 * ov, aj = rj - 0.5 * ov;
+        const double dvx = g[2] - p->vx, dvy = g[3] - p->vy;
+        const double slip = idm__vd_fmsub(dvx, ny, dvy * nx) - (ap * p->omega + aj * wj);
+        const double gt = projectile_tangential(fr, fr->mu_proj, nb->proj_k[q], ov, slip, f, &h->proj[q], fused);
+        pfx += gt * ny;
+        pfy -= gt * nx;
+        ptq += ap * gt;
+        w->fx[j] -= gt * ny;
+        w->fy[j] += gt * nx;
+        w->torque[j] += aj * gt;
+        if (fr->rolling) {
+            const double reff = p->r * rj / rs;
+            const double gr = projectile_rolling(fr, nb->proj_k[q], ov, reff * (p->omega - wj), f, &h->proj_roll[q],
+                                                 fused);
+            ptq -= reff * gr;
+            w->torque[j] += reff * gr;
+        }
     }
     /* the projectile against the walls */
     const double k_ref = idm_params_k_ref(&w->params) * w->k_scale;
     const double kw = idm_pair_stiffness(k_ref, w->params.material.grain_diameter / 4.0,
                                          w->params.contact.stiffness, p->r, INFINITY);
-    double ov = p->r - p->x;
-    if (ov > 0.0) pfx += idm_contact_force(kw, gamma, ov, -p->vx, clamp);
-    ov = p->x + p->r - w->width;
-    if (ov > 0.0) pfx -= idm_contact_force(kw, gamma, ov, p->vx, clamp);
-    ov = p->r - p->y;
-    if (ov > 0.0) pfy += idm_contact_force(kw, gamma, ov, -p->vy, clamp);
+    const double ovs[3] = {p->r - p->x, p->x + p->r - w->width, p->r - p->y};
+    double fn[3] = {0, 0, 0};
+    if (ovs[0] > 0.0) pfx += fn[0] = idm_contact_force(kw, gamma, ovs[0], -p->vx, clamp);
+    if (ovs[1] > 0.0) pfx -= fn[1] = idm_contact_force(kw, gamma, ovs[1], p->vx, clamp);
+    if (ovs[2] > 0.0) pfy += fn[2] = idm_contact_force(kw, gamma, ovs[2], -p->vy, clamp);
+    if (friction) { /* tangents z x n: the left wall's (0, 1), the right's (0, -1), the floor's (-1, 0) */
+        const double slip_v[3] = {p->vy, -p->vy, -p->vx};
+        double gw[3] = {0, 0, 0};
+        for (int c = 0; c < 3; c++) {
+            if (ovs[c] > 0.0) {
+                gw[c] = projectile_wall_friction(fr, p, kw, ovs[c], slip_v[c], fn[c], c, h, &ptq, fused);
+            } else if (fused) {
+                h->proj_wall[c] = 0.0;
+                h->proj_wall_roll[c] = 0.0;
+            }
+        }
+        pfy += gw[1] - gw[0];
+        pfx += gw[2];
+    }
     p->fx = pfx;
     p->fy = pfy;
+    p->torque = ptq;
     p->contacts = contacts;
     if (max_ov > w->max_overlap)
         w->max_overlap = max_ov;
@@ -193,6 +325,11 @@ void idm__records_refresh(idm_world *w)
         nb->packed[4 * i + 2] = w->vx[i];
         nb->packed[4 * i + 3] = w->vy[i];
     }
+    if (nb->spin)
+        for (int i = 0; i < w->n; i++) {
+            nb->spin[2 * i] = w->omega[i];
+            nb->spin[2 * i + 1] = w->r[i];
+        }
     nb->packed_fresh = true;
 }
 
@@ -208,6 +345,9 @@ void idm__records_unpack(idm_world *w)
         w->vx[i] = rec[4 * i + 2];
         w->vy[i] = rec[4 * i + 3];
     }
+    if (nb->spin)
+        for (int i = 0; i < w->n; i++)
+            w->omega[i] = nb->spin[2 * i];
     nb->state_in_records = false;
 }
 
@@ -243,6 +383,11 @@ double idm__forces_step(idm_world *w, long *nonfinite)
     double *t = nb->packed;
     nb->packed = nb->packed_next;
     nb->packed_next = t;
+    if (nb->spin) {
+        t = nb->spin;
+        nb->spin = nb->spin_next;
+        nb->spin_next = t;
+    }
     nb->packed_fresh = true;
     nb->state_in_records = true; /* x, y, vx, vy are stale until idm__records_unpack */
     double max_d2 = 0.0;

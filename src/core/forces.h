@@ -25,6 +25,33 @@ typedef enum idm__kernel {
 typedef void idm__slices_fn(idm_world *w, int t, bool clamp, bool fused, bool soft);
 idm__slices_fn idm__slices_scalar, idm__slices_avx2, idm__slices_avx512;
 
+/* The tangential springs of the frictional kernel: the compile-time
+ * option of force_kernel.h (NONE: the frictionless kernel) */
+enum { IDM__TANGENTIAL_NONE = 0, IDM__TANGENTIAL_MINDLIN = 1, IDM__TANGENTIAL_LINEAR = 2 };
+
+/* The same pass with friction: tangential forces, torques, contact
+ * history (history.h) and, fused, the rotation; model is
+ * IDM__TANGENTIAL_MINDLIN or IDM__TANGENTIAL_LINEAR. */
+typedef void idm__friction_slices_fn(idm_world *w, int t, bool clamp, bool fused, bool soft, int model);
+idm__friction_slices_fn idm__friction_slices_scalar, idm__friction_slices_avx2, idm__friction_slices_avx512;
+
+/* Friction's constants for a pass (idm__friction_of), in SI units:
+ * Coulomb coefficients, the tangential dashpot eta (kg/s), the Mindlin
+ * spring's ratio ct (k_t a = ct k_ij sqrt(xi): k_ij the pair's normal
+ * stiffness, which holds sqrt(R_eff)), the linear spring kt (N/m), the
+ * rolling resistance's coefficient, spring (0: the sliding spring's) and
+ * dashpot, and the time step of the history. Stiffnesses carry the
+ * world's k_scale, as the normal ones do. */
+typedef struct idm__friction {
+    int model;    /* IDM__TANGENTIAL_NONE when friction is off */
+    bool rolling; /* mu_roll > 0 */
+    double mu, mu_wall, mu_proj;
+    double eta, ct, kt, dt;
+    double mu_roll, k_roll, eta_roll;
+} idm__friction;
+
+idm__friction idm__friction_of(const idm_world *w);
+
 const char *idm__kernel_name(idm__kernel k);
 /* built into this binary and supported by this CPU */
 bool idm__kernel_available(idm__kernel k);

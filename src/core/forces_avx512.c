@@ -8,3 +8,8 @@ void idm__slices_avx512(idm_world *w, int t, bool clamp, bool fused, bool soft)
 {
     thread_slices(w, t, clamp, fused, soft);
 }
+
+void idm__friction_slices_avx512(idm_world *w, int t, bool clamp, bool fused, bool soft, int model)
+{
+    thread_friction_slices(w, t, clamp, fused, soft, model);
+}

@@ -8,8 +8,8 @@
  * trajectories' bits depend on. A new term (the tangential force and the
  * torque of friction) is one more function here, called from the kernel
  * under a compile-time flag, so that the frictionless instances stay as
- * they are. Each step function works on one axis, so that a third one is a
- * third call. */
+ * they are. Each step function works on one axis, so that the rotation is
+ * a third call. */
 #ifndef IMPACTDEM_SRC_LANE_LAWS_H
 #define IMPACTDEM_SRC_LANE_LAWS_H
 #ifndef IDM__VW
@@ -21,14 +21,75 @@
 #include "forces.h"
 
 /* The normal force of a pair in the lanes of hit, 0 in the others: the
- * elastic term (k ov) sqrt(ov) rounded, then the damping gamma rate added
- * to it in one FMA; with clamp, not below 0. ov is the overlap, rate the
- * approach rate (positive when the grains close). */
-IDM__INLINE idm__vd idm__pair_law(idm__vm hit, idm__vd k, idm__vd ov, idm__vd gamma, idm__vd rate, const bool clamp)
+ * elastic term (k ov) root rounded, root = sqrt(ov), then the damping gamma
+ * rate added to it in one FMA; with clamp, not below 0. ov is the overlap,
+ * rate the approach rate (positive when the grains close). */
+IDM__INLINE idm__vd idm__pair_law_rooted(idm__vm hit, idm__vd k, idm__vd ov, idm__vd root, idm__vd gamma, idm__vd rate,
+                                         const bool clamp)
 {
-    const idm__vd elastic = idm__vd_mul(idm__vd_mul(k, ov), idm__vd_sqrt_in(hit, ov));
+    const idm__vd elastic = idm__vd_mul(idm__vd_mul(k, ov), root);
     return clamp ? idm__vd_maskz_max(hit, idm__vd_fmadd(gamma, rate, elastic), idm__vd_zero())
                  : idm__vd_maskz_fmadd(hit, gamma, rate, elastic);
+}
+
+/* root = sqrt(ov) in the lanes of hit (idm__vd_sqrt_in), which the
+ * frictional kernel shares with the tangential spring */
+IDM__INLINE idm__vd idm__pair_law(idm__vm hit, idm__vd k, idm__vd ov, idm__vd gamma, idm__vd rate, const bool clamp)
+{
+    return idm__pair_law_rooted(hit, k, ov, idm__vd_sqrt_in(hit, ov), gamma, rate, clamp);
+}
+
+/* The tangential force of a contact in the lanes of hit (0 and a history
+ * of 0 in the others: a contact that opened forgets), a Coulomb-limited
+ * spring and dashpot with history, as LAMMPS's pair granular `tangential
+ * mindlin` and `linear_history` define it:
+ *
+ *   xi' = xi + slip dt                     the history moved by this step
+ *   F_t = -(ka xi' + eta slip)             spring and dashpot, along t
+ *   |F_t| > mu |F_n|:  F_t = mu |F_n| sign(F_t), and the history set where
+ *                      the spring and dashpot give that (Luding's rule):
+ *                      xi' = -(F_t + eta slip) / ka
+ *
+ * slip is the velocity of the contact point of this body relative to the
+ * other along the contact's tangent t = z x n (n from the other body to
+ * this one), xi the history before the step, ka the spring's stiffness
+ * (k_t a for Mindlin, k_t for the linear spring), fn the normal force.
+ * Returns g = -F_t (the force is g (n_y, -n_x), the torque a g for a lever
+ * arm a) and writes the new history to *xi_new. In 2D the history is a
+ * scalar along t, so the rotation of the contact frame that LAMMPS makes
+ * on the 3D vector is exact here. Every operation is symmetric under a
+ * change of sign of (slip, xi), so the two sides of a pair, which see the
+ * same slip and history (t turns with n), give the same bits; the rolling
+ * resistance, whose velocity changes sign between the sides, gives exact
+ * negatives. */
+IDM__INLINE idm__vd idm__tangential_law(idm__vm hit, idm__vd ka, idm__vd eta, idm__vd mu, idm__vd dt, idm__vd slip,
+                                        idm__vd fn, idm__vd xi, idm__vd *xi_new)
+{
+    const idm__vd moved = idm__vd_fmadd(slip, dt, xi);
+    const idm__vd damp = idm__vd_mul(eta, slip);
+    idm__vd g = idm__vd_fmadd(ka, moved, damp);
+    const idm__vd limit = idm__vd_mul(mu, idm__vd_abs(fn));
+    const idm__vm slide = idm__vm_and(hit, idm__vd_gt(idm__vd_abs(g), limit));
+    idm__vd next = moved;
+    if (idm__vm_any(slide)) {
+        const idm__vd g_slide = idm__vd_copysign(limit, g);
+        next = idm__vd_select(slide, idm__vd_div(idm__vd_sub(g_slide, damp), ka), moved);
+        g = idm__vd_select(slide, g_slide, g);
+    }
+    *xi_new = idm__vd_maskz(hit, next);
+    return idm__vd_maskz(hit, g);
+}
+
+/* The friction constants of a pass, in lanes (idm__friction in forces.h) */
+typedef struct idm__friction_lanes {
+    idm__vd mu, mu_wall, eta, ct, kt, dt, mu_roll, k_roll, eta_roll;
+} idm__friction_lanes;
+
+IDM__INLINE idm__friction_lanes idm__friction_lanes_of(const idm__friction *f)
+{
+    return (idm__friction_lanes){idm__vd_set1(f->mu),      idm__vd_set1(f->mu_wall), idm__vd_set1(f->eta),
+                                 idm__vd_set1(f->ct),      idm__vd_set1(f->kt),      idm__vd_set1(f->dt),
+                                 idm__vd_set1(f->mu_roll), idm__vd_set1(f->k_roll),  idm__vd_set1(f->eta_roll)};
 }
 
 /* The same law against a wall, for grains overlapping it by ov >= 0: here

@@ -33,6 +33,14 @@ IDM__INLINE idm__vd idm__vd_sqrt(idm__vd a) { return _mm256_sqrt_pd(a); }
 IDM__INLINE idm__vd idm__vd_max(idm__vd a, idm__vd b) { return _mm256_max_pd(a, b); }
 IDM__INLINE idm__vd idm__vd_fmadd(idm__vd a, idm__vd b, idm__vd c) { return _mm256_fmadd_pd(a, b, c); }
 IDM__INLINE idm__vd idm__vd_fmsub(idm__vd a, idm__vd b, idm__vd c) { return _mm256_fmsub_pd(a, b, c); }
+IDM__INLINE idm__vd idm__vd_fnmadd(idm__vd a, idm__vd b, idm__vd c) { return _mm256_fnmadd_pd(a, b, c); }
+IDM__INLINE idm__vd idm__vd_abs(idm__vd a) { return _mm256_andnot_pd(_mm256_set1_pd(-0.0), a); }
+IDM__INLINE idm__vd idm__vd_neg(idm__vd a) { return _mm256_xor_pd(_mm256_set1_pd(-0.0), a); }
+IDM__INLINE idm__vd idm__vd_copysign(idm__vd mag, idm__vd sgn)
+{
+    const __m256d sign = _mm256_set1_pd(-0.0);
+    return _mm256_or_pd(_mm256_andnot_pd(sign, mag), _mm256_and_pd(sign, sgn));
+}
 
 IDM__INLINE idm__vm idm__vd_lt(idm__vd a, idm__vd b) { return _mm256_cmp_pd(a, b, _CMP_LT_OQ); }
 IDM__INLINE idm__vm idm__vd_gt(idm__vd a, idm__vd b) { return _mm256_cmp_pd(a, b, _CMP_GT_OQ); }
@@ -58,6 +66,7 @@ IDM__INLINE idm__vd idm__vd_sqrt_in(idm__vm m, idm__vd a) { (void)m; return _mm2
 IDM__INLINE idm__vlive idm__vd_live(uint32_t live) { return live; }
 IDM__INLINE idm__vd idm__vd_load(const double *p) { return _mm256_load_pd(p); }
 IDM__INLINE idm__vd idm__vd_loadu(const double *p) { return _mm256_loadu_pd(p); }
+IDM__INLINE void idm__vd_store(double *p, idm__vd v) { _mm256_store_pd(p, v); }
 
 IDM__INLINE idm__vd idm__vd_load_live(const double *p, idm__vlive live)
 {
@@ -125,6 +134,60 @@ IDM__INLINE void idm__vd_load_own_records(const double *restrict rec, uint32_t i
     *y = _mm256_loadu_pd(t[1]);
     *vx = _mm256_loadu_pd(t[2]);
     *vy = _mm256_loadu_pd(t[3]);
+}
+
+/* The {omega, r} spin records (16 bytes) of the grains whose records are
+ * at off[0..3]: grain j's at byte 16 j = 4 off. Records 0, 2 and 1, 3 in
+ * two registers, whose unpacks give one vector each. */
+IDM__INLINE const double *idm__spin_at(const double *spin, uint32_t off)
+{
+    return (const double *)((const char *)spin + 4 * (size_t)off);
+}
+
+IDM__INLINE void idm__vd_load_spins(const double *restrict spin, const uint32_t *restrict off, idm__vd *w, idm__vd *r)
+{
+    const __m256d a = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_load_pd(idm__spin_at(spin, off[0]))),
+                                           _mm_load_pd(idm__spin_at(spin, off[2])), 1);
+    const __m256d b = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_load_pd(idm__spin_at(spin, off[1]))),
+                                           _mm_load_pd(idm__spin_at(spin, off[3])), 1);
+    *w = _mm256_unpacklo_pd(a, b);
+    *r = _mm256_unpackhi_pd(a, b);
+}
+
+IDM__INLINE void idm__vd_load_own_spins(const double *restrict spin, uint32_t i0, idm__vlive live, idm__vd *w,
+                                        idm__vd *r)
+{
+    const double *p = spin + 2 * (size_t)i0;
+    if (__builtin_expect(live >= 4, 1)) {
+        const __m256d a = _mm256_loadu_pd(p), b = _mm256_loadu_pd(p + 4);
+        const __m256d t0 = _mm256_permute2f128_pd(a, b, 0x20), t1 = _mm256_permute2f128_pd(a, b, 0x31);
+        *w = _mm256_unpacklo_pd(t0, t1);
+        *r = _mm256_unpackhi_pd(t0, t1);
+        return;
+    }
+    double t[2][4] = {{0}};
+    for (uint32_t l = 0; l < 4 && l < live; l++) {
+        t[0][l] = spin[2 * ((size_t)i0 + l)];
+        t[1][l] = spin[2 * ((size_t)i0 + l) + 1];
+    }
+    *w = _mm256_loadu_pd(t[0]);
+    *r = _mm256_loadu_pd(t[1]);
+}
+
+IDM__INLINE void idm__vd_store_own_spins(double *restrict spin, uint32_t i0, idm__vlive live, idm__vd w, idm__vd r)
+{
+    const __m256d a = _mm256_unpacklo_pd(w, r), b = _mm256_unpackhi_pd(w, r); /* {w0 r0 w2 r2}, {w1 r1 w3 r3} */
+    double *p = spin + 2 * (size_t)i0;
+    if (__builtin_expect(live >= 4, 1)) {
+        _mm256_storeu_pd(p, _mm256_permute2f128_pd(a, b, 0x20));
+        _mm256_storeu_pd(p + 4, _mm256_permute2f128_pd(a, b, 0x31));
+        return;
+    }
+    double t[8];
+    _mm256_storeu_pd(t, _mm256_permute2f128_pd(a, b, 0x20));
+    _mm256_storeu_pd(t + 4, _mm256_permute2f128_pd(a, b, 0x31));
+    for (uint32_t k = 0; k < 2 * live; k++)
+        p[k] = t[k];
 }
 
 /* The inverse of load_records: lanes back into the records of grains

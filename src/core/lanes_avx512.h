@@ -36,6 +36,14 @@ IDM__INLINE idm__vd idm__vd_sqrt(idm__vd a) { return _mm512_sqrt_pd(a); }
 IDM__INLINE idm__vd idm__vd_max(idm__vd a, idm__vd b) { return _mm512_max_pd(a, b); }
 IDM__INLINE idm__vd idm__vd_fmadd(idm__vd a, idm__vd b, idm__vd c) { return _mm512_fmadd_pd(a, b, c); }
 IDM__INLINE idm__vd idm__vd_fmsub(idm__vd a, idm__vd b, idm__vd c) { return _mm512_fmsub_pd(a, b, c); }
+IDM__INLINE idm__vd idm__vd_fnmadd(idm__vd a, idm__vd b, idm__vd c) { return _mm512_fnmadd_pd(a, b, c); }
+IDM__INLINE idm__vd idm__vd_abs(idm__vd a) { return _mm512_andnot_pd(_mm512_set1_pd(-0.0), a); }
+IDM__INLINE idm__vd idm__vd_neg(idm__vd a) { return _mm512_xor_pd(_mm512_set1_pd(-0.0), a); }
+IDM__INLINE idm__vd idm__vd_copysign(idm__vd mag, idm__vd sgn)
+{
+    const __m512d sign = _mm512_set1_pd(-0.0);
+    return _mm512_or_pd(_mm512_andnot_pd(sign, mag), _mm512_and_pd(sign, sgn));
+}
 
 IDM__INLINE idm__vm idm__vd_lt(idm__vd a, idm__vd b) { return _mm512_cmp_pd_mask(a, b, _CMP_LT_OQ); }
 IDM__INLINE idm__vm idm__vd_gt(idm__vd a, idm__vd b) { return _mm512_cmp_pd_mask(a, b, _CMP_GT_OQ); }
@@ -60,6 +68,7 @@ IDM__INLINE idm__vd idm__vd_sqrt_in(idm__vm m, idm__vd a) { return _mm512_maskz_
 
 IDM__INLINE idm__vd idm__vd_load(const double *p) { return _mm512_load_pd(p); }
 IDM__INLINE idm__vd idm__vd_loadu(const double *p) { return _mm512_loadu_pd(p); }
+IDM__INLINE void idm__vd_store(double *p, idm__vd v) { _mm512_store_pd(p, v); }
 
 IDM__INLINE idm__vlive idm__vd_live(uint32_t live) { return live >= 8 ? 0xff : (__mmask8)((1u << live) - 1u); }
 IDM__INLINE idm__vd idm__vd_load_live(const double *p, idm__vlive live) { return _mm512_maskz_loadu_pd(live, p); }
@@ -147,6 +156,52 @@ IDM__INLINE void idm__vd_store_records(double *restrict rec, uint32_t i0, idm__v
     _mm512_store_pd(t + 16, r45);
     _mm512_store_pd(t + 24, r67);
     memcpy(q, t, 4 * (size_t)__builtin_popcount(live) * sizeof(double));
+}
+
+/* The {omega, r} spin records (16 bytes) of the grains whose {x, y, vx,
+ * vy} records are at the offsets off[0..7]: grain j's at byte 16 j = 4
+ * off, an address mode of its own (no shift). Records 0, 2, 4, 6 and 1,
+ * 3, 5, 7 go to two registers, whose unpacks give one vector each: 8
+ * loads (6 folded into inserts) and 2 shuffles. */
+IDM__INLINE const double *idm__spin_at(const double *spin, uint32_t off)
+{
+    return (const double *)((const char *)spin + 4 * (size_t)off);
+}
+
+IDM__INLINE void idm__vd_load_spins(const double *restrict spin, const uint32_t *restrict off, idm__vd *w, idm__vd *r)
+{
+    __m512d a = _mm512_castpd128_pd512(_mm_load_pd(idm__spin_at(spin, off[0])));
+    a = _mm512_insertf64x2(a, _mm_load_pd(idm__spin_at(spin, off[2])), 1);
+    a = _mm512_insertf64x2(a, _mm_load_pd(idm__spin_at(spin, off[4])), 2);
+    a = _mm512_insertf64x2(a, _mm_load_pd(idm__spin_at(spin, off[6])), 3);
+    __m512d b = _mm512_castpd128_pd512(_mm_load_pd(idm__spin_at(spin, off[1])));
+    b = _mm512_insertf64x2(b, _mm_load_pd(idm__spin_at(spin, off[3])), 1);
+    b = _mm512_insertf64x2(b, _mm_load_pd(idm__spin_at(spin, off[5])), 2);
+    b = _mm512_insertf64x2(b, _mm_load_pd(idm__spin_at(spin, off[7])), 3);
+    *w = _mm512_unpacklo_pd(a, b);
+    *r = _mm512_unpackhi_pd(a, b);
+}
+
+/* The spin records of grains i0 .. i0 + 7 (0 beyond live), and back */
+IDM__INLINE void idm__vd_load_own_spins(const double *restrict spin, uint32_t i0, idm__vlive live, idm__vd *w,
+                                        idm__vd *r)
+{
+    const __m512i even = _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), odd = _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15);
+    const double *p = spin + 2 * (size_t)i0;
+    const unsigned n_lo = (unsigned)__builtin_popcount(live & 0x0f), n_hi = (unsigned)__builtin_popcount(live & 0xf0);
+    const __m512d a = _mm512_maskz_loadu_pd((__mmask8)(((1u << 2 * n_lo) - 1u) & 0xff), p);
+    const __m512d b = _mm512_maskz_loadu_pd((__mmask8)(((1u << 2 * n_hi) - 1u) & 0xff), p + 8);
+    *w = _mm512_permutex2var_pd(a, even, b);
+    *r = _mm512_permutex2var_pd(a, odd, b);
+}
+
+IDM__INLINE void idm__vd_store_own_spins(double *restrict spin, uint32_t i0, idm__vlive live, idm__vd w, idm__vd r)
+{
+    const __m512i lo = _mm512_setr_epi64(0, 8, 1, 9, 2, 10, 3, 11), hi = _mm512_setr_epi64(4, 12, 5, 13, 6, 14, 7, 15);
+    double *p = spin + 2 * (size_t)i0;
+    const unsigned n_lo = (unsigned)__builtin_popcount(live & 0x0f), n_hi = (unsigned)__builtin_popcount(live & 0xf0);
+    _mm512_mask_storeu_pd(p, (__mmask8)(((1u << 2 * n_lo) - 1u) & 0xff), _mm512_permutex2var_pd(w, lo, r));
+    _mm512_mask_storeu_pd(p + 8, (__mmask8)(((1u << 2 * n_hi) - 1u) & 0xff), _mm512_permutex2var_pd(w, hi, r));
 }
 
 /* A row's distances, correctly rounded: the hardware's root, or with soft

@@ -31,6 +31,10 @@ IDM__INLINE idm__vd idm__vd_sqrt(idm__vd a) { return sqrt(a); }
 IDM__INLINE idm__vd idm__vd_max(idm__vd a, idm__vd b) { return a > b ? a : b; }
 IDM__INLINE idm__vd idm__vd_fmadd(idm__vd a, idm__vd b, idm__vd c) { return fma(a, b, c); }
 IDM__INLINE idm__vd idm__vd_fmsub(idm__vd a, idm__vd b, idm__vd c) { return fma(a, b, -c); }
+IDM__INLINE idm__vd idm__vd_fnmadd(idm__vd a, idm__vd b, idm__vd c) { return fma(-a, b, c); }
+IDM__INLINE idm__vd idm__vd_abs(idm__vd a) { return fabs(a); }
+IDM__INLINE idm__vd idm__vd_neg(idm__vd a) { return -a; }
+IDM__INLINE idm__vd idm__vd_copysign(idm__vd mag, idm__vd sgn) { return copysign(mag, sgn); }
 
 IDM__INLINE idm__vm idm__vd_lt(idm__vd a, idm__vd b) { return a < b; }
 IDM__INLINE idm__vm idm__vd_gt(idm__vd a, idm__vd b) { return a > b; }
@@ -53,6 +57,7 @@ IDM__INLINE idm__vd idm__vd_sqrt_in(idm__vm m, idm__vd a) { return m ? sqrt(a) :
 IDM__INLINE idm__vlive idm__vd_live(uint32_t live) { return live; }
 IDM__INLINE idm__vd idm__vd_load(const double *p) { return *p; }
 IDM__INLINE idm__vd idm__vd_loadu(const double *p) { return *p; }
+IDM__INLINE void idm__vd_store(double *p, idm__vd v) { *p = v; }
 IDM__INLINE idm__vd idm__vd_load_live(const double *p, idm__vlive live) { (void)live; return *p; }
 IDM__INLINE void idm__vd_store_live(double *p, idm__vlive live, idm__vd v) { (void)live; *p = v; }
 IDM__INLINE idm__vd idm__vd_zero_dead(idm__vd v, idm__vlive live) { (void)live; return v; }
@@ -74,6 +79,30 @@ IDM__INLINE void idm__vd_load_own_records(const double *restrict rec, uint32_t i
     (void)live;
     const uint32_t off = 4 * i0;
     idm__vd_load_records(rec, &off, x, y, vx, vy);
+}
+
+/* The {omega, r} spin record of the grain whose record is at off[0]: at
+ * spin + off / 2 */
+IDM__INLINE void idm__vd_load_spins(const double *restrict spin, const uint32_t *restrict off, idm__vd *w, idm__vd *r)
+{
+    const double *p = (const double *)((const char *)spin + 4 * (size_t)off[0]);
+    *w = p[0];
+    *r = p[1];
+}
+
+IDM__INLINE void idm__vd_load_own_spins(const double *restrict spin, uint32_t i0, idm__vlive live, idm__vd *w,
+                                        idm__vd *r)
+{
+    (void)live;
+    *w = spin[2 * (size_t)i0];
+    *r = spin[2 * (size_t)i0 + 1];
+}
+
+IDM__INLINE void idm__vd_store_own_spins(double *restrict spin, uint32_t i0, idm__vlive live, idm__vd w, idm__vd r)
+{
+    (void)live;
+    spin[2 * (size_t)i0] = w;
+    spin[2 * (size_t)i0 + 1] = r;
 }
 
 IDM__INLINE void idm__vd_store_records(double *restrict rec, uint32_t i0, idm__vlive live, idm__vd x, idm__vd y,

@@ -100,7 +100,27 @@ idm_status idm__neighbour_init(idm_world *w)
         !nb->share || !nb->busy ||
         !nb->thread_max_overlap || !nb->thread_max_disp2 || !nb->thread_nonfinite)
         return idm_fail(IDM_ERR_MEMORY, "out of memory allocating the neighbour search for %d grains", w->capacity);
+    nb->fric = idm__friction_of(w);
+    if (nb->fric.model != IDM__TANGENTIAL_NONE) {
+        nb->hist.on = true;
+        nb->hist.rolling = nb->fric.rolling;
+        nb->spin = alloc_64(cap * 2 * sizeof(double));
+        nb->spin_next = alloc_64(cap * 2 * sizeof(double));
+        if (!nb->spin || !nb->spin_next)
+            return idm_fail(IDM_ERR_MEMORY, "out of memory for the spin records of %d grains", w->capacity);
+        idm_status st = idm__history_init(w);
+        if (st != IDM_OK)
+            return st;
+    }
     return IDM_OK;
+}
+
+void idm__neighbour_forget_projectile(idm_world *w)
+{
+    idm__neighbour *nb = w->nb;
+    nb->proj_n = 0; /* a new body: its contacts start afresh */
+    for (int c = 0; c < 3; c++)
+        nb->hist.proj_wall[c] = nb->hist.proj_wall_roll[c] = 0.0;
 }
 
 void idm__neighbour_free(idm_world *w)
@@ -133,6 +153,9 @@ void idm__neighbour_free(idm_world *w)
     free(nb->thread_max_overlap);
     free(nb->lone);
     free(nb->lone_apart);
+    free(nb->spin);
+    free(nb->spin_next);
+    idm__history_free(&nb->hist);
     free(nb);
     w->nb = NULL;
 }
@@ -150,7 +173,9 @@ size_t idm__neighbour_bytes(const idm_world *w)
     b += (cap / IDM__LANES + 2) * sizeof(uint32_t);
     b += nb->ell_cap * IDM__LANES * (sizeof(uint32_t) + 2 * sizeof(double));
     b += cap * 2 * 4 * sizeof(double) + 2 * (cap / IDM__LANES + 2); /* records, old and new; projectile and wall slices */
-    return b;
+    if (nb->spin)
+        b += cap * 2 * 2 * sizeof(double); /* spin records, old and new */
+    return b + idm__history_bytes(w);
 }
 
 static inline int cell_x(const idm__neighbour *nb, double x)
@@ -529,6 +554,16 @@ static idm_status build_projectile_list(idm_world *w, double k_ref, double r_ref
                     if (!pk)
                         return idm_fail(IDM_ERR_MEMORY, "out of memory in the projectile neighbour list");
                     nb->proj_k = pk;
+                    if (nb->hist.on) {
+                        double *ph = realloc(nb->hist.proj, (size_t)cap * sizeof *ph);
+                        if (ph)
+                            nb->hist.proj = ph;
+                        double *pr = realloc(nb->hist.proj_roll, (size_t)cap * sizeof *pr);
+                        if (pr)
+                            nb->hist.proj_roll = pr;
+                        if (!ph || !pr)
+                            return idm_fail(IDM_ERR_MEMORY, "out of memory in the projectile neighbour list");
+                    }
                     nb->proj_cap = cap;
                 }
                 nb->proj_j[nb->proj_n] = j;
@@ -683,10 +718,28 @@ static idm_status ell_reserve(idm__neighbour *nb, size_t rows, size_t keep)
         free(ers);
         return idm_fail(IDM_ERR_MEMORY, "out of memory for the neighbour list (%zu rows)", rows);
     }
+    idm__history *h = &nb->hist;
+    double *hs = NULL, *hr = NULL;
+    if (h->on) { /* the contacts' history, slot for slot */
+        hs = alloc_64(cap * IDM__LANES * sizeof *hs);
+        hr = h->rolling ? alloc_64(cap * IDM__LANES * sizeof *hr) : NULL;
+        if (!hs || (h->rolling && !hr)) {
+            free(erec);
+            free(ek);
+            free(ers);
+            free(hs);
+            free(hr);
+            return idm_fail(IDM_ERR_MEMORY, "out of memory for the contacts' history (%zu rows)", rows);
+        }
+    }
     if (keep) {
         memcpy(erec, nb->ell_rec, keep * IDM__LANES * sizeof *erec);
         memcpy(ek, nb->ell_k, keep * IDM__LANES * sizeof *ek);
         memcpy(ers, nb->ell_rs, keep * IDM__LANES * sizeof *ers);
+        if (hs)
+            memcpy(hs, h->slot, keep * IDM__LANES * sizeof *hs);
+        if (hr)
+            memcpy(hr, h->slot_roll, keep * IDM__LANES * sizeof *hr);
     }
     free(nb->ell_rec);
     free(nb->ell_k);
@@ -694,6 +747,12 @@ static idm_status ell_reserve(idm__neighbour *nb, size_t rows, size_t keep)
     nb->ell_rec = erec;
     nb->ell_k = ek;
     nb->ell_rs = ers;
+    if (h->on) {
+        free(h->slot);
+        free(h->slot_roll);
+        h->slot = hs;
+        h->slot_roll = hr;
+    }
     nb->ell_cap = cap;
     return IDM_OK;
 }
@@ -705,6 +764,11 @@ static inline void ell_pad(idm__neighbour *nb, size_t c, uint32_t i)
     nb->ell_rec[c] = idm__rec(i);
     nb->ell_k[c] = 0.0;
     nb->ell_rs[c] = 0.0;
+    if (nb->hist.on) {
+        nb->hist.slot[c] = 0.0;
+        if (nb->hist.rolling)
+            nb->hist.slot_roll[c] = 0.0;
+    }
 }
 
 /* The full list in sliced ELL layout, from the half list. A grain's
@@ -754,6 +818,7 @@ static idm_status build_full_list(idm_world *w, double k_ref, double r_ref, idm_
             nb->ell_rs[cj] = rs;
         }
     }
+    /* the histories: rebuild_sorted puts the kept ones back (history.c) */
     /* then the padding, below each lane's last neighbour (about a seventh of
      * the slots): the lane points at its own grain (the last slice's empty
      * lanes at the slice's first), contact distance 0, which never touches */
@@ -849,6 +914,9 @@ static idm_status rebuild_sorted(idm_world *w)
 {
     idm__neighbour *nb = w->nb;
     const int n = w->n;
+    idm_status kept = idm__history_keep_rows(w); /* under the present indices, before the sort */
+    if (kept != IDM_OK)
+        return kept;
     point_scratch(nb, (size_t)(w->capacity > 0 ? w->capacity : 1));
     nb->lone_n = 0; /* their indices are those of the old order */
     nb->cell_list = NULL;
@@ -868,6 +936,17 @@ static idm_status rebuild_sorted(idm_world *w)
     permute_double(w->fy, nb->order, nb->tmp, n);
     permute_double(w->r, nb->order, nb->tmp, n);
     permute_double(w->inv_m, nb->order, nb->tmp, n);
+    if (w->omega) {
+        permute_double(w->theta, nb->order, nb->tmp, n);
+        permute_double(w->omega, nb->order, nb->tmp, n);
+        permute_double(w->torque, nb->order, nb->tmp, n);
+        permute_double(w->inv_inertia, nb->order, nb->tmp, n);
+        for (int c = 0; c < 3; c++) {
+            permute_double(nb->hist.wall[c], nb->order, nb->tmp, n);
+            if (nb->hist.rolling)
+                permute_double(nb->hist.wall_roll[c], nb->order, nb->tmp, n);
+        }
+    }
     for (int k = 0; k < n; k++)
         nb->tmp_u[k] = w->id[nb->order[k]];
     memcpy(w->id, nb->tmp_u, (size_t)n * sizeof *w->id);
@@ -921,8 +1000,10 @@ static idm_status rebuild_sorted(idm_world *w)
     if (st != IDM_OK)
         return st;
     st = build_full_list(w, k_ref, r_ref, model);
-    if (st == IDM_OK)
+    if (st == IDM_OK) {
+        idm__history_restore_rows(w, nb->order);
         st = find_lone_grains(w, nb->deg);
+    }
     if (st != IDM_OK)
         return st;
     nb->since_sort = 0;
@@ -1036,6 +1117,11 @@ static idm_status rewrite_rows(idm_world *w, const uint8_t *mark, bool all)
                 memmove(nb->ell_rec + d, nb->ell_rec + c, m * sizeof *nb->ell_rec);
                 memmove(nb->ell_k + d, nb->ell_k + c, m * sizeof *nb->ell_k);
                 memmove(nb->ell_rs + d, nb->ell_rs + c, m * sizeof *nb->ell_rs);
+                if (nb->hist.on) {
+                    memmove(nb->hist.slot + d, nb->hist.slot + c, m * sizeof *nb->hist.slot);
+                    if (nb->hist.rolling)
+                        memmove(nb->hist.slot_roll + d, nb->hist.slot_roll + c, m * sizeof *nb->hist.slot_roll);
+                }
             }
             for (size_t row = to + old; row < end; row++) /* new rows: padding until written */
                 for (uint32_t l = 0; l < IDM__LANES; l++)
@@ -1045,19 +1131,46 @@ static idm_status rewrite_rows(idm_world *w, const uint8_t *mark, bool all)
         }
         nb->slice_row[0] = 0;
     }
-    /* the marked grains' rows, then padding to their slice's length */
+    /* the marked grains' rows, then padding to their slice's length; with
+     * friction, each new slot takes the history of the old slot of the
+     * same pair (a fresh layout, a restore's, has none) */
     const double *r = w->r;
+    idm__history *h = &nb->hist;
     for (uint32_t i = 0; i < n; i++) {
         if (!mark[i])
             continue;
         const uint32_t s = i / IDM__LANES, l = i % IDM__LANES;
         const uint32_t *js = nb->stage_heap + at[i];
+        uint32_t old_j[256];
+        double old_xi[256], old_roll[256];
+        uint32_t touching = 0;
+        for (uint32_t row = nb->slice_row[s]; h->on && !all && row < nb->slice_row[s] + nb->deg[i]; row++) {
+            const size_t c = (size_t)row * IDM__LANES + l;
+            const double xr = h->rolling ? h->slot_roll[c] : 0.0;
+            if (h->slot[c] == 0.0 && xr == 0.0)
+                continue;
+            old_j[touching] = idm__rec_grain(nb->ell_rec[c]);
+            old_xi[touching] = h->slot[c];
+            old_roll[touching++] = xr;
+        }
         for (uint32_t q = 0; q < newdeg[i]; q++) {
             const size_t c = (size_t)(nb->slice_row[s] + q) * IDM__LANES + l;
             const uint32_t j = js[q];
             nb->ell_rec[c] = idm__rec(j);
             nb->ell_k[c] = idm_pair_stiffness(k_ref, r_ref, model, r[i], r[j]);
             nb->ell_rs[c] = r[i] + r[j];
+            if (h->on) {
+                double xi = 0.0, xr = 0.0;
+                for (uint32_t k = 0; k < touching; k++)
+                    if (old_j[k] == j) {
+                        xi = old_xi[k];
+                        xr = old_roll[k];
+                        break;
+                    }
+                h->slot[c] = xi;
+                if (h->rolling)
+                    h->slot_roll[c] = xr;
+            }
         }
         for (uint32_t row = nb->slice_row[s] + newdeg[i]; row < nb->slice_row[s + 1]; row++)
             ell_pad(nb, (size_t)row * IDM__LANES + l, i);
@@ -1161,7 +1274,9 @@ static void lists_made(idm_world *w)
 idm_status idm__neighbour_rebuild(idm_world *w)
 {
     idm__neighbour *nb = w->nb;
-    idm_status st = IDM_OK;
+    idm_status st = idm__history_keep_projectile(w);
+    if (st != IDM_OK)
+        return st;
     bool sort = true;
     if (!nb->whole && nb->built_n == w->n && nb->in_place_ok && nb->since_sort < IDM__SORT_EVERY) {
         st = rebuild_in_place(w, false, &sort);
@@ -1176,6 +1291,7 @@ idm_status idm__neighbour_rebuild(idm_world *w)
         w->rebuilds_in_place++;
         nb->since_sort++;
     }
+    idm__history_restore_projectile(w, sort ? nb->order : NULL); /* the sort's order: in the scratch still */
     lists_made(w);
     w->rebuilds++;
     return IDM_OK;

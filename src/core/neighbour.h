@@ -6,6 +6,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "forces.h"
+#include "history.h"
 #include "impactdem/world.h"
 
 /* Grains of a slice of the force kernel: 8, one AVX-512 vector (two AVX2
@@ -147,7 +149,15 @@ struct idm__neighbour {
                             * what the force pass reads of the neighbours   */
     double *packed_next;   /* the fused step writes the new records here (the
                             * neighbours still read the old), then swaps    */
-    bool packed_fresh;     /* packed matches x, y, vx, vy                    */
+    bool packed_fresh;     /* packed matches x, y, vx, vy (and, with
+                            * friction, spin matches omega, r)             */
+    /* friction (forces.h, history.h): the constants of the pass, the
+     * {omega, r} spin records the neighbours read (16 bytes a grain, grain
+     * j's at spin + 2 j; double-buffered as the records are) and the
+     * contacts' history */
+    idm__friction fric;
+    double *spin, *spin_next;
+    idm__history hist;
     bool state_in_records; /* after fused steps: the records are the state and
                             * x, y, vx, vy stale (idm__records_unpack)      */
     uint8_t *proj_slice;   /* fused step: slices holding a projectile contact,
@@ -221,6 +231,8 @@ idm_status idm__neighbour_rebuild(idm_world *w);
 idm_status idm__neighbour_rebuild_at_references(idm_world *w);
 /* The world changed (grains, projectile, stiffness): the next rebuild is whole. */
 void idm__neighbour_invalidate(idm_world *w);
+/* A new projectile (or none): its contacts' history is forgotten. */
+void idm__neighbour_forget_projectile(idm_world *w);
 size_t idm__neighbour_bytes(const idm_world *w);
 
 /* After a step (the new positions in the records): moves each lone grain's

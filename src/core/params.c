@@ -16,7 +16,7 @@
 #include <string.h>
 #include <strings.h>
 
-typedef enum key_type { T_DOUBLE, T_INT, T_U64, T_BOOL, T_MASS, T_STIFF } key_type;
+typedef enum key_type { T_DOUBLE, T_INT, T_U64, T_BOOL, T_MASS, T_STIFF, T_MU, T_FRICTION, T_INERTIA } key_type;
 
 typedef struct key_spec {
     const char *section;
@@ -27,48 +27,59 @@ typedef struct key_spec {
     bool min_exclusive;    /* true: value must be > min           */
     const char *unit;
     const char *help;
+    bool optional;         /* may be absent from older files (idm_params_entry_optional) */
 } key_spec;
 
 #define OFF(field) offsetof(idm_params, field)
 static const key_spec KEYS[] = {
-    {"material", "grain_density", T_DOUBLE, OFF(material.grain_density), 0, 1e5, true, "kg/m^3", "grain density rho_g"},
-    {"material", "grain_diameter", T_DOUBLE, OFF(material.grain_diameter), 0, 1, true, "m", "mean grain diameter d_g"},
-    {"material", "effective_modulus", T_DOUBLE, OFF(material.effective_modulus), 0, 1e13, true, "Pa", "E* = E/(1-nu^2)"},
-    {"contact", "stiffness", T_STIFF, OFF(contact.stiffness), 0, 0, false, "", "hertz: k_ij = k sqrt(R_eff/R_ref), R_ref = d_g/4; constant: k_ij = k"},
-    {"contact", "k", T_DOUBLE, OFF(contact.k), 0, 1e15, false, "N/m^1.5", "reference stiffness; 0 = (2/3) E* sqrt(2 d_g)"},
-    {"contact", "gamma", T_DOUBLE, OFF(contact.gamma), 0, 1e3, false, "kg/s", "normal damping coefficient"},
-    {"contact", "clamp_attraction", T_BOOL, OFF(contact.clamp_attraction), 0, 0, false, "", "clamp the total normal force at zero (no pull at contact end)"},
-    {"mass", "model", T_MASS, OFF(mass.model), 0, 0, false, "", "slab: m = rho (pi d^2/4) t, t = slab_factor d_g; sphere: m = rho pi d^3/6"},
-    {"mass", "slab_factor", T_DOUBLE, OFF(mass.slab_factor), 0, 100, true, "", "slab thickness / d_g (2/3 gives a d_g grain the sphere mass)"},
-    {"integration", "dt", T_DOUBLE, OFF(integration.dt), 0, 1e-3, true, "s", "velocity-Verlet time step"},
-    {"integration", "gravity", T_DOUBLE, OFF(integration.gravity), 0, 1e3, false, "m/s^2", "gravity along -y"},
-    {"integration", "skin", T_DOUBLE, OFF(integration.skin), 0, 2, true, "d_g", "Verlet-list skin"},
-    {"integration", "threads", T_INT, OFF(integration.threads), 0, 1024, false, "", "OpenMP threads (0 = OMP_NUM_THREADS or all cores)"},
-    {"integration", "max_overlap", T_DOUBLE, OFF(integration.max_overlap), 0, 1, true, "d_g", "an overlap beyond this stops the run as unstable"},
-    {"bed", "diameter_min", T_DOUBLE, OFF(bed.diameter_min), 0, 10, true, "d_g", "smallest grain diameter"},
-    {"bed", "diameter_max", T_DOUBLE, OFF(bed.diameter_max), 0, 10, true, "d_g", "largest grain diameter"},
-    {"bed", "width", T_DOUBLE, OFF(bed.width), 0, 100, false, "m", "box width (0: given on the command line)"},
-    {"bed", "height", T_DOUBLE, OFF(bed.height), 0, 100, false, "m", "target bed height (0: from grains)"},
-    {"bed", "grains", T_INT, OFF(bed.grains), 0, 1e8, false, "", "number of grains (0: from height)"},
-    {"bed", "seed", T_U64, OFF(bed.seed), 0, 1.8e19, false, "", "random seed of the initial configuration"},
-    {"bed", "fill_fraction", T_DOUBLE, OFF(bed.fill_fraction), 0.05, 0.8, false, "", "packing fraction of the initial dilute rain"},
-    {"bed", "prep_dt", T_DOUBLE, OFF(bed.prep_dt), 0, 1e-4, true, "s", "time step of the accelerated sedimentation stage"},
-    {"bed", "prep_stiffness_factor", T_DOUBLE, OFF(bed.prep_stiffness_factor), 0, 1, true, "", "k multiplier during the accelerated stage"},
-    {"bed", "prep_drag", T_DOUBLE, OFF(bed.prep_drag), 0, 1e5, false, "1/s", "extra viscous drag rate during the accelerated stage"},
-    {"bed", "rest_kinetic", T_DOUBLE, OFF(bed.rest_kinetic), 0, 1, true, "J", "at rest: kinetic energy per grain below this"},
-    {"bed", "rest_speed", T_DOUBLE, OFF(bed.rest_speed), 0, 10, true, "m/s", "at rest: largest grain speed below this"},
-    {"bed", "max_time", T_DOUBLE, OFF(bed.max_time), 0, 100, true, "s", "simulated-time limit of the preparation"},
-    {"impact", "diameter", T_DOUBLE, OFF(impact.diameter), 0, 10, true, "m", "projectile diameter d"},
-    {"impact", "density_ratio", T_DOUBLE, OFF(impact.density_ratio), 0, 1e4, true, "", "rho / rho_g"},
-    {"impact", "impact_speed", T_DOUBLE, OFF(impact.impact_speed), 0, 1e3, false, "m/s", "speed at first contact v_i"},
-    {"impact", "x0", T_DOUBLE, OFF(impact.x0), 0, 1, false, "", "drop abscissa as a fraction of the box width"},
-    {"impact", "gap", T_DOUBLE, OFF(impact.gap), 0, 100, false, "d_g", "initial gap between projectile and surface"},
-    {"impact", "series_interval", T_DOUBLE, OFF(impact.series_interval), 0, 1, true, "s", "time between rows of the time series"},
-    {"impact", "stop_speed", T_DOUBLE, OFF(impact.stop_speed), 0, 100, true, "m/s", "stop rule: speed below this"},
-    {"impact", "stop_hold", T_DOUBLE, OFF(impact.stop_hold), 0, 100, true, "s", "stop rule: maximum depth unchanged for this long"},
-    {"impact", "max_time", T_DOUBLE, OFF(impact.max_time), 0, 1000, true, "s", "time limit after first contact"},
-    {"impact", "checkpoint_minutes", T_DOUBLE, OFF(impact.checkpoint_minutes), 0, 1e6, false, "min", "wall minutes between checkpoints (0 = never)"},
-    {"impact", "snapshot_interval", T_DOUBLE, OFF(impact.snapshot_interval), 0, 100, false, "s", "simulated time between snapshots (0 = none)"},
+    {"material", "grain_density", T_DOUBLE, OFF(material.grain_density), 0, 1e5, true, "kg/m^3", "grain density rho_g", false},
+    {"material", "grain_diameter", T_DOUBLE, OFF(material.grain_diameter), 0, 1, true, "m", "mean grain diameter d_g", false},
+    {"material", "effective_modulus", T_DOUBLE, OFF(material.effective_modulus), 0, 1e13, true, "Pa", "E* = E/(1-nu^2)", false},
+    {"material", "poisson_ratio", T_DOUBLE, OFF(material.poisson_ratio), 0, 0.5, false, "", "Poisson ratio nu: the Mindlin tangential stiffness (friction.kt = 0)", true},
+    {"contact", "stiffness", T_STIFF, OFF(contact.stiffness), 0, 0, false, "", "hertz: k_ij = k sqrt(R_eff/R_ref), R_ref = d_g/4; constant: k_ij = k", false},
+    {"contact", "k", T_DOUBLE, OFF(contact.k), 0, 1e15, false, "N/m^1.5", "reference stiffness; 0 = (2/3) E* sqrt(2 d_g)", false},
+    {"contact", "gamma", T_DOUBLE, OFF(contact.gamma), 0, 1e3, false, "kg/s", "normal damping coefficient", false},
+    {"contact", "clamp_attraction", T_BOOL, OFF(contact.clamp_attraction), 0, 0, false, "", "clamp the total normal force at zero (no pull at contact end)", false},
+    {"friction", "mu", T_DOUBLE, OFF(friction.mu), 0, 10, false, "", "grain-grain Coulomb friction coefficient (0: frictionless)", true},
+    {"friction", "mu_wall", T_MU, OFF(friction.mu_wall), 0, 10, false, "", "grain-wall and projectile-wall coefficient (mu: as friction.mu)", true},
+    {"friction", "mu_projectile", T_MU, OFF(friction.mu_projectile), 0, 10, false, "", "grain-projectile coefficient (mu: as friction.mu)", true},
+    {"friction", "model", T_FRICTION, OFF(friction.model), 0, 0, false, "", "mindlin: F_t = -k_t a xi_t - eta_t v_t, a = sqrt(R_eff xi_n); linear_history: F_t = -k_t xi_t - eta_t v_t", true},
+    {"friction", "kt", T_DOUBLE, OFF(friction.kt), 0, 1e15, false, "N/m^2 | N/m", "tangential stiffness k_t (mindlin N/m^2, linear_history N/m); 0: mindlin's from the material, 3 (1-nu)/(2-nu) k_n", true},
+    {"friction", "damping_ratio", T_DOUBLE, OFF(friction.damping_ratio), 0, 100, false, "", "tangential damping eta_t / contact.gamma", true},
+    {"friction", "mu_roll", T_DOUBLE, OFF(friction.mu_roll), 0, 10, false, "", "rolling resistance coefficient (spring-dashpot-slider; 0: none)", true},
+    {"friction", "k_roll", T_DOUBLE, OFF(friction.k_roll), 0, 1e15, false, "N/m", "rolling spring stiffness; 0: the contact's sliding spring", true},
+    {"mass", "model", T_MASS, OFF(mass.model), 0, 0, false, "", "slab: m = rho (pi d^2/4) t, t = slab_factor d_g; sphere: m = rho pi d^3/6", false},
+    {"mass", "slab_factor", T_DOUBLE, OFF(mass.slab_factor), 0, 100, true, "", "slab thickness / d_g (2/3 gives a d_g grain the sphere mass)", false},
+    {"rotation", "inertia", T_INERTIA, OFF(rotation.inertia), 0, 0, false, "", "moment of inertia: auto (the mass model's), disc (m R^2/2) or sphere (2 m R^2/5)", true},
+    {"integration", "dt", T_DOUBLE, OFF(integration.dt), 0, 1e-3, true, "s", "velocity-Verlet time step", false},
+    {"integration", "gravity", T_DOUBLE, OFF(integration.gravity), 0, 1e3, false, "m/s^2", "gravity along -y", false},
+    {"integration", "skin", T_DOUBLE, OFF(integration.skin), 0, 2, true, "d_g", "Verlet-list skin", false},
+    {"integration", "threads", T_INT, OFF(integration.threads), 0, 1024, false, "", "OpenMP threads (0 = OMP_NUM_THREADS or all cores)", false},
+    {"integration", "max_overlap", T_DOUBLE, OFF(integration.max_overlap), 0, 1, true, "d_g", "an overlap beyond this stops the run as unstable", false},
+    {"bed", "diameter_min", T_DOUBLE, OFF(bed.diameter_min), 0, 10, true, "d_g", "smallest grain diameter", false},
+    {"bed", "diameter_max", T_DOUBLE, OFF(bed.diameter_max), 0, 10, true, "d_g", "largest grain diameter", false},
+    {"bed", "width", T_DOUBLE, OFF(bed.width), 0, 100, false, "m", "box width (0: given on the command line)", false},
+    {"bed", "height", T_DOUBLE, OFF(bed.height), 0, 100, false, "m", "target bed height (0: from grains)", false},
+    {"bed", "grains", T_INT, OFF(bed.grains), 0, 1e8, false, "", "number of grains (0: from height)", false},
+    {"bed", "seed", T_U64, OFF(bed.seed), 0, 1.8e19, false, "", "random seed of the initial configuration", false},
+    {"bed", "fill_fraction", T_DOUBLE, OFF(bed.fill_fraction), 0.05, 0.8, false, "", "packing fraction of the initial dilute rain", false},
+    {"bed", "prep_dt", T_DOUBLE, OFF(bed.prep_dt), 0, 1e-4, true, "s", "time step of the accelerated sedimentation stage", false},
+    {"bed", "prep_stiffness_factor", T_DOUBLE, OFF(bed.prep_stiffness_factor), 0, 1, true, "", "k multiplier during the accelerated stage", false},
+    {"bed", "prep_drag", T_DOUBLE, OFF(bed.prep_drag), 0, 1e5, false, "1/s", "extra viscous drag rate during the accelerated stage", false},
+    {"bed", "rest_kinetic", T_DOUBLE, OFF(bed.rest_kinetic), 0, 1, true, "J", "at rest: kinetic energy per grain below this", false},
+    {"bed", "rest_speed", T_DOUBLE, OFF(bed.rest_speed), 0, 10, true, "m/s", "at rest: largest grain speed below this", false},
+    {"bed", "max_time", T_DOUBLE, OFF(bed.max_time), 0, 100, true, "s", "simulated-time limit of the preparation", false},
+    {"impact", "diameter", T_DOUBLE, OFF(impact.diameter), 0, 10, true, "m", "projectile diameter d", false},
+    {"impact", "density_ratio", T_DOUBLE, OFF(impact.density_ratio), 0, 1e4, true, "", "rho / rho_g", false},
+    {"impact", "impact_speed", T_DOUBLE, OFF(impact.impact_speed), 0, 1e3, false, "m/s", "speed at first contact v_i", false},
+    {"impact", "x0", T_DOUBLE, OFF(impact.x0), 0, 1, false, "", "drop abscissa as a fraction of the box width", false},
+    {"impact", "gap", T_DOUBLE, OFF(impact.gap), 0, 100, false, "d_g", "initial gap between projectile and surface", false},
+    {"impact", "series_interval", T_DOUBLE, OFF(impact.series_interval), 0, 1, true, "s", "time between rows of the time series", false},
+    {"impact", "stop_speed", T_DOUBLE, OFF(impact.stop_speed), 0, 100, true, "m/s", "stop rule: speed below this", false},
+    {"impact", "stop_hold", T_DOUBLE, OFF(impact.stop_hold), 0, 100, true, "s", "stop rule: maximum depth unchanged for this long", false},
+    {"impact", "max_time", T_DOUBLE, OFF(impact.max_time), 0, 1000, true, "s", "time limit after first contact", false},
+    {"impact", "checkpoint_minutes", T_DOUBLE, OFF(impact.checkpoint_minutes), 0, 1e6, false, "min", "wall minutes between checkpoints (0 = never)", false},
+    {"impact", "snapshot_interval", T_DOUBLE, OFF(impact.snapshot_interval), 0, 100, false, "s", "simulated time between snapshots (0 = none)", false},
 };
 #undef OFF
 enum { N_KEYS = sizeof KEYS / sizeof KEYS[0] };
@@ -79,6 +90,16 @@ void idm_params_default(idm_params *p)
     p->material.grain_density = 2520.0;
     p->material.grain_diameter = 1e-3;
     p->material.effective_modulus = 69e9;
+    p->material.poisson_ratio = 0.22;
+    p->friction.mu = 0.0;
+    p->friction.mu_wall = NAN;
+    p->friction.mu_projectile = NAN;
+    p->friction.model = IDM_FRICTION_MINDLIN;
+    p->friction.kt = 0.0;
+    p->friction.damping_ratio = 1.0;
+    p->friction.mu_roll = 0.0;
+    p->friction.k_roll = 0.0;
+    p->rotation.inertia = IDM_INERTIA_AUTO;
     p->contact.stiffness = IDM_STIFFNESS_HERTZ;
     p->contact.k = 0.0;
     p->contact.gamma = 0.065;
@@ -121,6 +142,52 @@ const char *idm_mass_model_name(idm_mass_model m)
 const char *idm_stiffness_model_name(idm_stiffness_model s)
 {
     return s == IDM_STIFFNESS_CONSTANT ? "constant" : "hertz";
+}
+
+const char *idm_friction_model_name(idm_friction_model m)
+{
+    return m == IDM_FRICTION_LINEAR_HISTORY ? "linear_history" : "mindlin";
+}
+
+const char *idm_inertia_model_name(idm_inertia_model m)
+{
+    return m == IDM_INERTIA_DISC ? "disc" : m == IDM_INERTIA_SPHERE ? "sphere" : "auto";
+}
+
+double idm_params_mu_wall(const idm_params *p)
+{
+    return isnan(p->friction.mu_wall) ? p->friction.mu : p->friction.mu_wall;
+}
+
+double idm_params_mu_projectile(const idm_params *p)
+{
+    return isnan(p->friction.mu_projectile) ? p->friction.mu : p->friction.mu_projectile;
+}
+
+bool idm_params_friction_on(const idm_params *p)
+{
+    return p->friction.mu > 0 || idm_params_mu_wall(p) > 0 || idm_params_mu_projectile(p) > 0;
+}
+
+double idm_params_kn(const idm_params *p)
+{
+    return idm_params_k_ref(p) / sqrt(p->material.grain_diameter / 4.0);
+}
+
+double idm_params_kt(const idm_params *p)
+{
+    if (p->friction.kt > 0 || p->friction.model == IDM_FRICTION_LINEAR_HISTORY)
+        return p->friction.kt;
+    const double nu = p->material.poisson_ratio;
+    return 3.0 * (1.0 - nu) / (2.0 - nu) * idm_params_kn(p);
+}
+
+double idm_params_inertia_factor(const idm_params *p)
+{
+    idm_inertia_model m = p->rotation.inertia;
+    if (m == IDM_INERTIA_AUTO)
+        m = p->mass.model == IDM_MASS_SPHERE ? IDM_INERTIA_SPHERE : IDM_INERTIA_DISC;
+    return m == IDM_INERTIA_SPHERE ? 0.4 : 0.5;
 }
 
 double idm_params_k_ref(const idm_params *p)
@@ -210,6 +277,23 @@ idm_status idm_params_set_value(idm_params *p, const char *section, const char *
         else if (strcmp(value, "constant") == 0) *(idm_stiffness_model *)field = IDM_STIFFNESS_CONSTANT;
         else return idm_fail(IDM_ERR_CONFIG, "%s: %s.%s = '%s' must be hertz or constant", where, section, key, value);
         return IDM_OK;
+    case T_FRICTION:
+        if (strcmp(value, "mindlin") == 0) *(idm_friction_model *)field = IDM_FRICTION_MINDLIN;
+        else if (strcmp(value, "linear_history") == 0) *(idm_friction_model *)field = IDM_FRICTION_LINEAR_HISTORY;
+        else return idm_fail(IDM_ERR_CONFIG, "%s: %s.%s = '%s' must be mindlin or linear_history", where, section, key, value);
+        return IDM_OK;
+    case T_INERTIA:
+        if (strcmp(value, "auto") == 0) *(idm_inertia_model *)field = IDM_INERTIA_AUTO;
+        else if (strcmp(value, "disc") == 0) *(idm_inertia_model *)field = IDM_INERTIA_DISC;
+        else if (strcmp(value, "sphere") == 0) *(idm_inertia_model *)field = IDM_INERTIA_SPHERE;
+        else return idm_fail(IDM_ERR_CONFIG, "%s: %s.%s = '%s' must be auto, disc or sphere", where, section, key, value);
+        return IDM_OK;
+    case T_MU:
+        if (strcmp(value, "mu") == 0) {
+            *(double *)field = NAN;
+            return IDM_OK;
+        }
+        break;
     default:
         break;
     }
@@ -226,7 +310,7 @@ idm_status idm_params_set_value(idm_params *p, const char *section, const char *
                         where, section, key, value, k->min_exclusive ? ">" : ">=", k->min, k->max,
                         k->unit, k->help);
     switch (k->type) {
-    case T_DOUBLE: *(double *)field = v; break;
+    case T_DOUBLE: case T_MU: *(double *)field = v; break;
     case T_INT: *(int *)field = (int)v; break;
     case T_U64: *(uint64_t *)field = (uint64_t)v; break;
     default: break;
@@ -320,6 +404,12 @@ idm_status idm_params_set(idm_params *p, const char *assignment)
 
 idm_status idm_params_validate(const idm_params *p)
 {
+    if (idm_params_friction_on(p) && p->friction.model == IDM_FRICTION_LINEAR_HISTORY && !(p->friction.kt > 0))
+        return idm_fail(IDM_ERR_CONFIG, "friction.model = linear_history needs friction.kt > 0 (N/m): only the "
+                        "Mindlin stiffness follows from the material");
+    if (p->friction.mu_roll > 0 && !idm_params_friction_on(p))
+        return idm_fail(IDM_ERR_CONFIG, "friction.mu_roll = %g without friction (friction.mu, mu_wall and "
+                        "mu_projectile all 0): nothing would turn the grains", p->friction.mu_roll);
     if (p->bed.diameter_min > p->bed.diameter_max)
         return idm_fail(IDM_ERR_CONFIG, "bed.diameter_min = %g exceeds bed.diameter_max = %g",
                         p->bed.diameter_min, p->bed.diameter_max);
@@ -341,7 +431,20 @@ static void format_value(const idm_params *p, const key_spec *k, char *out, int 
     case T_BOOL: snprintf(out, (size_t)size, "%s", *(const bool *)field ? "true" : "false"); break;
     case T_MASS: snprintf(out, (size_t)size, "%s", idm_mass_model_name(*(const idm_mass_model *)field)); break;
     case T_STIFF: snprintf(out, (size_t)size, "%s", idm_stiffness_model_name(*(const idm_stiffness_model *)field)); break;
+    case T_FRICTION: snprintf(out, (size_t)size, "%s", idm_friction_model_name(*(const idm_friction_model *)field)); break;
+    case T_INERTIA: snprintf(out, (size_t)size, "%s", idm_inertia_model_name(*(const idm_inertia_model *)field)); break;
+    case T_MU:
+        if (isnan(*(const double *)field))
+            snprintf(out, (size_t)size, "mu");
+        else
+            snprintf(out, (size_t)size, "%.17g", *(const double *)field);
+        break;
     }
+}
+
+bool idm_params_entry_optional(int index)
+{
+    return index >= 0 && index < N_KEYS && KEYS[index].optional;
 }
 
 bool idm_params_entry(const idm_params *p, int index, const char **section, const char **key,

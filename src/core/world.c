@@ -69,6 +69,16 @@ idm_status idm_world_create(idm_world **out, const idm_params *params, double wi
         idm_world_destroy(w);
         return idm_fail(IDM_ERR_MEMORY, "out of memory for %d grains", capacity);
     }
+    if (idm_params_friction_on(params)) { /* without friction nothing turns a grain: no rotation state */
+        w->theta = calloc(c, sizeof(double));
+        w->omega = calloc(c, sizeof(double));
+        w->torque = calloc(c, sizeof(double));
+        w->inv_inertia = malloc(c * sizeof(double));
+        if (!w->theta || !w->omega || !w->torque || !w->inv_inertia) {
+            idm_world_destroy(w);
+            return idm_fail(IDM_ERR_MEMORY, "out of memory for the rotation of %d grains", capacity);
+        }
+    }
     idm_status st = idm__neighbour_init(w);
     if (st != IDM_OK) {
         idm_world_destroy(w);
@@ -92,7 +102,17 @@ void idm_world_destroy(idm_world *w)
     free(w->r);
     free(w->inv_m);
     free(w->id);
+    free(w->theta);
+    free(w->omega);
+    free(w->torque);
+    free(w->inv_inertia);
     free(w);
+}
+
+/* 1 / I of a body of mass m and radius r, I = kappa m r^2 */
+static double inverse_inertia(const idm_world *w, double m, double r)
+{
+    return 1.0 / (idm_params_inertia_factor(&w->params) * m * r * r);
 }
 
 idm_status idm_world_add_grain(idm_world *w, double x, double y, double vx, double vy, double r, uint32_t id)
@@ -111,7 +131,31 @@ idm_status idm_world_add_grain(idm_world *w, double x, double y, double vx, doub
     w->r[i] = r;
     w->inv_m[i] = 1.0 / idm_params_grain_mass(&w->params, 2.0 * r);
     w->id[i] = id;
+    if (w->omega) {
+        w->theta[i] = w->omega[i] = w->torque[i] = 0.0;
+        w->inv_inertia[i] = inverse_inertia(w, 1.0 / w->inv_m[i], r);
+        for (int c = 0; c < 3; c++) {
+            w->nb->hist.wall[c][i] = 0.0;
+            if (w->nb->hist.rolling)
+                w->nb->hist.wall_roll[c][i] = 0.0;
+        }
+    }
     idm__neighbour_invalidate(w);
+    return IDM_OK;
+}
+
+idm_status idm_world_set_grain_spin(idm_world *w, int i, double theta, double omega)
+{
+    if (i < 0 || i >= w->n)
+        return idm_fail(IDM_ERR_ARGUMENT, "grain index %d of %d", i, w->n);
+    if (!isfinite(theta) || !isfinite(omega))
+        return idm_fail(IDM_ERR_FORMAT, "grain %u: the angle and spin must be finite", w->id[i]);
+    if (!w->omega)
+        return IDM_OK; /* frictionless: nothing turns a grain, its spin is never used */
+    idm__records_unpack(w);
+    w->theta[i] = theta;
+    w->omega[i] = omega;
+    w->nb->packed_fresh = false;
     return IDM_OK;
 }
 
@@ -127,12 +171,15 @@ void idm_world_set_projectile(idm_world *w, double x, double y, double vx, doubl
     p->r = 0.5 * d;
     p->m = idm_params_body_mass(&w->params, d, density);
     p->inv_m = 1.0 / p->m;
+    p->inv_inertia = inverse_inertia(w, p->m, p->r);
+    idm__neighbour_forget_projectile(w);
     idm__neighbour_invalidate(w);
 }
 
 void idm_world_remove_projectile(idm_world *w)
 {
     w->proj.active = false;
+    idm__neighbour_forget_projectile(w);
     idm__neighbour_invalidate(w);
 }
 
@@ -165,7 +212,8 @@ static idm_status check_overlap(const idm_world *w)
 static idm_status check_state(const idm_world *w)
 {
     for (int i = 0; i < w->n; i++) {
-        if (!isfinite(w->x[i]) || !isfinite(w->y[i]) || !isfinite(w->vx[i]) || !isfinite(w->vy[i]))
+        if (!isfinite(w->x[i]) || !isfinite(w->y[i]) || !isfinite(w->vx[i]) || !isfinite(w->vy[i]) ||
+            (w->omega && !isfinite(w->omega[i])))
             return idm_fail(IDM_ERR_UNSTABLE,
                             "step %llu (t = %.6g s): grain %u has a non-finite position or velocity; "
                             "reduce integration.dt = %g s", (unsigned long long)w->step, w->time, w->id[i],
@@ -253,6 +301,8 @@ static void projectile_kick(idm_world *w, double h)
     idm_projectile *p = &w->proj;
     p->vx += h * p->fx * p->inv_m;
     p->vy += h * (p->fy * p->inv_m - w->params.integration.gravity);
+    if (w->omega)
+        p->omega += h * p->torque * p->inv_inertia;
 }
 
 /* A step is kick (closing the deferred half kick), kick, drift with the
@@ -273,10 +323,15 @@ idm_status idm_world_advance(idm_world *w, uint64_t steps)
     const double dt = w->params.integration.dt, hdt = 0.5 * dt;
     const double skin = w->nb->skin;
     idm_projectile *p = &w->proj;
+    /* with friction every step is the fused pass, the first one too: it is
+     * the pass that advances the contacts' history (history.h), which a
+     * force pass alone leaves as it is; the first step recomputes the
+     * forces at the state the call starts from, to the same bits */
+    const bool every_step_fused = w->nb->fric.model != IDM__TANGENTIAL_NONE;
     for (uint64_t s = 0; s < steps; s++) {
         long nonfinite = 0;
         double maxd2;
-        if (s == 0) {
+        if (s == 0 && !every_step_fused) {
             double t0 = idm_clock_seconds();
             maxd2 = w->kick_pending ? kick_drift(w, true, &nonfinite) : kick_drift(w, false, &nonfinite);
             w->timers.integrate += idm_clock_seconds() - t0;
@@ -303,6 +358,8 @@ idm_status idm_world_advance(idm_world *w, uint64_t steps)
             projectile_kick(w, hdt);
             p->x += dt * p->vx;
             p->y += dt * p->vy;
+            if (w->omega)
+                p->theta += dt * p->omega;
             pd = hypot(p->x - w->nb->px_ref, p->y - w->nb->py_ref);
         }
         w->kick_pending = true;
@@ -345,6 +402,14 @@ void idm_world_sync(idm_world *w)
         vx[i] = idm__kick_close(&c, ax, vx[i]);
         vy[i] = idm__kick_close(&c, ay, vy[i]);
     }
+    if (w->omega) {
+        double *restrict omega = w->omega;
+        const double *restrict torque = w->torque, *restrict inv_i = w->inv_inertia;
+#pragma omp parallel for schedule(static) num_threads(w->threads) if (w->threads > 1)
+        for (int i = 0; i < n; i++)
+            omega[i] = idm__kick_close(&c, torque[i] * inv_i[i], omega[i]);
+        w->nb->packed_fresh = false; /* the spin records */
+    }
     if (w->proj.active)
         projectile_kick(w, c.hdt);
     w->kick_pending = false;
@@ -355,6 +420,9 @@ double idm_world_kinetic_energy(const idm_world *w)
     double e = 0.0;
     for (int i = 0; i < w->n; i++)
         e += 0.5 * (w->vx[i] * w->vx[i] + w->vy[i] * w->vy[i]) / w->inv_m[i];
+    if (w->omega)
+        for (int i = 0; i < w->n; i++)
+            e += 0.5 * w->omega[i] * w->omega[i] / w->inv_inertia[i];
     return e;
 }
 
@@ -509,7 +577,9 @@ int idm_world_thread_shares(const idm_world *w, double *share, int max)
 
 size_t idm_world_memory_bytes(const idm_world *w)
 {
-    return (size_t)w->capacity * (8 * sizeof(double) + sizeof(uint32_t)) + idm__neighbour_bytes(w) + sizeof *w;
+    const size_t rotation = w->omega ? 4 * sizeof(double) : 0; /* theta, omega, torque, 1/I */
+    return (size_t)w->capacity * (8 * sizeof(double) + sizeof(uint32_t) + rotation) + idm__neighbour_bytes(w) +
+           sizeof *w;
 }
 
 void idm_world_reference_positions(const idm_world *w, double *x, double *y)

@@ -1,0 +1,71 @@
+/* Internal: the contact history of the frictional kernel (force_kernel.h):
+ * each contact's tangential displacement xi_t (and, with rolling
+ * resistance, its rolling displacement), kept over the contact's life and
+ * zeroed when it opens.
+ *
+ * Where it lives. A grain pair has two copies, one in each grain's ELL
+ * slot for the other (owner computes: each side updates its own with the
+ * same arithmetic, so the copies stay equal, the rolling ones exact
+ * negatives, and no slot is written by two threads). The walls' are per
+ * grain and wall, the projectile's per entry of its candidate list, the
+ * projectile's against the walls three numbers. Only the pass that moves
+ * the grains (the fused step) writes them; a force pass alone computes the
+ * step's history and forgets it, so it may be repeated at the same state
+ * (world.c makes every step of a frictional call fused).
+ *
+ * Rebuilds. The ELL rows are made again and the grains re-sorted: a
+ * rebuild in place keeps the rows of the grains it does not touch (their
+ * slots move with their slice) and takes each rewritten grain's contacts
+ * from its old rows by neighbour index; a sorted rebuild first keeps every
+ * touching contact's history under the grains' old indices (CSR), then
+ * finds each new slot's in its grain's old list through the permutation.
+ * Both are deterministic and cost a pass over the rows. */
+#ifndef IMPACTDEM_SRC_HISTORY_H
+#define IMPACTDEM_SRC_HISTORY_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "impactdem/world.h"
+
+typedef struct idm__history {
+    bool on;              /* friction is on: the store exists              */
+    bool rolling;         /* rolling resistance: the rolling copies too   */
+    double *slot;         /* per ELL slot (ell_cap rows x IDM__LANES)      */
+    double *slot_roll;
+    double *wall[3];      /* per grain: the left, right and bottom walls   */
+    double *wall_roll[3];
+    double *proj;         /* per entry of the projectile's list (proj_cap) */
+    double *proj_roll;
+    double proj_wall[3], proj_wall_roll[3];
+    /* a sorted rebuild's: the touching contacts of the old rows by old
+     * grain index (CSR over kept_n grains) */
+    uint32_t kept_n;
+    uint32_t *kept_start, *kept_j;
+    double *kept_xi, *kept_roll;
+    size_t kept_cap, kept_start_cap;
+    /* the projectile's touching contacts before a rebuild: grain and history */
+    int kept_pn, kept_pcap;
+    uint32_t *kept_pj;
+    double *kept_pxi, *kept_proll;
+} idm__history;
+
+/* The per-grain store for w->capacity grains (friction on), zeroed */
+idm_status idm__history_init(idm_world *w);
+void idm__history_free(idm__history *h);
+size_t idm__history_bytes(const idm_world *w);
+
+/* Before a sorted rebuild: the touching contacts of the present rows (the
+ * grains of the last build) under their present indices. */
+idm_status idm__history_keep_rows(idm_world *w);
+/* After the new rows (build_full_list): each slot's history from the kept
+ * contacts of its grain, order[new] being the old index of a grain. */
+void idm__history_restore_rows(idm_world *w, const uint32_t *order);
+
+/* The projectile's touching contacts, before a rebuild, and after it into
+ * the new list (order as above, NULL: the grains kept their places). */
+idm_status idm__history_keep_projectile(idm_world *w);
+void idm__history_restore_projectile(idm_world *w, const uint32_t *order);
+
+#endif
