@@ -39,6 +39,9 @@ enum { COLS = 36, ROWS = 12, NEAR_PAIRS = 24, FLYERS = 5, STEPS = 3000 };
 typedef struct variant {
     double drag;
     bool clamp;
+    double mu;      /* > 0: the frictional kernel, the grains spinning at random */
+    int model;      /* IDM_FRICTION_MINDLIN or IDM_FRICTION_LINEAR_HISTORY       */
+    double mu_roll; /* rolling resistance                                        */
 } variant;
 
 /* an instance and its roots */
@@ -65,6 +68,11 @@ static idm_world *make_world(const variant *v, const kernel *kn)
     idm_params_default(&p);
     p.integration.threads = 1;
     p.contact.clamp_attraction = v->clamp;
+    p.friction.mu = v->mu;
+    p.friction.model = (idm_friction_model)v->model;
+    p.friction.mu_roll = v->mu_roll;
+    if (v->model == IDM_FRICTION_LINEAR_HISTORY)
+        p.friction.kt = 2e5; /* N/m: with k x 1e-3, slips and sticks both occur */
     const double dg = 1e-3, a = dg, edge = 0.49 * dg;
     const double width = 2 * edge + (COLS - 1) * a, top = edge + (ROWS - 1) * a;
     idm_rng rng;
@@ -107,6 +115,13 @@ static idm_world *make_world(const variant *v, const kernel *kn)
     }
     /* between two columns, pressed into both */
     idm_world_set_projectile(w, edge + 17.5 * a, top + 0.5 * dg + 4 * dg - 0.07 * dg, 0.1, -2.0, 8 * dg, 2520);
+    if (v->mu > 0) { /* spins of either sign, drawn apart so the frictionless states stay as they were */
+        idm_rng spin;
+        idm_rng_seed(&spin, 31);
+        for (int i = 0; i < w->n; i++)
+            assert_int_equal(idm_world_set_grain_spin(w, i, 0.0, idm_rng_range(&spin, -3000, 3000)), IDM_OK);
+        w->proj.omega = 40.0;
+    }
     idm_world_set_stiffness_scale(w, 1e-3);
     w->drag = v->drag;
     assert_true(idm__kernel_use(w, kn->k));
@@ -131,10 +146,12 @@ static bool differ(const char *what, const kernel *kn, const double *a, const do
 
 typedef struct outcome {
     int n;
+    bool turns;
     double *pass_fx, *pass_fy, *records, *fx, *fy, *x, *y, *vx, *vy;
-    double pass[4];  /* the pass: max overlap, projectile fx, fy, contacts */
-    double step[5];  /* the fused step: max d^2, non-finite, max overlap, projectile fx, fy */
-    double end[6];   /* after the run: the projectile's x, y, vx, vy, and rebuilds, steps */
+    double *pass_tq, *spins, *theta, *omega, *torque; /* with friction */
+    double pass[5];  /* the pass: max overlap, projectile fx, fy, contacts, torque */
+    double step[6];  /* the fused step: max d^2, non-finite, max overlap, projectile fx, fy, torque */
+    double end[8];   /* after the run: the projectile's x, y, vx, vy, and rebuilds, steps, theta, omega */
 } outcome;
 
 static double *copy(const double *a, int n)
@@ -158,13 +175,20 @@ static outcome run(const variant *v, const kernel *kn)
     o.pass[1] = w->proj.fx;
     o.pass[2] = w->proj.fy;
     o.pass[3] = w->proj.contacts;
+    o.pass[4] = w->proj.torque;
+    o.turns = w->omega != NULL;
+    if (o.turns)
+        o.pass_tq = copy(w->torque, w->n);
     long nonfinite = 0;
     o.step[0] = idm__forces_step(w, &nonfinite);
     o.step[1] = (double)nonfinite;
     o.step[2] = w->max_overlap;
     o.step[3] = w->proj.fx;
     o.step[4] = w->proj.fy;
+    o.step[5] = w->proj.torque;
     o.records = copy(w->nb->packed, 4 * w->n);
+    if (o.turns)
+        o.spins = copy(w->nb->spin, 2 * w->n);
     idm_world_destroy(w);
 
     /* and a run, in calls of 500 steps (the first of each unfused) */
@@ -182,7 +206,13 @@ static outcome run(const variant *v, const kernel *kn)
     o.vy = copy(w->vy, w->n);
     o.fx = copy(w->fx, w->n);
     o.fy = copy(w->fy, w->n);
-    const double end[6] = {w->proj.x, w->proj.y, w->proj.vx, w->proj.vy, (double)w->rebuilds, (double)w->step};
+    if (o.turns) {
+        o.theta = copy(w->theta, w->n);
+        o.omega = copy(w->omega, w->n);
+        o.torque = copy(w->torque, w->n);
+    }
+    const double end[8] = {w->proj.x,           w->proj.y,       w->proj.vx,         w->proj.vy,
+                           (double)w->rebuilds, (double)w->step, w->proj.theta,      w->proj.omega};
     memcpy(o.end, end, sizeof end);
     idm_world_destroy(w);
     return o;
@@ -190,7 +220,8 @@ static outcome run(const variant *v, const kernel *kn)
 
 static void release(outcome *o)
 {
-    double *arrays[] = {o->pass_fx, o->pass_fy, o->records, o->fx, o->fy, o->x, o->y, o->vx, o->vy};
+    double *arrays[] = {o->pass_fx, o->pass_fy, o->records, o->fx,    o->fy,    o->x,     o->y,
+                        o->vx,      o->vy,      o->pass_tq, o->spins, o->theta, o->omega, o->torque};
     for (size_t i = 0; i < sizeof arrays / sizeof *arrays; i++)
         free(arrays[i]);
 }
@@ -213,8 +244,8 @@ static int check_variant(const variant *v)
         assert_int_equal(o.n, n);
         bool bad = differ("pass fx", &all[q], o.pass_fx, ref.pass_fx, (size_t)n);
         bad |= differ("pass fy", &all[q], o.pass_fy, ref.pass_fy, (size_t)n);
-        bad |= differ("pass overlap, projectile fx fy contacts", &all[q], o.pass, ref.pass, 4);
-        bad |= differ("fused step max d2, non-finite, overlap, projectile fx fy", &all[q], o.step, ref.step, 5);
+        bad |= differ("pass overlap, projectile fx fy contacts torque", &all[q], o.pass, ref.pass, 5);
+        bad |= differ("fused step max d2, non-finite, overlap, projectile fx fy torque", &all[q], o.step, ref.step, 6);
         bad |= differ("fused step records", &all[q], o.records, ref.records, 4 * (size_t)n);
         bad |= differ("run x", &all[q], o.x, ref.x, (size_t)n);
         bad |= differ("run y", &all[q], o.y, ref.y, (size_t)n);
@@ -222,9 +253,18 @@ static int check_variant(const variant *v)
         bad |= differ("run vy", &all[q], o.vy, ref.vy, (size_t)n);
         bad |= differ("run fx", &all[q], o.fx, ref.fx, (size_t)n);
         bad |= differ("run fy", &all[q], o.fy, ref.fy, (size_t)n);
-        bad |= differ("run projectile, rebuilds, steps", &all[q], o.end, ref.end, 6);
+        bad |= differ("run projectile, rebuilds, steps, turn", &all[q], o.end, ref.end, 8);
+        assert_true(o.turns == ref.turns);
+        if (ref.turns) {
+            bad |= differ("pass torque", &all[q], o.pass_tq, ref.pass_tq, (size_t)n);
+            bad |= differ("fused step spins", &all[q], o.spins, ref.spins, 2 * (size_t)n);
+            bad |= differ("run theta", &all[q], o.theta, ref.theta, (size_t)n);
+            bad |= differ("run omega", &all[q], o.omega, ref.omega, (size_t)n);
+            bad |= differ("run torque", &all[q], o.torque, ref.torque, (size_t)n);
+        }
         assert_false(bad);
-        print_message("%s = scalar, drag %g, clamp %d: bit for bit\n", all[q].name, v->drag, v->clamp);
+        print_message("%s = scalar, drag %g, clamp %d, mu %g (%s), mu_roll %g: bit for bit\n", all[q].name, v->drag,
+                      v->clamp, v->mu, idm_friction_model_name((idm_friction_model)v->model), v->mu_roll);
         compared++;
         release(&o);
     }
@@ -239,7 +279,8 @@ static void the_state_has_what_it_claims(void **st)
 {
     (void)st;
     const kernel scalar = {IDM__KERNEL_SCALAR, IDM__ROOTS_HARDWARE, "scalar"};
-    idm_world *w = make_world(&(variant){0.0, false}, &scalar), *c = make_world(&(variant){0.0, true}, &scalar);
+    idm_world *w = make_world(&(variant){0.0, false, 0, 0, 0}, &scalar),
+             *c = make_world(&(variant){0.0, true, 0, 0, 0}, &scalar);
     assert_int_equal(idm_world_compute_forces(w), IDM_OK);
     assert_int_equal(idm_world_compute_forces(c), IDM_OK);
     assert_true(w->n % 8 == 5);
@@ -270,7 +311,7 @@ static void the_state_has_what_it_claims(void **st)
     idm_world_destroy(w);
     idm_world_destroy(c);
     /* the runs rebuild */
-    w = make_world(&(variant){0.0, false}, &scalar);
+    w = make_world(&(variant){0.0, false, 0, 0, 0}, &scalar);
     assert_int_equal(idm_world_advance(w, STEPS), IDM_OK);
     print_message("%llu rebuilds in %d steps\n", (unsigned long long)w->rebuilds, STEPS);
     assert_true(w->rebuilds >= 2);
@@ -280,7 +321,13 @@ static void the_state_has_what_it_claims(void **st)
 static void instances_agree(void **st)
 {
     (void)st;
-    const variant vs[] = {{0.0, false}, {0.0, true}, {40.0, false}, {40.0, true}};
+    const variant vs[] = {{0.0, false, 0, 0, 0},
+                          {0.0, true, 0, 0, 0},
+                          {40.0, false, 0, 0, 0},
+                          {40.0, true, 0, 0, 0},
+                          {0.0, false, 0.5, IDM_FRICTION_MINDLIN, 0},
+                          {40.0, true, 0.3, IDM_FRICTION_MINDLIN, 0.1},
+                          {0.0, false, 0.5, IDM_FRICTION_LINEAR_HISTORY, 0}};
     int compared = 0;
     for (size_t q = 0; q < sizeof vs / sizeof *vs; q++)
         compared += check_variant(&vs[q]);

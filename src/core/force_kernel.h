@@ -182,6 +182,19 @@ IDM__INLINE void wall_forces_frictional(const idm_world *w, const idm__friction_
     *fx = idm__vd_add(*fx, gb);
 }
 
+/* A row group none of whose pairs touch: with friction, the fused step
+ * clears its histories (contacts that opened since the last step forget,
+ * as the law's masks do in a group where some pair touches) */
+IDM__INLINE void forget_row(const int tang, const bool fused, const bool rolling, double *hist, double *hist_roll,
+                            size_t q)
+{
+    if (!tang || !fused)
+        return;
+    idm__vd_store(hist + q, idm__vd_zero());
+    if (rolling)
+        idm__vd_store(hist_roll + q, idm__vd_zero());
+}
+
 /* The pass over slices s0 .. s1. tang: IDM__TANGENTIAL_NONE (the
  * frictionless kernel), or the frictional one with that spring (forces.h):
  * each contact then also has a tangential force, a torque and a history
@@ -254,13 +267,17 @@ IDM__INLINE void slice_range(idm_world *restrict w, uint32_t s0, uint32_t s1, co
                 idm__vd half_inv;
                 const idm__vd dist = idm__vd_contact_root(d2, soft, &half_inv);
                 const idm__vm hit = idm__vd_lt(dist, rs);
-                if (!idm__vm_any(hit))
+                if (!idm__vm_any(hit)) {
+                    forget_row(tang, fused, rolling, hist, hist_roll, q);
                     continue;
+                }
                 const idm__vd inv = idm__vd_contact_inverse(dist, half_inv, hit, soft);
 #else
                 const idm__vm touch = idm__vd_lt(d2, idm__vd_mul(rs, rs));
-                if (!idm__vm_any(touch))
+                if (!idm__vm_any(touch)) {
+                    forget_row(tang, fused, rolling, hist, hist_roll, q);
                     continue;
+                }
                 const idm__vd one = idm__vd_set1(1.0);
                 const idm__vd dist = idm__vd_sqrt(idm__vd_select(touch, d2, one)); /* padding: d^2 = 0 */
                 const idm__vd inv = idm__vd_div(one, dist);
