@@ -26,6 +26,8 @@ idm_test(test_roots)
 # every instance of the force kernel the CPU runs, against the scalar one, bit for bit
 idm_test(test_kernels_agree NAME kernels_agree)
 idm_test(test_params)
+# friction and rotation against rigid-body theory, inclines and a colliding cloud
+idm_test(test_friction)
 idm_test(test_impact)
 idm_test(test_prepare)
 idm_test(test_model)

@@ -64,6 +64,10 @@ typedef struct idm_world {
     /* modifiers used by bed preparation (1 and 0 in normal runs) */
     double k_scale;        /* multiplies every stiffness                     */
     double drag;           /* viscous drag rate on grains (1/s)              */
+    /* gravity's pull along -x (m/s^2, 0): a tilted gravity, (-gravity_x,
+     * -integration.gravity), for an incline of angle atan(gravity_x / g_y)
+     * made by the floor (tests/test_friction.c) */
+    double gravity_x;
 
     /* run statistics */
     uint64_t rebuilds;

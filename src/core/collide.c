@@ -67,7 +67,18 @@ idm_status idm_collide_oblique(const idm_params *p_in, const idm_oblique *o, idm
     body b1 = {.r = 0.5 * d1, .m = idm_params_grain_mass(&p, d1)}, b2 = {.r = 0.5 * d2, .m = idm_params_grain_mass(&p, d2)};
     b1.inertia = kappa * b1.m * b1.r * b1.r;
     b2.inertia = kappa * b2.m * b2.r * b2.r;
-    const double rs = b1.r + b2.r, gap0 = 0.01 * (o->wall ? b1.r : rs), t0 = gap0 / o->v_n;
+    /* With friction the contact starts in the middle of a step: placed to
+     * touch exactly at a step, the first overlap would be round-off, the
+     * Mindlin spring k_t a (a = sqrt(R_eff xi)) nearly nothing, and the
+     * slip's reset of the history (Luding's rule, LAMMPS's) -(mu |F_n| -
+     * eta v_t) / (k_t a) so large that the next step's friction turns
+     * round (docs/model.md, "Friction"). A contact in a bed starts at a
+     * random phase; the frictionless law keeps the placement its measured
+     * e_n and t_c were made with. */
+    const double rs = b1.r + b2.r, dt_step = p.integration.dt;
+    double t0 = 0.01 * (o->wall ? b1.r : rs) / o->v_n;
+    if (idm_params_friction_on(&p))
+        t0 = (floor(t0 / dt_step) + 0.5) * dt_step;
     /* the normal n from the other body to grain 1 and the tangent t = z x n */
     double nx, ny;
     if (o->wall) {

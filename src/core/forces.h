@@ -61,17 +61,20 @@ void idm__kernel_select(idm_world *w);
 /* Run this instance from now on (tests); false if it is not available. */
 bool idm__kernel_use(idm_world *w, idm__kernel k);
 
-/* The velocity-Verlet step's constants: dt, dt / 2, gravity and the drag's
- * factor on the new velocities, 1 / (1 + drag dt) (1 without drag). */
+/* The velocity-Verlet step's constants: dt, dt / 2, gravity along -y and
+ * along -x (a tilt; +0.0 untilted, whose subtraction is exact for every
+ * double, -0.0 included) and the drag's factor on the new velocities,
+ * 1 / (1 + drag dt) (1 without drag). */
 typedef struct idm__step_consts {
-    double dt, hdt, g, keep;
+    double dt, hdt, g, keep, gx;
 } idm__step_consts;
 
 static inline idm__step_consts idm__step_constants(const idm_world *w)
 {
     const double dt = w->params.integration.dt;
     return (idm__step_consts){dt, 0.5 * dt, w->params.integration.gravity,
-                              w->drag > 0 ? 1.0 / (1.0 + w->drag * dt) : 1.0};
+                              w->drag > 0 ? 1.0 / (1.0 + w->drag * dt) : 1.0,
+                              w->gravity_x != 0 ? w->gravity_x : 0.0};
 }
 
 #endif

@@ -108,19 +108,21 @@ IDM__INLINE idm__vd idm__wall_law(idm__vd k, idm__vd ov, idm__vd gamma_v, const 
 
 /* The step's constants in lanes (idm__step_constants) */
 typedef struct idm__step_lanes {
-    idm__vd dt, hdt, g, keep;
+    idm__vd dt, hdt, g, keep, gx;
 } idm__step_lanes;
 
 IDM__INLINE idm__step_lanes idm__step_lanes_of(idm__step_consts c)
 {
-    return (idm__step_lanes){idm__vd_set1(c.dt), idm__vd_set1(c.hdt), idm__vd_set1(c.g), idm__vd_set1(c.keep)};
+    return (idm__step_lanes){idm__vd_set1(c.dt), idm__vd_set1(c.hdt), idm__vd_set1(c.g), idm__vd_set1(c.keep),
+                             idm__vd_set1(c.gx)};
 }
 
-/* Accelerations from forces: f / m, gravity along -y */
+/* Accelerations from forces: f / m, gravity along -y (and a tilt's along
+ * -x: x - (+0.0) is x, so an untilted world rounds as it always has) */
 IDM__INLINE void idm__accelerations(const idm__step_lanes *c, idm__vd fx, idm__vd fy, idm__vd inv_m, idm__vd *ax,
                                     idm__vd *ay)
 {
-    *ax = idm__vd_mul(fx, inv_m);
+    *ax = idm__vd_sub(idm__vd_mul(fx, inv_m), c->gx);
     *ay = idm__vd_sub(idm__vd_mul(fy, inv_m), c->g);
 }
 

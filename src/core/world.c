@@ -300,6 +300,8 @@ static void projectile_kick(idm_world *w, double h)
 {
     idm_projectile *p = &w->proj;
     p->vx += h * p->fx * p->inv_m;
+    if (w->gravity_x != 0) /* a tilt (world.h): apart, so an untilted run rounds as it always has */
+        p->vx -= h * w->gravity_x;
     p->vy += h * (p->fy * p->inv_m - w->params.integration.gravity);
     if (w->omega)
         p->omega += h * p->torque * p->inv_inertia;
