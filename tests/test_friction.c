@@ -273,13 +273,15 @@ static int check_history_copies(const idm_world *w)
     return pairs;
 }
 
-static cloud run_cloud(int threads, double mu_roll)
+enum { N = 60 };
+
+/* three rings of grains about the centre of a large box, falling in on it, spinning */
+static idm_world *make_cloud(int threads, double mu_roll)
 {
     idm_params p = frictional(0.5, IDM_INERTIA_AUTO, false);
     p.friction.mu_roll = mu_roll;
     p.integration.gravity = 0.0;
     p.integration.threads = threads;
-    enum { N = 60 };
     const double box = 0.3, c = 0.5 * box, dg = 1e-3;
     idm_world *w;
     assert_int_equal(idm_world_create(&w, &p, box, box, N), IDM_OK);
@@ -296,6 +298,13 @@ static cloud run_cloud(int threads, double mu_roll)
         assert_int_equal(idm_world_add_grain(w, x, y, vx, vy, r, (uint32_t)i), IDM_OK);
         assert_int_equal(idm_world_set_grain_spin(w, i, 0.0, idm_rng_range(&rng, -2000, 2000)), IDM_OK);
     }
+    return w;
+}
+
+static cloud run_cloud(int threads, double mu_roll)
+{
+    idm_world *w = make_cloud(threads, mu_roll);
+    const double box = 0.3, c = 0.5 * box, dg = 1e-3;
     cloud o = {.n = N};
     double m[N], inertia[N];
     for (int i = 0; i < N; i++) {
@@ -391,6 +400,34 @@ static void cloud_conserves_momentum_and_never_gains_energy(void **st)
     }
 }
 
+/* A sync between calls (which closes the kick for the caller) changes no
+ * bit of a frictional run: 2000 steps in one call, and in calls of 100,
+ * 7 and 1 with a sync after each. */
+static void sync_changes_no_bit(void **st)
+{
+    (void)st;
+    idm_world *ref = make_cloud(1, 0.1);
+    assert_int_equal(idm_world_advance(ref, 2000), IDM_OK);
+    idm_world_sync(ref);
+    const int calls[3] = {100, 7, 1};
+    for (int k = 0; k < 3; k++) {
+        idm_world *w = make_cloud(1, 0.1);
+        for (int s = 0; s < 2000;) {
+            const int m = s + calls[k] > 2000 ? 2000 - s : calls[k];
+            assert_int_equal(idm_world_advance(w, (uint64_t)m), IDM_OK);
+            idm_world_sync(w);
+            s += m;
+        }
+        assert_memory_equal(w->x, ref->x, N * sizeof(double));
+        assert_memory_equal(w->vx, ref->vx, N * sizeof(double));
+        assert_memory_equal(w->vy, ref->vy, N * sizeof(double));
+        assert_memory_equal(w->omega, ref->omega, N * sizeof(double));
+        assert_memory_equal(w->theta, ref->theta, N * sizeof(double));
+        idm_world_destroy(w);
+    }
+    idm_world_destroy(ref);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -399,6 +436,7 @@ int main(void)
         cmocka_unit_test(energy_never_grows_at_any_angle),
         cmocka_unit_test(incline_rolls_below_the_threshold_and_slides_above),
         cmocka_unit_test(cloud_conserves_momentum_and_never_gains_energy),
+        cmocka_unit_test(sync_changes_no_bit),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -93,6 +93,23 @@ idm_status idm_world_add_grain(idm_world *w, double x, double y, double vx, doub
  * where nothing turns a grain. */
 idm_status idm_world_set_grain_spin(idm_world *w, int i, double theta, double omega);
 
+/* The contacts' history (friction on), to carry a run across files: one
+ * record of 5 doubles per touching contact, {kind, a, b, xi, roll} by
+ * grain ids (src/core/history.h; out NULL: the count only), and back:
+ * kept and taken on by the next build of the lists (at once if they are
+ * built). Without friction: 0 records, and setting is a no-op. */
+size_t idm_world_contact_history(const idm_world *w, double *out);
+idm_status idm_world_set_contact_history(idm_world *w, const double *records, size_t count);
+
+/* Friction: the state the next step goes on from when a sync closed the
+ * kick for the caller (the half-step velocities and spins of the grains
+ * and the projectile's {vx, vy, omega}), so that a checkpoint resumes the
+ * run bit for bit; false (nothing written) when there is none. And back,
+ * the kick then pending. */
+bool idm_world_pending_state(const idm_world *w, double *vx, double *vy, double *omega, double proj[3]);
+void idm_world_set_pending_state(idm_world *w, const double *vx, const double *vy, const double *omega,
+                                 const double proj[3]);
+
 /* Place the projectile (diameter d, density rho). */
 void idm_world_set_projectile(idm_world *w, double x, double y, double vx, double vy,
                               double d, double density);

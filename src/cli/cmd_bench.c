@@ -19,7 +19,7 @@
 #include "util/clock.h"
 
 static const char *HELP =
-    "usage: impactdem bench [--grains N] [--steps S] [--threads T] [--impact] [--bed FILE] [--repeat K] [--json]\n"
+    "usage: impactdem bench [--grains N] [--steps S] [--threads T] [--impact] [--friction MU] [--bed FILE] [--repeat K] [--json]\n"
     "Runs S steps on a settled bed of N grains (prepared once and cached) and reports\n"
     "ns per particle-step (wall / (grains x steps)), the phase split, rebuilds,\n"
     "neighbours and contacts per grain and memory per grain. --impact adds a\n"
@@ -33,6 +33,7 @@ static const char *HELP =
     "  --steps S      steps per repetition (default 2000)\n"
     "  --repeat K     repetitions; the median is reported (default 3)\n"
     "  --bed FILE     use this bed instead of a cached one\n"
+    "  --friction MU  the pass with friction.mu = MU on the same bed (default: the configuration's)\n"
     "  --tile K       run on K copies of the bed side by side (K x the grains, same depth):\n"
     "                 large settled beds without preparing them (default 1)\n"
     "  --cache DIR    where prepared beds are kept (default $TMPDIR or /tmp)\n" CLI_COMMON_HELP;
@@ -78,11 +79,12 @@ int cmd_bench(int argc, char **argv)
     static const struct option opts[] = {{"grains", required_argument, 0, 'n'}, {"steps", required_argument, 0, 's'},
                                          {"impact", no_argument, 0, 'i'},      {"bed", required_argument, 0, 'b'},
                                          {"repeat", required_argument, 0, 'k'}, {"cache", required_argument, 0, 'c'},
-                                         {"tile", required_argument, 0, 't'},
+                                         {"tile", required_argument, 0, 't'},  {"friction", required_argument, 0, 'f'},
                                          CLI_COMMON_OPTIONS,                   {0, 0, 0, 0}};
     cli_common c = {.threads = -1};
     long grains = 30000, steps = 2000, repeat = 3, tile = 1;
     bool impact = false;
+    double mu_bench = -1; /* --friction: the pass with friction.mu (and mu_wall, mu_projectile) = MU */
     const char *bed_path = NULL, *cache = getenv("TMPDIR");
     int opt;
     while ((opt = getopt_long(argc, argv, "", opts, NULL)) != -1) {
@@ -96,6 +98,12 @@ int cmd_bench(int argc, char **argv)
         case 'k': if (!cli_parse_int("--repeat", optarg, &repeat)) return 2; break;
         case 't': if (!cli_parse_int("--tile", optarg, &tile)) return 2; break;
         case 'i': impact = true; break;
+        case 'f':
+            if (!cli_parse_double("--friction", optarg, &mu_bench) || !(mu_bench >= 0 && mu_bench <= 10)) {
+                fprintf(stderr, "impactdem bench: error: --friction must be a coefficient in [0, 10] (got '%s')\n", optarg);
+                return 2;
+            }
+            break;
         case 'b': bed_path = optarg; break;
         case 'c': cache = optarg; break;
         default: fputs(HELP, stderr); return 2;
@@ -146,6 +154,10 @@ int cmd_bench(int argc, char **argv)
     if (tile > 1 && (st = tile_bed(&bed, (int)tile)) != IDM_OK) {
         idm_bed_free(&bed);
         return cli_report("bench", st);
+    }
+    if (mu_bench >= 0) { /* the bed as prepared (frictionless: the cache's), impacted with friction */
+        p.friction.mu = mu_bench;
+        p.friction.mu_wall = p.friction.mu_projectile = NAN;
     }
     double *ns = malloc((size_t)repeat * sizeof *ns);
     idm_world *w = NULL;
@@ -227,6 +239,7 @@ int cmd_bench(int argc, char **argv)
         cJSON_AddNumberToObject(j, "neighbours_per_grain", neighbours);
         cJSON_AddNumberToObject(j, "contacts_per_grain", contacts_per);
         cJSON_AddNumberToObject(j, "bytes_per_grain", bytes_per);
+        cJSON_AddNumberToObject(j, "friction_mu", p.friction.mu);
         cJSON_AddNumberToObject(j, "peak_rss_bytes_per_grain", (double)ru.ru_maxrss * 1024.0 / w->n);
         char *t = cJSON_Print(j);
         puts(t);
@@ -257,8 +270,10 @@ int cmd_bench(int argc, char **argv)
     }
     /* with --json, stdout stays one JSON document: the PERF line goes to stderr */
     fprintf(c.json ? stderr : stdout,
-            "PERF mode=%s grains=%d steps=%ld threads=%d ns_per_particle_step=%.3f min=%.3f max=%.3f roots=%s\n", mode,
-            w->n, steps, threads, median, lo, hi, idm_world_root_kernel(w));
+            "PERF mode=%s grains=%d steps=%ld threads=%d ns_per_particle_step=%.3f min=%.3f max=%.3f roots=%s "
+            "friction=%g model=%s bytes_per_grain=%.0f\n", mode, w->n, steps, threads, median, lo, hi,
+            idm_world_root_kernel(w), p.friction.mu, idm_params_friction_on(&p) ? idm_friction_model_name(p.friction.model) : "none",
+            bytes_per);
     idm_world_destroy(w);
     idm_bed_free(&bed);
     free(ns);

@@ -25,6 +25,7 @@ idm_status idm__history_init(idm_world *w)
 
 void idm__history_free(idm__history *h)
 {
+    free(h->import);
     free(h->slot);
     free(h->slot_roll);
     for (int c = 0; c < 3; c++) {
@@ -192,4 +193,129 @@ void idm__history_restore_projectile(idm_world *w, const uint32_t *order)
             h->proj_roll[q] = xr;
     }
     h->kept_pn = 0;
+}
+
+static void put_record(double *out, size_t k, int kind, uint32_t a, uint32_t b, double xi, double roll)
+{
+    double *q = out + IDM__HIST_RECORD * k;
+    q[0] = kind, q[1] = a, q[2] = b, q[3] = xi, q[4] = roll;
+}
+
+size_t idm__history_export(const idm_world *w, double *out)
+{
+    const idm__neighbour *nb = w->nb;
+    const idm__history *h = &nb->hist;
+    if (!h->on || !nb->valid)
+        return 0;
+    size_t k = 0;
+    for (uint32_t i = 0; i < (uint32_t)w->n; i++) {
+        const uint32_t s = i / IDM__LANES, l = i % IDM__LANES;
+        for (uint32_t row = nb->slice_row[s]; row < nb->slice_row[s] + nb->deg[i]; row++) {
+            const size_t c = (size_t)row * IDM__LANES + l;
+            const double xr = h->rolling ? h->slot_roll[c] : 0.0;
+            if (h->slot[c] == 0.0 && xr == 0.0)
+                continue;
+            if (out)
+                put_record(out, k, IDM__HIST_PAIR, w->id[i], w->id[idm__rec_grain(nb->ell_rec[c])], h->slot[c], xr);
+            k++;
+        }
+        for (int c = 0; c < 3; c++) {
+            const double xr = h->rolling ? h->wall_roll[c][i] : 0.0;
+            if (h->wall[c][i] == 0.0 && xr == 0.0)
+                continue;
+            if (out)
+                put_record(out, k, IDM__HIST_WALL, w->id[i], (uint32_t)c, h->wall[c][i], xr);
+            k++;
+        }
+    }
+    for (int q = 0; q < nb->proj_n && h->proj; q++) {
+        const double xr = h->rolling ? h->proj_roll[q] : 0.0;
+        if (h->proj[q] == 0.0 && xr == 0.0)
+            continue;
+        if (out)
+            put_record(out, k, IDM__HIST_PROJECTILE, w->id[nb->proj_j[q]], 0, h->proj[q], xr);
+        k++;
+    }
+    for (int c = 0; c < 3; c++) {
+        if (h->proj_wall[c] == 0.0 && h->proj_wall_roll[c] == 0.0)
+            continue;
+        if (out)
+            put_record(out, k, IDM__HIST_PROJECTILE_WALL, 0, (uint32_t)c, h->proj_wall[c], h->proj_wall_roll[c]);
+        k++;
+    }
+    return k;
+}
+
+static int record_order(const void *pa, const void *pb)
+{
+    const double *a = pa, *b = pb;
+    for (int k = 0; k < 3; k++)
+        if (a[k] != b[k])
+            return a[k] < b[k] ? -1 : 1;
+    return 0;
+}
+
+/* the record of (kind, a, b), or NULL */
+static const double *find_record(const idm__history *h, int kind, uint32_t a, uint32_t b)
+{
+    const double key[3] = {kind, a, b};
+    return bsearch(key, h->import, h->import_n, IDM__HIST_RECORD * sizeof(double), record_order);
+}
+
+idm_status idm__history_import(idm_world *w, const double *rec, size_t count)
+{
+    idm__history *h = &w->nb->hist;
+    if (!h->on || count == 0)
+        return IDM_OK;
+    free(h->import);
+    h->import = malloc(count * IDM__HIST_RECORD * sizeof(double));
+    if (!h->import) {
+        h->import_n = 0;
+        return idm_fail(IDM_ERR_MEMORY, "out of memory for the history of %zu contacts", count);
+    }
+    memcpy(h->import, rec, count * IDM__HIST_RECORD * sizeof(double));
+    h->import_n = count;
+    qsort(h->import, count, IDM__HIST_RECORD * sizeof(double), record_order);
+    if (w->nb->valid)
+        idm__history_apply(w);
+    return IDM_OK;
+}
+
+void idm__history_apply(idm_world *w)
+{
+    idm__neighbour *nb = w->nb;
+    idm__history *h = &nb->hist;
+    if (!h->on || !h->import)
+        return;
+    const double *r;
+    for (uint32_t i = 0; i < (uint32_t)w->n; i++) {
+        const uint32_t s = i / IDM__LANES, l = i % IDM__LANES;
+        for (uint32_t row = nb->slice_row[s]; row < nb->slice_row[s] + nb->deg[i]; row++) {
+            const size_t c = (size_t)row * IDM__LANES + l;
+            r = find_record(h, IDM__HIST_PAIR, w->id[i], w->id[idm__rec_grain(nb->ell_rec[c])]);
+            h->slot[c] = r ? r[3] : 0.0;
+            if (h->rolling)
+                h->slot_roll[c] = r ? r[4] : 0.0;
+        }
+        for (int c = 0; c < 3; c++) {
+            r = find_record(h, IDM__HIST_WALL, w->id[i], (uint32_t)c);
+            h->wall[c][i] = r ? r[3] : 0.0;
+            if (h->rolling)
+                h->wall_roll[c][i] = r ? r[4] : 0.0;
+        }
+    }
+    for (int q = 0; q < nb->proj_n && h->proj; q++) {
+        r = find_record(h, IDM__HIST_PROJECTILE, w->id[nb->proj_j[q]], 0);
+        h->proj[q] = r ? r[3] : 0.0;
+        if (h->rolling)
+            h->proj_roll[q] = r ? r[4] : 0.0;
+    }
+    for (int c = 0; c < 3; c++) {
+        r = find_record(h, IDM__HIST_PROJECTILE_WALL, 0, (uint32_t)c);
+        h->proj_wall[c] = r ? r[3] : 0.0;
+        h->proj_wall_roll[c] = r ? r[4] : 0.0;
+    }
+    free(h->import);
+    h->import = NULL;
+    h->import_n = 0;
 }

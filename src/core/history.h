@@ -49,7 +49,18 @@ typedef struct idm__history {
     int kept_pn, kept_pcap;
     uint32_t *kept_pj;
     double *kept_pxi, *kept_proll;
+    /* histories to take on at the next build (a checkpoint's, a bed's): the
+     * records of idm__history_export, sorted by (kind, a, b) */
+    double *import;
+    size_t import_n;
 } idm__history;
+
+/* A contact's history by the grains' ids, 5 doubles a record: kind, a, b,
+ * xi, roll. Kinds: a pair (a, b grain ids, a's copy), a wall (a the grain,
+ * b the wall: 0 left, 1 right, 2 floor), the projectile (a the grain), the
+ * projectile against a wall (b the wall). Only touching contacts. */
+enum { IDM__HIST_PAIR = 0, IDM__HIST_WALL = 1, IDM__HIST_PROJECTILE = 2, IDM__HIST_PROJECTILE_WALL = 3 };
+enum { IDM__HIST_RECORD = 5 };
 
 /* The per-grain store for w->capacity grains (friction on), zeroed */
 idm_status idm__history_init(idm_world *w);
@@ -67,5 +78,15 @@ void idm__history_restore_rows(idm_world *w, const uint32_t *order);
  * the new list (order as above, NULL: the grains kept their places). */
 idm_status idm__history_keep_projectile(idm_world *w);
 void idm__history_restore_projectile(idm_world *w, const uint32_t *order);
+
+/* The records of the present lists (out NULL: their count only). The
+ * world's lists must be built (the records in them current). */
+size_t idm__history_export(const idm_world *w, double *out);
+/* Keep records (count of them) to take on at the next build, and if the
+ * lists are built now, take them on at once. Unknown ids are ignored (a
+ * contact a bed no longer has). */
+idm_status idm__history_import(idm_world *w, const double *rec, size_t count);
+/* At the end of a build: the imported histories into the new lists. */
+void idm__history_apply(idm_world *w);
 
 #endif

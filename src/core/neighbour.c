@@ -1265,6 +1265,7 @@ static idm_status rebuild_in_place(idm_world *w, bool all, bool *instead)
 /* After a rebuild: the lists hold for these grains, the records are to be remade. */
 static void lists_made(idm_world *w)
 {
+    idm__history_apply(w);
     w->nb->packed_fresh = false;
     w->nb->valid = true;
     w->nb->whole = false;
@@ -1301,6 +1302,10 @@ idm_status idm__neighbour_rebuild_at_references(idm_world *w)
 {
     bool unused;
     idm_status st = rebuild_in_place(w, true, &unused);
+    if (st == IDM_OK && w->nb->hist.proj) /* a fresh layout: no history but what is imported */
+        memset(w->nb->hist.proj, 0, (size_t)w->nb->proj_n * sizeof *w->nb->hist.proj);
+    if (st == IDM_OK && w->nb->hist.proj_roll)
+        memset(w->nb->hist.proj_roll, 0, (size_t)w->nb->proj_n * sizeof *w->nb->hist.proj_roll);
     if (st == IDM_OK)
         lists_made(w);
     return st;
@@ -1308,6 +1313,7 @@ idm_status idm__neighbour_rebuild_at_references(idm_world *w)
 
 void idm__neighbour_invalidate(idm_world *w)
 {
+    w->nb->presync = false;
     w->nb->valid = false;
     w->nb->whole = true;
 }

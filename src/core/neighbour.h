@@ -158,6 +158,13 @@ struct idm__neighbour {
     idm__friction fric;
     double *spin, *spin_next;
     idm__history hist;
+    /* friction: a sync closed the kick in x, v, omega for the caller while
+     * the records keep the step's state (half-step velocities, the kick
+     * pending), which the next call goes on from, so that a sync changes no
+     * bit (world.c); the projectile's half-step vx, vy, omega beside them.
+     * Cleared by anything that changes the world. */
+    bool presync;
+    double presync_proj[3];
     bool state_in_records; /* after fused steps: the records are the state and
                             * x, y, vx, vy stale (idm__records_unpack)      */
     uint8_t *proj_slice;   /* fused step: slices holding a projectile contact,

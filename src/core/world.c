@@ -153,10 +153,57 @@ idm_status idm_world_set_grain_spin(idm_world *w, int i, double theta, double om
     if (!w->omega)
         return IDM_OK; /* frictionless: nothing turns a grain, its spin is never used */
     idm__records_unpack(w);
+    w->nb->presync = false;
     w->theta[i] = theta;
     w->omega[i] = omega;
     w->nb->packed_fresh = false;
     return IDM_OK;
+}
+
+size_t idm_world_contact_history(const idm_world *w, double *out)
+{
+    return idm__history_export(w, out);
+}
+
+idm_status idm_world_set_contact_history(idm_world *w, const double *records, size_t count)
+{
+    for (size_t k = 0; k < count; k++) {
+        const double *q = records + IDM__HIST_RECORD * k;
+        if (!(q[0] >= 0 && q[0] <= 3 && q[0] == (int)q[0]) || !(q[1] >= 0 && q[1] <= UINT32_MAX) ||
+            !(q[2] >= 0 && q[2] <= UINT32_MAX) || !isfinite(q[3]) || !isfinite(q[4]))
+            return idm_fail(IDM_ERR_FORMAT, "contact history record %zu of %zu is not {kind 0-3, id, id, xi, roll} "
+                            "with finite displacements", k, count);
+    }
+    return idm__history_import(w, records, count);
+}
+
+bool idm_world_pending_state(const idm_world *w, double *vx, double *vy, double *omega, double proj[3])
+{
+    const idm__neighbour *nb = w->nb;
+    if (!w->omega || !nb->presync)
+        return false;
+    for (int i = 0; i < w->n; i++) {
+        vx[i] = nb->packed[4 * i + 2];
+        vy[i] = nb->packed[4 * i + 3];
+        omega[i] = nb->spin[2 * i];
+    }
+    memcpy(proj, nb->presync_proj, 3 * sizeof *proj);
+    return true;
+}
+
+void idm_world_set_pending_state(idm_world *w, const double *vx, const double *vy, const double *omega,
+                                 const double proj[3])
+{
+    if (!w->omega)
+        return;
+    idm__records_unpack(w);
+    memcpy(w->vx, vx, (size_t)w->n * sizeof *vx);
+    memcpy(w->vy, vy, (size_t)w->n * sizeof *vy);
+    memcpy(w->omega, omega, (size_t)w->n * sizeof *omega);
+    w->proj.vx = proj[0], w->proj.vy = proj[1], w->proj.omega = proj[2];
+    w->kick_pending = true;
+    w->nb->presync = false;
+    w->nb->packed_fresh = false;
 }
 
 void idm_world_set_projectile(idm_world *w, double x, double y, double vx, double vy, double d, double density)
@@ -191,6 +238,7 @@ void idm_world_invalidate_neighbours(idm_world *w)
 void idm_world_set_stiffness_scale(idm_world *w, double k_scale)
 {
     w->k_scale = k_scale; /* the pair stiffnesses are made at the rebuild, the walls' in the force pass */
+    w->nb->fric = idm__friction_of(w); /* the linear and rolling springs carry k_scale too */
     idm__neighbour_invalidate(w);
 }
 
@@ -330,6 +378,14 @@ idm_status idm_world_advance(idm_world *w, uint64_t steps)
      * force pass alone leaves as it is; the first step recomputes the
      * forces at the state the call starts from, to the same bits */
     const bool every_step_fused = w->nb->fric.model != IDM__TANGENTIAL_NONE;
+    if (w->nb->presync && steps > 0) { /* the state before the last sync: the records and these */
+        w->kick_pending = true;
+        p->vx = w->nb->presync_proj[0];
+        p->vy = w->nb->presync_proj[1];
+        p->omega = w->nb->presync_proj[2];
+        w->nb->state_in_records = true;
+    }
+    w->nb->presync = false;
     for (uint64_t s = 0; s < steps; s++) {
         long nonfinite = 0;
         double maxd2;
@@ -388,6 +444,16 @@ void idm_world_sync(idm_world *w)
 {
     if (!w->kick_pending)
         return;
+    if (w->omega) {
+        /* friction: every step recomputes its forces (idm_world_advance), so
+         * the next one must see the state this sync closes, not the closed
+         * one: the records keep it (made from x, v, omega first if stale) */
+        idm__records_refresh(w);
+        w->nb->presync = true;
+        w->nb->presync_proj[0] = w->proj.vx;
+        w->nb->presync_proj[1] = w->proj.vy;
+        w->nb->presync_proj[2] = w->proj.omega;
+    }
     /* the closing kick of the step's own functions (drag, when on, goes
      * with the opening kick), so that a sync between calls changes no bit
      * of the trajectory (tests/test_fused.c) */
@@ -410,7 +476,6 @@ void idm_world_sync(idm_world *w)
 #pragma omp parallel for schedule(static) num_threads(w->threads) if (w->threads > 1)
         for (int i = 0; i < n; i++)
             omega[i] = idm__kick_close(&c, torque[i] * inv_i[i], omega[i]);
-        w->nb->packed_fresh = false; /* the spin records */
     }
     if (w->proj.active)
         projectile_kick(w, c.hdt);

@@ -165,6 +165,32 @@ static herr_t write_content(hid_t f, const idm_world *w, const content *c)
     double proj[8] = {p->active, p->x, p->y, p->vx, p->vy, p->r, p->m, p->fx};
     e |= put_array(f, "projectile", proj, 8, false);
     e |= put_array(f, "projectile_ref", pref, 2, false);
+    if (w->omega) { /* friction: the turn and the contacts' history (a count, then its records) */
+        e |= put_array(f, "theta", w->theta, n, false);
+        e |= put_array(f, "omega", w->omega, n, false);
+        e |= put_array(f, "torque", w->torque, n, false);
+        const double spin[3] = {p->theta, p->omega, p->torque};
+        e |= put_array(f, "projectile_spin", spin, 3, false);
+        const size_t m = idm_world_contact_history(w, NULL);
+        double *hist = malloc((1 + 5 * m) * sizeof *hist);
+        if (!hist)
+            return -1;
+        hist[0] = (double)m;
+        idm_world_contact_history(w, hist + 1);
+        e |= put_array(f, "contact_history", hist, 1 + 5 * (hsize_t)m, false);
+        free(hist);
+        /* the state a sync closed for the caller, which the run goes on from */
+        double *pend = malloc(3 * (size_t)(n ? n : 1) * sizeof *pend), pp[3];
+        if (!pend)
+            return -1;
+        if (idm_world_pending_state(w, pend, pend + n, pend + 2 * n, pp)) {
+            e |= put_array(f, "vx_pending", pend, n, false);
+            e |= put_array(f, "vy_pending", pend + n, n, false);
+            e |= put_array(f, "omega_pending", pend + 2 * n, n, false);
+            e |= put_array(f, "projectile_pending", pp, 3, false);
+        }
+        free(pend);
+    }
     if (c->prep) {
         const idm__prep_state *q = c->prep;
         double prep[PREP_STATE_LEN] = {q->stage,     q->stage_t0,   q->sim_time,         (double)q->steps,
@@ -463,6 +489,80 @@ static void first_difference(const char *a, const char *b, char *out, size_t siz
 
 /* prep_key NULL: an impact run's checkpoint into s; else a bed
  * preparation's, which must have been saved with this key, into ps. */
+/* Friction's state (optional: a checkpoint of a frictionless run has none,
+ * and its grains start without spin or history): the angles, spins and
+ * torques, the projectile's, and the contacts' history, into a world whose
+ * lists are built. */
+static idm_status load_rotation(hid_t f, const char *path, idm_world *w)
+{
+    const int64_t n = w->n, hn = array_length(f, "contact_history");
+    if (array_length(f, "omega") < 0)
+        return IDM_OK;
+    const char *names[3] = {"theta", "omega", "torque"};
+    double *buf = malloc(3 * (size_t)(n > 0 ? n : 1) * sizeof *buf), spin[3];
+    if (!buf)
+        return idm_fail(IDM_ERR_MEMORY, "out of memory loading checkpoint '%s'", path);
+    for (int k = 0; k < 3; k++) {
+        const int rc = array_length(f, names[k]) == n ? get_array(f, names[k], buf + k * n, (hsize_t)n, false) : -1;
+        if (rc) {
+            free(buf);
+            return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': dataset '%s' %s", path, names[k],
+                            rc == -2 ? "fails its checksum (corrupt)" : "is missing or does not have n values");
+        }
+    }
+    for (int64_t i = 0; i < n; i++) {
+        idm_status st = idm_world_set_grain_spin(w, (int)i, buf[i], buf[n + i]); /* refuses non-finite ones */
+        if (st == IDM_OK && !isfinite(buf[2 * n + i]))
+            st = idm_fail(IDM_ERR_FORMAT, "torque[%lld] is not finite", (long long)i);
+        if (st != IDM_OK) {
+            char msg[512];
+            snprintf(msg, sizeof msg, "%s", idm_last_error());
+            free(buf);
+            return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': %s", path, msg);
+        }
+        w->torque[i] = buf[2 * n + i];
+    }
+    free(buf);
+    if (get_array(f, "projectile_spin", spin, 3, false) || !isfinite(spin[0]) || !isfinite(spin[1]) ||
+        !isfinite(spin[2]))
+        return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': dataset 'projectile_spin' is missing, corrupt or not finite",
+                        path);
+    w->proj.theta = spin[0], w->proj.omega = spin[1], w->proj.torque = spin[2];
+    if (hn < 1)
+        return idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': dataset 'contact_history' is missing", path);
+    double *hist = malloc((size_t)hn * sizeof *hist);
+    if (!hist)
+        return idm_fail(IDM_ERR_MEMORY, "out of memory loading checkpoint '%s'", path);
+    const int rc = get_array(f, "contact_history", hist, (hsize_t)hn, false);
+    idm_status st = IDM_OK;
+    if (rc || hist[0] != (double)((hn - 1) / 5) || (hn - 1) % 5)
+        st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': dataset 'contact_history' %s", path,
+                      rc == -2 ? "fails its checksum (corrupt)" : rc ? "cannot be read" : "does not hold its count");
+    else
+        st = idm_world_set_contact_history(w, hist + 1, (size_t)hist[0]);
+    free(hist);
+    if (st != IDM_OK || array_length(f, "vx_pending") < 0)
+        return st;
+    double *pend = malloc(3 * (size_t)(n > 0 ? n : 1) * sizeof *pend), pp[3];
+    if (!pend)
+        return idm_fail(IDM_ERR_MEMORY, "out of memory loading checkpoint '%s'", path);
+    const char *pn[3] = {"vx_pending", "vy_pending", "omega_pending"};
+    for (int k = 0; k < 3 && st == IDM_OK; k++)
+        if (array_length(f, pn[k]) != n || get_array(f, pn[k], pend + k * n, (hsize_t)n, false))
+            st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': dataset '%s' is missing, corrupt or not of n values", path,
+                          pn[k]);
+    for (int64_t i = 0; st == IDM_OK && i < 3 * n; i++)
+        if (!isfinite(pend[i]))
+            st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': a pending velocity or spin is not finite", path);
+    if (st == IDM_OK && (get_array(f, "projectile_pending", pp, 3, false) || !isfinite(pp[0]) || !isfinite(pp[1]) ||
+                         !isfinite(pp[2])))
+        st = idm_fail(IDM_ERR_FORMAT, "checkpoint '%s': dataset 'projectile_pending' is missing or corrupt", path);
+    if (st == IDM_OK)
+        idm_world_set_pending_state(w, pend, pend + n, pend + 2 * n, pp);
+    free(pend);
+    return st;
+}
+
 static idm_status load_open(const char *path, const idm_params *params, hid_t f, const char *prep_key,
                             idm_world **out, idm__run_state *s, idm__prep_state *ps)
 {
@@ -626,6 +726,11 @@ static idm_status load_open(const char *path, const idm_params *params, hid_t f,
         goto wrap;
     memcpy(w->fx, fx, bytes);
     memcpy(w->fy, fy, bytes);
+    if (w->omega) {
+        st = load_rotation(f, path, w);
+        if (st != IDM_OK)
+            goto done;
+    }
     w->proj.fx = proj[7];
     w->proj.fy = run[14];
     w->proj.contacts = (int)run[15];
