@@ -73,6 +73,10 @@ set_tests_properties(fit_simulate PROPERTIES TIMEOUT 1200 LABELS slow ENVIRONMEN
 add_test(NAME movie_import_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/movie_import_cli.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(movie_import_cli PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 
+# mu = 0: the frictionless engine's series.csv, bit for bit (tests/friction_md5.sh)
+add_test(NAME friction_md5 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/friction_md5.sh $<TARGET_FILE:impactdem_cli>)
+set_tests_properties(friction_md5 PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+
 add_test(NAME cli_refusals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_refusals.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(cli_refusals PROPERTIES TIMEOUT 300)
 

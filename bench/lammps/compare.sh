@@ -15,9 +15,16 @@
 # (a wall has R_eff = R_i in both codes); masses are impactdem's (the export
 # writes density = m / (pi d^3 / 6)), the projectile's by the slab model.
 #
+# --mu M: friction in both, everywhere (grains, walls, projectile): LAMMPS's
+# `tangential mindlin k_t x_t M` with k_t = 3 (1 - nu) / (2 - nu) k_n
+# (impactdem's friction.kt = 0, from material.poisson_ratio) and x_t =
+# friction.damping_ratio (eta_t = x_t eta_n with `damping velocity`), the
+# grains integrated as discs (`fix nve/sphere disc`, I = m R^2 / 2, the
+# slab's inertia); impactdem with friction.mu = M. docs/model.md, "Friction".
+#
 # usage: bench/lammps/compare.sh [--grains N] [--steps S] [--repeat K]
 #            [--threads "1 2"] [--impact-ms T | --no-impact] [--vi V]
-#            [--impactdem PATH] [--work DIR]
+#            [--mu M] [--impactdem PATH] [--work DIR]
 # --threads lists the thread counts of impactdem and the rank counts of
 # LAMMPS to run (default both 1 and 2).
 set -eu
@@ -27,6 +34,7 @@ STEPS=2000
 REPEAT=3
 IMPACT_MS=5
 VI=1.0
+MU=0
 THREADS="1 2"
 HERE=$(cd "$(dirname "$0")" && pwd)
 IMPACTDEM=${IMPACTDEM:-$HERE/../../build/impactdem}
@@ -39,6 +47,7 @@ while [ $# -gt 0 ]; do
         --repeat) REPEAT=$2; shift 2 ;;
         --impact-ms) IMPACT_MS=$2; shift 2 ;;
         --vi) VI=$2; shift 2 ;;
+        --mu) MU=$2; shift 2 ;;
         --threads) THREADS=$2; shift 2 ;;
         --no-impact) IMPACT_MS=0; shift ;;
         --impactdem) IMPACTDEM=$2; shift 2 ;;
@@ -72,6 +81,8 @@ BED=$(ls "$WORK"/impactdem-bench-"$GRAINS"-seed*.h5 | head -n 1)
 "$IMPACTDEM" export "$BED" --lammps bed.data --quiet || die "export failed"
 "$IMPACTDEM" config > params.ini
 param() { awk -F' = ' -v k="$1" '$1 == k { print $2; exit }' params.ini; }
+# a key that more sections have (model: mass and friction)
+param_in() { awk -F' = ' -v s="[$1]" -v k="$2" '$0 == s { on = 1; next } /^\[/ { on = 0 } on && $1 == k { print $2; exit }' params.ini; }
 DG=$(param grain_diameter)
 RHO=$(param grain_density)
 EST=$(param effective_modulus)
@@ -81,7 +92,7 @@ DT=$(param dt)
 G=$(param gravity)
 SKIN=$(awk -v s="$(param skin)" -v d="$DG" 'BEGIN { printf "%.17g", s * d }')
 SLAB=$(param slab_factor)
-MODEL=$(param model)
+MODEL=$(param_in mass model)
 [ "$MODEL" = slab ] || die "this comparison assumes mass.model = slab (the default)"
 # k_n = k_ref / sqrt(R_ref), R_ref = d_g / 4; k_ref = (2/3) E* sqrt(2 d_g) unless set
 KN=$(awk -v k="$KSET" -v e="$EST" -v d="$DG" 'BEGIN { if (k == 0) k = 2.0 / 3.0 * e * sqrt(2 * d); printf "%.17g", k / sqrt(d / 4) }')
@@ -89,14 +100,28 @@ WIDTH=$(awk '/xlo xhi/ { print $2; exit }' bed.data)
 TOP=$(awk '/ylo yhi/ { print $2; exit }' bed.data)
 N=$(awk '/ atoms$/ { print $1; exit }' bed.data)
 
+TANGENTIAL="tangential linear_nohistory 0 0"
+INTEGRATE="nve/sphere"
+IDM_FRICTION=""
+if awk -v m="$MU" 'BEGIN { exit !(m > 0) }'; then
+    NU=$(param poisson_ratio)
+    XT=$(param damping_ratio)
+    [ "$(param_in friction model)" = mindlin ] || die "--mu compares the Mindlin spring: friction.model must be mindlin"
+    [ "$(param mu_roll)" = 0 ] || die "--mu compares sliding friction alone: friction.mu_roll must be 0"
+    KT=$(awk -v k="$KN" -v nu="$NU" 'BEGIN { printf "%.17g", 3 * (1 - nu) / (2 - nu) * k }')
+    TANGENTIAL="tangential mindlin $KT $XT $MU"
+    INTEGRATE="nve/sphere disc"
+    IDM_FRICTION="--set friction.mu=$MU --set rotation.inertia=disc"
+fi
+
 cat > model.in <<EOF
-# the dissipative Hertz contact of impactdem (see compare.sh)
+# the dissipative Hertz contact of impactdem (see compare.sh), friction mu = $MU
 pair_style granular
-pair_coeff * * hertz $KN $GAMMA tangential linear_nohistory 0 0 damping velocity
-fix walls_x all wall/gran granular hertz $KN $GAMMA tangential linear_nohistory 0 0 damping velocity xplane 0 $WIDTH
-fix walls_y all wall/gran granular hertz $KN $GAMMA tangential linear_nohistory 0 0 damping velocity yplane 0 NULL
+pair_coeff * * hertz $KN $GAMMA $TANGENTIAL damping velocity
+fix walls_x all wall/gran granular hertz $KN $GAMMA $TANGENTIAL damping velocity xplane 0 $WIDTH
+fix walls_y all wall/gran granular hertz $KN $GAMMA $TANGENTIAL damping velocity yplane 0 NULL
 fix gravity all gravity $G vector 0 -1 0
-fix integrate all nve/sphere
+fix integrate all $INTEGRATE
 fix plane all enforce2d
 comm_modify vel yes
 timestep $DT
@@ -127,7 +152,8 @@ lammps_rest() { # ranks
     awk -v s="$STEPS" '/^Loop time of/ { t = $4; n = $(NF-1) } END { printf "%.6g\n", 1e9 * t / (s * n) }' "$out"
 }
 impactdem_rest() { # threads
-    "$IMPACTDEM" bench --bed "$BED" --steps "$STEPS" --repeat 1 --threads "$1" --quiet \
+    # shellcheck disable=SC2086
+    "$IMPACTDEM" bench --bed "$BED" --steps "$STEPS" --repeat 1 --threads "$1" --quiet --friction "$MU" $IDM_FRICTION \
         | awk '/^PERF/ { for (i = 1; i <= NF; i++) if ($i ~ /^ns_per_particle_step=/) { sub(/.*=/, "", $i); print $i } }'
 }
 
@@ -210,8 +236,9 @@ lmp -in impact.in -log lammps_impact.log -screen none >/dev/null 2>&1 || die "LA
 t1=$(date +%s.%N)
 MAXTIME=$(awk -v t="$IMPACT_MS" 'BEGIN { printf "%.6g", t * 1e-3 }')
 rm -rf impactdem_impact
+# shellcheck disable=SC2086
 "$IMPACTDEM" impact --bed "$BED" --d "$D" --rho-ratio 1 --vi "$VI" --out impactdem_impact \
-    --threads 1 --quiet --set impact.max_time="$MAXTIME" >/dev/null || die "impactdem impact failed"
+    --threads 1 --quiet --set impact.max_time="$MAXTIME" $IDM_FRICTION >/dev/null || die "impactdem impact failed"
 t2=$(date +%s.%N)
 echo
 echo "impact: d = 30 d_g, rho = rho_g, v_i = $VI m/s, $IMPACT_MS ms after contact, 1 core each"
