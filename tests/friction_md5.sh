@@ -3,7 +3,8 @@
 # a 600-grain bed and one impact give the series.csv the engine gave before
 # friction existed (md5 of the run made by the frictionless engine, main at
 # a1b6b39), with the friction keys at their defaults and with every other
-# friction key changed but mu = 0.
+# friction key changed but mu = 0 (the Poisson ratio is the bed's material:
+# --bed-differs).
 set -eu
 B=$1
 T=$(mktemp -d)
@@ -17,6 +18,6 @@ run() { # dir, extra options
 }
 a=$(run plain)
 b=$(run keys --set friction.model=linear_history --set friction.kt=1e6 --set friction.damping_ratio=0.3 \
-    --set rotation.inertia=sphere --set material.poisson_ratio=0.3)
+    --set rotation.inertia=sphere --set material.poisson_ratio=0.3 --bed-differs)
 echo "series.csv md5: defaults $a, friction keys set with mu = 0: $b, frictionless engine $EXPECT"
 [ "$a" = "$EXPECT" ] && [ "$b" = "$EXPECT" ]

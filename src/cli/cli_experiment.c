@@ -28,14 +28,14 @@ int cli_experiment_option(cli_experiment *e, const char *cmd, int opt, const cha
             continue;
         double *v = (double *)((char *)e + table[k].off);
         if (!isnan(*v)) {
-            fprintf(stderr, "impactdem %s: error: %s given twice\n", cmd, table[k].name);
+            cli_error(cmd, "%s given twice", table[k].name);
             return -1;
         }
         if (opt == OPT_EXP_VI || opt == OPT_EXP_DROP) { /* 0 is a drop from rest onto the surface */
             if (!cli_parse_double(table[k].name, arg, v))
                 return -1;
             if (!(*v >= 0) || !isfinite(*v)) {
-                fprintf(stderr, "impactdem %s: error: %s %s must be >= 0 (%s)\n", cmd, table[k].name, arg,
+                cli_error(cmd, "%s %s must be >= 0 (%s)", table[k].name, arg,
                         table[k].unit);
                 return -1;
             }
@@ -49,11 +49,11 @@ int cli_experiment_option(cli_experiment *e, const char *cmd, int opt, const cha
 int cli_experiment_apply(const cli_experiment *e, const char *cmd, bool from_params, idm_params *p)
 {
     if (!isnan(e->rho_ratio) && !isnan(e->density)) {
-        fprintf(stderr, "impactdem %s: error: --rho-ratio and --density both given: give one\n", cmd);
+        cli_error(cmd, "--rho-ratio and --density both given: give one");
         return 2;
     }
     if (!isnan(e->vi) && !isnan(e->drop_height)) {
-        fprintf(stderr, "impactdem %s: error: --vi and --drop-height both given: give one\n", cmd);
+        cli_error(cmd, "--vi and --drop-height both given: give one");
         return 2;
     }
     const char *missing = isnan(e->d) ? "--d (the projectile's diameter, m)"
@@ -62,23 +62,19 @@ int cli_experiment_apply(const cli_experiment *e, const char *cmd, bool from_par
                           : isnan(e->vi) && isnan(e->drop_height) ? "--vi or --drop-height (its speed at contact)"
                                                                   : NULL;
     if (missing && !from_params) {
-        fprintf(stderr, "impactdem %s: error: %s is required\n", cmd, missing);
+        cli_error(cmd, "%s is required", missing);
         return 2;
     }
-    if (!isnan(e->d))
-        p->impact.diameter = e->d;
-    if (!isnan(e->rho_ratio))
-        p->impact.density_ratio = e->rho_ratio;
-    if (!isnan(e->density))
-        p->impact.density_ratio = e->density / p->material.grain_density;
-    if (!isnan(e->vi))
-        p->impact.impact_speed = e->vi;
-    if (!isnan(e->drop_height)) {
-        if (!(p->integration.gravity > 0)) {
-            fprintf(stderr, "impactdem %s: error: --drop-height needs integration.gravity > 0\n", cmd);
-            return 2;
-        }
-        p->impact.impact_speed = sqrt(2 * p->integration.gravity * e->drop_height);
+    if (!isnan(e->drop_height) && !(p->integration.gravity > 0)) {
+        cli_error(cmd, "--drop-height needs integration.gravity > 0");
+        return 2;
     }
+    /* through the key table, as --set impact.diameter=... would be */
+    const double R = !isnan(e->density) ? e->density / p->material.grain_density : e->rho_ratio;
+    const double vi = !isnan(e->drop_height) ? sqrt(2 * p->integration.gravity * e->drop_height) : e->vi;
+    if ((!isnan(e->d) && !cli_set_number(cmd, p, "impact", "diameter", e->d)) ||
+        (!isnan(R) && !cli_set_number(cmd, p, "impact", "density_ratio", R)) ||
+        (!isnan(vi) && !cli_set_number(cmd, p, "impact", "impact_speed", vi)))
+        return 2;
     return 0;
 }

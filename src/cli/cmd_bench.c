@@ -100,18 +100,18 @@ int cmd_bench(int argc, char **argv)
         case 'i': impact = true; break;
         case 'f':
             if (!cli_parse_double("--friction", optarg, &mu_bench) || !(mu_bench >= 0 && mu_bench <= 10)) {
-                fprintf(stderr, "impactdem bench: error: --friction must be a coefficient in [0, 10] (got '%s')\n", optarg);
+                cli_error("bench", "--friction must be a coefficient in [0, 10] (got '%s')", optarg);
                 return 2;
             }
             break;
         case 'b': bed_path = optarg; break;
         case 'c': cache = optarg; break;
-        default: fputs(HELP, stderr); return 2;
+        default: return cli_usage_error("bench", argv, HELP);
         }
     }
     if (grains < 10 || steps < 1 || repeat < 1 || repeat > 100 || tile < 1 || tile > 1000) {
-        fprintf(stderr, "impactdem bench: error: need --grains >= 10, --steps >= 1, 1 <= --repeat <= 100, "
-                        "1 <= --tile <= 1000\n");
+        cli_error("bench", "need --grains >= 10, --steps >= 1, 1 <= --repeat <= 100, "
+                        "1 <= --tile <= 1000");
         return 2;
     }
     idm_params p;
@@ -132,7 +132,7 @@ int cmd_bench(int argc, char **argv)
              * minutes of preparation could be lost to it */
             if (cache && stat(cache, &sb) != 0)
                 mkdir(cache, 0777);
-            if (!cli_output_ok("bench", "--cache", cached, false))
+            if (!cli_output_ok("bench", "--cache", cached, false, NULL))
                 return 2;
             /* width = 2 x height at phi 0.83: W^2/2 * 0.83 = N * area */
             double area = M_PI / 4 * 1.0133 * p.material.grain_diameter * p.material.grain_diameter;
@@ -218,6 +218,17 @@ int cmd_bench(int argc, char **argv)
     double shares[64];
     int nshares = idm_world_thread_shares(w, shares, 64);
     nshares = nshares < 64 ? nshares : 64;
+    /* how OpenMP's idle threads wait (main.c): the program's default, or the environment's */
+    char wait[128];
+    const char *set_by_us = getenv("IMPACTDEM_OMP_WAIT"), *policy = getenv("OMP_WAIT_POLICY"),
+               *spin = getenv("GOMP_SPINCOUNT");
+    if (set_by_us)
+        snprintf(wait, sizeof wait, "%s", set_by_us);
+    else if (policy || spin)
+        snprintf(wait, sizeof wait, "%s%s%s%s%s (set in the environment)", policy ? "OMP_WAIT_POLICY=" : "",
+                 policy ? policy : "", policy && spin ? " " : "", spin ? "GOMP_SPINCOUNT=" : "", spin ? spin : "");
+    else
+        snprintf(wait, sizeof wait, "the OpenMP runtime's default");
     if (c.json) {
         cJSON *j = cJSON_CreateObject();
         cJSON_AddNumberToObject(j, "ns_per_particle_step", median);
@@ -229,6 +240,7 @@ int cmd_bench(int argc, char **argv)
         cJSON_AddNumberToObject(j, "threads", threads);
         cJSON_AddStringToObject(j, "mode", mode);
         cJSON_AddStringToObject(j, "roots", idm_world_root_kernel(w));
+        cJSON_AddStringToObject(j, "omp_wait", wait);
         cJSON_AddItemToObject(j, "thread_shares", cJSON_CreateDoubleArray(shares, nshares));
         cJSON_AddNumberToObject(j, "force_fraction", tm.force / wall_total);
         cJSON_AddNumberToObject(j, "neighbour_fraction", tm.neighbour / wall_total);
@@ -241,10 +253,7 @@ int cmd_bench(int argc, char **argv)
         cJSON_AddNumberToObject(j, "bytes_per_grain", bytes_per);
         cJSON_AddNumberToObject(j, "friction_mu", p.friction.mu);
         cJSON_AddNumberToObject(j, "peak_rss_bytes_per_grain", (double)ru.ru_maxrss * 1024.0 / w->n);
-        char *t = cJSON_Print(j);
-        puts(t);
-        free(t);
-        cJSON_Delete(j);
+        cli_print_json(j);
     } else {
         printf("bench %s: %d grains, %ld steps x %ld, %d threads\n", mode, w->n, steps, repeat, threads);
         printf("  ns per particle-step: median %.3f (min %.3f, max %.3f)\n", median, lo, hi);
@@ -261,6 +270,7 @@ int cmd_bench(int argc, char **argv)
                choice && *choice && strcmp(choice, "auto") != 0 ? "set by IDM_ROOTS"
                                                                : "auto: the faster in the first steps; "
                                                                  "IDM_ROOTS=hardware|fma to choose");
+        printf("  OpenMP idle threads: %s\n", wait);
         if (nshares > 1) {
             printf("  partition: the threads hold");
             for (int t = 0; t < nshares; t++)

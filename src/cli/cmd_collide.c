@@ -51,23 +51,24 @@ int cmd_collide(int argc, char **argv)
         case OPT_WALL: o.wall = true; break;
         case '1': if (!cli_parse_double("--d1", optarg, &o.d1)) return 2; break;
         case '2': if (!cli_parse_double("--d2", optarg, &o.d2)) return 2; break;
-        default: fputs(HELP, stderr); return 2;
+        default: return cli_usage_error("collide", argv, HELP);
         }
     }
     if (optind < argc) {
-        fprintf(stderr, "impactdem collide: error: unexpected argument '%s'\n", argv[optind]);
+        cli_error("collide", "unexpected argument '%s'", argv[optind]);
         return 2;
     }
     if (isnan(o.v_n)) {
-        fprintf(stderr, "impactdem collide: error: --vn is required\n%s", HELP);
+        cli_error("collide", "--vn is required");
+        fputs(HELP, stderr);
         return 2;
     }
     if (!(o.v_n > 0) || o.d1 < 0 || o.d2 < 0) {
-        fprintf(stderr, "impactdem collide: error: --vn must be > 0 and diameters > 0\n");
+        cli_error("collide", "--vn must be > 0 and diameters > 0");
         return 2;
     }
     if (!isnan(mu) && !(mu >= 0 && mu <= 10)) {
-        fprintf(stderr, "impactdem collide: error: --mu must be in [0, 10] (got %g)\n", mu);
+        cli_error("collide", "--mu must be in [0, 10] (got %g)", mu);
         return 2;
     }
     idm_params p;
@@ -82,6 +83,11 @@ int cmd_collide(int argc, char **argv)
         return cli_report("collide", IDM_ERR_CONFIG);
     idm_oblique_result r;
     idm_status st = idm_collide_oblique(&p, &o, &r);
+    if (st == IDM_ERR_UNSTABLE || st == IDM_ERR_ESCAPED) {
+        /* two grains and the arguments: nothing but the arguments can be the cause */
+        cli_error("collide", "--vn %g m/s cannot be integrated with these parameters: %s", o.v_n, idm_last_error());
+        return 2;
+    }
     if (st != IDM_OK)
         return cli_report("collide", st);
     const double mu_c = o.wall ? idm_params_mu_wall(&p) : p.friction.mu;
@@ -111,10 +117,7 @@ int cmd_collide(int argc, char **argv)
         cJSON_AddStringToObject(j, "stiffness", idm_stiffness_model_name(p.contact.stiffness));
         cJSON_AddStringToObject(j, "friction_model", idm_friction_model_name(p.friction.model));
         cJSON_AddNumberToObject(j, "grain_mass_1", idm_params_grain_mass(&p, o.d1));
-        char *s = cJSON_Print(j);
-        puts(s);
-        free(s);
-        cJSON_Delete(j);
+        cli_print_json(j);
     } else {
         printf("%s collision at v_n = %g m/s, v_t = %g m/s, omega = %g rad/s (d1 = %g m%s, mu = %g, mass model %s, "
                "I = %g m R^2)\n", o.wall ? "grain-floor" : "two-grain", o.v_n, o.v_t, o.omega1, o.d1,

@@ -48,22 +48,20 @@ int cmd_import(int argc, char **argv)
         case OPT_LAMMPS: in = optarg; break;
         case OPT_OUT: out = optarg; break;
         case OPT_IGNORE_DENSITY: ignore_density = true; break;
-        default: fputs(HELP, stderr); return 2;
+        default: return cli_usage_error("import", argv, HELP);
         }
     }
     if (optind < argc) {
-        fprintf(stderr, "impactdem import: error: unexpected argument '%s'\n", argv[optind]);
+        cli_error("import", "unexpected argument '%s'", argv[optind]);
         return 2;
     }
     if (!in || !out) {
-        fprintf(stderr, "impactdem import: error: --lammps FILE and --out BED.h5 are required\n%s", HELP);
+        cli_error("import", "--lammps FILE and --out BED.h5 are required");
+        fputs(HELP, stderr);
         return 2;
     }
-    if (strcmp(in, out) == 0) {
-        fprintf(stderr, "impactdem import: error: --lammps and --out name the same file '%s'\n", in);
-        return 2;
-    }
-    if (!cli_output_ok("import", "--out", out, false))
+    const idm__input_ref inputs[] = {{"--lammps", in}, {"--config", c.config}, {NULL, NULL}};
+    if (!cli_output_ok("import", "--out", out, false, inputs))
         return 2;
     idm_params p;
     int rc = cli_load_params(&c, &p);
@@ -71,10 +69,8 @@ int cmd_import(int argc, char **argv)
         return rc;
     idm_bed bed;
     idm_status st = idm_bed_import_lammps(in, &p, ignore_density, &bed);
-    if (st != IDM_OK) { /* an input that cannot be read is the user's to fix, like a refused one: exit 2 */
-        fprintf(stderr, "impactdem import: error: %s\n", idm_last_error());
-        return st == IDM_ERR_IO ? 2 : idm_status_exit_code(st);
-    }
+    if (st != IDM_OK)
+        return cli_report_input("import", st);
     st = idm_bed_save(&bed, out);
     if (st != IDM_OK) {
         idm_bed_free(&bed);
@@ -91,10 +87,7 @@ int cmd_import(int argc, char **argv)
         cJSON_AddNumberToObject(o, "surface_y", bed.props.surface_y);
         cJSON_AddNumberToObject(o, "max_overlap", bed.props.max_overlap);
         cJSON_AddStringToObject(o, "protocol", bed.prov.protocol);
-        char *text = cJSON_Print(o);
-        puts(text);
-        free(text);
-        cJSON_Delete(o);
+        cli_print_json(o);
     } else if (!c.quiet) {
         printf("bed written to %s from %s\n  grains %d, box width %.6g m, height %.6g m\n  packing fraction %.4f, "
                "surface y %.5g m, coordination %.3f, max overlap %.3g m\n  provenance: %s\n",

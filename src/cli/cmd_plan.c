@@ -52,13 +52,11 @@ int cmd_plan(int argc, char **argv)
         h = cli_experiment_option(&e, "plan", opt, optarg);
         if (h < 0)
             return 2;
-        if (h == 0) {
-            fputs(HELP, stderr);
-            return 2;
-        }
+        if (h == 0)
+            return cli_usage_error("plan", argv, HELP);
     }
     if (optind < argc) {
-        fprintf(stderr, "impactdem plan: error: unexpected argument '%s'\n", argv[optind]);
+        cli_error("plan", "unexpected argument '%s'", argv[optind]);
         return 2;
     }
     idm_params p;
@@ -97,12 +95,7 @@ int cmd_plan(int argc, char **argv)
         cJSON_AddNumberToObject(o, "ns_per_particle_step", est.ns_per_particle_step);
         cJSON_AddNumberToObject(o, "run_seconds", est.run_seconds);
         cJSON_AddNumberToObject(o, "bed_seconds", est.bed_seconds);
-        char *s = cJSON_Print(o);
-        cJSON_Delete(o);
-        if (!s)
-            return cli_report("plan", idm_fail(IDM_ERR_MEMORY, "no memory for the JSON output"));
-        puts(s);
-        free(s);
+        cli_print_json(o);
         return 0;
     }
     char run_t[32], bed_t[32];

@@ -648,11 +648,10 @@ idm_status idm_frames_open(const char *path, idm_frames_reader **out)
     if (!fr)
         return idm_fail(IDM_ERR_MEMORY, "out of memory opening '%s'", path);
     snprintf(fr->path, sizeof fr->path, "%s", path);
-    fr->f = fopen(path, "rb");
+    fr->f = idm__input_fopen(path, "frames file"); /* the input rule: a regular file */
     if (!fr->f) {
-        idm_status st = idm_fail(IDM_ERR_IO, "cannot open frames '%s': %s", path, strerror(errno));
         free(fr);
-        return st;
+        return IDM_ERR_IO;
     }
     double quantum;
     float *r;

@@ -496,40 +496,6 @@ static idm_status check_overlaps(const parser *ps, const atoms *a, const idm_par
     return st;
 }
 
-static char *read_all(const char *path, size_t *size)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    size_t cap = 1 << 16, n = 0;
-    char *s = malloc(cap + 1);
-    while (s) {
-        size_t got = fread(s + n, 1, cap - n, f);
-        n += got;
-        if (n < cap) {
-            if (ferror(f)) {
-                free(s);
-                s = NULL;
-            }
-            break;
-        }
-        char *t = realloc(s, 2 * cap + 1);
-        if (!t) {
-            free(s);
-            s = NULL;
-            break;
-        }
-        s = t;
-        cap *= 2;
-    }
-    fclose(f);
-    if (s) {
-        s[n] = '\0';
-        *size = n;
-    }
-    return s;
-}
-
 idm_status idm_bed_import_lammps(const char *path, const idm_params *p, bool ignore_density, idm_bed *out)
 {
     memset(out, 0, sizeof *out);
@@ -539,9 +505,9 @@ idm_status idm_bed_import_lammps(const char *path, const idm_params *p, bool ign
         return st;
     size_t size = 0;
     parser ps = {.path = path};
-    ps.text = read_all(path, &size);
-    if (!ps.text)
-        return idm_fail(errno == ENOMEM ? IDM_ERR_MEMORY : IDM_ERR_IO, "cannot read '%s': %s", path, strerror(errno));
+    /* the input rule: a regular file, or refused before a byte is read */
+    if ((st = idm__input_read(path, "LAMMPS data file", SIZE_MAX / 2, &ps.text, &size)) != IDM_OK)
+        return st;
     if (strlen(ps.text) != size) {
         free(ps.text);
         return idm_fail(IDM_ERR_FORMAT, "%s: a NUL byte: not a text file", path);
