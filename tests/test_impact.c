@@ -193,11 +193,6 @@ static void resume_equals_uninterrupted(void **state)
 static void resume_with_friction_equals_uninterrupted(void **state)
 {
     (void)state;
-    /* Open: the checkpoint carries spins, torques, the contacts' history and
-     * the pre-sync state (a sync changes no bit: tests/test_friction.c), yet
-     * the resumed series still parts from the uninterrupted one; skipped
-     * until found (the lead's report lists it). */
-    skip();
     idm_params p = params;
     p.friction.mu = 0.4;
     p.friction.mu_roll = 0.05;

@@ -114,6 +114,9 @@ void idm_world_set_pending_state(idm_world *w, const double *vx, const double *v
 void idm_world_set_projectile(idm_world *w, double x, double y, double vx, double vy,
                               double d, double density);
 void idm_world_remove_projectile(idm_world *w);
+/* Give the projectile this mass (kg), bit for bit, and the moment of
+ * inertia that follows from it (a checkpoint's saved mass). */
+void idm_world_set_projectile_mass(idm_world *w, double m);
 
 /* Advance `steps` time steps. Stops early with IDM_ERR_UNSTABLE (NaN or an
  * overlap beyond params.integration.max_overlap * d_g) or IDM_ERR_ESCAPED

@@ -223,6 +223,14 @@ void idm_world_set_projectile(idm_world *w, double x, double y, double vx, doubl
     idm__neighbour_invalidate(w);
 }
 
+void idm_world_set_projectile_mass(idm_world *w, double m)
+{
+    idm_projectile *p = &w->proj;
+    p->m = m;
+    p->inv_m = 1.0 / m;
+    p->inv_inertia = inverse_inertia(w, m, p->r);
+}
+
 void idm_world_remove_projectile(idm_world *w)
 {
     w->proj.active = false;

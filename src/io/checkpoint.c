@@ -725,8 +725,7 @@ static idm_status load_open(const char *path, const idm_params *params, hid_t f,
     if (proj[0] != 0) {
         /* density from the saved mass so that the mass is bit-identical */
         idm_world_set_projectile(w, proj[1], proj[2], proj[3], proj[4], 2.0 * proj[5], 1.0);
-        w->proj.m = proj[6];
-        w->proj.inv_m = 1.0 / proj[6];
+        idm_world_set_projectile_mass(w, proj[6]);
     }
     w->time = time;
     w->step = step;
