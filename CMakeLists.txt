@@ -64,6 +64,7 @@ add_library(impactdem STATIC
   src/core/params.c
   src/core/ini_file.c
   src/core/neighbour.c
+  src/core/history.c
   src/core/forces.c
   src/core/forces_scalar.c
   src/core/world.c

@@ -26,6 +26,8 @@ idm_test(test_roots)
 # every instance of the force kernel the CPU runs, against the scalar one, bit for bit
 idm_test(test_kernels_agree NAME kernels_agree)
 idm_test(test_params)
+# friction and rotation against rigid-body theory, inclines and a colliding cloud
+idm_test(test_friction)
 idm_test(test_impact)
 idm_test(test_prepare)
 idm_test(test_model)
@@ -73,6 +75,10 @@ set_tests_properties(fit_simulate PROPERTIES TIMEOUT 1200 LABELS slow ENVIRONMEN
 # movie and import at the command line (tests/movie_import_cli.sh)
 add_test(NAME movie_import_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/movie_import_cli.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(movie_import_cli PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+
+# mu = 0: the frictionless engine's series.csv, bit for bit (tests/friction_md5.sh)
+add_test(NAME friction_md5 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/friction_md5.sh $<TARGET_FILE:impactdem_cli>)
+set_tests_properties(friction_md5 PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 
 add_test(NAME cli_refusals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_refusals.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(cli_refusals PROPERTIES TIMEOUT 300)

@@ -28,6 +28,10 @@ typedef struct idm_projectile {
     double m, inv_m;       /* mass (kg) from the mass model                  */
     double fx, fy;         /* contact force of grains and walls on it (N)    */
     int contacts;          /* grains touching it after the last force pass   */
+    /* rotation (turns only with friction on) */
+    double theta, omega;   /* angle (rad) and angular velocity (rad/s), CCW  */
+    double torque;         /* of the contacts on it (N m)                    */
+    double inv_inertia;    /* 1 / (kappa m R^2)                              */
 } idm_projectile;
 
 typedef struct idm_timers {
@@ -47,6 +51,10 @@ typedef struct idm_world {
     double *restrict fx, *restrict fy; /* contact forces (N)                  */
     double *restrict r, *restrict inv_m;
     uint32_t *restrict id; /* stable identity of each grain                  */
+    /* rotation, with friction on (NULL without: the grains never turn):
+     * angle (rad), angular velocity (rad/s), counter-clockwise, the
+     * contacts' torque (N m) and 1 / I, I = kappa m R^2 */
+    double *restrict theta, *restrict omega, *restrict torque, *restrict inv_inertia;
 
     idm_projectile proj;
     double time;           /* simulated time (s)                             */
@@ -56,6 +64,10 @@ typedef struct idm_world {
     /* modifiers used by bed preparation (1 and 0 in normal runs) */
     double k_scale;        /* multiplies every stiffness                     */
     double drag;           /* viscous drag rate on grains (1/s)              */
+    /* gravity's pull along -x (m/s^2, 0): a tilted gravity, (-gravity_x,
+     * -integration.gravity), for an incline of angle atan(gravity_x / g_y)
+     * made by the floor (tests/test_friction.c) */
+    double gravity_x;
 
     /* run statistics */
     uint64_t rebuilds;
@@ -76,10 +88,35 @@ void idm_world_destroy(idm_world *w);
 idm_status idm_world_add_grain(idm_world *w, double x, double y, double vx, double vy,
                                double r, uint32_t id);
 
+/* The angle (rad) and angular velocity (rad/s, counter-clockwise) of the
+ * grain at array index i (new grains have 0); ignored without friction,
+ * where nothing turns a grain. */
+idm_status idm_world_set_grain_spin(idm_world *w, int i, double theta, double omega);
+
+/* The contacts' history (friction on), to carry a run across files: one
+ * record of 5 doubles per touching contact, {kind, a, b, xi, roll} by
+ * grain ids (src/core/history.h; out NULL: the count only), and back:
+ * kept and taken on by the next build of the lists (at once if they are
+ * built). Without friction: 0 records, and setting is a no-op. */
+size_t idm_world_contact_history(const idm_world *w, double *out);
+idm_status idm_world_set_contact_history(idm_world *w, const double *records, size_t count);
+
+/* Friction: the state the next step goes on from when a sync closed the
+ * kick for the caller (the half-step velocities and spins of the grains
+ * and the projectile's {vx, vy, omega}), so that a checkpoint resumes the
+ * run bit for bit; false (nothing written) when there is none. And back,
+ * the kick then pending. */
+bool idm_world_pending_state(const idm_world *w, double *vx, double *vy, double *omega, double proj[3]);
+void idm_world_set_pending_state(idm_world *w, const double *vx, const double *vy, const double *omega,
+                                 const double proj[3]);
+
 /* Place the projectile (diameter d, density rho). */
 void idm_world_set_projectile(idm_world *w, double x, double y, double vx, double vy,
                               double d, double density);
 void idm_world_remove_projectile(idm_world *w);
+/* Give the projectile this mass (kg), bit for bit, and the moment of
+ * inertia that follows from it (a checkpoint's saved mass). */
+void idm_world_set_projectile_mass(idm_world *w, double m);
 
 /* Advance `steps` time steps. Stops early with IDM_ERR_UNSTABLE (NaN or an
  * overlap beyond params.integration.max_overlap * d_g) or IDM_ERR_ESCAPED
