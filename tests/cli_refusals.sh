@@ -312,6 +312,28 @@ else
     echo "FAIL: --bed-differs: the run or its record of the difference"; fail=$((fail + 1))
 fi
 
+# accepted, the damage named: a time-reversed series.csv is not drawn (fig. 1
+# would come out reversed), the run's sealed summary still counts
+mkdir -p reversed && cp -r done reversed/ &&
+    { head -1 done/series.csv; tail -n +2 done/series.csv | tac; } >reversed/done/series.csv
+out=$("$bin" analyze reversed --figures --out reversed_figs --quiet 2>&1)
+if grep -qF "series not used for done: reversed/done/series.csv:3:" <<<"$out" &&
+    grep -qF "is not after the row before it" <<<"$out" && ! grep -q "^done," reversed_figs/fig1.csv 2>/dev/null; then
+    pass=$((pass + 1))
+else
+    echo "FAIL: analyze on a time-reversed series: $out"; fail=$((fail + 1))
+fi
+# accepted, capped: workers and threads beyond the processors, with a warning each
+procs=$(nproc)
+printf '[sweep]\nd = 0.003\nrho_ratio = 1\nvi = 0.5\n[impact]\nmax_time = 0.002\n' >capped.ini
+out=$("$bin" sweep capped.ini --out capped --workers $((procs * 4)) --threads 4 --quiet 2>&1); rc=$?
+if [ "$rc" -eq 0 ] && grep -qF -- "--workers $((procs * 4)) is more than the $procs processor" <<<"$out" &&
+    grep -qF "using 1 thread per run" <<<"$out"; then
+    pass=$((pass + 1))
+else
+    echo "FAIL: sweep --workers $((procs * 4)) --threads 4 (exit $rc): $out"; fail=$((fail + 1))
+fi
+
 # fit: the trajectory file (each refusal naming FILE:LINE) and the options
 # a trajectory: eq. (4.2) sampled by `impactdem model`, with a row before the contact
 "$bin" model --d 0.02 --rho-ratio 1 --vi 1 --samples 120 |

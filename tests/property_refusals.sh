@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Property test of the refusals (docs/reliability.md): random bad arguments
-# and random damage to each kind of input file (bed, checkpoint, summary,
-# plan, configuration), from a fixed seed. For each, one of two outcomes:
+# of thirteen commands (those that write files, and plan) and random damage
+# to each kind of input file (bed, checkpoint, summary, plan,
+# configuration), from a fixed seed. For each, one of two outcomes:
 #   - refused: exit 2, and the folder is as it was (the name, type and
 #     sha256 of every file);
 #   - accepted: exit 0, and the result equals the undamaged input's.
@@ -38,6 +39,13 @@ kill -TERM "$pid"; wait "$pid"
 printf '; a tiny plan\n[sweep]\nd = 0.003\nrho_ratio = 1\nvi = 0.3,\n     0.5\n\n[impact]\nmax_time = 0.005\n' >plan.ini
 printf '# a configuration\n[contact]\ngamma = 0.06\n\n[impact]\nmax_time = 0.5\nstop_hold = 0.01\n' >good.ini
 mknod dev c 1 3 && mkfifo fifo && ln -s bed.h5 link.h5 && mkdir folder && echo "not a folder" >afile || exit 1
+# the inputs of import, movie and fit: a LAMMPS data file, a run's frames, a trajectory (eq. (4.2) sampled)
+"$bin" export bed.h5 --lammps bed.data --quiet || { echo "cannot export"; exit 1; }
+"$bin" impact --bed bed.h5 "${R[@]}" --set impact.max_time=0.004 --snapshot-every 0.001 --out snaps >/dev/null 2>&1 &&
+    [ -s snaps/frames/frames.idmf ] || { echo "no run with frames"; exit 1; }
+"$bin" model --d 0.02 --rho-ratio 1 --vi 1 --samples 120 |
+    awk 'BEGIN { print "t,z,v" } $1 ~ /^[0-9.e-]+$/ && NF == 3 { print $1 "," $2 "," $3 }' >traj.csv
+[ "$(wc -l <traj.csv)" -ge 100 ] || { echo "no trajectory"; exit 1; }
 cd ..
 
 # the undamaged inputs' results
@@ -173,8 +181,9 @@ FILE_OUT=(fifo dev folder link.h5 /proc/x missing/x "" afile/x)
 RUN_OUT=(done cut afile /proc/x missing/x "")
 SETS=(contact.gamma=abc bed.seed=-1 nope.x=1 contact = contact.gamma= bed.grains=2.5 bed.seed=18446744073709551616
       integration.dt=0 material.grain_diameter=0.002 mass.model=lead)
+FOLDER_OUT=(fifo dev link.h5 /proc/x missing/x "" afile afile/x done) # not 'folder': fit takes an empty one
 bad_case() { # fills the global args
-    local cmd=$((RANDOM % 9)) slot
+    local cmd=$((RANDOM % 13)) slot
     case $cmd in
     0) args=(prepare --grains 20 --width 0.01 --out new.h5 --threads 1 --quiet)
        case $((RANDOM % 4)) in
@@ -200,10 +209,26 @@ bad_case() { # fills the global args
        1) pick afile /proc/x missing/x ""; args[3]=$PICK ;; esac ;;
     8) args=(analyze done)
        case $((RANDOM % 2)) in 0) pick missing folder afile fifo; args[1]=$PICK ;; 1) args+=(--figures --out afile) ;; esac ;;
+    9) args=(import --lammps bed.data --out new.h5 --quiet)
+       case $((RANDOM % 4)) in 0) pick "${BED_IN[@]}" bed.h5; args[2]=$PICK ;; 1) pick "${FILE_OUT[@]}" bed.data ./bed.data; args[4]=$PICK ;;
+       2) args=(import --lammps bed.data --quiet) ;; 3) pick "${SETS[@]}"; args+=(--set "$PICK") ;; esac ;;
+    10) args=(fit traj.csv --d 0.02 --mass 0.01 --bootstrap 0 --quiet)
+       case $((RANDOM % 6)) in 0) pick "${BED_IN[@]}" bed.h5 bed.data; args[1]=$PICK ;; 1) pick "${POSITIVE[@]}"; args[3]=$PICK ;;
+       2) pick "${POSITIVE[@]}"; args[5]=$PICK ;; 3) pick "${FOLDER_OUT[@]}"; args+=(--out "$PICK") ;;
+       4) pick "${COUNT[@]}" 100001; args[7]=$PICK ;; 5) args=(fit traj.csv --d 0.02 --bootstrap 0) ;; esac ;;
+    11) args=(plan --d 0.01 --rho-ratio 1 --vi 1)
+       case $((RANDOM % 5)) in 0) pick "${POSITIVE[@]}" 20; args[2]=$PICK ;; 1) pick "${POSITIVE[@]}" 2e4; args[4]=$PICK ;;
+       2) pick "${SPEED[@]}"; args[6]=$PICK ;; 3) slot=$(( (RANDOM % 3) * 2 + 1 )); args=("${args[@]:0:$slot}" "${args[@]:$((slot + 2))}") ;;
+       4) pick "${SETS[@]:0:9}" "${SETS[@]:10}"; args+=(--set "$PICK") ;; esac ;;
+    12) args=(movie snaps --out new.mp4 --width-px 64 --quiet)
+       case $((RANDOM % 5)) in 0) pick missing folder afile fifo done ""; args[1]=$PICK ;;
+       1) pick "${FILE_OUT[@]}" snaps/frames/frames.idmf snaps/frames/../frames/frames.idmf; args[3]=$PICK ;;
+       2) pick "${COUNT[@]}" 15 4097 321; args[5]=$PICK ;; 3) pick "${POSITIVE[@]}" 241; args+=(--fps "$PICK") ;;
+       4) pick red "" 1:0 fast 1: :1; args+=(--color-range "$PICK") ;; esac ;;
     esac
     if [ $((RANDOM % 3)) -eq 0 ]; then pick --frobnicate -x --json=1 --threads; args+=("$PICK"); fi
 }
-n_args=$((6 * per_kind))
+n_args=$((8 * per_kind))
 cd base || exit 1
 for i in $(seq 1 "$n_args"); do
     bad_case

@@ -55,12 +55,31 @@ int cli_sweep_plan_execute(const char *command, const char *plan_path, const idm
         return idm_status_exit_code(st);
     }
     idm_sweep_options opt = *o;
+    /* Processes and threads beyond the processors only slow every run down
+     * (each step ends at a barrier that waits for a descheduled thread):
+     * workers x local ranks x threads is capped to them, the same on every
+     * rank, warned about once. */
+    const int procs = omp_get_num_procs(), ranks = cli_mpi_local_size() > 0 ? cli_mpi_local_size() : 1;
+    if (procs > 0 && opt.workers * ranks > procs) {
+        const int w = procs / ranks > 0 ? procs / ranks : 1;
+        if (rank0)
+            fprintf(stderr, "impactdem %s: warning: --workers %d%s is more than the %d processors this process may "
+                            "use: using %d\n", command, opt.workers, ranks > 1 ? " on each of the local ranks" : "",
+                    procs, w);
+        opt.workers = w;
+    }
+    const bool asked = opt.threads > 0;
     if (opt.threads <= 0)
         opt.threads = cli_sweep_default_threads(&plan, opt.workers);
-    if (rank0) /* the same cap on every rank, warned about once */
-        opt.threads = cli_cap_threads(opt.threads, "--threads");
-    else if (opt.threads > omp_get_num_procs())
-        opt.threads = omp_get_num_procs();
+    const int share = procs / (opt.workers * ranks) > 0 ? procs / (opt.workers * ranks) : 1;
+    if (procs > 0 && opt.threads > share) {
+        if (rank0)
+            fprintf(stderr, "impactdem %s: warning: %s %d on %d worker%s%s is more than the %d processors this "
+                            "process may use: using %d thread%s per run\n", command,
+                    asked ? "--threads" : "integration.threads", opt.threads, opt.workers, opt.workers > 1 ? "s" : "",
+                    ranks > 1 ? " per local rank" : "", procs, share, share > 1 ? "s" : "");
+        opt.threads = share;
+    }
     st = idm_sweep_execute(&plan, &opt, report);
     idm_sweep_plan_free(&plan);
     if (st != IDM_OK) {
