@@ -232,6 +232,7 @@ typedef struct idm_sweep_options {
 typedef struct idm_sweep_report {
     int runs, done, failed, pending;       /* state of the folder at the end   */
     int ran, resumed, skipped_done, skipped_failed; /* what this invocation did */
+    int rerun_damaged;                     /* ... and of `ran`, how many over a damaged summary */
     int beds_prepared, beds_reused, beds_failed;
     double wall_seconds;
     bool interrupted;

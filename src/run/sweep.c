@@ -1152,6 +1152,7 @@ static idm_status write_sweep_json(const exec_ctx *c, const idm_sweep_report *re
     cJSON_AddNumberToObject(t, "failed", rep->failed);
     cJSON_AddNumberToObject(t, "pending", rep->pending);
     cJSON_AddNumberToObject(t, "ran", rep->ran);
+    cJSON_AddNumberToObject(t, "rerun_damaged", rep->rerun_damaged);
     cJSON_AddNumberToObject(t, "resumed", rep->resumed);
     cJSON_AddNumberToObject(t, "skipped_done", rep->skipped_done);
     cJSON_AddNumberToObject(t, "skipped_failed", rep->skipped_failed);
@@ -1440,6 +1441,7 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
         case ACT_SKIP_DONE: rep->skipped_done++; break;
         case ACT_SKIP_FAILED: rep->skipped_failed++; break;
         case ACT_RESUME: rep->resumed += finished; break;
+        case ACT_RERUN: rep->rerun_damaged += finished; rep->ran += finished; break; /* a rerun is a run */
         case ACT_RUN:
         case ACT_RETRY: rep->ran += finished; break;
         default: break;
@@ -1454,9 +1456,10 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
     rep->wall_seconds = idm_clock_seconds() - c.t_start;
     if (c.rank == 0 && st == IDM_OK) {
         st = write_sweep_json(&c, rep, workers);
-        logf_(&c, "finished in %.1f s: %d done, %d failed, %d pending of %d runs (this time: %d ran, %d resumed, %d "
+        logf_(&c, "finished in %.1f s: %d done, %d failed, %d pending of %d runs (this time: %d ran (%d over a damaged "
+                  "summary), %d resumed, %d "
                   "skipped done, %d skipped failed); beds: %d prepared, %d reused, %d failed; %s/sweep.json",
-              rep->wall_seconds, rep->done, rep->failed, rep->pending, rep->runs, rep->ran, rep->resumed,
+              rep->wall_seconds, rep->done, rep->failed, rep->pending, rep->runs, rep->ran, rep->rerun_damaged, rep->resumed,
               rep->skipped_done, rep->skipped_failed, rep->beds_prepared, rep->beds_reused, rep->beds_failed, c.dir);
     }
     if (locked) {

@@ -50,6 +50,8 @@ expect "dry run: 2 summaries damaged, to rerun" \
     test "$("$bin" sweep "$here/tiny.ini" --dry-run --out "$A" | grep -c 'to rerun (summary damaged)$')" -eq 2
 "$bin" sweep "$here/tiny.ini" --out "$A" --quiet; rc=$?
 expect "sweep over damaged summaries exits 0 (got $rc)" test "$rc" -eq 0
+expect "sweep.json: the 2 reruns counted as ran" test "$(json_num "$A/sweep.json" ran)" = 2
+expect "sweep.json: ... over a damaged summary" test "$(json_num "$A/sweep.json" rerun_damaged)" = 2
 for r in d4_rho1_v0.6_x0.5_s1 d4_rho1_v1_x0.5_s1; do
     expect "$r: damaged summary rerun" test "$(run_field "$A/sweep.json" $r action)" = "rerun (summary damaged)"
     expect "$r: the damaged summary is kept aside" test -f "$A/runs/$r/summary.damaged.json"
