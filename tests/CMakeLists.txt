@@ -1,7 +1,14 @@
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 
 # One ctest entry per suite (named after it, or NAME); each runs in its own
-# process with a timeout.
+# process with a timeout. The sanitizers make the engine 5-10 times slower
+# (test_impact and test_prepare ran past 300 s under ASan on a loaded
+# 2-core host): their build gives every suite four times the time.
+if(IDM_SANITIZE)
+  set(IDM_SUITE_TIMEOUT 1200)
+else()
+  set(IDM_SUITE_TIMEOUT 300)
+endif()
 function(idm_test name)
   cmake_parse_arguments(T "" "NAME" "" ${ARGN})
   if(NOT T_NAME)
@@ -13,7 +20,7 @@ function(idm_test name)
   add_test(NAME ${T_NAME} COMMAND ${name})
   # ctest -j2 runs two suites at once on two cores: one OpenMP thread each
   # unless a test asks for more (spinning barriers collapse when oversubscribed)
-  set_tests_properties(${T_NAME} PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+  set_tests_properties(${T_NAME} PROPERTIES TIMEOUT ${IDM_SUITE_TIMEOUT} ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 endfunction()
 
 idm_test(test_contact_law)
