@@ -1,14 +1,8 @@
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 
 # One ctest entry per suite (named after it, or NAME); each runs in its own
-# process with a timeout. The sanitizers make the engine 5-10 times slower
-# (test_impact and test_prepare ran past 300 s under ASan on a loaded
-# 2-core host): their build gives every suite four times the time.
-if(IDM_SANITIZE)
-  set(IDM_SUITE_TIMEOUT 1200)
-else()
-  set(IDM_SUITE_TIMEOUT 300)
-endif()
+# process with a timeout (four times longer under the sanitizers: the end of
+# this file).
 function(idm_test name)
   cmake_parse_arguments(T "" "NAME" "" ${ARGN})
   if(NOT T_NAME)
@@ -20,7 +14,7 @@ function(idm_test name)
   add_test(NAME ${T_NAME} COMMAND ${name})
   # ctest -j2 runs two suites at once on two cores: one OpenMP thread each
   # unless a test asks for more (spinning barriers collapse when oversubscribed)
-  set_tests_properties(${T_NAME} PROPERTIES TIMEOUT ${IDM_SUITE_TIMEOUT} ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+  set_tests_properties(${T_NAME} PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 endfunction()
 
 idm_test(test_contact_law)
@@ -122,3 +116,17 @@ endif()
 add_test(NAME property_refusals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/property_refusals.sh $<TARGET_FILE:impactdem_cli>
          28 ${IDM_PROPERTY_CASES})
 set_tests_properties(property_refusals PROPERTIES TIMEOUT 600)
+
+# The sanitizers make the engine 5-10 times slower: test_impact, test_prepare
+# and cli_bed_auto ran past 300 s under ASan+UBSan on the loaded 2-core host.
+# A timeout guards against a hang; it measures the host, not the code.
+if(IDM_SANITIZE)
+  get_property(idm_all_tests DIRECTORY PROPERTY TESTS)
+  foreach(t IN LISTS idm_all_tests)
+    get_test_property(${t} TIMEOUT idm_timeout)
+    if(idm_timeout)
+      math(EXPR idm_timeout "${idm_timeout} * 4")
+      set_tests_properties(${t} PROPERTIES TIMEOUT ${idm_timeout})
+    endif()
+  endforeach()
+endif()
