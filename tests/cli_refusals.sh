@@ -15,7 +15,7 @@ bin="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 cd "$tmp" || exit 1
-pass=0 fail=0
+pass=0 fail=0 bad=0 # bad: the bad inputs tried (check, check_json); the rest are checks of good runs
 
 # A tiny bed for the commands that read one; a file where a folder should be.
 "$bin" prepare --grains 20 --width 0.01 --out bed.h5 --threads 1 --quiet >/dev/null 2>&1 ||
@@ -37,6 +37,7 @@ snapshot() {
 }
 check() { # expected-message command...
     local want="$1"; shift
+    bad=$((bad + 1))
     local before out rc
     before=$(snapshot)
     out=$("$@" 2>&1 >/dev/null); rc=$?
@@ -54,6 +55,7 @@ check() { # expected-message command...
 # JSON object {"error": "...", "exit": 2}
 check_json() {
     local want="$1"; shift
+    bad=$((bad + 1))
     local out rc
     out=$("$@" 2>/dev/null); rc=$?
     if [ "$rc" -eq 2 ] && [ "$(wc -l <<<"$out")" -eq 1 ] && grep -qE '^\{"error":".*","exit":2\}$' <<<"$out" &&
@@ -408,5 +410,5 @@ for out in new empty; do
     fi
 done
 [ "$(cksum bed.h5)" = "$cksum_before" ] || { echo "FAIL: the bed file was modified"; fail=$((fail + 1)); }
-echo "cli_refusals: $((pass + fail)) checks (bad inputs, and fit's good runs): $pass passed, $fail failed"
+echo "cli_refusals: $bad bad inputs and $((pass + fail - bad)) checks of good runs: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -84,7 +84,7 @@ static void say(char *why, size_t size, const char *fmt, const char *dir, const 
 idm__folder_state idm__run_folder_state(const char *dir, char *why, size_t size)
 {
     static const char *const FILES[] = {"summary.json", "failed.json", "checkpoint.h5", "series.csv", "series.h5",
-                                        "frames/" IDM_FRAMES_FILE, IDM_MOVIE_FILE};
+                                        ("frames/" IDM_FRAMES_FILE), IDM_MOVIE_FILE};
     enum { F_SUMMARY, F_FAILED, F_CHECKPOINT, F_SERIES, F_SERIES_H5, F_FRAMES, F_MOVIE, N_FILES };
     bool present[N_FILES];
     char path[4200];
