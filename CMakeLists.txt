@@ -78,6 +78,7 @@ add_library(impactdem_engine STATIC
   src/core/neighbour.c
   src/core/lone_groups.c
   src/core/balance.c
+  src/core/history.c
   src/core/forces.c
   src/core/forces_scalar.c
   src/core/world.c
@@ -183,6 +184,8 @@ add_executable(impactdem_cli
   src/cli/cmd_model.c
   src/cli/cmd_plan.c
   src/cli/cli_experiment.c
+  src/cli/cli_bed_auto.c
+  src/cli/cli_plot.c
   src/cli/cmd_fit.c
   src/cli/cmd_analyze.c
   src/cli/cmd_prepare.c

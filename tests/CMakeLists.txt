@@ -1,7 +1,8 @@
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 
 # One ctest entry per suite (named after it, or NAME); each runs in its own
-# process with a timeout.
+# process with a timeout (four times longer under the sanitizers: the end of
+# this file).
 function(idm_test name)
   cmake_parse_arguments(T "" "NAME" "" ${ARGN})
   if(NOT T_NAME)
@@ -26,6 +27,8 @@ idm_test(test_roots)
 # every instance of the force kernel the CPU runs, against the scalar one, bit for bit
 idm_test(test_kernels_agree NAME kernels_agree)
 idm_test(test_params)
+# friction and rotation against rigid-body theory, inclines and a colliding cloud
+idm_test(test_friction)
 idm_test(test_impact)
 idm_test(test_prepare)
 idm_test(test_model)
@@ -48,6 +51,9 @@ idm_test(test_sweep_plan)
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:impactdem_cli>)
 # plan: the experiment of issue 33 by hand, and its refusals
 add_test(NAME cli_plan COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_plan.sh $<TARGET_FILE:impactdem_cli>)
+# impact --bed auto: the bed by the sweep's rules, cached; zt.png; the experiment's options
+add_test(NAME cli_bed_auto COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_bed_auto.sh $<TARGET_FILE:impactdem_cli>)
+set_tests_properties(cli_bed_auto PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1")
 # docs/parameters.md has a row for every key `config` prints, and no other
 add_test(NAME docs_parameters COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs_parameters.sh $<TARGET_FILE:impactdem_cli>
          ${PROJECT_SOURCE_DIR}/docs/parameters.md)
@@ -84,6 +90,10 @@ set_tests_properties(fit_simulate PROPERTIES TIMEOUT 1200 LABELS slow ENVIRONMEN
 add_test(NAME movie_import_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/movie_import_cli.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(movie_import_cli PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 
+# mu = 0: the frictionless engine's series.csv, bit for bit (tests/friction_md5.sh)
+add_test(NAME friction_md5 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/friction_md5.sh $<TARGET_FILE:impactdem_cli>)
+set_tests_properties(friction_md5 PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+
 add_test(NAME cli_refusals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_refusals.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(cli_refusals PROPERTIES TIMEOUT 300)
 
@@ -93,7 +103,9 @@ add_test(NAME sweep_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/cli.sh $<
 add_test(NAME sweep_restart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/restart.sh $<TARGET_FILE:impactdem_cli>)
 add_test(NAME sweep_order COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/order.sh $<TARGET_FILE:impactdem_cli>)
 add_test(NAME reproduce_tiny COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/reproduce_tiny.sh $<TARGET_FILE:impactdem_cli>)
-set_tests_properties(sweep_cli PROPERTIES TIMEOUT 180)
+# a bed from prepare: named by a plan, or copied into beds/; refused alike by the dry run and the run
+add_test(NAME sweep_named_bed COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/named_bed.sh $<TARGET_FILE:impactdem_cli>)
+set_tests_properties(sweep_cli sweep_named_bed PROPERTIES TIMEOUT 180)
 # generous: under the sanitizers (Debug, -O0) reproduce_tiny takes ~10 min on 2 shared cores
 set_tests_properties(sweep_restart sweep_order reproduce_tiny PROPERTIES TIMEOUT 1800 LABELS slow)
 # SIGKILL a real sweep at random moments (fixed seed); results equal an uninterrupted sweep
@@ -117,3 +129,17 @@ endif()
 add_test(NAME property_refusals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/property_refusals.sh $<TARGET_FILE:impactdem_cli>
          28 ${IDM_PROPERTY_CASES})
 set_tests_properties(property_refusals PROPERTIES TIMEOUT 600)
+
+# The sanitizers make the engine 5-10 times slower: test_impact, test_prepare
+# and cli_bed_auto ran past 300 s under ASan+UBSan on the loaded 2-core host.
+# A timeout guards against a hang; it measures the host, not the code.
+if(IDM_SANITIZE)
+  get_property(idm_all_tests DIRECTORY PROPERTY TESTS)
+  foreach(t IN LISTS idm_all_tests)
+    get_test_property(${t} TIMEOUT idm_timeout)
+    if(idm_timeout)
+      math(EXPR idm_timeout "${idm_timeout} * 4")
+      set_tests_properties(${t} PROPERTIES TIMEOUT ${idm_timeout})
+    endif()
+  endforeach()
+endif()

@@ -38,12 +38,27 @@ typedef enum idm_roots {
     IDM_ROOTS_FMA = 2       /* estimates refined by FMAs (roots_avx512.h)    */
 } idm_roots;
 
+/* The tangential spring of friction (docs/model.md, "Friction") */
+typedef enum idm_friction_model {
+    IDM_FRICTION_MINDLIN = 0,       /* F_t = -k_t a xi_t - eta_t v_t, a = sqrt(R_eff xi_n) (default) */
+    IDM_FRICTION_LINEAR_HISTORY = 1 /* F_t = -k_t xi_t - eta_t v_t (Cundall-Strack)          */
+} idm_friction_model;
+
+/* The moment of inertia I = kappa m R^2 */
+typedef enum idm_inertia_model {
+    IDM_INERTIA_AUTO = 0,  /* from mass.model: slab a disc, sphere a sphere */
+    IDM_INERTIA_DISC = 1,  /* kappa = 1/2 */
+    IDM_INERTIA_SPHERE = 2 /* kappa = 2/5 */
+} idm_inertia_model;
+
 /* The parameters, by section of the INI files and of `--set SECTION.KEY`.
- * The engine (a world) takes only the first four: idm_engine_params. */
+ * The engine (a world) takes material, contact, friction, mass, rotation
+ * and integration: idm_engine_params. */
 typedef struct idm_material_params {
     double grain_density;    /* rho_g, kg/m^3 (2520, glass)              */
     double grain_diameter;   /* d_g, m: mean grain diameter (1e-3)       */
     double effective_modulus;/* E* = E/(1-nu^2), Pa (69e9)               */
+    double poisson_ratio;    /* nu (0.22, glass): the Mindlin stiffness  */
 } idm_material_params;
 
 typedef struct idm_contact_params {
@@ -53,10 +68,25 @@ typedef struct idm_contact_params {
     bool clamp_attraction;   /* clamp total normal force at >= 0         */
 } idm_contact_params;
 
+typedef struct idm_friction_params {
+    double mu;               /* grain-grain Coulomb coefficient (0: no friction) */
+    double mu_wall;          /* grain-wall (and projectile-wall); NAN: mu */
+    double mu_projectile;    /* grain-projectile; NAN: mu                */
+    idm_friction_model model;
+    double kt;               /* Mindlin k_t, N/m^2, or linear k_t, N/m; 0: from the material */
+    double damping_ratio;    /* eta_t / gamma (1)                        */
+    double mu_roll;          /* rolling resistance coefficient (0: none) */
+    double k_roll;           /* rolling spring, N/m; 0: the sliding one  */
+} idm_friction_params;
+
 typedef struct idm_mass_params {
     idm_mass_model model;
     double slab_factor;      /* slab thickness t = slab_factor * d_g (2/3) */
 } idm_mass_params;
+
+typedef struct idm_rotation_params {
+    idm_inertia_model inertia;
+} idm_rotation_params;
 
 typedef struct idm_integration_params {
     double dt;               /* time step, s (1e-7)                      */
@@ -105,7 +135,9 @@ typedef struct idm_impact_params {
 typedef struct idm_engine_params {
     idm_material_params material;
     idm_contact_params contact;
+    idm_friction_params friction;
     idm_mass_params mass;
+    idm_rotation_params rotation;
     idm_integration_params integration;
 } idm_engine_params;
 
@@ -113,7 +145,9 @@ typedef struct idm_engine_params {
 typedef struct idm_params {
     idm_material_params material;
     idm_contact_params contact;
+    idm_friction_params friction;
     idm_mass_params mass;
+    idm_rotation_params rotation;
     idm_integration_params integration;
     idm_bed_params bed;
     idm_impact_params impact;
@@ -145,6 +179,11 @@ void idm_params_print_ini(const idm_params *p, FILE *out);
 bool idm_params_entry(const idm_params *p, int index, const char **section,
                       const char **key, char *value, int value_size);
 
+/* Whether an entry may be absent from a file written before it existed
+ * (the friction, rotation and Poisson ratio keys): it then takes its
+ * default, which is what the file's engine did. */
+bool idm_params_entry_optional(int index);
+
 /* The engine's part of p, and p with the engine's part replaced by e. */
 idm_engine_params idm_params_engine(const idm_params *p);
 void idm_params_set_engine(idm_params *p, const idm_engine_params *e);
@@ -153,7 +192,28 @@ void idm_params_set_engine(idm_params *p, const idm_engine_params *e);
 double idm_engine_k_ref(const idm_engine_params *e);   /* N/m^1.5 */
 double idm_engine_body_mass(const idm_engine_params *e, double diameter, double density);
 double idm_engine_grain_mass(const idm_engine_params *e, double diameter);
+double idm_engine_kn(const idm_engine_params *e);
+bool idm_engine_friction_on(const idm_engine_params *e);
+double idm_engine_mu_wall(const idm_engine_params *e);
+double idm_engine_mu_projectile(const idm_engine_params *e);
+double idm_engine_kt(const idm_engine_params *e);
+double idm_engine_inertia_factor(const idm_engine_params *e);
 double idm_params_k_ref(const idm_params *p);          /* N/m^1.5 */
+/* k_n of LAMMPS's `hertz` (F = k_n a xi, a = sqrt(R_eff xi)): k_ref /
+ * sqrt(R_ref), N/m^2 */
+double idm_params_kn(const idm_params *p);
+/* Friction is on when some contact has mu > 0 */
+bool idm_params_friction_on(const idm_params *p);
+double idm_params_mu_wall(const idm_params *p);
+double idm_params_mu_projectile(const idm_params *p);
+/* The tangential k_t: friction.kt, or for Mindlin with kt = 0 the
+ * material's, 3 (1 - nu) / (2 - nu) k_n (docs/model.md); N/m^2 (Mindlin)
+ * or N/m (linear) */
+double idm_params_kt(const idm_params *p);
+/* kappa of I = kappa m R^2 */
+double idm_params_inertia_factor(const idm_params *p);
+const char *idm_friction_model_name(idm_friction_model m);
+const char *idm_inertia_model_name(idm_inertia_model m);
 double idm_params_body_mass(const idm_params *p, double diameter, double density);
 double idm_params_grain_mass(const idm_params *p, double diameter);
 const char *idm_mass_model_name(idm_mass_model m);

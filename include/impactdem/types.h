@@ -16,6 +16,10 @@ typedef struct idm_projectile {
     double m, inv_m;       /* mass (kg) from the mass model                  */
     double fx, fy;         /* contact force of grains and walls on it (N)    */
     int contacts;          /* grains touching it after the last force pass   */
+    /* rotation (turns only with friction on) */
+    double theta, omega;   /* angle (rad) and angular velocity (rad/s), CCW  */
+    double torque;         /* of the contacts on it (N m)                    */
+    double inv_inertia;    /* 1 / (kappa m R^2)                              */
 } idm_projectile;
 
 typedef struct idm_timers {
@@ -34,6 +38,9 @@ typedef struct idm_world_state {
     const double *fx, *fy;          /* contact forces of the last force pass, N */
     const double *r, *inv_m;        /* m, 1/kg                               */
     const uint32_t *id;             /* stable identity of each grain         */
+    const double *theta, *omega;    /* angle (rad), spin (rad/s, CCW); NULL
+                                     * without friction (nothing turns)      */
+    const double *torque;           /* of the contacts, N m (NULL as omega)  */
     idm_projectile proj;            /* a copy of the projectile              */
     double time;                    /* simulated time, s                     */
     uint64_t step;                  /* steps taken                           */

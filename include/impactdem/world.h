@@ -35,6 +35,11 @@ void idm_world_destroy(idm_world *w);
 idm_status idm_world_add_grain(idm_world *w, double x, double y, double vx, double vy,
                                double r, uint32_t id);
 
+/* The angle (rad) and angular velocity (rad/s, counter-clockwise) of the
+ * grain at array index i (new grains have 0); ignored without friction,
+ * where nothing turns a grain. */
+idm_status idm_world_set_grain_spin(idm_world *w, int i, double theta, double omega);
+
 /* Place the projectile (diameter d, density rho). */
 void idm_world_set_projectile(idm_world *w, double x, double y, double vx, double vy,
                               double d, double density);

@@ -1,7 +1,7 @@
 /* The force pass's partition between threads (neighbour.h): contiguous
  * slices, each thread's share of the work following the threads'
  * measured speeds; the bits do not depend on it. */
-#include "neighbour.h"
+#include "balance.h"
 
 #include <math.h>
 #include <stdlib.h>

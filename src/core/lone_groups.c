@@ -2,7 +2,7 @@
  * small groups of grains flying together, far from everything else at a
  * build, which may then move their clearance instead of half a skin
  * before the lists must be rebuilt (bench/NOTES.md, rounds 12 and 13). */
-#include "neighbour.h"
+#include "lone_groups.h"
 
 #include <math.h>
 #include <stdlib.h>

@@ -3,8 +3,11 @@
  * public API. */
 #include "world_hooks.h"
 
+#include <math.h>
 #include <string.h>
 
+#include "core/fail.h"
+#include "history.h"
 #include "neighbour.h"
 #include "util/assert.h"
 #include "world_internal.h"
@@ -94,12 +97,6 @@ void idm__world_restore_clock(idm_world *w, const idm__world_clock *c)
     w->rebuilds_in_place = c->rebuilds_in_place;
 }
 
-void idm__world_restore_projectile_mass(idm_world *w, double m)
-{
-    w->proj.m = m;
-    w->proj.inv_m = 1.0 / m;
-}
-
 void idm__world_restore_forces(idm_world *w, const double *fx, const double *fy, double proj_fx, double proj_fy,
                                int proj_contacts)
 {
@@ -108,4 +105,71 @@ void idm__world_restore_forces(idm_world *w, const double *fx, const double *fy,
     w->proj.fx = proj_fx;
     w->proj.fy = proj_fy;
     w->proj.contacts = proj_contacts;
+}
+
+size_t idm__world_contact_history(const idm_world *w, double *out)
+{
+    return idm__history_export(w, out);
+}
+
+
+idm_status idm__world_set_contact_history(idm_world *w, const double *records, size_t count)
+{
+    for (size_t k = 0; k < count; k++) {
+        const double *q = records + IDM__HIST_RECORD * k;
+        if (!(q[0] >= 0 && q[0] <= 3 && q[0] == (int)q[0]) || !(q[1] >= 0 && q[1] <= UINT32_MAX) ||
+            !(q[2] >= 0 && q[2] <= UINT32_MAX) || !isfinite(q[3]) || !isfinite(q[4]))
+            return idm_fail(IDM_ERR_FORMAT, "contact history record %zu of %zu is not {kind 0-3, id, id, xi, roll} "
+                            "with finite displacements", k, count);
+    }
+    return idm__history_import(w, records, count);
+}
+
+
+bool idm__world_pending_state(const idm_world *w, double *vx, double *vy, double *omega, double proj[3])
+{
+    const idm__neighbour *nb = w->nb;
+    if (!w->omega || !nb->presync)
+        return false;
+    for (int i = 0; i < w->n; i++) {
+        vx[i] = nb->packed[4 * i + 2];
+        vy[i] = nb->packed[4 * i + 3];
+        omega[i] = nb->spin[2 * i];
+    }
+    memcpy(proj, nb->presync_proj, 3 * sizeof *proj);
+    return true;
+}
+
+
+void idm__world_set_pending_state(idm_world *w, const double *vx, const double *vy, const double *omega,
+                                  const double proj[3])
+{
+    if (!w->omega)
+        return;
+    idm__records_unpack(w);
+    memcpy(w->vx, vx, (size_t)w->n * sizeof *vx);
+    memcpy(w->vy, vy, (size_t)w->n * sizeof *vy);
+    memcpy(w->omega, omega, (size_t)w->n * sizeof *omega);
+    w->proj.vx = proj[0], w->proj.vy = proj[1], w->proj.omega = proj[2];
+    w->kick_pending = true;
+    w->nb->presync = false;
+    w->nb->packed_fresh = false;
+}
+
+
+void idm__world_restore_projectile_mass(idm_world *w, double m)
+{
+    idm_projectile *p = &w->proj;
+    p->m = m;
+    p->inv_m = 1.0 / m;
+    p->inv_inertia = idm__inverse_inertia(w, m, p->r);
+}
+
+void idm__world_restore_torques(idm_world *w, const double *torque, const double proj_spin[3])
+{
+    if (w->torque)
+        memcpy(w->torque, torque, (size_t)w->n * sizeof *torque);
+    w->proj.theta = proj_spin[0];
+    w->proj.omega = proj_spin[1];
+    w->proj.torque = proj_spin[2];
 }

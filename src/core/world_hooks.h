@@ -4,6 +4,7 @@
 #define IMPACTDEM_SRC_CORE_WORLD_HOOKS_H
 
 #include <stdbool.h>
+#include <stddef.h>
 #include <stdint.h>
 
 #include "impactdem/status.h"
@@ -39,8 +40,30 @@ typedef struct idm__world_clock {
     uint64_t rebuilds_in_place;
 } idm__world_clock;
 void idm__world_restore_clock(idm_world *w, const idm__world_clock *c);
-/* The projectile's saved mass, bit for bit (not made again from a density). */
+/* The projectile's saved mass, bit for bit (not made again from a density),
+ * and the moment of inertia that follows from it. */
 void idm__world_restore_projectile_mass(idm_world *w, double m);
+
+/* The contacts' history (friction on), to carry a run across files: one
+ * record of 5 doubles per touching contact, {kind, a, b, xi, roll} by
+ * grain ids (src/core/history.h; out NULL: the count only), and back:
+ * kept and taken on by the next build of the lists (at once if they are
+ * built). Without friction: 0 records, and setting is a no-op. */
+size_t idm__world_contact_history(const idm_world *w, double *out);
+idm_status idm__world_set_contact_history(idm_world *w, const double *records, size_t count);
+
+/* Friction: the contacts' torques (n of them) and the projectile's
+ * {theta, omega, torque} as saved. */
+void idm__world_restore_torques(idm_world *w, const double *torque, const double proj_spin[3]);
+
+/* Friction: the state the next step goes on from when a sync closed the
+ * kick for the caller (the half-step velocities and spins of the grains
+ * and the projectile's {vx, vy, omega}), so that a checkpoint resumes the
+ * run bit for bit; false (nothing written) when there is none. And back,
+ * the kick then pending. */
+bool idm__world_pending_state(const idm_world *w, double *vx, double *vy, double *omega, double proj[3]);
+void idm__world_set_pending_state(idm_world *w, const double *vx, const double *vy, const double *omega,
+                                  const double proj[3]);
 /* The forces as the saved step computed them (from half-step velocities:
  * they cannot be recomputed from synchronised ones): n of each, then the
  * projectile's force and contact count. */

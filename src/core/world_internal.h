@@ -26,6 +26,10 @@ struct idm_world {
     double *restrict fx, *restrict fy; /* contact forces (N)                  */
     double *restrict r, *restrict inv_m;
     uint32_t *restrict id; /* stable identity of each grain                  */
+    /* rotation, with friction on (NULL without: the grains never turn):
+     * angle (rad), angular velocity (rad/s), counter-clockwise, the
+     * contacts' torque (N m) and 1 / I, I = kappa m R^2 */
+    double *restrict theta, *restrict omega, *restrict torque, *restrict inv_inertia;
 
     idm_projectile proj;
     double time;           /* simulated time (s)                             */
@@ -35,6 +39,10 @@ struct idm_world {
     /* modifiers used by bed preparation (1 and 0 in normal runs) */
     double k_scale;        /* multiplies every stiffness                     */
     double drag;           /* viscous drag rate on grains (1/s)              */
+    /* gravity's pull along -x (m/s^2, 0): a tilted gravity, (-gravity_x,
+     * -integration.gravity), for an incline of angle atan(gravity_x / g_y)
+     * made by the floor (tests/test_friction.c) */
+    double gravity_x;
 
     /* run statistics */
     uint64_t rebuilds;
@@ -45,5 +53,27 @@ struct idm_world {
 
     idm__neighbour *nb;    /* neighbour-search state (src/core/neighbour.c)  */
 };
+
+/* The velocity-Verlet step's constants: dt, dt / 2, gravity along -y and
+ * along -x (a tilt; +0.0 untilted, whose subtraction is exact for every
+ * double, -0.0 included) and the drag's factor on the new velocities,
+ * 1 / (1 + drag dt) (1 without drag). */
+typedef struct idm__step_consts {
+    double dt, hdt, g, keep, gx;
+} idm__step_consts;
+
+static inline idm__step_consts idm__step_constants(const idm_world *w)
+{
+    const double dt = w->params.integration.dt;
+    return (idm__step_consts){dt, 0.5 * dt, w->params.integration.gravity,
+                              w->drag > 0 ? 1.0 / (1.0 + w->drag * dt) : 1.0,
+                              w->gravity_x != 0 ? w->gravity_x : 0.0};
+}
+
+/* 1 / I of a body of mass m and radius r, I = kappa m r^2 */
+static inline double idm__inverse_inertia(const idm_world *w, double m, double r)
+{
+    return 1.0 / (idm_engine_inertia_factor(&w->params) * m * r * r);
+}
 
 #endif

@@ -37,22 +37,6 @@ static void bed_params(const exec_ctx *c, const idm_sweep_bed *b, idm_params *p)
         p->integration.threads = c->threads;
 }
 
-/* Does an existing bed file fit the plan? Empty `why` if so. */
-static void bed_check(const exec_ctx *c, const idm_sweep_bed *b, const idm_bed *bed, char *why, size_t size)
-{
-    why[0] = '\0';
-    idm_params want;
-    bed_params(c, b, &want);
-    if (bed->n != b->grains || fabs(bed->width - b->width) > 1e-12) {
-        snprintf(why, size, "it holds %d grains in a %g m box where the plan wants %d in %g m", bed->n, bed->width,
-                 b->grains, b->width);
-        return;
-    }
-    /* the rule every impact on a bed goes through (idm_bed_check_params) */
-    if (idm_bed_check_params(bed, &want) != IDM_OK)
-        snprintf(why, size, "%s", idm_last_error());
-}
-
 static void write_text_atomic(const char *path, const char *text)
 {
     char tmp[4200];
@@ -88,27 +72,29 @@ static bool prepare_go_on(void *user, const idm_prepare_progress *progress)
 }
 
 /* Prepare (or check) bed i; the outcome goes to c->bed_state[i]. Returns
- * false when a signal stopped the preparation (bed_state stays unknown). */
+ * false when a stop request stopped the preparation (bed_state stays
+ * unknown). A bed the plan names is only checked, never prepared. */
 bool idm__sweep_do_bed(exec_ctx *c, int i)
 {
     const idm_sweep_bed *b = &c->plan->beds[i];
     char name[96], path[4096], failed[4096], checkpoint[4096];
     snprintf(name, sizeof name, "bed-%s", b->tag);
-    idm__sweep_path(path, sizeof path, c, "beds", name, ".h5");
+    idm__sweep_bed_path(c->plan, i, c->dir, path, sizeof path);
     idm__sweep_path(failed, sizeof failed, c, "beds", name, ".failed");
     idm__sweep_path(checkpoint, sizeof checkpoint, c, "beds", name, IDM_SWEEP_BED_CHECKPOINT_SUFFIX);
-    if (idm__sweep_exists(path)) {
+    if (idm__sweep_exists(path) || b->file) {
         idm_bed bed;
-        char why[600] = "";
+        char why[1200] = "";
         if (idm_bed_load(&bed, path) != IDM_OK) {
             snprintf(why, sizeof why, "%s", idm_last_error());
         } else {
-            bed_check(c, b, &bed, why, sizeof why);
+            idm__sweep_bed_refused(c->plan, i, &bed, why, sizeof why);
             idm_bed_free(&bed);
         }
         if (why[0]) {
             char text[6000];
-            snprintf(text, sizeof text, "bed file %s exists but cannot be used: %s; remove it to prepare it again\n",
+            snprintf(text, sizeof text, b->file ? "the plan's bed file %s cannot be used: %s\n"
+                                                : "bed file %s exists but cannot be used: %s; remove it to prepare it again\n",
                      path, why);
             write_text_atomic(failed, text);
             idm__sweep_logf(c, "bed %s: %s", b->tag, why);
@@ -176,9 +162,8 @@ void idm__sweep_write_run_failure(const exec_ctx *c, int k, const char *bed_path
 
 bool idm__sweep_bed_file_exists(const exec_ctx *c, int b)
 {
-    char p[4096], name[96];
-    snprintf(name, sizeof name, "bed-%s", c->plan->beds[b].tag);
-    idm__sweep_path(p, sizeof p, c, "beds", name, ".h5");
+    char p[4096];
+    idm__sweep_bed_path(c->plan, b, c->dir, p, sizeof p);
     return idm__sweep_exists(p);
 }
 
@@ -191,7 +176,7 @@ int idm__sweep_do_run(exec_ctx *c, int k, bool *stop)
     char dir[4096], bed_path[4096], name[96];
     idm__sweep_path(dir, sizeof dir, c, "runs", r->name, "");
     snprintf(name, sizeof name, "bed-%s", b->tag);
-    idm__sweep_path(bed_path, sizeof bed_path, c, "beds", name, ".h5");
+    idm__sweep_bed_path(plan, r->bed, c->dir, bed_path, sizeof bed_path);
     if (idm__make_dir(dir, false) != IDM_OK) {
         idm__sweep_logf(c, "run %s: %s", r->name, idm_last_error());
         return OUT_PENDING;
@@ -232,10 +217,11 @@ int idm__sweep_do_run(exec_ctx *c, int k, bool *stop)
     p.impact.density_ratio = r->rho_ratio;
     p.impact.impact_speed = r->vi;
     p.impact.x0 = r->x0;
+    /* the bed's geometry as it records it (checked: idm__sweep_bed_refused) */
     p.bed.seed = r->seed;
-    p.bed.width = b->width;
-    p.bed.height = b->height;
-    p.bed.grains = b->grains;
+    p.bed.width = c->bed.params.bed.width;
+    p.bed.height = c->bed.params.bed.height;
+    p.bed.grains = c->bed.params.bed.grains;
     if (c->threads > 0)
         p.integration.threads = c->threads;
     if (c->action[k] == ACT_RERUN) { /* the damaged summary is kept aside, not overwritten */

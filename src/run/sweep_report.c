@@ -44,9 +44,9 @@ static void add_run_entry(const exec_ctx *c, cJSON *arr, int k)
     cJSON_AddNumberToObject(o, "vi", r->vi);
     cJSON_AddNumberToObject(o, "x0", r->x0);
     cJSON_AddNumberToObject(o, "seed", (double)r->seed);
-    char bed[96];
+    char bed[1100];
     snprintf(bed, sizeof bed, "beds/bed-%s.h5", c->plan->beds[r->bed].tag);
-    cJSON_AddStringToObject(o, "bed", bed);
+    cJSON_AddStringToObject(o, "bed", c->plan->beds[r->bed].file ? c->plan->beds[r->bed].file : bed);
     cJSON_AddNumberToObject(o, "delta_estimate", r->delta_estimate);
     cJSON_AddNumberToObject(o, "cost_estimate", r->cost);
     int out = c->outcome[k];
@@ -100,6 +100,7 @@ idm_status idm__sweep_write_json(const exec_ctx *c, const idm_sweep_report *rep,
     cJSON_AddNumberToObject(t, "failed", rep->failed);
     cJSON_AddNumberToObject(t, "pending", rep->pending);
     cJSON_AddNumberToObject(t, "ran", rep->ran);
+    cJSON_AddNumberToObject(t, "rerun_damaged", rep->rerun_damaged);
     cJSON_AddNumberToObject(t, "resumed", rep->resumed);
     cJSON_AddNumberToObject(t, "skipped_done", rep->skipped_done);
     cJSON_AddNumberToObject(t, "skipped_failed", rep->skipped_failed);
@@ -118,7 +119,8 @@ idm_status idm__sweep_write_json(const exec_ctx *c, const idm_sweep_report *rep,
         cJSON *o = cJSON_CreateObject();
         char f[96];
         snprintf(f, sizeof f, "beds/bed-%s.h5", b->tag);
-        cJSON_AddStringToObject(o, "file", f);
+        cJSON_AddStringToObject(o, "file", b->file ? b->file : f);
+        cJSON_AddBoolToObject(o, "named", b->file != NULL);
         cJSON_AddNumberToObject(o, "width", b->width);
         cJSON_AddNumberToObject(o, "height", b->height);
         cJSON_AddNumberToObject(o, "grains", b->grains);

@@ -490,7 +490,7 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
             for (int i = 0; i < plan->n_beds; i++) {
                 char p[4096], f[4096], name[96];
                 snprintf(name, sizeof name, "bed-%s", plan->beds[i].tag);
-                idm__sweep_path(p, sizeof p, &c, "beds", name, ".h5");
+                idm__sweep_bed_path(plan, i, c.dir, p, sizeof p);
                 idm__sweep_path(f, sizeof f, &c, "beds", name, ".failed");
                 if (idm__sweep_exists(f))
                     c.bed_state[i] = 3;
@@ -533,9 +533,8 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
     /* a bed nobody needed this time existed already */
     for (int i = 0; i < plan->n_beds; i++)
         if (c.bed_state[i] == 0) {
-            char p[4096], name[96];
-            snprintf(name, sizeof name, "bed-%s", plan->beds[i].tag);
-            idm__sweep_path(p, sizeof p, &c, "beds", name, ".h5");
+            char p[4096];
+            idm__sweep_bed_path(plan, i, c.dir, p, sizeof p);
             c.bed_state[i] = idm__sweep_exists(p) ? 1 : 0;
         }
 
@@ -551,6 +550,7 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
         case ACT_SKIP_DONE: rep->skipped_done++; break;
         case ACT_SKIP_FAILED: rep->skipped_failed++; break;
         case ACT_RESUME: rep->resumed += finished; break;
+        case ACT_RERUN: rep->rerun_damaged += finished; rep->ran += finished; break; /* a rerun is a run */
         case ACT_RUN:
         case ACT_RETRY: rep->ran += finished; break;
         default: break;
@@ -565,9 +565,10 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
     rep->wall_seconds = idm_clock_seconds() - c.t_start;
     if (c.rank == 0 && st == IDM_OK) {
         st = idm__sweep_write_json(&c, rep, workers);
-        idm__sweep_logf(&c, "finished in %.1f s: %d done, %d failed, %d pending of %d runs (this time: %d ran, %d resumed, %d "
+        idm__sweep_logf(&c, "finished in %.1f s: %d done, %d failed, %d pending of %d runs (this time: %d ran (%d over a damaged "
+                  "summary), %d resumed, %d "
                   "skipped done, %d skipped failed); beds: %d prepared, %d reused, %d failed; %s/sweep.json",
-              rep->wall_seconds, rep->done, rep->failed, rep->pending, rep->runs, rep->ran, rep->resumed,
+              rep->wall_seconds, rep->done, rep->failed, rep->pending, rep->runs, rep->ran, rep->rerun_damaged, rep->resumed,
               rep->skipped_done, rep->skipped_failed, rep->beds_prepared, rep->beds_reused, rep->beds_failed, c.dir);
     }
     if (locked) {
