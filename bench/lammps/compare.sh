@@ -4,8 +4,12 @@
 #   1. the cost of steps at rest (ns per particle-step, median of --repeat
 #      repetitions) for impactdem on 1 and 2 threads and LAMMPS on 1 and 2
 #      MPI ranks, and their ratios;
-#   2. a short impact (30 d_g, rho = rho_g, at --vi) in both, with the two
-#      z(t) side by side, so that the comparison is of the same physics.
+#   2. an impact (30 d_g, rho = rho_g, at --vi, for --impact-ms after the
+#      first contact) in both, with the two z(t) side by side, so that the
+#      comparison is of the same physics, and each code's delta (the
+#      largest depth) and t_s (its time); with --perturb K, K more impacts
+#      in each code at v_i (1 + k 1e-12), k = 1..K: the spread of z(t) that
+#      chaos alone gives, against which the codes' difference is judged.
 #
 # The model in LAMMPS: pair_style granular with `hertz` normal force
 # F = k_n a xi, a = sqrt(R_eff xi), i.e. k_n sqrt(R_eff) xi^{3/2}, which is
@@ -24,7 +28,7 @@
 #
 # usage: bench/lammps/compare.sh [--grains N] [--steps S] [--repeat K]
 #            [--threads "1 2"] [--impact-ms T | --no-impact] [--vi V]
-#            [--mu M] [--impactdem PATH] [--work DIR]
+#            [--mu M] [--perturb K] [--impactdem PATH] [--work DIR]
 # --threads lists the thread counts of impactdem and the rank counts of
 # LAMMPS to run (default both 1 and 2).
 set -eu
@@ -35,6 +39,7 @@ REPEAT=3
 IMPACT_MS=5
 VI=1.0
 MU=0
+PERTURB=0
 THREADS="1 2"
 HERE=$(cd "$(dirname "$0")" && pwd)
 IMPACTDEM=${IMPACTDEM:-$HERE/../../build/impactdem}
@@ -48,11 +53,12 @@ while [ $# -gt 0 ]; do
         --impact-ms) IMPACT_MS=$2; shift 2 ;;
         --vi) VI=$2; shift 2 ;;
         --mu) MU=$2; shift 2 ;;
+        --perturb) PERTURB=$2; shift 2 ;;
         --threads) THREADS=$2; shift 2 ;;
         --no-impact) IMPACT_MS=0; shift ;;
         --impactdem) IMPACTDEM=$2; shift 2 ;;
         --work) WORK=$2; shift 2 ;;
-        -h|--help) sed -n '2,25p' "$0"; exit 0 ;;
+        -h|--help) sed -n '2,30p' "$0"; exit 0 ;;
         *) echo "compare.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
     esac
 done
@@ -185,7 +191,7 @@ done
 echo "$perf"
 [ "$IMPACT_MS" = 0 ] && exit 0
 
-# ------------------------------------------------------- a short impact
+# ------------------------------------------------------- an impact
 D=$(awk -v d="$DG" 'BEGIN { printf "%.17g", 30 * d }')
 R=$(awk -v d="$D" 'BEGIN { printf "%.17g", d / 2 }')
 X0=$(awk -v w="$WIDTH" 'BEGIN { printf "%.17g", w / 2 }')
@@ -197,21 +203,54 @@ YTOUCH=$(awk -v x0="$X0" -v R="$R" '/^Atoms/ { on = 1; next } /^Velocities/ { on
         if (dx < R + r) { y = $6 + sqrt((R + r) ^ 2 - dx ^ 2); if (y > best) best = y } }
     END { printf "%.17g", best }' bed.data)
 SURFACE=$("$IMPACTDEM" inspect "$BED" --json | tr ',' '\n' | awk -F: '/"surface_y"/ { print $2; exit }')
-VSTART=$(awk -v v="$VI" -v g="$G" -v h="$GAP" 'BEGIN { printf "%.17g", sqrt(v * v - 2 * g * h) }')
 YSTART=$(awk -v y="$YTOUCH" -v h="$GAP" 'BEGIN { printf "%.17g", y + h }')
 # the slab mass of the projectile, given to LAMMPS as a sphere density
 PDENS=$(awk -v rho="$RHO" -v d="$D" -v s="$SLAB" -v dg="$DG" 'BEGIN { pi = atan2(0, -1)
     m = rho * pi * d * d / 4 * s * dg; printf "%.17g", m / (pi * d ^ 3 / 6) }')
-T_CONTACT=$(awk -v v="$VI" -v vs="$VSTART" -v g="$G" 'BEGIN { printf "%.17g", (v - vs) / g }')
-IMPACT_STEPS=$(awk -v t="$IMPACT_MS" -v c="$T_CONTACT" -v dt="$DT" 'BEGIN { printf "%d", (t * 1e-3 + c) / dt + 0.5 }')
 EVERY=$(awk -v dt="$DT" 'BEGIN { printf "%d", 1e-5 / dt + 0.5 }')
 YMAX=$(awk -v t="$TOP" -v y="$YSTART" -v d="$D" 'BEGIN { m = y + d; printf "%.17g", (m > t ? m : t) }')
+MAXTIME=$(awk -v t="$IMPACT_MS" 'BEGIN { printf "%.6g", t * 1e-3 }')
 
-cat > impact.in <<EOF
+# One impact in both codes at impact speed $1: z(t) (t in ms from the
+# first contact, z in m: the sphere bottom's depth below the surface)
+# into z_lammps_$2.txt and z_impactdem_$2.txt. impactdem runs for the
+# same time (its stop rule held off).
+impact_pair() { # vi tag
+    vs=$(awk -v v="$1" -v g="$G" -v h="$GAP" 'BEGIN { printf "%.17g", sqrt(v * v - 2 * g * h) }')
+    tc=$(awk -v v="$1" -v s="$vs" -v g="$G" 'BEGIN { printf "%.17g", (v - s) / g }')
+    steps=$(awk -v t="$IMPACT_MS" -v c="$tc" -v dt="$DT" 'BEGIN { printf "%d", (t * 1e-3 + c) / dt + 0.5 }')
+    sed -e "s/@VSTART@/$vs/" -e "s/@STEPS@/$steps/" -e "s/@TAG@/$2/" impact.in.template > "impact_$2.in"
+    t0=$(date +%s.%N)
+    lmp -in "impact_$2.in" -log "lammps_impact_$2.log" -screen none >/dev/null 2>&1 \
+        || die "LAMMPS impact failed, see $WORK/lammps_impact_$2.log"
+    t1=$(date +%s.%N)
+    rm -rf "impactdem_impact_$2"
+    # shellcheck disable=SC2086
+    "$IMPACTDEM" impact --bed "$BED" --d "$D" --rho-ratio 1 --vi "$1" --out "impactdem_impact_$2" --threads 1 \
+        --quiet --set impact.max_time="$MAXTIME" --set impact.stop_hold="$MAXTIME" $IDM_FRICTION >/dev/null \
+        || die "impactdem impact failed"
+    t2=$(date +%s.%N)
+    awk -v a="$t0" -v b="$t1" -v c="$t2" -v n="$((N + 1))" -v s="$steps" -v tag="$2" 'BEGIN {
+        printf "  run %s: wall LAMMPS %.1f s (%.3g ns per particle-step), impactdem %.1f s (output included)\n",
+               tag, b - a, 1e9 * (b - a) / (n * s), c - b }'
+    # LAMMPS's rows, shifted to the first contact, interpolated linearly onto
+    # impactdem's times (multiples of 0.01 ms from the contact): compared at
+    # rows 1.2 us apart, z would differ by 1e-6 m at 1 m/s from that alone
+    awk -v sy="$SURFACE" -v R="$R" -v tc="$tc" 'NR > 1 && $1 !~ /#/ { n++; t[n] = ($1 - tc) * 1e3; z[n] = sy - ($2 - R) }
+        END { j = int(t[1] * 100); if (j < t[1] * 100) j++
+              for (i = 1; i < n; i++) for (; j / 100 <= t[i + 1] && j / 100 >= t[i]; j++)
+                  printf "%.6f %.9e\n", j / 100, z[i] + (z[i + 1] - z[i]) * (j / 100 - t[i]) / (t[i + 1] - t[i]) }' \
+        "lammps_impact_$2.txt" > "z_lammps_$2.txt"
+    awk -F, 'NR > 1 { printf "%.6f %.9e\n", $1 * 1e3, $2 }' "impactdem_impact_$2/series.csv" > "z_impactdem_$2.txt"
+}
+
+# the top shrink-wraps (at least YMAX): grains a frictional impact throws
+# above the box are kept, as impactdem's open top keeps them
+cat > impact.in.template <<EOF
 units si
 dimension 2
 atom_style sphere
-boundary f f p
+boundary f fm p
 atom_modify map array
 read_data bed.data extra/atom/types 1
 change_box all y final 0 $YMAX
@@ -220,37 +259,56 @@ set type 2 diameter $D
 set type 2 density $PDENS
 velocity all set NULL NULL 0
 group projectile type 2
-velocity projectile set 0 -$VSTART 0
+velocity projectile set 0 -@VSTART@ 0
 neighbor $SKIN multi
 neigh_modify delay 0 every 1 check yes
 comm_modify mode multi vel yes
 include model.in
 variable t equal time
 variable py equal y[$((N + 1))]
-fix track all print $EVERY "\${t} \${py}" file lammps_impact.txt screen no
+fix track all print $EVERY "\${t} \${py}" file lammps_impact_@TAG@.txt screen no
 thermo 0
-run $IMPACT_STEPS
+run @STEPS@
 EOF
-t0=$(date +%s.%N)
-lmp -in impact.in -log lammps_impact.log -screen none >/dev/null 2>&1 || die "LAMMPS impact failed, see $WORK/lammps_impact.log"
-t1=$(date +%s.%N)
-MAXTIME=$(awk -v t="$IMPACT_MS" 'BEGIN { printf "%.6g", t * 1e-3 }')
-rm -rf impactdem_impact
-# shellcheck disable=SC2086
-"$IMPACTDEM" impact --bed "$BED" --d "$D" --rho-ratio 1 --vi "$VI" --out impactdem_impact \
-    --threads 1 --quiet --set impact.max_time="$MAXTIME" $IDM_FRICTION >/dev/null || die "impactdem impact failed"
-t2=$(date +%s.%N)
+
 echo
 echo "impact: d = 30 d_g, rho = rho_g, v_i = $VI m/s, $IMPACT_MS ms after contact, 1 core each"
-awk -v a="$t0" -v b="$t1" -v c="$t2" -v n="$((N + 1))" -v s="$IMPACT_STEPS" 'BEGIN {
-    printf "  wall: LAMMPS %.1f s (%.3g ns per particle-step), impactdem %.1f s (output included)\n", b - a, 1e9 * (b - a) / (n * s), c - b }'
-# z = depth of the sphere bottom below the surface, t from the first contact
-awk -v sy="$SURFACE" -v R="$R" -v tc="$T_CONTACT" 'NR > 1 && $1 !~ /#/ { printf "%.6f %.6e\n", ($1 - tc) * 1e3, sy - ($2 - R) }' \
-    lammps_impact.txt > z_lammps.txt
-awk -F, 'NR > 1 { printf "%.6f %.6e\n", $1 * 1e3, $2 }' impactdem_impact/series.csv > z_impactdem.txt
-echo "  t (ms)   z impactdem (mm)   z LAMMPS (mm)"
-awk -v ms="$IMPACT_MS" 'NR == FNR { zl[sprintf("%.2f", $1)] = $2; next }
-    { k = sprintf("%.2f", $1); step = ms / 10; if ($1 >= 0 && (k in zl) && ($1 + 1e-9) % step < 0.005)
-        { printf "  %7.2f %14.4f %16.4f\n", $1, 1e3 * $2, 1e3 * zl[k]; if ((d = $2 - zl[k]) < 0) d = -d; if (d > dmax) dmax = d } }
-    END { printf "  largest difference over the rows shown: %.4f mm\n", 1e3 * dmax }' z_lammps.txt z_impactdem.txt
+impact_pair "$VI" 0
+k=1
+while [ "$k" -le "$PERTURB" ]; do # the same impact at v_i (1 + k 1e-12): how far chaos alone takes z(t)
+    impact_pair "$(awk -v v="$VI" -v k="$k" 'BEGIN { printf "%.17g", v * (1 + k * 1e-12) }')" "$k"
+    k=$((k + 1))
+done
+# z at ten rows: each code's, their relative difference, and each code's
+# largest relative distance from its own unperturbed run over the
+# perturbed ones (the spread chaos alone gives; 0 without --perturb)
+echo "  t (ms)   z impactdem (mm)   z LAMMPS (mm)   |dz|/z codes   spread impactdem   spread LAMMPS"
+for f in z_impactdem_*.txt z_lammps_*.txt; do awk -v f="$f" '{ print f, $1, $2 }' "$f"; done | awk -v ms="$IMPACT_MS" '
+    { k = sprintf("%.2f", $2); z[$1, k] = $3; files[$1] = 1 }
+    END {
+        for (i = 1; i <= 10; i++) {
+            k = sprintf("%.2f", i * ms / 10)
+            if (!(("z_impactdem_0.txt", k) in z) || !(("z_lammps_0.txt", k) in z)) continue
+            zi = z["z_impactdem_0.txt", k]; zl = z["z_lammps_0.txt", k]; si = 0; sl = 0
+            for (f in files) {
+                if (!((f, k) in z) || f ~ /_0\.txt$/) continue
+                d = f ~ /impactdem/ ? (z[f, k] - zi) / zi : (z[f, k] - zl) / zl
+                if (d < 0) d = -d
+                if (f ~ /impactdem/) { if (d > si) si = d } else if (d > sl) sl = d
+            }
+            d = (zi - zl) / zl; if (d < 0) d = -d
+            printf "  %7.2f %14.4f %16.4f %14.2e %18.2e %15.2e\n", k, 1e3 * zi, 1e3 * zl, d, si, sl
+        }
+    }'
+# delta (the largest depth) and t_s (its time) of each run; each code's
+# mean and standard deviation over its runs
+echo "  delta and t_s, the largest depth and its time (each code's mean and sd over its $((PERTURB + 1)) runs):"
+for f in z_impactdem_*.txt z_lammps_*.txt; do
+    awk -v f="$f" 'BEGIN { zm = -1e30 } $1 >= 0 && $2 > zm { zm = $2; tm = $1 }
+        END { print (f ~ /impactdem/ ? "impactdem" : "LAMMPS"), zm, tm }' "$f"
+done | awk '{ n[$1]++; s[$1] += $2; q[$1] += $2 * $2; t[$1] += $3; u[$1] += $3 * $3 }
+    END { for (c in n) { m = s[c] / n[c]; v = n[c] > 1 ? (q[c] - n[c] * m * m) / (n[c] - 1) : 0
+              mt = t[c] / n[c]; vt = n[c] > 1 ? (u[c] - n[c] * mt * mt) / (n[c] - 1) : 0
+              printf "    %-9s delta = %.4f mm (sd %.2g), t_s = %.3f ms (sd %.2g), %d runs\n", c, 1e3 * m,
+                     1e3 * sqrt(v > 0 ? v : 0), mt, sqrt(vt > 0 ? vt : 0), n[c] } }'
 echo "files in $WORK"
