@@ -5,11 +5,13 @@
 #      repetitions) for impactdem on 1 and 2 threads and LAMMPS on 1 and 2
 #      MPI ranks, and their ratios;
 #   2. an impact (30 d_g, rho = rho_g, at --vi, for --impact-ms after the
-#      first contact) in both, with the two z(t) side by side, so that the
-#      comparison is of the same physics, and each code's delta (the
-#      largest depth) and t_s (its time); with --perturb K, K more impacts
-#      in each code at v_i (1 + k 1e-12), k = 1..K: the spread of z(t) that
-#      chaos alone gives, against which the codes' difference is judged.
+#      first contact, or with --impact-ms whole as long as impactdem's stop
+#      rule lets its run go on) in both, with the two z(t) side by side, so
+#      that the comparison is of the same physics, and each code's delta
+#      (the largest depth) and t_s (its time); with --perturb K, K more
+#      impacts in each code at v_i (1 + k 1e-12), k = 1..K: the spread of
+#      z(t) that chaos alone gives, against which the codes' difference is
+#      judged (the first time each passes 1e-3 relative is printed).
 #
 # The model in LAMMPS: pair_style granular with `hertz` normal force
 # F = k_n a xi, a = sqrt(R_eff xi), i.e. k_n sqrt(R_eff) xi^{3/2}, which is
@@ -27,8 +29,8 @@
 # slab's inertia); impactdem with friction.mu = M. docs/model.md, "Friction".
 #
 # usage: bench/lammps/compare.sh [--grains N] [--steps S] [--repeat K]
-#            [--threads "1 2"] [--impact-ms T | --no-impact] [--vi V]
-#            [--mu M] [--perturb K] [--impactdem PATH] [--work DIR]
+#            [--threads "1 2"] [--impact-ms T|whole | --no-impact] [--no-rest]
+#            [--vi V] [--mu M] [--perturb K] [--impactdem PATH] [--work DIR]
 # --threads lists the thread counts of impactdem and the rank counts of
 # LAMMPS to run (default both 1 and 2).
 set -eu
@@ -40,6 +42,7 @@ IMPACT_MS=5
 VI=1.0
 MU=0
 PERTURB=0
+REST=1
 THREADS="1 2"
 HERE=$(cd "$(dirname "$0")" && pwd)
 IMPACTDEM=${IMPACTDEM:-$HERE/../../build/impactdem}
@@ -56,9 +59,10 @@ while [ $# -gt 0 ]; do
         --perturb) PERTURB=$2; shift 2 ;;
         --threads) THREADS=$2; shift 2 ;;
         --no-impact) IMPACT_MS=0; shift ;;
+        --no-rest) REST=0; shift ;;
         --impactdem) IMPACTDEM=$2; shift 2 ;;
         --work) WORK=$2; shift 2 ;;
-        -h|--help) sed -n '2,30p' "$0"; exit 0 ;;
+        -h|--help) sed -n '2,32p' "$0"; exit 0 ;;
         *) echo "compare.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
     esac
 done
@@ -164,31 +168,33 @@ impactdem_rest() { # threads
 }
 
 echo "bed: $N grains, $WIDTH m wide ($BED); $STEPS steps at dt = $DT s, $REPEAT repetitions, interleaved"
-: > rest.txt
-k=1
-while [ "$k" -le "$REPEAT" ]; do
-    for code in impactdem lammps; do
-        for t in $THREADS; do
-            if [ "$code" = impactdem ]; then v=$(impactdem_rest "$t"); else v=$(lammps_rest "$t"); fi
-            echo "$code $t $v" >> rest.txt
-            echo "  repetition $k: $code on $t $( [ "$code" = impactdem ] && echo threads || echo ranks): $v ns per particle-step" >&2
+if [ "$REST" = 1 ]; then
+    : > rest.txt
+    k=1
+    while [ "$k" -le "$REPEAT" ]; do
+        for code in impactdem lammps; do
+            for t in $THREADS; do
+                if [ "$code" = impactdem ]; then v=$(impactdem_rest "$t"); else v=$(lammps_rest "$t"); fi
+                echo "$code $t $v" >> rest.txt
+                echo "  repetition $k: $code on $t $( [ "$code" = impactdem ] && echo threads || echo ranks): $v ns per particle-step" >&2
+            done
         done
+        k=$((k + 1))
     done
-    k=$((k + 1))
-done
-stat_of() { awk -v c="$1" -v p="$2" '$1 == c && $2 == p { print $3 }' rest.txt | median; }
-range_of() { awk -v c="$1" -v p="$2" '$1 == c && $2 == p { print $3 }' rest.txt | sort -g | awk 'NR == 1 { lo = $1 } { hi = $1 } END { printf "%s-%s", lo, hi }'; }
-echo
-echo "cost at rest, ns per particle-step (median, min-max over $REPEAT):"
-perf="PERF_LAMMPS grains=$N steps=$STEPS"
-for t in $THREADS; do
-    I=$(stat_of impactdem "$t"); L=$(stat_of lammps "$t")
-    printf "  %-28s %10s  (%s)\n" "impactdem, $t threads" "$I" "$(range_of impactdem "$t")"
-    printf "  %-28s %10s  (%s)\n" "LAMMPS, $t MPI ranks" "$L" "$(range_of lammps "$t")"
-    awk -v i="$I" -v l="$L" -v t="$t" 'BEGIN { printf "  LAMMPS %s ranks / impactdem %s threads: %.1fx\n", t, t, l / i }'
-    perf="$perf impactdem_${t}t=$I lammps_${t}r=$L"
-done
-echo "$perf"
+    stat_of() { awk -v c="$1" -v p="$2" '$1 == c && $2 == p { print $3 }' rest.txt | median; }
+    range_of() { awk -v c="$1" -v p="$2" '$1 == c && $2 == p { print $3 }' rest.txt | sort -g | awk 'NR == 1 { lo = $1 } { hi = $1 } END { printf "%s-%s", lo, hi }'; }
+    echo
+    echo "cost at rest, ns per particle-step (median, min-max over $REPEAT):"
+    perf="PERF_LAMMPS grains=$N steps=$STEPS"
+    for t in $THREADS; do
+        I=$(stat_of impactdem "$t"); L=$(stat_of lammps "$t")
+        printf "  %-28s %10s  (%s)\n" "impactdem, $t threads" "$I" "$(range_of impactdem "$t")"
+        printf "  %-28s %10s  (%s)\n" "LAMMPS, $t MPI ranks" "$L" "$(range_of lammps "$t")"
+        awk -v i="$I" -v l="$L" -v t="$t" 'BEGIN { printf "  LAMMPS %s ranks / impactdem %s threads: %.1fx\n", t, t, l / i }'
+        perf="$perf impactdem_${t}t=$I lammps_${t}r=$L"
+    done
+    echo "$perf"
+fi
 [ "$IMPACT_MS" = 0 ] && exit 0
 
 # ------------------------------------------------------- an impact
@@ -209,39 +215,50 @@ PDENS=$(awk -v rho="$RHO" -v d="$D" -v s="$SLAB" -v dg="$DG" 'BEGIN { pi = atan2
     m = rho * pi * d * d / 4 * s * dg; printf "%.17g", m / (pi * d ^ 3 / 6) }')
 EVERY=$(awk -v dt="$DT" 'BEGIN { printf "%d", 1e-5 / dt + 0.5 }')
 YMAX=$(awk -v t="$TOP" -v y="$YSTART" -v d="$D" 'BEGIN { m = y + d; printf "%.17g", (m > t ? m : t) }')
-MAXTIME=$(awk -v t="$IMPACT_MS" 'BEGIN { printf "%.6g", t * 1e-3 }')
+# impactdem's run in folder impactdem_impact_$2 at impact speed $1: for $3 ms
+# after the first contact (its stop rule held off), or with $3 empty until
+# its stop rule ends it (impact.stop_hold after the deepest point, below
+# impact.stop_speed); z(t) (t in ms from the first contact, z in m: the
+# sphere bottom's depth below the surface) into z_impactdem_$2.txt.
+impactdem_impact() { # vi tag ms
+    rm -rf "impactdem_impact_$2"
+    hold=""
+    if [ -n "$3" ]; then
+        s=$(awk -v t="$3" 'BEGIN { printf "%.9g", t * 1e-3 }')
+        hold="--set impact.max_time=$s --set impact.stop_hold=$s"
+    fi
+    t0=$(date +%s.%N)
+    # shellcheck disable=SC2086
+    "$IMPACTDEM" impact --bed "$BED" --d "$D" --rho-ratio 1 --vi "$1" --out "impactdem_impact_$2" --threads 1 \
+        --quiet $hold $IDM_FRICTION >/dev/null || die "impactdem impact failed (run $2)"
+    t1=$(date +%s.%N)
+    awk -F, 'NR > 1 { printf "%.6f %.9e\n", $1 * 1e3, $2 }' "impactdem_impact_$2/series.csv" > "z_impactdem_$2.txt"
+    awk -v a="$t0" -v b="$t1" -v tag="$2" 'BEGIN { printf "  run %s: impactdem %.1f s wall (output included)\n", tag, b - a }'
+}
 
-# One impact in both codes at impact speed $1: z(t) (t in ms from the
-# first contact, z in m: the sphere bottom's depth below the surface)
-# into z_lammps_$2.txt and z_impactdem_$2.txt. impactdem runs for the
-# same time (its stop rule held off).
-impact_pair() { # vi tag
+# LAMMPS's run at impact speed $1 for $3 ms after the first contact, z(t)
+# into z_lammps_$2.txt on impactdem's times (multiples of 0.01 ms from the
+# contact)
+lammps_impact() { # vi tag ms
     vs=$(awk -v v="$1" -v g="$G" -v h="$GAP" 'BEGIN { printf "%.17g", sqrt(v * v - 2 * g * h) }')
     tc=$(awk -v v="$1" -v s="$vs" -v g="$G" 'BEGIN { printf "%.17g", (v - s) / g }')
-    steps=$(awk -v t="$IMPACT_MS" -v c="$tc" -v dt="$DT" 'BEGIN { printf "%d", (t * 1e-3 + c) / dt + 0.5 }')
+    # 0.1 ms past the end, so that its rows reach impactdem's last one
+    steps=$(awk -v t="$3" -v c="$tc" -v dt="$DT" 'BEGIN { printf "%d", ((t + 0.1) * 1e-3 + c) / dt + 0.5 }')
     sed -e "s/@VSTART@/$vs/" -e "s/@STEPS@/$steps/" -e "s/@TAG@/$2/" impact.in.template > "impact_$2.in"
     t0=$(date +%s.%N)
     lmp -in "impact_$2.in" -log "lammps_impact_$2.log" -screen none >/dev/null 2>&1 \
         || die "LAMMPS impact failed, see $WORK/lammps_impact_$2.log"
     t1=$(date +%s.%N)
-    rm -rf "impactdem_impact_$2"
-    # shellcheck disable=SC2086
-    "$IMPACTDEM" impact --bed "$BED" --d "$D" --rho-ratio 1 --vi "$1" --out "impactdem_impact_$2" --threads 1 \
-        --quiet --set impact.max_time="$MAXTIME" --set impact.stop_hold="$MAXTIME" $IDM_FRICTION >/dev/null \
-        || die "impactdem impact failed"
-    t2=$(date +%s.%N)
-    awk -v a="$t0" -v b="$t1" -v c="$t2" -v n="$((N + 1))" -v s="$steps" -v tag="$2" 'BEGIN {
-        printf "  run %s: wall LAMMPS %.1f s (%.3g ns per particle-step), impactdem %.1f s (output included)\n",
-               tag, b - a, 1e9 * (b - a) / (n * s), c - b }'
+    awk -v a="$t0" -v b="$t1" -v n="$((N + 1))" -v s="$steps" -v tag="$2" 'BEGIN {
+        printf "  run %s: LAMMPS %.1f s wall, %.3g ns per particle-step\n", tag, b - a, 1e9 * (b - a) / (n * s) }'
     # LAMMPS's rows, shifted to the first contact, interpolated linearly onto
-    # impactdem's times (multiples of 0.01 ms from the contact): compared at
-    # rows 1.2 us apart, z would differ by 1e-6 m at 1 m/s from that alone
+    # impactdem's times: compared at rows 1.2 us apart, z would differ by
+    # 1e-6 m at 1 m/s from that alone
     awk -v sy="$SURFACE" -v R="$R" -v tc="$tc" 'NR > 1 && $1 !~ /#/ { n++; t[n] = ($1 - tc) * 1e3; z[n] = sy - ($2 - R) }
         END { j = int(t[1] * 100); if (j < t[1] * 100) j++
               for (i = 1; i < n; i++) for (; j / 100 <= t[i + 1] && j / 100 >= t[i]; j++)
                   printf "%.6f %.9e\n", j / 100, z[i] + (z[i + 1] - z[i]) * (j / 100 - t[i]) / (t[i + 1] - t[i]) }' \
         "lammps_impact_$2.txt" > "z_lammps_$2.txt"
-    awk -F, 'NR > 1 { printf "%.6f %.9e\n", $1 * 1e3, $2 }' "impactdem_impact_$2/series.csv" > "z_impactdem_$2.txt"
 }
 
 # the top shrink-wraps (at least YMAX): grains a frictional impact throws
@@ -271,44 +288,76 @@ thermo 0
 run @STEPS@
 EOF
 
+rm -f z_impactdem_*.txt z_lammps_*.txt lammps_impact_*.txt
 echo
-echo "impact: d = 30 d_g, rho = rho_g, v_i = $VI m/s, $IMPACT_MS ms after contact, 1 core each"
-impact_pair "$VI" 0
+if [ "$IMPACT_MS" = whole ]; then
+    echo "impact: d = 30 d_g, rho = rho_g, v_i = $VI m/s, a whole run (impactdem's stop rule sets the length), 1 core each"
+    impactdem_impact "$VI" 0 ""
+    IMPACT_MS=$(awk 'END { printf "%.2f", $1 }' z_impactdem_0.txt)
+    echo "  impactdem's stop rule ended its run at $IMPACT_MS ms: every other run lasts as long"
+else
+    echo "impact: d = 30 d_g, rho = rho_g, v_i = $VI m/s, $IMPACT_MS ms after contact, 1 core each"
+    impactdem_impact "$VI" 0 "$IMPACT_MS"
+fi
+lammps_impact "$VI" 0 "$IMPACT_MS"
 k=1
 while [ "$k" -le "$PERTURB" ]; do # the same impact at v_i (1 + k 1e-12): how far chaos alone takes z(t)
-    impact_pair "$(awk -v v="$VI" -v k="$k" 'BEGIN { printf "%.17g", v * (1 + k * 1e-12) }')" "$k"
+    vk=$(awk -v v="$VI" -v k="$k" 'BEGIN { printf "%.17g", v * (1 + k * 1e-12) }')
+    impactdem_impact "$vk" "$k" "$IMPACT_MS"
+    lammps_impact "$vk" "$k" "$IMPACT_MS"
     k=$((k + 1))
 done
-# z at ten rows: each code's, their relative difference, and each code's
-# largest relative distance from its own unperturbed run over the
-# perturbed ones (the spread chaos alone gives; 0 without --perturb)
-echo "  t (ms)   z impactdem (mm)   z LAMMPS (mm)   |dz|/z codes   spread impactdem   spread LAMMPS"
+
+# Row by row (t >= 0.2 ms, up to impactdem's last row): the codes'
+# difference |z_i - z_L| of the unperturbed runs, and each code's spread,
+# the largest |z_k - z_0| over its perturbed runs (what chaos alone gives;
+# 0 without --perturb), each relative to the depth reached since the first
+# contact, z_L(t) - z_L(0) (z itself starts below 0: the surface is the
+# grains' mean top, the sphere touches the highest). compare_rows.txt holds
+# them all: t (ms), z impactdem, z LAMMPS (m), the difference, the spreads.
 for f in z_impactdem_*.txt z_lammps_*.txt; do awk -v f="$f" '{ print f, $1, $2 }' "$f"; done | awk -v ms="$IMPACT_MS" '
-    { k = sprintf("%.2f", $2); z[$1, k] = $3; files[$1] = 1 }
+    { k = sprintf("%.2f", $2); z[$1, k] = $3; files[$1] = 1; if (!(k in seen)) { seen[k] = 1; key[++n] = k } }
     END {
-        for (i = 1; i <= 10; i++) {
-            k = sprintf("%.2f", i * ms / 10)
+        z0 = z["z_lammps_0.txt", "0.00"]
+        for (r = 1; r <= n; r++) {
+            k = key[r]
+            if (k + 0 < 0.2 || k + 0 > ms + 1e-9) continue
             if (!(("z_impactdem_0.txt", k) in z) || !(("z_lammps_0.txt", k) in z)) continue
-            zi = z["z_impactdem_0.txt", k]; zl = z["z_lammps_0.txt", k]; si = 0; sl = 0
+            zi = z["z_impactdem_0.txt", k]; zl = z["z_lammps_0.txt", k]; h = zl - z0; si = 0; sl = 0
             for (f in files) {
                 if (!((f, k) in z) || f ~ /_0\.txt$/) continue
-                d = f ~ /impactdem/ ? (z[f, k] - zi) / zi : (z[f, k] - zl) / zl
+                d = (z[f, k] - (f ~ /impactdem/ ? zi : zl)) / h
                 if (d < 0) d = -d
                 if (f ~ /impactdem/) { if (d > si) si = d } else if (d > sl) sl = d
             }
-            d = (zi - zl) / zl; if (d < 0) d = -d
-            printf "  %7.2f %14.4f %16.4f %14.2e %18.2e %15.2e\n", k, 1e3 * zi, 1e3 * zl, d, si, sl
+            d = (zi - zl) / h; if (d < 0) d = -d
+            printf "%s %.9e %.9e %.6e %.6e %.6e\n", k, zi, zl, d, si, sl
         }
-    }'
+    }' | sort -g > compare_rows.txt
+echo "  t (ms)   z impactdem (mm)   z LAMMPS (mm)   |dz|/h codes   spread impactdem   spread LAMMPS"
+awk -v ms="$IMPACT_MS" 'BEGIN { split("0.25 0.5 1 1.5 2 3 5 7.5 10 15 20 30 50 75 100 150 200 300 500", w, " ")
+        for (i in w) want[sprintf("%.2f", w[i])] = 1
+        for (i = 1; i <= 10; i++) want[sprintf("%.2f", i * ms / 10)] = 1 }
+    ($1 in want) { printf "  %7.2f %14.4f %16.4f %14.2e %18.2e %15.2e\n", $1, 1e3 * $2, 1e3 * $3, $4, $5, $6 }' compare_rows.txt
+# the first time each of the three passes 1e-3 (and 1e-2)
+awk -v K="$PERTURB" 'function first(c) { return c == "" ? "never" : c " ms" }
+    { for (j = 4; j <= 6; j++) { if ($j > 1e-3 && a[j] == "") a[j] = $1; if ($j > 1e-2 && b[j] == "") b[j] = $1 } }
+    END { printf "  first above 1e-3 (1e-2): codes %s (%s)", first(a[4]), first(b[4])
+          if (K > 0) printf ", impactdem against itself %s (%s), LAMMPS against itself %s (%s)",
+                            first(a[5]), first(b[5]), first(a[6]), first(b[6])
+          printf "\n" }' compare_rows.txt
 # delta (the largest depth) and t_s (its time) of each run; each code's
 # mean and standard deviation over its runs
-echo "  delta and t_s, the largest depth and its time (each code's mean and sd over its $((PERTURB + 1)) runs):"
+echo "  delta and t_s, the largest depth and its time over $IMPACT_MS ms:"
 for f in z_impactdem_*.txt z_lammps_*.txt; do
-    awk -v f="$f" 'BEGIN { zm = -1e30 } $1 >= 0 && $2 > zm { zm = $2; tm = $1 }
-        END { print (f ~ /impactdem/ ? "impactdem" : "LAMMPS"), zm, tm }' "$f"
-done | awk '{ n[$1]++; s[$1] += $2; q[$1] += $2 * $2; t[$1] += $3; u[$1] += $3 * $3 }
+    awk -v f="$f" -v ms="$IMPACT_MS" 'BEGIN { zm = -1e30 } $1 >= 0 && $1 <= ms + 1e-9 && $2 > zm { zm = $2; tm = $1 }
+        END { c = f ~ /impactdem/ ? "impactdem" : "LAMMPS"; k = f; sub(/.*_/, "", k); sub(/\.txt$/, "", k)
+              print c, k, zm, tm }' "$f"
+done | sort -k1,1 -k2,2n > compare_delta.txt
+awk '{ printf "    %-9s run %s: delta = %.4f mm, t_s = %.3f ms\n", $1, $2, 1e3 * $3, $4 }' compare_delta.txt
+awk '{ n[$1]++; s[$1] += $3; q[$1] += $3 * $3; t[$1] += $4; u[$1] += $4 * $4 }
     END { for (c in n) { m = s[c] / n[c]; v = n[c] > 1 ? (q[c] - n[c] * m * m) / (n[c] - 1) : 0
               mt = t[c] / n[c]; vt = n[c] > 1 ? (u[c] - n[c] * mt * mt) / (n[c] - 1) : 0
-              printf "    %-9s delta = %.4f mm (sd %.2g), t_s = %.3f ms (sd %.2g), %d runs\n", c, 1e3 * m,
-                     1e3 * sqrt(v > 0 ? v : 0), mt, sqrt(vt > 0 ? vt : 0), n[c] } }'
+              printf "    %-9s mean of %d: delta = %.4f mm (sd %.2g), t_s = %.3f ms (sd %.2g)\n", c, n[c], 1e3 * m,
+                     1e3 * sqrt(v > 0 ? v : 0), mt, sqrt(vt > 0 ? vt : 0) } }' compare_delta.txt
 echo "files in $WORK"
