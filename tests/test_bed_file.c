@@ -101,9 +101,43 @@ static void assert_beds_identical(const idm_bed *a, const idm_bed *b)
         assert_memory_equal(a->m, b->m, bytes);
         assert_memory_equal(a->id, b->id, (size_t)a->n * sizeof(uint32_t));
     }
+    assert_int_equal(a->omega != NULL, b->omega != NULL);
+    assert_int_equal(a->n_contacts, b->n_contacts);
+    if (a->omega && a->n > 0) {
+        assert_memory_equal(a->theta, b->theta, bytes);
+        assert_memory_equal(a->omega, b->omega, bytes);
+    }
+    if (a->n_contacts)
+        assert_memory_equal(a->contacts, b->contacts, a->n_contacts * IDM_CONTACT_RECORD * sizeof(double));
     assert_memory_equal(&a->params, &b->params, sizeof a->params);
     assert_memory_equal(&a->props, &b->props, sizeof a->props);
     assert_memory_equal(&a->prov, &b->prov, sizeof a->prov);
+}
+
+/* make_bed's, with friction: spins and the history of contacts between
+ * neighbours in the arrays and with the walls (values, not a packing) */
+static void make_frictional_bed(idm_bed *b, int n, uint64_t seed)
+{
+    make_bed(b, n, seed);
+    b->params.friction.mu = 0.3;
+    b->params.friction.mu_roll = 0.01;
+    const size_t m = (size_t)n + 2;
+    assert_int_equal(idm_bed_alloc_friction(b, m), IDM_OK);
+    idm_rng rng;
+    idm_rng_seed(&rng, seed + 1);
+    for (int i = 0; i < n; i++) {
+        b->theta[i] = idm_rng_range(&rng, -10, 10);
+        b->omega[i] = idm_rng_range(&rng, -1, 1);
+    }
+    for (size_t k = 0; k < m; k++) {
+        double *q = b->contacts + IDM_CONTACT_RECORD * k;
+        const bool wall = k >= (size_t)n;
+        q[0] = wall;
+        q[1] = (double)(k % (size_t)n);
+        q[2] = wall ? (double)(k - (size_t)n) : (double)((k + 1) % (size_t)n);
+        q[3] = idm_rng_range(&rng, -1e-8, 1e-8);
+        q[4] = idm_rng_range(&rng, -1e-9, 1e-9);
+    }
 }
 
 static void save_good(const char *path)
@@ -130,6 +164,8 @@ static void expect_refused(const char *path, idm_status status, const char *need
     assert_null(b.r);
     assert_null(b.m);
     assert_null(b.id);
+    assert_null(b.omega);
+    assert_null(b.contacts);
 }
 
 static long file_size(const char *path)
@@ -206,21 +242,21 @@ static void set_str_attr(const char *path, const char *obj, const char *name, co
     reseal(path);
 }
 
-/* Change one value of /grains/NAME through HDF5; with `fix_checksum` the
+/* Change one value of /GROUP/NAME through HDF5; with `fix_checksum` the
  * checksum is recomputed, so that the value checks themselves are tested. */
-static void set_grain_value(const char *path, const char *name, int i, double v, bool fix_checksum)
+static void set_dataset_value(const char *path, const char *group, const char *name, size_t i, double v,
+                              bool fix_checksum)
 {
     hid_t f = open_rw(path);
     char full[64];
-    snprintf(full, sizeof full, "/grains/%s", name);
+    snprintf(full, sizeof full, "/%s/%s", group, name);
     hid_t d = H5Dopen2(f, full, H5P_DEFAULT);
     assert_true(d >= 0);
     hid_t s = H5Dget_space(d);
-    hsize_t n;
-    H5Sget_simple_extent_dims(s, &n, NULL);
+    const hssize_t n = H5Sget_simple_extent_npoints(s);
     H5Sclose(s);
-    bool is_id = strcmp(name, "id") == 0;
-    void *buf = malloc(n * 8);
+    bool is_id = strcmp(full, "/grains/id") == 0;
+    void *buf = malloc((size_t)n * 8);
     assert_true(H5Dread(d, is_id ? H5T_NATIVE_UINT32 : H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) >= 0);
     if (is_id)
         ((uint32_t *)buf)[i] = (uint32_t)v;
@@ -228,7 +264,7 @@ static void set_grain_value(const char *path, const char *name, int i, double v,
         ((double *)buf)[i] = v;
     assert_true(H5Dwrite(d, is_id ? H5T_NATIVE_UINT32 : H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) >= 0);
     if (fix_checksum) {
-        uint64_t sum = is_id ? idm__fnv1a64_u32(buf, n) : idm__fnv1a64_f64(buf, n);
+        uint64_t sum = is_id ? idm__fnv1a64_u32(buf, (size_t)n) : idm__fnv1a64_f64(buf, (size_t)n);
         hid_t a = H5Aopen(d, "fnv1a64", H5P_DEFAULT);
         assert_true(a >= 0);
         assert_true(H5Awrite(a, H5T_NATIVE_UINT64, &sum) >= 0);
@@ -238,6 +274,11 @@ static void set_grain_value(const char *path, const char *name, int i, double v,
     H5Dclose(d);
     H5Fclose(f);
     reseal(path);
+}
+
+static void set_grain_value(const char *path, const char *name, int i, double v, bool fix_checksum)
+{
+    set_dataset_value(path, "grains", name, (size_t)i, v, fix_checksum);
 }
 
 static void copy_prefix(const char *from, const char *to, long bytes)
@@ -267,6 +308,69 @@ static void round_trip_bit_for_bit(void **st)
     assert_int_equal(b.params.bed.seed, 18446744073709551557ULL);
     assert_false(temp_files_left());
     idm_bed_free(&a);
+    idm_bed_free(&b);
+    unlink(path);
+}
+
+/* A frictional bed: its spins and contact history come back bit for bit */
+static void frictional_bed_round_trips(void **st)
+{
+    (void)st;
+    idm_bed a, b;
+    make_frictional_bed(&a, 300, 3);
+    const char *path = tpath("friction.h5");
+    assert_int_equal(idm_bed_save(&a, path), IDM_OK);
+    assert_int_equal(idm_bed_load(&b, path), IDM_OK);
+    assert_non_null(b.omega);
+    assert_int_equal(b.n_contacts, 302);
+    assert_beds_identical(&a, &b);
+    idm_bed_free(&a);
+    idm_bed_free(&b);
+    make_bed(&a, 300, 3); /* a frictionless bed has none */
+    assert_int_equal(idm_bed_save(&a, path), IDM_OK);
+    assert_int_equal(idm_bed_load(&b, path), IDM_OK);
+    assert_null(b.omega);
+    assert_null(b.contacts);
+    assert_int_equal(b.n_contacts, 0);
+    idm_bed_free(&a);
+    idm_bed_free(&b);
+    unlink(path);
+}
+
+/* Spins or records no frictional bed has, checksums right: refused whole */
+static void bad_friction_refused(void **st)
+{
+    (void)st;
+    const char *path = tpath("bad_friction.h5");
+    idm_bed b;
+    make_frictional_bed(&b, 300, 4);
+    const struct {
+        const char *name;
+        size_t i;
+        double v;
+        const char *needle;
+    } cases[] = {
+        {"omega", 7, NAN, "non-finite angle"},
+        {"theta", 8, INFINITY, "non-finite angle"},
+        {"contacts", 5 * 3 + 0, 7.0, "contact record 3 of 302"},          /* no such kind      */
+        {"contacts", 5 * 4 + 2, 300.0, "contact record 4 of 302"},        /* a grain id >= n    */
+        {"contacts", 5 * 5 + 2, 5.0, "contact record 5 of 302"},          /* a grain with itself */
+        {"contacts", 5 * 301 + 2, 3.0, "contact record 301 of 302"},      /* a wall 3           */
+        {"contacts", 5 * 6 + 1, 2.5, "contact record 6 of 302"},          /* not an id          */
+        {"contacts", 5 * 9 + 3, NAN, "contact record 9 of 302"},          /* xi                 */
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        assert_int_equal(idm_bed_save(&b, path), IDM_OK);
+        set_dataset_value(path, "friction", cases[k].name, cases[k].i, cases[k].v, true);
+        expect_refused(path, IDM_ERR_FORMAT, cases[k].needle);
+    }
+    assert_int_equal(idm_bed_save(&b, path), IDM_OK); /* a frictionless bed's parameters with the arrays */
+    set_str_attr(path, "/parameters", "friction.mu", "0");
+    set_str_attr(path, "/parameters", "friction.mu_roll", "0");
+    expect_refused(path, IDM_ERR_FORMAT, "parameters are frictionless");
+    b.contacts[5 * 2] = 2.0; /* the projectile's: no bed has them */
+    assert_int_equal(idm_bed_save(&b, path), IDM_ERR_ARGUMENT);
+    assert_non_null(strstr(idm_last_error(), "contact record 2 of 302"));
     idm_bed_free(&b);
     unlink(path);
 }
@@ -819,6 +923,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(round_trip_bit_for_bit),
         cmocka_unit_test(save_load_save_identical),
+        cmocka_unit_test(frictional_bed_round_trips),
+        cmocka_unit_test(bad_friction_refused),
         cmocka_unit_test(empty_bed_round_trips),
         cmocka_unit_test(missing_and_foreign_files_refused),
         cmocka_unit_test(truncated_file_refused),

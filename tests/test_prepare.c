@@ -13,6 +13,7 @@
 #include <cmocka.h>
 
 #include "impactdem/prepare.h"
+#include "impactdem/world.h"
 #include "run/checkpoint.h"
 
 static void two_thousand_grains(void **state)
@@ -42,6 +43,69 @@ static void two_thousand_grains(void **state)
         assert_true(bed.r[i] >= 0.4e-3 && bed.r[i] <= 0.6e-3);
     }
     idm_bed_free(&bed);
+}
+
+/* The contact forces on every grain of a bed, its weight added, against
+ * its weight: 0 for a packing in equilibrium (the mean over the grains) */
+static double force_imbalance(const idm_bed *bed, bool with_history)
+{
+    idm_bed b = *bed;
+    if (!with_history)
+        b.n_contacts = 0;
+    idm_params p = bed->params;
+    p.integration.threads = 1;
+    idm_world *w;
+    assert_int_equal(idm_bed_to_world(&b, &p, &w), IDM_OK);
+    assert_int_equal(idm_world_compute_forces(w), IDM_OK);
+    const idm_world_state ws = idm_world_get_state(w);
+    double off = 0.0, weight = 0.0;
+    for (int i = 0; i < ws.n; i++) {
+        const double mg = p.integration.gravity / ws.inv_m[i];
+        off += hypot(ws.fx[i], ws.fy[i] - mg);
+        weight += mg;
+    }
+    idm_world_destroy(w);
+    return off / weight;
+}
+
+/* With friction (mu = 0.5) the rain of a frictionless bed settles looser
+ * (a higher surface) with fewer contacts, toward the isostatic count of
+ * frictional discs, 3, from the frictionless 4; the bed keeps each grain's
+ * spin and the history of every touching contact (each grain pair twice),
+ * and is in equilibrium with that history (Newton: the forces balance the
+ * weights, here to 0.1 %), not without it (off by more than the weights).
+ * Both beds are brought to a quieter rest than the default's (grains below
+ * 3e-5 m/s): at 5e-3 m/s a bed still rings with amplitudes of its overlaps,
+ * and its inertial forces are a fifth of the weights. */
+static void frictional_bed_keeps_its_history(void **state)
+{
+    (void)state;
+    idm_params p;
+    idm_params_default(&p);
+    p.integration.threads = 1;
+    p.bed.seed = 2;
+    p.bed.rest_speed = 3e-5;
+    idm_bed plain, rough;
+    assert_int_equal(idm_bed_prepare(&p, 0.02, 250, &plain, NULL, NULL), IDM_OK);
+    p.friction.mu = 0.5;
+    assert_int_equal(idm_bed_prepare(&p, 0.02, 250, &rough, NULL, NULL), IDM_OK);
+    print_message("surface %.5g m and coordination %.3f without friction, %.5g m and %.3f at mu = 0.5\n",
+                  plain.props.surface_y, plain.props.coordination, rough.props.surface_y, rough.props.coordination);
+    assert_null(plain.omega);
+    assert_non_null(rough.omega);
+    assert_true(rough.props.surface_y > plain.props.surface_y + 0.2 * p.material.grain_diameter);
+    assert_true(rough.props.coordination < plain.props.coordination - 0.3);
+    assert_true(plain.props.coordination < 4.0 && rough.props.coordination < 3.5);
+    size_t pairs = 0;
+    for (size_t k = 0; k < rough.n_contacts; k++)
+        pairs += rough.contacts[IDM_CONTACT_RECORD * k] == 0;
+    assert_int_equal(pairs, (size_t)lround(rough.props.coordination * rough.n));
+    const double kept = force_imbalance(&rough, true), lost = force_imbalance(&rough, false);
+    print_message("forces off balance by %.3g of the weights with the history, %.3g without\n", kept, lost);
+    assert_true(kept < 0.01);
+    assert_true(lost > 0.5);
+    idm_bed_free(&plain);
+    idm_bed_free(&rough);
 }
 
 static void same_seed_same_bed(void **state)
@@ -283,6 +347,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(two_thousand_grains),
+        cmocka_unit_test(frictional_bed_keeps_its_history),
         cmocka_unit_test(same_seed_same_bed),
         cmocka_unit_test(callback_stops_the_preparation),
         cmocka_unit_test(stopped_and_resumed_is_the_same_bed),

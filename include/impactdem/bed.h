@@ -46,6 +46,15 @@ typedef struct idm_bed {
     double box_height;         /* nominal box height (m), open top            */
     double *x, *y, *vx, *vy, *r, *m;
     uint32_t *id;
+    /* a frictional bed's (NULL and 0 for a frictionless one): the angle
+     * (rad) and spin (rad/s) of each grain, and the history of its touching
+     * contacts, records of IDM_CONTACT_RECORD doubles {kind, a, b, xi,
+     * roll} by grain ids (kind 0: grains a and b, a's copy; 1: grain a and
+     * wall b, 0 left, 1 right, 2 floor), so that an impact with friction
+     * starts from the static state the preparation ended in */
+    double *theta, *omega;
+    double *contacts;
+    size_t n_contacts;
     idm_params params;         /* every parameter the bed was prepared with   */
     idm_bed_properties props;
     idm_bed_provenance prov;
@@ -55,20 +64,30 @@ typedef struct idm_bed {
 idm_status idm_bed_alloc(idm_bed *bed, int n);
 void idm_bed_free(idm_bed *bed);
 
+/* Give a bed of n grains the rotation and contact arrays (zeroed) of a
+ * frictional bed, for `contacts` records. */
+idm_status idm_bed_alloc_friction(idm_bed *bed, size_t contacts);
+
 /* Copy the grains of a synchronised world (in id order) into a bed; its
  * parameters are the world's engine parameters, the bed's and the
- * impact's sections at their defaults (the caller sets them). */
+ * impact's sections at their defaults (the caller sets them). With
+ * friction, their spins and the contacts' history too (the world's lists
+ * must be built: after idm_world_advance or idm_world_compute_forces). */
 idm_status idm_bed_from_world(idm_bed *bed, const idm_world *w);
 /* Create a world holding the bed's grains, with the given parameters (the
  * contact and integration parameters of an impact may differ from the
- * bed's). Extra capacity is not needed: the projectile is separate. */
+ * bed's). Extra capacity is not needed: the projectile is separate. With
+ * friction in p, a frictional bed's spins and contact history are the
+ * world's; a frictionless bed's grains start without either (friction
+ * switched on over a frictionless packing). */
 idm_status idm_bed_to_world(const idm_bed *bed, const idm_params *p, idm_world **out);
 
 /* The parameters that describe a bed rather than an impact on it: the
  * material, the contact law, the mass model, gravity and the [bed]
  * section. An impact runs on its bed's own (docs/reliability.md):
  * idm_bed_inherit_params copies them from the bed into p (before a
- * configuration file and --set are applied), idm_bed_check_params refuses
+ * configuration file and --set are applied; the [friction] and [rotation]
+ * values too, which an impact may change), idm_bed_check_params refuses
  * (IDM_ERR_CONFIG, naming every difference) parameters that contradict
  * them. idm_impact_run and a sweep reusing a bed go through the same check;
  * only an explicit idm_impact_options.bed_may_differ (a sensitivity study

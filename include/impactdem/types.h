@@ -9,6 +9,10 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* Doubles in one record of the contacts' history (friction on), as a
+ * frictional bed holds it (bed.h): {kind, a, b, xi, roll} by grain ids. */
+#define IDM_CONTACT_RECORD 5
+
 typedef struct idm_projectile {
     bool active;
     double x, y, vx, vy;   /* centre position (m) and velocity (m/s)         */

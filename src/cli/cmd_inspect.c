@@ -16,6 +16,27 @@ static const char *HELP =
     "  --json               machine-readable output on stdout\n"
     "  --help               this text\n";
 
+/* A frictional bed's: the coefficient, the contacts holding a history
+ * (grain pairs counted once) and the largest spin */
+typedef struct friction_summary {
+    double mu, max_spin;
+    size_t pairs, walls;
+} friction_summary;
+
+static friction_summary friction_of(const idm_bed *b)
+{
+    friction_summary f = {b->params.friction.mu, 0.0, 0, 0};
+    for (int i = 0; b->omega && i < b->n; i++)
+        f.max_spin = fmax(f.max_spin, fabs(b->omega[i]));
+    for (size_t k = 0; k < b->n_contacts; k++)
+        if (b->contacts[IDM_CONTACT_RECORD * k] == 0)
+            f.pairs++;
+        else
+            f.walls++;
+    f.pairs /= 2; /* each pair's history is kept from both sides */
+    return f;
+}
+
 static void print_json(const char *path, const idm_bed *b)
 {
     const idm_bed_properties *pr = &b->props;
@@ -35,6 +56,12 @@ static void print_json(const char *path, const idm_bed *b)
     cJSON_AddNumberToObject(o, "max_overlap", pr->max_overlap);
     cJSON_AddNumberToObject(o, "kinetic_energy", pr->kinetic_energy);
     cJSON_AddNumberToObject(o, "max_speed", pr->max_speed);
+    if (b->omega) {
+        const friction_summary f = friction_of(b);
+        cJSON_AddNumberToObject(o, "friction_mu", f.mu);
+        cJSON_AddNumberToObject(o, "contacts_with_history", (double)(f.pairs + f.walls));
+        cJSON_AddNumberToObject(o, "max_spin", f.max_spin);
+    }
     cJSON_AddRawToObject(o, "seed", seed);
     cJSON_AddStringToObject(o, "protocol", pv->protocol);
     cJSON_AddStringToObject(o, "program_version", pv->program_version);
@@ -71,6 +98,11 @@ static void print_text(const char *path, const idm_bed *b)
            pr->max_overlap / dg);
     printf("  kinetic energy     %.4g J (%.4g J per grain), max speed %.4g m/s\n", pr->kinetic_energy,
            b->n ? pr->kinetic_energy / b->n : 0.0, pr->max_speed);
+    if (b->omega) {
+        const friction_summary f = friction_of(b);
+        printf("  friction           mu = %g: %zu grain contacts and %zu wall contacts hold a history, largest "
+               "spin %.4g rad/s\n", f.mu, f.pairs, f.walls, f.max_spin);
+    }
     printf("  provenance         impactdem %s, created %s, seed %" PRIu64 "\n", pv->program_version[0] ? pv->program_version : "?",
            pv->created[0] ? pv->created : "?", pv->seed);
     printf("  preparation        %.6g s simulated in %" PRIu64 " steps, %.1f s wall\n", pv->sim_time, pv->steps,

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "core/fail.h"
+#include "core/world_hooks.h"
 #include "util/number_text.h"
 
 idm_status idm_bed_alloc(idm_bed *bed, int n)
@@ -31,8 +32,35 @@ idm_status idm_bed_alloc(idm_bed *bed, int n)
     return IDM_OK;
 }
 
+idm_status idm_bed_alloc_friction(idm_bed *bed, size_t contacts)
+{
+    const size_t c = bed->n > 0 ? (size_t)bed->n : 1;
+    free(bed->theta);
+    free(bed->omega);
+    free(bed->contacts);
+    bed->theta = calloc(c, sizeof(double));
+    bed->omega = calloc(c, sizeof(double));
+    bed->contacts = calloc(contacts ? contacts * IDM_CONTACT_RECORD : 1, sizeof(double));
+    bed->n_contacts = contacts;
+    if (!bed->theta || !bed->omega || !bed->contacts) {
+        free(bed->theta);
+        free(bed->omega);
+        free(bed->contacts);
+        bed->theta = bed->omega = bed->contacts = NULL;
+        bed->n_contacts = 0;
+        return idm_fail(IDM_ERR_MEMORY, "out of memory for the spins and %zu contacts of a bed of %d grains", contacts,
+                        bed->n);
+    }
+    return IDM_OK;
+}
+
 void idm_bed_free(idm_bed *bed)
 {
+    free(bed->theta);
+    free(bed->omega);
+    free(bed->contacts);
+    bed->theta = bed->omega = bed->contacts = NULL;
+    bed->n_contacts = 0;
     free(bed->x);
     free(bed->y);
     free(bed->vx);
@@ -69,6 +97,23 @@ idm_status idm_bed_from_world(idm_bed *bed, const idm_world *w)
         bed->m[k] = 1.0 / ws.inv_m[i];
         bed->id[k] = k;
     }
+    if (!ws.omega)
+        return IDM_OK;
+    if (!idm__world_neighbours_built(w)) {
+        idm_bed_free(bed);
+        return idm_fail(IDM_ERR_ARGUMENT, "a frictional world's contact history is read from its lists: advance it "
+                                          "or compute its forces before making a bed of it");
+    }
+    st = idm_bed_alloc_friction(bed, idm__world_contact_history(w, NULL));
+    if (st != IDM_OK) {
+        idm_bed_free(bed);
+        return st;
+    }
+    for (int i = 0; i < ws.n; i++) {
+        bed->theta[ws.id[i]] = ws.theta[i];
+        bed->omega[ws.id[i]] = ws.omega[i];
+    }
+    idm__world_contact_history(w, bed->contacts); /* by ids, in their order */
     return IDM_OK;
 }
 
@@ -85,7 +130,17 @@ idm_status idm_bed_to_world(const idm_bed *bed, const idm_params *p, idm_world *
             return st;
         }
     }
-    return IDM_OK;
+    if (!bed->omega || !idm_world_get_state(*out).omega)
+        return IDM_OK; /* a frictionless bed or a frictionless run: nothing turns yet */
+    for (int i = 0; i < bed->n && st == IDM_OK; i++) /* array index i is bed row i until the first build */
+        st = idm_world_set_grain_spin(*out, i, bed->theta[i], bed->omega[i]);
+    if (st == IDM_OK)
+        st = idm__world_set_contact_history(*out, bed->contacts, bed->n_contacts);
+    if (st != IDM_OK) {
+        idm_world_destroy(*out);
+        *out = NULL;
+    }
+    return st;
 }
 
 void idm_bed_surface_profile(const idm_bed *bed, int ncol, double *top)
@@ -197,12 +252,22 @@ bool idm_params_describe_bed(const char *section, const char *key)
            strcmp(section, "bed") == 0 || (strcmp(section, "integration") == 0 && strcmp(key, "gravity") == 0);
 }
 
+/* Friction and rotation: an impact takes its bed's unless told otherwise,
+ * and may change them without --bed-differs (a frictional packing impacted
+ * without friction, a frictionless one with: the packing's effect apart
+ * from the contacts'). */
+static bool taken_from_bed(const char *section, const char *key)
+{
+    return idm_params_describe_bed(section, key) || strcmp(section, "friction") == 0 ||
+           strcmp(section, "rotation") == 0;
+}
+
 void idm_bed_inherit_params(const idm_bed *bed, idm_params *p)
 {
     const char *section, *key;
     char value[64];
     for (int i = 0; idm_params_entry(&bed->params, i, &section, &key, value, sizeof value); i++)
-        if (idm_params_describe_bed(section, key))
+        if (taken_from_bed(section, key))
             idm_params_set_value(p, section, key, value, "the bed"); /* a bed's values passed the table when loaded */
 }
 

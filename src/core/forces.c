@@ -357,8 +357,18 @@ void idm__records_unpack(idm_world *w)
     nb->state_in_records = false;
 }
 
+/* Friction's constants for this pass: the time step and the stiffness
+ * scale change during a bed's preparation (its stages, a resumed stage),
+ * so they are made from the world's present ones, never kept. */
+static void friction_constants(idm_world *w)
+{
+    if (w->nb->fric.model != IDM__TANGENTIAL_NONE)
+        w->nb->fric = idm__friction_of(w);
+}
+
 void idm__forces_compute(idm_world *w)
 {
+    friction_constants(w);
     /* the records are written by the kick/drift sweep and the fused step;
      * after any other change of the state (or a rebuild's re-sort) they are
      * made here */
@@ -372,6 +382,7 @@ void idm__forces_compute(idm_world *w)
 double idm__forces_step(idm_world *w, long *nonfinite)
 {
     idm__neighbour *nb = w->nb;
+    friction_constants(w);
     idm__records_refresh(w);
     /* the projectile first, at the grains' current positions: its force on
      * a grain goes to fx, fy (zeroed over that grain's slice, which the

@@ -196,6 +196,15 @@ void idm__history_restore_projectile(idm_world *w, const uint32_t *order)
     h->kept_pn = 0;
 }
 
+static int record_order(const void *pa, const void *pb)
+{
+    const double *a = pa, *b = pb;
+    for (int k = 0; k < 3; k++)
+        if (a[k] != b[k])
+            return a[k] < b[k] ? -1 : 1;
+    return 0;
+}
+
 static void put_record(double *out, size_t k, int kind, uint32_t a, uint32_t b, double xi, double roll)
 {
     double *q = out + IDM__HIST_RECORD * k;
@@ -244,16 +253,9 @@ size_t idm__history_export(const idm_world *w, double *out)
             put_record(out, k, IDM__HIST_PROJECTILE_WALL, 0, (uint32_t)c, h->proj_wall[c], h->proj_wall_roll[c]);
         k++;
     }
+    if (out) /* by ids, whatever the array order */
+        qsort(out, k, IDM__HIST_RECORD * sizeof(double), record_order);
     return k;
-}
-
-static int record_order(const void *pa, const void *pb)
-{
-    const double *a = pa, *b = pb;
-    for (int k = 0; k < 3; k++)
-        if (a[k] != b[k])
-            return a[k] < b[k] ? -1 : 1;
-    return 0;
 }
 
 /* the record of (kind, a, b), or NULL */

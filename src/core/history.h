@@ -28,13 +28,14 @@
 #include <stdint.h>
 
 #include "core/neighbour_state.h"
+#include "impactdem/types.h"
 
 /* A contact's history by the grains' ids, 5 doubles a record: kind, a, b,
  * xi, roll. Kinds: a pair (a, b grain ids, a's copy), a wall (a the grain,
  * b the wall: 0 left, 1 right, 2 floor), the projectile (a the grain), the
  * projectile against a wall (b the wall). Only touching contacts. */
 enum { IDM__HIST_PAIR = 0, IDM__HIST_WALL = 1, IDM__HIST_PROJECTILE = 2, IDM__HIST_PROJECTILE_WALL = 3 };
-enum { IDM__HIST_RECORD = 5 };
+enum { IDM__HIST_RECORD = IDM_CONTACT_RECORD }; /* types.h */
 
 /* The per-grain store for w->capacity grains (friction on), zeroed */
 idm_status idm__history_init(idm_world *w);

@@ -185,7 +185,6 @@ void idm_world_remove_projectile(idm_world *w)
 void idm_world_set_stiffness_scale(idm_world *w, double k_scale)
 {
     w->k_scale = k_scale; /* the pair stiffnesses are made at the rebuild, the walls' in the force pass */
-    w->nb->fric = idm__friction_of(w); /* the linear and rolling springs carry k_scale too */
     idm__neighbour_invalidate(w);
 }
 

@@ -113,6 +113,11 @@ size_t idm__world_contact_history(const idm_world *w, double *out)
 }
 
 
+bool idm__world_neighbours_built(const idm_world *w)
+{
+    return w->nb->valid;
+}
+
 idm_status idm__world_set_contact_history(idm_world *w, const double *records, size_t count)
 {
     for (size_t k = 0; k < count; k++) {

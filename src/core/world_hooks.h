@@ -45,12 +45,15 @@ void idm__world_restore_clock(idm_world *w, const idm__world_clock *c);
 void idm__world_restore_projectile_mass(idm_world *w, double m);
 
 /* The contacts' history (friction on), to carry a run across files: one
- * record of 5 doubles per touching contact, {kind, a, b, xi, roll} by
- * grain ids (src/core/history.h; out NULL: the count only), and back:
- * kept and taken on by the next build of the lists (at once if they are
- * built). Without friction: 0 records, and setting is a no-op. */
+ * record of IDM_CONTACT_RECORD (bed.h) doubles per touching contact,
+ * {kind, a, b, xi, roll} by grain ids, sorted by (kind, a, b)
+ * (src/core/history.h; out NULL: the count only), and back: kept and taken
+ * on by the next build of the lists (at once if they are built). Without
+ * friction: 0 records, and setting is a no-op. The lists must be built
+ * (a force pass or a step made them: idm__world_neighbours_built). */
 size_t idm__world_contact_history(const idm_world *w, double *out);
 idm_status idm__world_set_contact_history(idm_world *w, const double *records, size_t count);
+bool idm__world_neighbours_built(const idm_world *w);
 
 /* Friction: the contacts' torques (n of them) and the projectile's
  * {theta, omega, torque} as saved. */

@@ -197,6 +197,42 @@ bool idm__bed_grains_valid(const idm_bed *b, char *msg, size_t size)
     return true;
 }
 
+/* A frictional bed's arrays: finite spins, and records each a pair of two
+ * grains or a grain and a wall, by ids. */
+bool idm__bed_friction_valid(const idm_bed *b, char *msg, size_t size)
+{
+    if (!b->omega)
+        return true;
+    if (!idm_params_friction_on(&b->params)) {
+        snprintf(msg, size, "it holds spins and contact history but its parameters are frictionless (friction.mu, "
+                            "mu_wall and mu_projectile all 0)");
+        return false;
+    }
+    if (!b->theta || (b->n_contacts > 0 && !b->contacts)) {
+        snprintf(msg, size, "its spin or contact arrays are missing");
+        return false;
+    }
+    for (int i = 0; i < b->n; i++)
+        if (!isfinite(b->theta[i]) || !isfinite(b->omega[i])) {
+            snprintf(msg, size, "grain %d (id %" PRIu32 ") has a non-finite angle %g or spin %g rad/s", i, b->id[i],
+                     b->theta[i], b->omega[i]);
+            return false;
+        }
+    const double n = b->n;
+    for (size_t k = 0; k < b->n_contacts; k++) {
+        const double *q = b->contacts + IDM_CONTACT_RECORD * k;
+        const bool ids = q[1] >= 0 && q[1] < n && q[1] == floor(q[1]) && q[2] >= 0 && q[2] == floor(q[2]);
+        const bool pair = q[0] == 0 && q[2] < n && q[1] != q[2], wall = q[0] == 1 && q[2] <= 2;
+        if (!ids || !(pair || wall) || !isfinite(q[3]) || !isfinite(q[4])) {
+            snprintf(msg, size, "contact record %zu of %zu {%g, %g, %g, %g, %g} is not {0, grain, grain, xi, roll} or "
+                                "{1, grain, wall 0-2, xi, roll} with grains 0..%d and finite displacements",
+                     k, b->n_contacts, q[0], q[1], q[2], q[3], q[4], b->n - 1);
+            return false;
+        }
+    }
+    return true;
+}
+
 static bool is_seed_key(const char *section, const char *key)
 {
     return strcmp(section, "bed") == 0 && strcmp(key, "seed") == 0;

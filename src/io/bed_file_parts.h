@@ -42,6 +42,8 @@ void idm__bed_quiet_begin(h5_quiet *q);
 void idm__bed_quiet_end(const h5_quiet *q);
 void idm__bed_h5_detail(char *out, size_t size);
 bool idm__bed_grains_valid(const idm_bed *b, char *msg, size_t size);
+/* A frictional bed's spins and contact records (save and load alike). */
+bool idm__bed_friction_valid(const idm_bed *b, char *msg, size_t size);
 idm_status idm__bed_param_apply(idm_params *p, const char *section, const char *key, const char *value, const char *where);
 idm_status idm__bed_params_storable(const idm_params *p);
 

@@ -380,6 +380,85 @@ static idm_status read_provenance(const rctx *c, hid_t file, idm_bed_provenance 
     return st;
 }
 
+/* Dataset /friction/NAME: 64-bit floats of `cols` columns (1: a vector of
+ * `rows` values; else a table, rows < 0: any number of them, at most
+ * max_rows), checked, then read into a new array and its checksum
+ * verified. */
+static idm_status friction_read(const rctx *c, hid_t g, const char *name, int64_t rows, int cols, int64_t max_rows,
+                                double **out, size_t *got)
+{
+    *out = NULL;
+    if (H5Lexists(g, name, H5P_DEFAULT) <= 0)
+        return rfail(c, "missing dataset /friction/%s", name);
+    hid_t d = H5Dopen2(g, name, H5P_DEFAULT);
+    if (d < 0)
+        return rfail(c, "cannot open dataset /friction/%s", name);
+    hid_t t = H5Dget_type(d), sp = H5Dget_space(d);
+    const bool f64 = t >= 0 && H5Tget_class(t) == H5T_FLOAT && H5Tget_size(t) == 8;
+    const int rank = sp >= 0 ? H5Sget_simple_extent_ndims(sp) : -1;
+    hsize_t dims[2] = {0, 0};
+    if (rank == 1 || rank == 2)
+        H5Sget_simple_extent_dims(sp, dims, NULL);
+    if (t >= 0)
+        H5Tclose(t);
+    if (sp >= 0)
+        H5Sclose(sp);
+    const int want_rank = cols == 1 ? 1 : 2;
+    idm_status st = IDM_OK;
+    if (!f64)
+        st = rfail(c, "dataset /friction/%s is not of 64-bit floats", name);
+    else if (rank != want_rank || (cols > 1 && dims[1] != (hsize_t)cols))
+        st = rfail(c, "dataset /friction/%s is not %s", name, cols == 1 ? "one-dimensional" : "a table of 5 columns");
+    else if (rows >= 0 && dims[0] != (hsize_t)rows)
+        st = rfail(c, "dataset /friction/%s has %llu rows but the file declares n = %lld grains", name,
+                   (unsigned long long)dims[0], (long long)rows);
+    else if (dims[0] > (hsize_t)max_rows)
+        st = rfail(c, "dataset /friction/%s has %llu rows, more than %lld", name, (unsigned long long)dims[0],
+                   (long long)max_rows);
+    const size_t values = (size_t)dims[0] * (size_t)cols;
+    if (st == IDM_OK && values > 0 && !storage_holds(d, (hsize_t)values * 8))
+        st = rfail(c, "dataset /friction/%s declares %zu values but does not store them (truncated or corrupt file)",
+                   name, values);
+    double *data = NULL;
+    if (st == IDM_OK && !(data = calloc(values ? values : 1, sizeof *data)))
+        st = idm_fail(IDM_ERR_MEMORY, "out of memory reading bed file '%s'", c->path);
+    if (st == IDM_OK && values > 0 && H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+        st = rfail(c, "cannot read dataset /friction/%s (truncated or corrupt file?)", name);
+    char where[64];
+    snprintf(where, sizeof where, "/friction/%s", name);
+    uint64_t stored;
+    if (st == IDM_OK && (st = attr_read_u64(c, d, where, CHECKSUM_ATTR, &stored)) == IDM_OK &&
+        stored != idm__fnv1a64_f64(data, values))
+        st = rfail(c, "checksum mismatch in dataset /friction/%s: the file is corrupt", name);
+    H5Dclose(d);
+    if (st != IDM_OK) {
+        free(data);
+        return st;
+    }
+    *out = data;
+    *got = (size_t)dims[0];
+    return IDM_OK;
+}
+
+/* A frictional bed's spins and contacts, when the file has them */
+static idm_status read_friction(const rctx *c, hid_t file, idm_bed *b)
+{
+    if (H5Lexists(file, "friction", H5P_DEFAULT) <= 0)
+        return IDM_OK;
+    hid_t g;
+    idm_status st = group_open(c, file, "friction", &g);
+    if (st != IDM_OK)
+        return st;
+    size_t rows;
+    /* a disc touches at most 6 discs of its size, more of smaller ones: 20 a grain bounds any bed */
+    if ((st = friction_read(c, g, "theta", b->n, 1, b->n, &b->theta, &rows)) == IDM_OK &&
+        (st = friction_read(c, g, "omega", b->n, 1, b->n, &b->omega, &rows)) == IDM_OK)
+        st = friction_read(c, g, "contacts", -1, IDM_CONTACT_RECORD, 20 * (int64_t)b->n + 3, &b->contacts,
+                           &b->n_contacts);
+    H5Gclose(g);
+    return st;
+}
+
 static idm_status read_file(const rctx *c, hid_t file, idm_bed *b)
 {
     char text[64];
@@ -410,8 +489,10 @@ static idm_status read_file(const rctx *c, hid_t file, idm_bed *b)
     if (!idm__bed_grains_valid(b, msg, sizeof msg))
         return rfail(c, "%s", msg);
     if ((st = read_parameters(c, file, &b->params)) != IDM_OK || (st = read_properties(c, file, &b->props)) != IDM_OK ||
-        (st = read_provenance(c, file, &b->prov)) != IDM_OK)
+        (st = read_provenance(c, file, &b->prov)) != IDM_OK || (st = read_friction(c, file, b)) != IDM_OK)
         return st;
+    if (!idm__bed_friction_valid(b, msg, sizeof msg))
+        return rfail(c, "%s", msg);
     /* last, so that the checks above name a specific problem first */
     uint64_t stored;
     if ((st = attr_read(c, file, "", META_ATTR, H5T_INTEGER, H5T_NATIVE_UINT64, &stored)) != IDM_OK)

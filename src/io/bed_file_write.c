@@ -120,14 +120,16 @@ static hid_t group_create(wctx *c, hid_t file, const char *name, hid_t gcpl)
     return g;
 }
 
-static bool dset_write(wctx *c, hid_t g, const char *name, hid_t ftype, hid_t mtype, const void *data,
-                       hsize_t n, uint64_t checksum, hid_t dcpl)
+/* Dataset GROUP/NAME of `rank` (1 or 2) dimensions `dims`, with its checksum. */
+static bool dset_write_in(wctx *c, hid_t g, const char *group, const char *name, int rank, const hsize_t *dims,
+                          hid_t ftype, hid_t mtype, const void *data, uint64_t checksum, hid_t dcpl)
 {
     bool ok = false;
     char where[64];
-    snprintf(where, sizeof where, "/grains/%s", name);
+    snprintf(where, sizeof where, "/%s/%s", group, name);
+    const hsize_t n = rank == 1 ? dims[0] : dims[0] * dims[1];
     hid_t sp = -1, d = -1;
-    if ((sp = H5Screate_simple(1, &n, NULL)) < 0) {
+    if ((sp = H5Screate_simple(rank, dims, NULL)) < 0) {
         wfail(c, "creating the dataspace of %s", where);
         goto out;
     }
@@ -148,6 +150,12 @@ out:
     return ok;
 }
 
+static bool dset_write(wctx *c, hid_t g, const char *name, hid_t ftype, hid_t mtype, const void *data,
+                       hsize_t n, uint64_t checksum, hid_t dcpl)
+{
+    return dset_write_in(c, g, "grains", name, 1, &n, ftype, mtype, data, checksum, dcpl);
+}
+
 static bool write_grains(wctx *c, hid_t g, const idm_bed *b, hid_t dcpl)
 {
     size_t n = (size_t)b->n;
@@ -157,6 +165,19 @@ static bool write_grains(wctx *c, hid_t g, const idm_bed *b, hid_t dcpl)
             return false;
     }
     return dset_write(c, g, "id", H5T_STD_U32LE, H5T_NATIVE_UINT32, b->id, n, idm__fnv1a64_u32(b->id, n), dcpl);
+}
+
+/* A frictional bed's spins and contact history (docs/bed-format.md). */
+static bool write_friction(wctx *c, hid_t g, const idm_bed *b, hid_t dcpl)
+{
+    const hsize_t n = (hsize_t)b->n, dims[2] = {b->n_contacts, IDM_CONTACT_RECORD};
+    const size_t values = b->n_contacts * IDM_CONTACT_RECORD;
+    return dset_write_in(c, g, "friction", "theta", 1, &n, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, b->theta,
+                         idm__fnv1a64_f64(b->theta, (size_t)n), dcpl) &&
+           dset_write_in(c, g, "friction", "omega", 1, &n, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, b->omega,
+                         idm__fnv1a64_f64(b->omega, (size_t)n), dcpl) &&
+           dset_write_in(c, g, "friction", "contacts", 2, dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, b->contacts,
+                         idm__fnv1a64_f64(b->contacts, values), dcpl);
 }
 
 static bool write_parameters(wctx *c, hid_t g, const idm_params *p)
@@ -200,7 +221,7 @@ static bool write_provenance(wctx *c, hid_t g, const idm_bed_provenance *pv)
 static bool write_file(wctx *c, const idm_bed *b, const char *name, unsigned char **image, size_t *image_size)
 {
     hid_t fapl = -1, fcpl = -1, gcpl = -1, dcpl = -1, file = -1;
-    hid_t groups[4] = {-1, -1, -1, -1};
+    hid_t groups[5] = {-1, -1, -1, -1, -1};
     bool ok = false;
     fapl = H5Pcreate(H5P_FILE_ACCESS);
     fcpl = H5Pcreate(H5P_FILE_CREATE);
@@ -233,11 +254,15 @@ static bool write_file(wctx *c, const idm_bed *b, const char *name, unsigned cha
         goto out;
     if ((groups[3] = group_create(c, file, "provenance", gcpl)) < 0 || !write_provenance(c, groups[3], &b->prov))
         goto out;
+    if (b->omega && ((groups[4] = group_create(c, file, "friction", gcpl)) < 0 || !write_friction(c, groups[4], b, dcpl)))
+        goto out;
     /* last: the checksum of every attribute written above */
     uint64_t meta = c->meta;
     if (!attr_write(c, file, "", META_ATTR, H5T_STD_U64LE, H5T_NATIVE_UINT64, &meta))
         goto out;
-    for (int i = 0; i < 4; i++) {
+    for (int i = 0; i < 5; i++) {
+        if (groups[i] < 0)
+            continue;
         if (H5Gclose(groups[i]) < 0) {
             groups[i] = -1;
             wfail(c, "closing a group");
@@ -262,7 +287,7 @@ static bool write_file(wctx *c, const idm_bed *b, const char *name, unsigned cha
     }
     ok = true;
 out:
-    for (int i = 0; i < 4; i++)
+    for (int i = 0; i < 5; i++)
         if (groups[i] >= 0)
             H5Gclose(groups[i]);
     if (file >= 0 && H5Fclose(file) < 0 && ok)
@@ -286,6 +311,8 @@ idm_status idm_bed_save(const idm_bed *bed, const char *path)
         return idm_fail(IDM_ERR_ARGUMENT, "cannot save bed file '%s': %s", path, msg);
     if (!provenance_terminated(&bed->prov))
         return idm_fail(IDM_ERR_ARGUMENT, "cannot save bed file '%s': a provenance string is not terminated", path);
+    if (!idm__bed_friction_valid(bed, msg, sizeof msg))
+        return idm_fail(IDM_ERR_ARGUMENT, "cannot save bed file '%s': %s", path, msg);
     idm_status st = idm__bed_params_storable(&bed->params);
     if (st != IDM_OK) {
         snprintf(msg, sizeof msg, "%s", idm_last_error());

@@ -66,11 +66,13 @@ idm_status idm_bed_export_lammps(const idm_bed *bed, const char *path)
         fprintf(f, "%" PRIu64 " 1 %.17g %.17g %.17g %.17g 0\n", (uint64_t)bed->id[i] + 1, d, density, bed->x[i],
                 bed->y[i]);
     }
-    /* Velocities of atom_style sphere: id vx vy vz wx wy wz (the angular
-     * velocity is zero: the grains are frictionless and never spin). */
+    /* Velocities of atom_style sphere: id vx vy vz wx wy wz (the spin about
+     * z a frictional bed's, 0 for frictionless grains, which never turn;
+     * the contacts' history has no place in a data file) */
     fprintf(f, "\nVelocities\n\n");
     for (int i = 0; i < bed->n; i++)
-        fprintf(f, "%" PRIu64 " %.17g %.17g 0 0 0 0\n", (uint64_t)bed->id[i] + 1, bed->vx[i], bed->vy[i]);
+        fprintf(f, "%" PRIu64 " %.17g %.17g 0 0 0 %.17g\n", (uint64_t)bed->id[i] + 1, bed->vx[i], bed->vy[i],
+                bed->omega ? bed->omega[i] : 0.0);
     return idm__temp_fclose_commit(f, tmp, path, what);
 }
 

@@ -227,6 +227,8 @@ static cJSON *summary_json(const idm_params *p, const idm_bed *bed, const idm_im
     cJSON_AddNumberToObject(b, "surface_y", bed->props.surface_y);
     cJSON_AddNumberToObject(b, "packing_fraction", bed->props.packing_fraction);
     cJSON_AddNumberToObject(b, "seed", (double)bed->prov.seed);
+    if (bed->omega) /* a frictional packing (a frictionless bed's summary as before) */
+        cJSON_AddNumberToObject(b, "friction_mu", bed->params.friction.mu);
     cJSON_AddStringToObject(b, "created", bed->prov.created);
     cJSON_AddStringToObject(b, "protocol", bed->prov.protocol);
     cJSON_AddStringToObject(b, "program_version", bed->prov.program_version);
@@ -295,8 +297,10 @@ static void append_dump(FILE *f, const idm_world *w, uint64_t step)
                 ws.proj.vy);
 }
 
-/* The content of a bed (its grains, box and size), hashed for a run's
- * identity: another bed of the same size and width has another one. */
+/* The content of a bed (its grains, box and size, a frictional bed's
+ * spins and contacts), hashed for a run's identity: another bed of the
+ * same size and width has another one. A frictionless bed's hash is what
+ * it always was. */
 static uint64_t bed_content_hash(const idm_bed *bed)
 {
     uint64_t h = IDM__FNV_OFFSET;
@@ -306,7 +310,13 @@ static uint64_t bed_content_hash(const idm_bed *bed)
     const double *arrays[] = {bed->x, bed->y, bed->vx, bed->vy, bed->r};
     for (int k = 0; k < 5; k++)
         h = idm__fnv1a64_bytes(h, arrays[k], (size_t)bed->n * sizeof(double));
-    return idm__fnv1a64_bytes(h, bed->id, (size_t)bed->n * sizeof *bed->id);
+    h = idm__fnv1a64_bytes(h, bed->id, (size_t)bed->n * sizeof *bed->id);
+    if (bed->omega) {
+        h = idm__fnv1a64_bytes(h, bed->theta, (size_t)bed->n * sizeof(double));
+        h = idm__fnv1a64_bytes(h, bed->omega, (size_t)bed->n * sizeof(double));
+        h = idm__fnv1a64_bytes(h, bed->contacts, bed->n_contacts * IDM_CONTACT_RECORD * sizeof(double));
+    }
+    return h;
 }
 
 /* What a run is, as a checkpoint records it: its bed's content and every
