@@ -218,6 +218,62 @@ static void min_width_shares_a_bed(void **st)
     unlink(path);
 }
 
+/* mu as a grid axis: one run per coefficient (names with _mu<M>, a series
+ * without mu named as before), frictional beds one per coefficient
+ * (tags with _mu<M>), frictionless beds ([bed] frictionless) one for all,
+ * each prepared with the friction the rule says */
+static void mu_axis_and_frictionless_beds(void **st)
+{
+    (void)st;
+    const char *base = "[sweep.rough]\nd = 0.004\nrho_ratio = 1\nvi = 0.3, 0.8\nmu = 0, 0.3\nseeds = 1, 2\n"
+                       "[sweep.plain]\nd = 0.004\nrho_ratio = 1\nvi = 0.3\n"
+                       "[bed]\nmin_width = 0.04\n%s[impact]\nmax_time = 0.02\n";
+    char text[600];
+    snprintf(text, sizeof text, base, "");
+    const char *path = write_plan(text);
+    idm_sweep_plan plan;
+    assert_int_equal(idm_sweep_plan_load(path, &plan), IDM_OK);
+    assert_int_equal(plan.n_runs, 9);
+    /* d, rho_ratio, mu, v_i, x0, seed: mu before the speeds */
+    assert_string_equal(plan.runs[0].name, "d4_rho1_v0.3_x0.5_s1_mu0");
+    assert_string_equal(plan.runs[1].name, "d4_rho1_v0.3_x0.5_s2_mu0");
+    assert_string_equal(plan.runs[2].name, "d4_rho1_v0.8_x0.5_s1_mu0");
+    assert_string_equal(plan.runs[4].name, "d4_rho1_v0.3_x0.5_s1_mu0.3");
+    assert_string_equal(plan.runs[8].name, "d4_rho1_v0.3_x0.5_s1");
+    assert_true(plan.runs[4].mu == 0.3 && isnan(plan.runs[8].mu));
+    assert_int_equal(plan.n_beds, 5); /* 2 seeds x (mu 0, mu 0.3), and seed 1 with the plan's own */
+    char tag[64];
+    const idm_sweep_bed *rough = &plan.beds[plan.runs[4].bed], *plain = &plan.beds[plan.runs[8].bed];
+    snprintf(tag, sizeof tag, "w40_h%g_s1_mu0.3", 1e3 * rough->height);
+    assert_string_equal(rough->tag, tag);
+    snprintf(tag, sizeof tag, "w40_h%g_s1", 1e3 * plain->height);
+    assert_string_equal(plain->tag, tag);
+    idm_params p = plan.params;
+    idm__sweep_bed_friction(&plan, plan.runs[4].bed, &p);
+    assert_true(p.friction.mu == 0.3);
+    idm_sweep_plan_free(&plan);
+    snprintf(text, sizeof text, base, "frictionless = true\n[friction]\nmu = 0.2\nmu_wall = 0.1\n");
+    path = write_plan(text);
+    assert_int_equal(idm_sweep_plan_load(path, &plan), IDM_OK);
+    assert_int_equal(plan.n_runs, 9);
+    assert_int_equal(plan.n_beds, 2); /* one per seed */
+    snprintf(tag, sizeof tag, "w40_h%g_s1", 1e3 * plan.beds[plan.runs[4].bed].height);
+    assert_string_equal(plan.beds[plan.runs[4].bed].tag, tag);
+    assert_int_equal(plan.runs[4].bed, plan.runs[8].bed);
+    p = plan.params;
+    idm__sweep_bed_friction(&plan, plan.runs[4].bed, &p);
+    assert_true(p.friction.mu == 0 && p.friction.mu_wall == 0 && p.friction.mu_projectile == 0 &&
+                p.friction.mu_roll == 0);
+    idm_sweep_plan_free(&plan);
+    unlink(path);
+    /* a coefficient the engine refuses, alone or with the plan's other keys */
+    expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\nmu = -0.5\n", ":5: friction.mu = -0.5 is out of range");
+    expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\nmu = 0, 0.5\n[friction]\nmu = 0.2\nmu_roll = 0.1\n",
+                   ":5: mu = 0: friction.mu_roll = 0.1 without friction");
+    expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\n[bed]\nfrictionless = maybe\n",
+                   ":6: bed.frictionless = 'maybe' must be true or false");
+}
+
 /* The bed height a run needs, restated from docs/sweeps.md */
 static double height_needed(const idm_sweep_run *r, double margin, double min_factor)
 {
@@ -482,6 +538,7 @@ int main(void)
         cmocka_unit_test(effective_ratio_of_mass_models),
         cmocka_unit_test(plan_expands_in_order),
         cmocka_unit_test(min_width_shares_a_bed),
+        cmocka_unit_test(mu_axis_and_frictionless_beds),
         cmocka_unit_test(height_tiers_split_a_deep_bed),
         cmocka_unit_test(height_tiers_that_round_together_are_one_bed),
         cmocka_unit_test(refusals_name_file_and_line),

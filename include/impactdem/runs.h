@@ -30,6 +30,10 @@ typedef struct idm_run {
     double x0;             /* fraction of the width (NaN when absent) */
     double bed_seed;       /* bed.seed (NaN when absent)              */
     char bed[96];          /* the bed file's name, without its folder ("" when absent) */
+    /* friction: the run's grain-grain coefficient (parameters friction.mu;
+     * 0 when absent) and its bed's preparation's (bed.friction_mu; 0 for a
+     * frictionless bed) */
+    double mu, bed_mu;
     char program_commit[32]; /* source commit of the binary that finished it ("" when absent) */
     /* the first stop (first v <= 0 after contact) and the depth at contact
      * (optional keys t_first_stop, z_first_stop, z_contact: NaN when absent;

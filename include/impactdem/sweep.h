@@ -88,12 +88,18 @@ typedef struct idm_sweep_rules {
     double min_height_factor; /* smallest bed height, units of d (2)         */
     int height_tiers;         /* beds per (width, seed), each at most half as
                                * deep as the one above (1: a single bed)     */
+    bool frictionless_beds;   /* prepare every bed without friction, whatever
+                               * the runs' (a frictionless packing impacted
+                               * with friction; false: the runs' friction)  */
 } idm_sweep_rules;
 
 typedef struct idm_sweep_bed {
     char tag[64];             /* file DIR/beds/bed-<tag>.h5                  */
     double width, height;     /* m                                           */
     uint64_t seed;
+    double mu;                /* friction.mu it is prepared with: NaN, the
+                               * plan's (a series without mu, or
+                               * frictionless_beds)                         */
     int tier;                 /* height tier, 0 the deepest (height_tiers)   */
     int grains;
     int n_runs;
@@ -107,6 +113,7 @@ typedef struct idm_sweep_run {
     char name[IDM_SWEEP_NAME_SIZE];
     int series;               /* index of its [sweep*] section               */
     double d, rho_ratio, vi, x0; /* m, 1, m/s, fraction of the width         */
+    double mu;                /* friction.mu of the run (NaN: the plan's)    */
     uint64_t seed;
     int bed;                  /* index into plan->beds                       */
     double delta_estimate;    /* eq. (2.1), m                                */

@@ -176,6 +176,17 @@ idm_status idm_run_load(const char *run_dir, idm_run *out)
         const char *slash = strrchr(bed_file->valuestring, '/');
         snprintf(out->bed, sizeof out->bed, "%s", slash ? slash + 1 : bed_file->valuestring);
     }
+    const cJSON *params = cJSON_GetObjectItemCaseSensitive(root, "parameters");
+    const cJSON *mu = cJSON_IsObject(params) ? cJSON_GetObjectItemCaseSensitive(params, "friction.mu") : NULL;
+    out->mu = cJSON_IsString(mu) ? strtod(mu->valuestring, NULL) : 0.0;
+    const cJSON *bmu = cJSON_IsObject(bed) ? cJSON_GetObjectItemCaseSensitive(bed, "friction_mu") : NULL;
+    out->bed_mu = cJSON_IsNumber(bmu) && isfinite(bmu->valuedouble) ? bmu->valuedouble : 0.0;
+    if (!(out->mu >= 0 && isfinite(out->mu)) || !(out->bed_mu >= 0)) {
+        cJSON_Delete(root);
+        st = idm_fail(IDM_ERR_FORMAT, "%s: friction.mu and bed.friction_mu must be finite and >= 0", path);
+        free(path);
+        return st;
+    }
     const cJSON *commit = cJSON_GetObjectItemCaseSensitive(root, "program_commit");
     if (cJSON_IsString(commit))
         snprintf(out->program_commit, sizeof out->program_commit, "%s", commit->valuestring);

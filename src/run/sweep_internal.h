@@ -24,6 +24,11 @@
  * `why`, if the bed cannot be used; else `why` is "". */
 bool idm__sweep_bed_refused(const idm_sweep_plan *plan, int b, const idm_bed *bed, char *why, size_t size);
 
+/* The friction bed b is prepared with, into p (the plan's parameters):
+ * none with [bed] frictionless = true, else its runs' mu when their series
+ * sets one; a named bed's own (p unchanged). */
+void idm__sweep_bed_friction(const idm_sweep_plan *plan, int b, idm_params *p);
+
 /* The file of bed b: the one the plan names, or DIR/beds/bed-<tag>.h5. */
 void idm__sweep_bed_path(const idm_sweep_plan *plan, int b, const char *dir, char *out, size_t size);
 

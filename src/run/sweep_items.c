@@ -29,6 +29,7 @@
 static void bed_params(const exec_ctx *c, const idm_sweep_bed *b, idm_params *p)
 {
     *p = c->plan->params;
+    idm__sweep_bed_friction(c->plan, (int)(b - c->plan->beds), p);
     p->bed.width = b->width;
     p->bed.height = b->height;
     p->bed.grains = b->grains;
@@ -151,6 +152,8 @@ void idm__sweep_write_run_failure(const exec_ctx *c, int k, const char *bed_path
     cJSON_AddNumberToObject(j, "rho_ratio", r->rho_ratio);
     cJSON_AddNumberToObject(j, "v_i_requested", r->vi);
     cJSON_AddNumberToObject(j, "x0_fraction", r->x0);
+    if (!isnan(r->mu))
+        cJSON_AddNumberToObject(j, "mu", r->mu);
     cJSON_AddNumberToObject(j, "seed", (double)r->seed);
     cJSON_AddStringToObject(j, "bed_file", bed_path);
     cJSON_AddStringToObject(j, "recorded_by", "impactdem sweep");
@@ -217,6 +220,8 @@ int idm__sweep_do_run(exec_ctx *c, int k, bool *stop)
     p.impact.density_ratio = r->rho_ratio;
     p.impact.impact_speed = r->vi;
     p.impact.x0 = r->x0;
+    if (!isnan(r->mu))
+        p.friction.mu = r->mu;
     /* the bed's geometry as it records it (checked: idm__sweep_bed_refused) */
     p.bed.seed = r->seed;
     p.bed.width = c->bed.params.bed.width;

@@ -39,6 +39,7 @@ void idm_sweep_rules_default(idm_sweep_rules *r)
     r->margin_factor = 1.5;
     r->min_height_factor = 2.0;
     r->height_tiers = 1;
+    r->frictionless_beds = false;
 }
 
 /* ---------------------------------------------------------------- values */
@@ -202,10 +203,11 @@ void idm_sweep_plan_cost(const idm_sweep_plan *plan, double *run_steps, double *
 
 /* -------------------------------------------------------------- parser */
 
-enum { K_D, K_RHO, K_VI, K_VV, K_X0, K_SEEDS, N_SWEEP_KEYS };
-static const char *SWEEP_KEYS[N_SWEEP_KEYS] = {"d", "rho_ratio", "vi", "vi_over_V", "x0", "seeds"};
+enum { K_D, K_RHO, K_VI, K_VV, K_X0, K_SEEDS, K_MU, N_SWEEP_KEYS };
+static const char *SWEEP_KEYS[N_SWEEP_KEYS] = {"d", "rho_ratio", "vi", "vi_over_V", "x0", "seeds", "mu"};
 /* the engine key each sweep key sets (for its range check); NULL: checked here */
-static const char *SWEEP_ENGINE_KEYS[N_SWEEP_KEYS] = {"diameter", "density_ratio", "impact_speed", NULL, "x0", NULL};
+static const char *SWEEP_ENGINE_SECTIONS[N_SWEEP_KEYS] = {"impact", "impact", "impact", NULL, "impact", NULL, "friction"};
+static const char *SWEEP_ENGINE_KEYS[N_SWEEP_KEYS] = {"diameter", "density_ratio", "impact_speed", NULL, "x0", NULL, "mu"};
 
 typedef struct series_def {
     char name[64];
@@ -288,7 +290,8 @@ static idm_status series_entry(plan_ctx *ctx, const idm__ini_entry *e)
             k = i;
     if (k < 0)
         return idm_fail(IDM_ERR_CONFIG,
-                        "%s: unknown key '%s' in section [%s] (a series takes d, rho_ratio, vi or vi_over_V, x0, seeds, bed)",
+                        "%s: unknown key '%s' in section [%s] (a series takes d, rho_ratio, vi or vi_over_V, x0, seeds, "
+                        "mu, bed)",
                         where, name, section);
     series_def *s = find_series(ctx, section, e->section_line);
     if (!s)
@@ -319,7 +322,7 @@ static idm_status series_entry(plan_ctx *ctx, const idm__ini_entry *e)
             idm_params scratch = ctx->plan->params;
             char buf[64];
             snprintf(buf, sizeof buf, "%.17g", v);
-            st = idm_params_set_value(&scratch, "impact", SWEEP_ENGINE_KEYS[k], buf, where);
+            st = idm_params_set_value(&scratch, SWEEP_ENGINE_SECTIONS[k], SWEEP_ENGINE_KEYS[k], buf, where);
         } else if (k == K_VV && !(v >= 0 && v <= 1e3)) {
             st = idm_fail(IDM_ERR_CONFIG, "%s: vi_over_V = %g is out of range: must be >= 0 and <= 1000", where, v);
         } else if (k == K_SEEDS && !(v >= 0 && v <= 9007199254740992.0 && v == floor(v))) {
@@ -343,6 +346,19 @@ static const char *REFUSED[][3] = {
     {"bed", "seed", "the sweep sets it from [sweep] seeds"},
 };
 
+/* A [bed] rule's yes or no */
+static bool parse_flag(const char *s, bool *out)
+{
+    static const char *yes[] = {"true", "yes", "on", "1"}, *no[] = {"false", "no", "off", "0"};
+    for (int i = 0; i < 4; i++) {
+        if (strcmp(s, yes[i]) == 0)
+            return *out = true, true;
+        if (strcmp(s, no[i]) == 0)
+            return *out = false, true;
+    }
+    return false;
+}
+
 static idm_status engine_entry(plan_ctx *ctx, const idm__ini_entry *e)
 {
     const char *section = e->section, *name = e->key, *value = e->value, *where = e->where;
@@ -353,6 +369,11 @@ static idm_status engine_entry(plan_ctx *ctx, const idm__ini_entry *e)
         if (strcmp(section, REFUSED[i][0]) == 0 && strcmp(name, REFUSED[i][1]) == 0)
             return idm_fail(IDM_ERR_CONFIG, "%s: %s.%s cannot be set in a plan: %s", where, section, name,
                             REFUSED[i][2]);
+    if (strcmp(section, "bed") == 0 && strcmp(name, "frictionless") == 0) {
+        if (!parse_flag(value, &ctx->plan->rules.frictionless_beds))
+            return idm_fail(IDM_ERR_CONFIG, "%s: bed.frictionless = '%s' must be true or false", where, value);
+        return IDM_OK;
+    }
     if (strcmp(section, "bed") == 0 && strcmp(name, "height_tiers") == 0) {
         char *end;
         errno = 0;
@@ -483,8 +504,18 @@ static idm_status expand(plan_ctx *ctx, idm_sweep_plan *plan)
         if (sd->n[K_VV] > 0 && !(g > 0))
             return idm_fail(IDM_ERR_CONFIG, "%s: vi_over_V needs integration.gravity > 0", where);
         long nx = sd->n[K_X0] ? sd->n[K_X0] : 1, ns = sd->n[K_SEEDS] ? sd->n[K_SEEDS] : 1;
-        long nv = sd->n[K_VI] + sd->n[K_VV];
-        long count = (long)sd->n[K_D] * sd->n[K_RHO] * nv * nx * ns;
+        long nv = sd->n[K_VI] + sd->n[K_VV], nm = sd->n[K_MU] ? sd->n[K_MU] : 1;
+        long count = (long)sd->n[K_D] * sd->n[K_RHO] * nm * nv * nx * ns;
+        for (int m = 0; m < sd->n[K_MU]; m++) { /* each coefficient with the plan's other friction keys */
+            idm_params with = *p;
+            with.friction.mu = sd->v[K_MU][m];
+            if (idm_params_validate(&with) != IDM_OK) {
+                char msg[1024];
+                snprintf(msg, sizeof msg, "%s", idm_last_error());
+                return idm_fail(IDM_ERR_CONFIG, "%s:%d: mu = %g: %s", ctx->path, sd->line_of[K_MU],
+                                sd->v[K_MU][m], msg);
+            }
+        }
         total += count;
         if (total > IDM_SWEEP_MAX_RUNS)
             return idm_fail(IDM_ERR_CONFIG, "%s: the plan has more than %d runs", ctx->path, IDM_SWEEP_MAX_RUNS);
@@ -498,7 +529,7 @@ static idm_status expand(plan_ctx *ctx, idm_sweep_plan *plan)
         return idm_fail(IDM_ERR_MEMORY, "out of memory expanding %s", ctx->path);
     plan->n_series = ctx->n_series;
     int n = 0;
-    static const double default_x0 = 0.5, default_seed = 1;
+    static const double default_x0 = 0.5, default_seed = 1, plan_mu = NAN;
     for (int s = 0; s < ctx->n_series; s++) {
         series_def *sd = &ctx->series[s];
         snprintf(plan->series_names[s], sizeof plan->series_names[s], "%s", sd->name);
@@ -510,27 +541,39 @@ static idm_status expand(plan_ctx *ctx, idm_sweep_plan *plan)
         const int nx = sd->n[K_X0] ? sd->n[K_X0] : 1;
         const double *ss = sd->n[K_SEEDS] ? sd->v[K_SEEDS] : &default_seed;
         const int ns = sd->n[K_SEEDS] ? sd->n[K_SEEDS] : 1;
-        for (int a = 0; a < sd->n[K_D]; a++)
-            for (int b = 0; b < sd->n[K_RHO]; b++)
-                for (int c = 0; c < nv; c++)
-                    for (int e = 0; e < nx; e++)
-                        for (int f = 0; f < ns; f++) {
-                            idm_sweep_run *r = &plan->runs[n++];
-                            r->series = s;
-                            r->d = sd->v[K_D][a];
-                            r->rho_ratio = sd->v[K_RHO][b];
-                            if (by_V) {
-                                char buf[64]; /* 4 significant digits: the folder name is exact */
-                                snprintf(buf, sizeof buf, "%.4g", vs[c] * sqrt(r->rho_ratio * g * r->d));
-                                r->vi = strtod(buf, NULL);
-                            } else {
-                                r->vi = vs[c];
-                            }
-                            r->x0 = xs[e];
-                            r->seed = sd->has_loaded ? sd->loaded.params.bed.seed : (uint64_t)ss[f];
-                            snprintf(r->name, sizeof r->name, "d%.6g_rho%.6g_v%.6g_x%.6g_s%llu", 1e3 * r->d,
-                                     r->rho_ratio, r->vi, r->x0, (unsigned long long)r->seed);
-                        }
+        const double *ms = sd->n[K_MU] ? sd->v[K_MU] : &plan_mu;
+        const int nm = sd->n[K_MU] ? sd->n[K_MU] : 1;
+        const long count = (long)sd->n[K_D] * sd->n[K_RHO] * nm * nv * nx * ns;
+        for (long k = 0; k < count; k++) { /* d outermost, then rho_ratio, mu, v_i, x0, seed */
+            long q = k;
+            const int f = (int)(q % ns);
+            q /= ns;
+            const int e = (int)(q % nx);
+            q /= nx;
+            const int c = (int)(q % nv);
+            q /= nv;
+            const int mi = (int)(q % nm);
+            q /= nm;
+            const int b = (int)(q % sd->n[K_RHO]), a = (int)(q / sd->n[K_RHO]);
+            idm_sweep_run *r = &plan->runs[n++];
+            r->series = s;
+            r->d = sd->v[K_D][a];
+            r->rho_ratio = sd->v[K_RHO][b];
+            if (by_V) {
+                char buf[64]; /* 4 significant digits: the folder name is exact */
+                snprintf(buf, sizeof buf, "%.4g", vs[c] * sqrt(r->rho_ratio * g * r->d));
+                r->vi = strtod(buf, NULL);
+            } else {
+                r->vi = vs[c];
+            }
+            r->x0 = xs[e];
+            r->seed = sd->has_loaded ? sd->loaded.params.bed.seed : (uint64_t)ss[f];
+            r->mu = ms[mi];
+            int len = snprintf(r->name, sizeof r->name, "d%.6g_rho%.6g_v%.6g_x%.6g_s%llu", 1e3 * r->d, r->rho_ratio,
+                               r->vi, r->x0, (unsigned long long)r->seed);
+            if (!isnan(r->mu) && len > 0 && (size_t)len < sizeof r->name) /* a series without mu: names as before */
+                snprintf(r->name + len, sizeof r->name - (size_t)len, "_mu%.6g", r->mu);
+        }
     }
     /* a run named twice is kept once (first occurrence) */
     int *idx = malloc((size_t)n * sizeof *idx), *tmp = malloc((size_t)n * sizeof *tmp);
@@ -654,9 +697,22 @@ static void named_bed(idm_sweep_plan *plan, int k, const char *file, const idm_b
         }
 }
 
-/* Beds: one per (width, seed) and height tier (idm_sweep_rules); a bed's
- * height serves the deepest of its runs. A series that names a bed file
- * has its runs on that bed, whatever the rules. */
+/* The friction a run's bed is prepared with: the run's coefficient, or
+ * NaN for the plan's own (no mu in its series, or frictionless beds). */
+static double bed_mu(const idm_sweep_rules *ru, const idm_sweep_run *r)
+{
+    return ru->frictionless_beds ? NAN : r->mu;
+}
+
+static bool same_mu(double a, double b)
+{
+    return (isnan(a) && isnan(b)) || a == b;
+}
+
+/* Beds: one per (width, seed, the friction of its preparation) and height
+ * tier (idm_sweep_rules); a bed's height serves the deepest of its runs.
+ * A series that names a bed file has its runs on that bed, whatever the
+ * rules. */
 static idm_status assign_beds(const plan_ctx *ctx, idm_sweep_plan *plan)
 {
     const idm_params *p = &plan->params;
@@ -678,10 +734,11 @@ static idm_status assign_beds(const plan_ctx *ctx, idm_sweep_plan *plan)
         idm_sweep_run_bed(p, ru, r->d, r->rho_ratio, r->vi, &width[i], &need[i], &r->delta_estimate);
         r->sim_time = run_sim_time(p, r->d, idm_sweep_effective_ratio(p, r->d, r->rho_ratio), r->vi);
     }
-    /* the deepest need of each (width, seed) sets the tiers' bounds */
+    /* the deepest need of each (width, seed, mu) sets the tiers' bounds */
     for (int i = 0; i < n; i++)
         for (int j = 0; j < n; j++)
-            if (width[j] == width[i] && plan->runs[j].seed == plan->runs[i].seed)
+            if (width[j] == width[i] && plan->runs[j].seed == plan->runs[i].seed &&
+                same_mu(bed_mu(ru, &plan->runs[j]), bed_mu(ru, &plan->runs[i])))
                 deepest_need[i] = fmax(deepest_need[i], need[j]);
     for (int i = 0; i < n; i++) {
         idm_sweep_run *r = &plan->runs[i];
@@ -690,16 +747,19 @@ static idm_status assign_beds(const plan_ctx *ctx, idm_sweep_plan *plan)
         while (tier + 1 < ru->height_tiers && need[i] <= deepest_need[i] / ldexp(1.0, tier + 1))
             tier++;
         int b = -1;
+        const double mu = sd->has_loaded ? NAN : bed_mu(ru, r); /* a named bed is what its file holds */
         for (int k = 0; k < plan->n_beds; k++)
             if (sd->has_loaded ? plan->beds[k].file && strcmp(plan->beds[k].file, plan->series_beds[r->series]) == 0
                                : !plan->beds[k].file && plan->beds[k].width == width[i] &&
-                                     plan->beds[k].seed == r->seed && plan->beds[k].tier == tier)
+                                     plan->beds[k].seed == r->seed && plan->beds[k].tier == tier &&
+                                     same_mu(plan->beds[k].mu, mu))
                 b = k;
         if (b < 0) {
             b = plan->n_beds++;
             plan->beds[b].width = width[i];
             plan->beds[b].seed = r->seed;
             plan->beds[b].tier = tier;
+            plan->beds[b].mu = mu;
             if (sd->has_loaded)
                 named_bed(plan, b, plan->series_beds[r->series], &sd->loaded);
         }
@@ -720,7 +780,8 @@ static idm_status assign_beds(const plan_ctx *ctx, idm_sweep_plan *plan)
         idm_sweep_bed *bk = &plan->beds[k];
         for (int q = 0; q < k; q++) {
             idm_sweep_bed *bq = &plan->beds[q];
-            if (bq->file || bk->file || bq->width != bk->width || bq->seed != bk->seed || height[q] != height[k])
+            if (bq->file || bk->file || bq->width != bk->width || bq->seed != bk->seed || !same_mu(bq->mu, bk->mu) ||
+                height[q] != height[k])
                 continue;
             bq->n_runs += bk->n_runs;
             bq->deepest = fmax(bq->deepest, bk->deepest);
@@ -744,8 +805,10 @@ static idm_status assign_beds(const plan_ctx *ctx, idm_sweep_plan *plan)
         bed->height = height[k];
         bed->grains = idm_prepare_grains_for_height(p, bed->width, bed->height, IDM_SWEEP_PACKING);
         bed->cost = (double)bed->grains * bed_prep_steps(bed->height);
-        snprintf(bed->tag, sizeof bed->tag, "w%.6g_h%.6g_s%llu", 1e3 * bed->width, 1e3 * bed->height,
-                 (unsigned long long)bed->seed);
+        int len = snprintf(bed->tag, sizeof bed->tag, "w%.6g_h%.6g_s%llu", 1e3 * bed->width, 1e3 * bed->height,
+                           (unsigned long long)bed->seed);
+        if (!isnan(bed->mu) && len > 0 && (size_t)len < sizeof bed->tag)
+            snprintf(bed->tag + len, sizeof bed->tag - (size_t)len, "_mu%.6g", bed->mu);
         if (bed->grains < 1) {
             free(height);
             return idm_fail(IDM_ERR_CONFIG, "%s: bed %s would hold no grain", plan->path, bed->tag);
@@ -822,14 +885,42 @@ bool idm__sweep_bed_refused(const idm_sweep_plan *plan, int b, const idm_bed *be
         return true;
     }
     idm_params want = plan->params;
+    idm__sweep_bed_friction(plan, b, &want);
     want.bed.seed = sb->seed;
     want.bed.width = bed->params.bed.width;
     want.bed.height = bed->params.bed.height;
     want.bed.grains = bed->params.bed.grains;
     char diff[900];
-    if (idm_bed_params_differences(bed, &want, diff, sizeof diff) > 0)
+    if (idm_bed_params_differences(bed, &want, diff, sizeof diff) > 0) {
         snprintf(why, size, "it was prepared with other parameters than the plan's: %s", diff);
-    return why[0] != '\0';
+        return true;
+    }
+    /* a bed the sweep prepares has the friction of its tag too, which an
+     * impact may change but the bed may not (a named bed's is its own) */
+    const char *section, *key;
+    char mine[64], theirs[64];
+    for (int i = 0; !sb->file && idm_params_entry(&want, i, &section, &key, mine, sizeof mine); i++) {
+        if (strcmp(section, "friction") != 0 && strcmp(section, "rotation") != 0)
+            continue;
+        idm_params_entry(&bed->params, i, &section, &key, theirs, sizeof theirs);
+        if (strcmp(mine, theirs) != 0) {
+            snprintf(why, size, "it was prepared with %s.%s = %s, the plan's bed wants %s", section, key, theirs, mine);
+            return true;
+        }
+    }
+    return false;
+}
+
+void idm__sweep_bed_friction(const idm_sweep_plan *plan, int b, idm_params *p)
+{
+    if (plan->beds[b].file)
+        return;
+    if (plan->rules.frictionless_beds) { /* a frictionless packing, whatever the runs' friction */
+        p->friction.mu = p->friction.mu_wall = p->friction.mu_projectile = 0.0;
+        p->friction.mu_roll = 0.0;
+    } else if (!isnan(plan->beds[b].mu)) {
+        p->friction.mu = plan->beds[b].mu;
+    }
 }
 
 void idm__sweep_bed_path(const idm_sweep_plan *plan, int b, const char *dir, char *out, size_t size)
@@ -949,9 +1040,10 @@ int idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, double
         fprintf(out, " (%d duplicate runs listed once)", plan->n_duplicates);
     fprintf(out, "\n  mass model %s, dt %g s, impact.max_time %g s, stop_hold %g s\n", idm_mass_model_name(p->mass.model),
             p->integration.dt, p->impact.max_time, p->impact.stop_hold);
-    fprintf(out, "  bed rules: width = max(%g d, %g m), height = max(delta_est + %g d, %g d), %d height tier%s\n",
+    fprintf(out, "  bed rules: width = max(%g d, %g m), height = max(delta_est + %g d, %g d), %d height tier%s%s\n",
             plan->rules.width_factor, plan->rules.min_width, plan->rules.margin_factor, plan->rules.min_height_factor,
-            plan->rules.height_tiers, plan->rules.height_tiers == 1 ? "" : "s");
+            plan->rules.height_tiers, plan->rules.height_tiers == 1 ? "" : "s",
+            plan->rules.frictionless_beds ? ", beds prepared without friction" : "");
     fprintf(out, "\nbeds (%s/beds/bed-<tag>.h5):\n  %-28s %9s %9s %8s %5s %10s %11s %s\n", out_dir ? out_dir : "DIR",
             "tag", "width/mm", "height/mm", "grains", "runs", "deepest/mm", "prep steps", out_dir ? "state" : "");
     for (int k = 0; k < plan->n_beds; k++) {

@@ -43,6 +43,8 @@ static void add_run_entry(const exec_ctx *c, cJSON *arr, int k)
     cJSON_AddNumberToObject(o, "rho_ratio", r->rho_ratio);
     cJSON_AddNumberToObject(o, "vi", r->vi);
     cJSON_AddNumberToObject(o, "x0", r->x0);
+    if (!isnan(r->mu))
+        cJSON_AddNumberToObject(o, "mu", r->mu);
     cJSON_AddNumberToObject(o, "seed", (double)r->seed);
     char bed[1100];
     snprintf(bed, sizeof bed, "beds/bed-%s.h5", c->plan->beds[r->bed].tag);
@@ -125,6 +127,8 @@ idm_status idm__sweep_write_json(const exec_ctx *c, const idm_sweep_report *rep,
         cJSON_AddNumberToObject(o, "height", b->height);
         cJSON_AddNumberToObject(o, "grains", b->grains);
         cJSON_AddNumberToObject(o, "seed", (double)b->seed);
+        if (!isnan(b->mu))
+            cJSON_AddNumberToObject(o, "mu", b->mu);
         cJSON_AddNumberToObject(o, "runs", b->n_runs);
         cJSON_AddNumberToObject(o, "deepest_estimate", b->deepest);
         cJSON_AddStringToObject(o, "status", bed_states[c->bed_state[i]]);
