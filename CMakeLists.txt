@@ -155,6 +155,7 @@ add_library(impactdem_analysis STATIC
   src/analysis/paper_protocol.c
   src/analysis/report.c
   src/analysis/report_tables.c
+  src/analysis/friction_report.c
   src/analysis/paper_compare.c
 )
 target_link_libraries(impactdem_analysis PUBLIC impactdem_io impactdem_model PkgConfig::GSL PkgConfig::CJSON)

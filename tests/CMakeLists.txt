@@ -103,11 +103,12 @@ add_test(NAME sweep_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/cli.sh $<
 add_test(NAME sweep_restart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/restart.sh $<TARGET_FILE:impactdem_cli>)
 add_test(NAME sweep_order COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/order.sh $<TARGET_FILE:impactdem_cli>)
 add_test(NAME reproduce_tiny COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/reproduce_tiny.sh $<TARGET_FILE:impactdem_cli>)
+add_test(NAME reproduce_friction_tiny COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/reproduce_friction_tiny.sh $<TARGET_FILE:impactdem_cli>)
 # a bed from prepare: named by a plan, or copied into beds/; refused alike by the dry run and the run
 add_test(NAME sweep_named_bed COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/named_bed.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(sweep_cli sweep_named_bed PROPERTIES TIMEOUT 180)
 # generous: under the sanitizers (Debug, -O0) reproduce_tiny takes ~10 min on 2 shared cores
-set_tests_properties(sweep_restart sweep_order reproduce_tiny PROPERTIES TIMEOUT 1800 LABELS slow)
+set_tests_properties(sweep_restart sweep_order reproduce_tiny reproduce_friction_tiny PROPERTIES TIMEOUT 1800 LABELS slow)
 # SIGKILL a real sweep at random moments (fixed seed); results equal an uninterrupted sweep
 add_test(NAME sweep_kill COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/kill.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(sweep_kill PROPERTIES TIMEOUT 600 LABELS slow)

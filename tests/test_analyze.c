@@ -552,6 +552,41 @@ static void size_range_keeps_reference_runs_out_of_the_fits(void **state)
     remove_folder(dir);
 }
 
+/* The runs at one friction coefficient kept, the others moved out, both
+ * in their order; a coefficient no run can have is refused, the set as it
+ * was. */
+static void split_by_friction_keeps_one_coefficient(void **state)
+{
+    (void)state;
+    const double mus[5] = {0, 0.3, 0.1, 0.3, 0.30000000000000004};
+    idm_run_set set = {0}, other;
+    set.runs = calloc(5, sizeof *set.runs);
+    assert_non_null(set.runs);
+    for (int i = 0; i < 5; i++) {
+        char name[16];
+        snprintf(name, sizeof name, "r%d", i);
+        set.runs[set.n].name = strdup(name);
+        set.runs[set.n++].mu = mus[i];
+    }
+    assert_int_equal(idm_runs_split_by_friction(&set, -0.1, &other), IDM_ERR_ARGUMENT);
+    assert_int_equal(idm_runs_split_by_friction(&set, NAN, &other), IDM_ERR_ARGUMENT);
+    assert_int_equal(set.n, 5);
+    assert_int_equal(idm_runs_split_by_friction(&set, 0.3, &other), IDM_OK);
+    assert_int_equal(set.n, 3); /* 0.3 and its neighbour in the last bit */
+    assert_string_equal(set.runs[0].name, "r1");
+    assert_string_equal(set.runs[1].name, "r3");
+    assert_string_equal(set.runs[2].name, "r4");
+    assert_int_equal(other.n, 2);
+    assert_string_equal(other.runs[0].name, "r0");
+    assert_string_equal(other.runs[1].name, "r2");
+    idm_runs_free(&other);
+    assert_int_equal(idm_runs_split_by_friction(&set, 0, &other), IDM_OK);
+    assert_int_equal(set.n, 0);
+    assert_int_equal(other.n, 3);
+    idm_runs_free(&other);
+    idm_runs_free(&set);
+}
+
 /* The rise at the end: five runs rising by 0, 0.5, 2, 4 and 30 % of delta.
  * By hand: 3 of 5 reach the 1 % threshold (share 0.6, binomial standard
  * error sqrt(0.6 0.4 / 5)), and the median rise over them is 4 %. */
@@ -937,6 +972,7 @@ int main(void)
         cmocka_unit_test(bed_jackknife_by_hand),
         cmocka_unit_test(grain_scale_exponent_recovered),
         cmocka_unit_test(size_range_keeps_reference_runs_out_of_the_fits),
+        cmocka_unit_test(split_by_friction_keeps_one_coefficient),
         cmocka_unit_test(cached_points_replace_a_missing_series),
         cmocka_unit_test(cache_grows_with_depths_and_ignores_other_windows),
         cmocka_unit_test(missing_directory_is_an_error),

@@ -5,7 +5,7 @@
  * impactdem::engine, pkg-config impactdem-engine), eq. (4.2) (model), files,
  * pictures and runs (bed's files, render, movie, prepare, impact, sweep:
  * impactdem::io) and the analysis (analyze, fit, trajectory_fit,
- * paper_protocol: impactdem::analysis). */
+ * paper_protocol, paper_report, friction_report: impactdem::analysis). */
 #ifndef IMPACTDEM_H
 #define IMPACTDEM_H
 #include "impactdem/analyze.h"
@@ -13,6 +13,7 @@
 #include "impactdem/collide.h"
 #include "impactdem/contact.h"
 #include "impactdem/fit.h"
+#include "impactdem/friction_report.h"
 #include "impactdem/impact.h"
 #include "impactdem/model.h"
 #include "impactdem/movie.h"

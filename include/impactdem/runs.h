@@ -88,6 +88,10 @@ idm_status idm_runs_split_by_size(idm_run_set *set, double lo, double hi, idm_ru
  * over V = sqrt(rho g d / rho_g), more than 1 % above it). */
 idm_status idm_runs_split_by_speed(idm_run_set *set, double max_vi_over_V, idm_run_set *outside);
 
+/* The same for the runs whose friction.mu is not mu (to a relative 1e-9):
+ * `set` keeps the runs at mu. */
+idm_status idm_runs_split_by_friction(idm_run_set *set, double mu, idm_run_set *other);
+
 /* Read one run folder's summary.json (IDM_ERR_IO / IDM_ERR_FORMAT naming file and key). */
 idm_status idm_run_load(const char *run_dir, idm_run *out);
 void idm_run_free(idm_run *r);

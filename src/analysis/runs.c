@@ -313,6 +313,19 @@ idm_status idm_runs_split_by_speed(idm_run_set *set, double max_vi_over_V, idm_r
     return split_runs(set, faster_than, &max_vi_over_V, outside);
 }
 
+static bool other_friction(const idm_run *r, const double *mu)
+{
+    return !(fabs(r->mu - *mu) <= 1e-9 * fmax(1.0, *mu));
+}
+
+idm_status idm_runs_split_by_friction(idm_run_set *set, double mu, idm_run_set *other)
+{
+    memset(other, 0, sizeof *other);
+    if (!(mu >= 0 && isfinite(mu)))
+        return idm_fail(IDM_ERR_ARGUMENT, "the friction coefficient %g must be finite and >= 0", mu);
+    return split_runs(set, other_friction, &mu, other);
+}
+
 static const char *idm__relative(const char *root, const char *path)
 {
     size_t n = strlen(root);

@@ -1,10 +1,15 @@
-/* `impactdem reproduce --scale quick|paper|tiny --out DIR`: the paper end to
- * end. Writes the built-in plan of the scale to DIR/plan.ini (and the
+/* `impactdem reproduce --scale quick|paper|tiny|friction|friction-tiny --out
+ * DIR`: the paper end to end, or the friction campaign. The paper's scales: Writes the built-in plan of the scale to DIR/plan.ini (and the
  * mass-model side study to DIR/sphere/plan.ini), prints their estimated
  * cost, runs both sweeps, analyses DIR/runs (figures fig1..fig7 into DIR)
  * and DIR/sphere/runs, and writes DIR/REPORT.md: every number the paper
  * states beside the reproduced one, with its standard error, the number of
  * runs and whether the two agree within the combined error.
+ *
+ * The friction campaign's: three sweeps, DIR/mu, DIR/mu_flat and
+ * DIR/exponents (plans/SCALE-PART.ini), the last analysed at mu = 0 and at
+ * its frictional coefficient (figures in DIR/exponents/mu0 and mu<M>), and
+ * DIR/REPORT.md (friction_report.h; docs/friction/plan.md).
  *
  * The plans are fixed text, so that a scale means the same runs every time
  * and a second invocation continues the first (a DIR holding the plan of
@@ -24,6 +29,7 @@
 #include "cli_output.h"
 #include "impactdem/analyze.h"
 #include "impactdem/fit.h"
+#include "impactdem/friction_report.h"
 #include "impactdem/model.h"
 #include "impactdem/paper_protocol.h"
 #include "impactdem/paper_report.h"
@@ -60,8 +66,16 @@ static const char TINY_COST[] =
     "time. beta, A, the force decomposition and the t_s plateau cannot be determined and are reported as "
     "such; any number that does come out (alpha) says nothing about the paper.";
 
+static const char FRICTION_TINY_COST[] =
+    "The tiny scale tests the pipeline, not the physics: one impact of a 4 mm projectile into beds of a few "
+    "hundred grains at mu = 0 and 0.3, on two beds each, cut at impact.max_time = 20 ms (delta and t_s are the "
+    "depth and time at the cut); the fits of delta(mu) need two coefficients above 0 and are reported as "
+    "undetermined; the exponents and the force decomposition cannot be determined from four runs at one "
+    "density.";
+
 typedef struct scale_def {
     const char *name;
+    bool friction; /* the friction campaign: plans/NAME-PART.ini, its own report */
     const char *main_plan, *sphere_plan; /* under share/impactdem/ */
     const char *cost_text; /* NULL: the paper's grid */
     /* the main sweep's fits use the runs with fit_lo <= d/d_g <= fit_hi: at the
@@ -71,21 +85,25 @@ typedef struct scale_def {
 } scale_def;
 
 static const scale_def SCALES[] = {
-    {"paper", "plans/paper.ini", "plans/paper-sphere.ini", NULL, 20, 100},
-    {"quick", "plans/quick.ini", "plans/quick-sphere.ini", QUICK_COST, 0, INFINITY},
-    {"tiny", "plans/tiny.ini", "plans/tiny-sphere.ini", TINY_COST, 0, INFINITY},
+    {"paper", false, "plans/paper.ini", "plans/paper-sphere.ini", NULL, 20, 100},
+    {"quick", false, "plans/quick.ini", "plans/quick-sphere.ini", QUICK_COST, 0, INFINITY},
+    {"tiny", false, "plans/tiny.ini", "plans/tiny-sphere.ini", TINY_COST, 0, INFINITY},
+    {"friction", true, NULL, NULL, NULL, 0, INFINITY},
+    {"friction-tiny", true, NULL, NULL, FRICTION_TINY_COST, 0, INFINITY},
 };
 
 static const char *HELP =
-    "usage: impactdem reproduce --scale quick|paper|tiny --out DIR [--workers N] [--threads T] [--progress-every S]\n"
-    "                           [--dry-run | --report-only] [--quiet]\n"
+    "usage: impactdem reproduce --scale quick|paper|tiny|friction|friction-tiny --out DIR [--workers N] [--threads T]\n"
+    "                           [--progress-every S] [--dry-run | --report-only] [--quiet]\n"
     "Writes the built-in plan of the scale to DIR/plan.ini (and the mass_model = sphere side study to\n"
     "DIR/sphere/plan.ini), prints their estimated cost, runs both sweeps (continuing a previous\n"
     "invocation), analyses the runs (fig1..fig7.png into DIR) and writes DIR/REPORT.md: every number the\n"
     "paper states beside the reproduced value, its standard error, the runs behind it and whether they agree.\n"
     "  --scale S     paper: the paper's grid (~1.4e13 particle-steps: about a day of a 2-core machine at\n"
     "                ~4 ns each on 2 threads); quick: small diameters, under an hour on 2 cores; tiny: 4 + 4\n"
-    "                runs of a few hundred grains (CI, under a minute)\n"
+    "                runs of a few hundred grains (CI, under a minute); friction: the friction campaign\n"
+    "                (docs/friction/plan.md), three sweeps DIR/mu, DIR/mu_flat, DIR/exponents and their\n"
+    "                REPORT.md; friction-tiny: its pipeline on beds of a few hundred grains (CI)\n"
     "  --out DIR     output folder\n"
     "  --workers N   local worker processes (default 1; see impactdem sweep)\n"
     "  --threads T   OpenMP threads per run (default: the cores / workers)\n"
@@ -107,7 +125,7 @@ static void folder_state(const idm_sweep_plan *plan, const char *dir, idm_sweep_
     r->runs = plan->n_runs;
     for (int k = 0; k < plan->n_runs; k++) {
         char p[4200];
-        snprintf(p, sizeof p, "%s/runs/%s", dir, plan->runs[k].name);
+        snprintf(p, sizeof p, "%.3100s/runs/%s", dir, plan->runs[k].name);
         const idm__folder_state state = idm__run_folder_state(p, NULL, 0);
         if (state == IDM__RUN_FINISHED)
             r->done++;
@@ -252,6 +270,147 @@ static int analyse(const char *runs_dir, double lo, double hi, const char *figdi
     return 0;
 }
 
+/* The friction campaign's part at coefficient mu: the runs of `all` at mu
+ * moved into `set` (the rest stay), analysed, their figures into figdir. */
+static int analyse_at_mu(idm_run_set *all, double mu, const char *figdir, bool quiet, idm_run_set *set,
+                         idm_analysis *a)
+{
+    memset(a, 0, sizeof *a);
+    idm_run_set rest;
+    idm_status st = idm_runs_split_by_friction(all, mu, &rest); /* all: the runs at mu */
+    if (st == IDM_OK) {
+        *set = *all;
+        *all = rest;
+        memset(&rest, 0, sizeof rest);
+        idm_analysis_options ao;
+        idm_analysis_options_default(&ao);
+        st = idm_analysis_run(set, &ao, a);
+        if (st == IDM_OK && (st = cli_analysis_figures(set, a, figdir, quiet ? NULL : stderr)) != IDM_OK)
+            idm_analysis_free(a);
+        if (st != IDM_OK)
+            idm_runs_free(set);
+    }
+    if (st != IDM_OK) {
+        cli_error("reproduce", "%s", idm_last_error());
+        return 1;
+    }
+    return 0;
+}
+
+/* --scale friction|friction-tiny: its three sweeps and REPORT.md (see the
+ * top of this file); the MPI ranks as for the paper's scales. */
+static int reproduce_friction(const scale_def *sc, const char *out, idm_sweep_comm *comm, long workers,
+                              long threads, double progress, bool dry, bool report_only, bool quiet)
+{
+    enum { N = IDM_FRICTION_PARTS };
+    const bool rank0 = comm->rank == 0;
+    char dirs[N][3100], plan_paths[N][3200], data[N][96];
+    int rc = rank0 ? make_dir(out) : 0;
+    for (int k = 0; k < N; k++) {
+        snprintf(dirs[k], sizeof dirs[k], "%.3000s/%s", out, idm_friction_part_names[k]);
+        snprintf(plan_paths[k], sizeof plan_paths[k], "%.3050s/plan.ini", dirs[k]);
+        snprintf(data[k], sizeof data[k], "plans/%s-%s.ini", sc->name, idm_friction_part_names[k]);
+        if (!rc && rank0)
+            rc = make_dir(dirs[k]);
+        if (!rc && rank0)
+            rc = put_plan(plan_paths[k], data[k], sc->name);
+    }
+    if (comm->size > 1) {
+        int flag = rc;
+        comm->allreduce_max(comm->user, &flag, 1);
+        rc = flag;
+    }
+    idm_sweep_plan plans[N];
+    memset(plans, 0, sizeof plans);
+    for (int k = 0; k < N && !rc; k++)
+        if (idm_sweep_plan_load(plan_paths[k], &plans[k]) != IDM_OK) {
+            if (rank0)
+                cli_error("reproduce", "%s", idm_last_error());
+            rc = 1;
+        }
+    if (!rc && rank0) {
+        printf("reproduce --scale %s into %s\n", sc->name, out);
+        for (int k = 0; k < N; k++) {
+            char what[64];
+            snprintf(what, sizeof what, "  %s/plan.ini", idm_friction_part_names[k]);
+            print_cost(what, &plans[k], dirs[k]);
+        }
+        fflush(stdout);
+    }
+    for (int k = 0; k < N && !rc && dry; k++) {
+        idm_sweep_plan_print(&plans[k], dirs[k], IDM_SWEEP_NS_PER_STEP, stdout);
+        printf("\n");
+    }
+    idm_sweep_report reps[N];
+    memset(reps, 0, sizeof reps);
+    for (int k = 0; k < N && !rc && !dry; k++) {
+        if (report_only) {
+            folder_state(&plans[k], dirs[k], &reps[k]);
+            continue;
+        }
+        idm_sweep_options o = {.out_dir = dirs[k], .workers = (int)workers, .quiet = quiet,
+                               .comm = comm->size > 1 ? comm : NULL, .ns_per_step = IDM_SWEEP_NS_PER_STEP,
+                               .progress_seconds = progress};
+        o.threads = threads > 0 ? (int)threads : cli_sweep_default_threads(&plans[k], (int)workers);
+        const idm_status st = cli_sweep_execute(&plans[k], &o, &reps[k]);
+        if (st != IDM_OK) {
+            if (rank0)
+                cli_error("reproduce", "%s", idm_last_error());
+            rc = st == IDM_ERR_INTERRUPTED ? 1 : cli_exit_code(st);
+        }
+    }
+    if (!rc && !dry && rank0) {
+        /* every part's runs (a part not started yet has no runs folder: analysed as empty) */
+        idm_run_set sets[N], plain, rough;
+        idm_analysis pa, ra;
+        memset(sets, 0, sizeof sets);
+        for (int k = 0; k < N && !rc; k++) {
+            char runs[3300];
+            snprintf(runs, sizeof runs, "%.3050s/runs", dirs[k]);
+            rc = make_dir(runs);
+            if (!rc && idm_runs_load(runs, &sets[k]) != IDM_OK)
+                rc = (cli_error("reproduce", "%s", idm_last_error()), 1);
+        }
+        const double mu = idm_friction_exponents_mu(&plans[IDM_FRICTION_EXPONENTS]);
+        char fig0[3300], fig1[3300];
+        snprintf(fig0, sizeof fig0, "%.3050s/mu0", dirs[IDM_FRICTION_EXPONENTS]);
+        snprintf(fig1, sizeof fig1, "%.3050s/mu%g", dirs[IDM_FRICTION_EXPONENTS], mu);
+        if (!rc && !(mu > 0))
+            rc = (cli_error("reproduce", "%s has no frictional series", plan_paths[IDM_FRICTION_EXPONENTS]), 1);
+        if (!rc && !(rc = analyse_at_mu(&sets[IDM_FRICTION_EXPONENTS], 0.0, fig0, quiet, &plain, &pa))) {
+            if (!(rc = analyse_at_mu(&sets[IDM_FRICTION_EXPONENTS], mu, fig1, quiet, &rough, &ra))) {
+                const idm_friction_report rep = {
+                    .dir = out, .scale = sc->name, .cost_text = sc->cost_text,
+                    .plans = {&plans[0], &plans[1], &plans[2]}, .states = {&reps[0], &reps[1], &reps[2]},
+                    .mu_runs = &sets[IDM_FRICTION_MU], .flat_runs = &sets[IDM_FRICTION_FLAT], .exponents_mu = mu,
+                    .plain = &pa, .rough = &ra, .report_only = report_only};
+                if (idm_friction_report_write(&rep) != IDM_OK)
+                    rc = (cli_error("reproduce", "%s", idm_last_error()), 1);
+                static const char *const figure[] = {"delta_mu"};
+                if (!rc)
+                    cli_gnuplot(out, figure, 1, quiet ? NULL : stderr);
+                if (!rc && !quiet)
+                    printf("report: %s/REPORT.md, figures: %s/delta_mu.png, %s/, %s/\n", out, out, fig0, fig1);
+                idm_analysis_free(&ra);
+                idm_runs_free(&rough);
+            }
+            idm_analysis_free(&pa);
+            idm_runs_free(&plain);
+        }
+        for (int k = 0; k < N; k++)
+            idm_runs_free(&sets[k]);
+        if (!rc && (reps[0].failed || reps[1].failed || reps[2].failed)) {
+            fprintf(stderr, "impactdem reproduce: %d + %d + %d runs failed (see each part's sweep.json); the report "
+                            "says so\n", reps[0].failed, reps[1].failed, reps[2].failed);
+            rc = 1;
+        }
+    }
+    for (int k = 0; k < N; k++)
+        idm_sweep_plan_free(&plans[k]);
+    cli_mpi_finalize();
+    return rc;
+}
+
 int cmd_reproduce(int argc, char **argv)
 {
     enum { O_SCALE = 1, O_OUT, O_WORKERS, O_THREADS, O_PROGRESS, O_DRY, O_REPORT, O_QUIET, O_HELP };
@@ -278,7 +437,7 @@ int cmd_reproduce(int argc, char **argv)
                 if (strcmp(optarg, SCALES[i].name) == 0)
                     sc = &SCALES[i];
             if (!sc) {
-                cli_error("reproduce", "--scale '%s': expected quick, paper or tiny", optarg);
+                cli_error("reproduce", "--scale '%s': expected quick, paper, tiny, friction or friction-tiny", optarg);
                 return 2;
             }
             break;
@@ -332,6 +491,8 @@ int cmd_reproduce(int argc, char **argv)
         cli_mpi_finalize();
         return 2;
     }
+    if (sc->friction)
+        return reproduce_friction(sc, out, &comm, workers, threads, progress, dry, report_only, quiet);
     const bool rank0 = comm.rank == 0;
     const double t0 = (double)time(NULL);
     char main_plan[3100], sphere_dir[3100], sphere_plan[3200];

@@ -21,7 +21,7 @@ check "--workers 0" "$bin" sweep "$here/tiny.ini" --out "$tmp/x" --workers 0
 check "not an integer" "$bin" sweep "$here/tiny.ini" --out "$tmp/x" --threads two
 check "unexpected argument" "$bin" sweep "$here/tiny.ini" extra --out "$tmp/x"
 check "--scale and --out are required" "$bin" reproduce
-check "expected quick, paper or tiny" "$bin" reproduce --scale huge --out "$tmp/x"
+check "expected quick, paper, tiny, friction or friction-tiny" "$bin" reproduce --scale huge --out "$tmp/x"
 expect "nothing written for refused plans" test ! -e "$tmp/x"
 out=$("$bin" sweep "$here/tiny.ini" --dry-run)
 expect "dry run lists the bed" grep -q "w32_h14.5_s1 .* 484 .* 3 " <<<"$out"

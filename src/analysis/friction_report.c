@@ -1,0 +1,496 @@
+/* REPORT.md of the friction campaign (friction_report.h, docs/friction/plan.md).
+ *
+ * The cases are the series of the `mu` plan (each one impact, d, rho/rho_g
+ * and v_i, at every coefficient on two beds or more), the coefficients its
+ * runs' mu; nothing here knows the campaign's numbers, so the plans alone
+ * say what is run and reported. A point is the runs of one case, one mu and
+ * one kind of bed: DIR/mu holds the frictional beds' (and mu = 0, on the
+ * frictionless packing), DIR/mu_flat the same impacts on frictionless
+ * beds. delta(mu) is fitted per case and kind of bed by least squares
+ * (idm_fit_ols), with a bed jackknife over the beds' seeds; parts 2-4 are
+ * the paper analysis of DIR/exponents at both coefficients (the caller's).
+ * Definitions: docs/friction/plan.md. */
+#include "impactdem/friction_report.h"
+
+#include <math.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "core/fail.h"
+#include "impactdem/bed.h"
+#include "impactdem/fit.h"
+#include "impactdem/version.h"
+#include "io/io_internal.h"
+
+const char *const idm_friction_part_names[IDM_FRICTION_PARTS] = {"mu", "mu_flat", "exponents"};
+
+enum { MAX_CASES = 16, MAX_MUS = 32, MAX_POINT_RUNS = 16, MAX_FIT_RUNS = 2 * MAX_MUS * MAX_POINT_RUNS };
+
+typedef struct fr_case {
+    const char *name; /* the series' ("sweep" for a plain [sweep]) */
+    double d, rho_ratio, vi;
+} fr_case;
+
+typedef struct mean_se {
+    double mean, se;
+    int n;
+} mean_se;
+
+/* The runs of one case, one mu and one kind of bed */
+typedef struct fr_point {
+    int kase;
+    bool flat; /* the bed is frictionless (DIR/mu_flat, and DIR/mu's mu = 0) */
+    double mu;
+    mean_se delta_over_d, t_s, rise_over_delta;
+    double seed[MAX_POINT_RUNS], dd[MAX_POINT_RUNS]; /* each run's bed seed and delta/d */
+    int runs, stopped;
+} fr_point;
+
+static bool same_value(double a, double b)
+{
+    return fabs(a - b) <= 1e-9 * fmax(fabs(a), fabs(b));
+}
+
+double idm_friction_exponents_mu(const idm_sweep_plan *exponents)
+{
+    for (int k = 0; k < exponents->n_runs; k++)
+        if (!isnan(exponents->runs[k].mu) && exponents->runs[k].mu > 0)
+            return exponents->runs[k].mu;
+    return NAN;
+}
+
+/* The cases: each series of the mu plan, as its first run has it */
+static int cases_of(const idm_sweep_plan *plan, fr_case *cases)
+{
+    int n = 0;
+    for (int s = 0; s < plan->n_series && n < MAX_CASES; s++)
+        for (int k = 0; k < plan->n_runs; k++)
+            if (plan->runs[k].series == s) {
+                const idm_sweep_run *r = &plan->runs[k];
+                const char *name = plan->series_names[s]; /* [sweep.fig1]: fig1 */
+                name += strncmp(name, "sweep.", 6) == 0 ? 6 : 0;
+                cases[n++] = (fr_case){name, r->d, r->rho_ratio, r->vi};
+                break;
+            }
+    return n;
+}
+
+static int by_value(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* The coefficients of the mu plan's runs, ascending, each once */
+static int mus_of(const idm_sweep_plan *plan, double *mus)
+{
+    int n = 0;
+    for (int k = 0; k < plan->n_runs; k++) {
+        const double mu = isnan(plan->runs[k].mu) ? 0.0 : plan->runs[k].mu;
+        bool known = false;
+        for (int q = 0; q < n; q++)
+            known |= mus[q] == mu;
+        if (!known && n < MAX_MUS)
+            mus[n++] = mu;
+    }
+    qsort(mus, (size_t)n, sizeof *mus, by_value);
+    return n;
+}
+
+static mean_se mean_of(const double *v, int n)
+{
+    mean_se m = {NAN, NAN, 0};
+    double s = 0, s2 = 0;
+    for (int i = 0; i < n; i++)
+        if (isfinite(v[i])) {
+            s += v[i];
+            m.n++;
+        }
+    if (m.n == 0)
+        return m;
+    m.mean = s / m.n;
+    for (int i = 0; i < n; i++)
+        if (isfinite(v[i]))
+            s2 += (v[i] - m.mean) * (v[i] - m.mean);
+    m.se = m.n > 1 ? sqrt(s2 / (m.n - 1) / m.n) : NAN;
+    return m;
+}
+
+static bool run_of_case(const fr_case *c, const idm_run *r)
+{
+    return same_value(r->d, c->d) && same_value(r->rho_ratio, c->rho_ratio) && same_value(r->v_i_requested, c->vi);
+}
+
+/* One point from the runs of `set` matching (case, mu) */
+static fr_point point_of(const fr_case *cases, const idm_run_set *set, int kase, bool flat, double mu)
+{
+    fr_point p = {.kase = kase, .flat = flat, .mu = mu};
+    double ts[MAX_POINT_RUNS], rise[MAX_POINT_RUNS];
+    for (int i = 0; set && i < set->n && p.runs < MAX_POINT_RUNS; i++) {
+        const idm_run *r = &set->runs[i];
+        if (!run_of_case(&cases[kase], r) || !same_value(r->mu + 1.0, mu + 1.0))
+            continue;
+        p.dd[p.runs] = r->delta / r->d;
+        ts[p.runs] = r->t_s;
+        rise[p.runs] = r->delta > 0 ? r->rise / r->delta : NAN;
+        p.seed[p.runs] = r->bed_seed;
+        p.stopped += r->stopped;
+        p.runs++;
+    }
+    p.delta_over_d = mean_of(p.dd, p.runs);
+    p.t_s = mean_of(ts, p.runs);
+    p.rise_over_delta = mean_of(rise, p.runs);
+    return p;
+}
+
+/* delta(mu) of one case and kind of bed, fitted two ways over its runs: a
+ * power law delta = C mu^p over mu > 0 (Uehara et al.: p = -1), and the
+ * weak correction delta = delta_0 (1 + c mu) over every mu (the paper's
+ * expectation); rms: of ln(fit / run) over the runs with mu > 0 for both,
+ * so that they compare. The bed jackknife: each fit made again without the
+ * runs of each bed seed. */
+typedef struct fr_fit {
+    bool power_ok, linear_ok;
+    double p, p_se, p_jack;
+    double c, c_se, c_jack;
+    double rms_power, rms_linear;
+    int n_power, n_linear, beds;
+} fr_fit;
+
+/* the two fits over the points' runs, leaving out bed seed `skip` (NaN: none) */
+static void fit_once(const fr_point *pts, int n, double skip, fr_fit *f)
+{
+    double X[2 * MAX_FIT_RUNS], Y[MAX_FIT_RUNS], Xl[2 * MAX_FIT_RUNS], Yl[MAX_FIT_RUNS], mu_p[MAX_FIT_RUNS];
+    int np = 0, nl = 0;
+    for (int k = 0; k < n; k++)
+        for (int j = 0; j < pts[k].runs && nl < MAX_FIT_RUNS; j++) {
+            const double dd = pts[k].dd[j];
+            if ((!isnan(skip) && pts[k].seed[j] == skip) || !(dd > 0))
+                continue;
+            Xl[2 * nl] = 1.0, Xl[2 * nl + 1] = pts[k].mu, Yl[nl++] = dd;
+            if (pts[k].mu > 0) {
+                X[2 * np] = 1.0, X[2 * np + 1] = log(pts[k].mu), Y[np] = log(dd);
+                mu_p[np++] = pts[k].mu;
+            }
+        }
+    idm_fit pw, li;
+    /* a power law needs two coefficients above 0, the line two coefficients */
+    bool two_mu = false, two_any = false;
+    for (int i = 1; i < np; i++)
+        two_mu |= mu_p[i] != mu_p[0];
+    for (int i = 1; i < nl; i++)
+        two_any |= Xl[2 * i + 1] != Xl[1];
+    f->power_ok = np >= 3 && two_mu && idm_fit_ols(X, Y, np, 2, &pw) == IDM_OK;
+    f->linear_ok = nl >= 3 && two_any && idm_fit_ols(Xl, Yl, nl, 2, &li) == IDM_OK && li.coef[0] > 0;
+    f->n_power = np;
+    f->n_linear = nl;
+    f->rms_power = f->rms_linear = NAN;
+    if (f->power_ok) {
+        f->p = pw.coef[1];
+        f->p_se = pw.se[1];
+        f->rms_power = sqrt(pw.rss / np);
+    }
+    if (f->linear_ok) { /* c = b / a, its variance by the delta method */
+        const double a = li.coef[0], b = li.coef[1];
+        f->c = b / a;
+        f->c_se = sqrt(li.cov[1][1] / (a * a) + b * b * li.cov[0][0] / (a * a * a * a) -
+                       2 * b * li.cov[0][1] / (a * a * a));
+        double s = 0;
+        int m = 0;
+        for (int i = 0; i < np; i++) {
+            const double model = a + b * mu_p[i];
+            if (model > 0) {
+                s += (log(model) - Y[i]) * (log(model) - Y[i]);
+                m++;
+            }
+        }
+        f->rms_linear = m ? sqrt(s / m) : NAN;
+    }
+}
+
+static fr_fit fit_delta(const fr_point *pts, int n)
+{
+    fr_fit f;
+    memset(&f, 0, sizeof f);
+    f.p_jack = f.c_jack = NAN;
+    fit_once(pts, n, NAN, &f);
+    double seeds[MAX_POINT_RUNS];
+    int ns = 0;
+    for (int k = 0; k < n; k++)
+        for (int j = 0; j < pts[k].runs; j++) {
+            bool known = false;
+            for (int q = 0; q < ns; q++)
+                known |= seeds[q] == pts[k].seed[j];
+            if (!known && ns < MAX_POINT_RUNS && isfinite(pts[k].seed[j]))
+                seeds[ns++] = pts[k].seed[j];
+        }
+    f.beds = ns;
+    if (ns < 2)
+        return f;
+    double ps[MAX_POINT_RUNS], cs[MAX_POINT_RUNS], pm = 0, cm = 0;
+    bool p_ok = f.power_ok, c_ok = f.linear_ok;
+    for (int q = 0; q < ns; q++) {
+        fr_fit g;
+        memset(&g, 0, sizeof g);
+        fit_once(pts, n, seeds[q], &g);
+        p_ok &= g.power_ok;
+        c_ok &= g.linear_ok;
+        ps[q] = g.p, cs[q] = g.c;
+        pm += g.p / ns, cm += g.c / ns;
+    }
+    double sp = 0, sc = 0;
+    for (int q = 0; q < ns; q++) {
+        sp += (ps[q] - pm) * (ps[q] - pm);
+        sc += (cs[q] - cm) * (cs[q] - cm);
+    }
+    if (p_ok)
+        f.p_jack = sqrt((ns - 1.0) / ns * sp);
+    if (c_ok)
+        f.c_jack = sqrt((ns - 1.0) / ns * sc);
+    return f;
+}
+
+/* ----------------------------------------------------------- writing */
+
+static void num(FILE *f, double v, double se)
+{
+    if (!isfinite(v))
+        fprintf(f, "null");
+    else if (isfinite(se))
+        fprintf(f, "%.4g ± %.2g", v, se);
+    else
+        fprintf(f, "%.4g", v);
+}
+
+static void estimate(FILE *f, const idm_estimate *e)
+{
+    if (!e->ok) {
+        fprintf(f, "null (%s)", e->reason);
+        return;
+    }
+    num(f, e->value, e->se);
+    if (isfinite(e->se_jackknife))
+        fprintf(f, " (bed jackknife ± %.2g)", e->se_jackknife);
+    fprintf(f, ", n = %d", e->n);
+}
+
+/* The frictional beds' packing against mu: the beds of the mu plan found
+ * in DIR/mu/beds */
+static void packing_table(FILE *f, const char *dir, const idm_sweep_plan *plan)
+{
+    fprintf(f, "## The frictional beds\n\nEach bed of `mu/beds` as `idm_bed_measure` found it: bulk packing "
+               "fraction φ and grain-grain contacts per grain z (rattlers included).\n\n"
+               "| bed | μ | grains | φ | z |\n|---|---|---|---|---|\n");
+    int shown = 0;
+    for (int b = 0; b < plan->n_beds; b++) {
+        char path[4400];
+        snprintf(path, sizeof path, "%.4000s/%s/beds/bed-%s.h5", dir, idm_friction_part_names[IDM_FRICTION_MU],
+                 plan->beds[b].tag);
+        idm_bed bed;
+        if (access(path, R_OK) != 0 || idm_bed_load(&bed, path) != IDM_OK)
+            continue;
+        fprintf(f, "| %s | %g | %d | %.4f | %.3f |\n", plan->beds[b].tag, bed.params.friction.mu, bed.n,
+                bed.props.packing_fraction, bed.props.coordination);
+        shown++;
+        idm_bed_free(&bed);
+    }
+    if (!shown)
+        fprintf(f, "| (no bed prepared yet) | | | | |\n");
+    fprintf(f, "\n");
+}
+
+static idm_status write_delta_figure(const char *dir, const fr_case *cases, int n_cases, const fr_point *pts, int n)
+{
+    char path[4200], tmp[4300];
+    FILE *c;
+    snprintf(path, sizeof path, "%.4100s/delta_mu.csv", dir);
+    idm_status st = idm__temp_fopen(path, "figure data", tmp, sizeof tmp, &c);
+    if (st != IDM_OK)
+        return st;
+    fprintf(c, "case,beds,mu,runs,delta_over_d,delta_over_d_se,t_s,t_s_se,rise_over_delta,rise_over_delta_se\n");
+    for (int k = 0; k < n; k++) {
+        const fr_point *p = &pts[k];
+        if (p->runs)
+            fprintf(c, "%s,%s,%.6g,%d,%.6g,%.3g,%.6g,%.3g,%.6g,%.3g\n", cases[p->kase].name,
+                    p->flat ? "frictionless" : "frictional", p->mu, p->runs, p->delta_over_d.mean,
+                    p->delta_over_d.se, p->t_s.mean, p->t_s.se, p->rise_over_delta.mean, p->rise_over_delta.se);
+    }
+    if ((st = idm__temp_fclose_commit(c, tmp, path, "figure data")) != IDM_OK)
+        return st;
+    snprintf(path, sizeof path, "%.4100s/delta_mu.gp", dir);
+    if ((st = idm__temp_fopen(path, "gnuplot script", tmp, sizeof tmp, &c)) != IDM_OK)
+        return st;
+    fprintf(c, "# gnuplot script written by impactdem reproduce; run: gnuplot delta_mu.gp\n"
+               "set terminal pngcairo size 1500,450\nset output 'delta_mu.png'\nset datafile separator ','\n"
+               "set multiplot layout 1,3\nset xlabel '{/Symbol m}'\nset grid\nset key top right\n"
+               "set offsets graph 0.05, graph 0.05, graph 0.1, graph 0.1\ncases = '");
+    for (int k = 0; k < n_cases; k++)
+        fprintf(c, "%s%s", k ? " " : "", cases[k].name);
+    fprintf(c, "'\nkinds = 'frictional frictionless'\n"
+               "sel(k, b, col) = (strcol(1) eq word(cases, k) && strcol(2) eq word(kinds, b)) ? column(col) : NaN\n"
+               "set ylabel '{/Symbol d}/d'\n"
+               "plot for [k=1:words(cases)] for [b=1:2] 'delta_mu.csv' every ::1 using (sel(k, b, 3)):5:6 "
+               "with yerrorlines title word(cases, k).', '.word(kinds, b).' beds'\n"
+               "set ylabel 't_s (ms)'\n"
+               "plot for [k=1:words(cases)] for [b=1:2] 'delta_mu.csv' every ::1 using (sel(k, b, 3)):(1e3*$7):(1e3*$8) "
+               "with yerrorlines title word(cases, k).', '.word(kinds, b).' beds'\n"
+               "set ylabel 'rise / {/Symbol d}'\n"
+               "plot for [k=1:words(cases)] for [b=1:2] 'delta_mu.csv' every ::1 using (sel(k, b, 3)):9:10 "
+               "with yerrorlines title word(cases, k).', '.word(kinds, b).' beds'\n"
+               "unset multiplot\n");
+    return idm__temp_fclose_commit(c, tmp, path, "gnuplot script");
+}
+
+static void part1(FILE *f, const fr_case *cases, int n_cases, const fr_point *pts, int n)
+{
+    fprintf(f, "## 1. δ/d and t_s against μ\n\nMean ± standard error over the beds (their seeds); a run cut by "
+               "impact.max_time before the stop rule counts with its depth at the cut (*stopped* says how many "
+               "stopped). Data: `delta_mu.csv`, figure `delta_mu.png` (`delta_mu.gp`).\n\n"
+               "| case | beds | μ | runs (stopped) | δ/d | t_s (ms) | rise/δ |\n|---|---|---|---|---|---|---|\n");
+    for (int k = 0; k < n; k++) {
+        const fr_point *p = &pts[k];
+        fprintf(f, "| %s | %s | %g | %d (%d) | ", cases[p->kase].name, p->flat ? "frictionless" : "frictional",
+                p->mu, p->runs, p->stopped);
+        num(f, p->delta_over_d.mean, p->delta_over_d.se);
+        fprintf(f, " | ");
+        num(f, 1e3 * p->t_s.mean, 1e3 * p->t_s.se);
+        fprintf(f, " | ");
+        num(f, p->rise_over_delta.mean, p->rise_over_delta.se);
+        fprintf(f, " |\n");
+    }
+    fprintf(f, "\n### δ(μ): δ ∝ 1/μ or a weak correction?\n\nTwo least-squares fits over each case's runs: "
+               "ln δ = ln C + p ln μ over μ > 0 (Uehara et al. propose p = −1) and δ = δ_0 (1 + c μ) over every μ "
+               "(the paper's \"weak correction\"); ± the standard error of the fit, then the bed jackknife (each fit "
+               "again without each bed seed's runs); rms of ln(fit/run) over the runs with μ > 0 for both.\n\n"
+               "| case | beds | p | (p + 1)/SE | c | rms power | rms linear |\n|---|---|---|---|---|---|---|\n");
+    for (int kase = 0; kase < n_cases; kase++)
+        for (int flat = 0; flat < 2; flat++) {
+            fr_point sel[MAX_MUS];
+            int m = 0;
+            for (int k = 0; k < n && m < MAX_MUS; k++) /* mu = 0 (a frictionless bed) belongs to both */
+                if (pts[k].kase == kase && (pts[k].flat == (flat == 1) || pts[k].mu == 0))
+                    sel[m++] = pts[k];
+            const fr_fit ft = fit_delta(sel, m);
+            fprintf(f, "| %s | %s | ", cases[kase].name, flat ? "frictionless" : "frictional");
+            if (ft.power_ok) {
+                num(f, ft.p, ft.p_se);
+                if (isfinite(ft.p_jack))
+                    fprintf(f, " (± %.2g)", ft.p_jack);
+                fprintf(f, " | %.3g | ", (ft.p + 1.0) / fmax(ft.p_se, isfinite(ft.p_jack) ? ft.p_jack : 0));
+            } else {
+                fprintf(f, "null (the power law needs runs at two coefficients above 0: %d runs) | null | ",
+                        ft.n_power);
+            }
+            if (ft.linear_ok) {
+                num(f, ft.c, ft.c_se);
+                if (isfinite(ft.c_jack))
+                    fprintf(f, " (± %.2g)", ft.c_jack);
+            } else {
+                fprintf(f, "null (%d runs)", ft.n_linear);
+            }
+            fprintf(f, " | ");
+            num(f, ft.rms_power, NAN);
+            fprintf(f, " | ");
+            num(f, ft.rms_linear, NAN);
+            fprintf(f, " |\n");
+        }
+    fprintf(f, "\n(p + 1)/SE: how many standard errors (the larger of the fit's and the jackknife's) p lies from "
+               "Uehara et al.'s −1. δ(0) is finite (the first row of each case), which no power law of μ with p < 0 "
+               "has: 1/μ can at most describe the frictional range.\n\n");
+}
+
+static void parts234(FILE *f, double mu, const idm_analysis *plain, const idm_analysis *rough)
+{
+    fprintf(f, "## 2. Eq. (2.1) at μ = %g beside μ = 0\n\nThe runs of `exponents` (the same grid at both), analysed "
+               "as the paper scale's (docs/analysis.md); figures in `exponents/mu0/` and `exponents/mu%g/`. The "
+               "experiments the paper cites give α ≈ 1/3 and β ≈ 1/2.\n\n| quantity | μ = 0 | μ = %g |\n|---|---|---|\n",
+            mu, mu, mu);
+    const struct {
+        const char *name;
+        size_t off;
+    } rows[] = {
+        {"α (δ/d against H/d)", offsetof(idm_analysis, alpha)},
+        {"β (against ρ/ρ_g)", offsetof(idm_analysis, beta)},
+        {"A", offsetof(idm_analysis, A)},
+        {"a_z of eq. (4.2) (F_z)", offsetof(idm_analysis, a_z)},
+        {"a_v of eq. (4.2) (F_v)", offsetof(idm_analysis, a_v)},
+        {"d_1/d", offsetof(idm_analysis, d1_over_d)},
+        {"t_s/τ_z plateau", offsetof(idm_analysis, ts_plateau)},
+    };
+    for (size_t k = 0; k < sizeof rows / sizeof rows[0]; k++) {
+        fprintf(f, "| %s | ", rows[k].name);
+        estimate(f, (const idm_estimate *)((const char *)plain + rows[k].off));
+        fprintf(f, " | ");
+        estimate(f, (const idm_estimate *)((const char *)rough + rows[k].off));
+        fprintf(f, " |\n");
+    }
+    fprintf(f, "\n## 3. The rise at the end against μ\n\nThe paper puts the rise of the sphere at the end of a run "
+               "down to the absence of static friction. rise/δ per μ is in the table of part 1; over the "
+               "`exponents` runs, the share of runs rising by at least %g %% of δ:\n\n| μ | runs | rising share | "
+               "median rise/δ |\n|---|---|---|---|\n",
+            100 * IDM_ANALYSIS_RISE_THRESHOLD);
+    const idm_analysis *as[2] = {plain, rough};
+    for (int k = 0; k < 2; k++) {
+        fprintf(f, "| %g | %d | ", k ? mu : 0.0, as[k]->rise_runs);
+        num(f, as[k]->rising_share, as[k]->rising_share_se);
+        fprintf(f, " | ");
+        num(f, as[k]->rise_median, NAN);
+        fprintf(f, " |\n");
+    }
+    fprintf(f, "\n## 4. Where frictional dissipation enters\n\nThe force decomposition F = F_z(z) + m v²/d_1 "
+               "(figs. 4-6) at both μ is in the table of part 2: a change of a_z (the depth-dependent force) "
+               "with μ puts the frictional dissipation in F_z, one of a_v (or d_1) in F_v, the inertial drag.\n\n");
+}
+
+idm_status idm_friction_report_write(const idm_friction_report *in)
+{
+    fr_case cases[MAX_CASES];
+    double mus[MAX_MUS];
+    const int n_cases = cases_of(in->plans[IDM_FRICTION_MU], cases);
+    const int n_mus = mus_of(in->plans[IDM_FRICTION_MU], mus);
+    /* part 1's points: frictional beds (DIR/mu, every mu), frictionless ones (DIR/mu_flat, and DIR/mu's mu = 0) */
+    fr_point *pts = malloc((size_t)(2 * MAX_CASES * MAX_MUS) * sizeof *pts);
+    if (!pts)
+        return idm_fail(IDM_ERR_MEMORY, "out of memory for the friction report");
+    int n = 0;
+    for (int kase = 0; kase < n_cases; kase++)
+        for (int flat = 0; flat < 2; flat++)
+            for (int m = 0; m < n_mus; m++) {
+                if (flat && mus[m] == 0)
+                    continue; /* one point: the frictional table's first */
+                const idm_run_set *set = flat ? in->flat_runs : in->mu_runs;
+                pts[n++] = point_of(cases, set, kase, flat, mus[m]);
+            }
+    idm_status st = write_delta_figure(in->dir, cases, n_cases, pts, n);
+    char path[4200], tmp[4300];
+    FILE *f = NULL;
+    snprintf(path, sizeof path, "%.4100s/REPORT.md", in->dir);
+    if (st == IDM_OK)
+        st = idm__temp_fopen(path, "report", tmp, sizeof tmp, &f);
+    if (st != IDM_OK) {
+        free(pts);
+        return st;
+    }
+    fprintf(f, "# Friction and rotation: what μ does to the paper's results (scale `%s`)\n\n", in->scale);
+    if (in->report_only)
+        fprintf(f, "**Partial**: written with --report-only over the runs finished so far.\n\n");
+    fprintf(f, "impactdem %s. Plans: `mu/plan.ini`, `mu_flat/plan.ini`, `exponents/plan.ini` (docs/friction/plan.md). "
+               "Friction: the plans' law (by default Hertz normal, Mindlin tangential with history, "
+               "μ_wall = μ_projectile = μ, docs/model.md).\n\n"
+               "| part | runs | done | failed | pending |\n|---|---|---|---|---|\n",
+            IDM_VERSION_STRING);
+    for (int k = 0; k < IDM_FRICTION_PARTS; k++)
+        fprintf(f, "| %s | %d | %d | %d | %d |\n", idm_friction_part_names[k], in->plans[k]->n_runs,
+                in->states[k]->done, in->states[k]->failed, in->states[k]->pending);
+    fprintf(f, "\n");
+    if (in->cost_text)
+        fprintf(f, "## What this scale gives up\n\n%s\n\n", in->cost_text);
+    packing_table(f, in->dir, in->plans[IDM_FRICTION_MU]);
+    part1(f, cases, n_cases, pts, n);
+    parts234(f, in->exponents_mu, in->plain, in->rough);
+    free(pts);
+    return idm__temp_fclose_commit(f, tmp, path, "report");
+}
