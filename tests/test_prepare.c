@@ -45,6 +45,89 @@ static void two_thousand_grains(void **state)
     idm_bed_free(&bed);
 }
 
+/* Friction loosens a packing: the same rain (seed 1, 500 grains) settled at
+ * mu = 0, 0.1 and 1 packs less densely as mu grows, and its load-bearing
+ * grains (rattlers set aside: fewer than 3 contacts without friction, 2
+ * with it) have fewer contacts, from the frictionless isostatic 2d = 4
+ * toward the frictional d + 1 = 3, strictly between the two with friction.
+ * The bounds are the isostatic counts; the order is physics, not these
+ * beds' (seeds 1 to 4 keep it, docs/friction/packing.md). */
+static void friction_loosens_the_packing(void **state)
+{
+    (void)state;
+    const double mus[3] = {0, 0.1, 1};
+    double phi[3], z[3];
+    for (int k = 0; k < 3; k++) {
+        idm_params p;
+        idm_params_default(&p);
+        p.integration.threads = 1;
+        p.friction.mu = mus[k];
+        idm_bed bed;
+        assert_int_equal(idm_bed_prepare(&p, 0.03, 500, &bed, NULL, NULL), IDM_OK);
+        idm_bed_backbone_stats b;
+        assert_int_equal(idm_bed_backbone(&bed, mus[k] > 0 ? 2 : 3, &b), IDM_OK);
+        phi[k] = bed.props.packing_fraction;
+        z[k] = b.coordination;
+        print_message("mu = %g: phi %.4f, coordination %.3f (rattlers included), %.3f over %d load-bearing grains "
+                      "(%.1f %% rattlers)\n", mus[k], phi[k], bed.props.coordination, z[k], b.bulk_grains,
+                      100 * b.rattler_fraction);
+        assert_true(b.bulk_grains > 100);
+        idm_bed_free(&bed);
+    }
+    assert_true(phi[0] > phi[1] && phi[1] > phi[2]);
+    assert_true(z[0] > z[1] && z[1] > z[2]);
+    assert_true(fabs(z[0] - 4.0) < 0.2);
+    assert_true(z[1] < 4.0 && z[2] > 3.0);
+}
+
+/* idm_bed_backbone by hand: a 12 x 12 square lattice of 1 mm discs, each
+ * overlapping its neighbours and the walls by 1 nm (4 contacts inside, the
+ * walls completing the edge grains'), with three grains on top: A in the
+ * hollow between two top grains, B on A alone, C alone. With 3 contacts
+ * needed (no friction): B (1) and C (0) are rattlers, then A (3 with B, 2
+ * without); the window (3 d_g from the walls, bulk_y_min..max) holds 6 x 6
+ * lattice grains of 4 contacts each. With 2 needed (friction): B and C. */
+static void backbone_by_hand(void **state)
+{
+    (void)state;
+    const double r = 0.5e-3, gap = 1e-9, s = 2 * r - gap;
+    idm_bed bed;
+    assert_int_equal(idm_bed_alloc(&bed, 12 * 12 + 3), IDM_OK);
+    bed.width = 12 * s - gap; /* the right column overlaps the wall too */
+    bed.box_height = 0.02;
+    int n = 0;
+    for (int row = 0; row < 12; row++)
+        for (int col = 0; col < 12; col++, n++) {
+            bed.x[n] = r - gap / 2 + col * s;
+            bed.y[n] = r - gap / 2 + row * s;
+        }
+    const double top = bed.y[n - 1], x4 = bed.x[4], x5 = bed.x[5];
+    const double ax = 0.5 * (x4 + x5), ay = top + sqrt(s * s - 0.25 * (x5 - x4) * (x5 - x4));
+    const double bx = ax, by = ay + s; /* B: on A alone */
+    assert_true(hypot(bx - x4, by - top) > 2 * r && hypot(bx - x5, by - top) > 2 * r);
+    const double extra[3][2] = {{ax, ay}, {bx, by}, {0.5 * bed.width, top + 5 * r}};
+    for (int k = 0; k < 3; k++, n++)
+        bed.x[n] = extra[k][0], bed.y[n] = extra[k][1];
+    for (int i = 0; i < n; i++) {
+        bed.r[i] = r;
+        bed.m[i] = 1e-6;
+        bed.id[i] = (uint32_t)i;
+    }
+    bed.params.integration.gravity = 0;
+    bed.props.bulk_y_min = 3e-3;
+    bed.props.bulk_y_max = bed.y[8 * 12]; /* rows 3..8: 6 rows */
+    idm_bed_backbone_stats b;
+    assert_int_equal(idm_bed_backbone(&bed, 3, &b), IDM_OK);
+    assert_int_equal(b.rattlers, 3);
+    assert_int_equal(b.bulk_grains, 36);
+    assert_float_equal(b.coordination, 4.0, 0);
+    assert_float_equal(b.rattler_fraction, 3.0 / n, 1e-15);
+    assert_int_equal(idm_bed_backbone(&bed, 2, &b), IDM_OK);
+    assert_int_equal(b.rattlers, 2);
+    assert_int_equal(idm_bed_backbone(&bed, 0, &b), IDM_ERR_ARGUMENT);
+    idm_bed_free(&bed);
+}
+
 /* The contact forces on every grain of a bed, its weight added, against
  * its weight: 0 for a packing in equilibrium (the mean over the grains) */
 static double force_imbalance(const idm_bed *bed, bool with_history)
@@ -348,6 +431,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(two_thousand_grains),
         cmocka_unit_test(frictional_bed_keeps_its_history),
+        cmocka_unit_test(backbone_by_hand),
+        cmocka_unit_test(friction_loosens_the_packing),
         cmocka_unit_test(same_seed_same_bed),
         cmocka_unit_test(callback_stops_the_preparation),
         cmocka_unit_test(stopped_and_resumed_is_the_same_bed),

@@ -111,6 +111,22 @@ int idm_bed_params_differences(const idm_bed *bed, const idm_params *p, char *ou
  *  - overlaps over grain-grain contacts; kinetic energy and largest speed. */
 idm_status idm_bed_measure(idm_bed *bed);
 
+/* The load-bearing part of a bed: its rattlers (grains with fewer than
+ * min_contacts contacts, walls included, removed repeatedly, since a
+ * rattler's removal may leave a neighbour short of contacts too) set
+ * aside, the mean grain-grain contacts per remaining grain in the window of
+ * phi (idm_bed_measure: bed->props.bulk_y_min .. bulk_y_max, 3 d_g from the
+ * side walls; props must be measured). A disc is held by 3 contacts without
+ * friction (d + 1), by 2 with it: the isostatic counts bound a packing's
+ * coordination between d + 1 = 3 (infinite friction) and 2d = 4 (none). */
+typedef struct idm_bed_backbone_stats {
+    double coordination;      /* contacts per load-bearing grain in the window */
+    int bulk_grains;          /* load-bearing grains in the window            */
+    int rattlers;             /* of all grains                                */
+    double rattler_fraction;  /* rattlers / n                                 */
+} idm_bed_backbone_stats;
+idm_status idm_bed_backbone(const idm_bed *bed, int min_contacts, idm_bed_backbone_stats *out);
+
 /* Surface profile: the top (y + r) of the highest grain in each of `ncol`
  * equal columns across the width; empty columns get NAN. */
 void idm_bed_surface_profile(const idm_bed *bed, int ncol, double *top);

@@ -37,7 +37,13 @@ static friction_summary friction_of(const idm_bed *b)
     return f;
 }
 
-static void print_json(const char *path, const idm_bed *b)
+/* A disc is held by d + 1 = 3 contacts without friction, by 2 with it */
+static int rattler_bound(const idm_bed *b)
+{
+    return idm_params_friction_on(&b->params) ? 2 : 3;
+}
+
+static void print_json(const char *path, const idm_bed *b, const idm_bed_backbone_stats *bb)
 {
     const idm_bed_properties *pr = &b->props;
     const idm_bed_provenance *pv = &b->prov;
@@ -52,6 +58,8 @@ static void print_json(const char *path, const idm_bed *b)
     cJSON_AddNumberToObject(o, "surface_y", pr->surface_y);
     cJSON_AddNumberToObject(o, "surface_roughness", pr->surface_roughness);
     cJSON_AddNumberToObject(o, "coordination", pr->coordination);
+    cJSON_AddNumberToObject(o, "coordination_without_rattlers", bb->coordination);
+    cJSON_AddNumberToObject(o, "rattler_fraction", bb->rattler_fraction);
     cJSON_AddNumberToObject(o, "mean_overlap", pr->mean_overlap);
     cJSON_AddNumberToObject(o, "max_overlap", pr->max_overlap);
     cJSON_AddNumberToObject(o, "kinetic_energy", pr->kinetic_energy);
@@ -73,7 +81,7 @@ static void print_json(const char *path, const idm_bed *b)
     cli_print_json(o);
 }
 
-static void print_text(const char *path, const idm_bed *b)
+static void print_text(const char *path, const idm_bed *b, const idm_bed_backbone_stats *bb)
 {
     const idm_bed_properties *pr = &b->props;
     const idm_bed_provenance *pv = &b->prov;
@@ -93,7 +101,9 @@ static void print_text(const char *path, const idm_bed *b)
            pr->bulk_y_max);
     printf("  surface            y = %.6g m, roughness %.4g m (%.3g d_g)\n", pr->surface_y, pr->surface_roughness,
            pr->surface_roughness / dg);
-    printf("  coordination       %.4f contacts per grain\n", pr->coordination);
+    printf("  coordination       %.4f contacts per grain; %.4f per load-bearing grain in the window (%.1f %% "
+           "rattlers, fewer than %d contacts)\n", pr->coordination, bb->coordination, 100 * bb->rattler_fraction,
+           rattler_bound(b));
     printf("  overlap            mean %.4g m, max %.4g m (%.3g d_g)\n", pr->mean_overlap, pr->max_overlap,
            pr->max_overlap / dg);
     printf("  kinetic energy     %.4g J (%.4g J per grain), max speed %.4g m/s\n", pr->kinetic_energy,
@@ -135,10 +145,15 @@ int cmd_inspect(int argc, char **argv)
         idm_bed_free(&bed);
         return cli_report("inspect", st);
     }
+    idm_bed_backbone_stats bb;
+    if ((st = idm_bed_backbone(&bed, rattler_bound(&bed), &bb)) != IDM_OK) {
+        idm_bed_free(&bed);
+        return cli_report("inspect", st);
+    }
     if (c.json)
-        print_json(path, &bed);
+        print_json(path, &bed, &bb);
     else
-        print_text(path, &bed);
+        print_text(path, &bed, &bb);
     idm_bed_free(&bed);
     return 0;
 }

@@ -143,6 +143,98 @@ idm_status idm_bed_to_world(const idm_bed *bed, const idm_params *p, idm_world *
     return st;
 }
 
+/* A world holding the bed, on one thread: its neighbour lists are the O(N)
+ * search of the bed's contacts */
+static idm_status contact_world(const idm_bed *bed, idm_world **w)
+{
+    idm_params p = bed->params;
+    p.integration.threads = 1;
+    return idm_bed_to_world(bed, &p, w);
+}
+
+/* The bed's grain-grain contacts into *pairs (2 ids each) */
+static idm_status bed_contacts(const idm_bed *bed, uint32_t **pairs, long *n_pairs)
+{
+    idm_world *w;
+    idm_status st = contact_world(bed, &w);
+    if (st != IDM_OK)
+        return st;
+    long n = idm_world_list_contacts(w, NULL, 0);
+    *pairs = malloc((size_t)(n > 0 ? n : 1) * 2 * sizeof **pairs);
+    if (n < 0 || !*pairs) {
+        idm_world_destroy(w);
+        free(*pairs);
+        *pairs = NULL;
+        return n < 0 ? idm_fail(IDM_ERR_UNSTABLE, "the bed's contacts could not be listed")
+                     : idm_fail(IDM_ERR_MEMORY, "out of memory for the bed's contacts");
+    }
+    *n_pairs = idm_world_list_contacts(w, *pairs, n);
+    idm_world_destroy(w);
+    return IDM_OK;
+}
+
+/* Grain i's centre in the window of idm_bed_measure's phi */
+static bool in_window(const idm_bed *bed, int i)
+{
+    const double margin = 3 * bed->params.material.grain_diameter;
+    return bed->y[i] >= bed->props.bulk_y_min && bed->y[i] <= bed->props.bulk_y_max && bed->x[i] >= margin &&
+           bed->x[i] <= bed->width - margin;
+}
+
+idm_status idm_bed_backbone(const idm_bed *bed, int min_contacts, idm_bed_backbone_stats *out)
+{
+    memset(out, 0, sizeof *out);
+    if (min_contacts < 1)
+        return idm_fail(IDM_ERR_ARGUMENT, "a rattler has fewer than %d contacts: must be at least 1", min_contacts);
+    uint32_t *pairs;
+    long np;
+    idm_status st = bed_contacts(bed, &pairs, &np);
+    if (st != IDM_OK)
+        return st;
+    const size_t c = bed->n > 0 ? (size_t)bed->n : 1;
+    int *count = calloc(c, sizeof *count);
+    bool *rattler = calloc(c, sizeof *rattler);
+    int *grain_of_id = malloc(c * sizeof *grain_of_id);
+    if (!count || !rattler || !grain_of_id) {
+        free(pairs), free(count), free(rattler), free(grain_of_id);
+        return idm_fail(IDM_ERR_MEMORY, "out of memory for the bed's contacts");
+    }
+    for (int i = 0; i < bed->n; i++)
+        grain_of_id[bed->id[i] < (uint32_t)bed->n ? bed->id[i] : 0] = i;
+    for (long k = 0; k < 2 * np; k++)
+        count[grain_of_id[pairs[k]]]++;
+    for (int i = 0; i < bed->n; i++) /* the walls hold a grain as grains do */
+        count[i] += (bed->x[i] < bed->r[i]) + (bed->x[i] + bed->r[i] > bed->width) + (bed->y[i] < bed->r[i]);
+    /* a rattler's contacts hold nothing: removed, it may leave a neighbour a rattler too */
+    for (bool changed = true; changed;) {
+        changed = false;
+        for (int i = 0; i < bed->n; i++)
+            if (!rattler[i] && count[i] < min_contacts) {
+                rattler[i] = changed = true;
+                out->rattlers++;
+                for (long k = 0; k < np; k++) {
+                    const int a = grain_of_id[pairs[2 * k]], b = grain_of_id[pairs[2 * k + 1]];
+                    if (a == i && !rattler[b])
+                        count[b]--;
+                    else if (b == i && !rattler[a])
+                        count[a]--;
+                }
+            }
+    }
+    long bulk_contacts = 0;
+    for (long k = 0; k < np; k++) {
+        const int a = grain_of_id[pairs[2 * k]], b = grain_of_id[pairs[2 * k + 1]];
+        if (!rattler[a] && !rattler[b])
+            bulk_contacts += in_window(bed, a) + in_window(bed, b);
+    }
+    for (int i = 0; i < bed->n; i++)
+        out->bulk_grains += !rattler[i] && in_window(bed, i);
+    out->coordination = out->bulk_grains ? (double)bulk_contacts / out->bulk_grains : NAN;
+    out->rattler_fraction = bed->n ? (double)out->rattlers / bed->n : 0.0;
+    free(pairs), free(count), free(rattler), free(grain_of_id);
+    return IDM_OK;
+}
+
 void idm_bed_surface_profile(const idm_bed *bed, int ncol, double *top)
 {
     for (int c = 0; c < ncol; c++)
@@ -224,11 +316,8 @@ idm_status idm_bed_measure(idm_bed *bed)
         pr->packing_fraction = NAN;
     }
 
-    /* contacts: through a world, whose neighbour list is the O(N) search */
     idm_world *w;
-    idm_params p = bed->params;
-    p.integration.threads = 1;
-    idm_status st = idm_bed_to_world(bed, &p, &w);
+    idm_status st = contact_world(bed, &w);
     if (st != IDM_OK)
         return st;
     long contacts;
