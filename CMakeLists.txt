@@ -124,6 +124,8 @@ add_library(impactdem_io STATIC
   src/run/impact.c
   src/run/snapshots.c
   src/run/sweep_plan.c
+  src/run/sweep_estimate.c
+  src/run/sweep_dry_run.c
   src/run/sweep_run.c
   src/run/sweep_folder.c
   src/run/sweep_items.c

@@ -1,4 +1,4 @@
-/* Internal: what sweep.c and sweep_plan.c share. */
+/* Internal: what the sweep's files (sweep_*.c) share. */
 #ifndef IMPACTDEM_SRC_SWEEP_INTERNAL_H
 #define IMPACTDEM_SRC_SWEEP_INTERNAL_H
 
@@ -13,6 +13,13 @@
 /* A bed being prepared keeps its checkpoint beside it, as
  * beds/bed-<tag>.prep-checkpoint.h5, until the bed file is written. */
 #define IDM_SWEEP_BED_CHECKPOINT_SUFFIX ".prep-checkpoint.h5"
+
+/* A run's simulated time: the stop of eq. (4.2) plus the stop rule's hold,
+ * at least 2.5 tau_z, at most impact.max_time (sweep_estimate.c). */
+double idm__sweep_sim_time(const idm_params *p, double d, double r_eff, double vi);
+
+/* The steps a bed of this height takes to prepare: rough (sweep_estimate.c). */
+double idm__sweep_bed_prep_steps(double height);
 
 /* The one check of a bed file against the plan, made by the run (before
  * any run on bed b) and by the dry run and the plan's load (a named bed):
