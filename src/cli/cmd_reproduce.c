@@ -172,8 +172,6 @@ static void print_cost(const char *what, const idm_sweep_plan *plan, const char 
            m, m == 1 ? "" : "s", ns, ratio, h, h / 2);
 }
 
-/* Analyse one sweep folder: load DIR/runs, move the runs with d/d_g outside
- * [lo, hi] to `outside`, fit the rest, figures into `figdir` (NULL: none). */
 /* The runs of DIR/fixed_depth/<study>/runs, if any: the same impacts again
  * with their series kept, for force points at the paper's fixed depths */
 static idm_status load_fixed_depth(const char *dir, idm_run_set *extra)
@@ -198,6 +196,8 @@ static idm_status load_fixed_depth(const char *dir, idm_run_set *extra)
     return IDM_OK;
 }
 
+/* Analyse one sweep folder: load DIR/runs, move the runs with d/d_g outside
+ * [lo, hi] to `outside`, fit the rest, figures into `figdir` (NULL: none). */
 static int analyse(const char *runs_dir, double lo, double hi, const char *figdir, bool quiet, idm_run_set *set,
                    idm_run_set *outside, idm_analysis *a, const char *protocol_dir, idm_paper_protocol *pp)
 {
