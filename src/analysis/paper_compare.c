@@ -101,7 +101,7 @@ static bool curve_at(const depth_curve *c, double ln_x, double *ln_y, double *ln
     return true;
 }
 
-/* Fig. 2's idm__collapse over the runs of `s` and `more` (NULL: none) at
+/* Fig. 2's collapse over the runs of `s` and `more` (NULL: none) at
  * rho = rho_g whose d is one of `ds`, in two ways. In fig. 2's axes
  * (delta/d against H/d, H = h + delta): the common power law and each
  * d's offset from it. At equal drop height h/d, which at equal rho is equal

@@ -4,7 +4,7 @@
  * with its standard error and the runs behind it, and whether they agree
  * within the combined error (put_row); the paper-protocol rows (figs. 4-7
  * measured the paper's way), the checks of eq. (4.2), the side study's
- * idm__collapse in fig. 2's axes (measure_collapse, side_study.csv and .gp),
+ * collapse in fig. 2's axes (measure_collapse, side_study.csv and .gp),
  * then the runs, the binaries that made them and the configuration. The
  * definitions are docs/analysis.md's. */
 #include "impactdem/paper_report.h"
@@ -141,8 +141,8 @@ idm_status idm_paper_report_write(const idm_paper_report *in)
         {"A of eq. (2.1), joint fit", 0.92, 0.02, "0.92 ± 0.02", ma->A},
         {"alpha of the joint fit of eq. (2.1)", 0.31, 0.02, "0.31 ± 0.02", ma->alpha_joint},
         {"beta of the joint fit of eq. (2.1)", 0.74, 0.02, "0.74 ± 0.02", ma->beta_joint},
-        {"kappa: delta/d ∝ (d/d_g)^kappa beside eq. (2.1), fitted with A, alpha, beta (fig. 2's idm__collapse over d)", 0.0,
-         0.0, "0 (idm__collapse)", ma->size_kappa},
+        {"kappa: delta/d ∝ (d/d_g)^kappa beside eq. (2.1), fitted with A, alpha, beta (fig. 2's collapse over d)", 0.0,
+         0.0, "0 (collapse)", ma->size_kappa},
         {"a_z of eq. (4.2) (fig. 6)", 1.0, 0.1, "1 ± 0.1", ma->a_z},
         {"a_v of eq. (4.2) (fig. 5)", 0.8, 0.1, "0.8 ± 0.1", ma->a_v},
         {"d_1/d at rho = rho_g (fig. 5b)", 1.3, 0.05, "≈ 1.3", ma->d1_over_d},
@@ -251,7 +251,7 @@ idm_status idm_paper_report_write(const idm_paper_report *in)
                "rho, equal v_i/V): delta/d of each run at the largest d over that of the smallest d at its h/d "
                "(log-log interpolation between the smallest d's runs, extrapolated by at most 2 %% in h/d), the geometric mean over "
                "those runs with their range, beside the same ratio from eq. (2.1) at the model's effective density "
-               "ratio for the same runs (1 = idm__collapse). Both in `side_study.png` (data: `side_study.csv`).\n\n");
+               "ratio for the same runs (1 = collapse). Both in `side_study.png` (data: `side_study.csv`).\n\n");
     fprintf(f, "| mass model | runs | alpha of delta/d against H/d | rms scatter of ln(delta/d) about it | "
                "delta/d over that law, per d (1 = on it) | largest d over smallest at equal h/d | eq. (2.1) expects "
                "|\n|---|---|---|---|---|---|---|\n");

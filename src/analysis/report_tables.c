@@ -155,9 +155,9 @@ void idm__report_protocol(FILE *f, const idm_analysis *ma)
     put_protocol_row(f, "the plateau's trend: t_s/tau_z ∝ (d/d_g)^kappa_t", "7", "–", NULL, NULL,
                      &v[IDM_PROTOCOL_PLATEAU_KAPPA], 1, 1);
     put_protocol_row(f, "... and ∝ (rho/rho_g)^beta_t", "7", "–", NULL, NULL, &v[IDM_PROTOCOL_PLATEAU_BETA], 1, 1);
-    put_protocol_row(f, "kappa of the size fit, the runs with z(0)", "2b", "0 (idm__collapse)", &ma->size_kappa, "every run",
+    put_protocol_row(f, "kappa of the size fit, the runs with z(0)", "2b", "0 (collapse)", &ma->size_kappa, "every run",
                      &v[IDM_PROTOCOL_KAPPA], 1, 1);
-    put_protocol_row(f, "kappa with delta - z(0), the depth below the first contact", "2b", "0 (idm__collapse)", NULL, NULL,
+    put_protocol_row(f, "kappa with delta - z(0), the depth below the first contact", "2b", "0 (collapse)", NULL, NULL,
                      &v[IDM_PROTOCOL_KAPPA_CONTACT], 1, 1);
     fprintf(f, "\nSelections. Today's plateau takes the runs whose realised v_i/V exceeds 2, so runs planned at "
                "exactly 2 (realised at 2.0001-2.0006) enter; the paper's protocol takes the runs planned above 2 "
