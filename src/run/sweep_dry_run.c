@@ -125,9 +125,10 @@ int idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, double
         fprintf(out, " (%d duplicate runs listed once)", plan->n_duplicates);
     fprintf(out, "\n  mass model %s, dt %g s, impact.max_time %g s, stop_hold %g s\n", idm_mass_model_name(p->mass.model),
             p->integration.dt, p->impact.max_time, p->impact.stop_hold);
-    fprintf(out, "  bed rules: width = max(%g d, %g m), height = max(delta_est + %g d, %g d), %d height tier%s\n",
+    fprintf(out, "  bed rules: width = max(%g d, %g m), height = max(delta_est + %g d, %g d), %d height tier%s%s\n",
             plan->rules.width_factor, plan->rules.min_width, plan->rules.margin_factor, plan->rules.min_height_factor,
-            plan->rules.height_tiers, plan->rules.height_tiers == 1 ? "" : "s");
+            plan->rules.height_tiers, plan->rules.height_tiers == 1 ? "" : "s",
+            plan->rules.frictionless_beds ? ", beds prepared without friction" : "");
     fprintf(out, "\nbeds (%s/beds/bed-<tag>.h5):\n  %-28s %9s %9s %8s %5s %10s %11s %s\n", out_dir ? out_dir : "DIR",
             "tag", "width/mm", "height/mm", "grains", "runs", "deepest/mm", "prep steps", out_dir ? "state" : "");
     for (int k = 0; k < plan->n_beds; k++) {
