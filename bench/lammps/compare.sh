@@ -30,7 +30,10 @@
 #
 # usage: bench/lammps/compare.sh [--grains N] [--steps S] [--repeat K]
 #            [--threads "1 2"] [--impact-ms T|whole | --no-impact] [--no-rest]
-#            [--vi V] [--mu M] [--perturb K] [--impactdem PATH] [--work DIR]
+#            [--vi V] [--mu M] [--dt DT] [--perturb K] [--impactdem PATH] [--work DIR]
+# --dt sets the impact's time step in both codes (default: impactdem's
+# integration.dt): the codes' z(t) differ at first order in dt, with and
+# without friction (the integrators), which --dt 2.5e-8 makes small.
 # --threads lists the thread counts of impactdem and the rank counts of
 # LAMMPS to run (default both 1 and 2).
 set -eu
@@ -41,6 +44,7 @@ REPEAT=3
 IMPACT_MS=5
 VI=1.0
 MU=0
+DT_SET=""
 PERTURB=0
 REST=1
 THREADS="1 2"
@@ -56,13 +60,14 @@ while [ $# -gt 0 ]; do
         --impact-ms) IMPACT_MS=$2; shift 2 ;;
         --vi) VI=$2; shift 2 ;;
         --mu) MU=$2; shift 2 ;;
+        --dt) DT_SET=$2; shift 2 ;;
         --perturb) PERTURB=$2; shift 2 ;;
         --threads) THREADS=$2; shift 2 ;;
         --no-impact) IMPACT_MS=0; shift ;;
         --no-rest) REST=0; shift ;;
         --impactdem) IMPACTDEM=$2; shift 2 ;;
         --work) WORK=$2; shift 2 ;;
-        -h|--help) sed -n '2,32p' "$0"; exit 0 ;;
+        -h|--help) sed -n '2,35p' "$0"; exit 0 ;;
         *) echo "compare.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
     esac
 done
@@ -98,7 +103,7 @@ RHO=$(param grain_density)
 EST=$(param effective_modulus)
 KSET=$(param k)
 GAMMA=$(param gamma)
-DT=$(param dt)
+DT=${DT_SET:-$(param dt)}
 G=$(param gravity)
 SKIN=$(awk -v s="$(param skin)" -v d="$DG" 'BEGIN { printf "%.17g", s * d }')
 SLAB=$(param slab_factor)
@@ -230,7 +235,7 @@ impactdem_impact() { # vi tag ms
     t0=$(date +%s.%N)
     # shellcheck disable=SC2086
     "$IMPACTDEM" impact --bed "$BED" --d "$D" --rho-ratio 1 --vi "$1" --out "impactdem_impact_$2" --threads 1 \
-        --quiet $hold $IDM_FRICTION >/dev/null || die "impactdem impact failed (run $2)"
+        --quiet --set integration.dt="$DT" $hold $IDM_FRICTION >/dev/null || die "impactdem impact failed (run $2)"
     t1=$(date +%s.%N)
     awk -F, 'NR > 1 { printf "%.6f %.9e\n", $1 * 1e3, $2 }' "impactdem_impact_$2/series.csv" > "z_impactdem_$2.txt"
     awk -v a="$t0" -v b="$t1" -v tag="$2" 'BEGIN { printf "  run %s: impactdem %.1f s wall (output included)\n", tag, b - a }'
