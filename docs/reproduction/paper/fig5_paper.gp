@@ -21,7 +21,7 @@ set xlabel 'd (mm)'
 set ylabel 'd_1 (mm)'
 set xrange [0:*]
 set yrange [0:*]
-plot 'fig56_paper_lines.csv' every ::1 using ((abs($2 - 1) < 1e-6 && abs($3 - 0.02) < 1e-9) ? $1*1e3 : NaN):($8*1e3):($9*1e3) with yerrorbars pt 7 title 'DEM', 1.5059659 * x with lines dt 2 lw 2 title 'd_1 = 1.51 d', 1.3 * x with lines dt 3 lw 2 lc rgb 'red' title 'paper 1.3 d'
+plot 'fig56_paper_lines.csv' every ::1 using ((abs($2 - 1) < 1e-6 && abs($3 - 0.02) < 1e-9) ? $1*1e3 : NaN):($8*1e3):($9*1e3) with yerrorbars pt 7 title 'DEM', 1.55266823 * x with lines dt 2 lw 2 title 'd_1 = 1.55 d', 1.3 * x with lines dt 3 lw 2 lc rgb 'red' title 'paper 1.3 d'
 set title 'Fig. 5c (paper protocol): d_1/d against {/Symbol r}/{/Symbol r}_g, d = 20 mm, z = 30 mm' enhanced
 set xlabel '{/Symbol r}/{/Symbol r}_g'
 set ylabel 'd_1/d'

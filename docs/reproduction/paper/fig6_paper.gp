@@ -21,7 +21,7 @@ set xlabel '1/d (m^{-1})'
 set ylabel 'F_z/m (m s^{-2})'
 set xrange [0:*]
 set yrange [0:*]
-plot 'fig56_paper_lines.csv' every ::1 using ((abs($2 - 1) < 1e-6 && abs($3 - 0.02) < 1e-9) ? 1/$1 : NaN):6:7 with yerrorbars pt 7 title 'DEM', 0.484781405 * x with lines dt 2 lw 2 title 'a_z = 2.47', 0.196 * x with lines dt 3 lw 2 lc rgb 'red' title 'paper a_z = 1'
+plot 'fig56_paper_lines.csv' every ::1 using ((abs($2 - 1) < 1e-6 && abs($3 - 0.02) < 1e-9) ? 1/$1 : NaN):6:7 with yerrorbars pt 7 title 'DEM', 0.490169679 * x with lines dt 2 lw 2 title 'a_z = 2.5', 0.196 * x with lines dt 3 lw 2 lc rgb 'red' title 'paper a_z = 1'
 set title 'Fig. 6c (paper protocol): F_z/(m g) against {/Symbol r}_g/{/Symbol r}, d = 20 mm, z = 30 mm' enhanced
 set xlabel '{/Symbol r}_g/{/Symbol r}'
 set ylabel 'F_z/(m g)'
