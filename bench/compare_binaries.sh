@@ -9,7 +9,7 @@
 # differ in version compare on the same packing.
 #
 # usage: bench/compare_binaries.sh [--grains N] [--cache DIR] [--rounds K]
-#            [--steps S] [--threads "1 2"] [--impact] BINARY BINARY...
+#            [--steps S] [--threads "1 2"] [--impact] [--friction MU] BINARY BINARY...
 set -eu
 ROUNDS=5
 STEPS=2000
@@ -17,6 +17,7 @@ THREADS="1 2"
 GRAINS=30000
 CACHE=${TMPDIR:-/tmp}/impactdem-bench-compare
 IMPACT=""
+FRICTION=""
 while [ $# -gt 0 ]; do
     case "$1" in
         --grains) GRAINS=$2; shift 2 ;;
@@ -25,6 +26,7 @@ while [ $# -gt 0 ]; do
         --steps) STEPS=$2; shift 2 ;;
         --threads) THREADS=$2; shift 2 ;;
         --impact) IMPACT=--impact; shift ;;
+        --friction) FRICTION="--friction $2"; shift 2 ;;
         -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
         --*) echo "compare_binaries.sh: unknown option '$1'" >&2; exit 2 ;;
         *) break ;;
@@ -47,7 +49,7 @@ while [ $r -le "$ROUNDS" ]; do
     for t in $THREADS; do
         i=0
         for b in "$@"; do
-            ns=$("$b" bench --grains "$GRAINS" --cache "$CACHE/binary$i" --threads "$t" --steps "$STEPS" --repeat 1 $IMPACT --quiet 2>&1 |
+            ns=$("$b" bench --grains "$GRAINS" --cache "$CACHE/binary$i" --threads "$t" --steps "$STEPS" --repeat 1 $IMPACT $FRICTION --quiet 2>&1 |
                  sed -n 's/^PERF.* ns_per_particle_step=\([0-9.]*\).*/\1/p')
             [ -n "$ns" ] || { echo "compare_binaries.sh: '$b' gave no PERF line" >&2; exit 1; }
             echo "$i $t $ns" >> "$RAW"
