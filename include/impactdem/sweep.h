@@ -180,7 +180,9 @@ typedef struct idm_run_estimate {
     int grains;
     double sim_time;                 /* simulated time of the run, s            */
     double run_particle_steps, bed_particle_steps;
-    double ns_per_particle_step;     /* idm_sweep_ns_per_particle_step(threads) */
+    double ns_per_particle_step;     /* idm_sweep_ns_per_particle_step(threads),
+                                        times idm_sweep_friction_cost(threads)
+                                        where p has friction              */
     double run_seconds, bed_seconds; /* the costs at that speed                 */
 } idm_run_estimate;
 
@@ -190,6 +192,11 @@ typedef struct idm_run_estimate {
  * the two-thread figure's efficiency. A reference, not a measurement of
  * the machine it runs on. */
 double idm_sweep_ns_per_particle_step(int threads);
+
+/* What friction multiplies that cost by on the same machine (bench/NOTES.md
+ * round 23, mu = 0.3 on a settled 30,000-grain bed): 1.88 on one thread,
+ * 1.74 on two; more threads at the two-thread figure. */
+double idm_sweep_friction_cost(int threads);
 
 /* The estimate of one run (d, rho/rho_g, v_i) under params p and rules. */
 idm_status idm_sweep_estimate_run(const idm_params *p, const idm_sweep_rules *rules, double d, double rho_ratio,

@@ -113,6 +113,11 @@ double idm_sweep_ns_per_particle_step(int threads)
     return one / (1.0 + (threads - 1) * (one / two - 1.0));
 }
 
+double idm_sweep_friction_cost(int threads)
+{
+    return threads <= 1 ? 1.88 : 1.74;
+}
+
 idm_status idm_sweep_estimate_run(const idm_params *p, const idm_sweep_rules *rules, double d, double rho_ratio,
                                   double vi, int threads, idm_run_estimate *out)
 {
@@ -137,6 +142,8 @@ idm_status idm_sweep_estimate_run(const idm_params *p, const idm_sweep_rules *ru
     out->run_particle_steps = (double)out->grains * ceil(out->sim_time / p->integration.dt);
     out->bed_particle_steps = (double)out->grains * idm__sweep_bed_prep_steps(out->height);
     out->ns_per_particle_step = idm_sweep_ns_per_particle_step(threads);
+    if (idm_params_friction_on(p))
+        out->ns_per_particle_step *= idm_sweep_friction_cost(threads);
     out->run_seconds = out->run_particle_steps * out->ns_per_particle_step * 1e-9;
     out->bed_seconds = out->bed_particle_steps * out->ns_per_particle_step * 1e-9;
     return IDM_OK;
