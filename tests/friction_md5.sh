@@ -1,15 +1,17 @@
 #!/bin/bash
 # With mu = 0 everywhere the engine runs the frictionless kernel bit for bit:
-# a 600-grain bed and one impact give the series.csv the engine gave before
-# friction existed (md5 of the run made by the frictionless engine, main at
-# a1b6b39), with the friction keys at their defaults and with every other
-# friction key changed but mu = 0 (the Poisson ratio is the bed's material:
-# --bed-differs).
+# a 600-grain bed and one impact give the frictionless engine's series.csv,
+# with the friction keys at their defaults and with every other friction key
+# changed but mu = 0 (the Poisson ratio is the bed's material:
+# --bed-differs). EXPECT is the frictionless engine's md5 since each grain's
+# touching neighbours come first in its rows (neighbour.c, contacts_first);
+# before that, from a1b6b39 (before friction existed) on, c38914f9...: the
+# order of a grain's force sum moved the last bits, and chaos the rest.
 set -eu
 B=$1
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-EXPECT=c38914f94e332177c251d9d519be4175
+EXPECT=8184dae7b7c1433fde573f4642533a83
 "$B" prepare --out "$T/bed.h5" --width 0.04 --grains 600 --seed 3 --threads 1 --quiet >/dev/null
 run() { # dir, extra options
     local d=$1; shift

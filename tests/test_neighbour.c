@@ -776,9 +776,11 @@ static idm_world *still_lattice(idm_params *p)
 }
 
 /* Each grain's neighbours in the lists, in order, are the grains within
- * r_i + r_j + skin of it at the build positions, ascending (brute force over
- * every pair); the projectile's, those within R + r_j + skin of its build
- * position: what makes a restore's lists the running world's. */
+ * r_i + r_j + skin of it at the build positions (brute force over every
+ * pair): first those that touch it there (closer than r_i + r_j), then the
+ * others, each group ascending; the projectile's, those within
+ * R + r_j + skin of its build position: what makes a restore's lists the
+ * running world's. */
 static void lists_are_those_of_the_build_positions(const idm_world *w)
 {
     const idm__neighbour *nb = w->nb;
@@ -788,15 +790,17 @@ static void lists_are_those_of_the_build_positions(const idm_world *w)
     for (int i = 0; i < n; i++) {
         const uint32_t s = (uint32_t)i / IDM__LANES, l = (uint32_t)i % IDM__LANES;
         uint32_t q = nb->slice_row[s];
-        for (int j = 0; j < n; j++) {
-            const double dx = x[i] - x[j], dy = y[i] - y[j], cut = w->r[i] + w->r[j] + nb->skin;
-            if (j == i || !(dx * dx + dy * dy < cut * cut))
-                continue;
-            assert_true(q < nb->slice_row[s] + nb->deg[i]);
-            assert_int_equal(nb->ell_rec[(size_t)q * IDM__LANES + l], 4 * j); /* the record offset */
-            assert_true(nb->ell_rs[(size_t)q * IDM__LANES + l] == w->r[i] + w->r[j]);
-            q++;
-        }
+        for (int touching = 1; touching >= 0; touching--)
+            for (int j = 0; j < n; j++) {
+                const double dx = x[i] - x[j], dy = y[i] - y[j], rs = w->r[i] + w->r[j], cut = rs + nb->skin;
+                const double d2 = dx * dx + dy * dy;
+                if (j == i || !(d2 < cut * cut) || (d2 < rs * rs) != touching)
+                    continue;
+                assert_true(q < nb->slice_row[s] + nb->deg[i]);
+                assert_int_equal(nb->ell_rec[(size_t)q * IDM__LANES + l], 4 * j); /* the record offset */
+                assert_true(nb->ell_rs[(size_t)q * IDM__LANES + l] == rs);
+                q++;
+            }
         assert_int_equal(q, nb->slice_row[s] + nb->deg[i]);
     }
     double px, py;

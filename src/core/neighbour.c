@@ -348,8 +348,8 @@ static inline void ell_pad(idm__neighbour *nb, size_t c, uint32_t i)
 
 /* The full list in sliced ELL layout, from the half list. A grain's
  * neighbours are listed in a fixed order (earlier grains ascending, then its
- * own half list), so the force sum on each grain is the same for any thread
- * count. */
+ * own half list; contacts_first then puts the touching ones first), so the
+ * force sum on each grain is the same for any thread count. */
 static idm_status build_full_list(idm_world *w, double k_ref, double r_ref, idm_stiffness_model model)
 {
     idm__neighbour *nb = w->nb;
@@ -407,6 +407,52 @@ static idm_status build_full_list(idm_world *w, double k_ref, double r_ref, idm_
     mark_wall_slices(w);
     idm__balance_partition(nb, n);
     return IDM_OK;
+}
+
+/* Each grain's neighbours that touch it at the build positions moved to the
+ * front of its rows, the others after them, each group in its order: the
+ * rows past a slice's last contact then miss in every lane, and the pass
+ * skips their law (force_kernel.h), most of a frictional row's work. With
+ * mark, the marked grains' rows only (the others' neighbours did not move
+ * since theirs were ordered). Their histories move with them. */
+static void contacts_first(idm_world *w, const uint8_t *mark)
+{
+    idm__neighbour *nb = w->nb;
+    idm__history *h = &nb->hist;
+    const uint32_t n = (uint32_t)w->n;
+    const double *x = nb->x_ref, *y = nb->y_ref;
+    for (uint32_t i = 0; i < n; i++) {
+        if (mark && !mark[i])
+            continue;
+        const uint32_t s = i / IDM__LANES, l = i % IDM__LANES, deg = nb->deg[i];
+        const size_t base = (size_t)nb->slice_row[s] * IDM__LANES + l;
+        uint32_t rec[256];
+        double k[256], rs[256], xi[256], xr[256];
+        uint32_t put = 0;
+        for (int pass = 0; pass < 2; pass++)
+            for (uint32_t q = 0; q < deg; q++) {
+                const size_t c = base + (size_t)q * IDM__LANES;
+                const uint32_t j = idm__rec_grain(nb->ell_rec[c]);
+                const double dx = x[i] - x[j], dy = y[i] - y[j], r = nb->ell_rs[c];
+                if ((dx * dx + dy * dy < r * r) != (pass == 0))
+                    continue;
+                rec[put] = nb->ell_rec[c];
+                k[put] = nb->ell_k[c];
+                rs[put] = r;
+                xi[put] = h->on ? h->slot[c] : 0.0;
+                xr[put++] = h->on && h->rolling ? h->slot_roll[c] : 0.0;
+            }
+        for (uint32_t q = 0; q < deg; q++) {
+            const size_t c = base + (size_t)q * IDM__LANES;
+            nb->ell_rec[c] = rec[q];
+            nb->ell_k[c] = k[q];
+            nb->ell_rs[c] = rs[q];
+            if (h->on)
+                h->slot[c] = xi[q];
+            if (h->on && h->rolling)
+                h->slot_roll[c] = xr[q];
+        }
+    }
 }
 
 /* The rebuild's scratch lives in the two record buffers, which hold
@@ -576,6 +622,7 @@ static idm_status rebuild_sorted(idm_world *w)
         return st;
     st = build_full_list(w, k_ref, r_ref, model);
     if (st == IDM_OK) {
+        contacts_first(w, NULL);
         idm__history_restore_rows(w, nb->order);
         st = idm__find_lone_grains(w, nb->deg);
     }
@@ -751,6 +798,7 @@ static idm_status rewrite_rows(idm_world *w, const uint8_t *mark, bool all)
             ell_pad(nb, (size_t)row * IDM__LANES + l, i);
         nb->deg[i] = newdeg[i];
     }
+    contacts_first(w, all ? NULL : mark);
     size_t pairs = 0;
     for (uint32_t i = 0; i < n; i++)
         pairs += nb->deg[i];

@@ -150,7 +150,8 @@ struct idm__neighbour {
      * rows; the others keep theirs, the memory order is kept, and every
      * IDM__SORT_EVERY rebuilds (or when too many moved) the whole bed is
      * sorted and rebuilt. The lists are a function of the build positions
-     * and the memory order alone (rows in ascending index order, the
+     * and the memory order alone (each row the grains touching at the build
+     * positions, then the others, each in ascending index order; the
      * projectile's cell by cell): a restore makes them again from those. */
     bool whole;            /* the next rebuild must be whole (the world changed,
                             * not only its grains' positions)               */
