@@ -194,8 +194,8 @@ typedef struct idm_run_estimate {
 double idm_sweep_ns_per_particle_step(int threads);
 
 /* What friction multiplies that cost by on the same machine (bench/NOTES.md
- * round 23, mu = 0.3 on a settled 30,000-grain bed): 1.88 on one thread,
- * 1.74 on two; more threads at the two-thread figure. */
+ * round 23, mu = 0.3 on a settled 30,000-grain bed): 1.87 on one thread,
+ * 1.65 on two; more threads at the two-thread figure. */
 double idm_sweep_friction_cost(int threads);
 
 /* The estimate of one run (d, rho/rho_g, v_i) under params p and rules. */

@@ -115,7 +115,7 @@ double idm_sweep_ns_per_particle_step(int threads)
 
 double idm_sweep_friction_cost(int threads)
 {
-    return threads <= 1 ? 1.88 : 1.74;
+    return threads <= 1 ? 1.87 : 1.65;
 }
 
 idm_status idm_sweep_estimate_run(const idm_params *p, const idm_sweep_rules *rules, double d, double rho_ratio,
