@@ -32,8 +32,8 @@
 #            [--threads "1 2"] [--impact-ms T|whole | --no-impact] [--no-rest]
 #            [--vi V] [--mu M] [--dt DT] [--perturb K] [--impactdem PATH] [--work DIR]
 # --dt sets the impact's time step in both codes (default: impactdem's
-# integration.dt): the codes' z(t) differ at first order in dt, with and
-# without friction (the integrators), which --dt 2.5e-8 makes small.
+# integration.dt), for convergence studies of either code
+# (docs/friction/lammps.md).
 # --threads lists the thread counts of impactdem and the rank counts of
 # LAMMPS to run (default both 1 and 2).
 set -eu
