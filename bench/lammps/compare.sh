@@ -30,10 +30,15 @@
 #
 # usage: bench/lammps/compare.sh [--grains N] [--steps S] [--repeat K]
 #            [--threads "1 2"] [--impact-ms T|whole | --no-impact] [--no-rest]
-#            [--vi V] [--mu M] [--dt DT] [--perturb K] [--impactdem PATH] [--work DIR]
+#            [--vi V] [--mu M] [--dt DT] [--set KEY=VALUE]... [--perturb K]
+#            [--impactdem PATH] [--work DIR]
 # --dt sets the impact's time step in both codes (default: impactdem's
 # integration.dt), for convergence studies of either code
-# (docs/friction/lammps.md).
+# (docs/friction/lammps.md). --set passes an impactdem parameter to its
+# runs and to params.ini, from which the LAMMPS model takes k, gamma, dt,
+# gravity, the skin, the slab factor, the Poisson ratio and
+# friction.damping_ratio; a key LAMMPS's model does not read (the stiffness
+# model, clamp_attraction) would differ between the codes: leave those.
 # --threads lists the thread counts of impactdem and the rank counts of
 # LAMMPS to run (default both 1 and 2).
 set -eu
@@ -45,6 +50,7 @@ IMPACT_MS=5
 VI=1.0
 MU=0
 DT_SET=""
+SETS=""
 PERTURB=0
 REST=1
 THREADS="1 2"
@@ -61,13 +67,14 @@ while [ $# -gt 0 ]; do
         --vi) VI=$2; shift 2 ;;
         --mu) MU=$2; shift 2 ;;
         --dt) DT_SET=$2; shift 2 ;;
+        --set) SETS="$SETS --set $2"; shift 2 ;;
         --perturb) PERTURB=$2; shift 2 ;;
         --threads) THREADS=$2; shift 2 ;;
         --no-impact) IMPACT_MS=0; shift ;;
         --no-rest) REST=0; shift ;;
         --impactdem) IMPACTDEM=$2; shift 2 ;;
         --work) WORK=$2; shift 2 ;;
-        -h|--help) sed -n '2,35p' "$0"; exit 0 ;;
+        -h|--help) sed -n '2,43p' "$0"; exit 0 ;;
         *) echo "compare.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
     esac
 done
@@ -94,7 +101,8 @@ median() { sort -g | awk '{ v[NR] = $1 } END { if (NR % 2) print v[(NR + 1) / 2]
     || die "impactdem could not prepare the bed"
 BED=$(ls "$WORK"/impactdem-bench-"$GRAINS"-seed*.h5 | head -n 1)
 "$IMPACTDEM" export "$BED" --lammps bed.data --quiet || die "export failed"
-"$IMPACTDEM" config > params.ini
+# shellcheck disable=SC2086
+"$IMPACTDEM" config $SETS > params.ini || die "impactdem config refused the --set values"
 param() { awk -F' = ' -v k="$1" '$1 == k { print $2; exit }' params.ini; }
 # a key that more sections have (model: mass and friction)
 param_in() { awk -F' = ' -v s="[$1]" -v k="$2" '$0 == s { on = 1; next } /^\[/ { on = 0 } on && $1 == k { print $2; exit }' params.ini; }
@@ -168,7 +176,7 @@ lammps_rest() { # ranks
 }
 impactdem_rest() { # threads
     # shellcheck disable=SC2086
-    "$IMPACTDEM" bench --bed "$BED" --steps "$STEPS" --repeat 1 --threads "$1" --quiet --friction "$MU" $IDM_FRICTION \
+    "$IMPACTDEM" bench --bed "$BED" --steps "$STEPS" --repeat 1 --threads "$1" --quiet --friction "$MU" $IDM_FRICTION $SETS \
         | awk '/^PERF/ { for (i = 1; i <= NF; i++) if ($i ~ /^ns_per_particle_step=/) { sub(/.*=/, "", $i); print $i } }'
 }
 
@@ -235,7 +243,7 @@ impactdem_impact() { # vi tag ms
     t0=$(date +%s.%N)
     # shellcheck disable=SC2086
     "$IMPACTDEM" impact --bed "$BED" --d "$D" --rho-ratio 1 --vi "$1" --out "impactdem_impact_$2" --threads 1 \
-        --quiet --set integration.dt="$DT" $hold $IDM_FRICTION >/dev/null || die "impactdem impact failed (run $2)"
+        --quiet --set integration.dt="$DT" $hold $IDM_FRICTION $SETS >/dev/null || die "impactdem impact failed (run $2)"
     t1=$(date +%s.%N)
     awk -F, 'NR > 1 { printf "%.6f %.9e\n", $1 * 1e3, $2 }' "impactdem_impact_$2/series.csv" > "z_impactdem_$2.txt"
     awk -v a="$t0" -v b="$t1" -v tag="$2" 'BEGIN { printf "  run %s: impactdem %.1f s wall (output included)\n", tag, b - a }'
