@@ -209,6 +209,14 @@ void idm_sweep_plan_free(idm_sweep_plan *plan);
 /* Total estimated particle-steps of the runs and of the bed preparations. */
 void idm_sweep_plan_cost(const idm_sweep_plan *plan, double *run_steps, double *bed_steps);
 
+/* What a particle-step of run k (of bed k) costs against a frictionless one
+ * on the whole 2-core machine: idm_sweep_friction_cost(2) where it has
+ * friction, 1 otherwise; and the totals of idm_sweep_plan_cost so weighted,
+ * the particle-steps that IDM_SWEEP_NS_PER_STEP turns into time. */
+double idm_sweep_run_weight(const idm_sweep_plan *plan, int k);
+double idm_sweep_bed_weight(const idm_sweep_plan *plan, int k);
+void idm_sweep_plan_cost_weighted(const idm_sweep_plan *plan, double *run_steps, double *bed_steps);
+
 /* The dry run: runs, beds, the state of each in out_dir (may be NULL),
  * estimated particle-steps and hours at ns_per_step. Every bed file that
  * exists (in out_dir/beds, or named by the plan) is loaded and shown "ok"

@@ -175,11 +175,15 @@ static int put_plan(const char *path, const char *plan, const char *scale)
  * measured of this machine for the runs still to do. */
 static void print_cost(const char *what, const idm_sweep_plan *plan, const char *dir)
 {
-    double rs, bs;
+    double rs, bs, rw, bw;
     idm_sweep_plan_cost(plan, &rs, &bs);
-    double s = (rs + bs) * IDM_SWEEP_NS_PER_STEP * 1e-9;
-    printf("%s: %d runs, %d beds, estimated %.3g particle-steps = %.2f h at %g ns per particle-step (2 threads)\n",
-           what, plan->n_runs, plan->n_beds, rs + bs, s / 3600.0, IDM_SWEEP_NS_PER_STEP);
+    idm_sweep_plan_cost_weighted(plan, &rw, &bw);
+    double s = (rw + bw) * IDM_SWEEP_NS_PER_STEP * 1e-9;
+    char fr[64] = "";
+    if (rw + bw > rs + bs)
+        snprintf(fr, sizeof fr, ", a frictional one %g times that", idm_sweep_friction_cost(2));
+    printf("%s: %d runs, %d beds, estimated %.3g particle-steps = %.2f h at %g ns per particle-step (2 threads)%s\n",
+           what, plan->n_runs, plan->n_beds, rs + bs, s / 3600.0, IDM_SWEEP_NS_PER_STEP, fr);
     double ns, ratio, left;
     const int m = idm_sweep_measured_speed(plan, dir, 0, &ns, &ratio, &left);
     if (m == 0)

@@ -87,9 +87,10 @@ int idm_sweep_measured_speed(const idm_sweep_plan *plan, const char *out_dir, in
     return m;
 }
 
-static void print_hours(FILE *out, const char *what, double steps, double ns)
+/* steps particle-steps, taking the time of `weighted` frictionless ones */
+static void print_hours(FILE *out, const char *what, double steps, double weighted, double ns)
 {
-    double s = steps * ns * 1e-9;
+    double s = weighted * ns * 1e-9;
     fprintf(out, "  %-22s %10.3g particle-steps  %8.3f h  (%.0f s)\n", what, steps, s / 3600.0, s);
 }
 
@@ -159,7 +160,7 @@ int idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, double
     }
     fprintf(out, "\nruns (%s/runs/<name>/):\n  %-36s %-22s %10s %8s %9s %11s %s\n", out_dir ? out_dir : "DIR", "name",
             "bed", "delta_est", "v_i/V", "sim time", "part.-steps", out_dir ? "state" : "");
-    double pending = 0;
+    double pending = 0, pending_w = 0;
     int n_pending = 0;
     bool *todo = malloc((size_t)(plan->n_runs > 0 ? plan->n_runs : 1) * sizeof *todo);
     for (int i = 0; i < plan->n_runs; i++) {
@@ -181,6 +182,7 @@ int idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, double
             todo[i] = to_do;
         if (to_do) {
             pending += r->cost;
+            pending_w += r->cost * idm_sweep_run_weight(plan, i);
             n_pending++;
         }
         char ran_on[64] = "", note[96] = "";
@@ -193,22 +195,29 @@ int idm_sweep_plan_print(const idm_sweep_plan *plan, const char *out_dir, double
         fprintf(out, "  %-36s %-22s %7.4g mm %8.3g %7.4g s %11.3g %s%s\n", r->name, plan->beds[r->bed].tag,
                 1e3 * r->delta_estimate, V > 0 ? r->vi / V : NAN, r->sim_time, r->cost, state, note);
     }
-    double rs, bs;
+    double rs, bs, rw, bw;
     idm_sweep_plan_cost(plan, &rs, &bs);
+    idm_sweep_plan_cost_weighted(plan, &rw, &bw);
     fprintf(out, "\nestimated cost at %g ns per particle-step (the whole machine; 12 ns = 2 threads on the "
-                 "project's 2-core machine):\n", ns);
-    print_hours(out, "runs", rs, ns);
-    print_hours(out, "beds (rough)", bs, ns);
-    print_hours(out, "total", rs + bs, ns);
+                 "project's 2-core machine)", ns);
+    if (rw + bw > rs + bs)
+        fprintf(out, ", a frictional one %g times that", idm_sweep_friction_cost(2));
+    fprintf(out, ":\n");
+    print_hours(out, "runs", rs, rw, ns);
+    print_hours(out, "beds (rough)", bs, bw, ns);
+    print_hours(out, "total", rs + bs, rw + bw, ns);
     if (out_dir)
-        print_hours(out, n_pending == plan->n_runs ? "runs to do (all)" : "runs still to do", pending, ns);
+        print_hours(out, n_pending == plan->n_runs ? "runs to do (all)" : "runs still to do", pending, pending_w, ns);
     if (todo)
         print_spread(plan, todo, pending, out);
     free(todo);
-    double worst = 0;
-    for (int i = 0; i < plan->n_runs; i++)
-        worst += (double)plan->beds[plan->runs[i].bed].grains * ceil(p->impact.max_time / p->integration.dt);
-    print_hours(out, "runs, worst case", worst, ns);
+    double worst = 0, worst_w = 0;
+    for (int i = 0; i < plan->n_runs; i++) {
+        const double c = (double)plan->beds[plan->runs[i].bed].grains * ceil(p->impact.max_time / p->integration.dt);
+        worst += c;
+        worst_w += c * idm_sweep_run_weight(plan, i);
+    }
+    print_hours(out, "runs, worst case", worst, worst_w, ns);
     fprintf(out, "  (a run's steps: max(2.5 tau_z, t_s of eq. (4.2) + impact.stop_hold), at most impact.max_time, "
                  "over dt; grains: the bed's;\n   worst case: every run goes on to impact.max_time without meeting "
                  "the stop rule)\n");

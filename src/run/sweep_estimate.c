@@ -89,6 +89,34 @@ void idm_sweep_plan_cost(const idm_sweep_plan *plan, double *run_steps, double *
         *bed_steps = b;
 }
 
+double idm_sweep_run_weight(const idm_sweep_plan *plan, int k)
+{
+    const double mu = plan->runs[k].mu;
+    const bool friction = isnan(mu) ? idm_params_friction_on(&plan->params) : mu > 0;
+    return friction ? idm_sweep_friction_cost(2) : 1.0;
+}
+
+double idm_sweep_bed_weight(const idm_sweep_plan *plan, int k)
+{
+    const idm_sweep_bed *b = &plan->beds[k];
+    const bool friction = isnan(b->mu) ? !plan->rules.frictionless_beds && idm_params_friction_on(&plan->params)
+                                       : b->mu > 0;
+    return friction ? idm_sweep_friction_cost(2) : 1.0;
+}
+
+void idm_sweep_plan_cost_weighted(const idm_sweep_plan *plan, double *run_steps, double *bed_steps)
+{
+    double r = 0, b = 0;
+    for (int i = 0; i < plan->n_runs; i++)
+        r += plan->runs[i].cost * idm_sweep_run_weight(plan, i);
+    for (int i = 0; i < plan->n_beds; i++)
+        b += plan->beds[i].cost * idm_sweep_bed_weight(plan, i);
+    if (run_steps)
+        *run_steps = r;
+    if (bed_steps)
+        *bed_steps = b;
+}
+
 void idm_sweep_run_bed(const idm_params *p, const idm_sweep_rules *rules, double d, double rho_ratio, double vi,
                        double *width, double *need, double *delta_estimate)
 {
