@@ -35,7 +35,8 @@ typedef struct idm_prepare_progress {
  * idm_bed_prepare then returns IDM_ERR_INTERRUPTED and gives no bed. */
 typedef bool (*idm_prepare_callback)(void *user, const idm_prepare_progress *progress);
 
-/* Number of grains that fill width x height at packing fraction phi. */
+/* Number of grains that fill width x height at packing fraction phi:
+ * INT_MAX where that is more, 0 where it is not a number. */
 int idm_prepare_grains_for_height(const idm_params *p, double width, double height, double phi);
 
 /* Prepare a bed of `grains` grains in a box of the given width (m). The

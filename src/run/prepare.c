@@ -12,6 +12,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <limits.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
@@ -26,7 +27,11 @@ int idm_prepare_grains_for_height(const idm_params *p, double width, double heig
 {
     const double a = p->bed.diameter_min, b = p->bed.diameter_max, dg = p->material.grain_diameter;
     const double mean_d2 = (a * a + a * b + b * b) / 3.0 * dg * dg; /* <d^2>, d uniform in [a, b] */
-    return (int)floor(phi * width * height / (M_PI / 4.0 * mean_d2) + 0.5);
+    const double n = floor(phi * width * height / (M_PI / 4.0 * mean_d2) + 0.5);
+    /* a count past int (a plan's metre-wide beds) saturates, for the callers' range checks to refuse */
+    if (!(n >= 0))
+        return 0;
+    return n < (double)INT_MAX ? (int)n : INT_MAX;
 }
 
 /* Stage A: rows 1.22 d_max apart (no overlap between rows), grains along a
