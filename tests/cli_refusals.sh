@@ -88,6 +88,9 @@ check "--grains 'many' is not an integer" "$bin" prepare --width 0.01 --grains m
 check "give exactly one of --height (> 0) and --grains (> 0)" "$bin" prepare --width 0.01 --grains -5 --out new.h5
 check "must be positive" "$bin" prepare --width 0.01 --height -0.01 --grains 20 --out new.h5
 check "grains <= 1e8" "$bin" prepare --width 0.01 --grains 1000000000 --out new.h5
+# a box 30 m square holds 9.4e8 grains of 1 mm; 0.1 mm x 1 mm none
+check "holds 938595335 grains at phi = 0.83: it must be 1 to 1e8" "$bin" prepare --width 30 --height 30 --out new.h5
+check "holds 0 grains at phi = 0.83: it must be 1 to 1e8" "$bin" prepare --width 0.001 --height 0.0001 --out new.h5
 check "--seed: bed.seed = 'x' must be an integer" "$bin" prepare --width 0.01 --grains 20 --seed x --out new.h5
 check "unexpected argument 'extra'" "$bin" "${P[@]}" --out new.h5 extra
 check "--threads" "$bin" "${P[@]}" --out new.h5 --threads 0

@@ -352,6 +352,9 @@ static void refusals_name_file_and_line(void **st)
 {
     (void)st;
     expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\n[contact]\ngama = 0.1\n", ":6: unknown key 'gama'");
+    /* a 4 m projectile: its bed (8 d = 32 m wide, at least 2 d deep) holds
+     * over 2.7e8 grains of 1 mm, a count once past int (the fuzzer's find) */
+    expect_refused("[sweep]\nd = 4\nrho_ratio = 2\nvi = 0.4, 1, 140\n", "(over 1e8)");
     expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nvi = 1\n[nope]\nx = 1\n", ":6: unknown section [nope]");
     expect_refused("[sweep]\nd = 0.02\nrho_ratio = 1\nspeed = 1\n", ":4: unknown key 'speed' in section [sweep]");
     expect_refused("[sweep]\nd = 0.03:0.02:0.01\nrho_ratio = 1\nvi = 1\n", ":2: d: bad range");

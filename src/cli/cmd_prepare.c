@@ -2,6 +2,7 @@
 #include <cJSON.h>
 #include <getopt.h>
 #include <math.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -97,8 +98,14 @@ int cmd_prepare(int argc, char **argv)
     /* a 64-bit integer, through the key table (never a double: docs/bed-format.md) */
     if (seed && idm_params_set_value(&p, "bed", "seed", seed, "--seed") != IDM_OK)
         return cli_error("prepare", "%s", idm_last_error());
-    if (height > 0)
+    if (height > 0) {
         grains = idm_prepare_grains_for_height(&p, width, height, 0.83);
+        if (grains < 1 || grains > 100000000L) {
+            cli_error("prepare", "--width %g x --height %g m holds %s%ld grains at phi = 0.83: it must be 1 to 1e8",
+                      width, height, grains == INT_MAX ? "over " : "", (long)grains);
+            return 2;
+        }
+    }
     /* the bed records its geometry as given (a sweep's check reads it: docs/sweeps.md) */
     p.bed.width = width;
     p.bed.height = height;

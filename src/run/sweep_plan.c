@@ -17,6 +17,7 @@
 #include "impactdem/sweep.h"
 
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -674,6 +675,9 @@ static idm_status assign_beds(const plan_ctx *ctx, idm_sweep_plan *plan)
         }
         if (bed->grains > 100000000) {
             free(height);
+            if (bed->grains == INT_MAX) /* idm_prepare_grains_for_height saturates */
+                return idm_fail(IDM_ERR_CONFIG, "%s: bed %s would need more than %d grains (over 1e8)", plan->path,
+                                bed->tag, INT_MAX);
             return idm_fail(IDM_ERR_CONFIG, "%s: bed %s would need %d grains (over 1e8)", plan->path, bed->tag,
                             bed->grains);
         }
