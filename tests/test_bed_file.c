@@ -338,10 +338,11 @@ static void frictional_bed_round_trips(void **st)
     unlink(path);
 }
 
-/* A bed written before friction.interpolate_start existed (the attribute
- * deleted, the file resealed) reads as made with LAMMPS's rule, which it
- * was; an impact on it takes the bed's friction but keeps its own rule. */
-static void bed_before_interpolate_start(void **st)
+/* A bed written before friction.interpolate_start and
+ * friction.reset_with_dashpot existed (both attributes deleted, the file
+ * resealed) reads as made with LAMMPS's rules, which it was; an impact on
+ * it takes the bed's friction but keeps its own rules. */
+static void bed_before_the_friction_rules(void **st)
 {
     (void)st;
     idm_bed a, b;
@@ -350,28 +351,33 @@ static void bed_before_interpolate_start(void **st)
     assert_int_equal(idm_bed_save(&a, path), IDM_OK);
     assert_int_equal(idm_bed_load(&b, path), IDM_OK);
     assert_true(b.params.friction.interpolate_start);
+    assert_false(b.params.friction.reset_with_dashpot);
     idm_bed_free(&b);
     hid_t f = open_rw(path);
     hid_t g = H5Gopen2(f, "parameters", H5P_DEFAULT);
     assert_true(H5Adelete(g, "friction.interpolate_start") >= 0);
+    assert_true(H5Adelete(g, "friction.reset_with_dashpot") >= 0);
     H5Gclose(g);
-    /* the metadata checksum without the attribute's term, as an older
+    /* the metadata checksum without the attributes' terms, as an older
      * version wrote it */
     uint64_t meta;
     hid_t m = H5Aopen(f, "metadata_fnv1a64", H5P_DEFAULT);
     assert_true(m >= 0 && H5Aread(m, H5T_NATIVE_UINT64, &meta) >= 0);
     meta -= idm__bed_meta_term("/parameters", "friction.interpolate_start", "true", 4);
+    meta -= idm__bed_meta_term("/parameters", "friction.reset_with_dashpot", "false", 5);
     assert_true(H5Awrite(m, H5T_NATIVE_UINT64, &meta) >= 0);
     H5Aclose(m);
     H5Fclose(f);
     reseal(path);
     assert_int_equal(idm_bed_load(&b, path), IDM_OK);
     assert_false(b.params.friction.interpolate_start);
+    assert_true(b.params.friction.reset_with_dashpot);
     idm_params p;
     idm_params_default(&p);
     idm_bed_inherit_params(&b, &p);
     assert_true(p.friction.mu == 0.3);
     assert_true(p.friction.interpolate_start);
+    assert_false(p.friction.reset_with_dashpot);
     idm_bed_free(&a);
     idm_bed_free(&b);
     unlink(path);
@@ -964,7 +970,7 @@ int main(void)
         cmocka_unit_test(round_trip_bit_for_bit),
         cmocka_unit_test(save_load_save_identical),
         cmocka_unit_test(frictional_bed_round_trips),
-        cmocka_unit_test(bed_before_interpolate_start),
+        cmocka_unit_test(bed_before_the_friction_rules),
         cmocka_unit_test(bad_friction_refused),
         cmocka_unit_test(empty_bed_round_trips),
         cmocka_unit_test(missing_and_foreign_files_refused),

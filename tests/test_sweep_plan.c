@@ -251,24 +251,30 @@ static void mu_axis_and_frictionless_beds(void **st)
     idm_params p = plan.params;
     idm__sweep_bed_friction(&plan, plan.runs[4].bed, &p);
     assert_true(p.friction.mu == 0.3);
-    /* a bed written before friction.interpolate_start (read as false):
-     * the mu = 0 packing still serves, the frictional one is made again */
-    for (int frictional = 0; frictional < 2; frictional++) {
-        const int b = plan.runs[frictional ? 4 : 0].bed;
-        idm_bed old = {0};
-        old.n = plan.beds[b].grains;
-        old.width = plan.beds[b].width;
-        old.params = plan.params;
-        idm__sweep_bed_friction(&plan, b, &old.params);
-        old.params.bed.seed = plan.beds[b].seed;
-        old.params.friction.interpolate_start = false;
-        char why[300];
-        const bool refused = idm__sweep_bed_refused(&plan, b, &old, why, sizeof why);
-        print_message("mu %g bed, LAMMPS's start rule: %s\n", old.params.friction.mu, refused ? why : "reused");
-        assert_true(refused == (frictional == 1));
-        old.params.friction.interpolate_start = true;
-        assert_false(idm__sweep_bed_refused(&plan, b, &old, why, sizeof why));
-    }
+    /* a bed written before the friction rules' keys (read as LAMMPS's
+     * rules: interpolate_start false, reset_with_dashpot true), or with
+     * either rule alone changed: the mu = 0 packing still serves, the
+     * frictional one is made again */
+    for (int frictional = 0; frictional < 2; frictional++)
+        for (int legacy = 1; legacy < 4; legacy++) { /* bit 0: the start rule, bit 1: the reset */
+            const int b = plan.runs[frictional ? 4 : 0].bed;
+            idm_bed old = {0};
+            old.n = plan.beds[b].grains;
+            old.width = plan.beds[b].width;
+            old.params = plan.params;
+            idm__sweep_bed_friction(&plan, b, &old.params);
+            old.params.bed.seed = plan.beds[b].seed;
+            old.params.friction.interpolate_start = !(legacy & 1);
+            old.params.friction.reset_with_dashpot = (legacy & 2) != 0;
+            char why[300];
+            const bool refused = idm__sweep_bed_refused(&plan, b, &old, why, sizeof why);
+            print_message("mu %g bed, LAMMPS's rules %d: %s\n", old.params.friction.mu, legacy,
+                          refused ? why : "reused");
+            assert_true(refused == (frictional == 1));
+            old.params.friction.interpolate_start = true;
+            old.params.friction.reset_with_dashpot = false;
+            assert_false(idm__sweep_bed_refused(&plan, b, &old, why, sizeof why));
+        }
     idm_sweep_plan_free(&plan);
     snprintf(text, sizeof text, base, "frictionless = true\n[friction]\nmu = 0.2\nmu_wall = 0.1\n");
     path = write_plan(text);

@@ -16,7 +16,7 @@ typedef struct command {
 } command;
 
 static const command COMMANDS[] = {
-    {"collide", cmd_collide, "two-grain collision: restitution e_n and contact time t_c"},
+    {"collide", cmd_collide, "two grains (or a grain and a wall) meeting: e_n, e_t, spins, contact time t_c"},
     {"config", cmd_config, "print the full effective configuration with units"},
     {"model", cmd_model, "eq. (4.2) of the paper: delta and t_s of the two-force model"},
     {"plan", cmd_plan, "what one experiment takes before it runs: its depth, bed, time and cost"},
@@ -38,7 +38,7 @@ enum { N_COMMANDS = sizeof COMMANDS / sizeof COMMANDS[0] };
 
 static void usage(FILE *out)
 {
-    fprintf(out, "impactdem %s: 2D DEM of a sphere impacting a frictionless granular bed\n"
+    fprintf(out, "impactdem %s: 2D DEM of a sphere impacting a granular bed, frictionless or frictional\n"
                  "(Seguin, Bertho, Gondret & Crassous, EPL 2009)\n\n"
                  "usage: impactdem <command> [options]   (impactdem <command> --help for its options)\n\n"
                  "commands:\n", IDM_VERSION_STRING);
