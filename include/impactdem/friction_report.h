@@ -8,7 +8,10 @@
  * with its standard error and a bed jackknife; the frictional beds' phi and
  * coordination. Parts 2-4 (the sweep `exponents`): eq. (2.1)'s alpha, beta,
  * A, the force decomposition and the t_s plateau at mu = 0 and at the
- * plan's coefficient, and the rise at the end. Also delta_mu.csv and its
+ * plan's coefficient, and the rise at the end; and each part 1 run's own
+ * force law (eq. (4.1) fitted to its z(t), idm_trajectory_fit: a_z, a_v
+ * against mu per case), from the run's force_points.json, written from
+ * its series when missing. Also delta_mu.csv and its
  * gnuplot script delta_mu.gp (the program draws delta_mu.png). Written
  * whole to temporary names and renamed. The program (`impactdem reproduce
  * --scale friction`) runs the sweeps and the analyses and hands their
@@ -36,6 +39,7 @@ typedef struct idm_friction_report {
     const idm_run_set *mu_runs, *flat_runs; /* the runs of DIR/mu and DIR/mu_flat */
     double exponents_mu;      /* part 2's frictional coefficient             */
     const idm_analysis *plain, *rough; /* DIR/exponents' runs at mu = 0 and at exponents_mu */
+    double window;            /* the analyses' depth window (idm_analysis_options), for the runs' force_points.json */
     bool report_only;         /* the runs the folders hold now, marked partial */
 } idm_friction_report;
 

@@ -19,9 +19,11 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "analysis/force_points.h"
 #include "core/fail.h"
 #include "impactdem/bed.h"
 #include "impactdem/fit.h"
+#include "impactdem/trajectory_fit.h"
 #include "impactdem/version.h"
 #include "io/io_internal.h"
 
@@ -45,8 +47,9 @@ typedef struct fr_point {
     bool flat; /* the bed is frictionless (DIR/mu_flat, and DIR/mu's mu = 0) */
     double mu;
     mean_se delta_over_d, t_s, rise_over_delta;
+    mean_se a_z, a_v, entry; /* each run's own law (run_law) */
     double seed[MAX_POINT_RUNS], dd[MAX_POINT_RUNS]; /* each run's bed seed and delta/d */
-    int runs, stopped;
+    int runs, stopped, laws;
 } fr_point;
 
 static bool same_value(double a, double b)
@@ -124,11 +127,57 @@ static bool run_of_case(const fr_case *c, const idm_run *r)
     return same_value(r->d, c->d) && same_value(r->rho_ratio, c->rho_ratio) && same_value(r->v_i_requested, c->vi);
 }
 
+/* A run's own force law: eq. (4.1) fitted to its z(t) as `impactdem fit`
+ * fits a measured one (v_i and t_0 free, no bootstrap), on the trajectory
+ * of its force_points.json (thinned to ~400 rows), made from series.csv
+ * when it is missing: a campaign commits that file and not the series, so
+ * the numbers stay what they were in a later checkout. out: a_z, a_v and
+ * the law's v_i over the speed at the first contact (the entry's loss);
+ * NaN where the run has neither file or the fit fails. */
+static void run_law(const idm_run *r, double window, double out[3])
+{
+    out[0] = out[1] = out[2] = NAN;
+    idm__cached_points c;
+    if (idm__points_load(r, NAN, &c) != IDM_OK || c.trajectory.n == 0) {
+        idm__cached_points_free(&c);
+        idm_series s;
+        if (idm_series_load(r, &s) != IDM_OK)
+            return;
+        const idm_status st = idm__points_save(r, window, NULL, 0, NULL, 0, &s);
+        idm_series_free(&s);
+        if (st != IDM_OK || idm__points_load(r, NAN, &c) != IDM_OK)
+            return;
+    }
+    const int n = c.trajectory.n;
+    int *line = malloc((size_t)(n > 0 ? n : 1) * sizeof *line);
+    if (line) {
+        for (int k = 0; k < n; k++)
+            line[k] = k + 1;
+        idm_trajectory tr = {.n = n, .t = c.trajectory.t, .z = c.trajectory.z, .line = line};
+        snprintf(tr.source, sizeof tr.source, "%.200s/force_points.json", r->name);
+        idm_trajectory_fit_options o;
+        idm_trajectory_fit_options_default(&o);
+        o.d = r->d;
+        o.mass = r->projectile_mass;
+        o.rho_ratio = r->rho_ratio;
+        o.gravity = r->gravity;
+        o.bootstrap = 0;
+        idm_trajectory_fit_result fit;
+        if (idm_trajectory_fit(&tr, &o, &fit) == IDM_OK) {
+            out[0] = fit.a_z.value;
+            out[1] = fit.a_v.value;
+            out[2] = r->v_i > 0 ? fit.v_i.value / r->v_i : NAN;
+        }
+        free(line);
+    }
+    idm__cached_points_free(&c);
+}
+
 /* One point from the runs of `set` matching (case, mu) */
-static fr_point point_of(const fr_case *cases, const idm_run_set *set, int kase, bool flat, double mu)
+static fr_point point_of(const fr_case *cases, const idm_run_set *set, int kase, bool flat, double mu, double window)
 {
     fr_point p = {.kase = kase, .flat = flat, .mu = mu};
-    double ts[MAX_POINT_RUNS], rise[MAX_POINT_RUNS];
+    double ts[MAX_POINT_RUNS], rise[MAX_POINT_RUNS], law[3][MAX_POINT_RUNS];
     for (int i = 0; set && i < set->n && p.runs < MAX_POINT_RUNS; i++) {
         const idm_run *r = &set->runs[i];
         if (!run_of_case(&cases[kase], r) || !same_value(r->mu + 1.0, mu + 1.0))
@@ -136,6 +185,11 @@ static fr_point point_of(const fr_case *cases, const idm_run_set *set, int kase,
         p.dd[p.runs] = r->delta / r->d;
         ts[p.runs] = r->t_s;
         rise[p.runs] = r->delta > 0 ? r->rise / r->delta : NAN;
+        double fitted[3];
+        run_law(r, window, fitted);
+        for (int k = 0; k < 3; k++)
+            law[k][p.runs] = fitted[k];
+        p.laws += isfinite(fitted[0]) && isfinite(fitted[1]);
         p.seed[p.runs] = r->bed_seed;
         p.stopped += r->stopped;
         p.runs++;
@@ -143,6 +197,9 @@ static fr_point point_of(const fr_case *cases, const idm_run_set *set, int kase,
     p.delta_over_d = mean_of(p.dd, p.runs);
     p.t_s = mean_of(ts, p.runs);
     p.rise_over_delta = mean_of(rise, p.runs);
+    p.a_z = mean_of(law[0], p.runs);
+    p.a_v = mean_of(law[1], p.runs);
+    p.entry = mean_of(law[2], p.runs);
     return p;
 }
 
@@ -310,13 +367,15 @@ static idm_status write_delta_figure(const char *dir, const fr_case *cases, int 
     idm_status st = idm__temp_fopen(path, "figure data", tmp, sizeof tmp, &c);
     if (st != IDM_OK)
         return st;
-    fprintf(c, "case,beds,mu,runs,delta_over_d,delta_over_d_se,t_s,t_s_se,rise_over_delta,rise_over_delta_se\n");
+    fprintf(c, "case,beds,mu,runs,delta_over_d,delta_over_d_se,t_s,t_s_se,rise_over_delta,rise_over_delta_se,"
+               "a_z,a_z_se,a_v,a_v_se,law_vi_over_vi,law_vi_over_vi_se\n");
     for (int k = 0; k < n; k++) {
         const fr_point *p = &pts[k];
         if (p->runs)
-            fprintf(c, "%s,%s,%.6g,%d,%.6g,%.3g,%.6g,%.3g,%.6g,%.3g\n", cases[p->kase].name,
-                    p->flat ? "frictionless" : "frictional", p->mu, p->runs, p->delta_over_d.mean,
-                    p->delta_over_d.se, p->t_s.mean, p->t_s.se, p->rise_over_delta.mean, p->rise_over_delta.se);
+            fprintf(c, "%s,%s,%.6g,%d,%.6g,%.3g,%.6g,%.3g,%.6g,%.3g,%.6g,%.3g,%.6g,%.3g,%.6g,%.3g\n",
+                    cases[p->kase].name, p->flat ? "frictionless" : "frictional", p->mu, p->runs,
+                    p->delta_over_d.mean, p->delta_over_d.se, p->t_s.mean, p->t_s.se, p->rise_over_delta.mean,
+                    p->rise_over_delta.se, p->a_z.mean, p->a_z.se, p->a_v.mean, p->a_v.se, p->entry.mean, p->entry.se);
     }
     if ((st = idm__temp_fclose_commit(c, tmp, path, "figure data")) != IDM_OK)
         return st;
@@ -324,8 +383,8 @@ static idm_status write_delta_figure(const char *dir, const fr_case *cases, int 
     if ((st = idm__temp_fopen(path, "gnuplot script", tmp, sizeof tmp, &c)) != IDM_OK)
         return st;
     fprintf(c, "# gnuplot script written by impactdem reproduce; run: gnuplot delta_mu.gp\n"
-               "set terminal pngcairo size 1500,450\nset output 'delta_mu.png'\nset datafile separator ','\n"
-               "set multiplot layout 1,3\nset xlabel '{/Symbol m}'\nset grid\nset key top right\n"
+               "set terminal pngcairo size 1500,900\nset output 'delta_mu.png'\nset datafile separator ','\n"
+               "set multiplot layout 2,3\nset xlabel '{/Symbol m}'\nset grid\nset key top right\n"
                "set offsets graph 0.05, graph 0.05, graph 0.1, graph 0.1\ncases = '");
     for (int k = 0; k < n_cases; k++)
         fprintf(c, "%s%s", k ? " " : "", cases[k].name);
@@ -339,6 +398,12 @@ static idm_status write_delta_figure(const char *dir, const fr_case *cases, int 
                "with yerrorlines title word(cases, k).', '.word(kinds, b).' beds'\n"
                "set ylabel 'rise / {/Symbol d}'\n"
                "plot for [k=1:words(cases)] for [b=1:2] 'delta_mu.csv' every ::1 using (sel(k, b, 3)):9:10 "
+               "with yerrorlines title word(cases, k).', '.word(kinds, b).' beds'\n"
+               "set ylabel 'a_z of the run''s own law (F_z)'\n"
+               "plot for [k=1:words(cases)] for [b=1:2] 'delta_mu.csv' every ::1 using (sel(k, b, 3)):11:12 "
+               "with yerrorlines title word(cases, k).', '.word(kinds, b).' beds'\n"
+               "set ylabel 'a_v of the run''s own law (F_v)'\n"
+               "plot for [k=1:words(cases)] for [b=1:2] 'delta_mu.csv' every ::1 using (sel(k, b, 3)):13:14 "
                "with yerrorlines title word(cases, k).', '.word(kinds, b).' beds'\n"
                "unset multiplot\n");
     return idm__temp_fclose_commit(c, tmp, path, "gnuplot script");
@@ -445,6 +510,33 @@ static void parts234(FILE *f, double mu, const idm_analysis *plain, const idm_an
                "with μ puts the frictional dissipation in F_z, one of a_v (or d_1) in F_v, the inertial drag.\n\n");
 }
 
+/* Part 4 against mu: each part 1 run's own law (run_law) */
+static void laws_table(FILE *f, const fr_case *cases, const fr_point *pts, int n)
+{
+    fprintf(f, "### Each run's own law against μ\n\nEq. (4.1), m z'' = m g − k z − m z'²/d_1, fitted to each part 1 "
+               "run's z(t) as `impactdem fit` fits a measured trajectory (v_i and t_0 free; docs/fit.md), on the "
+               "trajectory of the run's `force_points.json`; a_z = k R d/(m g), a_v = R d/d_1 (R = ρ/ρ_g), mean ± "
+               "standard error over the beds, and the law's v_i over the speed at the first contact (what the "
+               "entry takes). One trajectory's law is not eq. (4.2): its a_z and a_v move with v_i/V even without "
+               "friction (docs/results.md), so compare them across μ within a case. Data: `delta_mu.csv`, figure "
+               "`delta_mu.png`.\n\n"
+               "| case | beds | μ | runs (fitted) | a_z | a_v | law v_i / v_i |\n|---|---|---|---|---|---|---|\n");
+    for (int k = 0; k < n; k++) {
+        const fr_point *p = &pts[k];
+        if (!p->runs)
+            continue;
+        fprintf(f, "| %s | %s | %g | %d (%d) | ", cases[p->kase].name, p->flat ? "frictionless" : "frictional",
+                p->mu, p->runs, p->laws);
+        num(f, p->a_z.mean, p->a_z.se);
+        fprintf(f, " | ");
+        num(f, p->a_v.mean, p->a_v.se);
+        fprintf(f, " | ");
+        num(f, p->entry.mean, p->entry.se);
+        fprintf(f, " |\n");
+    }
+    fprintf(f, "\n");
+}
+
 idm_status idm_friction_report_write(const idm_friction_report *in)
 {
     fr_case cases[MAX_CASES];
@@ -462,7 +554,7 @@ idm_status idm_friction_report_write(const idm_friction_report *in)
                 if (flat && mus[m] == 0)
                     continue; /* one point: the frictional table's first */
                 const idm_run_set *set = flat ? in->flat_runs : in->mu_runs;
-                pts[n++] = point_of(cases, set, kase, flat, mus[m]);
+                pts[n++] = point_of(cases, set, kase, flat, mus[m], in->window);
             }
     idm_status st = write_delta_figure(in->dir, cases, n_cases, pts, n);
     char path[4200], tmp[4300];
@@ -495,6 +587,7 @@ idm_status idm_friction_report_write(const idm_friction_report *in)
     packing_table(f, in->dir, in->plans[IDM_FRICTION_MU]);
     part1(f, cases, n_cases, pts, n);
     parts234(f, in->exponents_mu, in->plain, in->rough);
+    laws_table(f, cases, pts, n);
     free(pts);
     return idm__temp_fclose_commit(f, tmp, path, "report");
 }

@@ -38,6 +38,30 @@ dd=$(awk -F, '$1 == "tiny" && $2 == "frictionless" { printf "%.4g", $5 }' "$R/de
 expect "delta/d of the frictionless beds ($dd) in the report" grep -qF "| tiny | frictionless | 0.3 | 2 (0) | $dd ±" "$rep"
 expect "delta_mu.csv: 3 points" test "$(grep -c '^tiny,' "$R/delta_mu.csv")" = 3
 if command -v gnuplot >/dev/null; then expect "delta_mu.png drawn" test -s "$R/delta_mu.png"; fi
+# part 4's own laws: each run's force_points.json written from its series; the report's a_z and a_v
+# the mean of `impactdem fit` on those trajectories (the same options a user gives it)
+expect "REPORT.md has the runs' own laws" grep -qF "### Each run's own law against μ" "$rep"
+for r in "$R"/mu/runs/* "$R"/mu_flat/runs/*; do expect "$(basename "$r")/force_points.json written" test -s "$r/force_points.json"; done
+fp_csv() { # the trajectory of a force_points.json as a t,z CSV, the numbers as written
+    awk '/"t":[[:space:]]*\[/ { t = $0 } /"z":[[:space:]]*\[/ { z = $0 }
+         END { gsub(/.*\[|\].*|[[:space:]]/, "", t); gsub(/.*\[|\].*|[[:space:]]/, "", z)
+               n = split(t, T, ","); split(z, Z, ","); print "t,z"; for (i = 1; i <= n; i++) printf "%s,%s\n", T[i], Z[i] }' "$1"
+}
+fits=""
+for s in 1 2; do
+    r="$R/mu/runs/d4_rho1_v0.5_x0.5_s${s}_mu0"
+    fp_csv "$r/force_points.json" >"$tmp/law$s.csv"
+    "$bin" fit "$tmp/law$s.csv" --d 0.004 --mass "$(json_num "$r/summary.json" projectile_mass)" --rho-ratio 1 \
+        --bootstrap 0 --json >"$tmp/law$s.json" 2>/dev/null
+    fits="$fits $(grep -A1 '"a_z":' "$tmp/law$s.json" | json_num /dev/stdin value) $(grep -A1 '"a_v":' "$tmp/law$s.json" | json_num /dev/stdin value)"
+done
+law=$(echo "$fits" | awk '{ printf "%.4g ± [^|]* \\| %.4g ±", ($1 + $3) / 2, ($2 + $4) / 2 }')
+expect "the mu = 0 runs' own laws (a_z, a_v: $law) as impactdem fit finds them" grep -qE "^\| tiny \| frictional \| 0 \| 2 \(2\) \| $law" "$rep"
+sed -n "/### Each run's own law/,\$p" "$rep" >"$tmp/laws"
+rm -f "$R"/mu/runs/*/series.csv "$R"/mu/runs/*/series.h5
+"$bin" reproduce --scale friction-tiny --out "$R" --report-only --quiet >/dev/null 2>&1
+sed -n "/### Each run's own law/,\$p" "$rep" >"$tmp/laws2"
+expect "without the series, the same laws from force_points.json" cmp -s "$tmp/laws" "$tmp/laws2"
 "$bin" reproduce --scale friction-tiny --out "$R" --quiet >/dev/null 2>&1; rc=$?
 expect "second reproduce exits 0" test "$rc" -eq 0
 expect "second reproduce runs nothing" test "$(json_num "$R/mu/sweep.json" ran)$(json_num "$R/exponents/sweep.json" ran)" = "00"
