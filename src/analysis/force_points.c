@@ -36,7 +36,6 @@ bool idm__window_point(const idm_series *s, const idm_run *r, double z, double w
     return true;
 }
 
-#define IDM__POINTS_FILE "force_points.json"
 #define IDM__POINTS_FORMAT "impactdem force points 1"
 enum { IDM__TRAJECTORY_ROWS = 400 };
 

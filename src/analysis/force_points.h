@@ -13,6 +13,8 @@
  * rows. A campaign commits these and not the series (MBs a run), so the
  * force decomposition and fig. 1 of runs finished in an earlier checkout
  * stay what they were. */
+#define IDM__POINTS_FILE "force_points.json"
+
 typedef struct idm__cached_points {
     double depths[4 * IDM_ANALYSIS_MAX_DEPTHS]; /* every depth tried, m */
     int n_depths;

@@ -19,6 +19,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "analysis/analysis_internal.h"
 #include "analysis/force_points.h"
 #include "core/fail.h"
 #include "impactdem/bed.h"
@@ -133,13 +134,19 @@ static bool run_of_case(const fr_case *c, const idm_run *r)
  * when it is missing: a campaign commits that file and not the series, so
  * the numbers stay what they were in a later checkout. out: a_z, a_v and
  * the law's v_i over the speed at the first contact (the entry's loss);
- * NaN where the run has neither file or the fit fails. */
+ * NaN where the run has neither file, its force_points.json holds no
+ * trajectory, or the fit fails. */
 static void run_law(const idm_run *r, double window, double out[3])
 {
     out[0] = out[1] = out[2] = NAN;
     idm__cached_points c;
     if (idm__points_load(r, NAN, &c) != IDM_OK || c.trajectory.n == 0) {
         idm__cached_points_free(&c);
+        char *path = idm__path_join(r->dir, IDM__POINTS_FILE);
+        const bool there = !path || access(path, F_OK) == 0;
+        free(path);
+        if (there) /* a file there (another analysis's, or damaged) is never replaced */
+            return;
         idm_series s;
         if (idm_series_load(r, &s) != IDM_OK)
             return;
@@ -154,7 +161,7 @@ static void run_law(const idm_run *r, double window, double out[3])
         for (int k = 0; k < n; k++)
             line[k] = k + 1;
         idm_trajectory tr = {.n = n, .t = c.trajectory.t, .z = c.trajectory.z, .line = line};
-        snprintf(tr.source, sizeof tr.source, "%.200s/force_points.json", r->name);
+        snprintf(tr.source, sizeof tr.source, "%.200s/%s", r->name, IDM__POINTS_FILE);
         idm_trajectory_fit_options o;
         idm_trajectory_fit_options_default(&o);
         o.d = r->d;

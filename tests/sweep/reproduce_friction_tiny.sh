@@ -62,6 +62,11 @@ rm -f "$R"/mu/runs/*/series.csv "$R"/mu/runs/*/series.h5
 "$bin" reproduce --scale friction-tiny --out "$R" --report-only --quiet >/dev/null 2>&1
 sed -n "/### Each run's own law/,\$p" "$rep" >"$tmp/laws2"
 expect "without the series, the same laws from force_points.json" cmp -s "$tmp/laws" "$tmp/laws2"
+fp="$R/mu_flat/runs/d4_rho1_v0.5_x0.5_s1_mu0.3/force_points.json"
+echo '{"damaged": ' >"$fp"
+"$bin" reproduce --scale friction-tiny --out "$R" --report-only --quiet >/dev/null 2>&1
+expect "a damaged force_points.json is left as it is" test "$(cat "$fp")" = '{"damaged": '
+expect "... and its run's law is not made up" grep -qF "| tiny | frictionless | 0.3 | 2 (1) |" "$rep"
 "$bin" reproduce --scale friction-tiny --out "$R" --quiet >/dev/null 2>&1; rc=$?
 expect "second reproduce exits 0" test "$rc" -eq 0
 expect "second reproduce runs nothing" test "$(json_num "$R/mu/sweep.json" ran)$(json_num "$R/exponents/sweep.json" ran)" = "00"
