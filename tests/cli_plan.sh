@@ -21,6 +21,14 @@ check "grains 7459" test "$(num grains)" = 7459
 check "bed width 96 mm" near "$(num bed_width)" 0.096 1e-9
 check "bed height 74.5 mm" near "$(num bed_height)" 0.0745 1e-9
 check "kappa-law depth 44.05 mm" near "$(num delta_kappa)" 0.04405 2e-3
+# with friction: the same bed (sized from the frictionless depths, on the safe side), the
+# frictional pass's cost (1.87 frictionless particle-steps on 1 thread: bench/NOTES.md, round 23)
+plain_ns=$(num ns_per_particle_step)
+out=$("$bin" plan --d 0.012 --density 7800 --drop-height 0.1 --set friction.mu=0.3 --json)
+check "friction_mu 0.3" near "$(num friction_mu)" 0.3 1e-12
+check "the same bed with friction" test "$(num grains)" = 7459
+check "1.87 times the cost per particle-step" near "$(num ns_per_particle_step)" "$(awk -v a="$plain_ns" 'BEGIN { print 1.87 * a }')" 1e-9
+check "the text says the depths are frictionless" bash -c "'$bin' plan --d 0.012 --density 7800 --drop-height 0.1 --set friction.mu=0.3 | grep -q 'frictionless estimates'"
 refuse() { # what, args...: exit 2 and a message naming the option
     local what=$1 expect=$2; shift 2
     local err

@@ -94,6 +94,7 @@ int cmd_plan(int argc, char **argv)
         cJSON_AddNumberToObject(o, "bed_particle_steps", est.bed_particle_steps);
         cJSON_AddNumberToObject(o, "threads", threads);
         cJSON_AddNumberToObject(o, "ns_per_particle_step", est.ns_per_particle_step);
+        cJSON_AddNumberToObject(o, "friction_mu", idm_params_friction_on(&p) ? p.friction.mu : 0.0);
         cJSON_AddNumberToObject(o, "run_seconds", est.run_seconds);
         cJSON_AddNumberToObject(o, "bed_seconds", est.bed_seconds);
         cli_print_json(o);
@@ -111,6 +112,10 @@ int cmd_plan(int argc, char **argv)
            1e3 * tau_z);
     printf("bed:            %.1f x %.1f mm, %d grains (width %g d; depth %g d below the deeper estimate)\n",
            1e3 * est.width, 1e3 * est.height, est.grains, rules.width_factor, rules.margin_factor);
+    if (idm_params_friction_on(&p))
+        printf("friction:       mu = %g (wall %g, projectile %g): the depths above are frictionless estimates and a\n"
+               "                frictional impact stops shallower (docs/friction/), so the bed is on the safe side\n",
+               p.friction.mu, idm_params_mu_wall(&p), idm_params_mu_projectile(&p));
     printf("simulated time: %.4g s (%.3g steps of %g s)\n", est.sim_time, ceil(est.sim_time / p.integration.dt),
            p.integration.dt);
     printf("cost:           the run %.3g particle-steps, ~%s; preparing its bed ~%s (at %.2g ns per particle-step\n"
