@@ -959,6 +959,22 @@ static void figures_draw_points_with_one_density_and_one_run(void **state)
     idm_analysis_free(&a);
     idm_runs_free(&set);
     remove_folder(dir);
+
+    /* no run yet (a campaign's part not started): every script still runs,
+     * fig. 7b drawing the paper's eq. (4.2), which needs no run */
+    make_folder(dir, sizeof dir, "no_run");
+    analyse_folder(dir, 0, &set, &a);
+    assert_int_equal(idm_analysis_write_figures(&set, &a, figs, NULL), IDM_OK);
+    if (drawn_points(figs, "fig2") >= 0) {
+        const char *const *names;
+        const int n_figs = idm_analysis_figure_names(&a, &names);
+        for (int k = 0; k < n_figs; k++)
+            if (drawn_points(figs, names[k]) < 0)
+                fail_msg("gnuplot fails on %s.gp without runs", names[k]);
+    }
+    idm_analysis_free(&a);
+    idm_runs_free(&set);
+    remove_folder(dir);
 }
 
 int main(void)

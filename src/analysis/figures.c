@@ -365,10 +365,11 @@ static idm_status idm__fig7b(const idm_run_set *set, const idm_analysis *a, cons
     for (int k = 0; k <= 200; k++) {
         const double u = umax * k / 200.0;
         fprintf(f, "%.9g", u);
-        for (int q = 0; q < 3; q++) {
-            const idm_model m = {1.0, 1.0, 1.0, c[q]->a_z, c[q]->a_v};
+        for (int q = 0; q < 3; q++) { /* the paper's curve needs no run */
+            const idm_model m = {1.0, 1.0, 1.0, q ? c[q]->a_z : IDM_MODEL_A_Z_PAPER,
+                                 q ? c[q]->a_v : IDM_MODEL_A_V_PAPER};
             idm_model_result res;
-            const bool ok = c[q]->ok && idm_model_solve(&m, u, &res) == IDM_OK;
+            const bool ok = (q == 0 || c[q]->ok) && idm_model_solve(&m, u, &res) == IDM_OK;
             fprintf(f, ",%.9g", ok ? res.delta : NAN);
         }
         fputc('\n', f);
