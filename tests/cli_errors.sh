@@ -42,7 +42,7 @@ check "missing.h5': No such file" "$bin" export "$tmp/missing.h5" --vtk "$tmp/ou
 check "not an HDF5 file" "$bin" export "$tmp/corrupt.h5" --lammps "$tmp/out.data" --vtk "$tmp/out.vtp"
 check "is the same file as" "$bin" export "$tmp/corrupt.h5" --lammps "$tmp/out" --vtk "$tmp/out"
 check "--png FILE is required" "$bin" render "$tmp/corrupt.h5"
-check "--color 'rainbow': must be speed, pressure or id" "$bin" render "$tmp/corrupt.h5" --png "$tmp/out.png" --color rainbow
+check "--color 'rainbow': must be speed, pressure, id or spin" "$bin" render "$tmp/corrupt.h5" --png "$tmp/out.png" --color rainbow
 check "--width-px 0: must be between 16 and 16384" "$bin" render "$tmp/corrupt.h5" --png "$tmp/out.png" --width-px 0
 check "--width-px 'wide' is not an integer" "$bin" render "$tmp/corrupt.h5" --png "$tmp/out.png" --width-px wide
 check "missing.h5': No such file" "$bin" render "$tmp/missing.h5" --png "$tmp/out.png"

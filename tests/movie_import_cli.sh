@@ -68,12 +68,27 @@ refused "movie, odd width" "--width-px 321: must be even" movie run --width-px 3
 refused "movie, empty range" "HI must be larger than LO" movie run --color-range 1:0
 refused "movie, bad range" "must be LO:HI" movie run --color-range fast
 refused "movie, bad fps" "--fps 0: must be 1 to 240" movie run --fps 0
-refused "movie, bad colour" "must be speed, pressure or id" movie run --color red
+refused "movie, bad colour" "must be speed, pressure, id or spin" movie run --color red
+refused "movie by spin of a frictionless run" "holds no spins" movie run --color spin --out spin.mp4
+refused "impact --color spin without friction" "--color spin: without friction" impact --bed bed.h5 --d 0.003 \
+    --rho-ratio 1 --vi 0.4 --out run3 --movie --color spin
 refused "movie, no run" "has no frames/frames.idmf" movie nowhere
 refused "movie, a run without frames" "has no frames/frames.idmf" movie .
 refused "movie, --out in a missing folder" "--out" movie run --out nowhere/m.mp4
 refused "movie, --set" "--config and --set do not apply" movie run --set contact.gamma=1
 refused "impact, scan before the run" "--color-range scan needs the finished run" impact --bed bed.h5 --d 0.003 \
     --rho-ratio 1 --vi 0.4 --out run2 --movie --color-range scan
+# a frictional run: its frames hold the spins, its dump omegaz, its movie by spin
+"$bin" impact --bed bed.h5 --d 0.003 --rho-ratio 1 --vi 0.4 --out spun --threads 1 --quiet --movie --color spin \
+    --width-px 320 --dump --set friction.mu=0.3 --set impact.max_time=0.004 --set impact.stop_hold=0.002 \
+    >out.txt 2>&1
+expect "impact --movie --color spin with friction exits 0 ($(tail -1 out.txt))" test $? -eq 0
+expect "... the movie" test -s spun/movie.mp4
+expect "... the dump has omegaz" grep -q "ITEM: ATOMS id type x y z radius vx vy omegaz" spun/frames/dump.lammpstrj
+expect "... each atom its nine columns" \
+    awk '/^ITEM: ATOMS/ { a = 1; next } /^ITEM/ { a = 0 } a && NF != 9 { bad = 1 } END { exit bad }' spun/frames/dump.lammpstrj
+"$bin" movie spun --color spin --color-range scan --width-px 320 >out.txt
+expect "movie --color spin --color-range scan" grep -qE "colour: spin from -[0-9.e+]+ to [0-9.e+]+ rad/s" out.txt
+expect "... movie_spin.mp4" test -s spun/movie_spin.mp4
 echo "movie_import_cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

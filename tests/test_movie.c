@@ -343,6 +343,97 @@ static void one_color_range_in_every_frame(void **state)
     assert_true(lo1 == 0.25 && hi1 == 3);
 }
 
+/* A frictional run's frames hold each grain's spin (format version 2),
+ * read back to bfloat16's 8 bits; a frictionless run's stay version 1, with
+ * no spin, and colour by spin is refused there. In a picture by spin a
+ * grain turning counterclockwise is red, clockwise blue, still white. */
+static void spins_are_stored_and_drawn(void **state)
+{
+    (void)state;
+    idm_params p;
+    idm_params_default(&p);
+    p.integration.threads = 1;
+    p.friction.mu = 0.3;
+    idm_world *w;
+    assert_int_equal(idm_world_create(&w, &p, 0.02, 0.02, 40), IDM_OK);
+    double rsum = 0;
+    for (int i = 0; i < 40; i++) {
+        const uint32_t id = (uint32_t)((i * 17) % 40);
+        const double x = 0.0012 + 0.00205 * (i % 8) + 1e-4 * (i / 8), y = 0.0011 + 0.0021 * (i / 8);
+        assert_int_equal(idm_world_add_grain(w, x, y, 0, 0, lattice_radius(id), id), IDM_OK);
+        rsum += (float)lattice_radius(id);
+    }
+    for (int i = 0; i < 40; i++) /* by id: -74 to +70.3 rad/s, 0 at id 20 */
+        assert_int_equal(idm_world_set_grain_spin(w, i, 0, 3.7 * ((double)w->id[i] - 20)), IDM_OK);
+    assert_int_equal(idm_world_compute_forces(w), IDM_OK);
+    double ref[40];
+    for (int i = 0; i < 40; i++)
+        ref[w->id[i]] = w->omega[i];
+    const idm_frames_info info = lattice_info();
+    idm_frames_writer *fw;
+    assert_int_equal(idm_frames_create(tpath("spin.idmf"), &info, w, &fw), IDM_OK);
+    assert_true(idm_frames_writer_info(fw)->spins);
+    const idm_frame_stamp stamp = {0, 0, 0.5};
+    assert_int_equal(idm_frames_append(fw, w, &stamp, NULL), IDM_OK);
+    assert_int_equal(idm_frames_close(fw), IDM_OK);
+    long size;
+    char *bytes = read_file(tpath("spin.idmf"), &size);
+    assert_int_equal(bytes[16], 2); /* the format version, little-endian */
+    free(bytes);
+    idm_frames_reader *fr;
+    assert_int_equal(idm_frames_open(tpath("spin.idmf"), &fr), IDM_OK);
+    const idm_frames_info *ri = idm_frames_reader_info(fr);
+    assert_true(ri->spins);
+    assert_true(fabs(ri->grain_radius - rsum / 40) < 1e-12);
+    idm_frame f;
+    idm_frame_stamp s;
+    assert_int_equal(idm_frames_next(fr, &f, &s), 1);
+    assert_non_null(f.spin);
+    for (int id = 0; id < 40; id++)
+        assert_true(fabs(f.spin[id] - ref[id]) <= fabs(ref[id]) / 256);
+    /* the frame's own range, symmetric: the 99th percentile of |w|, entry
+     * floor(0.99 x 39) = 38 of the 40 sorted, 70.3 (ids 1 and 39; id 0's
+     * 74 lies above it) */
+    double lo, hi;
+    assert_int_equal(idm_render_color_range(&f, IDM_COLOR_SPIN, &lo, &hi), IDM_OK);
+    assert_true(hi == -f.spin[1] && hi == f.spin[39] && lo == -hi);
+    idm_image img = {0};
+    assert_int_equal(idm_render_image(&f, IDM_COLOR_SPIN, 400, &img), IDM_OK);
+    const uint32_t ccw = grain_pixel(&f, &img, 39), cw = grain_pixel(&f, &img, 1), still = grain_pixel(&f, &img, 20);
+    assert_true((ccw >> 16) > (ccw & 0xff) + 100);              /* red */
+    assert_true((cw & 0xff) > (cw >> 16) + 100);                /* blue */
+    assert_true((still >> 16) > 240 && (still & 0xff) > 240);   /* white */
+    idm_image_free(&img);
+    idm_frames_close_reader(fr);
+    /* the movie's default range: a rim at +-v_i */
+    idm_movie_options o = {.color = IDM_COLOR_SPIN};
+    idm_movie_color_range(&o, ri, &lo, &hi);
+    assert_true(fabs(hi - 0.5 / (rsum / 40)) < 1e-9 * hi && lo == -hi);
+    /* a frictionless world's frames: version 1, no spin, refused by spin,
+     * and neither run's frames can be continued by the other */
+    idm_world *plain = lattice_world();
+    assert_int_equal(idm_frames_create(tpath("plain.idmf"), &info, plain, &fw), IDM_OK);
+    assert_false(idm_frames_writer_info(fw)->spins);
+    assert_int_equal(idm_frames_append(fw, plain, &stamp, NULL), IDM_OK);
+    assert_int_equal(idm_frames_close(fw), IDM_OK);
+    bytes = read_file(tpath("plain.idmf"), &size);
+    assert_int_equal(bytes[16], 1);
+    free(bytes);
+    assert_int_equal(idm_frames_open(tpath("plain.idmf"), &fr), IDM_OK);
+    assert_false(idm_frames_reader_info(fr)->spins);
+    assert_int_equal(idm_frames_next(fr, &f, &s), 1);
+    assert_null(f.spin);
+    assert_int_equal(idm_render_image(&f, IDM_COLOR_SPIN, 400, &img), IDM_ERR_ARGUMENT);
+    assert_non_null(strstr(idm_last_error(), "frictional"));
+    idm_frames_close_reader(fr);
+    assert_int_equal(idm_movie_from_frames(tpath("plain.idmf"), tpath("plain.mp4"), &o, false, NULL),
+                     IDM_ERR_ARGUMENT);
+    assert_int_equal(idm_frames_resume(tpath("plain.idmf"), 1, w, &fw), IDM_ERR_FORMAT);
+    assert_int_equal(idm_frames_resume(tpath("spin.idmf"), 1, plain, &fw), IDM_ERR_FORMAT);
+    idm_world_destroy(plain);
+    idm_world_destroy(w);
+}
+
 typedef struct decoded_movie {
     int frames, width, height, format;
     enum AVCodecID codec;
@@ -551,6 +642,7 @@ int main(void)
         cmocka_unit_test(frames_read_back_within_their_precision),
         cmocka_unit_test(disks_cover_their_area_and_match_cairo),
         cmocka_unit_test(one_color_range_in_every_frame),
+        cmocka_unit_test(spins_are_stored_and_drawn),
         cmocka_unit_test(movie_decodes_to_its_frames),
         cmocka_unit_test(run_movie_and_resume),
     };

@@ -3,7 +3,8 @@
  * A run with snapshots keeps the state of the grains at each snapshot in one
  * compact file, RUN/frames/frames.idmf (docs/movie.md gives the layout): per
  * grain the position quantised to 16 bits over the box, the speed and the
- * contact pressure as bfloat16 (8 significant bits), each frame stored as
+ * contact pressure (and in a frictional run the spin) as bfloat16 (8
+ * significant bits), each frame stored as
  * its change from the frame before and deflated (zlib), so that a bed at
  * rest costs almost nothing per frame. Pictures and movies are drawn from
  * these stored states, whether as the run goes or afterwards, so a movie
@@ -16,8 +17,10 @@
  * flicker: by default speed from 0 to the impact speed v_i, pressure from 0
  * to IDM_MOVIE_PRESSURE_RANGE times the hydrostatic pressure at the floor
  * of the bed (pressure_ref below: the bed at rest spans the colours, and
- * what the impact loads beyond it shows in the brightest); or a range the
- * caller gives; or, for a finished run, the largest value over its frames.
+ * what the impact loads beyond it shows in the brightest), spin (frictional
+ * runs) from -v_i/r to v_i/r, r the mean grain radius (a rim at the impact
+ * speed); or a range the caller gives; or, for a finished run, the largest
+ * value over its frames.
  */
 #ifndef IMPACTDEM_MOVIE_H
 #define IMPACTDEM_MOVIE_H
@@ -30,7 +33,9 @@
 #include "impactdem/world.h"
 
 #define IDM_FRAMES_FILE "frames.idmf"     /* in RUN/frames/ */
-#define IDM_FRAMES_FORMAT_VERSION 1
+/* The newest format: version 2 holds each grain's spin too (a frictional
+ * run); a frictionless run's frames are still written as version 1. */
+#define IDM_FRAMES_FORMAT_VERSION 2
 #define IDM_MOVIE_FILE "movie.mp4"        /* in RUN/ */
 /* The top of the default pressure range, in hydrostatic pressures at the
  * floor: about the 99th percentile of the pressure proxy of a bed at rest,
@@ -47,6 +52,9 @@ typedef struct idm_frames_info {
     double pressure_ref;     /* hydrostatic pressure at the floor (N/m)       */
     double interval;         /* simulated seconds between frames              */
     char label[160];         /* the run in a few words (legend of pictures)   */
+    /* set by the frames themselves (what a caller gives is not read): */
+    bool spins;              /* each grain's spin is stored (a frictional run) */
+    double grain_radius;     /* mean radius of the grains (m): the spin range */
 } idm_frames_info;
 
 /* The projectile's time since first contact, depth and downward speed
@@ -74,6 +82,8 @@ idm_status idm_frames_resume(const char *path, int64_t frames, const idm_world *
 idm_status idm_frames_append(idm_frames_writer *fw, idm_world *w, const idm_frame_stamp *stamp,
                              idm_frame *decoded);
 int64_t idm_frames_written(const idm_frames_writer *fw);
+/* What the frames hold (spins and grain_radius included). */
+const idm_frames_info *idm_frames_writer_info(const idm_frames_writer *fw);
 /* Close (NULL is a no-op); reports a failure to write or close. */
 idm_status idm_frames_close(idm_frames_writer *fw);
 

@@ -18,7 +18,10 @@
 typedef enum idm_color_mode {
     IDM_COLOR_SPEED = 0,    /* |v|, from 0 to the largest speed (or a fixed range) */
     IDM_COLOR_PRESSURE = 1, /* contact pressure proxy (N/m), 0 to its 99th percentile (or fixed) */
-    IDM_COLOR_ID = 2        /* a distinct colour per grain id               */
+    IDM_COLOR_ID = 2,       /* a distinct colour per grain id               */
+    IDM_COLOR_SPIN = 3      /* angular velocity (rad/s, counterclockwise positive), a diverging map
+                               symmetric about 0, to the 99th percentile of |w| (or a fixed range);
+                               frictional runs only: frictionless grains do not turn */
 } idm_color_mode;
 
 /* One picture's worth of data; arrays of n entries, not owned. */
@@ -26,6 +29,7 @@ typedef struct idm_frame {
     int n;
     const double *x, *y, *r, *vx, *vy;
     const double *pressure;  /* may be NULL (then IDM_COLOR_PRESSURE is refused) */
+    const double *spin;      /* rad/s; may be NULL (then IDM_COLOR_SPIN is refused) */
     const uint32_t *id;      /* may be NULL (then the array index is used)       */
     double width;            /* box width (m)                                    */
     double view_height;      /* height shown above the floor (m); <= 0: fit      */
@@ -48,7 +52,7 @@ typedef struct idm_image {
     unsigned char *data;
 } idm_image;
 
-/* "speed", "pressure", "id" <-> mode; parse returns false on other names. */
+/* "speed", "pressure", "id", "spin" <-> mode; parse returns false on other names. */
 bool idm_color_mode_parse(const char *name, idm_color_mode *mode);
 const char *idm_color_mode_name(idm_color_mode mode);
 
@@ -65,7 +69,8 @@ void idm_image_free(idm_image *img);
 
 /* The colour range a picture of `f` in `mode` uses: the fixed one when
  * given, else this frame's (speed: 0 to the largest; pressure: 0 to the
- * 99th percentile; 1 when all is zero). The id mode has none: 0 and 1. */
+ * 99th percentile; spin: -S to S, S the 99th percentile of |w|; 1 when all
+ * is zero). The id mode has none: 0 and 1. */
 idm_status idm_render_color_range(const idm_frame *f, idm_color_mode mode, double *lo, double *hi);
 
 /* Picture of a world (grains, walls, projectile if active), the pressure

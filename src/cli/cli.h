@@ -156,9 +156,11 @@ enum { OPT_FPS = 1100, OPT_COLOR, OPT_COLOR_RANGE, OPT_WIDTH_PX };
     {"color-range", required_argument, 0, OPT_COLOR_RANGE},       \
     {"width-px", required_argument, 0, OPT_WIDTH_PX}
 #define CLI_VIEW_HELP                                                                       \
-    "  --color MODE         colour grains by speed (default), pressure or id\n"             \
+    "  --color MODE         colour grains by speed (default), pressure, id or spin (the\n"  \
+    "                       angular velocity of a frictional run's grains, rad/s)\n"        \
     "  --color-range LO:HI  one colour range for every frame (default: speed 0 to v_i,\n"   \
-    "                       pressure 0 to twice the hydrostatic pressure at the floor)\n"   \
+    "                       pressure 0 to twice the hydrostatic pressure at the floor,\n"   \
+    "                       spin -v_i/r to v_i/r, r the mean grain radius)\n"              \
     "  --width-px N         picture width, even, 16 to 4096 (default 960)\n"                \
     "  --fps N              frames per second of the movie (default 25)\n"
 /* Handle a view option: 1 handled, 0 not a view option, -1 error (printed).

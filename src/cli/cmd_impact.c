@@ -189,6 +189,12 @@ int cmd_impact(int argc, char **argv)
         idm_bed_free(&bed);
         return 2;
     }
+    if (view.color == IDM_COLOR_SPIN && (png || movie) && !idm_params_friction_on(&p)) {
+        cli_error("impact", "--color spin: without friction (friction.mu = 0) the grains do not turn; give "
+                            "--set friction.mu=M, or another --color");
+        idm_bed_free(&bed);
+        return 2;
+    }
     if (bed.width < 8 * p.impact.diameter)
         fprintf(stderr, "impactdem impact: warning: bed width %.6g m is under 8 d = %.6g m (%.4g d): side walls may matter\n",
                 bed.width, 8 * p.impact.diameter, bed.width / p.impact.diameter);

@@ -20,8 +20,10 @@ static const char *HELP =
     "Encodes the frames a run stored (RUN_DIR/frames/frames.idmf: `impactdem impact --snapshot-every S`)\n"
     "into an H.264 MP4, with the time, depth and speed of the projectile on each frame and one colour\n"
     "range for the whole movie.\n"
-    "  --out FILE           the movie (default RUN_DIR/movie.mp4; movie_pressure.mp4, movie_id.mp4)\n" CLI_VIEW_HELP
-    "                       --color-range scan: from 0 to the largest value over the frames (a first pass)\n"
+    "  --out FILE           the movie (default RUN_DIR/movie.mp4; movie_pressure.mp4, movie_id.mp4,\n"
+    "                       movie_spin.mp4)\n" CLI_VIEW_HELP
+    "                       --color-range scan: from 0 (spin: from minus it) to the largest value over the\n"
+    "                       frames (a first pass)\n"
     "  --crf Q              x264 quality, 1 (best, largest) to 51 (default 23)\n"
     "  --json               machine-readable output on stdout\n"
     "  --quiet              no output on success\n"
@@ -32,7 +34,7 @@ int cli_view_option(const char *command, idm_movie_options *v, bool *scan, int o
     switch (opt) {
     case OPT_COLOR:
         if (!idm_color_mode_parse(arg, &v->color)) {
-            cli_error(command, "--color '%s': must be speed, pressure or id", arg);
+            cli_error(command, "--color '%s': must be speed, pressure, id or spin", arg);
             return -1;
         }
         return 1;
@@ -160,7 +162,10 @@ int cmd_movie(int argc, char **argv)
     idm_render_release_caches();
     if (st != IDM_OK)
         return cli_report("movie", st);
-    const char *unit = v.color == IDM_COLOR_SPEED ? "m/s" : v.color == IDM_COLOR_PRESSURE ? "N/m" : "";
+    const char *unit = v.color == IDM_COLOR_SPEED      ? "m/s"
+                       : v.color == IDM_COLOR_PRESSURE ? "N/m"
+                       : v.color == IDM_COLOR_SPIN     ? "rad/s"
+                                                       : "";
     if (c.json) {
         cJSON *o = cJSON_CreateObject();
         cJSON_AddStringToObject(o, "movie", out);

@@ -9,10 +9,11 @@
 #include "impactdem/render.h"
 
 static const char *HELP =
-    "usage: impactdem render BED.h5 --png FILE [--color speed|pressure|id] [--width-px N]\n"
+    "usage: impactdem render BED.h5 --png FILE [--color speed|pressure|id|spin] [--width-px N]\n"
     "Draw the grains of a bed file (y up, walls and floor drawn, a legend strip below).\n"
     "  --png FILE           the picture to write (required)\n"
-    "  --color MODE         speed (default), pressure (contact pressure proxy, N/m) or id\n"
+    "  --color MODE         speed (default), pressure (contact pressure proxy, N/m), id or spin\n"
+    "                       (rad/s: a frictional bed's grains)\n"
     "  --width-px N         picture width in pixels, 16 to 16384 (default 1200)\n"
     "  --view-height H      height shown above the floor, m (default: fit the grains)\n"
     "  --label TEXT         legend text (default: the file name and grain count)\n"
@@ -45,7 +46,7 @@ int cmd_render(int argc, char **argv)
         case 'l': label = optarg; break;
         case 'c':
             if (!idm_color_mode_parse(optarg, &mode)) {
-                cli_error("render", "--color '%s': must be speed, pressure or id", optarg);
+                cli_error("render", "--color '%s': must be speed, pressure, id or spin", optarg);
                 return 2;
             }
             break;

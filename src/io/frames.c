@@ -17,7 +17,9 @@
  * Record payload, before deflate: four arrays of n 16-bit values in id
  * order, each as a plane of low bytes then a plane of high bytes: the
  * change of the quantised x and y since the frame before (mod 2^16), the
- * speed and the contact pressure as bfloat16.
+ * speed and the contact pressure as bfloat16; in format version 2 (a
+ * frictional run) a fifth, the spin as bfloat16. A frictionless run's
+ * frames stay version 1, which earlier readers read.
  */
 #include "impactdem/movie.h"
 
@@ -119,15 +121,16 @@ static float radius_f32(double r)
 
 /* Decoded frame arrays (id order) and the texts of a picture. */
 typedef struct decoded_arrays {
-    double *x, *y, *r, *speed, *pressure;
+    double *x, *y, *r, *speed, *pressure, *spin;
     char overlay[160];
 } decoded_arrays;
 
 typedef struct coder {
     int n;
+    int planes;                /* 16-bit values a grain: 4, or 5 with the spin */
     double quantum;            /* m per unit of the quantised positions */
     uint16_t *qx, *qy;         /* quantised positions of the last frame */
-    unsigned char *raw;        /* 8 n bytes */
+    unsigned char *raw;        /* 2 planes n bytes */
     unsigned char *z;          /* deflated payload */
     uLong zcap;
     decoded_arrays d;
@@ -144,26 +147,35 @@ static void coder_free(coder *c)
     free(c->d.r);
     free(c->d.speed);
     free(c->d.pressure);
+    free(c->d.spin);
     memset(c, 0, sizeof *c);
 }
 
-static idm_status coder_init(coder *c, int n, double quantum)
+static size_t raw_bytes(const coder *c)
+{
+    return 2 * (size_t)c->planes * (size_t)c->n;
+}
+
+static idm_status coder_init(coder *c, int n, double quantum, bool spins)
 {
     memset(c, 0, sizeof *c);
     c->n = n;
+    c->planes = spins ? 5 : 4;
     c->quantum = quantum;
     size_t m = n > 0 ? (size_t)n : 1;
-    c->zcap = compressBound((uLong)(8 * m));
+    c->zcap = compressBound((uLong)(2 * (size_t)c->planes * m));
     c->qx = calloc(m, sizeof *c->qx);
     c->qy = calloc(m, sizeof *c->qy);
-    c->raw = calloc(8, m);
+    c->raw = calloc(2 * (size_t)c->planes, m);
     c->z = malloc(c->zcap);
     c->d.x = calloc(m, sizeof(double));
     c->d.y = calloc(m, sizeof(double));
     c->d.r = calloc(m, sizeof(double));
     c->d.speed = calloc(m, sizeof(double));
     c->d.pressure = calloc(m, sizeof(double));
-    if (!c->qx || !c->qy || !c->raw || !c->z || !c->d.x || !c->d.y || !c->d.r || !c->d.speed || !c->d.pressure) {
+    c->d.spin = spins ? calloc(m, sizeof(double)) : NULL;
+    if (!c->qx || !c->qy || !c->raw || !c->z || !c->d.x || !c->d.y || !c->d.r || !c->d.speed || !c->d.pressure ||
+        (spins && !c->d.spin)) {
         coder_free(c);
         return idm_fail(IDM_ERR_MEMORY, "out of memory for the frames of %d grains", n);
     }
@@ -199,6 +211,8 @@ static void decode_arrays(coder *c)
         c->d.y[i] = c->qy[i] == OUT_OF_VIEW ? INFINITY : c->qy[i] * c->quantum;
         c->d.speed[i] = from_bf16(raw_get(c->raw, c->n, 2, i));
         c->d.pressure[i] = from_bf16(raw_get(c->raw, c->n, 3, i));
+        if (c->d.spin)
+            c->d.spin[i] = from_bf16(raw_get(c->raw, c->n, 4, i));
     }
 }
 
@@ -217,6 +231,7 @@ static void fill_frame(const coder *c, const idm_frames_info *info, bool has_pro
     f->r = c->d.r;
     f->speed = c->d.speed;
     f->pressure = c->d.pressure;
+    f->spin = c->d.spin;
     f->width = info->width;
     f->view_height = info->view_height;
     f->has_projectile = has_proj && info->projectile_radius > 0;
@@ -253,7 +268,7 @@ static unsigned char *header_bytes(const idm_frames_info *info, const float *r, 
     if (!h)
         return NULL;
     memcpy(h, MAGIC, MAGIC_BYTES);
-    put_u32(h + 16, IDM_FRAMES_FORMAT_VERSION);
+    put_u32(h + 16, info->spins ? 2u : 1u);
     put_u32(h + 20, (uint32_t)info->n);
     put_f64(h + 24, info->width);
     put_f64(h + 32, info->view_height);
@@ -283,9 +298,9 @@ static idm_status read_header(FILE *f, const char *path, idm_frames_info *info, 
     if (fread(fixed, 1, sizeof fixed, f) != sizeof fixed || memcmp(fixed, MAGIC, MAGIC_BYTES) != 0)
         return idm_fail(IDM_ERR_FORMAT, "'%s' is not an impactdem frames file (no %s header)", path, MAGIC);
     uint32_t version = get_u32(fixed + 16);
-    if (version != IDM_FRAMES_FORMAT_VERSION)
-        return idm_fail(IDM_ERR_FORMAT, "'%s' is a frames file of format version %u; this program reads version %d",
-                        path, version, IDM_FRAMES_FORMAT_VERSION);
+    if (version < 1 || version > IDM_FRAMES_FORMAT_VERSION)
+        return idm_fail(IDM_ERR_FORMAT, "'%s' is a frames file of format version %u; this program reads versions 1 "
+                        "to %d", path, version, IDM_FRAMES_FORMAT_VERSION);
     uint32_t n = get_u32(fixed + 20);
     if (n > (uint32_t)INT_MAX / 8)
         return idm_fail(IDM_ERR_FORMAT, "'%s': %u grains is not a frames file's count", path, n);
@@ -318,10 +333,14 @@ static idm_status read_header(FILE *f, const char *path, idm_frames_info *info, 
     *quantum = get_f64(h + 72);
     memcpy(info->label, h + 88, LABEL_BYTES);
     info->label[LABEL_BYTES - 1] = '\0';
+    info->spins = version == 2;
+    double rsum = 0;
     for (uint32_t i = 0; i < n; i++) {
         uint32_t u = get_u32(h + HEADER_FIXED + 4 * (size_t)i);
         memcpy(&r[i], &u, sizeof u);
+        rsum += r[i];
     }
+    info->grain_radius = n ? rsum / n : 0.0;
     free(h);
     if (check_info(info, path) != IDM_OK || !(*quantum > 0) || !isfinite(*quantum)) {
         free(r);
@@ -387,8 +406,8 @@ static int read_record(FILE *f, const char *path, coder *c, int64_t index, recor
                  (long long)index);
         return -1;
     }
-    uLongf raw_len = (uLongf)(8 * (size_t)c->n);
-    if (uncompress(c->raw, &raw_len, c->z, rh->payload) != Z_OK || raw_len != (uLongf)(8 * (size_t)c->n)) {
+    uLongf raw_len = (uLongf)raw_bytes(c);
+    if (uncompress(c->raw, &raw_len, c->z, rh->payload) != Z_OK || raw_len != (uLongf)raw_bytes(c)) {
         idm_fail(IDM_ERR_FORMAT, "'%s': frame %lld does not inflate to %d grains", path, (long long)index, c->n);
         return -1;
     }
@@ -453,7 +472,7 @@ static idm_status writer_new(const char *path, const idm_frames_info *info, cons
         return idm_fail(IDM_ERR_MEMORY, "out of memory for frames '%s'", path);
     snprintf(fw->path, sizeof fw->path, "%s", path);
     fw->info = *info;
-    idm_status st = coder_init(&fw->c, info->n, quantum_of(info));
+    idm_status st = coder_init(&fw->c, info->n, quantum_of(info), info->spins);
     fw->pressure = malloc((info->n > 0 ? (size_t)info->n : 1) * sizeof *fw->pressure);
     if (st == IDM_OK && !fw->pressure)
         st = idm_fail(IDM_ERR_MEMORY, "out of memory for frames '%s'", path);
@@ -481,10 +500,16 @@ idm_status idm_frames_create(const char *path, const idm_frames_info *info, cons
     float *r;
     if ((st = world_radii(w, path, &r)) != IDM_OK)
         return st;
+    idm_frames_info mine = *info; /* what the frames themselves say */
+    mine.spins = idm_world_get_state(w).omega != NULL;
+    double rsum = 0;
+    for (int i = 0; i < n; i++)
+        rsum += r[i];
+    mine.grain_radius = n ? rsum / n : 0.0;
     size_t hsize = 0;
-    unsigned char *h = header_bytes(info, r, &hsize);
+    unsigned char *h = header_bytes(&mine, r, &hsize);
     idm_frames_writer *fw = NULL;
-    st = h ? writer_new(path, info, r, &fw) : idm_fail(IDM_ERR_MEMORY, "out of memory for frames '%s'", path);
+    st = h ? writer_new(path, &mine, r, &fw) : idm_fail(IDM_ERR_MEMORY, "out of memory for frames '%s'", path);
     free(r);
     if (st != IDM_OK) {
         free(h);
@@ -522,6 +547,9 @@ idm_status idm_frames_resume(const char *path, int64_t frames, const idm_world *
     if (st == IDM_OK && info.n > 0 && memcmp(stored, mine, (size_t)info.n * sizeof *mine) != 0)
         st = idm_fail(IDM_ERR_FORMAT, "frames '%s' hold other grains than the run's: they belong to another run",
                       path);
+    if (st == IDM_OK && info.spins != (idm_world_get_state(w).omega != NULL))
+        st = idm_fail(IDM_ERR_FORMAT, "frames '%s' %s spins and the run's grains %s: they belong to another run",
+                      path, info.spins ? "hold" : "hold no", info.spins ? "do not turn" : "turn");
     idm_frames_writer *fw = NULL;
     if (st == IDM_OK)
         st = writer_new(path, &info, stored, &fw);
@@ -566,6 +594,9 @@ idm_status idm_frames_append(idm_frames_writer *fw, idm_world *w, const idm_fram
         return st;
     /* after the pressure pass, which may have re-sorted the grains */
     const idm_world_state ws = idm_world_get_state(w);
+    if ((c->planes == 5) != (ws.omega != NULL))
+        return idm_fail(IDM_ERR_ARGUMENT, "frames '%s' were made for grains that %s", fw->path,
+                        c->planes == 5 ? "turn" : "do not turn");
     for (int i = 0; i < ws.n; i++) {
         const int k = (int)ws.id[i];
         const uint16_t qx = quantise(ws.x[i], c->quantum), qy = quantise(ws.y[i], c->quantum);
@@ -574,11 +605,13 @@ idm_status idm_frames_append(idm_frames_writer *fw, idm_world *w, const idm_fram
         raw_put(c->raw, c->n, 1, k, (uint16_t)(qy - c->qy[k]));
         raw_put(c->raw, c->n, 2, k, s);
         raw_put(c->raw, c->n, 3, k, p);
+        if (c->planes == 5)
+            raw_put(c->raw, c->n, 4, k, to_bf16(ws.omega[i]));
         c->qx[k] = qx;
         c->qy[k] = qy;
     }
     uLongf zlen = c->zcap;
-    if (compress2(c->z, &zlen, c->raw, (uLong)(8 * (size_t)c->n), 6) != Z_OK)
+    if (compress2(c->z, &zlen, c->raw, (uLong)raw_bytes(c), 6) != Z_OK)
         return idm_fail(IDM_ERR_MEMORY, "frames '%s': zlib could not deflate frame %lld", fw->path,
                         (long long)fw->written);
     const idm_projectile *pj = &ws.proj;
@@ -610,6 +643,11 @@ idm_status idm_frames_append(idm_frames_writer *fw, idm_world *w, const idm_fram
 int64_t idm_frames_written(const idm_frames_writer *fw)
 {
     return fw->written;
+}
+
+const idm_frames_info *idm_frames_writer_info(const idm_frames_writer *fw)
+{
+    return &fw->info;
 }
 
 idm_status idm_frames_close(idm_frames_writer *fw)
@@ -663,7 +701,7 @@ idm_status idm_frames_open(const char *path, idm_frames_reader **out)
     float *r;
     idm_status st = read_header(fr->f, path, &fr->info, &quantum, &r);
     if (st == IDM_OK) {
-        st = coder_init(&fr->c, fr->info.n, quantum);
+        st = coder_init(&fr->c, fr->info.n, quantum, fr->info.spins);
         for (int i = 0; st == IDM_OK && i < fr->info.n; i++)
             fr->c.d.r[i] = r[i];
         free(r);

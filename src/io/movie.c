@@ -166,11 +166,16 @@ void idm_movie_color_range(const idm_movie_options *o, const idm_frames_info *in
         *hi = info->v_i;
     else if (o->color == IDM_COLOR_PRESSURE && info->pressure_ref > 0)
         *hi = IDM_MOVIE_PRESSURE_RANGE * info->pressure_ref;
+    else if (o->color == IDM_COLOR_SPIN) { /* a grain's rim at +-v_i: the speed range's scale */
+        *hi = info->v_i > 0 && info->grain_radius > 0 ? info->v_i / info->grain_radius : 1.0;
+        *lo = -*hi;
+    }
 }
 
 static idm_status check_options(const idm_movie_options *o, const char *path)
 {
-    if (o->color != IDM_COLOR_SPEED && o->color != IDM_COLOR_PRESSURE && o->color != IDM_COLOR_ID)
+    if (o->color != IDM_COLOR_SPEED && o->color != IDM_COLOR_PRESSURE && o->color != IDM_COLOR_ID &&
+        o->color != IDM_COLOR_SPIN)
         return idm_fail(IDM_ERR_ARGUMENT, "movie '%s': unknown colour mode %d", path, (int)o->color);
     if (o->width_px != 0 && (o->width_px < 16 || o->width_px > MAX_MOVIE_PX || o->width_px % 2 != 0))
         return idm_fail(IDM_ERR_ARGUMENT, "movie '%s': width %d px must be even, 16 to %d", path, o->width_px,
@@ -424,7 +429,8 @@ idm_status idm_movie_finish(idm_movie *m, idm_movie_stats *stats)
 }
 
 /* The first pass of a scanned range: the largest speed of any grain in
- * view, or the largest of the frames' 99th percentiles of the pressure. */
+ * view, or the largest of the frames' 99th percentiles of the pressure or
+ * of |spin|. */
 static idm_status scan_range(idm_frames_reader *fr, idm_color_mode mode, double *hi)
 {
     *hi = 0.0;
@@ -440,7 +446,7 @@ static idm_status scan_range(idm_frames_reader *fr, idm_color_mode mode, double 
         for (int i = 0; i < n; i++) {
             if (!isfinite(f.y[i]) || f.y[i] - f.r[i] > f.view_height)
                 continue;
-            double v = mode == IDM_COLOR_SPEED ? f.speed[i] : f.pressure[i];
+            double v = mode == IDM_COLOR_SPEED ? f.speed[i] : mode == IDM_COLOR_SPIN ? fabs(f.spin[i]) : f.pressure[i];
             if (isfinite(v))
                 s[m++] = v;
         }
@@ -479,9 +485,12 @@ idm_status idm_movie_from_frames(const char *frames_path, const char *mp4_path, 
     double lo, hi;
     idm_movie_color_range(o, idm_frames_reader_info(fr), &lo, &hi);
     const bool fixed = o->color_hi > o->color_lo;
-    if (scan && !fixed && o->color != IDM_COLOR_ID) {
-        lo = 0.0;
+    if (o->color == IDM_COLOR_SPIN && !idm_frames_reader_info(fr)->spins)
+        st = idm_fail(IDM_ERR_ARGUMENT, "'%s' holds no spins (a frictionless run): colour by spin needs a frictional "
+                      "run's frames", frames_path);
+    if (st == IDM_OK && scan && !fixed && o->color != IDM_COLOR_ID) {
         st = scan_range(fr, o->color, &hi);
+        lo = o->color == IDM_COLOR_SPIN ? -hi : 0.0;
     }
     idm_movie *m = NULL;
     if (st == IDM_OK)

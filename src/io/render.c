@@ -34,6 +34,12 @@ static const unsigned char INFERNO[9][3] = {{0, 0, 4},      {31, 12, 72},   {85,
                                             {136, 34, 106}, {186, 54, 85},  {227, 89, 51},
                                             {249, 140, 10}, {249, 201, 50}, {252, 255, 164}};
 
+/* ColorBrewer's RdBu reversed (blue negative, white 0, red positive), for
+ * signed quantities */
+static const unsigned char BLUE_RED[9][3] = {{33, 102, 172},  {67, 147, 195},  {146, 197, 222},
+                                             {209, 229, 240}, {247, 247, 247}, {253, 219, 199},
+                                             {244, 165, 130}, {214, 96, 77},   {178, 24, 43}};
+
 static rgb colormap(const unsigned char (*map)[3], double t)
 {
     if (!(t > 0))
@@ -68,8 +74,8 @@ static rgb id_color(uint32_t id)
 
 bool idm_color_mode_parse(const char *name, idm_color_mode *mode)
 {
-    static const char *const names[] = {"speed", "pressure", "id"};
-    for (int i = 0; i < 3; i++)
+    static const char *const names[] = {"speed", "pressure", "id", "spin"};
+    for (int i = 0; i < 4; i++)
         if (strcmp(name, names[i]) == 0) {
             *mode = (idm_color_mode)i;
             return true;
@@ -83,6 +89,7 @@ const char *idm_color_mode_name(idm_color_mode mode)
     case IDM_COLOR_SPEED: return "speed";
     case IDM_COLOR_PRESSURE: return "pressure";
     case IDM_COLOR_ID: return "id";
+    case IDM_COLOR_SPIN: return "spin";
     }
     return "unknown";
 }
@@ -94,7 +101,8 @@ static double grain_speed(const idm_frame *f, int i)
 
 /* Upper end of a frame's own colour scale: the largest speed, or the 99th
  * percentile of the pressure (a few grains at the floor would otherwise
- * wash out the picture); 1 when everything is zero. */
+ * wash out the picture) or of |spin| (a few rattlers spin fast); 1 when
+ * everything is zero. */
 static idm_status frame_scale(const idm_frame *f, idm_color_mode mode, double *vmax)
 {
     *vmax = 0.0;
@@ -104,14 +112,15 @@ static idm_status frame_scale(const idm_frame *f, idm_color_mode mode, double *v
             if (isfinite(v) && v > *vmax)
                 *vmax = v;
         }
-    } else if (mode == IDM_COLOR_PRESSURE && f->n > 0) {
+    } else if ((mode == IDM_COLOR_PRESSURE || mode == IDM_COLOR_SPIN) && f->n > 0) {
         double *s = malloc((size_t)f->n * sizeof *s);
         if (!s)
             return idm_fail(IDM_ERR_MEMORY, "out of memory rendering %d grains", f->n);
         int m = 0;
+        const double *q = mode == IDM_COLOR_SPIN ? f->spin : f->pressure;
         for (int i = 0; i < f->n; i++)
-            if (isfinite(f->pressure[i]))
-                s[m++] = f->pressure[i];
+            if (isfinite(q[i]))
+                s[m++] = fabs(q[i]);
         if (m > 0) {
             qsort(s, (size_t)m, sizeof *s, idm__cmp_double);
             *vmax = s[(int)floor(0.99 * (m - 1))];
@@ -136,7 +145,10 @@ idm_status idm_render_color_range(const idm_frame *f, idm_color_mode mode, doubl
         *hi = f->color_hi;
         return IDM_OK;
     }
-    return frame_scale(f, mode, hi);
+    idm_status st = frame_scale(f, mode, hi);
+    if (mode == IDM_COLOR_SPIN)
+        *lo = -*hi;
+    return st;
 }
 
 static rgb grain_color(const idm_frame *f, idm_color_mode mode, int i, double lo, double hi)
@@ -144,6 +156,7 @@ static rgb grain_color(const idm_frame *f, idm_color_mode mode, int i, double lo
     switch (mode) {
     case IDM_COLOR_SPEED: return colormap(VIRIDIS, (grain_speed(f, i) - lo) / (hi - lo));
     case IDM_COLOR_PRESSURE: return colormap(INFERNO, (f->pressure[i] - lo) / (hi - lo));
+    case IDM_COLOR_SPIN: return colormap(BLUE_RED, (f->spin[i] - lo) / (hi - lo));
     default: return id_color(f->id ? f->id[i] : (uint32_t)i);
     }
 }
@@ -221,8 +234,12 @@ static idm_status draw(const idm_frame *f, idm_color_mode mode, int width_px, co
     *out = NULL;
     if (!f || f->n < 0 || (f->n > 0 && (!f->x || !f->y || !f->r)))
         return idm_fail(IDM_ERR_ARGUMENT, "cannot render '%s': no grain positions or radii", path);
-    if (mode != IDM_COLOR_SPEED && mode != IDM_COLOR_PRESSURE && mode != IDM_COLOR_ID)
+    if (mode != IDM_COLOR_SPEED && mode != IDM_COLOR_PRESSURE && mode != IDM_COLOR_ID && mode != IDM_COLOR_SPIN)
         return idm_fail(IDM_ERR_ARGUMENT, "cannot render '%s': unknown colour mode %d", path, (int)mode);
+    if (mode == IDM_COLOR_SPIN && f->n > 0 && !f->spin)
+        return idm_fail(IDM_ERR_ARGUMENT,
+                        "cannot render '%s': colour by spin needs the grains' spins, which only a frictional run "
+                        "has (friction.mu > 0)", path);
     if (mode == IDM_COLOR_SPEED && f->n > 0 && !f->speed && (!f->vx || !f->vy))
         return idm_fail(IDM_ERR_ARGUMENT, "cannot render '%s': colour by speed needs velocities", path);
     if (mode == IDM_COLOR_PRESSURE && f->n > 0 && !f->pressure)
@@ -314,7 +331,9 @@ static idm_status draw(const idm_frame *f, idm_color_mode mode, int width_px, co
     cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
     cairo_set_font_size(cr, fs);
     if (mode != IDM_COLOR_ID) {
-        const unsigned char(*map)[3] = mode == IDM_COLOR_SPEED ? VIRIDIS : INFERNO;
+        const unsigned char(*map)[3] = mode == IDM_COLOR_SPEED  ? VIRIDIS
+                                       : mode == IDM_COLOR_SPIN ? BLUE_RED
+                                                                : INFERNO;
         double bw = fmin(pw / 3, 12 * fs);
         cairo_pattern_t *grad = cairo_pattern_create_linear(tx, 0, tx + bw, 0);
         for (int k = 0; k <= 8; k++) {
@@ -327,8 +346,13 @@ static idm_status draw(const idm_frame *f, idm_color_mode mode, int width_px, co
         cairo_pattern_destroy(grad);
         tx += bw + 0.6 * fs;
         const bool fixed = f->color_hi > f->color_lo;
-        snprintf(text, sizeof text, "%s %.3g to %.3g %s%s%s", mode == IDM_COLOR_SPEED ? "speed" : "pressure", lo, hi,
-                 mode == IDM_COLOR_SPEED ? "m/s" : fixed ? "N/m" : "N/m (99th pct)", label[0] ? "   " : "", label);
+        const char *unit = fixed ? "N/m" : "N/m (99th pct)";
+        if (mode == IDM_COLOR_SPEED)
+            unit = "m/s";
+        else if (mode == IDM_COLOR_SPIN)
+            unit = fixed ? "rad/s (ccw +)" : "rad/s (ccw +, 99th pct)";
+        snprintf(text, sizeof text, "%s %.3g to %.3g %s%s%s", idm_color_mode_name(mode), lo, hi, unit,
+                 label[0] ? "   " : "", label);
     } else {
         snprintf(text, sizeof text, "colour: grain id%s%s", label[0] ? "   " : "", label);
     }
@@ -424,7 +448,7 @@ idm_status idm_render_world(idm_world *w, idm_color_mode mode, int width_px, dou
     /* after the pressure pass: it may have re-sorted the grains */
     const idm_world_state ws = idm_world_get_state(w);
     idm_frame f = {.n = ws.n, .x = ws.x, .y = ws.y, .r = ws.r, .vx = ws.vx, .vy = ws.vy, .pressure = pressure,
-                   .id = ws.id, .width = ws.width, .view_height = view_height,
+                   .spin = ws.omega, .id = ws.id, .width = ws.width, .view_height = view_height,
                    .has_projectile = ws.proj.active, .px = ws.proj.x, .py = ws.proj.y, .pr = ws.proj.r,
                    .label = label};
     idm_status st = idm_render_png(&f, mode, width_px, path);
@@ -447,7 +471,7 @@ idm_status idm_render_bed(const idm_bed *bed, idm_color_mode mode, int width_px,
         return st;
     }
     idm_frame f = {.n = bed->n, .x = bed->x, .y = bed->y, .r = bed->r, .vx = bed->vx, .vy = bed->vy,
-                   .id = bed->id, .width = bed->width, .view_height = view_height, .label = label};
+                   .spin = bed->omega, .id = bed->id, .width = bed->width, .view_height = view_height, .label = label};
     return idm_render_png(&f, mode, width_px, path);
 }
 

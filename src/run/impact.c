@@ -278,10 +278,12 @@ static uint64_t free_fall_steps(const idm_world *w, uint64_t max, double dt, dou
     return k;
 }
 
-/* LAMMPS dump frame (custom: id type x y z radius vx vy), appended. */
+/* LAMMPS dump frame (custom: id type x y z radius vx vy, and omegaz with
+ * friction: OVITO colours by it), appended. */
 static void append_dump(FILE *f, const idm_world *w, uint64_t step)
 {
     const idm_world_state ws = idm_world_get_state(w);
+    const bool spins = ws.omega != NULL;
     fprintf(f, "ITEM: TIMESTEP\n%llu\nITEM: NUMBER OF ATOMS\n%d\nITEM: BOX BOUNDS ff ff pp\n",
             (unsigned long long)step, ws.n + (ws.proj.active ? 1 : 0));
     double ymax = 0;
@@ -289,12 +291,21 @@ static void append_dump(FILE *f, const idm_world *w, uint64_t step)
         ymax = fmax(ymax, ws.y[i] + ws.r[i]);
     if (ws.proj.active)
         ymax = fmax(ymax, ws.proj.y + ws.proj.r);
-    fprintf(f, "0 %.9g\n0 %.9g\n-0.0005 0.0005\nITEM: ATOMS id type x y z radius vx vy\n", ws.width, ymax);
-    for (int i = 0; i < ws.n; i++)
-        fprintf(f, "%u 1 %.9g %.9g 0 %.6g %.6g %.6g\n", ws.id[i] + 1, ws.x[i], ws.y[i], ws.r[i], ws.vx[i], ws.vy[i]);
-    if (ws.proj.active)
-        fprintf(f, "%d 2 %.9g %.9g 0 %.6g %.6g %.6g\n", ws.n + 1, ws.proj.x, ws.proj.y, ws.proj.r, ws.proj.vx,
+    fprintf(f, "0 %.9g\n0 %.9g\n-0.0005 0.0005\nITEM: ATOMS id type x y z radius vx vy%s\n", ws.width, ymax,
+            spins ? " omegaz" : "");
+    for (int i = 0; i < ws.n; i++) {
+        fprintf(f, "%u 1 %.9g %.9g 0 %.6g %.6g %.6g", ws.id[i] + 1, ws.x[i], ws.y[i], ws.r[i], ws.vx[i], ws.vy[i]);
+        if (spins)
+            fprintf(f, " %.6g", ws.omega[i]);
+        fputc('\n', f);
+    }
+    if (ws.proj.active) {
+        fprintf(f, "%d 2 %.9g %.9g 0 %.6g %.6g %.6g", ws.n + 1, ws.proj.x, ws.proj.y, ws.proj.r, ws.proj.vx,
                 ws.proj.vy);
+        if (spins)
+            fprintf(f, " %.6g", ws.proj.omega);
+        fputc('\n', f);
+    }
 }
 
 /* The content of a bed (its grains, box and size, a frictional bed's

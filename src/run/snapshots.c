@@ -75,10 +75,13 @@ idm_status idm__snapshots_open(const idm_params *p, const idm_bed *bed, const id
         s->view.threads = 1; /* no encoder threads beside the simulation's */
     idm_frames_info info;
     frames_info(p, bed, &info);
-    idm_movie_color_range(&s->view, &info, &s->lo, &s->hi);
     char path[PATH_MAX + 32];
     snprintf(path, sizeof path, "%s/%s", s->frames_dir, IDM_FRAMES_FILE);
     idm_status st = o->resume ? idm_frames_resume(path, frames, w, &s->fw) : idm_frames_create(path, &info, w, &s->fw);
+    if (st == IDM_OK && s->view.color == IDM_COLOR_SPIN && !idm_frames_writer_info(s->fw)->spins)
+        st = idm_fail(IDM_ERR_ARGUMENT, "colour by spin: the grains of a frictionless run do not turn");
+    if (st == IDM_OK) /* the frames' own info: the grains' radius, whether they turn */
+        idm_movie_color_range(&s->view, idm_frames_writer_info(s->fw), &s->lo, &s->hi);
     if (st == IDM_OK && o->movie) {
         char mp4[PATH_MAX + 32];
         snprintf(mp4, sizeof mp4, "%s/%s", o->out_dir, IDM_MOVIE_FILE);
