@@ -382,9 +382,9 @@ static void spins_are_stored_and_drawn(void **state)
     free(bytes);
     idm_frames_reader *fr;
     assert_int_equal(idm_frames_open(tpath("spin.idmf"), &fr), IDM_OK);
-    const idm_frames_info *ri = idm_frames_reader_info(fr);
-    assert_true(ri->spins);
-    assert_true(fabs(ri->grain_radius - rsum / 40) < 1e-12);
+    const idm_frames_info ri = *idm_frames_reader_info(fr);
+    assert_true(ri.spins);
+    assert_true(fabs(ri.grain_radius - rsum / 40) < 1e-12);
     idm_frame f;
     idm_frame_stamp s;
     assert_int_equal(idm_frames_next(fr, &f, &s), 1);
@@ -407,7 +407,7 @@ static void spins_are_stored_and_drawn(void **state)
     idm_frames_close_reader(fr);
     /* the movie's default range: a rim at +-v_i */
     idm_movie_options o = {.color = IDM_COLOR_SPIN};
-    idm_movie_color_range(&o, ri, &lo, &hi);
+    idm_movie_color_range(&o, &ri, &lo, &hi);
     assert_true(fabs(hi - 0.5 / (rsum / 40)) < 1e-9 * hi && lo == -hi);
     /* a frictionless world's frames: version 1, no spin, refused by spin,
      * and neither run's frames can be continued by the other */
