@@ -76,7 +76,8 @@ idm_status idm__points_save(const idm_run *run, double window, const double *dep
      * the record instead of replacing it. */
     double depths[4 * IDM_ANALYSIS_MAX_DEPTHS];
     int n_depths = n_now < 4 * IDM_ANALYSIS_MAX_DEPTHS ? n_now : 4 * IDM_ANALYSIS_MAX_DEPTHS;
-    memcpy(depths, depths_now, (size_t)n_depths * sizeof *depths);
+    if (n_depths > 0) /* (the arrays may be NULL when empty) */
+        memcpy(depths, depths_now, (size_t)n_depths * sizeof *depths);
     const idm_force_point *points = points_now;
     int n_points = n_points_now;
     idm_force_point *merged = NULL;
@@ -94,7 +95,8 @@ idm_status idm__points_save(const idm_run *run, double window, const double *dep
                 idm__cached_points_free(&old);
                 return idm_fail(IDM_ERR_MEMORY, "no memory for %s", IDM__POINTS_FILE);
             }
-            memcpy(merged, points_now, (size_t)n_points_now * sizeof *merged);
+            if (n_points_now > 0)
+                memcpy(merged, points_now, (size_t)n_points_now * sizeof *merged);
             for (int q = 0; q < old.n_points; q++)
                 if (!idm__depth_in(old.points[q].depth, depths_now, n_now))
                     merged[n_points++] = old.points[q];

@@ -150,9 +150,7 @@ static void run_law(const idm_run *r, double window, double out[3])
         idm_series s;
         if (idm_series_load(r, &s) != IDM_OK)
             return;
-        const double no_depth[1] = {0};
-        const idm_force_point no_point[1] = {{0}};
-        const idm_status st = idm__points_save(r, window, no_depth, 0, no_point, 0, &s);
+        const idm_status st = idm__points_save(r, window, NULL, 0, NULL, 0, &s);
         idm_series_free(&s);
         if (st != IDM_OK || idm__points_load(r, NAN, &c) != IDM_OK)
             return;
