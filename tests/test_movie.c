@@ -70,12 +70,13 @@ static double lattice_radius(uint32_t id)
 }
 
 /* A world of 40 grains on a lattice, ids shuffled against the array
- * order, grain k moving at (k + 1) mm/s. */
-static idm_world *lattice_world(void)
+ * order, grain k moving at (k + 1) mm/s; frictional for mu > 0. */
+static idm_world *lattice_world(double mu)
 {
     idm_params p;
     idm_params_default(&p);
     p.integration.threads = 1;
+    p.friction.mu = mu;
     idm_world *w;
     assert_int_equal(idm_world_create(&w, &p, 0.02, 0.02, 40), IDM_OK);
     for (int i = 0; i < 40; i++) {
@@ -101,7 +102,7 @@ static idm_frames_info lattice_info(void)
 static void frames_read_back_within_their_precision(void **state)
 {
     (void)state;
-    idm_world *w = lattice_world();
+    idm_world *w = lattice_world(0);
     const idm_frames_info info = lattice_info();
     idm_frames_writer *fw;
     assert_int_equal(idm_frames_create(tpath("a.idmf"), &info, w, &fw), IDM_OK);
@@ -350,19 +351,10 @@ static void one_color_range_in_every_frame(void **state)
 static void spins_are_stored_and_drawn(void **state)
 {
     (void)state;
-    idm_params p;
-    idm_params_default(&p);
-    p.integration.threads = 1;
-    p.friction.mu = 0.3;
-    idm_world *w;
-    assert_int_equal(idm_world_create(&w, &p, 0.02, 0.02, 40), IDM_OK);
+    idm_world *w = lattice_world(0.3);
     double rsum = 0;
-    for (int i = 0; i < 40; i++) {
-        const uint32_t id = (uint32_t)((i * 17) % 40);
-        const double x = 0.0012 + 0.00205 * (i % 8) + 1e-4 * (i / 8), y = 0.0011 + 0.0021 * (i / 8);
-        assert_int_equal(idm_world_add_grain(w, x, y, 0, 0, lattice_radius(id), id), IDM_OK);
-        rsum += (float)lattice_radius(id);
-    }
+    for (int id = 0; id < 40; id++)
+        rsum += (float)lattice_radius((uint32_t)id);
     for (int i = 0; i < 40; i++) /* by id: -74 to +70.3 rad/s, 0 at id 20 */
         assert_int_equal(idm_world_set_grain_spin(w, i, 0, 3.7 * ((double)w->id[i] - 20)), IDM_OK);
     assert_int_equal(idm_world_compute_forces(w), IDM_OK);
@@ -411,7 +403,7 @@ static void spins_are_stored_and_drawn(void **state)
     assert_true(fabs(hi - 0.5 / (rsum / 40)) < 1e-9 * hi && lo == -hi);
     /* a frictionless world's frames: version 1, no spin, refused by spin,
      * and neither run's frames can be continued by the other */
-    idm_world *plain = lattice_world();
+    idm_world *plain = lattice_world(0);
     assert_int_equal(idm_frames_create(tpath("plain.idmf"), &info, plain, &fw), IDM_OK);
     assert_false(idm_frames_writer_info(fw)->spins);
     assert_int_equal(idm_frames_append(fw, plain, &stamp, NULL), IDM_OK);

@@ -117,6 +117,15 @@ static float radius_f32(double r)
     return (float)r;
 }
 
+/* The mean of the stored radii: the scale of the spin's colour range */
+static double mean_radius(const float *r, int n)
+{
+    double sum = 0;
+    for (int i = 0; i < n; i++)
+        sum += r[i];
+    return n > 0 ? sum / n : 0.0;
+}
+
 /* ------------------------------------------------------------ shared parts */
 
 /* Decoded frame arrays (id order) and the texts of a picture. */
@@ -334,13 +343,11 @@ static idm_status read_header(FILE *f, const char *path, idm_frames_info *info, 
     memcpy(info->label, h + 88, LABEL_BYTES);
     info->label[LABEL_BYTES - 1] = '\0';
     info->spins = version == 2;
-    double rsum = 0;
     for (uint32_t i = 0; i < n; i++) {
         uint32_t u = get_u32(h + HEADER_FIXED + 4 * (size_t)i);
         memcpy(&r[i], &u, sizeof u);
-        rsum += r[i];
     }
-    info->grain_radius = n ? rsum / n : 0.0;
+    info->grain_radius = mean_radius(r, (int)n);
     free(h);
     if (check_info(info, path) != IDM_OK || !(*quantum > 0) || !isfinite(*quantum)) {
         free(r);
@@ -502,10 +509,7 @@ idm_status idm_frames_create(const char *path, const idm_frames_info *info, cons
         return st;
     idm_frames_info mine = *info; /* what the frames themselves say */
     mine.spins = idm_world_get_state(w).omega != NULL;
-    double rsum = 0;
-    for (int i = 0; i < n; i++)
-        rsum += r[i];
-    mine.grain_radius = n ? rsum / n : 0.0;
+    mine.grain_radius = mean_radius(r, n);
     size_t hsize = 0;
     unsigned char *h = header_bytes(&mine, r, &hsize);
     idm_frames_writer *fw = NULL;
