@@ -322,7 +322,7 @@ static fr_fit fit_delta(const fr_point *pts, int n)
 static void num(FILE *f, double v, double se)
 {
     if (!isfinite(v))
-        fprintf(f, "null");
+        fprintf(f, "–");
     else if (isfinite(se))
         fprintf(f, "%.4g ± %.2g", v, se);
     else
@@ -332,7 +332,7 @@ static void num(FILE *f, double v, double se)
 static void estimate(FILE *f, const idm_estimate *e)
 {
     if (!e->ok) {
-        fprintf(f, "null (%s)", e->reason);
+        fprintf(f, "– (%s)", e->reason);
         return;
     }
     num(f, e->value, e->se);
@@ -453,7 +453,7 @@ static void part1(FILE *f, const fr_case *cases, int n_cases, const fr_point *pt
                     fprintf(f, " (± %.2g)", ft.p_jack);
                 fprintf(f, " | %.3g | ", (ft.p + 1.0) / fmax(ft.p_se, isfinite(ft.p_jack) ? ft.p_jack : 0));
             } else {
-                fprintf(f, "null (the power law needs runs at two coefficients above 0: %d runs) | null | ",
+                fprintf(f, "– (the power law needs runs at two coefficients above 0: %d runs) | – | ",
                         ft.n_power);
             }
             if (ft.linear_ok) {
@@ -461,7 +461,7 @@ static void part1(FILE *f, const fr_case *cases, int n_cases, const fr_point *pt
                 if (isfinite(ft.c_jack))
                     fprintf(f, " (± %.2g)", ft.c_jack);
             } else {
-                fprintf(f, "null (%d runs)", ft.n_linear);
+                fprintf(f, "– (%d runs)", ft.n_linear);
             }
             fprintf(f, " | ");
             num(f, ft.rms_power, NAN);

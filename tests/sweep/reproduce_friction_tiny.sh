@@ -24,14 +24,14 @@ expect "the frictional bed holds its contacts' history" \
 expect "the frictionless bed of mu_flat holds none" \
     bash -c "! '$bin' inspect \$(ls '$R'/mu_flat/beds/bed-*_s1.h5) | grep -q 'friction '"
 expect "a run on it has friction" grep -q '"friction.mu":[[:space:]]*"0.29' "$R"/mu_flat/runs/d4_rho1_v0.5_x0.5_s1_mu0.3/summary.json
-# the report: each part, its numbers from the runs (delta/d as in delta_mu.csv), the undetermined as null
+# the report: each part, its numbers from the runs (delta/d as in delta_mu.csv), the undetermined as –, as in the paper REPORT
 rep="$R/REPORT.md"
 for s in "| mu | 4 | 4 | 0 | 0 |" "| mu_flat | 2 | 2 | 0 | 0 |" "| exponents | 8 | 8 | 0 | 0 |" \
          "## The frictional beds" "## 1. δ/d and t_s against μ" "### δ(μ): δ ∝ 1/μ or a weak correction?" \
          "## 2. Eq. (2.1) at μ = 0.3 beside μ = 0" "## 3. The rise at the end against μ" \
          "## 4. Where frictional dissipation enters" "## What this scale gives up" \
          "| tiny | frictional | 0 | 2 (0) |" "| tiny | frictional | 0.3 | 2 (0) |" "| tiny | frictionless | 0.3 | 2 (0) |" \
-         "| tiny | frictional | null (the power law needs runs at two coefficients above 0"; do
+         "| tiny | frictional | – (the power law needs runs at two coefficients above 0"; do
     expect "REPORT.md has '$s'" grep -qF -- "$s" "$rep"
 done
 dd=$(awk -F, '$1 == "tiny" && $2 == "frictionless" { printf "%.4g", $5 }' "$R/delta_mu.csv")
