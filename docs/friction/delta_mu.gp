@@ -13,7 +13,8 @@ sel(k, b, col) = (strcol(1) eq word(cases, k) && strcol(2) eq word(kinds, b)) ? 
 set ylabel '{/Symbol d}/d'
 plot for [k=1:words(cases)] for [b=1:2] 'delta_mu.csv' every ::1 using (sel(k, b, 3)):5:6 with yerrorlines title word(cases, k).', '.word(kinds, b).' beds'
 set ylabel 't_s (ms)'
-plot for [k=1:words(cases)] for [b=1:2] 'delta_mu.csv' every ::1 using (sel(k, b, 3)):(1e3*$7):(1e3*$8) with yerrorlines title word(cases, k).', '.word(kinds, b).' beds'
+plot for [k=1:words(cases)] for [b=1:2] 'delta_mu.csv' every ::1 using (sel(k, b, 3)):(1e3*$17):(1e3*$18) with yerrorlines title word(cases, k).', '.word(kinds, b).' beds, first stop', \
+     for [k=1:words(cases)] for [b=1:2] 'delta_mu.csv' every ::1 using (sel(k, b, 3)):(1e3*$7) with points pt 6 lc 'black' notitle
 set ylabel 'rise / {/Symbol d}'
 plot for [k=1:words(cases)] for [b=1:2] 'delta_mu.csv' every ::1 using (sel(k, b, 3)):9:10 with yerrorlines title word(cases, k).', '.word(kinds, b).' beds'
 set ylabel 'a_z of the run''s own law (F_z)'

@@ -1,7 +1,8 @@
 /* impactdem: the friction campaign's REPORT.md (src/analysis/friction_report.c,
  * docs/friction/plan.md): what friction does to the paper's results.
  *
- * Part 1 (the sweeps `mu` and `mu_flat`): delta/d, t_s and rise/delta per
+ * Part 1 (the sweeps `mu` and `mu_flat`): delta/d, t_s, the first stop
+ * (summary.json's t_first_stop) and rise/delta per
  * case (a series of the `mu` plan), coefficient and kind of bed (prepared
  * with that mu, or frictionless), with delta(mu) fitted as Uehara et al.'s
  * power law and as the paper's weak correction delta_0 (1 + c mu), each

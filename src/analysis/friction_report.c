@@ -47,7 +47,7 @@ typedef struct fr_point {
     int kase;
     bool flat; /* the bed is frictionless (DIR/mu_flat, and DIR/mu's mu = 0) */
     double mu;
-    mean_se delta_over_d, t_s, rise_over_delta;
+    mean_se delta_over_d, t_s, t_first_stop, rise_over_delta; /* t_s: the maximum depth's time */
     mean_se a_z, a_v, entry; /* each run's own law (run_law) */
     double seed[MAX_POINT_RUNS], dd[MAX_POINT_RUNS]; /* each run's bed seed and delta/d */
     int runs, stopped, laws;
@@ -184,13 +184,14 @@ static void run_law(const idm_run *r, double window, double out[3])
 static fr_point point_of(const fr_case *cases, const idm_run_set *set, int kase, bool flat, double mu, double window)
 {
     fr_point p = {.kase = kase, .flat = flat, .mu = mu};
-    double ts[MAX_POINT_RUNS], rise[MAX_POINT_RUNS], law[3][MAX_POINT_RUNS];
+    double ts[MAX_POINT_RUNS], first[MAX_POINT_RUNS], rise[MAX_POINT_RUNS], law[3][MAX_POINT_RUNS];
     for (int i = 0; set && i < set->n && p.runs < MAX_POINT_RUNS; i++) {
         const idm_run *r = &set->runs[i];
         if (!run_of_case(&cases[kase], r) || !same_value(r->mu + 1.0, mu + 1.0))
             continue;
         p.dd[p.runs] = r->delta / r->d;
         ts[p.runs] = r->t_s;
+        first[p.runs] = r->t_first_stop; /* NaN where the summary has none */
         rise[p.runs] = r->delta > 0 ? r->rise / r->delta : NAN;
         double fitted[3];
         run_law(r, window, fitted);
@@ -203,6 +204,7 @@ static fr_point point_of(const fr_case *cases, const idm_run_set *set, int kase,
     }
     p.delta_over_d = mean_of(p.dd, p.runs);
     p.t_s = mean_of(ts, p.runs);
+    p.t_first_stop = mean_of(first, p.runs);
     p.rise_over_delta = mean_of(rise, p.runs);
     p.a_z = mean_of(law[0], p.runs);
     p.a_v = mean_of(law[1], p.runs);
@@ -375,14 +377,15 @@ static idm_status write_delta_figure(const char *dir, const fr_case *cases, int 
     if (st != IDM_OK)
         return st;
     fprintf(c, "case,beds,mu,runs,delta_over_d,delta_over_d_se,t_s,t_s_se,rise_over_delta,rise_over_delta_se,"
-               "a_z,a_z_se,a_v,a_v_se,law_vi_over_vi,law_vi_over_vi_se\n");
+               "a_z,a_z_se,a_v,a_v_se,law_vi_over_vi,law_vi_over_vi_se,t_first_stop,t_first_stop_se\n");
     for (int k = 0; k < n; k++) {
         const fr_point *p = &pts[k];
         if (p->runs)
-            fprintf(c, "%s,%s,%.6g,%d,%.6g,%.3g,%.6g,%.3g,%.6g,%.3g,%.6g,%.3g,%.6g,%.3g,%.6g,%.3g\n",
+            fprintf(c, "%s,%s,%.6g,%d,%.6g,%.3g,%.6g,%.3g,%.6g,%.3g,%.6g,%.3g,%.6g,%.3g,%.6g,%.3g,%.6g,%.3g\n",
                     cases[p->kase].name, p->flat ? "frictionless" : "frictional", p->mu, p->runs,
                     p->delta_over_d.mean, p->delta_over_d.se, p->t_s.mean, p->t_s.se, p->rise_over_delta.mean,
-                    p->rise_over_delta.se, p->a_z.mean, p->a_z.se, p->a_v.mean, p->a_v.se, p->entry.mean, p->entry.se);
+                    p->rise_over_delta.se, p->a_z.mean, p->a_z.se, p->a_v.mean, p->a_v.se, p->entry.mean, p->entry.se,
+                    p->t_first_stop.mean, p->t_first_stop.se);
     }
     if ((st = idm__temp_fclose_commit(c, tmp, path, "figure data")) != IDM_OK)
         return st;
@@ -401,8 +404,10 @@ static idm_status write_delta_figure(const char *dir, const fr_case *cases, int 
                "plot for [k=1:words(cases)] for [b=1:2] 'delta_mu.csv' every ::1 using (sel(k, b, 3)):5:6 "
                "with yerrorlines title word(cases, k).', '.word(kinds, b).' beds'\n"
                "set ylabel 't_s (ms)'\n"
-               "plot for [k=1:words(cases)] for [b=1:2] 'delta_mu.csv' every ::1 using (sel(k, b, 3)):(1e3*$7):(1e3*$8) "
-               "with yerrorlines title word(cases, k).', '.word(kinds, b).' beds'\n"
+               "plot for [k=1:words(cases)] for [b=1:2] 'delta_mu.csv' every ::1 using (sel(k, b, 3)):(1e3*$17):(1e3*$18) "
+               "with yerrorlines title word(cases, k).', '.word(kinds, b).' beds, first stop', \\\n"
+               "     for [k=1:words(cases)] for [b=1:2] 'delta_mu.csv' every ::1 using (sel(k, b, 3)):(1e3*$7) "
+               "with points pt 6 lc 'black' notitle\n"
                "set ylabel 'rise / {/Symbol d}'\n"
                "plot for [k=1:words(cases)] for [b=1:2] 'delta_mu.csv' every ::1 using (sel(k, b, 3)):9:10 "
                "with yerrorlines title word(cases, k).', '.word(kinds, b).' beds'\n"
@@ -420,8 +425,11 @@ static void part1(FILE *f, const fr_case *cases, int n_cases, const fr_point *pt
 {
     fprintf(f, "## 1. δ/d and t_s against μ\n\nMean ± standard error over the beds (their seeds); a run cut by "
                "impact.max_time before the stop rule counts with its depth at the cut (*stopped* says how many "
-               "stopped). Data: `delta_mu.csv`, figure `delta_mu.png` (`delta_mu.gp`).\n\n"
-               "| case | beds | μ | runs (stopped) | δ/d | t_s (ms) | rise/δ |\n|---|---|---|---|---|---|---|\n");
+               "stopped). t_s is the time of the maximum depth, the first stop that of the first v <= 0 (interpolated; "
+               "docs/analysis.md): where they differ, the projectile crept on after it had stopped and the bed "
+               "settled under it. Data: `delta_mu.csv`, figure `delta_mu.png` (`delta_mu.gp`; open circles t_s).\n\n"
+               "| case | beds | μ | runs (stopped) | δ/d | t_s (ms) | first stop (ms) | rise/δ |\n"
+               "|---|---|---|---|---|---|---|---|\n");
     for (int k = 0; k < n; k++) {
         const fr_point *p = &pts[k];
         fprintf(f, "| %s | %s | %g | %d (%d) | ", cases[p->kase].name, p->flat ? "frictionless" : "frictional",
@@ -429,6 +437,8 @@ static void part1(FILE *f, const fr_case *cases, int n_cases, const fr_point *pt
         num(f, p->delta_over_d.mean, p->delta_over_d.se);
         fprintf(f, " | ");
         num(f, 1e3 * p->t_s.mean, 1e3 * p->t_s.se);
+        fprintf(f, " | ");
+        num(f, 1e3 * p->t_first_stop.mean, 1e3 * p->t_first_stop.se);
         fprintf(f, " | ");
         num(f, p->rise_over_delta.mean, p->rise_over_delta.se);
         fprintf(f, " |\n");

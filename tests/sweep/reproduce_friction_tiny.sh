@@ -57,6 +57,14 @@ for s in 1 2; do
 done
 law=$(echo "$fits" | awk '{ printf "%.4g ± [^|]* \\| %.4g ±", ($1 + $3) / 2, ($2 + $4) / 2 }')
 expect "the mu = 0 runs' own laws (a_z, a_v: $law) as impactdem fit finds them" grep -qE "^\| tiny \| frictional \| 0 \| 2 \(2\) \| $law" "$rep"
+# part 1's first stop beside t_s: these runs are cut at 20 ms before v reaches 0 (summary.json: null), so
+# neither a number nor a 0 stands for it
+expect "the cut runs have no first stop in summary.json" \
+    test "$(json_num "$R/mu/runs/d4_rho1_v0.5_x0.5_s1_mu0/summary.json" t_first_stop)" = null
+expect "part 1's first stop of the cut runs is a dash" \
+    grep -qE "^\| tiny \| frictional \| 0 \| 2 \(0\) \| [^|]+ \| [^|]+ \| – \| [^|]+ \|$" "$rep"
+expect "delta_mu.csv: first stop columns 17-18, undetermined" \
+    test "$(awk -F, '$1 == "tiny" && $3 == 0 { print NF, $17 }' "$R/delta_mu.csv")" = "18 nan"
 sed -n "/### Each run's own law/,\$p" "$rep" >"$tmp/laws"
 rm -f "$R"/mu/runs/*/series.csv "$R"/mu/runs/*/series.h5
 "$bin" reproduce --scale friction-tiny --out "$R" --report-only --quiet >/dev/null 2>&1
