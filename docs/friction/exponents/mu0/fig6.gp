@@ -1,0 +1,26 @@
+# gnuplot script written by impactdem analyze; run: gnuplot fig6.gp
+set terminal pngcairo size 900,650 enhanced font ',11'
+set output 'fig6.png'
+set datafile separator ','
+set datafile missing 'nan'
+set title "" noenhanced
+set key top left box opaque
+set grid
+set terminal pngcairo size 1200,550 enhanced font ',11'
+set output 'fig6.png'
+set multiplot layout 1,2
+set title 'Fig. 6a: F_z/m against z (d = 20 mm, {/Symbol r}/{/Symbol r}_g = 1)' enhanced
+set xlabel 'z (mm)'
+set ylabel 'F_z/m (m s^{-2})'
+set xrange [0:*]
+set yrange [0:*]
+plot 'fig6.csv' every ::1 using (($1 == 3) ? $5*1e3 : NaN):(($1 == 3) ? $7 : NaN):8 with yerrorbars pt 7 title 'DEM', 0.770241001 * x with lines dt 2 lw 2 title 'a_z {/Symbol r}_g g z/({/Symbol r} d), a_z = 1.57'
+set title 'Fig. 6b: F_z/m against {/Symbol r}_g g z/({/Symbol r} d), all groups' enhanced
+set xlabel '{/Symbol r}_g g z/({/Symbol r} d) (m s^{-2})'
+set ylabel 'F_z/m (m s^{-2})'
+set xrange [0:*]
+set yrange [0:*]
+set cblabel '{/Symbol r}/{/Symbol r}_g'
+set palette rgb 33,13,10
+plot 'fig6.csv' every ::1 using 9:7:8 with yerrorbars pt 7 lc rgb '#3060c0' title 'DEM', 1.57192041 * x with lines dt 2 lw 2 lc rgb 'black' title 'fit a_z = 1.57', x with lines dt 3 lw 2 lc rgb 'red' title 'paper a_z = 1'
+unset multiplot
