@@ -620,6 +620,18 @@ static void rise_counted_by_hand(void **state)
     remove_folder(dir);
 }
 
+/* Runs r0 .. r<n-1> of dir lose their series.csv (moved aside): what the
+ * analysis reads next is their force_points.json. */
+static void put_series_away(const char *dir, int n)
+{
+    for (int k = 0; k < n; k++) {
+        char from[600], to[600];
+        snprintf(from, sizeof from, "%s/r%d/series.csv", dir, k);
+        snprintf(to, sizeof to, "%s/r%d/series.csv.away", dir, k);
+        assert_int_equal(rename(from, to), 0);
+    }
+}
+
 /* The settling time by hand: series whose depth rises linearly to 0.995
  * delta at t = T, then creeps on to delta at t_s = 3 T (rows every t_s/300,
  * so the crossing of 0.99 delta lies inside the first segment, where linear
@@ -688,12 +700,110 @@ static void settling_time_by_hand(void **state)
         cJSON_Delete(j);
         idm_analysis_free(&a);
         idm_runs_free(&set);
-        for (int k = 0; pass == 0 && k < 4; k++) {
-            char a_[600], b_[600];
-            snprintf(a_, sizeof a_, "%s/r%d/series.csv", dir, k);
-            snprintf(b_, sizeof b_, "%s/r%d/series.csv.away", dir, k);
-            assert_int_equal(rename(a_, b_), 0);
+        if (pass == 0)
+            put_series_away(dir, 4);
+    }
+    remove_folder(dir);
+}
+
+/* The first stop by hand: v falls linearly from v0 through 0 at T_k to a
+ * small bounce (rows every 3 T_k / 301, so T_k lies between rows and linear
+ * interpolation in v is exact), rests, then creeps on (v > 0) to the
+ * maximum depth at 3 T_k,
+ * as frictional runs can. A fifth run's summary.json gives its first stop
+ * (T_5) and its series has none: the summary wins. A sixth has neither. The
+ * plateau: the mean of T_k / tau_z over the runs with v_i/V > 2. */
+static void write_stopping_series(const char *dir, double delta, double T, double mass, bool stops)
+{
+    char path[600];
+    snprintf(path, sizeof path, "%s/series.csv", dir);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fprintf(f, "t,z,v,a,f_x,f_y,contacts,grain_kinetic_energy\n");
+    const double v0 = 2 * 0.99 * delta / T; /* z(T) = v0 T / 2 = 0.99 delta */
+    for (int k = 0; k <= 300; k++) {
+        const double t = 3 * T * k / 301.0;
+        double z, v;
+        if (!stops) {
+            z = delta * t / (3 * T), v = delta / (3 * T);
+        } else if (t <= 1.2 * T) { /* past T: the small bounce back */
+            z = v0 * t * (1 - 0.5 * t / T), v = v0 * (1 - t / T);
+        } else if (t <= 2 * T) {
+            z = 0.99 * delta * 0.96, v = 0;
+        } else {
+            z = 0.99 * delta * 0.96 + 0.05 * delta * (t - 2 * T) / T, v = 0.05 * delta / T;
         }
+        fprintf(f, "%.17g,%.17g,%.17g,0,0,%.17g,3,0\n", t, z, v, mass * G);
+    }
+    fclose(f);
+}
+
+static void add_first_stop_key(const char *dir, double t_first)
+{
+    char path[600], text[4096];
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    const size_t n = fread(text, 1, sizeof text - 1, f);
+    fclose(f);
+    text[n] = 0;
+    char *end = strrchr(text, '}');
+    assert_non_null(end);
+    snprintf(end, sizeof text - (size_t)(end - text), ", \"t_first_stop\": %.17g}\n", t_first);
+    f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+}
+
+static void first_stop_by_hand(void **state)
+{
+    (void)state;
+    char dir[400], run[480];
+    make_folder(dir, sizeof dir, "first_stop");
+    const double d = 0.02, R = 1, delta = 0.02, tau = sqrt(R * d / G), V = sqrt(R * G * d);
+    const double u[5] = {1, 1.5, 3, 5, 2.5}, T[5] = {0.05, 0.06, 0.07, 0.08, 0.065};
+    for (int k = 0; k < 5; k++) {
+        snprintf(run, sizeof run, "%s/r%d", dir, k);
+        write_run_rising(run, d, R, u[k] * V, delta / (0.8 * d), 3 * T[k] / 0.1, 1, 0.5, 0.0);
+        write_stopping_series(run, delta, T[k], 0.01, k < 4);
+        if (k == 4)
+            add_first_stop_key(run, T[k]);
+    }
+    snprintf(run, sizeof run, "%s/r5", dir);
+    write_run_rising(run, d, R, 4 * V, 1, 1, 1, 0.5, 0.0);
+    const double on[3] = {T[2] / tau, T[3] / tau, T[4] / tau};
+    const double mean = (on[0] + on[1] + on[2]) / 3;
+    double ss = 0;
+    for (int k = 0; k < 3; k++)
+        ss += (on[k] - mean) * (on[k] - mean);
+    for (int pass = 0; pass < 2; pass++) { /* from the series, then from the cache */
+        idm_run_set set;
+        idm_analysis a;
+        analyse_folder(dir, 6, &set, &a);
+        for (int i = 0; i < set.n; i++) {
+            const int k = set.runs[i].name[1] - '0';
+            if (k == 5)
+                assert_true(isnan(a.t_first_over_tau_z[i]));
+            else
+                assert_float_equal(a.t_first_over_tau_z[i], T[k] / tau, 1e-9);
+        }
+        assert_true(a.first_stop_plateau.ok);
+        assert_int_equal(a.first_stop_plateau.n, 3);
+        assert_float_equal(a.first_stop_plateau.value, mean, 1e-9);
+        assert_float_equal(a.first_stop_plateau.se, sqrt(ss / 2 / 3), 1e-9);
+        char *js = idm_analysis_json(&set, &a);
+        cJSON *j = cJSON_Parse(js);
+        free(js);
+        const cJSON *st = cJSON_GetObjectItemCaseSensitive(j, "settling");
+        const cJSON *fp = cJSON_GetObjectItemCaseSensitive(st, "first_stop_plateau");
+        assert_non_null(fp);
+        assert_float_equal(cJSON_GetObjectItemCaseSensitive(fp, "value")->valuedouble, mean, 1e-9);
+        cJSON_Delete(j);
+        idm_analysis_free(&a);
+        idm_runs_free(&set);
+        if (pass == 0)
+            put_series_away(dir, 5);
     }
     remove_folder(dir);
 }
@@ -985,6 +1095,7 @@ int main(void)
         cmocka_unit_test(bed_to_bed_scatter_by_hand),
         cmocka_unit_test(rise_counted_by_hand),
         cmocka_unit_test(settling_time_by_hand),
+        cmocka_unit_test(first_stop_by_hand),
         cmocka_unit_test(bed_jackknife_by_hand),
         cmocka_unit_test(grain_scale_exponent_recovered),
         cmocka_unit_test(size_range_keeps_reference_runs_out_of_the_fits),

@@ -151,12 +151,16 @@ typedef struct idm_analysis {
      * medians of eq. (4.2)'s own lag (paper a_z, a_v) over the same runs. */
     int settle_runs;
     idm_estimate t99_plateau;
+    /* The first stop (first v <= 0, summary.json's t_first_stop or else
+     * from the z(t)) over tau_z: per run in t_first_over_tau_z, its mean
+     * over the plateau's runs. A run can creep after it (friction). */
+    idm_estimate first_stop_plateau;
     double settle_lag_low, settle_lag_high;
     int settle_lag_n_low, settle_lag_n_high;
     double model_lag_low, model_lag_high;
     /* per run (length runs); NaN where undefined */
     double *delta_over_d, *H_over_d, *compensated; /* compensated: (delta/d)(H/d)^-alpha */
-    double *v_i_over_V, *t_s_over_tau_z, *t_99_over_tau_z;
+    double *v_i_over_V, *t_s_over_tau_z, *t_99_over_tau_z, *t_first_over_tau_z;
     int *group_of_run;
     bool *series_ok;
     char **series_problem; /* per run: NULL or why series.csv was not used */

@@ -175,6 +175,7 @@ char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a)
         cJSON_AddNumberToObject(settle, "fraction_of_delta", IDM_ANALYSIS_SETTLE_FRACTION);
         cJSON_AddNumberToObject(settle, "runs", a->settle_runs);
         idm__est_json(settle, "t99_plateau", &a->t99_plateau);
+        idm__est_json(settle, "first_stop_plateau", &a->first_stop_plateau);
         idm__plateau_start_json(settle, "t99_plateau_start", "t99_plateau_hinge", &a->t99_start);
         idm__num(settle, "lag_over_tau_z_median_low", a->settle_lag_low);
         cJSON_AddNumberToObject(settle, "lag_runs_low", a->settle_lag_n_low);
@@ -227,6 +228,7 @@ char *idm_analysis_json(const idm_run_set *set, const idm_analysis *a)
         idm__num(p, "v_i_over_V", a->v_i_over_V[i]);
         idm__num(p, "t_s_over_tau_z", a->t_s_over_tau_z[i]);
         idm__num(p, "t_99_over_tau_z", a->t_99_over_tau_z[i]);
+        idm__num(p, "t_first_stop_over_tau_z", a->t_first_over_tau_z[i]);
         cJSON_AddNumberToObject(p, "d", r->d);
         cJSON_AddNumberToObject(p, "rho_ratio", r->rho_ratio);
         cJSON_AddItemToArray(f7, p);

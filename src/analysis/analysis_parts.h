@@ -26,7 +26,9 @@ void idm__scaling(const idm_run_set *set, idm_analysis *a, double *xa, double *x
 idm_status idm__size_fit(const idm_run_set *set, idm_analysis *a);
 idm_status idm__rise(const idm_run_set *set, idm_analysis *a);
 double idm__tau_z(const idm_run *r);
-void idm__t99_plateau(const idm_analysis *a, int N, const bool *skip, double *scratch, idm_estimate *out);
+/* the mean of t_over_tau_z (NaN: none) over the plateau's runs not skipped */
+void idm__stop_plateau(const idm_analysis *a, int N, const double *t_over_tau_z, const char *what, const bool *skip,
+                       double *scratch, idm_estimate *out);
 idm_status idm__settling(const idm_run_set *set, idm_analysis *a);
 idm_status idm__model_lag(const idm_run_set *set, idm_analysis *a);
 void idm__scatter(const idm_run_set *set, idm_analysis *a);

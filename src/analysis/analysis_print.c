@@ -94,6 +94,7 @@ void idm_analysis_print(const idm_run_set *set, const idm_analysis *a, FILE *out
             a->settle_runs);
     idm__est_line(out, "t_99/tau_z", &a->t99_plateau, "not stated");
     idm__plateau_start_lines(out, &a->t99_start, "not stated");
+    idm__est_line(out, "first stop/tau_z", &a->first_stop_plateau, "not stated");
     fprintf(out, "  (t_s - t_99)/tau_z, median: %.3g at v_i/V <= %g (%d runs), %.3g above (%d runs)\n",
             a->settle_lag_low, a->options.plateau_onset, a->settle_lag_n_low, a->settle_lag_high,
             a->settle_lag_n_high);

@@ -88,6 +88,7 @@ void idm_analysis_free(idm_analysis *a)
     free(a->v_i_over_V);
     free(a->t_s_over_tau_z);
     free(a->t_99_over_tau_z);
+    free(a->t_first_over_tau_z);
     free(a->group_of_run);
     free(a->series_ok);
     if (a->series_problem)
@@ -232,18 +233,23 @@ idm_status idm_analysis_run(const idm_run_set *set, const idm_analysis_options *
     out->v_i_over_V = malloc(nd * sizeof(double));
     out->t_s_over_tau_z = malloc(nd * sizeof(double));
     out->t_99_over_tau_z = malloc(nd * sizeof(double));
+    out->t_first_over_tau_z = malloc(nd * sizeof(double));
     out->group_of_run = calloc(nd, sizeof(int));
     out->series_ok = calloc(nd, sizeof(bool));
     out->series_problem = calloc(nd, sizeof(char *));
     double *scratch = malloc(nd * 3 * sizeof(double));
     idm_status st = IDM_OK;
-    if (!out->delta_over_d || !out->H_over_d || !out->compensated || !out->v_i_over_V || !out->t_s_over_tau_z || !out->t_99_over_tau_z ||
-        !out->group_of_run || !out->series_ok || !out->series_problem || !scratch) {
+    if (!out->delta_over_d || !out->H_over_d || !out->compensated || !out->v_i_over_V || !out->t_s_over_tau_z ||
+        !out->t_99_over_tau_z || !out->t_first_over_tau_z || !out->group_of_run || !out->series_ok ||
+        !out->series_problem || !scratch) {
         st = idm_fail(IDM_ERR_MEMORY, "analyze: no memory for %d runs", N);
         goto fail;
     }
-    for (int i = 0; i < N; i++)
+    for (int i = 0; i < N; i++) {
         out->t_99_over_tau_z[i] = NAN; /* filled with the series */
+        const idm_run *r = &set->runs[i];
+        out->t_first_over_tau_z[i] = r->t_first_stop > 0 ? r->t_first_stop / idm__tau_z(r) : NAN; /* or with it */
+    }
     idm__scaling(set, out, scratch, scratch + nd, scratch + 2 * nd);
     idm__scatter(set, out);
     if ((st = idm__rise(set, out)) != IDM_OK)

@@ -12,6 +12,7 @@
 #include "analysis/force_points.h"
 #include "core/fail.h"
 #include "impactdem/fit.h"
+#include "impactdem/impact.h"
 #include "impactdem/model.h"
 #include "util/median.h"
 
@@ -47,6 +48,16 @@ static double idm__settle_time(const idm_series *s, double delta)
     return NAN;
 }
 
+/* Run i's settling time from its z(t), and its first stop where
+ * summary.json has none (runs older than the key) */
+static void idm__stop_times(idm_analysis *a, int i, const idm_run *r, const idm_series *s)
+{
+    a->t_99_over_tau_z[i] = idm__settle_time(s, r->delta) / idm__tau_z(r);
+    double t_first = NAN, z_first;
+    if (isnan(a->t_first_over_tau_z[i]) && idm_series_first_stop(s->t, s->z, s->v, s->n, &t_first, &z_first) >= 0)
+        a->t_first_over_tau_z[i] = t_first / idm__tau_z(r);
+}
+
 /* Run i's points from its force_points.json (the series is gone): every
  * depth asked for must have been tried there, with the same window. */
 static idm_status idm__cached_force_points(const idm_run_set *set, idm_analysis *a, int i, int *cap, bool *used,
@@ -59,7 +70,7 @@ static idm_status idm__cached_force_points(const idm_run_set *set, idm_analysis 
     idm_status st = idm__points_load(r, o->window, &c);
     if (st == IDM_ERR_FORMAT && idm__points_load(r, NAN, &c) == IDM_OK) {
         /* kept with another window: its points do not serve, its z(t) does */
-        a->t_99_over_tau_z[i] = idm__settle_time(&c.trajectory, r->delta) / idm__tau_z(r);
+        idm__stop_times(a, i, r, &c.trajectory);
         idm__cached_points_free(&c);
         return IDM_OK;
     }
@@ -86,7 +97,7 @@ static idm_status idm__cached_force_points(const idm_run_set *set, idm_analysis 
     }
     *drawable = all && c.trajectory.n > 0;
     /* the kept trajectory is thinned to ~400 rows: t_99 to within one of them */
-    a->t_99_over_tau_z[i] = idm__settle_time(&c.trajectory, r->delta) / idm__tau_z(r);
+    idm__stop_times(a, i, r, &c.trajectory);
     idm__cached_points_free(&c);
     *used = all && st == IDM_OK;
     return st;
@@ -120,7 +131,7 @@ idm_status idm__force_points(const idm_run_set *set, idm_analysis *a)
             continue;
         }
         a->series_ok[i] = true;
-        a->t_99_over_tau_z[i] = idm__settle_time(&s, r->delta) / idm__tau_z(r);
+        idm__stop_times(a, i, r, &s);
         const int first = a->n_points;
         double tried[IDM_ANALYSIS_MAX_DEPTHS];
         for (int k = 0; k < o->n_depths; k++) {

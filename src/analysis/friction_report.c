@@ -500,7 +500,9 @@ static void parts234(FILE *f, double mu, const idm_analysis *plain, const idm_an
         {"a_z of eq. (4.2) (F_z)", offsetof(idm_analysis, a_z)},
         {"a_v of eq. (4.2) (F_v)", offsetof(idm_analysis, a_v)},
         {"d_1/d", offsetof(idm_analysis, d1_over_d)},
-        {"t_s/τ_z plateau", offsetof(idm_analysis, ts_plateau)},
+        {"t_s/τ_z plateau (the maximum depth's time)", offsetof(idm_analysis, ts_plateau)},
+        {"first stop/τ_z plateau (first v ≤ 0)", offsetof(idm_analysis, first_stop_plateau)},
+        {"t_99/τ_z plateau (depth first at 0.99 δ)", offsetof(idm_analysis, t99_plateau)},
     };
     for (size_t k = 0; k < sizeof rows / sizeof rows[0]; k++) {
         fprintf(f, "| %s | ", rows[k].name);

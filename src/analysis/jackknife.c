@@ -29,10 +29,11 @@ static bool idm__same_packing(const idm_run *a, const idm_run *b)
 /* The estimates the jackknife gives a second standard error. */
 static idm_estimate *idm__jackknifed(idm_analysis *a, int k)
 {
-    idm_estimate *e[] = {&a->alpha,      &a->beta,       &a->A,          &a->alpha_joint, &a->beta_joint,
-                         &a->size_A,     &a->size_alpha, &a->size_beta,  &a->size_kappa,  &a->a_z,
-                         &a->a_v,        &a->d1_over_d,  &a->ts_plateau, &a->t99_plateau, &a->a_z_depth,
-                         &a->a_v_depth,  &a->ts_start.onset, &a->t99_start.onset};
+    idm_estimate *e[] = {&a->alpha,      &a->beta,          &a->A,           &a->alpha_joint,
+                         &a->beta_joint, &a->size_A,        &a->size_alpha,  &a->size_beta,
+                         &a->size_kappa, &a->a_z,           &a->a_v,         &a->d1_over_d,
+                         &a->ts_plateau, &a->t99_plateau,   &a->first_stop_plateau,
+                         &a->a_z_depth,  &a->a_v_depth,     &a->ts_start.onset, &a->t99_start.onset};
     return k < (int)(sizeof e / sizeof e[0]) ? e[k] : NULL;
 }
 
@@ -87,7 +88,8 @@ static idm_status idm__estimates_without(const idm_run_set *set, const idm_analy
         goto done;
     for (int i = 0; i < N; i++)
         left_out[i] = packing[i] == c;
-    idm__t99_plateau(a, N, left_out, scratch, &t->t99_plateau);
+    idm__stop_plateau(a, N, a->t_99_over_tau_z, "a t_99", left_out, scratch, &t->t99_plateau);
+    idm__stop_plateau(a, N, a->t_first_over_tau_z, "a first stop", left_out, scratch, &t->first_stop_plateau);
     idm__plateau_start(a, N, a->t_99_over_tau_z, left_out, scratch, &t->t99_start);
 done:
     free(left_out);

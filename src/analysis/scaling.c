@@ -231,14 +231,15 @@ double idm__tau_z(const idm_run *r)
 
 /* Mean of t_99/tau_z over the runs above the plateau onset that have one,
  * leaving out those with skip[i] (NULL: none); scratch holds N doubles. */
-void idm__t99_plateau(const idm_analysis *a, int N, const bool *skip, double *scratch, idm_estimate *out)
+void idm__stop_plateau(const idm_analysis *a, int N, const double *t_over_tau_z, const char *what, const bool *skip,
+                       double *scratch, idm_estimate *out)
 {
     int m = 0;
     for (int i = 0; i < N; i++)
-        if (!(skip && skip[i]) && a->v_i_over_V[i] > a->options.plateau_onset && isfinite(a->t_99_over_tau_z[i]))
-            scratch[m++] = a->t_99_over_tau_z[i];
+        if (!(skip && skip[i]) && a->v_i_over_V[i] > a->options.plateau_onset && isfinite(t_over_tau_z[i]))
+            scratch[m++] = t_over_tau_z[i];
     if (m < 2) {
-        idm__est_none(out, m, "needs >= 2 runs with v_i/V > %g and a t_99; found %d", a->options.plateau_onset, m);
+        idm__est_none(out, m, "needs >= 2 runs with v_i/V > %g and %s; found %d", a->options.plateau_onset, what, m);
         return;
     }
     double mean, sem;
@@ -274,7 +275,8 @@ idm_status idm__settling(const idm_run_set *set, idm_analysis *a)
     }
     a->settle_lag_low = idm__lag_median(a, N, lag, false, lag + N, &a->settle_lag_n_low);
     a->settle_lag_high = idm__lag_median(a, N, lag, true, lag + N, &a->settle_lag_n_high);
-    idm__t99_plateau(a, N, NULL, lag + N, &a->t99_plateau);
+    idm__stop_plateau(a, N, a->t_99_over_tau_z, "a t_99", NULL, lag + N, &a->t99_plateau);
+    idm__stop_plateau(a, N, a->t_first_over_tau_z, "a first stop", NULL, lag + N, &a->first_stop_plateau);
     idm__plateau_start(a, N, a->t_99_over_tau_z, NULL, lag, &a->t99_start); /* the lags are done with */
     free(lag);
     return IDM_OK;

@@ -65,6 +65,8 @@ expect "part 1's first stop of the cut runs is a dash" \
     grep -qE "^\| tiny \| frictional \| 0 \| 2 \(0\) \| [^|]+ \| [^|]+ \| – \| [^|]+ \|$" "$rep"
 expect "delta_mu.csv: first stop columns 17-18, undetermined" \
     test "$(awk -F, '$1 == "tiny" && $3 == 0 { print NF, $17 }' "$R/delta_mu.csv")" = "18 nan"
+expect "part 2's first-stop plateau beside t_s's, undetermined for the cut runs" \
+    grep -qE "^\| first stop/τ_z plateau \(first v ≤ 0\) \| – \(needs >= 2 runs with v_i/V > 2 and a first stop; found 0\) \| – " "$rep"
 sed -n "/### Each run's own law/,\$p" "$rep" >"$tmp/laws"
 rm -f "$R"/mu/runs/*/series.csv "$R"/mu/runs/*/series.h5
 "$bin" reproduce --scale friction-tiny --out "$R" --report-only --quiet >/dev/null 2>&1
