@@ -228,6 +228,17 @@ static void extra_runs_fill_missing_depths_only(void **state)
     assert_true(q.value[IDM_PROTOCOL_C_FIG5B].ok);
     assert_true(fabs(q.value[IDM_PROTOCOL_C_FIG5B].value - all.value[IDM_PROTOCOL_C_FIG5B].value) < 1e-12);
     assert_int_equal(q.extra_runs, 3 * NS);
+    /* every figure point names its run, a main or an extra one, after both
+     * sets are freed (run_protocol frees them, as the CLI does before it
+     * draws): the group it was written for is the point's d and rho */
+    assert_true(q.n_points > 0);
+    for (int k = 0; k < q.n_points; k++) {
+        int g = -1, sp = -1;
+        assert_int_equal(sscanf(q.points[k].run, "g%d_s%d", &g, &sp), 2);
+        assert_true(g >= 0 && g < NG && sp >= 0 && sp < NS);
+        assert_float_equal(q.points[k].d, GROUPS[g].d, 1e-15);
+        assert_float_equal(q.points[k].rho_ratio, GROUPS[g].R, 1e-15);
+    }
     /* the plateau is the main runs' only */
     assert_true(fabs(q.value[IDM_PROTOCOL_PLATEAU].value - p.value[IDM_PROTOCOL_PLATEAU].value) < 1e-15);
     /* an extra set of the d = 20 mm group (known in main) changes nothing of fig. 5a */

@@ -71,7 +71,7 @@ typedef struct idm_protocol_line {
 typedef struct idm_protocol_point {
     double d, rho_ratio, depth; /* m, -, m */
     double v2, reduced_accel;   /* m^2/s^2, m/s^2 */
-    const char *run;            /* the run's name, owned by its run set */
+    char *run;                  /* the run's name (the protocol's copy) */
 } idm_protocol_point;
 
 /* the plateau of one (d, rho) group */

@@ -326,9 +326,16 @@ static idm_status evaluate(ctx *c, const int *mult, idm_protocol_value *v, idm_p
                 p->lines[p->n_lines++] = (idm_protocol_line){c->g[g].d, c->g[g].R, idm_protocol_depth[k], l->runs,
                                                              l->ok, l->fz, l->fz_se, l->d1, l->d1_se};
                 for (int i = 0; i < c->n; i++)
-                    if (c->r[i].group == g && c->r[i].has[k])
+                    if (c->r[i].group == g && c->r[i].has[k]) {
+                        /* a copy: the extra runs' set is freed before the figures are drawn */
+                        char *name = idm__strdup(c->r[i].name);
+                        if (!name) {
+                            free(L);
+                            return idm_fail(IDM_ERR_MEMORY, "paper protocol: no memory");
+                        }
                         p->points[p->n_points++] = (idm_protocol_point){
-                            c->g[g].d, c->g[g].R, idm_protocol_depth[k], c->r[i].v2[k], c->r[i].acc[k], c->r[i].name};
+                            c->g[g].d, c->g[g].R, idm_protocol_depth[k], c->r[i].v2[k], c->r[i].acc[k], name};
+                    }
             }
     }
     int g20 = -1;
@@ -752,6 +759,8 @@ void idm_paper_protocol_free(idm_paper_protocol *p)
 {
     free(p->lines);
     free(p->plateaus);
+    for (int k = 0; p->points && k < p->n_points; k++)
+        free(p->points[k].run);
     free(p->points);
     p->lines = NULL;
     p->plateaus = NULL;

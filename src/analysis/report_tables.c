@@ -148,8 +148,8 @@ void idm__report_protocol(FILE *f, const idm_analysis *ma)
                      &v[IDM_PROTOCOL_AZ_FIG6C], 1, 1);
     put_protocol_row(f, "t_s/tau_z plateau", "7", "≈ 1.7", &ma->ts_plateau, "realised v_i/V > 2",
                      &v[IDM_PROTOCOL_PLATEAU], 1, 1);
-    put_protocol_row(f, "the first stop (first v <= 0) over tau_z, the same runs", "7", "–", &ma->t99_plateau,
-                     "today: t_99", &v[IDM_PROTOCOL_FIRST_STOP_PLATEAU], 1, 1);
+    put_protocol_row(f, "the first stop (first v <= 0) over tau_z, the same runs", "7", "–", &ma->first_stop_plateau,
+                     "realised v_i/V > 2", &v[IDM_PROTOCOL_FIRST_STOP_PLATEAU], 1, 1);
     put_protocol_row(f, "where the plateau starts, v_i/V (hinge)", "7", "≈ 2", &ma->ts_start.onset, "on t_s",
                      &v[IDM_PROTOCOL_FIRST_STOP_ONSET], 1, 1);
     put_protocol_row(f, "the plateau's trend: t_s/tau_z ∝ (d/d_g)^kappa_t", "7", "–", NULL, NULL,
