@@ -255,9 +255,9 @@ int cmd_analyze(int argc, char **argv)
         if (st != IDM_OK)
             rc = cli_report("analyze", st);
     }
+    idm_analysis_free(&a); /* before the protocol it points to */
     if (have_pp)
         idm_paper_protocol_free(&pp);
-    idm_analysis_free(&a);
     idm_runs_free(&set);
     return rc;
 }

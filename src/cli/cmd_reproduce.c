@@ -263,9 +263,10 @@ static int analyse(const char *runs_dir, double lo, double hi, const char *figdi
         st = cli_analysis_figures(set, a, figdir, quiet ? NULL : stderr);
         if (st != IDM_OK) {
             cli_error("reproduce", "%s", idm_last_error());
-            if (pp && a->protocol)
+            const bool had_protocol = pp && a->protocol;
+            idm_analysis_free(a); /* before the protocol it points to */
+            if (had_protocol)
                 idm_paper_protocol_free(pp);
-            idm_analysis_free(a);
             idm_runs_free(set);
             idm_runs_free(outside);
             return 1;
@@ -610,8 +611,8 @@ int cmd_reproduce(int argc, char **argv)
                 idm_runs_free(&ss);
                 idm_runs_free(&ss_outside);
             }
+            idm_analysis_free(&ma); /* before the protocol it points to */
             idm_paper_protocol_free(&mpp);
-            idm_analysis_free(&ma);
             idm_runs_free(&ms);
             idm_runs_free(&ms_outside);
         }

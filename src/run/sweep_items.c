@@ -129,9 +129,11 @@ bool idm__sweep_do_bed(exec_ctx *c, int i)
     }
     if (st != IDM_OK) {
         char text[6000];
-        snprintf(text, sizeof text, "preparation of %s failed: %s: %s\n", path, idm_status_name(st), idm_last_error());
+        char why[1024];
+        snprintf(why, sizeof why, "%s", idm_last_error()); /* writing the note may fail and overwrite it */
+        snprintf(text, sizeof text, "preparation of %s failed: %s: %s\n", path, idm_status_name(st), why);
         write_text_atomic(failed, text);
-        idm__sweep_logf(c, "bed %s: FAILED: %s", b->tag, idm_last_error());
+        idm__sweep_logf(c, "bed %s: FAILED: %s", b->tag, why);
         c->bed_state[i] = 3;
         return true;
     }
