@@ -248,7 +248,8 @@ idm_status idm_analysis_run(const idm_run_set *set, const idm_analysis_options *
     for (int i = 0; i < N; i++) {
         out->t_99_over_tau_z[i] = NAN; /* filled with the series */
         const idm_run *r = &set->runs[i];
-        out->t_first_over_tau_z[i] = r->t_first_stop > 0 ? r->t_first_stop / idm__tau_z(r) : NAN; /* or with it */
+        /* the summary's first stop; where it has none, the series' (idm__force_points) */
+        out->t_first_over_tau_z[i] = r->t_first_stop > 0 ? r->t_first_stop / idm__tau_z(r) : NAN;
     }
     idm__scaling(set, out, scratch, scratch + nd, scratch + 2 * nd);
     idm__scatter(set, out);

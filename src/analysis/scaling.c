@@ -229,7 +229,8 @@ double idm__tau_z(const idm_run *r)
     return sqrt(r->rho_ratio * r->d / r->gravity);
 }
 
-/* Mean of t_99/tau_z over the runs above the plateau onset that have one,
+/* Mean of a stopping time over tau_z (t_99, the first stop) over the runs
+ * above the plateau onset that have one (`what` names it in the reason),
  * leaving out those with skip[i] (NULL: none); scratch holds N doubles. */
 void idm__stop_plateau(const idm_analysis *a, int N, const double *t_over_tau_z, const char *what, const bool *skip,
                        double *scratch, idm_estimate *out)
