@@ -1,5 +1,6 @@
-/* sweep.json (sweep_exec.h): every run of the plan with its state and what
- * this invocation did. */
+/* sweep.json (sweep_exec.h): every run of the plan with its state, what
+ * this invocation did, and what every invocation before it did (a rerun of a
+ * finished sweep must not erase the record of the one that did the work). */
 #include "run/sweep_exec.h"
 
 #include <cJSON.h>
@@ -80,8 +81,67 @@ static void add_run_entry(const exec_ctx *c, cJSON *arr, int k)
     cJSON_AddItemToArray(arr, o);
 }
 
+/* One invocation's line of the history: when, by what, how, and what it did. */
+static cJSON *invocation_entry(const char *finished, const char *commit, const char *mode, int workers, int threads,
+                               int interrupted, double wall, int ran, int resumed, int beds_prepared)
+{
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "finished", finished);
+    cJSON_AddStringToObject(o, "program_commit", commit);
+    cJSON_AddStringToObject(o, "mode", mode);
+    cJSON_AddNumberToObject(o, "workers", workers);
+    cJSON_AddNumberToObject(o, "threads", threads);
+    cJSON_AddBoolToObject(o, "interrupted", interrupted);
+    cJSON_AddNumberToObject(o, "wall_seconds", wall);
+    cJSON_AddNumberToObject(o, "ran", ran);
+    cJSON_AddNumberToObject(o, "resumed", resumed);
+    cJSON_AddNumberToObject(o, "beds_prepared", beds_prepared);
+    return o;
+}
+
+static const char *str_of(const cJSON *o, const char *key)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
+    return cJSON_IsString(v) ? v->valuestring : "unknown";
+}
+
+static double num_of(const cJSON *o, const char *key)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
+    return cJSON_IsNumber(v) ? v->valuedouble : 0;
+}
+
+/* The earlier invocations, from the sweep.json this one replaces: its own
+ * history, or (a record written before histories were kept) its top-level
+ * fields as one entry. An unreadable record gives an empty history. */
+static cJSON *earlier_invocations(const char *path)
+{
+    cJSON *old = idm__sweep_read_json(path);
+    cJSON *h = NULL;
+    if (old) {
+        cJSON *kept = cJSON_GetObjectItemCaseSensitive(old, "invocations");
+        if (cJSON_IsArray(kept)) {
+            h = cJSON_DetachItemViaPointer(old, kept);
+        } else {
+            const cJSON *t = cJSON_GetObjectItemCaseSensitive(old, "totals");
+            h = cJSON_CreateArray();
+            cJSON_AddItemToArray(h, invocation_entry(str_of(old, "finished"), str_of(old, "program_commit"),
+                                                     str_of(old, "mode"), (int)num_of(old, "workers"),
+                                                     (int)num_of(old, "threads"),
+                                                     cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(old, "interrupted")),
+                                                     num_of(old, "wall_seconds"), (int)num_of(t, "ran"),
+                                                     (int)num_of(t, "resumed"), (int)num_of(t, "beds_prepared")));
+        }
+    }
+    cJSON_Delete(old);
+    return h ? h : cJSON_CreateArray();
+}
+
 idm_status idm__sweep_write_json(const exec_ctx *c, const idm_sweep_report *rep, int workers)
 {
+    char record[4096];
+    snprintf(record, sizeof record, "%s/sweep.json", c->dir);
+    const char *mode = c->size > 1 ? "mpi" : (workers > 1 ? "local workers" : "one process");
     cJSON *j = cJSON_CreateObject();
     char now[40];
     idm__sweep_iso_now(now, sizeof now);
@@ -90,7 +150,7 @@ idm_status idm__sweep_write_json(const exec_ctx *c, const idm_sweep_report *rep,
     cJSON_AddStringToObject(j, "finished", now);
     cJSON_AddStringToObject(j, "program_version", IDM_VERSION_STRING);
     cJSON_AddStringToObject(j, "program_commit", idm_source_commit);
-    cJSON_AddStringToObject(j, "mode", c->size > 1 ? "mpi" : (workers > 1 ? "local workers" : "one process"));
+    cJSON_AddStringToObject(j, "mode", mode);
     cJSON_AddNumberToObject(j, "ranks", c->size);
     cJSON_AddNumberToObject(j, "workers", workers);
     cJSON_AddNumberToObject(j, "threads", c->threads);
@@ -115,7 +175,7 @@ idm_status idm__sweep_write_json(const exec_ctx *c, const idm_sweep_report *rep,
     cJSON_AddNumberToObject(t, "estimated_run_particle_steps", rs);
     cJSON_AddNumberToObject(t, "estimated_bed_particle_steps", bs);
     cJSON *beds = cJSON_AddArrayToObject(j, "beds");
-    static const char *bed_states[] = {"unknown", "reused", "prepared", "failed"};
+    static const char *bed_states[] = {"absent (not needed this time)", "reused", "prepared", "failed"};
     for (int i = 0; i < c->plan->n_beds; i++) {
         const idm_sweep_bed *b = &c->plan->beds[i];
         cJSON *o = cJSON_CreateObject();
@@ -147,9 +207,15 @@ idm_status idm__sweep_write_json(const exec_ctx *c, const idm_sweep_report *rep,
     cJSON *runs = cJSON_AddArrayToObject(j, "runs");
     for (int k = 0; k < c->plan->n_runs; k++)
         add_run_entry(c, runs, k);
-    char p[4096];
-    snprintf(p, sizeof p, "%s/sweep.json", c->dir);
-    idm_status st = idm__write_json(p, j, "sweep record");
+    cJSON *history = earlier_invocations(record);
+    cJSON_AddItemToArray(history, invocation_entry(now, idm_source_commit, mode, workers, c->threads, rep->interrupted,
+                                                   rep->wall_seconds, rep->ran, rep->resumed, rep->beds_prepared));
+    double total_wall = 0;
+    const cJSON *e;
+    cJSON_ArrayForEach(e, history) total_wall += num_of(e, "wall_seconds");
+    cJSON_AddNumberToObject(t, "wall_seconds_all_invocations", total_wall);
+    cJSON_AddItemToObject(j, "invocations", history);
+    idm_status st = idm__write_json(record, j, "sweep record");
     cJSON_Delete(j);
     return st;
 }

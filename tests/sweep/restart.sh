@@ -29,6 +29,13 @@ expect "second sweep exits 0 (got $rc)" test "$rc" -eq 0
 j="$A/sweep.json"
 expect "sweep.json: 2 ran" test "$(json_num "$j" ran)" = 2
 expect "sweep.json: 1 skipped" test "$(json_num "$j" skipped_done)" = 1
+# the record of the first sweep survives the second: one history entry each,
+# in order, and the total wall time is theirs
+expect "sweep.json: this sweep's ran, then each invocation's (3, then 2)" \
+    test "$(grep -E '"ran":' "$j" | sed -E 's/.*:[[:space:]]*([0-9]+).*/\1/' | tr '\n' ' ')" = "2 3 2 "
+walls=$(awk '/"invocations":/ { h = 1 } h && /"wall_seconds":/ { gsub(/[^0-9.e+-]/, "", $2); s += $2 } END { printf "%.17g", s }' "$j")
+expect "sweep.json: total wall time is the invocations' sum ($walls)" \
+    awk -v a="$(json_num "$j" wall_seconds_all_invocations)" -v b="$walls" 'BEGIN { exit !(a > 0 && (a - b) ^ 2 < 1e-12 * a * a) }'
 expect "sweep.json: bed reused" test "$(json_num "$j" beds_reused)" = 1
 expect "kept run skipped" test "$(run_field "$j" d4_rho1_v0.3_x0.5_s1 action)" = "skipped (done)"
 expect "deleted summary: ran" test "$(run_field "$j" d4_rho1_v0.6_x0.5_s1 action)" = "ran"
