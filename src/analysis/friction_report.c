@@ -343,14 +343,65 @@ static void estimate(FILE *f, const idm_estimate *e)
     fprintf(f, ", n = %d", e->n);
 }
 
-/* The frictional beds' packing against mu: the beds of the mu plan found
- * in DIR/mu/beds */
-static void packing_table(FILE *f, const char *dir, const idm_sweep_plan *plan)
+/* The frictional beds' packing against mu. The beds are not committed (a
+ * new checkout makes one again only when a run needs it), so what each bed
+ * measured is kept in DIR/mu/bed_packing.csv: a bed on disk is measured and
+ * its row rewritten, an absent one keeps the row it had. */
+typedef struct bed_packing {
+    double mu, phi, z;
+    int grains;
+    bool known;
+} bed_packing;
+
+static void packing_path(char *path, size_t size, const char *dir)
 {
-    fprintf(f, "## The frictional beds\n\nEach bed of `mu/beds` as `idm_bed_measure` found it: bulk packing "
-               "fraction φ and grain-grain contacts per grain z (rattlers included).\n\n"
-               "| bed | μ | grains | φ | z |\n|---|---|---|---|---|\n");
-    int shown = 0;
+    snprintf(path, size, "%.4000s/%s/bed_packing.csv", dir, idm_friction_part_names[IDM_FRICTION_MU]);
+}
+
+/* The rows of bed_packing.csv for the plan's beds (by tag); a row that does
+ * not parse is ignored, so a damaged file costs the absent beds' rows only. */
+static void packing_read(const char *dir, const idm_sweep_plan *plan, bed_packing *rows)
+{
+    char path[4200], line[512];
+    packing_path(path, sizeof path, dir);
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return;
+    while (fgets(line, sizeof line, f)) {
+        char tag[64];
+        bed_packing r = {.known = true};
+        if (sscanf(line, "%63[^,],%lf,%d,%lf,%lf", tag, &r.mu, &r.grains, &r.phi, &r.z) != 5)
+            continue; /* the header, or damage */
+        for (int b = 0; b < plan->n_beds; b++)
+            if (strcmp(plan->beds[b].tag, tag) == 0)
+                rows[b] = r;
+    }
+    fclose(f);
+}
+
+static idm_status packing_write(const char *dir, const idm_sweep_plan *plan, const bed_packing *rows)
+{
+    char path[4200], tmp[4300];
+    FILE *f;
+    packing_path(path, sizeof path, dir);
+    idm_status st = idm__temp_fopen(path, "bed packing record", tmp, sizeof tmp, &f);
+    if (st != IDM_OK)
+        return st;
+    fprintf(f, "bed,mu,grains,packing_fraction,coordination\n");
+    for (int b = 0; b < plan->n_beds; b++)
+        if (rows[b].known)
+            fprintf(f, "%s,%.17g,%d,%.17g,%.17g\n", plan->beds[b].tag, rows[b].mu, rows[b].grains, rows[b].phi,
+                    rows[b].z);
+    return idm__temp_fclose_commit(f, tmp, path, "bed packing record");
+}
+
+static idm_status packing_table(FILE *f, const char *dir, const idm_sweep_plan *plan)
+{
+    bed_packing *rows = calloc((size_t)plan->n_beds + 1, sizeof *rows);
+    if (!rows)
+        return idm_fail(IDM_ERR_MEMORY, "out of memory for the bed packing table");
+    packing_read(dir, plan, rows);
+    int measured = 0, shown = 0;
     for (int b = 0; b < plan->n_beds; b++) {
         char path[4400];
         snprintf(path, sizeof path, "%.4000s/%s/beds/bed-%s.h5", dir, idm_friction_part_names[IDM_FRICTION_MU],
@@ -358,14 +409,26 @@ static void packing_table(FILE *f, const char *dir, const idm_sweep_plan *plan)
         idm_bed bed;
         if (access(path, R_OK) != 0 || idm_bed_load(&bed, path) != IDM_OK)
             continue;
-        fprintf(f, "| %s | %g | %d | %.4f | %.3f |\n", plan->beds[b].tag, bed.params.friction.mu, bed.n,
-                bed.props.packing_fraction, bed.props.coordination);
-        shown++;
+        rows[b] = (bed_packing){bed.params.friction.mu, bed.props.packing_fraction, bed.props.coordination, bed.n,
+                                true};
+        measured++;
         idm_bed_free(&bed);
     }
+    fprintf(f, "## The frictional beds\n\nEach bed of `mu/beds` as `idm_bed_measure` found it (`mu/bed_packing.csv` "
+               "keeps it for a checkout without the beds): bulk packing fraction φ and grain-grain contacts per grain "
+               "z (rattlers included).\n\n| bed | μ | grains | φ | z |\n|---|---|---|---|---|\n");
+    for (int b = 0; b < plan->n_beds; b++)
+        if (rows[b].known) {
+            fprintf(f, "| %s | %g | %d | %.4f | %.3f |\n", plan->beds[b].tag, rows[b].mu, rows[b].grains, rows[b].phi,
+                    rows[b].z);
+            shown++;
+        }
     if (!shown)
         fprintf(f, "| (no bed prepared yet) | | | | |\n");
     fprintf(f, "\n");
+    idm_status st = measured ? packing_write(dir, plan, rows) : IDM_OK;
+    free(rows);
+    return st;
 }
 
 static idm_status write_delta_figure(const char *dir, const fr_case *cases, int n_cases, const fr_point *pts, int n)
@@ -603,7 +666,11 @@ idm_status idm_friction_report_write(const idm_friction_report *in)
     fprintf(f, "\n");
     if (in->cost_text)
         fprintf(f, "## What this scale gives up\n\n%s\n\n", in->cost_text);
-    packing_table(f, in->dir, in->plans[IDM_FRICTION_MU]);
+    if ((st = packing_table(f, in->dir, in->plans[IDM_FRICTION_MU])) != IDM_OK) {
+        idm__temp_abandon(f, tmp);
+        free(pts);
+        return st;
+    }
     part1(f, cases, n_cases, pts, n);
     parts234(f, in->exponents_mu, in->plain, in->rough);
     laws_table(f, cases, pts, n);

@@ -83,6 +83,21 @@ expect "second reproduce runs nothing" test "$(json_num "$R/mu/sweep.json" ran)$
 "$bin" reproduce --scale friction-tiny --out "$R" --report-only --quiet >/dev/null 2>&1; rc=$?
 expect "report-only exits 0" test "$rc" -eq 0
 expect "report-only marks the report partial" grep -q '^\*\*Partial\*\*' "$rep"
+# the beds are not committed: a checkout without them keeps the packing table, from mu/bed_packing.csv
+b=$(ls "$R"/mu/beds/bed-*_s1_mu0.3.h5)
+tag=$(basename "$b" .h5); tag=${tag#bed-}
+phi=$("$bin" inspect "$b" --json | json_num /dev/stdin packing_fraction)
+z=$("$bin" inspect "$b" --json | grep -m1 '"coordination":' | json_num /dev/stdin coordination)
+expect "bed_packing.csv: a row per bed" test "$(tail -n +2 "$R/mu/bed_packing.csv" | wc -l)" = 4
+expect "bed_packing.csv: $tag's φ and z as inspect measures them ($phi, $z)" \
+    awk -F, -v t="$tag" -v p="$phi" -v z="$z" '$1 == t { found = 1; ok = ($4 - p) ^ 2 < 1e-24 && ($5 - z) ^ 2 < 1e-20 } END { exit !(found && ok) }' "$R/mu/bed_packing.csv"
+sed -n '/^## The frictional beds/,/^## 1\./p' "$rep" >"$tmp/beds1"
+mv "$R/mu/beds" "$tmp/beds_away"
+"$bin" reproduce --scale friction-tiny --out "$R" --report-only --quiet >/dev/null 2>&1
+sed -n '/^## The frictional beds/,/^## 1\./p' "$rep" >"$tmp/beds2"
+expect "without the beds, the same packing table" cmp -s "$tmp/beds1" "$tmp/beds2"
+expect "... and not an empty one" grep -qF "| $tag | 0.3 |" "$tmp/beds2"
+mv "$tmp/beds_away" "$R/mu/beds"
 "$bin" reproduce --scale tiny --out "$R/mu" --dry-run >/dev/null 2>"$tmp/e2"; rc=$?
 expect "a folder of another campaign is refused (got $rc)" test "$rc" -eq 2
 expect "... saying so" grep -q "is not the plan of --scale tiny" "$tmp/e2"
