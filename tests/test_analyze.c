@@ -905,6 +905,15 @@ static void cached_points_replace_a_missing_series(void **state)
     assert_memory_equal(&from_cache.a_z.value, &from_series.a_z.value, sizeof(double));
     assert_memory_equal(&from_cache.a_v.se, &from_series.a_v.se, sizeof(double));
     assert_int_equal(from_cache.fig1_run, from_series.fig1_run); /* its z(t), thinned, is in the cache */
+    /* the thinned z(t) keeps the rows around the crossings of 0.99 delta and
+     * v = 0 (2050 rows thinned to ~400: the crossings fall between kept rows) */
+    int settled = 0;
+    for (int i = 0; i < set.n; i++) {
+        assert_memory_equal(&from_cache.t_99_over_tau_z[i], &from_series.t_99_over_tau_z[i], sizeof(double));
+        assert_memory_equal(&from_cache.t_first_over_tau_z[i], &from_series.t_first_over_tau_z[i], sizeof(double));
+        settled += isfinite(from_series.t_99_over_tau_z[i]);
+    }
+    assert_int_equal(settled, set.n);
     o.window = 0.2;
     assert_int_equal(idm_analysis_run(&set, &o, &other_window), IDM_OK);
     assert_int_equal(other_window.n_points, 0);

@@ -96,7 +96,7 @@ static idm_status idm__cached_force_points(const idm_run_set *set, idm_analysis 
             }
     }
     *drawable = all && c.trajectory.n > 0;
-    /* the kept trajectory is thinned to ~400 rows: t_99 to within one of them */
+    /* the kept trajectory holds the rows around both crossings (force_points.c) */
     idm__stop_times(a, i, r, &c.trajectory);
     idm__cached_points_free(&c);
     *used = all && st == IDM_OK;

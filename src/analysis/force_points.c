@@ -12,6 +12,8 @@
 
 #include "analysis/analysis_internal.h"
 #include "core/fail.h"
+#include "impactdem/analyze.h"
+#include "impactdem/impact.h"
 #include "io/io_internal.h"
 #include "run/run_folder.h"
 
@@ -50,14 +52,48 @@ static cJSON *idm__exact(double v)
     return cJSON_CreateRaw(text);
 }
 
-static cJSON *idm__number_array(const double *v, int stride, int total)
+static cJSON *idm__number_array(const double *v, int total)
 {
     cJSON *a = cJSON_CreateArray();
-    for (int j = 0; a && j < total; j += stride)
+    for (int j = 0; a && j < total; j++)
         cJSON_AddItemToArray(a, idm__exact(v[j]));
-    if (a && total > 0 && (total - 1) % stride != 0) /* the last row too: the stop */
-        cJSON_AddItemToArray(a, idm__exact(v[total - 1]));
     return a;
+}
+
+static cJSON *idm__kept_rows(const double *v, const unsigned char *keep, int total)
+{
+    cJSON *a = cJSON_CreateArray();
+    for (int j = 0; a && j < total; j++)
+        if (keep[j])
+            cJSON_AddItemToArray(a, idm__exact(v[j]));
+    return a;
+}
+
+/* The rows of the thinned z(t): every stride-th, the last (the stop), and
+ * both rows around the first reach of IDM_ANALYSIS_SETTLE_FRACTION delta
+ * and around the first v <= 0, so that t_99 and the first stop, linear
+ * between those rows, come out of the cache as they do from the series. */
+static unsigned char *idm__trajectory_rows(const idm_series *s, double delta)
+{
+    unsigned char *keep = calloc((size_t)(s->n > 0 ? s->n : 1), 1);
+    if (!keep)
+        return NULL;
+    const int stride = s->n > IDM__TRAJECTORY_ROWS ? (s->n + IDM__TRAJECTORY_ROWS - 1) / IDM__TRAJECTORY_ROWS : 1;
+    for (int j = 0; j < s->n; j += stride)
+        keep[j] = 1;
+    if (s->n > 0)
+        keep[s->n - 1] = 1;
+    for (int j = 0; j < s->n; j++)
+        if (s->t[j] >= 0 && s->z[j] >= IDM_ANALYSIS_SETTLE_FRACTION * delta) {
+            keep[j] = 1;
+            keep[j > 0 ? j - 1 : 0] = 1;
+            break;
+        }
+    double t_stop, z_stop;
+    const int i = idm_series_first_stop(s->t, s->z, s->v, s->n, &t_stop, &z_stop);
+    if (i > 0)
+        keep[i] = keep[i - 1] = 1;
+    return keep;
 }
 
 static bool idm__depth_in(double z, const double *depths, int n)
@@ -116,7 +152,7 @@ idm_status idm__points_save(const idm_run *run, double window, const double *dep
     cJSON_AddStringToObject(o, "about", "window means of series.csv at the depths analysed (m), and z(t), v(t) "
                                         "thinned for fig. 1: what `analyze` uses when series.csv is gone");
     cJSON_AddItemToObject(o, "window_half_width_over_d", idm__exact(window));
-    cJSON_AddItemToObject(o, "depths", idm__number_array(depths, 1, n_depths));
+    cJSON_AddItemToObject(o, "depths", idm__number_array(depths, n_depths));
     cJSON *pa = cJSON_AddArrayToObject(o, "points");
     for (int k = 0; pa && k < n_points; k++) {
         cJSON *p = cJSON_CreateObject();
@@ -127,12 +163,18 @@ idm_status idm__points_save(const idm_run *run, double window, const double *dep
         cJSON_AddNumberToObject(p, "rows", points[k].rows);
         cJSON_AddItemToArray(pa, p);
     }
-    const int stride = s->n > IDM__TRAJECTORY_ROWS ? (s->n + IDM__TRAJECTORY_ROWS - 1) / IDM__TRAJECTORY_ROWS : 1;
+    unsigned char *keep = idm__trajectory_rows(s, run->delta);
     cJSON *tr = cJSON_AddObjectToObject(o, "trajectory");
-    if (tr) {
-        cJSON_AddItemToObject(tr, "t", idm__number_array(s->t, stride, s->n));
-        cJSON_AddItemToObject(tr, "z", idm__number_array(s->z, stride, s->n));
-        cJSON_AddItemToObject(tr, "v", idm__number_array(s->v, stride, s->n));
+    if (tr && keep) {
+        cJSON_AddItemToObject(tr, "t", idm__kept_rows(s->t, keep, s->n));
+        cJSON_AddItemToObject(tr, "z", idm__kept_rows(s->z, keep, s->n));
+        cJSON_AddItemToObject(tr, "v", idm__kept_rows(s->v, keep, s->n));
+    }
+    free(keep);
+    if (!keep) {
+        free(merged);
+        cJSON_Delete(o);
+        return idm_fail(IDM_ERR_MEMORY, "no memory for %s", IDM__POINTS_FILE);
     }
     char *path = idm__path_join(run->dir, IDM__POINTS_FILE);
     st = path ? idm__write_json(path, o, "force points") : idm_fail(IDM_ERR_MEMORY, "no memory for paths");
