@@ -195,6 +195,8 @@ void idm__report_protocol(FILE *f, const idm_analysis *ma)
             fprintf(f, "| %g | %g | %g | %d | %.3g ± %.2g | slope <= 0 |\n", 1e3 * l->d, l->rho_ratio, 1e3 * l->depth,
                     l->runs, l->fz_over_m, l->fz_over_m_se);
     }
+    if (p->n_lines == 0)
+        fprintf(f, "| (none: no run of the groups of figs. 4-6 reaches their fixed depths) | | | | | |\n");
     fprintf(f, "\n");
 }
 

@@ -11,6 +11,7 @@ set xlabel 'd/d_g'
 set ylabel '({/Symbol d}/d) / [A'' ({/Symbol r}/{/Symbol r}_g)^{{/Symbol b}''} (H/d)^{{/Symbol a}''}]'
 set cblabel '{/Symbol r}/{/Symbol r}_g'
 set palette rgb 33,13,10
+set cbrange [0.5:4]
 set xrange [4:24]
 set yrange [1.08481:2.00116]
 set xtics (4, 6, 8, 10, 15, 20, 30, 40, 60, 80, 100, 150)

@@ -11,6 +11,7 @@ set xlabel '{/Symbol r}/{/Symbol r}_g'
 set ylabel '({/Symbol d}/d)(H/d)^{-{/Symbol a}}'
 set cblabel 'd/d_g'
 set palette rgb 33,13,10
+set cbrange [6:16]
 f(x) = 0.654507582 * x**0.668812219
 plot 'fig3.csv' every ::1 using 1:4:3 with points pt 7 ps 1.3 lc palette title 'DEM', \
      f(x) with lines dt 2 lw 2 lc rgb 'black' title sprintf('fit: {/Symbol b} = %.3f', 0.668812219)

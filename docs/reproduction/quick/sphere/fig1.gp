@@ -3,7 +3,7 @@ set terminal pngcairo size 900,650 enhanced font ',11'
 set output 'fig1.png'
 set datafile separator ','
 set datafile missing 'nan'
-set title "Fig. 1: d8_rho1_v0.84_x0.5_s1 (d = 8 mm = 8 d_g, rho/rho_g = 1, v_i = 0.839998 m/s)" noenhanced
+set title "Fig. 1: d8_rho1_v0.84_x0.5_s1 (d = 8 mm = 8 d_g, rho/rho_g = 1, v_i = 0.839998 m/s, thinned series)" noenhanced
 set key top left box opaque
 set grid
 set xlabel 't (ms)'

@@ -11,5 +11,6 @@ set xlabel 'd/d_g'
 set ylabel '({/Symbol d}/d) / [A'' ({/Symbol r}/{/Symbol r}_g)^{{/Symbol b}''} (H/d)^{{/Symbol a}''}]'
 set cblabel '{/Symbol r}/{/Symbol r}_g'
 set palette rgb 33,13,10
+set cbrange [0.5:2]
 set label 'no data (needs >= 6 runs with delta, H > 0; found 4)' at graph 0.5, 0.5 center
 plot [1:100][0.1:10] NaN notitle

@@ -11,4 +11,5 @@ set xlabel '{/Symbol r}/{/Symbol r}_g'
 set ylabel '({/Symbol d}/d)(H/d)^{-{/Symbol a}}'
 set cblabel 'd/d_g'
 set palette rgb 33,13,10
+set cbrange [6:8]
 plot 'fig3.csv' every ::1 using 1:4:3 with points pt 7 ps 1.3 lc palette title 'DEM'

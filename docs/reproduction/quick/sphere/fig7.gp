@@ -14,6 +14,7 @@ set cblabel '{/Symbol r}/{/Symbol r}_g'
 set logscale cb
 set palette rgb 33,13,10
 set multiplot
+set cbrange [0.5:2]
 set arrow 1 from 2, graph 0 to 2, graph 1 nohead dt 3 lc rgb 'gray40'
 plot 'fig7.csv' every ::1 using 1:2:4 with points pt 7 ps 1.2 lc palette title 'DEM, t_s', \
      'fig7_model.csv' every ::1 using 1:2 with lines lw 2 lc rgb 'black' title 'eq. (4.2), a_z = 1, a_v = 0.8', \
@@ -30,5 +31,6 @@ unset colorbox
 set key off
 set yrange [0:*]
 set object 1 rectangle from graph 0,0 to graph 1,1 behind fc rgb 'white' fs solid
+set offsets graph 0.05, graph 0.08, graph 0.08, 0
 plot 'fig7.csv' every ::1 using 5:($6*1e3):4 with points pt 7 ps 0.8 lc palette notitle
 unset multiplot
