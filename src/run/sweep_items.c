@@ -172,6 +172,53 @@ bool idm__sweep_bed_file_exists(const exec_ctx *c, int b)
     return idm__sweep_exists(p);
 }
 
+/* Whether the bed about to be used is the one the plan's finished runs on
+ * it ran on, as their summaries record it (grains, packing fraction and
+ * surface, to the bit): a bed made again (a new checkout makes the beds
+ * from their seeds) by a preparation that changed since would otherwise
+ * mix two packings in one point. why: the first run that disagrees. */
+static const char *base_name(const char *path)
+{
+    const char *slash = strrchr(path, '/');
+    return slash ? slash + 1 : path;
+}
+
+static bool bed_is_the_one_runs_used(const exec_ctx *c, int b, const char *bed_path, const idm_bed *bed, char *why,
+                                     size_t size)
+{
+    const idm_sweep_plan *plan = c->plan;
+    for (int k = 0; k < plan->n_runs; k++) {
+        if (plan->runs[k].bed != b)
+            continue;
+        char p[4096];
+        idm__sweep_path(p, sizeof p, c, "runs", plan->runs[k].name, "/summary.json");
+        cJSON *j = idm__sweep_exists(p) ? idm__sweep_read_json(p) : NULL;
+        const cJSON *rec = j ? cJSON_GetObjectItemCaseSensitive(j, "bed") : NULL;
+        const cJSON *g = cJSON_GetObjectItemCaseSensitive(rec, "grains");
+        const cJSON *phi = cJSON_GetObjectItemCaseSensitive(rec, "packing_fraction");
+        const cJSON *top = cJSON_GetObjectItemCaseSensitive(rec, "surface_y");
+        const cJSON *file = cJSON_GetObjectItemCaseSensitive(rec, "file"); /* a run on another bed file: not this one's */
+        bool same = true;
+        if (cJSON_IsString(file) && strcmp(base_name(file->valuestring), base_name(bed_path)) == 0 &&
+            cJSON_IsNumber(g) && cJSON_IsNumber(phi) && cJSON_IsNumber(top)) {
+            same = (int)g->valuedouble == bed->n && phi->valuedouble == bed->props.packing_fraction &&
+                   top->valuedouble == bed->props.surface_y;
+            if (!same)
+                snprintf(why, size,
+                         "the bed is not the one run %s ran on (%d grains, packing fraction %.17g, surface at %.17g m "
+                         "against %d, %.17g and %.17g m here): it was made again by a preparation that differs from "
+                         "the one that made that run's; restore that bed file, or remove the runs made on the old "
+                         "one to make them again on this one",
+                         plan->runs[k].name, (int)g->valuedouble, phi->valuedouble, top->valuedouble, bed->n,
+                         bed->props.packing_fraction, bed->props.surface_y);
+        }
+        cJSON_Delete(j);
+        if (!same)
+            return false;
+    }
+    return true;
+}
+
 /* One run, in this process. Returns its outcome; *stop is set if interrupted. */
 int idm__sweep_do_run(exec_ctx *c, int k, bool *stop)
 {
@@ -207,6 +254,9 @@ int idm__sweep_do_run(exec_ctx *c, int k, bool *stop)
             char *why = idm__sweep_read_text(failed);
             snprintf(reason, sizeof reason, "%s", why ? why : "the bed was refused");
             free(why);
+            idm_bed_free(&c->bed);
+            st = IDM_ERR_CONFIG;
+        } else if (!bed_is_the_one_runs_used(c, r->bed, bed_path, &c->bed, reason, sizeof reason)) {
             idm_bed_free(&c->bed);
             st = IDM_ERR_CONFIG;
         }

@@ -75,6 +75,20 @@ unseal "$s"
 sed -i 's#/bed-[^"]*\.h5"#/bed-w99_h9_s1.h5"#' "$s"
 expect "dry run names the bed a run ran on" test "$("$bin" sweep "$here/tiny.ini" --dry-run --out "$A" | grep -c 'd4_rho1_v1_x0.5_s1 .* done (ran on w99_h9_s1)$')" -eq 1
 cp "$tmp/summary.keep" "$s"
+# a bed made again by a preparation that changed (here: a done run's record
+# of its bed altered) is not mixed with the runs made on the old one: the
+# run left to make fails, naming the run and both beds' numbers
+D="$tmp/D"; cp -r "$A" "$D"
+s="$D/runs/d4_rho1_v0.3_x0.5_s1/summary.json"
+unseal "$s"
+sed -i -E 's/("packing_fraction":[[:space:]]*)[0-9.eE+-]+/\10.5/' "$s"
+rm -rf "$D/runs/d4_rho1_v1_x0.5_s1"
+"$bin" sweep "$here/tiny.ini" --out "$D" --quiet 2>"$tmp/err"; rc=$?
+expect "a bed unlike the done runs' one: exit 1 (got $rc)" test "$rc" -eq 1
+expect "... the run left fails, naming the run that used the old bed" \
+    grep -q 'not the one run d4_rho1_v0.3_x0.5_s1 ran on (484 grains, packing fraction 0.5' "$D/runs/d4_rho1_v1_x0.5_s1/failed.json"
+expect "... and makes no summary" test ! -e "$D/runs/d4_rho1_v1_x0.5_s1/summary.json"
+expect "... the other done run is kept" cmp -s "$A/runs/d4_rho1_v0.6_x0.5_s1/summary.json" "$D/runs/d4_rho1_v0.6_x0.5_s1/summary.json"
 
 # a failing run, on a copy of the same bed
 F="$tmp/F"; mkdir -p "$F/beds"; cp "$bed" "$F/beds/"
