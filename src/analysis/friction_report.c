@@ -547,6 +547,80 @@ static void part1(FILE *f, const fr_case *cases, int n_cases, const fr_point *pt
                "has: 1/μ can at most describe the frictional range.\n\n");
 }
 
+/* delta/d of point p's run on bed seed `seed` (NaN if it has none) */
+static double dd_of_seed(const fr_point *p, double seed)
+{
+    for (int i = 0; p && i < p->runs; i++)
+        if (p->seed[i] == seed)
+            return p->dd[i];
+    return NAN;
+}
+
+static const fr_point *find_point(const fr_point *pts, int n, int kase, bool flat, double mu)
+{
+    for (int k = 0; k < n; k++)
+        if (pts[k].kase == kase && pts[k].flat == flat && same_value(pts[k].mu + 1.0, mu + 1.0))
+            return &pts[k];
+    return NULL;
+}
+
+/* Friction's effect on delta split in two, per bed seed (a frictional bed
+ * and the frictionless one of the same seed come from the same rain, so
+ * the ratios are paired, not independent): the contacts' alone,
+ * delta(frictionless bed, mu) / delta(0), and the packing's at that mu,
+ * delta(frictional bed, mu) / delta(frictionless bed, mu); their product
+ * is the whole, delta(frictional bed, mu) / delta(0). Mean ± sd/sqrt(n)
+ * over the seeds with all three runs. */
+static void packing_and_contacts(FILE *f, const fr_case *cases, int n_cases, const fr_point *pts, int n)
+{
+    fprintf(f, "### The packing's effect apart from the contacts'\n\nPer bed seed (the frictional and the frictionless "
+               "bed of a seed come from the same rain), mean ± standard error over the seeds that have all three "
+               "runs: the contacts' effect alone, δ(frictionless bed, μ)/δ(0); the packing's at that μ, δ(frictional "
+               "bed, μ)/δ(frictionless bed, μ); their product, the whole of friction's, δ(frictional bed, μ)/δ(0); "
+               "and the packing's share of it, ln(packing)/ln(whole) (negative where the looser frictional packing "
+               "works against the contacts).\n\n"
+               "| case | μ | seeds | contacts alone | packing | whole | packing's share |\n|---|---|---|---|---|---|---|\n");
+    int rows = 0;
+    for (int kase = 0; kase < n_cases; kase++) {
+        const fr_point *zero = find_point(pts, n, kase, false, 0.0);
+        for (int k = 0; k < n; k++) {
+            const fr_point *rough = &pts[k];
+            if (rough->kase != kase || rough->flat || !(rough->mu > 0))
+                continue;
+            const fr_point *flat = find_point(pts, n, kase, true, rough->mu);
+            double contacts[MAX_POINT_RUNS], packing[MAX_POINT_RUNS], whole[MAX_POINT_RUNS], share[MAX_POINT_RUNS];
+            int m = 0;
+            for (int i = 0; i < rough->runs; i++) {
+                const double d0 = dd_of_seed(zero, rough->seed[i]), dc = dd_of_seed(flat, rough->seed[i]);
+                if (!(d0 > 0 && dc > 0 && rough->dd[i] > 0))
+                    continue;
+                contacts[m] = dc / d0;
+                packing[m] = rough->dd[i] / dc;
+                whole[m] = rough->dd[i] / d0;
+                share[m] = log(packing[m]) / log(whole[m]);
+                m++;
+            }
+            if (m == 0)
+                continue;
+            const mean_se c = mean_of(contacts, m), pk = mean_of(packing, m), w = mean_of(whole, m),
+                          sh = mean_of(share, m);
+            fprintf(f, "| %s | %g | %d | ", cases[kase].name, rough->mu, m);
+            num(f, c.mean, c.se);
+            fprintf(f, " | ");
+            num(f, pk.mean, pk.se);
+            fprintf(f, " | ");
+            num(f, w.mean, w.se);
+            fprintf(f, " | ");
+            num(f, sh.mean, sh.se);
+            fprintf(f, " |\n");
+            rows++;
+        }
+    }
+    if (!rows)
+        fprintf(f, "| (no seed has runs at μ = 0 and on both beds at a μ > 0 yet) | | | | | | |\n");
+    fprintf(f, "\n");
+}
+
 static void parts234(FILE *f, double mu, const idm_analysis *plain, const idm_analysis *rough)
 {
     fprintf(f, "## 2. Eq. (2.1) at μ = %g beside μ = 0\n\nThe runs of `exponents` (the same grid at both), analysed "
@@ -672,6 +746,7 @@ idm_status idm_friction_report_write(const idm_friction_report *in)
         return st;
     }
     part1(f, cases, n_cases, pts, n);
+    packing_and_contacts(f, cases, n_cases, pts, n);
     parts234(f, in->exponents_mu, in->plain, in->rough);
     laws_table(f, cases, pts, n);
     free(pts);

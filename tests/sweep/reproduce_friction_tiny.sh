@@ -38,6 +38,14 @@ dd=$(awk -F, '$1 == "tiny" && $2 == "frictionless" { printf "%.4g", $5 }' "$R/de
 expect "delta/d of the frictionless beds ($dd) in the report" grep -qF "| tiny | frictionless | 0.3 | 2 (0) | $dd ±" "$rep"
 expect "delta_mu.csv: 3 points" test "$(grep -c '^tiny,' "$R/delta_mu.csv")" = 3
 if command -v gnuplot >/dev/null; then expect "delta_mu.png drawn" test -s "$R/delta_mu.png"; fi
+# friction's effect split per bed seed: the contacts' alone (frictionless bed), the packing's, the whole
+ratios=$(for s in 1 2; do
+    d0=$(json_num "$R/mu/runs/d4_rho1_v0.5_x0.5_s${s}_mu0/summary.json" delta)
+    df=$(json_num "$R/mu/runs/d4_rho1_v0.5_x0.5_s${s}_mu0.3/summary.json" delta)
+    dc=$(json_num "$R/mu_flat/runs/d4_rho1_v0.5_x0.5_s${s}_mu0.3/summary.json" delta)
+    echo "$d0 $dc $df"
+done | awk '{ c += $2 / $1; p += $3 / $2; w += $3 / $1 } END { printf "%.4g ± [^|]* \\| %.4g ± [^|]* \\| %.4g ±", c / 2, p / 2, w / 2 }')
+expect "REPORT.md splits friction's effect per seed ($ratios)" grep -qE "^\| tiny \| 0.3 \| 2 \| $ratios" "$rep"
 # part 4's own laws: each run's force_points.json written from its series; the report's a_z and a_v
 # the mean of `impactdem fit` on those trajectories (the same options a user gives it)
 expect "REPORT.md has the runs' own laws" grep -qF "### Each run's own law against μ" "$rep"
