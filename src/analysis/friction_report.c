@@ -21,6 +21,7 @@
 
 #include "analysis/analysis_internal.h"
 #include "analysis/force_points.h"
+#include "analysis/report_parts.h"
 #include "core/fail.h"
 #include "impactdem/bed.h"
 #include "impactdem/fit.h"
@@ -738,6 +739,13 @@ idm_status idm_friction_report_write(const idm_friction_report *in)
         fprintf(f, "| %s | %d | %d | %d | %d |\n", idm_friction_part_names[k], in->plans[k]->n_runs,
                 in->states[k]->done, in->states[k]->failed, in->states[k]->pending);
     fprintf(f, "\n");
+    const idm_run_set *made[4];
+    int n_made = 0;
+    const idm_run_set *all[4] = {in->mu_runs, in->flat_runs, in->exponents_runs[0], in->exponents_runs[1]};
+    for (int k = 0; k < 4; k++)
+        if (all[k])
+            made[n_made++] = all[k];
+    idm__report_commits(f, made, n_made);
     if (in->cost_text)
         fprintf(f, "## What this scale gives up\n\n%s\n\n", in->cost_text);
     if ((st = packing_table(f, in->dir, in->plans[IDM_FRICTION_MU])) != IDM_OK) {

@@ -387,7 +387,8 @@ static int reproduce_friction(const scale_def *sc, const char *out, idm_sweep_co
                 const idm_friction_report rep = {
                     .dir = out, .scale = sc->name, .cost_text = sc->cost_text,
                     .plans = {&plans[0], &plans[1], &plans[2]}, .states = {&reps[0], &reps[1], &reps[2]},
-                    .mu_runs = &sets[IDM_FRICTION_MU], .flat_runs = &sets[IDM_FRICTION_FLAT], .exponents_mu = mu,
+                    .mu_runs = &sets[IDM_FRICTION_MU], .flat_runs = &sets[IDM_FRICTION_FLAT],
+                    .exponents_runs = {&plain, &rough}, .exponents_mu = mu,
                     .plain = &pa, .rough = &ra, .window = pa.options.window, .report_only = report_only};
                 if (idm_friction_report_write(&rep) != IDM_OK)
                     rc = (cli_error("reproduce", "%s", idm_last_error()), 1);

@@ -34,6 +34,9 @@ for s in "| mu | 4 | 4 | 0 | 0 |" "| mu_flat | 2 | 2 | 0 | 0 |" "| exponents | 8
          "| tiny | frictional | – (the power law needs runs at two coefficients above 0"; do
     expect "REPORT.md has '$s'" grep -qF -- "$s" "$rep"
 done
+commit=$("$bin" --version | sed -E 's/.*source commit ([^)]*)\).*/\1/')
+expect "REPORT.md names the commit that made the 14 runs ($commit)" \
+    grep -qF "Code: the 14 finished runs were finished by source commit \`$commit\` (14)" "$rep"
 dd=$(awk -F, '$1 == "tiny" && $2 == "frictionless" { printf "%.4g", $5 }' "$R/delta_mu.csv")
 expect "delta/d of the frictionless beds ($dd) in the report" grep -qF "| tiny | frictionless | 0.3 | 2 (0) | $dd ±" "$rep"
 expect "delta_mu.csv: 3 points" test "$(grep -c '^tiny,' "$R/delta_mu.csv")" = 3
