@@ -38,11 +38,11 @@ typedef struct idm_friction_report {
     const idm_sweep_plan *plans[IDM_FRICTION_PARTS];
     const idm_sweep_report *states[IDM_FRICTION_PARTS];
     const idm_run_set *mu_runs, *flat_runs; /* the runs of DIR/mu and DIR/mu_flat */
-    const idm_run_set *exponents_runs[2]; /* DIR/exponents' runs at mu = 0 and at exponents_mu (NULL: none) */
     double exponents_mu;      /* part 2's frictional coefficient             */
     const idm_analysis *plain, *rough; /* DIR/exponents' runs at mu = 0 and at exponents_mu */
     double window;            /* the analyses' depth window (idm_analysis_options), for the runs' force_points.json */
     bool report_only;         /* the runs the folders hold now, marked partial */
+    const idm_run_set *exponents_runs[2]; /* DIR/exponents' runs at mu = 0 and at exponents_mu (NULL: none) */
 } idm_friction_report;
 
 /* The coefficient of the `exponents` plan's frictional series (NaN: none). */

@@ -170,8 +170,9 @@ idm_status idm__points_save(const idm_run *run, double window, const double *dep
         cJSON_AddItemToObject(tr, "z", idm__kept_rows(s->z, keep, s->n));
         cJSON_AddItemToObject(tr, "v", idm__kept_rows(s->v, keep, s->n));
     }
+    const bool kept = keep != NULL;
     free(keep);
-    if (!keep) {
+    if (!kept) {
         free(merged);
         cJSON_Delete(o);
         return idm_fail(IDM_ERR_MEMORY, "no memory for %s", IDM__POINTS_FILE);

@@ -578,8 +578,8 @@ static void packing_and_contacts(FILE *f, const fr_case *cases, int n_cases, con
                "bed of a seed come from the same rain), mean ± standard error over the seeds that have all three "
                "runs: the contacts' effect alone, δ(frictionless bed, μ)/δ(0); the packing's at that μ, δ(frictional "
                "bed, μ)/δ(frictionless bed, μ); their product, the whole of friction's, δ(frictional bed, μ)/δ(0); "
-               "and the packing's share of it, ln(packing)/ln(whole) (negative where the looser frictional packing "
-               "works against the contacts).\n\n"
+               "and the packing's share of it, the seeds' mean ln(packing) over their mean ln(whole) (± the seed "
+               "jackknife; negative where the looser frictional packing works against the contacts).\n\n"
                "| case | μ | seeds | contacts alone | packing | whole | packing's share |\n|---|---|---|---|---|---|---|\n");
     int rows = 0;
     for (int kase = 0; kase < n_cases; kase++) {
@@ -589,7 +589,8 @@ static void packing_and_contacts(FILE *f, const fr_case *cases, int n_cases, con
             if (rough->kase != kase || rough->flat || !(rough->mu > 0))
                 continue;
             const fr_point *flat = find_point(pts, n, kase, true, rough->mu);
-            double contacts[MAX_POINT_RUNS], packing[MAX_POINT_RUNS], whole[MAX_POINT_RUNS], share[MAX_POINT_RUNS];
+            double contacts[MAX_POINT_RUNS], packing[MAX_POINT_RUNS], whole[MAX_POINT_RUNS];
+            double ln_packing = 0, ln_whole = 0;
             int m = 0;
             for (int i = 0; i < rough->runs; i++) {
                 const double d0 = dd_of_seed(zero, rough->seed[i]), dc = dd_of_seed(flat, rough->seed[i]);
@@ -598,13 +599,26 @@ static void packing_and_contacts(FILE *f, const fr_case *cases, int n_cases, con
                 contacts[m] = dc / d0;
                 packing[m] = rough->dd[i] / dc;
                 whole[m] = rough->dd[i] / d0;
-                share[m] = log(packing[m]) / log(whole[m]);
+                ln_packing += log(packing[m]);
+                ln_whole += log(whole[m]);
                 m++;
             }
             if (m == 0)
                 continue;
-            const mean_se c = mean_of(contacts, m), pk = mean_of(packing, m), w = mean_of(whole, m),
-                          sh = mean_of(share, m);
+            const mean_se c = mean_of(contacts, m), pk = mean_of(packing, m), w = mean_of(whole, m);
+            /* the share: a ratio of the seeds' mean logs (a seed whose whole is
+             * near 1 would make its own ratio blow up), its error the seed
+             * jackknife */
+            mean_se sh = {ln_whole != 0 ? ln_packing / ln_whole : NAN, NAN, m};
+            if (m > 1 && isfinite(sh.mean)) {
+                double s2 = 0;
+                for (int q = 0; q < m; q++) {
+                    const double lp = ln_packing - log(packing[q]), lw = ln_whole - log(whole[q]);
+                    const double t = lp / lw - sh.mean;
+                    s2 += t * t;
+                }
+                sh.se = sqrt((m - 1.0) / m * s2);
+            }
             fprintf(f, "| %s | %g | %d | ", cases[kase].name, rough->mu, m);
             num(f, c.mean, c.se);
             fprintf(f, " | ");

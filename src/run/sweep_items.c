@@ -174,7 +174,7 @@ bool idm__sweep_bed_file_exists(const exec_ctx *c, int b)
 
 /* Whether the bed about to be used is the one the plan's finished runs on
  * it ran on, as their summaries record it (grains, packing fraction and
- * surface, to the bit): a bed made again (a new checkout makes the beds
+ * surface, to 12 digits): a bed made again (a new checkout makes the beds
  * from their seeds) by a preparation that changed since would otherwise
  * mix two packings in one point. why: the first run that disagrees. */
 static const char *base_name(const char *path)
@@ -183,12 +183,21 @@ static const char *base_name(const char *path)
     return slash ? slash + 1 : path;
 }
 
-static bool bed_is_the_one_runs_used(const exec_ctx *c, int b, const char *bed_path, const idm_bed *bed, char *why,
-                                     size_t size)
+/* A summary prints a number with 15 digits where they read back to within
+ * a rounding (cJSON), so the record is the bed's value to ~1e-16; a bed
+ * made by another preparation differs at the first few digits. */
+static bool same_record(double recorded, double here)
+{
+    return fabs(recorded - here) <= 1e-12 * fmax(fabs(recorded), fabs(here));
+}
+
+static bool bed_is_the_one_runs_used(const exec_ctx *c, int b, int starting, const char *bed_path, const idm_bed *bed,
+                                     char *why, size_t size)
 {
     const idm_sweep_plan *plan = c->plan;
     for (int k = 0; k < plan->n_runs; k++) {
-        if (plan->runs[k].bed != b)
+        /* the finished runs only: a damaged summary is made again, not believed */
+        if (plan->runs[k].bed != b || k == starting || idm__sweep_run_state(c, k) != IDM__RUN_FINISHED)
             continue;
         char p[4096];
         idm__sweep_path(p, sizeof p, c, "runs", plan->runs[k].name, "/summary.json");
@@ -201,8 +210,8 @@ static bool bed_is_the_one_runs_used(const exec_ctx *c, int b, const char *bed_p
         bool same = true;
         if (cJSON_IsString(file) && strcmp(base_name(file->valuestring), base_name(bed_path)) == 0 &&
             cJSON_IsNumber(g) && cJSON_IsNumber(phi) && cJSON_IsNumber(top)) {
-            same = (int)g->valuedouble == bed->n && phi->valuedouble == bed->props.packing_fraction &&
-                   top->valuedouble == bed->props.surface_y;
+            same = (int)g->valuedouble == bed->n && same_record(phi->valuedouble, bed->props.packing_fraction) &&
+                   same_record(top->valuedouble, bed->props.surface_y);
             if (!same)
                 snprintf(why, size,
                          "the bed is not the one run %s ran on (%d grains, packing fraction %.17g, surface at %.17g m "
@@ -256,7 +265,7 @@ int idm__sweep_do_run(exec_ctx *c, int k, bool *stop)
             free(why);
             idm_bed_free(&c->bed);
             st = IDM_ERR_CONFIG;
-        } else if (!bed_is_the_one_runs_used(c, r->bed, bed_path, &c->bed, reason, sizeof reason)) {
+        } else if (!bed_is_the_one_runs_used(c, r->bed, k, bed_path, &c->bed, reason, sizeof reason)) {
             idm_bed_free(&c->bed);
             st = IDM_ERR_CONFIG;
         }

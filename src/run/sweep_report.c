@@ -113,10 +113,16 @@ static double num_of(const cJSON *o, const char *key)
 
 /* The earlier invocations, from the sweep.json this one replaces: its own
  * history, or (a record written before histories were kept) its top-level
- * fields as one entry. An unreadable record gives an empty history. */
-static cJSON *earlier_invocations(const char *path)
+ * fields as one entry. A record that does not parse is kept aside as
+ * sweep.damaged.json, and the history starts again. */
+static cJSON *earlier_invocations(const char *path, const char *dir)
 {
     cJSON *old = idm__sweep_read_json(path);
+    if (!old && access(path, F_OK) == 0) {
+        char aside[4200];
+        snprintf(aside, sizeof aside, "%.4000s/sweep.damaged.json", dir);
+        rename(path, aside);
+    }
     cJSON *h = NULL;
     if (old) {
         cJSON *kept = cJSON_GetObjectItemCaseSensitive(old, "invocations");
@@ -207,7 +213,7 @@ idm_status idm__sweep_write_json(const exec_ctx *c, const idm_sweep_report *rep,
     cJSON *runs = cJSON_AddArrayToObject(j, "runs");
     for (int k = 0; k < c->plan->n_runs; k++)
         add_run_entry(c, runs, k);
-    cJSON *history = earlier_invocations(record);
+    cJSON *history = earlier_invocations(record, c->dir);
     cJSON_AddItemToArray(history, invocation_entry(now, idm_source_commit, mode, workers, c->threads, rep->interrupted,
                                                    rep->wall_seconds, rep->ran, rep->resumed, rep->beds_prepared));
     double total_wall = 0;

@@ -89,6 +89,26 @@ expect "... the run left fails, naming the run that used the old bed" \
     grep -q 'not the one run d4_rho1_v0.3_x0.5_s1 ran on (484 grains, packing fraction 0.5' "$D/runs/d4_rho1_v1_x0.5_s1/failed.json"
 expect "... and makes no summary" test ! -e "$D/runs/d4_rho1_v1_x0.5_s1/summary.json"
 expect "... the other done run is kept" cmp -s "$A/runs/d4_rho1_v0.6_x0.5_s1/summary.json" "$D/runs/d4_rho1_v0.6_x0.5_s1/summary.json"
+# ... but the same bed is not refused because a summary printed its numbers
+# with fewer digits (cJSON keeps 15 where they read back within a rounding;
+# 14 here, so that the value surely differs in its last bits), nor by a
+# damaged summary on it, which is made again instead of believed
+S="$tmp/S"; cp -r "$A" "$S"
+s="$S/runs/d4_rho1_v0.3_x0.5_s1/summary.json"
+unseal "$s"
+awk '/"(packing_fraction|surface_y)":/ { split($0, kv, ":"); v = kv[2]; sub(/,.*/, "", v); sub(/:[[:space:]]*[0-9.eE+-]+/, ": " sprintf("%.14g", v + 0)) } { print }' "$s" >"$s.new" && mv "$s.new" "$s"
+expect "the record rewritten to 14 digits" test "$(grep -cE '"(packing_fraction|surface_y)": [0-9.e-]+,' "$s")" = 2
+sed -i -E '0,/"delta":/s/("delta":[[:space:]]*)[0-9]/\19/' "$S/runs/d4_rho1_v0.6_x0.5_s1/summary.json"
+rm -rf "$S/runs/d4_rho1_v1_x0.5_s1"
+"$bin" sweep "$here/tiny.ini" --out "$S" --quiet 2>"$tmp/err"; rc=$?
+expect "the same bed, recorded to 14 digits, beside a damaged summary: exit 0 (got $rc: $(head -c 300 "$tmp/err"))" test "$rc" -eq 0
+expect "... the run left made on it, bit for bit" cmp -s "$tmp/first/d4_rho1_v1_x0.5_s1/series.csv" "$S/runs/d4_rho1_v1_x0.5_s1/series.csv"
+expect "... the damaged one made again" test "$(run_field "$S/sweep.json" d4_rho1_v0.6_x0.5_s1 action)" = "rerun (summary damaged)"
+# a sweep.json that does not parse is kept aside, not overwritten
+head -c 200 "$S/sweep.json" >"$tmp/cut.json"; cp "$tmp/cut.json" "$S/sweep.json"
+"$bin" sweep "$here/tiny.ini" --out "$S" --quiet 2>/dev/null
+expect "a damaged sweep.json is kept as sweep.damaged.json" cmp -s "$tmp/cut.json" "$S/sweep.damaged.json"
+expect "... and the new record starts its history again" test "$(grep -c '"finished":' "$S/sweep.json")" = 2
 
 # a failing run, on a copy of the same bed
 F="$tmp/F"; mkdir -p "$F/beds"; cp "$bed" "$F/beds/"
