@@ -393,6 +393,19 @@ static idm_status packing_write(const char *dir, const idm_sweep_plan *plan, con
         if (rows[b].known)
             fprintf(f, "%s,%.17g,%d,%.17g,%.17g\n", plan->beds[b].tag, rows[b].mu, rows[b].grains, rows[b].phi,
                     rows[b].z);
+    /* the rows of beds the plan no longer has stay as they were */
+    FILE *old = fopen(path, "r");
+    char line[512];
+    while (old && fgets(line, sizeof line, old)) {
+        char tag[64];
+        bool planned = sscanf(line, "%63[^,],", tag) != 1 || strcmp(tag, "bed") == 0;
+        for (int b = 0; b < plan->n_beds && !planned; b++)
+            planned = strcmp(plan->beds[b].tag, tag) == 0;
+        if (!planned)
+            fputs(line, f);
+    }
+    if (old)
+        fclose(old);
     return idm__temp_fclose_commit(f, tmp, path, "bed packing record");
 }
 

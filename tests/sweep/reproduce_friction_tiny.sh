@@ -102,6 +102,10 @@ z=$("$bin" inspect "$b" --json | grep -m1 '"coordination":' | json_num /dev/stdi
 expect "bed_packing.csv: a row per bed" test "$(tail -n +2 "$R/mu/bed_packing.csv" | wc -l)" = 4
 expect "bed_packing.csv: $tag's φ and z as inspect measures them ($phi, $z)" \
     awk -F, -v t="$tag" -v p="$phi" -v z="$z" '$1 == t { found = 1; ok = ($4 - p) ^ 2 < 1e-24 && ($5 - z) ^ 2 < 1e-20 } END { exit !(found && ok) }' "$R/mu/bed_packing.csv"
+echo "w1_h1_s9_mu9,9,1,0.5,3" >>"$R/mu/bed_packing.csv"
+"$bin" reproduce --scale friction-tiny --out "$R" --report-only --quiet >/dev/null 2>&1
+expect "bed_packing.csv keeps the row of a bed the plan does not have" grep -qx "w1_h1_s9_mu9,9,1,0.5,3" "$R/mu/bed_packing.csv"
+expect "... beside the plan's beds, measured again" test "$(tail -n +2 "$R/mu/bed_packing.csv" | wc -l)" = 5
 sed -n '/^## The frictional beds/,/^## 1\./p' "$rep" >"$tmp/beds1"
 mv "$R/mu/beds" "$tmp/beds_away"
 "$bin" reproduce --scale friction-tiny --out "$R" --report-only --quiet >/dev/null 2>&1
