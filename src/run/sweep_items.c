@@ -172,11 +172,6 @@ bool idm__sweep_bed_file_exists(const exec_ctx *c, int b)
     return idm__sweep_exists(p);
 }
 
-/* Whether the bed about to be used is the one the plan's finished runs on
- * it ran on, as their summaries record it (grains, packing fraction and
- * surface, to 12 digits): a bed made again (a new checkout makes the beds
- * from their seeds) by a preparation that changed since would otherwise
- * mix two packings in one point. why: the first run that disagrees. */
 static const char *base_name(const char *path)
 {
     const char *slash = strrchr(path, '/');
@@ -191,6 +186,11 @@ static bool same_record(double recorded, double here)
     return fabs(recorded - here) <= 1e-12 * fmax(fabs(recorded), fabs(here));
 }
 
+/* Whether the bed about to be used is the one the plan's finished runs on
+ * it ran on, as their summaries record it (grains, packing fraction and
+ * surface, to 12 digits): a bed made again (a new checkout makes the beds
+ * from their seeds) by a preparation that changed since would otherwise
+ * mix two packings in one point. why: the first run that disagrees. */
 static bool bed_is_the_one_runs_used(const exec_ctx *c, int b, int starting, const char *bed_path, const idm_bed *bed,
                                      char *why, size_t size)
 {
@@ -201,7 +201,7 @@ static bool bed_is_the_one_runs_used(const exec_ctx *c, int b, int starting, con
             continue;
         char p[4096];
         idm__sweep_path(p, sizeof p, c, "runs", plan->runs[k].name, "/summary.json");
-        cJSON *j = idm__sweep_exists(p) ? idm__sweep_read_json(p) : NULL;
+        cJSON *j = idm__sweep_read_json(p); /* finished: it exists */
         const cJSON *rec = j ? cJSON_GetObjectItemCaseSensitive(j, "bed") : NULL;
         const cJSON *g = cJSON_GetObjectItemCaseSensitive(rec, "grains");
         const cJSON *phi = cJSON_GetObjectItemCaseSensitive(rec, "packing_fraction");
