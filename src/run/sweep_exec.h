@@ -87,7 +87,8 @@ double idm__sweep_progress_interval(const exec_ctx *c);
 void idm__sweep_progress_line(exec_ctx *c, int done, int failed, int running, int remaining);
 void idm__sweep_count_progress(exec_ctx *c, bool from_disk, int *done, int *failed, int *running, int *remaining);
 
-/* sweep_report.c */
-idm_status idm__sweep_write_json(const exec_ctx *c, const idm_sweep_report *rep, int workers);
+/* sweep_report.c; *written is false when the invocation did nothing and the
+ * record was left as it was */
+idm_status idm__sweep_write_json(const exec_ctx *c, const idm_sweep_report *rep, int workers, bool *written);
 
 #endif

@@ -143,10 +143,33 @@ static cJSON *earlier_invocations(const char *path, const char *dir)
     return h ? h : cJSON_CreateArray();
 }
 
-idm_status idm__sweep_write_json(const exec_ctx *c, const idm_sweep_report *rep, int workers)
+/* An invocation that found every run done and did nothing has nothing to
+ * record: it leaves an intact record of the same plan and outcome as it is,
+ * so that committed records change only when runs do. (One that met failed
+ * runs is recorded: it exits 1 and says which.) */
+static bool nothing_to_record(const char *record, const exec_ctx *c, const idm_sweep_report *rep)
+{
+    if (rep->ran || rep->resumed || rep->rerun_damaged || rep->beds_prepared || rep->beds_failed || rep->failed ||
+        rep->pending || rep->interrupted)
+        return false;
+    cJSON *old = idm__sweep_read_json(record);
+    if (!old)
+        return false;
+    const cJSON *t = cJSON_GetObjectItemCaseSensitive(old, "totals");
+    bool same = strcmp(str_of(old, "plan"), c->plan->path) == 0 &&
+                cJSON_IsArray(cJSON_GetObjectItemCaseSensitive(old, "invocations")) &&
+                (int)num_of(t, "runs") == rep->runs && (int)num_of(t, "done") == rep->done;
+    cJSON_Delete(old);
+    return same;
+}
+
+idm_status idm__sweep_write_json(const exec_ctx *c, const idm_sweep_report *rep, int workers, bool *written)
 {
     char record[4096];
     snprintf(record, sizeof record, "%s/sweep.json", c->dir);
+    *written = !nothing_to_record(record, c, rep);
+    if (!*written)
+        return IDM_OK;
     const char *mode = c->size > 1 ? "mpi" : (workers > 1 ? "local workers" : "one process");
     cJSON *j = cJSON_CreateObject();
     char now[40];

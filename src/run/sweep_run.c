@@ -564,12 +564,14 @@ idm_status idm_sweep_execute(const idm_sweep_plan *plan, const idm_sweep_options
     rep->interrupted = interrupted;
     rep->wall_seconds = idm_clock_seconds() - c.t_start;
     if (c.rank == 0 && st == IDM_OK) {
-        st = idm__sweep_write_json(&c, rep, workers);
+        bool written;
+        st = idm__sweep_write_json(&c, rep, workers, &written);
         idm__sweep_logf(&c, "finished in %.1f s: %d done, %d failed, %d pending of %d runs (this time: %d ran (%d over a damaged "
                   "summary), %d resumed, %d "
-                  "skipped done, %d skipped failed); beds: %d prepared, %d reused, %d failed; %s/sweep.json",
+                  "skipped done, %d skipped failed); beds: %d prepared, %d reused, %d failed; %s/sweep.json%s",
               rep->wall_seconds, rep->done, rep->failed, rep->pending, rep->runs, rep->ran, rep->rerun_damaged, rep->resumed,
-              rep->skipped_done, rep->skipped_failed, rep->beds_prepared, rep->beds_reused, rep->beds_failed, c.dir);
+              rep->skipped_done, rep->skipped_failed, rep->beds_prepared, rep->beds_reused, rep->beds_failed, c.dir,
+              written ? "" : " (unchanged: nothing to record)");
     }
     if (locked) {
         char p[2200];

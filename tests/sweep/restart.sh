@@ -18,6 +18,11 @@ for r in $runs; do expect "$r has summary.json" test -f "$A/runs/$r/summary.json
 expect "one bed" test "$(ls "$A"/beds/*.h5 | wc -l)" -eq 1
 expect "sweep.json: 3 ran" test "$(json_num "$A/sweep.json" ran)" = 3
 expect "no claims or lock left" test ! -e "$A/sweep.lock" -a ! -e "$A/claims"
+# a sweep with nothing left to do leaves the record as it was, byte for byte
+cp "$A/sweep.json" "$tmp/record.json"
+"$bin" sweep "$here/tiny.ini" --out "$A" --quiet; rc=$?
+expect "sweep with nothing to do exits 0 (got $rc)" test "$rc" -eq 0
+expect "sweep with nothing to do leaves sweep.json unchanged" cmp -s "$tmp/record.json" "$A/sweep.json"
 cp -r "$A/runs" "$tmp/first"
 bed=$(ls "$A"/beds/*.h5)
 bed_mtime=$(stat -c %Y.%y "$bed")
