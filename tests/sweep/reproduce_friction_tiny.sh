@@ -88,9 +88,11 @@ echo '{"damaged": ' >"$fp"
 "$bin" reproduce --scale friction-tiny --out "$R" --report-only --quiet >/dev/null 2>&1
 expect "a damaged force_points.json is left as it is" test "$(cat "$fp")" = '{"damaged": '
 expect "... and its run's law is not made up" grep -qF "| tiny | frictionless | 0.3 | 2 (1) |" "$rep"
+cp "$R/mu/sweep.json" "$tmp/mu.sweep.json"; cp "$R/exponents/sweep.json" "$tmp/exponents.sweep.json"
 "$bin" reproduce --scale friction-tiny --out "$R" --quiet >/dev/null 2>&1; rc=$?
 expect "second reproduce exits 0" test "$rc" -eq 0
-expect "second reproduce runs nothing" test "$(json_num "$R/mu/sweep.json" ran)$(json_num "$R/exponents/sweep.json" ran)" = "00"
+expect "second reproduce runs nothing: the sweeps' records as they were" \
+    bash -c "cmp -s '$tmp/mu.sweep.json' '$R/mu/sweep.json' && cmp -s '$tmp/exponents.sweep.json' '$R/exponents/sweep.json'"
 "$bin" reproduce --scale friction-tiny --out "$R" --report-only --quiet >/dev/null 2>&1; rc=$?
 expect "report-only exits 0" test "$rc" -eq 0
 expect "report-only marks the report partial" grep -q '^\*\*Partial\*\*' "$rep"

@@ -45,9 +45,10 @@ expect "every summary.json lists that commit among the binaries that made it, fr
 expect "REPORT.md counts the 8 runs under it" grep -qF "Code: the 8 finished runs were finished by source commit \`$commit\` (8)" "$rep"
 expect "undetermined quantities are null, not numbers" grep -q "| beta: .* | null | null | .* | not determined" "$rep"
 t1=$(date +%s.%N)
+cp "$R/sweep.json" "$tmp/sweep.first.json"
 "$bin" reproduce --scale tiny --out "$R" --quiet >/dev/null 2>&1; rc=$?
 expect "second reproduce exits 0" test "$rc" -eq 0
-expect "second reproduce runs nothing" test "$(json_num "$R/sweep.json" ran)" = 0
+expect "second reproduce runs nothing: sweep.json as it was" cmp -s "$tmp/sweep.first.json" "$R/sweep.json"
 echo "second invocation: $(awk -v a="$(date +%s.%N)" -v b="$t1" "BEGIN{printf \"%.1f\", a - b}") s"
 expect "a complete reproduction is not marked partial" bash -c "! grep -q '^\*\*Partial\*\*' '$rep'"
 # a full disk (a 50 kB file-size limit: fig1.csv is ~100 kB) while the report is rewritten: an error naming
