@@ -1,0 +1,32 @@
+# gnuplot script written by impactdem analyze; run: gnuplot fig5.gp
+set terminal pngcairo size 900,650 enhanced font ',11'
+set output 'fig5.png'
+set datafile separator ','
+set datafile missing 'nan'
+set title "" noenhanced
+set key top left box opaque
+set grid
+set terminal pngcairo size 1500,500 enhanced font ',11'
+set output 'fig5.png'
+set multiplot layout 1,3
+set title 'Fig. 5a: d_1 against z (d = 20 mm, {/Symbol r}/{/Symbol r}_g = 1)' enhanced
+set xlabel 'z (mm)'
+set ylabel 'd_1 (mm)'
+set label 1 'no data' at graph 0.5, 0.5 center
+plot [0:1][0:1] NaN notitle
+unset label 1
+set title 'Fig. 5b: d_1 against d at {/Symbol r} = {/Symbol r}_g (group means)' enhanced
+set xlabel 'd (mm)'
+set ylabel 'd_1 (mm)'
+set xrange [0:*]
+set yrange [0:*]
+set label 1 'no data' at graph 0.5, 0.5 center
+plot [0:1][0:1] NaN notitle
+unset label 1
+set title 'Fig. 5c: d_1/d against {/Symbol r}/{/Symbol r}_g (group means)' enhanced
+set xlabel '{/Symbol r}/{/Symbol r}_g'
+set ylabel 'd_1/d'
+set label 1 'no data' at graph 0.5, 0.5 center
+plot [0:1][0:1] NaN notitle
+unset label 1
+unset multiplot
