@@ -649,12 +649,52 @@ static void packing_and_contacts(FILE *f, const fr_case *cases, int n_cases, con
     fprintf(f, "\n");
 }
 
+/* An estimate's error for a comparison: the larger of its fit's and its
+ * bed jackknife's */
+static double comparison_se(const idm_estimate *e)
+{
+    return isfinite(e->se_jackknife) && e->se_jackknife > e->se ? e->se_jackknife : e->se;
+}
+
+/* The change from mu = 0 to mu and how many standard errors it is; the
+ * halves run on different beds, so their errors add in quadrature. NaN
+ * where either is undetermined. */
+static double change_of(const idm_estimate *plain, const idm_estimate *rough, double *in_se)
+{
+    *in_se = NAN;
+    if (!plain->ok || !rough->ok)
+        return NAN;
+    const double d = rough->value - plain->value;
+    const double se = hypot(comparison_se(plain), comparison_se(rough));
+    if (se > 0)
+        *in_se = d / se;
+    return d;
+}
+
+/* Whether friction moves an exponent toward an experiments' value */
+static void toward(FILE *f, const char *name, const idm_estimate *plain, const idm_estimate *rough, double target,
+                   const char *target_text)
+{
+    double in_se;
+    const double d = change_of(plain, rough, &in_se);
+    if (!isfinite(d)) {
+        fprintf(f, "%s: undetermined until both halves determine it", name);
+        return;
+    }
+    const bool closer = fabs(rough->value - target) < fabs(plain->value - target);
+    fprintf(f, "%s moves from %.4g to %.4g, %s %s (%+.2g standard errors)", name, plain->value, rough->value,
+            closer ? "toward" : "away from", target_text, in_se);
+}
+
 static void parts234(FILE *f, double mu, const idm_analysis *plain, const idm_analysis *rough)
 {
     fprintf(f, "## 2. Eq. (2.1) at μ = %g beside μ = 0\n\nThe runs of `exponents` (the same grid at both), analysed "
                "as the paper scale's (docs/analysis.md); figures in `exponents/mu0/` and `exponents/mu%g/`. The "
-               "experiments the paper cites give α ≈ 1/3 and β ≈ 1/2.\n\n| quantity | μ = 0 | μ = %g |\n|---|---|---|\n",
-            mu, mu, mu);
+               "experiments the paper cites give α ≈ 1/3 and β ≈ 1/2. The change is μ = %g's value less μ = 0's, "
+               "in standard errors of the difference (each half's larger of its fit's and its bed jackknife's "
+               "error, added in quadrature: the halves run on different beds).\n\n| quantity | μ = 0 | μ = %g | "
+               "change |\n|---|---|---|---|\n",
+            mu, mu, mu, mu);
     const struct {
         const char *name;
         size_t off;
@@ -673,9 +713,20 @@ static void parts234(FILE *f, double mu, const idm_analysis *plain, const idm_an
         fprintf(f, "| %s | ", rows[k].name);
         estimate(f, (const idm_estimate *)((const char *)plain + rows[k].off));
         fprintf(f, " | ");
-        estimate(f, (const idm_estimate *)((const char *)rough + rows[k].off));
-        fprintf(f, " |\n");
+        const idm_estimate *r = (const idm_estimate *)((const char *)rough + rows[k].off);
+        estimate(f, r);
+        double in_se;
+        const double d = change_of((const idm_estimate *)((const char *)plain + rows[k].off), r, &in_se);
+        if (isfinite(d))
+            fprintf(f, " | %+.3g (%+.2g) |\n", d, in_se);
+        else
+            fprintf(f, " | – |\n");
     }
+    fprintf(f, "\nAgainst the experiments: ");
+    toward(f, "α", &plain->alpha, &rough->alpha, 1.0 / 3, "1/3");
+    fprintf(f, "; ");
+    toward(f, "β", &plain->beta, &rough->beta, 0.5, "1/2");
+    fprintf(f, ".\n");
     fprintf(f, "\n## 3. The rise at the end against μ\n\nThe paper puts the rise of the sphere at the end of a run "
                "down to the absence of static friction. rise/δ per μ is in the table of part 1; over the "
                "`exponents` runs, the share of runs rising by at least %g %% of δ:\n\n| μ | runs | rising share | "

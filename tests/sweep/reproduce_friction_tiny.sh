@@ -78,6 +78,20 @@ expect "delta_mu.csv: first stop columns 17-18, undetermined" \
     test "$(awk -F, '$1 == "tiny" && $3 == 0 { print NF, $17 }' "$R/delta_mu.csv")" = "18 nan"
 expect "part 2's first-stop plateau beside t_s's, undetermined for the cut runs" \
     grep -qE "^\| first stop/τ_z plateau \(first v ≤ 0\) \| – \(needs >= 2 runs with v_i/V > 2 and a first stop; found 0\) \| – " "$rep"
+# part 2's change column, recomputed from the printed halves: μ = 0.3's α less μ = 0's, over the two errors
+# (each the larger of the fit's and the jackknife's) in quadrature, and the sentence's direction against 1/3
+expect "part 2: the change of alpha is its halves' difference, in their errors" \
+    awk -F'|' '$2 ~ /^ α \(δ\/d against H\/d\) $/ {
+        n = split($3, p, /[ ±(),]+/); split($4, r, /[ ±(),]+/); split($5, c, /[ ()]+/)
+        sp = p[3]; if ($3 ~ /jackknife/ && p[6] > sp) sp = p[6]
+        sr = r[3]; if ($4 ~ /jackknife/ && r[6] > sr) sr = r[6]
+        d = r[2] - p[2]; z = d / sqrt(sp * sp + sr * sr)
+        ok = (c[2] - d) ^ 2 <= (5e-4 * (p[2] + r[2]) + 5e-3 * (d < 0 ? -d : d)) ^ 2 && (c[3] - z) ^ 2 <= (0.1 * z) ^ 2
+        found = 1 } END { exit !(found && ok) }' "$rep"
+dir=$(awk -F'|' '$2 ~ /^ α \(δ\/d against H\/d\) $/ { split($3, p, /[ ±]+/); split($4, r, /[ ±]+/)
+    a = p[2] - 1 / 3; b = r[2] - 1 / 3; print (b * b < a * a ? "toward" : "away from") }' "$rep")
+expect "part 2: the sentence moves alpha $dir 1/3, as its halves do" grep -qE "^Against the experiments: α moves from [^,]+, $dir 1/3 " "$rep"
+expect "part 2: an undetermined row has no change" grep -qE "^\| β \(against ρ/ρ_g\) \| – .* \| – \|$" "$rep"
 sed -n "/### Each run's own law/,\$p" "$rep" >"$tmp/laws"
 rm -f "$R"/mu/runs/*/series.csv "$R"/mu/runs/*/series.h5
 "$bin" reproduce --scale friction-tiny --out "$R" --report-only --quiet >/dev/null 2>&1
