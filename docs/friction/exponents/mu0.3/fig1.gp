@@ -3,7 +3,7 @@ set terminal pngcairo size 900,650 enhanced font ',11'
 set output 'fig1.png'
 set datafile separator ','
 set datafile missing 'nan'
-set title "Fig. 1: d20_rho1_v0.8854_x0.5_s1_mu0.3 (d = 20 mm = 20 d_g, rho/rho_g = 1, v_i = 0.885394 m/s)" noenhanced
+set title "Fig. 1: d30_rho1_v1.084_x0.5_s1_mu0.3 (d = 30 mm = 30 d_g, rho/rho_g = 1, v_i = 1.084 m/s)" noenhanced
 set key top left box opaque
 set grid
 set xlabel 't (ms)'
