@@ -682,8 +682,10 @@ static void toward(FILE *f, const char *name, const idm_estimate *plain, const i
         return;
     }
     const bool closer = fabs(rough->value - target) < fabs(plain->value - target);
-    fprintf(f, "%s moves from %.4g to %.4g, %s %s (%+.2g standard errors)", name, plain->value, rough->value,
-            closer ? "toward" : "away from", target_text, in_se);
+    fprintf(f, "%s moves from %.4g to %.4g, %s %s", name, plain->value, rough->value, closer ? "toward" : "away from",
+            target_text);
+    if (isfinite(in_se))
+        fprintf(f, " (%+.2g standard errors)", in_se);
 }
 
 static void parts234(FILE *f, double mu, const idm_analysis *plain, const idm_analysis *rough)
@@ -717,8 +719,10 @@ static void parts234(FILE *f, double mu, const idm_analysis *plain, const idm_an
         estimate(f, r);
         double in_se;
         const double d = change_of((const idm_estimate *)((const char *)plain + rows[k].off), r, &in_se);
-        if (isfinite(d))
+        if (isfinite(d) && isfinite(in_se))
             fprintf(f, " | %+.3g (%+.2g) |\n", d, in_se);
+        else if (isfinite(d))
+            fprintf(f, " | %+.3g |\n", d);
         else
             fprintf(f, " | – |\n");
     }
