@@ -9,10 +9,12 @@ set grid
 set terminal pngcairo size 1200,550 enhanced font ',11'
 set output 'fig6.png'
 set multiplot layout 1,2
-set title 'Fig. 6a: no group with a force fit'
-set label 1 'no data' at graph 0.5, 0.5 center
-plot [0:1][0:1] NaN notitle
-unset label 1
+set title 'Fig. 6a: F_z/m against z (d = 20 mm, {/Symbol r}/{/Symbol r}_g = 2)' enhanced
+set xlabel 'z (mm)'
+set ylabel 'F_z/m (m s^{-2})'
+set xrange [0:*]
+set yrange [0:*]
+plot 'fig6.csv' every ::1 using (($1 == 4) ? $5*1e3 : NaN):(($1 == 4) ? $7 : NaN):8 with yerrorbars pt 7 title 'DEM'
 set title 'Fig. 6b: F_z/m against {/Symbol r}_g g z/({/Symbol r} d), all groups' enhanced
 set xlabel '{/Symbol r}_g g z/({/Symbol r} d) (m s^{-2})'
 set ylabel 'F_z/m (m s^{-2})'
@@ -20,7 +22,5 @@ set xrange [0:*]
 set yrange [0:*]
 set cblabel '{/Symbol r}/{/Symbol r}_g'
 set palette rgb 33,13,10
-set label 1 'no data' at graph 0.5, 0.5 center
-plot [0:1][0:1] NaN notitle
-unset label 1
+plot 'fig6.csv' every ::1 using 9:7:8 with yerrorbars pt 7 lc rgb '#3060c0' title 'DEM', x with lines dt 3 lw 2 lc rgb 'red' title 'paper a_z = 1'
 unset multiplot
