@@ -11,7 +11,7 @@ set xlabel 'H/d'
 set ylabel '{/Symbol d}/d'
 set cblabel 'd/d_g'
 set palette rgb 33,13,10
-set cbrange [20:30]
-f(x) = 0.487832209 * x**0.364008161
+set cbrange [20:40]
+f(x) = 0.487764537 * x**0.371038499
 plot 'fig2.csv' every ::1 using 3:4:2 with points pt 7 ps 1.3 lc palette title 'DEM', \
-     f(x) with lines dt 2 lw 2 lc rgb 'black' title sprintf('fit: {/Symbol a} = %.3f', 0.364008161)
+     f(x) with lines dt 2 lw 2 lc rgb 'black' title sprintf('fit: {/Symbol a} = %.3f', 0.371038499)

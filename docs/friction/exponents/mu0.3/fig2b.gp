@@ -12,11 +12,11 @@ set ylabel '({/Symbol d}/d) / [A'' ({/Symbol r}/{/Symbol r}_g)^{{/Symbol b}''} (
 set cblabel '{/Symbol r}/{/Symbol r}_g'
 set palette rgb 33,13,10
 set cbrange [0.5:2]
-set xrange [13.3333:45]
-set yrange [1.28203:2.14357]
+set xrange [13.3333:60]
+set yrange [1.21399:2.04317]
 set xtics (4, 6, 8, 10, 15, 20, 30, 40, 60, 80, 100, 150)
 set ytics 1.1 format '%.2f'
-f(x) = x**0.164776915
+f(x) = x**0.149009007
 plot 'fig2b.csv' every ::1 using 1:3:2 with points pt 7 ps 1.3 lc palette title 'DEM', \
-     f(x) with lines dt 2 lw 2 lc rgb 'black' title sprintf('(d/d_g)^{/Symbol k}, {/Symbol k} = %.3f +- %.3f', 0.164776915, 0.0445421113), \
-     1.67514202 with lines lw 1 lc rgb 'gray' title 'no d dependence (eq. 2.1)'
+     f(x) with lines dt 2 lw 2 lc rgb 'black' title sprintf('(d/d_g)^{/Symbol k}, {/Symbol k} = %.3f +- %.3f', 0.149009007, 0.0367338191), \
+     1.60432264 with lines lw 1 lc rgb 'gray' title 'no d dependence (eq. 2.1)'
