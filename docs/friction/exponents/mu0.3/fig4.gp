@@ -8,7 +8,7 @@ set key top left box opaque
 set grid
 set xlabel 'v^2 (m^2 s^{-2})'
 set ylabel '-dv/dt + g (m s^{-2})'
-plot 'fig4.csv' every ::1 using (($1 == 5 && $4 == 0) ? $6 : NaN):(($1 == 5 && $4 == 0) ? $7 : NaN) with points pt 6 ps 1.4 lc 1 title 'z = 20 mm', \
+plot 'fig4.csv' every ::1 using (($1 == 6 && $4 == 0) ? $6 : NaN):(($1 == 6 && $4 == 0) ? $7 : NaN) with points pt 6 ps 1.4 lc 1 title 'z = 20 mm', \
      22.3903321 + x * 30.8087951 with lines dt 2 lw 2 lc 1 title 'F_z/m + v^2/d_1, d_1 = 32.5 mm', \
-     'fig4.csv' every ::1 using (($1 == 5 && $4 == 1) ? $6 : NaN):(($1 == 5 && $4 == 1) ? $7 : NaN) with points pt 8 ps 1.4 lc 2 title 'z = 30 mm', \
-     'fig4.csv' every ::1 using (($1 == 5 && $4 == 2) ? $6 : NaN):(($1 == 5 && $4 == 2) ? $7 : NaN) with points pt 10 ps 1.4 lc 3 title 'z = 40 mm'
+     'fig4.csv' every ::1 using (($1 == 6 && $4 == 1) ? $6 : NaN):(($1 == 6 && $4 == 1) ? $7 : NaN) with points pt 8 ps 1.4 lc 2 title 'z = 30 mm', \
+     'fig4.csv' every ::1 using (($1 == 6 && $4 == 2) ? $6 : NaN):(($1 == 6 && $4 == 2) ? $7 : NaN) with points pt 10 ps 1.4 lc 3 title 'z = 40 mm'

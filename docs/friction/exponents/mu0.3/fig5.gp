@@ -12,7 +12,7 @@ set multiplot layout 1,3
 set title 'Fig. 5a: d_1 against z (d = 20 mm, {/Symbol r}/{/Symbol r}_g = 2)' enhanced
 set xlabel 'z (mm)'
 set ylabel 'd_1 (mm)'
-plot 'fig5.csv' every ::1 using (($1 == 5) ? $5*1e3 : NaN):(($1 == 5) ? $7*1e3 : NaN):($8*1e3) with yerrorbars pt 7 title 'DEM', 32.4582639 with lines dt 2 lw 2 title 'mean d_1 = 32.5 mm'
+plot 'fig5.csv' every ::1 using (($1 == 6) ? $5*1e3 : NaN):(($1 == 6) ? $7*1e3 : NaN):($8*1e3) with yerrorbars pt 7 title 'DEM', 32.4582639 with lines dt 2 lw 2 title 'mean d_1 = 32.5 mm'
 set title 'Fig. 5b: d_1 against d at {/Symbol r} = {/Symbol r}_g (group means)' enhanced
 set xlabel 'd (mm)'
 set ylabel 'd_1 (mm)'

@@ -14,7 +14,7 @@ set xlabel 'z (mm)'
 set ylabel 'F_z/m (m s^{-2})'
 set xrange [0:*]
 set yrange [0:*]
-plot 'fig6.csv' every ::1 using (($1 == 5) ? $5*1e3 : NaN):(($1 == 5) ? $7 : NaN):8 with yerrorbars pt 7 title 'DEM'
+plot 'fig6.csv' every ::1 using (($1 == 6) ? $5*1e3 : NaN):(($1 == 6) ? $7 : NaN):8 with yerrorbars pt 7 title 'DEM'
 set title 'Fig. 6b: F_z/m against {/Symbol r}_g g z/({/Symbol r} d), all groups' enhanced
 set xlabel '{/Symbol r}_g g z/({/Symbol r} d) (m s^{-2})'
 set ylabel 'F_z/m (m s^{-2})'
