@@ -104,6 +104,9 @@ add_test(NAME sweep_restart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/resta
 add_test(NAME sweep_order COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/order.sh $<TARGET_FILE:impactdem_cli>)
 add_test(NAME reproduce_tiny COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/reproduce_tiny.sh $<TARGET_FILE:impactdem_cli>)
 add_test(NAME reproduce_friction_tiny COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/reproduce_friction_tiny.sh $<TARGET_FILE:impactdem_cli>)
+# part 4 of the committed friction campaign's report, recomputed from its printed laws and eq. (4.2)
+add_test(NAME friction_report_part4 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/friction_report_part4.sh $<TARGET_FILE:impactdem_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(friction_report_part4 PROPERTIES TIMEOUT 600)
 # a bed from prepare: named by a plan, or copied into beds/; refused alike by the dry run and the run
 add_test(NAME sweep_named_bed COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/named_bed.sh $<TARGET_FILE:impactdem_cli>)
 set_tests_properties(sweep_cli sweep_named_bed PROPERTIES TIMEOUT 180)

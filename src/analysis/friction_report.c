@@ -25,6 +25,7 @@
 #include "core/fail.h"
 #include "impactdem/bed.h"
 #include "impactdem/fit.h"
+#include "impactdem/model.h"
 #include "impactdem/trajectory_fit.h"
 #include "impactdem/version.h"
 #include "io/io_internal.h"
@@ -776,6 +777,101 @@ static void laws_table(FILE *f, const fr_case *cases, const fr_point *pts, int n
     fprintf(f, "\n");
 }
 
+/* a/b with its standard error, a and b taken as independent (NaN where either is undetermined) */
+static mean_se ratio_of(mean_se a, mean_se b)
+{
+    mean_se r = {NAN, NAN, 0};
+    if (!isfinite(a.mean) || !isfinite(b.mean) || b.mean == 0)
+        return r;
+    r.mean = a.mean / b.mean;
+    if (isfinite(a.se) && isfinite(b.se) && a.mean != 0)
+        r.se = fabs(r.mean) * hypot(a.se / a.mean, b.se / b.mean);
+    return r;
+}
+
+/* Eq. (4.2)'s first stop over tau_z with (a_z, a_v), its mean over the
+ * v_i/V of the runs `a` averages its first-stop plateau over (NaN if the
+ * law is undetermined or none solves). In the units of tau_z and V the
+ * equation is u' = 1 - a_z zeta - a_v u^2 (model.h). */
+static double model_plateau(const idm_analysis *a, double a_z, double a_v)
+{
+    const idm_model m = {.d = 1, .rho_ratio = 1, .gravity = 1, .a_z = a_z, .a_v = a_v};
+    if (idm_model_validate(&m) != IDM_OK)
+        return NAN;
+    double sum = 0;
+    int n = 0;
+    for (int i = 0; i < a->runs; i++) {
+        idm_model_result r;
+        if (a->v_i_over_V[i] > a->options.plateau_onset && isfinite(a->t_first_over_tau_z[i]) &&
+            idm_model_solve(&m, a->v_i_over_V[i], &r) == IDM_OK) {
+            sum += r.t_s;
+            n++;
+        }
+    }
+    return n ? sum / n : NAN;
+}
+
+/* Part 4's answer: how much each term of each case's law grows from mu = 0
+ * to the largest mu, and whether the laws' change at the exponents' mu
+ * predicts the shorter stop measured in part 2. */
+static void law_changes(FILE *f, const fr_case *cases, int n_cases, const fr_point *pts, int n, double mu_max,
+                        double mu, const idm_analysis *plain, const idm_analysis *rough)
+{
+    fprintf(f, "### What friction changes in the law\n\nEach case's law at μ = %g over its law at μ = 0 (the table "
+               "above; each ratio's error from its two points' standard errors, a_z and a_v taken as independent), "
+               "and a_v's ratio less a_z's in standard errors of the difference: friction stiffens the depth force "
+               "F_z and the inertial drag F_v alike where that is within 2, and the larger one more beyond.\n\n"
+               "| case | beds | a_z(μ)/a_z(0) | a_v(μ)/a_v(0) | a_v's less a_z's | stiffens more |\n"
+               "|---|---|---|---|---|---|\n",
+            mu_max);
+    for (int kase = 0; kase < n_cases && mu_max > 0; kase++)
+        for (int flat = 0; flat < 2; flat++) {
+            const fr_point *zero = find_point(pts, n, kase, false, 0.0), *top = find_point(pts, n, kase, flat, mu_max);
+            if (!zero || !top || !top->runs)
+                continue;
+            const mean_se rz = ratio_of(top->a_z, zero->a_z), rv = ratio_of(top->a_v, zero->a_v);
+            const double se = hypot(rz.se, rv.se), z = se > 0 ? (rv.mean - rz.mean) / se : NAN;
+            fprintf(f, "| %s | %s | ", cases[kase].name, flat ? "frictionless" : "frictional");
+            num(f, rz.mean, rz.se);
+            fprintf(f, " | ");
+            num(f, rv.mean, rv.se);
+            if (isfinite(z))
+                fprintf(f, " | %+.2g | %s |\n", z, z >= 2 ? "F_v" : z <= -2 ? "F_z" : "neither (alike)");
+            else
+                fprintf(f, " | – | – |\n");
+        }
+    fprintf(f, "\nThe stop: eq. (4.2) with each case's law on frictional beds at μ = 0 and at μ = %g, solved to its "
+               "first stop (v = 0) at the v_i/V of the μ = %g runs whose first-stop plateau part 2 gives (mean "
+               "over those runs: the same speeds for both laws), against the plateaus' ratio. One trajectory's law is not eq. (4.2) and its "
+               "t_s/τ_z is not the plateau's; its change with μ is what is compared.\n\n"
+               "| case | t_s/τ_z, μ = 0 | t_s/τ_z, μ = %g | ratio |\n|---|---|---|---|\n",
+            mu, mu, mu);
+    for (int kase = 0; kase < n_cases; kase++) {
+        const fr_point *zero = find_point(pts, n, kase, false, 0.0), *at = find_point(pts, n, kase, false, mu);
+        if (!zero || !at || !at->runs || mu == 0)
+            continue;
+        const double t0 = model_plateau(rough, zero->a_z.mean, zero->a_v.mean);
+        const double t1 = model_plateau(rough, at->a_z.mean, at->a_v.mean);
+        fprintf(f, "| %s, its law | ", cases[kase].name);
+        num(f, t0, NAN);
+        fprintf(f, " | ");
+        num(f, t1, NAN);
+        fprintf(f, " | ");
+        num(f, t0 > 0 ? t1 / t0 : NAN, NAN);
+        fprintf(f, " |\n");
+    }
+    const idm_estimate *p = &plain->first_stop_plateau, *r = &rough->first_stop_plateau;
+    const mean_se measured = ratio_of((mean_se){r->ok ? r->value : NAN, comparison_se(r), r->n},
+                                      (mean_se){p->ok ? p->value : NAN, comparison_se(p), p->n});
+    fprintf(f, "| `exponents`, measured | ");
+    num(f, p->ok ? p->value : NAN, comparison_se(p));
+    fprintf(f, " | ");
+    num(f, r->ok ? r->value : NAN, comparison_se(r));
+    fprintf(f, " | ");
+    num(f, measured.mean, measured.se);
+    fprintf(f, " |\n\n(measured: the larger of each plateau's standard error and its bed jackknife's)\n\n");
+}
+
 idm_status idm_friction_report_write(const idm_friction_report *in)
 {
     fr_case cases[MAX_CASES];
@@ -839,6 +935,7 @@ idm_status idm_friction_report_write(const idm_friction_report *in)
     packing_and_contacts(f, cases, n_cases, pts, n);
     parts234(f, in->exponents_mu, in->plain, in->rough);
     laws_table(f, cases, pts, n);
+    law_changes(f, cases, n_cases, pts, n, n_mus ? mus[n_mus - 1] : 0, in->exponents_mu, in->plain, in->rough);
     free(pts);
     return idm__temp_fclose_commit(f, tmp, path, "report");
 }
