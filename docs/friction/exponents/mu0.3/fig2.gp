@@ -12,6 +12,6 @@ set ylabel '{/Symbol d}/d'
 set cblabel 'd/d_g'
 set palette rgb 33,13,10
 set cbrange [20:40]
-f(x) = 0.496905582 * x**0.370258809
+f(x) = 0.495954195 * x**0.373274361
 plot 'fig2.csv' every ::1 using 3:4:2 with points pt 7 ps 1.3 lc palette title 'DEM', \
-     f(x) with lines dt 2 lw 2 lc rgb 'black' title sprintf('fit: {/Symbol a} = %.3f', 0.370258809)
+     f(x) with lines dt 2 lw 2 lc rgb 'black' title sprintf('fit: {/Symbol a} = %.3f', 0.373274361)
