@@ -235,6 +235,39 @@ static void sticking_contact_converges_in_dt(void **st)
         }
 }
 
+/* Against LAMMPS: two d_g discs, LAMMPS's `pair granular ... tangential
+ * mindlin` (the line compare.sh writes), `fix nve/sphere disc`, placed to
+ * touch mid-step, and impactdem with LAMMPS's rules; e_n and e_t taken as
+ * collide takes them (bench/lammps/two_discs.sh printed LAMMPS's numbers,
+ * Debian's 2022 build). Sticking (v_t/v_n = 0.1) the codes differ by the
+ * slip's lever arms alone, R - xi/2 here and R in LAMMPS (docs/model.md),
+ * 7.5-8.1e-4 in e_t at every step (with LAMMPS's levers impactdem meets
+ * LAMMPS to 2.6e-6 at 5 ns); in gross sliding (v_t/v_n = 2) the rules'
+ * differences go with the step, so the finest step is compared. */
+static void agrees_with_lammps_two_discs(void **st)
+{
+    (void)st;
+    static const struct {
+        double v_t, dt, e_n, e_t, tol_n, tol_t;
+    } lammps[] = {
+        {0.1, 1e-7, 0.888880294, -0.635372424, 1e-5, 1e-3},
+        {0.1, 2.5e-8, 0.892083214, -0.569814070, 1e-5, 1e-3},
+        {0.1, 5e-9, 0.893114389, -0.549923967, 1e-5, 1e-3},
+        {2.0, 5e-9, 0.892167030, -0.159492956, 1e-4, 1e-4},
+    };
+    for (size_t k = 0; k < sizeof lammps / sizeof *lammps; k++) {
+        idm_params p = frictional(0.3, IDM_INERTIA_DISC, false);
+        p.friction.interpolate_start = false;
+        p.friction.reset_with_dashpot = true;
+        p.integration.dt = lammps[k].dt;
+        const idm_oblique_result r = collide(&p, 1.0, lammps[k].v_t, 0.0, false);
+        print_message("v_t/v_n = %.1f, dt = %g: e_n %.9f (LAMMPS %.9f), e_t %.9f (LAMMPS %.9f)\n", lammps[k].v_t,
+                      lammps[k].dt, r.e_n, lammps[k].e_n, r.e_t, lammps[k].e_t);
+        assert_true(fabs(r.e_n - lammps[k].e_n) < lammps[k].tol_n);
+        assert_true(fabs(r.e_t - lammps[k].e_t) < lammps[k].tol_t);
+    }
+}
+
 /* ---- the stick-slip regime against the continuum law ---- */
 
 /* An elastic oblique impact (gamma = eta_t = 0) written as the continuum
@@ -589,6 +622,7 @@ int main(void)
         cmocka_unit_test(sliding_follows_rigid_body_theory),
         cmocka_unit_test(energy_never_grows_at_any_angle),
         cmocka_unit_test(sticking_contact_converges_in_dt),
+        cmocka_unit_test(agrees_with_lammps_two_discs),
         cmocka_unit_test(stick_slip_matches_the_continuum_law),
         cmocka_unit_test(incline_rolls_below_the_threshold_and_slides_above),
         cmocka_unit_test(cloud_conserves_momentum_and_never_gains_energy),
