@@ -262,7 +262,13 @@ impactdem_impact() { # vi tag ms
 # contact)
 lammps_impact() { # vi tag ms
     vs=$(awk -v v="$1" -v g="$G" -v h="$GAP" 'BEGIN { printf "%.17g", sqrt(v * v - 2 * g * h) }')
-    tc=$(awk -v v="$1" -v s="$vs" -v g="$G" 'BEGIN { printf "%.17g", (v - s) / g }')
+    # the first contact: impactdem's, where its z(t) starts (the same start and
+    # fall in both codes, so both are compared at the same time from the
+    # start; the fall's own time to the grain found above, (v - vs)/g, misses
+    # it by that grain's settling during the fall)
+    zc=$(awk -F: '/"z_contact"/ { gsub(/[ \t,]/, "", $2); print $2; exit }' "impactdem_impact_$2/summary.json")
+    tc=$(awk -v s="$vs" -v g="$G" -v y0="$YSTART" -v sy="$SURFACE" -v R="$R" -v zc="$zc" \
+        'BEGIN { h = y0 - (sy - zc + R); printf "%.17g", (-s + sqrt(s * s + 2 * g * h)) / g }')
     # 0.1 ms past the end, so that its rows reach impactdem's last one
     steps=$(awk -v t="$3" -v c="$tc" -v dt="$DT" 'BEGIN { printf "%d", ((t + 0.1) * 1e-3 + c) / dt + 0.5 }')
     sed -e "s/@VSTART@/$vs/" -e "s/@STEPS@/$steps/" -e "s/@TAG@/$2/" impact.in.template > "impact_$2.in"
