@@ -4,7 +4,7 @@
 # series): the report made again from them, its law ratios recomputed from
 # the printed laws, and eq. (4.2)'s stops from `impactdem model` at the
 # printed laws and the mu = 0.3 runs' v_i/V. The records must be the
-# friction scale's plans: a change of those plans (plans/friction-*.ini) makes
+# friction scale's plans: a change of those plans (share/impactdem/plans/friction-*.ini) makes
 # them another campaign's, refused, until the campaign is run again.
 set -u
 bin="$1"; src="$2"; here="$(cd "$(dirname "$0")" && pwd)"
