@@ -20,8 +20,8 @@ plot 'fig7.csv' every ::1 using 1:2:4 with points pt 7 ps 1.2 lc palette title '
      'fig7_model.csv' every ::1 using 1:2 with lines lw 2 lc rgb 'black' title 'eq. (4.2), a_z = 1, a_v = 0.8', \
      'fig7.csv' every ::1 using 1:7:4 with points pt 6 ps 1.2 lc palette title 'DEM, t_{99} (depth at 0.99 {/Symbol d})', \
      'fig7_model.csv' every ::1 using 1:4 with lines dt 3 lw 2 lc rgb 'black' title 'eq. (4.2), a_z = 1, a_v = 0.8: t_{99}', \
-     (x > 2 ? 1.36620822 : NaN) with lines dt 4 lw 2 lc rgb 'gray30' title sprintf('plateau %.3f', 1.36620822), \
-     (x >= 2.64305223 ? 1.35932685 : 1.35932685 * (x / 2.64305223)**-0.24716238) with lines dt 1 lw 1 lc rgb 'gray50' title sprintf('hinge fit to t_s: plateau from v_i/V = %.2g', 2.64305223)
+     (x > 2 ? 1.35223483 : NaN) with lines dt 4 lw 2 lc rgb 'gray30' title sprintf('plateau %.3f', 1.35223483), \
+     (x >= 2.29807879 ? 1.3593208 : 1.3593208 * (x / 2.29807879)**-0.288723049) with lines dt 1 lw 1 lc rgb 'gray50' title sprintf('hinge fit to t_s: plateau from v_i/V = %.2g', 2.29807879)
 unset arrow 1
 unset title
 set origin 0.45, 0.42
