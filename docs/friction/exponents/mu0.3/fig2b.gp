@@ -13,10 +13,10 @@ set cblabel '{/Symbol r}/{/Symbol r}_g'
 set palette rgb 33,13,10
 set cbrange [0.5:2]
 set xrange [13.3333:60]
-set yrange [1.20263:2.08244]
+set yrange [1.19608:2.05139]
 set xtics (4, 6, 8, 10, 15, 20, 30, 40, 60, 80, 100, 150)
 set ytics 1.1 format '%.2f'
-f(x) = x**0.146423552
+f(x) = x**0.141756712
 plot 'fig2b.csv' every ::1 using 1:3:2 with points pt 7 ps 1.3 lc palette title 'DEM', \
-     f(x) with lines dt 2 lw 2 lc rgb 'black' title sprintf('(d/d_g)^{/Symbol k}, {/Symbol k} = %.3f +- %.3f', 0.146423552, 0.0185857438), \
-     1.62498805 with lines lw 1 lc rgb 'gray' title 'no d dependence (eq. 2.1)'
+     f(x) with lines dt 2 lw 2 lc rgb 'black' title sprintf('(d/d_g)^{/Symbol k}, {/Symbol k} = %.3f +- %.3f', 0.141756712, 0.0192470532), \
+     1.60124868 with lines lw 1 lc rgb 'gray' title 'no d dependence (eq. 2.1)'

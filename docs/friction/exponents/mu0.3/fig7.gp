@@ -20,8 +20,9 @@ plot 'fig7.csv' every ::1 using 1:2:4 with points pt 7 ps 1.2 lc palette title '
      'fig7_model.csv' every ::1 using 1:2 with lines lw 2 lc rgb 'black' title 'eq. (4.2), a_z = 1, a_v = 0.8', \
      'fig7.csv' every ::1 using 1:7:4 with points pt 6 ps 1.2 lc palette title 'DEM, t_{99} (depth at 0.99 {/Symbol d})', \
      'fig7_model.csv' every ::1 using 1:4 with lines dt 3 lw 2 lc rgb 'black' title 'eq. (4.2), a_z = 1, a_v = 0.8: t_{99}', \
-     (x > 2 ? 1.35223483 : NaN) with lines dt 4 lw 2 lc rgb 'gray30' title sprintf('plateau %.3f', 1.35223483), \
-     (x >= 2.29807879 ? 1.3593208 : 1.3593208 * (x / 2.29807879)**-0.288723049) with lines dt 1 lw 1 lc rgb 'gray50' title sprintf('hinge fit to t_s: plateau from v_i/V = %.2g', 2.29807879)
+     'fig7_model.csv' every ::1 using 1:3 with lines dt 2 lw 2 lc rgb 'red' title sprintf('eq. (4.2), fitted a_z = %.3g, a_v = %.3g', 3.3541369, 1.12379529), \
+     (x > 2 ? 1.33213674 : NaN) with lines dt 4 lw 2 lc rgb 'gray30' title sprintf('plateau %.3f', 1.33213674), \
+     (x >= 2.44186965 ? 1.33566922 : 1.33566922 * (x / 2.44186965)**-0.288762041) with lines dt 1 lw 1 lc rgb 'gray50' title sprintf('hinge fit to t_s: plateau from v_i/V = %.2g', 2.44186965)
 unset arrow 1
 unset title
 set origin 0.45, 0.42
