@@ -14,15 +14,15 @@ set cblabel '{/Symbol r}/{/Symbol r}_g'
 set logscale cb
 set palette rgb 33,13,10
 set multiplot
-set cbrange [0.5:2]
+set cbrange [0.5:6]
 set arrow 1 from 2, graph 0 to 2, graph 1 nohead dt 3 lc rgb 'gray40'
 plot 'fig7.csv' every ::1 using 1:2:4 with points pt 7 ps 1.2 lc palette title 'DEM, t_s', \
      'fig7_model.csv' every ::1 using 1:2 with lines lw 2 lc rgb 'black' title 'eq. (4.2), a_z = 1, a_v = 0.8', \
      'fig7.csv' every ::1 using 1:7:4 with points pt 6 ps 1.2 lc palette title 'DEM, t_{99} (depth at 0.99 {/Symbol d})', \
      'fig7_model.csv' every ::1 using 1:4 with lines dt 3 lw 2 lc rgb 'black' title 'eq. (4.2), a_z = 1, a_v = 0.8: t_{99}', \
      'fig7_model.csv' every ::1 using 1:3 with lines dt 2 lw 2 lc rgb 'red' title sprintf('eq. (4.2), fitted a_z = %.3g, a_v = %.3g', 3.3541369, 1.12379529), \
-     (x > 2 ? 1.33213674 : NaN) with lines dt 4 lw 2 lc rgb 'gray30' title sprintf('plateau %.3f', 1.33213674), \
-     (x >= 2.44186965 ? 1.33566922 : 1.33566922 * (x / 2.44186965)**-0.288762041) with lines dt 1 lw 1 lc rgb 'gray50' title sprintf('hinge fit to t_s: plateau from v_i/V = %.2g', 2.44186965)
+     (x > 2 ? 1.31883242 : NaN) with lines dt 4 lw 2 lc rgb 'gray30' title sprintf('plateau %.3f', 1.31883242), \
+     (x >= 2.23337348 ? 1.33564843 : 1.33564843 * (x / 2.23337348)**-0.262702604) with lines dt 1 lw 1 lc rgb 'gray50' title sprintf('hinge fit to t_s: plateau from v_i/V = %.2g', 2.23337348)
 unset arrow 1
 unset title
 set origin 0.45, 0.42
