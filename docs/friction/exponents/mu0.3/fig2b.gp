@@ -13,10 +13,10 @@ set cblabel '{/Symbol r}/{/Symbol r}_g'
 set palette rgb 33,13,10
 set cbrange [0.5:6]
 set xrange [13.3333:60]
-set yrange [1.1877:2.0493]
+set yrange [1.13514:2.0904]
 set xtics (4, 6, 8, 10, 15, 20, 30, 40, 60, 80, 100, 150)
 set ytics 1.1 format '%.2f'
-f(x) = x**0.14062168
+f(x) = x**0.145564438
 plot 'fig2b.csv' every ::1 using 1:3:2 with points pt 7 ps 1.3 lc palette title 'DEM', \
-     f(x) with lines dt 2 lw 2 lc rgb 'black' title sprintf('(d/d_g)^{/Symbol k}, {/Symbol k} = %.3f +- %.3f', 0.14062168, 0.0187121557), \
-     1.59093691 with lines lw 1 lc rgb 'gray' title 'no d dependence (eq. 2.1)'
+     f(x) with lines dt 2 lw 2 lc rgb 'black' title sprintf('(d/d_g)^{/Symbol k}, {/Symbol k} = %.3f +- %.3f', 0.145564438, 0.0253577298), \
+     1.61311571 with lines lw 1 lc rgb 'gray' title 'no d dependence (eq. 2.1)'

@@ -12,6 +12,6 @@ set ylabel '({/Symbol d}/d)(H/d)^{-{/Symbol a}}'
 set cblabel 'd/d_g'
 set palette rgb 33,13,10
 set cbrange [20:40]
-f(x) = 0.488309212 * x**0.632390425
+f(x) = 0.486027065 * x**0.613073419
 plot 'fig3.csv' every ::1 using 1:4:3 with points pt 7 ps 1.3 lc palette title 'DEM', \
-     f(x) with lines dt 2 lw 2 lc rgb 'black' title sprintf('fit: {/Symbol b} = %.3f', 0.632390425)
+     f(x) with lines dt 2 lw 2 lc rgb 'black' title sprintf('fit: {/Symbol b} = %.3f', 0.613073419)

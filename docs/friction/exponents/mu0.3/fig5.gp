@@ -24,5 +24,5 @@ unset label 1
 set title 'Fig. 5c: d_1/d against {/Symbol r}/{/Symbol r}_g (group means)' enhanced
 set xlabel '{/Symbol r}/{/Symbol r}_g'
 set ylabel 'd_1/d'
-plot 'fig5_groups.csv' every ::1 using 3:4:5 with yerrorbars pt 7 title 'DEM', 0.905019971 * x with lines dt 2 lw 2 title 'd_1/d = 0.905 {/Symbol r}/{/Symbol r}_g'
+plot 'fig5_groups.csv' every ::1 using 3:4:5 with yerrorbars pt 7 title 'DEM', 0.815891209 * x with lines dt 2 lw 2 title 'd_1/d = 0.816 {/Symbol r}/{/Symbol r}_g'
 unset multiplot

@@ -14,7 +14,7 @@ set xlabel 'z (mm)'
 set ylabel 'F_z/m (m s^{-2})'
 set xrange [0:*]
 set yrange [0:*]
-plot 'fig6.csv' every ::1 using (($1 == 6) ? $5*1e3 : NaN):(($1 == 6) ? $7 : NaN):8 with yerrorbars pt 7 title 'DEM', 0.821763541 * x with lines dt 2 lw 2 title 'a_z {/Symbol r}_g g z/({/Symbol r} d), a_z = 3.35'
+plot 'fig6.csv' every ::1 using (($1 == 6) ? $5*1e3 : NaN):(($1 == 6) ? $7 : NaN):8 with yerrorbars pt 7 title 'DEM', 0.882721161 * x with lines dt 2 lw 2 title 'a_z {/Symbol r}_g g z/({/Symbol r} d), a_z = 3.6'
 set title 'Fig. 6b: F_z/m against {/Symbol r}_g g z/({/Symbol r} d), all groups' enhanced
 set xlabel '{/Symbol r}_g g z/({/Symbol r} d) (m s^{-2})'
 set ylabel 'F_z/m (m s^{-2})'
@@ -22,5 +22,5 @@ set xrange [0:*]
 set yrange [0:*]
 set cblabel '{/Symbol r}/{/Symbol r}_g'
 set palette rgb 33,13,10
-plot 'fig6.csv' every ::1 using 9:7:8 with yerrorbars pt 7 lc rgb '#3060c0' title 'DEM', 3.3541369 * x with lines dt 2 lw 2 lc rgb 'black' title 'fit a_z = 3.35', x with lines dt 3 lw 2 lc rgb 'red' title 'paper a_z = 1'
+plot 'fig6.csv' every ::1 using 9:7:8 with yerrorbars pt 7 lc rgb '#3060c0' title 'DEM', 3.60294351 * x with lines dt 2 lw 2 lc rgb 'black' title 'fit a_z = 3.6', x with lines dt 3 lw 2 lc rgb 'red' title 'paper a_z = 1'
 unset multiplot

@@ -20,9 +20,9 @@ plot 'fig7.csv' every ::1 using 1:2:4 with points pt 7 ps 1.2 lc palette title '
      'fig7_model.csv' every ::1 using 1:2 with lines lw 2 lc rgb 'black' title 'eq. (4.2), a_z = 1, a_v = 0.8', \
      'fig7.csv' every ::1 using 1:7:4 with points pt 6 ps 1.2 lc palette title 'DEM, t_{99} (depth at 0.99 {/Symbol d})', \
      'fig7_model.csv' every ::1 using 1:4 with lines dt 3 lw 2 lc rgb 'black' title 'eq. (4.2), a_z = 1, a_v = 0.8: t_{99}', \
-     'fig7_model.csv' every ::1 using 1:3 with lines dt 2 lw 2 lc rgb 'red' title sprintf('eq. (4.2), fitted a_z = %.3g, a_v = %.3g', 3.3541369, 1.12379529), \
-     (x > 2 ? 1.31883242 : NaN) with lines dt 4 lw 2 lc rgb 'gray30' title sprintf('plateau %.3f', 1.31883242), \
-     (x >= 2.23337348 ? 1.33564843 : 1.33564843 * (x / 2.23337348)**-0.262702604) with lines dt 1 lw 1 lc rgb 'gray50' title sprintf('hinge fit to t_s: plateau from v_i/V = %.2g', 2.23337348)
+     'fig7_model.csv' every ::1 using 1:3 with lines dt 2 lw 2 lc rgb 'red' title sprintf('eq. (4.2), fitted a_z = %.3g, a_v = %.3g', 3.60294351, 1.15959508), \
+     (x > 2 ? 1.30422182 : NaN) with lines dt 4 lw 2 lc rgb 'gray30' title sprintf('plateau %.3f', 1.30422182), \
+     (x >= 2.35946942 ? 1.3164899 : 1.3164899 * (x / 2.35946942)**-0.262727475) with lines dt 1 lw 1 lc rgb 'gray50' title sprintf('hinge fit to t_s: plateau from v_i/V = %.2g', 2.35946942)
 unset arrow 1
 unset title
 set origin 0.45, 0.42

@@ -15,6 +15,6 @@ set logscale cb
 set palette rgb 33,13,10
 set cbrange [0.5:6]
 plot 'fig7b_model.csv' every ::1 using 1:2 with lines lw 2 lc rgb 'black' title 'eq. (4.2), a_z = 1, a_v = 0.8 (paper)', \
-     'fig7b_model.csv' every ::1 using 1:3 with lines dt 2 lw 2 lc rgb 'red' title sprintf('eq. (4.2), from the forces: a_z = %.3g, a_v = %.3g', 3.3541369, 1.12379529), \
-     'fig7b_model.csv' every ::1 using 1:4 with lines dt 4 lw 2 lc rgb 'blue' title sprintf('eq. (4.2), fitted to the depths: a_z = %.3g, a_v = %.3g', 7.05905642, 0.511487879), \
+     'fig7b_model.csv' every ::1 using 1:3 with lines dt 2 lw 2 lc rgb 'red' title sprintf('eq. (4.2), from the forces: a_z = %.3g, a_v = %.3g', 3.60294351, 1.15959508), \
+     'fig7b_model.csv' every ::1 using 1:4 with lines dt 4 lw 2 lc rgb 'blue' title sprintf('eq. (4.2), fitted to the depths: a_z = %.3g, a_v = %.3g', 6.94589653, 0.543293487), \
      'fig7b.csv' every ::1 using 1:2:4 with points pt 7 ps 1.2 lc palette title 'DEM'
