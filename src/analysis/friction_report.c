@@ -842,8 +842,9 @@ static void law_changes(FILE *f, const fr_case *cases, int n_cases, const fr_poi
         }
     fprintf(f, "\nThe stop: eq. (4.2) with each case's law on frictional beds at μ = 0 and at μ = %g, solved to its "
                "first stop (v = 0) at the v_i/V of the μ = %g runs whose first-stop plateau part 2 gives (mean "
-               "over those runs: the same speeds for both laws), against the plateaus' ratio. One trajectory's law is not eq. (4.2) and its "
-               "t_s/τ_z is not the plateau's; its change with μ is what is compared.\n\n"
+               "over those runs: the same speeds for both laws), against the plateaus' ratio. One trajectory's "
+               "law is not eq. (4.2) and its t_s/τ_z is not the plateau's; its change with μ is what is "
+               "compared.\n\n"
                "| case | t_s/τ_z, μ = 0 | t_s/τ_z, μ = %g | ratio |\n|---|---|---|---|\n",
             mu, mu, mu);
     for (int kase = 0; kase < n_cases; kase++) {
@@ -860,13 +861,14 @@ static void law_changes(FILE *f, const fr_case *cases, int n_cases, const fr_poi
         num(f, t0 > 0 ? t1 / t0 : NAN, NAN);
         fprintf(f, " |\n");
     }
-    const idm_estimate *p = &plain->first_stop_plateau, *r = &rough->first_stop_plateau;
-    const mean_se measured = ratio_of((mean_se){r->ok ? r->value : NAN, comparison_se(r), r->n},
-                                      (mean_se){p->ok ? p->value : NAN, comparison_se(p), p->n});
+    const idm_estimate *pe = &plain->first_stop_plateau, *re = &rough->first_stop_plateau;
+    const mean_se p = {pe->ok ? pe->value : NAN, comparison_se(pe), pe->n};
+    const mean_se r = {re->ok ? re->value : NAN, comparison_se(re), re->n};
+    const mean_se measured = ratio_of(r, p);
     fprintf(f, "| `exponents`, measured | ");
-    num(f, p->ok ? p->value : NAN, comparison_se(p));
+    num(f, p.mean, p.se);
     fprintf(f, " | ");
-    num(f, r->ok ? r->value : NAN, comparison_se(r));
+    num(f, r.mean, r.se);
     fprintf(f, " | ");
     num(f, measured.mean, measured.se);
     fprintf(f, " |\n\n(measured: the larger of each plateau's standard error and its bed jackknife's)\n\n");
